@@ -158,16 +158,21 @@ fn shade(
 }
 
 /// Shade every pixel of a resolved tile; pixels no triangle covers get the background.
-pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Vec<[f32; 3]> {
+/// None when the render was cancelled (looked at before each batch of one tile row's
+/// worth of pixels).
+pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Option<Vec<[f32; 3]>> {
     let background = ctx.scene.background.0;
     let mut flat = FlatCache::new();
     // Neighbouring pixels often show the same triangle: keep the last lookup.
     let mut last: Option<(u32, TriangleRef)> = None;
     let mut object_hint = 0;
-    vis.id
-        .iter()
-        .zip(&vis.attrs)
-        .map(|(&gid, a)| {
+    let batch = crate::tile::TILE as usize;
+    let mut out = Vec::with_capacity(vis.id.len());
+    for (ids, attrs) in vis.id.chunks(batch).zip(vis.attrs.chunks(batch)) {
+        if ctx.cancelled() {
+            return None;
+        }
+        out.extend(ids.iter().zip(attrs).map(|(&gid, a)| {
             if gid == NO_TRIANGLE {
                 return background;
             }
@@ -183,6 +188,7 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Vec
             let inv_q = 1.0 / a.y;
             let c = shade(ctx, geo, tri, a.z * inv_q, a.w * inv_q, &mut flat).sanitized();
             [c[0], c[1], c[2]]
-        })
-        .collect()
+        }));
+    }
+    Some(out)
 }

@@ -19,6 +19,12 @@
 //! decided in exact fixed-point arithmetic (1/256 pixel), so shared edges are drawn exactly
 //! once. Nothing depends on the thread count: the image bytes are the same for any pool.
 //!
+//! Cancellation: [`render_cancellable`] takes a flag that another thread may raise (the
+//! editor does when a newer slider value arrives). It is read between stages, before each
+//! tile, every 64 triangles a tile scan-converts and every 64 pixels it shades,
+//! so a render stops within about one row of work per thread; the outcome is then
+//! [`Cancelled`], never a partly drawn film.
+//!
 //! Lighting is never computed here: every mode calls
 //! [`lustre_core::shading::direct_lighting`] with the material's BRDF.
 //!
@@ -39,7 +45,7 @@ use lustre_core::math::{Frame, Vec3};
 use lustre_core::scene::{Interpolation, Scene, ShadingMode};
 use lustre_core::shading::Shader;
 use lustre_core::spectrum::Spectrum;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Does light reach a point? Called with the world position being lit, its geometric normal
 /// (to offset a shadow ray off the surface) and the light's incidence.
@@ -60,33 +66,93 @@ pub struct RasterOptions<'a> {
 /// Render the scene with the raster pipeline. Settings come from `scene.settings` (shading
 /// mode, interpolation, back-face culling); runs on the current rayon pool.
 pub fn render(scene: &Scene, opts: &RasterOptions) -> Film {
+    match render_with(scene, opts, None) {
+        Ok(film) => film,
+        Err(_) => unreachable!("a render without a cancel flag is never cancelled"),
+    }
+}
+
+/// A render stopped by its cancel flag before it finished: no image comes back.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Cancelled {
+    /// Tiles completely rendered (shaded, or empty) before the render stopped.
+    pub tiles_done: usize,
+    /// Tiles in the image.
+    pub tiles: usize,
+}
+
+impl std::fmt::Display for Cancelled {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "render cancelled after {} of {} tiles",
+            self.tiles_done, self.tiles
+        )
+    }
+}
+
+impl std::error::Error for Cancelled {}
+
+/// As [`render`], but stops early once `cancel` is true (set from any thread; it is never
+/// cleared here). Returns the film only if the whole image was rendered; a render that saw
+/// the flag raised returns [`Cancelled`], even if it was raised after the last tile. An
+/// uncancelled render gives exactly the bytes of [`render`].
+pub fn render_cancellable(
+    scene: &Scene,
+    opts: &RasterOptions,
+    cancel: &AtomicBool,
+) -> Result<Film, Cancelled> {
+    render_with(scene, opts, Some(cancel))
+}
+
+fn render_with(
+    scene: &Scene,
+    opts: &RasterOptions,
+    cancel: Option<&AtomicBool>,
+) -> Result<Film, Cancelled> {
     let cam = &scene.camera;
     let mut film = Film::new(cam.width, cam.height, scene.background.0);
+    let mut ctx = Context::new(scene, opts.visibility);
+    ctx.cancel = cancel;
+    let tiles = ctx.grid.count().max(1);
+    let stopped = |tiles_done| Cancelled { tiles_done, tiles };
+    if ctx.cancelled() {
+        return Err(stopped(0));
+    }
     if film.pixels.is_empty() {
         report(opts, 1.0);
-        return film;
+        return Ok(film);
     }
-    let ctx = Context::new(scene, opts.visibility);
-    let geo = Geometry::build(&ctx, opts);
+    let geo = Geometry::build(&ctx, opts).ok_or(stopped(0))?;
     let bands_done = AtomicUsize::new(0);
-    let tiles = ctx.grid.count().max(1);
+    let tiles_done = AtomicUsize::new(0);
     tile::assemble(
         &ctx.grid,
         &mut film.pixels,
         |t| {
-            // An empty tile keeps the background the film was filled with.
-            if tile::is_empty(&geo, t) {
+            if ctx.cancelled() {
                 return None;
             }
-            let visible = tile::resolve_visibility(&ctx, &geo, t);
-            Some(fragment::shade_tile(&ctx, &geo, &visible))
+            // An empty tile keeps the background the film was filled with.
+            if tile::is_empty(&geo, t) {
+                tiles_done.fetch_add(1, Ordering::Relaxed);
+                return None;
+            }
+            let visible = tile::resolve_visibility(&ctx, &geo, t)?;
+            let shaded = fragment::shade_tile(&ctx, &geo, &visible)?;
+            tiles_done.fetch_add(1, Ordering::Relaxed);
+            Some(shaded)
         },
         |n| {
             let done = bands_done.fetch_add(n, Ordering::Relaxed) + n;
             report(opts, 0.4 + 0.6 * done as f32 / tiles as f32);
         },
     );
-    film
+    // Tiles skipped for the flag left background pixels: never hand such a film out.
+    if ctx.cancelled() {
+        return Err(stopped(tiles_done.into_inner()));
+    }
+    Ok(film)
 }
 
 /// The z-buffer of a render: depth in [0, 1] per pixel (row-major), +infinity where no
@@ -98,11 +164,11 @@ pub fn depth_buffer(scene: &Scene) -> Vec<f32> {
         return depth;
     }
     let ctx = Context::new(scene, None);
-    let geo = Geometry::build(&ctx, &RasterOptions::default());
+    let geo = Geometry::build(&ctx, &RasterOptions::default()).expect("never cancelled");
     tile::assemble(
         &ctx.grid,
         &mut depth,
-        |t| Some(tile::resolve_visibility(&ctx, &geo, t).depth),
+        |t| tile::resolve_visibility(&ctx, &geo, t).map(|v| v.depth),
         |_| {},
     );
     depth
@@ -118,7 +184,7 @@ pub fn coverage_counts(scene: &Scene) -> Vec<u32> {
         return counts;
     }
     let ctx = Context::new(scene, None);
-    let geo = Geometry::build(&ctx, &RasterOptions::default());
+    let geo = Geometry::build(&ctx, &RasterOptions::default()).expect("never cancelled");
     tile::assemble(
         &ctx.grid,
         &mut counts,
@@ -154,6 +220,8 @@ pub(crate) struct Context<'a> {
     /// Some object has an anisotropic material and mesh tangents.
     pub needs_tangents: bool,
     pub grid: tile::TileGrid,
+    /// Raised by another thread to stop the render (see [`render_cancellable`]).
+    pub cancel: Option<&'a AtomicBool>,
 }
 
 impl<'a> Context<'a> {
@@ -172,6 +240,7 @@ impl<'a> Context<'a> {
             cull_backfaces: s.cull_backfaces,
             needs_tangents: false,
             grid: tile::TileGrid::new(cam.width, cam.height),
+            cancel: None,
         };
         // Flat shading lights the face normal alone; the other modes may need tangents.
         ctx.needs_tangents = ctx.shading != ShadingMode::Flat
@@ -198,6 +267,12 @@ impl<'a> Context<'a> {
         }
     }
 
+    /// Has the caller asked the render to stop? (A relaxed load: the flag carries no data.)
+    #[inline]
+    pub(crate) fn cancelled(&self) -> bool {
+        self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+
     fn gouraud(&self) -> bool {
         self.shading == ShadingMode::Gouraud
     }
@@ -214,7 +289,8 @@ pub(crate) struct Geometry {
 }
 
 impl Geometry {
-    fn build(ctx: &Context, opts: &RasterOptions) -> Geometry {
+    /// None when the render was cancelled between stages.
+    fn build(ctx: &Context, opts: &RasterOptions) -> Option<Geometry> {
         let mut objects = vertex::object_table(ctx);
         if !ctx.needs_tangents {
             objects.iter_mut().for_each(|o| o.use_tangents = false);
@@ -222,6 +298,9 @@ impl Geometry {
         let total_tris = objects.last().map_or(0, |o| o.tri_base + o.tri_count);
         let vertices = vertex::run(ctx, &objects);
         report(opts, 0.15);
+        if ctx.cancelled() {
+            return None;
+        }
         let chunks = setup::run(ctx, &objects, &vertices, total_tris);
         let mut clip_bases = Vec::with_capacity(chunks.len());
         let mut acc = 0u32;
@@ -230,12 +309,93 @@ impl Geometry {
             acc += c.clipped_tris.len() as u32;
         }
         report(opts, 0.4);
-        Geometry {
+        if ctx.cancelled() {
+            return None;
+        }
+        Some(Geometry {
             objects,
             total_tris,
             vertices,
             chunks,
             clip_bases,
-        }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lustre_core::light::Incidence;
+
+    /// The default example (a teapot, two spheres, a floor) at `size` px, Phong shading.
+    fn big_scene(size: u32) -> Scene {
+        let mut scene = lustre_scene::default_scene().scene;
+        scene.camera.width = size;
+        scene.camera.height = size;
+        scene.settings.shading = ShadingMode::Phong;
+        scene
+    }
+
+    #[test]
+    fn a_cancelled_render_stops_early_and_says_so() {
+        let scene = big_scene(384);
+        // The visibility hook runs wherever lighting is evaluated (per pixel and light in
+        // Phong mode): count the evaluations of a whole render, then of one cancelled after
+        // the first few hundred.
+        let count = |cancel_after: Option<usize>| {
+            let calls = AtomicUsize::new(0);
+            let flag = AtomicBool::new(false);
+            let visible = |_: Vec3, _: Vec3, _: &Incidence| {
+                let n = calls.fetch_add(1, Ordering::Relaxed) + 1;
+                if cancel_after.is_some_and(|limit| n >= limit) {
+                    flag.store(true, Ordering::Relaxed);
+                }
+                true
+            };
+            let opts = RasterOptions {
+                visibility: Some(&visible),
+                ..Default::default()
+            };
+            let result = render_cancellable(&scene, &opts, &flag);
+            (result, calls.into_inner())
+        };
+        let (full, full_calls) = count(None);
+        let full = full.expect("an unraised flag never cancels");
+        // The same bytes as the plain render (which has no visibility hook: every light
+        // reaches every surface, as the hook above answers).
+        assert_eq!(
+            full.pixels,
+            render(&scene, &RasterOptions::default()).pixels
+        );
+
+        let (cancelled, calls) = count(Some(500));
+        let Err(c) = cancelled else {
+            panic!("a render whose flag was raised must not return a film")
+        };
+        assert!(c.tiles_done < c.tiles, "{c}");
+        assert_eq!(c.tiles, 36);
+        // Each worker finishes at most the batch of 64 pixels it is shading (times the
+        // lights) after the flag goes up.
+        let threads = rayon::current_num_threads();
+        let lights = scene.lights.len();
+        assert!(
+            calls <= 500 + threads * 64 * lights,
+            "{calls} lighting evaluations after cancelling at 500 ({threads} threads, {lights} lights); a full render makes {full_calls}"
+        );
+        assert!(full_calls > 20 * calls, "{full_calls} vs {calls}");
+    }
+
+    #[test]
+    fn a_flag_raised_before_the_render_renders_nothing() {
+        let scene = big_scene(64);
+        let flag = AtomicBool::new(true);
+        let result = render_cancellable(&scene, &RasterOptions::default(), &flag);
+        assert_eq!(
+            result.map(|_| ()),
+            Err(Cancelled {
+                tiles_done: 0,
+                tiles: 1
+            })
+        );
     }
 }

@@ -121,8 +121,12 @@ pub(crate) struct Visibility {
     pub attrs: Vec<Vec4>,
 }
 
-/// Scan-convert every triangle of the tile against the tile's z-buffer.
-pub(crate) fn resolve_visibility(ctx: &Context, geo: &Geometry, tile: usize) -> Visibility {
+/// How many triangles a tile scan-converts between two looks at the cancel flag.
+const CANCEL_CHECK_TRIANGLES: u32 = 64;
+
+/// Scan-convert every triangle of the tile against the tile's z-buffer; None when the
+/// render was cancelled meanwhile.
+pub(crate) fn resolve_visibility(ctx: &Context, geo: &Geometry, tile: usize) -> Option<Visibility> {
     let rect = ctx.grid.rect(tile);
     let (w, n) = (rect.width(), rect.width() * rect.height());
     let mut vis = Visibility {
@@ -131,7 +135,13 @@ pub(crate) fn resolve_visibility(ctx: &Context, geo: &Geometry, tile: usize) -> 
         attrs: vec![Vec4::ZERO; n],
     };
     let (depth, id, attrs) = (&mut vis.depth, &mut vis.id, &mut vis.attrs);
+    let (mut scanned, mut stopped) = (0u32, false);
     for_each_binned(ctx, geo, tile, |gid, v| {
+        scanned += 1;
+        if stopped || (scanned % CANCEL_CHECK_TRIANGLES == 0 && ctx.cancelled()) {
+            stopped = true;
+            return;
+        }
         scan::scan_triangle(v, rect, |x, y, a| {
             let i = (y - rect.y0) as usize * w + (x - rect.x0) as usize;
             // Strictly nearer wins, so on a tie the triangle submitted first stays.
@@ -142,7 +152,7 @@ pub(crate) fn resolve_visibility(ctx: &Context, geo: &Geometry, tile: usize) -> 
             }
         });
     });
-    vis
+    (!stopped).then_some(vis)
 }
 
 /// How many times the scan conversion covers each pixel of the tile (no depth test).
