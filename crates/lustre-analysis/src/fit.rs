@@ -995,7 +995,7 @@ pub fn run(cmd: &FitCommand) -> Result<FitReport> {
         plot::data_vs_fit(path, &title, &data, &[report.spec().build()?])?;
     }
     if let Some(path) = &cmd.report {
-        crate::measured::write_file(path, report.to_text().as_bytes())?;
+        crate::measured::write_lab_file(path, report.to_text().as_bytes())?;
     }
     Ok(report)
 }
@@ -1054,7 +1054,7 @@ pub fn run_compare(cmd: &CompareCommand) -> Result<CompareReport> {
         for (m, e) in &failed {
             s.push_str(&format!("\n{m}: not fitted: {e}\n"));
         }
-        crate::measured::write_file(path, s.as_bytes())?;
+        crate::measured::write_lab_file(path, s.as_bytes())?;
     }
     Ok(CompareReport {
         reports,

@@ -76,13 +76,6 @@ impl AnalysisError {
             source,
         }
     }
-    pub(crate) fn format(path: &Path, line: usize, message: impl Into<String>) -> AnalysisError {
-        AnalysisError::Format {
-            path: path.to_path_buf(),
-            line,
-            message: message.into(),
-        }
-    }
 }
 
 /// Where a BRDF comes from: a registry model with parameters, or a measured file.
@@ -91,15 +84,17 @@ pub enum Source {
     /// A model of `lustre_models::REGISTRY` by key, with the parameters given (the rest take
     /// their defaults).
     Model { key: String, params: ParamSet },
-    /// A MERL binary file (`.binary`), evaluated by trilinear interpolation.
+    /// A measured file: a MERL binary table (`.binary`) or a gonioreflectometer CSV, read
+    /// as the `measured` model (`lustre_models::measured::Measured`).
     Merl(PathBuf),
 }
 
 /// One BRDF to plot, measure or render, with an optional legend label.
 ///
 /// The text form (what the command line passes) is `KEY[:NAME=VALUE,NAME=VALUE...]`, e.g.
-/// `phong:n=50,ks=0.4,kd=0`, `cook_torrance:roughness=0.2`, or `merl:PATH` for a measured
-/// file. Colours are `r/g/b` (`color=0.8/0.2/0.1`) or one grey number; booleans are
+/// `phong:n=50,ks=0.4,kd=0`, `cook_torrance:alpha=0.2`, or `merl:PATH` for a measured
+/// file (a MERL `.binary` or a gonio `.csv`; `measured:file=PATH` is the same through the
+/// registry). Colours are `r/g/b` (`color=0.8/0.2/0.1`) or one grey number; booleans are
 /// `true`/`false`. Names and values are checked against the model's parameter list.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelSpec {
@@ -191,7 +186,7 @@ impl ModelSpec {
                 Ok(Subject::new(label, built.brdf))
             }
             Source::Merl(path) => {
-                let m = measured::MeasuredBrdf::read_merl(path)?;
+                let m = measured::Measured::load(path)?;
                 Ok(Subject::new(label, Arc::new(m)))
             }
         }
@@ -209,6 +204,9 @@ fn short_value(v: &ParamValue) -> String {
         ),
         ParamValue::Bool(b) => format!("{b}"),
         ParamValue::Text(t) => t.clone(),
+        // Any other kind (a sampled spectrum) as the core describes it.
+        #[allow(unreachable_patterns)]
+        other => other.describe(),
     }
 }
 
@@ -297,7 +295,9 @@ pub fn parse_params(info: &ModelInfo, assignments: &[&str]) -> Result<ParamSet> 
                 "false" | "0" | "no" => ParamValue::Bool(false),
                 _ => return Err(err(name, format!("'{value}' is not true or false"))),
             },
-            ParamKind::Choice(_) | ParamKind::Text => ParamValue::Text(value.to_string()),
+            ParamKind::Choice(_) | ParamKind::Text | ParamKind::File => {
+                ParamValue::Text(value.to_string())
+            }
         };
         set.set(name, v);
     }

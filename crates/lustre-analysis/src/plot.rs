@@ -20,7 +20,7 @@
 //! a viridis-like perceptually ordered map ([`colormap`]).
 
 use crate::fit::LoadedData;
-use crate::measured::{from_half_diff, sph, to_vec3, write_file};
+use crate::measured::{from_half_diff, sph, to_vec3, write_lab_file as write_file};
 use crate::{AnalysisError, ModelSpec, Result, Subject};
 use lustre_core::brdf::EvalContext;
 use lustre_core::math::{Frame, Vec3};

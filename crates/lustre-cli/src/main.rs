@@ -567,6 +567,7 @@ fn models(only: Option<&str>) -> Result<()> {
                 ParamKind::Bool => "true | false".into(),
                 ParamKind::Choice(c) => c.join(" | "),
                 ParamKind::Text => "text".into(),
+                ParamKind::File => "file path (relative to the scene file)".into(),
             };
             let default = match p.default {
                 ParamDefault::Float(v) => format!("{v}"),

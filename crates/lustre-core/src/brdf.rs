@@ -199,6 +199,10 @@ pub enum ParamKind {
     Choice(&'static [&'static str]),
     /// The name of a measured material (optical constants) or any text.
     Text,
+    /// A path to a data file (a measured BRDF table, `lustre_models::measured`). The scene
+    /// loader resolves a relative path against the scene file's folder before the model is
+    /// built, so the model always receives a path it can open.
+    File,
 }
 
 /// A parameter's default value.
@@ -393,6 +397,7 @@ impl ParamInfo {
                 }
             }
             (ParamKind::Text, ParamValue::Text(_)) => Ok(()),
+            (ParamKind::File, ParamValue::Text(_)) => Ok(()),
             (kind, v) => bad(format!(
                 "expected {}, got {}",
                 kind_name(kind),
@@ -417,6 +422,7 @@ pub fn kind_name(kind: ParamKind) -> &'static str {
         ParamKind::Bool => "true or false",
         ParamKind::Choice(_) => "one of the listed names",
         ParamKind::Text => "a string",
+        ParamKind::File => "a file path (relative to the scene file)",
     }
 }
 

@@ -167,6 +167,8 @@ pub fn models_json() -> Value {
                             v["kind"] = json!("choice");
                             v["options"] = json!(options);
                         }
+                        // A data file (a measured BRDF): typed as a path, no list to offer.
+                        ParamKind::File => v["kind"] = json!("file"),
                         ParamKind::Text => {
                             v["kind"] = json!("text");
                             // Text parameters name measured materials (optical constants).

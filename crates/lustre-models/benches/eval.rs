@@ -30,6 +30,7 @@ fn eval_per_model(c: &mut Criterion) {
     // Every registered model with its defaults, plus the microfacet variants worth comparing.
     let mut cases: Vec<(String, ParamSet)> = lustre_models::REGISTRY
         .iter()
+        .filter(|m| !lustre_models::measured::needs_file(m))
         .map(|m| (m.key.to_string(), ParamSet::new()))
         .collect();
     cases.push((

@@ -22,6 +22,7 @@ pub mod cook_torrance;
 pub mod fresnel;
 pub mod htsg;
 pub mod lambert;
+pub mod measured;
 pub mod microfacet;
 pub mod oren_nayar;
 pub mod phong;
@@ -48,6 +49,7 @@ pub static REGISTRY: &[&ModelInfo] = &[
     &torrance_sparrow::INFO,
     &principled::INFO,
     &htsg::INFO,
+    &measured::INFO,
     &lustre_subsurface::hanrahan_krueger::INFO,
 ];
 
@@ -104,6 +106,9 @@ mod registry_tests {
                         .unwrap_or_else(|e| panic!("{}: default refused: {e}", info.key));
                 }
             }
+            if measured::needs_file(info) {
+                continue; // built from generated files in its own tests
+            }
             let built = info
                 .instantiate(&ParamSet::new())
                 .unwrap_or_else(|e| panic!("{}: {e}", info.key));
@@ -126,7 +131,7 @@ mod registry_tests {
             lambdas: Wavelengths([420.0, 510.0, 590.0, 680.0]),
         };
         let dirs = conformance::test_directions();
-        for info in REGISTRY {
+        for info in REGISTRY.iter().filter(|i| !measured::needs_file(i)) {
             let m = info.instantiate(&ParamSet::new()).unwrap().brdf;
             for &wo in &dirs {
                 for &wi in &dirs {
@@ -421,10 +426,15 @@ mod albedo_table {
             (LobeFlags::NOT_ENERGY_CONSERVING, "not energy conserving"),
         ];
         for info in crate::REGISTRY {
-            let b = info.instantiate(&ParamSet::new()).unwrap();
+            // A measured table's lobes are those of any file it reads.
+            let lobes = if crate::measured::needs_file(info) {
+                LobeFlags::DIFFUSE | LobeFlags::GLOSSY
+            } else {
+                info.instantiate(&ParamSet::new()).unwrap().brdf.lobes()
+            };
             let flags: Vec<&str> = flag_names
                 .iter()
-                .filter(|(f, _)| b.brdf.lobes().contains(*f))
+                .filter(|(f, _)| lobes.contains(*f))
                 .map(|(_, n)| *n)
                 .collect();
             println!("### `{}` — {}\n", info.key, info.title);
@@ -446,6 +456,7 @@ mod albedo_table {
                     ParamKind::Bool => "true / false".into(),
                     ParamKind::Choice(c) => c.join(", "),
                     ParamKind::Text => "text".into(),
+                    ParamKind::File => "file path (relative to the scene)".into(),
                 };
                 println!(
                     "| `{}` | {} | {} | {} | {} |",

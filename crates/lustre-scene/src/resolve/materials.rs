@@ -4,7 +4,7 @@
 use super::{closest, number, quoted_list, span_of, Ctx, Resolver, Result};
 
 use crate::raw::FreeTable;
-use lustre_core::brdf::{ModelInfo, ParamSet, ParamValue};
+use lustre_core::brdf::{ModelInfo, ParamKind, ParamSet, ParamValue};
 use lustre_core::material::{Lobe, Material};
 use std::collections::HashMap;
 use std::ops::Range;
@@ -147,6 +147,14 @@ impl Resolver<'_> {
                     ),
                 )
             })?;
+            // A data file is named relative to the scene file: resolve it before the model
+            // opens it (the model's own errors then name the file it could not read).
+            let value = match (info.param(field).map(|p| p.kind), value) {
+                (Some(ParamKind::File), ParamValue::Text(t)) if !t.trim().is_empty() => {
+                    ParamValue::Text(self.base_dir.join(t.trim()).display().to_string())
+                }
+                (_, v) => v,
+            };
             spans.insert(field.to_string(), span_of(k));
             params.set(field, value);
         }
