@@ -15,12 +15,12 @@
 //! with a double-precision fallback when an edge function is exactly zero. Box tests are
 //! enlarged by pbrt's error bound so they cannot cull what the triangle test would hit.
 
-use crate::bvh::{self, gamma, Node, PrimRef, RayBox};
+use crate::bvh::wide::{self, Node4, RayBox4, TriPack, WoopRay4};
+use crate::bvh::{self, gamma, PrimRef};
 use glam::{Affine3A, Mat3, Vec3};
 use lustre_core::light::AreaShape;
 use lustre_core::scene::Scene;
 use std::collections::HashMap;
-use std::mem::MaybeUninit;
 use std::sync::Arc;
 
 /// Relative size of the offset that moves a ray origin off the surface it starts on.
@@ -89,6 +89,9 @@ enum Shape {
         corner: Vec3,
         eu: Vec3,
         ev: Vec3,
+        /// eu x ev and its squared length, computed once instead of per ray.
+        n: Vec3,
+        nn: f32,
     },
     Disc {
         center: Vec3,
@@ -108,7 +111,13 @@ struct Instance {
 }
 
 struct Blas {
-    nodes: Vec<Node>,
+    /// The 4-wide tree; its leaves are ranges of `packs`.
+    nodes: Vec<Node4>,
+    /// The triangles again, four to a packet in leaf order, for the SIMD test; each lane's
+    /// id is its slot in `tris`.
+    packs: Vec<TriPack>,
+    /// Box of the whole tree (None if it is empty).
+    bounds: Option<(Vec3, Vec3)>,
     /// Triangles in leaf order (object space for instanced meshes, world for the flat one).
     tris: Vec<[Vec3; 3]>,
     /// (object, triangle index in its mesh) per slot; object is `NO_OBJECT` for instanced
@@ -132,7 +141,8 @@ struct ObjectXf {
 pub struct Accel {
     blas: Vec<Blas>,
     instances: Vec<Instance>,
-    tlas: Vec<Node>,
+    /// The 4-wide top level; its leaves are ranges of `instances`.
+    tlas: Vec<Node4>,
     objects: Vec<ObjectXf>,
     object_light: Vec<Option<u32>>,
     meshes: Vec<Arc<lustre_core::mesh::TriangleMesh>>,
@@ -168,10 +178,27 @@ fn build_blas(tris: Vec<[Vec3; 3]>, ids: Vec<(u32, u32)>) -> Blas {
         .filter_map(|(i, t)| triangle_ref(t, i as u32))
         .collect();
     let tree = bvh::build(refs);
-    let tris_ordered = tree.order.iter().map(|&i| tris[i as usize]).collect();
+    let tris_ordered: Vec<[Vec3; 3]> = tree.order.iter().map(|&i| tris[i as usize]).collect();
     let ids_ordered = tree.order.iter().map(|&i| ids[i as usize]).collect();
+    // Slots first..first+count of a binary leaf become ceil(count / 4) packets.
+    let mut packs = Vec::with_capacity(tris_ordered.len().div_ceil(3));
+    let nodes = wide::collapse(&tree.nodes, |first, count| {
+        let start = packs.len() as u32;
+        let slots: Vec<([Vec3; 3], u32)> = (first..first + count)
+            .map(|s| (tris_ordered[s as usize], s))
+            .collect();
+        for chunk in slots.chunks(4) {
+            packs.push(TriPack::new(chunk));
+        }
+        (start, packs.len() as u32 - start)
+    });
     Blas {
-        nodes: tree.nodes,
+        nodes,
+        packs,
+        bounds: tree
+            .nodes
+            .first()
+            .map(|r| (Vec3::from_array(r.min), Vec3::from_array(r.max))),
         tris: tris_ordered,
         ids: ids_ordered,
     }
@@ -323,6 +350,8 @@ impl Accel {
                     corner,
                     eu: edge_u,
                     ev: edge_v,
+                    n: edge_u.cross(edge_v),
+                    nn: edge_u.cross(edge_v).length_squared(),
                 },
                 AreaShape::Disc {
                     center,
@@ -365,8 +394,8 @@ impl Accel {
             .collect();
         let tree = bvh::build(refs);
         accel.instances = tree.order.iter().map(|&i| instances[i as usize]).collect();
-        accel.tlas = tree.nodes;
-        if let Some(root) = accel.tlas.first() {
+        accel.tlas = wide::collapse(&tree.nodes, |first, count| (first, count));
+        if let Some(root) = tree.nodes.first() {
             accel.extent =
                 max_abs(Vec3::from_array(root.min)).max(max_abs(Vec3::from_array(root.max)));
         }
@@ -394,8 +423,7 @@ impl Accel {
     fn instance_bounds(&self, inst: &Instance) -> Option<(Vec3, Vec3)> {
         match inst.shape {
             Shape::Mesh { blas } => {
-                let root = self.blas[blas as usize].nodes.first()?;
-                let (lo, hi) = (Vec3::from_array(root.min), Vec3::from_array(root.max));
+                let (lo, hi) = self.blas[blas as usize].bounds?;
                 match inst.to_obj {
                     None => Some((lo, hi)),
                     Some(_) => {
@@ -426,7 +454,7 @@ impl Accel {
                 let r = Vec3::splat(radius * (1.0 + 1e-5));
                 Some((center - r, center + r))
             }
-            Shape::Quad { corner, eu, ev } => {
+            Shape::Quad { corner, eu, ev, .. } => {
                 let pts = [corner, corner + eu, corner + ev, corner + eu + ev];
                 let lo = pts
                     .iter()
@@ -476,20 +504,25 @@ impl Accel {
         if self.tlas.is_empty() || !ray.o.is_finite() || !ray.d.is_finite() {
             return None;
         }
-        let rb = RayBox::new(ray.o, ray.d);
-        let wr = WoopRay::new(ray.o, ray.d)?;
+        let world = RayConsts::new(ray.o, ray.d)?;
         let mut tmax = ray.tmax;
         let mut best: Option<Hit> = None;
-        traverse(&self.tlas, &rb, &mut tmax, |first, count, tmax| {
-            for i in first..first + count {
-                let inst = &self.instances[i as usize];
-                if let Some(h) = self.intersect_instance(inst, ray, &wr, &rb, *tmax) {
-                    *tmax = h.t;
-                    best = Some(Hit { inst: i, ..h });
+        wide::traverse(
+            &self.tlas,
+            &world.rb,
+            &mut tmax,
+            true,
+            |first, count, tmax| {
+                for i in first..first + count {
+                    let inst = &self.instances[i as usize];
+                    if let Some(h) = self.intersect_instance(inst, ray, &world, *tmax) {
+                        *tmax = h.t;
+                        best = Some(Hit { inst: i, ..h });
+                    }
                 }
-            }
-            false
-        });
+                false
+            },
+        );
         best
     }
 
@@ -498,22 +531,28 @@ impl Accel {
         if self.tlas.is_empty() || !ray.o.is_finite() || !ray.d.is_finite() {
             return false;
         }
-        let rb = RayBox::new(ray.o, ray.d);
-        let Some(wr) = WoopRay::new(ray.o, ray.d) else {
+        let Some(world) = RayConsts::new(ray.o, ray.d) else {
             return false;
         };
         let mut tmax = ray.tmax;
         let mut hit = false;
-        traverse(&self.tlas, &rb, &mut tmax, |first, count, tmax| {
-            for i in first..first + count {
-                let inst = &self.instances[i as usize];
-                if self.occluded_instance(inst, ray, &wr, &rb, *tmax) {
-                    hit = true;
-                    return true;
+        // Unordered: any occluder will do, so sorting the children by distance buys nothing.
+        wide::traverse(
+            &self.tlas,
+            &world.rb,
+            &mut tmax,
+            false,
+            |first, count, tmax| {
+                for i in first..first + count {
+                    let inst = &self.instances[i as usize];
+                    if self.occluded_instance(inst, ray, &world, *tmax) {
+                        hit = true;
+                        return true;
+                    }
                 }
-            }
-            false
-        });
+                false
+            },
+        );
         hit
     }
 
@@ -521,36 +560,34 @@ impl Accel {
         &self,
         inst: &Instance,
         ray: &Ray,
-        wr: &WoopRay,
-        rb: &RayBox,
+        world: &RayConsts,
         tmax: f32,
     ) -> Option<Hit> {
         match inst.shape {
             Shape::Mesh { blas } => {
                 let bl = &self.blas[blas as usize];
-                let (local, local_rb);
-                let (wr, rb) = match inst.to_obj {
-                    None => (wr, rb),
+                let local;
+                let rc = match inst.to_obj {
+                    None => world,
                     Some(m) => {
-                        let o = m.transform_point3(ray.o);
-                        let d = m.transform_vector3(ray.d);
-                        local = WoopRay::new(o, d)?;
-                        local_rb = RayBox::new(o, d);
-                        (&local, &local_rb)
+                        local =
+                            RayConsts::new(m.transform_point3(ray.o), m.transform_vector3(ray.d))?;
+                        &local
                     }
                 };
                 let mut tmax = tmax;
                 let mut best = None;
-                traverse(&bl.nodes, rb, &mut tmax, |first, count, tmax| {
-                    for s in first..first + count {
-                        if let Some((t, b1, b2)) = wr.triangle(&bl.tris[s as usize], *tmax) {
-                            *tmax = t;
+                wide::traverse(&bl.nodes, &rc.rb, &mut tmax, true, |first, count, tmax| {
+                    for k in first..first + count {
+                        let pack = &bl.packs[k as usize];
+                        if let Some(h) = rc.wr.closest(pack, *tmax) {
+                            *tmax = h.t;
                             best = Some(Hit {
-                                t,
+                                t: h.t,
                                 inst: 0,
-                                slot: s,
-                                b1,
-                                b2,
+                                slot: pack.id[h.lane],
+                                b1: h.b1,
+                                b2: h.b2,
                             });
                         }
                     }
@@ -571,36 +608,27 @@ impl Accel {
         }
     }
 
-    fn occluded_instance(
-        &self,
-        inst: &Instance,
-        ray: &Ray,
-        wr: &WoopRay,
-        rb: &RayBox,
-        tmax: f32,
-    ) -> bool {
+    fn occluded_instance(&self, inst: &Instance, ray: &Ray, world: &RayConsts, tmax: f32) -> bool {
         match inst.shape {
             Shape::Mesh { blas } => {
                 let bl = &self.blas[blas as usize];
-                let (local, local_rb);
-                let (wr, rb) = match inst.to_obj {
-                    None => (wr, rb),
+                let local;
+                let rc = match inst.to_obj {
+                    None => world,
                     Some(m) => {
-                        let o = m.transform_point3(ray.o);
-                        let d = m.transform_vector3(ray.d);
-                        match WoopRay::new(o, d) {
-                            Some(w) => local = w,
+                        match RayConsts::new(m.transform_point3(ray.o), m.transform_vector3(ray.d))
+                        {
+                            Some(r) => local = r,
                             None => return false,
                         }
-                        local_rb = RayBox::new(o, d);
-                        (&local, &local_rb)
+                        &local
                     }
                 };
                 let mut tmax = tmax;
                 let mut hit = false;
-                traverse(&bl.nodes, rb, &mut tmax, |first, count, tmax| {
-                    for s in first..first + count {
-                        if wr.triangle(&bl.tris[s as usize], *tmax).is_some() {
+                wide::traverse(&bl.nodes, &rc.rb, &mut tmax, false, |first, count, tmax| {
+                    for k in first..first + count {
+                        if rc.wr.any(&bl.packs[k as usize], *tmax) {
                             hit = true;
                             return true;
                         }
@@ -747,106 +775,21 @@ impl Accel {
     }
 }
 
-/// Stack-based traversal shared by both levels and both queries. `leaf(first, count, tmax)`
-/// may shrink `tmax` (closest hit) or return true to stop (any hit).
-#[inline(always)]
-fn traverse(
-    nodes: &[Node],
-    rb: &RayBox,
-    tmax: &mut f32,
-    mut leaf: impl FnMut(u32, u32, &mut f32) -> bool,
-) {
-    let Some(root) = nodes.first() else { return };
-    if rb.hit(root, *tmax).is_none() {
-        return;
-    }
-    let mut stack = Stack::new();
-    let mut node = 0usize;
-    loop {
-        let n = &nodes[node];
-        if n.is_leaf() {
-            if leaf(n.a, n.count, tmax) {
-                return;
-            }
-        } else {
-            let (l, r) = (node + 1, n.a as usize);
-            let hl = rb.hit(&nodes[l], *tmax);
-            let hr = rb.hit(&nodes[r], *tmax);
-            match (hl, hr) {
-                (Some(tl), Some(tr)) => {
-                    if tl <= tr {
-                        stack.push(r as u32, tr);
-                        node = l;
-                    } else {
-                        stack.push(l as u32, tl);
-                        node = r;
-                    }
-                    continue;
-                }
-                (Some(_), None) => {
-                    node = l;
-                    continue;
-                }
-                (None, Some(_)) => {
-                    node = r;
-                    continue;
-                }
-                (None, None) => {}
-            }
-        }
-        // Pop the next node that is still nearer than the closest hit so far.
-        loop {
-            match stack.pop() {
-                None => return,
-                Some((i, t)) => {
-                    if t <= *tmax {
-                        node = i as usize;
-                        break;
-                    }
-                }
-            }
-        }
-    }
+/// Everything both tests need about one ray in one space (world, or an instance's object
+/// space): the 4-wide slab constants and the watertight test's shear, splatted.
+struct RayConsts {
+    rb: RayBox4,
+    wr: WoopRay4,
 }
 
-/// A traversal stack on the machine stack, spilling to the heap for degenerate deep trees.
-/// Left uninitialised: zeroing 512 bytes twice per ray (top and bottom level) was a
-/// measurable share of a small scene's ray cost.
-struct Stack {
-    fixed: [MaybeUninit<(u32, f32)>; 64],
-    len: usize,
-    spill: Vec<(u32, f32)>,
-}
-
-impl Stack {
+impl RayConsts {
     #[inline(always)]
-    fn new() -> Stack {
-        Stack {
-            fixed: [const { MaybeUninit::uninit() }; 64],
-            len: 0,
-            spill: Vec::new(),
-        }
-    }
-    #[inline(always)]
-    fn push(&mut self, i: u32, t: f32) {
-        if self.len < self.fixed.len() {
-            self.fixed[self.len] = MaybeUninit::new((i, t));
-            self.len += 1;
-        } else {
-            self.spill.push((i, t));
-        }
-    }
-    #[inline(always)]
-    fn pop(&mut self) -> Option<(u32, f32)> {
-        if let Some(v) = self.spill.pop() {
-            return Some(v);
-        }
-        if self.len == 0 {
-            return None;
-        }
-        self.len -= 1;
-        // SAFETY: entries below `len` were written by `push`.
-        Some(unsafe { self.fixed[self.len].assume_init() })
+    fn new(o: Vec3, d: Vec3) -> Option<RayConsts> {
+        let w = WoopRay::new(o, d)?;
+        Some(RayConsts {
+            rb: RayBox4::new(o, d),
+            wr: WoopRay4::new(w.o, w.rx, w.ry, w.rz),
+        })
     }
 }
 
@@ -854,19 +797,19 @@ impl Stack {
 /// dominant direction axis, and the shear that maps the direction to +z.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct WoopRay {
-    o: Vec3,
+    pub(crate) o: Vec3,
     /// Rows of the shear-and-permute transform: for a vertex v relative to the origin,
     /// (v . rx, v . ry) are the paper's (x, y) = (v[kx] - Sx v[kz], v[ky] - Sy v[kz]) and
     /// v . rz its z = Sz v[kz]. Each row has one or two non-zero entries, so the dot products
     /// round exactly as the paper's indexed expressions do (the extra terms are exact
     /// zeros); written this way the test needs no per-vertex indexing.
-    rx: Vec3,
-    ry: Vec3,
-    rz: Vec3,
+    pub(crate) rx: Vec3,
+    pub(crate) ry: Vec3,
+    pub(crate) rz: Vec3,
 }
 
 impl WoopRay {
-    #[inline]
+    #[inline(always)]
     pub(crate) fn new(o: Vec3, d: Vec3) -> Option<WoopRay> {
         let a = d.abs().to_array();
         let kz = if a[0] > a[1] {
@@ -884,24 +827,35 @@ impl WoopRay {
         if !(dd[kz] != 0.0) || !d.is_finite() || !o.is_finite() {
             return None;
         }
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
+        // kx, ky follow kz cyclically (a table: `% 3` on a run-time value is two integer
+        // divisions, a measurable share of a small scene's ray cost).
+        let (mut kx, mut ky) = [(1, 2), (2, 0), (0, 1)][kz];
         // Keep the winding: swap x and y if the dominant component is negative.
         if dd[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
         let (sx, sy, sz) = (dd[kx] / dd[kz], dd[ky] / dd[kz], 1.0 / dd[kz]);
-        let unit = |k: usize| Vec3::from_array(std::array::from_fn(|i| (i == k) as u8 as f32));
+        // Rows with one or two non-zero entries: unit(kx) - unit(kz) sx, unit(ky) -
+        // unit(kz) sy, unit(kz) sz (the other entries are exact zeros).
+        let (mut rx, mut ry, mut rz) = ([0.0f32; 3], [0.0f32; 3], [0.0f32; 3]);
+        rx[kx] = 1.0;
+        rx[kz] = -sx;
+        ry[ky] = 1.0;
+        ry[kz] = -sy;
+        rz[kz] = sz;
         Some(WoopRay {
             o,
-            rx: unit(kx) - unit(kz) * sx,
-            ry: unit(ky) - unit(kz) * sy,
-            rz: unit(kz) * sz,
+            rx: Vec3::from_array(rx),
+            ry: Vec3::from_array(ry),
+            rz: Vec3::from_array(rz),
         })
     }
 
     /// Watertight ray-triangle test (Woop, Benthin, Wald 2013, Fig. 4 and section 4).
     /// Returns (t, b1, b2) with t in (0, tmax).
+    /// The scalar form is what the tests check the 4-lane test
+    /// ([`crate::bvh::wide::WoopRay4`]) against, bit for bit; rays use the 4-lane one.
+    #[cfg_attr(not(test), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn triangle(&self, tri: &[Vec3; 3], tmax: f32) -> Option<(f32, f32, f32)> {
         let a = tri[0] - self.o;
@@ -978,8 +932,13 @@ fn analytic_hit(shape: &Shape, o: Vec3, d: Vec3, tmax: f32) -> Option<f32> {
             }
             None
         }
-        Shape::Quad { corner, eu, ev } => {
-            let n = eu.cross(ev);
+        Shape::Quad {
+            corner,
+            eu,
+            ev,
+            n,
+            nn,
+        } => {
             let denom = d.dot(n);
             if denom == 0.0 {
                 return None;
@@ -989,7 +948,6 @@ fn analytic_hit(shape: &Shape, o: Vec3, d: Vec3, tmax: f32) -> Option<f32> {
                 return None;
             }
             let rel = o + d * t - corner;
-            let nn = n.length_squared();
             let s = rel.cross(ev).dot(n) / nn;
             let r = eu.cross(rel).dot(n) / nn;
             ((0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&r)).then_some(t)
@@ -1023,7 +981,7 @@ fn analytic_surface(shape: &Shape, p: Vec3) -> (Vec3, Vec3) {
             // Reproject onto the sphere: removes the error that grows with t (pbrt 3.9.4).
             (center + n * radius, n)
         }
-        Shape::Quad { eu, ev, .. } => (p, eu.cross(ev).normalize_or_zero()),
+        Shape::Quad { n, .. } => (p, n.normalize_or_zero()),
         Shape::Disc { normal, .. } => (p, normal),
         Shape::Mesh { .. } => (p, Vec3::Z),
     }
@@ -1031,3 +989,283 @@ fn analytic_surface(shape: &Shape, p: Vec3) -> (Vec3, Vec3) {
 
 /// gamma is used by the box test; re-exported so tests can reason about the bound.
 pub const BOX_GROW: f32 = 1.0 + 2.0 * gamma(3);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{Mat4, Quat};
+    use lustre_core::camera::Camera;
+    use lustre_core::light::AreaLight;
+    use lustre_core::mesh::{Object, TriangleMesh};
+    use lustre_core::sampling::{uniform_sphere, Rng};
+    use lustre_core::scene::RenderSettings;
+    use lustre_core::shading::Convention;
+    use lustre_core::spectrum::Rgb;
+
+    /// An n x n height field with shared vertices: every interior edge belongs to two
+    /// triangles and every interior vertex to six, the cases where a non-watertight test leaks.
+    fn height_field(n: u32, rng: &mut Rng) -> TriangleMesh {
+        let mut positions = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let h = 0.3 * rng.uniform();
+                positions.push(Vec3::new(i as f32 / n as f32, h, j as f32 / n as f32) * 2.0 - 1.0);
+            }
+        }
+        let row = n + 1;
+        let mut indices = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let a = j * row + i;
+                indices.push([a, a + row, a + 1]);
+                indices.push([a + 1, a + row, a + row + 1]);
+            }
+        }
+        TriangleMesh {
+            positions,
+            normals: Vec::new(),
+            tangents: None,
+            uvs: None,
+            indices,
+        }
+    }
+
+    /// Random triangles of random sizes (some needle-thin) in the cube [-1, 1]^3.
+    fn soup(n: u32, rng: &mut Rng) -> TriangleMesh {
+        let mut positions = Vec::new();
+        let mut indices = Vec::new();
+        for k in 0..n {
+            let c = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0;
+            let s = 0.02 + 0.3 * rng.uniform();
+            for _ in 0..3 {
+                positions.push(c + uniform_sphere(rng.uniform2()) * s);
+            }
+            indices.push([3 * k, 3 * k + 1, 3 * k + 2]);
+        }
+        TriangleMesh {
+            positions,
+            normals: Vec::new(),
+            tangents: None,
+            uvs: None,
+            indices,
+        }
+    }
+
+    fn scene(objects: Vec<Object>, area_lights: Vec<AreaLight>) -> Scene {
+        Scene {
+            camera: Camera {
+                eye: Vec3::new(0.0, 0.0, 5.0),
+                look_at: Vec3::ZERO,
+                up: Vec3::Y,
+                fov_y: 0.8,
+                width: 8,
+                height: 8,
+                near: 0.01,
+                far: 100.0,
+            },
+            objects,
+            materials: Vec::new(),
+            lights: Vec::new(),
+            area_lights,
+            background: Rgb::BLACK,
+            ambient: Rgb::BLACK,
+            convention: Convention::Radiometric,
+            settings: RenderSettings::default(),
+        }
+    }
+
+    fn object(mesh: Arc<TriangleMesh>, transform: Mat4) -> Object {
+        Object {
+            name: "o".into(),
+            mesh,
+            transform,
+            material: 0,
+        }
+    }
+
+    /// The closest hit by testing every triangle of every instance with the scalar
+    /// watertight test (and the analytic shapes), no tree: (t, instance, slot).
+    fn brute_force(accel: &Accel, ray: &Ray) -> Option<(f32, u32, u32)> {
+        let mut best: Option<(f32, u32, u32)> = None;
+        for (i, inst) in accel.instances.iter().enumerate() {
+            let found = match inst.shape {
+                Shape::Mesh { blas } => {
+                    let (o, d) = match inst.to_obj {
+                        None => (ray.o, ray.d),
+                        Some(m) => (m.transform_point3(ray.o), m.transform_vector3(ray.d)),
+                    };
+                    let Some(wr) = WoopRay::new(o, d) else {
+                        continue;
+                    };
+                    let mut b: Option<(f32, u32)> = None;
+                    for (s, tri) in accel.blas[blas as usize].tris.iter().enumerate() {
+                        if let Some((t, _, _)) = wr.triangle(tri, ray.tmax) {
+                            if b.is_none_or(|(bt, _)| t < bt) {
+                                b = Some((t, s as u32));
+                            }
+                        }
+                    }
+                    b
+                }
+                _ => analytic_hit(&inst.shape, ray.o, ray.d, ray.tmax).map(|t| (t, 0)),
+            };
+            if let Some((t, s)) = found {
+                if best.is_none_or(|(bt, _, _)| t < bt) {
+                    best = Some((t, i as u32, s));
+                }
+            }
+        }
+        best
+    }
+
+    /// Scenes: flattened meshes (a height field and a soup, one object each), the same
+    /// meshes instanced (shared by three objects each, rotated, scaled, one mirrored),
+    /// and both with a quad and a sphere light.
+    fn scenes(rng: &mut Rng) -> Vec<(&'static str, Scene, Arc<TriangleMesh>)> {
+        let field = Arc::new(height_field(12, rng));
+        let soup = Arc::new(soup(300, rng));
+        let lights = vec![
+            AreaLight {
+                name: "q".into(),
+                shape: AreaShape::Quad {
+                    corner: Vec3::new(-0.5, 0.9, -0.5),
+                    edge_u: Vec3::X,
+                    edge_v: Vec3::Z,
+                },
+                color: Rgb::WHITE.into(),
+                radiance: 1.0,
+                two_sided: false,
+            },
+            AreaLight {
+                name: "s".into(),
+                shape: AreaShape::Sphere {
+                    center: Vec3::new(0.3, -0.6, 0.2),
+                    radius: 0.2,
+                },
+                color: Rgb::WHITE.into(),
+                radiance: 1.0,
+                two_sided: false,
+            },
+        ];
+        let flat = scene(
+            vec![
+                object(field.clone(), Mat4::IDENTITY),
+                object(soup.clone(), Mat4::IDENTITY),
+            ],
+            lights.clone(),
+        );
+        let xfs = [
+            Mat4::from_scale_rotation_translation(
+                Vec3::splat(0.7),
+                Quat::from_rotation_y(0.4),
+                Vec3::new(0.2, 0.1, 0.0),
+            ),
+            Mat4::from_scale_rotation_translation(
+                Vec3::new(1.0, 0.5, 1.2),
+                Quat::from_rotation_x(1.1),
+                Vec3::new(-0.3, 0.0, 0.4),
+            ),
+            Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)), // mirrored
+        ];
+        let mut objs = Vec::new();
+        for m in [&field, &soup] {
+            for xf in xfs {
+                objs.push(object(m.clone(), xf));
+            }
+        }
+        let instanced = scene(objs, lights);
+        vec![
+            ("flattened", flat, field.clone()),
+            ("instanced", instanced, field),
+        ]
+    }
+
+    /// Rays from random points outside and inside the scene in random directions, and rays
+    /// aimed exactly at the height field's vertices and edge midpoints (world space for the
+    /// flattened copy): (ray, aimed at an edge or vertex).
+    fn rays(rng: &mut Rng, field: &TriangleMesh) -> Vec<(Ray, bool)> {
+        let mut out = Vec::new();
+        for _ in 0..4000 {
+            let o = uniform_sphere(rng.uniform2()) * (0.5 + 3.0 * rng.uniform());
+            let d = uniform_sphere(rng.uniform2());
+            out.push((Ray::new(o, d, f32::INFINITY), false));
+        }
+        for t in &field.indices {
+            for k in 0..3 {
+                let a = field.positions[t[k] as usize];
+                let b = field.positions[t[(k + 1) % 3] as usize];
+                for target in [a, 0.5 * (a + b)] {
+                    let o = Vec3::new(0.0, 3.0, 0.0) + uniform_sphere(rng.uniform2()) * 0.5;
+                    out.push((Ray::new(o, target - o, f32::INFINITY), true));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn wide_tree_closest_hit_equals_brute_force() {
+        let mut rng = Rng::new(11, 0);
+        for (name, scene, field) in scenes(&mut rng) {
+            let accel = Accel::new(&scene);
+            let (mut hits, mut exact) = (0, 0);
+            for (ray, on_edge) in rays(&mut rng, &field) {
+                let got = accel.intersect(&ray);
+                let want = brute_force(&accel, &ray);
+                assert_eq!(got.is_some(), want.is_some(), "{name}: {ray:?}");
+                let (Some(h), Some((t, inst, slot))) = (got, want) else {
+                    continue;
+                };
+                hits += 1;
+                if h.t == t {
+                    exact += 1;
+                } else {
+                    // Only where two triangles meet can the nearest t be reached by two
+                    // neighbours whose rounded t differ by an ulp or so.
+                    assert!(on_edge, "{name}: {ray:?}: {h:?} vs {t} {inst} {slot}");
+                    assert!((h.t - t).abs() <= 1e-6 * t, "{name}: {ray:?}: {h:?} vs {t}");
+                }
+                // The reported triangle really is hit there, with those barycentrics.
+                let inst = &accel.instances[h.inst as usize];
+                if let Shape::Mesh { blas } = inst.shape {
+                    let (o, d) = match inst.to_obj {
+                        None => (ray.o, ray.d),
+                        Some(m) => (m.transform_point3(ray.o), m.transform_vector3(ray.d)),
+                    };
+                    let tri = &accel.blas[blas as usize].tris[h.slot as usize];
+                    let scalar = WoopRay::new(o, d).unwrap().triangle(tri, ray.tmax);
+                    assert_eq!(scalar, Some((h.t, h.b1, h.b2)), "{name}: {ray:?}");
+                }
+            }
+            assert!(hits > 2000, "{name}: only {hits} hits");
+            assert!(exact * 100 > hits * 99, "{name}: {exact} of {hits} exact");
+        }
+    }
+
+    #[test]
+    fn any_hit_agrees_with_closest_hit() {
+        let mut rng = Rng::new(12, 0);
+        for (name, scene, field) in scenes(&mut rng) {
+            let accel = Accel::new(&scene);
+            let (mut blocked, mut clear) = (0, 0);
+            for (ray, _) in rays(&mut rng, &field) {
+                // Segments ending before, at about, and beyond the closest hit.
+                let t = accel.intersect(&ray).map_or(10.0, |h| h.t);
+                for f in [0.5, 0.999, 1.001, 2.0] {
+                    let seg = Ray::new(ray.o, ray.d, t * f);
+                    let any = accel.occluded(&seg);
+                    assert_eq!(any, accel.intersect(&seg).is_some(), "{name}: {seg:?}");
+                    if any {
+                        blocked += 1;
+                    } else {
+                        clear += 1;
+                    }
+                }
+            }
+            assert!(
+                blocked > 1000 && clear > 1000,
+                "{name}: {blocked} / {clear}"
+            );
+        }
+    }
+}

@@ -6,6 +6,8 @@
 //! above [`PAR_THRESHOLD`] primitives) and deterministic: the partition of each node depends
 //! only on the primitives, so the tree is the same bytes for any thread count.
 
+pub mod wide;
+
 use glam::{Vec3, Vec3A};
 
 /// Binned SAH with this many bins per axis (Wald 2007 found 8-32 as good as a full sweep).

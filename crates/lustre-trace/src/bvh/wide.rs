@@ -1,0 +1,697 @@
+//! The 4-wide BVH that rays traverse: the binary SAH tree of [`super::build`] collapsed into
+//! nodes of four children whose boxes are stored structure-of-arrays, so one node visit tests
+//! all four boxes with 4-lane SIMD, and leaves of triangle packets that are tested four at a
+//! time.
+//!
+//! * **Collapse.** Each 4-wide node takes a binary node's two children and keeps replacing the
+//!   interior child of largest surface area by its two children until it has four (Wald,
+//!   Benthin and Boulos, *Getting Rid of Packets*, RT 2008, section 3.1; Dammertz, Hanika and
+//!   Keller, *Shallow Bounding Volume Hierarchies*, HPG 2008). The binary tree's leaves become
+//!   the wide tree's leaves, so the partition (and its SAH quality) is the binary builder's.
+//! * **Box test.** The slab test of Williams et al. (*An Efficient and Robust Ray-Box
+//!   Intersection Algorithm*, JGT 2005): the near and far planes of each axis are chosen once
+//!   per ray from the sign of the inverse direction, so an unused child slot (min = +inf,
+//!   max = -inf) can never be hit, and the far distance is enlarged by 1 + 2 gamma(3)
+//!   (pbrt-v3 section 3.9.2) as in the binary test, so no box the watertight triangle test
+//!   would hit is culled.
+//! * **Traversal.** Ordered: hit children go on a small fixed stack sorted by entry distance,
+//!   the nearest is visited next, and popped entries farther than the closest hit so far are
+//!   skipped. Any-hit queries (shadow rays) stop at the first hit.
+//! * **Triangle packets.** [`TriPack`] holds four triangles' vertices SoA; [`WoopRay4`] runs
+//!   the watertight test of Woop, Benthin and Wald (JCGT 2013) on all four lanes. Every lane
+//!   performs exactly the floating-point operations of the scalar test
+//!   (`accel::WoopRay::triangle`) in the same order, so the results are bit-identical to it
+//!   (tested), including the double-precision recomputation of an edge function that is
+//!   exactly zero.
+//!
+//! The lanes are `glam::Vec4` (SSE2 on x86-64, NEON on aarch64, scalar elsewhere): no
+//! `target-cpu` flag is needed for the vector code, and no extra dependency.
+
+use super::{gamma, Node};
+use glam::{BVec4A, Vec3, Vec4};
+use std::mem::MaybeUninit;
+
+/// Marks a child reference as a leaf (the low bits are then the first item).
+const LEAF_BIT: u32 = 1 << 31;
+/// An unused child slot.
+const EMPTY: u32 = u32::MAX;
+
+/// A node of the wide tree: the boxes of up to four children, structure of arrays.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+pub struct Node4 {
+    /// min x, min y, min z, max x, max y, max z; lane k is child k. Unused slots have
+    /// min = +inf and max = -inf, which the ordered slab test never hits.
+    pub bounds: [Vec4; 6],
+    /// Interior: node index. Leaf: `LEAF_BIT | first item`. Unused: `u32::MAX`.
+    pub child: [u32; 4],
+    /// Leaf: number of items (>= 1). Interior and unused: 0.
+    pub count: [u32; 4],
+}
+
+impl Node4 {
+    const UNUSED: Node4 = Node4 {
+        bounds: [
+            Vec4::INFINITY,
+            Vec4::INFINITY,
+            Vec4::INFINITY,
+            Vec4::NEG_INFINITY,
+            Vec4::NEG_INFINITY,
+            Vec4::NEG_INFINITY,
+        ],
+        child: [EMPTY; 4],
+        count: [0; 4],
+    };
+
+    fn set_box(&mut self, slot: usize, n: &Node) {
+        for axis in 0..3 {
+            self.bounds[axis][slot] = n.min[axis];
+            self.bounds[3 + axis][slot] = n.max[axis];
+        }
+    }
+
+    /// Child `slot`'s box, if the slot is used.
+    pub fn child_box(&self, slot: usize) -> Option<(Vec3, Vec3)> {
+        (self.child[slot] != EMPTY).then(|| {
+            let b = &self.bounds;
+            (
+                Vec3::new(b[0][slot], b[1][slot], b[2][slot]),
+                Vec3::new(b[3][slot], b[4][slot], b[5][slot]),
+            )
+        })
+    }
+
+    /// What child `slot` is.
+    pub fn kind(&self, slot: usize) -> Child {
+        match self.child[slot] {
+            EMPTY => Child::Unused,
+            c if c & LEAF_BIT != 0 => Child::Leaf {
+                first: c & !LEAF_BIT,
+                count: self.count[slot],
+            },
+            c => Child::Node(c),
+        }
+    }
+}
+
+/// A decoded child reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Child {
+    Unused,
+    Node(u32),
+    Leaf { first: u32, count: u32 },
+}
+
+/// Collapse a binary tree (depth-first nodes as [`super::build`] makes them) into a wide one.
+/// `leaf(first, count)` turns a binary leaf's primitive range (into the tree's `order`) into
+/// the wide leaf's item range (identity for instances; packet indices for triangles).
+/// The root is node 0; an empty binary tree gives an empty wide tree.
+pub fn collapse(bin: &[Node], mut leaf: impl FnMut(u32, u32) -> (u32, u32)) -> Vec<Node4> {
+    let mut out = Vec::with_capacity(bin.len() / 3 + 1);
+    if !bin.is_empty() {
+        collapse_node(bin, 0, &mut out, &mut leaf);
+    }
+    out
+}
+
+fn half_area(n: &Node) -> f32 {
+    let d = Vec3::from_array(n.max) - Vec3::from_array(n.min);
+    let d = d.max(Vec3::ZERO);
+    d.x * d.y + d.y * d.z + d.z * d.x
+}
+
+fn collapse_node(
+    bin: &[Node],
+    i: usize,
+    out: &mut Vec<Node4>,
+    leaf: &mut impl FnMut(u32, u32) -> (u32, u32),
+) -> u32 {
+    // The four (or fewer) binary subtrees this wide node points to.
+    let mut kids = [0usize; 4];
+    let mut n_kids;
+    if bin[i].is_leaf() {
+        kids[0] = i;
+        n_kids = 1;
+    } else {
+        kids[0] = i + 1;
+        kids[1] = bin[i].a as usize;
+        n_kids = 2;
+        while n_kids < 4 {
+            // Open the interior child of largest area (ties: the first, deterministic).
+            let mut best: Option<(usize, f32)> = None;
+            for (k, &c) in kids[..n_kids].iter().enumerate() {
+                if !bin[c].is_leaf() {
+                    let a = half_area(&bin[c]);
+                    if best.is_none_or(|(_, ba)| a > ba) {
+                        best = Some((k, a));
+                    }
+                }
+            }
+            let Some((k, _)) = best else { break };
+            let c = kids[k];
+            kids[k] = c + 1;
+            kids[n_kids] = bin[c].a as usize;
+            n_kids += 1;
+        }
+    }
+    let me = out.len();
+    out.push(Node4::UNUSED);
+    for (slot, &c) in kids[..n_kids].iter().enumerate() {
+        let n = bin[c];
+        let (child, count) = if n.is_leaf() {
+            let (first, count) = leaf(n.a, n.count);
+            debug_assert!(first & LEAF_BIT == 0);
+            (LEAF_BIT | first, count)
+        } else {
+            (collapse_node(bin, c, out, leaf), 0)
+        };
+        let node = &mut out[me];
+        node.set_box(slot, &n);
+        node.child[slot] = child;
+        node.count[slot] = count;
+    }
+    me as u32
+}
+
+/// Per-ray constants of the 4-wide slab test.
+#[derive(Clone, Copy, Debug)]
+pub struct RayBox4 {
+    o: [Vec4; 3],
+    inv_d: [Vec4; 3],
+    /// Index into `Node4::bounds` of each axis's near plane (min if the inverse direction is
+    /// positive, max otherwise); the far plane is the other one.
+    near: [usize; 3],
+    far: [usize; 3],
+}
+
+impl RayBox4 {
+    /// From the same finite inverse direction as the binary test (`±f32::MAX` for a zero
+    /// component, so no lane ever computes 0 * inf).
+    #[inline]
+    pub fn new(o: Vec3, d: Vec3) -> RayBox4 {
+        let inv = d.recip();
+        let fix = |v: f32| {
+            if v.is_finite() {
+                v
+            } else {
+                f32::MAX.copysign(v)
+            }
+        };
+        let inv = [fix(inv.x), fix(inv.y), fix(inv.z)];
+        // The sign of the inverse (not of d): d = -0 gives -MAX, whose near plane is max.
+        let near: [usize; 3] = std::array::from_fn(|a| if inv[a] >= 0.0 { a } else { a + 3 });
+        RayBox4 {
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            inv_d: inv.map(Vec4::splat),
+            near,
+            far: near.map(|k| if k < 3 { k + 3 } else { k - 3 }),
+        }
+    }
+
+    /// Entry distances of the four children and the mask (bit k: child k) of those the ray
+    /// meets within (0, tmax).
+    #[inline(always)]
+    pub fn hit(&self, n: &Node4, tmax: f32) -> (u32, Vec4) {
+        const GROW: f32 = 1.0 + 2.0 * gamma(3);
+        let b = &n.bounds;
+        let tx0 = (b[self.near[0]] - self.o[0]) * self.inv_d[0];
+        let ty0 = (b[self.near[1]] - self.o[1]) * self.inv_d[1];
+        let tz0 = (b[self.near[2]] - self.o[2]) * self.inv_d[2];
+        let tx1 = (b[self.far[0]] - self.o[0]) * self.inv_d[0];
+        let ty1 = (b[self.far[1]] - self.o[1]) * self.inv_d[1];
+        let tz1 = (b[self.far[2]] - self.o[2]) * self.inv_d[2];
+        let tnear = tx0.max(ty0).max(tz0).max(Vec4::ZERO);
+        let tfar = tx1.min(ty1).min(tz1).min(Vec4::splat(tmax)) * GROW;
+        (tnear.cmple(tfar).bitmask(), tnear)
+    }
+}
+
+/// One stack entry: a child reference, its leaf count and its entry distance.
+#[derive(Clone, Copy)]
+struct Entry {
+    child: u32,
+    count: u32,
+    t: f32,
+}
+
+/// Fixed traversal stack on the machine stack (uninitialised: zeroing it per ray costs more
+/// than a small scene's whole traversal), spilling to the heap only for degenerate trees
+/// deeper than 64 / 3 levels.
+struct Stack {
+    fixed: [MaybeUninit<Entry>; 64],
+    len: usize,
+    spill: Vec<Entry>,
+}
+
+impl Stack {
+    #[inline(always)]
+    fn new() -> Stack {
+        Stack {
+            fixed: [const { MaybeUninit::uninit() }; 64],
+            len: 0,
+            spill: Vec::new(),
+        }
+    }
+    #[inline(always)]
+    fn push(&mut self, e: Entry) {
+        if self.len < self.fixed.len() {
+            self.fixed[self.len] = MaybeUninit::new(e);
+            self.len += 1;
+        } else {
+            self.spill.push(e);
+        }
+    }
+    #[inline(always)]
+    fn pop(&mut self) -> Option<Entry> {
+        if !self.spill.is_empty() {
+            return self.spill.pop();
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: entries below `len` were written by `push`.
+        Some(unsafe { self.fixed[self.len].assume_init() })
+    }
+}
+
+/// Visit the leaves the ray may hit, nearest box first. `leaf(first, count, tmax)` may
+/// shrink `tmax` (closest hit) or return true to stop (any hit); subtrees entered beyond
+/// `tmax` are skipped. With `ordered` false (any-hit queries) children are not sorted.
+#[inline(always)]
+pub fn traverse(
+    nodes: &[Node4],
+    ray: &RayBox4,
+    tmax: &mut f32,
+    ordered: bool,
+    mut leaf: impl FnMut(u32, u32, &mut f32) -> bool,
+) {
+    if nodes.is_empty() {
+        return;
+    }
+    let mut stack = Stack::new();
+    let mut cur = Entry {
+        child: 0,
+        count: 0,
+        t: 0.0,
+    };
+    loop {
+        if cur.child & LEAF_BIT != 0 {
+            if leaf(cur.child & !LEAF_BIT, cur.count, tmax) {
+                return;
+            }
+        } else {
+            let n = &nodes[cur.child as usize];
+            let (mut mask, tnear) = ray.hit(n, *tmax);
+            if mask != 0 {
+                let t = tnear.to_array();
+                // Gather the hit children; sort them far to near (at most four: insertion).
+                let mut hits = [MaybeUninit::<Entry>::uninit(); 4];
+                let mut k = 0;
+                while mask != 0 {
+                    let slot = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let e = Entry {
+                        child: n.child[slot],
+                        count: n.count[slot],
+                        t: t[slot],
+                    };
+                    let mut j = k;
+                    if ordered {
+                        // SAFETY: 0..k are written.
+                        while j > 0 && unsafe { hits[j - 1].assume_init() }.t < e.t {
+                            hits[j] = hits[j - 1];
+                            j -= 1;
+                        }
+                    }
+                    hits[j] = MaybeUninit::new(e);
+                    k += 1;
+                }
+                for h in &hits[..k - 1] {
+                    // SAFETY: 0..k are written.
+                    stack.push(unsafe { h.assume_init() });
+                }
+                // SAFETY: k >= 1 because the mask was not empty.
+                cur = unsafe { hits[k - 1].assume_init() };
+                continue;
+            }
+        }
+        // Pop the next entry that is still nearer than the closest hit so far.
+        loop {
+            match stack.pop() {
+                None => return,
+                Some(e) => {
+                    if e.t <= *tmax {
+                        cur = e;
+                        break;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Four triangles, structure of arrays: `v[vertex][axis]`, lane k is triangle k. Unused
+/// lanes have NaN vertices, which every comparison of the test rejects.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+pub struct TriPack {
+    pub v: [[Vec4; 3]; 3],
+    /// The caller's index of each lane's triangle (`u32::MAX` for unused lanes).
+    pub id: [u32; 4],
+}
+
+impl TriPack {
+    /// Pack up to four triangles (more are an error of the caller: only the first four are
+    /// taken).
+    pub fn new(tris: &[([Vec3; 3], u32)]) -> TriPack {
+        let mut p = TriPack {
+            v: [[Vec4::NAN; 3]; 3],
+            id: [u32::MAX; 4],
+        };
+        for (lane, (t, id)) in tris.iter().take(4).enumerate() {
+            for (vertex, v) in t.iter().enumerate() {
+                for axis in 0..3 {
+                    p.v[vertex][axis][lane] = v[axis];
+                }
+            }
+            p.id[lane] = *id;
+        }
+        p
+    }
+}
+
+/// The watertight test's per-ray constants, splatted to four lanes: the origin and the three
+/// rows of the shear-and-permute transform (see `accel::WoopRay`).
+#[derive(Clone, Copy, Debug)]
+pub struct WoopRay4 {
+    o: [Vec4; 3],
+    rx: [Vec4; 3],
+    ry: [Vec4; 3],
+    rz: [Vec4; 3],
+}
+
+/// A hit inside a packet: lane, distance and the barycentrics of the second and third vertex.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PackHit {
+    pub lane: usize,
+    pub t: f32,
+    pub b1: f32,
+    pub b2: f32,
+}
+
+impl WoopRay4 {
+    pub fn new(o: Vec3, rx: Vec3, ry: Vec3, rz: Vec3) -> WoopRay4 {
+        let s = |v: Vec3| [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)];
+        WoopRay4 {
+            o: s(o),
+            rx: s(rx),
+            ry: s(ry),
+            rz: s(rz),
+        }
+    }
+
+    /// Edge functions, the unnormalised t (u az + v bz + w cz), and the determinant u+v+w
+    /// of the four lanes; the mask of lanes that may hit in (0, tmax).
+    #[inline(always)]
+    fn lanes(&self, p: &TriPack, tmax: f32) -> (BVec4A, [Vec4; 3], Vec4, Vec4) {
+        // v . r as glam's Vec3::dot evaluates it: (x rx + y ry) + z rz.
+        #[inline(always)]
+        fn dot(v: &[Vec4; 3], r: &[Vec4; 3]) -> Vec4 {
+            v[0] * r[0] + v[1] * r[1] + v[2] * r[2]
+        }
+        let rel = |k: usize| {
+            [
+                p.v[k][0] - self.o[0],
+                p.v[k][1] - self.o[1],
+                p.v[k][2] - self.o[2],
+            ]
+        };
+        let (a, b, c) = (rel(0), rel(1), rel(2));
+        let (ax, ay) = (dot(&a, &self.rx), dot(&a, &self.ry));
+        let (bx, by) = (dot(&b, &self.rx), dot(&b, &self.ry));
+        let (cx, cy) = (dot(&c, &self.rx), dot(&c, &self.ry));
+        let mut u = cx * by - cy * bx;
+        let mut v = ax * cy - ay * cx;
+        let mut w = bx * ay - by * ax;
+        let zero = Vec4::ZERO;
+        let any_zero = u.cmpeq(zero) | v.cmpeq(zero) | w.cmpeq(zero);
+        if any_zero.any() {
+            // Rare (a ray through an edge or vertex): redo those lanes in double precision,
+            // where the products of f32 values are exact (section 4 of the paper).
+            let m = any_zero.bitmask();
+            let (mut ua, mut va, mut wa) = (u.to_array(), v.to_array(), w.to_array());
+            let l = |x: Vec4, k: usize| x[k] as f64;
+            for k in 0..4 {
+                if m & (1 << k) != 0 {
+                    let (ax, ay, bx, by, cx, cy) =
+                        (l(ax, k), l(ay, k), l(bx, k), l(by, k), l(cx, k), l(cy, k));
+                    ua[k] = (cx * by - cy * bx) as f32;
+                    va[k] = (ax * cy - ay * cx) as f32;
+                    wa[k] = (bx * ay - by * ax) as f32;
+                }
+            }
+            (u, v, w) = (Vec4::from(ua), Vec4::from(va), Vec4::from(wa));
+        }
+        let neg = u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero);
+        let pos = u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero);
+        let det = u + v + w;
+        let t = u * dot(&a, &self.rz) + v * dot(&b, &self.rz) + w * dot(&c, &self.rz);
+        let tmax_det = Vec4::splat(tmax) * det;
+        // det > 0: 0 < t <= tmax det; det < 0: tmax det <= t < 0 (the scalar test's rejections).
+        let front = det.cmpgt(zero) & t.cmpgt(zero) & t.cmple(tmax_det);
+        let back = det.cmplt(zero) & t.cmplt(zero) & t.cmpge(tmax_det);
+        let ok = !(neg & pos) & det.is_finite_mask() & (front | back);
+        (ok, [u, v, w], t, det)
+    }
+
+    /// The nearest hit among the packet's four triangles in (0, tmax); ties go to the lowest
+    /// lane (as the scalar loop over the same triangles would choose).
+    #[inline(always)]
+    pub fn closest(&self, p: &TriPack, tmax: f32) -> Option<PackHit> {
+        let (ok, [_, v, w], t, det) = self.lanes(p, tmax);
+        if !ok.any() {
+            return None;
+        }
+        let inv = Vec4::ONE / det;
+        let t = t * inv;
+        let ok = ok & t.cmpgt(Vec4::ZERO) & t.cmplt(Vec4::splat(tmax));
+        let mut m = ok.bitmask();
+        if m == 0 {
+            return None;
+        }
+        let ts = t.to_array();
+        let mut lane = m.trailing_zeros() as usize;
+        m &= m - 1;
+        while m != 0 {
+            let k = m.trailing_zeros() as usize;
+            m &= m - 1;
+            if ts[k] < ts[lane] {
+                lane = k;
+            }
+        }
+        Some(PackHit {
+            lane,
+            t: ts[lane],
+            b1: v[lane] * inv[lane],
+            b2: w[lane] * inv[lane],
+        })
+    }
+
+    /// True if any of the packet's triangles is hit in (0, tmax).
+    #[inline(always)]
+    pub fn any(&self, p: &TriPack, tmax: f32) -> bool {
+        let (ok, _, t, det) = self.lanes(p, tmax);
+        if !ok.any() {
+            return false;
+        }
+        let t = t * (Vec4::ONE / det);
+        (ok & t.cmpgt(Vec4::ZERO) & t.cmplt(Vec4::splat(tmax))).any()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{build, PrimRef};
+    use super::*;
+
+    fn refs(n: u32) -> Vec<PrimRef> {
+        (0..n)
+            .map(|i| {
+                let p = Vec3::new(
+                    (i as f32 * 0.37).sin() * 10.0,
+                    (i as f32 * 0.11).cos() * 10.0,
+                    i as f32 * 0.01,
+                );
+                PrimRef::new(p - 0.05, p + 0.05, i).unwrap()
+            })
+            .collect()
+    }
+
+    /// Every primitive in exactly one leaf, every child box inside its parent's.
+    fn check(nodes: &[Node4], i: usize, order: &[u32], seen: &mut Vec<u32>, lo: Vec3, hi: Vec3) {
+        let n = &nodes[i];
+        let mut used = 0;
+        for slot in 0..4 {
+            let Some((a, b)) = n.child_box(slot) else {
+                assert_eq!(n.kind(slot), Child::Unused);
+                continue;
+            };
+            used += 1;
+            assert!(a.cmpge(lo).all() && b.cmple(hi).all());
+            match n.kind(slot) {
+                Child::Leaf { first, count } => {
+                    seen.extend_from_slice(&order[first as usize..(first + count) as usize])
+                }
+                Child::Node(c) => check(nodes, c as usize, order, seen, a, b),
+                Child::Unused => unreachable!(),
+            }
+        }
+        assert!(used >= 1);
+    }
+
+    #[test]
+    fn collapse_keeps_every_primitive_once_and_boxes_nest() {
+        for n in [1, 2, 3, 5, 17, 100, 10_000] {
+            let bvh = build(refs(n));
+            let wide = collapse(&bvh.nodes, |a, c| (a, c));
+            // A 4-wide tree has about a third as many nodes as the binary one.
+            assert!(wide.len() <= bvh.nodes.len().div_ceil(2).max(1));
+            let mut seen = Vec::new();
+            let inf = Vec3::splat(f32::INFINITY);
+            check(&wide, 0, &bvh.order, &mut seen, -inf, inf);
+            seen.sort();
+            assert_eq!(seen, (0..n).collect::<Vec<_>>());
+            if n >= 100 {
+                // Interior nodes are full (the binary tree has enough interior nodes).
+                let full = wide[0].child.iter().filter(|&&c| c != EMPTY).count();
+                assert_eq!(full, 4);
+            }
+        }
+    }
+
+    #[test]
+    fn unused_slots_are_never_hit() {
+        let node = Node4::UNUSED;
+        for d in [
+            Vec3::X,
+            -Vec3::X,
+            Vec3::new(0.0, -0.0, 1.0),
+            Vec3::new(-0.0, 0.0, -1.0),
+            Vec3::new(1.0, 2.0, -3.0),
+        ] {
+            for o in [Vec3::ZERO, Vec3::splat(1e30), Vec3::splat(-1e30)] {
+                let (mask, _) = RayBox4::new(o, d).hit(&node, f32::INFINITY);
+                assert_eq!(mask, 0, "o {o} d {d}");
+            }
+        }
+    }
+
+    #[test]
+    fn box_test_matches_the_binary_test() {
+        let mut rng = lustre_core::sampling::Rng::new(7, 0);
+        for _ in 0..20_000 {
+            let mut node = Node4::UNUSED;
+            let mut bins = Vec::new();
+            for slot in 0..4 {
+                let c = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 4.0 - 2.0;
+                let h = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.5;
+                // Some boxes flat in one axis, as the boxes of axis-aligned quads are.
+                let h = if slot == 3 {
+                    h * Vec3::new(1.0, 0.0, 1.0)
+                } else {
+                    h
+                };
+                let n = Node {
+                    min: (c - h).to_array(),
+                    a: 0,
+                    max: (c + h).to_array(),
+                    count: 1,
+                };
+                node.set_box(slot, &n);
+                node.child[slot] = 0;
+                bins.push(n);
+            }
+            let o = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 6.0 - 3.0;
+            let mut d = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0;
+            // Zero components too (rays parallel to slabs).
+            if rng.uniform() < 0.3 {
+                d.y = 0.0;
+            }
+            let tmax = if rng.uniform() < 0.5 {
+                f32::INFINITY
+            } else {
+                3.0 * rng.uniform()
+            };
+            let (mask, tnear) = RayBox4::new(o, d).hit(&node, tmax);
+            let rb = super::super::RayBox::new(o, d);
+            for (slot, n) in bins.iter().enumerate() {
+                let scalar = rb.hit(n, tmax);
+                assert_eq!(mask & (1 << slot) != 0, scalar.is_some(), "o {o} d {d}");
+                if let Some(t) = scalar {
+                    assert_eq!(tnear[slot], t);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn packet_test_is_bit_identical_to_the_scalar_test() {
+        use crate::accel::WoopRay;
+        let mut rng = lustre_core::sampling::Rng::new(9, 0);
+        let mut r = || rng.uniform() * 2.0 - 1.0;
+        let mut tested = [0usize; 2];
+        for round in 0..20_000 {
+            // A fan of triangles around a shared vertex and edges, plus random ones, so rays
+            // aimed at the shared vertex or an edge midpoint exercise the zero edge functions
+            // and the double-precision path.
+            let c = Vec3::new(r(), r(), r());
+            let ring: Vec<Vec3> = (0..4).map(|_| c + Vec3::new(r(), r(), r())).collect();
+            let n = 1 + round % 4;
+            let tris: Vec<([Vec3; 3], u32)> = (0..n)
+                .map(|k| {
+                    let t = if k % 2 == 0 {
+                        [c, ring[k], ring[(k + 1) % 4]]
+                    } else {
+                        [
+                            Vec3::new(r(), r(), r()),
+                            Vec3::new(r(), r(), r()),
+                            Vec3::new(r(), r(), r()),
+                        ]
+                    };
+                    (t, k as u32)
+                })
+                .collect();
+            let o = Vec3::new(r(), r(), r()) * 3.0;
+            let target = match round % 3 {
+                0 => c,
+                1 => 0.5 * (c + ring[0]),
+                _ => Vec3::new(r(), r(), r()),
+            };
+            let d = target - o;
+            let tmax = if round % 5 == 0 {
+                0.5 + r()
+            } else {
+                f32::INFINITY
+            };
+            let Some(wr) = WoopRay::new(o, d) else {
+                continue;
+            };
+            let w4 = WoopRay4::new(wr.o, wr.rx, wr.ry, wr.rz);
+            let pack = TriPack::new(&tris);
+            let mut want: Option<PackHit> = None;
+            for (lane, (t, _)) in tris.iter().enumerate() {
+                if let Some((t, b1, b2)) = wr.triangle(t, tmax) {
+                    if want.is_none_or(|w| t < w.t) {
+                        want = Some(PackHit { lane, t, b1, b2 });
+                    }
+                }
+            }
+            let got = w4.closest(&pack, tmax);
+            assert_eq!(got, want, "o {o} d {d} tmax {tmax} tris {tris:?}");
+            assert_eq!(w4.any(&pack, tmax), want.is_some());
+            tested[want.is_some() as usize] += 1;
+        }
+        assert!(tested[0] > 1000 && tested[1] > 1000, "{tested:?}");
+    }
+}
