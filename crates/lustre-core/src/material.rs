@@ -4,6 +4,11 @@
 //! returns the mixture's pdf, so a layered look (a diffuse base plus a glossy coat given as two
 //! lobes) is sampled without bias. The material is itself a [`Brdf`], so every renderer and
 //! every tool treats one model and a mixture the same way.
+//!
+//! A material may also scatter light *beneath* its surface ([`Subsurface`]): plain data that
+//! the core does not interpret. The ray tracer reads it (Jensen et al.'s dipole through
+//! Jensen and Buhler's irradiance point cloud, `lustre-trace/src/subsurface.rs`); the lobes
+//! are then the surface's own reflection on top of the medium.
 
 use crate::brdf::{Brdf, BrdfSample, EvalContext, LobeFlags};
 use crate::math::{Vec2, Vec3};
@@ -22,6 +27,36 @@ pub struct Lobe {
 pub struct Material {
     pub name: String,
     pub lobes: Vec<Lobe>,
+    /// Light transport beneath the surface, if the material has any (`None` for an opaque
+    /// BRDF-only material).
+    pub subsurface: Option<Subsurface>,
+}
+
+/// A homogeneous, highly scattering medium under the surface, described by the reduced
+/// coefficients of Jensen, Marschner, Levoy and Hanrahan (SIGGRAPH 2001), per RGB channel.
+///
+/// Coefficients are in mm^-1 as in the paper's table; `mm_per_unit` says how many
+/// millimetres one scene unit is, so the same marble looks like marble in a scene modelled in
+/// centimetres (10) or metres (1000). The renderer-side settings (`points`,
+/// `max_solid_angle`) control Jensen and Buhler's (2002) hierarchical point cloud.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Subsurface {
+    /// The measured material it came from (`"marble"`, `"skin1"`...) or `"custom"`.
+    pub preset: String,
+    /// Reduced scattering coefficient sigma_s' = sigma_s (1 - g), mm^-1, R G B.
+    pub sigma_s_prime: [f32; 3],
+    /// Absorption coefficient sigma_a, mm^-1, R G B.
+    pub sigma_a: [f32; 3],
+    /// Relative index of refraction of the medium.
+    pub eta: f32,
+    /// Millimetres per scene unit (> 0).
+    pub mm_per_unit: f32,
+    /// Irradiance samples per object; 0 lets the renderer choose from the area and the
+    /// mean free path.
+    pub points: u32,
+    /// Jensen and Buhler's error criterion: a cluster of samples is used whole when its area
+    /// over the squared distance is below this (sr).
+    pub max_solid_angle: f32,
 }
 
 impl Material {
@@ -33,6 +68,7 @@ impl Material {
                 brdf,
                 model: model.to_string(),
             }],
+            subsurface: None,
         }
     }
 

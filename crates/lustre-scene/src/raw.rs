@@ -125,6 +125,22 @@ pub(crate) struct RawRotate {
     pub angle: Spanned<f64>,
 }
 
+/// A material's `subsurface = { ... }` table: Jensen et al.'s dipole beneath the surface
+/// (see `FORMAT.md` and docs/subsurface.md). Fixed fields, so typos are caught here.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSubsurface {
+    pub preset: Option<Spanned<String>>,
+    pub sigma_s_prime: Option<Vec3Raw>,
+    pub sigma_a: Option<Vec3Raw>,
+    pub eta: Option<Spanned<f64>>,
+    pub mm_per_unit: Option<Spanned<f64>>,
+    pub unit: Option<Spanned<String>>,
+    pub points: Option<Spanned<i64>>,
+    pub max_solid_angle: Option<Spanned<f64>>,
+    pub single_scattering: Option<Spanned<bool>>,
+}
+
 /// The `lobes` list of a material: tables of the same free-form kind.
 pub(crate) type SpannedLobes = Spanned<Vec<Spanned<FreeTable>>>;
 
@@ -135,6 +151,8 @@ pub(crate) type SpannedLobes = Spanned<Vec<Spanned<FreeTable>>>;
 pub(crate) struct FreeTable {
     pub entries: Vec<(Spanned<String>, Spanned<toml::Value>)>,
     pub lobes: Option<(Spanned<String>, SpannedLobes)>,
+    /// The key `subsurface` (materials only).
+    pub subsurface: Option<(Spanned<String>, Spanned<RawSubsurface>)>,
 }
 
 impl<'de> Deserialize<'de> for FreeTable {
@@ -151,6 +169,9 @@ impl<'de> Deserialize<'de> for FreeTable {
                     if key.get_ref() == "lobes" {
                         let lobes = map.next_value::<SpannedLobes>()?;
                         table.lobes = Some((key, lobes));
+                    } else if key.get_ref() == "subsurface" {
+                        let sss = map.next_value::<Spanned<RawSubsurface>>()?;
+                        table.subsurface = Some((key, sss));
                     } else {
                         let value = map.next_value::<Spanned<toml::Value>>()?;
                         table.entries.push((key, value));

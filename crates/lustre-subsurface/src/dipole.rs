@@ -393,6 +393,25 @@ impl DipoleMaterial {
         s
     }
 
+    /// The mean of Rd over a disk of radius `a_units` (scene units) about the entry point,
+    /// per scene unit^2: R_d(within a) / (pi a^2), tending to Rd(0) as a -> 0.
+    pub fn mean_rd_within_scene(&self, a_units: f32) -> Spectrum {
+        let a = a_units as f64 * self.mm_per_unit;
+        let k = self.mm_per_unit * self.mm_per_unit;
+        let mut s = Spectrum::ZERO;
+        for l in 0..LANES {
+            let d = &self.lanes[l];
+            // Below a thousandth of the shallow source's depth Rd is flat: Rd(0).
+            let mean = if a > 1e-3 * d.z_r {
+                d.rd_within(a) / (PI * a * a)
+            } else {
+                d.rd(0.0)
+            };
+            s[l] = (mean * k) as f32;
+        }
+        s
+    }
+
     /// Importance-sample the radial profile of one lane: (r in mm, area pdf in mm^-2).
     pub fn sample_radius(&self, u: f32, lane: usize) -> (f32, f32) {
         let (r, p) = self.lanes[lane].sample_radius(u as f64);
@@ -441,6 +460,96 @@ impl DipoleMaterial {
         let sigma_s = d.sigma_s_prime / (1.0 - g);
         let albedo = sigma_s / (sigma_s + d.sigma_a);
         crate::hanrahan_krueger::single_scatter_semi_infinite(wo, wi, albedo, g, d.eta) as f32
+    }
+}
+
+/// The exact profile (every exponential evaluated), for tests and references; renderers use
+/// the tabulated [`crate::render::ProfileTable`].
+impl crate::pointcloud::RadialProfile for DipoleMaterial {
+    fn rd(&self, r: f32) -> Spectrum {
+        self.rd_scene(r)
+    }
+    fn mean_within(&self, a: f32) -> Spectrum {
+        self.mean_rd_within_scene(a)
+    }
+    fn r_max(&self) -> f32 {
+        self.r_max_scene()
+    }
+}
+
+impl DipoleMaterial {
+    /// The dipole a scene material describes ([`lustre_core::material::Subsurface`]).
+    pub fn from_description(
+        d: &lustre_core::material::Subsurface,
+    ) -> Result<DipoleMaterial, DipoleError> {
+        let mut m = DipoleMaterial::rgb(
+            d.sigma_s_prime.map(f64::from),
+            d.sigma_a.map(f64::from),
+            d.eta as f64,
+            d.mm_per_unit as f64,
+        )?;
+        m.name = d.preset.clone();
+        Ok(m)
+    }
+
+    /// The shortest mean free path 1/sigma_t' over the lanes, in scene units: the natural
+    /// spacing of irradiance samples (Jensen and Buhler 2002 ask for samples closer than the
+    /// mean free path so that the sum resolves Rd's peak).
+    pub fn mean_free_path_scene(&self) -> f32 {
+        (self
+            .lanes
+            .iter()
+            .map(|d| d.z_r)
+            .fold(f64::INFINITY, f64::min)
+            / self.mm_per_unit) as f32
+    }
+}
+
+/// The single-scattering term of Jensen et al. 2001 as a BRDF lobe, for a scene material
+/// with a `subsurface` block: the first-order Hanrahan-Krueger term of a semi-infinite
+/// medium with Fresnel refraction in and out ([`DipoleMaterial::single_scatter`]), with the
+/// table's reduced coefficients read as an isotropic medium (g = 0, sigma_s = sigma_s').
+/// It is local (light enters and leaves at one point within a mean free path), so a BRDF
+/// is its exact form at the scale of the dipole; the diffusion term is the renderer's.
+#[derive(Clone, Debug)]
+pub struct SingleScatterLobe {
+    pub material: DipoleMaterial,
+}
+
+impl lustre_core::Brdf for SingleScatterLobe {
+    fn eval(
+        &self,
+        wo: glam::Vec3,
+        wi: glam::Vec3,
+        ctx: &lustre_core::brdf::EvalContext,
+    ) -> Spectrum {
+        if !(wo.z > 0.0 && wi.z > 0.0) {
+            return Spectrum::ZERO;
+        }
+        let ch = [0, 1, 2].map(|c| self.material.single_scatter(wo, wi, 0.0, c) as f64);
+        lanes_from_channels(ch, ctx)
+    }
+
+    fn lobes(&self) -> lustre_core::brdf::LobeFlags {
+        lustre_core::brdf::LobeFlags::DIFFUSE
+    }
+}
+
+/// RGB-channel values as the lanes of a spectrum: as they are in RGB mode, interpolated in
+/// wavelength between the channels' representative wavelengths in spectral mode (the
+/// paper's coefficients are measured per RGB channel).
+pub fn lanes_from_channels(ch: [f64; 3], ctx: &lustre_core::brdf::EvalContext) -> Spectrum {
+    match ctx.mode {
+        lustre_core::spectrum::ColorMode::Rgb => {
+            Spectrum::rgb(ch[0] as f32, ch[1] as f32, ch[2] as f32)
+        }
+        lustre_core::spectrum::ColorMode::Spectral => {
+            let mut s = Spectrum::ZERO;
+            for l in 0..LANES {
+                s[l] = crate::hanrahan_krueger::channel_at(ch, ctx.lambdas.0[l]) as f32;
+            }
+            s
+        }
     }
 }
 
@@ -550,6 +659,34 @@ mod tests {
         assert!(Dipole::new(-1.0, 0.1, 1.3).is_err());
         assert!(Dipole::new(0.0, 0.0, 1.3).is_err());
         assert!(DipoleMaterial::measured("marble", 0.0).is_err());
+    }
+
+    #[test]
+    fn single_scatter_lobe_is_reciprocal_and_bounded() {
+        use lustre_core::brdf::EvalContext;
+        use lustre_core::Brdf;
+        let lobe = SingleScatterLobe {
+            material: DipoleMaterial::measured("marble", 1.0).unwrap(),
+        };
+        let dirs = [
+            glam::Vec3::new(0.0, 0.0, 1.0),
+            glam::Vec3::new(0.6, 0.0, 0.8),
+            glam::Vec3::new(-0.3, 0.4, 0.866).normalize(),
+            glam::Vec3::new(0.95, 0.0, 0.312).normalize(),
+        ];
+        for a in dirs {
+            for b in dirs {
+                let f = lobe.eval(a, b, &EvalContext::RGB);
+                let g = lobe.eval(b, a, &EvalContext::RGB);
+                for l in 0..3 {
+                    assert!(f[l].is_finite() && f[l] >= 0.0);
+                    assert!((f[l] - g[l]).abs() <= 1e-5 * f[l].max(1e-6), "{a} {b}");
+                }
+            }
+        }
+        // Below the horizon there is no reflection.
+        let below = glam::Vec3::new(0.0, 0.6, -0.8);
+        assert!(lobe.eval(dirs[0], below, &EvalContext::RGB).is_black());
     }
 
     #[test]

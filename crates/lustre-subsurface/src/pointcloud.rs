@@ -12,7 +12,90 @@
 //! near field that Jensen and Buhler do not describe.
 
 use lustre_core::math::Vec3;
+use lustre_core::sampling::{mix64, Rng};
 use lustre_core::spectrum::{luminance, Spectrum};
+use rayon::prelude::*;
+
+/// Pass 1's sample placement over a triangle mesh, shared by the standalone renderer and the
+/// ray tracer: about `points` samples spread by area (each triangle gets its share, the
+/// fractional part carried to the next, so the count is exact and deterministic), stratified
+/// on the unit square of each triangle and jittered by a generator seeded with
+/// (`seed`, triangle index). `point_at(triangle, u, v)` (u + v <= 1) returns whatever the
+/// caller needs at that point; each result comes with the area it stands for. The result
+/// is the same, in the same order, on any number of threads.
+/// 1 / phi, the golden ratio's conjugate: the most evenly spreading irrational step.
+const GOLDEN_CONJUGATE: f64 = 0.618_033_988_749_894_9;
+
+pub fn place_samples<T: Send>(
+    areas: &[f32],
+    points: usize,
+    seed: u64,
+    point_at: impl Fn(usize, f32, f32) -> T + Sync,
+) -> Vec<(T, f32)> {
+    let total: f64 = areas
+        .iter()
+        .map(|&a| {
+            if a > 0.0 && a.is_finite() {
+                a as f64
+            } else {
+                0.0
+            }
+        })
+        .sum();
+    if !(total > 0.0) || points == 0 {
+        return Vec::new();
+    }
+    let mut counts = Vec::with_capacity(areas.len());
+    let mut carry = 0.0f64;
+    for &a in areas {
+        let a = if a > 0.0 && a.is_finite() {
+            a as f64
+        } else {
+            0.0
+        };
+        let want = a / total * points as f64 + carry;
+        let k = want.floor();
+        carry = want - k;
+        counts.push(k as usize);
+    }
+    (0..areas.len())
+        .into_par_iter()
+        .flat_map_iter(|t| {
+            let k = counts[t];
+            let mut rng = Rng::new(seed, mix64(t as u64));
+            let area = areas[t] / k.max(1) as f32;
+            // A randomly shifted Kronecker lattice on the unit square: (i + s) / k across,
+            // i / phi + s' up (phi the golden ratio). Unlike a g x g jittered grid it has no
+            // holes when k is not a square (a grid's missing last row, folded, thins a band
+            // along one edge - for a rectangle split in two, along its diagonal).
+            let (su, sv) = (rng.uniform() as f64, rng.uniform() as f64);
+            let point_at = &point_at;
+            (0..k)
+                .map(move |i| {
+                    let mut u = ((i as f64 + su) / k as f64) as f32;
+                    let mut v = (sv + i as f64 * GOLDEN_CONJUGATE).fract() as f32;
+                    // Fold the square onto the triangle u + v <= 1 (area-preserving).
+                    if u + v > 1.0 {
+                        u = 1.0 - u;
+                        v = 1.0 - v;
+                    }
+                    (point_at(t, u, v), area)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// What the octree needs of a radial profile Rd, in scene units.
+pub trait RadialProfile {
+    /// Rd per lane at distance `r` (per unit area).
+    fn rd(&self, r: f32) -> Spectrum;
+    /// The mean of Rd over the disk of radius `a` about the shading point:
+    /// (integral of 2 pi r Rd(r) from 0 to a) / (pi a^2); Rd(0) as a -> 0.
+    fn mean_within(&self, a: f32) -> Spectrum;
+    /// Beyond this distance Rd counts as zero.
+    fn r_max(&self) -> f32;
+}
 
 /// One irradiance sample: position, normal, the surface area it stands for, and the
 /// irradiance transmitted into the surface (already weighted by F_t).
@@ -134,13 +217,14 @@ impl PointCloud {
         me
     }
 
-    /// The integral of profile(|x - x_i|) E_t(x_i) dA_i, with `profile` giving Rd per lane at a
-    /// distance in scene units (per unit area), cut off beyond `r_max`.
-    pub fn integrate(&self, x: Vec3, r_max: f32, profile: &impl Fn(f32) -> Spectrum) -> Spectrum {
+    /// The integral of Rd(|x - x_i|) E_t(x_i) dA_i, with Rd from `profile` (scene units, per
+    /// unit area), cut off beyond its `r_max`.
+    pub fn integrate(&self, x: Vec3, profile: &impl RadialProfile) -> Spectrum {
         let mut sum = Spectrum::ZERO;
         if self.nodes.is_empty() {
             return sum;
         }
+        let r_max = profile.r_max();
         let r_max2 = r_max * r_max;
         let mut stack = [0u32; 256];
         let mut sp = 1usize;
@@ -158,20 +242,20 @@ impl PointCloud {
             }
             if n.leaf {
                 for s in &self.samples[n.start as usize..(n.start + n.count) as usize] {
-                    sum += profile(disk_distance(s, x)) * s.e * s.area;
+                    sum += leaf_kernel(s, x, profile) * s.e * s.area;
                 }
                 continue;
             }
             let d2 = n.centroid.distance_squared(x);
             if dbox2 > 0.0 && n.area < self.max_solid_angle * d2 {
-                sum += profile(d2.sqrt()) * n.power;
+                sum += profile.rd(d2.sqrt()) * n.power;
             } else {
                 let kids = &self.children[n.start as usize..(n.start + n.count) as usize];
                 if sp + kids.len() <= stack.len() {
                     stack[sp..sp + kids.len()].copy_from_slice(kids);
                     sp += kids.len();
                 } else {
-                    sum += profile(d2.sqrt()) * n.power; // stack full: use the node whole
+                    sum += profile.rd(d2.sqrt()) * n.power; // stack full: use the node whole
                 }
             }
         }
@@ -179,23 +263,32 @@ impl PointCloud {
     }
 
     /// The same integral by brute force over every sample (the reference for tests).
-    pub fn integrate_brute(&self, x: Vec3, profile: &impl Fn(f32) -> Spectrum) -> Spectrum {
+    pub fn integrate_brute(&self, x: Vec3, profile: &impl RadialProfile) -> Spectrum {
         let mut sum = Spectrum::ZERO;
         for s in &self.samples {
-            sum += profile(disk_distance(s, x)) * s.e * s.area;
+            sum += leaf_kernel(s, x, profile) * s.e * s.area;
         }
         sum
     }
 }
 
-/// The distance at which a sample's profile is read: each sample stands for a disk of its
-/// area A (radius a = sqrt(A / pi)), and the mean squared distance from x to the points of
-/// a disk centred at distance r is r^2 + a^2 / 2. Reading Rd there instead of at r keeps the
-/// near-field sum from spiking when x falls on a sample (Rd peaks sharply at r = 0), at the
-/// cost of slightly blurring features smaller than the sample spacing.
+/// What one sample contributes per unit E dA at the shading point x. Each sample stands
+/// for a disk of its area A (radius a = sqrt(A / pi)). Beyond a, Rd at the true distance;
+/// within a, the mean of Rd over the disk of radius a about x. The kernel thus integrates to
+/// exactly the profile's R_d over the plane, so a uniform sample density has no bias, while
+/// the sharp peak of Rd at r = 0 (the dipole's real source lies one mean free path down)
+/// cannot make a sample that lands on x dominate the sum. (Reading Rd at the disk's rms
+/// distance instead, as this crate first did, lost 13% of blue R_d for skin at a spacing of
+/// one mean free path.)
 #[inline]
-fn disk_distance(s: &IrradianceSample, x: Vec3) -> f32 {
-    (s.p.distance_squared(x) + s.area * (0.5 * std::f32::consts::FRAC_1_PI)).sqrt()
+fn leaf_kernel(s: &IrradianceSample, x: Vec3, profile: &impl RadialProfile) -> Spectrum {
+    let d2 = s.p.distance_squared(x);
+    let a2 = s.area * std::f32::consts::FRAC_1_PI;
+    if d2 < a2 {
+        profile.mean_within(a2.sqrt())
+    } else {
+        profile.rd(d2.sqrt())
+    }
 }
 
 #[cfg(test)]
@@ -228,10 +321,9 @@ mod tests {
             }
         }
         let pc = PointCloud::new(s, 0.05);
-        let prof = |r: f32| m.rd_scene(r);
         let x = Vec3::new(0.3, 0.0, -0.2);
-        let a = pc.integrate(x, m.r_max_scene(), &prof);
-        let b = pc.integrate_brute(x, &prof);
+        let a = pc.integrate(x, &m);
+        let b = pc.integrate_brute(x, &m);
         let total = m.total_rd();
         for l in 0..3 {
             assert!(

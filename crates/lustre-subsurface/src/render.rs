@@ -14,10 +14,9 @@
 
 use crate::dipole::DipoleMaterial;
 use crate::mesh::{Bvh, TriMesh};
-use crate::pointcloud::{IrradianceSample, PointCloud};
+use crate::pointcloud::{IrradianceSample, PointCloud, RadialProfile};
 use lustre_core::film::Film;
 use lustre_core::math::Vec3;
-use lustre_core::sampling::{mix64, Rng};
 use lustre_core::spectrum::Spectrum;
 use rayon::prelude::*;
 use std::f32::consts::FRAC_1_PI;
@@ -113,40 +112,14 @@ impl Scene {
         let areas: Vec<f32> = (0..self.mesh.tris.len())
             .map(|t| self.mesh.area(t))
             .collect();
-        let total: f64 = areas.iter().map(|&a| a as f64).sum();
-        // Samples per triangle by area, with the fractional part carried (deterministic).
-        let mut counts = Vec::with_capacity(areas.len());
-        let mut carry = 0.0f64;
-        for &a in &areas {
-            let want = a as f64 / total * o.points as f64 + carry;
-            let k = want.floor();
-            carry = want - k;
-            counts.push(k as usize);
-        }
-        let samples: Vec<IrradianceSample> = (0..areas.len())
+        let samples: Vec<IrradianceSample> =
+            crate::pointcloud::place_samples(&areas, o.points, o.seed, |t, u, v| {
+                self.mesh.point(t, u, v)
+            })
             .into_par_iter()
-            .flat_map_iter(|t| {
-                let k = counts[t];
-                let mut rng = Rng::new(o.seed, mix64(t as u64));
-                let area = areas[t] / k.max(1) as f32;
-                let g = (k as f32).sqrt().ceil().max(1.0) as usize;
-                (0..k)
-                    .map(|i| {
-                        // Stratified on the unit square, folded into the triangle.
-                        let (sx, sy) = ((i % g) as f32, ((i / g) % g) as f32);
-                        let (mut u, mut v) = (
-                            (sx + rng.uniform()) / g as f32,
-                            (sy + rng.uniform()) / g as f32,
-                        );
-                        if u + v > 1.0 {
-                            u = 1.0 - u;
-                            v = 1.0 - v;
-                        }
-                        let (p, n) = self.mesh.point(t, u, v);
-                        let e = self.direct(p, n, |c| m.transmittance(c));
-                        IrradianceSample { p, n, area, e }
-                    })
-                    .collect::<Vec<_>>()
+            .map(|((p, n), area)| {
+                let e = self.direct(p, n, |c| m.transmittance(c));
+                IrradianceSample { p, n, area, e }
             })
             .collect();
         PointCloud::new(samples, o.max_solid_angle)
@@ -234,7 +207,7 @@ impl Scene {
                 let (Some(pc), Some(prof)) = (pc, prof) else {
                     return self.background;
                 };
-                let mo = pc.integrate(p, prof.r_max, &|r| prof.at(r));
+                let mo = pc.integrate(p, prof);
                 mo * (m.transmittance(n.dot(wo)) * FRAC_1_PI)
             }
         };
@@ -243,36 +216,65 @@ impl Scene {
 }
 
 /// Rd per lane tabulated in scene units on a grid uniform in sqrt(r) (dense near the peak),
-/// linearly interpolated: the renderer's inner loop reads a table instead of evaluating
-/// eight exponentials per sample.
+/// linearly interpolated, with the disk means that [`RadialProfile::mean_within`] asks for on
+/// the same grid: the renderer's inner loop reads a table instead of evaluating eight
+/// exponentials per sample.
 #[derive(Clone, Debug)]
 pub struct ProfileTable {
     pub r_max: f32,
     values: Vec<Spectrum>,
+    means: Vec<Spectrum>,
 }
 
 impl ProfileTable {
     pub fn new(m: &DipoleMaterial, n: usize) -> ProfileTable {
         let r_max = m.r_max_scene();
-        let values = (0..=n)
-            .map(|k| {
-                let x = k as f32 / n as f32;
-                m.rd_scene(r_max * x * x)
-            })
-            .collect();
-        ProfileTable { r_max, values }
+        let radius = |k: usize| {
+            let x = k as f32 / n as f32;
+            r_max * x * x
+        };
+        ProfileTable {
+            r_max,
+            values: (0..=n).map(|k| m.rd_scene(radius(k))).collect(),
+            means: (0..=n).map(|k| m.mean_rd_within_scene(radius(k))).collect(),
+        }
     }
 
+    #[inline]
+    fn lookup(table: &[Spectrum], r_max: f32, r: f32) -> Spectrum {
+        let n = table.len() - 1;
+        let x = (r / r_max).max(0.0).sqrt() * n as f32;
+        let i = (x as usize).min(n - 1);
+        let t = x - i as f32;
+        table[i] * (1.0 - t) + table[i + 1] * t
+    }
+
+    /// Rd at distance r (scene units), zero beyond `r_max`.
     #[inline]
     pub fn at(&self, r: f32) -> Spectrum {
         if !(r < self.r_max) {
             return Spectrum::ZERO;
         }
-        let n = self.values.len() - 1;
-        let x = (r / self.r_max).max(0.0).sqrt() * n as f32;
-        let i = (x as usize).min(n - 1);
-        let t = x - i as f32;
-        self.values[i] * (1.0 - t) + self.values[i + 1] * t
+        Self::lookup(&self.values, self.r_max, r)
+    }
+}
+
+impl RadialProfile for ProfileTable {
+    #[inline]
+    fn rd(&self, r: f32) -> Spectrum {
+        self.at(r)
+    }
+    #[inline]
+    fn mean_within(&self, a: f32) -> Spectrum {
+        if !(a < self.r_max) {
+            // A disk wider than the profile: everything within it, spread over it.
+            return self.means[self.means.len() - 1] * (self.r_max * self.r_max / (a * a));
+        }
+        Self::lookup(&self.means, self.r_max, a)
+    }
+    #[inline]
+    fn r_max(&self) -> f32 {
+        self.r_max
     }
 }
 
@@ -340,9 +342,9 @@ mod tests {
         let pc = s.irradiance_cloud(&m, &cloud);
         // A point on the fin's front face (z = +1), above the block.
         let x = Vec3::new(0.0, 8.0, 1.0);
-        let glow = pc.integrate(x, m.r_max_scene(), &|r| m.rd_scene(r));
+        let glow = pc.integrate(x, &m);
         let prof = ProfileTable::new(&m, 4096);
-        let fast = pc.integrate(x, prof.r_max, &|r| prof.at(r));
+        let fast = pc.integrate(x, &prof);
         assert!(
             (fast[0] - glow[0]).abs() < 0.01 * glow[0],
             "{fast:?} vs {glow:?}"
@@ -352,7 +354,7 @@ mod tests {
         assert!(lam.is_black());
         // Through the thick block (20 mm) much less light arrives than through the fin.
         let y = Vec3::new(15.0, -7.0, 10.0);
-        let thick = pc.integrate(y, m.r_max_scene(), &|r| m.rd_scene(r));
+        let thick = pc.integrate(y, &m);
         assert!(thick[0] < 0.2 * glow[0], "{thick:?} vs {glow:?}");
     }
 

@@ -14,6 +14,7 @@
 
 use crate::accel::{Accel, Ray};
 use crate::lights::Emitters;
+use crate::subsurface::SubsurfaceLight;
 use crate::Integrator;
 use glam::Vec3;
 use lustre_core::brdf::{Brdf, EvalContext};
@@ -38,6 +39,8 @@ pub struct Tracer<'a> {
     ctx: EvalContext,
     scale: f32,
     background: Spectrum,
+    /// Pass 1 of the subsurface materials (empty when the scene has none).
+    subsurface: SubsurfaceLight,
 }
 
 /// The evaluation context of a render. Spectral mode reads colours at the four
@@ -68,6 +71,7 @@ impl<'a> Tracer<'a> {
             ctx,
             scale: scene.convention.scale(),
             background: ctx.color(scene.background).sanitized(),
+            subsurface: SubsurfaceLight::build(scene, accel),
         }
     }
 
@@ -165,6 +169,11 @@ impl<'a> Tracer<'a> {
                 fixed += beta * dl;
             } else {
                 phys += beta * dl;
+            }
+            // Light diffused beneath the surface (pass 2 of subsurface.rs), radiometric.
+            if material.subsurface.is_some() {
+                let sss = self.subsurface.radiance(s.object, s.p, s.ng, s.ns, wo, &self.ctx);
+                phys += beta * sss;
             }
 
             // One area-light sample, MIS-weighted against BRDF sampling.

@@ -29,6 +29,7 @@ pub mod accel;
 pub mod bvh;
 pub mod integrator;
 pub mod lights;
+pub mod subsurface;
 
 use accel::Accel;
 use glam::{Vec2, Vec3};

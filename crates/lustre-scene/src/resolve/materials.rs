@@ -5,7 +5,7 @@ use super::{closest, number, quoted_list, span_of, Ctx, Resolver, Result};
 
 use crate::raw::FreeTable;
 use lustre_core::brdf::{ModelInfo, ParamKind, ParamSet, ParamValue};
-use lustre_core::material::{Lobe, Material};
+use lustre_core::material::{Lobe, Material, Subsurface};
 use std::collections::HashMap;
 use std::ops::Range;
 use toml::Spanned;
@@ -35,7 +35,11 @@ impl Resolver<'_> {
                 ),
             ));
         }
-        let lobes = match &t.lobes {
+        let subsurface = match &t.subsurface {
+            Some((_, raw_sss)) => Some(self.subsurface(&ctx, raw_sss)?),
+            None => None,
+        };
+        let mut lobes = match &t.lobes {
             Some((key, list)) => {
                 if let Some((model_key, _)) = t.get("model") {
                     return Err(self.err(
@@ -68,11 +72,21 @@ impl Resolver<'_> {
                 }
                 lobes
             }
+            // A subsurface material may have no surface model: only the medium shows.
+            None if subsurface.is_some() && t.get("model").is_none() => Vec::new(),
             None => vec![self.lobe(&ctx, raw, false)?],
         };
+        let subsurface = subsurface.map(|(description, single)| {
+            lobes.extend(single);
+            description
+        });
         self.material_index
             .insert(name.clone(), self.materials.len());
-        self.materials.push(Material { name, lobes });
+        self.materials.push(Material {
+            name,
+            lobes,
+            subsurface,
+        });
         Ok(())
     }
 
@@ -91,6 +105,15 @@ impl Resolver<'_> {
                     format!("{}: lobes cannot be nested", ctx.field("lobes")),
                 ));
             }
+        }
+        if let (true, Some((key, _))) = (in_lobes, &t.subsurface) {
+            return Err(self.err(
+                span_of(key),
+                format!(
+                    "{}: belongs to the material, not to one of its lobes",
+                    ctx.field("subsurface")
+                ),
+            ));
         }
         let Some((_, model_value)) = t.get("model") else {
             return Err(self.err(span_of(raw), format!("{}: missing field \"model\"", ctx.0)));
@@ -261,3 +284,196 @@ fn param_value(v: &toml::Value) -> Option<ParamValue> {
         _ => None,
     }
 }
+
+// ---- subsurface = { ... } -------------------------------------------------------------
+
+/// Units a `subsurface` table may name, in millimetres per scene unit.
+const SUBSURFACE_UNITS: [(&str, f64); 4] =
+    [("mm", 1.0), ("cm", 10.0), ("dm", 100.0), ("m", 1000.0)];
+
+impl Resolver<'_> {
+    /// A material's `subsurface` table: the dipole description, and the single-scattering
+    /// lobe to add to the material's lobes (unless `single_scattering = false`).
+    fn subsurface(
+        &mut self,
+        material: &Ctx,
+        raw: &Spanned<crate::raw::RawSubsurface>,
+    ) -> Result<(Subsurface, Option<Lobe>)> {
+        use lustre_subsurface::dipole::{measured, DipoleMaterial, SingleScatterLobe, MEASURED};
+        let r = raw.get_ref();
+        let ctx = Ctx(format!("{} subsurface", material.0));
+        let preset = match &r.preset {
+            Some(name) => Some(measured(name.get_ref()).ok_or_else(|| {
+                let names: Vec<&str> = MEASURED.iter().map(|m| m.name).collect();
+                let hint = closest(name.get_ref(), &names)
+                    .map(|c| format!(" (did you mean \"{c}\"?)"))
+                    .unwrap_or_default();
+                self.field_err(
+                    &ctx,
+                    "preset",
+                    name,
+                    format!(
+                        "unknown measured material \"{}\"{hint}; Jensen et al. 2001 measured: {}",
+                        name.get_ref(),
+                        quoted_list(&names)
+                    ),
+                )
+            })?),
+            None => None,
+        };
+        let coefficients = |field: &str,
+                            v: &Option<Spanned<[f64; 3]>>,
+                            from_preset: Option<[f64; 3]>|
+         -> Result<[f32; 3]> {
+            match (v, from_preset) {
+                (Some(v), _) => {
+                    let c = *v.get_ref();
+                    if c.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+                        return Err(self.field_err(
+                            &ctx,
+                            field,
+                            v,
+                            format!("must be three finite numbers >= 0 (mm^-1), got {c:?}"),
+                        ));
+                    }
+                    Ok(c.map(|x| x as f32))
+                }
+                (None, Some(c)) => Ok(c.map(|x| x as f32)),
+                (None, None) => Err(self.err(
+                    span_of(raw),
+                    format!(
+                        "{}: missing field \"{field}\" (give a \"preset\" or both \"sigma_s_prime\" and \"sigma_a\", in mm^-1)",
+                        ctx.0
+                    ),
+                )),
+            }
+        };
+        let sigma_s_prime = coefficients(
+            "sigma_s_prime",
+            &r.sigma_s_prime,
+            preset.map(|m| m.sigma_s_prime),
+        )?;
+        let sigma_a = coefficients("sigma_a", &r.sigma_a, preset.map(|m| m.sigma_a))?;
+        let eta = match &r.eta {
+            Some(v) => {
+                let e = *v.get_ref();
+                if !(e.is_finite() && e >= 1.0 && e <= 3.0) {
+                    return Err(self.field_err(
+                        &ctx,
+                        "eta",
+                        v,
+                        format!("must be a relative index of refraction in [1, 3], got {e}"),
+                    ));
+                }
+                e
+            }
+            None => preset.map_or(1.3, |m| m.eta),
+        };
+        let mm_per_unit = match (&r.mm_per_unit, &r.unit) {
+            (Some(_), Some(u)) => {
+                return Err(self.field_err(
+                    &ctx,
+                    "unit",
+                    u,
+                    "give either \"unit\" or \"mm_per_unit\", not both",
+                ))
+            }
+            (Some(v), None) => {
+                let m = *v.get_ref();
+                if !(m.is_finite() && m > 0.0) {
+                    return Err(self.field_err(
+                        &ctx,
+                        "mm_per_unit",
+                        v,
+                        format!("must be a finite number of millimetres > 0, got {m}"),
+                    ));
+                }
+                m
+            }
+            (None, Some(u)) => SUBSURFACE_UNITS
+                .iter()
+                .find(|(name, _)| name == u.get_ref())
+                .map(|(_, mm)| *mm)
+                .ok_or_else(|| {
+                    let names: Vec<&str> = SUBSURFACE_UNITS.iter().map(|(n, _)| *n).collect();
+                    self.field_err(
+                        &ctx,
+                        "unit",
+                        u,
+                        format!(
+                            "unknown unit \"{}\"; one of {} (what one scene unit is)",
+                            u.get_ref(),
+                            quoted_list(&names)
+                        ),
+                    )
+                })?,
+            (None, None) => {
+                return Err(self.err(
+                    span_of(raw),
+                    format!(
+                        "{}: say how large a scene unit is, with unit = \"mm\" | \"cm\" | \"m\" or mm_per_unit = <number>: the coefficients are in mm^-1, so scale decides how translucent the object looks",
+                        ctx.0
+                    ),
+                ))
+            }
+        };
+        let points = match &r.points {
+            Some(v) => {
+                let n = *v.get_ref();
+                if !(0..=10_000_000).contains(&n) {
+                    return Err(self.field_err(
+                        &ctx,
+                        "points",
+                        v,
+                        format!(
+                            "must be in [0, 10000000] (0: chosen from the mean free path), got {n}"
+                        ),
+                    ));
+                }
+                n as u32
+            }
+            None => 0,
+        };
+        let max_solid_angle = match &r.max_solid_angle {
+            Some(v) => {
+                let a = *v.get_ref();
+                if !(a.is_finite() && a > 0.0 && a <= 4.0) {
+                    return Err(self.field_err(
+                        &ctx,
+                        "max_solid_angle",
+                        v,
+                        format!("must be in (0, 4] sr, got {a}"),
+                    ));
+                }
+                a as f32
+            }
+            None => DEFAULT_MAX_SOLID_ANGLE,
+        };
+        let description = Subsurface {
+            preset: r
+                .preset
+                .as_ref()
+                .and(preset)
+                .map_or_else(|| "custom".to_string(), |m| m.name.to_string()),
+            sigma_s_prime,
+            sigma_a,
+            eta: eta as f32,
+            mm_per_unit: mm_per_unit as f32,
+            points,
+            max_solid_angle,
+        };
+        let dipole = DipoleMaterial::from_description(&description)
+            .map_err(|e| self.err(span_of(raw), format!("{}: {e}", ctx.0)))?;
+        let single = r.single_scattering.as_ref().is_none_or(|b| *b.get_ref());
+        let lobe = single.then(|| Lobe {
+            weight: 1.0,
+            brdf: std::sync::Arc::new(SingleScatterLobe { material: dipole }),
+            model: "dipole_single_scattering".to_string(),
+        });
+        Ok((description, lobe))
+    }
+}
+
+/// Jensen and Buhler's error criterion when the scene gives none (sr): about 1% mean
+/// error against a ten times finer criterion (docs/subsurface.md, `eps_probe`).
+pub(super) const DEFAULT_MAX_SOLID_ANGLE: f32 = 0.2;
