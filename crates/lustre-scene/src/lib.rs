@@ -144,6 +144,18 @@ static EXAMPLES: &[Example] = &[
         "One sphere per reflection model under the same lights"
     ),
     example!(
+        "subsurface_marble",
+        "A marble teapot lit from behind: Jensen's dipole, light through the handle and spout (ray tracer)"
+    ),
+    example!(
+        "subsurface_marble_lambert",
+        "The teapot of subsurface_marble with a Lambertian surface of the same R_d: no light comes through"
+    ),
+    example!(
+        "subsurface_materials",
+        "Marble, skim milk, whole milk, skin 1 and ketchup teapots lit from behind (Jensen et al. 2001)"
+    ),
+    example!(
         "bench_spheres",
         "Benchmark: 10 x 10 UV spheres of 140 x 70 segments (1.96 M triangles) at 1920 x 1080"
     ),
@@ -184,6 +196,14 @@ pub fn render_warnings(scene: &lustre_core::scene::Scene) -> Vec<String> {
     let raster = scene.settings.renderer == Renderer::Raster;
     for (i, m) in scene.materials.iter().enumerate() {
         let used = scene.objects.iter().any(|o| o.material == i);
+        if used && raster && m.subsurface.is_some() {
+            out.push(format!(
+                "material \"{}\" scatters light beneath its surface (subsurface): the raster \
+                 renderer draws only its surface lobes and the single-scattering term, not the \
+                 diffusion through the object; render with --renderer direct or path",
+                m.name
+            ));
+        }
         if used && raster && m.is_purely_specular() {
             out.push(format!(
                 "material \"{}\" has only mirror (delta) lobes: point, spot and directional \
