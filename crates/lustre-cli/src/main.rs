@@ -275,6 +275,7 @@ fn main() -> ExitCode {
             library: args.library,
             port: args.port,
             bind: args.bind,
+            scene: args.scene,
         }),
     };
     match result {

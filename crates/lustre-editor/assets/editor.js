@@ -28,6 +28,7 @@ const el = (tag, props = {}, ...kids) => {
 const S = {
   models: [], byKey: {},
   slots: [], selected: 0, compare: new Set([0, 1]),
+  // A built-in shape's name, or {scene, object} for an object of a scene.
   shape: 'sphere', background: 'black', backlight: false,
   shading: 'phong', convention: 'classic',
   light: [-0.5, 0.55, 0.67],
@@ -650,6 +651,48 @@ function fillObjects() {
   const box = $('apply-object');
   box.textContent = '';
   for (const o of (sc ? sc.objects : [])) box.append(el('option', { value: o, text: o }));
+  fillMeshes();
+}
+
+// ---------------------------------------------------------------------------------------
+// Scene meshes as sample shapes: the objects of the scene chosen under "Apply to scene".
+
+const meshKey = (scene, object) => JSON.stringify([scene, object]);
+
+async function fillMeshes() {
+  const scene = $('apply-scene').value;
+  const box = $('shape-mesh');
+  let list = [];
+  if (scene) {
+    const r = await api('/api/meshes', { scene });
+    if (!r.ok) { status(await errorText(r), true); return; }
+    list = (await r.json()).meshes;
+  }
+  if ($('apply-scene').value !== scene) return; // another scene was chosen meanwhile
+  box.textContent = '';
+  box.append(el('option', { value: '', text: '—' }));
+  // A mesh of another scene that is still the slot shape stays listed.
+  const cur = typeof S.shape === 'object' ? S.shape : null;
+  if (cur && cur.scene !== scene) {
+    box.append(el('option', { value: meshKey(cur.scene, cur.object), text: `${cur.scene}: ${cur.object}` }));
+  }
+  for (const m of list) {
+    const o = el('option', { value: meshKey(scene, m.name), text: m.name, title: `${m.triangles} triangles` });
+    if (!m.usable) o.disabled = true;
+    box.append(o);
+  }
+  box.value = cur ? meshKey(cur.scene, cur.object) : '';
+  box.dataset.scene = scene;
+}
+
+function chooseMesh() {
+  const v = $('shape-mesh').value;
+  if (!v) return;
+  const [scene, object] = JSON.parse(v);
+  S.shape = { scene, object };
+  $('shape').querySelectorAll('button').forEach((x) => x.classList.remove('on'));
+  changed({ keepThumbs: true });
+  scheduleSideViews(true);
 }
 
 async function applyToScene() {
@@ -681,6 +724,7 @@ function wireSeg(id, key) {
     if (!b) return;
     S[key] = b.dataset.v;
     $(id).querySelectorAll('button').forEach((x) => x.classList.toggle('on', x === b));
+    if (id === 'shape') $('shape-mesh').value = '';
     changed({ keepThumbs: true });
     scheduleSideViews(true);
   });
@@ -720,6 +764,7 @@ async function main() {
   $('apply-scene').value = S.scenes.some((s) => s.name === 'default') ? 'default' : (S.scenes[0] || {}).name;
   fillObjects();
   $('apply-scene').addEventListener('change', fillObjects);
+  $('shape-mesh').addEventListener('change', chooseMesh);
   $('apply').addEventListener('click', applyToScene);
 
   changed({ keepThumbs: true });

@@ -217,6 +217,31 @@ test('apply a material to a scene and get an image', async () => {
   await page.close();
 });
 
+test('a mesh of a scene becomes the sample shape', async () => {
+  const { page, errors } = await open();
+  await page.waitForTimeout(400);
+  const before = await pixels(page, '#preview');
+  // The meshes offered are the objects of the scene chosen under "Apply to scene".
+  await page.selectOption('#apply-scene', 'cornell_box');
+  await page.waitForFunction(() => document.getElementById('shape-mesh').dataset.scene === 'cornell_box', null, { timeout: 30000 });
+  const offered = await page.locator('#shape-mesh option').allTextContents();
+  assert.ok(offered.includes('cornell_box/tall_block'), offered.join(','));
+  const n0 = await page.evaluate(() => window.lustreTimings.length);
+  await page.selectOption('#shape-mesh', { label: 'cornell_box/tall_block' });
+  assert.deepEqual(await page.evaluate(() => window.lustreState.shape), { scene: 'cornell_box', object: 'cornell_box/tall_block' });
+  assert.equal(await page.locator('#shape button.on').count(), 0, 'no built-in shape is marked');
+  await page.waitForFunction((n) => window.lustreTimings.length > n, n0, { timeout: 10000 });
+  const after = await pixels(page, '#preview');
+  assert.notEqual(after.h, before.h, 'the preview shows the block, not the sphere');
+  assert.doesNotMatch(await page.textContent('#status'), /shape|unknown/i);
+  // Back to a built-in shape.
+  await page.click('#shape button[data-v="sphere"]');
+  assert.equal(await page.evaluate(() => window.lustreState.shape), 'sphere');
+  assert.equal(await page.inputValue('#shape-mesh'), '');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('switching model keeps the parameters that carry over', async () => {
   const { page } = await open();
   const i = await slotIndex(page, 'clay');

@@ -1,5 +1,6 @@
 //! Start the editor from the command line (what `lustre editor` does), for the browser tests:
-//! `cargo run -p lustre-editor --example serve -- [--port N] [LIBRARY.toml]`.
+//! `cargo run -p lustre-editor --example serve -- [--port N] [--bind ADDR] [--scene FILE]
+//! [LIBRARY.toml]`.
 
 fn main() -> anyhow::Result<()> {
     let mut opts = lustre_editor::EditorOptions::default();
@@ -17,6 +18,12 @@ fn main() -> anyhow::Result<()> {
                     .next()
                     .ok_or_else(|| anyhow::anyhow!("--bind needs an address"))?;
                 opts.bind = v.parse()?;
+            }
+            "--scene" => {
+                let v = args
+                    .next()
+                    .ok_or_else(|| anyhow::anyhow!("--scene needs a scene file"))?;
+                opts.scene = Some(v.into());
             }
             _ => opts.library = Some(a.into()),
         }

@@ -1,14 +1,15 @@
-//! "Apply to scene": a built-in example with the edited material on one of its objects.
+//! "Apply to scene": a known scene (a built-in example, or the scene file named at start; see
+//! [`crate::scenes`]) with the edited material on one of its objects.
 //!
-//! The example's TOML is edited as data (the `toml` crate): a `[[material]]` is appended and
+//! The scene's TOML is edited as data (the `toml` crate): a `[[material]]` is appended and
 //! the object's `material` (or one entry of an OBJ object's `materials` map) points at it;
 //! then the text goes through `lustre_scene::load_str` like any scene file, so the editor
 //! owns no scene syntax beyond `[[material]]`.
 
 use crate::library::LibMaterial;
 use crate::params::{self, BadRequest};
+use crate::scenes::{SceneSource, Scenes};
 use serde::Deserialize;
-use serde_json::{json, Value};
 
 /// Largest side of an "apply" render, pixels.
 pub const MAX_SIDE: u32 = 640;
@@ -29,7 +30,9 @@ pub struct ApplyRequest {
     pub size: u32,
 }
 
-fn objects_of(table: &toml::Table) -> Vec<String> {
+/// The objects of a scene file a material can go on: each object's name and, for an OBJ
+/// object with a `materials` map, `OBJECT/GROUP` for each group.
+pub(crate) fn objects_of(table: &toml::Table) -> Vec<String> {
     let mut names = Vec::new();
     let Some(list) = table.get("object").and_then(|v| v.as_array()) else {
         return names;
@@ -51,24 +54,8 @@ fn objects_of(table: &toml::Table) -> Vec<String> {
     names
 }
 
-/// `GET /api/scenes`: the built-in examples and the objects a material can go on.
-pub fn scenes_json() -> Value {
-    let list: Vec<Value> = lustre_scene::examples()
-        .iter()
-        .map(|e| {
-            let objects = e
-                .toml
-                .parse::<toml::Table>()
-                .map(|t| objects_of(&t))
-                .unwrap_or_default();
-            json!({ "name": e.name, "description": e.description, "objects": objects })
-        })
-        .collect();
-    json!({ "scenes": list })
-}
-
 /// The scene text with the material substituted and the resolution bounded.
-pub fn substituted(req: &ApplyRequest) -> Result<String, BadRequest> {
+pub fn substituted(req: &ApplyRequest, source: &SceneSource) -> Result<String, BadRequest> {
     if !(16..=MAX_SIDE).contains(&req.size) {
         return Err(BadRequest {
             message: format!("size: {} is out of range [16, {MAX_SIDE}] pixels", req.size),
@@ -76,18 +63,10 @@ pub fn substituted(req: &ApplyRequest) -> Result<String, BadRequest> {
             range: Some((16.0, MAX_SIDE as f64)),
         });
     }
-    let example = lustre_scene::example(&req.scene).ok_or_else(|| {
-        let names: Vec<&str> = lustre_scene::examples().iter().map(|e| e.name).collect();
-        BadRequest::new(format!(
-            "unknown scene '{}' (built-in: {})",
-            req.scene,
-            names.join(", ")
-        ))
-    })?;
-    let mut table: toml::Table = example
-        .toml
+    let mut table: toml::Table = source
+        .text
         .parse()
-        .map_err(|e| BadRequest::new(format!("example {} does not parse: {e}", example.name)))?;
+        .map_err(|e| BadRequest::new(format!("scene {} does not parse: {e}", source.name)))?;
 
     // The material, in scene syntax, under a name the example does not use.
     let info = params::model(&req.material.model)?;
@@ -182,16 +161,12 @@ pub fn substituted(req: &ApplyRequest) -> Result<String, BadRequest> {
     toml::to_string(&table).map_err(|e| BadRequest::new(format!("cannot write scene: {e}")))
 }
 
-/// Render the example with the material on the object (the raster pipeline, whatever
-/// renderer the example asks for: the editor is for quick looks).
-pub fn render(req: &ApplyRequest) -> Result<(Vec<u8>, Vec<String>), BadRequest> {
-    let text = substituted(req)?;
-    let loaded = lustre_scene::load_str(
-        &text,
-        &format!("example:{}", req.scene),
-        std::path::Path::new("."),
-    )
-    .map_err(|e| BadRequest::new(e.to_string()))?;
+/// Render the scene with the material on the object (the raster pipeline, whatever
+/// renderer the scene asks for: the editor is for quick looks).
+pub fn render(req: &ApplyRequest, scenes: &Scenes) -> Result<(Vec<u8>, Vec<String>), BadRequest> {
+    let source = scenes.get(&req.scene)?;
+    let text = substituted(req, source)?;
+    let loaded = source.load_text(&text)?;
     let film = lustre_raster::render(&loaded.scene, &lustre_raster::RasterOptions::default());
     let s = &loaded.scene.settings;
     Ok((

@@ -13,8 +13,9 @@
 //! disk but the one library file named at start), binds loopback by default, bounds request
 //! bodies and preview sizes, and runs a pool of workers so one slow render never blocks the
 //! page. Each slot's previews carry a generation number: a request older than the newest one
-//! seen for its slot is answered 409 without rendering, and a render overtaken while it ran
-//! is dropped (409) instead of being sent.
+//! seen for its slot is answered 409 without rendering, and a newer request cancels the
+//! render still running for its slot (the raster pipeline's cancel flag), which stops
+//! within a few rows of pixels and is answered 409.
 //!
 //! ```no_run
 //! lustre_editor::serve(lustre_editor::EditorOptions::default()).unwrap();
@@ -25,6 +26,7 @@ pub mod http;
 pub mod library;
 pub mod params;
 pub mod render;
+pub mod scenes;
 
 use anyhow::Context as _;
 use params::BadRequest;
@@ -32,6 +34,7 @@ use serde_json::{json, Value};
 use std::collections::HashMap;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -45,6 +48,9 @@ pub struct EditorOptions {
     pub port: u16,
     /// Address to bind; loopback unless the user asks otherwise.
     pub bind: IpAddr,
+    /// A scene file whose objects can be sample shapes and receive a material ("apply to
+    /// scene"), besides the built-in examples. Read once at start.
+    pub scene: Option<PathBuf>,
 }
 
 impl Default for EditorOptions {
@@ -53,6 +59,7 @@ impl Default for EditorOptions {
             library: None,
             port: 7878,
             bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
+            scene: None,
         }
     }
 }
@@ -113,6 +120,7 @@ pub fn start(opts: EditorOptions) -> anyhow::Result<RunningEditor> {
             anyhow::bail!("library {} is a folder, not a TOML file", lib.display());
         }
     }
+    let scenes = scenes::Scenes::new(opts.scene.as_deref())?;
     let addr = SocketAddr::new(opts.bind, opts.port);
     // Renders run on rayon's pool; these threads mostly wait on sockets. Enough of them
     // that a few idle browser connections and a slow scene render leave room for previews.
@@ -127,6 +135,7 @@ pub fn start(opts: EditorOptions) -> anyhow::Result<RunningEditor> {
         port: std::sync::atomic::AtomicU16::new(opts.port),
         generations: Mutex::new(HashMap::new()),
         library_lock: Mutex::new(()),
+        scenes,
     });
     let st = state.clone();
     let server = http::Server::start(addr, workers, MAX_BODY, move |req| handle(&st, req))
@@ -141,31 +150,79 @@ struct State {
     library: Option<PathBuf>,
     loopback: bool,
     port: std::sync::atomic::AtomicU16,
-    /// Newest generation seen per (slot, view).
-    generations: Mutex<HashMap<(u32, String), u64>>,
+    /// Per (slot, view): the newest generation seen, and the render running for it.
+    generations: Mutex<HashMap<(u32, String), SlotRenders>>,
     /// Serialises library writes.
     library_lock: Mutex<()>,
+    /// The built-in examples and the scene file given at start.
+    scenes: scenes::Scenes,
+}
+
+#[derive(Default)]
+struct SlotRenders {
+    latest: u64,
+    /// The newest admitted render still running: its generation and its cancel flag.
+    running: Option<(u64, Arc<AtomicBool>)>,
 }
 
 impl State {
-    /// Record a request's generation; false when a newer one was already seen.
-    fn admit(&self, slot: u32, view: &str, generation: u64) -> bool {
+    fn slots(&self) -> std::sync::MutexGuard<'_, HashMap<(u32, String), SlotRenders>> {
         let mut g = self.generations.lock().unwrap_or_else(|e| e.into_inner());
+        // Bounded: a client inventing slot numbers cannot grow it without end (forgetting
+        // only means an old request may be rendered once more, or not cancelled).
         if g.len() > 4096 {
             g.clear();
         }
-        let latest = g.entry((slot, view.to_string())).or_insert(0);
-        if generation < *latest {
+        g
+    }
+
+    /// Record a request's generation; false when a newer one was already seen.
+    fn admit(&self, slot: u32, view: &str, generation: u64) -> bool {
+        let mut g = self.slots();
+        let s = g.entry((slot, view.to_string())).or_default();
+        if generation < s.latest {
             return false;
         }
-        *latest = generation;
+        s.latest = generation;
         true
+    }
+
+    /// Admit a render: None when a newer request was already seen; else raise the cancel
+    /// flag of the older render still running for this slot and view, and return the new
+    /// render's own flag.
+    fn begin_render(&self, slot: u32, view: &str, generation: u64) -> Option<Arc<AtomicBool>> {
+        let mut g = self.slots();
+        let s = g.entry((slot, view.to_string())).or_default();
+        if generation < s.latest {
+            return None;
+        }
+        s.latest = generation;
+        let flag = Arc::new(AtomicBool::new(false));
+        if let Some((older, cancel)) = s.running.replace((generation, flag.clone())) {
+            if older < generation {
+                cancel.store(true, Ordering::Relaxed);
+            }
+        }
+        Some(flag)
+    }
+
+    /// The render with this flag is over: forget it unless a newer one took its place.
+    fn end_render(&self, slot: u32, view: &str, flag: &Arc<AtomicBool>) {
+        let mut g = self.slots();
+        if let Some(s) = g.get_mut(&(slot, view.to_string())) {
+            if s.running
+                .as_ref()
+                .is_some_and(|(_, f)| Arc::ptr_eq(f, flag))
+            {
+                s.running = None;
+            }
+        }
     }
 
     fn is_latest(&self, slot: u32, view: &str, generation: u64) -> bool {
         let g = self.generations.lock().unwrap_or_else(|e| e.into_inner());
         g.get(&(slot, view.to_string()))
-            .is_none_or(|&latest| latest <= generation)
+            .is_none_or(|s| s.latest <= generation)
     }
 }
 
@@ -281,14 +338,15 @@ fn route(state: &State, method: &str, url: &str, body: &[u8]) -> Reply {
         "/editor.js" if get => asset("text/javascript; charset=utf-8", EDITOR_JS),
         "/editor.css" if get => asset("text/css; charset=utf-8", EDITOR_CSS),
         "/api/models" if get => json_reply(200, &params::models_json()),
-        "/api/scenes" if get => json_reply(200, &apply::scenes_json()),
+        "/api/scenes" if get => json_reply(200, &state.scenes.json()),
+        "/api/meshes" if post => json_body(body).map_or_else(|r| r, |v| meshes(state, v)),
         "/api/library" if get => library_get(state),
         "/api/library" if post => json_body(body).map_or_else(|r| r, |v| library_post(state, v)),
         "/api/preview" if post => json_body(body).map_or_else(|r| r, |v| preview(state, v)),
         "/api/lobe" if post => json_body(body).map_or_else(|r| r, |v| lobe(state, v)),
-        "/api/apply" if post => json_body(body).map_or_else(|r| r, apply_scene),
+        "/api/apply" if post => json_body(body).map_or_else(|r| r, |v| apply_scene(state, v)),
         "/" | "/index.html" | "/editor.js" | "/editor.css" | "/api/models" | "/api/scenes"
-        | "/api/library" | "/api/preview" | "/api/lobe" | "/api/apply" => {
+        | "/api/meshes" | "/api/library" | "/api/preview" | "/api/lobe" | "/api/apply" => {
             error(405, format!("{method} is not allowed on {path}"))
         }
         _ => error(404, "not found"),
@@ -315,16 +373,30 @@ fn preview(state: &State, v: Value) -> Reply {
         Ok(r) => r,
         Err(r) => return r,
     };
-    let (stage, material) = match req.resolve() {
+    let (stage, material) = match req.resolve(&state.scenes) {
         Ok(x) => x,
         Err(e) => return bad(e),
     };
-    if !state.admit(req.slot, &req.view, req.generation) {
+    let Some(cancel) = state.begin_render(req.slot, &req.view, req.generation) else {
         return superseded(req.generation);
-    }
+    };
     let t0 = Instant::now();
-    let film = render::render(&stage, material);
+    let result = render::render(&stage, material, &cancel);
+    state.end_render(req.slot, &req.view, &cancel);
     let render_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let film = match result {
+        Ok(film) => film,
+        Err(stopped) => {
+            return json_reply(
+                409,
+                &json!({ "error": "cancelled by a newer request for this slot",
+                         "generation": req.generation, "cancelled": true,
+                         "tiles_done": stopped.tiles_done, "tiles": stopped.tiles,
+                         "render_ms": render_ms }),
+            )
+        }
+    };
+    // Overtaken after the last tile: the flag may have come too late to stop it.
     if !state.is_latest(req.slot, &req.view, req.generation) {
         return superseded(req.generation);
     }
@@ -413,13 +485,29 @@ fn library_post(state: &State, v: Value) -> Reply {
     }
 }
 
-fn apply_scene(v: Value) -> Reply {
+fn meshes(state: &State, v: Value) -> Reply {
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Meshes {
+        scene: String,
+    }
+    let req: Meshes = match parse(v) {
+        Ok(r) => r,
+        Err(r) => return r,
+    };
+    match state.scenes.meshes_json(&req.scene) {
+        Ok(v) => json_reply(200, &v),
+        Err(e) => bad(e),
+    }
+}
+
+fn apply_scene(state: &State, v: Value) -> Reply {
     let req: apply::ApplyRequest = match parse(v) {
         Ok(r) => r,
         Err(r) => return r,
     };
     let t0 = Instant::now();
-    match apply::render(&req) {
+    match apply::render(&req, &state.scenes) {
         Ok((png, warnings)) => {
             let mut r = png_reply(png);
             r.headers.push((

@@ -1,7 +1,13 @@
 //! The preview: a tiny scene (one sample object, a key light from the dragged direction, an
 //! optional backlight) rendered by `lustre-raster`, and the polar lobe of the material.
+//!
+//! The sample object is a built-in shape (sphere, cube, cylinder, Utah teapot) or any object
+//! of a known scene (see [`crate::scenes`]), fitted to the same framing. Previews are
+//! rendered with [`lustre_raster::render_cancellable`], so the server can stop one that a
+//! newer request for the same slot has made useless.
 
 use crate::params::{self, BadRequest};
+use crate::scenes::{SampleMesh, Scenes};
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::camera::Camera;
 use lustre_core::film::Film;
@@ -14,12 +20,14 @@ use lustre_core::shading::Convention;
 use lustre_core::spectrum::Rgb;
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
+use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, OnceLock};
 
 /// Smallest and largest preview side, pixels.
 pub const MIN_SIZE: u32 = 16;
 pub const MAX_SIZE: u32 = 512;
 
+/// The built-in sample shapes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Shape {
@@ -28,6 +36,87 @@ pub enum Shape {
     Cube,
     Cylinder,
     Teapot,
+}
+
+impl Shape {
+    pub const ALL: [Shape; 4] = [Shape::Sphere, Shape::Cube, Shape::Cylinder, Shape::Teapot];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Shape::Sphere => "sphere",
+            Shape::Cube => "cube",
+            Shape::Cylinder => "cylinder",
+            Shape::Teapot => "teapot",
+        }
+    }
+}
+
+/// What a slot shows its material on: a built-in shape or an object of a scene.
+#[derive(Clone)]
+pub enum SampleShape {
+    Builtin(Shape),
+    Mesh(Arc<SampleMesh>),
+}
+
+impl std::fmt::Debug for SampleShape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SampleShape::Builtin(s) => write!(f, "{}", s.name()),
+            SampleShape::Mesh(m) => write!(f, "mesh of {} triangles", m.mesh.triangle_count()),
+        }
+    }
+}
+
+impl SampleShape {
+    fn sample(&self) -> &SampleMesh {
+        match self {
+            SampleShape::Builtin(s) => sample(*s),
+            SampleShape::Mesh(m) => m,
+        }
+    }
+}
+
+/// The request's `shape`: `"sphere"`, `"cube"`, `"cylinder"`, `"teapot"`, or
+/// `{"scene": NAME, "object": NAME}` for an object of a known scene.
+fn parse_shape(v: &Value, scenes: &Scenes) -> Result<SampleShape, BadRequest> {
+    let names = || {
+        Shape::ALL
+            .iter()
+            .map(|s| s.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match v {
+        Value::String(name) => Shape::ALL
+            .into_iter()
+            .find(|s| s.name() == name)
+            .map(SampleShape::Builtin)
+            .ok_or_else(|| {
+                BadRequest::new(format!(
+                    "shape: '{name}' is not one of {}, or {{\"scene\": ..., \"object\": ...}}",
+                    names()
+                ))
+            }),
+        Value::Object(o) => {
+            let field = |k: &str| o.get(k).and_then(Value::as_str);
+            match (field("scene"), field("object"), o.len()) {
+                (Some(scene), Some(object), 2) => {
+                    Ok(SampleShape::Mesh(scenes.mesh(scene, object)?))
+                }
+                _ => Err(BadRequest::new(
+                    "shape: a scene mesh is {\"scene\": NAME, \"object\": NAME} (both strings, nothing else)",
+                )),
+            }
+        }
+        _ => Err(BadRequest::new(format!(
+            "shape: expected one of {} or {{\"scene\": ..., \"object\": ...}}",
+            names()
+        ))),
+    }
+}
+
+fn default_shape() -> Value {
+    Value::String("sphere".into())
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default)]
@@ -71,8 +160,9 @@ pub struct PreviewRequest {
     pub model: String,
     #[serde(default)]
     pub params: Map<String, Value>,
-    #[serde(default)]
-    pub shape: Shape,
+    /// `"sphere"` (default), `"cube"`, `"cylinder"`, `"teapot"`, or `{"scene", "object"}`.
+    #[serde(default = "default_shape")]
+    pub shape: Value,
     #[serde(default = "default_size")]
     pub size: u32,
     #[serde(default = "default_shading")]
@@ -89,9 +179,9 @@ pub struct PreviewRequest {
 }
 
 /// The preview's look: everything but the material.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Stage {
-    pub shape: Shape,
+    pub shape: SampleShape,
     pub size: u32,
     pub shading: ShadingMode,
     pub convention: Convention,
@@ -101,8 +191,9 @@ pub struct Stage {
 }
 
 impl PreviewRequest {
-    /// Check everything the request says except the generation; build the material.
-    pub fn resolve(&self) -> Result<(Stage, Material), BadRequest> {
+    /// Check everything the request says except the generation; build the material. Scene
+    /// meshes are looked up in `scenes`.
+    pub fn resolve(&self, scenes: &Scenes) -> Result<(Stage, Material), BadRequest> {
         if !(MIN_SIZE..=MAX_SIZE).contains(&self.size) {
             return Err(BadRequest {
                 message: format!(
@@ -135,9 +226,10 @@ impl PreviewRequest {
             return Err(BadRequest::new("view: at most 32 characters"));
         }
         let (material, _) = params::material("preview", &self.model, &self.params)?;
+        let shape = parse_shape(&self.shape, scenes)?;
         Ok((
             Stage {
-                shape: self.shape,
+                shape,
                 size: self.size,
                 shading,
                 convention,
@@ -150,31 +242,16 @@ impl PreviewRequest {
     }
 }
 
-struct SampleMesh {
-    mesh: Arc<TriangleMesh>,
-    transform: Mat4,
-}
-
 /// The sample objects, built once and scaled to fit the unit sphere at the origin (z up).
 fn sample(shape: Shape) -> &'static SampleMesh {
     static MESHES: OnceLock<Vec<SampleMesh>> = OnceLock::new();
     let all = MESHES.get_or_init(|| {
         use lustre_scene::shapes;
         let fit = |mesh: TriangleMesh, rotate_deg: f32, radius: f32| {
-            let (lo, hi) = mesh.bounds();
-            let centre = (lo + hi) * 0.5;
-            let reach = mesh
-                .positions
-                .iter()
-                .map(|p| (*p - centre).length())
-                .fold(0.0f32, f32::max)
-                .max(1e-6);
-            let transform = Mat4::from_rotation_z(rotate_deg.to_radians())
-                * Mat4::from_scale(Vec3::splat(radius / reach))
-                * Mat4::from_translation(-centre);
+            let s = SampleMesh::fit(Arc::new(mesh), Mat4::IDENTITY, radius);
             SampleMesh {
-                mesh: Arc::new(mesh),
-                transform,
+                transform: Mat4::from_rotation_z(rotate_deg.to_radians()) * s.transform,
+                ..s
             }
         };
         vec![
@@ -216,7 +293,7 @@ const UNCOVERED: [f32; 3] = [-1.0, -1.0, -1.0];
 /// Build the preview scene around a material.
 pub fn scene(stage: &Stage, material: Material) -> Scene {
     let cam = camera(stage.size, stage.size);
-    let s = sample(stage.shape);
+    let s = stage.shape.sample();
     let strength = match stage.convention {
         Convention::Classic => 1.0,
         // Irradiance pi W/m^2 makes a white Lambertian surface facing the light read 1.
@@ -226,7 +303,7 @@ pub fn scene(stage: &Stage, material: Material) -> Scene {
     let mut lights = vec![Light {
         name: "key".into(),
         kind: LightKind::Directional { direction: -to_key },
-        color: Rgb([1.0, 0.98, 0.95]),
+        color: Rgb([1.0, 0.98, 0.95]).into(),
         intensity: strength,
         falloff: Falloff::None,
     }];
@@ -237,7 +314,7 @@ pub fn scene(stage: &Stage, material: Material) -> Scene {
         kind: LightKind::Directional {
             direction: -to_fill,
         },
-        color: Rgb([0.9, 0.93, 1.0]),
+        color: Rgb([0.9, 0.93, 1.0]).into(),
         intensity: 0.18 * strength,
         falloff: Falloff::None,
     });
@@ -250,7 +327,7 @@ pub fn scene(stage: &Stage, material: Material) -> Scene {
             kind: LightKind::Directional {
                 direction: -to_back,
             },
-            color: Rgb([0.85, 0.9, 1.0]),
+            color: Rgb([0.85, 0.9, 1.0]).into(),
             intensity: 0.8 * strength,
             falloff: Falloff::None,
         });
@@ -280,12 +357,21 @@ pub fn scene(stage: &Stage, material: Material) -> Scene {
     }
 }
 
-/// Render the preview; returns the film with the background drawn in.
-pub fn render(stage: &Stage, material: Material) -> Film {
+/// Render the preview; returns the film with the background drawn in, or
+/// [`lustre_raster::Cancelled`] when `cancel` was raised before it was done.
+pub fn render(
+    stage: &Stage,
+    material: Material,
+    cancel: &AtomicBool,
+) -> Result<Film, lustre_raster::Cancelled> {
     let scene = scene(stage, material);
-    let mut film = lustre_raster::render(&scene, &lustre_raster::RasterOptions::default());
+    let mut film = lustre_raster::render_cancellable(
+        &scene,
+        &lustre_raster::RasterOptions::default(),
+        cancel,
+    )?;
     fill_background(&mut film, stage.background);
-    film
+    Ok(film)
 }
 
 fn fill_background(film: &mut Film, bg: Background) {

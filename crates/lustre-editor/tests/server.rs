@@ -1,18 +1,20 @@
-//! Server tests over real sockets: what the editor refuses, and that concurrent slider
-//! updates end with the preview of the last value.
+//! Server tests over real sockets: what the editor refuses, that concurrent slider updates
+//! end with the preview of the last value, that a newer request cancels a slow render, and
+//! that scene meshes serve as sample shapes.
 
 use lustre_editor::{start, EditorOptions, RunningEditor};
 use serde_json::{json, Value};
 use std::io::{Read, Write};
 use std::net::{IpAddr, Ipv4Addr, TcpStream};
 use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 fn editor(library: Option<PathBuf>) -> RunningEditor {
     start(EditorOptions {
         library,
         port: 0,
         bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
+        scene: None,
     })
     .expect("the editor starts on a free port")
 }
@@ -502,4 +504,212 @@ fn apply_renders_a_scene_with_the_material() {
     );
     assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
     ed.shutdown();
+}
+
+/// The slowest preview the server allows: the largest size, per-pixel lighting with three
+/// lights, a measured conductor (complex Fresnel per lane).
+fn slow_preview(slot: u32, generation: u64) -> Value {
+    json!({ "slot": slot, "generation": generation, "model": SLOW_MODEL, "size": 512,
+            "shading": "phong", "backlight": true })
+}
+const SLOW_MODEL: &str = "conductor";
+
+#[test]
+fn a_newer_request_cancels_the_slow_render_of_its_slot() {
+    let ed = editor(None);
+    // Alone, the slow render runs to the end: how long it takes.
+    let t = Instant::now();
+    let full = post(&ed, "/api/preview", &slow_preview(1, 1));
+    let full_time = t.elapsed();
+    assert_eq!(full.status, 200, "{}", String::from_utf8_lossy(&full.body));
+    // The same render for another slot (as the page's refined 320 px image is), overtaken
+    // after an eighth of that time by a small request for the same slot and view (the
+    // next slider value's first image).
+    let (slow, slow_time, quick) = std::thread::scope(|s| {
+        let slow = s.spawn(|| {
+            let t = Instant::now();
+            let r = post(&ed, "/api/preview", &slow_preview(2, 10));
+            (r, t.elapsed())
+        });
+        std::thread::sleep(full_time / 8);
+        let quick = post(
+            &ed,
+            "/api/preview",
+            &json!({ "slot": 2, "generation": 11, "model": "lambert", "size": 96 }),
+        );
+        let (r, elapsed) = slow.join().unwrap();
+        (r, elapsed, quick)
+    });
+    assert_eq!(quick.status, 200, "the newer request is rendered");
+    assert_eq!(slow.status, 409, "{}", String::from_utf8_lossy(&slow.body));
+    let j = slow.json();
+    assert_eq!(
+        j["cancelled"], true,
+        "stopped while rendering, not refused: {j}"
+    );
+    let (done, tiles) = (
+        j["tiles_done"].as_u64().unwrap(),
+        j["tiles"].as_u64().unwrap(),
+    );
+    eprintln!(
+        "slow render alone {full_time:?}; cancelled one answered after {slow_time:?} \
+         ({:.0} ms rendering), {done} of {tiles} tiles",
+        j["render_ms"].as_f64().unwrap()
+    );
+    assert_eq!(tiles, 64, "512 px in 64 px tiles");
+    assert!(
+        done < tiles * 3 / 4,
+        "the cancelled render stopped early: {done} of {tiles} tiles"
+    );
+    // A request for another slot cancels nothing.
+    let (a, b) = std::thread::scope(|s| {
+        let a = s.spawn(|| post(&ed, "/api/preview", &slow_preview(3, 20)));
+        std::thread::sleep(full_time / 8);
+        let b = post(
+            &ed,
+            "/api/preview",
+            &json!({ "slot": 4, "generation": 21, "model": "lambert", "size": 96 }),
+        );
+        (a.join().unwrap(), b)
+    });
+    assert_eq!((a.status, b.status), (200, 200));
+    assert_eq!(a.body, full.body, "an uncancelled render is the same image");
+    ed.shutdown();
+}
+
+fn covered_columns(png: &[u8]) -> (u32, u32) {
+    // Columns with any pixel brighter than the black background: the object's width.
+    let img = image::load_from_memory(png).unwrap().to_rgb8();
+    let cols = (0..img.width())
+        .filter(|&x| (0..img.height()).any(|y| img.get_pixel(x, y).0.iter().any(|&c| c > 8)))
+        .count() as u32;
+    (cols, img.width())
+}
+
+#[test]
+fn scene_meshes_are_sample_shapes() {
+    let ed = editor(None);
+    let meshes = post(&ed, "/api/meshes", &json!({ "scene": "cornell_box" }));
+    assert_eq!(meshes.status, 200);
+    let list = meshes.json()["meshes"].as_array().unwrap().clone();
+    let block = list
+        .iter()
+        .find(|m| m["name"] == "cornell_box/tall_block")
+        .unwrap_or_else(|| panic!("{list:?}"));
+    assert_eq!(block["usable"], true);
+    assert!(block["triangles"].as_u64().unwrap() >= 10);
+    let preview = |shape: Value| {
+        post(
+            &ed,
+            "/api/preview",
+            &json!({ "model": "lambert", "size": 96, "shape": shape }),
+        )
+    };
+    let sphere = preview(json!("sphere"));
+    let tall = preview(json!({ "scene": "cornell_box", "object": "cornell_box/tall_block" }));
+    assert_eq!(tall.status, 200, "{}", String::from_utf8_lossy(&tall.body));
+    assert_ne!(sphere.body, tall.body, "the block is not the sphere");
+    // Fitted to the framing: the block (in millimetres in its scene) fills a good part of
+    // the 96 px preview, as the sphere does.
+    let (cols, width) = covered_columns(&tall.body);
+    assert!(
+        cols > width / 4 && cols < width,
+        "{cols} of {width} columns covered"
+    );
+    // The default scene's teapot is turned z-up already; a y-up scene's object is turned.
+    let teapot = preview(json!({ "scene": "default", "object": "teapot" }));
+    assert_eq!(teapot.status, 200);
+    // Refused with what exists.
+    let r = preview(json!({ "scene": "cornell_box", "object": "nope" }));
+    assert_eq!(r.status, 400);
+    assert!(r.json()["error"]
+        .as_str()
+        .unwrap()
+        .contains("cornell_box/tall_block"));
+    let r = preview(json!({ "scene": "no_such_scene", "object": "x" }));
+    assert_eq!(r.status, 400);
+    assert!(r.json()["error"].as_str().unwrap().contains("cornell_box"));
+    for bad in [
+        json!("torus"),
+        json!(3),
+        json!({ "scene": "default" }),
+        json!({ "scene": "default", "object": "teapot", "extra": 1 }),
+    ] {
+        let r = preview(bad.clone());
+        assert_eq!(r.status, 400, "{bad}");
+        assert!(
+            r.json()["error"].as_str().unwrap().starts_with("shape"),
+            "{bad}"
+        );
+    }
+    let r = post(&ed, "/api/meshes", &json!({ "scene": "nope" }));
+    assert_eq!(r.status, 400);
+    ed.shutdown();
+}
+
+#[test]
+fn a_scene_file_given_at_start_lends_its_meshes_and_takes_materials() {
+    let dir = std::env::temp_dir().join(format!("lustre-editor-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("room.toml");
+    std::fs::write(
+        &path,
+        "[camera]\neye = [0, -6, 2]\nlook_at = [0, 0, 0.5]\nup = [0, 0, 1]\nwidth = 64\nheight = 48\n\n\
+         [[material]]\nname = \"grey\"\nmodel = \"lambert\"\n\n\
+         [[light]]\ntype = \"directional\"\ndirection = [0.3, 1, -1]\n\n\
+         [[object]]\nname = \"slab\"\nshape = \"box\"\nsize = [3, 0.4, 1]\nmaterial = \"grey\"\n",
+    )
+    .unwrap();
+    let ed = start(EditorOptions {
+        library: None,
+        port: 0,
+        bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
+        scene: Some(path.clone()),
+    })
+    .unwrap();
+    let name = path.display().to_string();
+    let scenes = get(&ed, "/api/scenes").json();
+    let mine = scenes["scenes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == name.as_str())
+        .unwrap_or_else(|| panic!("{scenes}"));
+    assert_eq!(mine["objects"], json!(["slab"]));
+    let slab = post(
+        &ed,
+        "/api/preview",
+        &json!({ "model": "lambert", "size": 64, "shape": { "scene": name, "object": "slab" } }),
+    );
+    assert_eq!(slab.status, 200, "{}", String::from_utf8_lossy(&slab.body));
+    // A slab 3 wide, 1 high: fitted, it spans most of the width.
+    let (cols, width) = covered_columns(&slab.body);
+    assert!(cols > width / 2, "{cols} of {width}");
+    let r = post(
+        &ed,
+        "/api/apply",
+        &json!({ "scene": name, "object": "slab", "size": 64,
+                 "material": { "name": "m", "model": "lambert", "params": { "color": [0.9, 0.1, 0.1] } } }),
+    );
+    assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
+    ed.shutdown();
+
+    // A broken scene file is refused at start, with its name and line.
+    std::fs::write(&path, "[camera]\neye = [0, 0\n").unwrap();
+    let err = start(EditorOptions {
+        library: None,
+        port: 0,
+        bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
+        scene: Some(path.clone()),
+    })
+    .err()
+    .expect("a broken scene file is refused");
+    let msg = format!("{err:#}");
+    // `PATH:LINE:COLUMN: [camera]: ...`
+    let after = msg.split("room.toml:").nth(1).unwrap_or("");
+    assert!(
+        after.starts_with(|c: char| c.is_ascii_digit()) && msg.contains("[camera]"),
+        "{msg}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
