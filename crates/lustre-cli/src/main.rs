@@ -124,6 +124,10 @@ struct EditorArgs {
     /// Address to bind. Loopback by default: the editor is a local tool.
     #[arg(long, default_value = "127.0.0.1")]
     bind: std::net::IpAddr,
+    /// A scene file whose objects can be sample shapes and take the edited material
+    /// ("apply to scene"), besides the built-in examples.
+    #[arg(long)]
+    scene: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
