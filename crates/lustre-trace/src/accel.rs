@@ -177,7 +177,7 @@ fn build_blas(tris: Vec<[Vec3; 3]>, ids: Vec<(u32, u32)>) -> Blas {
         .enumerate()
         .filter_map(|(i, t)| triangle_ref(t, i as u32))
         .collect();
-    let tree = bvh::build(refs);
+    let tree = bvh::build_with(refs, bvh::Leaves::PACKETS);
     let tris_ordered: Vec<[Vec3; 3]> = tree.order.iter().map(|&i| tris[i as usize]).collect();
     let ids_ordered = tree.order.iter().map(|&i| ids[i as usize]).collect();
     // Slots first..first+count of a binary leaf become ceil(count / 4) packets.
@@ -788,7 +788,7 @@ impl RayConsts {
         let w = WoopRay::new(o, d)?;
         Some(RayConsts {
             rb: RayBox4::new(o, d),
-            wr: WoopRay4::new(w.o, w.rx, w.ry, w.rz),
+            wr: WoopRay4::new(w.o, w.k, w.shear),
         })
     }
 }
@@ -806,6 +806,10 @@ pub(crate) struct WoopRay {
     pub(crate) rx: Vec3,
     pub(crate) ry: Vec3,
     pub(crate) rz: Vec3,
+    /// The same transform as the paper writes it: axes (kx, ky, kz) and shear (Sx, Sy, Sz),
+    /// for the 4-lane test, which indexes the packet's coordinate arrays instead.
+    pub(crate) k: [usize; 3],
+    pub(crate) shear: [f32; 3],
 }
 
 impl WoopRay {
@@ -848,6 +852,8 @@ impl WoopRay {
             rx: Vec3::from_array(rx),
             ry: Vec3::from_array(ry),
             rz: Vec3::from_array(rz),
+            k: [kx, ky, kz],
+            shear: [sx, sy, sz],
         })
     }
 

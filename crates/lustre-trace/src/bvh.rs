@@ -12,7 +12,7 @@ use glam::{Vec3, Vec3A};
 
 /// Binned SAH with this many bins per axis (Wald 2007 found 8-32 as good as a full sweep).
 const BINS: usize = 16;
-/// Leaves never hold more than this many primitives unless they cannot be split.
+/// Leaves of [`build`] never hold more than this many primitives.
 pub const MAX_LEAF: usize = 4;
 /// Nodes with more primitives than this build their two children in parallel.
 const PAR_THRESHOLD: usize = 4096;
@@ -89,21 +89,54 @@ impl Aabb {
     }
 }
 
+/// How leaves are costed and sized: a leaf of n primitives costs ceil(n / lanes) tests
+/// (primitives tested `lanes` at a time) and holds at most `max` primitives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Leaves {
+    pub lanes: usize,
+    pub max: usize,
+}
+
+impl Leaves {
+    /// One primitive per test (instances, analytic shapes), up to [`MAX_LEAF`] per leaf.
+    pub const SINGLE: Leaves = Leaves {
+        lanes: 1,
+        max: MAX_LEAF,
+    };
+    /// Triangles tested four at a time ([`wide::TriPack`]), up to two packets per leaf: a
+    /// leaf of 4 costs what a leaf of 1 does, so the SAH should not split it.
+    pub const PACKETS: Leaves = Leaves { lanes: 4, max: 8 };
+
+    #[inline]
+    fn cost(&self, n: usize) -> f32 {
+        n.div_ceil(self.lanes) as f32
+    }
+}
+
 /// The built tree: nodes, and the primitive ids in leaf order (leaf `a..a+count` indexes it).
 pub struct Bvh {
     pub nodes: Vec<Node>,
     pub order: Vec<u32>,
 }
 
-/// Build a tree over `refs`. An empty input gives an empty tree (no nodes).
-pub fn build(mut refs: Vec<PrimRef>) -> Bvh {
+/// Build a tree over `refs` with [`Leaves::SINGLE`]. An empty input gives an empty tree.
+pub fn build(refs: Vec<PrimRef>) -> Bvh {
+    build_with(refs, Leaves::SINGLE)
+}
+
+/// Build a tree over `refs` whose leaves are costed and sized by `leaves`.
+pub fn build_with(mut refs: Vec<PrimRef>, leaves: Leaves) -> Bvh {
     if refs.is_empty() {
         return Bvh {
             nodes: Vec::new(),
             order: Vec::new(),
         };
     }
-    let nodes = build_par(&mut refs, 0);
+    let leaves = Leaves {
+        lanes: leaves.lanes.max(1),
+        max: leaves.max.max(1),
+    };
+    let nodes = build_par(&mut refs, 0, leaves);
     Bvh {
         nodes,
         order: refs.iter().map(|r| r.id).collect(),
@@ -131,7 +164,7 @@ fn leaf(b: &Aabb, first: u32, count: usize) -> Node {
 
 /// Decide how to split `refs` (whose bounds are `b`, centroid bounds `c`): Some(number of
 /// primitives going left, after partitioning `refs` in place), or None for a leaf.
-fn split(refs: &mut [PrimRef], b: &Aabb, c: &Aabb) -> Option<usize> {
+fn split(refs: &mut [PrimRef], b: &Aabb, c: &Aabb, leaves: Leaves) -> Option<usize> {
     let n = refs.len();
     if n <= 1 {
         return None;
@@ -184,7 +217,7 @@ fn split(refs: &mut [PrimRef], b: &Aabb, c: &Aabb) -> Option<usize> {
             if cnt == 0 || rc == 0 {
                 continue;
             }
-            let cost = acc.half_area() * cnt as f32 + right_area[i + 1] * rc as f32;
+            let cost = acc.half_area() * leaves.cost(cnt) + right_area[i + 1] * leaves.cost(rc);
             if best.is_none() || matches!(best, Some((bc, _, _)) if cost < bc) {
                 best = Some((cost, axis, i + 1));
             }
@@ -198,7 +231,7 @@ fn split(refs: &mut [PrimRef], b: &Aabb, c: &Aabb) -> Option<usize> {
             } else {
                 f32::INFINITY
             };
-            if n <= MAX_LEAF && split_cost >= n as f32 {
+            if n <= leaves.max && split_cost >= leaves.cost(n) {
                 return None;
             }
             let lo = c.min[axis];
@@ -214,7 +247,7 @@ fn split(refs: &mut [PrimRef], b: &Aabb, c: &Aabb) -> Option<usize> {
         }
         // All centroids coincide: no plane separates them. Keep small sets as a leaf and
         // halve big ones by index so the tree stays balanced.
-        None if n <= MAX_LEAF => None,
+        None if n <= leaves.max => None,
         None => Some(median(refs)),
     }
 }
@@ -240,18 +273,21 @@ fn partition(refs: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> usize {
 
 /// Parallel top of the build: each child subtree comes back as its own node vector with
 /// local indices and is spliced in after the parent.
-fn build_par(refs: &mut [PrimRef], base: u32) -> Vec<Node> {
+fn build_par(refs: &mut [PrimRef], base: u32, leaves: Leaves) -> Vec<Node> {
     let (b, c) = bounds_of(refs);
     if refs.len() <= PAR_THRESHOLD {
-        let mut nodes = Vec::with_capacity(2 * refs.len() / MAX_LEAF.max(1) + 1);
-        build_seq(refs, base, &b, &c, &mut nodes);
+        let mut nodes = Vec::with_capacity(2 * refs.len() / leaves.max + 1);
+        build_seq(refs, base, &b, &c, &mut nodes, leaves);
         return nodes;
     }
-    let Some(mid) = split(refs, &b, &c) else {
+    let Some(mid) = split(refs, &b, &c, leaves) else {
         return vec![leaf(&b, base, refs.len())];
     };
     let (l, r) = refs.split_at_mut(mid);
-    let (left, right) = rayon::join(|| build_par(l, base), || build_par(r, base + mid as u32));
+    let (left, right) = rayon::join(
+        || build_par(l, base, leaves),
+        || build_par(r, base + mid as u32, leaves),
+    );
     let mut nodes = Vec::with_capacity(1 + left.len() + right.len());
     nodes.push(Node {
         min: b.min.to_array(),
@@ -273,8 +309,15 @@ fn build_par(refs: &mut [PrimRef], base: u32) -> Vec<Node> {
     nodes
 }
 
-fn build_seq(refs: &mut [PrimRef], base: u32, b: &Aabb, c: &Aabb, nodes: &mut Vec<Node>) {
-    let Some(mid) = split(refs, b, c) else {
+fn build_seq(
+    refs: &mut [PrimRef],
+    base: u32,
+    b: &Aabb,
+    c: &Aabb,
+    nodes: &mut Vec<Node>,
+    leaves: Leaves,
+) {
+    let Some(mid) = split(refs, b, c, leaves) else {
         nodes.push(leaf(b, base, refs.len()));
         return;
     };
@@ -287,10 +330,10 @@ fn build_seq(refs: &mut [PrimRef], base: u32, b: &Aabb, c: &Aabb, nodes: &mut Ve
     });
     let (l, r) = refs.split_at_mut(mid);
     let (lb, lc) = bounds_of(l);
-    build_seq(l, base, &lb, &lc, nodes);
+    build_seq(l, base, &lb, &lc, nodes, leaves);
     nodes[me].a = nodes.len() as u32;
     let (rb, rc) = bounds_of(r);
-    build_seq(r, base + mid as u32, &rb, &rc, nodes);
+    build_seq(r, base + mid as u32, &rb, &rc, nodes, leaves);
 }
 
 /// Ray data precomputed once per ray for the slab test (SSE lanes via `Vec3A`).
@@ -384,6 +427,20 @@ mod tests {
             check(&bvh.nodes, 0, &bvh.order, &mut seen);
             seen.sort();
             assert_eq!(seen, (0..n).collect::<Vec<_>>());
+        }
+    }
+
+    #[test]
+    fn packet_leaves_hold_at_most_their_maximum() {
+        for n in [1, 5, 9, 100, 10_000] {
+            let bvh = build_with(refs(n), Leaves::PACKETS);
+            let mut seen = Vec::new();
+            check(&bvh.nodes, 0, &bvh.order, &mut seen);
+            seen.sort();
+            assert_eq!(seen, (0..n).collect::<Vec<_>>());
+            for node in bvh.nodes.iter().filter(|n| n.is_leaf()) {
+                assert!(node.count as usize <= Leaves::PACKETS.max);
+            }
         }
     }
 

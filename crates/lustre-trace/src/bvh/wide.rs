@@ -352,7 +352,7 @@ pub fn traverse(
 }
 
 /// Four triangles, structure of arrays: `v[vertex][axis]`, lane k is triangle k. Unused
-/// lanes have NaN vertices, which every comparison of the test rejects.
+/// lanes repeat lane 0 (an empty packet has NaN vertices, which every test rejects).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
 pub struct TriPack {
@@ -369,7 +369,13 @@ impl TriPack {
             v: [[Vec4::NAN; 3]; 3],
             id: [u32::MAX; 4],
         };
-        for (lane, (t, id)) in tris.iter().take(4).enumerate() {
+        for lane in 0..4 {
+            // Unused lanes repeat the first triangle: a duplicate hit has the same t, and
+            // ties go to the lowest lane, so it is never reported (NaN lanes would be
+            // rejected too, but NaN arithmetic was measurably slower).
+            let Some((t, id)) = tris.get(lane).or(tris.first()) else {
+                break;
+            };
             for (vertex, v) in t.iter().enumerate() {
                 for axis in 0..3 {
                     p.v[vertex][axis][lane] = v[axis];
@@ -381,14 +387,15 @@ impl TriPack {
     }
 }
 
-/// The watertight test's per-ray constants, splatted to four lanes: the origin and the three
-/// rows of the shear-and-permute transform (see `accel::WoopRay`).
+/// The watertight test's per-ray constants, splatted to four lanes: the origin's
+/// coordinates in the permuted order (kx, ky, kz) and the shear (Sx, Sy, Sz) (Woop et al.
+/// 2013, Fig. 4). The packet's coordinate arrays are indexed by kx, ky, kz, so the
+/// permutation costs nothing per triangle.
 #[derive(Clone, Copy, Debug)]
 pub struct WoopRay4 {
+    k: [usize; 3],
     o: [Vec4; 3],
-    rx: [Vec4; 3],
-    ry: [Vec4; 3],
-    rz: [Vec4; 3],
+    s: [Vec4; 3],
 }
 
 /// A hit inside a packet: lane, distance and the barycentrics of the second and third vertex.
@@ -401,36 +408,37 @@ pub struct PackHit {
 }
 
 impl WoopRay4 {
-    pub fn new(o: Vec3, rx: Vec3, ry: Vec3, rz: Vec3) -> WoopRay4 {
-        let s = |v: Vec3| [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)];
+    /// From the scalar test's origin, axes `k = [kx, ky, kz]` and shear `[Sx, Sy, Sz]`.
+    pub fn new(o: Vec3, k: [usize; 3], shear: [f32; 3]) -> WoopRay4 {
         WoopRay4 {
-            o: s(o),
-            rx: s(rx),
-            ry: s(ry),
-            rz: s(rz),
+            k: k.map(|a| a.min(2)),
+            o: k.map(|a| Vec4::splat(o[a.min(2)])),
+            s: shear.map(Vec4::splat),
         }
     }
 
     /// Edge functions, the unnormalised t (u az + v bz + w cz), and the determinant u+v+w
     /// of the four lanes; the mask of lanes that may hit in (0, tmax).
+    ///
+    /// Per vertex: x = (v[kx] - o[kx]) - Sx (v[kz] - o[kz]), y likewise, z = Sz (v[kz] -
+    /// o[kz]). The scalar test computes the same numbers as dot products with rows that
+    /// have one or two non-zero entries (the other terms are exact zeros), so both give the
+    /// same values.
     #[inline(always)]
     fn lanes(&self, p: &TriPack, tmax: f32) -> (BVec4A, [Vec4; 3], Vec4, Vec4) {
-        // v . r as glam's Vec3::dot evaluates it: (x rx + y ry) + z rz.
-        #[inline(always)]
-        fn dot(v: &[Vec4; 3], r: &[Vec4; 3]) -> Vec4 {
-            v[0] * r[0] + v[1] * r[1] + v[2] * r[2]
-        }
-        let rel = |k: usize| {
-            [
-                p.v[k][0] - self.o[0],
-                p.v[k][1] - self.o[1],
-                p.v[k][2] - self.o[2],
-            ]
+        let [kx, ky, kz] = self.k;
+        let vertex = |i: usize| {
+            let v = &p.v[i];
+            let z = v[kz] - self.o[2];
+            (
+                (v[kx] - self.o[0]) - self.s[0] * z,
+                (v[ky] - self.o[1]) - self.s[1] * z,
+                self.s[2] * z,
+            )
         };
-        let (a, b, c) = (rel(0), rel(1), rel(2));
-        let (ax, ay) = (dot(&a, &self.rx), dot(&a, &self.ry));
-        let (bx, by) = (dot(&b, &self.rx), dot(&b, &self.ry));
-        let (cx, cy) = (dot(&c, &self.rx), dot(&c, &self.ry));
+        let (ax, ay, az) = vertex(0);
+        let (bx, by, bz) = vertex(1);
+        let (cx, cy, cz) = vertex(2);
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
@@ -456,7 +464,7 @@ impl WoopRay4 {
         let neg = u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero);
         let pos = u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero);
         let det = u + v + w;
-        let t = u * dot(&a, &self.rz) + v * dot(&b, &self.rz) + w * dot(&c, &self.rz);
+        let t = u * az + v * bz + w * cz;
         let tmax_det = Vec4::splat(tmax) * det;
         // det > 0: 0 < t <= tmax det; det < 0: tmax det <= t < 0 (the scalar test's rejections).
         let front = det.cmpgt(zero) & t.cmpgt(zero) & t.cmple(tmax_det);
@@ -677,7 +685,7 @@ mod tests {
             let Some(wr) = WoopRay::new(o, d) else {
                 continue;
             };
-            let w4 = WoopRay4::new(wr.o, wr.rx, wr.ry, wr.rz);
+            let w4 = WoopRay4::new(wr.o, wr.k, wr.shear);
             let pack = TriPack::new(&tris);
             let mut want: Option<PackHit> = None;
             for (lane, (t, _)) in tris.iter().enumerate() {
