@@ -87,6 +87,19 @@ pub enum Source {
     /// A measured file: a MERL binary table (`.binary`) or a gonioreflectometer CSV, read
     /// as the `measured` model (`lustre_models::measured::Measured`).
     Merl(PathBuf),
+    /// A BRDF built elsewhere, e.g. a scene file's material (the CLI's `--scene FILE
+    /// --material NAME` loads it through `lustre_scene`, which this crate does not know).
+    Built(SharedBrdf),
+}
+
+/// A shared, already built BRDF; two are equal when they are the same object.
+#[derive(Clone, Debug)]
+pub struct SharedBrdf(pub Arc<dyn Brdf>);
+
+impl PartialEq for SharedBrdf {
+    fn eq(&self, other: &SharedBrdf) -> bool {
+        std::ptr::addr_eq(Arc::as_ptr(&self.0), Arc::as_ptr(&other.0))
+    }
 }
 
 /// One BRDF to plot, measure or render, with an optional legend label.
@@ -117,6 +130,14 @@ impl ModelSpec {
     pub fn with_label(mut self, label: impl Into<String>) -> ModelSpec {
         self.label = Some(label.into());
         self
+    }
+
+    /// An already built BRDF (a scene's material) with its legend label.
+    pub fn built(label: impl Into<String>, brdf: Arc<dyn Brdf>) -> ModelSpec {
+        ModelSpec {
+            source: Source::Built(SharedBrdf(brdf)),
+            label: Some(label.into()),
+        }
     }
 
     /// Parse the text form `KEY[:NAME=VALUE,...]` or `merl:PATH` (see the type's doc).
@@ -168,6 +189,7 @@ impl ModelSpec {
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "measured".into()),
+            Source::Built(_) => "material".into(),
         }
     }
 
@@ -189,6 +211,7 @@ impl ModelSpec {
                 let m = measured::Measured::load(path)?;
                 Ok(Subject::new(label, Arc::new(m)))
             }
+            Source::Built(b) => Ok(Subject::new(label, b.0.clone())),
         }
     }
 }
@@ -202,6 +225,7 @@ fn short_value(v: &ParamValue) -> String {
             round_sig(c[1], 3),
             round_sig(c[2], 3)
         ),
+        ParamValue::Spectrum(s) => s.label().to_string(),
         ParamValue::Bool(b) => format!("{b}"),
         ParamValue::Text(t) => t.clone(),
         // Any other kind (a sampled spectrum) as the core describes it.

@@ -175,6 +175,23 @@ impl Channel {
     }
 }
 
+/// A colour for a wavelength in nm (a darkened version of the spectral hue, after Dan
+/// Bruton's piecewise-linear approximation), so that curves at 450, 550 and 650 nm are blue,
+/// green and red.
+pub fn wavelength_color(nm: f64) -> RGBColor {
+    let (r, g, b) = match nm {
+        l if l < 440.0 => ((440.0 - l) / 60.0, 0.0, 1.0),
+        l if l < 490.0 => (0.0, (l - 440.0) / 50.0, 1.0),
+        l if l < 510.0 => (0.0, 1.0, (510.0 - l) / 20.0),
+        l if l < 580.0 => ((l - 510.0) / 70.0, 1.0, 0.0),
+        l if l < 645.0 => (1.0, (645.0 - l) / 65.0, 0.0),
+        _ => (1.0, 0.0, 0.0),
+    };
+    // Darken (the pure hues are too light on white), green most.
+    let c = |v: f64, k: f64| (v.clamp(0.0, 1.0) * k * 255.0).round() as u8;
+    RGBColor(c(r, 0.85), c(g, 0.62), c(b, 0.85))
+}
+
 /// Linear or logarithmic radius / value axis.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum AxisScale {
@@ -408,9 +425,19 @@ pub struct PolarOptions {
     /// Divide each curve by its own maximum (compare shapes, as Torrance and Sparrow's
     /// figures of relative intensity do).
     pub normalize: bool,
+    /// Wavelengths in nm. Empty: evaluate in RGB mode and plot `channel`. Otherwise each
+    /// model is evaluated in spectral mode (`EvalContext::spectral`) at each wavelength, one
+    /// curve per model, angle of incidence and wavelength, labelled in nm; `channel` is then
+    /// unused (a wavelength is one value).
+    pub wavelengths_nm: Vec<f64>,
     pub title: Option<String>,
     pub output: PathBuf,
     pub size: (u32, u32),
+}
+
+/// The evaluation context of one wavelength: every lane at `nm`, so lane 0 is the value.
+pub fn monochromatic(nm: f64) -> EvalContext {
+    EvalContext::spectral(lustre_core::spectrum::Wavelengths([nm as f32; 4]))
 }
 
 impl PolarOptions {
@@ -423,6 +450,7 @@ impl PolarOptions {
             channel: Channel::Mean,
             steps: 360,
             normalize: false,
+            wavelengths_nm: Vec::new(),
             title: None,
             output: output.into(),
             size: (1040, 520),
@@ -435,6 +463,10 @@ impl PolarOptions {
 pub struct PolarSeries {
     pub label: String,
     pub theta_i_deg: f64,
+    /// The wavelength of a spectral curve (nm); None in RGB mode.
+    pub lambda_nm: Option<f64>,
+    /// Which of the plotted models (in the order given) the curve belongs to.
+    pub model: usize,
     /// Signed viewer angles, degrees.
     pub theta_o_deg: Vec<f64>,
     /// f_r(w_o, w_i) per channel at each angle (1/sr), as `eval` returned it.
@@ -472,8 +504,15 @@ fn plane_series(
     steps: usize,
     quantity: Quantity,
     channel: Channel,
+    lambda_nm: Option<f64>,
 ) -> PolarSeries {
-    let ctx = EvalContext::RGB;
+    let ctx = lambda_nm.map_or(EvalContext::RGB, monochromatic);
+    // At one wavelength every lane holds the same value: plot lane 0.
+    let channel = if lambda_nm.is_some() {
+        Channel::Red
+    } else {
+        channel
+    };
     let steps = steps.max(2);
     let mut theta_o_deg = Vec::with_capacity(steps + 1);
     let mut f_r = Vec::with_capacity(steps + 1);
@@ -491,6 +530,8 @@ fn plane_series(
     PolarSeries {
         label: subject.label.clone(),
         theta_i_deg,
+        lambda_nm,
+        model: 0,
         theta_o_deg,
         f_r,
         value,
@@ -515,30 +556,42 @@ fn radius_range(series: &[PolarSeries], scale: AxisScale) -> (f64, f64) {
 /// The numbers of a polar plot without drawing it.
 pub fn polar_data(subjects: &[Subject], opts: &PolarOptions) -> PolarData {
     let mut series = Vec::new();
-    for s in subjects {
+    let lambdas: Vec<Option<f64>> = if opts.wavelengths_nm.is_empty() {
+        vec![None]
+    } else {
+        opts.wavelengths_nm.iter().copied().map(Some).collect()
+    };
+    for (model, s) in subjects.iter().enumerate() {
         for &ti in &opts.theta_i_deg {
-            let mut ps = plane_series(s, ti, opts.steps, opts.quantity, opts.channel);
-            if opts.theta_i_deg.len() > 1 {
-                ps.label = if subjects.len() == 1 {
-                    format!("θi = {ti}°")
-                } else {
-                    format!("{}, θi = {}°", ps.label, ti)
-                };
-            }
-            if opts.normalize {
-                let m = ps
-                    .value
-                    .iter()
-                    .copied()
-                    .filter(|v| v.is_finite())
-                    .fold(0.0, f64::max);
-                if m > 0.0 {
-                    for v in &mut ps.value {
-                        *v /= m;
+            for &lambda in &lambdas {
+                let mut ps = plane_series(s, ti, opts.steps, opts.quantity, opts.channel, lambda);
+                ps.model = model;
+                let mut parts = Vec::new();
+                if subjects.len() > 1 || (opts.theta_i_deg.len() == 1 && lambda.is_none()) {
+                    parts.push(ps.label.clone());
+                }
+                if opts.theta_i_deg.len() > 1 {
+                    parts.push(format!("θi = {ti}°"));
+                }
+                if let Some(l) = lambda {
+                    parts.push(format!("{l} nm"));
+                }
+                ps.label = parts.join(", ");
+                if opts.normalize {
+                    let m = ps
+                        .value
+                        .iter()
+                        .copied()
+                        .filter(|v| v.is_finite())
+                        .fold(0.0, f64::max);
+                    if m > 0.0 {
+                        for v in &mut ps.value {
+                            *v /= m;
+                        }
                     }
                 }
+                series.push(ps);
             }
-            series.push(ps);
         }
     }
     let (r_min, r_max) = radius_range(&series, opts.scale);
@@ -570,6 +623,23 @@ pub fn polar(opts: &PolarOptions) -> Result<PolarData> {
         },
     )?;
     Ok(data)
+}
+
+/// Draw polar data computed with [`polar_data`] (`opts.title` or a generic title).
+pub fn draw_polar(opts: &PolarOptions, data: &PolarData) -> Result<()> {
+    let title = opts
+        .title
+        .clone()
+        .unwrap_or_else(|| "f_r in the plane of incidence".to_string());
+    save(
+        &opts.output,
+        opts.size,
+        &PolarFigure {
+            data,
+            scale: opts.scale,
+            title,
+        },
+    )
 }
 
 fn default_polar_title(subjects: &[Subject], opts: &PolarOptions) -> String {
@@ -773,7 +843,24 @@ impl Figure for PolarFigure<'_> {
                 ))?;
             }
         }
-        // Curves.
+        // Curves. Spectral curves take their wavelength's colour and a line style per model
+        // (solid, dashed, dotted); RGB curves the palette in order.
+        let spectral = d.series.iter().any(|s| s.lambda_nm.is_some());
+        let style = |i: usize, s: &PolarSeries| -> (RGBColor, u32) {
+            match s.lambda_nm {
+                Some(nm) if spectral => (wavelength_color(nm), (s.model % 3) as u32),
+                _ => (palette(i), 0),
+            }
+        };
+        let stroke = |pts: Vec<(i32, i32)>, col: RGBColor, dash: u32| -> DResult<DB> {
+            let st = col.stroke_width(sw(3));
+            match dash {
+                0 => area.draw(&PathElement::new(pts, st))?,
+                1 => area.draw(&DashedPathElement::new(pts, pxi(9.0), pxi(6.0), st))?,
+                _ => area.draw(&DashedPathElement::new(pts, pxi(3.0), pxi(5.0), st))?,
+            }
+            Ok(())
+        };
         for (i, s) in d.series.iter().enumerate() {
             let pts: Vec<(i32, i32)> = s
                 .theta_o_deg
@@ -781,16 +868,15 @@ impl Figure for PolarFigure<'_> {
                 .zip(&s.value)
                 .map(|(&t, &v)| at(t, self.rho(v)))
                 .collect();
-            area.draw(&PathElement::new(pts, palette(i).stroke_width(sw(3))))?;
+            let (col, dash) = style(i, s);
+            stroke(pts, col, dash)?;
         }
         // Legend.
         let lx = (w - legend_w + px(6.0)) as i32;
         let mut ly = (top + px(8.0)) as i32;
         for (i, s) in d.series.iter().enumerate() {
-            area.draw(&PathElement::new(
-                vec![(lx, ly), (lx + pxi(30.0), ly)],
-                palette(i).stroke_width(sw(3)),
-            ))?;
+            let (col, dash) = style(i, s);
+            stroke(vec![(lx, ly), (lx + pxi(30.0), ly)], col, dash)?;
             area.draw(&Text::new(
                 s.label.clone(),
                 (lx + pxi(38.0), ly),
@@ -1173,6 +1259,9 @@ pub struct AlbedoOptions {
     /// Points over [0, 89] degrees.
     pub steps: usize,
     pub channel: Channel,
+    /// Wavelengths in nm: empty for RGB mode, else one curve per model and wavelength in
+    /// spectral mode (as [`PolarOptions::wavelengths_nm`]).
+    pub wavelengths_nm: Vec<f64>,
     pub title: Option<String>,
     pub output: PathBuf,
     pub size: (u32, u32),
@@ -1184,6 +1273,7 @@ impl AlbedoOptions {
             models,
             steps: 45,
             channel: Channel::Mean,
+            wavelengths_nm: Vec::new(),
             title: None,
             output: output.into(),
             size: (900, 560),
@@ -1195,6 +1285,10 @@ impl AlbedoOptions {
 #[derive(Clone, Debug, PartialEq)]
 pub struct AlbedoSeries {
     pub label: String,
+    /// The wavelength of a spectral curve (nm); None in RGB mode.
+    pub lambda_nm: Option<f64>,
+    /// Which of the plotted models (in the order given) the curve belongs to.
+    pub model: usize,
     pub theta_deg: Vec<f64>,
     /// `Brdf::albedo` per channel.
     pub albedo: Vec<[f64; 3]>,
@@ -1205,11 +1299,23 @@ pub struct AlbedoSeries {
 /// w = (sin theta, 0, cos theta), the integral of f_r cos over the other direction (for a
 /// non-reciprocal model, over the light directions for a fixed viewer, as pbrt defines it).
 pub fn albedo_data(subjects: &[Subject], opts: &AlbedoOptions) -> Vec<AlbedoSeries> {
-    let ctx = EvalContext::RGB;
     let n = opts.steps.max(2);
+    let lambdas: Vec<Option<f64>> = if opts.wavelengths_nm.is_empty() {
+        vec![None]
+    } else {
+        opts.wavelengths_nm.iter().copied().map(Some).collect()
+    };
     subjects
         .iter()
-        .map(|s| {
+        .enumerate()
+        .flat_map(|(model, s)| lambdas.iter().map(move |&l| (model, s, l)))
+        .map(|(model, s, lambda)| {
+            let ctx = lambda.map_or(EvalContext::RGB, monochromatic);
+            let channel = if lambda.is_some() {
+                Channel::Red
+            } else {
+                opts.channel
+            };
             let theta_deg: Vec<f64> = (0..=n).map(|k| 89.0 * k as f64 / n as f64).collect();
             let albedo: Vec<[f64; 3]> = theta_deg
                 .iter()
@@ -1219,9 +1325,14 @@ pub fn albedo_data(subjects: &[Subject], opts: &AlbedoOptions) -> Vec<AlbedoSeri
                     [a[0] as f64, a[1] as f64, a[2] as f64]
                 })
                 .collect();
-            let value = albedo.iter().map(|a| opts.channel.pick(*a)).collect();
+            let value = albedo.iter().map(|a| channel.pick(*a)).collect();
             AlbedoSeries {
-                label: s.label.clone(),
+                label: match lambda {
+                    Some(l) => format!("{}, {l} nm", s.label),
+                    None => s.label.clone(),
+                },
+                lambda_nm: lambda,
+                model,
                 theta_deg,
                 albedo,
                 value,
@@ -1248,6 +1359,15 @@ pub fn albedo(opts: &AlbedoOptions) -> Result<Vec<AlbedoSeries>> {
         },
     )?;
     Ok(series)
+}
+
+/// Draw albedo curves computed with [`albedo_data`].
+pub fn draw_albedo(opts: &AlbedoOptions, series: &[AlbedoSeries]) -> Result<()> {
+    let title = opts
+        .title
+        .clone()
+        .unwrap_or_else(|| "Directional albedo".to_string());
+    save(&opts.output, opts.size, &AlbedoFigure { series, title })
 }
 
 struct AlbedoFigure<'a> {
@@ -1302,18 +1422,49 @@ impl Figure for AlbedoFigure<'_> {
             (2.0, 1.0),
             anchored(font_color(12.0, MUTED), HPos::Left, VPos::Bottom),
         )))?;
+        // Spectral curves: the wavelength's colour, solid / dashed / dotted per model.
+        let spectral = self.series.iter().any(|s| s.lambda_nm.is_some());
+        let style = |i: usize, s: &AlbedoSeries| -> (RGBColor, usize) {
+            match s.lambda_nm {
+                Some(nm) if spectral => (wavelength_color(nm), s.model % 3),
+                _ => (palette(i), 0),
+            }
+        };
+        let dashes = [
+            (0, 0),
+            (pxi(9.0) as u32, pxi(6.0) as u32),
+            (pxi(3.0) as u32, pxi(5.0) as u32),
+        ];
         for (i, s) in self.series.iter().enumerate() {
-            chart.draw_series(LineSeries::new(
-                s.theta_deg.iter().copied().zip(s.value.iter().copied()),
-                palette(i).stroke_width(sw(3)),
-            ))?;
+            let (col, dash) = style(i, s);
+            let pts: Vec<(f64, f64)> = s
+                .theta_deg
+                .iter()
+                .copied()
+                .zip(s.value.iter().copied())
+                .collect();
+            if dash == 0 {
+                chart.draw_series(LineSeries::new(pts, col.stroke_width(sw(3))))?;
+            } else {
+                let (a, b) = dashes[dash];
+                chart.draw_series(std::iter::once(DashedPathElement::new(
+                    pts,
+                    a,
+                    b,
+                    col.stroke_width(sw(3)),
+                )))?;
+            }
         }
         let mut y = pxi(30.0);
         for (i, s) in self.series.iter().enumerate() {
-            legend.draw(&PathElement::new(
-                vec![(pxi(4.0), y), (pxi(32.0), y)],
-                palette(i).stroke_width(sw(3)),
-            ))?;
+            let (col, dash) = style(i, s);
+            let seg = vec![(pxi(4.0), y), (pxi(32.0), y)];
+            if dash == 0 {
+                legend.draw(&PathElement::new(seg, col.stroke_width(sw(3))))?;
+            } else {
+                let (a, b) = dashes[dash];
+                legend.draw(&DashedPathElement::new(seg, a, b, col.stroke_width(sw(3))))?;
+            }
             legend.draw(&Text::new(
                 s.label.clone(),
                 (pxi(40.0), y),
@@ -1926,7 +2077,7 @@ pub fn data_vs_fit(
         .map(|s| {
             panels
                 .iter()
-                .map(|p| plane_series(s, p.theta_i_deg, 180, Quantity::Fr, Channel::Mean))
+                .map(|p| plane_series(s, p.theta_i_deg, 180, Quantity::Fr, Channel::Mean, None))
                 .collect()
         })
         .collect();

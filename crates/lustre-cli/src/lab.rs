@@ -12,13 +12,21 @@ use lustre_analysis::ModelSpec;
 use lustre_core::shading::Convention;
 use std::path::PathBuf;
 
-/// The models to plot: `KEY` or `KEY:param=value,...` or `merl:FILE`.
+/// The models to plot: `KEY` or `KEY:param=value,...` or `merl:FILE`, and/or materials
+/// of a scene file.
 #[derive(Args, Clone)]
 pub struct ModelArgs {
     /// A model and its parameters, e.g. `phong:n=50,ks=0.4`, `cook_torrance:alpha=0.2`,
     /// `merl:gold.binary`. Repeat to overlay several.
-    #[arg(short, long = "model", required = true)]
+    #[arg(short, long = "model", required_unless_present = "scene")]
     models: Vec<String>,
+    /// A scene file (TOML) whose materials to plot, named with --material.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// A material of --scene, by name (weighted lobes included). Repeat to overlay several;
+    /// they are drawn after the --model ones.
+    #[arg(long = "material", requires = "scene")]
+    materials: Vec<String>,
     /// Plotted channel: mean, luminance, r, g, b.
     #[arg(long, default_value = "mean")]
     channel: String,
@@ -32,10 +40,15 @@ pub struct ModelArgs {
 
 impl ModelArgs {
     fn specs(&self) -> Result<Vec<ModelSpec>> {
-        self.models
+        let mut specs: Vec<ModelSpec> = self
+            .models
             .iter()
             .map(|m| ModelSpec::parse(m).map_err(|e| anyhow::anyhow!("--model {m}: {e}")))
-            .collect()
+            .collect::<Result<_>>()?;
+        if let Some(scene) = &self.scene {
+            specs.extend(scene_materials(scene, &self.materials)?);
+        }
+        Ok(specs)
     }
     fn channel(&self) -> Result<Channel> {
         Channel::parse(&self.channel)
@@ -66,6 +79,19 @@ pub enum PlotCommand {
         /// Wavelengths, nm (comma-separated).
         #[arg(long, value_delimiter = ',', default_value = "450,550,650")]
         wavelengths: Vec<f64>,
+        /// Run the whole experiment: `aluminium` writes into the folder -o the polar plots
+        /// of HTSG beside the Beckmann-equivalent Cook-Torrance at each --theta-i and
+        /// wavelength, this diagnostics figure, the directional albedo and report.txt.
+        #[arg(long, value_parser = ["aluminium"])]
+        experiment: Option<String>,
+        /// Angles of incidence of the experiment's polar plots, degrees.
+        #[arg(
+            long = "theta-i",
+            value_delimiter = ',',
+            default_value = "0,30,45,60,75"
+        )]
+        theta_i: Vec<f64>,
+        /// Output image (.png or .svg); with --experiment, the output folder.
         #[arg(short, long)]
         output: PathBuf,
     },
@@ -98,6 +124,10 @@ pub enum PlotCommand {
         /// Divide each curve by its maximum (compare shapes).
         #[arg(long)]
         normalize: bool,
+        /// Evaluate in spectral mode at these wavelengths, nm (comma-separated): one curve
+        /// per model, angle and wavelength. Without it: RGB mode and --channel.
+        #[arg(long, value_delimiter = ',')]
+        wavelengths: Vec<f64>,
     },
     /// The 3D lobe r(w) = f_r(wi, w).
     Lobe3d {
@@ -115,6 +145,9 @@ pub enum PlotCommand {
     Albedo {
         #[command(flatten)]
         m: ModelArgs,
+        /// Evaluate in spectral mode at these wavelengths, nm (comma-separated).
+        #[arg(long, value_delimiter = ',')]
+        wavelengths: Vec<f64>,
     },
     /// The theta_h / theta_d image slice (Burley 2012).
     Slice {
@@ -149,9 +182,27 @@ pub fn plot(cmd: PlotCommand) -> Result<()> {
             sigma0,
             tau,
             material,
-            wavelengths,
+            wavelengths: lambdas,
+            experiment,
+            theta_i,
             output,
         } => {
+            let lambdas = wavelengths(lambdas)?;
+            if experiment.is_some() {
+                let mut e = lustre_analysis::plot::htsg::ExperimentOptions::aluminium(&output);
+                e.sigma0 = sigma0;
+                e.tau = tau;
+                e.material = material;
+                e.wavelengths_nm = lambdas;
+                e.theta_i_deg = theta_i;
+                let report = lustre_analysis::plot::htsg::experiment(&e)?;
+                println!("{}", report.text);
+                for f in &report.files {
+                    eprintln!("wrote {}", f.display());
+                }
+                return Ok(());
+            }
+            let wavelengths = lambdas;
             let mut o = lustre_analysis::plot::htsg::HtsgOptions::aluminium(output);
             o.sigma0 = sigma0;
             o.tau = tau;
@@ -177,8 +228,10 @@ pub fn plot(cmd: PlotCommand) -> Result<()> {
             quantity,
             log_decades,
             normalize,
+            wavelengths: lambdas,
         } => {
             let mut o = plot::PolarOptions::new(m.specs()?, &m.output);
+            o.wavelengths_nm = wavelengths(lambdas)?;
             o.theta_i_deg = theta_i;
             o.quantity = Quantity::parse(&quantity)
                 .ok_or_else(|| anyhow::anyhow!("--quantity must be fr, fr_cos or intensity"))?;
@@ -208,8 +261,12 @@ pub fn plot(cmd: PlotCommand) -> Result<()> {
             o.title = m.title.clone();
             plot::lobe3d(&o)?;
         }
-        PlotCommand::Albedo { m } => {
+        PlotCommand::Albedo {
+            m,
+            wavelengths: lambdas,
+        } => {
             let mut o = plot::AlbedoOptions::new(m.specs()?, &m.output);
+            o.wavelengths_nm = wavelengths(lambdas)?;
             o.channel = m.channel()?;
             o.title = m.title.clone();
             plot::albedo(&o)?;
@@ -246,9 +303,55 @@ pub fn plot(cmd: PlotCommand) -> Result<()> {
 fn one(m: &ModelArgs) -> Result<ModelSpec> {
     let mut specs = m.specs()?;
     if specs.len() != 1 {
-        bail!("this plot shows one model: give --model once");
+        bail!("this plot shows one model: give one --model or one --scene material");
     }
     Ok(specs.remove(0))
+}
+
+/// The named materials of a scene file, loaded by the scene loader (relative paths, e.g. a
+/// measured material's `file`, resolve against the scene's folder), as plot subjects
+/// labelled `NAME (scene.toml)`. Each is the whole material: its weighted lobes summed.
+pub fn scene_materials(scene: &std::path::Path, names: &[String]) -> Result<Vec<ModelSpec>> {
+    let loaded = lustre_scene::load_file(scene).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let materials = &loaded.scene.materials;
+    let known = || {
+        let mut n: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+        n.sort_unstable();
+        n.join(", ")
+    };
+    if names.is_empty() {
+        bail!(
+            "--scene {}: name the material(s) to plot with --material (defined: {})",
+            scene.display(),
+            known()
+        );
+    }
+    let file = scene
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    names
+        .iter()
+        .map(|name| {
+            let m = materials.iter().find(|m| &m.name == name).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "--material {name}: {} has no material of that name (defined: {})",
+                    scene.display(),
+                    known()
+                )
+            })?;
+            let brdf: std::sync::Arc<dyn lustre_core::Brdf> = std::sync::Arc::new(m.clone());
+            Ok(ModelSpec::built(format!("{name} ({file})"), brdf))
+        })
+        .collect()
+}
+
+/// `--wavelengths` checked: each in [300, 1000] nm.
+fn wavelengths(list: Vec<f64>) -> Result<Vec<f64>> {
+    if let Some(l) = list.iter().find(|l| !(300.0..=1000.0).contains(*l)) {
+        bail!("--wavelengths: {l} nm is outside [300, 1000] nm");
+    }
+    Ok(list)
 }
 
 #[derive(Args)]
@@ -398,4 +501,95 @@ pub fn compare(models: Vec<String>, a: FitArgs) -> Result<()> {
         eprintln!("warning: {m}: {e}");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lustre_analysis::plot::{plane_directions, PolarOptions};
+    use lustre_core::brdf::{Brdf, EvalContext};
+
+    const SCENE: &str = r#"
+[camera]
+eye = [0, 0, 5]
+look_at = [0, 0, 0]
+
+[[material]]
+name = "shiny"
+model = "cook_torrance"
+alpha = 0.2
+kd = 0.3
+ks = 0.7
+
+[[material]]
+name = "layered"
+lobes = [
+  { model = "lambert", color = [0.6, 0.3, 0.2], weight = 0.5 },
+  { model = "phong", kd = 0, ks = 0.6, n = 40, weight = 0.5 },
+]
+
+[[object]]
+shape = "sphere"
+material = "shiny"
+"#;
+
+    fn scene_file() -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("lustre-cli-lab-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("materials.toml");
+        std::fs::write(&path, SCENE).unwrap();
+        path
+    }
+
+    /// `--scene FILE --material NAME`: the plotted series is eval() of the scene's material
+    /// (the whole weighted mixture), overlaid with a command-line model.
+    #[test]
+    fn polar_of_scene_materials_equals_their_eval() {
+        let path = scene_file();
+        let args = ModelArgs {
+            models: vec!["lambert".into()],
+            scene: Some(path.clone()),
+            materials: vec!["shiny".into(), "layered".into()],
+            channel: "mean".into(),
+            output: path.with_file_name("polar.png"),
+            title: None,
+        };
+        let specs = args.specs().unwrap();
+        assert_eq!(specs.len(), 3);
+        assert_eq!(specs[1].display_label(), "shiny (materials.toml)");
+        let mut o = PolarOptions::new(specs, &args.output);
+        o.theta_i_deg = vec![40.0];
+        o.steps = 72;
+        let data = plot::polar(&o).unwrap();
+        assert_eq!(data.series.len(), 3);
+        let scene = lustre_scene::load_file(&path).unwrap().scene;
+        let ctx = EvalContext::RGB;
+        for (s, name) in data.series[1..].iter().zip(["shiny", "layered"]) {
+            let m = scene.materials.iter().find(|m| m.name == name).unwrap();
+            for ((&to, f), &v) in s.theta_o_deg.iter().zip(&s.f_r).zip(&s.value) {
+                let (wi, wo) = plane_directions(40.0, to);
+                let e = m.eval(wo, wi, &ctx);
+                assert_eq!(*f, [e[0] as f64, e[1] as f64, e[2] as f64]);
+                assert_eq!(v, (e[0] as f64 + e[1] as f64 + e[2] as f64) / 3.0);
+            }
+        }
+        // The two-lobe material really is the weighted sum.
+        let layered = scene
+            .materials
+            .iter()
+            .find(|m| m.name == "layered")
+            .unwrap();
+        assert_eq!(layered.lobes.len(), 2);
+    }
+
+    #[test]
+    fn scene_material_errors_list_the_defined_names() {
+        let path = scene_file();
+        let e = scene_materials(&path, &["nope".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("nope") && e.contains("layered, shiny"), "{e}");
+        let e = scene_materials(&path, &[]).unwrap_err().to_string();
+        assert!(e.contains("--material"), "{e}");
+    }
 }
