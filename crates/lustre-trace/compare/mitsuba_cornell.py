@@ -15,7 +15,16 @@ Usage (from the repository root):
     python3 -m venv /tmp/mitsuba-venv && /tmp/mitsuba-venv/bin/pip install mitsuba
     cargo build --release -p lustre-trace --example cornell
     /tmp/mitsuba-venv/bin/python crates/lustre-trace/compare/mitsuba_cornell.py \
-        [--variants scalar_rgb llvm_ad_rgb] [--integrators direct path] [--spp 64]
+        [--variants scalar_rgb llvm_ad_rgb] [--integrators direct path] [--spp 64] \
+        [--rounds 3] [--lustre target/release/examples/cornell [another build ...]]
+
+Timing: every renderer renders `--rounds` times, round-robin (Lustre builds, then each
+Mitsuba variant), so that load from other processes on a shared machine falls on all of
+them alike; medians of wall and CPU time are printed with every round's wall/CPU@load.
+Mitsuba's time is `mi.render` only (scene loading and BVH build excluded; its first round
+includes Dr.Jit's kernel compilation for llvm_ad_rgb), Lustre's wall time is the `render`
+call and its CPU time the whole process. Several `--lustre` binaries (e.g. a build of an
+older commit) are timed side by side.
 
 "Matches within noise" is judged on 16 x 16 pixel block means: their RMS difference
 (relative to the image mean) Lustre vs Mitsuba is printed next to Mitsuba vs Mitsuba with
@@ -149,11 +158,11 @@ def render_mitsuba(mi, files, integrator, spp, seed):
     return time.perf_counter() - t, cpu_self() - c, img[..., :3]
 
 
-def render_ours(integrator, spp, out):
+def render_ours(binary, integrator, spp, out):
     """Wall seconds of the render call (as the example prints it) and the process's CPU
     seconds (BVH build, scene load and EXR writing included)."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    r = subprocess.run([OURS, integrator, str(spp), "512", out], capture_output=True, text=True, check=True)
+    r = subprocess.run([binary, integrator, str(spp), "512", out], capture_output=True, text=True, check=True)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     secs = float(r.stdout.split(":")[1].split("s")[0])
@@ -169,11 +178,29 @@ def block_rms(a, b, k=16):
     return float(np.sqrt(np.mean((ba - bb) ** 2)) / (0.5 * (ba.mean() + bb.mean())))
 
 
+def median(xs):
+    xs = sorted(xs)
+    n = len(xs)
+    return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--variants", nargs="+", default=["scalar_rgb", "llvm_ad_rgb"])
     ap.add_argument("--integrators", nargs="+", default=["direct", "path"])
     ap.add_argument("--spp", type=int, default=64)
+    ap.add_argument(
+        "--lustre",
+        nargs="+",
+        default=[OURS],
+        help="Lustre cornell example binaries to time (e.g. a baseline and the current one)",
+    )
+    ap.add_argument(
+        "--rounds",
+        type=int,
+        default=3,
+        help="renders per renderer, alternated round-robin; medians are reported",
+    )
     args = ap.parse_args()
     # Dr.Jit's LLVM backend needs a recent libLLVM (15 fails with "Cannot select fmaximum";
     # Debian's libllvm19 works): use the newest one installed unless the user chose.
@@ -186,36 +213,65 @@ def main():
     tmp = tempfile.mkdtemp(prefix="lustre-cbox-")
     files = split_obj(OBJ, tmp)
     print("machine: %d logical CPUs, load average %.1f" % (os.cpu_count(), os.getloadavg()[0]))
+    variants = []
+    for variant in args.variants:
+        try:
+            mi.set_variant(variant)
+            variants.append(variant)
+        except Exception as e:  # e.g. llvm_ad_rgb without libLLVM
+            print("  %s: unavailable (%s)" % (variant, e))
     for integ in args.integrators:
-        ours_exr = os.path.join(tmp, "lustre_%s.exr" % integ)
-        secs, cpu, line = render_ours(integ, args.spp, ours_exr)
-        print("%s; CPU %.2f s" % (line.splitlines()[0], cpu))
-        ours = None
-        for variant in args.variants:
-            try:
+        times = {}  # name -> [(wall, cpu, load)]
+        images = {}
+        for rnd in range(args.rounds):
+            # Round-robin, so that a burst of load from other processes hits all renderers.
+            for k, binary in enumerate(args.lustre):
+                name = "lustre[%d] %s" % (k, os.path.basename(binary))
+                out = os.path.join(tmp, "lustre%d_%s.exr" % (k, integ))
+                load = os.getloadavg()[0]
+                secs, cpu, _ = render_ours(binary, integ, args.spp, out)
+                times.setdefault(name, []).append((secs, cpu, load))
+                images[name] = out
+            for variant in variants:
                 mi.set_variant(variant)
-            except Exception as e:  # e.g. llvm_ad_rgb without libLLVM
-                print("  %s: unavailable (%s)" % (variant, e))
-                continue
-            if ours is None:
-                ours = np.array(mi.Bitmap(ours_exr))[..., :3]
-            t1, c1, img = render_mitsuba(mi, files, integ, args.spp, 1)
-            t2, c2, img2 = render_mitsuba(mi, files, integ, args.spp, 2)  # warm (JIT cached)
+                load = os.getloadavg()[0]
+                t, c, img = render_mitsuba(mi, files, integ, args.spp, 1)
+                times.setdefault("mitsuba " + variant, []).append((t, c, load))
+                images["mitsuba " + variant] = img
+                if rnd == 0:
+                    # The noise floor: the same renderer with another seed.
+                    _, _, img2 = render_mitsuba(mi, files, integ, args.spp, 2)
+                    images["mitsuba2 " + variant] = img2
+                    mi.Bitmap(img).write(os.path.join(tmp, "mitsuba_%s_%s.exr" % (variant, integ)))
+        print("%s, %d spp, %d rounds (wall s, CPU s; median, then every round):" % (integ, args.spp, args.rounds))
+        for name, ts in times.items():
             print(
-                "  mitsuba %s %s: %.2f s wall / %.2f s CPU (first), %.2f s / %.2f s (second);"
-                " mean rgb %s"
-                % (variant, integ, t1, c1, t2, c2, np.round(img.reshape(-1, 3).mean(0), 5))
-            )
-            print(
-                "    16x16-block RMS diff / mean: lustre vs mitsuba %.4f, mitsuba vs mitsuba %.4f;"
-                " mean ratio lustre/mitsuba %s"
+                "  %-32s wall %7.2f  CPU %7.2f   | %s"
                 % (
-                    block_rms(ours, img),
-                    block_rms(img2, img),
-                    np.round(ours.reshape(-1, 3).mean(0) / img.reshape(-1, 3).mean(0), 4),
+                    name,
+                    median([t[0] for t in ts]),
+                    median([t[1] for t in ts]),
+                    "  ".join("%.2f/%.2f@%.1f" % t for t in ts),
                 )
             )
-            mi.Bitmap(img).write(os.path.join(tmp, "mitsuba_%s_%s.exr" % (variant, integ)))
+        for variant in variants:
+            ref = images["mitsuba " + variant]
+            print(
+                "  image vs mitsuba %s: 16x16-block RMS diff / mean, noise floor (mitsuba seed 1 vs 2) %.4f"
+                % (variant, block_rms(images["mitsuba2 " + variant], ref))
+            )
+            for k in range(len(args.lustre)):
+                name = "lustre[%d] %s" % (k, os.path.basename(args.lustre[k]))
+                mi.set_variant(variant)
+                ours = np.array(mi.Bitmap(images[name]))[..., :3]
+                print(
+                    "    %-32s %.4f; mean ratio lustre/mitsuba %s"
+                    % (
+                        name,
+                        block_rms(ours, ref),
+                        np.round(ours.reshape(-1, 3).mean(0) / ref.reshape(-1, 3).mean(0), 4),
+                    )
+                )
     print("images in", tmp)
 
 
