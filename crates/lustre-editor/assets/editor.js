@@ -670,7 +670,7 @@ async function fillMeshes() {
   }
   if ($('apply-scene').value !== scene) return; // another scene was chosen meanwhile
   box.textContent = '';
-  box.append(el('option', { value: '', text: '—' }));
+  box.append(el('option', { value: '', text: 'scene mesh…' }));
   // A mesh of another scene that is still the slot shape stays listed.
   const cur = typeof S.shape === 'object' ? S.shape : null;
   if (cur && cur.scene !== scene) {

@@ -318,8 +318,11 @@ test('screenshots', { skip: !process.env.LUSTRE_SCREENSHOTS }, async () => {
   await page.waitForFunction(() => document.getElementById('apply-img').naturalWidth > 0, null, { timeout: 60000 });
   await page.waitForTimeout(800);
   await page.screenshot({ path: join(dir, 'editor.png'), fullPage: true });
-  await page.click('#shape button[data-v="teapot"]');
-  await page.waitForTimeout(1200);
+  // The compare strip on a scene mesh: Phong's goblet from the goblet scene.
+  await page.selectOption('#apply-scene', 'goblet');
+  await page.waitForFunction(() => document.getElementById('shape-mesh').dataset.scene === 'goblet', null, { timeout: 30000 });
+  await page.selectOption('#shape-mesh', { label: 'goblet' });
+  await page.waitForTimeout(1500);
   await page.locator('.compare-panel').screenshot({ path: join(dir, 'editor-compare.png') });
   await page.close();
 });
