@@ -124,6 +124,10 @@ static EXAMPLES: &[Example] = &[
         "Copper, gold, silver, aluminium from measured n, k beside Schlick RGB versions (spectral)"
     ),
     example!(
+        "htsg_aluminium",
+        "HTSG 1991 beside Cook-Torrance on the lecture's aluminium: plates at grazing angles become mirrors (ray tracer)"
+    ),
+    example!(
         "copper_roughness",
         "Cook-Torrance copper-coloured spheres over a roughness sweep (m = 0.05 to 0.5)"
     ),
