@@ -10,12 +10,12 @@
 //! every parameter is checked by the model's own `ParamInfo` list; the library is written in
 //! the scene files' `[[material]]` syntax and scenes are loaded by `lustre_scene::load_str`.
 //! The HTTP side serves a fixed set of embedded assets and JSON endpoints (nothing from the
-//! disk but the one library file named at start), binds loopback by default, bounds request
-//! bodies and preview sizes, and runs a pool of workers so one slow render never blocks the
-//! page. Each slot's previews carry a generation number: a request older than the newest one
-//! seen for its slot is answered 409 without rendering, and a newer request cancels the
-//! render still running for its slot (the raster pipeline's cancel flag), which stops
-//! within a few rows of pixels and is answered 409.
+//! disk but the library file and the `--scene` file named at start), binds loopback by
+//! default, bounds request bodies and preview sizes, and runs a pool of workers so one slow
+//! render never blocks the page. Each slot's previews carry a generation number: a request
+//! older than the newest one seen for its slot is answered 409 without rendering, and a
+//! newer request cancels the render still running for its slot (the raster pipeline's
+//! cancel flag), which stops within a batch of 64 pixels per thread and is answered 409.
 //!
 //! ```no_run
 //! lustre_editor::serve(lustre_editor::EditorOptions::default()).unwrap();
