@@ -8,8 +8,10 @@
 //! solid angle a cluster subtends) — is used as one point source at its irradiance-weighted
 //! centroid, carrying the sum of E dA of its samples; nearer nodes are opened. Nodes beyond
 //! the profile's truncation radius are skipped (they hold < 0.1% of any lane's R_d).
-//! Leaf samples are read as small disks (see `disk_distance`), a smoothing of the
-//! near field that Jensen and Buhler do not describe.
+//! Leaf samples are read as small disks (see `leaf_kernel`): within its own radius a sample
+//! contributes the mean of Rd over that disk, which keeps the sum unbiased on a uniformly
+//! sampled plane while removing the spike of Rd at r = 0 - a treatment of the near field
+//! that Jensen and Buhler do not describe.
 
 use lustre_core::math::Vec3;
 use lustre_core::sampling::{mix64, Rng};
@@ -18,8 +20,8 @@ use rayon::prelude::*;
 
 /// Pass 1's sample placement over a triangle mesh, shared by the standalone renderer and the
 /// ray tracer: about `points` samples spread by area (each triangle gets its share, the
-/// fractional part carried to the next, so the count is exact and deterministic), stratified
-/// on the unit square of each triangle and jittered by a generator seeded with
+/// fractional part carried to the next, so the count is exact and deterministic), on a
+/// randomly shifted lattice over each triangle, the shift drawn from a generator seeded with
 /// (`seed`, triangle index). `point_at(triangle, u, v)` (u + v <= 1) returns whatever the
 /// caller needs at that point; each result comes with the area it stands for. The result
 /// is the same, in the same order, on any number of threads.

@@ -6,8 +6,9 @@
 //! (Jensen and Buhler 2002) or Lambertian, for comparison.
 //!
 //! The dipole pass: (1) scatter `points` irradiance samples over the mesh by area
-//! (deterministic: stratified per triangle, seeded jitter); (2) at each, E_t = sum over
-//! lights of F_t(cos) I cos / d^2 times visibility; (3) at each camera hit,
+//! (deterministic: a seeded, shifted lattice per triangle, see
+//! [`crate::pointcloud::place_samples`]); (2) at each, E_t = sum over lights of
+//! F_t(cos) I cos / d^2 times visibility; (3) at each camera hit,
 //! L_o = F_t(eta, w_o) / pi * integral of Rd(r) E_t dA (the diffusion term of the
 //! BSSRDF). The single-scattering term and surface gloss are left out: under a light from
 //! behind they are invisible, and the point of the images is the diffusion.
