@@ -203,9 +203,7 @@ fn build_object(
     };
     let seed = CLOUD_SEED ^ mix64(object as u64);
     let placed = place_samples(&areas, points, seed, |t, u, v| {
-        let Some((tri, n)) = world[t] else {
-            return None;
-        };
+        let (tri, n) = world[t]?;
         let p = tri[0] * (1.0 - u - v) + tri[1] * u + tri[2] * v;
         // The tracer's own shading normal (interpolated vertex normals, oriented with the
         // face): the same normal a camera ray hitting this point would see.

@@ -357,7 +357,7 @@ impl Resolver<'_> {
         let eta = match &r.eta {
             Some(v) => {
                 let e = *v.get_ref();
-                if !(e.is_finite() && e >= 1.0 && e <= 3.0) {
+                if !(1.0..=3.0).contains(&e) {
                     return Err(self.field_err(
                         &ctx,
                         "eta",
