@@ -6,7 +6,7 @@
 //! integral over the emitter (computed here by quadrature). Tolerance: 3% (the estimator
 //! picks the mirror lobe with probability ~w per sample; 8 x 8 pixels x 512 samples).
 
-use lustre_core::brdf::{Brdf, EvalContext, ParamSet, ParamValue};
+use lustre_core::brdf::{EvalContext, ParamSet, ParamValue};
 use lustre_core::math::{Vec2, Vec3};
 
 const THETA_DEG: f32 = 85.0;
