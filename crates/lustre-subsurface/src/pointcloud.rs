@@ -21,7 +21,7 @@ use rayon::prelude::*;
 /// Pass 1's sample placement over a triangle mesh, shared by the standalone renderer and the
 /// ray tracer: about `points` samples spread by area (each triangle gets its share, the
 /// fractional part carried to the next, so the count is exact and deterministic), on a
-/// randomly shifted lattice over each triangle, the shift drawn from a generator seeded with
+/// jittered lattice over each triangle, the jitter drawn from a generator seeded with
 /// (`seed`, triangle index). `point_at(triangle, u, v)` (u + v <= 1) returns whatever the
 /// caller needs at that point; each result comes with the area it stands for. The result
 /// is the same, in the same order, on any number of threads.
@@ -66,16 +66,21 @@ pub fn place_samples<T: Send>(
             let k = counts[t];
             let mut rng = Rng::new(seed, mix64(t as u64));
             let area = areas[t] / k.max(1) as f32;
-            // A randomly shifted Kronecker lattice on the unit square: (i + s) / k across,
-            // i / phi + s' up (phi the golden ratio). Unlike a g x g jittered grid it has no
-            // holes when k is not a square (a grid's missing last row, folded, thins a band
-            // along one edge - for a rectangle split in two, along its diagonal).
-            let (su, sv) = (rng.uniform() as f64, rng.uniform() as f64);
+            // A jittered Kronecker lattice on the unit square: point i at (i + xi) / k across
+            // and s + i / phi + (eta - 1/2) / sqrt(k) up (phi the golden ratio). Unlike a
+            // g x g jittered grid it has no holes when k is not a square (a grid's missing
+            // last row, folded, thins a band along one edge - for a rectangle split in two,
+            // along its diagonal); the jitter breaks the lattice's lines, which otherwise
+            // alias with Rd's peak into fine stripes across large faces.
+            let sv = rng.uniform() as f64;
+            let spread = 1.0 / (k.max(1) as f64).sqrt();
             let point_at = &point_at;
             (0..k)
                 .map(move |i| {
-                    let mut u = ((i as f64 + su) / k as f64) as f32;
-                    let mut v = (sv + i as f64 * GOLDEN_CONJUGATE).fract() as f32;
+                    let (xi, eta) = (rng.uniform() as f64, rng.uniform() as f64);
+                    let mut u = ((i as f64 + xi) / k as f64) as f32;
+                    let mut v = (sv + i as f64 * GOLDEN_CONJUGATE + (eta - 0.5) * spread)
+                        .rem_euclid(1.0) as f32;
                     // Fold the square onto the triangle u + v <= 1 (area-preserving).
                     if u + v > 1.0 {
                         u = 1.0 - u;

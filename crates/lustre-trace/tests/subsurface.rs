@@ -26,7 +26,9 @@ fn opts(scene: &Scene, integrator: Integrator, spp: u32) -> TraceOptions<'static
 }
 
 /// A slab `size` mm, top face at y = 0, of the given material table, seen from straight
-/// above by a narrow camera, under a directional light of irradiance 1 from straight above.
+/// above by a narrow camera (a 28 mm patch at the centre: wide enough to average the sample
+/// placement's noise, narrow enough that every pixel's profile stays on the slab), under a
+/// directional light of irradiance 1 from straight above.
 fn slab_scene(size: [f32; 3], subsurface: &str, light_y: f32, camera_y: f32) -> String {
     format!(
         r#"
@@ -35,9 +37,9 @@ background = [0.0, 0.0, 0.0]
 eye = [0.0, {camera_y}, 0.0]
 look_at = [0.0, 0.0, 0.0]
 up = [0.0, 0.0, -1.0]
-fov = 2.0
-width = 8
-height = 8
+fov = 8.0
+width = 16
+height = 16
 near = 1
 far = 1000
 [render]
@@ -78,7 +80,7 @@ fn mean(film: &lustre_core::film::Film) -> [f32; 3] {
 #[test]
 fn slab_under_uniform_light_gives_the_closed_form_total_reflectance() {
     // Skin 1 (Jensen et al. 2001, Fig. 5): its profile holds 99.9% of R_d within ~30 mm in
-    // red, so a 120 x 120 mm slab is "infinite" at its centre. The diffusion radiance there
+    // red, so a 120 x 120 mm slab is "infinite" over the central 28 mm. The diffusion radiance there
     // is L = F_t(0) R_d F_t(0) E / pi (E = 1: light and view along the normal). Single
     // scattering is switched off: this checks the dipole and the point cloud alone.
     let toml = slab_scene(
@@ -90,6 +92,7 @@ fn slab_under_uniform_light_gives_the_closed_form_total_reflectance() {
     let scene = load(&toml);
     let film = render(&scene, &opts(&scene, Integrator::Direct, 1));
     let got = mean(&film);
+    eprintln!("slab: {got:?}");
     let m = DipoleMaterial::measured("skin1", 1.0).unwrap();
     let ft = 1.0 - fresnel_dielectric(1.0, 1.3) as f32;
     let rd = m.total_rd();
