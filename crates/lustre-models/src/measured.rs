@@ -64,7 +64,7 @@
 //! angle: the result is exactly reciprocal and grazing light is read from the detector side,
 //! which was measured. Linear interpolation between source angles blurs a sharp lobe that
 //! moves with theta_i: measure at source steps finer than the lobe's width
-//! (`--theta-i 0:85:5`, say) for a glossy specimen.
+//! (`lustre gonio --theta-i 0,5,10,...,85`) for a glossy specimen.
 //!
 //! # Sampling (not part of either format)
 //!
@@ -676,12 +676,24 @@ impl Brdf for MeasuredBrdf {
             return Spectrum::ZERO;
         }
         let v = self.eval_dirs(to_f64(wi), to_f64(wo));
-        ctx.color(rgb_of(v))
+        spectrum_of(ctx, rgb_of(v))
     }
 
     fn lobes(&self) -> LobeFlags {
         LobeFlags::DIFFUSE | LobeFlags::GLOSSY
     }
+}
+
+/// A measured RGB triple of f_r in the context's mode. In spectral mode the reflectance
+/// upsampler works on colours in [0, 1] (it would clip a glossy peak of 5 sr^-1 to 1), so
+/// the triple is divided by its largest channel, upsampled, and scaled back: the hue is
+/// upsampled, the magnitude kept.
+fn spectrum_of(ctx: &EvalContext, c: Rgb) -> Spectrum {
+    let peak = c.0.iter().copied().fold(0.0f32, f32::max);
+    if !(peak > 0.0) {
+        return Spectrum::ZERO;
+    }
+    ctx.color(Rgb(c.0.map(|v| v / peak))) * peak
 }
 
 fn rgb_of(v: [f64; 3]) -> Rgb {
@@ -859,7 +871,7 @@ impl Brdf for GonioTable {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
-        ctx.color(rgb_of(self.eval_dirs(to_f64(wi), to_f64(wo))))
+        spectrum_of(ctx, rgb_of(self.eval_dirs(to_f64(wi), to_f64(wo))))
     }
 
     fn lobes(&self) -> LobeFlags {
@@ -969,7 +981,7 @@ impl Brdf for Measured {
         if !(wo.z > 0.0) || !(wi.z > 0.0) {
             return Spectrum::ZERO;
         }
-        ctx.color(rgb_of(self.eval_rgb(to_f64(wi), to_f64(wo))))
+        spectrum_of(ctx, rgb_of(self.eval_rgb(to_f64(wi), to_f64(wo))))
     }
 
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
@@ -1246,6 +1258,24 @@ mod tests {
         }
         assert!(worst < 0.1, "worst relative error {worst}");
         conformance::check(&m, &Expect::reciprocal_unbounded());
+    }
+
+    /// Spectral mode keeps the magnitude of f_r above 1 (a glossy peak) and its hue.
+    #[test]
+    fn spectral_mode_keeps_glossy_peaks() {
+        use lustre_core::spectrum::Wavelengths;
+        let truth = cook(0.2);
+        let m = Measured::new(MeasuredData::Merl(MeasuredBrdf::from_brdf(
+            truth.as_ref(),
+            [30, 30, 60],
+        )));
+        let wi = lustre_core::math::spherical_direction(0.5, 0.0);
+        let wo = lustre_core::math::spherical_direction(0.5, std::f32::consts::PI);
+        let rgb = m.eval(wo, wi, &EvalContext::RGB);
+        assert!(rgb[1] > 1.0, "a peak above 1: {rgb:?}");
+        let ctx = EvalContext::spectral(Wavelengths([550.0; 4]));
+        let s = m.eval(wo, wi, &ctx)[0];
+        assert!((s - rgb[1]).abs() < 0.1 * rgb[1], "{s} vs {}", rgb[1]);
     }
 
     #[test]
