@@ -1,0 +1,114 @@
+//! Rays per second on one thread: primary (closest hit) and shadow (any hit) rays on the
+//! benchmark scenes, without criterion (quick to build), in CPU time of the tracing thread
+//! (`/proc/thread-self/schedstat`, so load from other processes on a shared machine does
+//! not count) and in wall time.
+//!
+//! `cargo run --release -p lustre-trace --example rays -- [rounds]`
+//!
+//! The rays are those of `benches/trace.rs`: primary rays through every 4th (sphere grid)
+//! or 2nd (Cornell box) pixel centre; shadow rays from their hits to the light.
+
+#[path = "../benches/common/scenes.rs"]
+mod scenes;
+
+use lustre_core::math::{Vec2, Vec3};
+use lustre_core::scene::Scene;
+use lustre_trace::accel::{Accel, Ray};
+use std::time::Instant;
+
+/// Nanoseconds this thread has run on a CPU (Linux), or None elsewhere.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+fn rays_of(scene: &Scene, accel: &Accel) -> (Vec<Ray>, Vec<Ray>) {
+    let cam = &scene.camera;
+    let step = if cam.width > 1000 { 4 } else { 2 };
+    let mut primary = Vec::new();
+    for y in (0..cam.height).step_by(step) {
+        for x in (0..cam.width).step_by(step) {
+            let (o, d) = cam.ray_through(Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
+            primary.push(Ray::new(o, d, f32::INFINITY));
+        }
+    }
+    let light = match scene.lights.first().map(|l| l.kind) {
+        Some(lustre_core::light::LightKind::Point { position }) => position,
+        _ => Vec3::new(278.0, 548.6, 279.5),
+    };
+    let mut shadow = Vec::new();
+    for (i, r) in primary.iter().enumerate() {
+        if let Some(h) = accel.intersect(r) {
+            let s = accel.surface(r, &h);
+            let t = if scene.lights.is_empty() {
+                let u = ((i * 7919) % 101) as f32 / 101.0 - 0.5;
+                let v = ((i * 104729) % 97) as f32 / 97.0 - 0.5;
+                light + Vec3::new(130.0 * u, 0.0, 105.0 * v)
+            } else {
+                light
+            };
+            let o = accel.offset(s.p, s.ng, t - s.p);
+            shadow.push(Ray::new(o, t - o, 1.0 - 1e-4));
+        }
+    }
+    (primary, shadow)
+}
+
+/// Median over rounds of (CPU, wall) seconds per call of `f`.
+fn time(rounds: usize, mut f: impl FnMut() -> usize) -> (f64, f64, usize) {
+    let mut cpu = Vec::new();
+    let mut wall = Vec::new();
+    let mut n = 0;
+    for _ in 0..rounds {
+        let c0 = thread_cpu_ns();
+        let t0 = Instant::now();
+        n = std::hint::black_box(f());
+        wall.push(t0.elapsed().as_secs_f64());
+        if let (Some(a), Some(b)) = (c0, thread_cpu_ns()) {
+            cpu.push((b - a) as f64 * 1e-9);
+        }
+    }
+    let med = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    (med(&mut cpu), med(&mut wall), n)
+}
+
+fn main() {
+    let rounds: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
+    let cases = [
+        ("sphere_grid_instanced", scenes::sphere_grid(true)),
+        ("sphere_grid_flattened", scenes::sphere_grid(false)),
+        ("cornell_box", scenes::cornell_area(512, 512)),
+    ];
+    println!("one thread, medians of {rounds} rounds; M rays/s in CPU time (wall time)");
+    for (name, scene) in &cases {
+        let t0 = Instant::now();
+        let accel = Accel::new(scene);
+        let build = t0.elapsed().as_secs_f64();
+        let (primary, shadow) = rays_of(scene, &accel);
+        let (pc, pw, hits) = time(rounds, || {
+            primary
+                .iter()
+                .filter(|r| accel.intersect(r).is_some())
+                .count()
+        });
+        let (sc, sw, blocked) = time(rounds, || {
+            shadow.iter().filter(|r| accel.occluded(r)).count()
+        });
+        let m = |n: usize, s: f64| n as f64 / s / 1e6;
+        println!(
+            "{name:24} build {build:7.3} s | primary {:6.2} ({:6.2}) M/s, {} rays, {hits} hits | shadow {:6.2} ({:6.2}) M/s, {} rays, {blocked} blocked",
+            m(primary.len(), pc),
+            m(primary.len(), pw),
+            primary.len(),
+            m(shadow.len(), sc),
+            m(shadow.len(), sw),
+            shadow.len(),
+        );
+    }
+}
