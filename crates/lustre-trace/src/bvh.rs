@@ -5,6 +5,10 @@
 //! it, its right child index is stored. The build is multi-threaded (`rayon::join` on nodes
 //! above [`PAR_THRESHOLD`] primitives) and deterministic: the partition of each node depends
 //! only on the primitives, so the tree is the same bytes for any thread count.
+//!
+//! Rays do not traverse this binary tree: [`wide::collapse`] turns it into the 4-wide tree
+//! with SIMD box tests and 4-triangle packets that `accel` uses; [`Leaves`] lets the SAH cost
+//! a leaf by packets rather than by triangles.
 
 pub mod wide;
 
