@@ -12,7 +12,7 @@
 
 use crate::math::{local, Vec2, Vec3};
 use crate::sampling;
-use crate::spectrum::{ColorMode, Rgb, Spectrum, Wavelengths};
+use crate::spectrum::{Color, ColorMode, Rgb, SpectralColor, Spectrum, Wavelengths};
 use std::fmt::Debug;
 use std::sync::Arc;
 
@@ -52,6 +52,35 @@ impl EvalContext {
         match self.mode {
             ColorMode::Rgb => c.to_spectrum(),
             ColorMode::Spectral => crate::color::upsample::illuminant(c, &self.lambdas),
+        }
+    }
+
+    /// A user colour read as a reflectance in this context's mode: an RGB triple as
+    /// [`EvalContext::color`]; a spectrum's values at the context's wavelengths in spectral
+    /// mode, its cached projection (sRGB under D65) in RGB mode. See [`Color`].
+    #[inline]
+    pub fn reflectance(&self, c: &Color) -> Spectrum {
+        match c {
+            Color::Rgb(rgb) => self.color(*rgb),
+            Color::Spectral(s) => match self.mode {
+                ColorMode::Rgb => s.reflectance_rgb().to_spectrum(),
+                ColorMode::Spectral => s.reflectance_at(&self.lambdas),
+            },
+        }
+    }
+
+    /// A user colour read as a light's (an illuminant): an RGB triple as
+    /// [`EvalContext::illuminant`]; a spectrum normalised to unit luminance (times its
+    /// scale) at the context's wavelengths in spectral mode, its cached projection in RGB
+    /// mode, where D65 is (1, 1, 1). See [`Color`].
+    #[inline]
+    pub fn light(&self, c: &Color) -> Spectrum {
+        match c {
+            Color::Rgb(rgb) => self.illuminant(*rgb),
+            Color::Spectral(s) => match self.mode {
+                ColorMode::Rgb => s.light_rgb().to_spectrum(),
+                ColorMode::Spectral => s.light_at(&self.lambdas),
+            },
         }
     }
 
@@ -189,7 +218,8 @@ pub enum ParamKind {
         min: f64,
         max: f64,
     },
-    /// A linear sRGB colour, each channel in [min, max].
+    /// A linear sRGB colour, each channel in [min, max], or a sampled spectrum
+    /// ([`ParamValue::Spectrum`]) whose every sample is in [min, max].
     Color {
         min: f64,
         max: f64,
@@ -230,6 +260,10 @@ pub struct ParamInfo {
 pub enum ParamValue {
     Float(f64),
     Color([f64; 3]),
+    /// A sampled spectrum for a colour parameter. A model that reads it with
+    /// [`ParamSet::color_value`] renders it as a spectrum; one that reads only
+    /// [`ParamSet::color`] gets its RGB projection, and [`ModelInfo::instantiate`] warns.
+    Spectrum(SpectralColor),
     Bool(bool),
     Text(String),
 }
@@ -239,6 +273,7 @@ impl ParamValue {
         match self {
             ParamValue::Float(v) => format!("{v}"),
             ParamValue::Color(c) => format!("[{}, {}, {}]", c[0], c[1], c[2]),
+            ParamValue::Spectrum(s) => format!("spectrum ({})", s.label()),
             ParamValue::Bool(b) => format!("{b}"),
             ParamValue::Text(t) => format!("\"{t}\""),
         }
@@ -324,9 +359,13 @@ impl ParamSet {
         self.float(info, name) as f32
     }
 
+    /// A colour parameter as RGB; a spectrum gives its reflectance projection (see
+    /// [`Color::reflectance_rgb`]). Models that can render a spectrum read
+    /// [`ParamSet::color_value`] instead.
     pub fn color(&self, info: &ModelInfo, name: &str) -> Rgb {
         let c = match self.get(name) {
             Some(ParamValue::Color(c)) => *c,
+            Some(ParamValue::Spectrum(s)) => return s.reflectance_rgb(),
             Some(ParamValue::Float(v)) => [*v; 3],
             _ => match info.param(name).map(|p| p.default) {
                 Some(ParamDefault::Color(c)) => c,
@@ -334,6 +373,18 @@ impl ParamSet {
             },
         };
         Rgb([c[0] as f32, c[1] as f32, c[2] as f32])
+    }
+
+    /// A colour parameter as given: an RGB triple (or grey) or a spectrum. Reading a spectrum
+    /// here tells [`ModelInfo::instantiate`] that the model renders it as one.
+    pub fn color_value(&self, info: &ModelInfo, name: &str) -> Color {
+        match self.get(name) {
+            Some(ParamValue::Spectrum(s)) => {
+                spectral_reads::note(name);
+                Color::Spectral(s.clone())
+            }
+            _ => Color::Rgb(self.color(info, name)),
+        }
     }
 
     pub fn bool(&self, info: &ModelInfo, name: &str) -> bool {
@@ -382,6 +433,24 @@ impl ParamInfo {
                 }
                 Ok(())
             }
+            (ParamKind::Color { min, max }, ParamValue::Spectrum(s)) => {
+                let (l_lo, lo) = s.min_sample();
+                let (l_hi, hi) = s.max_sample();
+                for (l, v) in [(l_lo, lo as f64), (l_hi, hi as f64)] {
+                    if !v.is_finite() || v < min || v > max {
+                        return bad(format!(
+                            "spectrum ({}): value {v} at {l} nm is out of range [{min}, {max}]{}",
+                            s.label(),
+                            if max == 1.0 {
+                                " (a reflectance cannot exceed 1)"
+                            } else {
+                                ""
+                            }
+                        ));
+                    }
+                }
+                Ok(())
+            }
             (ParamKind::Color { min, max }, ParamValue::Float(v)) => {
                 if !v.is_finite() || *v < min || *v > max {
                     return bad(format!("grey value {v} is out of range [{min}, {max}]"));
@@ -418,7 +487,7 @@ fn unit_suffix(unit: &str) -> String {
 pub fn kind_name(kind: ParamKind) -> &'static str {
     match kind {
         ParamKind::Float { .. } => "a number",
-        ParamKind::Color { .. } => "a colour [r, g, b] (or one grey number)",
+        ParamKind::Color { .. } => "a colour [r, g, b] (or one grey number, or a spectrum)",
         ParamKind::Bool => "true or false",
         ParamKind::Choice(_) => "one of the listed names",
         ParamKind::Text => "a string",
@@ -446,10 +515,30 @@ impl ModelInfo {
         self.params.iter().find(|p| p.name == name)
     }
 
-    /// Validate then build.
+    /// Validate then build. A spectrum given for a parameter that the model read only as RGB
+    /// (through [`ParamSet::color`], not [`ParamSet::color_value`]) adds a warning: it
+    /// renders as its RGB projection, in both colour modes.
     pub fn instantiate(&self, params: &ParamSet) -> Result<Built, ParamError> {
         params.validate(self)?;
-        (self.build)(params)
+        let (built, read) = spectral_reads::record(|| (self.build)(params));
+        let mut built = built?;
+        for (name, value) in &params.values {
+            if let ParamValue::Spectrum(s) = value {
+                if !read.iter().any(|r| r == name) {
+                    let c = s.reflectance_rgb().0;
+                    built.warnings.push(format!(
+                        "\"{name}\": model '{}' reads this colour as RGB only, so the spectrum ({}) \
+                         renders as its RGB projection [{:.4}, {:.4}, {:.4}] in both colour modes",
+                        self.key,
+                        s.label(),
+                        c[0],
+                        c[1],
+                        c[2]
+                    ));
+                }
+            }
+        }
+        Ok(built)
     }
 }
 
@@ -477,5 +566,30 @@ impl Built {
     pub fn warn(mut self, w: impl Into<String>) -> Built {
         self.warnings.push(w.into());
         self
+    }
+}
+
+/// Which spectrum-valued parameters a model's `build` read as spectra: a per-thread stack of
+/// records, one per [`ModelInfo::instantiate`] in progress (a model may build another).
+mod spectral_reads {
+    use std::cell::RefCell;
+
+    thread_local! {
+        static STACK: RefCell<Vec<Vec<String>>> = const { RefCell::new(Vec::new()) };
+    }
+
+    pub(super) fn note(name: &str) {
+        STACK.with(|s| {
+            if let Some(top) = s.borrow_mut().last_mut() {
+                top.push(name.to_string());
+            }
+        });
+    }
+
+    pub(super) fn record<T>(f: impl FnOnce() -> T) -> (T, Vec<String>) {
+        STACK.with(|s| s.borrow_mut().push(Vec::new()));
+        let out = f();
+        let read = STACK.with(|s| s.borrow_mut().pop().unwrap_or_default());
+        (out, read)
     }
 }

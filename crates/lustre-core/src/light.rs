@@ -9,9 +9,15 @@
 //! | directional | irradiance on a surface facing the light, W/m^2 |
 //! | point | radiant intensity, W/sr |
 //! | spot | radiant intensity on the axis, W/sr, times the cone profile |
+//!
+//! A light's colour is a [`Color`]: an RGB triple or an emission spectrum (CIE D65 or A, a
+//! blackbody, a table), read through [`crate::brdf::EvalContext::light`]. A spectrum is
+//! normalised to unit luminance, so it sets the light's colour and `intensity` (or an area
+//! light's `radiance`) its power, as for RGB white; in RGB mode the spectrum becomes its RGB
+//! projection, with D65 giving (1, 1, 1).
 
 use crate::math::Vec3;
-use crate::spectrum::{Rgb, Spectrum};
+use crate::spectrum::{Color, Spectrum};
 
 /// How a light's contribution falls off with distance d.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,7 +83,8 @@ pub enum LightKind {
 pub struct Light {
     pub name: String,
     pub kind: LightKind,
-    pub color: Rgb,
+    /// Emission colour: RGB, or a spectrum normalised to unit luminance (see [`Color`]).
+    pub color: Color,
     pub intensity: f32,
     pub falloff: Falloff,
 }
@@ -172,7 +179,7 @@ mod tests {
             kind: LightKind::Point {
                 position: Vec3::new(0.0, 0.0, 2.0),
             },
-            color: Rgb::WHITE,
+            color: Color::WHITE,
             intensity: 8.0,
             falloff,
         }
@@ -216,7 +223,7 @@ mod tests {
             kind: LightKind::Directional {
                 direction: -Vec3::Z,
             },
-            color: Rgb([1.0, 0.5, 0.25]),
+            color: crate::spectrum::Rgb([1.0, 0.5, 0.25]).into(),
             intensity: 2.0,
             falloff: Falloff::InverseSquare,
         };
@@ -266,7 +273,7 @@ mod tests {
                 cutoff: 10f32.to_radians(),
                 profile: SpotProfile::OpenGl { exponent: 0.0 },
             },
-            color: Rgb::WHITE,
+            color: Color::WHITE,
             intensity: 1.0,
             falloff: Falloff::None,
         };
@@ -306,7 +313,8 @@ pub enum AreaShape {
 pub struct AreaLight {
     pub name: String,
     pub shape: AreaShape,
-    pub color: Rgb,
+    /// Emission colour, read as a light's (see [`Color`]).
+    pub color: Color,
     pub radiance: f32,
     pub two_sided: bool,
 }

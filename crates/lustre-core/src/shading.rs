@@ -81,14 +81,60 @@ impl<'a> LightSet<'a> {
     }
 }
 
-/// A light colour in the current mode. In spectral mode an RGB light colour is upsampled as
-/// an illuminant (white light stays equal-energy white).
+/// A light colour in the current mode ([`EvalContext::light`]): in spectral mode an RGB light
+/// colour is upsampled as an illuminant (RGB white is D65) and a spectrum is read normalised
+/// to unit luminance; in RGB mode a spectrum is its RGB projection.
 fn light_color(l: &Light, ctx: &EvalContext) -> Spectrum {
-    light_rgb(l.color, ctx)
+    ctx.light(&l.color)
 }
 
 fn light_rgb(c: crate::spectrum::Rgb, ctx: &EvalContext) -> Spectrum {
     ctx.illuminant(c)
+}
+
+/// The lights' emission spectra tabulated at 1 nm, for a renderer that draws new wavelengths
+/// for every sample (the ray tracer): [`LightSpectra::light_set`] then reads each light at
+/// four wavelengths by table lookup instead of upsampling or interpolating again. Values are
+/// those of [`EvalContext::light`] (and [`EvalContext::illuminant`] for the ambient colour)
+/// at the same wavelengths, to the 1 nm linear interpolation.
+#[derive(Clone, Debug)]
+pub struct LightSpectra {
+    lights: Vec<crate::color::DenseSpectrum>,
+    ambient: crate::color::DenseSpectrum,
+}
+
+impl LightSpectra {
+    pub fn new(lights: &[Light], ambient: crate::spectrum::Rgb) -> LightSpectra {
+        let at = |f: &dyn Fn(&EvalContext) -> Spectrum| {
+            crate::color::DenseSpectrum::from_fn(|l| {
+                f(&EvalContext::spectral(crate::spectrum::Wavelengths([l; 4])))[0]
+            })
+        };
+        LightSpectra {
+            lights: lights
+                .iter()
+                .map(|light| at(&|ctx| light_color(light, ctx)))
+                .collect(),
+            ambient: at(&|ctx| light_rgb(ambient, ctx)),
+        }
+    }
+
+    /// The light set of one spectral sample: `ctx` must be spectral, `lights` the slice
+    /// these spectra were made from.
+    pub fn light_set<'a>(
+        &self,
+        lights: &'a [Light],
+        convention: Convention,
+        ctx: EvalContext,
+    ) -> LightSet<'a> {
+        LightSet {
+            lights,
+            colors: self.lights.iter().map(|d| d.sample(&ctx.lambdas)).collect(),
+            ambient: self.ambient.sample(&ctx.lambdas),
+            convention,
+            ctx,
+        }
+    }
 }
 
 /// Outgoing value (intensity or radiance, per the convention) at a surface point.
@@ -205,8 +251,9 @@ impl<'a> Shader<'a> {
 mod tests {
     use super::*;
     use crate::brdf::LobeFlags;
+    use crate::color::{self, Tabulated};
     use crate::light::{Falloff, LightKind};
-    use crate::spectrum::{ColorMode, Rgb};
+    use crate::spectrum::{Color, ColorMode, Rgb, SpectralColor, Wavelengths};
 
     /// A grey diffuse reflector: spectrally flat.
     #[derive(Debug)]
@@ -225,11 +272,11 @@ mod tests {
     }
 
     #[derive(Debug)]
-    struct Coloured(Rgb);
+    struct Coloured(Color);
     impl Brdf for Coloured {
         fn eval(&self, wo: Vec3, wi: Vec3, ctx: &EvalContext) -> Spectrum {
             if wo.z > 0.0 && wi.z > 0.0 {
-                ctx.color(self.0) * (1.0 / PI)
+                ctx.reflectance(&self.0) * (1.0 / PI)
             } else {
                 Spectrum::ZERO
             }
@@ -239,7 +286,7 @@ mod tests {
         }
     }
 
-    fn lights(color: Rgb) -> Vec<Light> {
+    fn lights(color: Color) -> Vec<Light> {
         vec![Light {
             name: "l".into(),
             kind: LightKind::Point {
@@ -251,7 +298,7 @@ mod tests {
         }]
     }
 
-    fn shade(brdf: &dyn Brdf, light: Rgb, mode: ColorMode) -> Spectrum {
+    fn shade(brdf: &dyn Brdf, light: Color, mode: ColorMode) -> Spectrum {
         let ls = lights(light);
         let shader = Shader::new(&ls, Rgb::BLACK, Convention::Radiometric, mode);
         shader.shade(
@@ -268,8 +315,8 @@ mod tests {
         // A grey surface under white light: spectral mode integrates D65 x 1 against the
         // observer and must land on the RGB answer. Tolerance: 0.5% (the 32-wavelength
         // quadrature of the CIE functions).
-        for light in [Rgb::WHITE, Rgb([0.9, 0.9, 0.9])] {
-            let rgb = shade(&Grey(0.7), light, ColorMode::Rgb);
+        for light in [Color::WHITE, Rgb([0.9, 0.9, 0.9]).into()] {
+            let rgb = shade(&Grey(0.7), light.clone(), ColorMode::Rgb);
             let spec = shade(&Grey(0.7), light, ColorMode::Spectral);
             for c in 0..3 {
                 assert!(
@@ -285,14 +332,91 @@ mod tests {
     #[test]
     fn coloured_material_keeps_its_colour_in_spectral_mode() {
         // An upsampled colour under white light comes back to its RGB within 2%.
-        let c = Rgb([0.7, 0.3, 0.15]);
-        let rgb = shade(&Coloured(c), Rgb::WHITE, ColorMode::Rgb);
-        let spec = shade(&Coloured(c), Rgb::WHITE, ColorMode::Spectral);
+        let c: Color = Rgb([0.7, 0.3, 0.15]).into();
+        let rgb = shade(&Coloured(c.clone()), Color::WHITE, ColorMode::Rgb);
+        let spec = shade(&Coloured(c), Color::WHITE, ColorMode::Spectral);
         for k in 0..3 {
             assert!(
                 (rgb[k] - spec[k]).abs() <= 0.02 * rgb[0],
                 "{rgb:?} vs {spec:?}"
             );
+        }
+    }
+
+    fn d65_table(scale: f32) -> Tabulated {
+        let t = color::named_illuminant("D65").unwrap();
+        Tabulated::new(t.lambda, t.value.iter().map(|v| v * scale).collect(), true)
+    }
+
+    #[test]
+    fn a_tabulated_d65_light_is_rgb_white() {
+        // Any scale of the D65 table is normalised to unit luminance: the same light as RGB
+        // white, in both modes. Tolerance 1e-4 relative (float rounding of the normalisation).
+        let d65: Color = SpectralColor::new("D65 x 0.37", d65_table(0.37), 1.0)
+            .unwrap()
+            .into();
+        assert!(
+            d65.light_rgb().0.iter().all(|c| (c - 1.0).abs() < 1e-5),
+            "{:?}",
+            d65.light_rgb()
+        );
+        let m = Coloured(Rgb([0.6, 0.4, 0.2]).into());
+        for mode in [ColorMode::Rgb, ColorMode::Spectral] {
+            let white = shade(&m, Color::WHITE, mode);
+            let table = shade(&m, d65.clone(), mode);
+            for k in 0..3 {
+                assert!(
+                    (white[k] - table[k]).abs() <= 1e-4 * white[k].max(1e-3),
+                    "{mode:?}: {white:?} vs {table:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_spectral_reflectance_renders_as_its_projection_in_rgb_mode() {
+        // A reflectance rising from 0.1 (blue) to 0.8 (red) under white light: the raster
+        // spectral answer (32 wavelengths) agrees with the RGB-mode projection within 2% of
+        // the largest channel, and the picture is red.
+        let t = Tabulated::new(vec![400.0, 700.0], vec![0.1, 0.8], true);
+        let c: Color = SpectralColor::new("ramp", t, 1.0).unwrap().into();
+        let rgb = shade(&Coloured(c.clone()), Color::WHITE, ColorMode::Rgb);
+        let spec = shade(&Coloured(c), Color::WHITE, ColorMode::Spectral);
+        assert!(rgb[0] > 2.0 * rgb[2], "{rgb:?}");
+        for k in 0..3 {
+            assert!(
+                (rgb[k] - spec[k]).abs() <= 0.02 * rgb[0],
+                "{rgb:?} vs {spec:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn light_spectra_match_the_context_reads() {
+        let bb: Color = SpectralColor::new("3200 K", color::blackbody_table(3200.0), 2.0)
+            .unwrap()
+            .into();
+        let ls = vec![
+            lights(bb).remove(0),
+            lights(Rgb([0.2, 0.5, 0.9]).into()).remove(0),
+        ];
+        let spectra = LightSpectra::new(&ls, Rgb([0.1, 0.1, 0.3]));
+        let w = Wavelengths([401.3, 517.9, 612.25, 790.5]);
+        let ctx = EvalContext::spectral(w);
+        let set = spectra.light_set(&ls, Convention::Radiometric, ctx);
+        let direct = LightSet::new(&ls, Rgb([0.1, 0.1, 0.3]), Convention::Radiometric, ctx);
+        for (a, b) in set
+            .colors
+            .iter()
+            .zip(&direct.colors)
+            .chain([(&set.ambient, &direct.ambient)])
+        {
+            for k in 0..4 {
+                assert!(
+                    (a[k] - b[k]).abs() <= 2e-3 * b[k].abs().max(1.0),
+                    "{a:?} vs {b:?}"
+                );
+            }
         }
     }
 }

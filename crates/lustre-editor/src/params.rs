@@ -121,6 +121,8 @@ pub fn value_to_json(v: &ParamValue) -> Value {
     match v {
         ParamValue::Float(f) => json!(f),
         ParamValue::Color(c) => json!(c),
+        // The page edits colours in RGB: a spectrum shows as its projection.
+        ParamValue::Spectrum(s) => json!(s.reflectance_rgb().0),
         ParamValue::Bool(b) => json!(b),
         ParamValue::Text(t) => json!(t),
     }
@@ -196,6 +198,19 @@ pub fn value_to_toml(v: &ParamValue) -> toml::Value {
         ParamValue::Float(f) => toml::Value::Float(*f),
         ParamValue::Color(c) => {
             toml::Value::Array(c.iter().map(|x| toml::Value::Float(*x)).collect())
+        }
+        // A spectrum as the scene format writes one: its samples and scale.
+        ParamValue::Spectrum(s) => {
+            let list = |v: &[f32]| {
+                toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x as f64)).collect())
+            };
+            let mut t = toml::Table::new();
+            t.insert("wavelengths".into(), list(&s.table().lambda));
+            t.insert("values".into(), list(&s.table().value));
+            if s.scale() != 1.0 {
+                t.insert("scale".into(), toml::Value::Float(s.scale() as f64));
+            }
+            toml::Value::Table(t)
         }
         ParamValue::Bool(b) => toml::Value::Boolean(*b),
         ParamValue::Text(t) => toml::Value::String(t.clone()),

@@ -44,13 +44,13 @@ use lustre_core::brdf::{
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
-use lustre_core::spectrum::{Rgb, Spectrum, LANES};
+use lustre_core::spectrum::{Color, Spectrum, LANES};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 #[derive(Clone, Debug)]
 pub struct AshikhminShirley {
-    pub rd: Rgb,
-    pub rs: Rgb,
+    pub rd: Color,
+    pub rs: Color,
     pub nu: f64,
     pub nv: f64,
 }
@@ -75,8 +75,9 @@ impl AshikhminShirley {
     }
 
     fn specular_probability(&self) -> f32 {
-        let s = common::mean(self.rs).max(0.05);
-        let d = common::mean(self.rd) * (1.0 - common::mean(self.rs));
+        let s = common::mean(self.rs.reflectance_rgb()).max(0.05);
+        let d = common::mean(self.rd.reflectance_rgb())
+            * (1.0 - common::mean(self.rs.reflectance_rgb()));
         s / (s + d)
     }
 }
@@ -89,8 +90,8 @@ impl Brdf for AshikhminShirley {
         let (o, i) = (wo.as_dvec3(), wi.as_dvec3());
         let h = (o + i).normalize();
         let kh = i.dot(h).max(0.0);
-        let rs = ctx.color(self.rs);
-        let rd = ctx.color(self.rd);
+        let rs = ctx.reflectance(&self.rs);
+        let rd = ctx.reflectance(&self.rd);
         let norm = ((self.nu + 1.0) * (self.nv + 1.0)).sqrt() / (8.0 * PI);
         let lobe = norm * h.z.max(0.0).powf(self.exponent(h)) / (kh * o.z.max(i.z)).max(1e-12); // Eq. (1)
         let m = (1.0 - kh).max(0.0);
@@ -203,8 +204,8 @@ static PARAMS: &[ParamInfo] = &[
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     Ok(Built::new(AshikhminShirley {
-        rd: p.color(&INFO, "rd"),
-        rs: p.color(&INFO, "rs"),
+        rd: p.color_value(&INFO, "rd"),
+        rs: p.color_value(&INFO, "rs"),
         nu: p.float(&INFO, "nu"),
         nv: p.float(&INFO, "nv"),
     }))
@@ -224,14 +225,15 @@ pub static INFO: ModelInfo = ModelInfo {
 mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
+    use lustre_core::spectrum::Rgb;
 
     #[test]
     fn conformance() {
         for (nu, nv) in [(10.0, 10.0), (100.0, 1000.0), (1000.0, 20.0), (1.0, 1.0)] {
             for rs in [0.05f32, 0.9] {
                 let m = AshikhminShirley {
-                    rd: Rgb([1.0, 0.5, 0.1]),
-                    rs: Rgb([rs; 3]),
+                    rd: Rgb([1.0, 0.5, 0.1]).into(),
+                    rs: Rgb([rs; 3]).into(),
                     nu,
                     nv,
                 };
@@ -248,8 +250,8 @@ mod tests {
     #[test]
     fn specular_at_normal_incidence_matches_the_formula() {
         let m = AshikhminShirley {
-            rd: Rgb([0.0; 3]),
-            rs: Rgb([0.05; 3]),
+            rd: Rgb([0.0; 3]).into(),
+            rs: Rgb([0.05; 3]).into(),
             nu: 50.0,
             nv: 50.0,
         };
@@ -261,8 +263,8 @@ mod tests {
     #[test]
     fn diffuse_vanishes_for_a_perfect_mirror_coat() {
         let m = AshikhminShirley {
-            rd: Rgb([1.0; 3]),
-            rs: Rgb([1.0; 3]),
+            rd: Rgb([1.0; 3]).into(),
+            rs: Rgb([1.0; 3]).into(),
             nu: 10.0,
             nv: 10.0,
         };

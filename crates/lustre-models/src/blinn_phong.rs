@@ -37,12 +37,12 @@ use lustre_core::brdf::{
 };
 use lustre_core::math::{reflect, Vec2, Vec3};
 use lustre_core::sampling;
-use lustre_core::spectrum::{Rgb, Spectrum};
+use lustre_core::spectrum::{Color, Spectrum};
 use std::f32::consts::{FRAC_1_PI, PI};
 
 #[derive(Clone, Debug)]
 pub struct BlinnPhong {
-    pub color: Rgb,
+    pub color: Color,
     pub ka: f32,
     pub kd: f32,
     pub ks: f32,
@@ -73,7 +73,7 @@ impl Brdf for BlinnPhong {
         } else {
             self.ks * lobe / (PI * wi.z)
         };
-        ctx.color(self.color) * (self.kd * FRAC_1_PI) + Spectrum::splat(specular)
+        ctx.reflectance(&self.color) * (self.kd * FRAC_1_PI) + Spectrum::splat(specular)
     }
 
     /// Mixture of cosine-weighted diffuse and a cos^n distribution of half vectors.
@@ -112,13 +112,13 @@ impl Brdf for BlinnPhong {
     }
 
     fn ambient(&self, ctx: &EvalContext) -> Spectrum {
-        ctx.color(self.color) * self.ka
+        ctx.reflectance(&self.color) * self.ka
     }
 }
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     let m = BlinnPhong {
-        color: p.color(&INFO, "color"),
+        color: p.color_value(&INFO, "color"),
         ka: p.f32(&INFO, "ka"),
         kd: p.f32(&INFO, "kd"),
         ks: p.f32(&INFO, "ks"),
@@ -147,10 +147,11 @@ pub static INFO: ModelInfo = ModelInfo {
 mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
+    use lustre_core::spectrum::Rgb;
 
     fn model(normalized: bool, n: f32) -> BlinnPhong {
         BlinnPhong {
-            color: Rgb([0.2, 0.4, 0.8]),
+            color: Rgb([0.2, 0.4, 0.8]).into(),
             ka: 0.1,
             kd: 0.5,
             ks: 0.4,

@@ -66,12 +66,12 @@ use lustre_core::brdf::{
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
-use lustre_core::spectrum::{Rgb, Spectrum};
+use lustre_core::spectrum::{Color, Spectrum};
 use std::f64::consts::PI;
 
 #[derive(Clone, Debug)]
 pub struct CookTorrance {
-    pub color: Rgb,
+    pub color: Color,
     pub kd: f32,
     pub ks: f32,
     pub lobe: MicrofacetLobe,
@@ -82,7 +82,7 @@ pub struct CookTorrance {
 impl CookTorrance {
     fn specular_probability(&self) -> f32 {
         let ws = self.ks;
-        let wd = self.kd * common::mean(self.color);
+        let wd = self.kd * common::mean(self.color.reflectance_rgb());
         if ws + wd > 0.0 {
             ws / (ws + wd)
         } else {
@@ -107,7 +107,7 @@ impl Brdf for CookTorrance {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
-        let diffuse = ctx.color(self.color) * (self.kd / std::f32::consts::PI); // Eq. (1)
+        let diffuse = ctx.reflectance(&self.color) * (self.kd / std::f32::consts::PI); // Eq. (1)
         let Some((dg, m)) = self.specular(wo, wi) else {
             return diffuse;
         };
@@ -303,7 +303,7 @@ pub(crate) fn fresnel_of(p: &ParamSet, info: &ModelInfo) -> Fresnel {
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     let (ax, ay) = common::alphas(p, &INFO);
     let m = CookTorrance {
-        color: p.color(&INFO, "color"),
+        color: p.color_value(&INFO, "color"),
         kd: p.f32(&INFO, "kd"),
         ks: p.f32(&INFO, "ks"),
         lobe: common::lobe(p, &INFO, ax, ay),
@@ -345,6 +345,7 @@ mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
     use lustre_core::brdf::ParamValue;
+    use lustre_core::spectrum::Rgb;
 
     fn model(dist: &str, shadow: &str, fresnel: &str, alpha: (f64, f64), paper: bool) -> Built {
         let p = ParamSet::new()

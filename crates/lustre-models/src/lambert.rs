@@ -25,12 +25,12 @@ use lustre_core::brdf::{
     ParamSet,
 };
 use lustre_core::math::Vec3;
-use lustre_core::spectrum::{Rgb, Spectrum};
+use lustre_core::spectrum::{Color, Spectrum};
 use std::f32::consts::FRAC_1_PI;
 
 #[derive(Clone, Debug)]
 pub struct Lambert {
-    pub reflectance: Rgb,
+    pub reflectance: Color,
 }
 
 impl Brdf for Lambert {
@@ -38,7 +38,7 @@ impl Brdf for Lambert {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
-        ctx.color(self.reflectance) * FRAC_1_PI
+        ctx.reflectance(&self.reflectance) * FRAC_1_PI
     }
 
     fn lobes(&self) -> LobeFlags {
@@ -49,7 +49,7 @@ impl Brdf for Lambert {
         if wo.z <= 0.0 {
             Spectrum::ZERO
         } else {
-            ctx.color(self.reflectance)
+            ctx.reflectance(&self.reflectance)
         }
     }
 }
@@ -64,7 +64,7 @@ static PARAMS: &[ParamInfo] = &[ParamInfo {
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     Ok(Built::new(Lambert {
-        reflectance: p.color(&INFO, "color"),
+        reflectance: p.color_value(&INFO, "color"),
     }))
 }
 
@@ -83,12 +83,13 @@ pub static INFO: ModelInfo = ModelInfo {
 mod tests {
     use super::*;
     use crate::conformance;
+    use lustre_core::spectrum::Rgb;
 
     #[test]
     fn conformance() {
         for c in [[0.0, 0.0, 0.0], [0.5, 0.2, 0.9], [1.0, 1.0, 1.0]] {
             let m = Lambert {
-                reflectance: Rgb(c),
+                reflectance: Rgb(c).into(),
             };
             conformance::check(&m, &conformance::Expect::reciprocal_conserving());
         }
@@ -97,7 +98,7 @@ mod tests {
     #[test]
     fn value_is_rho_over_pi() {
         let m = Lambert {
-            reflectance: Rgb([0.5, 0.5, 0.5]),
+            reflectance: Rgb([0.5, 0.5, 0.5]).into(),
         };
         let f = m.eval(Vec3::Z, Vec3::new(0.6, 0.0, 0.8), &EvalContext::RGB);
         assert!((f[0] - 0.5 / std::f32::consts::PI).abs() < 1e-7);

@@ -49,7 +49,7 @@ use lustre_core::brdf::{
     ParamSet,
 };
 use lustre_core::math::Vec3;
-use lustre_core::spectrum::{Rgb, Spectrum};
+use lustre_core::spectrum::{Color, Spectrum};
 use std::f64::consts::{FRAC_1_PI, PI};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,7 +60,7 @@ pub enum Form {
 
 #[derive(Clone, Debug)]
 pub struct OrenNayar {
-    pub color: Rgb,
+    pub color: Color,
     /// Standard deviation of the facet slope angle, radians.
     pub sigma: f64,
     pub form: Form,
@@ -117,7 +117,7 @@ impl Brdf for OrenNayar {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
-        let rho = ctx.color(self.color);
+        let rho = ctx.reflectance(&self.color);
         let (direct, inter) = self.factors(wo, wi);
         // Eq. (6): rho/pi f1 + rho^2/pi f2.
         rho * (direct * FRAC_1_PI) as f32 + rho * rho * (inter * FRAC_1_PI) as f32
@@ -156,7 +156,7 @@ static PARAMS: &[ParamInfo] = &[
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     Ok(Built::new(OrenNayar {
-        color: p.color(&INFO, "color"),
+        color: p.color_value(&INFO, "color"),
         sigma: p.float(&INFO, "sigma"),
         form: if p.text(&INFO, "form") == "qualitative" {
             Form::Qualitative
@@ -182,10 +182,11 @@ mod tests {
     use crate::conformance::{self, Expect};
     use crate::lambert::Lambert;
     use lustre_core::math::spherical_direction;
+    use lustre_core::spectrum::Rgb;
 
     fn on(sigma: f64, form: Form, c: [f32; 3]) -> OrenNayar {
         OrenNayar {
-            color: Rgb(c),
+            color: Rgb(c).into(),
             sigma,
             form,
         }
@@ -208,7 +209,7 @@ mod tests {
     #[test]
     fn sigma_zero_is_lambert() {
         let lambert = Lambert {
-            reflectance: Rgb([0.9, 0.5, 0.2]),
+            reflectance: Rgb([0.9, 0.5, 0.2]).into(),
         };
         let dirs = conformance::test_directions();
         for form in [Form::Full, Form::Qualitative] {

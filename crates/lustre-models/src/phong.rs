@@ -50,12 +50,12 @@ use lustre_core::brdf::{
 };
 use lustre_core::math::{reflect, Frame, Vec2, Vec3};
 use lustre_core::sampling;
-use lustre_core::spectrum::{Rgb, Spectrum};
+use lustre_core::spectrum::{Color, Spectrum};
 use std::f32::consts::{FRAC_1_PI, PI};
 
 #[derive(Clone, Debug)]
 pub struct Phong {
-    pub color: Rgb,
+    pub color: Color,
     pub ka: f32,
     pub kd: f32,
     pub ks: f32,
@@ -92,7 +92,7 @@ impl Brdf for Phong {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
-        let diffuse = ctx.color(self.color) * (self.kd * FRAC_1_PI);
+        let diffuse = ctx.reflectance(&self.color) * (self.kd * FRAC_1_PI);
         let lobe = self.lobe(wo, wi);
         let specular = if self.normalized {
             self.ks * (self.n + 2.0) / (2.0 * PI) * lobe
@@ -140,7 +140,7 @@ impl Brdf for Phong {
     }
 
     fn ambient(&self, ctx: &EvalContext) -> Spectrum {
-        ctx.color(self.color) * self.ka
+        ctx.reflectance(&self.color) * self.ka
     }
 }
 
@@ -215,7 +215,7 @@ pub(crate) fn coefficient_warning(ka: f32, kd: f32, ks: f32) -> Option<String> {
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     let m = Phong {
-        color: p.color(&INFO, "color"),
+        color: p.color_value(&INFO, "color"),
         ka: p.f32(&INFO, "ka"),
         kd: p.f32(&INFO, "kd"),
         ks: p.f32(&INFO, "ks"),
@@ -246,10 +246,11 @@ pub static INFO: ModelInfo = ModelInfo {
 mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
+    use lustre_core::spectrum::Rgb;
 
     fn phong(normalized: bool, n: f32) -> Phong {
         Phong {
-            color: Rgb([0.8, 0.3, 0.2]),
+            color: Rgb([0.8, 0.3, 0.2]).into(),
             ka: 0.1,
             kd: 0.6,
             ks: 0.3,

@@ -59,14 +59,14 @@ use lustre_core::brdf::{
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
-use lustre_core::spectrum::{Rgb, Spectrum};
+use lustre_core::spectrum::{Color, Spectrum};
 use std::f64::consts::PI;
 
 const E_NODES: usize = 32;
 
 #[derive(Clone, Debug)]
 pub struct Plastic {
-    pub color: Rgb,
+    pub color: Color,
     pub ior: f64,
     /// None: a smooth coat.
     pub coat: Option<MicrofacetLobe>,
@@ -77,7 +77,7 @@ pub struct Plastic {
 }
 
 impl Plastic {
-    pub fn new(color: Rgb, ior: f64, coat: Option<MicrofacetLobe>) -> Plastic {
+    pub fn new(color: impl Into<Color>, ior: f64, coat: Option<MicrofacetLobe>) -> Plastic {
         let mut e_table = Vec::with_capacity(E_NODES);
         for i in 0..E_NODES {
             let mu = (i as f64 / (E_NODES - 1) as f64).max(1e-3);
@@ -110,7 +110,7 @@ impl Plastic {
             }
         };
         Plastic {
-            color,
+            color: color.into(),
             ior,
             coat,
             e_table,
@@ -137,7 +137,7 @@ impl Plastic {
     /// Probability of sampling the coat: its share of the albedo at wo.
     fn coat_probability(&self, mu_o: f64) -> f32 {
         let e = self.e(mu_o);
-        let body = (1.0 - e) * common::mean(self.color) as f64;
+        let body = (1.0 - e) * common::mean(self.color.reflectance_rgb()) as f64;
         if e + body > 0.0 {
             (e / (e + body)) as f32
         } else {
@@ -172,7 +172,7 @@ impl Brdf for Plastic {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
-        let body = ctx.color(self.color) * self.body(wo.z as f64, wi.z as f64) as f32;
+        let body = ctx.reflectance(&self.color) * self.body(wo.z as f64, wi.z as f64) as f32;
         let Some(coat) = &self.coat else {
             return body; // Eq. (1): the delta lobe has no finite value
         };
@@ -268,7 +268,7 @@ fn build(p: &ParamSet) -> Result<Built, ParamError> {
     let coat = (ax > 0.0 || ay > 0.0).then(|| common::lobe(p, &INFO, ax, ay));
     let smooth = coat.is_none();
     let mut built = Built::new(Plastic::new(
-        p.color(&INFO, "color"),
+        p.color_value(&INFO, "color"),
         p.float(&INFO, "ior"),
         coat,
     ));

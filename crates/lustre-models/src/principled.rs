@@ -66,12 +66,12 @@ use lustre_core::brdf::{
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
-use lustre_core::spectrum::{luminance, Rgb, Spectrum};
+use lustre_core::spectrum::{luminance, Color, Spectrum};
 use std::f64::consts::PI;
 
 #[derive(Clone, Debug)]
 pub struct Principled {
-    pub base_color: Rgb,
+    pub base_color: Color,
     pub metallic: f64,
     pub subsurface: f64,
     pub specular: f64,
@@ -102,7 +102,7 @@ fn lerp(a: f64, b: f64, t: f64) -> f64 {
 impl Principled {
     #[allow(clippy::too_many_arguments)]
     pub fn new(
-        base_color: Rgb,
+        base_color: impl Into<Color>,
         metallic: f64,
         subsurface: f64,
         specular: f64,
@@ -117,7 +117,7 @@ impl Principled {
         let aspect = (1.0 - 0.9 * anisotropic).sqrt();
         let a = (roughness * roughness).max(1e-3);
         Principled {
-            base_color,
+            base_color: base_color.into(),
             metallic,
             subsurface,
             specular,
@@ -142,7 +142,8 @@ impl Principled {
 
     /// Lobe-choice probabilities (diffuse, specular, clearcoat).
     fn weights(&self) -> (f64, f64, f64) {
-        let d = (1.0 - self.metallic) * (common::mean(self.base_color) as f64).max(0.05);
+        let d = (1.0 - self.metallic)
+            * (common::mean(self.base_color.reflectance_rgb()) as f64).max(0.05);
         let s = 1.0;
         let c = 0.25 * self.clearcoat;
         let t = d + s + c;
@@ -150,9 +151,9 @@ impl Principled {
     }
 
     fn tint(&self, ctx: &EvalContext) -> Spectrum {
-        let lum = luminance(self.base_color.to_spectrum()) as f64;
+        let lum = luminance(self.base_color.reflectance_rgb().to_spectrum()) as f64;
         if lum > 0.0 {
-            ctx.color(self.base_color) * (1.0 / lum) as f32
+            ctx.reflectance(&self.base_color) * (1.0 / lum) as f32
         } else {
             Spectrum::ONE
         }
@@ -167,7 +168,7 @@ impl Brdf for Principled {
         let (v, l) = (d3(wo), d3(wi));
         let h = (v + l).normalize();
         let (nl, nv, ld) = (l.z, v.z, l.dot(h));
-        let base = ctx.color(self.base_color);
+        let base = ctx.reflectance(&self.base_color);
         let tint = self.tint(ctx);
         let (fl, fv, fd_w) = (schlick_weight(nl), schlick_weight(nv), schlick_weight(ld));
         // Eq. (1).
@@ -322,7 +323,7 @@ static PARAMS: &[ParamInfo] = &[
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     let f = |n| p.float(&INFO, n);
     Ok(Built::new(Principled::new(
-        p.color(&INFO, "base_color"),
+        p.color_value(&INFO, "base_color"),
         f("metallic"),
         f("subsurface"),
         f("specular"),
@@ -350,6 +351,7 @@ pub static INFO: ModelInfo = ModelInfo {
 mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
+    use lustre_core::spectrum::Rgb;
 
     #[test]
     fn conformance() {

@@ -54,12 +54,12 @@ use lustre_core::brdf::{
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
-use lustre_core::spectrum::{Rgb, Spectrum};
+use lustre_core::spectrum::{Color, Spectrum};
 use std::sync::Arc;
 
 #[derive(Clone, Debug)]
 pub struct TorranceSparrow {
-    pub color: Rgb,
+    pub color: Color,
     pub kd: f32,
     pub ks: f32,
     pub ior: f64,
@@ -68,9 +68,17 @@ pub struct TorranceSparrow {
 }
 
 impl TorranceSparrow {
-    pub fn new(color: Rgb, kd: f32, ks: f32, m: f64, ior: f64, k: f64, g: Shadowing) -> Self {
+    pub fn new(
+        color: impl Into<Color>,
+        kd: f32,
+        ks: f32,
+        m: f64,
+        ior: f64,
+        k: f64,
+        g: Shadowing,
+    ) -> Self {
         TorranceSparrow {
-            color,
+            color: color.into(),
             kd,
             ks,
             ior,
@@ -80,7 +88,10 @@ impl TorranceSparrow {
     }
 
     fn specular_probability(&self) -> f32 {
-        let (s, d) = (self.ks, self.kd * common::mean(self.color));
+        let (s, d) = (
+            self.ks,
+            self.kd * common::mean(self.color.reflectance_rgb()),
+        );
         if s + d > 0.0 {
             s / (s + d)
         } else {
@@ -94,7 +105,7 @@ impl Brdf for TorranceSparrow {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
-        let diffuse = ctx.color(self.color) * (self.kd / std::f32::consts::PI);
+        let diffuse = ctx.reflectance(&self.color) * (self.kd / std::f32::consts::PI);
         match self.lobe.eval(d3(wo), d3(wi)) {
             Some((dg, h)) => {
                 let f = fresnel::conductor(d3(wi).dot(h), self.ior, self.k); // Eq. (4)
@@ -200,7 +211,7 @@ static PARAMS: &[ParamInfo] = &[
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     let m = TorranceSparrow::new(
-        p.color(&INFO, "color"),
+        p.color_value(&INFO, "color"),
         p.f32(&INFO, "kd"),
         p.f32(&INFO, "ks"),
         p.float(&INFO, "m"),
@@ -233,6 +244,7 @@ mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
     use lustre_core::math::spherical_direction;
+    use lustre_core::spectrum::Rgb;
 
     #[test]
     fn conformance() {

@@ -57,7 +57,7 @@ use lustre_core::brdf::{
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
-use lustre_core::spectrum::{Rgb, Spectrum};
+use lustre_core::spectrum::{Color, Spectrum};
 use std::f64::consts::PI;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,8 +68,8 @@ pub enum WardForm {
 
 #[derive(Clone, Debug)]
 pub struct Ward {
-    pub rho_d: Rgb,
-    pub rho_s: Rgb,
+    pub rho_d: Color,
+    pub rho_s: Color,
     pub alpha_x: f64,
     pub alpha_y: f64,
     pub form: WardForm,
@@ -96,7 +96,10 @@ impl Ward {
     }
 
     fn specular_probability(&self) -> f32 {
-        let (s, d) = (common::mean(self.rho_s), common::mean(self.rho_d));
+        let (s, d) = (
+            common::mean(self.rho_s.reflectance_rgb()),
+            common::mean(self.rho_d.reflectance_rgb()),
+        );
         if s + d > 0.0 {
             s / (s + d)
         } else {
@@ -120,8 +123,8 @@ impl Brdf for Ward {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
-        ctx.color(self.rho_d) * std::f32::consts::FRAC_1_PI
-            + ctx.color(self.rho_s) * self.lobe(wo, wi) as f32
+        ctx.reflectance(&self.rho_d) * std::f32::consts::FRAC_1_PI
+            + ctx.reflectance(&self.rho_s) * self.lobe(wo, wi) as f32
     }
 
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
@@ -223,8 +226,8 @@ static PARAMS: &[ParamInfo] = &[
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     let m = Ward {
-        rho_d: p.color(&INFO, "rho_d"),
-        rho_s: p.color(&INFO, "rho_s"),
+        rho_d: p.color_value(&INFO, "rho_d"),
+        rho_s: p.color_value(&INFO, "rho_s"),
         alpha_x: p.float(&INFO, "alpha_x"),
         alpha_y: p.float(&INFO, "alpha_y"),
         form: if p.text(&INFO, "form") == "original" {
@@ -233,8 +236,9 @@ fn build(p: &ParamSet) -> Result<Built, ParamError> {
             WardForm::Corrected
         },
     };
+    let (rho_d, rho_s) = (m.rho_d.reflectance_rgb(), m.rho_s.reflectance_rgb());
     let worst = (0..3)
-        .map(|c| m.rho_d.0[c] + m.rho_s.0[c])
+        .map(|c| rho_d.0[c] + rho_s.0[c])
         .fold(0.0f32, f32::max);
     let mut built = Built::new(m);
     if worst > 1.0 + 1e-6 {
@@ -262,11 +266,12 @@ pub static INFO: ModelInfo = ModelInfo {
 mod tests {
     use super::*;
     use crate::conformance::{self, albedo_adaptive, Expect};
+    use lustre_core::spectrum::Rgb;
 
     fn ward(ax: f64, ay: f64, form: WardForm, rho_d: f32, rho_s: f32) -> Ward {
         Ward {
-            rho_d: Rgb([rho_d; 3]),
-            rho_s: Rgb([rho_s, rho_s * 0.8, rho_s * 0.6]),
+            rho_d: Rgb([rho_d; 3]).into(),
+            rho_s: Rgb([rho_s, rho_s * 0.8, rho_s * 0.6]).into(),
             alpha_x: ax,
             alpha_y: ay,
             form,

@@ -19,7 +19,7 @@ use std::sync::Arc;
 /// `side` x `side` spheres (10 for the grid, 1 for the single sphere).
 pub fn sphere_grid(side: u32, shading: ShadingMode) -> Scene {
     let brdf: Arc<dyn Brdf> = Arc::new(Phong {
-        color: Rgb([0.8, 0.3, 0.2]),
+        color: Rgb([0.8, 0.3, 0.2]).into(),
         ka: 0.1,
         kd: 0.6,
         ks: 0.3,
@@ -59,7 +59,7 @@ pub fn sphere_grid(side: u32, shading: ShadingMode) -> Scene {
             kind: LightKind::Point {
                 position: Vec3::new(5.0, 5.0, 10.0),
             },
-            color: Rgb::WHITE,
+            color: Rgb::WHITE.into(),
             intensity: 1.0,
             falloff: Falloff::None,
         }],

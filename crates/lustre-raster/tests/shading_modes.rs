@@ -290,7 +290,7 @@ fn lambertian_plane_under_a_point_light_is_exact_in_the_radiometric_convention()
     let mut l = point_light(light);
     l.intensity = intensity;
     l.falloff = lustre_core::light::Falloff::InverseSquare;
-    l.color = lustre_core::spectrum::Rgb([1.0; 3]);
+    l.color = lustre_core::spectrum::Rgb([1.0; 3]).into();
     s.lights.push(l);
     let half = 3.0;
     add(

@@ -120,6 +120,10 @@ static EXAMPLES: &[Example] = &[
         "The Cornell box under its area light: --renderer direct (direct only) or path (with indirect light)"
     ),
     example!(
+        "cornell_box_measured",
+        "The Cornell box in its measured spectral reflectances and light spectrum, path traced in spectral mode"
+    ),
+    example!(
         "measured_metals",
         "Copper, gold, silver, aluminium from measured n, k beside Schlick RGB versions (spectral)"
     ),

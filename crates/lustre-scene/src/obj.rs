@@ -31,6 +31,15 @@ pub const EMBEDDED_DATA: &[(&str, &str)] = &[
         "utah_teapot_newell.bpt",
         include_str!("../../../data/utah_teapot_newell.bpt"),
     ),
+    // Spectra for colour fields (`color = { file = "data:...", column = "red" }`).
+    (
+        "cornell_box_reflectance.csv",
+        include_str!("../../../data/cornell_box_reflectance.csv"),
+    ),
+    (
+        "cornell_box_light.csv",
+        include_str!("../../../data/cornell_box_light.csv"),
+    ),
 ];
 
 /// The prefix that names an embedded data file.

@@ -64,7 +64,8 @@ pub(crate) struct RawLight {
     #[serde(rename = "type")]
     pub kind: Spanned<String>,
     pub name: Option<Spanned<String>>,
-    pub color: Option<Vec3Raw>,
+    /// `[r, g, b]`, a grey number or a spectrum table (resolve/spectra.rs).
+    pub color: Option<Spanned<toml::Value>>,
     pub intensity: Option<Spanned<f64>>,
     pub radiance: Option<Spanned<f64>>,
     pub position: Option<Vec3Raw>,
@@ -105,7 +106,8 @@ pub(crate) struct RawObject {
     pub crease_angle: Option<Spanned<f64>>,
     #[serde(default)]
     pub transform: Vec<Spanned<RawStep>>,
-    pub emission: Option<Vec3Raw>,
+    /// `[r, g, b]`, a grey number or a spectrum table, as a light's `color`.
+    pub emission: Option<Spanned<toml::Value>>,
     pub two_sided: Option<Spanned<bool>>,
 }
 

@@ -172,7 +172,7 @@ emission = [2, 2, 2]
     assert!(matches!(s.area_lights[1].shape, AreaShape::Disc { radius, .. } if radius == 0.5));
     assert!(matches!(s.area_lights[2].shape, AreaShape::Sphere { .. }));
     assert_eq!(s.area_lights[3].shape, AreaShape::Mesh { object: 0 });
-    assert_eq!(s.area_lights[3].color.0, [2.0, 2.0, 2.0]);
+    assert_eq!(s.area_lights[3].color.light_rgb().0, [2.0, 2.0, 2.0]);
 }
 
 #[test]

@@ -11,6 +11,13 @@
 //! with the scene's own convention, which already includes that scale and the ambient term.
 //! So the classic convention is exactly pi times the radiometric picture for every light
 //! path (see docs/trace.md), plus the ambient term and the background colour.
+//!
+//! Colour: in RGB mode a path carries linear sRGB lanes. In spectral mode every camera
+//! sample carries its own four wavelengths (hero-wavelength sampling, stratified over the
+//! pixel's samples: see [`Tracer::radiance`]); models, lecture lights and area lights are
+//! read at them, and the sample's spectral radiance is converted to XYZ and linear sRGB
+//! before it reaches the film, so the image converges to the spectral integral as samples
+//! are added.
 
 use crate::accel::{Accel, Ray};
 use crate::lights::Emitters;
@@ -18,12 +25,13 @@ use crate::subsurface::SubsurfaceLight;
 use crate::Integrator;
 use glam::Vec3;
 use lustre_core::brdf::{Brdf, EvalContext};
+use lustre_core::color::{sample_wavelengths, SpectralSum, UNIFORM_LAMBDA_PDF};
 use lustre_core::light::Incidence;
 use lustre_core::math::Frame;
 use lustre_core::sampling::{power_heuristic, Rng};
 use lustre_core::scene::Scene;
-use lustre_core::shading::{direct_lighting, Convention, LightSet};
-use lustre_core::spectrum::{ColorMode, Spectrum, Wavelengths};
+use lustre_core::shading::{direct_lighting, Convention, LightSet, LightSpectra};
+use lustre_core::spectrum::{ColorMode, Spectrum, Wavelengths, LANES};
 
 /// Russian roulette starts after this many bounces.
 const RR_START: u32 = 3;
@@ -34,48 +42,72 @@ pub struct Tracer<'a> {
     scene: &'a Scene,
     accel: &'a Accel,
     emitters: Emitters,
-    first: LightSet<'a>,
-    deep: LightSet<'a>,
-    ctx: EvalContext,
+    /// RGB renders: the one colour context of the render and its lights.
+    rgb: Wave<'a>,
+    /// Spectral renders: the lecture lights' spectra, read at each sample's wavelengths.
+    spectra: Option<LightSpectra>,
     scale: f32,
-    background: Spectrum,
+    /// Spectral renders: the background colour, linear sRGB, added where a camera ray
+    /// leaves the scene (a display colour, not a spectrum to sample).
+    background_rgb: [f32; 3],
     /// Pass 1 of the subsurface materials (empty when the scene has none).
     subsurface: SubsurfaceLight,
 }
 
-/// The evaluation context of a render. Spectral mode reads colours at the four
-/// representative wavelengths, whose first three lanes stand for R, G, B on the film (core
-/// has no lane-to-RGB conversion yet).
-pub fn eval_context(scene: &Scene) -> EvalContext {
-    match scene.settings.color_mode {
-        ColorMode::Rgb => EvalContext::RGB,
-        ColorMode::Spectral => EvalContext {
-            mode: ColorMode::Spectral,
-            lambdas: Wavelengths::RGB_REPRESENTATIVE,
-        },
-    }
+/// What one camera sample is evaluated in: its colour context (the render's RGB one, or the
+/// sample's four wavelengths) and the lecture lights read in it.
+pub struct Wave<'a> {
+    pub ctx: EvalContext,
+    /// Lights of the first vertex, in the scene's convention with the ambient term.
+    first: LightSet<'a>,
+    /// Lights of later vertices: radiometric, no ambient term.
+    deep: LightSet<'a>,
+    /// What a camera ray that leaves the scene sees, in the context's lanes (RGB renders;
+    /// zero in spectral ones, which add the background in RGB).
+    background: Spectrum,
 }
 
 impl<'a> Tracer<'a> {
     pub fn new(scene: &'a Scene, accel: &'a Accel) -> Tracer<'a> {
-        let ctx = eval_context(scene);
+        let ctx = EvalContext::RGB;
         let first = LightSet::new(&scene.lights, scene.ambient, scene.convention, ctx);
         let mut deep = LightSet::new(&scene.lights, scene.ambient, Convention::Radiometric, ctx);
         deep.ambient = Spectrum::ZERO;
+        let spectral = scene.settings.color_mode == ColorMode::Spectral;
+        let emitter_ctx = if spectral {
+            EvalContext::spectral(Wavelengths::RGB_REPRESENTATIVE)
+        } else {
+            ctx
+        };
         Tracer {
             scene,
             accel,
-            emitters: Emitters::new(scene, accel, &ctx),
-            first,
-            deep,
-            ctx,
+            emitters: Emitters::new(scene, accel, &emitter_ctx),
+            rgb: Wave {
+                ctx,
+                first,
+                deep,
+                background: ctx.color(scene.background).sanitized(),
+            },
+            spectra: spectral.then(|| LightSpectra::new(&scene.lights, scene.ambient)),
             scale: scene.convention.scale(),
-            background: ctx.color(scene.background).sanitized(),
+            background_rgb: scene
+                .background
+                .0
+                .map(|v| if v.is_finite() { v.max(0.0) } else { 0.0 }),
             subsurface: SubsurfaceLight::build(scene, accel),
         }
     }
 
-    /// The value one camera ray carries back, in the scene's convention.
+    /// The value one camera ray carries back, in the scene's convention, as linear sRGB in
+    /// lanes 0..3.
+    ///
+    /// In RGB mode that is the traced RGB. In spectral mode the ray carries the four
+    /// wavelengths [`sample_wavelengths`]`(u_lambda)` (stratified with offset u_lambda, each
+    /// of density 1/470 nm^-1), and its spectral radiance is integrated against the CIE
+    /// observer into XYZ, then linear sRGB: an unbiased estimate of the pixel's colour, whose
+    /// average over samples converges to the spectral integral. Only `u_lambda mod 1/4`
+    /// matters. `u_lambda` is unused in RGB mode.
     pub fn radiance(
         &self,
         origin: Vec3,
@@ -83,7 +115,47 @@ impl<'a> Tracer<'a> {
         rng: &mut Rng,
         integrator: Integrator,
         max_depth: u32,
+        u_lambda: f32,
     ) -> Spectrum {
+        let Some(spectra) = &self.spectra else {
+            return self
+                .trace(&self.rgb, origin, dir, rng, integrator, max_depth)
+                .0;
+        };
+        let lambdas = sample_wavelengths(u_lambda);
+        let ctx = EvalContext::spectral(lambdas);
+        let mut deep = spectra.light_set(&self.scene.lights, Convention::Radiometric, ctx);
+        deep.ambient = Spectrum::ZERO;
+        let wave = Wave {
+            ctx,
+            first: spectra.light_set(&self.scene.lights, self.scene.convention, ctx),
+            deep,
+            background: Spectrum::ZERO,
+        };
+        let (l, escaped) = self.trace(&wave, origin, dir, rng, integrator, max_depth);
+        let mut sum = SpectralSum::default();
+        sum.add(l, &lambdas, UNIFORM_LAMBDA_PDF);
+        let mut rgb = sum.to_rgb(LANES);
+        if escaped {
+            for (c, b) in rgb.iter_mut().zip(self.background_rgb) {
+                *c += b;
+            }
+        }
+        Spectrum::rgb(rgb[0], rgb[1], rgb[2])
+    }
+
+    /// One path in the lanes of `wave`, and whether the camera ray left the scene.
+    fn trace(
+        &self,
+        wave: &Wave,
+        origin: Vec3,
+        dir: Vec3,
+        rng: &mut Rng,
+        integrator: Integrator,
+        max_depth: u32,
+    ) -> (Spectrum, bool) {
+        let ctx = &wave.ctx;
+        let mut escaped = false;
         let accel = self.accel;
         let path = integrator == Integrator::Path;
         // `fixed` is already in output units; `phys` is radiance, scaled at the end.
@@ -99,7 +171,8 @@ impl<'a> Tracer<'a> {
         loop {
             let Some(hit) = accel.intersect(&ray) else {
                 if bounce == 0 {
-                    fixed += self.background;
+                    fixed += wave.background;
+                    escaped = true;
                 }
                 break;
             };
@@ -107,7 +180,7 @@ impl<'a> Tracer<'a> {
             let wo = (-ray.d).normalize_or_zero();
 
             if let Some(li) = s.light {
-                let le = self.emitters.le(li, s.ng, wo);
+                let le = self.emitters.le_at(li, s.ng, wo, ctx);
                 if !le.is_black() {
                     let w = if specular {
                         1.0
@@ -151,7 +224,7 @@ impl<'a> Tracer<'a> {
             let wo_l = frame.to_local(wo);
 
             // Lecture lights: the one lighting function, with a shadow ray as visibility.
-            let set = if bounce == 0 { &self.first } else { &self.deep };
+            let set = if bounce == 0 { &wave.first } else { &wave.deep };
             let dl = direct_lighting(set, material, s.p, &base, wo, |p, inc: &Incidence| {
                 // Light from behind the geometric surface is blocked by the surface itself.
                 if inc.wi.dot(ng) * side <= 0.0 {
@@ -172,7 +245,7 @@ impl<'a> Tracer<'a> {
             }
             // Light diffused beneath the surface (pass 2 of subsurface.rs), radiometric.
             if material.subsurface.is_some() {
-                let sss = self.subsurface.radiance(s.object, s.p, s.ng, s.ns, wo, &self.ctx);
+                let sss = self.subsurface.radiance(s.object, s.p, s.ng, s.ns, wo, ctx);
                 phys += beta * sss;
             }
 
@@ -180,16 +253,16 @@ impl<'a> Tracer<'a> {
             let u_sel = rng.uniform();
             let u_light = rng.uniform2();
             if !self.emitters.is_empty() && !material.is_purely_specular() {
-                if let Some(ls) = self.emitters.sample(accel, s.p, u_sel, u_light) {
+                if let Some(ls) = self.emitters.sample_at(accel, s.p, u_sel, u_light, ctx) {
                     let wi_l = frame.to_local(ls.wi);
                     if wi_l.z > 0.0 && ls.wi.dot(ng) * side > 0.0 && !ls.le.is_black() {
-                        let f = material.eval(wo_l, wi_l, &self.ctx);
+                        let f = material.eval(wo_l, wi_l, ctx);
                         if !f.is_black() {
                             let o = accel.offset(s.p, ng, ls.wi);
                             let target = accel.offset(ls.p, ls.n, o - ls.p);
                             let ray = Ray::new(o, target - o, 1.0 - SHADOW_SHORTEN);
                             if !accel.occluded(&ray) {
-                                let pb = material.pdf(wo_l, wi_l, &self.ctx);
+                                let pb = material.pdf(wo_l, wi_l, ctx);
                                 let w = power_heuristic(1.0, ls.pdf, 1.0, pb);
                                 phys += beta * f * ls.le * (wi_l.z * w / ls.pdf);
                             }
@@ -199,7 +272,7 @@ impl<'a> Tracer<'a> {
             }
 
             // Continue by sampling the BRDF.
-            let Some(bs) = material.sample(wo_l, rng.uniform2(), &self.ctx) else {
+            let Some(bs) = material.sample(wo_l, rng.uniform2(), ctx) else {
                 break;
             };
             if !(bs.pdf > 0.0) || bs.f.is_black() {
@@ -230,6 +303,6 @@ impl<'a> Tracer<'a> {
             }
             ray = Ray::new(accel.offset(s.p, ng, wi), wi, f32::INFINITY);
         }
-        (fixed + phys * self.scale).sanitized()
+        ((fixed + phys * self.scale).sanitized(), escaped)
     }
 }

@@ -10,6 +10,12 @@
 //! and a pixel's samples are summed in a fixed order. Hence the same bytes for any thread
 //! count, and crops that [`merge`] into exactly the whole render, with no overlap borders.
 //!
+//! Spectral mode (`color_mode = "spectral"`): each camera sample also draws its four
+//! wavelengths from the same stream, stratified over the pixel's samples (sample s of N takes
+//! its hero offset in the s-th of N equal strata of [0, 1/4), so the pixel's 4N wavelengths
+//! stratify 360-830 nm), and the sample's spectral radiance becomes linear sRGB before it is
+//! summed (see [`integrator`]). RGB renders draw exactly the random numbers they always did.
+//!
 //! The lecture's lights are evaluated by `lustre_core::shading::direct_lighting`, the one
 //! lighting function the rasterizer also calls, with a shadow ray as its visibility test; the
 //! tracer only adds what that function cannot know: occlusion, area lights and indirect light.
@@ -144,6 +150,8 @@ pub fn render_window(scene: &Scene, opts: &TraceOptions) -> (Film, [u32; 4]) {
     let inv_spp = 1.0 / spp as f32;
     let done = AtomicU32::new(0);
     let camera = CameraRays::new(&scene.camera);
+    let spectral = scene.settings.color_mode == lustre_core::spectrum::ColorMode::Spectral;
+    let lambda_strata = (lustre_core::spectrum::LANES as u32 * spp) as f32;
     film.pixels
         .par_chunks_mut(ww as usize)
         .enumerate()
@@ -156,11 +164,23 @@ pub fn render_window(scene: &Scene, opts: &TraceOptions) -> (Film, [u32; 4]) {
                     let mut rng = Rng::for_pixel(x, y, s, opts.seed);
                     let fx = x as f32 + 0.5 + tent(rng.uniform());
                     let fy = y as f32 + 0.5 + tent(rng.uniform());
+                    let u_lambda = if spectral {
+                        (s as f32 + rng.uniform()) / lambda_strata
+                    } else {
+                        0.0
+                    };
                     let (o, d) = camera.ray_through(Vec2::new(fx, fy));
                     if !(o.is_finite() && d.is_finite()) {
                         continue;
                     }
-                    let l = tracer.radiance(o, d, &mut rng, opts.integrator, opts.max_depth);
+                    let l = tracer.radiance(
+                        o,
+                        d,
+                        &mut rng,
+                        opts.integrator,
+                        opts.max_depth,
+                        u_lambda,
+                    );
                     for (c, v) in sum.iter_mut().enumerate() {
                         *v += l[c];
                     }

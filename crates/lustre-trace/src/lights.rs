@@ -6,10 +6,17 @@
 //! discs and emissive meshes (a triangle chosen by area), and uniformly in the cone of
 //! directions a sphere subtends when the shading point is outside it (pbrt-v3 section
 //! 14.2.2), which removes the sphere's back half from the estimator.
+//!
+//! Colour: each emitter keeps its radiance in RGB (its colour's RGB projection times its
+//! radiance) and, for spectral renders, its emission spectrum tabulated at 1 nm, so that
+//! reading it at a camera sample's four wavelengths ([`Emitters::le_at`],
+//! [`Emitters::sample_at`]) is four table lookups. The choice of light is by RGB power, the
+//! same for every wavelength.
 
 use crate::accel::Accel;
 use glam::{Vec2, Vec3};
 use lustre_core::brdf::EvalContext;
+use lustre_core::color::DenseSpectrum;
 use lustre_core::light::AreaShape;
 use lustre_core::math::Frame;
 use lustre_core::sampling::{concentric_disk, uniform_sphere};
@@ -49,7 +56,10 @@ enum EmShape {
 
 #[derive(Debug)]
 struct Emitter {
+    /// Radiance in RGB mode.
     le: Spectrum,
+    /// Radiance against wavelength (spectral renders only).
+    spd: Option<DenseSpectrum>,
     two_sided: bool,
     shape: EmShape,
 }
@@ -76,6 +86,17 @@ pub struct Emitters {
     cdf: Vec<f32>,
 }
 
+impl Emitter {
+    /// Radiance in the lanes of `ctx`.
+    #[inline]
+    fn radiance(&self, ctx: &EvalContext) -> Spectrum {
+        match (&self.spd, ctx.mode) {
+            (Some(spd), ColorMode::Spectral) => spd.sample(&ctx.lambdas),
+            _ => self.le,
+        }
+    }
+}
+
 fn pick(cdf: &[f32], u: f32) -> usize {
     let total = *cdf.last().unwrap_or(&0.0);
     let target = u * total;
@@ -84,14 +105,29 @@ fn pick(cdf: &[f32], u: f32) -> usize {
 }
 
 impl Emitters {
+    /// The scene's area lights. A spectral `ctx` also tabulates each light's emission
+    /// spectrum for [`Emitters::le_at`] and [`Emitters::sample_at`] (its wavelengths are not
+    /// used); the plain [`Emitters::le`] and [`Emitters::sample`] answer in RGB.
     pub fn new(scene: &Scene, accel: &Accel, ctx: &EvalContext) -> Emitters {
         let mut list = Vec::with_capacity(scene.area_lights.len());
         for l in &scene.area_lights {
-            let le = if l.radiance.is_finite() && l.radiance > 0.0 {
-                (ctx.color(l.color) * l.radiance).sanitized()
+            let lit = l.radiance.is_finite() && l.radiance > 0.0;
+            let le = if lit {
+                (EvalContext::RGB.light(&l.color) * l.radiance).sanitized()
             } else {
                 Spectrum::ZERO
             };
+            let spd = (ctx.mode == ColorMode::Spectral).then(|| {
+                DenseSpectrum::from_fn(|lambda| {
+                    let c = EvalContext::spectral(lustre_core::spectrum::Wavelengths([lambda; 4]));
+                    let v = c.light(&l.color)[0] * l.radiance;
+                    if lit && v.is_finite() && v > 0.0 {
+                        v
+                    } else {
+                        0.0
+                    }
+                })
+            });
             let shape = match l.shape {
                 AreaShape::Quad {
                     corner,
@@ -166,6 +202,7 @@ impl Emitters {
             };
             list.push(Emitter {
                 le,
+                spd,
                 two_sided: l.two_sided,
                 shape,
             });
@@ -215,19 +252,39 @@ impl Emitters {
         !matches!(self.cdf.last(), Some(&t) if t > 0.0)
     }
 
-    /// Radiance that light `i` emits from a point with front normal `n` toward `w`.
+    /// Radiance (RGB) that light `i` emits from a point with front normal `n` toward `w`.
     #[inline]
     pub fn le(&self, i: usize, n: Vec3, w: Vec3) -> Spectrum {
+        self.le_at(i, n, w, &EvalContext::RGB)
+    }
+
+    /// As [`Emitters::le`], in the lanes of `ctx`: RGB, or the light's spectrum at the
+    /// context's wavelengths (the emitters must have been made with a spectral context).
+    #[inline]
+    pub fn le_at(&self, i: usize, n: Vec3, w: Vec3, ctx: &EvalContext) -> Spectrum {
         let e = &self.list[i];
         if e.two_sided || n.dot(w) > 0.0 {
-            e.le
+            e.radiance(ctx)
         } else {
             Spectrum::ZERO
         }
     }
 
     /// Sample a point on a light as seen from `x`. `u_sel` picks the light, `u` the point.
+    /// The sample's radiance is in RGB.
     pub fn sample(&self, accel: &Accel, x: Vec3, u_sel: f32, u: Vec2) -> Option<LightSample> {
+        self.sample_at(accel, x, u_sel, u, &EvalContext::RGB)
+    }
+
+    /// As [`Emitters::sample`], with the radiance in the lanes of `ctx`.
+    pub fn sample_at(
+        &self,
+        accel: &Accel,
+        x: Vec3,
+        u_sel: f32,
+        u: Vec2,
+        ctx: &EvalContext,
+    ) -> Option<LightSample> {
         if self.is_empty() {
             return None;
         }
@@ -255,7 +312,7 @@ impl Emitters {
                 (*center + frame.s * d.x + frame.t * d.y, frame.n, 1.0 / area)
             }
             EmShape::Sphere { center, radius } => {
-                return self.sample_sphere(e, sel, x, *center, *radius, u);
+                return self.sample_sphere(e, sel, x, *center, *radius, u, ctx);
             }
             EmShape::Mesh {
                 object,
@@ -296,11 +353,12 @@ impl Emitters {
             wi,
             p,
             n,
-            le: self.le(i, n, -wi),
+            le: self.le_at(i, n, -wi, ctx),
             pdf,
         })
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn sample_sphere(
         &self,
         e: &Emitter,
@@ -309,6 +367,7 @@ impl Emitters {
         c: Vec3,
         r: f32,
         u: Vec2,
+        ctx: &EvalContext,
     ) -> Option<LightSample> {
         let to_c = c - x;
         let dc2 = to_c.length_squared();
@@ -328,7 +387,7 @@ impl Emitters {
             }
             let pdf = sel * dist2 / (cos_l * 4.0 * PI * r * r);
             let le = if e.two_sided || n.dot(-wi) > 0.0 {
-                e.le
+                e.radiance(ctx)
             } else {
                 Spectrum::ZERO
             };
@@ -360,7 +419,7 @@ impl Emitters {
             wi,
             p: c + n * r,
             n,
-            le: e.le,
+            le: e.radiance(ctx),
             pdf,
         })
     }

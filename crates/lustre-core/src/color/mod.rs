@@ -60,7 +60,22 @@ impl Tabulated {
                 0.0
             };
         }
-        let i = self.lambda.partition_point(|&x| x <= l) - 1;
+        // The interval [lambda_i, lambda_i+1) holding l: guessed as if the samples were evenly
+        // spaced (they are in most tables, so this is O(1) per lookup; the renderers make
+        // millions), checked, and found by bisection where the guess misses.
+        let span = self.lambda[n - 1] - self.lambda[0];
+        let mut g = (((l - self.lambda[0]) / span) * (n - 1) as f32) as usize;
+        g = g.min(n - 2);
+        if self.lambda[g] > l && g > 0 {
+            g -= 1;
+        } else if self.lambda[g + 1] <= l && g + 2 < n {
+            g += 1;
+        }
+        let i = if self.lambda[g] <= l && l < self.lambda[g + 1] {
+            g
+        } else {
+            self.lambda.partition_point(|&x| x <= l) - 1
+        };
         let t = (l - self.lambda[i]) / (self.lambda[i + 1] - self.lambda[i]);
         self.value[i] * (1.0 - t) + self.value[i + 1] * t
     }
@@ -113,6 +128,258 @@ impl Tabulated {
     }
 }
 
+/// Which column of a CSV file holds a spectrum's values (the wavelength is always the first).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CsvColumn<'a> {
+    /// The only value column; an error when the file has more than one.
+    Only,
+    /// By position: 1 is the first column after the wavelength.
+    Index(usize),
+    /// By the name in the header row (`wavelength_nm,white,green,red`).
+    Name(&'a str),
+}
+
+/// Check the samples of a spectrum: at least two, finite, wavelengths positive and strictly
+/// increasing, values not negative. `at(i)` names sample i in messages (a CSV line, a list
+/// index).
+pub fn check_samples(
+    lambda: &[f32],
+    value: &[f32],
+    at: impl Fn(usize) -> String,
+) -> Result<(), String> {
+    if lambda.len() != value.len() {
+        return Err(format!(
+            "{} wavelengths but {} values: give one value per wavelength",
+            lambda.len(),
+            value.len()
+        ));
+    }
+    if lambda.len() < 2 {
+        return Err(format!(
+            "a spectrum needs at least two samples, got {}",
+            lambda.len()
+        ));
+    }
+    for i in 0..lambda.len() {
+        let (l, v) = (lambda[i], value[i]);
+        if !(l.is_finite() && l > 0.0) {
+            return Err(format!(
+                "{}: wavelength {l} must be a positive finite number (nm)",
+                at(i)
+            ));
+        }
+        if i > 0 && !(l > lambda[i - 1]) {
+            return Err(format!(
+                "{}: wavelengths must increase, but {l} nm follows {} nm",
+                at(i),
+                lambda[i - 1]
+            ));
+        }
+        if !v.is_finite() {
+            return Err(format!("{}: value {v} is not a finite number", at(i)));
+        }
+        if v < 0.0 {
+            return Err(format!(
+                "{}: value {v} at {l} nm is negative (a spectrum cannot be)",
+                at(i)
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl Tabulated {
+    /// A spectrum from a CSV file: `#` lines and blank lines are skipped, an optional header
+    /// row (the first row whose first field is not a number) names the columns, and each
+    /// data row is `wavelength_nm, value, ...`. Rows whose chosen column is blank are
+    /// skipped. Values must be finite and not negative, wavelengths increasing. Errors name
+    /// the 1-based line. End values are held outside the table.
+    pub fn spectrum_from_csv(text: &str, column: CsvColumn) -> Result<Tabulated, String> {
+        let mut header: Option<Vec<String>> = None;
+        let mut col: Option<usize> = None;
+        let mut lambda = Vec::new();
+        let mut value = Vec::new();
+        let mut lines = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            let n = i + 1;
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let cols: Vec<&str> = line.split(',').map(str::trim).collect();
+            let Ok(l) = cols[0].parse::<f32>() else {
+                if lambda.is_empty() && header.is_none() {
+                    header = Some(cols.iter().map(|c| c.to_string()).collect());
+                    continue;
+                }
+                return Err(format!(
+                    "line {n}: '{}' is not a wavelength (a number, nm)",
+                    cols[0]
+                ));
+            };
+            let c = match col {
+                Some(c) => c,
+                None => {
+                    let c = choose_column(header.as_deref(), cols.len(), column)
+                        .map_err(|e| format!("line {n}: {e}"))?;
+                    col = Some(c);
+                    c
+                }
+            };
+            let Some(v) = cols.get(c) else {
+                return Err(format!(
+                    "line {n}: has {} columns, no column {c} after the wavelength",
+                    cols.len()
+                ));
+            };
+            if v.is_empty() {
+                continue;
+            }
+            let v: f32 = v
+                .parse()
+                .map_err(|_| format!("line {n}: '{v}' is not a number"))?;
+            lambda.push(l);
+            value.push(v);
+            lines.push(n);
+        }
+        if lambda.len() < 2 {
+            return Err(format!(
+                "a spectrum needs at least two rows of data, found {}",
+                lambda.len()
+            ));
+        }
+        check_samples(&lambda, &value, |i| format!("line {}", lines[i]))?;
+        Ok(Tabulated::new(lambda, value, true))
+    }
+}
+
+/// The column index a [`CsvColumn`] picks, given the header (if any) and the width of the
+/// first data row.
+fn choose_column(
+    header: Option<&[String]>,
+    width: usize,
+    column: CsvColumn,
+) -> Result<usize, String> {
+    let names = || -> String {
+        match header {
+            Some(h) => h[1..]
+                .iter()
+                .map(|s| format!("\"{s}\""))
+                .collect::<Vec<_>>()
+                .join(", "),
+            None => format!("{} unnamed", width.saturating_sub(1)),
+        }
+    };
+    let values = header.map_or(width, |h| h.len().max(width)) - 1;
+    match column {
+        CsvColumn::Only => {
+            if values == 1 {
+                Ok(1)
+            } else if values == 0 {
+                Err("no value column after the wavelength".into())
+            } else {
+                Err(format!(
+                    "the file has {values} value columns ({}): choose one with column = NAME or a number (1 = the first after the wavelength)",
+                    names()
+                ))
+            }
+        }
+        CsvColumn::Index(i) => {
+            if i >= 1 && i <= values {
+                Ok(i)
+            } else {
+                Err(format!(
+                    "column {i} does not exist: the file has {values} value column(s) ({}), numbered from 1",
+                    names()
+                ))
+            }
+        }
+        CsvColumn::Name(name) => match header {
+            Some(h) => h
+                .iter()
+                .skip(1)
+                .position(|c| c == name)
+                .map(|p| p + 1)
+                .ok_or_else(|| format!("no column named \"{name}\" (columns: {})", names())),
+            None => Err(format!(
+                "no column named \"{name}\": the file has no header row (choose a column by number)"
+            )),
+        },
+    }
+}
+
+/// A spectrum stored at 1 nm steps over 360-830 nm (linear between steps, end values held):
+/// constant-time lookups for a renderer that reads a light at new wavelengths on every
+/// sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DenseSpectrum {
+    values: Vec<f32>,
+}
+
+/// Number of 1 nm samples in 360..=830 nm.
+const DENSE_N: usize = (LAMBDA_MAX - LAMBDA_MIN) as usize + 1;
+
+impl DenseSpectrum {
+    /// Sample `f` at 360, 361, ..., 830 nm.
+    pub fn from_fn(f: impl Fn(f32) -> f32) -> DenseSpectrum {
+        DenseSpectrum {
+            values: (0..DENSE_N).map(|i| f(LAMBDA_MIN + i as f32)).collect(),
+        }
+    }
+
+    #[inline]
+    pub fn at(&self, l: f32) -> f32 {
+        let x = (l - LAMBDA_MIN).clamp(0.0, (DENSE_N - 1) as f32);
+        let i = (x as usize).min(DENSE_N - 2);
+        let t = x - i as f32;
+        self.values[i] * (1.0 - t) + self.values[i + 1] * t
+    }
+
+    #[inline]
+    pub fn sample(&self, lambdas: &Wavelengths) -> Spectrum {
+        Spectrum(lambdas.0.map(|l| self.at(l)))
+    }
+}
+
+/// The names [`named_illuminant`] knows.
+pub const ILLUMINANT_NAMES: [&str; 3] = ["D65", "A", "E"];
+
+/// A CIE standard illuminant as a table: `D65` (the CIE's 5 nm table), `A` (its formula at
+/// 1 nm, see [`illuminant_a`]) or `E` (equal energy). Relative values, as the CIE gives them.
+pub fn named_illuminant(name: &str) -> Option<Tabulated> {
+    match name {
+        "D65" => {
+            let d = &cie().d65;
+            Some(Tabulated::new(d.lambda.clone(), d.value.clone(), true))
+        }
+        "A" => Some(tabulate_1nm(illuminant_a)),
+        "E" => Some(Tabulated::new(
+            vec![LAMBDA_MIN, LAMBDA_MAX],
+            vec![1.0, 1.0],
+            true,
+        )),
+        _ => None,
+    }
+}
+
+/// Planck's law at temperature `t` kelvin as a 1 nm table over 360-830 nm, relative (1 at the
+/// Wien peak). A light made from it is normalised to unit luminance like any light spectrum.
+pub fn blackbody_table(t: f32) -> Tabulated {
+    tabulate_1nm(|l| blackbody_normalized(l, t))
+}
+
+fn tabulate_1nm(f: impl Fn(f32) -> f32) -> Tabulated {
+    let lambda: Vec<f32> = (0..DENSE_N).map(|i| LAMBDA_MIN + i as f32).collect();
+    let value = lambda.iter().map(|&l| f(l)).collect();
+    Tabulated::new(lambda, value, true)
+}
+
+/// Luminance Y of an emission spectrum in the units where D65 has Y = 1 (the normalisation of
+/// [`emission_to_srgb`]).
+pub fn emission_luminance(spd: impl Fn(f32) -> f64) -> f64 {
+    integrate_xyz(spd)[1] * matrices().d65_y_norm
+}
+
 struct Cie {
     x: Tabulated,
     y: Tabulated,
@@ -138,6 +405,23 @@ fn cie() -> &'static Cie {
 pub fn cmf(l: f32) -> [f32; 3] {
     let c = cie();
     [c.x.at(l), c.y.at(l), c.z.at(l)]
+}
+
+/// [`cmf`] for l in 360-830 nm by direct indexing of the 1 nm table (the same linear
+/// interpolation, to rounding): what [`SpectralSum`] reads for every lane of every sample.
+#[inline]
+fn cmf_visible(l: f32) -> [f32; 3] {
+    static T: OnceLock<Vec<[f32; 3]>> = OnceLock::new();
+    let t = T.get_or_init(|| (0..DENSE_N).map(|i| cmf(LAMBDA_MIN + i as f32)).collect());
+    let x = (l - LAMBDA_MIN).clamp(0.0, (DENSE_N - 1) as f32);
+    let i = (x as usize).min(DENSE_N - 2);
+    let f = x - i as f32;
+    let (a, b) = (t[i], t[i + 1]);
+    [
+        a[0] * (1.0 - f) + b[0] * f,
+        a[1] * (1.0 - f) + b[1] * f,
+        a[2] * (1.0 - f) + b[2] * f,
+    ]
 }
 
 /// CIE D65 relative spectral power (100 at 560 nm).
@@ -272,7 +556,12 @@ impl SpectralSum {
     #[inline]
     pub fn add(&mut self, s: Spectrum, lambdas: &Wavelengths, pdf: f32) {
         for i in 0..LANES {
-            let c = cmf(lambdas.0[i]);
+            let l = lambdas.0[i];
+            let c = if (LAMBDA_MIN..=LAMBDA_MAX).contains(&l) {
+                cmf_visible(l)
+            } else {
+                cmf(l)
+            };
             let v = s.0[i] as f64 / pdf as f64;
             for k in 0..3 {
                 self.xyz[k] += v * c[k] as f64;
@@ -424,5 +713,134 @@ mod tests {
         for c in rgb {
             assert!((c - 1.0).abs() < 0.01, "{rgb:?}");
         }
+    }
+
+    fn xy_of(t: &Tabulated) -> (f64, f64) {
+        chromaticity(integrate_xyz(|l| t.at(l) as f64))
+    }
+
+    #[test]
+    fn named_illuminants_have_their_cie_chromaticities() {
+        // CIE 015:2018 Table 1: A at (0.44757, 0.40745), D65 at (0.31272, 0.32903); E is
+        // equal energy. Tolerance 2e-4 (the 1 nm quadrature; A is tabulated at 1 nm).
+        for (name, x0, y0) in [
+            ("A", 0.44757, 0.40745),
+            ("D65", 0.31272, 0.32903),
+            ("E", 1.0 / 3.0, 1.0 / 3.0),
+        ] {
+            let (x, y) = xy_of(&named_illuminant(name).unwrap());
+            assert!(
+                (x - x0).abs() < 2e-4 && (y - y0).abs() < 2e-4,
+                "{name}: {x} {y}"
+            );
+        }
+        assert!(named_illuminant("D50").is_none());
+    }
+
+    #[test]
+    fn blackbody_chromaticities() {
+        // Planck at 2856 K (ITS-90 temperature of illuminant A) lands on A's (0.4476, 0.4074)
+        // to 5e-4 (A's definition uses the older c2 = 1.435e-2 m K).
+        let (x, y) = xy_of(&blackbody_table(2856.0));
+        assert!(
+            (x - 0.4476).abs() < 5e-4 && (y - 0.4074).abs() < 5e-4,
+            "{x} {y}"
+        );
+        // 6504 K is D65's correlated colour temperature; D65 lies above the Planckian locus
+        // (Duv about +0.003), so the blackbody is within 0.002 in x and 0.006 in y, below.
+        let (x, y) = xy_of(&blackbody_table(6504.0));
+        assert!((x - 0.3127).abs() < 0.002, "x {x}");
+        assert!((y - 0.3290).abs() < 0.006 && y < 0.3290, "y {y}");
+        // Warmer is redder: x falls with temperature.
+        let xs: Vec<f64> = [2000.0, 3200.0, 5000.0, 9000.0]
+            .iter()
+            .map(|&t| xy_of(&blackbody_table(t)).0)
+            .collect();
+        assert!(xs.windows(2).all(|w| w[0] > w[1]), "{xs:?}");
+    }
+
+    #[test]
+    fn csv_spectra_parse_by_name_index_or_sole_column() {
+        let text = "# source line\nwavelength_nm,white,green,red\n400,0.343,0.092,0.040\n\n404,0.445,0.096,0.046\n408,0.551,,0.048\n";
+        let red = Tabulated::spectrum_from_csv(text, CsvColumn::Name("red")).unwrap();
+        assert_eq!(red.lambda, vec![400.0, 404.0, 408.0]);
+        assert_eq!(red.value, vec![0.040, 0.046, 0.048]);
+        // A blank cell skips the row for that column only.
+        let green = Tabulated::spectrum_from_csv(text, CsvColumn::Index(2)).unwrap();
+        assert_eq!(green.lambda, vec![400.0, 404.0]);
+        assert!((red.at(402.0) - 0.043).abs() < 1e-6, "linear between rows");
+        assert_eq!(red.at(300.0), 0.040, "end values are held");
+        assert_eq!(red.at(900.0), 0.048);
+        let one = Tabulated::spectrum_from_csv("400,1\n500,2\n", CsvColumn::Only).unwrap();
+        assert_eq!(one.value, vec![1.0, 2.0]);
+    }
+
+    #[test]
+    fn csv_spectrum_errors_name_the_line() {
+        let err = |text: &str, c: CsvColumn| Tabulated::spectrum_from_csv(text, c).unwrap_err();
+        let e = err("w,a,b\n400,1,2\n", CsvColumn::Only);
+        assert!(e.contains("line 2") && e.contains("\"a\", \"b\""), "{e}");
+        let e = err("w,a\n400,1\n500,x\n", CsvColumn::Only);
+        assert!(
+            e.starts_with("line 3:") && e.contains("'x' is not a number"),
+            "{e}"
+        );
+        let e = err("w,a\n400,1\n390,1\n", CsvColumn::Only);
+        assert!(
+            e.starts_with("line 3:") && e.contains("must increase"),
+            "{e}"
+        );
+        let e = err("w,a\n400,1\n\n500,-0.5\n", CsvColumn::Only);
+        assert!(e.starts_with("line 4:") && e.contains("negative"), "{e}");
+        let e = err("w,a\n400,1\n500,1\n", CsvColumn::Name("red"));
+        assert!(
+            e.contains("no column named \"red\"") && e.contains("\"a\""),
+            "{e}"
+        );
+        let e = err("w,a\n400,1\n500,1\n", CsvColumn::Index(2));
+        assert!(e.contains("column 2 does not exist"), "{e}");
+        let e = err("w,a\n400,1\n", CsvColumn::Only);
+        assert!(e.contains("at least two rows"), "{e}");
+        let e = err("w,a\n400,1\nfoo,1\n", CsvColumn::Only);
+        assert!(
+            e.starts_with("line 3:") && e.contains("not a wavelength"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn table_lookup_finds_the_right_interval_on_any_grid() {
+        // The O(1) guess must give what bisection gives, on even and uneven grids.
+        let even = Tabulated::new(
+            (0..=100).map(|i| 360.0 + 4.7 * i as f32).collect(),
+            (0..=100).map(|i| (i * i) as f32).collect(),
+            false,
+        );
+        let uneven = Tabulated::new(
+            vec![380.0, 381.0, 500.0, 501.5, 700.0, 829.0],
+            vec![1.0, 5.0, 2.0, 8.0, 0.5, 3.0],
+            true,
+        );
+        for t in [&even, &uneven] {
+            for k in 0..=9400 {
+                let l = 355.0 + k as f32 * 0.05;
+                let (lo, hi) = (t.lambda[0], *t.lambda.last().unwrap());
+                if l <= lo || l >= hi {
+                    continue;
+                }
+                let i = t.lambda.partition_point(|&x| x <= l) - 1;
+                let u = (l - t.lambda[i]) / (t.lambda[i + 1] - t.lambda[i]);
+                let expect = t.value[i] * (1.0 - u) + t.value[i + 1] * u;
+                assert_eq!(t.at(l), expect, "at {l}");
+            }
+        }
+    }
+
+    #[test]
+    fn dense_spectra_interpolate_the_1nm_samples() {
+        let d = DenseSpectrum::from_fn(|l| 2.0 * l);
+        assert!((d.at(500.25) - 1000.5).abs() < 1e-3);
+        assert_eq!(d.at(100.0), 720.0);
+        assert_eq!(d.at(900.0), 1660.0);
     }
 }

@@ -46,14 +46,14 @@ pub fn scene(camera: Camera) -> Scene {
 
 pub fn lambert(reflectance: [f32; 3]) -> Material {
     let brdf: Arc<dyn Brdf> = Arc::new(Lambert {
-        reflectance: Rgb(reflectance),
+        reflectance: Rgb(reflectance).into(),
     });
     Material::single("lambert", "lambert", brdf)
 }
 
 pub fn phong(color: [f32; 3], ka: f32, kd: f32, ks: f32, n: f32) -> Material {
     let brdf: Arc<dyn Brdf> = Arc::new(Phong {
-        color: Rgb(color),
+        color: Rgb(color).into(),
         ka,
         kd,
         ks,
@@ -67,7 +67,7 @@ pub fn point_light(position: Vec3) -> Light {
     Light {
         name: "point".into(),
         kind: LightKind::Point { position },
-        color: Rgb::WHITE,
+        color: Rgb::WHITE.into(),
         intensity: 1.0,
         falloff: Falloff::None,
     }
@@ -80,7 +80,7 @@ pub fn directional_light(direction: Vec3) -> Light {
         kind: LightKind::Directional {
             direction: direction.normalize(),
         },
-        color: Rgb::WHITE,
+        color: Rgb::WHITE.into(),
         intensity: 1.0,
         falloff: Falloff::None,
     }

@@ -6,7 +6,7 @@ use super::{closest, span_of, Ctx, Resolver, Result};
 use crate::raw::{RawLight, Vec3Raw};
 use lustre_core::light::{AreaLight, AreaShape, Falloff, Light, LightKind, SpotProfile};
 use lustre_core::shading::Convention;
-use lustre_core::spectrum::Rgb;
+use lustre_core::spectrum::Color;
 use std::ops::Range;
 use toml::Spanned;
 
@@ -111,8 +111,8 @@ impl Resolver<'_> {
             }
         }
         let color = match &l.color {
-            Some(c) => self.color(&ctx, "color", c)?,
-            None => Rgb::WHITE,
+            Some(c) => self.light_color(&ctx, "color", c)?,
+            None => Color::WHITE,
         };
         let intensity = match &l.intensity {
             Some(v) => self.non_negative(&ctx, "intensity", v)?,
@@ -138,7 +138,7 @@ impl Resolver<'_> {
             Ok(LightOut::Classic(Light {
                 name: name.clone(),
                 kind,
-                color,
+                color: color.clone(),
                 intensity,
                 falloff,
             }))
@@ -152,7 +152,7 @@ impl Resolver<'_> {
             Ok(LightOut::Area(AreaLight {
                 name: name.clone(),
                 shape,
-                color,
+                color: color.clone(),
                 radiance,
                 two_sided,
             }))

@@ -161,15 +161,27 @@ impl Resolver<'_> {
                 }
                 _ => {}
             }
-            let value = param_value(v.get_ref()).ok_or_else(|| {
-                self.err(
+            // A table is a spectrum for a colour parameter (resolve/spectra.rs); the model's
+            // parameter check then refuses it for a non-colour parameter, or a reflectance
+            // above 1.
+            let value = match v.get_ref() {
+                toml::Value::Table(table) => ParamValue::Spectrum(self.spectrum(
+                    ctx,
+                    field,
                     span_of(v),
-                    format!(
-                        "{}: expected a number, a colour [r, g, b], true/false or a string",
-                        ctx.field(field)
-                    ),
-                )
-            })?;
+                    table,
+                    super::spectra::Role::Reflectance,
+                )?),
+                other => param_value(other).ok_or_else(|| {
+                    self.err(
+                        span_of(v),
+                        format!(
+                            "{}: expected a number, a colour [r, g, b], a spectrum {{ file | wavelengths + values }}, true/false or a string",
+                            ctx.field(field)
+                        ),
+                    )
+                })?,
+            };
             // A data file is named relative to the scene file: resolve it before the model
             // opens it (the model's own errors then name the file it could not read).
             let value = match (info.param(field).map(|p| p.kind), value) {

@@ -14,6 +14,7 @@ mod lights;
 use lights::LightOut;
 mod materials;
 mod objects;
+mod spectra;
 
 use crate::error::{SceneError, SourceText};
 use crate::raw::{RawCamera, RawRender, RawScene, Vec3Raw};

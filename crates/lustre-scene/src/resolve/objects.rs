@@ -46,10 +46,10 @@ impl Resolver<'_> {
             None => None,
         };
         let emission = match &o.emission {
-            Some(e) => Some(self.color(&ctx, "emission", e)?),
+            Some(e) => Some(self.light_color(&ctx, "emission", e)?),
             None => None,
         };
-        if let (Some(two_sided), None) = (&o.two_sided, emission) {
+        if let (Some(two_sided), None) = (&o.two_sided, &emission) {
             return Err(self.field_err(
                 &ctx,
                 "two_sided",
@@ -78,7 +78,7 @@ impl Resolver<'_> {
                 area_lights.push(AreaLight {
                     name: obj.name.clone(),
                     shape: AreaShape::Mesh { object: i },
-                    color,
+                    color: color.clone(),
                     radiance: 1.0,
                     two_sided: o.two_sided.as_ref().is_some_and(|b| *b.get_ref()),
                 });

@@ -38,7 +38,7 @@ pub fn cornell_area(width: u32, height: u32) -> Scene {
             edge_u: Vec3::new(130.0, 0.0, 0.0),
             edge_v: Vec3::new(0.0, 0.0, 105.0),
         },
-        color: Rgb(LIGHT_COLOR),
+        color: Rgb(LIGHT_COLOR).into(),
         radiance: LIGHT_RADIANCE,
         two_sided: false,
     });

@@ -21,7 +21,7 @@ pub fn lambert(rho: f32) -> Material {
         "m",
         "lambert",
         Arc::new(Lambert {
-            reflectance: Rgb([rho; 3]),
+            reflectance: Rgb([rho; 3]).into(),
         }),
     )
 }
@@ -228,7 +228,7 @@ pub fn point_light(position: Vec3, intensity: f32) -> Light {
     Light {
         name: "p".into(),
         kind: LightKind::Point { position },
-        color: Rgb::WHITE,
+        color: Rgb::WHITE.into(),
         intensity,
         falloff: Falloff::InverseSquare,
     }
@@ -238,7 +238,7 @@ pub fn area(shape: AreaShape, radiance: f32, two_sided: bool) -> AreaLight {
     AreaLight {
         name: "a".into(),
         shape,
-        color: Rgb::WHITE,
+        color: Rgb::WHITE.into(),
         radiance,
         two_sided,
     }
