@@ -28,8 +28,9 @@
 //! Lighting is never computed here: every mode calls
 //! [`lustre_core::shading::direct_lighting`] with the material's BRDF.
 //!
-//! Colour mode: the rasterizer evaluates in RGB. `ColorMode::Spectral` is rendered in RGB
-//! too, because the core has no spectrum-to-RGB conversion yet.
+//! Colour mode: in `ColorMode::Spectral` the core's `Shader` lights every point at the same
+//! 32 stratified wavelengths and integrates them to linear sRGB, so a spectral raster image
+//! has no colour noise (see docs/color.md).
 
 mod clip;
 mod fragment;
