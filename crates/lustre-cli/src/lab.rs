@@ -533,8 +533,11 @@ shape = "sphere"
 material = "shiny"
 "#;
 
-    fn scene_file() -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("lustre-cli-lab-{}", std::process::id()));
+    /// The test scene in a directory of the calling test's own (tests run in parallel, and
+    /// one writing the file while another reads it made them flaky).
+    fn scene_file(test: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("lustre-cli-lab-{}-{test}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("materials.toml");
         std::fs::write(&path, SCENE).unwrap();
@@ -545,7 +548,7 @@ material = "shiny"
     /// (the whole weighted mixture), overlaid with a command-line model.
     #[test]
     fn polar_of_scene_materials_equals_their_eval() {
-        let path = scene_file();
+        let path = scene_file("polar");
         let args = ModelArgs {
             models: vec!["lambert".into()],
             scene: Some(path.clone()),
@@ -584,7 +587,7 @@ material = "shiny"
 
     #[test]
     fn scene_material_errors_list_the_defined_names() {
-        let path = scene_file();
+        let path = scene_file("errors");
         let e = scene_materials(&path, &["nope".into()])
             .unwrap_err()
             .to_string();

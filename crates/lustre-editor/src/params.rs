@@ -62,14 +62,28 @@ fn param_error(info: &ModelInfo, e: ParamError) -> BadRequest {
     }
 }
 
+/// Whether the editor offers this model. A model that reads a data file (`measured`) is
+/// not offered: the server reads no file but its assets and the library, so a page could
+/// not choose one without opening the machine's files to it.
+pub fn editable(info: &ModelInfo) -> bool {
+    !lustre_models::measured::needs_file(info)
+}
+
 /// The model with this key, or a 400 that lists the known keys.
 pub fn model(key: &str) -> Result<&'static ModelInfo, BadRequest> {
-    lustre_models::find(key).ok_or_else(|| {
+    let info = lustre_models::find(key).ok_or_else(|| {
         BadRequest::new(format!(
             "unknown model '{key}' (known: {})",
             lustre_models::keys().join(", ")
         ))
-    })
+    })?;
+    if !editable(info) {
+        return Err(BadRequest::new(format!(
+            "model '{key}' reads a data file, which the editor does not open; \
+             use it in a scene file (file = \"...\", see docs/lab.md)"
+        )));
+    }
+    Ok(info)
 }
 
 /// JSON values to a parameter set: numbers, `[r, g, b]`, booleans and strings.
@@ -142,6 +156,7 @@ pub fn models_json() -> Value {
     let named = lustre_core::color::ior::names();
     let models: Vec<Value> = lustre_models::REGISTRY
         .iter()
+        .filter(|m| editable(m))
         .map(|m| {
             let params: Vec<Value> = m
                 .params
@@ -237,4 +252,26 @@ pub fn value_from_toml(v: &toml::Value) -> Option<ParamValue> {
         }
         _ => return None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn models_that_read_a_file_are_neither_listed_nor_accepted() {
+        let listed = models_json();
+        let keys: Vec<&str> = listed
+            .as_array()
+            .or_else(|| listed["models"].as_array())
+            .expect("a model list")
+            .iter()
+            .map(|m| m["key"].as_str().unwrap())
+            .collect();
+        assert!(keys.contains(&"cook_torrance"), "{keys:?}");
+        assert!(!keys.contains(&"measured"), "{keys:?}");
+        let refused = model("measured").unwrap_err();
+        assert!(refused.message.contains("data file"), "{}", refused.message);
+        assert!(model("cook_torrance").is_ok());
+    }
 }
