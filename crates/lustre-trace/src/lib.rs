@@ -173,14 +173,8 @@ pub fn render_window(scene: &Scene, opts: &TraceOptions) -> (Film, [u32; 4]) {
                     if !(o.is_finite() && d.is_finite()) {
                         continue;
                     }
-                    let l = tracer.radiance(
-                        o,
-                        d,
-                        &mut rng,
-                        opts.integrator,
-                        opts.max_depth,
-                        u_lambda,
-                    );
+                    let l =
+                        tracer.radiance(o, d, &mut rng, opts.integrator, opts.max_depth, u_lambda);
                     for (c, v) in sum.iter_mut().enumerate() {
                         *v += l[c];
                     }

@@ -216,4 +216,3 @@ two_sided = true
         assert!(mean(&one)[0] > 0.0);
     }
 }
-
