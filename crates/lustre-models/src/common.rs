@@ -2,7 +2,7 @@
 
 use crate::microfacet::{self, MicrofacetLobe, Shadowing};
 use lustre_core::brdf::{ModelInfo, ParamSet};
-use lustre_core::math::Vec2;
+use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
 use lustre_core::spectrum::{Rgb, Spectrum};
 
@@ -27,6 +27,26 @@ pub fn pick(u: Vec2, p: f32) -> (bool, Vec2) {
 #[inline]
 pub fn mean(c: Rgb) -> f32 {
     (c.0[0] + c.0[1] + c.0[2]) / 3.0
+}
+
+/// Density, per solid angle of `wi`, of reflecting `wo` about a half vector drawn from an
+/// isotropic Beckmann D(h) cos(theta_h) with RMS slope `m`: D(h) cos(theta_h) / (4 wo.h).
+/// The proposal two models sample their glossy lobe with (HTSG, measured tables).
+pub fn beckmann_reflection_pdf(m: f64, wo: Vec3, wi: Vec3) -> f64 {
+    let h = wo + wi;
+    let len = h.length();
+    if !(len > 1e-7) {
+        return 0.0;
+    }
+    let h = h / len;
+    let c = wo.dot(h) as f64;
+    let cz = h.z as f64;
+    if c <= 0.0 || cz <= 0.0 {
+        return 0.0;
+    }
+    let tan2 = (1.0 - cz * cz).max(0.0) / (cz * cz);
+    let pdf_h = (-tan2 / (m * m)).exp() / (std::f64::consts::PI * m * m * cz * cz * cz);
+    pdf_h / (4.0 * c)
 }
 
 /// The cosine-weighted hemisphere density.

@@ -797,21 +797,7 @@ impl Htsg {
 
     /// Density of the Beckmann half-vector proposal, per solid angle of wi.
     fn proposal_pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
-        let h = wo + wi;
-        let len = h.length();
-        if !(len > 1e-7) {
-            return 0.0;
-        }
-        let h = h / len;
-        let c = wo.dot(h) as f64;
-        let cz = h.z as f64;
-        if c <= 0.0 || cz <= 0.0 {
-            return 0.0;
-        }
-        let m = self.proposal_m();
-        let tan2 = (1.0 - cz * cz).max(0.0) / (cz * cz);
-        let pdf_h = (-tan2 / (m * m)).exp() / (PI * m * m * cz * cz * cz); // D(h) cos(theta_h)
-        pdf_h / (4.0 * c)
+        crate::common::beckmann_reflection_pdf(self.proposal_m(), wo, wi)
     }
 }
 

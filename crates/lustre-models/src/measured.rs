@@ -950,22 +950,9 @@ impl Measured {
         Some(theta_h.tan().clamp(0.02, 1.0))
     }
 
+    /// The glossy proposal's density (a Beckmann lobe of RMS slope `m`).
     fn lobe_pdf(m: f64, wo: Vec3, wi: Vec3) -> f64 {
-        let h = wo + wi;
-        let len = h.length();
-        if !(len > 1e-7) {
-            return 0.0;
-        }
-        let h = h / len;
-        let c = wo.dot(h) as f64;
-        let cz = h.z as f64;
-        if c <= 0.0 || cz <= 0.0 {
-            return 0.0;
-        }
-        let tan2 = (1.0 - cz * cz).max(0.0) / (cz * cz);
-        // Beckmann D(h) cos(theta_h), then the reflection Jacobian 1 / (4 wo.h).
-        let pdf_h = (-tan2 / (m * m)).exp() / (PI * m * m * cz * cz * cz);
-        pdf_h / (4.0 * c)
+        crate::common::beckmann_reflection_pdf(m, wo, wi)
     }
 }
 
