@@ -101,8 +101,14 @@ fn serves_the_page_and_the_models_from_the_registry() {
     assert_eq!(get(&ed, "/editor.css").status, 200);
     let models = get(&ed, "/api/models").json();
     let list = models["models"].as_array().unwrap();
-    assert_eq!(list.len(), lustre_models::REGISTRY.len());
-    for (m, info) in list.iter().zip(lustre_models::REGISTRY) {
+    // Every registered model but those that read a data file (`measured`), in order.
+    let offered: Vec<_> = lustre_models::REGISTRY
+        .iter()
+        .filter(|info| !lustre_models::measured::needs_file(info))
+        .collect();
+    assert_eq!(offered.len() + 1, lustre_models::REGISTRY.len());
+    assert_eq!(list.len(), offered.len());
+    for (m, info) in list.iter().zip(offered) {
         assert_eq!(m["key"], info.key);
         assert_eq!(m["params"].as_array().unwrap().len(), info.params.len());
     }
