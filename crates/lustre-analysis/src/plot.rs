@@ -25,6 +25,7 @@ use crate::{AnalysisError, ModelSpec, Result, Subject};
 use lustre_core::brdf::EvalContext;
 use lustre_core::math::{Frame, Vec3};
 use lustre_core::shading::Convention;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -336,6 +337,27 @@ fn with_title<DB: DrawingBackend>(
         anchored(font(size), HPos::Center, VPos::Top),
     ))?;
     Ok(area.margin(pxi(size * 1.3 + 20.0), 0, 0, 0))
+}
+
+/// The house style of a line chart's axes: both axes described, integer labels on x, a
+/// light grid; `text` is the axis description's font size (tick labels are 3 px smaller).
+fn draw_line_axes<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    x_desc: &str,
+    y_desc: &str,
+    text: f64,
+) -> DResult<DB> {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&fmt_int)
+        .axis_desc_style(font(text))
+        .label_style(font(text - 3.0))
+        .light_line_style(RGBColor(240, 240, 240))
+        .bold_line_style(GRID)
+        .x_labels(10)
+        .draw()
 }
 
 fn fmt_int(v: &f64) -> String {
@@ -1400,17 +1422,12 @@ impl Figure for AlbedoFigure<'_> {
             .x_label_area_size(pxi(50.0))
             .y_label_area_size(pxi(64.0))
             .build_cartesian_2d(0f64..90f64, 0f64..ymax)?;
-        chart
-            .configure_mesh()
-            .x_desc("angle of incidence θi  [degrees]")
-            .x_label_formatter(&fmt_int)
-            .y_desc("directional albedo ρ(θi)")
-            .axis_desc_style(font(16.0))
-            .label_style(font(13.0))
-            .light_line_style(RGBColor(240, 240, 240))
-            .bold_line_style(GRID)
-            .x_labels(10)
-            .draw()?;
+        draw_line_axes(
+            &mut chart,
+            "angle of incidence θi  [degrees]",
+            "directional albedo ρ(θi)",
+            16.0,
+        )?;
         chart.draw_series(std::iter::once(DashedPathElement::new(
             vec![(0.0, 1.0), (90.0, 1.0)],
             pxi(6.0),

@@ -49,6 +49,19 @@ pub fn beckmann_reflection_pdf(m: f64, wo: Vec3, wi: Vec3) -> f64 {
     pdf_h / (4.0 * c)
 }
 
+/// Reflect `wo` about a half vector drawn from the isotropic Beckmann D(h) cos(theta_h) of
+/// RMS slope `m` (the sampler whose density is [`beckmann_reflection_pdf`]); `u1`, `u2` are
+/// uniform in [0, 1). None when the reflected direction would leave through the facet.
+pub fn sample_beckmann_reflection(m: f64, wo: Vec3, u1: f64, u2: f64) -> Option<Vec3> {
+    let tan2 = -m * m * (1.0 - u1.min(1.0 - 1e-12)).ln();
+    let cz = 1.0 / (1.0 + tan2).sqrt();
+    let sz = (1.0 - cz * cz).max(0.0).sqrt();
+    let phi = 2.0 * std::f64::consts::PI * u2;
+    let h = Vec3::new((sz * phi.cos()) as f32, (sz * phi.sin()) as f32, cz as f32);
+    let c = wo.dot(h);
+    (c > 0.0).then(|| (2.0 * c * h - wo).normalize())
+}
+
 /// The cosine-weighted hemisphere density.
 #[inline]
 pub fn cosine_pdf(cos: f64) -> f64 {

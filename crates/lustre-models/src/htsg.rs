@@ -847,18 +847,8 @@ impl Brdf for Htsg {
         // Stretch u.x back to [0, 1) and pick the continuous proposal.
         let ux = ((ux - p_spec) / (1.0 - p_spec)).clamp(0.0, 1.0 - 1e-12);
         let wi = if ux < P_GLOSSY {
-            let u1 = (ux / P_GLOSSY).min(1.0 - 1e-12);
             let m = self.proposal_m();
-            let tan2 = -m * m * (1.0 - u1).ln();
-            let cz = 1.0 / (1.0 + tan2).sqrt();
-            let sz = (1.0 - cz * cz).max(0.0).sqrt();
-            let phi = 2.0 * PI * u.y as f64;
-            let h = Vec3::new((sz * phi.cos()) as f32, (sz * phi.sin()) as f32, cz as f32);
-            let c = wo.dot(h);
-            if c <= 0.0 {
-                return None;
-            }
-            (2.0 * c * h - wo).normalize()
+            crate::common::sample_beckmann_reflection(m, wo, ux / P_GLOSSY, u.y as f64)?
         } else {
             let u1 = ((ux - P_GLOSSY) / (1.0 - P_GLOSSY)).min(1.0 - 1e-12);
             sampling::cosine_hemisphere(Vec2::new(u1 as f32, u.y))

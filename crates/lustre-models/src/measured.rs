@@ -977,17 +977,7 @@ impl Brdf for Measured {
         }
         let wi = match self.lobe_m {
             Some(m) if (u.x as f64) < P_GLOSSY => {
-                let u1 = (u.x as f64 / P_GLOSSY).min(1.0 - 1e-12);
-                let tan2 = -m * m * (1.0 - u1).ln();
-                let cz = 1.0 / (1.0 + tan2).sqrt();
-                let sz = (1.0 - cz * cz).max(0.0).sqrt();
-                let phi = 2.0 * PI * u.y as f64;
-                let h = Vec3::new((sz * phi.cos()) as f32, (sz * phi.sin()) as f32, cz as f32);
-                let c = wo.dot(h);
-                if c <= 0.0 {
-                    return None;
-                }
-                (2.0 * c * h - wo).normalize()
+                crate::common::sample_beckmann_reflection(m, wo, u.x as f64 / P_GLOSSY, u.y as f64)?
             }
             Some(_) => {
                 let u1 = ((u.x as f64 - P_GLOSSY) / (1.0 - P_GLOSSY)).clamp(0.0, 1.0 - 1e-7);

@@ -399,15 +399,12 @@ impl Figure for HtsgFigure<'_> {
             .x_label_area_size(pxi(46.0))
             .y_label_area_size(pxi(60.0))
             .build_cartesian_2d(0f64..90f64, 0f64..1f64)?;
-        a.configure_mesh()
-            .x_desc("angle of incidence θi  [degrees]")
-            .y_desc("specular fraction e^(-g)")
-            .x_label_formatter(&fmt_int)
-            .axis_desc_style(font(15.0))
-            .label_style(font(12.0))
-            .light_line_style(RGBColor(240, 240, 240))
-            .bold_line_style(GRID)
-            .draw()?;
+        draw_line_axes(
+            &mut a,
+            "angle of incidence θi  [degrees]",
+            "specular fraction e^(-g)",
+            15.0,
+        )?;
         for c in &self.data.curves {
             let col = wavelength_color(c.lambda_nm);
             a.draw_series(LineSeries::new(
@@ -439,15 +436,12 @@ impl Figure for HtsgFigure<'_> {
             .x_label_area_size(pxi(46.0))
             .y_label_area_size(pxi(60.0))
             .build_cartesian_2d(0f64..90f64, 0f64..(max_terms * 1.1))?;
-        b.configure_mesh()
-            .x_desc("angle of incidence θi  [degrees]")
-            .y_desc("series terms (solid), g (dashed)")
-            .x_label_formatter(&fmt_int)
-            .axis_desc_style(font(15.0))
-            .label_style(font(12.0))
-            .light_line_style(RGBColor(240, 240, 240))
-            .bold_line_style(GRID)
-            .draw()?;
+        draw_line_axes(
+            &mut b,
+            "angle of incidence θi  [degrees]",
+            "series terms (solid), g (dashed)",
+            15.0,
+        )?;
         for c in &self.data.curves {
             let col = wavelength_color(c.lambda_nm);
             b.draw_series(LineSeries::new(

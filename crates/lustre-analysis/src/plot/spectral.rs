@@ -119,16 +119,7 @@ impl Figure for ReflectanceFigure<'_> {
             .x_label_area_size(pxi(50.0))
             .y_label_area_size(pxi(64.0))
             .build_cartesian_2d(360f64..830f64, 0f64..1f64)?;
-        chart
-            .configure_mesh()
-            .x_desc("wavelength λ  [nm]")
-            .x_label_formatter(&fmt_int)
-            .y_desc("reflectance F0(λ)")
-            .axis_desc_style(font(16.0))
-            .label_style(font(13.0))
-            .light_line_style(RGBColor(240, 240, 240))
-            .bold_line_style(GRID)
-            .draw()?;
+        draw_line_axes(&mut chart, "wavelength λ  [nm]", "reflectance F0(λ)", 16.0)?;
         for (i, s) in self.series.iter().enumerate() {
             let c = palette(i);
             chart
@@ -279,17 +270,12 @@ impl Figure for FresnelFigure<'_> {
             .x_label_area_size(pxi(46.0))
             .y_label_area_size(pxi(64.0))
             .build_cartesian_2d(0f64..90f64, 0f64..1f64)?;
-        chart
-            .configure_mesh()
-            .x_desc("angle of incidence θ  [degrees]")
-            .x_label_formatter(&fmt_int)
-            .y_desc("reflectance R(θ)")
-            .axis_desc_style(font(16.0))
-            .label_style(font(13.0))
-            .light_line_style(RGBColor(240, 240, 240))
-            .bold_line_style(GRID)
-            .x_labels(10)
-            .draw()?;
+        draw_line_axes(
+            &mut chart,
+            "angle of incidence θ  [degrees]",
+            "reflectance R(θ)",
+            16.0,
+        )?;
         let a = &self.data.angles_deg;
         for (i, c) in self.data.curves.iter().enumerate() {
             let col = palette(i);
