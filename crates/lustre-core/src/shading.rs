@@ -152,6 +152,11 @@ pub fn direct_lighting(
     wo: Vec3,
     mut visible: impl FnMut(Vec3, &Incidence) -> bool,
 ) -> Spectrum {
+    if set.lights.is_empty() && set.ambient.is_black() {
+        // Nothing to add (the sum below would be sanitised to exactly this); a scene lit
+        // only by area lights calls this at every path vertex.
+        return Spectrum::ZERO;
+    }
     let mut frame = *frame;
     if wo.dot(frame.n) < 0.0 {
         frame = Frame {

@@ -15,7 +15,10 @@
 //! with a double-precision fallback when an edge function is exactly zero. Box tests are
 //! enlarged by pbrt's error bound so they cannot cull what the triangle test would hit.
 
-use crate::bvh::wide::{self, Node4, RayBox4, TriPack, WoopRay4};
+#[cfg(target_arch = "x86_64")]
+use crate::bvh::lanes::Avx2;
+use crate::bvh::lanes::{Lanes8, Portable};
+use crate::bvh::wide::{self, Node4, RayBox4, TriPack, WoopRayPack, PACK_LANES};
 use crate::bvh::{self, gamma, PrimRef};
 use glam::{Affine3A, Mat3, Vec3};
 use lustre_core::light::AreaShape;
@@ -149,6 +152,9 @@ pub struct Accel {
     /// Largest absolute world coordinate of the scene's bounds (for offsets).
     extent: f32,
     triangles: usize,
+    /// The processor has AVX2: ray queries run their AVX2 build (the same results, see
+    /// [`Accel::intersect`]).
+    avx2: bool,
 }
 
 impl std::fmt::Debug for Accel {
@@ -158,6 +164,19 @@ impl std::fmt::Debug for Accel {
             .field("bottom_levels", &self.blas.len())
             .field("triangles", &self.triangles)
             .finish()
+    }
+}
+
+/// Whether the AVX2 build of the ray queries may run here.
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // LUSTRE_NO_AVX2 forces the baseline build (for tests and comparisons).
+        std::env::var_os("LUSTRE_NO_AVX2").is_none() && std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 
@@ -180,14 +199,14 @@ fn build_blas(tris: Vec<[Vec3; 3]>, ids: Vec<(u32, u32)>) -> Blas {
     let tree = bvh::build_with(refs, bvh::Leaves::PACKETS);
     let tris_ordered: Vec<[Vec3; 3]> = tree.order.iter().map(|&i| tris[i as usize]).collect();
     let ids_ordered = tree.order.iter().map(|&i| ids[i as usize]).collect();
-    // Slots first..first+count of a binary leaf become ceil(count / 4) packets.
+    // Slots first..first+count of a binary leaf become ceil(count / PACK_LANES) packets.
     let mut packs = Vec::with_capacity(tris_ordered.len().div_ceil(3));
     let nodes = wide::collapse(&tree.nodes, |first, count| {
         let start = packs.len() as u32;
         let slots: Vec<([Vec3; 3], u32)> = (first..first + count)
             .map(|s| (tris_ordered[s as usize], s))
             .collect();
-        for chunk in slots.chunks(4) {
+        for chunk in slots.chunks(PACK_LANES) {
             packs.push(TriPack::new(chunk));
         }
         (start, packs.len() as u32 - start)
@@ -383,6 +402,7 @@ impl Accel {
             meshes,
             extent: 0.0,
             triangles: 0,
+            avx2: has_avx2(),
         };
         let refs: Vec<PrimRef> = instances
             .iter()
@@ -500,7 +520,49 @@ impl Accel {
     }
 
     /// The closest hit along the ray in (0, tmax), if any.
+    ///
+    /// The queries are compiled twice: for the baseline of the target (SSE2 on x86-64) and,
+    /// on x86-64, for AVX2, chosen at run time once per ray from a flag set when the
+    /// structure is built. Both builds perform the same IEEE operations in the same order
+    /// (the compiler vectorises lanes, it never reassociates or fuses), so they return the
+    /// same hits bit for bit; only the register width differs.
+    #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `avx2` is set only where the processor reports AVX2.
+            return unsafe { self.intersect_avx2(ray) };
+        }
+        self.intersect_impl::<Portable>(ray)
+    }
+
+    /// True if anything blocks the ray in (0, tmax). Dispatched as [`Accel::intersect`].
+    #[inline]
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `avx2` is set only where the processor reports AVX2.
+            return unsafe { self.occluded_avx2(ray) };
+        }
+        self.occluded_impl::<Portable>(ray)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn intersect_avx2(&self, ray: &Ray) -> Option<Hit> {
+        self.intersect_impl::<Avx2>(ray)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn occluded_avx2(&self, ray: &Ray) -> bool {
+        self.occluded_impl::<Avx2>(ray)
+    }
+
+    // Everything below the two entry points is `inline(always)`, so that it is compiled
+    // into each build (a call out of the AVX2 build would run baseline code).
+    #[inline(always)]
+    fn intersect_impl<V: Lanes8>(&self, ray: &Ray) -> Option<Hit> {
         if self.tlas.is_empty() || !ray.o.is_finite() || !ray.d.is_finite() {
             return None;
         }
@@ -512,10 +574,11 @@ impl Accel {
             &world.rb,
             &mut tmax,
             true,
+            #[inline(always)]
             |first, count, tmax| {
                 for i in first..first + count {
                     let inst = &self.instances[i as usize];
-                    if let Some(h) = self.intersect_instance(inst, ray, &world, *tmax) {
+                    if let Some(h) = self.intersect_instance::<V>(inst, ray, &world, *tmax) {
                         *tmax = h.t;
                         best = Some(Hit { inst: i, ..h });
                     }
@@ -526,8 +589,8 @@ impl Accel {
         best
     }
 
-    /// True if anything blocks the ray in (0, tmax).
-    pub fn occluded(&self, ray: &Ray) -> bool {
+    #[inline(always)]
+    fn occluded_impl<V: Lanes8>(&self, ray: &Ray) -> bool {
         if self.tlas.is_empty() || !ray.o.is_finite() || !ray.d.is_finite() {
             return false;
         }
@@ -542,10 +605,11 @@ impl Accel {
             &world.rb,
             &mut tmax,
             false,
+            #[inline(always)]
             |first, count, tmax| {
                 for i in first..first + count {
                     let inst = &self.instances[i as usize];
-                    if self.occluded_instance(inst, ray, &world, *tmax) {
+                    if self.occluded_instance::<V>(inst, ray, &world, *tmax) {
                         hit = true;
                         return true;
                     }
@@ -556,7 +620,8 @@ impl Accel {
         hit
     }
 
-    fn intersect_instance(
+    #[inline(always)]
+    fn intersect_instance<V: Lanes8>(
         &self,
         inst: &Instance,
         ray: &Ray,
@@ -577,22 +642,29 @@ impl Accel {
                 };
                 let mut tmax = tmax;
                 let mut best = None;
-                wide::traverse(&bl.nodes, &rc.rb, &mut tmax, true, |first, count, tmax| {
-                    for k in first..first + count {
-                        let pack = &bl.packs[k as usize];
-                        if let Some(h) = rc.wr.closest(pack, *tmax) {
-                            *tmax = h.t;
-                            best = Some(Hit {
-                                t: h.t,
-                                inst: 0,
-                                slot: pack.id[h.lane],
-                                b1: h.b1,
-                                b2: h.b2,
-                            });
+                wide::traverse(
+                    &bl.nodes,
+                    &rc.rb,
+                    &mut tmax,
+                    true,
+                    #[inline(always)]
+                    |first, count, tmax| {
+                        for k in first..first + count {
+                            let pack = &bl.packs[k as usize];
+                            if let Some(h) = rc.wr.closest::<V>(pack, *tmax) {
+                                *tmax = h.t;
+                                best = Some(Hit {
+                                    t: h.t,
+                                    inst: 0,
+                                    slot: pack.id[h.lane],
+                                    b1: h.b1,
+                                    b2: h.b2,
+                                });
+                            }
                         }
-                    }
-                    false
-                });
+                        false
+                    },
+                );
                 best
             }
             _ => {
@@ -608,7 +680,14 @@ impl Accel {
         }
     }
 
-    fn occluded_instance(&self, inst: &Instance, ray: &Ray, world: &RayConsts, tmax: f32) -> bool {
+    #[inline(always)]
+    fn occluded_instance<V: Lanes8>(
+        &self,
+        inst: &Instance,
+        ray: &Ray,
+        world: &RayConsts,
+        tmax: f32,
+    ) -> bool {
         match inst.shape {
             Shape::Mesh { blas } => {
                 let bl = &self.blas[blas as usize];
@@ -626,15 +705,22 @@ impl Accel {
                 };
                 let mut tmax = tmax;
                 let mut hit = false;
-                wide::traverse(&bl.nodes, &rc.rb, &mut tmax, false, |first, count, tmax| {
-                    for k in first..first + count {
-                        if rc.wr.any(&bl.packs[k as usize], *tmax) {
-                            hit = true;
-                            return true;
+                wide::traverse(
+                    &bl.nodes,
+                    &rc.rb,
+                    &mut tmax,
+                    false,
+                    #[inline(always)]
+                    |first, count, tmax| {
+                        for k in first..first + count {
+                            if rc.wr.any::<V>(&bl.packs[k as usize], *tmax) {
+                                hit = true;
+                                return true;
+                            }
                         }
-                    }
-                    false
-                });
+                        false
+                    },
+                );
                 hit
             }
             _ => analytic_hit(&inst.shape, ray.o, ray.d, tmax).is_some(),
@@ -779,7 +865,7 @@ impl Accel {
 /// space): the 4-wide slab constants and the watertight test's shear, splatted.
 struct RayConsts {
     rb: RayBox4,
-    wr: WoopRay4,
+    wr: WoopRayPack,
 }
 
 impl RayConsts {
@@ -788,7 +874,7 @@ impl RayConsts {
         let w = WoopRay::new(o, d)?;
         Some(RayConsts {
             rb: RayBox4::new(o, d),
-            wr: WoopRay4::new(w.o, w.k, w.shear),
+            wr: WoopRayPack::new(w.o, w.k, w.shear),
         })
     }
 }
@@ -860,7 +946,7 @@ impl WoopRay {
     /// Watertight ray-triangle test (Woop, Benthin, Wald 2013, Fig. 4 and section 4).
     /// Returns (t, b1, b2) with t in (0, tmax).
     /// The scalar form is what the tests check the 4-lane test
-    /// ([`crate::bvh::wide::WoopRay4`]) against, bit for bit; rays use the 4-lane one.
+    /// ([`crate::bvh::wide::WoopRayPack`]) against, bit for bit; rays use the packet one.
     #[cfg_attr(not(test), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn triangle(&self, tri: &[Vec3; 3], tmax: f32) -> Option<(f32, f32, f32)> {
@@ -1245,6 +1331,33 @@ mod tests {
             }
             assert!(hits > 2000, "{name}: only {hits} hits");
             assert!(exact * 100 > hits * 99, "{name}: {exact} of {hits} exact");
+        }
+    }
+
+    #[test]
+    fn avx2_and_baseline_builds_give_the_same_hits() {
+        if !has_avx2() {
+            eprintln!("no AVX2 on this machine: only the baseline build exists here");
+            return;
+        }
+        let mut rng = Rng::new(12, 0);
+        for (name, scene, field) in scenes(&mut rng) {
+            let fast = Accel::new(&scene);
+            let mut base = Accel::new(&scene);
+            base.avx2 = false;
+            for (ray, _) in rays(&mut rng, &field) {
+                assert_eq!(
+                    fast.intersect(&ray),
+                    base.intersect(&ray),
+                    "{name}: {ray:?}"
+                );
+                let short = Ray { tmax: 0.7, ..ray };
+                assert_eq!(
+                    fast.occluded(&short),
+                    base.occluded(&short),
+                    "{name}: {ray:?}"
+                );
+            }
         }
     }
 

@@ -10,6 +10,7 @@
 //! with SIMD box tests and 4-triangle packets that `accel` uses; [`Leaves`] lets the SAH cost
 //! a leaf by packets rather than by triangles.
 
+pub mod lanes;
 pub mod wide;
 
 use glam::{Vec3, Vec3A};
@@ -107,9 +108,13 @@ impl Leaves {
         lanes: 1,
         max: MAX_LEAF,
     };
-    /// Triangles tested four at a time ([`wide::TriPack`]), up to two packets per leaf: a
-    /// leaf of 4 costs what a leaf of 1 does, so the SAH should not split it.
-    pub const PACKETS: Leaves = Leaves { lanes: 4, max: 8 };
+    /// Triangles tested [`wide::PACK_LANES`] at a time ([`wide::TriPack`]), up to two
+    /// packets per leaf: a full packet costs what one triangle does, so the SAH should not
+    /// split it.
+    pub const PACKETS: Leaves = Leaves {
+        lanes: wide::PACK_LANES,
+        max: 2 * wide::PACK_LANES,
+    };
 
     #[inline]
     fn cost(&self, n: usize) -> f32 {

@@ -27,8 +27,11 @@
 //! The lanes are `glam::Vec4` (SSE2 on x86-64, NEON on aarch64, scalar elsewhere): no
 //! `target-cpu` flag is needed for the vector code, and no extra dependency.
 
+use super::lanes::Lanes8;
+#[cfg(test)]
+use super::lanes::Portable;
 use super::{gamma, Node};
-use glam::{BVec4A, Vec3, Vec4};
+use glam::{Vec3, Vec4};
 use std::mem::MaybeUninit;
 
 /// Marks a child reference as a leaf (the low bits are then the first item).
@@ -351,25 +354,42 @@ pub fn traverse(
     }
 }
 
-/// Four triangles, structure of arrays: `v[vertex][axis]`, lane k is triangle k. Unused
-/// lanes repeat lane 0 (an empty packet has NaN vertices, which every test rejects).
+/// Triangles per packet: the lanes of one packet test.
+///
+/// Eight, whatever the machine: the packets (and so the tree) are the same everywhere, and
+/// every lane computes the scalar test's numbers, so a render is the same bytes on any x86-64
+/// or aarch64 machine. Eight lanes are one AVX2 register (the test is compiled for AVX2 and
+/// chosen at run time where the processor has it, see `accel::Accel`), two SSE2 or NEON
+/// registers otherwise.
+pub const PACK_LANES: usize = 8;
+const _: () = assert!(
+    PACK_LANES == 8,
+    "the packet test is written in eight lanes (lanes.rs)"
+);
+
+/// Lane values of a packet.
+type Lanes = [f32; PACK_LANES];
+
+/// [`PACK_LANES`] triangles, structure of arrays: `v[vertex][axis][lane]`, lane k is
+/// triangle k. Unused lanes repeat lane 0 (an empty packet has NaN vertices, which every
+/// test rejects).
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(16))]
+#[repr(C, align(32))]
 pub struct TriPack {
-    pub v: [[Vec4; 3]; 3],
+    pub v: [[Lanes; 3]; 3],
     /// The caller's index of each lane's triangle (`u32::MAX` for unused lanes).
-    pub id: [u32; 4],
+    pub id: [u32; PACK_LANES],
 }
 
 impl TriPack {
-    /// Pack up to four triangles (more are an error of the caller: only the first four are
-    /// taken).
+    /// Pack up to [`PACK_LANES`] triangles (more are an error of the caller: only the first
+    /// ones are taken).
     pub fn new(tris: &[([Vec3; 3], u32)]) -> TriPack {
         let mut p = TriPack {
-            v: [[Vec4::NAN; 3]; 3],
-            id: [u32::MAX; 4],
+            v: [[[f32::NAN; PACK_LANES]; 3]; 3],
+            id: [u32::MAX; PACK_LANES],
         };
-        for lane in 0..4 {
+        for lane in 0..PACK_LANES {
             // Unused lanes repeat the first triangle: a duplicate hit has the same t, and
             // ties go to the lowest lane, so it is never reported (NaN lanes would be
             // rejected too, but NaN arithmetic was measurably slower).
@@ -387,15 +407,15 @@ impl TriPack {
     }
 }
 
-/// The watertight test's per-ray constants, splatted to four lanes: the origin's
-/// coordinates in the permuted order (kx, ky, kz) and the shear (Sx, Sy, Sz) (Woop et al.
-/// 2013, Fig. 4). The packet's coordinate arrays are indexed by kx, ky, kz, so the
-/// permutation costs nothing per triangle.
+/// The watertight test's per-ray constants: the origin's coordinates in the permuted order
+/// (kx, ky, kz) and the shear (Sx, Sy, Sz) (Woop et al. 2013, Fig. 4). The packet's
+/// coordinate arrays are indexed by kx, ky, kz, so the permutation costs nothing per
+/// triangle.
 #[derive(Clone, Copy, Debug)]
-pub struct WoopRay4 {
+pub struct WoopRayPack {
     k: [usize; 3],
-    o: [Vec4; 3],
-    s: [Vec4; 3],
+    o: [f32; 3],
+    s: [f32; 3],
 }
 
 /// A hit inside a packet: lane, distance and the barycentrics of the second and third vertex.
@@ -407,114 +427,149 @@ pub struct PackHit {
     pub b2: f32,
 }
 
-impl WoopRay4 {
+/// What the lane test leaves for the two queries: whether each lane may hit, the second and
+/// third edge functions, the unnormalised t and the determinant.
+struct LaneResult<V> {
+    /// Bit k: lane k passed every test that needs no division.
+    ok: u32,
+    v: V,
+    w: V,
+    t: V,
+    det: V,
+}
+
+impl WoopRayPack {
     /// From the scalar test's origin, axes `k = [kx, ky, kz]` and shear `[Sx, Sy, Sz]`.
-    pub fn new(o: Vec3, k: [usize; 3], shear: [f32; 3]) -> WoopRay4 {
-        WoopRay4 {
+    pub fn new(o: Vec3, k: [usize; 3], shear: [f32; 3]) -> WoopRayPack {
+        WoopRayPack {
             k: k.map(|a| a.min(2)),
-            o: k.map(|a| Vec4::splat(o[a.min(2)])),
-            s: shear.map(Vec4::splat),
+            o: k.map(|a| o[a.min(2)]),
+            s: shear,
         }
     }
 
-    /// Edge functions, the unnormalised t (u az + v bz + w cz), and the determinant u+v+w
-    /// of the four lanes; the mask of lanes that may hit in (0, tmax).
+    /// The lane test: edge functions, the unnormalised t (u az + v bz + w cz), the
+    /// determinant u+v+w, and the mask of lanes that may hit in (0, tmax), in the lanes `V`
+    /// ([`Avx2`](super::lanes) or [`Portable`], the same numbers).
     ///
     /// Per vertex: x = (v[kx] - o[kx]) - Sx (v[kz] - o[kz]), y likewise, z = Sz (v[kz] -
     /// o[kz]). The scalar test computes the same numbers as dot products with rows that
     /// have one or two non-zero entries (the other terms are exact zeros), so both give the
     /// same values.
     #[inline(always)]
-    fn lanes(&self, p: &TriPack, tmax: f32) -> (BVec4A, [Vec4; 3], Vec4, Vec4) {
-        let [kx, ky, kz] = self.k;
-        let vertex = |i: usize| {
-            let v = &p.v[i];
-            let z = v[kz] - self.o[2];
-            (
-                (v[kx] - self.o[0]) - self.s[0] * z,
-                (v[ky] - self.o[1]) - self.s[1] * z,
-                self.s[2] * z,
-            )
-        };
-        let (ax, ay, az) = vertex(0);
-        let (bx, by, bz) = vertex(1);
-        let (cx, cy, cz) = vertex(2);
-        let mut u = cx * by - cy * bx;
-        let mut v = ax * cy - ay * cx;
-        let mut w = bx * ay - by * ax;
-        let zero = Vec4::ZERO;
-        let any_zero = u.cmpeq(zero) | v.cmpeq(zero) | w.cmpeq(zero);
-        if any_zero.any() {
+    fn lanes<V: Lanes8>(&self, p: &TriPack, tmax: f32) -> LaneResult<V> {
+        let [ox, oy, oz] = self.o.map(V::splat);
+        let [sx, sy, sz] = self.s.map(V::splat);
+        // (A closure here would not be inlined into the AVX2 build, and its intrinsics would
+        // then be calls.)
+        #[inline(always)]
+        fn vertex<V: Lanes8>(c: &[Lanes; 3], k: [usize; 3], o: [V; 3], s: [V; 3]) -> [V; 3] {
+            let z = V::load(&c[k[2]]).sub(o[2]);
+            [
+                V::load(&c[k[0]]).sub(o[0]).sub(s[0].mul(z)),
+                V::load(&c[k[1]]).sub(o[1]).sub(s[1].mul(z)),
+                s[2].mul(z),
+            ]
+        }
+        let (o, s) = ([ox, oy, oz], [sx, sy, sz]);
+        let [ax, ay, az] = vertex(&p.v[0], self.k, o, s);
+        let [bx, by, bz] = vertex(&p.v[1], self.k, o, s);
+        let [cx, cy, cz] = vertex(&p.v[2], self.k, o, s);
+        let mut u = cx.mul(by).sub(cy.mul(bx));
+        let mut v = ax.mul(cy).sub(ay.mul(cx));
+        let mut w = bx.mul(ay).sub(by.mul(ax));
+        let zero = V::splat(0.0);
+        let any_zero = V::bits(V::or(V::or(u.eq(zero), v.eq(zero)), w.eq(zero)));
+        if any_zero != 0 {
             // Rare (a ray through an edge or vertex): redo those lanes in double precision,
             // where the products of f32 values are exact (section 4 of the paper).
-            let m = any_zero.bitmask();
+            let [ax, ay, bx, by, cx, cy] = [ax, ay, bx, by, cx, cy].map(V::to_array);
             let (mut ua, mut va, mut wa) = (u.to_array(), v.to_array(), w.to_array());
-            let l = |x: Vec4, k: usize| x[k] as f64;
-            for k in 0..4 {
-                if m & (1 << k) != 0 {
-                    let (ax, ay, bx, by, cx, cy) =
-                        (l(ax, k), l(ay, k), l(bx, k), l(by, k), l(cx, k), l(cy, k));
-                    ua[k] = (cx * by - cy * bx) as f32;
-                    va[k] = (ax * cy - ay * cx) as f32;
-                    wa[k] = (bx * ay - by * ax) as f32;
-                }
+            let mut m = any_zero;
+            while m != 0 {
+                let k = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let (ax, ay, bx, by, cx, cy) = (
+                    ax[k] as f64,
+                    ay[k] as f64,
+                    bx[k] as f64,
+                    by[k] as f64,
+                    cx[k] as f64,
+                    cy[k] as f64,
+                );
+                ua[k] = (cx * by - cy * bx) as f32;
+                va[k] = (ax * cy - ay * cx) as f32;
+                wa[k] = (bx * ay - by * ax) as f32;
             }
-            (u, v, w) = (Vec4::from(ua), Vec4::from(va), Vec4::from(wa));
+            (u, v, w) = (V::load(&ua), V::load(&va), V::load(&wa));
         }
-        let neg = u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero);
-        let pos = u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero);
-        let det = u + v + w;
-        let t = u * az + v * bz + w * cz;
-        let tmax_det = Vec4::splat(tmax) * det;
-        // det > 0: 0 < t <= tmax det; det < 0: tmax det <= t < 0 (the scalar test's rejections).
-        let front = det.cmpgt(zero) & t.cmpgt(zero) & t.cmple(tmax_det);
-        let back = det.cmplt(zero) & t.cmplt(zero) & t.cmpge(tmax_det);
-        let ok = !(neg & pos) & det.is_finite_mask() & (front | back);
-        (ok, [u, v, w], t, det)
+        let neg = V::or(V::or(u.lt(zero), v.lt(zero)), w.lt(zero));
+        let pos = V::or(V::or(u.gt(zero), v.gt(zero)), w.gt(zero));
+        let det = u.add(v).add(w);
+        let t = u.mul(az).add(v.mul(bz)).add(w.mul(cz));
+        let tmax_det = V::splat(tmax).mul(det);
+        // det > 0: 0 < t <= tmax det; det < 0: tmax det <= t < 0 (the scalar test's
+        // rejections); det finite (det - det is 0 only for a finite det).
+        let front = V::and(V::and(det.gt(zero), t.gt(zero)), t.le(tmax_det));
+        let back = V::and(V::and(det.lt(zero), t.lt(zero)), t.ge(tmax_det));
+        let finite = det.sub(det).eq(zero);
+        let ok = V::and(V::and_not(V::and(neg, pos), finite), V::or(front, back));
+        LaneResult {
+            ok: V::bits(ok),
+            v,
+            w,
+            t,
+            det,
+        }
     }
 
-    /// The nearest hit among the packet's four triangles in (0, tmax); ties go to the lowest
+    /// The nearest hit among the packet's triangles in (0, tmax); ties go to the lowest
     /// lane (as the scalar loop over the same triangles would choose).
     #[inline(always)]
-    pub fn closest(&self, p: &TriPack, tmax: f32) -> Option<PackHit> {
-        let (ok, [_, v, w], t, det) = self.lanes(p, tmax);
-        if !ok.any() {
+    pub fn closest<V: Lanes8>(&self, p: &TriPack, tmax: f32) -> Option<PackHit> {
+        let r = self.lanes::<V>(p, tmax);
+        if r.ok == 0 {
             return None;
         }
-        let inv = Vec4::ONE / det;
-        let t = t * inv;
-        let ok = ok & t.cmpgt(Vec4::ZERO) & t.cmplt(Vec4::splat(tmax));
-        let mut m = ok.bitmask();
-        if m == 0 {
-            return None;
-        }
-        let ts = t.to_array();
-        let mut lane = m.trailing_zeros() as usize;
-        m &= m - 1;
+        let (ts, dets) = (r.t.to_array(), r.det.to_array());
+        let mut best: Option<(usize, f32, f32)> = None;
+        let mut m = r.ok;
         while m != 0 {
             let k = m.trailing_zeros() as usize;
             m &= m - 1;
-            if ts[k] < ts[lane] {
-                lane = k;
+            let inv = 1.0 / dets[k];
+            let t = ts[k] * inv;
+            if t > 0.0 && t < tmax && best.is_none_or(|b| t < b.1) {
+                best = Some((k, t, inv));
             }
         }
+        let (lane, t, inv) = best?;
         Some(PackHit {
             lane,
-            t: ts[lane],
-            b1: v[lane] * inv[lane],
-            b2: w[lane] * inv[lane],
+            t,
+            b1: r.v.to_array()[lane] * inv,
+            b2: r.w.to_array()[lane] * inv,
         })
     }
 
     /// True if any of the packet's triangles is hit in (0, tmax).
     #[inline(always)]
-    pub fn any(&self, p: &TriPack, tmax: f32) -> bool {
-        let (ok, _, t, det) = self.lanes(p, tmax);
-        if !ok.any() {
+    pub fn any<V: Lanes8>(&self, p: &TriPack, tmax: f32) -> bool {
+        let r = self.lanes::<V>(p, tmax);
+        if r.ok == 0 {
             return false;
         }
-        let t = t * (Vec4::ONE / det);
-        (ok & t.cmpgt(Vec4::ZERO) & t.cmplt(Vec4::splat(tmax))).any()
+        let (ts, dets) = (r.t.to_array(), r.det.to_array());
+        let mut m = r.ok;
+        while m != 0 {
+            let k = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let t = ts[k] * (1.0 / dets[k]);
+            if t > 0.0 && t < tmax {
+                return true;
+            }
+        }
+        false
     }
 }
 
@@ -649,17 +704,20 @@ mod tests {
         let mut rng = lustre_core::sampling::Rng::new(9, 0);
         let mut r = || rng.uniform() * 2.0 - 1.0;
         let mut tested = [0usize; 2];
+        let mut tested_avx2 = 0;
         for round in 0..20_000 {
             // A fan of triangles around a shared vertex and edges, plus random ones, so rays
             // aimed at the shared vertex or an edge midpoint exercise the zero edge functions
             // and the double-precision path.
             let c = Vec3::new(r(), r(), r());
-            let ring: Vec<Vec3> = (0..4).map(|_| c + Vec3::new(r(), r(), r())).collect();
-            let n = 1 + round % 4;
+            let ring: Vec<Vec3> = (0..PACK_LANES)
+                .map(|_| c + Vec3::new(r(), r(), r()))
+                .collect();
+            let n = 1 + round % PACK_LANES;
             let tris: Vec<([Vec3; 3], u32)> = (0..n)
                 .map(|k| {
                     let t = if k % 2 == 0 {
-                        [c, ring[k], ring[(k + 1) % 4]]
+                        [c, ring[k], ring[(k + 1) % PACK_LANES]]
                     } else {
                         [
                             Vec3::new(r(), r(), r()),
@@ -685,7 +743,7 @@ mod tests {
             let Some(wr) = WoopRay::new(o, d) else {
                 continue;
             };
-            let w4 = WoopRay4::new(wr.o, wr.k, wr.shear);
+            let w4 = WoopRayPack::new(wr.o, wr.k, wr.shear);
             let pack = TriPack::new(&tris);
             let mut want: Option<PackHit> = None;
             for (lane, (t, _)) in tris.iter().enumerate() {
@@ -695,11 +753,30 @@ mod tests {
                     }
                 }
             }
-            let got = w4.closest(&pack, tmax);
+            let got = w4.closest::<Portable>(&pack, tmax);
             assert_eq!(got, want, "o {o} d {d} tmax {tmax} tris {tris:?}");
-            assert_eq!(w4.any(&pack, tmax), want.is_some());
+            assert_eq!(w4.any::<Portable>(&pack, tmax), want.is_some());
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: AVX2 is present.
+                let (got, any) = unsafe { avx2_queries(&w4, &pack, tmax) };
+                assert_eq!(got, want, "AVX2: o {o} d {d} tmax {tmax} tris {tris:?}");
+                assert_eq!(any, want.is_some());
+                tested_avx2 += 1;
+            }
             tested[want.is_some() as usize] += 1;
         }
         assert!(tested[0] > 1000 && tested[1] > 1000, "{tested:?}");
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            assert_eq!(tested_avx2, tested[0] + tested[1]);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn avx2_queries(w: &WoopRayPack, p: &TriPack, tmax: f32) -> (Option<PackHit>, bool) {
+        use super::super::lanes::Avx2;
+        (w.closest::<Avx2>(p, tmax), w.any::<Avx2>(p, tmax))
     }
 }
