@@ -3,7 +3,7 @@
 //! (`/proc/thread-self/schedstat`, so load from other processes on a shared machine does
 //! not count) and in wall time.
 //!
-//! `cargo run --release -p lustre-trace --example rays -- [rounds]`
+//! `cargo run --release -p lustre-trace --example rays -- [rounds] [scene name filter]`
 //!
 //! The rays are those of `benches/trace.rs`: primary rays through every 4th (sphere grid)
 //! or 2nd (Cornell box) pixel centre; shadow rays from their hits to the light.
@@ -54,7 +54,9 @@ fn rays_of(scene: &Scene, accel: &Accel) -> (Vec<Ray>, Vec<Ray>) {
     (primary, shadow)
 }
 
-/// Median over rounds of (CPU, wall) seconds per call of `f`.
+/// Median over rounds of (CPU, wall) seconds per call of `f`. Each round repeats `f` until
+/// it has run for at least 0.2 s, so that the CPU clock (advanced at scheduler ticks) is
+/// read over many ticks.
 fn time(rounds: usize, mut f: impl FnMut() -> usize) -> (f64, f64, usize) {
     let mut cpu = Vec::new();
     let mut wall = Vec::new();
@@ -62,10 +64,14 @@ fn time(rounds: usize, mut f: impl FnMut() -> usize) -> (f64, f64, usize) {
     for _ in 0..rounds {
         let c0 = thread_cpu_ns();
         let t0 = Instant::now();
-        n = std::hint::black_box(f());
-        wall.push(t0.elapsed().as_secs_f64());
+        let mut reps = 0u32;
+        while reps == 0 || t0.elapsed().as_secs_f64() < 0.2 {
+            n = std::hint::black_box(f());
+            reps += 1;
+        }
+        wall.push(t0.elapsed().as_secs_f64() / reps as f64);
         if let (Some(a), Some(b)) = (c0, thread_cpu_ns()) {
-            cpu.push((b - a) as f64 * 1e-9);
+            cpu.push((b - a) as f64 * 1e-9 / reps as f64);
         }
     }
     let med = |v: &mut Vec<f64>| {
@@ -80,13 +86,16 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
-    let cases = [
-        ("sphere_grid_instanced", scenes::sphere_grid(true)),
-        ("sphere_grid_flattened", scenes::sphere_grid(false)),
-        ("cornell_box", scenes::cornell_area(512, 512)),
+    // An optional second argument keeps only the scenes whose name contains it.
+    let only = std::env::args().nth(2).unwrap_or_default();
+    let cases: Vec<(&str, fn() -> Scene)> = vec![
+        ("sphere_grid_instanced", || scenes::sphere_grid(true)),
+        ("sphere_grid_flattened", || scenes::sphere_grid(false)),
+        ("cornell_box", || scenes::cornell_area(512, 512)),
     ];
     println!("one thread, medians of {rounds} rounds; M rays/s in CPU time (wall time)");
-    for (name, scene) in &cases {
+    for (name, make) in cases.iter().filter(|(n, _)| n.contains(only.as_str())) {
+        let scene = &make();
         let t0 = Instant::now();
         let accel = Accel::new(scene);
         let build = t0.elapsed().as_secs_f64();

@@ -155,7 +155,16 @@ pub struct Accel {
     /// The processor has AVX2: ray queries run their AVX2 build (the same results, see
     /// [`Accel::intersect`]).
     avx2: bool,
+    /// So few top-level items (at most [`LINEAR_TOP`]) that rays test them one after the
+    /// other instead of traversing `tlas` (a scene of one flattened tree and a light or
+    /// two: the tree walk and its stack cost more than the boxes it could skip).
+    linear_top: bool,
+    /// Top-level indices of the analytic shapes (area lights' quads, discs, spheres).
+    analytic: Vec<u32>,
 }
+
+/// Largest number of top-level items tested in a loop rather than through the top tree.
+const LINEAR_TOP: usize = 4;
 
 impl std::fmt::Debug for Accel {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -403,6 +412,8 @@ impl Accel {
             extent: 0.0,
             triangles: 0,
             avx2: has_avx2(),
+            linear_top: false,
+            analytic: Vec::new(),
         };
         let refs: Vec<PrimRef> = instances
             .iter()
@@ -415,6 +426,10 @@ impl Accel {
         let tree = bvh::build(refs);
         accel.instances = tree.order.iter().map(|&i| instances[i as usize]).collect();
         accel.tlas = wide::collapse(&tree.nodes, |first, count| (first, count));
+        accel.linear_top = accel.instances.len() <= LINEAR_TOP;
+        accel.analytic = (0..accel.instances.len() as u32)
+            .filter(|&i| !matches!(accel.instances[i as usize].shape, Shape::Mesh { .. }))
+            .collect();
         if let Some(root) = tree.nodes.first() {
             accel.extent =
                 max_abs(Vec3::from_array(root.min)).max(max_abs(Vec3::from_array(root.max)));
@@ -569,6 +584,19 @@ impl Accel {
         let world = RayConsts::new(ray.o, ray.d)?;
         let mut tmax = ray.tmax;
         let mut best: Option<Hit> = None;
+        if self.linear_top {
+            // The same tests the tree's one leaf would make, in the same (leaf) order.
+            for (i, inst) in self.instances.iter().enumerate() {
+                if let Some(h) = self.intersect_instance::<V>(inst, ray, &world, tmax) {
+                    tmax = h.t;
+                    best = Some(Hit {
+                        inst: i as u32,
+                        ..h
+                    });
+                }
+            }
+            return best;
+        }
         wide::traverse(
             &self.tlas,
             &world.rb,
@@ -598,6 +626,16 @@ impl Accel {
             return false;
         };
         let mut tmax = ray.tmax;
+        if self.linear_top {
+            // (A loop, not `any` with a closure: a closure would not be compiled into the
+            // AVX2 build.)
+            for inst in &self.instances {
+                if self.occluded_instance::<V>(inst, ray, &world, tmax) {
+                    return true;
+                }
+            }
+            return false;
+        }
         let mut hit = false;
         // Unordered: any occluder will do, so sorting the children by distance buys nothing.
         wide::traverse(
@@ -725,6 +763,43 @@ impl Accel {
             }
             _ => analytic_hit(&inst.shape, ray.o, ray.d, tmax).is_some(),
         }
+    }
+
+    /// Whether every emitter of the scene is an analytic shape (no emissive meshes), so that
+    /// [`Accel::visible_emitter`] can find what a ray sees of the emitters.
+    pub fn emitters_are_analytic(&self) -> bool {
+        self.object_light.iter().all(Option::is_none)
+    }
+
+    /// The nearest analytic emitter along the ray if nothing blocks it: the hit
+    /// [`Accel::intersect`] returns when that is an analytic emitter (tested equal), found
+    /// by one test per emitter and, only when one is met, an any-hit query up to 5e-7 short
+    /// of it (a blocker closer to the light than that is not seen). A path that ends at
+    /// its next vertex needs nothing else (what it sees counts only if it emits), and most
+    /// such rays miss every light, so this replaces their closest-hit query.
+    pub fn visible_emitter(&self, ray: &Ray) -> Option<Hit> {
+        if !ray.o.is_finite() || !ray.d.is_finite() {
+            return None;
+        }
+        let mut best: Option<Hit> = None;
+        let mut tmax = ray.tmax;
+        for &i in &self.analytic {
+            if let Some(t) = analytic_hit(&self.instances[i as usize].shape, ray.o, ray.d, tmax) {
+                tmax = t;
+                best = Some(Hit {
+                    t,
+                    inst: i,
+                    slot: 0,
+                    b1: 0.0,
+                    b2: 0.0,
+                });
+            }
+        }
+        let hit = best?;
+        // Stop a few ulps short: a sphere's t is computed in double precision and rounded,
+        // so the emitter itself could otherwise count as its own occluder.
+        let tmax = hit.t * (1.0 - 4.0 * f32::EPSILON);
+        (!self.occluded(&Ray::new(ray.o, ray.d, tmax))).then_some(hit)
     }
 
     /// The area light (index into `scene.area_lights`) a hit belongs to, if any.
@@ -1335,30 +1410,69 @@ mod tests {
     }
 
     #[test]
-    fn avx2_and_baseline_builds_give_the_same_hits() {
-        if !has_avx2() {
-            eprintln!("no AVX2 on this machine: only the baseline build exists here");
-            return;
-        }
+    fn avx2_baseline_and_linear_top_level_give_the_same_hits() {
         let mut rng = Rng::new(12, 0);
+        let mut linear = 0;
         for (name, scene, field) in scenes(&mut rng) {
             let fast = Accel::new(&scene);
-            let mut base = Accel::new(&scene);
-            base.avx2 = false;
+            linear += fast.linear_top as usize;
+            // Every combination of the two choices against the default one.
+            let variants: Vec<Accel> = [(false, false), (false, true), (true, false)]
+                .into_iter()
+                .filter(|&(avx2, _)| !avx2 || has_avx2())
+                .map(|(avx2, linear_top)| {
+                    let mut a = Accel::new(&scene);
+                    a.avx2 = avx2;
+                    a.linear_top = linear_top && a.instances.len() <= LINEAR_TOP;
+                    a
+                })
+                .collect();
             for (ray, _) in rays(&mut rng, &field) {
-                assert_eq!(
-                    fast.intersect(&ray),
-                    base.intersect(&ray),
-                    "{name}: {ray:?}"
-                );
                 let short = Ray { tmax: 0.7, ..ray };
-                assert_eq!(
-                    fast.occluded(&short),
-                    base.occluded(&short),
-                    "{name}: {ray:?}"
-                );
+                for v in &variants {
+                    assert_eq!(fast.intersect(&ray), v.intersect(&ray), "{name}: {ray:?}");
+                    assert_eq!(fast.occluded(&short), v.occluded(&short), "{name}: {ray:?}");
+                }
             }
         }
+        assert!(linear > 0, "no test scene has a linear top level");
+    }
+
+    #[test]
+    fn visible_emitter_is_the_closest_hit_when_that_is_an_emitter() {
+        let mut rng = Rng::new(13, 0);
+        let mut seen = 0;
+        for (name, scene, field) in scenes(&mut rng) {
+            let accel = Accel::new(&scene);
+            if accel.analytic.is_empty() {
+                continue;
+            }
+            // Rays aimed at the lights as well as the test's own rays.
+            let mut rays: Vec<Ray> = rays(&mut rng, &field).into_iter().map(|r| r.0).collect();
+            for l in &scene.area_lights {
+                let target = match l.shape {
+                    AreaShape::Quad {
+                        corner,
+                        edge_u,
+                        edge_v,
+                    } => corner + edge_u * rng.uniform() + edge_v * rng.uniform(),
+                    AreaShape::Disc { center, .. } | AreaShape::Sphere { center, .. } => center,
+                    AreaShape::Mesh { .. } => continue,
+                };
+                for _ in 0..500 {
+                    let o = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 8.0 - 4.0;
+                    rays.push(Ray::new(o, target - o, f32::INFINITY));
+                }
+            }
+            for ray in rays {
+                let want = accel
+                    .intersect(&ray)
+                    .filter(|h| accel.analytic.contains(&h.inst));
+                assert_eq!(accel.visible_emitter(&ray), want, "{name}: {ray:?}");
+                seen += want.is_some() as usize;
+            }
+        }
+        assert!(seen > 100, "only {seen} rays saw an emitter");
     }
 
     #[test]

@@ -168,14 +168,27 @@ impl<'a> Tracer<'a> {
         let mut prev_pdf = 0.0f32;
         let mut prev_p = origin;
         let mut bounce = 0u32;
+        // Paths that end at their next vertex only need what they see of the emitters.
+        let emitters_only = accel.emitters_are_analytic();
         loop {
-            let Some(hit) = accel.intersect(&ray) else {
+            let may_scatter = bounce < max_depth && (path || only_delta);
+            let hit = if bounce > 0 && !may_scatter && emitters_only {
+                accel.visible_emitter(&ray)
+            } else {
+                accel.intersect(&ray)
+            };
+            let Some(hit) = hit else {
                 if bounce == 0 {
                     fixed += wave.background;
                     escaped = true;
                 }
                 break;
             };
+            if !may_scatter && accel.hit_light(&hit).is_none() {
+                // The path ends here and the surface emits nothing: skip rebuilding its
+                // geometry (the usual end of a `direct` sample's BRDF ray).
+                break;
+            }
             let s = accel.surface(&ray, &hit);
             let wo = (-ray.d).normalize_or_zero();
 
@@ -192,7 +205,6 @@ impl<'a> Tracer<'a> {
                 }
             }
 
-            let may_scatter = bounce < max_depth && (path || only_delta);
             if !may_scatter {
                 break;
             }
