@@ -88,7 +88,8 @@ fn main() {
         .unwrap_or(5);
     // An optional second argument keeps only the scenes whose name contains it.
     let only = std::env::args().nth(2).unwrap_or_default();
-    let cases: Vec<(&str, fn() -> Scene)> = vec![
+    type MakeScene = fn() -> Scene;
+    let cases: Vec<(&str, MakeScene)> = vec![
         ("sphere_grid_instanced", || scenes::sphere_grid(true)),
         ("sphere_grid_flattened", || scenes::sphere_grid(false)),
         ("cornell_box", || scenes::cornell_area(512, 512)),
