@@ -126,7 +126,16 @@ struct Blas {
     /// (object, triangle index in its mesh) per slot; object is `NO_OBJECT` for instanced
     /// meshes, whose object is the instance's.
     ids: Vec<(u32, u32)>,
+    /// At most [`BRUTE_PACKS`] packets: closest-hit queries test them all in order instead
+    /// of walking `nodes` (the Cornell box's 32 triangles: nearly every ray meets every
+    /// wall's box, so the box tests and the stack only add work; measured 1.7x more rays per
+    /// second). Any-hit queries still walk the tree: shadow rays are short segments whose
+    /// boxes let them skip most packets.
+    brute: bool,
 }
+
+/// Largest number of triangle packets a bottom level tests without its tree.
+const BRUTE_PACKS: usize = 4;
 
 const NO_OBJECT: u32 = u32::MAX;
 
@@ -222,13 +231,14 @@ fn build_blas(tris: Vec<[Vec3; 3]>, ids: Vec<(u32, u32)>) -> Blas {
     });
     Blas {
         nodes,
-        packs,
         bounds: tree
             .nodes
             .first()
             .map(|r| (Vec3::from_array(r.min), Vec3::from_array(r.max))),
         tris: tris_ordered,
         ids: ids_ordered,
+        brute: packs.len() <= BRUTE_PACKS,
+        packs,
     }
 }
 
@@ -680,6 +690,21 @@ impl Accel {
                 };
                 let mut tmax = tmax;
                 let mut best = None;
+                if bl.brute {
+                    for pack in &bl.packs {
+                        if let Some(h) = rc.wr.closest::<V>(pack, tmax) {
+                            tmax = h.t;
+                            best = Some(Hit {
+                                t: h.t,
+                                inst: 0,
+                                slot: pack.id[h.lane],
+                                b1: h.b1,
+                                b2: h.b2,
+                            });
+                        }
+                    }
+                    return best;
+                }
                 wide::traverse(
                     &bl.nodes,
                     &rc.rb,

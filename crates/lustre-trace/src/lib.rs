@@ -238,10 +238,14 @@ impl CameraRays {
 #[inline]
 fn tent(u: f32) -> f32 {
     let u = 2.0 * u;
-    if u < 1.0 {
-        u.sqrt() - 1.0
+    // Both halves through one square root and selects: u is random, so a branch here
+    // would be mispredicted half the time (twice per camera sample).
+    let lower = u < 1.0;
+    let r = (if lower { u } else { (2.0 - u).max(0.0) }).sqrt();
+    if lower {
+        r - 1.0
     } else {
-        1.0 - (2.0 - u).max(0.0).sqrt()
+        1.0 - r
     }
 }
 
