@@ -8,7 +8,11 @@
 //!   and join one shared world-space BVH, which spares the per-ray transform for the common
 //!   case of a scene made of distinct meshes (the Cornell box).
 //! * **Top level.** A BVH over the instances, the world-space mesh BVH and the analytic
-//!   shapes of area lights (quads, discs, spheres).
+//!   shapes of area lights (quads, discs, spheres), tested in a loop when it has at most
+//!   four items.
+//! * **Two builds.** The two queries ([`Accel::intersect`], [`Accel::occluded`]) exist in a
+//!   baseline build and, on x86-64, an AVX2 build chosen at run time; both return the same
+//!   hits bit for bit (see `bvh::lanes`).
 //!
 //! Triangles are intersected with the watertight test of Woop, Benthin and Wald (JCGT 2013):
 //! shared edges and vertices are hit by exactly one or both neighbours, never by neither,
@@ -116,7 +120,7 @@ struct Instance {
 struct Blas {
     /// The 4-wide tree; its leaves are ranges of `packs`.
     nodes: Vec<Node4>,
-    /// The triangles again, four to a packet in leaf order, for the SIMD test; each lane's
+    /// The triangles again, eight to a packet in leaf order, for the SIMD test; each lane's
     /// id is its slot in `tris`.
     packs: Vec<TriPack>,
     /// Box of the whole tree (None if it is empty).

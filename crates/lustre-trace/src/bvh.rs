@@ -7,7 +7,7 @@
 //! only on the primitives, so the tree is the same bytes for any thread count.
 //!
 //! Rays do not traverse this binary tree: [`wide::collapse`] turns it into the 4-wide tree
-//! with SIMD box tests and 4-triangle packets that `accel` uses; [`Leaves`] lets the SAH cost
+//! with SIMD box tests and 8-triangle packets that `accel` uses; [`Leaves`] lets the SAH cost
 //! a leaf by packets rather than by triangles.
 
 pub mod lanes;

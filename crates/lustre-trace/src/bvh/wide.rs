@@ -1,6 +1,6 @@
 //! The 4-wide BVH that rays traverse: the binary SAH tree of [`super::build`] collapsed into
 //! nodes of four children whose boxes are stored structure-of-arrays, so one node visit tests
-//! all four boxes with 4-lane SIMD, and leaves of triangle packets that are tested four at a
+//! all four boxes with 4-lane SIMD, and leaves of triangle packets that are tested eight at a
 //! time.
 //!
 //! * **Collapse.** Each 4-wide node takes a binary node's two children and keeps replacing the
@@ -17,15 +17,18 @@
 //! * **Traversal.** Ordered: hit children go on a small fixed stack sorted by entry distance,
 //!   the nearest is visited next, and popped entries farther than the closest hit so far are
 //!   skipped. Any-hit queries (shadow rays) stop at the first hit.
-//! * **Triangle packets.** [`TriPack`] holds four triangles' vertices SoA; [`WoopRay4`] runs
-//!   the watertight test of Woop, Benthin and Wald (JCGT 2013) on all four lanes. Every lane
+//! * **Triangle packets.** [`TriPack`] holds eight triangles' vertices SoA; [`WoopRayPack`]
+//!   runs the watertight test of Woop, Benthin and Wald (JCGT 2013) on all eight lanes, in
+//!   either implementation of [`super::lanes`] (AVX2 or portable). Every lane
 //!   performs exactly the floating-point operations of the scalar test
 //!   (`accel::WoopRay::triangle`) in the same order, so the results are bit-identical to it
 //!   (tested), including the double-precision recomputation of an edge function that is
 //!   exactly zero.
 //!
-//! The lanes are `glam::Vec4` (SSE2 on x86-64, NEON on aarch64, scalar elsewhere): no
-//! `target-cpu` flag is needed for the vector code, and no extra dependency.
+//! The box lanes are `glam::Vec4` (SSE2 on x86-64, NEON on aarch64, scalar elsewhere); the
+//! triangle lanes are [`super::lanes::Lanes8`], whose AVX2 form runs only in the AVX2 build
+//! of the ray queries that `accel::Accel` chooses at run time. No `target-cpu` flag is
+//! needed, and no extra dependency.
 
 use super::lanes::Lanes8;
 #[cfg(test)]
