@@ -600,15 +600,8 @@ impl Accel {
         let mut best: Option<Hit> = None;
         if self.linear_top {
             // The same tests the tree's one leaf would make, in the same (leaf) order.
-            for (i, inst) in self.instances.iter().enumerate() {
-                if let Some(h) = self.intersect_instance::<V>(inst, ray, &world, tmax) {
-                    tmax = h.t;
-                    best = Some(Hit {
-                        inst: i as u32,
-                        ..h
-                    });
-                }
-            }
+            let all = self.instances.len() as u32;
+            self.closest_instances::<V>(0, all, ray, &world, &mut tmax, &mut best);
             return best;
         }
         wide::traverse(
@@ -618,13 +611,7 @@ impl Accel {
             true,
             #[inline(always)]
             |first, count, tmax| {
-                for i in first..first + count {
-                    let inst = &self.instances[i as usize];
-                    if let Some(h) = self.intersect_instance::<V>(inst, ray, &world, *tmax) {
-                        *tmax = h.t;
-                        best = Some(Hit { inst: i, ..h });
-                    }
-                }
+                self.closest_instances::<V>(first, count, ray, &world, tmax, &mut best);
                 false
             },
         );
@@ -672,6 +659,48 @@ impl Accel {
         hit
     }
 
+    /// Closest hit among top-level items `first..first + count`, shrinking `tmax`.
+    #[inline(always)]
+    fn closest_instances<V: Lanes8>(
+        &self,
+        first: u32,
+        count: u32,
+        ray: &Ray,
+        world: &RayConsts,
+        tmax: &mut f32,
+        best: &mut Option<Hit>,
+    ) {
+        for i in first..first + count {
+            let inst = &self.instances[i as usize];
+            if let Some(h) = self.intersect_instance::<V>(inst, ray, world, *tmax) {
+                *tmax = h.t;
+                *best = Some(Hit { inst: i, ..h });
+            }
+        }
+    }
+
+    /// Closest hit among triangle packets, shrinking `tmax` (the hit's `inst` is left 0).
+    #[inline(always)]
+    fn closest_packs<V: Lanes8>(
+        packs: &[TriPack],
+        rc: &RayConsts,
+        tmax: &mut f32,
+        best: &mut Option<Hit>,
+    ) {
+        for pack in packs {
+            if let Some(h) = rc.wr.closest::<V>(pack, *tmax) {
+                *tmax = h.t;
+                *best = Some(Hit {
+                    t: h.t,
+                    inst: 0,
+                    slot: pack.id[h.lane],
+                    b1: h.b1,
+                    b2: h.b2,
+                });
+            }
+        }
+    }
+
     #[inline(always)]
     fn intersect_instance<V: Lanes8>(
         &self,
@@ -695,18 +724,7 @@ impl Accel {
                 let mut tmax = tmax;
                 let mut best = None;
                 if bl.brute {
-                    for pack in &bl.packs {
-                        if let Some(h) = rc.wr.closest::<V>(pack, tmax) {
-                            tmax = h.t;
-                            best = Some(Hit {
-                                t: h.t,
-                                inst: 0,
-                                slot: pack.id[h.lane],
-                                b1: h.b1,
-                                b2: h.b2,
-                            });
-                        }
-                    }
+                    Self::closest_packs::<V>(&bl.packs, rc, &mut tmax, &mut best);
                     return best;
                 }
                 wide::traverse(
@@ -716,19 +734,8 @@ impl Accel {
                     true,
                     #[inline(always)]
                     |first, count, tmax| {
-                        for k in first..first + count {
-                            let pack = &bl.packs[k as usize];
-                            if let Some(h) = rc.wr.closest::<V>(pack, *tmax) {
-                                *tmax = h.t;
-                                best = Some(Hit {
-                                    t: h.t,
-                                    inst: 0,
-                                    slot: pack.id[h.lane],
-                                    b1: h.b1,
-                                    b2: h.b2,
-                                });
-                            }
-                        }
+                        let packs = &bl.packs[first as usize..(first + count) as usize];
+                        Self::closest_packs::<V>(packs, rc, tmax, &mut best);
                         false
                     },
                 );
