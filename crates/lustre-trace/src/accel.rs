@@ -132,9 +132,10 @@ struct Blas {
     ids: Vec<(u32, u32)>,
     /// At most [`BRUTE_PACKS`] packets: closest-hit queries test them all in order instead
     /// of walking `nodes` (the Cornell box's 32 triangles: nearly every ray meets every
-    /// wall's box, so the box tests and the stack only add work; measured 1.7x more rays per
-    /// second). Any-hit queries still walk the tree: shadow rays are short segments whose
-    /// boxes let them skip most packets.
+    /// wall's box, so the box tests and the stack only add work; about 5 % of a Cornell box
+    /// frame in A/B renders). Any-hit queries still walk the tree: shadow rays are short
+    /// segments whose boxes let them skip most packets (testing every packet measured
+    /// slower for them).
     brute: bool,
 }
 
@@ -174,6 +175,8 @@ pub struct Accel {
     linear_top: bool,
     /// Top-level indices of the analytic shapes (area lights' quads, discs, spheres).
     analytic: Vec<u32>,
+    /// No object emits (every area light is an analytic shape).
+    emitters_analytic: bool,
 }
 
 /// Largest number of top-level items tested in a loop rather than through the top tree.
@@ -428,6 +431,7 @@ impl Accel {
             avx2: has_avx2(),
             linear_top: false,
             analytic: Vec::new(),
+            emitters_analytic: false,
         };
         let refs: Vec<PrimRef> = instances
             .iter()
@@ -444,6 +448,7 @@ impl Accel {
         accel.analytic = (0..accel.instances.len() as u32)
             .filter(|&i| !matches!(accel.instances[i as usize].shape, Shape::Mesh { .. }))
             .collect();
+        accel.emitters_analytic = accel.object_light.iter().all(Option::is_none);
         if let Some(root) = tree.nodes.first() {
             accel.extent =
                 max_abs(Vec3::from_array(root.min)).max(max_abs(Vec3::from_array(root.max)));
@@ -552,9 +557,9 @@ impl Accel {
     ///
     /// The queries are compiled twice: for the baseline of the target (SSE2 on x86-64) and,
     /// on x86-64, for AVX2, chosen at run time once per ray from a flag set when the
-    /// structure is built. Both builds perform the same IEEE operations in the same order
-    /// (the compiler vectorises lanes, it never reassociates or fuses), so they return the
-    /// same hits bit for bit; only the register width differs.
+    /// structure is built. The packet test's lanes are portable loops in one and AVX2
+    /// intrinsics in the other (`bvh::lanes`); both perform the same IEEE operations in the
+    /// same order (no fused multiply-add), so they return the same hits bit for bit (tested).
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         #[cfg(target_arch = "x86_64")]
@@ -628,14 +633,8 @@ impl Accel {
         };
         let mut tmax = ray.tmax;
         if self.linear_top {
-            // (A loop, not `any` with a closure: a closure would not be compiled into the
-            // AVX2 build.)
-            for inst in &self.instances {
-                if self.occluded_instance::<V>(inst, ray, &world, tmax) {
-                    return true;
-                }
-            }
-            return false;
+            let all = self.instances.len() as u32;
+            return self.any_instance::<V>(0, all, ray, &world, tmax);
         }
         let mut hit = false;
         // Unordered: any occluder will do, so sorting the children by distance buys nothing.
@@ -646,14 +645,8 @@ impl Accel {
             false,
             #[inline(always)]
             |first, count, tmax| {
-                for i in first..first + count {
-                    let inst = &self.instances[i as usize];
-                    if self.occluded_instance::<V>(inst, ray, &world, *tmax) {
-                        hit = true;
-                        return true;
-                    }
-                }
-                false
+                hit = self.any_instance::<V>(first, count, ray, &world, *tmax);
+                hit
             },
         );
         hit
@@ -677,6 +670,26 @@ impl Accel {
                 *best = Some(Hit { inst: i, ..h });
             }
         }
+    }
+
+    /// Whether any of the top-level items `first..first + count` blocks the ray in (0, tmax).
+    /// (A loop, not `any` with a closure: a closure would not be compiled into the AVX2
+    /// build.)
+    #[inline(always)]
+    fn any_instance<V: Lanes8>(
+        &self,
+        first: u32,
+        count: u32,
+        ray: &Ray,
+        world: &RayConsts,
+        tmax: f32,
+    ) -> bool {
+        for i in first..first + count {
+            if self.occluded_instance::<V>(&self.instances[i as usize], ray, world, tmax) {
+                return true;
+            }
+        }
+        false
     }
 
     /// Closest hit among triangle packets, shrinking `tmax` (the hit's `inst` is left 0).
@@ -804,7 +817,7 @@ impl Accel {
     /// Whether every emitter of the scene is an analytic shape (no emissive meshes), so that
     /// [`Accel::visible_emitter`] can find what a ray sees of the emitters.
     pub fn emitters_are_analytic(&self) -> bool {
-        self.object_light.iter().all(Option::is_none)
+        self.emitters_analytic
     }
 
     /// The nearest analytic emitter along the ray if nothing blocks it: the hit
