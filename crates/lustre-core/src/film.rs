@@ -79,16 +79,24 @@ impl Film {
         })
     }
 
+    /// Write linear floats. The blocks are compressed and written in order on this thread:
+    /// the exr crate's parallel writer stores them in the order its threads finish, so the
+    /// same film would give different file bytes from run to run.
     pub fn write_exr(&self, path: &Path) -> Result<(), FilmError> {
+        use exr::prelude::*;
         let w = self.width as usize;
-        exr::prelude::write_rgb_file(path, w, self.height as usize, |x, y| {
+        let channels = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
             let p = self.pixels[y * w + x];
             (p[0], p[1], p[2])
-        })
-        .map_err(|e| FilmError::Write {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })
+        });
+        Image::from_channels((w, self.height as usize), channels)
+            .write()
+            .non_parallel()
+            .to_file(path)
+            .map_err(|e| FilmError::Write {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })
     }
 
     /// Write by extension: `.png` (display-referred) or `.exr` (linear floats).
@@ -194,5 +202,30 @@ mod tests {
         f.write_exr(&p).unwrap();
         let g = Film::read_exr(&p).unwrap();
         assert_eq!(f, g);
+    }
+
+    #[test]
+    fn the_same_film_writes_the_same_exr_bytes() {
+        // Many compressed blocks of varied content, so a writer that stored them in the
+        // order parallel threads finish would (almost always) order them differently.
+        let (w, h) = (64, 512);
+        let mut f = Film::new(w, h, [0.0; 3]);
+        for y in 0..h {
+            for x in 0..w {
+                let v = ((x * 7919 + y * 104729) % 1000) as f32 / 97.0;
+                f.set(x, y, [v, v * 0.5, (y % 13) as f32]);
+            }
+        }
+        let dir = std::env::temp_dir().join(format!("lustre-film-bytes-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let first = dir.join("a.exr");
+        f.write_exr(&first).unwrap();
+        let want = std::fs::read(&first).unwrap();
+        for k in 0..4 {
+            let p = dir.join(format!("b{k}.exr"));
+            f.write_exr(&p).unwrap();
+            assert!(std::fs::read(&p).unwrap() == want, "write {k} differs");
+        }
+        assert_eq!(Film::read_exr(&first).unwrap(), f);
     }
 }
