@@ -94,7 +94,10 @@ fn main() {
         ("sphere_grid_flattened", || scenes::sphere_grid(false)),
         ("cornell_box", || scenes::cornell_area(512, 512)),
     ];
-    println!("one thread, medians of {rounds} rounds; M rays/s in CPU time (wall time)");
+    println!(
+        "one thread, medians of {rounds} rounds; M rays/s in CPU time (wall time); ray queries: {:?} build",
+        lustre_trace::accel::SimdLevel::detect()
+    );
     for (name, make) in cases.iter().filter(|(n, _)| n.contains(only.as_str())) {
         let scene = &make();
         let t0 = Instant::now();

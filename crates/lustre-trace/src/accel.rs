@@ -20,9 +20,9 @@
 //! enlarged by pbrt's error bound so they cannot cull what the triangle test would hit.
 
 #[cfg(target_arch = "x86_64")]
-use crate::bvh::lanes::Avx2;
-use crate::bvh::lanes::{Lanes8, Portable};
-use crate::bvh::wide::{self, Node4, RayBox4, TriPack, WoopRayPack, PACK_LANES};
+use crate::bvh::lanes::{Avx2Build, Avx512Build};
+use crate::bvh::lanes::{BaselineBuild, Build};
+use crate::bvh::wide::{self, Node4, PackHit, RayBox4, TriPack, WoopRayPack, PACK_LANES};
 use crate::bvh::{self, gamma, PrimRef};
 use glam::{Affine3A, Mat3, Vec3};
 use lustre_core::light::AreaShape;
@@ -166,9 +166,8 @@ pub struct Accel {
     /// Largest absolute world coordinate of the scene's bounds (for offsets).
     extent: f32,
     triangles: usize,
-    /// The processor has AVX2: ray queries run their AVX2 build (the same results, see
-    /// [`Accel::intersect`]).
-    avx2: bool,
+    /// The build of the ray queries that runs (the same results, see [`Accel::intersect`]).
+    simd: SimdLevel,
     /// So few top-level items (at most [`LINEAR_TOP`]) that rays test them one after the
     /// other instead of traversing `tlas` (a scene of one flattened tree and a light or
     /// two: the tree walk and its stack cost more than the boxes it could skip).
@@ -192,16 +191,41 @@ impl std::fmt::Debug for Accel {
     }
 }
 
-/// Whether the AVX2 build of the ray queries may run here.
-fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        // LUSTRE_NO_AVX2 forces the baseline build (for tests and comparisons).
-        std::env::var_os("LUSTRE_NO_AVX2").is_none() && std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+/// Which build of the ray queries runs (see [`Accel::intersect`]). Every level returns the
+/// same hits; the higher ones are faster.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum SimdLevel {
+    /// Portable lane loops (SSE2 on x86-64, NEON on aarch64).
+    Baseline,
+    /// Eight-lane AVX2 packet tests.
+    Avx2,
+    /// AVX2 for single packets, sixteen-lane AVX-512 tests for pairs of packets.
+    Avx512,
+}
+
+impl SimdLevel {
+    /// The highest level this processor supports, lowered by the environment variables
+    /// `LUSTRE_NO_AVX512` (at most AVX2) and `LUSTRE_NO_AVX2` (the baseline), for tests and
+    /// comparisons.
+    pub fn detect() -> SimdLevel {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let off = |v: &str| std::env::var_os(v).is_some();
+            if off("LUSTRE_NO_AVX2") || !std::arch::is_x86_feature_detected!("avx2") {
+                return SimdLevel::Baseline;
+            }
+            if off("LUSTRE_NO_AVX512")
+                || !std::arch::is_x86_feature_detected!("avx512f")
+                || !std::arch::is_x86_feature_detected!("avx512dq")
+            {
+                return SimdLevel::Avx2;
+            }
+            SimdLevel::Avx512
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            SimdLevel::Baseline
+        }
     }
 }
 
@@ -428,7 +452,7 @@ impl Accel {
             meshes,
             extent: 0.0,
             triangles: 0,
-            avx2: has_avx2(),
+            simd: SimdLevel::detect(),
             linear_top: false,
             analytic: Vec::new(),
             emitters_analytic: false,
@@ -555,48 +579,72 @@ impl Accel {
 
     /// The closest hit along the ray in (0, tmax), if any.
     ///
-    /// The queries are compiled twice: for the baseline of the target (SSE2 on x86-64) and,
-    /// on x86-64, for AVX2, chosen at run time once per ray from a flag set when the
-    /// structure is built. The packet test's lanes are portable loops in one and AVX2
-    /// intrinsics in the other (`bvh::lanes`); both perform the same IEEE operations in the
-    /// same order (no fused multiply-add), so they return the same hits bit for bit (tested).
+    /// The queries are compiled three times: for the baseline of the target (SSE2 on
+    /// x86-64) and, on x86-64, for AVX2 and for AVX-512, chosen at run time once per ray
+    /// from the [`SimdLevel`] found when the structure is built. The packet test's lanes are
+    /// portable loops in the first, AVX2 intrinsics in the second, and in the third AVX-512
+    /// intrinsics that test two packets at once where a leaf has two or more. All perform
+    /// the same IEEE operations in the same order (no fused multiply-add), and the pair test
+    /// returns what testing the two packets in turn returns, so all three return the same
+    /// hits bit for bit (tested).
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: `avx2` is set only where the processor reports AVX2.
-            return unsafe { self.intersect_avx2(ray) };
+        match self.simd {
+            // SAFETY: each level is chosen only where the processor reports its features.
+            SimdLevel::Avx512 => return unsafe { self.intersect_avx512(ray) },
+            SimdLevel::Avx2 => return unsafe { self.intersect_avx2(ray) },
+            SimdLevel::Baseline => {}
         }
-        self.intersect_impl::<Portable>(ray)
+        self.intersect_impl::<BaselineBuild>(ray)
     }
 
     /// True if anything blocks the ray in (0, tmax). Dispatched as [`Accel::intersect`].
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
         #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: `avx2` is set only where the processor reports AVX2.
-            return unsafe { self.occluded_avx2(ray) };
+        match self.simd {
+            // SAFETY: each level is chosen only where the processor reports its features.
+            SimdLevel::Avx512 => return unsafe { self.occluded_avx512(ray) },
+            SimdLevel::Avx2 => return unsafe { self.occluded_avx2(ray) },
+            SimdLevel::Baseline => {}
         }
-        self.occluded_impl::<Portable>(ray)
+        self.occluded_impl::<BaselineBuild>(ray)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn intersect_avx2(&self, ray: &Ray) -> Option<Hit> {
-        self.intersect_impl::<Avx2>(ray)
+        self.intersect_impl::<Avx2Build>(ray)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn occluded_avx2(&self, ray: &Ray) -> bool {
-        self.occluded_impl::<Avx2>(ray)
+        self.occluded_impl::<Avx2Build>(ray)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f,avx512dq")]
+    unsafe fn intersect_avx512(&self, ray: &Ray) -> Option<Hit> {
+        self.intersect_impl::<Avx512Build>(ray)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f,avx512dq")]
+    unsafe fn occluded_avx512(&self, ray: &Ray) -> bool {
+        self.occluded_impl::<Avx512Build>(ray)
+    }
+
+    /// The SIMD build the ray queries run (see [`Accel::intersect`]).
+    pub fn simd_level(&self) -> SimdLevel {
+        self.simd
     }
 
     // Everything below the two entry points is `inline(always)`, so that it is compiled
     // into each build (a call out of the AVX2 build would run baseline code).
     #[inline(always)]
-    fn intersect_impl<V: Lanes8>(&self, ray: &Ray) -> Option<Hit> {
+    fn intersect_impl<B: Build>(&self, ray: &Ray) -> Option<Hit> {
         if self.tlas.is_empty() || !ray.o.is_finite() || !ray.d.is_finite() {
             return None;
         }
@@ -606,7 +654,7 @@ impl Accel {
         if self.linear_top {
             // The same tests the tree's one leaf would make, in the same (leaf) order.
             let all = self.instances.len() as u32;
-            self.closest_instances::<V>(0, all, ray, &world, &mut tmax, &mut best);
+            self.closest_instances::<B>(0, all, ray, &world, &mut tmax, &mut best);
             return best;
         }
         wide::traverse(
@@ -616,7 +664,7 @@ impl Accel {
             true,
             #[inline(always)]
             |first, count, tmax| {
-                self.closest_instances::<V>(first, count, ray, &world, tmax, &mut best);
+                self.closest_instances::<B>(first, count, ray, &world, tmax, &mut best);
                 false
             },
         );
@@ -624,7 +672,7 @@ impl Accel {
     }
 
     #[inline(always)]
-    fn occluded_impl<V: Lanes8>(&self, ray: &Ray) -> bool {
+    fn occluded_impl<B: Build>(&self, ray: &Ray) -> bool {
         if self.tlas.is_empty() || !ray.o.is_finite() || !ray.d.is_finite() {
             return false;
         }
@@ -634,7 +682,7 @@ impl Accel {
         let mut tmax = ray.tmax;
         if self.linear_top {
             let all = self.instances.len() as u32;
-            return self.any_instance::<V>(0, all, ray, &world, tmax);
+            return self.any_instance::<B>(0, all, ray, &world, tmax);
         }
         let mut hit = false;
         // Unordered: any occluder will do, so sorting the children by distance buys nothing.
@@ -645,7 +693,7 @@ impl Accel {
             false,
             #[inline(always)]
             |first, count, tmax| {
-                hit = self.any_instance::<V>(first, count, ray, &world, *tmax);
+                hit = self.any_instance::<B>(first, count, ray, &world, *tmax);
                 hit
             },
         );
@@ -654,7 +702,7 @@ impl Accel {
 
     /// Closest hit among top-level items `first..first + count`, shrinking `tmax`.
     #[inline(always)]
-    fn closest_instances<V: Lanes8>(
+    fn closest_instances<B: Build>(
         &self,
         first: u32,
         count: u32,
@@ -665,7 +713,7 @@ impl Accel {
     ) {
         for i in first..first + count {
             let inst = &self.instances[i as usize];
-            if let Some(h) = self.intersect_instance::<V>(inst, ray, world, *tmax) {
+            if let Some(h) = self.intersect_instance::<B>(inst, ray, world, *tmax) {
                 *tmax = h.t;
                 *best = Some(Hit { inst: i, ..h });
             }
@@ -676,7 +724,7 @@ impl Accel {
     /// (A loop, not `any` with a closure: a closure would not be compiled into the AVX2
     /// build.)
     #[inline(always)]
-    fn any_instance<V: Lanes8>(
+    fn any_instance<B: Build>(
         &self,
         first: u32,
         count: u32,
@@ -685,37 +733,77 @@ impl Accel {
         tmax: f32,
     ) -> bool {
         for i in first..first + count {
-            if self.occluded_instance::<V>(&self.instances[i as usize], ray, world, tmax) {
+            if self.occluded_instance::<B>(&self.instances[i as usize], ray, world, tmax) {
                 return true;
             }
         }
         false
     }
 
-    /// Closest hit among triangle packets, shrinking `tmax` (the hit's `inst` is left 0).
+    /// Closest hit among triangle packets, shrinking `tmax` (the hit's `inst` is left 0):
+    /// in pairs where the build tests pairs, one by one otherwise (the same hit).
     #[inline(always)]
-    fn closest_packs<V: Lanes8>(
+    fn closest_packs<B: Build>(
         packs: &[TriPack],
         rc: &RayConsts,
         tmax: &mut f32,
         best: &mut Option<Hit>,
     ) {
-        for pack in packs {
-            if let Some(h) = rc.wr.closest::<V>(pack, *tmax) {
-                *tmax = h.t;
-                *best = Some(Hit {
-                    t: h.t,
-                    inst: 0,
-                    slot: pack.id[h.lane],
-                    b1: h.b1,
-                    b2: h.b2,
-                });
+        #[inline(always)]
+        fn found(h: PackHit, pack: &TriPack, lane: usize, tmax: &mut f32, best: &mut Option<Hit>) {
+            *tmax = h.t;
+            *best = Some(Hit {
+                t: h.t,
+                inst: 0,
+                slot: pack.id[lane],
+                b1: h.b1,
+                b2: h.b2,
+            });
+        }
+        let singles = if B::PAIRS {
+            let mut pairs = packs.chunks_exact(2);
+            for pair in &mut pairs {
+                if let Some(h) = rc.wr.closest_pair::<B::L16>(&pair[0], &pair[1], *tmax) {
+                    let (pack, lane) = (&pair[h.lane / PACK_LANES], h.lane % PACK_LANES);
+                    found(h, pack, lane, tmax, best);
+                }
+            }
+            pairs.remainder()
+        } else {
+            packs
+        };
+        for pack in singles {
+            if let Some(h) = rc.wr.closest::<B::L8>(pack, *tmax) {
+                found(h, pack, h.lane, tmax, best);
             }
         }
     }
 
+    /// Whether any of the triangle packets is hit in (0, tmax), in pairs where the build
+    /// tests pairs.
     #[inline(always)]
-    fn intersect_instance<V: Lanes8>(
+    fn any_packs<B: Build>(packs: &[TriPack], rc: &RayConsts, tmax: f32) -> bool {
+        let singles = if B::PAIRS {
+            let mut pairs = packs.chunks_exact(2);
+            for pair in &mut pairs {
+                if rc.wr.any_pair::<B::L16>(&pair[0], &pair[1], tmax) {
+                    return true;
+                }
+            }
+            pairs.remainder()
+        } else {
+            packs
+        };
+        for pack in singles {
+            if rc.wr.any::<B::L8>(pack, tmax) {
+                return true;
+            }
+        }
+        false
+    }
+
+    #[inline(always)]
+    fn intersect_instance<B: Build>(
         &self,
         inst: &Instance,
         ray: &Ray,
@@ -737,7 +825,7 @@ impl Accel {
                 let mut tmax = tmax;
                 let mut best = None;
                 if bl.brute {
-                    Self::closest_packs::<V>(&bl.packs, rc, &mut tmax, &mut best);
+                    Self::closest_packs::<B>(&bl.packs, rc, &mut tmax, &mut best);
                     return best;
                 }
                 wide::traverse(
@@ -748,7 +836,7 @@ impl Accel {
                     #[inline(always)]
                     |first, count, tmax| {
                         let packs = &bl.packs[first as usize..(first + count) as usize];
-                        Self::closest_packs::<V>(packs, rc, tmax, &mut best);
+                        Self::closest_packs::<B>(packs, rc, tmax, &mut best);
                         false
                     },
                 );
@@ -768,7 +856,7 @@ impl Accel {
     }
 
     #[inline(always)]
-    fn occluded_instance<V: Lanes8>(
+    fn occluded_instance<B: Build>(
         &self,
         inst: &Instance,
         ray: &Ray,
@@ -790,6 +878,9 @@ impl Accel {
                         &local
                     }
                 };
+                if B::PAIRS && bl.brute {
+                    return Self::any_packs::<B>(&bl.packs, rc, tmax);
+                }
                 let mut tmax = tmax;
                 let mut hit = false;
                 wide::traverse(
@@ -799,13 +890,9 @@ impl Accel {
                     false,
                     #[inline(always)]
                     |first, count, tmax| {
-                        for k in first..first + count {
-                            if rc.wr.any::<V>(&bl.packs[k as usize], *tmax) {
-                                hit = true;
-                                return true;
-                            }
-                        }
-                        false
+                        let packs = &bl.packs[first as usize..(first + count) as usize];
+                        hit = Self::any_packs::<B>(packs, rc, *tmax);
+                        hit
                     },
                 );
                 hit
@@ -1459,19 +1546,24 @@ mod tests {
     }
 
     #[test]
-    fn avx2_baseline_and_linear_top_level_give_the_same_hits() {
+    fn every_simd_level_and_linear_top_level_give_the_same_hits() {
         let mut rng = Rng::new(12, 0);
         let mut linear = 0;
+        let top = SimdLevel::detect();
+        let levels: Vec<SimdLevel> = [SimdLevel::Baseline, SimdLevel::Avx2, SimdLevel::Avx512]
+            .into_iter()
+            .filter(|&l| l <= top)
+            .collect();
         for (name, scene, field) in scenes(&mut rng) {
             let fast = Accel::new(&scene);
             linear += fast.linear_top as usize;
             // Every combination of the two choices against the default one.
-            let variants: Vec<Accel> = [(false, false), (false, true), (true, false)]
-                .into_iter()
-                .filter(|&(avx2, _)| !avx2 || has_avx2())
-                .map(|(avx2, linear_top)| {
+            let variants: Vec<Accel> = levels
+                .iter()
+                .flat_map(|&l| [(l, false), (l, true)])
+                .map(|(level, linear_top)| {
                     let mut a = Accel::new(&scene);
-                    a.avx2 = avx2;
+                    a.simd = level;
                     a.linear_top = linear_top && a.instances.len() <= LINEAR_TOP;
                     a
                 })

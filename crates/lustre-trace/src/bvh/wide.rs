@@ -26,13 +26,15 @@
 //!   exactly zero.
 //!
 //! The box lanes are `glam::Vec4` (SSE2 on x86-64, NEON on aarch64, scalar elsewhere); the
-//! triangle lanes are [`super::lanes::Lanes8`], whose AVX2 form runs only in the AVX2 build
+//! triangle lanes are [`super::lanes::Lanes8`] for one packet and [`super::lanes::Lanes16`]
+//! for a pair of packets ([`WoopRayPack::closest_pair`], which returns exactly what testing
+//! the two one after the other returns), whose AVX2 and AVX-512 forms run only in the builds
 //! of the ray queries that `accel::Accel` chooses at run time. No `target-cpu` flag is
 //! needed, and no extra dependency.
 
-use super::lanes::Lanes8;
 #[cfg(test)]
 use super::lanes::Portable;
+use super::lanes::{Lanes, Lanes16, Lanes8};
 use super::{gamma, Node};
 use glam::{Vec3, Vec4};
 use std::mem::MaybeUninit;
@@ -370,8 +372,8 @@ const _: () = assert!(
     "the packet test is written in eight lanes (lanes.rs)"
 );
 
-/// Lane values of a packet.
-type Lanes = [f32; PACK_LANES];
+/// One coordinate of a packet's triangles, a lane each.
+type Row = [f32; PACK_LANES];
 
 /// [`PACK_LANES`] triangles, structure of arrays: `v[vertex][axis][lane]`, lane k is
 /// triangle k. Unused lanes repeat lane 0 (an empty packet has NaN vertices, which every
@@ -379,7 +381,7 @@ type Lanes = [f32; PACK_LANES];
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(32))]
 pub struct TriPack {
-    pub v: [[Lanes; 3]; 3],
+    pub v: [[Row; 3]; 3],
     /// The caller's index of each lane's triangle (`u32::MAX` for unused lanes).
     pub id: [u32; PACK_LANES],
 }
@@ -441,6 +443,26 @@ struct LaneResult<V> {
     det: V,
 }
 
+/// Where the lane test reads a coordinate row (`v[vertex][axis]`, one value per lane): one
+/// packet for eight lanes, two for sixteen.
+trait PackRows<V> {
+    fn row(&self, vertex: usize, axis: usize) -> V;
+}
+
+impl<V: Lanes8> PackRows<V> for &TriPack {
+    #[inline(always)]
+    fn row(&self, vertex: usize, axis: usize) -> V {
+        V::load(&self.v[vertex][axis])
+    }
+}
+
+impl<V: Lanes16> PackRows<V> for (&TriPack, &TriPack) {
+    #[inline(always)]
+    fn row(&self, vertex: usize, axis: usize) -> V {
+        V::load2(&self.0.v[vertex][axis], &self.1.v[vertex][axis])
+    }
+}
+
 impl WoopRayPack {
     /// From the scalar test's origin, axes `k = [kx, ky, kz]` and shear `[Sx, Sy, Sz]`.
     pub fn new(o: Vec3, k: [usize; 3], shear: [f32; 3]) -> WoopRayPack {
@@ -453,31 +475,37 @@ impl WoopRayPack {
 
     /// The lane test: edge functions, the unnormalised t (u az + v bz + w cz), the
     /// determinant u+v+w, and the mask of lanes that may hit in (0, tmax), in the lanes `V`
-    /// ([`Avx2`](super::lanes) or [`Portable`], the same numbers).
+    /// (any implementation of [`super::lanes`]: the same numbers).
     ///
     /// Per vertex: x = (v[kx] - o[kx]) - Sx (v[kz] - o[kz]), y likewise, z = Sz (v[kz] -
     /// o[kz]). The scalar test computes the same numbers as dot products with rows that
     /// have one or two non-zero entries (the other terms are exact zeros), so both give the
     /// same values.
     #[inline(always)]
-    fn lanes<V: Lanes8>(&self, p: &TriPack, tmax: f32) -> LaneResult<V> {
+    fn lanes<V: Lanes>(&self, p: impl PackRows<V>, tmax: f32) -> LaneResult<V> {
         let [ox, oy, oz] = self.o.map(V::splat);
         let [sx, sy, sz] = self.s.map(V::splat);
-        // (A closure here would not be inlined into the AVX2 build, and its intrinsics would
-        // then be calls.)
+        // (A closure here would not be inlined into the SIMD builds, and their intrinsics
+        // would then be calls.)
         #[inline(always)]
-        fn vertex<V: Lanes8>(c: &[Lanes; 3], k: [usize; 3], o: [V; 3], s: [V; 3]) -> [V; 3] {
-            let z = V::load(&c[k[2]]).sub(o[2]);
+        fn vertex<V: Lanes>(
+            p: &impl PackRows<V>,
+            vtx: usize,
+            k: [usize; 3],
+            o: [V; 3],
+            s: [V; 3],
+        ) -> [V; 3] {
+            let z = p.row(vtx, k[2]).sub(o[2]);
             [
-                V::load(&c[k[0]]).sub(o[0]).sub(s[0].mul(z)),
-                V::load(&c[k[1]]).sub(o[1]).sub(s[1].mul(z)),
+                p.row(vtx, k[0]).sub(o[0]).sub(s[0].mul(z)),
+                p.row(vtx, k[1]).sub(o[1]).sub(s[1].mul(z)),
                 s[2].mul(z),
             ]
         }
         let (o, s) = ([ox, oy, oz], [sx, sy, sz]);
-        let [ax, ay, az] = vertex(&p.v[0], self.k, o, s);
-        let [bx, by, bz] = vertex(&p.v[1], self.k, o, s);
-        let [cx, cy, cz] = vertex(&p.v[2], self.k, o, s);
+        let [ax, ay, az] = vertex(&p, 0, self.k, o, s);
+        let [bx, by, bz] = vertex(&p, 1, self.k, o, s);
+        let [cx, cy, cz] = vertex(&p, 2, self.k, o, s);
         let mut u = cx.mul(by).sub(cy.mul(bx));
         let mut v = ax.mul(cy).sub(ay.mul(cx));
         let mut w = bx.mul(ay).sub(by.mul(ax));
@@ -504,7 +532,7 @@ impl WoopRayPack {
                 va[k] = (ax * cy - ay * cx) as f32;
                 wa[k] = (bx * ay - by * ax) as f32;
             }
-            (u, v, w) = (V::load(&ua), V::load(&va), V::load(&wa));
+            (u, v, w) = (V::from_array(&ua), V::from_array(&va), V::from_array(&wa));
         }
         let neg = V::or(V::or(u.lt(zero), v.lt(zero)), w.lt(zero));
         let pos = V::or(V::or(u.gt(zero), v.gt(zero)), w.gt(zero));
@@ -535,17 +563,57 @@ impl WoopRayPack {
             return None;
         }
         let (ts, dets) = (r.t.to_array(), r.det.to_array());
-        let mut best: Option<(usize, f32, f32)> = None;
-        let mut m = r.ok;
-        while m != 0 {
-            let k = m.trailing_zeros() as usize;
-            m &= m - 1;
-            let inv = 1.0 / dets[k];
-            let t = ts[k] * inv;
-            if t > 0.0 && t < tmax && best.is_none_or(|b| t < b.1) {
-                best = Some((k, t, inv));
+        let mut best = None;
+        nearest_lane(r.ok, &ts, &dets, tmax, &mut best);
+        let (lane, t, inv) = best?;
+        Some(PackHit {
+            lane,
+            t,
+            b1: r.v.to_array()[lane] * inv,
+            b2: r.w.to_array()[lane] * inv,
+        })
+    }
+
+    /// The hit that `closest(a, tmax)` and then `closest(b, t)` (t the first one's
+    /// distance, if it found one) return, from one sixteen-lane test: lane k < 8 is `a`'s
+    /// lane k, lane k >= 8 `b`'s lane k - 8.
+    ///
+    /// Bit for bit the same: the second packet's lanes must also pass the lane test's
+    /// undivided range check against the first packet's hit distance, which is what testing
+    /// `b` with that distance as tmax would have checked (every other check is the same).
+    /// A lane could only fail it with a divided t below that distance by a rounding
+    /// difference of an ulp; searches (3 million rays aimed at edges shared across the
+    /// packets, 200 000 random values) found none, but the check keeps the equality from
+    /// resting on that.
+    #[inline(always)]
+    pub fn closest_pair<V: Lanes16>(&self, a: &TriPack, b: &TriPack, tmax: f32) -> Option<PackHit> {
+        let r = self.lanes::<V>((a, b), tmax);
+        if r.ok == 0 {
+            return None;
+        }
+        let (ts, dets) = (r.t.to_array(), r.det.to_array());
+        let mut best = None;
+        nearest_lane(r.ok & 0xff, &ts, &dets, tmax, &mut best);
+        let mut second = r.ok >> 8 << 8;
+        if let Some((_, t_first, _)) = best {
+            // The lane test's range check with tmax = t_first: 0 < t <= tmax det for
+            // det > 0, tmax det <= t < 0 for det < 0 (the signs passed already).
+            let mut m = second;
+            while m != 0 {
+                let k = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let bound = t_first * dets[k];
+                let inside = if dets[k] > 0.0 {
+                    ts[k] <= bound
+                } else {
+                    ts[k] >= bound
+                };
+                if !inside {
+                    second &= !(1 << k);
+                }
             }
         }
+        nearest_lane(second, &ts, &dets, tmax, &mut best);
         let (lane, t, inv) = best?;
         Some(PackHit {
             lane,
@@ -559,21 +627,52 @@ impl WoopRayPack {
     #[inline(always)]
     pub fn any<V: Lanes8>(&self, p: &TriPack, tmax: f32) -> bool {
         let r = self.lanes::<V>(p, tmax);
-        if r.ok == 0 {
-            return false;
-        }
-        let (ts, dets) = (r.t.to_array(), r.det.to_array());
-        let mut m = r.ok;
-        while m != 0 {
-            let k = m.trailing_zeros() as usize;
-            m &= m - 1;
-            let t = ts[k] * (1.0 / dets[k]);
-            if t > 0.0 && t < tmax {
-                return true;
-            }
-        }
-        false
+        r.ok != 0 && any_lane(r.ok, &r.t.to_array(), &r.det.to_array(), tmax)
     }
+
+    /// True if any triangle of either packet is hit in (0, tmax): `any(a) || any(b)`.
+    #[inline(always)]
+    pub fn any_pair<V: Lanes16>(&self, a: &TriPack, b: &TriPack, tmax: f32) -> bool {
+        let r = self.lanes::<V>((a, b), tmax);
+        r.ok != 0 && any_lane(r.ok, &r.t.to_array(), &r.det.to_array(), tmax)
+    }
+}
+
+/// Among the lanes of `mask`, in increasing order, the one with the smallest t = t / det in
+/// (0, tmax) that is also nearer than `best` (lane, t, 1 / det): ties keep the earlier lane.
+#[inline(always)]
+fn nearest_lane(
+    mask: u32,
+    ts: &[f32],
+    dets: &[f32],
+    tmax: f32,
+    best: &mut Option<(usize, f32, f32)>,
+) {
+    let mut m = mask;
+    while m != 0 {
+        let k = m.trailing_zeros() as usize;
+        m &= m - 1;
+        let inv = 1.0 / dets[k];
+        let t = ts[k] * inv;
+        if t > 0.0 && t < tmax && best.is_none_or(|b| t < b.1) {
+            *best = Some((k, t, inv));
+        }
+    }
+}
+
+/// Whether a lane of `mask` has t / det in (0, tmax).
+#[inline(always)]
+fn any_lane(mask: u32, ts: &[f32], dets: &[f32], tmax: f32) -> bool {
+    let mut m = mask;
+    while m != 0 {
+        let k = m.trailing_zeros() as usize;
+        m &= m - 1;
+        let t = ts[k] * (1.0 / dets[k]);
+        if t > 0.0 && t < tmax {
+            return true;
+        }
+    }
+    false
 }
 
 #[cfg(test)]
@@ -701,6 +800,59 @@ mod tests {
         }
     }
 
+    /// One random case of the packet tests: up to eight triangles (a fan around a shared
+    /// vertex, with shared edges, and random ones), a ray and its tmax. Rays aimed at the
+    /// shared vertex or an edge midpoint exercise the zero edge functions and the
+    /// double-precision path.
+    fn packet_case(round: usize, r: &mut impl FnMut() -> f32) -> PacketCase {
+        let c = Vec3::new(r(), r(), r());
+        let ring: Vec<Vec3> = (0..PACK_LANES)
+            .map(|_| c + Vec3::new(r(), r(), r()))
+            .collect();
+        let n = 1 + round % PACK_LANES;
+        let tris: Vec<([Vec3; 3], u32)> = (0..n)
+            .map(|k| {
+                let t = if k % 2 == 0 {
+                    [c, ring[k], ring[(k + 1) % PACK_LANES]]
+                } else {
+                    [
+                        Vec3::new(r(), r(), r()),
+                        Vec3::new(r(), r(), r()),
+                        Vec3::new(r(), r(), r()),
+                    ]
+                };
+                (t, k as u32)
+            })
+            .collect();
+        let o = Vec3::new(r(), r(), r()) * 3.0;
+        let target = match round % 3 {
+            0 => c,
+            1 => 0.5 * (c + ring[0]),
+            _ => Vec3::new(r(), r(), r()),
+        };
+        let tmax = if round.is_multiple_of(5) {
+            0.5 + r()
+        } else {
+            f32::INFINITY
+        };
+        PacketCase {
+            tris,
+            ring,
+            o,
+            d: target - o,
+            tmax,
+        }
+    }
+
+    struct PacketCase {
+        tris: Vec<([Vec3; 3], u32)>,
+        /// The fan's outer vertices (a second packet reuses them, to share edges).
+        ring: Vec<Vec3>,
+        o: Vec3,
+        d: Vec3,
+        tmax: f32,
+    }
+
     #[test]
     fn packet_test_is_bit_identical_to_the_scalar_test() {
         use crate::accel::WoopRay;
@@ -709,40 +861,9 @@ mod tests {
         let mut tested = [0usize; 2];
         let mut tested_avx2 = 0;
         for round in 0..20_000 {
-            // A fan of triangles around a shared vertex and edges, plus random ones, so rays
-            // aimed at the shared vertex or an edge midpoint exercise the zero edge functions
-            // and the double-precision path.
-            let c = Vec3::new(r(), r(), r());
-            let ring: Vec<Vec3> = (0..PACK_LANES)
-                .map(|_| c + Vec3::new(r(), r(), r()))
-                .collect();
-            let n = 1 + round % PACK_LANES;
-            let tris: Vec<([Vec3; 3], u32)> = (0..n)
-                .map(|k| {
-                    let t = if k % 2 == 0 {
-                        [c, ring[k], ring[(k + 1) % PACK_LANES]]
-                    } else {
-                        [
-                            Vec3::new(r(), r(), r()),
-                            Vec3::new(r(), r(), r()),
-                            Vec3::new(r(), r(), r()),
-                        ]
-                    };
-                    (t, k as u32)
-                })
-                .collect();
-            let o = Vec3::new(r(), r(), r()) * 3.0;
-            let target = match round % 3 {
-                0 => c,
-                1 => 0.5 * (c + ring[0]),
-                _ => Vec3::new(r(), r(), r()),
-            };
-            let d = target - o;
-            let tmax = if round % 5 == 0 {
-                0.5 + r()
-            } else {
-                f32::INFINITY
-            };
+            let PacketCase {
+                tris, o, d, tmax, ..
+            } = packet_case(round, &mut r);
             let Some(wr) = WoopRay::new(o, d) else {
                 continue;
             };
@@ -756,9 +877,9 @@ mod tests {
                     }
                 }
             }
-            let got = w4.closest::<Portable>(&pack, tmax);
+            let got = w4.closest::<Portable<8>>(&pack, tmax);
             assert_eq!(got, want, "o {o} d {d} tmax {tmax} tris {tris:?}");
-            assert_eq!(w4.any::<Portable>(&pack, tmax), want.is_some());
+            assert_eq!(w4.any::<Portable<8>>(&pack, tmax), want.is_some());
             #[cfg(target_arch = "x86_64")]
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: AVX2 is present.
@@ -774,6 +895,94 @@ mod tests {
         if std::arch::is_x86_feature_detected!("avx2") {
             assert_eq!(tested_avx2, tested[0] + tested[1]);
         }
+    }
+
+    /// The sixteen-lane pair test returns exactly what testing the two packets in turn
+    /// returns (the second with the first's hit distance as tmax), including the tie-break
+    /// between a triangle and its exact copy in the other packet, and between triangles
+    /// that share an edge across the two packets.
+    #[test]
+    fn pair_test_equals_testing_the_two_packets_in_turn() {
+        use crate::accel::WoopRay;
+        let mut rng = lustre_core::sampling::Rng::new(10, 0);
+        let mut r = || rng.uniform() * 2.0 - 1.0;
+        #[cfg(target_arch = "x86_64")]
+        let avx512 = std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512dq");
+        let mut outcomes = [0usize; 3]; // no hit, first packet's, second packet's
+        for round in 0..20_000 {
+            let case = packet_case(round, &mut r);
+            let Some(wr) = WoopRay::new(case.o, case.d) else {
+                continue;
+            };
+            // The second packet: exact copies of some of the first's triangles (equal t),
+            // triangles sharing the fan's edges, and random ones.
+            let c = case.tris[0].0[0];
+            let n = 1 + (round / 3) % PACK_LANES;
+            let second: Vec<([Vec3; 3], u32)> = (0..n)
+                .map(|k| {
+                    let t = match k % 3 {
+                        0 => case.tris[k % case.tris.len()].0,
+                        1 => [case.ring[k], c, case.ring[(k + 7) % PACK_LANES]],
+                        _ => [
+                            Vec3::new(r(), r(), r()),
+                            Vec3::new(r(), r(), r()),
+                            Vec3::new(r(), r(), r()),
+                        ],
+                    };
+                    (t, 100 + k as u32)
+                })
+                .collect();
+            let w = WoopRayPack::new(wr.o, wr.k, wr.shear);
+            let (a, b) = (TriPack::new(&case.tris), TriPack::new(&second));
+            let tmax = case.tmax;
+            let first = w.closest::<Portable<8>>(&a, tmax);
+            let want = match w.closest::<Portable<8>>(&b, first.map_or(tmax, |h| h.t)) {
+                Some(h) => Some(PackHit {
+                    lane: h.lane + PACK_LANES,
+                    ..h
+                }),
+                None => first,
+            };
+            let want_any = w.any::<Portable<8>>(&a, tmax) || w.any::<Portable<8>>(&b, tmax);
+            let msg = || format!("o {} d {} tmax {tmax}", case.o, case.d);
+            assert_eq!(
+                w.closest_pair::<Portable<16>>(&a, &b, tmax),
+                want,
+                "{}",
+                msg()
+            );
+            assert_eq!(
+                w.any_pair::<Portable<16>>(&a, &b, tmax),
+                want_any,
+                "{}",
+                msg()
+            );
+            #[cfg(target_arch = "x86_64")]
+            if avx512 {
+                // SAFETY: AVX-512 F and DQ are present.
+                let (got, any) = unsafe { avx512_queries(&w, &a, &b, tmax) };
+                assert_eq!(got, want, "AVX-512: {}", msg());
+                assert_eq!(any, want_any, "AVX-512: {}", msg());
+            }
+            outcomes[want.map_or(0, |h| 1 + h.lane / PACK_LANES)] += 1;
+        }
+        assert!(outcomes.iter().all(|&n| n > 1000), "{outcomes:?}");
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f,avx512dq")]
+    unsafe fn avx512_queries(
+        w: &WoopRayPack,
+        a: &TriPack,
+        b: &TriPack,
+        tmax: f32,
+    ) -> (Option<PackHit>, bool) {
+        use super::super::lanes::Avx512;
+        (
+            w.closest_pair::<Avx512>(a, b, tmax),
+            w.any_pair::<Avx512>(a, b, tmax),
+        )
     }
 
     #[cfg(target_arch = "x86_64")]
