@@ -1,10 +1,16 @@
-//! The two integrators, written as one path loop.
+//! The two integrators, written as one path loop over a batch of paths.
 //!
 //! `direct` is the path loop stopped after the first diffuse or glossy bounce (it follows
 //! mirror bounces, so a mirror shows the directly lit scene); `path` continues with Russian
 //! roulette. At every vertex: emission found by the previous BRDF sample (MIS-weighted),
 //! point/spot/directional lights through [`direct_lighting`] with a shadow-ray closure, one
 //! area-light sample (MIS-weighted), then one BRDF sample to continue.
+//!
+//! The renderer hands the loop a batch of camera samples ([`Tracer::radiance_batch`]), and
+//! each bounce runs in three passes over the batch's live paths: the rays' hits, the shading
+//! at the hits (ending with the next ray and the light sample's shadow ray), the shadow
+//! rays. Each path's random numbers and sums are those of tracing it alone (tested), so the
+//! batch changes no pixel; it lets independent paths overlap in the processor.
 //!
 //! Everything is computed in radiance (radiometric units) and multiplied by the convention's
 //! scale at the end; only the first vertex's lecture lights go through `direct_lighting`
@@ -19,7 +25,7 @@
 //! before it reaches the film, so the image converges to the spectral integral as samples
 //! are added.
 
-use crate::accel::{Accel, Ray};
+use crate::accel::{Accel, Hit, Ray};
 use crate::lights::Emitters;
 use crate::subsurface::SubsurfaceLight;
 use crate::Integrator;
@@ -100,14 +106,7 @@ impl<'a> Tracer<'a> {
     }
 
     /// The value one camera ray carries back, in the scene's convention, as linear sRGB in
-    /// lanes 0..3.
-    ///
-    /// In RGB mode that is the traced RGB. In spectral mode the ray carries the four
-    /// wavelengths [`sample_wavelengths`]`(u_lambda)` (stratified with offset u_lambda, each
-    /// of density 1/470 nm^-1), and its spectral radiance is integrated against the CIE
-    /// observer into XYZ, then linear sRGB: an unbiased estimate of the pixel's colour, whose
-    /// average over samples converges to the spectral integral. Only `u_lambda mod 1/4`
-    /// matters. `u_lambda` is unused in RGB mode.
+    /// lanes 0..3: [`Tracer::radiance_batch`] for one sample.
     pub fn radiance(
         &self,
         origin: Vec3,
@@ -117,204 +116,402 @@ impl<'a> Tracer<'a> {
         max_depth: u32,
         u_lambda: f32,
     ) -> Spectrum {
-        let Some(spectra) = &self.spectra else {
-            return self
-                .trace(&self.rgb, origin, dir, rng, integrator, max_depth)
-                .0;
-        };
-        let lambdas = sample_wavelengths(u_lambda);
-        let ctx = EvalContext::spectral(lambdas);
-        let mut deep = spectra.light_set(&self.scene.lights, Convention::Radiometric, ctx);
-        deep.ambient = Spectrum::ZERO;
-        let wave = Wave {
-            ctx,
-            first: spectra.light_set(&self.scene.lights, self.scene.convention, ctx),
-            deep,
-            background: Spectrum::ZERO,
-        };
-        let (l, escaped) = self.trace(&wave, origin, dir, rng, integrator, max_depth);
-        let mut sum = SpectralSum::default();
-        sum.add(l, &lambdas, UNIFORM_LAMBDA_PDF);
-        let mut rgb = sum.to_rgb(LANES);
-        if escaped {
-            for (c, b) in rgb.iter_mut().zip(self.background_rgb) {
-                *c += b;
-            }
-        }
-        Spectrum::rgb(rgb[0], rgb[1], rgb[2])
+        let mut batch = [CameraSample {
+            origin,
+            dir,
+            rng: rng.clone(),
+            u_lambda,
+        }];
+        let mut out = [Spectrum::ZERO];
+        self.radiance_batch(&mut batch, integrator, max_depth, &mut out);
+        *rng = batch[0].rng.clone();
+        out[0]
     }
 
-    /// One path in the lanes of `wave`, and whether the camera ray left the scene.
-    fn trace(
+    /// The values a batch of camera rays carry back (`out[i]` for `samples[i]`), each as
+    /// [`Tracer::radiance`] would compute it alone, bit for bit: every sample draws from its
+    /// own generator in the same order and performs the same arithmetic; only the order in
+    /// which the samples' steps are interleaved differs.
+    ///
+    /// In RGB mode that is the traced RGB. In spectral mode a sample carries the four
+    /// wavelengths [`sample_wavelengths`]`(u_lambda)` (stratified with offset u_lambda, each
+    /// of density 1/470 nm^-1), and its spectral radiance is integrated against the CIE
+    /// observer into XYZ, then linear sRGB: an unbiased estimate of the pixel's colour, whose
+    /// average over samples converges to the spectral integral. Only `u_lambda mod 1/4`
+    /// matters. `u_lambda` is unused in RGB mode.
+    ///
+    /// Why batches: one path is a long chain of dependent steps (hit, surface, frame, light
+    /// sample, shadow ray, BRDF sample, next ray), so a processor working on one path at a
+    /// time mostly waits on latencies. The batch runs each step for all its live paths in
+    /// turn ([`PathState`]), so independent paths overlap in the processor's pipeline.
+    pub fn radiance_batch(
         &self,
-        wave: &Wave,
-        origin: Vec3,
-        dir: Vec3,
-        rng: &mut Rng,
+        samples: &mut [CameraSample],
         integrator: Integrator,
         max_depth: u32,
-    ) -> (Spectrum, bool) {
-        let ctx = &wave.ctx;
-        let mut escaped = false;
-        let accel = self.accel;
-        let path = integrator == Integrator::Path;
-        // `fixed` is already in output units; `phys` is radiance, scaled at the end.
-        let mut fixed = Spectrum::ZERO;
-        let mut phys = Spectrum::ZERO;
-        let mut beta = Spectrum::ONE;
-        let mut ray = Ray::new(origin, dir, f32::INFINITY);
-        let mut specular = true; // the camera ray sees emitters with full weight
-        let mut only_delta = true;
-        let mut prev_pdf = 0.0f32;
-        let mut prev_p = origin;
-        let mut bounce = 0u32;
-        // Paths that end at their next vertex only need what they see of the emitters.
-        let emitters_only = accel.emitters_are_analytic();
-        loop {
-            let may_scatter = bounce < max_depth && (path || only_delta);
-            let hit = if bounce > 0 && !may_scatter && emitters_only {
-                accel.visible_emitter(&ray)
-            } else {
-                accel.intersect(&ray)
-            };
-            let Some(hit) = hit else {
-                if bounce == 0 {
-                    fixed += wave.background;
-                    escaped = true;
-                }
-                break;
-            };
-            if !may_scatter && accel.hit_light(&hit).is_none() {
-                // The path ends here and the surface emits nothing: skip rebuilding its
-                // geometry (the usual end of a `direct` sample's BRDF ray).
-                break;
-            }
-            let s = accel.surface(&ray, &hit);
-            let wo = (-ray.d).normalize_or_zero();
-
-            if let Some(li) = s.light {
-                let le = self.emitters.le_at(li, s.ng, wo, ctx);
-                if !le.is_black() {
-                    let w = if specular {
-                        1.0
-                    } else {
-                        let pl = self.emitters.pdf(li, prev_p, s.p, s.ng);
-                        power_heuristic(1.0, prev_pdf, 1.0, pl)
+        out: &mut [Spectrum],
+    ) {
+        let spectral = self.spectra.as_ref();
+        // Spectral samples: each its own wavelengths and lights read at them.
+        let waves: Vec<(Wavelengths, Wave)> = match spectral {
+            None => Vec::new(),
+            Some(spectra) => samples
+                .iter()
+                .map(|cs| {
+                    let lambdas = sample_wavelengths(cs.u_lambda);
+                    let ctx = EvalContext::spectral(lambdas);
+                    let mut deep =
+                        spectra.light_set(&self.scene.lights, Convention::Radiometric, ctx);
+                    deep.ambient = Spectrum::ZERO;
+                    let wave = Wave {
+                        ctx,
+                        first: spectra.light_set(&self.scene.lights, self.scene.convention, ctx),
+                        deep,
+                        background: Spectrum::ZERO,
                     };
-                    phys += beta * le * w;
+                    (lambdas, wave)
+                })
+                .collect(),
+        };
+        let wave_of = |i: usize| waves.get(i).map_or(&self.rgb, |w| &w.1);
+        let mut paths: Vec<PathState> = samples
+            .iter()
+            .map(|cs| PathState::new(cs.origin, cs.dir))
+            .collect();
+        let path = integrator == Integrator::Path;
+        let mut live = paths.len();
+        while live > 0 {
+            // Hits of every live path's ray.
+            for p in paths.iter_mut().filter(|p| !p.done) {
+                p.find_hit(self.accel, max_depth, path);
+            }
+            // Shading at the hits: emission, lecture lights, the light sample (its shadow
+            // ray left pending) and the next ray.
+            for (i, p) in paths.iter_mut().enumerate() {
+                if !p.done {
+                    self.shade(wave_of(i), p, &mut samples[i].rng, max_depth, path);
                 }
             }
-
-            if !may_scatter {
-                break;
-            }
-            let Some(material) = s
-                .object
-                .and_then(|o| self.scene.objects.get(o))
-                .and_then(|o| self.scene.materials.get(o.material))
-            else {
-                break; // a pure emitter, or a bad material index: black
-            };
-
-            let base = match s.tangent {
-                Some(t) => Frame::from_normal_tangent(s.ns, t),
-                None => Frame::from_normal(s.ns),
-            };
-            // Two-sided: the frame faces the viewer (as direct_lighting does). The geometric
-            // side of the viewer decides which directions are reflection.
-            let frame = if wo.dot(base.n) < 0.0 {
-                Frame {
-                    s: base.s,
-                    t: -base.t,
-                    n: -base.n,
+            // The light samples' shadow rays.
+            live = 0;
+            for p in paths.iter_mut() {
+                if let Some((ray, contribution)) = p.pending.take() {
+                    if !self.accel.occluded(&ray) {
+                        p.phys += contribution;
+                    }
                 }
-            } else {
-                base
-            };
-            let ng = s.ng;
-            let side = if wo.dot(ng) >= 0.0 { 1.0 } else { -1.0 };
-            let wo_l = frame.to_local(wo);
-
-            // Lecture lights: the one lighting function, with a shadow ray as visibility.
-            let set = if bounce == 0 { &wave.first } else { &wave.deep };
-            let dl = direct_lighting(set, material, s.p, &base, wo, |p, inc: &Incidence| {
-                // Light from behind the geometric surface is blocked by the surface itself.
-                if inc.wi.dot(ng) * side <= 0.0 {
-                    return false;
-                }
-                let o = accel.offset(p, ng, inc.wi);
-                let tmax = if inc.distance.is_finite() {
-                    (inc.distance - (o - p).length()) * (1.0 - SHADOW_SHORTEN)
-                } else {
-                    f32::INFINITY
-                };
-                !accel.occluded(&Ray::new(o, inc.wi, tmax))
-            });
-            if bounce == 0 {
-                fixed += beta * dl;
-            } else {
-                phys += beta * dl;
+                live += !p.done as usize;
             }
-            // Light diffused beneath the surface (pass 2 of subsurface.rs), radiometric.
-            if material.subsurface.is_some() {
-                let sss = self.subsurface.radiance(s.object, s.p, s.ng, s.ns, wo, ctx);
-                phys += beta * sss;
-            }
-
-            // One area-light sample, MIS-weighted against BRDF sampling.
-            let u_sel = rng.uniform();
-            let u_light = rng.uniform2();
-            if !self.emitters.is_empty() && !material.is_purely_specular() {
-                if let Some(ls) = self.emitters.sample_at(accel, s.p, u_sel, u_light, ctx) {
-                    let wi_l = frame.to_local(ls.wi);
-                    if wi_l.z > 0.0 && ls.wi.dot(ng) * side > 0.0 && !ls.le.is_black() {
-                        let f = material.eval(wo_l, wi_l, ctx);
-                        if !f.is_black() {
-                            let o = accel.offset(s.p, ng, ls.wi);
-                            let target = accel.offset(ls.p, ls.n, o - ls.p);
-                            let ray = Ray::new(o, target - o, 1.0 - SHADOW_SHORTEN);
-                            if !accel.occluded(&ray) {
-                                let pb = material.pdf(wo_l, wi_l, ctx);
-                                let w = power_heuristic(1.0, ls.pdf, 1.0, pb);
-                                phys += beta * f * ls.le * (wi_l.z * w / ls.pdf);
-                            }
+        }
+        for (i, (p, o)) in paths.iter().zip(out.iter_mut()).enumerate() {
+            let l = (p.fixed + p.phys * self.scale).sanitized();
+            *o = match waves.get(i) {
+                None => l,
+                Some((lambdas, _)) => {
+                    let mut sum = SpectralSum::default();
+                    sum.add(l, lambdas, UNIFORM_LAMBDA_PDF);
+                    let mut rgb = sum.to_rgb(LANES);
+                    if p.escaped {
+                        for (c, b) in rgb.iter_mut().zip(self.background_rgb) {
+                            *c += b;
                         }
                     }
+                    Spectrum::rgb(rgb[0], rgb[1], rgb[2])
                 }
-            }
-
-            // Continue by sampling the BRDF.
-            let Some(bs) = material.sample(wo_l, rng.uniform2(), ctx) else {
-                break;
             };
-            if !(bs.pdf > 0.0) || bs.f.is_black() {
-                break;
+        }
+    }
+
+    /// One path vertex at `p.hit`: what it emits toward the previous vertex, then, if the
+    /// path may scatter here, the lecture lights, subsurface light, one area-light sample
+    /// (left in `p.pending` with its shadow ray) and one BRDF sample for the next ray.
+    fn shade(&self, wave: &Wave, p: &mut PathState, rng: &mut Rng, max_depth: u32, path: bool) {
+        let ctx = &wave.ctx;
+        let accel = self.accel;
+        let may_scatter = p.bounce < max_depth && (path || p.only_delta);
+        let Some(hit) = p.hit.take() else {
+            if p.bounce == 0 {
+                p.fixed += wave.background;
+                p.escaped = true;
             }
-            let wi = frame.to_world(bs.wi).normalize_or_zero();
-            if wi.dot(ng) * side <= 0.0 {
-                break; // would pass through the surface: no transmission in a BRDF
+            p.done = true;
+            return;
+        };
+        if !may_scatter && accel.hit_light(&hit).is_none() {
+            // The path ends here and the surface emits nothing: skip rebuilding its
+            // geometry (the usual end of a `direct` sample's BRDF ray).
+            p.done = true;
+            return;
+        }
+        let ray = p.ray;
+        let s = accel.surface(&ray, &hit);
+        let wo = (-ray.d).normalize_or_zero();
+
+        if let Some(li) = s.light {
+            let le = self.emitters.le_at(li, s.ng, wo, ctx);
+            if !le.is_black() {
+                let w = if p.specular {
+                    1.0
+                } else {
+                    let pl = self.emitters.pdf(li, p.prev_p, s.p, s.ng);
+                    power_heuristic(1.0, p.prev_pdf, 1.0, pl)
+                };
+                p.phys += p.beta * le * w;
             }
-            beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
-            if !beta.is_finite() || beta.is_black() {
-                break;
+        }
+
+        if !may_scatter {
+            p.done = true;
+            return;
+        }
+        let Some(material) = s
+            .object
+            .and_then(|o| self.scene.objects.get(o))
+            .and_then(|o| self.scene.materials.get(o.material))
+        else {
+            p.done = true; // a pure emitter, or a bad material index: black
+            return;
+        };
+
+        let base = match s.tangent {
+            Some(t) => Frame::from_normal_tangent(s.ns, t),
+            None => Frame::from_normal(s.ns),
+        };
+        // Two-sided: the frame faces the viewer (as direct_lighting does). The geometric
+        // side of the viewer decides which directions are reflection.
+        let frame = if wo.dot(base.n) < 0.0 {
+            Frame {
+                s: base.s,
+                t: -base.t,
+                n: -base.n,
             }
-            specular = bs.is_delta;
-            only_delta &= bs.is_delta;
-            prev_pdf = bs.pdf;
-            prev_p = s.p;
-            bounce += 1;
-            if path && bounce > RR_START {
-                let m = beta.max_value();
-                if m < 1.0 {
-                    let q = (1.0 - m).max(0.05);
-                    if rng.uniform() < q {
-                        break;
+        } else {
+            base
+        };
+        let ng = s.ng;
+        let side = if wo.dot(ng) >= 0.0 { 1.0 } else { -1.0 };
+        let wo_l = frame.to_local(wo);
+        let beta = p.beta;
+
+        // Lecture lights: the one lighting function, with a shadow ray as visibility.
+        let set = if p.bounce == 0 {
+            &wave.first
+        } else {
+            &wave.deep
+        };
+        let dl = direct_lighting(set, material, s.p, &base, wo, |q, inc: &Incidence| {
+            // Light from behind the geometric surface is blocked by the surface itself.
+            if inc.wi.dot(ng) * side <= 0.0 {
+                return false;
+            }
+            let o = accel.offset(q, ng, inc.wi);
+            let tmax = if inc.distance.is_finite() {
+                (inc.distance - (o - q).length()) * (1.0 - SHADOW_SHORTEN)
+            } else {
+                f32::INFINITY
+            };
+            !accel.occluded(&Ray::new(o, inc.wi, tmax))
+        });
+        if p.bounce == 0 {
+            p.fixed += beta * dl;
+        } else {
+            p.phys += beta * dl;
+        }
+        // Light diffused beneath the surface (pass 2 of subsurface.rs), radiometric.
+        if material.subsurface.is_some() {
+            let sss = self.subsurface.radiance(s.object, s.p, s.ng, s.ns, wo, ctx);
+            p.phys += beta * sss;
+        }
+
+        // One area-light sample, MIS-weighted against BRDF sampling; its shadow ray is
+        // traced with the batch's others (nothing below reads `phys`, so adding the
+        // contribution then is the same sum in the same order).
+        let u_sel = rng.uniform();
+        let u_light = rng.uniform2();
+        if !self.emitters.is_empty() && !material.is_purely_specular() {
+            if let Some(ls) = self.emitters.sample_at(accel, s.p, u_sel, u_light, ctx) {
+                let wi_l = frame.to_local(ls.wi);
+                if wi_l.z > 0.0 && ls.wi.dot(ng) * side > 0.0 && !ls.le.is_black() {
+                    let f = material.eval(wo_l, wi_l, ctx);
+                    if !f.is_black() {
+                        let o = accel.offset(s.p, ng, ls.wi);
+                        let target = accel.offset(ls.p, ls.n, o - ls.p);
+                        let shadow = Ray::new(o, target - o, 1.0 - SHADOW_SHORTEN);
+                        let pb = material.pdf(wo_l, wi_l, ctx);
+                        let w = power_heuristic(1.0, ls.pdf, 1.0, pb);
+                        p.pending = Some((shadow, beta * f * ls.le * (wi_l.z * w / ls.pdf)));
                     }
-                    beta *= 1.0 / (1.0 - q);
                 }
             }
-            ray = Ray::new(accel.offset(s.p, ng, wi), wi, f32::INFINITY);
         }
-        ((fixed + phys * self.scale).sanitized(), escaped)
+
+        // Continue by sampling the BRDF.
+        p.done = true; // until the sample below gives a next ray
+        let Some(bs) = material.sample(wo_l, rng.uniform2(), ctx) else {
+            return;
+        };
+        if !(bs.pdf > 0.0) || bs.f.is_black() {
+            return;
+        }
+        let wi = frame.to_world(bs.wi).normalize_or_zero();
+        if wi.dot(ng) * side <= 0.0 {
+            return; // would pass through the surface: no transmission in a BRDF
+        }
+        p.beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
+        if !p.beta.is_finite() || p.beta.is_black() {
+            return;
+        }
+        p.specular = bs.is_delta;
+        p.only_delta &= bs.is_delta;
+        p.prev_pdf = bs.pdf;
+        p.prev_p = s.p;
+        p.bounce += 1;
+        if path && p.bounce > RR_START {
+            let m = p.beta.max_value();
+            if m < 1.0 {
+                let q = (1.0 - m).max(0.05);
+                if rng.uniform() < q {
+                    return;
+                }
+                p.beta *= 1.0 / (1.0 - q);
+            }
+        }
+        p.ray = Ray::new(accel.offset(s.p, ng, wi), wi, f32::INFINITY);
+        p.done = false;
+    }
+}
+
+/// A camera ray and the generator its path draws from (after the film position and the
+/// wavelength offset were drawn).
+#[derive(Clone, Debug)]
+pub struct CameraSample {
+    pub origin: Vec3,
+    pub dir: Vec3,
+    pub rng: Rng,
+    /// Spectral renders: the wavelength offset (see [`Tracer::radiance_batch`]).
+    pub u_lambda: f32,
+}
+
+/// One path in flight: its ray, throughput, sums and MIS state, the hit of its ray, and
+/// the shadow ray of its last light sample with the contribution that ray carries if it is
+/// unblocked.
+struct PathState {
+    ray: Ray,
+    hit: Option<Hit>,
+    /// Already in output units (lecture lights at the first vertex, the background).
+    fixed: Spectrum,
+    /// Radiance, scaled by the convention at the end.
+    phys: Spectrum,
+    beta: Spectrum,
+    /// The last bounce was a delta lobe (or there was none): emitters count fully.
+    specular: bool,
+    only_delta: bool,
+    prev_pdf: f32,
+    prev_p: Vec3,
+    bounce: u32,
+    /// The camera ray left the scene.
+    escaped: bool,
+    done: bool,
+    pending: Option<(Ray, Spectrum)>,
+}
+
+impl PathState {
+    fn new(origin: Vec3, dir: Vec3) -> PathState {
+        PathState {
+            ray: Ray::new(origin, dir, f32::INFINITY),
+            hit: None,
+            fixed: Spectrum::ZERO,
+            phys: Spectrum::ZERO,
+            beta: Spectrum::ONE,
+            specular: true, // the camera ray sees emitters with full weight
+            only_delta: true,
+            prev_pdf: 0.0,
+            prev_p: origin,
+            bounce: 0,
+            escaped: false,
+            done: false,
+            pending: None,
+        }
+    }
+
+    /// The hit of the path's ray: only what it sees of the emitters if the path ends at
+    /// that vertex and every emitter is analytic (see [`Accel::visible_emitter`]).
+    fn find_hit(&mut self, accel: &Accel, max_depth: u32, path: bool) {
+        let may_scatter = self.bounce < max_depth && (path || self.only_delta);
+        self.hit = if self.bounce > 0 && !may_scatter && accel.emitters_are_analytic() {
+            accel.visible_emitter(&self.ray)
+        } else {
+            accel.intersect(&self.ray)
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A batch gives every sample the value it gets alone, bit for bit, in RGB and spectral
+    /// mode, with lecture lights, area lights, mirrors, measured and subsurface materials,
+    /// for both integrators: interleaving the paths' steps must change no draw and no sum.
+    #[test]
+    fn a_batch_traces_each_sample_as_it_is_traced_alone() {
+        let names = [
+            "cornell_box",
+            "cornell_box_area",
+            "cornell_box_measured",
+            "goblet",
+            "lights",
+            "subsurface_marble",
+        ];
+        let mut compared = 0;
+        for name in names {
+            let mut scene = lustre_scene::example(name)
+                .unwrap_or_else(|| panic!("example {name}"))
+                .load()
+                .unwrap_or_else(|e| panic!("{name}: {e}"))
+                .scene;
+            scene.camera.width = 24;
+            scene.camera.height = 18;
+            let accel = Accel::new(&scene);
+            let tracer = Tracer::new(&scene, &accel);
+            let cam = &scene.camera;
+            for integrator in [Integrator::Direct, Integrator::Path] {
+                // Camera samples through every pixel, in a batch larger than the renderer's.
+                let mut samples: Vec<CameraSample> = Vec::new();
+                for y in 0..cam.height {
+                    for x in 0..cam.width {
+                        let mut rng = Rng::for_pixel(x, y, 3, 11);
+                        let film =
+                            glam::Vec2::new(x as f32 + rng.uniform(), y as f32 + rng.uniform());
+                        let (origin, dir) = cam.ray_through(film);
+                        let u_lambda = rng.uniform();
+                        samples.push(CameraSample {
+                            origin,
+                            dir,
+                            rng,
+                            u_lambda,
+                        });
+                    }
+                }
+                let mut batch = samples.clone();
+                let mut together = vec![Spectrum::ZERO; batch.len()];
+                tracer.radiance_batch(&mut batch, integrator, 6, &mut together);
+                let mut lit = 0;
+                for (cs, got) in samples.iter().zip(&together) {
+                    let mut rng = cs.rng.clone();
+                    let alone =
+                        tracer.radiance(cs.origin, cs.dir, &mut rng, integrator, 6, cs.u_lambda);
+                    assert_eq!(
+                        alone.0.map(f32::to_bits),
+                        got.0.map(f32::to_bits),
+                        "{name} {integrator:?}: {alone:?} alone, {got:?} in the batch"
+                    );
+                    lit += !alone.is_black() as usize;
+                }
+                assert!(lit > samples.len() / 4, "{name} {integrator:?}: {lit} lit");
+                compared += samples.len();
+            }
+        }
+        assert!(compared > 4000);
     }
 }

@@ -39,11 +39,12 @@ pub mod subsurface;
 
 use accel::Accel;
 use glam::{Vec2, Vec3};
-use integrator::Tracer;
+use integrator::{CameraSample, Tracer};
 use lustre_core::film::Film;
 use lustre_core::light::Incidence;
 use lustre_core::sampling::Rng;
 use lustre_core::scene::{Renderer, Scene};
+use lustre_core::spectrum::Spectrum;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU32, Ordering};
 
@@ -120,6 +121,10 @@ pub fn crop_window(width: u32, height: u32, crop: Option<[u32; 4]>) -> [u32; 4] 
     }
 }
 
+/// Camera samples traced together ([`Tracer::radiance_batch`]): enough independent paths
+/// to keep the processor's pipeline full, few enough that their state stays in L1.
+const BATCH: usize = 16;
+
 /// Render a full-size film. With a crop only the window is traced; the other pixels are 0.
 /// Runs on the current rayon pool.
 pub fn render(scene: &Scene, opts: &TraceOptions) -> Film {
@@ -157,9 +162,25 @@ pub fn render_window(scene: &Scene, opts: &TraceOptions) -> (Film, [u32; 4]) {
         .enumerate()
         .for_each(|(row, pixels)| {
             let y = y0 + row as u32;
-            for (col, px) in pixels.iter_mut().enumerate() {
+            // The row's camera samples in (pixel, sample) order, traced BATCH at a time;
+            // each pixel sums its samples in sample order, as one path at a time would.
+            let mut sums = vec![[0.0f32; 3]; pixels.len()];
+            let mut batch: Vec<CameraSample> = Vec::with_capacity(BATCH);
+            let mut owners: Vec<usize> = Vec::with_capacity(BATCH);
+            let mut out = [Spectrum::ZERO; BATCH];
+            let mut flush = |batch: &mut Vec<CameraSample>, owners: &mut Vec<usize>| {
+                let n = batch.len();
+                tracer.radiance_batch(batch, opts.integrator, opts.max_depth, &mut out[..n]);
+                for (l, &col) in out[..n].iter().zip(owners.iter()) {
+                    for (c, v) in sums[col].iter_mut().enumerate() {
+                        *v += l[c];
+                    }
+                }
+                batch.clear();
+                owners.clear();
+            };
+            for col in 0..pixels.len() {
                 let x = x0 + col as u32;
-                let mut sum = [0.0f32; 3];
                 for s in 0..spp {
                     let mut rng = Rng::for_pixel(x, y, s, opts.seed);
                     let fx = x as f32 + 0.5 + tent(rng.uniform());
@@ -173,12 +194,20 @@ pub fn render_window(scene: &Scene, opts: &TraceOptions) -> (Film, [u32; 4]) {
                     if !(o.is_finite() && d.is_finite()) {
                         continue;
                     }
-                    let l =
-                        tracer.radiance(o, d, &mut rng, opts.integrator, opts.max_depth, u_lambda);
-                    for (c, v) in sum.iter_mut().enumerate() {
-                        *v += l[c];
+                    batch.push(CameraSample {
+                        origin: o,
+                        dir: d,
+                        rng,
+                        u_lambda,
+                    });
+                    owners.push(col);
+                    if batch.len() == BATCH {
+                        flush(&mut batch, &mut owners);
                     }
                 }
+            }
+            flush(&mut batch, &mut owners);
+            for (px, sum) in pixels.iter_mut().zip(&sums) {
                 *px = sum.map(|v| {
                     let v = v * inv_spp;
                     if v.is_finite() && v > 0.0 {
