@@ -484,8 +484,16 @@ impl WoopRayPack {
     #[inline(always)]
     fn lanes<V: Lanes>(&self, p: impl PackRows<V>, tmax: f32) -> LaneResult<V> {
         // Splats written out: `array::map` was not always inlined into the SIMD builds.
-        let [ox, oy, oz] = [V::splat(self.o[0]), V::splat(self.o[1]), V::splat(self.o[2])];
-        let [sx, sy, sz] = [V::splat(self.s[0]), V::splat(self.s[1]), V::splat(self.s[2])];
+        let [ox, oy, oz] = [
+            V::splat(self.o[0]),
+            V::splat(self.o[1]),
+            V::splat(self.o[2]),
+        ];
+        let [sx, sy, sz] = [
+            V::splat(self.s[0]),
+            V::splat(self.s[1]),
+            V::splat(self.s[2]),
+        ];
         // (A closure here would not be inlined into the SIMD builds, and their intrinsics
         // would then be calls.)
         #[inline(always)]
