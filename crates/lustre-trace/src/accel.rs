@@ -592,8 +592,7 @@ impl Accel {
         #[cfg(target_arch = "x86_64")]
         match self.simd {
             // SAFETY: each level is chosen only where the processor reports its features.
-            SimdLevel::Avx512 => return unsafe { self.intersect_avx512(ray) },
-            SimdLevel::Avx2 => return unsafe { self.intersect_avx2(ray) },
+            SimdLevel::Avx512 | SimdLevel::Avx2 => return unsafe { self.intersect_avx2(ray) },
             SimdLevel::Baseline => {}
         }
         self.intersect_impl::<BaselineBuild>(ray)
@@ -605,8 +604,7 @@ impl Accel {
         #[cfg(target_arch = "x86_64")]
         match self.simd {
             // SAFETY: each level is chosen only where the processor reports its features.
-            SimdLevel::Avx512 => return unsafe { self.occluded_avx512(ray) },
-            SimdLevel::Avx2 => return unsafe { self.occluded_avx2(ray) },
+            SimdLevel::Avx512 | SimdLevel::Avx2 => return unsafe { self.occluded_avx2(ray) },
             SimdLevel::Baseline => {}
         }
         self.occluded_impl::<BaselineBuild>(ray)
@@ -624,16 +622,56 @@ impl Accel {
         self.occluded_impl::<Avx2Build>(ray)
     }
 
+    /// A small bottom level's closest hit with its packets tested in pairs, in AVX-512: the
+    /// one part of the queries compiled for AVX-512, called from the AVX2 build. (Compiling
+    /// the whole query for AVX-512 made the instanced sphere grid 5-10 % slower than the
+    /// AVX2 build, with or without pairs.)
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,avx512f,avx512dq")]
-    unsafe fn intersect_avx512(&self, ray: &Ray) -> Option<Hit> {
-        self.intersect_impl::<Avx512Build>(ray)
+    unsafe fn closest_pairs_avx512(
+        packs: &[TriPack],
+        rc: &RayConsts,
+        tmax: &mut f32,
+        best: &mut Option<Hit>,
+    ) {
+        Self::closest_packs::<Avx512Build>(packs, true, rc, tmax, best)
     }
 
+    /// Any hit of a small bottom level, its packets tested in pairs in AVX-512 (as
+    /// [`Accel::closest_pairs_avx512`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,avx512f,avx512dq")]
-    unsafe fn occluded_avx512(&self, ray: &Ray) -> bool {
-        self.occluded_impl::<Avx512Build>(ray)
+    unsafe fn any_pairs_avx512(packs: &[TriPack], rc: &RayConsts, tmax: f32) -> bool {
+        Self::any_packs::<Avx512Build>(packs, true, rc, tmax)
+    }
+
+    /// A small bottom level's packets, tested without its tree: in pairs where the machine
+    /// has AVX-512, one by one otherwise (the same hit).
+    #[inline(always)]
+    fn closest_small<B: Build>(
+        &self,
+        packs: &[TriPack],
+        rc: &RayConsts,
+        tmax: &mut f32,
+        best: &mut Option<Hit>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if self.simd == SimdLevel::Avx512 {
+            // SAFETY: the level is Avx512 only where the processor reports AVX-512 F and DQ.
+            return unsafe { Self::closest_pairs_avx512(packs, rc, tmax, best) };
+        }
+        Self::closest_packs::<B>(packs, false, rc, tmax, best)
+    }
+
+    /// Any hit among a small bottom level's packets, as [`Accel::closest_small`].
+    #[inline(always)]
+    fn any_small<B: Build>(&self, packs: &[TriPack], rc: &RayConsts, tmax: f32) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if self.simd == SimdLevel::Avx512 {
+            // SAFETY: as in `closest_small`.
+            return unsafe { Self::any_pairs_avx512(packs, rc, tmax) };
+        }
+        Self::any_packs::<B>(packs, false, rc, tmax)
     }
 
     /// The SIMD build the ray queries run (see [`Accel::intersect`]).
@@ -741,10 +779,15 @@ impl Accel {
     }
 
     /// Closest hit among triangle packets, shrinking `tmax` (the hit's `inst` is left 0):
-    /// in pairs where the build tests pairs, one by one otherwise (the same hit).
+    /// in pairs if `pairs` and the build tests pairs, one by one otherwise (the same hit).
+    ///
+    /// Pairs are asked for only where a small bottom level is tested without its tree
+    /// ([`Accel::closest_small`]); tree leaves hold at most two packets, the second often
+    /// part-filled.
     #[inline(always)]
     fn closest_packs<B: Build>(
         packs: &[TriPack],
+        pairs: bool,
         rc: &RayConsts,
         tmax: &mut f32,
         best: &mut Option<Hit>,
@@ -760,7 +803,7 @@ impl Accel {
                 b2: h.b2,
             });
         }
-        let singles = if B::PAIRS {
+        let singles = if B::PAIRS && pairs {
             let mut pairs = packs.chunks_exact(2);
             for pair in &mut pairs {
                 if let Some(h) = rc.wr.closest_pair::<B::L16>(&pair[0], &pair[1], *tmax) {
@@ -779,11 +822,11 @@ impl Accel {
         }
     }
 
-    /// Whether any of the triangle packets is hit in (0, tmax), in pairs where the build
-    /// tests pairs.
+    /// Whether any of the triangle packets is hit in (0, tmax), in pairs as
+    /// [`Accel::closest_packs`].
     #[inline(always)]
-    fn any_packs<B: Build>(packs: &[TriPack], rc: &RayConsts, tmax: f32) -> bool {
-        let singles = if B::PAIRS {
+    fn any_packs<B: Build>(packs: &[TriPack], pairs: bool, rc: &RayConsts, tmax: f32) -> bool {
+        let singles = if B::PAIRS && pairs {
             let mut pairs = packs.chunks_exact(2);
             for pair in &mut pairs {
                 if rc.wr.any_pair::<B::L16>(&pair[0], &pair[1], tmax) {
@@ -825,7 +868,7 @@ impl Accel {
                 let mut tmax = tmax;
                 let mut best = None;
                 if bl.brute {
-                    Self::closest_packs::<B>(&bl.packs, rc, &mut tmax, &mut best);
+                    self.closest_small::<B>(&bl.packs, rc, &mut tmax, &mut best);
                     return best;
                 }
                 wide::traverse(
@@ -836,7 +879,7 @@ impl Accel {
                     #[inline(always)]
                     |first, count, tmax| {
                         let packs = &bl.packs[first as usize..(first + count) as usize];
-                        Self::closest_packs::<B>(packs, rc, tmax, &mut best);
+                        Self::closest_packs::<B>(packs, false, rc, tmax, &mut best);
                         false
                     },
                 );
@@ -878,8 +921,10 @@ impl Accel {
                         &local
                     }
                 };
-                if B::PAIRS && bl.brute {
-                    return Self::any_packs::<B>(&bl.packs, rc, tmax);
+                if bl.brute && self.simd == SimdLevel::Avx512 {
+                    // Two pair tests beat the tree walk here (measured); one by one, the
+                    // tree's boxes let short shadow rays skip packets, so it stays.
+                    return self.any_small::<B>(&bl.packs, rc, tmax);
                 }
                 let mut tmax = tmax;
                 let mut hit = false;
@@ -891,7 +936,7 @@ impl Accel {
                     #[inline(always)]
                     |first, count, tmax| {
                         let packs = &bl.packs[first as usize..(first + count) as usize];
-                        hit = Self::any_packs::<B>(packs, rc, *tmax);
+                        hit = Self::any_packs::<B>(packs, false, rc, *tmax);
                         hit
                     },
                 );
