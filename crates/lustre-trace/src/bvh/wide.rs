@@ -443,6 +443,20 @@ struct LaneResult<V> {
     det: V,
 }
 
+impl<V: Lanes> LaneResult<V> {
+    /// The hit of lane `lane` at distance `t`, `inv` its 1 / det (barycentrics v / det and
+    /// w / det).
+    #[inline(always)]
+    fn hit(&self, (lane, t, inv): (usize, f32, f32)) -> Option<PackHit> {
+        Some(PackHit {
+            lane,
+            t,
+            b1: self.v.to_array()[lane] * inv,
+            b2: self.w.to_array()[lane] * inv,
+        })
+    }
+}
+
 /// Where the lane test reads a coordinate row (`v[vertex][axis]`, one value per lane): one
 /// packet for eight lanes, two for sixteen.
 trait PackRows<V> {
@@ -574,13 +588,7 @@ impl WoopRayPack {
         let (ts, dets) = (r.t.to_array(), r.det.to_array());
         let mut best = None;
         nearest_lane(r.ok, &ts, &dets, tmax, &mut best);
-        let (lane, t, inv) = best?;
-        Some(PackHit {
-            lane,
-            t,
-            b1: r.v.to_array()[lane] * inv,
-            b2: r.w.to_array()[lane] * inv,
-        })
+        r.hit(best?)
     }
 
     /// The hit that `closest(a, tmax)` and then `closest(b, t)` (t the first one's
@@ -623,13 +631,7 @@ impl WoopRayPack {
             }
         }
         nearest_lane(second, &ts, &dets, tmax, &mut best);
-        let (lane, t, inv) = best?;
-        Some(PackHit {
-            lane,
-            t,
-            b1: r.v.to_array()[lane] * inv,
-            b2: r.w.to_array()[lane] * inv,
-        })
+        r.hit(best?)
     }
 
     /// True if any of the packet's triangles is hit in (0, tmax).
