@@ -199,7 +199,8 @@ pub enum SimdLevel {
     Baseline,
     /// Eight-lane AVX2 packet tests.
     Avx2,
-    /// AVX2 for single packets, sixteen-lane AVX-512 tests for pairs of packets.
+    /// The AVX2 build, whose small bottom levels test pairs of packets in sixteen AVX-512
+    /// lanes.
     Avx512,
 }
 
@@ -579,14 +580,14 @@ impl Accel {
 
     /// The closest hit along the ray in (0, tmax), if any.
     ///
-    /// The queries are compiled three times: for the baseline of the target (SSE2 on
-    /// x86-64) and, on x86-64, for AVX2 and for AVX-512, chosen at run time once per ray
-    /// from the [`SimdLevel`] found when the structure is built. The packet test's lanes are
-    /// portable loops in the first, AVX2 intrinsics in the second, and in the third AVX-512
-    /// intrinsics that test two packets at once where a leaf has two or more. All perform
+    /// The queries are compiled twice: for the baseline of the target (SSE2 on x86-64) and,
+    /// on x86-64, for AVX2, chosen at run time once per ray from the [`SimdLevel`] found
+    /// when the structure is built. The packet test's lanes are portable loops in the first
+    /// and AVX2 intrinsics in the second; at the AVX-512 level the AVX2 build calls one
+    /// AVX-512 function that tests a small bottom level's packets two at a time. All perform
     /// the same IEEE operations in the same order (no fused multiply-add), and the pair test
-    /// returns what testing the two packets in turn returns, so all three return the same
-    /// hits bit for bit (tested).
+    /// returns what testing the two packets in turn returns, so every level returns the
+    /// same hits bit for bit (tested).
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         #[cfg(target_arch = "x86_64")]

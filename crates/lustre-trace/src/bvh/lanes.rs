@@ -9,8 +9,9 @@
 //!   compiler turns the loops into SSE2 or NEON code).
 //!
 //! The intrinsic types' methods are `inline(always)` wrappers, so they must only run inside a
-//! function compiled with the matching `#[target_feature]` (the ray queries' builds, chosen
-//! at run time in `accel::Accel` through a [`Build`]): there they become single instructions.
+//! function compiled with the matching `#[target_feature]` (the ray queries' AVX2 build and
+//! its AVX-512 pair loops, chosen at run time in `accel::Accel` through a [`Build`]): there
+//! they become single instructions.
 //!
 //! All perform only IEEE-754 single-precision `+ - * /` and ordered comparisons lane by lane
 //! (no fused multiply-add, no approximate reciprocal), so they round identically, and
@@ -280,7 +281,8 @@ mod avx512 {
     use super::{Avx2, Build, Lanes, Lanes16};
     use core::arch::x86_64::*;
 
-    /// The AVX-512 build: AVX2 lanes for a single packet, AVX-512 lanes for pairs.
+    /// The lanes of the AVX-512 pair loops (`accel::Accel::closest_pairs_avx512`): AVX2
+    /// lanes for a packet left over, AVX-512 lanes for pairs.
     pub struct Avx512Build;
     impl Build for Avx512Build {
         type L8 = Avx2;
