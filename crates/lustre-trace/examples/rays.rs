@@ -95,7 +95,7 @@ fn main() {
         ("cornell_box", || scenes::cornell_area(512, 512)),
     ];
     println!(
-        "one thread, medians of {rounds} rounds; M rays/s in CPU time (wall time); ray queries: {:?} build",
+        "one thread, medians of {rounds} rounds; M rays/s in CPU time (wall time); SIMD level of the ray queries: {:?}",
         lustre_trace::accel::SimdLevel::detect()
     );
     for (name, make) in cases.iter().filter(|(n, _)| n.contains(only.as_str())) {
