@@ -635,7 +635,7 @@ impl Accel {
         tmax: &mut f32,
         best: &mut Option<Hit>,
     ) {
-        Self::closest_packs::<Avx512Build>(packs, true, rc, tmax, best)
+        Self::closest_packs::<Avx512Build>(packs, rc, tmax, best)
     }
 
     /// Any hit of a small bottom level, its packets tested in pairs in AVX-512 (as
@@ -643,7 +643,7 @@ impl Accel {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,avx512f,avx512dq")]
     unsafe fn any_pairs_avx512(packs: &[TriPack], rc: &RayConsts, tmax: f32) -> bool {
-        Self::any_packs::<Avx512Build>(packs, true, rc, tmax)
+        Self::any_packs::<Avx512Build>(packs, rc, tmax)
     }
 
     /// A small bottom level's packets, tested without its tree: in pairs where the machine
@@ -661,7 +661,7 @@ impl Accel {
             // SAFETY: the level is Avx512 only where the processor reports AVX-512 F and DQ.
             return unsafe { Self::closest_pairs_avx512(packs, rc, tmax, best) };
         }
-        Self::closest_packs::<B>(packs, false, rc, tmax, best)
+        Self::closest_packs::<B>(packs, rc, tmax, best)
     }
 
     /// Any hit among a small bottom level's packets, as [`Accel::closest_small`].
@@ -672,7 +672,7 @@ impl Accel {
             // SAFETY: as in `closest_small`.
             return unsafe { Self::any_pairs_avx512(packs, rc, tmax) };
         }
-        Self::any_packs::<B>(packs, false, rc, tmax)
+        Self::any_packs::<B>(packs, rc, tmax)
     }
 
     /// The SIMD build the ray queries run (see [`Accel::intersect`]).
@@ -780,15 +780,14 @@ impl Accel {
     }
 
     /// Closest hit among triangle packets, shrinking `tmax` (the hit's `inst` is left 0):
-    /// in pairs if `pairs` and the build tests pairs, one by one otherwise (the same hit).
+    /// in pairs where the lanes `B` test pairs, one by one otherwise (the same hit).
     ///
-    /// Pairs are asked for only where a small bottom level is tested without its tree
-    /// ([`Accel::closest_small`]); tree leaves hold at most two packets, the second often
-    /// part-filled.
+    /// Only the AVX-512 loop of a small bottom level ([`Accel::closest_small`]) has pair
+    /// lanes; the queries' own builds, which walk the trees, test packets one by one (tree
+    /// leaves hold at most two packets, the second often part-filled).
     #[inline(always)]
     fn closest_packs<B: Build>(
         packs: &[TriPack],
-        pairs: bool,
         rc: &RayConsts,
         tmax: &mut f32,
         best: &mut Option<Hit>,
@@ -804,7 +803,7 @@ impl Accel {
                 b2: h.b2,
             });
         }
-        let singles = if B::PAIRS && pairs {
+        let singles = if B::PAIRS {
             let mut pairs = packs.chunks_exact(2);
             for pair in &mut pairs {
                 if let Some(h) = rc.wr.closest_pair::<B::L16>(&pair[0], &pair[1], *tmax) {
@@ -826,8 +825,8 @@ impl Accel {
     /// Whether any of the triangle packets is hit in (0, tmax), in pairs as
     /// [`Accel::closest_packs`].
     #[inline(always)]
-    fn any_packs<B: Build>(packs: &[TriPack], pairs: bool, rc: &RayConsts, tmax: f32) -> bool {
-        let singles = if B::PAIRS && pairs {
+    fn any_packs<B: Build>(packs: &[TriPack], rc: &RayConsts, tmax: f32) -> bool {
+        let singles = if B::PAIRS {
             let mut pairs = packs.chunks_exact(2);
             for pair in &mut pairs {
                 if rc.wr.any_pair::<B::L16>(&pair[0], &pair[1], tmax) {
@@ -846,6 +845,24 @@ impl Accel {
         false
     }
 
+    /// The ray's constants in an instance's object space: `world` for a flattened mesh,
+    /// else the transformed ray's, kept in `local` (None if that ray is degenerate).
+    #[inline(always)]
+    fn instance_ray<'r>(
+        inst: &Instance,
+        ray: &Ray,
+        world: &'r RayConsts,
+        local: &'r mut Option<RayConsts>,
+    ) -> Option<&'r RayConsts> {
+        match inst.to_obj {
+            None => Some(world),
+            Some(m) => {
+                *local = RayConsts::new(m.transform_point3(ray.o), m.transform_vector3(ray.d));
+                local.as_ref()
+            }
+        }
+    }
+
     #[inline(always)]
     fn intersect_instance<B: Build>(
         &self,
@@ -857,15 +874,8 @@ impl Accel {
         match inst.shape {
             Shape::Mesh { blas } => {
                 let bl = &self.blas[blas as usize];
-                let local;
-                let rc = match inst.to_obj {
-                    None => world,
-                    Some(m) => {
-                        local =
-                            RayConsts::new(m.transform_point3(ray.o), m.transform_vector3(ray.d))?;
-                        &local
-                    }
-                };
+                let mut local = None;
+                let rc = Self::instance_ray(inst, ray, world, &mut local)?;
                 let mut tmax = tmax;
                 let mut best = None;
                 if bl.brute {
@@ -880,7 +890,7 @@ impl Accel {
                     #[inline(always)]
                     |first, count, tmax| {
                         let packs = &bl.packs[first as usize..(first + count) as usize];
-                        Self::closest_packs::<B>(packs, false, rc, tmax, &mut best);
+                        Self::closest_packs::<B>(packs, rc, tmax, &mut best);
                         false
                     },
                 );
@@ -910,17 +920,9 @@ impl Accel {
         match inst.shape {
             Shape::Mesh { blas } => {
                 let bl = &self.blas[blas as usize];
-                let local;
-                let rc = match inst.to_obj {
-                    None => world,
-                    Some(m) => {
-                        match RayConsts::new(m.transform_point3(ray.o), m.transform_vector3(ray.d))
-                        {
-                            Some(r) => local = r,
-                            None => return false,
-                        }
-                        &local
-                    }
+                let mut local = None;
+                let Some(rc) = Self::instance_ray(inst, ray, world, &mut local) else {
+                    return false;
                 };
                 if bl.brute && self.simd == SimdLevel::Avx512 {
                     // Two pair tests beat the tree walk here (measured); one by one, the
@@ -937,7 +939,7 @@ impl Accel {
                     #[inline(always)]
                     |first, count, tmax| {
                         let packs = &bl.packs[first as usize..(first + count) as usize];
-                        hit = Self::any_packs::<B>(packs, false, rc, *tmax);
+                        hit = Self::any_packs::<B>(packs, rc, *tmax);
                         hit
                     },
                 );
