@@ -129,6 +129,18 @@ impl Brdf for Material {
                 ..s
             });
         }
+        if let [one] = self.lobes.as_slice() {
+            // One lobe: a non-delta sample already carries the model's own eval and pdf at
+            // wi (every model's sample ends in `BrdfSample::at`), so the mixture's values are
+            // computed from them as `eval` and `pdf` below would (the same bits) instead of
+            // calling the model twice more: a tenth of a diffuse Cornell box frame.
+            return Some(BrdfSample {
+                wi: s.wi,
+                f: s.f * one.weight,
+                pdf: one.weight * s.pdf / total,
+                is_delta: false,
+            });
+        }
         Some(BrdfSample {
             wi: s.wi,
             f: self.eval(wo, s.wi, ctx),
