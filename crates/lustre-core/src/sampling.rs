@@ -26,6 +26,7 @@ pub fn mix64(mut z: u64) -> u64 {
 }
 
 impl Rng {
+    #[inline]
     pub fn new(seed: u64, stream: u64) -> Rng {
         let mut r = Rng {
             state: 0,
@@ -39,7 +40,19 @@ impl Rng {
 
     /// The generator of one pixel sample: a function of its coordinates, index and seed only.
     pub fn for_pixel(x: u32, y: u32, sample: u32, seed: u64) -> Rng {
-        let key = mix64(((x as u64) << 32 | y as u64) ^ mix64(seed));
+        Rng::for_pixel_sample(Rng::pixel_key(x, y, seed), sample)
+    }
+
+    /// The part of [`Rng::for_pixel`] that depends on the pixel and seed only, so that a
+    /// renderer hashes it once per pixel rather than once per sample.
+    #[inline]
+    pub fn pixel_key(x: u32, y: u32, seed: u64) -> u64 {
+        mix64(((x as u64) << 32 | y as u64) ^ mix64(seed))
+    }
+
+    /// `Rng::for_pixel(x, y, sample, seed)` from `Rng::pixel_key(x, y, seed)`.
+    #[inline]
+    pub fn for_pixel_sample(key: u64, sample: u32) -> Rng {
         Rng::new(mix64(key ^ sample as u64), key)
     }
 

@@ -39,6 +39,9 @@ use lustre_core::scene::Scene;
 use lustre_core::shading::{direct_lighting, Convention, LightSet, LightSpectra};
 use lustre_core::spectrum::{ColorMode, Spectrum, Wavelengths, LANES};
 
+/// Paths traced together ([`Tracer::radiance_batch`]): enough independent paths to keep
+/// the processor's pipeline full, few enough that their state stays in L1.
+pub const BATCH: usize = 16;
 /// Russian roulette starts after this many bounces.
 const RR_START: u32 = 3;
 /// Shadow rays toward sampled light points stop this fraction short of the (offset) target.
@@ -174,51 +177,67 @@ impl<'a> Tracer<'a> {
                 .collect(),
         };
         let wave_of = |i: usize| waves.get(i).map_or(&self.rgb, |w| &w.1);
-        let mut paths: Vec<PathState> = samples
-            .iter()
-            .map(|cs| PathState::new(cs.origin, cs.dir))
-            .collect();
         let path = integrator == Integrator::Path;
-        let mut live = paths.len();
-        while live > 0 {
-            // Hits of every live path's ray.
-            for p in paths.iter_mut().filter(|p| !p.done) {
-                p.find_hit(self.accel, max_depth, path);
+        let mut paths: [PathState; BATCH] =
+            std::array::from_fn(|_| PathState::new(Vec3::ZERO, Vec3::Z));
+        for (c, (chunk, out)) in samples
+            .chunks_mut(BATCH)
+            .zip(out.chunks_mut(BATCH))
+            .enumerate()
+        {
+            let first = c * BATCH;
+            let paths = &mut paths[..chunk.len()];
+            for (p, cs) in paths.iter_mut().zip(chunk.iter()) {
+                *p = PathState::new(cs.origin, cs.dir);
             }
-            // Shading at the hits: emission, lecture lights, the light sample (its shadow
-            // ray left pending) and the next ray.
-            for (i, p) in paths.iter_mut().enumerate() {
-                if !p.done {
-                    self.shade(wave_of(i), p, &mut samples[i].rng, max_depth, path);
+            let mut live = paths.len();
+            while live > 0 {
+                // Hits of every live path's ray.
+                for p in paths.iter_mut().filter(|p| !p.done) {
+                    p.find_hit(self.accel, max_depth, path);
                 }
-            }
-            // The light samples' shadow rays.
-            live = 0;
-            for p in paths.iter_mut() {
-                if let Some((ray, contribution)) = p.pending.take() {
-                    if !self.accel.occluded(&ray) {
-                        p.phys += contribution;
+                // Shading at the hits: emission, lecture lights, the light sample (its shadow
+                // ray left pending) and the next ray.
+                for (i, p) in paths.iter_mut().enumerate() {
+                    if !p.done {
+                        self.shade(wave_of(first + i), p, &mut chunk[i].rng, max_depth, path);
                     }
                 }
-                live += !p.done as usize;
-            }
-        }
-        for (i, (p, o)) in paths.iter().zip(out.iter_mut()).enumerate() {
-            let l = (p.fixed + p.phys * self.scale).sanitized();
-            *o = match waves.get(i) {
-                None => l,
-                Some((lambdas, _)) => {
-                    let mut sum = SpectralSum::default();
-                    sum.add(l, lambdas, UNIFORM_LAMBDA_PDF);
-                    let mut rgb = sum.to_rgb(LANES);
-                    if p.escaped {
-                        for (c, b) in rgb.iter_mut().zip(self.background_rgb) {
-                            *c += b;
+                // The light samples' shadow rays.
+                live = 0;
+                for p in paths.iter_mut() {
+                    if let Some((ray, contribution)) = p.pending.take() {
+                        if !self.accel.occluded(&ray) {
+                            p.phys += contribution;
                         }
                     }
-                    Spectrum::rgb(rgb[0], rgb[1], rgb[2])
+                    live += !p.done as usize;
                 }
-            };
+            }
+            for (i, (p, o)) in paths.iter().zip(out.iter_mut()).enumerate() {
+                *o = self.finish(p, waves.get(first + i).map(|w| &w.0));
+            }
+        }
+    }
+
+    /// What a finished path carries back: its sums in the scene's convention, sanitized;
+    /// in spectral mode (`lambdas`) converted to linear sRGB, with the background added in
+    /// RGB where the camera ray left the scene.
+    fn finish(&self, p: &PathState, lambdas: Option<&Wavelengths>) -> Spectrum {
+        let l = (p.fixed + p.phys * self.scale).sanitized();
+        match lambdas {
+            None => l,
+            Some(lambdas) => {
+                let mut sum = SpectralSum::default();
+                sum.add(l, lambdas, UNIFORM_LAMBDA_PDF);
+                let mut rgb = sum.to_rgb(LANES);
+                if p.escaped {
+                    for (c, b) in rgb.iter_mut().zip(self.background_rgb) {
+                        *c += b;
+                    }
+                }
+                Spectrum::rgb(rgb[0], rgb[1], rgb[2])
+            }
         }
     }
 

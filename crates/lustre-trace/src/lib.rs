@@ -39,7 +39,7 @@ pub mod subsurface;
 
 use accel::Accel;
 use glam::{Vec2, Vec3};
-use integrator::{CameraSample, Tracer};
+use integrator::{CameraSample, Tracer, BATCH};
 use lustre_core::film::Film;
 use lustre_core::light::Incidence;
 use lustre_core::sampling::Rng;
@@ -121,10 +121,6 @@ pub fn crop_window(width: u32, height: u32, crop: Option<[u32; 4]>) -> [u32; 4] 
     }
 }
 
-/// Camera samples traced together ([`Tracer::radiance_batch`]): enough independent paths
-/// to keep the processor's pipeline full, few enough that their state stays in L1.
-const BATCH: usize = 16;
-
 /// Render a full-size film. With a crop only the window is traced; the other pixels are 0.
 /// Runs on the current rayon pool.
 pub fn render(scene: &Scene, opts: &TraceOptions) -> Film {
@@ -181,8 +177,9 @@ pub fn render_window(scene: &Scene, opts: &TraceOptions) -> (Film, [u32; 4]) {
             };
             for col in 0..pixels.len() {
                 let x = x0 + col as u32;
+                let key = Rng::pixel_key(x, y, opts.seed);
                 for s in 0..spp {
-                    let mut rng = Rng::for_pixel(x, y, s, opts.seed);
+                    let mut rng = Rng::for_pixel_sample(key, s);
                     let fx = x as f32 + 0.5 + tent(rng.uniform());
                     let fy = y as f32 + 0.5 + tent(rng.uniform());
                     let u_lambda = if spectral {
