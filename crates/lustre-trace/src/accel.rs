@@ -25,6 +25,7 @@ use crate::bvh::lanes::{BaselineBuild, Build};
 use crate::bvh::wide::{self, Node4, PackHit, RayBox4, TriPack, WoopRayPack, PACK_LANES};
 use crate::bvh::{self, gamma, PrimRef};
 use glam::{Affine3A, Mat3, Vec3};
+use lustre_core::brdf::{Brdf, LobeFlags};
 use lustre_core::light::AreaShape;
 use lustre_core::scene::Scene;
 use std::collections::HashMap;
@@ -75,7 +76,9 @@ pub struct Surface {
     pub ng: Vec3,
     /// Unit shading normal (interpolated vertex normals, or `ng` without them).
     pub ns: Vec3,
-    /// World tangent (unnormalised) where the mesh has tangents.
+    /// World tangent (unnormalised) where the mesh has tangents and the object's material
+    /// is anisotropic (an isotropic model is the same in every frame about the normal, so
+    /// its hits skip the tangent and take any frame).
     pub tangent: Option<Vec3>,
     /// The scene object hit (None for an area light's analytic shape).
     pub object: Option<usize>,
@@ -96,9 +99,13 @@ enum Shape {
         corner: Vec3,
         eu: Vec3,
         ev: Vec3,
-        /// eu x ev and its squared length, computed once instead of per ray.
+        /// eu x ev, computed once instead of per ray.
         n: Vec3,
-        nn: f32,
+        /// The dual edges (ev x n, n x eu) / |n|^2: a point `corner + s eu + r ev` of the
+        /// plane has s = rel . du and r = rel . dv, so the inside test is two dot products
+        /// (instead of two cross products and two divisions per ray).
+        du: Vec3,
+        dv: Vec3,
     },
     Disc {
         center: Vec3,
@@ -127,6 +134,9 @@ struct Blas {
     bounds: Option<(Vec3, Vec3)>,
     /// Triangles in leaf order (object space for instanced meshes, world for the flat one).
     tris: Vec<[Vec3; 3]>,
+    /// The world-space tree only (empty for instanced meshes): each slot's shading as far
+    /// as it does not depend on where the triangle is hit ([`FaceShading`]).
+    faces: Vec<FaceShading>,
     /// (object, triangle index in its mesh) per slot; object is `NO_OBJECT` for instanced
     /// meshes, whose object is the instance's.
     ids: Vec<(u32, u32)>,
@@ -144,6 +154,57 @@ const BRUTE_PACKS: usize = 4;
 
 const NO_OBJECT: u32 = u32::MAX;
 
+/// Vertex normals closer than this (relative) make a face flat ([`FaceShading`]): far below
+/// any shading difference, far above the rounding of normals averaged in f32.
+const FLAT_NORMALS: f32 = 1e-6;
+
+/// What a world-space triangle's hits share: its unit face normal (counter-clockwise
+/// winding, +z for a degenerate triangle) and, where the shading normal is the same at
+/// every point, that normal, with the face normal turned to its side. The same means no
+/// vertex normals, or three that differ by less than [`FLAT_NORMALS`]: a faceted mesh such
+/// as the Cornell box's walls and blocks, whose vertex normals differ only by the rounding
+/// of their averaging. Computed once at build time from the three normals' sum, as
+/// [`Accel::shading`] would per hit from their weighted sum (within 1e-6: tested).
+#[derive(Clone, Copy, Debug)]
+struct FaceShading {
+    ng: Vec3,
+    /// The shading normal if it is constant over the face, else None (interpolate per hit).
+    flat_ns: Option<Vec3>,
+}
+
+impl FaceShading {
+    fn new(
+        tri: &[Vec3; 3],
+        mesh: &lustre_core::mesh::TriangleMesh,
+        xf: &ObjectXf,
+        prim: usize,
+    ) -> FaceShading {
+        let ng = unit_face_normal((tri[1] - tri[0]).cross(tri[2] - tri[0]));
+        if mesh.normals.len() != mesh.positions.len() {
+            return FaceShading {
+                ng,
+                flat_ns: Some(ng),
+            };
+        }
+        let [a, b, c] = mesh.indices[prim].map(|i| mesh.normals[i as usize]);
+        let tolerance = FLAT_NORMALS * a.length();
+        if !((a - b).length() <= tolerance && (a - c).length() <= tolerance) {
+            return FaceShading { ng, flat_ns: None };
+        }
+        let n = (xf.normal * (a + b + c)).normalize_or_zero();
+        if !(n.is_finite() && n != Vec3::ZERO) {
+            return FaceShading {
+                ng,
+                flat_ns: Some(ng),
+            };
+        }
+        FaceShading {
+            ng: if ng.dot(n) < 0.0 { -ng } else { ng },
+            flat_ns: Some(n),
+        }
+    }
+}
+
 /// Per-object data that shading needs: the transform, normal matrix, and orientation.
 #[derive(Clone, Copy, Debug)]
 struct ObjectXf {
@@ -152,6 +213,9 @@ struct ObjectXf {
     /// -1 if the transform mirrors space: then the world-space winding is reversed.
     det_sign: f32,
     valid: bool,
+    /// The mesh has usable tangents and the object's material is anisotropic: only then
+    /// do its hits compute a tangent.
+    tangents: bool,
 }
 
 /// The built acceleration structure of one scene.
@@ -263,6 +327,7 @@ fn build_blas(tris: Vec<[Vec3; 3]>, ids: Vec<(u32, u32)>) -> Blas {
     });
     Blas {
         nodes,
+        faces: Vec::new(),
         bounds: tree
             .nodes
             .first()
@@ -318,6 +383,15 @@ impl Accel {
                     },
                     det_sign: if det < 0.0 { -1.0 } else { 1.0 },
                     valid,
+                    tangents: o
+                        .mesh
+                        .tangents
+                        .as_ref()
+                        .is_some_and(|t| t.len() == o.mesh.positions.len())
+                        && scene
+                            .materials
+                            .get(o.material)
+                            .is_some_and(|m| m.lobes().contains(LobeFlags::ANISOTROPIC)),
                 }
             })
             .collect();
@@ -371,6 +445,17 @@ impl Accel {
                             let mesh = &scene.objects[o as usize].mesh;
                             mesh_triangles(mesh, Some(&xf), o, &mut tris, &mut ids);
                         }
+                        let mut bl = build_blas(tris, ids);
+                        bl.faces = bl
+                            .tris
+                            .iter()
+                            .zip(&bl.ids)
+                            .map(|(t, &(o, prim))| {
+                                let mesh = &scene.objects[o as usize].mesh;
+                                FaceShading::new(t, mesh, &objects[o as usize], prim as usize)
+                            })
+                            .collect();
+                        return bl;
                     }
                 }
                 build_blas(tris, ids)
@@ -416,13 +501,18 @@ impl Accel {
                     corner,
                     edge_u,
                     edge_v,
-                } => Shape::Quad {
-                    corner,
-                    eu: edge_u,
-                    ev: edge_v,
-                    n: edge_u.cross(edge_v),
-                    nn: edge_u.cross(edge_v).length_squared(),
-                },
+                } => {
+                    let n = edge_u.cross(edge_v);
+                    let nn = n.length_squared();
+                    Shape::Quad {
+                        corner,
+                        eu: edge_u,
+                        ev: edge_v,
+                        n,
+                        du: edge_v.cross(n) / nn,
+                        dv: n.cross(edge_u) / nn,
+                    }
+                }
                 AreaShape::Disc {
                     center,
                     normal,
@@ -1019,23 +1109,39 @@ impl Accel {
                 let (b1, b2) = (hit.b1, hit.b2);
                 let b0 = 1.0 - b1 - b2;
                 let p_local = tri[0] * b0 + tri[1] * b1 + tri[2] * b2;
-                let ng_local = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
-                let xf = &self.objects[object];
+                let light = self.object_light[object].map(|l| l as usize);
                 let (p, ng) = match inst.to_obj {
-                    None => (p_local, ng_local),
-                    Some(_) => (
-                        xf.to_world.transform_point3(p_local),
-                        xf.normal * ng_local * xf.det_sign,
-                    ),
+                    None => {
+                        let face = bl.faces[hit.slot as usize];
+                        if let (Some(ns), false) = (face.flat_ns, self.objects[object].tangents) {
+                            return Surface {
+                                p: p_local,
+                                ng: face.ng,
+                                ns,
+                                tangent: None,
+                                object: Some(object),
+                                light,
+                            };
+                        }
+                        (p_local, face.ng)
+                    }
+                    Some(_) => {
+                        let xf = &self.objects[object];
+                        let ng_local = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
+                        (
+                            xf.to_world.transform_point3(p_local),
+                            unit_face_normal(xf.normal * ng_local * xf.det_sign),
+                        )
+                    }
                 };
-                let (ng, ns, tangent) = self.shading(object, prim as usize, b1, b2, ng);
+                let (ng, ns, tangent) = self.shading_unit(object, prim as usize, b1, b2, ng);
                 Surface {
                     p,
                     ng,
                     ns,
                     tangent,
                     object: Some(object),
-                    light: self.object_light[object].map(|l| l as usize),
+                    light,
                 }
             }
             shape => {
@@ -1063,16 +1169,28 @@ impl Accel {
         b2: f32,
         ng_world: Vec3,
     ) -> (Vec3, Vec3, Option<Vec3>) {
-        let mut ng = ng_world.normalize_or_zero();
-        if ng == Vec3::ZERO {
-            ng = Vec3::Z;
-        }
+        self.shading_unit(object, prim, b1, b2, unit_face_normal(ng_world))
+    }
+
+    /// [`Accel::shading`] from the unit face normal ([`unit_face_normal`]).
+    fn shading_unit(
+        &self,
+        object: usize,
+        prim: usize,
+        b1: f32,
+        b2: f32,
+        mut ng: Vec3,
+    ) -> (Vec3, Vec3, Option<Vec3>) {
         let mesh = &self.meshes[object];
         let xf = &self.objects[object];
+        let has_normals = mesh.normals.len() == mesh.positions.len();
+        if !has_normals && !xf.tangents {
+            return (ng, ng, None); // a faceted mesh: nothing to interpolate
+        }
         let b0 = 1.0 - b1 - b2;
         let idx = mesh.indices[prim].map(|i| i as usize);
         let mut ns = ng;
-        if mesh.normals.len() == mesh.positions.len() {
+        if has_normals {
             let n =
                 mesh.normals[idx[0]] * b0 + mesh.normals[idx[1]] * b1 + mesh.normals[idx[2]] * b2;
             let n = (xf.normal * n).normalize_or_zero();
@@ -1083,14 +1201,15 @@ impl Accel {
                 }
             }
         }
-        let tangent = mesh.tangents.as_ref().and_then(|t| {
-            if t.len() != mesh.positions.len() {
-                return None;
-            }
-            let v = t[idx[0]] * b0 + t[idx[1]] * b1 + t[idx[2]] * b2;
-            let v = xf.to_world.transform_vector3(v);
-            v.is_finite().then_some(v)
-        });
+        let tangent = mesh
+            .tangents
+            .as_ref()
+            .filter(|_| xf.tangents)
+            .and_then(|t| {
+                let v = t[idx[0]] * b0 + t[idx[1]] * b1 + t[idx[2]] * b2;
+                let v = xf.to_world.transform_vector3(v);
+                v.is_finite().then_some(v)
+            });
         (ng, ns, tangent)
     }
 
@@ -1252,6 +1371,18 @@ impl WoopRay {
     }
 }
 
+/// A face normal (any length) made unit; +z where it has no direction (a degenerate
+/// triangle), so that every hit has a usable frame.
+#[inline]
+fn unit_face_normal(n: Vec3) -> Vec3 {
+    let n = n.normalize_or_zero();
+    if n == Vec3::ZERO {
+        Vec3::Z
+    } else {
+        n
+    }
+}
+
 /// Closest parameter in (0, tmax) where a ray meets an analytic shape.
 fn analytic_hit(shape: &Shape, o: Vec3, d: Vec3, tmax: f32) -> Option<f32> {
     match *shape {
@@ -1284,11 +1415,7 @@ fn analytic_hit(shape: &Shape, o: Vec3, d: Vec3, tmax: f32) -> Option<f32> {
             None
         }
         Shape::Quad {
-            corner,
-            eu,
-            ev,
-            n,
-            nn,
+            corner, n, du, dv, ..
         } => {
             let denom = d.dot(n);
             if denom == 0.0 {
@@ -1299,8 +1426,8 @@ fn analytic_hit(shape: &Shape, o: Vec3, d: Vec3, tmax: f32) -> Option<f32> {
                 return None;
             }
             let rel = o + d * t - corner;
-            let s = rel.cross(ev).dot(n) / nn;
-            let r = eu.cross(rel).dot(n) / nn;
+            let s = rel.dot(du);
+            let r = rel.dot(dv);
             ((0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&r)).then_some(t)
         }
         Shape::Disc {
@@ -1688,6 +1815,94 @@ mod tests {
                 blocked > 1000 && clear > 1000,
                 "{name}: {blocked} / {clear}"
             );
+        }
+    }
+
+    /// The world-space tree's precomputed face shading agrees with interpolating the vertex
+    /// normals at the hit (the general path, which instanced meshes and emissive-mesh
+    /// samples take): the same geometric normal, shading normals within a few ulps; and a
+    /// hit has a tangent exactly where its mesh has tangents and its material is
+    /// anisotropic. Faceted walls with vertex normals (Cornell box), smooth and flat
+    /// teapots, and Ward's brushed steel.
+    #[test]
+    fn face_shading_matches_interpolation_and_tangents_follow_anisotropy() {
+        for name in [
+            "cornell_box",
+            "teapot_phong",
+            "teapot_flat",
+            "brushed_steel_teapot",
+        ] {
+            let scene = lustre_scene::example(name).unwrap().load().unwrap().scene;
+            let accel = Accel::new(&scene);
+            let cam = &scene.camera;
+            let (mut flat, mut smooth, mut tangents, mut hits) = (0, 0, 0, 0);
+            for j in 0..48 {
+                for i in 0..64 {
+                    let film = glam::Vec2::new(
+                        (i as f32 + 0.5) * cam.width as f32 / 64.0,
+                        (j as f32 + 0.5) * cam.height as f32 / 48.0,
+                    );
+                    let (o, d) = cam.ray_through(film);
+                    let ray = Ray::new(o, d, f32::INFINITY);
+                    let Some(hit) = accel.intersect(&ray) else {
+                        continue;
+                    };
+                    let inst = &accel.instances[hit.inst as usize];
+                    let Shape::Mesh { blas } = inst.shape else {
+                        continue;
+                    };
+                    let s = accel.surface(&ray, &hit);
+                    let object = s.object.unwrap();
+                    let bl = &accel.blas[blas as usize];
+                    let (_, prim) = bl.ids[hit.slot as usize];
+                    let t = bl.tris[hit.slot as usize];
+                    let xf = &accel.objects[object];
+                    let cross = (t[1] - t[0]).cross(t[2] - t[0]);
+                    let ng_world = match inst.to_obj {
+                        None => cross,
+                        Some(_) => xf.normal * cross * xf.det_sign,
+                    };
+                    let (ng, ns, _) =
+                        accel.shading(object, prim as usize, hit.b1, hit.b2, ng_world);
+                    assert!(
+                        (s.ng - ng).length() < 1e-6,
+                        "{name}: ng {:?} vs {ng:?}",
+                        s.ng
+                    );
+                    assert!(
+                        (s.ns - ns).length() < 1e-6,
+                        "{name}: ns {:?} vs {ns:?}",
+                        s.ns
+                    );
+                    let o = &scene.objects[object];
+                    let anisotropic = scene.materials[o.material]
+                        .lobes()
+                        .contains(LobeFlags::ANISOTROPIC);
+                    assert_eq!(
+                        s.tangent.is_some(),
+                        anisotropic && o.mesh.tangents.is_some(),
+                        "{name}: object {}",
+                        o.name
+                    );
+                    hits += 1;
+                    tangents += s.tangent.is_some() as usize;
+                    if inst.to_obj.is_none() {
+                        match bl.faces[hit.slot as usize].flat_ns {
+                            Some(_) => flat += 1,
+                            None => smooth += 1,
+                        }
+                    }
+                }
+            }
+            assert!(hits > 500, "{name}: {hits} hits");
+            match name {
+                // Every face but the measured left wall, which bends a little (its two
+                // triangles share averaged vertex normals), is planar.
+                "cornell_box" => assert!(flat > hits * 3 / 4 && smooth > 0, "{flat} {smooth}"),
+                "teapot_phong" => assert!(smooth > hits / 4, "{name}: {smooth} smooth"),
+                "brushed_steel_teapot" => assert!(tangents > hits / 4, "{tangents} tangents"),
+                _ => {}
+            }
         }
     }
 }
