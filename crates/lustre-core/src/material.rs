@@ -133,7 +133,8 @@ impl Brdf for Material {
             // One lobe: a non-delta sample already carries the model's own eval and pdf at
             // wi (every model's sample ends in `BrdfSample::at`), so the mixture's values are
             // computed from them as `eval` and `pdf` below would (the same bits) instead of
-            // calling the model twice more: a tenth of a diffuse Cornell box frame.
+            // calling the model twice more (3.5 % of the instructions of a Cornell box
+            // `direct` frame). Tested bit for bit on every model in lustre-models.
             return Some(BrdfSample {
                 wi: s.wi,
                 f: s.f * one.weight,

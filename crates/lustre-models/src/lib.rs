@@ -122,6 +122,46 @@ mod registry_tests {
         assert_eq!(keys().len(), REGISTRY.len());
     }
 
+    /// A one-lobe material takes its sample's f and pdf from the lobe's sample instead of
+    /// evaluating the model again (`Material::sample`). That is exact only because every
+    /// model's non-delta sample carries its own eval and pdf at wi: checked bit for bit for
+    /// every model, with a weight that is not 1.
+    #[test]
+    fn a_one_lobe_material_samples_exactly_its_own_eval_and_pdf() {
+        use lustre_core::brdf::{Brdf, EvalContext};
+        use lustre_core::material::Material;
+        use lustre_core::sampling::Rng;
+        let ctx = EvalContext::RGB;
+        let mut rng = Rng::new(5, 9);
+        for info in REGISTRY.iter().filter(|i| !measured::needs_file(i)) {
+            let brdf = info.instantiate(&ParamSet::new()).unwrap().brdf;
+            let mut material = Material::single("m", info.key, brdf);
+            material.lobes[0].weight = 0.7;
+            let mut checked = 0;
+            for &wo in &conformance::test_directions() {
+                for _ in 0..16 {
+                    let Some(s) = material.sample(wo, rng.uniform2(), &ctx) else {
+                        continue;
+                    };
+                    if s.is_delta {
+                        continue;
+                    }
+                    let f = material.eval(wo, s.wi, &ctx);
+                    let pdf = material.pdf(wo, s.wi, &ctx);
+                    assert_eq!(
+                        s.f.0.map(f32::to_bits),
+                        f.0.map(f32::to_bits),
+                        "{}",
+                        info.key
+                    );
+                    assert_eq!(s.pdf.to_bits(), pdf.to_bits(), "{}", info.key);
+                    checked += 1;
+                }
+            }
+            assert!(checked > 50, "{}: {checked} samples", info.key);
+        }
+    }
+
     #[test]
     fn every_model_is_finite_and_non_negative_in_spectral_mode() {
         use lustre_core::brdf::EvalContext;
