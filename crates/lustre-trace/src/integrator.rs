@@ -178,8 +178,7 @@ impl<'a> Tracer<'a> {
         };
         let wave_of = |i: usize| waves.get(i).map_or(&self.rgb, |w| &w.1);
         let path = integrator == Integrator::Path;
-        let mut paths: [PathState; BATCH] =
-            std::array::from_fn(|_| PathState::new(Vec3::ZERO, Vec3::Z));
+        let mut paths = [PathState::UNSTARTED; BATCH];
         for (c, (chunk, out)) in samples
             .chunks_mut(BATCH)
             .zip(out.chunks_mut(BATCH))
@@ -188,7 +187,7 @@ impl<'a> Tracer<'a> {
             let first = c * BATCH;
             let paths = &mut paths[..chunk.len()];
             for (p, cs) in paths.iter_mut().zip(chunk.iter()) {
-                *p = PathState::new(cs.origin, cs.dir);
+                p.start(cs.origin, cs.dir);
             }
             let mut live = paths.len();
             while live > 0 {
@@ -435,22 +434,48 @@ struct PathState {
 }
 
 impl PathState {
-    fn new(origin: Vec3, dir: Vec3) -> PathState {
-        PathState {
-            ray: Ray::new(origin, dir, f32::INFINITY),
-            hit: None,
-            fixed: Spectrum::ZERO,
-            phys: Spectrum::ZERO,
-            beta: Spectrum::ONE,
-            specular: true, // the camera ray sees emitters with full weight
-            only_delta: true,
-            prev_pdf: 0.0,
-            prev_p: origin,
-            bounce: 0,
-            escaped: false,
-            done: false,
-            pending: None,
-        }
+    /// A path before its camera ray is set ([`PathState::start`]).
+    const UNSTARTED: PathState = PathState {
+        ray: Ray {
+            o: Vec3::ZERO,
+            d: Vec3::Z,
+            tmax: f32::INFINITY,
+        },
+        hit: None,
+        fixed: Spectrum::ZERO,
+        phys: Spectrum::ZERO,
+        beta: Spectrum::ONE,
+        specular: true, // the camera ray sees emitters with full weight
+        only_delta: true,
+        prev_pdf: 0.0,
+        prev_p: Vec3::ZERO,
+        bounce: 0,
+        escaped: false,
+        done: false,
+        pending: None,
+    };
+
+    /// Start the path of a camera ray. Field by field, in place: building a whole new state
+    /// and moving it in went through stack temporaries whose pieces the processor could not
+    /// forward to the wider loads that copied them (a fifth of a Cornell box frame's
+    /// samples fell on those copies).
+    #[inline]
+    fn start(&mut self, origin: Vec3, dir: Vec3) {
+        self.ray.o = origin;
+        self.ray.d = dir;
+        self.ray.tmax = f32::INFINITY;
+        self.prev_p = origin;
+        self.hit = None;
+        self.fixed = Spectrum::ZERO;
+        self.phys = Spectrum::ZERO;
+        self.beta = Spectrum::ONE;
+        self.specular = true;
+        self.only_delta = true;
+        self.prev_pdf = 0.0;
+        self.bounce = 0;
+        self.escaped = false;
+        self.done = false;
+        self.pending = None;
     }
 
     /// The hit of the path's ray: only what it sees of the emitters if the path ends at
