@@ -86,17 +86,41 @@ impl Rng {
 }
 
 /// Concentric mapping of the unit square to the unit disk (Shirley and Chiu 1997).
+///
+/// Both wedges are written through one angle a = (pi/4) minor/major in [-pi/4, pi/4]: the
+/// wedge around the x axis has theta = a, the one around the y axis theta = pi/2 - a, whose
+/// cosine and sine are a's sine and cosine. So there is one division, one short polynomial
+/// ([`sin_cos_quarter`]) and selects instead of a branch on a random coin and a libm call:
+/// this runs at every diffuse bounce.
+#[inline]
 pub fn concentric_disk(u: Vec2) -> Vec2 {
     let o = 2.0 * u - Vec2::ONE;
     if o.x == 0.0 && o.y == 0.0 {
         return Vec2::ZERO;
     }
-    let (r, theta) = if o.x.abs() > o.y.abs() {
-        (o.x, (PI / 4.0) * (o.y / o.x))
-    } else {
-        (o.y, PI / 2.0 - (PI / 4.0) * (o.x / o.y))
-    };
-    r * Vec2::new(theta.cos(), theta.sin())
+    let x_major = o.x.abs() > o.y.abs();
+    let (major, minor) = if x_major { (o.x, o.y) } else { (o.y, o.x) };
+    let (s, c) = sin_cos_quarter(std::f32::consts::FRAC_PI_4 * (minor / major));
+    let (cos_theta, sin_theta) = if x_major { (c, s) } else { (s, c) };
+    major * Vec2::new(cos_theta, sin_theta)
+}
+
+/// (sin a, cos a) for |a| <= pi/4 by their Taylor polynomials to degree 9 and 10: the
+/// truncation error is below 2e-9 there (a^11 / 11!), far under f32's resolution, so the
+/// result is within 7e-8 of the exact values, about an ulp (tested against f64 on a dense
+/// grid).
+/// Outside [-pi/4, pi/4] it is not accurate.
+#[inline]
+pub fn sin_cos_quarter(a: f32) -> (f32, f32) {
+    let a2 = a * a;
+    let sin = a + a
+        * a2
+        * (-1.0 / 6.0 + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0 + a2 * (1.0 / 362_880.0))));
+    let cos = 1.0
+        + a2 * (-0.5
+            + a2 * (1.0 / 24.0
+                + a2 * (-1.0 / 720.0 + a2 * (1.0 / 40_320.0 + a2 * (-1.0 / 3_628_800.0)))));
+    (sin, cos)
 }
 
 /// Cosine-weighted direction on the +z hemisphere (Malley's method).
@@ -148,6 +172,35 @@ pub fn power_heuristic(nf: f32, f_pdf: f32, ng: f32, g_pdf: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The polynomial against f64 sine and cosine over its whole range, and the disk map
+    /// against the textbook form (two wedges, libm) it replaces.
+    #[test]
+    fn sin_cos_quarter_is_accurate_and_the_disk_map_unchanged() {
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let a = (i as f32 / 100_000.0 - 1.0) * std::f32::consts::FRAC_PI_4;
+            let (s, c) = sin_cos_quarter(a);
+            let (es, ec) = (a as f64).sin_cos();
+            worst = worst.max((s as f64 - es).abs()).max((c as f64 - ec).abs());
+        }
+        assert!(worst < 1e-7, "worst error {worst:e}");
+        let mut rng = Rng::new(3, 4);
+        for _ in 0..100_000 {
+            let u = rng.uniform2();
+            let o = 2.0 * u - Vec2::ONE;
+            let (r, theta) = if o.x.abs() > o.y.abs() {
+                (o.x, (PI / 4.0) * (o.y / o.x))
+            } else {
+                (o.y, PI / 2.0 - (PI / 4.0) * (o.x / o.y))
+            };
+            let textbook = r * Vec2::new(theta.cos(), theta.sin());
+            let d = concentric_disk(u);
+            assert!((d - textbook).length() < 1e-6, "{u}: {d} vs {textbook}");
+            assert!(d.length() <= 1.0 + 1e-6);
+        }
+        assert_eq!(concentric_disk(Vec2::splat(0.5)), Vec2::ZERO);
+    }
 
     #[test]
     fn rng_is_a_function_of_its_key() {
