@@ -1820,7 +1820,7 @@ mod tests {
 
     /// The world-space tree's precomputed face shading agrees with interpolating the vertex
     /// normals at the hit (the general path, which instanced meshes and emissive-mesh
-    /// samples take): the same geometric normal, shading normals within a few ulps; and a
+    /// samples take): the same geometric normal, shading normals within 1e-6; and a
     /// hit has a tangent exactly where its mesh has tangents and its material is
     /// anisotropic. Faceted walls with vertex normals (Cornell box), smooth and flat
     /// teapots, and Ward's brushed steel.

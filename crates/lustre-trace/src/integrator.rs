@@ -145,8 +145,9 @@ impl<'a> Tracer<'a> {
     ///
     /// Why batches: one path is a long chain of dependent steps (hit, surface, frame, light
     /// sample, shadow ray, BRDF sample, next ray), so a processor working on one path at a
-    /// time mostly waits on latencies. The batch runs each step for all its live paths in
-    /// turn ([`PathState`]), so independent paths overlap in the processor's pipeline.
+    /// time mostly waits on latencies. The samples are traced [`BATCH`] at a time, and each
+    /// step runs for all of a group's live paths in turn ([`PathState`]), so independent
+    /// paths overlap in the processor's pipeline. `out` must be as long as `samples`.
     pub fn radiance_batch(
         &self,
         samples: &mut [CameraSample],
@@ -176,6 +177,7 @@ impl<'a> Tracer<'a> {
                 })
                 .collect(),
         };
+        debug_assert_eq!(samples.len(), out.len());
         let wave_of = |i: usize| waves.get(i).map_or(&self.rgb, |w| &w.1);
         let path = integrator == Integrator::Path;
         let mut paths = [PathState::UNSTARTED; BATCH];
@@ -457,8 +459,8 @@ impl PathState {
 
     /// Start the path of a camera ray. Field by field, in place: building a whole new state
     /// and moving it in went through stack temporaries whose pieces the processor could not
-    /// forward to the wider loads that copied them (a fifth of a Cornell box frame's
-    /// samples fell on those copies).
+    /// forward to the wider loads that copied them (6 % of a Cornell box `direct` profile
+    /// fell on those copies; frames were as much faster without them).
     #[inline]
     fn start(&mut self, origin: Vec3, dir: Vec3) {
         self.ray.o = origin;
