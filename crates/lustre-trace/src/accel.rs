@@ -163,46 +163,13 @@ const FLAT_NORMALS: f32 = 1e-6;
 /// every point, that normal, with the face normal turned to its side. The same means no
 /// vertex normals, or three that differ by less than [`FLAT_NORMALS`]: a faceted mesh such
 /// as the Cornell box's walls and blocks, whose vertex normals differ only by the rounding
-/// of their averaging. Computed once at build time from the three normals' sum, as
-/// [`Accel::shading`] would per hit from their weighted sum (within 1e-6: tested).
+/// of their averaging. Filled once the structure is built, by [`Accel::shading`] at the
+/// face's centroid ([`Accel::shade_faces`]; within 1e-6 of shading each hit: tested).
 #[derive(Clone, Copy, Debug)]
 struct FaceShading {
     ng: Vec3,
     /// The shading normal if it is constant over the face, else None (interpolate per hit).
     flat_ns: Option<Vec3>,
-}
-
-impl FaceShading {
-    fn new(
-        tri: &[Vec3; 3],
-        mesh: &lustre_core::mesh::TriangleMesh,
-        xf: &ObjectXf,
-        prim: usize,
-    ) -> FaceShading {
-        let ng = unit_face_normal((tri[1] - tri[0]).cross(tri[2] - tri[0]));
-        if mesh.normals.len() != mesh.positions.len() {
-            return FaceShading {
-                ng,
-                flat_ns: Some(ng),
-            };
-        }
-        let [a, b, c] = mesh.indices[prim].map(|i| mesh.normals[i as usize]);
-        let tolerance = FLAT_NORMALS * a.length();
-        if !((a - b).length() <= tolerance && (a - c).length() <= tolerance) {
-            return FaceShading { ng, flat_ns: None };
-        }
-        let n = (xf.normal * (a + b + c)).normalize_or_zero();
-        if !(n.is_finite() && n != Vec3::ZERO) {
-            return FaceShading {
-                ng,
-                flat_ns: Some(ng),
-            };
-        }
-        FaceShading {
-            ng: if ng.dot(n) < 0.0 { -ng } else { ng },
-            flat_ns: Some(n),
-        }
-    }
 }
 
 /// Per-object data that shading needs: the transform, normal matrix, and orientation.
@@ -445,17 +412,6 @@ impl Accel {
                             let mesh = &scene.objects[o as usize].mesh;
                             mesh_triangles(mesh, Some(&xf), o, &mut tris, &mut ids);
                         }
-                        let mut bl = build_blas(tris, ids);
-                        bl.faces = bl
-                            .tris
-                            .iter()
-                            .zip(&bl.ids)
-                            .map(|(t, &(o, prim))| {
-                                let mesh = &scene.objects[o as usize].mesh;
-                                FaceShading::new(t, mesh, &objects[o as usize], prim as usize)
-                            })
-                            .collect();
-                        return bl;
                     }
                 }
                 build_blas(tris, ids)
@@ -576,7 +532,54 @@ impl Accel {
                 _ => 0,
             })
             .sum();
+        accel.shade_faces();
         accel
+    }
+
+    /// The world-space tree's [`FaceShading`], through the one shading function.
+    fn shade_faces(&mut self) {
+        let world = self
+            .instances
+            .iter()
+            .find_map(|i| match (i.shape, i.to_obj) {
+                (Shape::Mesh { blas }, None) => Some(blas as usize),
+                _ => None,
+            });
+        let Some(world) = world else {
+            return;
+        };
+        let bl = &self.blas[world];
+        let third = 1.0 / 3.0;
+        let faces = bl
+            .tris
+            .iter()
+            .zip(&bl.ids)
+            .map(|(t, &(object, prim))| {
+                let (object, prim) = (object as usize, prim as usize);
+                let ng = unit_face_normal((t[1] - t[0]).cross(t[2] - t[0]));
+                if !self.constant_normals(object, prim) {
+                    return FaceShading { ng, flat_ns: None };
+                }
+                let (ng, ns, _) = self.shading_unit(object, prim, third, third, ng);
+                FaceShading {
+                    ng,
+                    flat_ns: Some(ns),
+                }
+            })
+            .collect();
+        self.blas[world].faces = faces;
+    }
+
+    /// Whether triangle `prim` of `object` has the same shading normal everywhere: no
+    /// vertex normals, or three within [`FLAT_NORMALS`] of each other.
+    fn constant_normals(&self, object: usize, prim: usize) -> bool {
+        let mesh = &self.meshes[object];
+        if mesh.normals.len() != mesh.positions.len() {
+            return true;
+        }
+        let [a, b, c] = mesh.indices[prim].map(|i| mesh.normals[i as usize]);
+        let tolerance = FLAT_NORMALS * a.length();
+        (a - b).length() <= tolerance && (a - c).length() <= tolerance
     }
 
     /// Number of triangles the top level references (instances counted each time).

@@ -44,10 +44,9 @@ pub trait Lanes: Copy {
     fn bits(m: Self::Mask) -> u32;
 }
 
-/// Eight lanes, loaded from one packet's coordinate row.
-pub trait Lanes8: Lanes<Array = [f32; 8]> {
-    fn load(a: &[f32; 8]) -> Self;
-}
+/// Eight lanes: one packet's coordinate row, loaded with [`Lanes::from_array`].
+pub trait Lanes8: Lanes<Array = [f32; 8]> {}
+impl<T: Lanes<Array = [f32; 8]>> Lanes8 for T {}
 
 /// Sixteen lanes, loaded from the same coordinate row of two packets (lanes 0..8 from the
 /// first, 8..16 from the second).
@@ -160,13 +159,6 @@ where
     }
 }
 
-impl Lanes8 for Portable<8> {
-    #[inline(always)]
-    fn load(a: &[f32; 8]) -> Self {
-        Portable(*a)
-    }
-}
-
 impl Lanes16 for Portable<16> {
     #[inline(always)]
     fn load2(a: &[f32; 8], b: &[f32; 8]) -> Self {
@@ -181,7 +173,7 @@ pub use avx512::{Avx512, Avx512Build};
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{Build, Lanes, Lanes8, Portable};
+    use super::{Build, Lanes, Portable};
     use core::arch::x86_64::*;
 
     /// The AVX2 build: AVX2 lanes, one packet at a time.
@@ -199,13 +191,6 @@ mod avx2 {
     // SAFETY (every method): the intrinsics need AVX, which the caller guarantees by
     // running them only inside `#[target_feature(enable = "avx2")]` functions reached
     // after `is_x86_feature_detected!("avx2")`.
-    impl Lanes8 for Avx2 {
-        #[inline(always)]
-        fn load(a: &[f32; 8]) -> Self {
-            unsafe { Avx2(_mm256_loadu_ps(a.as_ptr())) }
-        }
-    }
-
     impl Lanes for Avx2 {
         type Mask = __m256;
         type Array = [f32; 8];

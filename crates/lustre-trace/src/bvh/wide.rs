@@ -466,7 +466,7 @@ trait PackRows<V> {
 impl<V: Lanes8> PackRows<V> for &TriPack {
     #[inline(always)]
     fn row(&self, vertex: usize, axis: usize) -> V {
-        V::load(&self.v[vertex][axis])
+        V::from_array(&self.v[vertex][axis])
     }
 }
 
