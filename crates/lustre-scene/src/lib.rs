@@ -15,6 +15,7 @@
 // `!(x > 0.0)` is deliberate: it is true for NaN too, which is what a loader must refuse.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod animation;
 pub mod error;
 pub mod hint;
 pub mod limits;

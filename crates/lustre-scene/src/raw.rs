@@ -27,6 +27,10 @@ pub(crate) struct RawScene {
     #[serde(default)]
     pub object: Vec<Spanned<RawObject>>,
     pub environment: Option<Spanned<RawEnvironment>>,
+    /// Checked here for shape (unknown fields, types); read by `animation::load_str`,
+    /// which parses the file a second time, so that a plain load ignores time.
+    #[allow(dead_code)]
+    pub animation: Option<Spanned<crate::animation::raw::RawAnimation>>,
 }
 
 /// The `[environment]` table (resolve/environment.rs; FORMAT.md).
