@@ -37,6 +37,7 @@ pub mod bvh;
 pub mod environment;
 pub mod integrator;
 pub mod lights;
+pub mod motion;
 pub mod subsurface;
 
 use accel::Accel;
