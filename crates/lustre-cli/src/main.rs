@@ -5,6 +5,8 @@
 
 mod lab;
 mod merge;
+mod movie;
+mod sequence;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -238,6 +240,8 @@ struct RenderArgs {
     /// No progress bar or summary.
     #[arg(short, long)]
     quiet: bool,
+    #[command(flatten)]
+    sequence: sequence::SequenceArgs,
 }
 
 fn parse_crop(s: &str) -> Result<[u32; 4], String> {
@@ -336,8 +340,8 @@ fn flag_limit<T>(flag: &str, checked: Result<T, String>) -> Result<T> {
 }
 
 fn render(args: RenderArgs) -> Result<()> {
-    let loaded = if let Some(path) = &args.scene {
-        lustre_scene::load_file(path).map_err(|e| anyhow::anyhow!("{e}"))?
+    let animated = if let Some(path) = &args.scene {
+        lustre_scene::animation::load_file(path).map_err(|e| anyhow::anyhow!("{e}"))?
     } else if let Some(name) = &args.example {
         let Some(ex) = lustre_scene::example(name) else {
             let names: Vec<&str> = lustre_scene::examples().iter().map(|e| e.name).collect();
@@ -347,11 +351,15 @@ fn render(args: RenderArgs) -> Result<()> {
                 names.join(", ")
             );
         };
-        lustre_scene::load_str(ex.toml, &format!("example:{}", ex.name), Path::new("."))
+        lustre_scene::animation::load_str(ex.toml, &format!("example:{}", ex.name), Path::new("."))
             .map_err(|e| anyhow::anyhow!("{e}"))?
     } else {
-        lustre_scene::default_scene()
+        lustre_scene::animation::AnimatedScene {
+            loaded: lustre_scene::default_scene(),
+            animation: None,
+        }
     };
+    let (loaded, animation) = (animated.loaded, animated.animation);
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
     }
@@ -480,70 +488,19 @@ fn render(args: RenderArgs) -> Result<()> {
         }
         b.build().context("cannot start the worker threads")?
     };
+    if animation.is_some() || args.sequence.is_used() {
+        return sequence::run(&args, &loaded.source, &scene, animation.as_ref(), &pool);
+    }
 
     let bar = progress_bar(args.quiet);
     let report = |f: f32| bar.set_position((f.clamp(0.0, 1.0) * 1000.0) as u64);
     let start = Instant::now();
-    let mut placed = None;
-    let (film, output) = pool.install(|| match settings.renderer {
-        Renderer::Raster => {
-            // Shadows in the raster pipeline are the tracer's shadow rays from each lit
-            // point; the two renderers then agree on direct light (see docs/trace.md).
-            let tester = settings
-                .raster_shadows
-                .then(|| lustre_trace::ShadowTester::new(&scene));
-            let visible = |p: Vec3, ng: Vec3, inc: &lustre_core::light::Incidence| {
-                tester
-                    .as_ref()
-                    .is_none_or(|t| t.visible_from_surface(p, ng, inc))
-            };
-            let film = lustre_raster::render(
-                &scene,
-                &lustre_raster::RasterOptions {
-                    progress: Some(&report),
-                    visibility: tester
-                        .is_some()
-                        .then_some(&visible as lustre_raster::Visibility),
-                },
-            );
-            (film, args.output.clone())
-        }
-        Renderer::Direct | Renderer::Path => {
-            let opts = lustre_trace::TraceOptions {
-                integrator: if settings.renderer == Renderer::Direct {
-                    lustre_trace::Integrator::Direct
-                } else {
-                    lustre_trace::Integrator::Path
-                },
-                spp: settings.spp,
-                seed: settings.seed,
-                max_depth: settings.max_depth,
-                crop: args.crop,
-                progress: Some(&report),
-            };
-            match args.crop {
-                // A crop is written as its own window, placed in the whole image (see
-                // `lustre merge`); the file name says where it sits too.
-                Some(_) => {
-                    let (film, window) = lustre_trace::render_window(&scene, &opts);
-                    placed = Some((window[0], window[1]));
-                    (film, crop_file_name(&args.output, window))
-                }
-                None => (lustre_trace::render(&scene, &opts), args.output.clone()),
-            }
-        }
+    let (film, output, placed) = pool.install(|| {
+        render_frame(std::slice::from_ref(&scene), args.crop, &args.output, &report)
     });
     let elapsed = start.elapsed();
     bar.finish_and_clear();
-
-    let written = match placed {
-        Some((x0, y0)) => {
-            let cam = &scene.camera;
-            film.write_exr_placed(&output, cam.width, cam.height, x0, y0)
-        }
-        None => film.write(&output, settings.exposure, settings.tonemap),
-    };
-    written.map_err(|e| anyhow::anyhow!("{e}"))?;
+    write_film(&film, &output, placed, &scene)?;
     if !args.quiet {
         // The raster renderer's choice is the shading; the ray tracers' is the samples.
         let method = match settings.renderer {
@@ -562,6 +519,91 @@ fn render(args: RenderArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Write a rendered film: a crop as a placed EXR window, a whole frame as PNG or EXR.
+pub(crate) fn write_film(
+    film: &lustre_core::film::Film,
+    output: &Path,
+    placed: Option<(u32, u32)>,
+    scene: &lustre_core::scene::Scene,
+) -> Result<()> {
+    let written = match placed {
+        Some((x0, y0)) => {
+            let cam = &scene.camera;
+            film.write_exr_placed(output, cam.width, cam.height, x0, y0)
+        }
+        None => film.write(output, scene.settings.exposure, scene.settings.tonemap),
+    };
+    written.map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// Render one frame with the scene's renderer: `slices` holds the scene at each instant of
+/// the shutter (one for a still frame; the ray tracers average several for motion blur, the
+/// rasterizer draws the first). Returns the film, the file it goes to (a crop's name says
+/// its window) and a crop's place in the whole image.
+pub(crate) fn render_frame(
+    slices: &[lustre_core::scene::Scene],
+    crop: Option<[u32; 4]>,
+    output: &Path,
+    report: &(dyn Fn(f32) + Sync),
+) -> (lustre_core::film::Film, PathBuf, Option<(u32, u32)>) {
+    let scene = &slices[0];
+    let settings = &scene.settings;
+    let mut placed = None;
+    let (film, output) = match settings.renderer {
+        Renderer::Raster => {
+            // Shadows in the raster pipeline are the tracer's shadow rays from each lit
+            // point; the two renderers then agree on direct light (see docs/trace.md).
+            let tester = settings
+                .raster_shadows
+                .then(|| lustre_trace::ShadowTester::new(scene));
+            let visible = |p: Vec3, ng: Vec3, inc: &lustre_core::light::Incidence| {
+                tester
+                    .as_ref()
+                    .is_none_or(|t| t.visible_from_surface(p, ng, inc))
+            };
+            let film = lustre_raster::render(
+                scene,
+                &lustre_raster::RasterOptions {
+                    progress: Some(report),
+                    visibility: tester
+                        .is_some()
+                        .then_some(&visible as lustre_raster::Visibility),
+                },
+            );
+            (film, output.to_path_buf())
+        }
+        Renderer::Direct | Renderer::Path => {
+            let opts = lustre_trace::TraceOptions {
+                integrator: if settings.renderer == Renderer::Direct {
+                    lustre_trace::Integrator::Direct
+                } else {
+                    lustre_trace::Integrator::Path
+                },
+                spp: settings.spp,
+                seed: settings.seed,
+                max_depth: settings.max_depth,
+                crop,
+                progress: Some(report),
+            };
+            let (film, window) = if slices.len() > 1 {
+                lustre_trace::motion::render_motion_window(slices, &opts)
+            } else {
+                lustre_trace::render_window(scene, &opts)
+            };
+            match crop {
+                // A crop is written as its own window, placed in the whole image (see
+                // `lustre merge`); the file name says where it sits too.
+                Some(_) => {
+                    placed = Some((window[0], window[1]));
+                    (film, crop_file_name(output, window))
+                }
+                None => (film, output.to_path_buf()),
+            }
+        }
+    };
+    (film, output, placed)
 }
 
 /// A bar that appears only when a render takes longer than a moment (and never with -q or
@@ -722,7 +764,7 @@ fn has_extension(p: &Path, ext: &str) -> bool {
 }
 
 /// `frame.exr` + window -> `frame.x0_y0_x1_y1.exr` (unless the name already says it).
-fn crop_file_name(output: &Path, w: [u32; 4]) -> PathBuf {
+pub(crate) fn crop_file_name(output: &Path, w: [u32; 4]) -> PathBuf {
     if window_from_name(output) == Some(w) {
         return output.to_path_buf();
     }
