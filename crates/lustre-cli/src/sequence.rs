@@ -45,6 +45,25 @@ pub(crate) struct SequenceArgs {
     /// Gouraud shading beside the one that stays under Phong's.
     #[arg(long, value_delimiter = ',', value_name = "MODES")]
     pub(crate) compare_shading: Vec<String>,
+    /// The shutter's opening and closing, in frames after each frame's instant
+    /// (0 <= OPEN <= CLOSE <= 1), instead of the [animation] table's.
+    #[arg(long, value_parser = parse_shutter, value_name = "OPEN,CLOSE")]
+    pub(crate) shutter: Option<[f64; 2]>,
+    /// Instants the shutter is split into for the ray tracers' motion blur (1 to 256; 1 turns
+    /// it off), instead of the [animation] table's.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub(crate) time_samples: Option<u32>,
+}
+
+fn parse_shutter(s: &str) -> Result<[f64; 2], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>().map_err(|_| format!("'{t}' is not a number")))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [a, b] if (0.0..=1.0).contains(&a) && (0.0..=1.0).contains(&b) && a <= b => Ok([a, b]),
+        _ => Err("expected OPEN,CLOSE with 0 <= OPEN <= CLOSE <= 1".into()),
+    }
 }
 
 impl SequenceArgs {
@@ -55,6 +74,8 @@ impl SequenceArgs {
             || self.gif.is_some()
             || self.video.is_some()
             || self.contact_sheet.is_some()
+            || self.shutter.is_some()
+            || self.time_samples.is_some()
     }
 
     fn movies(&self) -> bool {
@@ -152,6 +173,14 @@ pub(crate) fn run(
              scene (see docs/animation.md)"
         );
     };
+    let mut anim = anim.clone();
+    if let Some(s) = seq.shutter {
+        anim.shutter = s;
+    }
+    if let Some(k) = seq.time_samples {
+        anim.time_samples = k;
+    }
+    let anim = &anim;
     let (first, end) = match (seq.frames, seq.frame) {
         (Some((a, b)), _) => (a, b.unwrap_or(anim.frames as u64)),
         (None, Some(n)) => (n, n + 1),
