@@ -496,7 +496,12 @@ fn render(args: RenderArgs) -> Result<()> {
     let report = |f: f32| bar.set_position((f.clamp(0.0, 1.0) * 1000.0) as u64);
     let start = Instant::now();
     let (film, output, placed) = pool.install(|| {
-        render_frame(std::slice::from_ref(&scene), args.crop, &args.output, &report)
+        render_frame(
+            std::slice::from_ref(&scene),
+            args.crop,
+            &args.output,
+            &report,
+        )
     });
     let elapsed = start.elapsed();
     bar.finish_and_clear();

@@ -56,7 +56,11 @@ pub(crate) fn write_all(
 fn read_frames(frames: &[PathBuf]) -> Result<Vec<RgbImage>> {
     let mut out: Vec<RgbImage> = Vec::with_capacity(frames.len());
     for p in frames {
-        if !p.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+        if !p
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+        {
             bail!("the movie outputs are made from PNG frames: render with -o NAME_%04d.png");
         }
         let img = image::open(p)
@@ -89,12 +93,15 @@ fn delay_ms(fps: f64) -> u16 {
 /// An animated PNG that loops forever.
 pub(crate) fn write_apng(path: &Path, frames: &[RgbImage], fps: f64) -> Result<()> {
     let (w, h) = frames[0].dimensions();
-    let file = std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    let file =
+        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
     enc.set_compression(png::Compression::High);
-    let apng = |e: png::EncodingError| anyhow::anyhow!("{}: cannot write the animated PNG: {e}", path.display());
+    let apng = |e: png::EncodingError| {
+        anyhow::anyhow!("{}: cannot write the animated PNG: {e}", path.display())
+    };
     enc.set_animated(frames.len() as u32, 0).map_err(apng)?;
     enc.set_frame_delay(delay_ms(fps), 1000).map_err(apng)?;
     let mut writer = enc.write_header().map_err(apng)?;
@@ -108,14 +115,17 @@ pub(crate) fn write_apng(path: &Path, frames: &[RgbImage], fps: f64) -> Result<(
 pub(crate) fn write_gif(path: &Path, frames: &[RgbImage], fps: f64) -> Result<()> {
     use image::codecs::gif::{GifEncoder, Repeat};
     use image::{Delay, Frame};
-    let file = std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    let file =
+        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
     let mut enc = GifEncoder::new_with_speed(std::io::BufWriter::new(file), 10);
-    let gif = |e: image::ImageError| anyhow::anyhow!("{}: cannot write the GIF: {e}", path.display());
+    let gif =
+        |e: image::ImageError| anyhow::anyhow!("{}: cannot write the GIF: {e}", path.display());
     enc.set_repeat(Repeat::Infinite).map_err(gif)?;
     let delay = Delay::from_numer_denom_ms(delay_ms(fps) as u32, 1);
     for f in frames {
         let rgba = image::DynamicImage::ImageRgb8(f.clone()).to_rgba8();
-        enc.encode_frame(Frame::from_parts(rgba, 0, 0, delay)).map_err(gif)?;
+        enc.encode_frame(Frame::from_parts(rgba, 0, 0, delay))
+            .map_err(gif)?;
     }
     Ok(())
 }
@@ -138,7 +148,12 @@ pub(crate) fn contact_sheet(frames: &[RgbImage]) -> RgbImage {
             image::imageops::resize(f, tw, th, image::imageops::FilterType::Triangle)
         };
         let (c, r) = (i as u32 % cols, i as u32 / cols);
-        image::imageops::replace(&mut sheet, &thumb, (gap + c * (tw + gap)) as i64, (gap + r * (th + gap)) as i64);
+        image::imageops::replace(
+            &mut sheet,
+            &thumb,
+            (gap + c * (tw + gap)) as i64,
+            (gap + r * (th + gap)) as i64,
+        );
     }
     sheet
 }
@@ -146,13 +161,30 @@ pub(crate) fn contact_sheet(frames: &[RgbImage]) -> RgbImage {
 /// Encode the frames with `ffmpeg` (H.264 for .mp4, VP9 for .webm), reading them through
 /// the same numbered pattern they were written with.
 pub(crate) fn write_video(path: &Path, pattern: &Path, first: u64, fps: f64) -> Result<()> {
-    let codec: &[&str] = match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+    let codec: &[&str] = match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
         Some("mp4") => &["-c:v", "libx264", "-pix_fmt", "yuv420p", "-crf", "18"],
         Some("webm") => &["-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "30"],
-        _ => bail!("--video {}: the file must end in .mp4 or .webm", path.display()),
+        _ => bail!(
+            "--video {}: the file must end in .mp4 or .webm",
+            path.display()
+        ),
     };
     let out = std::process::Command::new("ffmpeg")
-        .args(["-y", "-loglevel", "error", "-framerate", &format!("{fps}"), "-start_number", &first.to_string(), "-i"])
+        .args([
+            "-y",
+            "-loglevel",
+            "error",
+            "-framerate",
+            &format!("{fps}"),
+            "-start_number",
+            &first.to_string(),
+            "-i",
+        ])
         .arg(pattern)
         // Even sizes for yuv420p.
         .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])

@@ -58,7 +58,11 @@ pub(crate) struct SequenceArgs {
 fn parse_shutter(s: &str) -> Result<[f64; 2], String> {
     let v: Vec<f64> = s
         .split(',')
-        .map(|t| t.trim().parse::<f64>().map_err(|_| format!("'{t}' is not a number")))
+        .map(|t| {
+            t.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("'{t}' is not a number"))
+        })
         .collect::<Result<_, _>>()?;
     match v[..] {
         [a, b] if (0.0..=1.0).contains(&a) && (0.0..=1.0).contains(&b) && a <= b => Ok([a, b]),
@@ -79,7 +83,10 @@ impl SequenceArgs {
     }
 
     fn movies(&self) -> bool {
-        self.apng.is_some() || self.gif.is_some() || self.video.is_some() || self.contact_sheet.is_some()
+        self.apng.is_some()
+            || self.gif.is_some()
+            || self.video.is_some()
+            || self.contact_sheet.is_some()
     }
 }
 
@@ -95,7 +102,9 @@ fn parse_range(s: &str) -> Result<(u64, Option<u64>), String> {
         Some((a, b)) => {
             let (a, b) = (num(a)?, num(b)?);
             if b <= a {
-                return Err(format!("the range {a}..{b} holds no frame (END is excluded)"));
+                return Err(format!(
+                    "the range {a}..{b} holds no frame (END is excluded)"
+                ));
             }
             Ok((a, Some(b)))
         }
@@ -105,9 +114,12 @@ fn parse_range(s: &str) -> Result<(u64, Option<u64>), String> {
 
 /// The output file of frame `n`: the pattern's one `%d` or `%0Nd` replaced by the number.
 pub(crate) fn frame_path(pattern: &Path, n: u64) -> Result<PathBuf> {
-    let text = pattern
-        .to_str()
-        .with_context(|| format!("the output pattern {} is not valid UTF-8", pattern.display()))?;
+    let text = pattern.to_str().with_context(|| {
+        format!(
+            "the output pattern {} is not valid UTF-8",
+            pattern.display()
+        )
+    })?;
     let Some(at) = text.find('%') else {
         return Ok(pattern.to_path_buf());
     };
@@ -119,8 +131,17 @@ pub(crate) fn frame_path(pattern: &Path, n: u64) -> Result<PathBuf> {
             pattern.display()
         );
     }
-    let width: usize = if digits.is_empty() { 0 } else { digits.parse().unwrap_or(0).min(20) };
-    let name = format!("{}{:0width$}{}", &text[..at], n, &text[at + 2 + digits.len()..]);
+    let width: usize = if digits.is_empty() {
+        0
+    } else {
+        digits.parse().unwrap_or(0).min(20)
+    };
+    let name = format!(
+        "{}{:0width$}{}",
+        &text[..at],
+        n,
+        &text[at + 2 + digits.len()..]
+    );
     Ok(PathBuf::from(name))
 }
 
@@ -130,11 +151,21 @@ fn check_writable(first: &Path, pattern: &Path) -> Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    std::fs::create_dir_all(&dir)
-        .with_context(|| format!("-o {}: cannot create the folder {}", pattern.display(), dir.display()))?;
+    std::fs::create_dir_all(&dir).with_context(|| {
+        format!(
+            "-o {}: cannot create the folder {}",
+            pattern.display(),
+            dir.display()
+        )
+    })?;
     let probe = dir.join(format!(".lustre-write-test-{}", std::process::id()));
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("-o {}: cannot write in the folder {}", pattern.display(), dir.display()))?;
+    std::fs::write(&probe, b"").with_context(|| {
+        format!(
+            "-o {}: cannot write in the folder {}",
+            pattern.display(),
+            dir.display()
+        )
+    })?;
     std::fs::remove_file(&probe).ok();
     Ok(())
 }
@@ -187,8 +218,10 @@ pub(crate) fn run(
         (None, None) if seq.movies() => (0, anim.frames as u64),
         (None, None) => (0, 1),
     };
-    anim.check_frame(first).map_err(|e| anyhow::anyhow!("--frames/--frame: {e}"))?;
-    anim.check_frame(end - 1).map_err(|e| anyhow::anyhow!("--frames/--frame: {e}"))?;
+    anim.check_frame(first)
+        .map_err(|e| anyhow::anyhow!("--frames/--frame: {e}"))?;
+    anim.check_frame(end - 1)
+        .map_err(|e| anyhow::anyhow!("--frames/--frame: {e}"))?;
     let many = end - first > 1;
     if many && args.crop.is_some() {
         bail!("--crop renders one frame: use it with --frame N");
@@ -224,7 +257,9 @@ pub(crate) fn run(
     if !modes.is_empty() && (base.settings.renderer != Renderer::Raster || args.crop.is_some()) {
         bail!("--compare-shading is for the raster renderer's shading modes, without --crop");
     }
-    let paths: Vec<PathBuf> = (first..end).map(|n| frame_path(&args.output, n)).collect::<Result<_>>()?;
+    let paths: Vec<PathBuf> = (first..end)
+        .map(|n| frame_path(&args.output, n))
+        .collect::<Result<_>>()?;
     check_writable(&paths[0], &args.output)?;
 
     let todo: Vec<(u64, &PathBuf)> = (first..end)
@@ -237,8 +272,10 @@ pub(crate) fn run(
     } else {
         let bar = ProgressBar::new(todo.len() as u64 * 1000);
         bar.set_style(
-            ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {msg} (eta {eta})")
-                .expect("static template"),
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {msg} (eta {eta})",
+            )
+            .expect("static template"),
         );
         bar.enable_steady_tick(Duration::from_millis(250));
         bar
@@ -267,24 +304,32 @@ pub(crate) fn run(
         };
         write_film(&film, &written, placed, &slices[0])?;
         let target = if placed.is_some() {
-            crate::crop_file_name(path, [
-                placed.map_or(0, |p| p.0),
-                placed.map_or(0, |p| p.1),
-                placed.map_or(0, |p| p.0) + film.width,
-                placed.map_or(0, |p| p.1) + film.height,
-            ])
+            crate::crop_file_name(
+                path,
+                [
+                    placed.map_or(0, |p| p.0),
+                    placed.map_or(0, |p| p.1),
+                    placed.map_or(0, |p| p.0) + film.width,
+                    placed.map_or(0, |p| p.1) + film.height,
+                ],
+            )
         } else {
             (*path).clone()
         };
-        std::fs::rename(&written, &target)
-            .with_context(|| format!("cannot move {} to {}", written.display(), target.display()))?;
+        std::fs::rename(&written, &target).with_context(|| {
+            format!("cannot move {} to {}", written.display(), target.display())
+        })?;
         bar.set_position(done + 1000);
     }
     bar.finish_and_clear();
     if !args.quiet {
         let secs = start.elapsed().as_secs_f64();
         let rendered = todo.len();
-        let per = if rendered > 0 { secs / rendered as f64 } else { 0.0 };
+        let per = if rendered > 0 {
+            secs / rendered as f64
+        } else {
+            0.0
+        };
         let blur = if anim.has_motion_blur() && base.settings.renderer != Renderer::Raster {
             format!(", motion blur over {} instants", anim.time_samples)
         } else {
@@ -310,7 +355,8 @@ fn side_by_side(films: &[Film]) -> Film {
     for (k, f) in films.iter().enumerate() {
         for y in 0..h {
             for x in 0..w {
-                out.pixels[(y * out.width + k as u32 * w + x) as usize] = f.pixels[(y * w + x) as usize];
+                out.pixels[(y * out.width + k as u32 * w + x) as usize] =
+                    f.pixels[(y * w + x) as usize];
             }
         }
     }
