@@ -169,6 +169,18 @@ static EXAMPLES: &[Example] = &[
         "Marble, skim milk, whole milk, skin 1 and ketchup teapots lit from behind (Jensen et al. 2001)"
     ),
     example!(
+        "teapot_turntable",
+        "Animated: the teapot on a turntable, 36 frames (--frames 0..36 --compare-shading flat,gouraud,phong)"
+    ),
+    example!(
+        "cornell_box_flythrough",
+        "Animated: a smooth camera path into the Cornell box and out, 96 frames"
+    ),
+    example!(
+        "copper_light_orbit",
+        "Animated: a point light orbiting three Cook-Torrance copper spheres, 48 frames"
+    ),
+    example!(
         "bench_spheres",
         "Benchmark: 10 x 10 UV spheres of 140 x 70 segments (1.96 M triangles) at 1920 x 1080"
     ),
