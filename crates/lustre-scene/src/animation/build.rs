@@ -168,6 +168,7 @@ impl Builder<'_> {
         }
         let mut lights = Vec::new();
         for l in &a.light {
+            let place = self.place(l.span());
             let l = l.get_ref();
             let name = l.name.get_ref();
             let t = format!("animation.light \"{}\"", echo(name));
@@ -248,6 +249,7 @@ impl Builder<'_> {
                 )?,
                 color,
                 orbit: self.spin(&t, "orbit", &l.orbit, Some(Vec3::ZERO))?,
+                place,
             });
         }
         let camera_span = a.camera.as_ref().map_or(raw.span(), |c| c.span());

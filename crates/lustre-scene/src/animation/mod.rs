@@ -96,6 +96,8 @@ pub(crate) struct LightAnim {
     intensity: Option<Curve<f64>>,
     color: Option<Curve<[f64; 3]>>,
     orbit: Option<Spin>,
+    /// The `[[animation.light]]` table, for an error at an instant.
+    place: Place,
 }
 
 /// A scene's animation: frame count, rate, shutter and the tracks.
@@ -218,14 +220,19 @@ impl Animation {
                 c.up.to_array()
             )));
         }
+        // Indices were found in the scene the animation was loaded with; a base scene with
+        // fewer objects or lights (not the loader's) leaves the missing ones alone.
         for anim in &self.objects {
             for &i in &anim.objects {
-                let o = &mut scene.objects[i];
-                o.transform = anim.matrix(o.transform, t, frames);
+                if let Some(o) = scene.objects.get_mut(i) {
+                    o.transform = anim.matrix(o.transform, t, frames);
+                }
             }
         }
         for anim in &self.lights {
-            anim.apply(&mut scene.lights[anim.light], t, frames);
+            if let Some(light) = scene.lights.get_mut(anim.light) {
+                anim.apply(light, t, frames)?;
+            }
         }
         Ok(scene)
     }
@@ -237,7 +244,12 @@ impl ObjectAnim {
     fn matrix(&self, placed: Mat4, t: f64, frames: f64) -> Mat4 {
         let pivot = self.pivot.unwrap_or(placed.w_axis.truncate());
         let r = self.rotate.as_ref().map_or(Quat::IDENTITY, |c| c.eval(t));
-        let s = self.scale.as_ref().map_or(Vec3::ONE, |c| vec3(c.eval(t)));
+        // A smooth curve may overshoot its (positive) keys; a scale stays positive, so the
+        // transform stays invertible and its normals finite.
+        let s = self
+            .scale
+            .as_ref()
+            .map_or(Vec3::ONE, |c| vec3(c.eval(t)).max(Vec3::splat(1e-6)));
         let tr = self
             .translate
             .as_ref()
@@ -255,7 +267,23 @@ impl ObjectAnim {
 }
 
 impl LightAnim {
-    fn apply(&self, light: &mut lustre_core::light::Light, t: f64, frames: f64) {
+    fn apply(
+        &self,
+        light: &mut lustre_core::light::Light,
+        t: f64,
+        frames: f64,
+    ) -> Result<(), SceneError> {
+        // Keys such as [0, 1, 0] then [0, -1, 0] pass through the zero vector, which has no
+        // direction: refuse that instant rather than light the scene with NaN.
+        if let Some(k) = &self.direction {
+            if !(vec3(k.eval(t)).length() > 1e-6) {
+                return Err(self.place.error(format!(
+                    "animation.light \"{}\" field \"direction\": at frame {t} the interpolated \
+                     direction is the zero vector; add a key between opposite directions",
+                    light.name
+                )));
+            }
+        }
         let spin = self.orbit.as_ref().map(|s| s.matrix(t, frames));
         let position = |p: &mut Vec3| {
             if let Some(k) = &self.position {
@@ -296,6 +324,7 @@ impl LightAnim {
                 c[2].max(0.0) as f32,
             ]));
         }
+        Ok(())
     }
 }
 

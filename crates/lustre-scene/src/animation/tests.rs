@@ -211,3 +211,13 @@ fn frames_outside_the_range_and_degenerate_cameras_are_errors() {
     let e = anim.scene_at(&base, 9.0).unwrap_err().to_string();
     assert!(e.contains("eye must differ from look_at"), "{e}");
 }
+
+#[test]
+fn a_direction_through_zero_is_refused_at_that_instant() {
+    let anim = "[animation]\nframes = 10\n[[animation.light]]\nname = \"sun\"\ndirection = [ { frame = 0, value = [0, -1, 0] }, { frame = 4, value = [0, 1, 0] } ]\n";
+    let (base, a) = ok(anim);
+    assert!(a.scene_at(&base, 1.0).is_ok());
+    let e = a.scene_at(&base, 2.0).unwrap_err();
+    assert!(e.to_string().contains("zero vector"), "{e}");
+    assert_eq!(e.line(), Some(line_of(anim, "[[animation.light]]")));
+}
