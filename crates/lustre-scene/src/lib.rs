@@ -18,6 +18,7 @@
 pub mod error;
 pub mod hint;
 pub mod limits;
+pub mod exact_normals;
 pub mod normals;
 pub mod obj;
 mod obj_lines;

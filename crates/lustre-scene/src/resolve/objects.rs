@@ -5,6 +5,7 @@ use super::{
     number, quoted_list, span_of, Ctx, Resolver, Result, DEFAULT_CREASE_DEG, MAX_SHAPE_TRIANGLES,
 };
 
+use crate::exact_normals;
 use crate::normals::{clean, compute_normals, Weighting};
 use crate::obj;
 use crate::raw::{RawObject, RawStep};
@@ -19,6 +20,17 @@ use std::collections::HashMap;
 use std::ops::Range;
 use std::sync::Arc;
 use toml::Spanned;
+
+/// Where an object's vertex normals come from (`normals`, `crease_angle`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum NormalChoice {
+    /// The shape's (or the file's) own.
+    Own,
+    /// Averaged from the faces, with this weighting and crease angle in degrees.
+    Computed(Weighting, f64),
+    /// The exact surface's at the vertices (see [`crate::exact_normals`]).
+    Exact,
+}
 
 pub(super) struct LoadedObj {
     parts: Vec<(String, Option<usize>, Arc<TriangleMesh>)>,
@@ -316,12 +328,17 @@ impl Resolver<'_> {
                     span_of(profile),
                     2 * segments as u64 * points.len() as u64,
                 )?;
+                // The profile's own corners decide the normals: computed with a crease,
+                // unless the profile is read as a smooth curve (`normals = "exact"`).
+                let (weighting, crease) = match self.normal_options(ctx, o)? {
+                    NormalChoice::Exact => {
+                        return Ok(Arc::new(exact_normals::revolution(&points, segments)))
+                    }
+                    NormalChoice::Computed(w, c) => (w, c),
+                    NormalChoice::Own => (Weighting::Angle, DEFAULT_CREASE_DEG),
+                };
                 let mut m = shapes::revolution(&points, segments);
                 clean(&mut m);
-                // The profile's own corners decide the normals: computed with a crease.
-                let (weighting, crease) = self
-                    .normal_options(ctx, o)?
-                    .unwrap_or((Weighting::Angle, DEFAULT_CREASE_DEG));
                 let mut m = compute_normals(&m, weighting, (crease as f32).to_radians());
                 clean(&mut m);
                 return Ok(Arc::new(m));
@@ -332,13 +349,17 @@ impl Resolver<'_> {
                     None => 8,
                 };
                 key += &format!("|{level}");
+                if matches!(self.normal_options(ctx, o)?, NormalChoice::Exact) {
+                    key += "|exact";
+                    return Ok(self.cached(&key, || exact_normals::teapot(level as u32)));
+                }
                 self.cached(&key, || teapot::teapot(level as u32))
             }
         };
-        // Recompute normals when asked.
+        // Recompute normals when asked; every other shape's own normals are the exact ones.
         match self.normal_options(ctx, o)? {
-            None => Ok(mesh),
-            Some((weighting, crease)) => {
+            NormalChoice::Own | NormalChoice::Exact => Ok(mesh),
+            NormalChoice::Computed(weighting, crease) => {
                 key += &format!("|normals {weighting:?} {crease}");
                 let base = mesh;
                 Ok(self.cached(&key, || {
@@ -493,12 +514,8 @@ impl Resolver<'_> {
         Ok(out)
     }
 
-    /// `normals` and `crease_angle`: None keeps the shape's (or file's) own normals.
-    pub(super) fn normal_options(
-        &self,
-        ctx: &Ctx,
-        o: &RawObject,
-    ) -> Result<Option<(Weighting, f64)>> {
+    /// `normals` and `crease_angle`.
+    pub(super) fn normal_options(&self, ctx: &Ctx, o: &RawObject) -> Result<NormalChoice> {
         let crease = match &o.crease_angle {
             Some(c) => {
                 let a = self.finite(ctx, "crease_angle", c)?;
@@ -514,14 +531,16 @@ impl Resolver<'_> {
             }
             None => None,
         };
-        let mode = match &o.normals {
-            Some(n) => self.choice(ctx, "normals", n, &["file", "area", "angle"], |m| match m {
-                "file" => Some(None),
-                "area" => Some(Some(Weighting::Area)),
-                "angle" => Some(Some(Weighting::Angle)),
+        let names = ["file", "exact", "area", "angle"];
+        let (mode, exact) = match &o.normals {
+            Some(n) => self.choice(ctx, "normals", n, &names, |m| match m {
+                "file" => Some((None, false)),
+                "exact" => Some((None, true)),
+                "area" => Some((Some(Weighting::Area), false)),
+                "angle" => Some((Some(Weighting::Angle), false)),
                 _ => None,
             })?,
-            None => crease.map(|_| Weighting::Angle),
+            None => (crease.map(|_| Weighting::Angle), false),
         };
         if let (None, Some(c)) = (mode, &o.crease_angle) {
             return Err(self.field_err(
@@ -531,7 +550,11 @@ impl Resolver<'_> {
                 "applies to computed normals (normals = \"angle\" or \"area\")",
             ));
         }
-        Ok(mode.map(|w| (w, crease.unwrap_or(DEFAULT_CREASE_DEG))))
+        Ok(match mode {
+            Some(w) => NormalChoice::Computed(w, crease.unwrap_or(DEFAULT_CREASE_DEG)),
+            None if exact => NormalChoice::Exact,
+            None => NormalChoice::Own,
+        })
     }
 
     // ---- OBJ ------------------------------------------------------------------------
@@ -557,7 +580,20 @@ impl Resolver<'_> {
             ));
         };
         let location = obj::locate(file.get_ref(), self.base_dir);
-        let normals = self.normal_options(ctx, o)?;
+        let normals = match self.normal_options(ctx, o)? {
+            NormalChoice::Own => None,
+            NormalChoice::Computed(w, c) => Some((w, c)),
+            NormalChoice::Exact => {
+                let field = o.normals.as_ref().expect("exact normals come from the field");
+                return Err(self.field_err(
+                    ctx,
+                    "normals",
+                    field,
+                    "\"exact\" needs the surface a shape was cut from; an OBJ mesh has none \
+                     (use \"file\", \"angle\" or \"area\")",
+                ));
+            }
+        };
         let cache_key = format!("{}|{normals:?}", location.describe());
         let loaded = match self.obj_files.get(&cache_key) {
             Some(l) => l.clone(),
