@@ -181,7 +181,7 @@ fn a_library_the_editor_saves_with_principled_subsurface_pastes_into_a_scene() {
 }
 
 #[test]
-fn the_raster_on_an_area_lit_scene_warns_whatever_chose_it() {
+fn the_raster_on_an_area_lit_scene_says_the_same_whatever_chose_it() {
     let dir = scratch("raster");
     let out = dir.join("o.png");
     let out = out.to_str().unwrap();
@@ -202,7 +202,8 @@ fn the_raster_on_an_area_lit_scene_warns_whatever_chose_it() {
         .filter(|l| l.contains("area light"))
         .map(String::from)
         .collect();
-    assert_eq!(flag_warning.len(), 1, "{}", stderr(&by_flag));
+    // The raster samples area lights: nothing to warn about.
+    assert_eq!(flag_warning.len(), 0, "{}", stderr(&by_flag));
     let text = lustre_scene::example("cornell_box_area").unwrap().toml;
     let scene = if text.contains("renderer =") {
         text.lines()

@@ -1,5 +1,5 @@
-//! The raster renderer's command-line settings: antialiasing, fast Phong, and the warning
-//! for area lights whatever chose the raster.
+//! The raster renderer's command-line settings: antialiasing, fast Phong, and area lights
+//! drawn whatever chose the raster.
 
 use std::process::Command;
 
@@ -19,8 +19,15 @@ fn area_warnings(stderr: &[u8]) -> usize {
         .count()
 }
 
+/// The mean of a PNG's 8-bit values.
+fn mean_value(path: &std::path::Path) -> f64 {
+    let img = image::open(path).unwrap().to_rgb8();
+    let sum: u64 = img.as_raw().iter().map(|&v| v as u64).sum();
+    sum as f64 / img.as_raw().len() as f64
+}
+
 #[test]
-fn raster_on_an_area_lit_scene_warns_once_whatever_chose_it() {
+fn raster_on_an_area_lit_scene_draws_its_light_whatever_chose_it() {
     // The flag chooses the raster for a scene that asks for the path tracer.
     let o = lustre()
         .args([
@@ -37,10 +44,12 @@ fn raster_on_an_area_lit_scene_warns_once_whatever_chose_it() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(
         area_warnings(&o.stderr),
-        1,
+        0,
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    // Lit by the ceiling panel alone: far from the black image of an unlit box.
+    assert!(mean_value(&out("area_flag.png")) > 20.0);
     // The scene file chooses it.
     let toml = lustre_scene::example("cornell_box_area")
         .unwrap()
@@ -58,11 +67,12 @@ fn raster_on_an_area_lit_scene_warns_once_whatever_chose_it() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(
         area_warnings(&o.stderr),
-        1,
+        0,
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    // The tracer draws area lights: no warning.
+    assert!(mean_value(&out("area_file.png")) > 20.0);
+    // The tracer draws area lights: no warning either.
     let o = lustre()
         .args([
             "render",

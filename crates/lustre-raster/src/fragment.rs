@@ -292,7 +292,21 @@ impl<'g> PixelShader<'_, 'g> {
             )
         }
         .sanitized();
-        [c[0], c[1], c[2]]
+        self.with_emission(&tri, [c[0], c[1], c[2]])
+    }
+
+    /// Add what an emissive mesh sends to the viewer from the side it sees.
+    fn with_emission(&self, tri: &TriangleRef, c: [f32; 3]) -> [f32; 3] {
+        let obj = &self.geo.objects[tri.object];
+        let Some((le, two_sided)) = self.ctx.emission.get(obj.index).copied().flatten() else {
+            return c;
+        };
+        let corner = tri.verts.world[tri.v[0]];
+        if two_sided || face_normal(tri, obj.mirrors).dot(self.ctx.eye - corner) > 0.0 {
+            [c[0] + le[0], c[1] + le[1], c[2] + le[2]]
+        } else {
+            c
+        }
     }
 
     /// One sample per pixel. Fast Phong walks its series by forward differences while
@@ -329,7 +343,8 @@ impl<'g> PixelShader<'_, 'g> {
             }
         };
         let c = value.sanitized();
-        [c[0], c[1], c[2]]
+        let tri = self.triangle(gid);
+        self.with_emission(&tri, [c[0], c[1], c[2]])
     }
 
     /// One antialiased pixel from its samples: lit once per triangle at the centroid of the

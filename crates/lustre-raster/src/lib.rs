@@ -32,6 +32,7 @@
 //! 32 stratified wavelengths and integrates them to linear sRGB, so a spectral raster image
 //! has no colour noise (see docs/color.md).
 
+mod area_samples;
 mod clip;
 mod fast_phong;
 mod fragment;
@@ -115,7 +116,8 @@ fn render_with(
 ) -> Result<Film, Cancelled> {
     let cam = &scene.camera;
     let mut film = Film::new(cam.width, cam.height, scene.background.0);
-    let mut ctx = Context::new(scene, opts.visibility);
+    let lights = area_samples::with_area_lights(scene);
+    let mut ctx = Context::new(scene, &lights, opts.visibility);
     ctx.cancel = cancel;
     let tiles = ctx.grid.count().max(1);
     let stopped = |tiles_done| Cancelled { tiles_done, tiles };
@@ -167,7 +169,7 @@ pub fn depth_buffer(scene: &Scene) -> Vec<f32> {
     if depth.is_empty() {
         return depth;
     }
-    let ctx = Context::new(scene, None).at_pixel_centres();
+    let ctx = Context::new(scene, &scene.lights, None).at_pixel_centres();
     let geo = Geometry::build(&ctx, &RasterOptions::default()).expect("never cancelled");
     tile::assemble(
         &ctx.grid,
@@ -188,7 +190,7 @@ pub fn coverage_counts(scene: &Scene) -> Vec<u32> {
     if counts.is_empty() {
         return counts;
     }
-    let ctx = Context::new(scene, None).at_pixel_centres();
+    let ctx = Context::new(scene, &scene.lights, None).at_pixel_centres();
     let geo = Geometry::build(&ctx, &RasterOptions::default()).expect("never cancelled");
     tile::assemble(
         &ctx.grid,
@@ -233,16 +235,24 @@ pub(crate) struct Context<'a> {
     pub sample_shading: bool,
     /// Raised by another thread to stop the render (see [`render_cancellable`]).
     pub cancel: Option<&'a AtomicBool>,
+    /// Per scene object: the radiance it emits as an emissive mesh (linear RGB) and whether
+    /// both its sides emit; None for an object that is no light.
+    pub emission: Vec<Option<([f32; 3], bool)>>,
 }
 
 impl<'a> Context<'a> {
-    fn new(scene: &'a Scene, visibility: Option<Visibility<'a>>) -> Context<'a> {
+    /// `lights`: the scene's lights and the point emitters standing for its area lights.
+    fn new(
+        scene: &'a Scene,
+        lights: &'a [lustre_core::light::Light],
+        visibility: Option<Visibility<'a>>,
+    ) -> Context<'a> {
         let cam = &scene.camera;
         let s = &scene.settings;
         let longest = cam.width.max(cam.height).max(1) as f32;
         let mut ctx = Context {
             scene,
-            shader: Shader::new(&scene.lights, scene.ambient, scene.convention, s.color_mode)
+            shader: Shader::new(lights, scene.ambient, scene.convention, s.color_mode)
                 .with_environment(scene.environment.as_ref(), &scene.materials),
             visibility,
             eye: cam.eye,
@@ -256,6 +266,7 @@ impl<'a> Context<'a> {
             sample_reach: 0,
             sample_shading: s.sample_shading,
             cancel: None,
+            emission: area_samples::emission_by_object(scene),
         };
         ctx.sample_reach = samples::reach(&ctx.samples);
         // Flat shading lights the face normal alone; the other modes may need tangents.

@@ -201,26 +201,14 @@ pub fn default_scene() -> LoadedScene {
 
 /// Warnings that depend on how the scene will be rendered, for a caller that has applied
 /// its overrides (the CLI's `--renderer`), so they read the same whether the scene file or
-/// a flag chose the renderer: the raster renderer ignores area lights, and materials made
-/// only of Dirac (mirror) lobes are black under the lecture's lights in it — by physics,
-/// not by a bug — so say so instead of rendering a silently black object.
+/// a flag chose the renderer: the raster renderer draws no subsurface diffusion, and
+/// materials made only of Dirac (mirror) lobes are black under the lecture's lights in it —
+/// by physics, not by a bug — so say so instead of rendering a silently black object. (Area
+/// lights need no warning: the raster samples them, see docs/raster.md.)
 pub fn render_warnings(scene: &lustre_core::scene::Scene) -> Vec<String> {
     use lustre_core::scene::Renderer;
     let mut out = Vec::new();
     let raster = scene.settings.renderer == Renderer::Raster;
-    if raster && !scene.area_lights.is_empty() {
-        let only = if scene.lights.is_empty() {
-            " and the scene has no other light, so the image shows only the ambient term"
-        } else {
-            ""
-        };
-        out.push(format!(
-            "the scene has {} area light(s) (quads or emissive meshes): the raster renderer does \
-             not draw their light{only}; render with --renderer direct or path (or renderer = \
-             \"direct\" or \"path\" in the scene's [render] table)",
-            scene.area_lights.len()
-        ));
-    }
     for (i, m) in scene.materials.iter().enumerate() {
         let used = scene.objects.iter().any(|o| o.material == i);
         if used && raster && m.subsurface.is_some() {

@@ -162,16 +162,17 @@ fn a_million_character_unknown_model_gets_a_short_error() {
 }
 
 #[test]
-fn the_raster_warning_about_area_lights_comes_after_the_renderer_is_chosen() {
+fn area_lights_need_no_warning_in_either_renderer() {
     let text = format!(
         "{CAMERA}\n[render]\nrenderer = \"raster\"\n\n[[material]]\nname = \"m\"\nmodel = \"lambert\"\n\
          \n[[object]]\nshape = \"quad\"\nmaterial = \"m\"\nemission = [1, 1, 1]\n"
     );
     let loaded = load_str(&text, "scene.toml", Path::new(".")).unwrap();
     let mut scene = loaded.scene;
+    // The raster samples area lights (lustre-raster's area_samples), as the tracers do.
     let warned = lustre_scene::render_warnings(&scene);
     assert!(
-        warned.iter().any(|w| w.contains("area light")),
+        warned.iter().all(|w| !w.contains("area light")),
         "{warned:?}"
     );
     scene.settings.renderer = lustre_core::scene::Renderer::Path;
