@@ -4,10 +4,11 @@
 //! cargo run -p lustre-cli --example image_error -- test.exr reference.exr
 //! ```
 //!
-//! Prints the mean relative error of the pixel means (|test - ref| / ref, averaged over the
-//! pixels whose reference mean is above 1 % of the image's brightest), the relative error of
-//! the whole image's mean, and how many pixels took part. Used for the raster's area lights
-//! against the tracer's direct integrator (docs/raster.md).
+//! Prints the mean relative error of the pixel means (|test - ref| / ref) and the relative
+//! error of their sum, over the pixels whose reference mean lies in [0.01, 1] (lit surfaces
+//! in display range: neither black nor an emitter seen directly), and how many pixels took
+//! part. Used for the raster's area lights against the tracer's direct integrator
+//! (docs/raster.md).
 
 use lustre_core::film::Film;
 use std::path::Path;
@@ -30,14 +31,13 @@ fn main() {
         std::process::exit(1);
     }
     let mean = |p: &[f32; 3]| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0;
-    let brightest = r.pixels.iter().map(mean).fold(0.0, f64::max);
     let (mut sum, mut count) = (0.0f64, 0usize);
     let (mut total_t, mut total_r) = (0.0f64, 0.0f64);
     for (a, b) in t.pixels.iter().zip(&r.pixels) {
         let (a, b) = (mean(a), mean(b));
-        total_t += a;
-        total_r += b;
-        if b > 0.01 * brightest {
+        if (0.01..=1.0).contains(&b) {
+            total_t += a;
+            total_r += b;
             sum += (a - b).abs() / b;
             count += 1;
         }

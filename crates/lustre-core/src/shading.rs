@@ -321,12 +321,25 @@ impl<'a> Shader<'a> {
         wo: Vec3,
         mut visible: impl FnMut(Vec3, &Incidence) -> bool,
     ) -> Spectrum {
+        // The sun of an environment is a directional light: the caller's shadow test
+        // applies to it as to the others, once per point.
+        let sun_visible = match self.env.as_ref().and_then(|e| e.sun_direction()) {
+            None => true,
+            Some(wi) => visible(
+                p,
+                &Incidence {
+                    wi,
+                    distance: f32::INFINITY,
+                    scale: Spectrum::ONE,
+                },
+            ),
+        };
         match self.mode {
             crate::spectrum::ColorMode::Rgb => {
                 let l = direct_lighting(&self.sets[0], brdf, p, frame, wo, visible);
                 match &self.env {
                     None => l,
-                    Some(env) => l + env.shade(0, brdf, frame, wo),
+                    Some(env) => l + env.shade_with_sun(0, brdf, frame, wo, sun_visible),
                 }
             }
             crate::spectrum::ColorMode::Spectral => {
@@ -340,7 +353,7 @@ impl<'a> Shader<'a> {
                     if let Some(env) = &self.env {
                         // The environment's spectra are absolute (RGB white is D65); the
                         // sets' lights are relative to D65, as the weights expect.
-                        let mut e = env.shade(g, brdf, frame, wo);
+                        let mut e = env.shade_with_sun(g, brdf, frame, wo, sun_visible);
                         for (c, lambda) in e.0.iter_mut().zip(set.ctx.lambdas.0) {
                             *c /= crate::color::d65(lambda);
                         }

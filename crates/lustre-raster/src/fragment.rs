@@ -214,7 +214,6 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
     let samples = vis.samples;
     let rect = vis.rect;
     let w = rect.width();
-    let background = ctx.scene.background.0;
     let batch = crate::tile::TILE as usize * samples;
     let mut out = Vec::with_capacity(vis.id.len() / samples);
     for (ids, attrs) in vis.id.chunks(batch).zip(vis.attrs.chunks(batch)) {
@@ -226,11 +225,11 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
             let pixel = [rect.x0 + (k % w) as i64, rect.y0 + (k / w) as i64];
             out.push(if samples == 1 {
                 match ids[0] {
-                    NO_TRIANGLE => background,
+                    NO_TRIANGLE => ctx.background.at(pixel[0], pixel[1]),
                     gid => shader.pixel(gid, attrs[0], pixel),
                 }
             } else {
-                shader.resolve(ids, attrs, pixel, background)
+                shader.resolve(ids, attrs, pixel, ctx.background.at(pixel[0], pixel[1]))
             });
         }
     }

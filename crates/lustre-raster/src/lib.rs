@@ -33,6 +33,7 @@
 //! has no colour noise (see docs/color.md).
 
 mod area_samples;
+mod background;
 mod clip;
 mod fast_phong;
 mod fragment;
@@ -127,6 +128,13 @@ fn render_with(
     if film.pixels.is_empty() {
         report(opts, 1.0);
         return Ok(film);
+    }
+    if !ctx.background.is_uniform() {
+        // Empty tiles keep what the film holds: the environment seen by each pixel.
+        let w = cam.width as usize;
+        for (i, px) in film.pixels.iter_mut().enumerate() {
+            *px = ctx.background.at((i % w) as i64, (i / w) as i64);
+        }
     }
     let geo = Geometry::build(&ctx, opts).ok_or(stopped(0))?;
     let bands_done = AtomicUsize::new(0);
@@ -238,6 +246,8 @@ pub(crate) struct Context<'a> {
     /// Per scene object: the radiance it emits as an emissive mesh (linear RGB) and whether
     /// both its sides emit; None for an object that is no light.
     pub emission: Vec<Option<([f32; 3], bool)>>,
+    /// What uncovered pixels show: the environment in view, or the background colour.
+    pub background: background::Background<'a>,
 }
 
 impl<'a> Context<'a> {
@@ -267,6 +277,7 @@ impl<'a> Context<'a> {
             sample_shading: s.sample_shading,
             cancel: None,
             emission: area_samples::emission_by_object(scene),
+            background: background::Background::new(scene),
         };
         ctx.sample_reach = samples::reach(&ctx.samples);
         // Flat shading lights the face normal alone; the other modes may need tangents.

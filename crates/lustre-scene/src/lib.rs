@@ -169,6 +169,18 @@ static EXAMPLES: &[Example] = &[
         "Marble, skim milk, whole milk, skin 1 and ketchup teapots lit from behind (Jensen et al. 2001)"
     ),
     example!(
+        "exact_normals",
+        "Coarse spheres and teapots shaded with averaged and with exact-surface normals"
+    ),
+    example!(
+        "studio_showcase",
+        "Six materials under the generated photo studio environment (path traced)"
+    ),
+    example!(
+        "sky_showcase",
+        "The same materials outdoors under the Preetham sky with a low sun (path traced)"
+    ),
+    example!(
         "bench_spheres",
         "Benchmark: 10 x 10 UV spheres of 140 x 70 segments (1.96 M triangles) at 1920 x 1080"
     ),

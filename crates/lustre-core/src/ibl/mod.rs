@@ -225,6 +225,24 @@ impl<'a> EnvShading<'a> {
     /// [`crate::shading::direct_lighting`] takes them (two-sided: the frame is flipped to
     /// the viewer's side).
     pub fn shade(&self, group: usize, brdf: &dyn Brdf, frame: &Frame, wo: Vec3) -> Spectrum {
+        self.shade_with_sun(group, brdf, frame, wo, true)
+    }
+
+    /// The sun's world direction (toward it), if the environment has one.
+    pub fn sun_direction(&self) -> Option<Vec3> {
+        self.sun.as_ref().map(|(d, _)| *d)
+    }
+
+    /// As [`EnvShading::shade`], with the sun's term only where `sun_visible` (a caller with
+    /// shadow rays tests the sun's direction once per point).
+    pub fn shade_with_sun(
+        &self,
+        group: usize,
+        brdf: &dyn Brdf,
+        frame: &Frame,
+        wo: Vec3,
+        sun_visible: bool,
+    ) -> Spectrum {
         let Some(resp) = self.response_of(brdf) else {
             return Spectrum::ZERO;
         };
@@ -264,7 +282,7 @@ impl<'a> EnvShading<'a> {
                 out += albedo * l * scale;
             }
         }
-        if let Some((dir, e_sun)) = &self.sun {
+        if let Some((dir, e_sun)) = self.sun.as_ref().filter(|_| sun_visible) {
             let wi = frame.to_local(*dir);
             if wi.z > 0.0 {
                 let f = brdf.eval(frame.to_local(wo), wi, &self.contexts[group]);
