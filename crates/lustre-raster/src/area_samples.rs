@@ -50,7 +50,8 @@ pub(crate) fn with_area_lights(scene: &Scene) -> Cow<'_, [Light]> {
             if !(cell.p.is_finite() && cell.area > 0.0 && cell.area.is_finite()) {
                 continue;
             }
-            let sides: &[f32] = if area.two_sided && !matches!(area.shape, AreaShape::Sphere { .. }) {
+            let sides: &[f32] = if area.two_sided && !matches!(area.shape, AreaShape::Sphere { .. })
+            {
                 &[1.0, -1.0]
             } else {
                 &[1.0]

@@ -62,7 +62,10 @@ fn each_pixel_sees_the_sky_in_its_own_direction() {
             let want = env.radiance_rgb(d);
             let got = film.get(x, y);
             for c in 0..3 {
-                assert!((got[c] - want[c]).abs() <= 1e-5 * want[c].max(1.0), "({x}, {y})");
+                assert!(
+                    (got[c] - want[c]).abs() <= 1e-5 * want[c].max(1.0),
+                    "({x}, {y})"
+                );
             }
             distinct.insert(got[1].to_bits());
             compared += 1;

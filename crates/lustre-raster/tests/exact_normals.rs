@@ -110,11 +110,7 @@ fn a_coarse_sphere_with_exact_normals_shades_like_the_analytic_sphere() {
 fn the_same_sphere_with_averaged_normals_does_not() {
     // The averaged normals of a 12 x 6 cut lean toward the larger faces around each vertex:
     // the test above can tell the two apart.
-    let averaged = compute_normals(
-        &uv_sphere(1.0, 12, 6),
-        Weighting::Angle,
-        40f32.to_radians(),
-    );
+    let averaged = compute_normals(&uv_sphere(1.0, 12, 6), Weighting::Angle, 40f32.to_radians());
     let (worst, _) = worst_difference(averaged);
     assert!(worst > 4.0 / 255.0, "{} / 255", worst * 255.0);
 }

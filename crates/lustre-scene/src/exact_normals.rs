@@ -184,7 +184,10 @@ mod tests {
                 assert!((n.length() - 1.0).abs() < 1e-4, "normal {n}");
                 // The spout's lip curls through more than 60 degrees within one coarse
                 // triangle; everywhere else a corner's exact normal is near its face's.
-                assert!(n.dot(face) > 0.5 || p.x > 3.3, "normal {n} at {p}, face {face}");
+                assert!(
+                    n.dot(face) > 0.5 || p.x > 3.3,
+                    "normal {n} at {p}, face {face}"
+                );
                 checked += 1;
             }
         }
@@ -247,7 +250,11 @@ mod tests {
 
     #[test]
     fn a_cylinder_profile_has_radial_normals() {
-        let profile = [Vec2::new(1.0, 0.0), Vec2::new(1.0, 0.5), Vec2::new(1.0, 2.0)];
+        let profile = [
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 0.5),
+            Vec2::new(1.0, 2.0),
+        ];
         for n in profile_normals(&profile) {
             assert!((n - Vec2::X).length() < 1e-6, "{n}");
         }

@@ -16,9 +16,9 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod error;
+pub mod exact_normals;
 pub mod hint;
 pub mod limits;
-pub mod exact_normals;
 pub mod normals;
 pub mod obj;
 mod obj_lines;

@@ -58,8 +58,9 @@ fn a_circular_revolution_profile_gets_the_sphere_normals() {
 #[test]
 fn the_teapot_exact_normals_differ_from_the_averaged_ones_at_a_coarse_level() {
     let teapot = |normals: &str| {
-        let text =
-            format!("{CAMERA}\n[[object]]\nshape = \"teapot\"\nlevel = 3\nnormals = \"{normals}\"\n");
+        let text = format!(
+            "{CAMERA}\n[[object]]\nshape = \"teapot\"\nlevel = 3\nnormals = \"{normals}\"\n"
+        );
         load(&text).scene.objects[0].mesh.clone()
     };
     let (exact, file) = (teapot("exact"), teapot("file"));
@@ -86,14 +87,9 @@ fn the_teapot_exact_normals_differ_from_the_averaged_ones_at_a_coarse_level() {
 fn exact_normals_on_an_obj_are_an_error_naming_the_field() {
     let dir = std::env::temp_dir().join(format!("lustre-exact-normals-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(
-        dir.join("tri.obj"),
-        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
-    )
-    .unwrap();
-    let text = format!(
-        "{CAMERA}\n[[object]]\nshape = \"obj\"\nfile = \"tri.obj\"\nnormals = \"exact\"\n"
-    );
+    std::fs::write(dir.join("tri.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let text =
+        format!("{CAMERA}\n[[object]]\nshape = \"obj\"\nfile = \"tri.obj\"\nnormals = \"exact\"\n");
     let err = load_str(&text, "scene.toml", &dir).unwrap_err();
     let msg = err.to_string();
     assert!(msg.contains("normals") && msg.contains("exact"), "{msg}");

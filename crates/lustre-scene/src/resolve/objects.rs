@@ -584,13 +584,14 @@ impl Resolver<'_> {
             NormalChoice::Own => None,
             NormalChoice::Computed(w, c) => Some((w, c)),
             NormalChoice::Exact => {
-                let field = o.normals.as_ref().expect("exact normals come from the field");
-                return Err(self.field_err(
-                    ctx,
-                    "normals",
-                    field,
-                    "\"exact\" needs the surface a shape was cut from; an OBJ mesh has none \
-                     (use \"file\", \"angle\" or \"area\")",
+                let span = o.normals.as_ref().map_or_else(|| span_of(raw), span_of);
+                return Err(self.err(
+                    span,
+                    format!(
+                        "{}: \"exact\" needs the surface a shape was cut from; an OBJ mesh \
+                         has none (use \"file\", \"angle\" or \"area\")",
+                        ctx.field("normals")
+                    ),
                 ));
             }
         };
