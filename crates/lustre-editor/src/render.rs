@@ -395,6 +395,9 @@ pub fn scene(stage: &Stage, material: Material) -> Scene {
     let environment = stage.environment.and_then(|name| {
         let mut env = builtin_environment(name)?;
         env.orient(lustre_core::environment::Up::Z, stage.environment_rotation);
+        // Hidden from the camera: the raster would draw it as the background, and the
+        // preview's uncovered pixels must stay marked for the checker or black behind.
+        env.visible_to_camera = false;
         // The classic convention multiplies light by pi; a 1/pi scale keeps a white
         // Lambertian reading about 1 in both conventions, as the lights' strengths do.
         env.scale *= PREVIEW_ENVIRONMENT_SCALE / strength;
