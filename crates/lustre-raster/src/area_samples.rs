@@ -84,8 +84,16 @@ fn point_emitter(area: &AreaLight, cell: &Cell, side: f32) -> Light {
 }
 
 /// The radiance each emissive-mesh object shows the camera (linear RGB, the light's colour
-/// times its radiance) and whether both sides emit, indexed by scene object.
+/// times its radiance) and whether both sides emit, indexed by scene object; empty when no
+/// object emits, so the fragment stage can skip the lookup.
 pub(crate) fn emission_by_object(scene: &Scene) -> Vec<Option<([f32; 3], bool)>> {
+    if !scene
+        .area_lights
+        .iter()
+        .any(|a| matches!(a.shape, AreaShape::Mesh { .. }))
+    {
+        return Vec::new();
+    }
     let mut out = vec![None; scene.objects.len()];
     for area in &scene.area_lights {
         if let AreaShape::Mesh { object } = area.shape {

@@ -342,6 +342,9 @@ impl<'g> PixelShader<'_, 'g> {
             }
         };
         let c = value.sanitized();
+        if self.ctx.emission.is_empty() {
+            return [c[0], c[1], c[2]];
+        }
         let tri = self.triangle(gid);
         self.with_emission(&tri, [c[0], c[1], c[2]])
     }
