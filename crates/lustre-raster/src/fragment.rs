@@ -214,7 +214,6 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
     let samples = vis.samples;
     let rect = vis.rect;
     let w = rect.width();
-    let background = ctx.scene.background.0;
     let batch = crate::tile::TILE as usize * samples;
     let mut out = Vec::with_capacity(vis.id.len() / samples);
     for (ids, attrs) in vis.id.chunks(batch).zip(vis.attrs.chunks(batch)) {
@@ -226,11 +225,11 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
             let pixel = [rect.x0 + (k % w) as i64, rect.y0 + (k / w) as i64];
             out.push(if samples == 1 {
                 match ids[0] {
-                    NO_TRIANGLE => background,
+                    NO_TRIANGLE => ctx.background.at(pixel[0], pixel[1]),
                     gid => shader.pixel(gid, attrs[0], pixel),
                 }
             } else {
-                shader.resolve(ids, attrs, pixel, background)
+                shader.resolve(ids, attrs, pixel, ctx.background.at(pixel[0], pixel[1]))
             });
         }
     }
@@ -292,7 +291,21 @@ impl<'g> PixelShader<'_, 'g> {
             )
         }
         .sanitized();
-        [c[0], c[1], c[2]]
+        self.with_emission(&tri, [c[0], c[1], c[2]])
+    }
+
+    /// Add what an emissive mesh sends to the viewer from the side it sees.
+    fn with_emission(&self, tri: &TriangleRef, c: [f32; 3]) -> [f32; 3] {
+        let obj = &self.geo.objects[tri.object];
+        let Some((le, two_sided)) = self.ctx.emission.get(obj.index).copied().flatten() else {
+            return c;
+        };
+        let corner = tri.verts.world[tri.v[0]];
+        if two_sided || face_normal(tri, obj.mirrors).dot(self.ctx.eye - corner) > 0.0 {
+            [c[0] + le[0], c[1] + le[1], c[2] + le[2]]
+        } else {
+            c
+        }
     }
 
     /// One sample per pixel. Fast Phong walks its series by forward differences while
@@ -329,7 +342,11 @@ impl<'g> PixelShader<'_, 'g> {
             }
         };
         let c = value.sanitized();
-        [c[0], c[1], c[2]]
+        if self.ctx.emission.is_empty() {
+            return [c[0], c[1], c[2]];
+        }
+        let tri = self.triangle(gid);
+        self.with_emission(&tri, [c[0], c[1], c[2]])
     }
 
     /// One antialiased pixel from its samples: lit once per triangle at the centroid of the
