@@ -25,6 +25,7 @@
 
 pub mod apply;
 pub mod guard;
+pub mod lab;
 pub mod library;
 pub mod params;
 pub mod render;

@@ -167,6 +167,7 @@ pub fn models_json() -> Value {
                         "default": default_to_json(&p.default),
                         "unit": p.unit,
                         "doc": p.doc,
+                        "active_when": active_when(m, p.name),
                     });
                     match p.kind {
                         ParamKind::Float { min, max } => {
@@ -205,6 +206,36 @@ pub fn models_json() -> Value {
         })
         .collect();
     json!({ "models": models })
+}
+
+// EDITOR-LOCAL TABLE, to be replaced by the schema's own field when the model schema
+// carries one (issue 17): the choice a parameter depends on, and the values of that choice
+// under which it applies. The page reads only the `active_when` key of each parameter, so
+// replacing this table changes nothing in the page.
+const FRESNEL_DEPENDENT: &[(&str, &[&str])] = &[
+    ("eta", &["conductor"]),
+    ("k", &["conductor"]),
+    ("ior", &["dielectric"]),
+    ("f0", &["schlick", "cook", "cook_shift"]),
+];
+
+/// `{"param": CHOICE, "in": [VALUES]}` when `name` applies only for some values of one of
+/// the model's choices, else null. Only models with a `fresnel` choice have such
+/// dependencies here (the table above).
+pub fn active_when(info: &ModelInfo, name: &str) -> Value {
+    let has_fresnel_choice = info
+        .params
+        .iter()
+        .any(|p| p.name == "fresnel" && matches!(p.kind, ParamKind::Choice(_)));
+    if !has_fresnel_choice {
+        return Value::Null;
+    }
+    FRESNEL_DEPENDENT
+        .iter()
+        .find(|(param, _)| *param == name)
+        .map_or(Value::Null, |(_, values)| {
+            json!({ "param": "fresnel", "in": values })
+        })
 }
 
 /// A parameter value as TOML.
@@ -273,5 +304,47 @@ mod tests {
         let refused = model("measured").unwrap_err();
         assert!(refused.message.contains("data file"), "{}", refused.message);
         assert!(model("cook_torrance").is_ok());
+    }
+
+    fn listed_param(model: &str, param: &str) -> Value {
+        let listed = models_json();
+        let m = listed["models"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["key"] == model)
+            .unwrap_or_else(|| panic!("{model} is listed"))
+            .clone();
+        m["params"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["name"] == param)
+            .unwrap_or_else(|| panic!("{model} has {param}"))
+            .clone()
+    }
+
+    #[test]
+    fn fresnel_dependent_parameters_say_when_they_apply() {
+        let eta = listed_param("cook_torrance", "eta");
+        assert_eq!(eta["active_when"], json!({"param": "fresnel", "in": ["conductor"]}));
+        let ior = listed_param("cook_torrance", "ior");
+        assert_eq!(ior["active_when"], json!({"param": "fresnel", "in": ["dielectric"]}));
+        let f0 = listed_param("cook_torrance", "f0");
+        assert_eq!(
+            f0["active_when"],
+            json!({"param": "fresnel", "in": ["schlick", "cook", "cook_shift"]})
+        );
+        // Parameters that always apply, and models without a Fresnel choice, carry null.
+        assert_eq!(listed_param("cook_torrance", "alpha")["active_when"], Value::Null);
+        assert_eq!(listed_param("torrance_sparrow", "ior")["active_when"], Value::Null);
+        assert_eq!(listed_param("phong", "ks")["active_when"], Value::Null);
+        // Every value named is one of the choice's options.
+        let options = listed_param("cook_torrance", "fresnel")["options"].clone();
+        for p in ["eta", "k", "ior", "f0"] {
+            for v in listed_param("cook_torrance", p)["active_when"]["in"].as_array().unwrap() {
+                assert!(options.as_array().unwrap().contains(v), "{p}: {v}");
+            }
+        }
     }
 }

@@ -526,15 +526,14 @@ pub fn lobe(req: &LobeRequest) -> Result<Value, BadRequest> {
     let (material, warnings) = params::material("lobe", &req.model, &req.params)?;
     let ctx = EvalContext::RGB;
     let ti = (req.theta_i_deg as f32).to_radians();
-    let wi = Vec3::new(-ti.sin(), 0.0, ti.cos());
     let steps = 180;
     let mut theta = Vec::with_capacity(steps + 1);
     let mut f_r = Vec::with_capacity(steps + 1);
     for k in 0..=steps {
         // Stop just short of grazing: some models are singular at 90 degrees.
         let deg = -89.5 + 179.0 * k as f64 / steps as f64;
-        let to = (deg as f32).to_radians();
-        let wo = Vec3::new(to.sin(), 0.0, to.cos());
+        // The directions of `lustre plot polar`: light from the left, viewer swept.
+        let (wi, wo) = lustre_analysis::plot::plane_directions(req.theta_i_deg, deg);
         let f = material.eval(wo, wi, &ctx).sanitized();
         theta.push(deg);
         f_r.push([f[0] as f64, f[1] as f64, f[2] as f64]);

@@ -6,7 +6,7 @@
 
 use crate::guard::{self, Guard};
 use crate::params::BadRequest;
-use crate::{apply, library, params, render, scenes, RenderHook, RenderProbe};
+use crate::{apply, lab, library, params, render, scenes, RenderHook, RenderProbe};
 use axum::body::Bytes;
 use axum::extract::State as Extract;
 use axum::http::{header, HeaderName, HeaderValue, Method, StatusCode, Uri};
@@ -62,6 +62,8 @@ pub fn router(state: Shared, guard: Arc<Guard>) -> axum::Router {
         )
         .route("/api/preview", post(json(preview)))
         .route("/api/lobe", post(json(lobe)))
+        .route("/api/albedo", post(json(albedo)))
+        .route("/api/slice", post(json(slice)))
         .route("/api/apply", post(json(apply_scene)))
         .method_not_allowed_fallback(|method: Method, uri: Uri| async move {
             error(405, format!("{method} is not allowed on {}", uri.path()))
@@ -380,6 +382,34 @@ fn lobe(state: &State, v: Value) -> Reply {
         return superseded(req.generation);
     }
     match render::lobe(&req) {
+        Ok(v) => json_reply(200, &v),
+        Err(e) => bad(e),
+    }
+}
+
+fn albedo(state: &State, v: Value) -> Reply {
+    let req: lab::AlbedoRequest = match parse(v) {
+        Ok(r) => r,
+        Err(r) => return r,
+    };
+    if !state.admit(req.slot, "albedo", req.generation) {
+        return superseded(req.generation);
+    }
+    match lab::albedo(&req) {
+        Ok(v) => json_reply(200, &v),
+        Err(e) => bad(e),
+    }
+}
+
+fn slice(state: &State, v: Value) -> Reply {
+    let req: lab::SliceRequest = match parse(v) {
+        Ok(r) => r,
+        Err(r) => return r,
+    };
+    if !state.admit(req.slot, "slice", req.generation) {
+        return superseded(req.generation);
+    }
+    match lab::slice(&req) {
         Ok(v) => json_reply(200, &v),
         Err(e) => bad(e),
     }

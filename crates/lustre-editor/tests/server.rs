@@ -330,6 +330,59 @@ fn preview_and_lobe_answer() {
     ed.shutdown();
 }
 
+#[test]
+fn albedo_and_slice_answer_from_the_analysis_library() {
+    let ed = editor(None);
+    let a = post(
+        &ed,
+        "/api/albedo",
+        &json!({ "model": "lambert", "params": { "color": [0.3, 0.5, 0.7] }, "steps": 4 }),
+    );
+    assert_eq!(a.status, 200, "{}", String::from_utf8_lossy(&a.body));
+    let a = a.json();
+    assert_eq!(a["theta_deg"].as_array().unwrap().len(), 5);
+    for rgb in a["albedo"].as_array().unwrap() {
+        for (c, want) in rgb.as_array().unwrap().iter().zip([0.3, 0.5, 0.7]) {
+            assert!((c.as_f64().unwrap() - want).abs() < 2e-3, "{a}");
+        }
+    }
+    let s = post(
+        &ed,
+        "/api/slice",
+        &json!({ "model": "cook_torrance", "resolution": 16 }),
+    );
+    assert_eq!(s.status, 200, "{}", String::from_utf8_lossy(&s.body));
+    let s = s.json();
+    assert_eq!(s["value"].as_array().unwrap().len(), 256);
+    // A glossy lobe peaks at theta_h = 0: the slice's maximum is in its first column.
+    let v: Vec<f64> = s["value"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap_or(f64::NAN))
+        .collect();
+    let max = s["max"].as_f64().unwrap();
+    let at = v.iter().position(|x| *x == max).unwrap();
+    assert_eq!(at % 16, 0, "peak at cell {at}");
+    // Bounds: a request for more work than the views need is refused with the range.
+    let big = post(
+        &ed,
+        "/api/slice",
+        &json!({ "model": "lambert", "resolution": 100000 }),
+    );
+    assert_eq!(big.status, 400);
+    assert_eq!(big.json()["param"], "resolution");
+    let big = post(&ed, "/api/albedo", &json!({ "model": "lambert", "steps": 46 }));
+    assert_eq!(big.status, 400);
+    assert_eq!(big.json()["max"], 45.0);
+    // A request older than the newest seen for its slot is refused unanswered.
+    let newer = json!({ "model": "lambert", "steps": 2, "slot": 3, "generation": 10 });
+    assert_eq!(post(&ed, "/api/albedo", &newer).status, 200);
+    let older = json!({ "model": "lambert", "steps": 2, "slot": 3, "generation": 9 });
+    assert_eq!(post(&ed, "/api/albedo", &older).status, 409);
+    ed.shutdown();
+}
+
 fn preview_body(slot: u32, generation: u64, ks: f64) -> Value {
     json!({ "slot": slot, "generation": generation, "model": "phong", "size": 160,
             "params": { "ks": ks, "kd": 0.5, "n": 20 }, "shape": "teapot" })

@@ -149,6 +149,14 @@ fn a_missing_or_wrong_token_is_refused() {
         ),
         ("/api/lobe", json!({ "model": "lambert" }).to_string()),
         (
+            "/api/albedo",
+            json!({ "model": "lambert", "steps": 2 }).to_string(),
+        ),
+        (
+            "/api/slice",
+            json!({ "model": "lambert", "resolution": 8 }).to_string(),
+        ),
+        (
             "/api/apply",
             json!({ "scene": "default", "object": "teapot", "size": 16,
                                "material": { "name": "m", "model": "lambert" } })
