@@ -36,7 +36,8 @@ const S = {
   light: [-0.5, 0.55, 0.67],
   thetaI: 45, lobeLog: false,
   scenes: [],
-  library: null,
+  library: null, libraryMaterials: [], libraryBaseline: null,
+  gridSize: 15, compareMode: 'strip',
 };
 
 // Timings for the docs and the browser test: slider change -> first / refined image drawn.
@@ -61,13 +62,38 @@ function status(msg, isError = false) {
 // refuses a state-changing request without it, see docs/editor.md, "Security").
 const TOKEN = document.querySelector('meta[name="lustre-token"]').content;
 
-async function api(path, body) {
+async function api(path, body, signal) {
   const opts = body === undefined ? {} : {
     method: 'POST',
     headers: { 'Content-Type': 'application/json', 'X-Lustre-Token': TOKEN },
     body: JSON.stringify(body),
   };
+  if (signal) opts.signal = signal;
   return fetch(path, opts);
+}
+
+class ServerError extends Error {
+  constructor(code, message) { super(message); this.code = code; }
+}
+
+// A dropped connection or a server error shows a banner with a retry; a refused request
+// (400: a value the server does not take) goes to the status line.
+function failed(e, prefix = '') {
+  if (e.name === 'AbortError') return;
+  if (e instanceof ServerError && e.code < 500) { status(prefix + e.message, true); return; }
+  const lost = !(e instanceof ServerError);
+  $('banner-text').textContent = lost
+    ? 'The connection to the editor was lost (is `lustre editor` still running?).'
+    : `The editor's server failed: ${e.message}`;
+  $('banner').hidden = false;
+  status(lost ? 'Connection lost' : 'Server error', true);
+}
+
+function retry() {
+  $('banner').hidden = true;
+  status('Retrying…');
+  changed();
+  renderThumbs();
 }
 
 async function errorText(r) {
@@ -182,12 +208,51 @@ function buildPanel() {
   const box = $('params');
   box.textContent = '';
   for (const q of model.params) box.append(paramRow(mat, q));
+  refreshActive();
+}
+
+// A parameter that applies only for some values of a choice (the model list's
+// `active_when`: {param, in}) is shown disabled, with the reason, while it does not apply.
+function refreshActive() {
+  const mat = sel();
+  const model = S.byKey[mat.model];
+  for (const q of model.params) {
+    const w = q.active_when;
+    const row = document.querySelector(`.param[data-param="${q.name}"]`);
+    if (!row) continue;
+    const on = !w || w.in.includes(mat.params[w.param]);
+    row.classList.toggle('inactive', !on);
+    row.querySelectorAll('input, select').forEach((f) => { f.disabled = !on; });
+    const why = row.querySelector('.why');
+    why.textContent = on ? '' : `applies when ${w.param} = ${w.in.join(' or ')}`;
+  }
+}
+
+// The step of a number field's arrow keys: a round tenth of a percent of the range (a
+// hundredth of it for wide ranges); Shift multiplies by 10, Alt divides by 10.
+function stepOf(q) {
+  const span = q.max - q.min;
+  return Math.pow(10, Math.floor(Math.log10(span / (span > 100 ? 1000 : 100))));
+}
+
+function numberKeys(num, q, take) {
+  num.addEventListener('keydown', (ev) => {
+    const dir = { ArrowUp: 1, ArrowDown: -1 }[ev.key];
+    if (!dir) return;
+    ev.preventDefault();
+    const step = stepOf(q) * (ev.shiftKey ? 10 : ev.altKey ? 0.1 : 1);
+    const cur = Number(num.value);
+    const v = Math.min(q.max, Math.max(q.min, (Number.isFinite(cur) ? cur : q.min) + dir * step));
+    num.value = fmt(+v.toPrecision(12));
+    take();
+  });
 }
 
 function paramRow(mat, q) {
   const row = el('div', { class: 'param', 'data-param': q.name });
   const label = el('label', { title: q.doc }, q.name);
   if (q.unit) label.append(el('span', { class: 'unit', text: q.unit }));
+  const unitText = q.unit ? ` ${q.unit}` : '';
   row.append(label);
   const err = el('div', { class: 'err' });
   const refuse = (field, msg) => {
@@ -202,13 +267,18 @@ function paramRow(mat, q) {
 
   if (q.kind === 'float') {
     const map = sliderMap(q);
-    const slider = el('input', { type: 'range', min: 0, max: 1000, step: 1, 'aria-label': q.name });
-    const num = el('input', { type: 'number', min: q.min, max: q.max, step: 'any', 'aria-label': q.name + ' value' });
+    const slider = el('input', { type: 'range', min: 0, max: 1000, step: 1, 'aria-label': `${q.name}${unitText}, ${q.min} to ${q.max}` });
+    const num = el('input', { type: 'number', min: q.min, max: q.max, step: 'any', 'aria-label': `${q.name} value${unitText}`,
+      title: `type a value in [${q.min}, ${q.max}]${unitText}; ↑/↓ step ${stepOf(q)} (Shift ×10, Alt ÷10)` });
+    const valueText = () => slider.setAttribute('aria-valuetext', `${fmt(mat.params[q.name])}${unitText}`);
     slider.value = map.toPos(mat.params[q.name]);
     num.value = fmt(mat.params[q.name]);
+    valueText();
     slider.addEventListener('input', () => {
       const v = map.toVal(+slider.value);
+      beginEdit();
       mat.params[q.name] = v;
+      valueText();
       num.value = fmt(v);
       accept(num);
       changed();
@@ -221,12 +291,16 @@ function paramRow(mat, q) {
         return;
       }
       accept(num);
+      if (mat.params[q.name] === v) return;
+      beginEdit();
       mat.params[q.name] = v;
       slider.value = map.toPos(v);
+      valueText();
       changed();
     };
     num.addEventListener('input', () => typed(false));
     num.addEventListener('change', () => typed(true));
+    numberKeys(num, q, () => typed(true));
     row.append(slider, num);
   } else if (q.kind === 'color') {
     const c = mat.params[q.name];
@@ -238,6 +312,7 @@ function paramRow(mat, q) {
       const show = () => { lin.textContent = mat.params[q.name].map(fmt).join(', '); };
       show();
       pick.addEventListener('input', () => {
+        beginEdit();
         mat.params[q.name] = hexToLin(pick.value).map((x) => Math.min(q.max, Math.max(q.min, x)));
         show();
         changed();
@@ -246,19 +321,24 @@ function paramRow(mat, q) {
     } else {
       // Values beyond 1 (indices of refraction): three number fields.
       ['r', 'g', 'b'].forEach((ch, i) => {
-        const num = el('input', { type: 'number', min: q.min, max: q.max, step: 'any', 'aria-label': `${q.name} ${ch}` });
+        const num = el('input', { type: 'number', min: q.min, max: q.max, step: 'any', 'aria-label': `${q.name} ${ch}${unitText}`,
+          title: `type a value in [${q.min}, ${q.max}]${unitText}; ↑/↓ step ${stepOf(q)} (Shift ×10, Alt ÷10)` });
         num.value = fmt(c[i]);
-        num.addEventListener('input', () => {
+        const take = () => {
           const v = Number(num.value);
           if (num.value.trim() === '' || !Number.isFinite(v) || v < q.min || v > q.max) {
             refuse(num, `${q.name}.${ch} = ${num.value || 'empty'} refused — ${rangeText(q)}`);
             return;
           }
           accept(num);
+          if (mat.params[q.name][i] === v) return;
+          beginEdit();
           mat.params[q.name] = mat.params[q.name].slice();
           mat.params[q.name][i] = v;
           changed();
-        });
+        };
+        num.addEventListener('input', take);
+        numberKeys(num, q, take);
         wrap.append(num);
       });
     }
@@ -266,7 +346,7 @@ function paramRow(mat, q) {
   } else if (q.kind === 'bool') {
     const box = el('input', { type: 'checkbox', 'aria-label': q.name });
     box.checked = !!mat.params[q.name];
-    box.addEventListener('change', () => { mat.params[q.name] = box.checked; changed(); });
+    box.addEventListener('change', () => { beginEdit(mat, true); mat.params[q.name] = box.checked; changed(); });
     row.append(box, el('span'));
   } else if (q.kind === 'choice' || q.kind === 'text') {
     // Choices and named measured materials (optical constants) are pickers.
@@ -276,10 +356,10 @@ function paramRow(mat, q) {
     for (const o of opts) pick.append(el('option', { value: o, text: o }));
     if (!opts.includes(mat.params[q.name]) && mat.params[q.name] !== '') pick.append(el('option', { value: mat.params[q.name], text: mat.params[q.name] }));
     pick.value = mat.params[q.name];
-    pick.addEventListener('change', () => { mat.params[q.name] = pick.value; changed(); });
+    pick.addEventListener('change', () => { beginEdit(mat, true); mat.params[q.name] = pick.value; changed(); });
     row.append(pick, el('span'));
   }
-  row.append(err, el('div', { class: 'doc', text: q.doc }));
+  row.append(err, el('div', { class: 'why' }), el('div', { class: 'doc', text: q.doc }));
   return row;
 }
 
@@ -294,19 +374,38 @@ function stage() {
   };
 }
 
+// The request still out per slot and view: a newer one aborts it (the server would refuse
+// or cancel it anyway), quietly.
+const outstanding = new Map();
+
 async function fetchImage(slot, view, size, mat) {
   const generation = nextGen();
-  const r = await api('/api/preview', {
-    slot, view, generation, size, model: mat.model, params: mat.params, ...stage(),
-  });
+  const key = `${slot}/${view}`;
+  if (outstanding.has(key)) outstanding.get(key).abort();
+  const abort = new AbortController();
+  outstanding.set(key, abort);
+  let r;
+  try {
+    r = await api('/api/preview', {
+      slot, view, generation, size, model: mat.model, params: mat.params, ...stage(),
+    }, abort.signal);
+  } catch (e) {
+    if (e.name === 'AbortError') return null;      // superseded here, before an answer
+    throw e;
+  } finally {
+    if (outstanding.get(key) === abort) outstanding.delete(key);
+  }
   if (r.status === 409) return null;               // superseded by a newer request
-  if (!r.ok) throw new Error(await errorText(r));
+  if (!r.ok) throw new ServerError(r.status, await errorText(r));
   const serverMs = +(r.headers.get('X-Render-Ms') || 0);
   const bitmap = await createImageBitmap(await r.blob());
   return { bitmap, serverMs, generation };
 }
 
 function draw(canvas, bitmap, smooth = true) {
+  if (!canvas) return;
+  // The placeholder shown before a first image goes.
+  if (canvas.parentElement) canvas.parentElement.classList.remove('loading');
   const g = canvas.getContext('2d');
   g.imageSmoothingEnabled = smooth;
   g.imageSmoothingQuality = 'high';
@@ -323,6 +422,8 @@ function changed(opts = {}) {
   if (live.changeAt === null) live.changeAt = now;
   live.pendingTiming = live.pendingTiming || { changeAt: now };
   live.lastChange = now;
+  refreshActive();
+  refreshModified();
   sendFirst();
   sendLobe();
   clearTimeout(live.refineTimer);
@@ -353,7 +454,7 @@ async function sendFirst() {
     }
     clearError();
   } catch (e) {
-    status(e.message, true);
+    failed(e);
   } finally {
     live.inflight = false;
     if (live.dirty) sendFirst();
@@ -361,6 +462,7 @@ async function sendFirst() {
 }
 
 async function refine() {
+  sendLabViews();
   const mat = structuredClone(sel());
   const slot = S.selected;
   const sentAt = performance.now();
@@ -369,7 +471,7 @@ async function refine() {
     if (!img || img.generation <= live.shownGen || slot !== S.selected) return;
     live.shownGen = img.generation;
     draw($('preview'), img.bitmap, true);
-    draw(thumbCanvas(slot), img.bitmap, true);
+    drawThumb(S.slots[slot], img.bitmap);
     $('preview-badge').textContent = `${REFINED_SIZE}px · ${img.serverMs.toFixed(1)} ms server`;
     const t = live.pendingTiming;
     if (t) {
@@ -384,35 +486,12 @@ async function refine() {
     live.changeAt = null;
     clearError();
   } catch (e) {
-    status(e.message, true);
-  }
-}
-
-let lobeInflight = false, lobeDirty = false;
-async function sendLobe() {
-  if (lobeInflight) { lobeDirty = true; return; }
-  lobeInflight = true;
-  lobeDirty = false;
-  const mat = sel();
-  try {
-    const r = await api('/api/lobe', {
-      model: mat.model, params: mat.params, theta_i_deg: S.thetaI, slot: S.selected, generation: nextGen(),
-    });
-    if (r.ok) {
-      const data = await r.json();
-      drawLobe(data);
-      showAlbedo(data);
-      $('warnings').textContent = (data.warnings || []).join(' ');
-    } else if (r.status !== 409) {
-      status(await errorText(r), true);
-    }
-  } finally {
-    lobeInflight = false;
-    if (lobeDirty) sendLobe();
+    failed(e);
   }
 }
 
 function clearError() {
+  $('banner').hidden = true;
   if ($('status').className === 'error') status('Ready');
 }
 
@@ -426,139 +505,30 @@ function scheduleSideViews(all = false) {
   sideTimer = setTimeout(() => { renderCompare(); if (all) renderThumbs(); }, REFINE_DELAY + 60);
 }
 
+// Every slot's thumbnail, with a progress count until the last has arrived.
 async function renderThumbs() {
-  await Promise.all(S.slots.map(async (mat, i) => {
+  const mats = S.slots.slice();
+  let done = 0;
+  const bar = $('thumb-progress');
+  bar.max = mats.length;
+  bar.value = 0;
+  bar.hidden = false;
+  await Promise.all(mats.map(async (mat, i) => {
     try {
       const img = await fetchImage(i, 'thumb', THUMB_SIZE, mat);
-      if (img) draw(thumbCanvas(i), img.bitmap);
-    } catch (e) { status(`${mat.name}: ${e.message}`, true); }
+      if (img) drawThumb(mat, img.bitmap);
+    } catch (e) { failed(e, `${mat.name}: `); }
+    bar.value = ++done;
   }));
-}
-
-async function renderCompare() {
-  const box = $('compare');
-  const chosen = [...S.compare].filter((i) => i < S.slots.length).sort((a, b) => a - b);
-  if (box.children.length !== chosen.length || [...box.children].some((f, k) => +f.dataset.slot !== chosen[k])) {
-    box.textContent = '';
-    if (chosen.length === 0) box.append(el('div', { class: 'empty', text: 'Mark slots with ⇆ to compare them here.' }));
-    for (const i of chosen) {
-      const c = el('canvas', { width: COMPARE_SIZE, height: COMPARE_SIZE });
-      const f = el('figure', { 'data-slot': i }, c, el('figcaption'));
-      box.append(f);
-    }
-  }
-  await Promise.all(chosen.map(async (i) => {
-    const fig = box.querySelector(`figure[data-slot="${i}"]`);
-    const mat = S.slots[i];
-    fig.querySelector('figcaption').textContent = `${i + 1}. ${mat.name} — ${mat.model}`;
-    try {
-      const img = await fetchImage(i, 'compare', COMPARE_SIZE, mat);
-      if (img) draw(fig.querySelector('canvas'), img.bitmap);
-    } catch (e) { status(`${mat.name}: ${e.message}`, true); }
-  }));
-}
-
-// ---------------------------------------------------------------------------------------
-// The polar lobe plot: plane of incidence, light from the left at theta_i.
-
-function drawLobe(d) {
-  const cv = $('lobe');
-  const g = cv.getContext('2d');
-  const W = cv.width, H = cv.height;
-  g.clearRect(0, 0, W, H);
-  const cx = W / 2, cy = H - 22, R = Math.min(W / 2 - 16, H - 40);
-  const lum = d.f_r.map((c) => 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]);
-  const log = S.lobeLog;
-  const peak = Math.max(1e-9, ...d.f_r.flat());
-  const radius = (v) => {
-    if (!log) return (v / peak) * R;
-    const lo = Math.log10(peak) - 4;
-    return Math.max(0, (Math.log10(Math.max(v, 1e-30)) - lo) / 4) * R;
-  };
-  // Grid: rings and angle spokes.
-  g.strokeStyle = '#2c3036';
-  g.lineWidth = 1;
-  for (let k = 1; k <= 4; k++) {
-    g.beginPath(); g.arc(cx, cy, (R * k) / 4, Math.PI, 2 * Math.PI); g.stroke();
-  }
-  for (let a = -90; a <= 90; a += 30) {
-    const t = (a * Math.PI) / 180;
-    g.beginPath(); g.moveTo(cx, cy); g.lineTo(cx + R * Math.sin(t), cy - R * Math.cos(t)); g.stroke();
-  }
-  g.strokeStyle = '#555b63';
-  g.beginPath(); g.moveTo(cx - R - 8, cy); g.lineTo(cx + R + 8, cy); g.stroke();
-  // Incident and mirror directions.
-  const ti = (d.theta_i_deg * Math.PI) / 180;
-  g.setLineDash([4, 4]);
-  g.strokeStyle = '#ffd27a';
-  g.beginPath(); g.moveTo(cx, cy); g.lineTo(cx - R * Math.sin(ti), cy - R * Math.cos(ti)); g.stroke();
-  g.strokeStyle = '#59606a';
-  g.beginPath(); g.moveTo(cx, cy); g.lineTo(cx + R * Math.sin(ti), cy - R * Math.cos(ti)); g.stroke();
-  g.setLineDash([]);
-  const curve = (vals, style, fill) => {
-    g.beginPath();
-    g.moveTo(cx, cy);
-    d.theta_o_deg.forEach((deg, k) => {
-      const t = (deg * Math.PI) / 180, r = radius(vals[k]);
-      g.lineTo(cx + r * Math.sin(t), cy - r * Math.cos(t));
-    });
-    g.closePath();
-    if (fill) { g.fillStyle = fill; g.fill(); }
-    g.strokeStyle = style; g.lineWidth = 1.5; g.stroke();
-  };
-  curve(lum, '#f0a030', 'rgba(240,160,48,0.18)');
-  ['rgba(255,90,90,.8)', 'rgba(90,220,120,.8)', 'rgba(90,150,255,.8)'].forEach((c, ch) => curve(d.f_r.map((v) => v[ch]), c));
-  g.fillStyle = '#8d939c';
-  g.font = '11px sans-serif';
-  g.fillText(`f_r, peak ${peak.toPrecision(3)} /sr${log ? ' (log, 4 decades)' : ''}`, 8, 14);
-  g.fillText('light', cx - R * Math.sin(ti) - 14, cy - R * Math.cos(ti) - 4);
-  g.fillText('-90°', cx - R - 14, cy + 14);
-  g.fillText('+90°', cx + R - 12, cy + 14);
-  g.fillText('normal', cx + 4, cy - R + 10);
-}
-
-function showAlbedo(d) {
-  const box = $('albedo');
-  box.textContent = '';
-  const row = (k, a) => {
-    const lum = 0.2126 * a[0] + 0.7152 * a[1] + 0.0722 * a[2];
-    const sw = el('span', { class: 'sw' });
-    sw.style.background = linToHex(a.map((x) => Math.min(1, x)));
-    const v = el('span', { class: Math.max(...a) > 1.0001 ? 'over' : '' }, sw,
-      `${a.map((x) => x.toFixed(3)).join('  ')}   (Y ${lum.toFixed(3)})`);
-    if (Math.max(...a) > 1.0001) v.title = 'more than 1: this material reflects more light than it receives';
-    box.append(el('span', { class: 'k', text: k }), v);
-  };
-  row(`albedo at ${d.theta_i_deg}°`, d.albedo);
-  row('albedo at 0°', d.albedo_normal);
-}
-
-// ---------------------------------------------------------------------------------------
-// Slots
-
-function buildSlots() {
-  const box = $('slots');
-  box.textContent = '';
-  S.slots.forEach((mat, i) => {
-    const cmp = el('button', { class: 'cmp' + (S.compare.has(i) ? ' on' : ''), title: 'compare this slot', text: '⇆' });
-    cmp.addEventListener('click', (ev) => {
-      ev.stopPropagation();
-      if (S.compare.has(i)) S.compare.delete(i); else S.compare.add(i);
-      cmp.classList.toggle('on', S.compare.has(i));
-      renderCompare();
-    });
-    const c = el('canvas', { width: THUMB_SIZE, height: THUMB_SIZE });
-    const slot = el('div', { class: 'slot' + (i === S.selected ? ' selected' : ''), 'data-slot': i, title: mat.name },
-      c, el('div', { class: 'name', text: `${i + 1}. ${mat.name}` }), cmp);
-    slot.addEventListener('click', () => select(i));
-    box.append(slot);
-  });
+  bar.hidden = true;
 }
 
 function select(i) {
   S.selected = i;
   document.querySelectorAll('.slot').forEach((s) => s.classList.toggle('selected', +s.dataset.slot === i));
   buildPanel();
+  refreshModified();
+  if (S.compareMode === 'wipe') scheduleSideViews();
   live.shownGen = 0;
   changed({ keepThumbs: true });
 }
@@ -566,7 +536,8 @@ function select(i) {
 function updateSlotName() {
   const i = S.selected;
   const n = document.querySelector(`.slot[data-slot="${i}"] .name`);
-  if (n) n.textContent = `${i + 1}. ${sel().name}`;
+  if (n) n.lastChild.textContent = `${i + 1}. ${sel().name}`;
+  refreshModified();
 }
 
 // ---------------------------------------------------------------------------------------
@@ -592,7 +563,7 @@ function placeLightMarker() {
 }
 
 function wireLightDrag() {
-  const wrap = $('preview').parentElement;
+  const wrap = $('preview').closest('.preview-wrap');
   let dragging = false;
   // Under an environment a horizontal drag turns it (half a turn across the preview);
   // under the lights it places the key light.
@@ -641,6 +612,8 @@ async function loadLibrary() {
     Object.assign(mat.params, m.params);
     return mat;
   });
+  S.libraryMaterials = mats.map(snap);
+  buildLibraryPanel();
   if (mats.length === 0) return false;
   const starters = starterSlots();
   while (mats.length < DEFAULT_SLOTS) {
@@ -650,6 +623,8 @@ async function loadLibrary() {
     mats.push({ ...s, name });
   }
   S.slots = mats;
+  if (S.slots.length > S.gridSize) setGrid(S.slots.length <= 15 ? 15 : 24);
+  setBaseline();
   if ((lib.warnings || []).length) status(lib.warnings.join('; '), true);
   return true;
 }
@@ -663,6 +638,9 @@ async function saveLibrary() {
   const r = await api('/api/library', { materials: S.slots.map((m) => ({ name: m.name, model: m.model, params: m.params })) });
   if (!r.ok) { status(`Not saved: ${await errorText(r)}`, true); return; }
   const j = await r.json();
+  setBaseline();
+  S.libraryMaterials = S.slots.map(snap);
+  buildLibraryPanel();
   status(`Saved ${j.saved} materials to ${j.path}`);
 }
 
@@ -759,13 +737,18 @@ async function main() {
   for (const m of S.models) S.byKey[m.key] = m;
   for (const m of S.models) $('model').append(el('option', { value: m.key, text: `${m.title} (${m.key})` }));
 
-  if (!(await loadLibrary())) S.slots = starterSlots();
+  if (!(await loadLibrary())) { S.slots = starterSlots(); setBaseline(); }
   buildSlots();
+  wireSlots();
+  wireLab();
+  wireCompare();
+  wireKeyboard();
   buildPanel();
   placeLightMarker();
 
-  $('model').addEventListener('change', () => { switchModel(sel(), $('model').value); buildPanel(); changed(); });
-  $('mat-name').addEventListener('input', () => { sel().name = $('mat-name').value.trim() || 'unnamed'; updateSlotName(); scheduleSideViews(); });
+  $('model').addEventListener('change', () => { beginEdit(sel(), true); switchModel(sel(), $('model').value); buildPanel(); changed(); });
+  $('mat-name').addEventListener('input', () => { beginEdit(); sel().name = $('mat-name').value.trim() || 'unnamed'; updateSlotName(); scheduleSideViews(); });
+  $('retry').addEventListener('click', retry);
   wireSeg('shape', 'shape');
   wireSeg('background', 'background');
   for (const id of ['shading', 'convention']) {
@@ -773,10 +756,17 @@ async function main() {
   }
   $('environment').addEventListener('change', () => { S.environment = $('environment').value; changed(); scheduleSideViews(true); });
   $('backlight').addEventListener('change', () => { S.backlight = $('backlight').checked; changed({ keepThumbs: true }); scheduleSideViews(true); });
-  $('theta-i').addEventListener('input', () => { S.thetaI = +$('theta-i').value; $('theta-i-val').textContent = `${S.thetaI}°`; sendLobe(); });
+  $('theta-i').addEventListener('input', () => {
+    S.thetaI = +$('theta-i').value;
+    $('theta-i-val').textContent = `${S.thetaI}°`;
+    $('theta-i').setAttribute('aria-valuetext', `${S.thetaI} degrees`);
+    sendLobe();
+    if (LAB.albedo) drawAlbedoView(LAB.albedo);
+  });
   $('lobe-log').addEventListener('change', () => { S.lobeLog = $('lobe-log').checked; sendLobe(); });
   $('save-lib').addEventListener('click', saveLibrary);
   $('reload-lib').addEventListener('click', async () => {
+    if (libraryModified() && !window.confirm('Loading the library drops the changes not saved. Load it?')) return;
     if (await loadLibrary()) { S.selected = Math.min(S.selected, S.slots.length - 1); buildSlots(); select(S.selected); renderThumbs(); status('Library loaded'); }
     else status('The library is empty or missing');
   });
@@ -792,10 +782,34 @@ async function main() {
   $('apply').addEventListener('click', applyToScene);
 
   changed({ keepThumbs: true });
+  sendLabViews();
+  status('Rendering the slots…');
   await renderThumbs();
   renderCompare();
   status('Ready');
   document.body.dataset.ready = '1';
 }
 
-main().catch((e) => status(`Cannot start: ${e.message}`, true));
+// The preview under the keyboard: arrows turn the environment (or move the key light).
+function wireKeyboard() {
+  $('preview').closest('.preview-wrap').addEventListener('keydown', (ev) => {
+    const d = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] }[ev.key];
+    if (!d) return;
+    ev.preventDefault();
+    if (S.environment === 'lights') {
+      const [x, y] = [S.light[0] + 0.1 * d[0], S.light[1] + 0.1 * d[1]];
+      const r2 = x * x + y * y;
+      S.light = r2 < 1 ? [+x.toFixed(4), +y.toFixed(4), +Math.sqrt(1 - r2).toFixed(4)] : S.light;
+      placeLightMarker();
+    } else if (d[0]) {
+      S.envRotation = +((S.envRotation + 15 * d[0] + 360) % 360).toFixed(2);
+    }
+    changed({ keepThumbs: true });
+    scheduleSideViews(true);
+  });
+}
+
+// Every script has run by DOMContentLoaded (slots.js and lab.js come before this file).
+const start = () => main().catch((e) => { status(`Cannot start: ${e.message}`, true); failed(e); });
+if (document.readyState === 'loading') document.addEventListener('DOMContentLoaded', start);
+else start();

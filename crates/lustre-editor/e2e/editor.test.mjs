@@ -6,75 +6,11 @@
 //   LUSTRE_SCREENSHOTS  a folder: also write editor.png and editor-compare.png there
 //   LUSTRE_TIMINGS      a file: write the measured preview timings there as JSON
 
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { mkdtempSync, readFileSync, writeFileSync, rmSync, mkdirSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { join, resolve, dirname } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
-
-const here = dirname(fileURLToPath(import.meta.url));
-const root = resolve(here, '../../..');
-const bin = process.env.LUSTRE_EDITOR_BIN || join(root, 'target/debug/examples/serve');
-const work = mkdtempSync(join(tmpdir(), 'lustre-editor-e2e-'));
-const libraryFile = join(work, 'library.toml');
-
-let server, browser, url;
-
-before(async () => {
-  server = spawn(bin, ['--port', '0', libraryFile], { stdio: ['ignore', 'pipe', 'pipe'] });
-  server.stderr.on('data', () => {}); // the renderer may log; keep the pipe drained
-  url = await new Promise((ok, fail) => {
-    let out = '';
-    const t = setTimeout(() => fail(new Error(`editor did not start: ${out}`)), 30000);
-    server.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/Lustre editor at (http:\/\/\S+)/);
-      if (m) { clearTimeout(t); ok(m[1]); }
-    });
-    server.on('exit', (c) => fail(new Error(`editor exited with ${c}: ${out}`)));
-  });
-  // A fresh, empty profile each run (playwright passes it as --user-data-dir).
-  browser = await chromium.launchPersistentContext(join(work, 'chromium-profile'), {
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    viewport: { width: 1440, height: 1000 },
-    args: [
-      '--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync',
-    ],
-  });
-});
-
-after(async () => {
-  if (browser) await browser.close();
-  if (server) server.kill();
-  rmSync(work, { recursive: true, force: true });
-});
-
-async function open() {
-  const page = await browser.newPage();
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(e.message));
-  await page.goto(url);
-  await page.waitForSelector('body[data-ready="1"]', { timeout: 30000 });
-  // The first preview has landed when the canvas is no longer blank.
-  await page.waitForFunction(() => window.lustreTimings.length > 0, null, { timeout: 30000 });
-  return { page, errors };
-}
-
-// A digest of a canvas' pixels, to tell two images apart.
-const pixels = (page, selector) => page.evaluate((sel) => {
-  const c = document.querySelector(sel);
-  const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-  let h = 0, sum = 0;
-  for (let i = 0; i < d.length; i++) { h = (h * 31 + d[i]) >>> 0; sum += d[i]; }
-  return { h, sum };
-}, selector);
-
-const slotIndex = (page, name) => page.evaluate((n) => window.lustreState.slots.findIndex((s) => s.name === n), name);
+import { readFileSync, writeFileSync, mkdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { open, pixels, slotIndex, libraryFile } from './harness.mjs';
 
 test('select a slot, move a slider, the preview changes', async () => {
   const { page, errors } = await open();
@@ -277,9 +213,18 @@ test('switching model keeps the parameters that carry over', async () => {
 });
 
 // Slider change -> first image and -> refined image, measured in the page with
-// performance.now(), on a Cook-Torrance sphere at the default preview sizes.
-test('preview timings (Cook-Torrance sphere)', async () => {
+// performance.now(), on a Cook-Torrance sphere at the default preview sizes, with the
+// eight starting slots and with 24 (the largest grid).
+const timingResults = {};
+async function previewTimings(slots) {
   const { page } = await open();
+  if (slots > 8) {
+    await page.selectOption('#grid-size', '24');
+    await page.click(`.slot[data-slot="${(await page.evaluate(() => window.lustreState.slots.length)) - 1}"]`);
+    while ((await page.evaluate(() => window.lustreState.slots.length)) < slots) await page.click('#slot-dup');
+    await page.waitForFunction(() => document.querySelectorAll('.slot .thumb.loading').length === 0, null, { timeout: 60000 });
+  }
+  assert.equal(await page.evaluate(() => window.lustreState.slots.length), slots);
   const i = await slotIndex(page, 'gold');
   await page.click(`.slot[data-slot="${i}"]`);
   assert.equal(await page.inputValue('#model'), 'cook_torrance');
@@ -299,7 +244,7 @@ test('preview timings (Cook-Torrance sphere)', async () => {
   const t = await page.evaluate((n) => window.lustreTimings.slice(n), n0);
   const med = (xs) => { const s = [...xs].sort((a, b) => a - b); return s[Math.floor(s.length / 2)]; };
   const result = {
-    model: 'cook_torrance', shape: 'sphere', runs: t.length,
+    model: 'cook_torrance', shape: 'sphere', slots, runs: t.length,
     first_size: 96, refined_size: 320,
     first_ms_median: med(t.map((x) => x.first)), first_ms_max: Math.max(...t.map((x) => x.first)),
     first_server_ms_median: med(t.map((x) => x.firstServer)),
@@ -308,11 +253,16 @@ test('preview timings (Cook-Torrance sphere)', async () => {
     refined_request_ms_median: med(t.map((x) => x.refinedRequest)),
     note: 'refined counts from the change, including the 140 ms pause the page waits for; refined_request from sending the refine request to drawing it',
   };
-  console.log('preview timings:', JSON.stringify(result));
-  if (process.env.LUSTRE_TIMINGS) writeFileSync(process.env.LUSTRE_TIMINGS, JSON.stringify(result, null, 2) + '\n');
+  console.log(`preview timings (${slots} slots):`, JSON.stringify(result));
+  timingResults[`slots_${slots}`] = result;
+  if (process.env.LUSTRE_TIMINGS) writeFileSync(process.env.LUSTRE_TIMINGS, JSON.stringify(timingResults, null, 2) + '\n');
+  // A loose bound (the build machine is shared); the figures are in docs/bench-log.md.
   assert.ok(result.first_ms_median < 250, `first image in ${result.first_ms_median} ms`);
   await page.close();
-});
+}
+
+test('preview timings (Cook-Torrance sphere, 8 slots)', () => previewTimings(8));
+test('preview timings (Cook-Torrance sphere, 24 slots)', () => previewTimings(24));
 
 test('screenshots', { skip: !process.env.LUSTRE_SCREENSHOTS }, async () => {
   const dir = process.env.LUSTRE_SCREENSHOTS;

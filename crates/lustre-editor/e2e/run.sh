@@ -32,4 +32,4 @@ case "${LUSTRE_SCREENSHOTS:-}" in
 esac
 
 echo "e2e: running the browser tests"
-exec node --test --test-concurrency=1 --test-reporter=spec editor.test.mjs
+exec node --test --test-concurrency=1 --test-reporter=spec editor.test.mjs workflow.test.mjs

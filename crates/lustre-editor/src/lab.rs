@@ -193,11 +193,23 @@ mod tests {
         // vector's tilt, so both directions stay above the horizon; at phi_d = 0 a cell with
         // theta_h + theta_d > 90 degrees puts one below it: null, never NaN.
         assert!(!v["value"].as_array().unwrap().iter().any(Value::is_null));
-        let in_plane = slice(&SliceRequest { phi_d_deg: 0.0, ..req }).unwrap();
-        let nulls = in_plane["value"].as_array().unwrap().iter().filter(|x| x.is_null()).count();
+        let in_plane = slice(&SliceRequest {
+            phi_d_deg: 0.0,
+            ..req
+        })
+        .unwrap();
+        let nulls = in_plane["value"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|x| x.is_null())
+            .count();
         // 45 cells of a 10 x 10 grid have theta_h + theta_d > 90; the 10 with a sum of
         // exactly 90 put a direction on the horizon, where rounding decides.
-        assert!((45..=55).contains(&nulls), "{nulls} cells below the horizon");
+        assert!(
+            (45..=55).contains(&nulls),
+            "{nulls} cells below the horizon"
+        );
     }
 
     #[test]

@@ -233,9 +233,10 @@ pub fn active_when(info: &ModelInfo, name: &str) -> Value {
     FRESNEL_DEPENDENT
         .iter()
         .find(|(param, _)| *param == name)
-        .map_or(Value::Null, |(_, values)| {
-            json!({ "param": "fresnel", "in": values })
-        })
+        .map_or(
+            Value::Null,
+            |(_, values)| json!({ "param": "fresnel", "in": values }),
+        )
 }
 
 /// A parameter value as TOML.
@@ -327,22 +328,37 @@ mod tests {
     #[test]
     fn fresnel_dependent_parameters_say_when_they_apply() {
         let eta = listed_param("cook_torrance", "eta");
-        assert_eq!(eta["active_when"], json!({"param": "fresnel", "in": ["conductor"]}));
+        assert_eq!(
+            eta["active_when"],
+            json!({"param": "fresnel", "in": ["conductor"]})
+        );
         let ior = listed_param("cook_torrance", "ior");
-        assert_eq!(ior["active_when"], json!({"param": "fresnel", "in": ["dielectric"]}));
+        assert_eq!(
+            ior["active_when"],
+            json!({"param": "fresnel", "in": ["dielectric"]})
+        );
         let f0 = listed_param("cook_torrance", "f0");
         assert_eq!(
             f0["active_when"],
             json!({"param": "fresnel", "in": ["schlick", "cook", "cook_shift"]})
         );
         // Parameters that always apply, and models without a Fresnel choice, carry null.
-        assert_eq!(listed_param("cook_torrance", "alpha")["active_when"], Value::Null);
-        assert_eq!(listed_param("torrance_sparrow", "ior")["active_when"], Value::Null);
+        assert_eq!(
+            listed_param("cook_torrance", "alpha")["active_when"],
+            Value::Null
+        );
+        assert_eq!(
+            listed_param("torrance_sparrow", "ior")["active_when"],
+            Value::Null
+        );
         assert_eq!(listed_param("phong", "ks")["active_when"], Value::Null);
         // Every value named is one of the choice's options.
         let options = listed_param("cook_torrance", "fresnel")["options"].clone();
         for p in ["eta", "k", "ior", "f0"] {
-            for v in listed_param("cook_torrance", p)["active_when"]["in"].as_array().unwrap() {
+            for v in listed_param("cook_torrance", p)["active_when"]["in"]
+                .as_array()
+                .unwrap()
+            {
                 assert!(options.as_array().unwrap().contains(v), "{p}: {v}");
             }
         }

@@ -23,6 +23,8 @@ use std::time::Instant;
 const INDEX_HTML: &str = include_str!("../assets/index.html");
 const EDITOR_JS: &str = include_str!("../assets/editor.js");
 const EDITOR_CSS: &str = include_str!("../assets/editor.css");
+const SLOTS_JS: &str = include_str!("../assets/slots.js");
+const LAB_JS: &str = include_str!("../assets/lab.js");
 
 /// Where the page's HTML takes the session token.
 const TOKEN_SLOT: &str = "{{LUSTRE_TOKEN}}";
@@ -41,6 +43,14 @@ pub fn router(state: Shared, guard: Arc<Guard>) -> axum::Router {
         .route(
             "/editor.js",
             get(|| async { asset("text/javascript; charset=utf-8", EDITOR_JS) }),
+        )
+        .route(
+            "/slots.js",
+            get(|| async { asset("text/javascript; charset=utf-8", SLOTS_JS) }),
+        )
+        .route(
+            "/lab.js",
+            get(|| async { asset("text/javascript; charset=utf-8", LAB_JS) }),
         )
         .route(
             "/editor.css",

@@ -372,7 +372,11 @@ fn albedo_and_slice_answer_from_the_analysis_library() {
     );
     assert_eq!(big.status, 400);
     assert_eq!(big.json()["param"], "resolution");
-    let big = post(&ed, "/api/albedo", &json!({ "model": "lambert", "steps": 46 }));
+    let big = post(
+        &ed,
+        "/api/albedo",
+        &json!({ "model": "lambert", "steps": 46 }),
+    );
     assert_eq!(big.status, 400);
     assert_eq!(big.json()["max"], 45.0);
     // A request older than the newest seen for its slot is refused unanswered.
