@@ -204,7 +204,7 @@ function buildPanel() {
   $('model').value = mat.model;
   const sum = $('model-summary');
   sum.textContent = '';
-  sum.append(model.summary || '', el('br'), el('i', { text: model.citation || '' }));
+  sum.append(el('code', { text: model.key }), ' ', model.summary || '', el('br'), el('i', { text: model.citation || '' }));
   const box = $('params');
   box.textContent = '';
   for (const q of model.params) box.append(paramRow(mat, q));
@@ -735,7 +735,8 @@ async function main() {
   const r = await api('/api/models');
   S.models = (await r.json()).models;
   for (const m of S.models) S.byKey[m.key] = m;
-  for (const m of S.models) $('model').append(el('option', { value: m.key, text: `${m.title} (${m.key})` }));
+  // The title alone fits the panel; the key is in the option's tooltip and the summary.
+  for (const m of S.models) $('model').append(el('option', { value: m.key, text: m.title, title: m.key }));
 
   if (!(await loadLibrary())) { S.slots = starterSlots(); setBaseline(); }
   buildSlots();

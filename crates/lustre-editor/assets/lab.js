@@ -218,7 +218,7 @@ function drawSlice(d) {
     g.fillText(`${t}°`, s.x0 + (s.size * t) / 90 - 6, s.y0 + s.size + 12);
     g.fillText(`${t}°`, s.x0 - 24, s.y0 + s.size - (s.size * t) / 90 + 3);
   }
-  g.fillText('θh →', s.x0 + s.size - 24, s.y0 + s.size + 24);
+  g.fillText('θh', s.x0 + s.size / 2 - 6, s.y0 + s.size + 12);
   g.fillText('θd', 8, s.y0 + 8);
   // The colour scale: four decades below the maximum.
   const bx = s.x0 + s.size + 16;

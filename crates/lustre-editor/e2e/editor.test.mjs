@@ -3,7 +3,8 @@
 //
 // Environment:
 //   LUSTRE_EDITOR_BIN   the editor binary (default: target/debug/examples/serve)
-//   LUSTRE_SCREENSHOTS  a folder: also write editor.png and editor-compare.png there
+//   LUSTRE_SCREENSHOTS  a folder: also write editor.png, editor-compare.png, editor-albedo.png,
+//                       editor-slice.png and editor-wipe.png there
 //   LUSTRE_TIMINGS      a file: write the measured preview timings there as JSON
 
 import { test } from 'node:test';
@@ -296,5 +297,18 @@ test('screenshots', { skip: !process.env.LUSTRE_SCREENSHOTS }, async () => {
   await page.selectOption('#shape-mesh', { label: 'goblet' });
   await page.waitForTimeout(1500);
   await page.locator('.compare-panel').screenshot({ path: join(dir, 'editor-compare.png') });
+  // The lab's views of the gold slot, and a wipe between gold and steel, on the sphere.
+  await page.click('#shape button[data-v="sphere"]');
+  await page.click(`.slot[data-slot="${gold}"]`);
+  for (const view of ['albedo', 'slice']) {
+    await page.click(`#tab-${view}`);
+    await page.waitForFunction((v) => window.lustreLab[v] !== null, view, { timeout: 30000 });
+    await page.waitForTimeout(300);
+    await page.locator('.lobe-wrap').screenshot({ path: join(dir, `editor-${view}.png`) });
+  }
+  await page.click('#compare-mode button[data-v="wipe"]');
+  await page.selectOption('#wipe-b', String(await slotIndex(page, 'brushed steel')));
+  await page.waitForTimeout(1500);
+  await page.locator('.compare-panel').screenshot({ path: join(dir, 'editor-wipe.png') });
   await page.close();
 });

@@ -5,6 +5,7 @@
 #
 #   crates/lustre-editor/e2e/run.sh                 # the tests
 #   LUSTRE_SCREENSHOTS=docs/images crates/lustre-editor/e2e/run.sh   # and screenshots
+#   crates/lustre-editor/e2e/timings.sh timings.json                  # preview latency only
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../../.." && pwd)"
@@ -32,4 +33,8 @@ case "${LUSTRE_SCREENSHOTS:-}" in
 esac
 
 echo "e2e: running the browser tests"
+# LUSTRE_E2E_ONLY: run only the tests whose names match (timings.sh uses it).
+if [ -n "${LUSTRE_E2E_ONLY:-}" ]; then
+  exec node --test --test-concurrency=1 --test-reporter=spec --test-name-pattern="$LUSTRE_E2E_ONLY" editor.test.mjs
+fi
 exec node --test --test-concurrency=1 --test-reporter=spec editor.test.mjs workflow.test.mjs
