@@ -162,7 +162,7 @@ function drawAlbedoView(d) {
   line(d.albedo.map(luminance), '#f0a030', 2);
   g.fillStyle = '#8d939c';
   g.font = '11px sans-serif';
-  g.fillText('directional albedo against θ (bound 1 dashed)', f.x0, 13);
+  g.fillText(`directional albedo against θ, ${d.theta_deg.length} angles${d.complete === false ? ', stopped early' : ''} (bound 1 dashed)`, f.x0, 13);
 }
 
 function albedoSvg(d) {

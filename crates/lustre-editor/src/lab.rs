@@ -5,13 +5,18 @@
 //! costs at most a fraction of a second.
 
 use crate::params::{self, BadRequest};
-use lustre_analysis::plot::{albedo_data, slice_data, AlbedoOptions, SliceOptions};
+use lustre_analysis::plot::{accurate_albedo, slice_data, SliceOptions};
 use lustre_analysis::{ModelSpec, Subject};
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
+use std::time::{Duration, Instant};
 
 /// Points of the albedo curve over [0, 89] degrees (each one an adaptive cubature).
 pub const ALBEDO_STEPS: (usize, usize) = (2, 45);
+/// The time one albedo curve may take: a slow model (HTSG: about 0.7 s per angle in the dev
+/// profile) gets fewer angles, spread over the same range, so that the view answers within
+/// about this; past twice this the curve stops where it is.
+pub const ALBEDO_BUDGET: Duration = Duration::from_millis(1500);
 /// Cells per axis of the slice.
 pub const SLICE_RESOLUTION: (usize, usize) = (8, 90);
 
@@ -72,9 +77,16 @@ fn subject(key: &str, given: &Map<String, Value>) -> Result<(Subject, Vec<String
     Ok((Subject::new(info.key, built.brdf), built.warnings))
 }
 
-/// Directional albedo per channel at `steps + 1` angles of incidence in [0, 89] degrees
-/// (`lustre_analysis::plot::albedo_data`, adaptive cubature), and their channel mean.
-pub fn albedo(req: &AlbedoRequest) -> Result<Value, BadRequest> {
+/// Directional albedo per channel at up to `steps + 1` angles of incidence spread over
+/// [0, 89] degrees, each by `lustre_analysis::plot::accurate_albedo` (the adaptive cubature
+/// `lustre plot albedo` draws, at w = (sin theta, 0, cos theta)), and their channel mean.
+/// Fewer angles when the first one shows that all would overrun [`ALBEDO_BUDGET`]
+/// (`steps_used` says how many); `complete` is false when the curve was stopped at twice
+/// the budget. None when `keep_going` says a newer request took its place.
+pub fn albedo(
+    req: &AlbedoRequest,
+    keep_going: &dyn Fn() -> bool,
+) -> Result<Option<Value>, BadRequest> {
     let (lo, hi) = ALBEDO_STEPS;
     if !(lo..=hi).contains(&req.steps) {
         return Err(out_of_range(
@@ -85,17 +97,41 @@ pub fn albedo(req: &AlbedoRequest) -> Result<Value, BadRequest> {
         ));
     }
     let (s, warnings) = subject(&req.model, &req.params)?;
-    let mut opts = AlbedoOptions::new(Vec::new(), "");
-    opts.steps = req.steps;
-    let series = albedo_data(std::slice::from_ref(&s), &opts);
-    let curve = &series[0];
-    Ok(json!({
-        "theta_deg": curve.theta_deg,
-        "albedo": curve.albedo,
-        "value": curve.value,
+    let ctx = lustre_core::brdf::EvalContext::RGB;
+    let at = |deg: f64| {
+        let t = deg.to_radians();
+        let w = lustre_core::math::Vec3::new(t.sin() as f32, 0.0, t.cos() as f32);
+        accurate_albedo(s.brdf.as_ref(), w, &ctx)
+    };
+    let t0 = Instant::now();
+    let mut albedo = vec![at(0.0)];
+    let first = t0.elapsed().as_secs_f64().max(1e-6);
+    let affordable = (ALBEDO_BUDGET.as_secs_f64() / first) as usize;
+    let steps = req.steps.min(affordable.saturating_sub(1)).max(lo);
+    let mut theta_deg = vec![0.0];
+    let mut complete = true;
+    for k in 1..=steps {
+        if !keep_going() {
+            return Ok(None);
+        }
+        if t0.elapsed() > 2 * ALBEDO_BUDGET {
+            complete = false;
+            break;
+        }
+        let deg = 89.0 * k as f64 / steps as f64;
+        theta_deg.push(deg);
+        albedo.push(at(deg));
+    }
+    let value: Vec<f64> = albedo.iter().map(|a| (a[0] + a[1] + a[2]) / 3.0).collect();
+    Ok(Some(json!({
+        "theta_deg": theta_deg,
+        "albedo": albedo,
+        "value": value,
+        "steps_used": steps,
+        "complete": complete,
         "warnings": warnings,
         "generation": req.generation,
-    }))
+    })))
 }
 
 /// f_r (channel mean) over (theta_h, theta_d) at one phi_d
@@ -162,7 +198,8 @@ mod tests {
             slot: 0,
             generation: 0,
         };
-        let v = albedo(&req).unwrap();
+        let v = albedo(&req, &|| true).unwrap().unwrap();
+        assert_eq!(v["complete"], json!(true));
         let theta = v["theta_deg"].as_array().unwrap();
         assert_eq!(theta.len(), 7);
         assert_eq!(theta[6], json!(89.0));
@@ -172,6 +209,25 @@ mod tests {
                 assert!((c - 0.6).abs() < 2e-3, "{c}");
             }
         }
+    }
+
+    #[test]
+    fn a_superseded_albedo_curve_stops() {
+        let req = AlbedoRequest {
+            model: "lambert".into(),
+            params: lambert(0.6),
+            steps: 6,
+            slot: 0,
+            generation: 0,
+        };
+        let asked = std::cell::Cell::new(0);
+        let out = albedo(&req, &|| {
+            asked.set(asked.get() + 1);
+            asked.get() < 3
+        })
+        .unwrap();
+        assert!(out.is_none());
+        assert_eq!(asked.get(), 3, "it stopped at the first 'no'");
     }
 
     #[test]
@@ -221,7 +277,7 @@ mod tests {
             slot: 0,
             generation: 0,
         };
-        let e = albedo(&a).unwrap_err();
+        let e = albedo(&a, &|| true).unwrap_err();
         assert_eq!(e.param.as_deref(), Some("steps"));
         assert_eq!(e.range, Some((2.0, 45.0)));
         let mut s = SliceRequest {

@@ -405,8 +405,11 @@ fn albedo(state: &State, v: Value) -> Reply {
     if !state.admit(req.slot, "albedo", req.generation) {
         return superseded(req.generation);
     }
-    match lab::albedo(&req) {
-        Ok(v) => json_reply(200, &v),
+    // A newer request for the same slot stops this one between two angles.
+    let keep_going = || state.is_latest(req.slot, "albedo", req.generation);
+    match lab::albedo(&req, &keep_going) {
+        Ok(Some(v)) => json_reply(200, &v),
+        Ok(None) => superseded(req.generation),
         Err(e) => bad(e),
     }
 }
