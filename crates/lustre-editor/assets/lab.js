@@ -183,7 +183,13 @@ function sliceCells(d) {
   const n = d.theta_h_deg.length;
   const size = Math.min(VIEW_H - 36, VIEW_W - 90);
   const x0 = 40, y0 = 18, cell = size / n;
-  const lo = Math.log10(Math.max(d.max, 1e-12)) - 4;
+  // The scale's top is the 98th percentile, not the maximum: a model singular at grazing
+  // (1 / cos) would otherwise push the whole lobe to the bottom of the scale.
+  if (d.top === undefined) {
+    const v = d.value.filter((x) => x !== null).sort((a, b) => a - b);
+    d.top = v.length ? v[Math.min(v.length - 1, Math.floor(v.length * 0.98))] : 0;
+  }
+  const lo = Math.log10(Math.max(d.top, 1e-12)) - 4;
   const color = (v) => {
     if (v === null) return '#000';
     const t = Math.max(0, Math.min(1, (Math.log10(Math.max(v, 1e-30)) - lo) / 4));
@@ -229,7 +235,7 @@ function drawSlice(d) {
   g.fillStyle = '#8d939c';
   for (let k = 0; k <= 4; k++) g.fillText(`1e${Math.round(s.lo + k)}`, bx + 16, s.y0 + s.size - (k * s.size) / 4 + 3);
   g.font = '11px sans-serif';
-  g.fillText(`f_r over (θh, θd), φd = ${d.phi_d_deg}°${d.isotropic ? '' : ' (φh = 0)'}`, s.x0, 12);
+  g.fillText(`f_r over (θh, θd), φd = ${d.phi_d_deg}°${d.isotropic ? '' : ' (φh = 0)'}, top: 98th percentile`, s.x0, 12);
 }
 
 function sliceSvg(d) {

@@ -156,7 +156,8 @@ pub struct PreviewRequest {
     /// Which sample slot the preview is for; with `view` it names the generation counter.
     #[serde(default)]
     pub slot: u32,
-    /// Which picture of the slot ("preview", "thumb", "compare"): each has its own counter.
+    /// Which picture of the slot ("preview", "thumb", "compare", "wipe-a", "wipe-b"): each
+    /// has its own counter.
     #[serde(default = "default_view")]
     pub view: String,
     /// Increases with every change the page makes; a request older than the newest one seen
