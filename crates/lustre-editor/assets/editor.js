@@ -763,6 +763,7 @@ async function main() {
     $('theta-i').setAttribute('aria-valuetext', `${S.thetaI} degrees`);
     sendLobe();
     if (LAB.albedo) drawAlbedoView(LAB.albedo);
+    if (LAB.view === 'lobe3d') sendLobe3d();
   });
   $('lobe-log').addEventListener('change', () => { S.lobeLog = $('lobe-log').checked; sendLobe(); });
   $('save-lib').addEventListener('click', saveLibrary);

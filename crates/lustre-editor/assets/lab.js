@@ -10,7 +10,7 @@ const luminance = (c) => 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
 const CHANNEL_STYLES = ['rgba(255,90,90,.8)', 'rgba(90,220,120,.8)', 'rgba(90,150,255,.8)'];
 
 // The last data each view drew, for the SVG export and the tests.
-const LAB = { view: 'lobe', lobe: null, albedo: null, slice: null };
+const LAB = { view: 'lobe', lobe: null, albedo: null, slice: null, lobe3d: null };
 window.lustreLab = LAB;
 
 // "Nice" tick values 1, 2, 5 x 10^k from one step up to the first at or above `top`.
@@ -251,6 +251,103 @@ function sliceSvg(d) {
 }
 
 // ---------------------------------------------------------------------------------------
+// The 3D lobe: r(w_o) = f_r(w_o, w_i) / max over the hemisphere (`lustre plot lobe`'s
+// numbers), light from the -x side, an orthographic view turned by dragging (or the arrow
+// keys on the focused plot); quads drawn far to near, coloured by r.
+
+const ORBIT = { az: -60, el: 25 };
+
+function lobe3dQuads(d) {
+  const rad = Math.PI / 180;
+  const [ca, sa, ce, se] = [Math.cos(ORBIT.az * rad), Math.sin(ORBIT.az * rad), Math.cos(ORBIT.el * rad), Math.sin(ORBIT.el * rad)];
+  const cam = [ce * ca, ce * sa, se], right = [-sa, ca, 0], up = [-se * ca, -se * sa, ce];
+  const dot = (p, q) => p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+  const S = 0.46 * Math.min(VIEW_W, VIEW_H), cx = VIEW_W / 2, cy = VIEW_H * 0.62;
+  const screen = (p) => [cx + S * dot(p, right), cy - S * dot(p, up), dot(p, cam)];
+  const max = d.max > 0 ? d.max : 1;
+  const point = (a, b) => {
+    const t = d.theta_o_deg[a] * rad, f = d.phi_o_deg[b] * rad, r = d.value[a][b] / max;
+    return screen([r * Math.sin(t) * Math.cos(f), r * Math.sin(t) * Math.sin(f), r * Math.cos(t)]);
+  };
+  const quads = [];
+  for (let a = 0; a + 1 < d.theta_o_deg.length; a++) {
+    for (let b = 0; b + 1 < d.phi_o_deg.length; b++) {
+      const q = [point(a, b), point(a + 1, b), point(a + 1, b + 1), point(a, b + 1)];
+      const r = (d.value[a][b] + d.value[a + 1][b] + d.value[a + 1][b + 1] + d.value[a][b + 1]) / (4 * max);
+      quads.push({ q, r, depth: (q[0][2] + q[1][2] + q[2][2] + q[3][2]) / 4 });
+    }
+  }
+  quads.sort((x, y) => x.depth - y.depth);
+  const ti = d.theta_i_deg * rad, pi = d.phi_i_deg * rad;
+  const light = screen([Math.sin(ti) * Math.cos(pi), Math.sin(ti) * Math.sin(pi), Math.cos(ti)]);
+  const disc = [];
+  for (let k = 0; k <= 64; k++) disc.push(screen([Math.cos((k / 64) * 2 * Math.PI), Math.sin((k / 64) * 2 * Math.PI), 0]));
+  return { quads, light, disc, origin: screen([0, 0, 0]), normal: screen([0, 0, 1.05]) };
+}
+
+function drawLobe3d(d) {
+  LAB.lobe3d = d;
+  const g = $('lobe3d-view').getContext('2d');
+  g.clearRect(0, 0, VIEW_W, VIEW_H);
+  const m = lobe3dQuads(d);
+  g.strokeStyle = '#555b63';
+  g.beginPath();
+  m.disc.forEach((p, k) => (k ? g.lineTo(p[0], p[1]) : g.moveTo(p[0], p[1])));
+  g.stroke();
+  for (const { q, r } of m.quads) {
+    g.beginPath();
+    q.forEach((p, k) => (k ? g.lineTo(p[0], p[1]) : g.moveTo(p[0], p[1])));
+    g.closePath();
+    g.fillStyle = colormap(Math.sqrt(Math.max(0, Math.min(1, r))));
+    g.fill();
+    g.strokeStyle = 'rgba(0,0,0,0.25)';
+    g.stroke();
+  }
+  g.setLineDash([4, 4]);
+  g.strokeStyle = '#ffd27a';
+  g.beginPath(); g.moveTo(m.origin[0], m.origin[1]); g.lineTo(m.light[0], m.light[1]); g.stroke();
+  g.strokeStyle = '#8d939c';
+  g.beginPath(); g.moveTo(m.origin[0], m.origin[1]); g.lineTo(m.normal[0], m.normal[1]); g.stroke();
+  g.setLineDash([]);
+  g.fillStyle = '#8d939c';
+  g.font = '11px sans-serif';
+  g.fillText(`f_r / max (max ${d.max.toPrecision(3)} /sr), θi = ${d.theta_i_deg}° · drag to turn`, 8, 14);
+  g.fillText('light', m.light[0] - 10, m.light[1] - 4);
+}
+
+function lobe3dSvg(d) {
+  const m = lobe3dQuads(d);
+  const pts = (q) => q.map((p) => `${p[0].toFixed(2)},${p[1].toFixed(2)}`).join(' ');
+  const parts = [`<polyline points="${pts(m.disc)}" fill="none" stroke="#999"/>`];
+  for (const { q, r } of m.quads) parts.push(`<polygon points="${pts(q)}" fill="${colormap(Math.sqrt(Math.max(0, Math.min(1, r))))}" stroke="rgba(0,0,0,0.25)"/>`);
+  parts.push(`<line x1="${m.origin[0]}" y1="${m.origin[1]}" x2="${m.light[0]}" y2="${m.light[1]}" stroke="#c90" stroke-dasharray="4 4"/>`);
+  return parts;
+}
+
+function wireOrbit() {
+  const cv = $('lobe3d-view');
+  let from = null;
+  const turn = (daz, del) => {
+    ORBIT.az = (ORBIT.az + daz + 540) % 360 - 180;
+    ORBIT.el = Math.max(-5, Math.min(89, ORBIT.el + del));
+    if (LAB.lobe3d) drawLobe3d(LAB.lobe3d);
+  };
+  cv.addEventListener('pointerdown', (ev) => { from = [ev.clientX, ev.clientY]; cv.setPointerCapture(ev.pointerId); });
+  cv.addEventListener('pointermove', (ev) => {
+    if (!from) return;
+    turn(-(ev.clientX - from[0]) * 0.6, (ev.clientY - from[1]) * 0.4);
+    from = [ev.clientX, ev.clientY];
+  });
+  cv.addEventListener('pointerup', () => { from = null; });
+  cv.addEventListener('keydown', (ev) => {
+    const d = { ArrowLeft: [10, 0], ArrowRight: [-10, 0], ArrowUp: [0, 5], ArrowDown: [0, -5] }[ev.key];
+    if (!d) return;
+    ev.preventDefault();
+    turn(d[0], d[1]);
+  });
+}
+
+// ---------------------------------------------------------------------------------------
 // Requests: each view keeps at most one request in flight; newer changes mark it dirty.
 
 function viewRequester(path, extra, onData) {
@@ -282,6 +379,7 @@ const sendLobe = viewRequester('/api/lobe', () => ({ theta_i_deg: S.thetaI }), (
 });
 const sendAlbedo = viewRequester('/api/albedo', () => ({ steps: 18 }), drawAlbedoView);
 const sendSlice = viewRequester('/api/slice', () => ({ resolution: 45, phi_d_deg: 90 }), drawSlice);
+const sendLobe3d = viewRequester('/api/lobe3d', () => ({ theta_i_deg: S.thetaI }), drawLobe3d);
 
 // The lobe follows every change (it costs under a millisecond); the albedo curve and the
 // slice, which cost tens to hundreds of milliseconds, are computed only while their tab is
@@ -290,6 +388,7 @@ const sendSlice = viewRequester('/api/slice', () => ({ resolution: 45, phi_d_deg
 function sendLabViews() {
   if (LAB.view === 'albedo') sendAlbedo();
   if (LAB.view === 'slice') sendSlice();
+  if (LAB.view === 'lobe3d') sendLobe3d();
 }
 
 function showView(name) {
@@ -311,8 +410,8 @@ function download(name, blob) {
   setTimeout(() => URL.revokeObjectURL(a.href), 1000);
 }
 
-const VIEW_CANVAS = { lobe: 'lobe', albedo: 'albedo-view', slice: 'slice-view' };
-const VIEW_SVG = { lobe: lobeSvg, albedo: albedoSvg, slice: sliceSvg };
+const VIEW_CANVAS = { lobe: 'lobe', albedo: 'albedo-view', slice: 'slice-view', lobe3d: 'lobe3d-view' };
+const VIEW_SVG = { lobe: lobeSvg, albedo: albedoSvg, slice: sliceSvg, lobe3d: lobe3dSvg };
 
 function exportView(kind) {
   const view = LAB.view;
@@ -339,6 +438,7 @@ function wireLab() {
       n.focus();
     });
   });
+  wireOrbit();
   $('export-png').addEventListener('click', () => exportView('png'));
   $('export-svg').addEventListener('click', () => exportView('svg'));
   showView('lobe');

@@ -4,7 +4,7 @@
 // Environment:
 //   LUSTRE_EDITOR_BIN   the editor binary (default: target/debug/examples/serve)
 //   LUSTRE_SCREENSHOTS  a folder: also write editor.png, editor-compare.png, editor-albedo.png,
-//                       editor-slice.png and editor-wipe.png there
+//                       editor-slice.png, editor-lobe3d.png and editor-wipe.png there
 //   LUSTRE_TIMINGS      a file: write the measured preview timings there as JSON
 
 import { test } from 'node:test';
@@ -300,7 +300,7 @@ test('screenshots', { skip: !process.env.LUSTRE_SCREENSHOTS }, async () => {
   // The lab's views of the gold slot, and a wipe between gold and steel, on the sphere.
   await page.click('#shape button[data-v="sphere"]');
   await page.click(`.slot[data-slot="${gold}"]`);
-  for (const view of ['albedo', 'slice']) {
+  for (const view of ['albedo', 'slice', 'lobe3d']) {
     await page.click(`#tab-${view}`);
     await page.waitForFunction((v) => window.lustreLab[v] !== null, view, { timeout: 30000 });
     await page.waitForTimeout(300);

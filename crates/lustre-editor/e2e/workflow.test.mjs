@@ -258,6 +258,24 @@ test('the polar lobe has labelled radial ticks', async () => {
   await page.close();
 });
 
+test('the 3D lobe follows theta_i and turns by dragging', async () => {
+  const { page } = await open();
+  const i = await slotIndex(page, 'gold');
+  await page.click(`.slot[data-slot="${i}"]`);
+  await page.click('#tab-lobe3d');
+  await page.waitForFunction(() => window.lustreLab.lobe3d !== null, null, { timeout: 30000 });
+  const p0 = await pixels(page, '#lobe3d-view');
+  const box = await page.locator('#lobe3d-view').boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width / 2 + 60, box.y + box.height / 2, { steps: 5 });
+  await page.mouse.up();
+  assert.notEqual((await pixels(page, '#lobe3d-view')).h, p0.h, 'the view turned');
+  await page.locator('#theta-i').fill('10');
+  await page.waitForFunction(() => window.lustreLab.lobe3d.theta_i_deg === 10, null, { timeout: 10000 });
+  await page.close();
+});
+
 test('a wipe compares two slots on one image', async () => {
   const { page } = await open();
   await page.click('#compare-mode button[data-v="wipe"]');

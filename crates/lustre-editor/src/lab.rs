@@ -5,7 +5,7 @@
 //! costs at most a fraction of a second.
 
 use crate::params::{self, BadRequest};
-use lustre_analysis::plot::{accurate_albedo, slice_data, SliceOptions};
+use lustre_analysis::plot::{accurate_albedo, lobe_data, slice_data, LobeOptions, SliceOptions};
 use lustre_analysis::{ModelSpec, Subject};
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
@@ -17,6 +17,9 @@ pub const ALBEDO_STEPS: (usize, usize) = (2, 45);
 /// profile) gets fewer angles, spread over the same range, so that the view answers within
 /// about this; past twice this the curve stops where it is.
 pub const ALBEDO_BUDGET: Duration = Duration::from_millis(1500);
+/// Rings (theta) and meridians (phi) of the 3D lobe's grid.
+pub const LOBE3D_THETA_STEPS: (usize, usize) = (4, 90);
+pub const LOBE3D_PHI_STEPS: (usize, usize) = (8, 180);
 /// Cells per axis of the slice.
 pub const SLICE_RESOLUTION: (usize, usize) = (8, 90);
 
@@ -39,6 +42,35 @@ pub struct AlbedoRequest {
     pub params: Map<String, Value>,
     #[serde(default = "default_albedo_steps")]
     pub steps: usize,
+    #[serde(default)]
+    pub slot: u32,
+    #[serde(default)]
+    pub generation: u64,
+}
+
+fn default_theta_i() -> f64 {
+    45.0
+}
+fn default_lobe3d_theta_steps() -> usize {
+    24
+}
+fn default_lobe3d_phi_steps() -> usize {
+    48
+}
+
+/// `POST /api/lobe3d`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Lobe3dRequest {
+    pub model: String,
+    #[serde(default)]
+    pub params: Map<String, Value>,
+    #[serde(default = "default_theta_i")]
+    pub theta_i_deg: f64,
+    #[serde(default = "default_lobe3d_theta_steps")]
+    pub theta_steps: usize,
+    #[serde(default = "default_lobe3d_phi_steps")]
+    pub phi_steps: usize,
     #[serde(default)]
     pub slot: u32,
     #[serde(default)]
@@ -134,6 +166,45 @@ pub fn albedo(
     })))
 }
 
+/// f_r (channel mean) over the hemisphere of viewer directions for light at theta_i (from
+/// the -x side), on a (theta_o, phi_o) grid: `lustre_analysis::plot::lobe_data`, the numbers
+/// of `lustre plot lobe`.
+pub fn lobe3d(req: &Lobe3dRequest) -> Result<Value, BadRequest> {
+    let bounded = |name: &str, got: usize, (lo, hi): (usize, usize)| {
+        if (lo..=hi).contains(&got) {
+            Ok(())
+        } else {
+            Err(out_of_range(name, got as f64, (lo as f64, hi as f64), ""))
+        }
+    };
+    bounded("theta_steps", req.theta_steps, LOBE3D_THETA_STEPS)?;
+    bounded("phi_steps", req.phi_steps, LOBE3D_PHI_STEPS)?;
+    if !(req.theta_i_deg.is_finite() && (0.0..=89.0).contains(&req.theta_i_deg)) {
+        return Err(out_of_range(
+            "theta_i_deg",
+            req.theta_i_deg,
+            (0.0, 89.0),
+            " degrees",
+        ));
+    }
+    let (s, warnings) = subject(&req.model, &req.params)?;
+    let mut opts = LobeOptions::new(ModelSpec::built(s.label.clone(), s.brdf.clone()), "");
+    opts.theta_i_deg = req.theta_i_deg;
+    opts.theta_steps = req.theta_steps;
+    opts.phi_steps = req.phi_steps;
+    let data = lobe_data(&s, &opts);
+    Ok(json!({
+        "theta_i_deg": req.theta_i_deg,
+        "phi_i_deg": opts.phi_i_deg,
+        "theta_o_deg": data.theta_o_deg,
+        "phi_o_deg": data.phi_o_deg,
+        "value": data.value,
+        "max": data.max,
+        "warnings": warnings,
+        "generation": req.generation,
+    }))
+}
+
 /// f_r (channel mean) over (theta_h, theta_d) at one phi_d
 /// (`lustre_analysis::plot::slice_data`); cells below the horizon are null.
 pub fn slice(req: &SliceRequest) -> Result<Value, BadRequest> {
@@ -209,6 +280,37 @@ mod tests {
                 assert!((c - 0.6).abs() < 2e-3, "{c}");
             }
         }
+    }
+
+    #[test]
+    fn lambert_3d_lobe_is_a_hemisphere_of_colour_over_pi() {
+        let req = Lobe3dRequest {
+            model: "lambert".into(),
+            params: lambert(0.5),
+            theta_i_deg: 30.0,
+            theta_steps: 6,
+            phi_steps: 12,
+            slot: 0,
+            generation: 0,
+        };
+        let v = lobe3d(&req).unwrap();
+        let rows = v["value"].as_array().unwrap();
+        assert_eq!(rows.len(), 7);
+        let expect = 0.5 / std::f64::consts::PI;
+        for row in rows {
+            assert_eq!(row.as_array().unwrap().len(), 13);
+            for x in row.as_array().unwrap() {
+                assert!((x.as_f64().unwrap() - expect).abs() < 1e-5, "{x}");
+            }
+        }
+        let too_fine = Lobe3dRequest {
+            phi_steps: 1000,
+            ..req
+        };
+        assert_eq!(
+            lobe3d(&too_fine).unwrap_err().param.as_deref(),
+            Some("phi_steps")
+        );
     }
 
     #[test]

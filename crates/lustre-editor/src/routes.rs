@@ -74,6 +74,7 @@ pub fn router(state: Shared, guard: Arc<Guard>) -> axum::Router {
         .route("/api/lobe", post(json(lobe)))
         .route("/api/albedo", post(json(albedo)))
         .route("/api/slice", post(json(slice)))
+        .route("/api/lobe3d", post(json(lobe3d)))
         .route("/api/apply", post(json(apply_scene)))
         .method_not_allowed_fallback(|method: Method, uri: Uri| async move {
             error(405, format!("{method} is not allowed on {}", uri.path()))
@@ -423,6 +424,20 @@ fn slice(state: &State, v: Value) -> Reply {
         return superseded(req.generation);
     }
     match lab::slice(&req) {
+        Ok(v) => json_reply(200, &v),
+        Err(e) => bad(e),
+    }
+}
+
+fn lobe3d(state: &State, v: Value) -> Reply {
+    let req: lab::Lobe3dRequest = match parse(v) {
+        Ok(r) => r,
+        Err(r) => return r,
+    };
+    if !state.admit(req.slot, "lobe3d", req.generation) {
+        return superseded(req.generation);
+    }
+    match lab::lobe3d(&req) {
         Ok(v) => json_reply(200, &v),
         Err(e) => bad(e),
     }

@@ -156,6 +156,7 @@ fn a_missing_or_wrong_token_is_refused() {
             "/api/slice",
             json!({ "model": "lambert", "resolution": 8 }).to_string(),
         ),
+        ("/api/lobe3d", json!({ "model": "lambert" }).to_string()),
         (
             "/api/apply",
             json!({ "scene": "default", "object": "teapot", "size": 16,
