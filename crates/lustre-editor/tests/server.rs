@@ -117,8 +117,24 @@ fn serves_the_page_and_the_models_from_the_registry() {
     let page = get(&ed, "/");
     assert_eq!(page.status, 200);
     assert!(String::from_utf8_lossy(&page.body).contains("Lustre Material Editor"));
-    assert_eq!(get(&ed, "/editor.js").status, 200);
     assert_eq!(get(&ed, "/editor.css").status, 200);
+    // Every script the page names is served, as JavaScript.
+    let html = String::from_utf8_lossy(&page.body).to_string();
+    let scripts: Vec<&str> = html
+        .split("<script src=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap())
+        .collect();
+    assert_eq!(scripts, ["/slots.js", "/lab.js", "/editor.js"]);
+    for path in scripts {
+        let js = get(&ed, path);
+        assert_eq!(js.status, 200, "{path}");
+        assert_eq!(
+            js.header("Content-Type").as_deref(),
+            Some("text/javascript; charset=utf-8"),
+            "{path}"
+        );
+    }
     let models = get(&ed, "/api/models").json();
     let list = models["models"].as_array().unwrap();
     // Every registered model but those that read a data file (`measured`), in order.
