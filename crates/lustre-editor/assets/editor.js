@@ -792,25 +792,6 @@ async function main() {
   document.body.dataset.ready = '1';
 }
 
-// The preview under the keyboard: arrows turn the environment (or move the key light).
-function wireKeyboard() {
-  $('preview').closest('.preview-wrap').addEventListener('keydown', (ev) => {
-    const d = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] }[ev.key];
-    if (!d) return;
-    ev.preventDefault();
-    if (S.environment === 'lights') {
-      const [x, y] = [S.light[0] + 0.1 * d[0], S.light[1] + 0.1 * d[1]];
-      const r2 = x * x + y * y;
-      S.light = r2 < 1 ? [+x.toFixed(4), +y.toFixed(4), +Math.sqrt(1 - r2).toFixed(4)] : S.light;
-      placeLightMarker();
-    } else if (d[0]) {
-      S.envRotation = +((S.envRotation + 15 * d[0] + 360) % 360).toFixed(2);
-    }
-    changed({ keepThumbs: true });
-    scheduleSideViews(true);
-  });
-}
-
 // Every script has run by DOMContentLoaded (slots.js and lab.js come before this file).
 const start = () => main().catch((e) => { status(`Cannot start: ${e.message}`, true); failed(e); });
 if (document.readyState === 'loading') document.addEventListener('DOMContentLoaded', start);

@@ -1,8 +1,9 @@
 // Lustre material editor: the reflectance lab beside the preview (the polar lobe, the
-// directional albedo against angle and the theta_h / theta_d slice, from the server's
-// /api/lobe, /api/albedo and /api/slice, which call the functions `lustre plot` draws
-// from), their PNG and SVG export, and the two comparisons of slots (a strip side by side,
-// and a wipe between two slots). Loaded before editor.js; shares its globals.
+// directional albedo against angle, the theta_h / theta_d slice and the 3D lobe, from the
+// server's /api/lobe, /api/albedo, /api/slice and /api/lobe3d, which call the functions
+// `lustre plot` draws from), their PNG and SVG export, the two comparisons of slots (a
+// strip side by side, and a wipe between two slots), and the arrow keys on the preview.
+// Loaded before editor.js; shares its globals.
 'use strict';
 
 const VIEW_W = 340, VIEW_H = 236;
@@ -545,4 +546,24 @@ function wireCompare() {
   cv.addEventListener('pointerdown', (ev) => { dragging = true; cv.setPointerCapture(ev.pointerId); follow(ev); });
   cv.addEventListener('pointermove', (ev) => { if (dragging) follow(ev); });
   cv.addEventListener('pointerup', () => { dragging = false; });
+}
+
+// ---------------------------------------------------------------------------------------
+// The preview under the keyboard: arrows turn the environment (or move the key light).
+function wireKeyboard() {
+  $('preview').closest('.preview-wrap').addEventListener('keydown', (ev) => {
+    const d = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] }[ev.key];
+    if (!d) return;
+    ev.preventDefault();
+    if (S.environment === 'lights') {
+      const [x, y] = [S.light[0] + 0.1 * d[0], S.light[1] + 0.1 * d[1]];
+      const r2 = x * x + y * y;
+      S.light = r2 < 1 ? [+x.toFixed(4), +y.toFixed(4), +Math.sqrt(1 - r2).toFixed(4)] : S.light;
+      placeLightMarker();
+    } else if (d[0]) {
+      S.envRotation = +((S.envRotation + 15 * d[0] + 360) % 360).toFixed(2);
+    }
+    changed({ keepThumbs: true });
+    scheduleSideViews(true);
+  });
 }

@@ -340,6 +340,11 @@ test('keyboard: slots, tabs and the preview are reachable and show their focus',
   assert.notEqual(outline, 'none', 'a visible focus ring');
   await page.keyboard.press('Alt+ArrowRight');
   assert.equal((await state(page)).selected, 2, 'Alt+arrow moves the slot');
+  // The focused preview: an arrow turns the studio by 15 degrees.
+  const turn0 = await page.evaluate(() => window.lustreState.envRotation);
+  await page.focus('.preview-wrap');
+  await page.keyboard.press('ArrowRight');
+  assert.equal(await page.evaluate(() => window.lustreState.envRotation), (turn0 + 15) % 360);
   // Tab reaches every control without a trap: count the distinct stops of one round.
   const stops = new Set();
   for (let k = 0; k < 220; k++) {
