@@ -607,11 +607,7 @@ async function loadLibrary() {
   $('libpath').textContent = lib.path ? `library: ${lib.path}` : 'no library file (start with lustre editor LIBRARY.toml to save)';
   // The server sends only materials it validated against the registry, parameters as the
   // file gives them (a colour may be one number).
-  const mats = (lib.materials || []).map((m) => {
-    const mat = makeMaterial(m.name, m.model, {});
-    Object.assign(mat.params, m.params);
-    return mat;
-  });
+  const mats = (lib.materials || []).map(editable).filter(Boolean);
   S.libraryMaterials = mats.map(snap);
   buildLibraryPanel();
   if (mats.length === 0) return false;
@@ -741,6 +737,7 @@ async function main() {
   if (!(await loadLibrary())) { S.slots = starterSlots(); setBaseline(); }
   buildSlots();
   wireSlots();
+  loadExamples();
   wireLab();
   wireCompare();
   wireKeyboard();

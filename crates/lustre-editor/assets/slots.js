@@ -332,26 +332,56 @@ const focusSlot = (i) => { const e = document.querySelector(`.slot[data-slot="${
 // The library panel: the library file's materials and the built-in examples, each dragged
 // into a slot (or put into the selected slot with its button).
 
+// A material as a file gives it (only some parameters, a colour as one number) as the page
+// edits it: every parameter of its model, colours as [r, g, b]. Null for a model the
+// server does not offer.
+function editable(m) {
+  const model = S.byKey[m.model];
+  if (!model) return null;
+  const params = defaultsOf(model);
+  for (const q of model.params) {
+    let v = m.params[q.name];
+    if (v === undefined) continue;
+    if (q.kind === 'color' && typeof v === 'number') v = [v, v, v];
+    params[q.name] = v;
+  }
+  return { name: m.name, model: m.model, params };
+}
+
+function libraryEntry(m) {
+  const put = el('button', { class: 'put', text: '→ slot', title: 'put into the selected slot', 'aria-label': `put ${m.name} into the selected slot` });
+  put.addEventListener('click', () => copyInto(S.selected, structuredClone(m)));
+  const item = el('div', { class: 'lib-item', draggable: 'true', title: `${m.name}: ${m.model} (drag onto a slot)` },
+    el('span', { class: 'lib-name', text: m.name }), el('span', { class: 'lib-model', text: m.model }), put);
+  item.addEventListener('dragstart', (ev) => {
+    ev.dataTransfer.setData(MATERIAL_TYPE, JSON.stringify(m));
+    ev.dataTransfer.effectAllowed = 'copy';
+  });
+  return item;
+}
+
+// The library file's materials and the starting materials listed open; each example
+// scene's materials in a group of its own, closed until opened.
 function buildLibraryPanel() {
   const box = $('library-list');
   box.textContent = '';
-  const group = (title, mats) => {
-    box.append(el('div', { class: 'lib-group', text: title }));
-    if (mats.length === 0) box.append(el('div', { class: 'hint', text: 'none' }));
-    for (const m of mats) {
-      const put = el('button', { class: 'put', text: '→ slot', title: 'put into the selected slot', 'aria-label': `put ${m.name} into the selected slot` });
-      put.addEventListener('click', () => copyInto(S.selected, structuredClone(m)));
-      const item = el('div', { class: 'lib-item', draggable: 'true', title: `${m.name}: ${m.model} (drag onto a slot)` },
-        el('span', { class: 'lib-name', text: m.name }), el('span', { class: 'lib-model', text: m.model }), put);
-      item.addEventListener('dragstart', (ev) => {
-        ev.dataTransfer.setData(MATERIAL_TYPE, JSON.stringify(m));
-        ev.dataTransfer.effectAllowed = 'copy';
-      });
-      box.append(item);
-    }
+  const group = (title, mats, open) => {
+    const d = el('details', { class: 'lib-group' }, el('summary', { text: `${title} (${mats.length})` }));
+    d.open = open;
+    if (mats.length === 0) d.append(el('div', { class: 'hint', text: 'none' }));
+    for (const m of mats) d.append(libraryEntry(m));
+    box.append(d);
   };
-  group(S.library ? `library file (${S.libraryMaterials.length})` : 'library file (none given)', S.libraryMaterials);
-  group('built-in examples', starterSlots().map(snap));
+  group(S.library ? 'library file' : 'library file: none given', S.libraryMaterials, true);
+  group('starting materials', starterSlots().map(snap), true);
+  for (const sc of S.examples || []) group(`example: ${sc.scene}`, sc.materials, false);
+}
+
+async function loadExamples() {
+  const r = await api('/api/examples');
+  if (!r.ok) return;
+  S.examples = (await r.json()).scenes.map((sc) => ({ scene: sc.scene, materials: sc.materials.map(editable).filter(Boolean) }));
+  buildLibraryPanel();
 }
 
 function wireSlots() {

@@ -131,6 +131,16 @@ test('a library entry dragged onto a slot becomes its material', async () => {
   const m = await slotParams(page, 0);
   assert.equal(m.model, 'conductor');
   assert.match(m.name, /^copper/);
+  // The example scenes' materials, a group each: open one, put an entry into slot 1 by its
+  // button (the keyboard's way).
+  const group = page.locator('details.lib-group', { hasText: 'example: brushed_steel_teapot' });
+  await group.locator('summary').click();
+  await page.click('.slot[data-slot="1"]');
+  await group.locator('.lib-item', { hasText: 'brushed_steel' }).locator('button.put').click();
+  const w = await slotParams(page, 1);
+  assert.equal(w.model, 'ward');
+  assert.match(w.name, /^brushed_steel/);
+  assert.equal(await page.inputValue('#model'), 'ward');
   await page.close();
 });
 

@@ -133,6 +133,26 @@ pub fn to_json(materials: &[LibMaterial]) -> Value {
     )
 }
 
+/// `GET /api/examples`: the one-model `[[material]]` tables of every built-in example scene,
+/// read as a library is (entries given as `lobes` or reading a data file are left out), for
+/// the page's library panel. Made once: the examples are compiled in.
+pub fn examples_json() -> Value {
+    static EXAMPLES: std::sync::OnceLock<Value> = std::sync::OnceLock::new();
+    EXAMPLES
+        .get_or_init(|| {
+            let scenes: Vec<Value> = lustre_scene::examples()
+                .iter()
+                .filter_map(|e| {
+                    let (materials, _skipped) = from_toml(e.toml).ok()?;
+                    (!materials.is_empty())
+                        .then(|| json!({ "scene": e.name, "materials": to_json(&materials) }))
+                })
+                .collect();
+            json!({ "scenes": scenes })
+        })
+        .clone()
+}
+
 /// Write the library so that a crash, a full disk or a planted link never leaves a wrong
 /// file:
 ///

@@ -64,6 +64,10 @@ pub fn router(state: Shared, guard: Arc<Guard>) -> axum::Router {
             "/api/scenes",
             get(|Extract(st): Extract<Shared>| async move { json_reply(200, &st.scenes.json()) }),
         )
+        .route(
+            "/api/examples",
+            get(|| blocking(|| json_reply(200, &library::examples_json()))),
+        )
         .route("/api/meshes", post(json(meshes)))
         .route(
             "/api/library",

@@ -347,6 +347,33 @@ fn preview_and_lobe_answer() {
 }
 
 #[test]
+fn the_example_scenes_lend_their_materials_to_the_library_panel() {
+    let ed = editor(None);
+    let r = get(&ed, "/api/examples");
+    assert_eq!(r.status, 200);
+    let j = r.json();
+    let scenes = j["scenes"].as_array().unwrap();
+    assert!(!scenes.is_empty(), "{j}");
+    for s in scenes {
+        let name = s["scene"].as_str().unwrap();
+        assert!(lustre_scene::example(name).is_some(), "{name}");
+        for m in s["materials"].as_array().unwrap() {
+            // Every entry is a material the editor takes: it renders.
+            let body = json!({ "model": m["model"], "params": m["params"], "size": 16 });
+            let p = post(&ed, "/api/preview", &body);
+            assert_eq!(
+                p.status,
+                200,
+                "{name}/{}: {}",
+                m["name"],
+                String::from_utf8_lossy(&p.body)
+            );
+        }
+    }
+    ed.shutdown();
+}
+
+#[test]
 fn albedo_and_slice_answer_from_the_analysis_library() {
     let ed = editor(None);
     let a = post(
