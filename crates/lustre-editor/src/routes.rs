@@ -6,7 +6,7 @@
 
 use crate::guard::{self, Guard};
 use crate::params::BadRequest;
-use crate::{apply, library, params, render, scenes, RenderHook, RenderProbe};
+use crate::{apply, lab, library, params, render, scenes, RenderHook, RenderProbe};
 use axum::body::Bytes;
 use axum::extract::State as Extract;
 use axum::http::{header, HeaderName, HeaderValue, Method, StatusCode, Uri};
@@ -23,6 +23,8 @@ use std::time::Instant;
 const INDEX_HTML: &str = include_str!("../assets/index.html");
 const EDITOR_JS: &str = include_str!("../assets/editor.js");
 const EDITOR_CSS: &str = include_str!("../assets/editor.css");
+const SLOTS_JS: &str = include_str!("../assets/slots.js");
+const LAB_JS: &str = include_str!("../assets/lab.js");
 
 /// Where the page's HTML takes the session token.
 const TOKEN_SLOT: &str = "{{LUSTRE_TOKEN}}";
@@ -43,6 +45,14 @@ pub fn router(state: Shared, guard: Arc<Guard>) -> axum::Router {
             get(|| async { asset("text/javascript; charset=utf-8", EDITOR_JS) }),
         )
         .route(
+            "/slots.js",
+            get(|| async { asset("text/javascript; charset=utf-8", SLOTS_JS) }),
+        )
+        .route(
+            "/lab.js",
+            get(|| async { asset("text/javascript; charset=utf-8", LAB_JS) }),
+        )
+        .route(
             "/editor.css",
             get(|| async { asset("text/css; charset=utf-8", EDITOR_CSS) }),
         )
@@ -54,6 +64,10 @@ pub fn router(state: Shared, guard: Arc<Guard>) -> axum::Router {
             "/api/scenes",
             get(|Extract(st): Extract<Shared>| async move { json_reply(200, &st.scenes.json()) }),
         )
+        .route(
+            "/api/examples",
+            get(|| blocking(|| json_reply(200, &library::examples_json()))),
+        )
         .route("/api/meshes", post(json(meshes)))
         .route(
             "/api/library",
@@ -62,6 +76,9 @@ pub fn router(state: Shared, guard: Arc<Guard>) -> axum::Router {
         )
         .route("/api/preview", post(json(preview)))
         .route("/api/lobe", post(json(lobe)))
+        .route("/api/albedo", post(json(albedo)))
+        .route("/api/slice", post(json(slice)))
+        .route("/api/lobe3d", post(json(lobe3d)))
         .route("/api/apply", post(json(apply_scene)))
         .method_not_allowed_fallback(|method: Method, uri: Uri| async move {
             error(405, format!("{method} is not allowed on {}", uri.path()))
@@ -380,6 +397,51 @@ fn lobe(state: &State, v: Value) -> Reply {
         return superseded(req.generation);
     }
     match render::lobe(&req) {
+        Ok(v) => json_reply(200, &v),
+        Err(e) => bad(e),
+    }
+}
+
+fn albedo(state: &State, v: Value) -> Reply {
+    let req: lab::AlbedoRequest = match parse(v) {
+        Ok(r) => r,
+        Err(r) => return r,
+    };
+    if !state.admit(req.slot, "albedo", req.generation) {
+        return superseded(req.generation);
+    }
+    // A newer request for the same slot stops this one between two angles.
+    let keep_going = || state.is_latest(req.slot, "albedo", req.generation);
+    match lab::albedo(&req, &keep_going) {
+        Ok(Some(v)) => json_reply(200, &v),
+        Ok(None) => superseded(req.generation),
+        Err(e) => bad(e),
+    }
+}
+
+fn slice(state: &State, v: Value) -> Reply {
+    let req: lab::SliceRequest = match parse(v) {
+        Ok(r) => r,
+        Err(r) => return r,
+    };
+    if !state.admit(req.slot, "slice", req.generation) {
+        return superseded(req.generation);
+    }
+    match lab::slice(&req) {
+        Ok(v) => json_reply(200, &v),
+        Err(e) => bad(e),
+    }
+}
+
+fn lobe3d(state: &State, v: Value) -> Reply {
+    let req: lab::Lobe3dRequest = match parse(v) {
+        Ok(r) => r,
+        Err(r) => return r,
+    };
+    if !state.admit(req.slot, "lobe3d", req.generation) {
+        return superseded(req.generation);
+    }
+    match lab::lobe3d(&req) {
         Ok(v) => json_reply(200, &v),
         Err(e) => bad(e),
     }

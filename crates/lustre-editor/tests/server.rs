@@ -117,8 +117,24 @@ fn serves_the_page_and_the_models_from_the_registry() {
     let page = get(&ed, "/");
     assert_eq!(page.status, 200);
     assert!(String::from_utf8_lossy(&page.body).contains("Lustre Material Editor"));
-    assert_eq!(get(&ed, "/editor.js").status, 200);
     assert_eq!(get(&ed, "/editor.css").status, 200);
+    // Every script the page names is served, as JavaScript.
+    let html = String::from_utf8_lossy(&page.body).to_string();
+    let scripts: Vec<&str> = html
+        .split("<script src=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap())
+        .collect();
+    assert_eq!(scripts, ["/slots.js", "/lab.js", "/editor.js"]);
+    for path in scripts {
+        let js = get(&ed, path);
+        assert_eq!(js.status, 200, "{path}");
+        assert_eq!(
+            js.header("Content-Type").as_deref(),
+            Some("text/javascript; charset=utf-8"),
+            "{path}"
+        );
+    }
     let models = get(&ed, "/api/models").json();
     let list = models["models"].as_array().unwrap();
     // Every registered model but those that read a data file (`measured`), in order.
@@ -327,6 +343,90 @@ fn preview_and_lobe_answer() {
     let c = 0.8 / std::f64::consts::PI;
     assert!(f.iter().all(|v| (v[0].as_f64().unwrap() - c).abs() < 1e-4));
     assert!((j["albedo"][0].as_f64().unwrap() - 0.8).abs() < 0.02, "{j}");
+    ed.shutdown();
+}
+
+#[test]
+fn the_example_scenes_lend_their_materials_to_the_library_panel() {
+    let ed = editor(None);
+    let r = get(&ed, "/api/examples");
+    assert_eq!(r.status, 200);
+    let j = r.json();
+    let scenes = j["scenes"].as_array().unwrap();
+    assert!(!scenes.is_empty(), "{j}");
+    for s in scenes {
+        let name = s["scene"].as_str().unwrap();
+        assert!(lustre_scene::example(name).is_some(), "{name}");
+        for m in s["materials"].as_array().unwrap() {
+            // Every entry is a material the editor takes: it renders.
+            let body = json!({ "model": m["model"], "params": m["params"], "size": 16 });
+            let p = post(&ed, "/api/preview", &body);
+            assert_eq!(
+                p.status,
+                200,
+                "{name}/{}: {}",
+                m["name"],
+                String::from_utf8_lossy(&p.body)
+            );
+        }
+    }
+    ed.shutdown();
+}
+
+#[test]
+fn albedo_and_slice_answer_from_the_analysis_library() {
+    let ed = editor(None);
+    let a = post(
+        &ed,
+        "/api/albedo",
+        &json!({ "model": "lambert", "params": { "color": [0.3, 0.5, 0.7] }, "steps": 4 }),
+    );
+    assert_eq!(a.status, 200, "{}", String::from_utf8_lossy(&a.body));
+    let a = a.json();
+    assert_eq!(a["theta_deg"].as_array().unwrap().len(), 5);
+    for rgb in a["albedo"].as_array().unwrap() {
+        for (c, want) in rgb.as_array().unwrap().iter().zip([0.3, 0.5, 0.7]) {
+            assert!((c.as_f64().unwrap() - want).abs() < 2e-3, "{a}");
+        }
+    }
+    let s = post(
+        &ed,
+        "/api/slice",
+        &json!({ "model": "cook_torrance", "resolution": 16 }),
+    );
+    assert_eq!(s.status, 200, "{}", String::from_utf8_lossy(&s.body));
+    let s = s.json();
+    assert_eq!(s["value"].as_array().unwrap().len(), 256);
+    // A glossy lobe peaks at theta_h = 0: the slice's maximum is in its first column.
+    let v: Vec<f64> = s["value"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap_or(f64::NAN))
+        .collect();
+    let max = s["max"].as_f64().unwrap();
+    let at = v.iter().position(|x| *x == max).unwrap();
+    assert_eq!(at % 16, 0, "peak at cell {at}");
+    // Bounds: a request for more work than the views need is refused with the range.
+    let big = post(
+        &ed,
+        "/api/slice",
+        &json!({ "model": "lambert", "resolution": 100000 }),
+    );
+    assert_eq!(big.status, 400);
+    assert_eq!(big.json()["param"], "resolution");
+    let big = post(
+        &ed,
+        "/api/albedo",
+        &json!({ "model": "lambert", "steps": 46 }),
+    );
+    assert_eq!(big.status, 400);
+    assert_eq!(big.json()["max"], 45.0);
+    // A request older than the newest seen for its slot is refused unanswered.
+    let newer = json!({ "model": "lambert", "steps": 2, "slot": 3, "generation": 10 });
+    assert_eq!(post(&ed, "/api/albedo", &newer).status, 200);
+    let older = json!({ "model": "lambert", "steps": 2, "slot": 3, "generation": 9 });
+    assert_eq!(post(&ed, "/api/albedo", &older).status, 409);
     ed.shutdown();
 }
 
