@@ -107,6 +107,9 @@ impl LobeFlags {
     pub const NON_RECIPROCAL: LobeFlags = LobeFlags(16);
     /// Known not to conserve energy for some parameters (albedo can exceed 1).
     pub const NOT_ENERGY_CONSERVING: LobeFlags = LobeFlags(32);
+    /// Light passes through the surface: `eval` and `pdf` are defined over the whole sphere
+    /// and the model is sampled with [`Brdf::sample_bsdf`] (see [`crate::bsdf`]).
+    pub const TRANSMISSION: LobeFlags = LobeFlags(64);
 
     pub const fn union(self, o: LobeFlags) -> LobeFlags {
         LobeFlags(self.0 | o.0)
@@ -201,6 +204,32 @@ pub trait Brdf: Send + Sync + Debug {
             }
         }
         sum / (n * n) as f32
+    }
+
+    /// Sample a model that may transmit ([`crate::bsdf`]): `uc` chooses between lobes
+    /// (reflection or refraction), `u` draws the direction. The default is `sample` with a
+    /// relative index of 1, so reflection models need nothing more.
+    fn sample_bsdf(
+        &self,
+        wo: Vec3,
+        _uc: f32,
+        u: Vec2,
+        ctx: &EvalContext,
+    ) -> Option<crate::bsdf::BsdfSample> {
+        self.sample(wo, u, ctx).map(Into::into)
+    }
+
+    /// The Beer-Lambert absorption coefficient (per scene unit, in the context's lanes) of
+    /// the medium behind a transmitting surface, if it absorbs.
+    fn interior(&self, _ctx: &EvalContext) -> Option<Spectrum> {
+        None
+    }
+
+    /// True when the model's scattering directions depend on wavelength in this context (a
+    /// dispersive index read at the hero wavelength, lane 0): a spectral tracer then keeps
+    /// only that wavelength (pbrt-v4's terminated secondary wavelengths).
+    fn dispersive(&self, _ctx: &EvalContext) -> bool {
+        false
     }
 
     /// The reflectance used by the classic convention's ambient term (ka times the colour

@@ -14,6 +14,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod brdf;
+pub mod bsdf;
 pub mod camera;
 pub mod color;
 pub mod distribution;

@@ -76,6 +76,13 @@ impl Material {
         self.lobes.iter().map(|l| l.weight).sum()
     }
 
+    /// True when some lobe passes light through the surface ([`crate::bsdf`]).
+    pub fn transmits(&self) -> bool {
+        self.lobes
+            .iter()
+            .any(|l| l.brdf.lobes().contains(LobeFlags::TRANSMISSION))
+    }
+
     /// True when every lobe is a Dirac delta: point lights cannot light it at all.
     pub fn is_purely_specular(&self) -> bool {
         !self.lobes.is_empty()
@@ -160,6 +167,53 @@ impl Brdf for Material {
             .map(|l| l.weight * l.brdf.pdf(wo, wi, ctx))
             .sum::<f32>()
             / total
+    }
+
+    fn sample_bsdf(
+        &self,
+        wo: Vec3,
+        uc: f32,
+        u: Vec2,
+        ctx: &EvalContext,
+    ) -> Option<crate::bsdf::BsdfSample> {
+        let total = self.total_weight();
+        if !(total > 0.0) {
+            return None;
+        }
+        // Choose a lobe by weight with uc, then stretch uc back to [0, 1) for the lobe's own
+        // choice between reflection and refraction.
+        let mut target = uc * total;
+        let mut chosen = self.lobes.len() - 1;
+        for (i, l) in self.lobes.iter().enumerate() {
+            if target < l.weight {
+                chosen = i;
+                break;
+            }
+            target -= l.weight;
+        }
+        let lobe = &self.lobes[chosen];
+        let uc = (target / lobe.weight).clamp(0.0, 0.999_999_94);
+        let s = lobe.brdf.sample_bsdf(wo, uc, u, ctx)?;
+        if s.is_delta {
+            return Some(crate::bsdf::BsdfSample {
+                f: s.f * lobe.weight,
+                pdf: s.pdf * lobe.weight / total,
+                ..s
+            });
+        }
+        Some(crate::bsdf::BsdfSample {
+            f: self.eval(wo, s.wi, ctx),
+            pdf: self.pdf(wo, s.wi, ctx),
+            ..s
+        })
+    }
+
+    fn interior(&self, ctx: &EvalContext) -> Option<Spectrum> {
+        self.lobes.iter().find_map(|l| l.brdf.interior(ctx))
+    }
+
+    fn dispersive(&self, ctx: &EvalContext) -> bool {
+        self.lobes.iter().any(|l| l.brdf.dispersive(ctx))
     }
 
     fn lobes(&self) -> LobeFlags {
