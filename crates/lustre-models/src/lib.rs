@@ -20,6 +20,7 @@ pub mod bssrdf;
 mod common;
 pub mod conductor;
 pub mod cook_torrance;
+pub mod dielectric;
 pub mod fresnel;
 pub mod hanrahan_krueger;
 pub mod htsg;
@@ -30,12 +31,17 @@ pub mod oren_nayar;
 pub mod phong;
 pub mod plastic;
 pub mod principled;
+pub mod refractive_index;
+pub mod rough_dielectric;
 pub mod special;
+pub mod thin_dielectric;
 pub mod torrance_sparrow;
 pub mod ward;
 
 #[cfg(test)]
 pub mod conformance;
+#[cfg(test)]
+mod transmission_tests;
 
 /// Every model, in the order `lustre models` lists them.
 pub static REGISTRY: &[&ModelInfo] = &[
@@ -53,6 +59,9 @@ pub static REGISTRY: &[&ModelInfo] = &[
     &htsg::INFO,
     &measured::INFO,
     &hanrahan_krueger::INFO,
+    &dielectric::INFO,
+    &rough_dielectric::INFO,
+    &thin_dielectric::INFO,
 ];
 
 /// The model with the given scene key.
@@ -134,6 +143,11 @@ mod registry_tests {
                 .instantiate(&ParamSet::new())
                 .unwrap_or_else(|e| panic!("{}: {e}", info.key));
             let m = built.brdf.as_ref();
+            if m.lobes().contains(LobeFlags::TRANSMISSION) {
+                // Defined over the whole sphere: the transmission suite's checks instead.
+                crate::transmission_tests::check_sphere(m, &lustre_core::brdf::EvalContext::RGB);
+                continue;
+            }
             let r = conformance::check_report(m, &expect_of(m.lobes()));
             eprintln!(
                 "{:<18} defaults: albedo at normal incidence {:.4}, max {:.4}",
@@ -156,6 +170,13 @@ mod registry_tests {
         let mut rng = Rng::new(5, 9);
         for info in REGISTRY.iter().filter(|i| !measured::needs_file(i)) {
             let brdf = info.instantiate(&ParamSet::new()).unwrap().brdf;
+            let f = brdf.lobes();
+            if f.contains(LobeFlags::SPECULAR)
+                && !f.contains(LobeFlags::GLOSSY)
+                && !f.contains(LobeFlags::DIFFUSE)
+            {
+                continue; // delta lobes only: no non-delta sample to compare
+            }
             let mut material = Material::single("m", info.key, brdf);
             material.lobes[0].weight = 0.7;
             let mut checked = 0;

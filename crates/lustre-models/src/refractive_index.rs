@@ -1,0 +1,368 @@
+//! # Refractive index — the number, table or formula a dielectric reads its index from
+//!
+//! Shared by `dielectric`, `rough_dielectric` and `thin_dielectric`. The interior's index
+//! n(lambda) comes from exactly one of:
+//!
+//! | parameter | default | meaning |
+//! |---|---|---|
+//! | `ior` | 1.5 | a constant index (no dispersion), in [0.01, 10] |
+//! | `ior_table` | "" | a shipped measured table: `BK7` (SCHOTT N-BK7), `water` (20 C), `PMMA` |
+//! | `ior_file` | "" | a CSV of `wavelength_nm, n` (header and `#` comments allowed) |
+//! | `ior_formula` | "" | `"cauchy A B [C]"` or `"sellmeier B1 B2 B3 C1 C2 C3"` (lambda in um) |
+//! | `ext_ior` | 1 | the constant index of the medium outside (1.333 for glass under water) |
+//! | `absorption_color` | [1, 1, 1] | the fraction of light the interior lets through ... |
+//! | `absorption_distance` | 1 | ... over this many scene units (Beer-Lambert) |
+//!
+//! **Formulas.** Cauchy (A. L. Cauchy 1836): n(lambda) = A + B / lambda^2 + C / lambda^4 (R1).
+//! Sellmeier (W. Sellmeier 1871; the form of SCHOTT's catalogue):
+//! n^2(lambda) = 1 + sum_j B_j lambda^2 / (lambda^2 - C_j) (R2), lambda in micrometres, C_j in
+//! um^2. A table is linear between rows.
+//!
+//! **Which wavelength.** In spectral mode the models read the index at the sample's hero
+//! wavelength (lane 0), and a dispersive index makes the tracer keep that wavelength alone
+//! after the interface (pbrt-v4's terminated secondary wavelengths), so the render stays
+//! unbiased. In RGB mode every lane uses the index at [`RGB_WAVELENGTH_NM`] = 589.3 nm (the
+//! sodium D line, where catalogue indices n_D are quoted).
+//!
+//! **Checks.** A table or formula must give a finite index > 0 at every wavelength the
+//! spectral renderer samples (360-830 nm), or the scene is refused, naming the parameter.
+//! Absorption is Beer-Lambert, T(d) = exp(-sigma_a d) (A. Beer 1852) (R3), with
+//! sigma_a = -ln(absorption_color) / absorption_distance per lane.
+
+use lustre_core::brdf::{
+    EvalContext, ModelInfo, ParamDefault, ParamError, ParamInfo, ParamKind, ParamSet,
+};
+use lustre_core::color::{Tabulated, LAMBDA_MAX, LAMBDA_MIN};
+use lustre_core::spectrum::{ColorMode, Spectrum};
+
+/// The wavelength whose index RGB-mode renders use.
+pub const RGB_WAVELENGTH_NM: f32 = 589.3;
+
+/// The shipped tables a dielectric may name (the metals of the same catalogue are refused).
+pub const TABLES: &[&str] = &["BK7", "water", "PMMA"];
+
+/// n(lambda) of the interior.
+#[derive(Clone, Debug, PartialEq)]
+pub enum IndexCurve {
+    Constant(f64),
+    Table(Tabulated),
+    /// Eq. (R1): A, B (um^2), C (um^4).
+    Cauchy([f64; 3]),
+    /// Eq. (R2): B1, B2, B3, C1, C2, C3 (um^2).
+    Sellmeier([f64; 6]),
+}
+
+impl IndexCurve {
+    /// n at wavelength `l` nm.
+    pub fn at(&self, l: f32) -> f64 {
+        let um = l as f64 * 1e-3;
+        match self {
+            IndexCurve::Constant(n) => *n,
+            IndexCurve::Table(t) => t.at(l) as f64,
+            IndexCurve::Cauchy([a, b, c]) => a + b / (um * um) + c / (um * um * um * um), // Eq. (R1)
+            IndexCurve::Sellmeier(k) => {
+                let l2 = um * um;
+                let mut n2 = 1.0;
+                for j in 0..3 {
+                    n2 += k[j] * l2 / (l2 - k[j + 3]); // Eq. (R2)
+                }
+                if n2 > 0.0 {
+                    n2.sqrt()
+                } else {
+                    f64::NAN
+                }
+            }
+        }
+    }
+
+    pub fn is_constant(&self) -> bool {
+        matches!(self, IndexCurve::Constant(_))
+    }
+
+    /// Parse `"cauchy A B [C]"` or `"sellmeier B1 B2 B3 C1 C2 C3"`.
+    pub fn parse_formula(text: &str) -> Result<IndexCurve, String> {
+        let mut words = text.split_whitespace();
+        let kind = words.next().unwrap_or("").to_ascii_lowercase();
+        let numbers: Vec<f64> = words
+            .map(|w| {
+                w.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| format!("'{w}' is not a finite number"))
+            })
+            .collect::<Result<_, _>>()?;
+        match (kind.as_str(), numbers.len()) {
+            ("cauchy", 2) => Ok(IndexCurve::Cauchy([numbers[0], numbers[1], 0.0])),
+            ("cauchy", 3) => Ok(IndexCurve::Cauchy([numbers[0], numbers[1], numbers[2]])),
+            ("sellmeier", 6) => {
+                let mut k = [0.0; 6];
+                k.copy_from_slice(&numbers);
+                Ok(IndexCurve::Sellmeier(k))
+            }
+            ("cauchy", n) => Err(format!("cauchy takes 2 or 3 numbers (A B [C]), got {n}")),
+            ("sellmeier", n) => Err(format!(
+                "sellmeier takes 6 numbers (B1 B2 B3 C1 C2 C3), got {n}"
+            )),
+            _ => Err(format!(
+                "'{text}' is not a formula: write \"cauchy A B [C]\" or \"sellmeier B1 B2 B3 C1 C2 C3\" \
+                 (lambda in micrometres)"
+            )),
+        }
+    }
+
+    /// The first wavelength of 360-830 nm (1 nm steps, and the ends) where n is not a finite
+    /// number > 0, with its value.
+    fn first_bad_wavelength(&self) -> Option<(f32, f64)> {
+        let steps = (LAMBDA_MAX - LAMBDA_MIN) as usize;
+        (0..=steps)
+            .map(|i| LAMBDA_MIN + i as f32)
+            .map(|l| (l, self.at(l)))
+            .find(|(_, n)| !(n.is_finite() && *n > 0.0))
+    }
+}
+
+/// The two media of an interface and the interior's absorption.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Interface {
+    pub interior: IndexCurve,
+    /// The exterior's constant index.
+    pub exterior: f64,
+    /// The interior's Beer-Lambert colour (in [0, 1]) after `absorption_distance`; None for a
+    /// clear interior.
+    pub absorption: Option<([f64; 3], f64)>,
+}
+
+impl Interface {
+    /// A constant-index interface with a clear interior and air outside.
+    pub fn constant(eta: f64) -> Interface {
+        Interface {
+            interior: IndexCurve::Constant(eta),
+            exterior: 1.0,
+            absorption: None,
+        }
+    }
+
+    /// The relative index n_interior / n_exterior at wavelength `l` nm.
+    pub fn eta_at(&self, l: f32) -> f64 {
+        self.interior.at(l) / self.exterior
+    }
+
+    /// The relative index the models use in this context: at the hero wavelength (lane 0)
+    /// in spectral mode, at [`RGB_WAVELENGTH_NM`] in RGB mode.
+    pub fn eta(&self, ctx: &EvalContext) -> f64 {
+        match ctx.mode {
+            ColorMode::Spectral => self.eta_at(ctx.lambdas.0[0]),
+            ColorMode::Rgb => self.eta_at(RGB_WAVELENGTH_NM),
+        }
+    }
+
+    /// The relative index of each lane (the RGB-mode lanes all at 589.3 nm).
+    pub fn eta_lanes(&self, ctx: &EvalContext) -> [f64; 4] {
+        match ctx.mode {
+            ColorMode::Spectral => ctx.lambdas.0.map(|l| self.eta_at(l)),
+            ColorMode::Rgb => [self.eta_at(RGB_WAVELENGTH_NM); 4],
+        }
+    }
+
+    /// True when the index varies with wavelength and the context samples wavelengths.
+    pub fn dispersive(&self, ctx: &EvalContext) -> bool {
+        ctx.mode == ColorMode::Spectral && !self.interior.is_constant()
+    }
+
+    /// The interior's absorption coefficient per scene unit, Eq. (R3).
+    pub fn sigma_a(&self, ctx: &EvalContext) -> Option<Spectrum> {
+        let (c, d) = self.absorption?;
+        let rgb = lustre_core::spectrum::Rgb([c[0] as f32, c[1] as f32, c[2] as f32]);
+        Some(lustre_core::bsdf::absorption_from_transmittance(
+            ctx.color(rgb),
+            d as f32,
+        ))
+    }
+
+    /// Read the parameters of this page from a model's set.
+    pub fn from_params(p: &ParamSet, info: &ModelInfo) -> Result<Interface, ParamError> {
+        let table = p.text(info, "ior_table");
+        let file = p.text(info, "ior_file");
+        let formula = p.text(info, "ior_formula");
+        let given: Vec<&str> = [
+            ("ior_table", &table),
+            ("ior_file", &file),
+            ("ior_formula", &formula),
+        ]
+        .iter()
+        .filter(|(_, v)| !v.trim().is_empty())
+        .map(|(n, _)| *n)
+        .collect();
+        if given.len() > 1 {
+            return Err(ParamError::new(
+                given[1],
+                format!(
+                    "give only one of ior_table, ior_file, ior_formula (also given: {})",
+                    given[0]
+                ),
+            ));
+        }
+        let interior = if !table.trim().is_empty() {
+            let name = TABLES
+                .iter()
+                .find(|t| t.eq_ignore_ascii_case(table.trim()))
+                .ok_or_else(|| {
+                    ParamError::new(
+                        "ior_table",
+                        format!(
+                            "'{table}' is not a shipped dielectric table (known: {})",
+                            TABLES.join(", ")
+                        ),
+                    )
+                })?;
+            let measured = lustre_core::color::ior::named(name).ok_or_else(|| {
+                ParamError::new("ior_table", format!("the table '{name}' is not shipped"))
+            })?;
+            IndexCurve::Table(measured.n.clone())
+        } else if !file.trim().is_empty() {
+            let text = lustre_core::io::read_text_bounded(
+                std::path::Path::new(&file),
+                lustre_core::io::MAX_DATA_FILE_BYTES,
+            )
+            .map_err(|e| ParamError::new("ior_file", e.to_string()))?;
+            let t = Tabulated::from_csv(&text, 1, false)
+                .map_err(|e| ParamError::new("ior_file", format!("{file}: {e}")))?;
+            let (lo, hi) = (t.lambda[0], t.lambda[t.lambda.len() - 1]);
+            if lo > LAMBDA_MIN || hi < LAMBDA_MAX {
+                return Err(ParamError::new(
+                    "ior_file",
+                    format!(
+                        "{file}: the table covers {lo}-{hi} nm, but the spectral renderer samples \
+                         {LAMBDA_MIN}-{LAMBDA_MAX} nm: extend it to cover that range"
+                    ),
+                ));
+            }
+            IndexCurve::Table(t)
+        } else if !formula.trim().is_empty() {
+            IndexCurve::parse_formula(&formula).map_err(|e| ParamError::new("ior_formula", e))?
+        } else {
+            IndexCurve::Constant(p.float(info, "ior"))
+        };
+        let field = given.first().copied().unwrap_or("ior");
+        if let Some((l, n)) = interior.first_bad_wavelength() {
+            return Err(ParamError::new(
+                field,
+                format!("the index is {n} at {l} nm: an index of refraction must be a finite number > 0"),
+            ));
+        }
+        let absorption = match info.param("absorption_color") {
+            Some(_) => {
+                let c = p.color(info, "absorption_color").0.map(|v| v as f64);
+                let d = p.float(info, "absorption_distance");
+                (c != [1.0; 3]).then_some((c, d))
+            }
+            None => None,
+        };
+        Ok(Interface {
+            interior,
+            exterior: p.float(info, "ext_ior"),
+            absorption,
+        })
+    }
+}
+
+pub const IOR: ParamInfo = ParamInfo {
+    name: "ior",
+    kind: ParamKind::Float { min: 0.01, max: 10.0 },
+    default: ParamDefault::Float(1.5),
+    unit: "",
+    doc: "index of refraction of the interior (constant; ior_table, ior_file or ior_formula override it)",
+};
+pub const EXT_IOR: ParamInfo = ParamInfo {
+    name: "ext_ior",
+    kind: ParamKind::Float {
+        min: 0.01,
+        max: 10.0,
+    },
+    default: ParamDefault::Float(1.0),
+    unit: "",
+    doc: "index of refraction of the medium outside (1 = air, 1.333 = water)",
+};
+pub const IOR_TABLE: ParamInfo = ParamInfo {
+    name: "ior_table",
+    kind: ParamKind::Text,
+    default: ParamDefault::Text(""),
+    unit: "",
+    doc: "a shipped measured index: BK7 (SCHOTT N-BK7), water (20 C) or PMMA (dispersive)",
+};
+pub const IOR_FILE: ParamInfo = ParamInfo {
+    name: "ior_file",
+    kind: ParamKind::File,
+    default: ParamDefault::Text(""),
+    unit: "",
+    doc: "a CSV of wavelength_nm, n covering 360-830 nm (header and # comments allowed)",
+};
+pub const IOR_FORMULA: ParamInfo = ParamInfo {
+    name: "ior_formula",
+    kind: ParamKind::Text,
+    default: ParamDefault::Text(""),
+    unit: "",
+    doc: "\"cauchy A B [C]\" or \"sellmeier B1 B2 B3 C1 C2 C3\" (wavelength in micrometres)",
+};
+pub const ABSORPTION_COLOR: ParamInfo = ParamInfo {
+    name: "absorption_color",
+    kind: ParamKind::Color { min: 0.0, max: 1.0 },
+    default: ParamDefault::Color([1.0, 1.0, 1.0]),
+    unit: "",
+    doc: "fraction of light the interior transmits over absorption_distance (white = clear)",
+};
+pub const ABSORPTION_DISTANCE: ParamInfo = ParamInfo {
+    name: "absorption_distance",
+    kind: ParamKind::Float {
+        min: 1e-6,
+        max: 1e9,
+    },
+    default: ParamDefault::Float(1.0),
+    unit: "scene units",
+    doc: "the path length inside over which absorption_color is transmitted",
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sellmeier_with_schotts_bk7_coefficients_gives_the_shipped_table() {
+        let f = IndexCurve::parse_formula(
+            "sellmeier 1.03961212 0.231792344 1.01046945 0.00600069867 0.0200179144 103.560653",
+        )
+        .unwrap();
+        let t = lustre_core::color::ior::named("BK7").unwrap();
+        for l in [400.0f32, 486.1, 587.6, 656.3, 800.0] {
+            assert!(
+                (f.at(l) - t.n.at(l) as f64).abs() < 2e-5,
+                "{l}: {} vs {}",
+                f.at(l),
+                t.n.at(l)
+            );
+        }
+        // SCHOTT's catalogue n_d of N-BK7 at 587.56 nm is 1.51680.
+        assert!((f.at(587.56) - 1.51680).abs() < 1e-5);
+    }
+
+    #[test]
+    fn cauchy_is_a_plus_b_over_lambda_squared() {
+        let f = IndexCurve::parse_formula("cauchy 1.5 0.004").unwrap();
+        assert!((f.at(500.0) - (1.5 + 0.004 / 0.25)).abs() < 1e-12);
+        assert!(IndexCurve::parse_formula("cauchy 1.5").is_err());
+        assert!(IndexCurve::parse_formula("sellmeier 1 2 3").is_err());
+        assert!(IndexCurve::parse_formula("cauchy 1.5 nan").is_err());
+        assert!(IndexCurve::parse_formula("abbe 1.5 60").is_err());
+    }
+
+    #[test]
+    fn a_formula_with_a_pole_in_the_visible_is_found() {
+        // C1 = 0.25 um^2 puts a pole at 500 nm: n^2 < 0 just below it.
+        let f = IndexCurve::parse_formula("sellmeier 1 0 0 0.25 0 0").unwrap();
+        let (l, _) = f.first_bad_wavelength().expect("a bad wavelength");
+        assert!((360.0..=500.0).contains(&l));
+        assert!(IndexCurve::Constant(1.5).first_bad_wavelength().is_none());
+        let negative = IndexCurve::parse_formula("cauchy -1 0.001").unwrap();
+        assert!(negative.first_bad_wavelength().is_some());
+    }
+}
