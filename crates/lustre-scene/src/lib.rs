@@ -230,6 +230,16 @@ pub fn render_warnings(scene: &lustre_core::scene::Scene) -> Vec<String> {
                 m.name
             ));
         }
+        if used && raster && m.transmits() {
+            out.push(format!(
+                "material \"{}\" lets light through (a dielectric): the raster renderer draws \
+                 only its reflection of the lecture lights, as an opaque surface, with neither \
+                 refraction nor what lies behind it (a smooth one shows black apart from the \
+                 ambient term); render with --renderer path (or direct) to see through it",
+                m.name
+            ));
+            continue;
+        }
         if used && raster && m.is_purely_specular() {
             out.push(format!(
                 "material \"{}\" has only mirror (delta) lobes: point, spot and directional \

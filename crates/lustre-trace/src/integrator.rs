@@ -29,6 +29,7 @@ use crate::accel::{Accel, Hit, Ray};
 use crate::environment::EnvLight;
 use crate::lights::Emitters;
 use crate::subsurface::SubsurfaceLight;
+use crate::transmission::{hero_only, outward_frame, sides_agree};
 use crate::Integrator;
 use glam::Vec3;
 use lustre_core::brdf::{Brdf, EvalContext};
@@ -295,6 +296,10 @@ impl<'a> Tracer<'a> {
             p.done = true;
             return;
         };
+        if let Some(sigma) = p.medium {
+            // The segment ran inside an absorbing interior (Beer-Lambert).
+            p.beta *= lustre_core::bsdf::beer_lambert(sigma, hit.t * p.ray.d.length());
+        }
         if !may_scatter && accel.hit_light(&hit).is_none() {
             // The path ends here and the surface emits nothing: skip rebuilding its
             // geometry (the usual end of a `direct` sample's BRDF ray).
@@ -335,9 +340,19 @@ impl<'a> Tracer<'a> {
             Some(t) => Frame::from_normal_tangent(s.ns, t),
             None => Frame::from_normal(s.ns),
         };
+        // A transmitting material is shaded in its outward frame (transmission.rs).
+        let transmissive = material.transmits();
+        if transmissive && !p.hero_only && material.dispersive(ctx) {
+            p.hero_only = true;
+            p.beta = hero_only(p.beta);
+            p.phys = hero_only(p.phys);
+            p.fixed = hero_only(p.fixed);
+        }
         // Two-sided: the frame faces the viewer (as direct_lighting does). The geometric
         // side of the viewer decides which directions are reflection.
-        let frame = if wo.dot(base.n) < 0.0 {
+        let frame = if transmissive {
+            outward_frame(base, s.ng)
+        } else if wo.dot(base.n) < 0.0 {
             Frame {
                 s: base.s,
                 t: -base.t,
@@ -347,7 +362,20 @@ impl<'a> Tracer<'a> {
             base
         };
         let ng = s.ng;
-        let side = if wo.dot(ng) >= 0.0 { 1.0 } else { -1.0 };
+        let side = if transmissive || wo.dot(ng) >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
+        // Which light directions this vertex can use: the viewer's side for reflection
+        // models, either side (shading and geometric sides agreeing) for transmission.
+        let usable = |wi_l: Vec3, wi: Vec3| {
+            if transmissive {
+                sides_agree(wi_l.z, wi, ng)
+            } else {
+                wi_l.z > 0.0 && wi.dot(ng) * side > 0.0
+            }
+        };
         let wo_l = frame.to_local(wo);
         let beta = p.beta;
 
@@ -357,7 +385,12 @@ impl<'a> Tracer<'a> {
         } else {
             &wave.deep
         };
-        let dl = direct_lighting(set, material, s.p, &base, wo, |q, inc: &Incidence| {
+        // Seen from inside a transmitting object, the lecture lights are outside: none.
+        let lecture = !(transmissive && wo.dot(ng) < 0.0);
+        let dl = if !lecture {
+            Spectrum::ZERO
+        } else {
+            direct_lighting(set, material, s.p, &base, wo, |q, inc: &Incidence| {
             // Light from behind the geometric surface is blocked by the surface itself.
             if inc.wi.dot(ng) * side <= 0.0 {
                 return false;
@@ -369,7 +402,8 @@ impl<'a> Tracer<'a> {
                 f32::INFINITY
             };
             !accel.occluded(&Ray::new(o, inc.wi, tmax))
-        });
+            })
+        };
         if p.bounce == 0 {
             p.fixed += beta * dl;
         } else {
@@ -396,7 +430,7 @@ impl<'a> Tracer<'a> {
                     &frame,
                     wo_l,
                     ng,
-                    side,
+                    &usable,
                     s.p,
                     u_sel / self.p_env,
                     u_light,
@@ -414,7 +448,7 @@ impl<'a> Tracer<'a> {
             if let Some(mut ls) = self.emitters.sample_at(accel, s.p, u_sel, u_light, ctx) {
                 ls.pdf *= 1.0 - self.p_env;
                 let wi_l = frame.to_local(ls.wi);
-                if wi_l.z > 0.0 && ls.wi.dot(ng) * side > 0.0 && !ls.le.is_black() {
+                if usable(wi_l, ls.wi) && !ls.le.is_black() {
                     let f = material.eval(wo_l, wi_l, ctx);
                     if !f.is_black() {
                         let o = accel.offset(s.p, ng, ls.wi);
@@ -422,7 +456,8 @@ impl<'a> Tracer<'a> {
                         let shadow = Ray::new(o, target - o, 1.0 - SHADOW_SHORTEN);
                         let pb = material.pdf(wo_l, wi_l, ctx);
                         let w = power_heuristic(1.0, ls.pdf, 1.0, pb);
-                        p.pending = Some((shadow, beta * f * ls.le * (wi_l.z * w / ls.pdf)));
+                        p.pending =
+                            Some((shadow, beta * f * ls.le * (wi_l.z.abs() * w / ls.pdf)));
                     }
                 }
             }
@@ -430,14 +465,32 @@ impl<'a> Tracer<'a> {
 
         // Continue by sampling the BRDF.
         p.done = true; // until the sample below gives a next ray
-        let Some(bs) = material.sample(wo_l, rng.uniform2(), ctx) else {
+        let sampled = if transmissive {
+            let uc = rng.uniform();
+            material.sample_bsdf(wo_l, uc, rng.uniform2(), ctx)
+        } else {
+            material.sample(wo_l, rng.uniform2(), ctx).map(Into::into)
+        };
+        let Some(bs) = sampled else {
             return;
         };
         if !(bs.pdf > 0.0) || bs.f.is_black() {
             return;
         }
         let wi = frame.to_world(bs.wi).normalize_or_zero();
-        if wi.dot(ng) * side <= 0.0 {
+        if transmissive {
+            if !sides_agree(bs.wi.z, wi, ng) {
+                return;
+            }
+            if bs.is_transmission(wo_l) {
+                // Into the inside (against the normal) enters the interior; out leaves it.
+                p.medium = if wi.dot(ng) < 0.0 {
+                    material.interior(ctx)
+                } else {
+                    None
+                };
+            }
+        } else if wi.dot(ng) * side <= 0.0 {
             return; // would pass through the surface: no transmission in a BRDF
         }
         p.beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
@@ -476,7 +529,7 @@ impl Tracer<'_> {
         frame: &Frame,
         wo_l: Vec3,
         ng: Vec3,
-        side: f32,
+        usable: &dyn Fn(Vec3, Vec3) -> bool,
         x: Vec3,
         u_sel: f32,
         u: glam::Vec2,
@@ -486,7 +539,7 @@ impl Tracer<'_> {
             return;
         };
         let wi_l = frame.to_local(es.wi);
-        if !(wi_l.z > 0.0) || es.wi.dot(ng) * side <= 0.0 {
+        if !usable(wi_l, es.wi) {
             return;
         }
         let le = env.env.radiance(es.wi, ctx);
@@ -501,7 +554,7 @@ impl Tracer<'_> {
         let pb = material.pdf(wo_l, wi_l, ctx);
         let w = power_heuristic(1.0, pdf, 1.0, pb);
         let shadow = Ray::new(self.accel.offset(x, ng, es.wi), es.wi, f32::INFINITY);
-        p.pending = Some((shadow, p.beta * f * le * (wi_l.z * w / pdf)));
+        p.pending = Some((shadow, p.beta * f * le * (wi_l.z.abs() * w / pdf)));
     }
 }
 
@@ -537,6 +590,10 @@ struct PathState {
     escaped: bool,
     done: bool,
     pending: Option<(Ray, Spectrum)>,
+    /// The absorption coefficient of the interior the ray travels in (None: clear).
+    medium: Option<Spectrum>,
+    /// Spectral paths past a dispersive interface: only the hero wavelength is kept.
+    hero_only: bool,
 }
 
 impl PathState {
@@ -559,6 +616,8 @@ impl PathState {
         escaped: false,
         done: false,
         pending: None,
+        medium: None,
+        hero_only: false,
     };
 
     /// Start the path of a camera ray. Field by field, in place: building a whole new state
@@ -582,6 +641,8 @@ impl PathState {
         self.escaped = false;
         self.done = false;
         self.pending = None;
+        self.medium = None;
+        self.hero_only = false;
     }
 
     /// The hit of the path's ray: only what it sees of the emitters if the path ends at

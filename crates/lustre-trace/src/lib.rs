@@ -38,6 +38,7 @@ pub mod environment;
 pub mod integrator;
 pub mod lights;
 pub mod subsurface;
+pub mod transmission;
 
 use accel::Accel;
 use glam::{Vec2, Vec3};
