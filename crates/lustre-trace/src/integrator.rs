@@ -29,7 +29,7 @@ use crate::accel::{Accel, Hit, Ray};
 use crate::environment::EnvLight;
 use crate::lights::Emitters;
 use crate::subsurface::SubsurfaceLight;
-use crate::transmission::{hero_only, outward_frame, sides_agree};
+use crate::transmission::{keep_lane, outward_frame, sides_agree};
 use crate::Integrator;
 use glam::Vec3;
 use lustre_core::brdf::{Brdf, EvalContext};
@@ -268,6 +268,15 @@ impl<'a> Tracer<'a> {
     /// path may scatter here, the lecture lights, subsurface light, one area-light sample
     /// (left in `p.pending` with its shadow ray) and one BRDF sample for the next ray.
     fn shade(&self, wave: &Wave, p: &mut PathState, rng: &mut Rng, max_depth: u32, path: bool) {
+        // A path past a dispersive interface is evaluated at its one kept wavelength.
+        let hero_wave;
+        let wave = match p.hero {
+            Some(l) => {
+                hero_wave = self.single_wavelength(l);
+                &hero_wave
+            }
+            None => wave,
+        };
         let ctx = &wave.ctx;
         let accel = self.accel;
         let may_scatter = p.bounce < max_depth && (path || p.only_delta);
@@ -342,12 +351,20 @@ impl<'a> Tracer<'a> {
         };
         // A transmitting material is shaded in its outward frame (transmission.rs).
         let transmissive = material.transmits();
-        if transmissive && !p.hero_only && material.dispersive(ctx) {
-            p.hero_only = true;
-            p.beta = hero_only(p.beta);
-            p.phys = hero_only(p.phys);
-            p.fixed = hero_only(p.fixed);
-        }
+        let hero_wave;
+        let (wave, ctx) = if transmissive && p.hero.is_none() && material.dispersive(ctx) {
+            // Keep one of the four wavelengths, chosen uniformly (each lane's wavelength is
+            // uniform over a quarter of the range), and evaluate the rest of the path at it.
+            let lane = ((rng.uniform() * LANES as f32) as usize).min(LANES - 1);
+            p.beta = keep_lane(p.beta, lane);
+            p.phys = keep_lane(p.phys, lane);
+            p.fixed = keep_lane(p.fixed, lane);
+            p.hero = Some(ctx.lambdas.0[lane]);
+            hero_wave = self.single_wavelength(ctx.lambdas.0[lane]);
+            (&hero_wave, &hero_wave.ctx)
+        } else {
+            (wave, ctx)
+        };
         // Two-sided: the frame faces the viewer (as direct_lighting does). The geometric
         // side of the viewer decides which directions are reflection.
         let frame = if transmissive {
@@ -518,6 +535,24 @@ impl<'a> Tracer<'a> {
 }
 
 impl Tracer<'_> {
+    /// The colour context and lecture lights of one wavelength in every lane (a spectral
+    /// path that kept only that wavelength; see transmission.rs).
+    fn single_wavelength(&self, lambda: f32) -> Wave<'_> {
+        let ctx = EvalContext::spectral(Wavelengths([lambda; LANES]));
+        let spectra = self
+            .spectra
+            .as_ref()
+            .expect("only spectral paths keep a single wavelength");
+        let mut deep = spectra.light_set(&self.scene.lights, Convention::Radiometric, ctx);
+        deep.ambient = Spectrum::ZERO;
+        Wave {
+            ctx,
+            first: spectra.light_set(&self.scene.lights, self.scene.convention, ctx),
+            deep,
+            background: Spectrum::ZERO,
+        }
+    }
+
     /// One environment light sample at a surface point, MIS-weighted against BRDF
     /// sampling; its shadow ray (toward infinity) is left in `p.pending`.
     #[allow(clippy::too_many_arguments)]
@@ -592,8 +627,9 @@ struct PathState {
     pending: Option<(Ray, Spectrum)>,
     /// The absorption coefficient of the interior the ray travels in (None: clear).
     medium: Option<Spectrum>,
-    /// Spectral paths past a dispersive interface: only the hero wavelength is kept.
-    hero_only: bool,
+    /// Spectral paths past a dispersive interface: the one wavelength kept (its lane carries
+    /// the path, the others are zero).
+    hero: Option<f32>,
 }
 
 impl PathState {
@@ -617,7 +653,7 @@ impl PathState {
         done: false,
         pending: None,
         medium: None,
-        hero_only: false,
+        hero: None,
     };
 
     /// Start the path of a camera ray. Field by field, in place: building a whole new state
@@ -642,7 +678,7 @@ impl PathState {
         self.done = false;
         self.pending = None;
         self.medium = None;
-        self.hero_only = false;
+        self.hero = None;
     }
 
     /// The hit of the path's ray: only what it sees of the emitters if the path ends at

@@ -12,11 +12,13 @@
 //!   modelled as its own surface with both indices (`ior`, `ext_ior`), as in a glass of
 //!   water: glass/air, water/glass and water/air surfaces.
 //! * **Dispersion.** In spectral mode a dispersive interface bends each wavelength its own
-//!   way; the models follow the hero wavelength (lane 0), and the path keeps only it from
-//!   there on: the other lanes are zeroed and lane 0 weighted by 4, for the whole path's
-//!   sums, as pbrt-v4's `TerminateSecondary` does. Each lane's wavelength is uniform over
-//!   the range on its own ([`lustre_core::color::sample_wavelengths`]), so the estimate
-//!   stays unbiased; the colour noise of such paths is higher.
+//!   way, so the path keeps one of its four wavelengths from there on, as pbrt-v4's
+//!   `TerminateSecondary` does: the kept lane is chosen uniformly (the renderer stratifies
+//!   lane i over the i-th quarter of 360-830 nm, so the chosen wavelength is uniform over
+//!   the whole range), the other lanes are zeroed and it is weighted by 4, for the whole
+//!   path's sums; from then on every model, light and emitter is evaluated at that
+//!   wavelength in every lane (the models read their index at lane 0). The estimate stays
+//!   unbiased; such paths carry more colour noise.
 //! * **Shadow rays** treat every surface as opaque, dielectrics included: a light seen only
 //!   through glass is reached by sampling the glass (the `path` integrator's caustics), not
 //!   by a light sample. Lecture (point, spot, directional) lights reach a rough dielectric
@@ -45,9 +47,9 @@ pub fn sides_agree(local_z: f32, w: Vec3, ng: Vec3) -> bool {
     local_z != 0.0 && (local_z > 0.0) == (w.dot(ng) > 0.0)
 }
 
-/// Keep the hero wavelength alone: lane 0 times the number of lanes, the others zero.
-pub fn hero_only(s: Spectrum) -> Spectrum {
+/// Keep one wavelength alone: lane `lane` times the number of lanes, the others zero.
+pub fn keep_lane(s: Spectrum, lane: usize) -> Spectrum {
     let mut out = Spectrum::ZERO;
-    out.0[0] = s.0[0] * LANES as f32;
+    out.0[lane] = s.0[lane] * LANES as f32;
     out
 }
