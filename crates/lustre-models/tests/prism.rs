@@ -13,7 +13,9 @@ fn through(m: &dyn Brdf, d: Vec3, n: Vec3, ctx: &EvalContext) -> Vec3 {
     let frame = Frame::from_normal(n);
     let wo = frame.to_local(-d);
     // uc just below 1 chooses refraction whenever Fresnel leaves any transmission.
-    let s = m.sample_bsdf(wo, 0.999_999, Vec2::ZERO, ctx).expect("a sample");
+    let s = m
+        .sample_bsdf(wo, 0.999_999, Vec2::ZERO, ctx)
+        .expect("a sample");
     assert!(s.is_transmission(wo), "reflected at the face");
     frame.to_world(s.wi).normalize()
 }
@@ -59,5 +61,8 @@ fn bk7_prism_deviation_follows_snells_law_at_three_lines() {
         }
     }
     // Blue bends most: 486 > 589 > 656 nm.
-    assert!(deviations[0] > deviations[1] && deviations[1] > deviations[2], "{deviations:?}");
+    assert!(
+        deviations[0] > deviations[1] && deviations[1] > deviations[2],
+        "{deviations:?}"
+    );
 }

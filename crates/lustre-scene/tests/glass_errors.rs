@@ -31,25 +31,51 @@ fn a_non_positive_or_nan_index_is_refused_at_its_line() {
 
 #[test]
 fn unknown_tables_and_bad_formulas_are_refused_at_their_line() {
-    expect("ior_table = \"Cu\"", Path::new("."), &["ior_table", "BK7, water, PMMA"]);
-    expect("ior_formula = \"sellmeier 1 0 0 0.25 0 0\"", Path::new("."), &["ior_formula", "nm", "> 0"]);
-    expect("ior_formula = \"cauchy 1.5\"", Path::new("."), &["ior_formula", "2 or 3 numbers"]);
+    expect(
+        "ior_table = \"Cu\"",
+        Path::new("."),
+        &["ior_table", "BK7, water, PMMA"],
+    );
+    expect(
+        "ior_formula = \"sellmeier 1 0 0 0.25 0 0\"",
+        Path::new("."),
+        &["ior_formula", "nm", "> 0"],
+    );
+    expect(
+        "ior_formula = \"cauchy 1.5\"",
+        Path::new("."),
+        &["ior_formula", "2 or 3 numbers"],
+    );
 }
 
 #[test]
 fn a_table_that_misses_the_rendered_wavelengths_is_refused() {
     let dir = std::env::temp_dir().join(format!("lustre_glass_errors_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("short.csv"), "wavelength_nm,n\n400,1.53\n550,1.52\n700,1.51\n").unwrap();
-    expect("ior_file = \"short.csv\"", &dir, &["ior_file", "400-700 nm", "360-830"]);
-    std::fs::write(dir.join("negative.csv"), "wavelength_nm,n\n300,1.5\n600,-0.2\n900,1.5\n").unwrap();
+    std::fs::write(
+        dir.join("short.csv"),
+        "wavelength_nm,n\n400,1.53\n550,1.52\n700,1.51\n",
+    )
+    .unwrap();
+    expect(
+        "ior_file = \"short.csv\"",
+        &dir,
+        &["ior_file", "400-700 nm", "360-830"],
+    );
+    std::fs::write(
+        dir.join("negative.csv"),
+        "wavelength_nm,n\n300,1.5\n600,-0.2\n900,1.5\n",
+    )
+    .unwrap();
     expect("ior_file = \"negative.csv\"", &dir, &["ior_file", "> 0"]);
     std::fs::write(
         dir.join("good.csv"),
         "# a flat index\nwavelength_nm,n\n350,1.45\n850,1.45\n",
     )
     .unwrap();
-    let text = format!("{CAMERA}[[material]]\nname = \"glass\"\nmodel = \"dielectric\"\nior_file = \"good.csv\"\n");
+    let text = format!(
+        "{CAMERA}[[material]]\nname = \"glass\"\nmodel = \"dielectric\"\nior_file = \"good.csv\"\n"
+    );
     load_str(&text, "scene.toml", &dir).expect("a covering table loads");
     std::fs::remove_dir_all(&dir).ok();
 }

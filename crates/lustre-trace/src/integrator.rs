@@ -408,17 +408,17 @@ impl<'a> Tracer<'a> {
             Spectrum::ZERO
         } else {
             direct_lighting(set, material, s.p, &base, wo, |q, inc: &Incidence| {
-            // Light from behind the geometric surface is blocked by the surface itself.
-            if inc.wi.dot(ng) * side <= 0.0 {
-                return false;
-            }
-            let o = accel.offset(q, ng, inc.wi);
-            let tmax = if inc.distance.is_finite() {
-                (inc.distance - (o - q).length()) * (1.0 - SHADOW_SHORTEN)
-            } else {
-                f32::INFINITY
-            };
-            !accel.occluded(&Ray::new(o, inc.wi, tmax))
+                // Light from behind the geometric surface is blocked by the surface itself.
+                if inc.wi.dot(ng) * side <= 0.0 {
+                    return false;
+                }
+                let o = accel.offset(q, ng, inc.wi);
+                let tmax = if inc.distance.is_finite() {
+                    (inc.distance - (o - q).length()) * (1.0 - SHADOW_SHORTEN)
+                } else {
+                    f32::INFINITY
+                };
+                !accel.occluded(&Ray::new(o, inc.wi, tmax))
             })
         };
         if p.bounce == 0 {
@@ -473,8 +473,7 @@ impl<'a> Tracer<'a> {
                         let shadow = Ray::new(o, target - o, 1.0 - SHADOW_SHORTEN);
                         let pb = material.pdf(wo_l, wi_l, ctx);
                         let w = power_heuristic(1.0, ls.pdf, 1.0, pb);
-                        p.pending =
-                            Some((shadow, beta * f * ls.le * (wi_l.z.abs() * w / ls.pdf)));
+                        p.pending = Some((shadow, beta * f * ls.le * (wi_l.z.abs() * w / ls.pdf)));
                     }
                 }
             }

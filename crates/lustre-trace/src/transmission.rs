@@ -24,9 +24,9 @@
 //!   by a light sample. Lecture (point, spot, directional) lights reach a rough dielectric
 //!   from the viewer's side only.
 
+use glam::Vec3;
 use lustre_core::math::Frame;
 use lustre_core::spectrum::{Spectrum, LANES};
-use glam::Vec3;
 
 /// `base` turned so that its normal is on the geometric normal's side.
 pub fn outward_frame(base: Frame, ng: Vec3) -> Frame {

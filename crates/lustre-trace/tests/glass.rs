@@ -4,17 +4,21 @@
 //! colour, and a dispersive slab in spectral mode (hero wavelength kept alone) the same as a
 //! constant-index one.
 
+use glam::Vec3;
 use lustre_core::sampling::Rng;
 use lustre_trace::accel::Accel;
 use lustre_trace::integrator::Tracer;
 use lustre_trace::Integrator;
-use glam::Vec3;
 use std::path::Path;
 
 /// A 4 x 4 x `thickness` slab of `material` (TOML lines) at z = 0, a 40 x 40 emitter of
 /// radiance 1 behind it at z = -3 facing the camera, the camera at z = 5.
 fn slab(material: &str, thickness: f32, spectral: bool) -> lustre_core::scene::Scene {
-    let mode = if spectral { "color_mode = \"spectral\"\n" } else { "" };
+    let mode = if spectral {
+        "color_mode = \"spectral\"\n"
+    } else {
+        ""
+    };
     let text = format!(
         "background = [0, 0, 0]\n\
          [camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 10\nwidth = 8\nheight = 8\n\
@@ -111,11 +115,17 @@ fn a_dispersive_slab_in_spectral_mode_matches_a_constant_index_one() {
     // the hero wavelength alone after the first interface) and its n at 589.3 nm (all four
     // wavelengths kept) differ only by BK7's R(lambda), 0.0418 to 0.0443, < 0.3 % in T.
     let n = 40_000;
-    let bk7 = mean_through(&slab("model = \"dielectric\"\nior_table = \"BK7\"", 0.5, true), n);
+    let bk7 = mean_through(
+        &slab("model = \"dielectric\"\nior_table = \"BK7\"", 0.5, true),
+        n,
+    );
     let flat = mean_through(&slab("model = \"dielectric\"\nior = 1.5168", 0.5, true), n);
     for c in 0..3 {
         // The hero-only paths carry colour noise: a few per cent per sample.
-        assert!((bk7[c] - flat[c]).abs() < 0.02 * flat[c] + 0.01, "{bk7:?} vs {flat:?}");
+        assert!(
+            (bk7[c] - flat[c]).abs() < 0.02 * flat[c] + 0.01,
+            "{bk7:?} vs {flat:?}"
+        );
         assert!(flat[c] > 0.5, "{flat:?}");
     }
 }
