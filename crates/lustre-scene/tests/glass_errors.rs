@@ -79,3 +79,21 @@ fn a_table_that_misses_the_rendered_wavelengths_is_refused() {
     load_str(&text, "scene.toml", &dir).expect("a covering table loads");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_raster_renderer_warns_about_transmitting_materials() {
+    let text = format!(
+        "{CAMERA}[render]\nrenderer = \"raster\"\n[[material]]\nname = \"glass\"\nmodel = \"rough_dielectric\"\n\
+         [[object]]\nname = \"ball\"\nshape = \"sphere\"\nmaterial = \"glass\"\n"
+    );
+    let scene = load_str(&text, "scene.toml", Path::new(".")).unwrap().scene;
+    let warnings = lustre_scene::render_warnings(&scene);
+    assert!(
+        warnings.iter().any(|w| w.contains("\"glass\"") && w.contains("lets light through")),
+        "{warnings:?}"
+    );
+    // The path tracer draws it: no warning.
+    let path = text.replace("renderer = \"raster\"", "renderer = \"path\"");
+    let scene = load_str(&path, "scene.toml", Path::new(".")).unwrap().scene;
+    assert!(lustre_scene::render_warnings(&scene).is_empty());
+}
