@@ -168,6 +168,14 @@ static EXAMPLES: &[Example] = &[
         "Marble, skim milk, whole milk, skin 1 and ketchup teapots lit from behind (Jensen et al. 2001)"
     ),
     example!(
+        "glass_cornell",
+        "A BK7 glass sphere and a glass of water in the Cornell box: caustics and refraction (path tracer)"
+    ),
+    example!(
+        "frosted_glass",
+        "Smooth, lightly and heavily frosted glass panes in front of light stripes (path tracer)"
+    ),
+    example!(
         "bench_spheres",
         "Benchmark: 10 x 10 UV spheres of 140 x 70 segments (1.96 M triangles) at 1920 x 1080"
     ),

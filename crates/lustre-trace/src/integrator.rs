@@ -714,6 +714,7 @@ mod tests {
             "goblet",
             "lights",
             "subsurface_marble",
+            "glass_cornell",
         ];
         let mut compared = 0;
         for name in names {
