@@ -89,7 +89,9 @@ fn the_raster_renderer_warns_about_transmitting_materials() {
     let scene = load_str(&text, "scene.toml", Path::new(".")).unwrap().scene;
     let warnings = lustre_scene::render_warnings(&scene);
     assert!(
-        warnings.iter().any(|w| w.contains("\"glass\"") && w.contains("lets light through")),
+        warnings
+            .iter()
+            .any(|w| w.contains("\"glass\"") && w.contains("lets light through")),
         "{warnings:?}"
     );
     // The path tracer draws it: no warning.
