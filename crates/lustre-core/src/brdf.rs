@@ -226,8 +226,9 @@ pub trait Brdf: Send + Sync + Debug {
     }
 
     /// True when the model's scattering directions depend on wavelength in this context (a
-    /// dispersive index read at the hero wavelength, lane 0): a spectral tracer then keeps
-    /// only that wavelength (pbrt-v4's terminated secondary wavelengths).
+    /// dispersive index, read at lane 0's wavelength): a spectral tracer then keeps a single
+    /// wavelength and evaluates the rest of the path at it in every lane (pbrt-v4's
+    /// terminated secondary wavelengths).
     fn dispersive(&self, _ctx: &EvalContext) -> bool {
         false
     }
