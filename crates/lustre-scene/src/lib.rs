@@ -194,6 +194,14 @@ static EXAMPLES: &[Example] = &[
         "The same materials outdoors under the Preetham sky with a low sun (path traced)"
     ),
     example!(
+        "glass_cornell",
+        "A BK7 glass sphere and a glass of water in the Cornell box: caustics and refraction (path tracer)"
+    ),
+    example!(
+        "frosted_glass",
+        "Smooth, lightly and heavily frosted glass panes in front of light stripes (path tracer)"
+    ),
+    example!(
         "bench_spheres",
         "Benchmark: 10 x 10 UV spheres of 140 x 70 segments (1.96 M triangles) at 1920 x 1080"
     ),
@@ -243,6 +251,16 @@ pub fn render_warnings(scene: &lustre_core::scene::Scene) -> Vec<String> {
                  diffusion through the object; render with --renderer direct or path",
                 m.name
             ));
+        }
+        if used && raster && m.transmits() {
+            out.push(format!(
+                "material \"{}\" lets light through (a dielectric): the raster renderer draws \
+                 only its reflection of the lecture lights, as an opaque surface, with neither \
+                 refraction nor what lies behind it (a smooth one shows black apart from the \
+                 ambient term); render with --renderer path (or direct) to see through it",
+                m.name
+            ));
+            continue;
         }
         if used && raster && m.is_purely_specular() {
             out.push(format!(

@@ -39,6 +39,7 @@ pub mod integrator;
 pub mod lights;
 pub mod motion;
 pub mod subsurface;
+pub mod transmission;
 
 use accel::Accel;
 use glam::{Vec2, Vec3};
