@@ -16,6 +16,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod error;
+pub mod formats;
 pub mod hint;
 pub mod limits;
 pub mod normals;

@@ -47,6 +47,17 @@ pub(crate) struct Resolved {
 
 /// Parse `text` and build the scene. `base_dir` anchors relative file paths.
 pub(crate) fn load(text: &str, source_name: &str, base_dir: &Path) -> Result<Resolved> {
+    load_with(text, source_name, base_dir, &HashMap::new())
+}
+
+/// [`load`] with mesh files held in memory (an imported glTF or Mitsuba scene's meshes),
+/// found by the path the scene text gives them before any file is looked for.
+pub(crate) fn load_with(
+    text: &str,
+    source_name: &str,
+    base_dir: &Path,
+    provided: &HashMap<String, crate::obj::ObjFile>,
+) -> Result<Resolved> {
     let src = SourceText {
         name: source_name,
         text,
@@ -63,6 +74,7 @@ pub(crate) fn load(text: &str, source_name: &str, base_dir: &Path) -> Result<Res
         material_index: HashMap::new(),
         meshes: HashMap::new(),
         obj_files: HashMap::new(),
+        provided,
     };
     r.scene(raw)
 }
@@ -144,6 +156,8 @@ struct Resolver<'a> {
     meshes: HashMap<String, Arc<TriangleMesh>>,
     /// Loaded OBJ files by location and normal options.
     obj_files: HashMap<String, Arc<objects::LoadedObj>>,
+    /// Mesh files held in memory, by the path the scene gives them.
+    provided: &'a HashMap<String, crate::obj::ObjFile>,
 }
 
 fn span_of<T>(v: &Spanned<T>) -> Range<usize> {

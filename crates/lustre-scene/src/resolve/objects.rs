@@ -58,7 +58,7 @@ impl Resolver<'_> {
             ));
         }
         let first_new = objects.len();
-        if o.shape.get_ref() == "obj" {
+        if matches!(o.shape.get_ref().as_str(), "obj" | "mesh") {
             self.obj_object(&ctx, raw, &name, transform, material, objects)?;
         } else {
             let mesh = self.shape(&ctx, raw)?;
@@ -191,7 +191,7 @@ impl Resolver<'_> {
         raw: &Spanned<RawObject>,
     ) -> Result<Arc<TriangleMesh>> {
         let o = raw.get_ref();
-        const SHAPES: [&str; 9] = [
+        const SHAPES: [&str; 10] = [
             "sphere",
             "plane",
             "quad",
@@ -201,6 +201,7 @@ impl Resolver<'_> {
             "revolution",
             "teapot",
             "obj",
+            "mesh",
         ];
         let shape = self.choice(ctx, "shape", &o.shape, &SHAPES, |s| {
             SHAPES.contains(&s).then(|| s.to_string())
@@ -562,8 +563,14 @@ impl Resolver<'_> {
         let loaded = match self.obj_files.get(&cache_key) {
             Some(l) => l.clone(),
             None => {
-                let data =
-                    obj::load(&location).map_err(|m| self.field_err(ctx, "file", file, m))?;
+                let (data, notes) = match self.provided.get(file.get_ref()) {
+                    Some(held) => (held.clone(), Vec::new()),
+                    None => crate::formats::load_mesh(&location)
+                        .map_err(|m| self.field_err(ctx, "file", file, m))?,
+                };
+                for note in notes {
+                    self.warn(span_of(file), format!("{}: {note}", ctx.0));
+                }
                 let loaded = Arc::new(build_obj(data, normals));
                 self.obj_files.insert(cache_key, loaded.clone());
                 loaded
