@@ -58,6 +58,13 @@ pub enum SpotProfile {
     /// Full intensity inside the inner cone, smoothstep in cos(angle) down to 0 at the
     /// cutoff (outer) cone, as pbrt and most production renderers do.
     Smooth { inner_angle: f32 },
+    /// Mitsuba 3's `spot`: full intensity inside the inner cone (Mitsuba's `beam_width`),
+    /// then linear in the *angle*, (cutoff - angle) / (cutoff - inner), down to 0 at the
+    /// cutoff (`cutoff_angle`), so that an imported Mitsuba spot lights the same.
+    LinearAngle { inner_angle: f32 },
+    /// The falloff that KHR_lights_punctual recommends: t^2 with t linear in cos(angle),
+    /// 0 at the cutoff (`outerConeAngle`) and 1 at the inner cone (`innerConeAngle`).
+    Gltf { inner_angle: f32 },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -166,12 +173,77 @@ pub fn spot_factor(cos_angle: f32, cutoff: f32, profile: SpotProfile) -> f32 {
                 t * t * (3.0 - 2.0 * t)
             }
         }
+        SpotProfile::LinearAngle { inner_angle } => {
+            if cos_angle > inner_angle.cos() {
+                1.0
+            } else {
+                let angle = cos_angle.clamp(-1.0, 1.0).acos();
+                ((cutoff - angle) / (cutoff - inner_angle)).clamp(0.0, 1.0)
+            }
+        }
+        SpotProfile::Gltf { inner_angle } => {
+            let scale = 1.0 / (inner_angle.cos() - cos_cutoff).max(0.001);
+            let t = ((cos_angle - cos_cutoff) * scale).clamp(0.0, 1.0);
+            t * t
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Mitsuba 3's `SpotLight::falloff_curve` (src/emitters/spot.cpp), written out from its
+    /// definition: 1 inside the beam width, (cutoff - theta) / (cutoff - beam) between the
+    /// two, 0 outside the cutoff angle.
+    fn mitsuba_falloff(theta: f64, beam: f64, cutoff: f64) -> f64 {
+        if theta.cos() > beam.cos() {
+            1.0
+        } else if theta.cos() > cutoff.cos() {
+            (cutoff - theta) / (cutoff - beam)
+        } else {
+            0.0
+        }
+    }
+
+    #[test]
+    fn linear_angle_profile_matches_mitsuba_at_twenty_angles() {
+        let (beam, cutoff) = (15f64.to_radians(), 35f64.to_radians());
+        let profile = SpotProfile::LinearAngle {
+            inner_angle: beam as f32,
+        };
+        let mut inside_ramp = 0;
+        for i in 0..20 {
+            // 0 to 38 degrees: inside the beam, across the ramp, past the cutoff.
+            let theta = (i as f64 * 2.0).to_radians();
+            let ours = spot_factor(theta.cos() as f32, cutoff as f32, profile) as f64;
+            let theirs = mitsuba_falloff(theta, beam, cutoff);
+            assert!(
+                (ours - theirs).abs() < 2e-5,
+                "theta {theta}: {ours} vs {theirs}"
+            );
+            if theirs > 0.0 && theirs < 1.0 {
+                inside_ramp += 1;
+            }
+        }
+        assert!(
+            inside_ramp >= 8,
+            "the angles cross the ramp ({inside_ramp})"
+        );
+        // Halfway in angle is one half: linear in angle, not in cosine.
+        let mid = 25f64.to_radians().cos() as f32;
+        assert!((spot_factor(mid, cutoff as f32, profile) - 0.5).abs() < 1e-5);
+    }
+
+    #[test]
+    fn gltf_profile_is_the_square_of_a_ramp_in_cosine() {
+        let (inner, outer) = (10f32.to_radians(), 30f32.to_radians());
+        let profile = SpotProfile::Gltf { inner_angle: inner };
+        assert_eq!(spot_factor(1.0, outer, profile), 1.0);
+        assert_eq!(spot_factor(outer.cos() - 1e-4, outer, profile), 0.0);
+        let mid = 0.5 * (inner.cos() + outer.cos());
+        assert!((spot_factor(mid, outer, profile) - 0.25).abs() < 1e-4);
+    }
 
     fn point(falloff: Falloff) -> Light {
         Light {

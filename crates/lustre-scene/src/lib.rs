@@ -46,8 +46,16 @@ pub struct LoadedScene {
 }
 
 /// Load a scene file; relative paths inside it (OBJ files) are relative to its folder.
+/// A `.gltf`, `.glb` or `.xml` (Mitsuba 3) file is imported first (see [`formats`]).
 pub fn load_file(path: &Path) -> Result<LoadedScene, SceneError> {
     let name = path.display().to_string();
+    if formats::is_foreign_scene(path) {
+        let imported = formats::import_file(path).map_err(|reason| SceneError::Read {
+            file: name.clone(),
+            reason,
+        })?;
+        return load_imported(&imported, &name, path.parent().unwrap_or(Path::new(".")));
+    }
     let text = lustre_core::io::read_text_bounded(path, lustre_core::io::MAX_SCENE_FILE_BYTES)
         .map_err(|e| SceneError::Read {
             file: name.clone(),
@@ -64,6 +72,24 @@ pub fn load_str(text: &str, source_name: &str, base_dir: &Path) -> Result<Loaded
     Ok(LoadedScene {
         scene: resolved.scene,
         warnings: resolved.warnings,
+        source: source_name.to_string(),
+    })
+}
+
+/// Build an imported scene. An error in the scene text it was turned into names the
+/// source file and the line of that text (which `lustre convert` writes out).
+pub fn load_imported(
+    imported: &formats::scene_text::Imported,
+    source_name: &str,
+    base_dir: &Path,
+) -> Result<LoadedScene, SceneError> {
+    let converted = format!("{source_name} (as converted to a Lustre scene)");
+    let resolved = resolve::load_with(&imported.toml, &converted, base_dir, &imported.provided())?;
+    let mut warnings = imported.warnings.clone();
+    warnings.extend(resolved.warnings);
+    Ok(LoadedScene {
+        scene: resolved.scene,
+        warnings,
         source: source_name.to_string(),
     })
 }

@@ -6,7 +6,9 @@
 //! `lustre convert` writes exactly what the loader understood. `docs/formats.md` lists what
 //! each format maps to and what it refuses.
 
+pub mod gltf;
 pub mod ply;
+pub mod scene_text;
 
 use crate::obj::{self, Located, ObjFile, ObjPart};
 
@@ -54,4 +56,26 @@ pub fn ply_as_obj(bytes: &[u8], name: &str) -> Result<(ObjFile, Vec<String>), St
         },
         warnings,
     ))
+}
+
+/// True for the whole-scene formats imported by [`import_file`]: `.gltf`, `.glb`, `.xml`.
+pub fn is_foreign_scene(path: &std::path::Path) -> bool {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    matches!(ext.as_deref(), Some("gltf" | "glb" | "xml"))
+}
+
+/// Import a glTF or Mitsuba scene file as Lustre scene text and meshes.
+pub fn import_file(path: &std::path::Path) -> Result<scene_text::Imported, String> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("gltf" | "glb") => gltf::import_file(path),
+        _ => Err(format!(
+            "'{}' is not a glTF (.gltf, .glb) file",
+            path.display()
+        )),
+    }
 }

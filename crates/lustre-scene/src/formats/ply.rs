@@ -3,7 +3,8 @@
 //!
 //! Read: the `vertex` element's `x y z` (required), `nx ny nz`, texture coordinates (`u v`,
 //! `s t` or `texture_u texture_v`) and colours (`red green blue`, integers over 255 or
-//! floats), and the `face` element's `vertex_indices` (or `vertex_index`) list. Polygons are
+//! floats), tangents (`tx ty tz`, which Lustre writes for anisotropic models), and the
+//! `face` element's `vertex_indices` (or `vertex_index`) list. Polygons are
 //! cut into triangle fans from their first corner, as the OBJ loader does, so one mesh
 //! gives the same triangles from either file. Every other element and property is read
 //! past and ignored.
@@ -112,6 +113,7 @@ pub fn parse(bytes: &[u8], name: &str) -> Result<PlyMesh, String> {
     let mut normals = Vec::new();
     let mut uvs = Vec::new();
     let mut colors = Vec::new();
+    let mut tangents = Vec::new();
     let mut indices: Vec<[u32; 3]> = Vec::new();
     let mut vertex_count = None;
     let mut layout = None;
@@ -145,6 +147,9 @@ pub fn parse(bytes: &[u8], name: &str) -> Result<PlyMesh, String> {
                             name,
                         )?;
                         uvs.push(Vec2::new(uv.x, uv.y));
+                    }
+                    if let Some(t) = l.tangent {
+                        tangents.push(finite3(t.map(|i| row[i][0]), "tangent", &source, name)?);
                     }
                     if let Some(c) = l.color {
                         let scale = if l.color_integer { 1.0 / 255.0 } else { 1.0 };
@@ -212,16 +217,9 @@ pub fn parse(bytes: &[u8], name: &str) -> Result<PlyMesh, String> {
     let count = positions.len();
     let has_normals = layout.normal.is_some() && count > 0;
     let normals = if has_normals {
+        // Left as written: the scene loader makes every normal unit length (or replaces a
+        // zero one), for OBJ and PLY alike.
         normals
-            .into_iter()
-            .map(|n: Vec3| {
-                if n.length_squared() > 0.0 {
-                    n.normalize()
-                } else {
-                    n
-                }
-            })
-            .collect()
     } else {
         vec![Vec3::ZERO; count]
     };
@@ -229,7 +227,7 @@ pub fn parse(bytes: &[u8], name: &str) -> Result<PlyMesh, String> {
         mesh: TriangleMesh {
             positions,
             normals,
-            tangents: None,
+            tangents: (layout.tangent.is_some() && count > 0).then_some(tangents),
             uvs: (layout.uv.is_some() && count > 0).then_some(uvs),
             indices,
         },
@@ -251,6 +249,7 @@ struct VertexLayout {
     position: [usize; 3],
     normal: Option<[usize; 3]>,
     uv: Option<[usize; 2]>,
+    tangent: Option<[usize; 3]>,
     color: Option<[usize; 3]>,
     color_integer: bool,
 }
@@ -275,6 +274,7 @@ impl VertexLayout {
         Ok(VertexLayout {
             position: [position[0], position[1], position[2]],
             normal: all(&["nx", "ny", "nz"]).map(|v| [v[0], v[1], v[2]]),
+            tangent: all(&["tx", "ty", "tz"]).map(|v| [v[0], v[1], v[2]]),
             uv,
             color_integer: color.is_some_and(|c| element.properties[c[0]].value.is_integer()),
             color,
@@ -614,7 +614,7 @@ fn scalar(
     })
 }
 
-/// Write a mesh as PLY: positions, then normals and UVs when `with_normals` / the mesh has
+/// Write a mesh as PLY: positions, then normals, UVs and tangents when `with_normals` / the mesh has
 /// them, and triangles as `uchar`-counted `uint` lists. Binary encodings store the `f32`
 /// values bit for bit, so a mesh read back is the mesh written; ASCII writes each `f32` in
 /// its shortest form that reads back to the same value.
@@ -623,6 +623,10 @@ pub fn write(mesh: &TriangleMesh, with_normals: bool, encoding: Encoding) -> Vec
         .uvs
         .as_ref()
         .filter(|u| u.len() == mesh.positions.len());
+    let tangents = mesh
+        .tangents
+        .as_ref()
+        .filter(|t| t.len() == mesh.positions.len());
     let format = match encoding {
         Encoding::Ascii => "ascii",
         Encoding::BinaryLittleEndian => "binary_little_endian",
@@ -639,6 +643,9 @@ pub fn write(mesh: &TriangleMesh, with_normals: bool, encoding: Encoding) -> Vec
     if uvs.is_some() {
         head.push_str("property float u\nproperty float v\n");
     }
+    if tangents.is_some() {
+        head.push_str("property float tx\nproperty float ty\nproperty float tz\n");
+    }
     head.push_str(&format!(
         "element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
         mesh.indices.len()
@@ -651,6 +658,9 @@ pub fn write(mesh: &TriangleMesh, with_normals: bool, encoding: Encoding) -> Vec
         }
         if let Some(u) = uvs {
             v.extend(u[i].to_array());
+        }
+        if let Some(t) = tangents {
+            v.extend(t[i].to_array());
         }
         v
     };

@@ -10,6 +10,9 @@ use lustre_core::spectrum::Color;
 use std::ops::Range;
 use toml::Spanned;
 
+/// The spot profiles a scene may name: see [`SpotProfile`].
+const SPOT_PROFILES: [&str; 4] = ["opengl", "smooth", "linear_angle", "gltf"];
+
 pub(super) enum LightOut {
     Classic(Light),
     Area(AreaLight),
@@ -197,15 +200,15 @@ impl Resolver<'_> {
                     None => 30.0,
                 };
                 let profile_name = match &l.profile {
-                    Some(p) => self.choice(&ctx, "profile", p, &["opengl", "smooth"], |n| {
-                        ["opengl", "smooth"].contains(&n).then(|| n.to_string())
+                    Some(p) => self.choice(&ctx, "profile", p, &SPOT_PROFILES, |n| {
+                        SPOT_PROFILES.contains(&n).then(|| n.to_string())
                     })?,
                     None if l.inner_angle.is_some() => "smooth".to_string(),
                     None => "opengl".to_string(),
                 };
-                let profile = if profile_name == "smooth" {
+                let profile = if profile_name != "opengl" {
                     if let Some(e) = &l.exponent {
-                        return Err(self.field_err(&ctx, "exponent", e, "applies to the \"opengl\" profile only (the smooth profile takes inner_angle)"));
+                        return Err(self.field_err(&ctx, "exponent", e, "applies to the \"opengl\" profile only (the other profiles take inner_angle)"));
                     }
                     let inner = match &l.inner_angle {
                         Some(a) => {
@@ -222,12 +225,15 @@ impl Resolver<'_> {
                         }
                         None => 0.75 * cutoff,
                     };
-                    SpotProfile::Smooth {
-                        inner_angle: inner.to_radians(),
+                    let inner_angle = inner.to_radians();
+                    match profile_name.as_str() {
+                        "linear_angle" => SpotProfile::LinearAngle { inner_angle },
+                        "gltf" => SpotProfile::Gltf { inner_angle },
+                        _ => SpotProfile::Smooth { inner_angle },
                     }
                 } else {
                     if let Some(a) = &l.inner_angle {
-                        return Err(self.field_err(&ctx, "inner_angle", a, "applies to the \"smooth\" profile only (the opengl profile takes exponent)"));
+                        return Err(self.field_err(&ctx, "inner_angle", a, "applies to the \"smooth\", \"linear_angle\" and \"gltf\" profiles only (the opengl profile takes exponent)"));
                     }
                     let exponent = match &l.exponent {
                         Some(e) => self.non_negative(&ctx, "exponent", e)?,
