@@ -3,6 +3,7 @@
 //! Every subcommand is a thin shell over a library call: the CLI parses flags, applies them
 //! on top of the scene's own settings, and reports errors; it owns no rendering logic.
 
+mod convert;
 mod lab;
 mod merge;
 
@@ -37,6 +38,8 @@ enum Command {
     Render(RenderArgs),
     /// List the built-in example scenes.
     Scenes,
+    /// Write a glTF, Mitsuba 3 or PLY/OBJ file as a Lustre scene (meshes as PLY beside it).
+    Convert(convert::ConvertArgs),
     /// List the reflection models and their parameters.
     Models {
         /// Show only this model.
@@ -262,6 +265,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render(args),
+        Command::Convert(args) => convert::convert(args),
         Command::Scenes => {
             scenes();
             Ok(())

@@ -12,6 +12,10 @@ pub enum SceneError {
     /// The scene file itself could not be read.
     #[error("{file}: cannot read the scene file: {reason}")]
     Read { file: String, reason: String },
+    /// A glTF, Mitsuba or mesh file that could not be imported; the message begins with the
+    /// file and, where the format has them, the line and column or the byte offset.
+    #[error("{message}")]
+    Import { file: String, message: String },
     /// A problem at a known place in the file.
     #[error("{file}:{line}:{column}: {message}")]
     At {
@@ -27,7 +31,7 @@ impl SceneError {
     pub fn line(&self) -> Option<usize> {
         match self {
             SceneError::At { line, .. } => Some(*line),
-            SceneError::Read { .. } => None,
+            SceneError::Read { .. } | SceneError::Import { .. } => None,
         }
     }
 
@@ -36,6 +40,7 @@ impl SceneError {
         match self {
             SceneError::At { message, .. } => message,
             SceneError::Read { reason, .. } => reason,
+            SceneError::Import { message, .. } => message,
         }
     }
 }

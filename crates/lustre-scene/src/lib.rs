@@ -50,9 +50,13 @@ pub struct LoadedScene {
 pub fn load_file(path: &Path) -> Result<LoadedScene, SceneError> {
     let name = path.display().to_string();
     if formats::is_foreign_scene(path) {
-        let imported = formats::import_file(path).map_err(|reason| SceneError::Read {
+        let imported = formats::import_file(path).map_err(|message| SceneError::Import {
             file: name.clone(),
-            reason,
+            message: if message.starts_with(&name) {
+                message
+            } else {
+                format!("{name}: {message}")
+            },
         })?;
         return load_imported(&imported, &name, path.parent().unwrap_or(Path::new(".")));
     }
