@@ -43,6 +43,21 @@ pub const TARGETS: &[Target] = &[
         dictionary: OBJ_TOKENS,
     },
     Target {
+        name: "ply",
+        run: ply,
+        dictionary: PLY_TOKENS,
+    },
+    Target {
+        name: "gltf",
+        run: gltf,
+        dictionary: GLTF_TOKENS,
+    },
+    Target {
+        name: "mitsuba_xml",
+        run: mitsuba_xml,
+        dictionary: MITSUBA_TOKENS,
+    },
+    Target {
         name: "gonio_csv",
         run: gonio_csv,
         dictionary: CSV_TOKENS,
@@ -112,6 +127,43 @@ pub fn obj_mtl(data: &[u8]) {
     }
 }
 
+/// A PLY file's bytes through the PLY reader; every index of the mesh must name a vertex.
+pub fn ply(data: &[u8]) {
+    if let Ok(read) = lustre_scene::formats::ply::parse(data, "fuzz.ply") {
+        let n = read.mesh.positions.len();
+        assert!(
+            read.mesh
+                .indices
+                .iter()
+                .flatten()
+                .all(|&i| (i as usize) < n),
+            "a PLY mesh has an index past its {n} positions"
+        );
+        assert_eq!(read.mesh.normals.len(), n);
+    }
+}
+
+/// glTF bytes (JSON or GLB) through the importer and then the scene loader; external
+/// buffers are not found (the loader's missing-file path).
+pub fn gltf(data: &[u8]) {
+    let imported = lustre_scene::formats::gltf::import_bytes(data, "fuzz.glb", "fuzz", |uri| {
+        Err(format!("no file '{uri}' while fuzzing"))
+    });
+    if let Ok(imported) = imported {
+        let _ = lustre_scene::load_imported(&imported, "fuzz.glb", Path::new(NO_FOLDER));
+    }
+}
+
+/// Mitsuba XML text through the importer and then the scene loader; included and mesh
+/// files are looked for in a folder that does not exist.
+pub fn mitsuba_xml(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    let path = Path::new(NO_FOLDER).join("fuzz.xml");
+    if let Ok(imported) = lustre_scene::formats::mitsuba::import_str(&text, &path) {
+        let _ = lustre_scene::load_imported(&imported, "fuzz.xml", Path::new(NO_FOLDER));
+    }
+}
+
 /// A gonioreflectometer CSV: parsed, tabulated and evaluated as the `measured` model.
 pub fn gonio_csv(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
@@ -160,6 +212,89 @@ fn evaluate(m: &Measured) {
     }
     let _ = m.sample(wo, lustre_core::math::Vec2::new(0.3, 0.7), &ctx);
 }
+
+const PLY_TOKENS: &[&[u8]] = &[
+    b"ply\n",
+    b"format ascii 1.0\n",
+    b"format binary_little_endian 1.0\n",
+    b"format binary_big_endian 1.0\n",
+    b"element vertex ",
+    b"element face ",
+    b"property float ",
+    b"property uchar ",
+    b"property list uchar int vertex_indices\n",
+    b"property list uint uint vertex_indices\n",
+    b"end_header\n",
+    b"4294967295",
+    b"-1",
+    b"nan",
+    b"1e39",
+    b"\xff\xff\xff\xff",
+    b"\x00\x00\x80\x7f",
+    b" ",
+    b"\n",
+];
+
+const GLTF_TOKENS: &[&[u8]] = &[
+    b"glTF",
+    b"JSON",
+    b"BIN\x00",
+    b"\"accessors\"",
+    b"\"bufferViews\"",
+    b"\"byteOffset\": 4294967295",
+    b"\"byteLength\": 0",
+    b"\"byteStride\": 4",
+    b"\"count\": 1000000000",
+    b"\"componentType\": 5125",
+    b"\"componentType\": 5121",
+    b"\"type\": \"VEC4\"",
+    b"\"mode\": 5",
+    b"\"children\": [0]",
+    b"\"matrix\": [0,0,0,0, 0,0,0,0, 0,0,0,0, 0,0,0,0]",
+    b"\"KHR_lights_punctual\"",
+    b"\"spot\": {\"innerConeAngle\": 1.5, \"outerConeAngle\": 0.1}",
+    b"\"yfov\": 0",
+    b"\"aspectRatio\": 1e-30",
+    b"1e39",
+    b"-1",
+    b",",
+    b"{",
+    b"}",
+    b"[",
+    b"]",
+];
+
+const MITSUBA_TOKENS: &[&[u8]] = &[
+    b"<scene version=\"3.0.0\">",
+    b"</scene>",
+    b"<shape type=\"sphere\">",
+    b"<shape type=\"cylinder\">",
+    b"</shape>",
+    b"<bsdf type=\"roughplastic\" id=\"a\">",
+    b"<bsdf type=\"twosided\">",
+    b"</bsdf>",
+    b"<ref id=\"a\"/>",
+    b"<emitter type=\"spot\">",
+    b"<emitter type=\"area\"><rgb name=\"radiance\" value=\"1\"/></emitter>",
+    b"</emitter>",
+    b"<default name=\"x\" value=\"$x\"/>",
+    b"$x",
+    b"<include filename=\"fuzz.xml\"/>",
+    b"<transform name=\"to_world\">",
+    b"<lookat origin=\"0,0,0\" target=\"0,0,0\"/>",
+    b"<matrix value=\"0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\"/>",
+    b"<scale value=\"0\"/>",
+    b"<rotate x=\"1\" angle=\"1e308\"/>",
+    b"</transform>",
+    b"<float name=\"fov\" value=\"179.9\"/>",
+    b"<integer name=\"width\" value=\"99999999999\"/>",
+    b"<float name=\"radius\" value=\"-1\"/>",
+    b"<point name=\"p1\" x=\"0\" y=\"0\" z=\"0\"/>",
+    b"\"",
+    b"<",
+    b">",
+    b"/>",
+];
 
 const SCENE_TOKENS: &[&[u8]] = &[
     b"[camera]\n",

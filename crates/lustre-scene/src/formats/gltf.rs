@@ -330,9 +330,12 @@ impl Out<'_> {
                 }
             }
             let material = self.material(&prim.material());
+            let node_name = node
+                .name()
+                .map_or(format!("node {}", node.index()), str::to_string);
             let object = self
                 .object_names
-                .take(&format!("{}/{}", node_label(node), prim.index()));
+                .take(&format!("{node_name}/{}", prim.index()));
             let _ = writeln!(self.objects, "\n[[object]]\nname = {}\nshape = \"mesh\"\nfile = {}\nmaterial = {}\ntransform = {}",
                 text::quote(&object), text::quote(&file), text::quote(&material), text::matrix_step(&world));
             let emissive = prim.material().emissive_factor();

@@ -74,6 +74,7 @@ pub fn quad_json(buffer_uri: Option<&str>, buffer_len: usize) -> String {
     )
 }
 
+#[allow(dead_code)] // the CLI tests use only the .gltf form
 /// A GLB: header, JSON chunk (padded with spaces), BIN chunk (padded with zeros).
 pub fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
     let mut j = json.as_bytes().to_vec();

@@ -31,27 +31,41 @@ const EMITTERS: &str = "point, spot, directional, area (inside a shape), envmap,
 
 /// Import a Mitsuba 3 scene file.
 pub fn import_file(path: &Path) -> Result<Imported, String> {
-    let stem = path
-        .file_stem()
-        .map_or("scene".to_string(), |s| s.to_string_lossy().into_owned());
-    let mut m = Importer {
-        stem,
-        defaults: HashMap::new(),
-        includes: Vec::new(),
-        bsdfs: HashMap::new(),
-        warnings: Vec::new(),
-        materials: String::new(),
-        objects: String::new(),
-        lights: String::new(),
-        environment: None,
-        camera: None,
-        render: String::new(),
-        meshes: Vec::new(),
-        names: UniqueNames::default(),
-        material_count: 0,
-    };
+    let mut m = Importer::new(path);
     m.file(path)?;
     m.finish(path)
+}
+
+/// Import Mitsuba XML text; `path` names it in messages and anchors the relative paths it
+/// gives (an in-memory entry point for tests and fuzzing).
+pub fn import_str(text: &str, path: &Path) -> Result<Imported, String> {
+    let mut m = Importer::new(path);
+    m.text(text, path)?;
+    m.finish(path)
+}
+
+impl Importer {
+    fn new(path: &Path) -> Importer {
+        let stem = path
+            .file_stem()
+            .map_or("scene".to_string(), |s| s.to_string_lossy().into_owned());
+        Importer {
+            stem,
+            defaults: HashMap::new(),
+            includes: Vec::new(),
+            bsdfs: HashMap::new(),
+            warnings: Vec::new(),
+            materials: String::new(),
+            objects: String::new(),
+            lights: String::new(),
+            environment: None,
+            camera: None,
+            render: String::new(),
+            meshes: Vec::new(),
+            names: UniqueNames::default(),
+            material_count: 0,
+        }
+    }
 }
 
 struct Importer {
@@ -78,7 +92,12 @@ impl Importer {
         let name = path.display().to_string();
         let text = lustre_core::io::read_text_bounded(path, lustre_core::io::MAX_SCENE_FILE_BYTES)
             .map_err(|e| format!("{name}: cannot read the file: {}", e.reason))?;
-        let doc = roxmltree::Document::parse(&text).map_err(|e| {
+        self.text(&text, path)
+    }
+
+    fn text(&mut self, text: &str, path: &Path) -> Result<(), String> {
+        let name = path.display().to_string();
+        let doc = roxmltree::Document::parse(text).map_err(|e| {
             let p = e.pos();
             format!("{name}:{}:{}: not well-formed XML: {e}", p.row, p.col)
         })?;

@@ -405,13 +405,15 @@ pub fn transform(
                     )
                 })?
             }
-            other => return Err(src.err(
-                op,
-                format!(
+            other => {
+                return Err(src.err(
+                    op,
+                    format!(
                     "unknown transform operation <{}> (translate, rotate, scale, matrix, lookat)",
                     echo(other)
                 ),
-            )),
+                ))
+            }
         };
         m = step * m;
         if !m.is_finite() {
