@@ -65,8 +65,15 @@ pub fn import_bytes(
     stem: &str,
     read_uri: impl Fn(&str) -> Result<Vec<u8>, String>,
 ) -> Result<Imported, String> {
-    let doc = gltf::Gltf::from_slice(bytes)
+    let raw = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| format!("{name}: not a valid glTF 2.0 file: {e}"))?;
+    check_attribute_indices(raw.document.as_json(), name)?;
+    let document = gltf::Document::from_json(raw.document.as_json().clone())
+        .map_err(|e| format!("{name}: not a valid glTF 2.0 file: {e}"))?;
+    let doc = gltf::Gltf {
+        document,
+        blob: raw.blob,
+    };
     let bin_offset = glb_bin_offset(bytes);
     let mut warnings = Vec::new();
     let unsupported: Vec<&str> = doc
@@ -141,6 +148,25 @@ pub fn import_bytes(
         out.node(&doc, node, Mat4::IDENTITY, 0)?;
     }
     out.finish(&doc)
+}
+
+/// Every attribute's accessor index in range, checked before the `gltf` crate's
+/// validation, whose POSITION check indexes the accessor list before checking the index.
+fn check_attribute_indices(root: &gltf::json::Root, name: &str) -> Result<(), String> {
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            for index in prim.attributes.values() {
+                if index.value() >= root.accessors.len() {
+                    return Err(format!(
+                        "{name}: mesh {m} primitive {p}: attribute accessor {} does not exist                          (the file has {} accessors)",
+                        index.value(),
+                        root.accessors.len()
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 enum BufferOrigin {
@@ -477,14 +503,19 @@ impl Out<'_> {
             )));
         }
         let (data, origin) = &self.buffers[view.buffer().index()];
-        let start = view.offset() + a.offset();
+        // Offsets come from the file and may be anything up to 2^64: add with checks.
+        let overflow = || err("its byte offsets overflow".into());
+        let start = view.offset().checked_add(a.offset()).ok_or_else(overflow)?;
         let needed = if count == 0 {
             0
         } else {
             stride * (count - 1) + element
         };
-        let end = start + needed;
-        let view_end = view.offset() + view.length();
+        let end = start.checked_add(needed).ok_or_else(overflow)?;
+        let view_end = view
+            .offset()
+            .checked_add(view.length())
+            .ok_or_else(overflow)?;
         if end > view_end {
             return Err(err(format!(
                 "reads bytes {start}..{end} of buffer {} but its view {} ends at byte {view_end}",

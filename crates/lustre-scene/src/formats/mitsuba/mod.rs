@@ -24,6 +24,8 @@ use std::path::{Path, PathBuf};
 
 /// Deepest chain of `<include>`s followed.
 pub const MAX_INCLUDE_DEPTH: usize = 16;
+/// Deepest element nesting a BSDF may sit at (a `twosided` in a `twosided` in ...).
+pub const MAX_NESTING: usize = 32;
 
 const BSDFS: &str = "diffuse, conductor, roughconductor, plastic, roughplastic, twosided";
 const SHAPES: &str = "obj, ply, rectangle, cube, sphere, disk, cylinder";
@@ -210,6 +212,12 @@ impl Importer {
                     ),
                 )
             });
+        }
+        if node.ancestors().count() > MAX_NESTING {
+            return Err(src.err(
+                node,
+                format!("BSDFs nested deeper than {MAX_NESTING} levels"),
+            ));
         }
         let kind = self.kind(src, node)?;
         if kind == "twosided" {
