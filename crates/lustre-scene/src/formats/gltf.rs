@@ -65,6 +65,16 @@ pub fn import_bytes(
     stem: &str,
     read_uri: impl Fn(&str) -> Result<Vec<u8>, String>,
 ) -> Result<Imported, String> {
+    // The gltf crate subtracts the header's size from the declared length unchecked.
+    if bytes.len() >= 12 && bytes.starts_with(b"glTF") {
+        let declared = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
+        if declared < 12 {
+            return Err(format!(
+                "{name}: byte 8: the GLB header declares a total length of {declared} bytes, \
+                 less than the 12-byte header itself"
+            ));
+        }
+    }
     let raw = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| format!("{name}: not a valid glTF 2.0 file: {e}"))?;
     check_attribute_indices(raw.document.as_json(), name)?;
