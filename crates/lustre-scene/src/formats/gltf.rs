@@ -452,7 +452,7 @@ impl Out<'_> {
             }
             None => (0..count as u32).collect(),
         };
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             return Err(format!(
                 "{}: {what}: {} indices is not a whole number of triangles",
                 self.name,

@@ -78,11 +78,11 @@ pub fn quad_json(buffer_uri: Option<&str>, buffer_len: usize) -> String {
 /// A GLB: header, JSON chunk (padded with spaces), BIN chunk (padded with zeros).
 pub fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
     let mut j = json.as_bytes().to_vec();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let mut b = bin.to_vec();
-    while b.len() % 4 != 0 {
+    while !b.len().is_multiple_of(4) {
         b.push(0);
     }
     let total = 12 + 8 + j.len() + 8 + b.len();

@@ -246,7 +246,7 @@ impl Importer {
                 let _ = write!(body, "model = \"lambert\"\ncolor = {}\n", c(rho));
             }
             "conductor" | "roughconductor" => {
-                let _ = write!(body, "model = \"conductor\"\n");
+                body.push_str("model = \"conductor\"\n");
                 match (props.get("eta").is_some(), props.text(src, "material")?) {
                     (true, _) => {
                         let eta = props.color(src, "eta", [0.2; 3], &mut self.warnings)?;
