@@ -7,6 +7,7 @@
 //! each format maps to and what it refuses.
 
 pub mod gltf;
+mod gltf_buffers;
 pub mod mitsuba;
 pub mod ply;
 pub mod scene_text;
