@@ -32,6 +32,7 @@ pub mod shading;
 pub mod sky;
 pub mod spectrum;
 pub mod studio;
+pub mod texture;
 
 pub use brdf::{Brdf, BrdfSample, EvalContext, LobeFlags};
 pub use math::{Frame, Mat4, Vec2, Vec3, Vec4};

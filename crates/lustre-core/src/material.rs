@@ -30,6 +30,9 @@ pub struct Material {
     /// Light transport beneath the surface, if the material has any (`None` for an opaque
     /// BRDF-only material).
     pub subsurface: Option<Subsurface>,
+    /// Parameters driven by textures (`crate::texture::material`), applied per shading
+    /// point by [`Material::at_point`]; `None` for a uniform material.
+    pub textures: Option<Arc<crate::texture::material::MaterialTextures>>,
 }
 
 /// A homogeneous, highly scattering medium under the surface, described by the reduced
@@ -69,6 +72,7 @@ impl Material {
                 model: model.to_string(),
             }],
             subsurface: None,
+            textures: None,
         }
     }
 

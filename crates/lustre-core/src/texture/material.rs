@@ -1,0 +1,89 @@
+//! Textured parameters of a material, applied at a shading point.
+//!
+//! A lobe's model is built once at load time from its constant parameters; the parameters
+//! that a texture drives are listed here with that texture. At a shading point
+//! [`MaterialTextures::at`] looks every texture up, writes the values into a copy of the
+//! lobe's base [`ParamSet`] and calls the model's own `build`: the same code path as a
+//! constant parameter, so a uniform texture gives the constant's model bit for bit and no
+//! model needs to know about textures. The loader has already clamped each texture to its
+//! parameter's range, so the build sees only valid values; should a model still refuse a
+//! combination (a cross-parameter rule), the lobe keeps its load-time model.
+
+use super::{TexPoint, Texture};
+use crate::brdf::{Built, ParamError, ParamKind, ParamSet, ParamValue};
+use crate::material::{Lobe, Material};
+
+/// One parameter driven by a texture.
+#[derive(Clone, Debug)]
+pub struct TexturedParam {
+    pub name: String,
+    /// `Float` reads channel 0, `Color` all three.
+    pub kind: ParamKind,
+    pub texture: Texture,
+}
+
+impl TexturedParam {
+    #[inline]
+    fn value(&self, p: &TexPoint) -> ParamValue {
+        let v = self.texture.eval(p);
+        match self.kind {
+            ParamKind::Color { .. } => ParamValue::Color(v),
+            _ => ParamValue::Float(v[0]),
+        }
+    }
+}
+
+/// The textured parameters of one lobe.
+#[derive(Clone, Debug)]
+pub struct TexturedLobe {
+    /// Index into the material's lobes.
+    pub lobe: usize,
+    /// The model's build function (its `ModelInfo::build`).
+    pub build: fn(&ParamSet) -> Result<Built, ParamError>,
+    /// The lobe's constant parameters, as given in the scene.
+    pub base: ParamSet,
+    pub params: Vec<TexturedParam>,
+}
+
+/// Every textured parameter of a material.
+#[derive(Clone, Debug, Default)]
+pub struct MaterialTextures {
+    pub lobes: Vec<TexturedLobe>,
+}
+
+impl MaterialTextures {
+    /// The material as it is at one shading point: the textured lobes rebuilt with their
+    /// looked-up values, the others shared.
+    pub fn at(&self, material: &Material, p: &TexPoint) -> Material {
+        let mut lobes: Vec<Lobe> = material.lobes.clone();
+        for tl in &self.lobes {
+            let Some(slot) = lobes.get_mut(tl.lobe) else {
+                continue;
+            };
+            let mut params = tl.base.clone();
+            for tp in &tl.params {
+                params.set(&tp.name, tp.value(p));
+            }
+            if let Ok(built) = (tl.build)(&params) {
+                slot.brdf = built.brdf;
+            }
+        }
+        Material {
+            name: String::new(),
+            lobes,
+            subsurface: material.subsurface.clone(),
+            textures: None,
+        }
+    }
+}
+
+impl Material {
+    /// This material at a shading point: itself when it has no textures (no copy made),
+    /// else the material with its textured lobes rebuilt there.
+    pub fn at_point(&self, p: &TexPoint) -> std::borrow::Cow<'_, Material> {
+        match &self.textures {
+            None => std::borrow::Cow::Borrowed(self),
+            Some(t) => std::borrow::Cow::Owned(t.at(self, p)),
+        }
+    }
+}

@@ -1,0 +1,281 @@
+//! A mip-map pyramid of RGB texels with bilinear and trilinear lookups.
+//!
+//! Level 0 is the image; each further level halves both sides (rounding up) with a 2 x 2
+//! box filter until the image is 1 x 1. Sides need not be powers of two: on an odd side
+//! the last output texel averages the last source texel with itself, so a uniform image
+//! stays exactly uniform on every level (four equal values times 1/4 is exact in floating
+//! point) at the price of a half-texel bias at that edge.
+//!
+//! Lookups interpolate with `a + t (b - a)`, which returns `a` exactly when `a == b`: a
+//! uniform texture returns its texel value bit for bit, whatever the coordinates and the
+//! footprint. A non-finite coordinate is read as 0, so no lookup returns a NaN.
+
+use super::Wrap;
+
+/// One level of the pyramid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Level {
+    pub width: usize,
+    pub height: usize,
+    /// Row-major, top row first (v = 0 is the top of the image).
+    pub texels: Vec<[f32; 3]>,
+}
+
+impl Level {
+    #[inline]
+    fn texel(&self, x: i64, y: i64, wrap: Wrap) -> [f32; 3] {
+        let x = wrap.index(x, self.width);
+        let y = wrap.index(y, self.height);
+        self.texels[y * self.width + x]
+    }
+
+    /// Bilinear lookup at (u, v) in [0, 1]^2 (texel centres at (i + 0.5) / width).
+    pub fn bilinear(&self, u: f32, v: f32, wrap: Wrap) -> [f64; 3] {
+        let x = finite_or_zero(u) as f64 * self.width as f64 - 0.5;
+        let y = finite_or_zero(v) as f64 * self.height as f64 - 0.5;
+        // Far outside [0, 1] the texel index would overflow; the wrap makes the exact
+        // position meaningless there anyway.
+        let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
+        let (x0, y0) = (x.floor(), y.floor());
+        let (tx, ty) = (x - x0, y - y0);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let a = self.texel(x0, y0, wrap);
+        let b = self.texel(x0 + 1, y0, wrap);
+        let c = self.texel(x0, y0 + 1, wrap);
+        let d = self.texel(x0 + 1, y0 + 1, wrap);
+        std::array::from_fn(|k| {
+            let top = lerp(a[k] as f64, b[k] as f64, tx);
+            let bottom = lerp(c[k] as f64, d[k] as f64, tx);
+            lerp(top, bottom, ty)
+        })
+    }
+}
+
+#[inline]
+fn finite_or_zero(x: f32) -> f32 {
+    if x.is_finite() {
+        x
+    } else {
+        0.0
+    }
+}
+
+/// `a + t (b - a)`: exactly `a` when `a == b`.
+#[inline]
+pub(crate) fn lerp(a: f64, b: f64, t: f64) -> f64 {
+    a + t * (b - a)
+}
+
+/// The pyramid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MipMap {
+    pub levels: Vec<Level>,
+}
+
+impl MipMap {
+    /// Build the pyramid of a `width` x `height` image (both >= 1, `texels.len()` =
+    /// width x height; the caller checks).
+    pub fn build(width: usize, height: usize, texels: Vec<[f32; 3]>) -> MipMap {
+        debug_assert_eq!(texels.len(), width * height);
+        let mut levels = vec![Level {
+            width,
+            height,
+            texels,
+        }];
+        while let Some(last) = levels.last() {
+            if last.width == 1 && last.height == 1 {
+                break;
+            }
+            let next = downsample(last);
+            levels.push(next);
+        }
+        MipMap { levels }
+    }
+
+    /// A pyramid of only the image itself (bilinear lookups, no mip-mapping).
+    pub fn single(width: usize, height: usize, texels: Vec<[f32; 3]>) -> MipMap {
+        MipMap {
+            levels: vec![Level {
+                width,
+                height,
+                texels,
+            }],
+        }
+    }
+
+    pub fn width(&self) -> usize {
+        self.levels[0].width
+    }
+    pub fn height(&self) -> usize {
+        self.levels[0].height
+    }
+
+    /// Trilinear lookup: the footprint's larger side `(du, dv)` vectors, in UV units, picks
+    /// the level of detail log2(width in texels); the two nearest levels are read
+    /// bilinearly and blended. A footprint under one texel reads level 0 bilinearly.
+    pub fn trilinear(
+        &self,
+        u: f32,
+        v: f32,
+        duv_dx: [f32; 2],
+        duv_dy: [f32; 2],
+        wrap: Wrap,
+    ) -> [f64; 3] {
+        let (w, h) = (self.width() as f64, self.height() as f64);
+        let len = |d: [f32; 2]| {
+            let (a, b) = (d[0] as f64 * w, d[1] as f64 * h);
+            (a * a + b * b).sqrt()
+        };
+        let width = len(duv_dx).max(len(duv_dy));
+        let top = (self.levels.len() - 1) as f64;
+        let lod = if width.is_finite() && width > 1.0 {
+            width.log2().min(top)
+        } else if width.is_finite() {
+            0.0
+        } else {
+            top
+        };
+        let l0 = lod.floor() as usize;
+        let t = lod - l0 as f64;
+        let a = self.levels[l0].bilinear(u, v, wrap);
+        if t == 0.0 || l0 + 1 >= self.levels.len() {
+            return a;
+        }
+        let b = self.levels[l0 + 1].bilinear(u, v, wrap);
+        std::array::from_fn(|k| lerp(a[k], b[k], t))
+    }
+
+    /// The smallest and largest value of each channel (level 0 bounds every level).
+    pub fn channel_bounds(&self) -> ([f64; 3], [f64; 3]) {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for t in &self.levels[0].texels {
+            for k in 0..3 {
+                lo[k] = lo[k].min(t[k] as f64);
+                hi[k] = hi[k].max(t[k] as f64);
+            }
+        }
+        (lo, hi)
+    }
+}
+
+fn downsample(src: &Level) -> Level {
+    let width = src.width.div_ceil(2);
+    let height = src.height.div_ceil(2);
+    let mut texels = Vec::with_capacity(width * height);
+    for y in 0..height {
+        let (y0, y1) = (2 * y, (2 * y + 1).min(src.height - 1));
+        for x in 0..width {
+            let (x0, x1) = (2 * x, (2 * x + 1).min(src.width - 1));
+            let a = src.texels[y0 * src.width + x0];
+            let b = src.texels[y0 * src.width + x1];
+            let c = src.texels[y1 * src.width + x0];
+            let d = src.texels[y1 * src.width + x1];
+            texels.push(std::array::from_fn(|k| (a[k] + b[k] + c[k] + d[k]) * 0.25));
+        }
+    }
+    Level {
+        width,
+        height,
+        texels,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ramp(w: usize, h: usize) -> MipMap {
+        // Texel (x, y) holds (x, y, 1): bilinear interpolation reproduces a linear function.
+        let t = (0..h)
+            .flat_map(|y| (0..w).map(move |x| [x as f32, y as f32, 1.0]))
+            .collect();
+        MipMap::build(w, h, t)
+    }
+
+    #[test]
+    fn bilinear_reproduces_a_linear_ramp_between_texel_centres() {
+        let m = ramp(8, 4);
+        // u = (x + 0.5) / 8 maps texel centre x; between centres the value is linear.
+        for &(u, v) in &[(0.3f32, 0.4f32), (0.5, 0.5), (0.0625, 0.125), (0.81, 0.6)] {
+            let got = m.levels[0].bilinear(u, v, Wrap::Clamp);
+            let want_x = (u as f64 * 8.0 - 0.5).clamp(0.0, 7.0);
+            let want_y = (v as f64 * 4.0 - 0.5).clamp(0.0, 3.0);
+            assert!((got[0] - want_x).abs() < 1e-5, "{got:?} {want_x}");
+            assert!((got[1] - want_y).abs() < 1e-5, "{got:?} {want_y}");
+            assert_eq!(got[2], 1.0);
+        }
+    }
+
+    #[test]
+    fn a_uniform_image_is_exact_on_every_level_and_lookup() {
+        let v = 0.123_456_79f32;
+        for (w, h) in [(7, 5), (16, 16), (1, 9), (3, 1)] {
+            let m = MipMap::build(w, h, vec![[v, 2.0 * v, 0.3]; w * h]);
+            assert_eq!(m.levels.last().map(|l| (l.width, l.height)), Some((1, 1)));
+            for l in &m.levels {
+                assert!(l.texels.iter().all(|t| *t == [v, 2.0 * v, 0.3]));
+            }
+            for (i, wrap) in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror]
+                .into_iter()
+                .enumerate()
+            {
+                let u = 0.37 + i as f32 * 1.1;
+                let got = m.trilinear(u, -0.8, [0.2, 0.0], [0.0, 0.05], wrap);
+                assert_eq!(got, [v as f64, (2.0 * v) as f64, 0.3f32 as f64]);
+            }
+        }
+    }
+
+    #[test]
+    fn non_power_of_two_levels_halve_rounding_up() {
+        let m = ramp(5, 3);
+        let sizes: Vec<_> = m.levels.iter().map(|l| (l.width, l.height)).collect();
+        assert_eq!(sizes, vec![(5, 3), (3, 2), (2, 1), (1, 1)]);
+        // Level 1, texel (0, 0) averages x in {0, 1}, y in {0, 1}.
+        assert_eq!(m.levels[1].texels[0], [0.5, 0.5, 1.0]);
+        // Texel (2, 0) of level 1 covers the odd last column 4 twice.
+        assert_eq!(m.levels[1].texels[2], [4.0, 0.5, 1.0]);
+    }
+
+    #[test]
+    fn the_level_of_detail_follows_the_footprint() {
+        // A 4 x 4 checker of 0 and 1: level 0 alternates, level 2 (1 x 1) is 0.5.
+        let t = (0..16)
+            .map(|i| {
+                let v = ((i % 4 + i / 4) % 2) as f32;
+                [v, v, v]
+            })
+            .collect();
+        let m = MipMap::build(4, 4, t);
+        assert_eq!(m.levels.len(), 3);
+        // A footprint of 4 texels: lod = 2, the average.
+        let far = m.trilinear(0.125, 0.125, [1.0, 0.0], [0.0, 1.0], Wrap::Repeat);
+        assert_eq!(far[0], 0.5);
+        // A footprint under a texel at a texel centre: the texel itself.
+        let near = m.trilinear(0.125, 0.125, [0.01, 0.0], [0.0, 0.01], Wrap::Repeat);
+        assert_eq!(near[0], 0.0);
+        // Level 1 (2 x 2) is uniform 0.5 too, so lod 1.5 also gives 0.5; lod 0.5 blends
+        // level 0's bilinear value (0 at this centre) with 0.5 half and half.
+        let half = m.trilinear(
+            0.125,
+            0.125,
+            [2f32.powf(0.5) / 4.0, 0.0],
+            [0.0, 0.0],
+            Wrap::Repeat,
+        );
+        assert!((half[0] - 0.25).abs() < 1e-6, "{half:?}");
+    }
+
+    #[test]
+    fn non_finite_coordinates_and_footprints_give_finite_values() {
+        let m = ramp(4, 4);
+        for got in [
+            m.trilinear(f32::NAN, 0.5, [0.0; 2], [0.0; 2], Wrap::Repeat),
+            m.trilinear(0.5, f32::INFINITY, [f32::NAN; 2], [0.0; 2], Wrap::Mirror),
+            m.trilinear(0.5, 0.5, [f32::INFINITY; 2], [0.0; 2], Wrap::Clamp),
+        ] {
+            assert!(got.iter().all(|v| v.is_finite()), "{got:?}");
+        }
+    }
+}

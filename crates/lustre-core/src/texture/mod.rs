@@ -1,0 +1,420 @@
+//! Textures: values that vary over a surface, looked up at a shading point's UV with the
+//! footprint of the pixel there.
+//!
+//! A [`Texture`] is a small tree: constants, images (a [`mip::MipMap`], read from PNG or
+//! OpenEXR by [`image_file`]), a checkerboard, a grid, and the product or the mix of two
+//! inputs; image and pattern nodes carry a [`UvTransform`] and image nodes a [`Wrap`] mode.
+//! Every lookup returns three channels in f64; a scalar parameter reads channel 0.
+//!
+//! Textures are model-agnostic: [`material::MaterialTextures`] names the parameters of a
+//! material's lobes that a texture drives, and builds the lobe's model at a shading point
+//! from its base parameters with the looked-up values in their place. No model knows that
+//! it is textured. See docs/textures.md for the scene syntax and the filtering rules.
+
+pub mod image_file;
+pub mod material;
+pub mod mip;
+pub mod procedural;
+
+use crate::math::Vec2;
+use mip::MipMap;
+use std::sync::Arc;
+
+/// A shading point in texture space: UV and its screen-space derivatives (the footprint of
+/// one pixel there). Zero derivatives ask for the finest level.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TexPoint {
+    pub uv: Vec2,
+    pub duv_dx: Vec2,
+    pub duv_dy: Vec2,
+}
+
+impl TexPoint {
+    pub fn at(uv: Vec2) -> TexPoint {
+        TexPoint {
+            uv,
+            ..TexPoint::default()
+        }
+    }
+}
+
+/// What a lookup outside [0, 1] reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Wrap {
+    /// The image tiles the plane.
+    #[default]
+    Repeat,
+    /// The edge texels extend outward.
+    Clamp,
+    /// Every other tile is mirrored, so tiles meet without a seam.
+    Mirror,
+}
+
+impl Wrap {
+    pub const NAMES: [&'static str; 3] = ["repeat", "clamp", "mirror"];
+    pub fn parse(s: &str) -> Option<Wrap> {
+        match s {
+            "repeat" => Some(Wrap::Repeat),
+            "clamp" => Some(Wrap::Clamp),
+            "mirror" => Some(Wrap::Mirror),
+            _ => None,
+        }
+    }
+
+    /// The texel index in [0, n) that index `i` reads (n >= 1).
+    #[inline]
+    pub fn index(self, i: i64, n: usize) -> usize {
+        let n = n as i64;
+        (match self {
+            Wrap::Repeat => i.rem_euclid(n),
+            Wrap::Clamp => i.clamp(0, n - 1),
+            Wrap::Mirror => {
+                let m = i.rem_euclid(2 * n);
+                if m >= n {
+                    2 * n - 1 - m
+                } else {
+                    m
+                }
+            }
+        }) as usize
+    }
+}
+
+/// How an image is filtered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Filter {
+    /// Bilinear on the image itself, whatever the footprint: aliases when minified.
+    Bilinear,
+    /// Trilinear on the mip pyramid from the footprint (patterns: their box-filtered
+    /// integral over the footprint).
+    #[default]
+    Trilinear,
+}
+
+impl Filter {
+    pub const NAMES: [&'static str; 2] = ["bilinear", "trilinear"];
+    pub fn parse(s: &str) -> Option<Filter> {
+        match s {
+            "bilinear" | "none" => Some(Filter::Bilinear),
+            "trilinear" | "mip" => Some(Filter::Trilinear),
+            _ => None,
+        }
+    }
+}
+
+/// `uv' = R(rotation) (scale * uv) + offset`, applied to the derivatives' linear part too.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvTransform {
+    pub scale: Vec2,
+    pub offset: Vec2,
+    /// Radians, counter-clockwise in UV.
+    pub rotation: f32,
+}
+
+impl Default for UvTransform {
+    fn default() -> Self {
+        UvTransform {
+            scale: Vec2::ONE,
+            offset: Vec2::ZERO,
+            rotation: 0.0,
+        }
+    }
+}
+
+impl UvTransform {
+    pub fn is_identity(&self) -> bool {
+        *self == UvTransform::default()
+    }
+
+    #[inline]
+    fn linear(&self, d: Vec2) -> Vec2 {
+        let d = d * self.scale;
+        if self.rotation == 0.0 {
+            return d;
+        }
+        let (s, c) = self.rotation.sin_cos();
+        Vec2::new(c * d.x - s * d.y, s * d.x + c * d.y)
+    }
+
+    #[inline]
+    pub fn apply(&self, p: &TexPoint) -> TexPoint {
+        if self.is_identity() {
+            return *p;
+        }
+        TexPoint {
+            uv: self.linear(p.uv) + self.offset,
+            duv_dx: self.linear(p.duv_dx),
+            duv_dy: self.linear(p.duv_dy),
+        }
+    }
+}
+
+/// An image on a surface.
+#[derive(Clone, Debug)]
+pub struct ImageTexture {
+    pub map: Arc<MipMap>,
+    pub wrap: Wrap,
+    pub filter: Filter,
+    pub transform: UvTransform,
+    /// The file it came from, for messages.
+    pub source: String,
+}
+
+/// A texture tree.
+#[derive(Clone, Debug)]
+pub enum Texture {
+    Constant([f64; 3]),
+    Image(ImageTexture),
+    /// Unit squares of `a` and `b` (a where floor(u) + floor(v) is even).
+    Checker {
+        a: Box<Texture>,
+        b: Box<Texture>,
+        transform: UvTransform,
+        filter: Filter,
+    },
+    /// Lines of `line` of width `width` (a fraction of the unit cell) on `fill`, along the
+    /// integer u and v.
+    Grid {
+        line: Box<Texture>,
+        fill: Box<Texture>,
+        width: f64,
+        transform: UvTransform,
+        filter: Filter,
+    },
+    /// The channel-wise product of two inputs.
+    Scale {
+        a: Box<Texture>,
+        b: Box<Texture>,
+    },
+    /// `a + amount (b - a)` channel-wise.
+    Mix {
+        a: Box<Texture>,
+        b: Box<Texture>,
+        amount: Box<Texture>,
+    },
+    /// The input clamped to [min, max] (the loader adds it when a texture's range exceeds
+    /// its parameter's).
+    Clamp {
+        input: Box<Texture>,
+        min: f64,
+        max: f64,
+    },
+}
+
+impl Texture {
+    /// The value at a shading point.
+    pub fn eval(&self, p: &TexPoint) -> [f64; 3] {
+        match self {
+            Texture::Constant(c) => *c,
+            Texture::Image(img) => {
+                let q = img.transform.apply(p);
+                match img.filter {
+                    Filter::Bilinear => img.map.levels[0].bilinear(q.uv.x, q.uv.y, img.wrap),
+                    Filter::Trilinear => img.map.trilinear(
+                        q.uv.x,
+                        q.uv.y,
+                        q.duv_dx.to_array(),
+                        q.duv_dy.to_array(),
+                        img.wrap,
+                    ),
+                }
+            }
+            Texture::Checker {
+                a,
+                b,
+                transform,
+                filter,
+            } => {
+                let q = transform.apply(p);
+                let w = procedural::checker_weight(&q, *filter);
+                blend(a, b, w, p)
+            }
+            Texture::Grid {
+                line,
+                fill,
+                width,
+                transform,
+                filter,
+            } => {
+                let q = transform.apply(p);
+                let w = procedural::grid_line_weight(&q, *width, *filter);
+                blend(fill, line, w, p)
+            }
+            Texture::Scale { a, b } => {
+                let (x, y) = (a.eval(p), b.eval(p));
+                std::array::from_fn(|k| x[k] * y[k])
+            }
+            Texture::Mix { a, b, amount } => {
+                let t = amount.eval(p)[0];
+                let (x, y) = (a.eval(p), b.eval(p));
+                std::array::from_fn(|k| mip::lerp(x[k], y[k], t))
+            }
+            Texture::Clamp { input, min, max } => {
+                let v = input.eval(p);
+                // `max(min)` then `min(max)` also maps a NaN to `min`.
+                v.map(|x| x.max(*min).min(*max))
+            }
+        }
+    }
+
+    /// Bounds of every value the texture can return, per channel (for the range check at
+    /// load time).
+    pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        match self {
+            Texture::Constant(c) => (*c, *c),
+            Texture::Image(img) => img.map.channel_bounds(),
+            Texture::Checker { a, b, .. } => union(a.bounds(), b.bounds()),
+            Texture::Grid { line, fill, .. } => union(line.bounds(), fill.bounds()),
+            Texture::Scale { a, b } => {
+                let ((alo, ahi), (blo, bhi)) = (a.bounds(), b.bounds());
+                let mut lo = [0.0; 3];
+                let mut hi = [0.0; 3];
+                for k in 0..3 {
+                    let c = [
+                        alo[k] * blo[k],
+                        alo[k] * bhi[k],
+                        ahi[k] * blo[k],
+                        ahi[k] * bhi[k],
+                    ];
+                    lo[k] = c.iter().cloned().fold(f64::INFINITY, f64::min);
+                    hi[k] = c.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                }
+                (lo, hi)
+            }
+            // With the amount in [0, 1] the mix stays between its inputs; an amount outside
+            // widens the range, which the bounds below cover by extrapolating both ends.
+            Texture::Mix { a, b, amount } => {
+                let (alo, ahi) = a.bounds();
+                let (blo, bhi) = b.bounds();
+                let (tlo, thi) = amount.bounds();
+                let (t0, t1) = (tlo[0].min(0.0), thi[0].max(1.0));
+                let mut lo = [0.0; 3];
+                let mut hi = [0.0; 3];
+                for k in 0..3 {
+                    let c = [
+                        mip::lerp(alo[k], blo[k], t0),
+                        mip::lerp(alo[k], blo[k], t1),
+                        mip::lerp(ahi[k], bhi[k], t0),
+                        mip::lerp(ahi[k], bhi[k], t1),
+                        mip::lerp(alo[k], bhi[k], t0),
+                        mip::lerp(alo[k], bhi[k], t1),
+                        mip::lerp(ahi[k], blo[k], t0),
+                        mip::lerp(ahi[k], blo[k], t1),
+                    ];
+                    lo[k] = c.iter().cloned().fold(f64::INFINITY, f64::min);
+                    hi[k] = c.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                }
+                (lo, hi)
+            }
+            Texture::Clamp { input, min, max } => {
+                let (lo, hi) = input.bounds();
+                (
+                    lo.map(|v| v.clamp(*min, *max)),
+                    hi.map(|v| v.clamp(*min, *max)),
+                )
+            }
+        }
+    }
+}
+
+#[inline]
+fn blend(a: &Texture, b: &Texture, w: f64, p: &TexPoint) -> [f64; 3] {
+    if w <= 0.0 {
+        a.eval(p)
+    } else if w >= 1.0 {
+        b.eval(p)
+    } else {
+        let (x, y) = (a.eval(p), b.eval(p));
+        std::array::from_fn(|k| mip::lerp(x[k], y[k], w))
+    }
+}
+
+fn union(a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])) -> ([f64; 3], [f64; 3]) {
+    (
+        std::array::from_fn(|k| a.0[k].min(b.0[k])),
+        std::array::from_fn(|k| a.1[k].max(b.1[k])),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_modes_index_as_documented() {
+        let idx = |w: Wrap| (-5..9).map(|i| w.index(i, 4)).collect::<Vec<_>>();
+        assert_eq!(
+            idx(Wrap::Repeat),
+            vec![3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0]
+        );
+        assert_eq!(
+            idx(Wrap::Clamp),
+            vec![0, 0, 0, 0, 0, 0, 1, 2, 3, 3, 3, 3, 3, 3]
+        );
+        assert_eq!(
+            idx(Wrap::Mirror),
+            vec![3, 3, 2, 1, 0, 0, 1, 2, 3, 3, 2, 1, 0, 0]
+        );
+    }
+
+    #[test]
+    fn the_uv_transform_scales_rotates_and_offsets() {
+        let t = UvTransform {
+            scale: Vec2::new(2.0, 3.0),
+            offset: Vec2::new(0.5, 0.0),
+            rotation: std::f32::consts::FRAC_PI_2,
+        };
+        let p = t.apply(&TexPoint {
+            uv: Vec2::new(1.0, 1.0),
+            duv_dx: Vec2::new(1.0, 0.0),
+            duv_dy: Vec2::ZERO,
+        });
+        // (2, 3) rotated a quarter turn is (-3, 2), plus the offset.
+        assert!((p.uv - Vec2::new(-2.5, 2.0)).length() < 1e-6, "{p:?}");
+        assert!((p.duv_dx - Vec2::new(0.0, 2.0)).length() < 1e-6, "{p:?}");
+    }
+
+    #[test]
+    fn a_uniform_tree_equals_its_constant_exactly() {
+        let c = [0.3, 0.55, 0.125];
+        let k = || Box::new(Texture::Constant(c));
+        let trees = [
+            Texture::Checker {
+                a: k(),
+                b: k(),
+                transform: UvTransform::default(),
+                filter: Filter::Trilinear,
+            },
+            Texture::Mix {
+                a: k(),
+                b: k(),
+                amount: Box::new(Texture::Constant([0.37; 3])),
+            },
+            Texture::Scale {
+                a: k(),
+                b: Box::new(Texture::Constant([1.0; 3])),
+            },
+        ];
+        for t in &trees {
+            for i in 0..50 {
+                let p = TexPoint {
+                    uv: Vec2::new(i as f32 * 0.137 - 2.0, i as f32 * 0.071),
+                    duv_dx: Vec2::new(0.01 * i as f32, 0.0),
+                    duv_dy: Vec2::new(0.0, 0.3),
+                };
+                assert_eq!(t.eval(&p), c, "{t:?}");
+            }
+            assert_eq!(t.bounds(), (c, c));
+        }
+    }
+
+    #[test]
+    fn clamp_bounds_and_values_stay_in_range_and_nan_free() {
+        let t = Texture::Clamp {
+            input: Box::new(Texture::Constant([-1.0, 0.5, f64::NAN])),
+            min: 0.0,
+            max: 1.0,
+        };
+        assert_eq!(t.eval(&TexPoint::default()), [0.0, 0.5, 0.0]);
+    }
+}

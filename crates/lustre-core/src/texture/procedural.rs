@@ -1,0 +1,156 @@
+//! The checkerboard and the grid, point-sampled or box-filtered over the pixel footprint.
+//!
+//! The filtered checker is the closed form of Pharr, Jakob and Humphreys, *Physically Based
+//! Rendering* (3rd ed., section 10.5.1): over the box [u - du, u + du] x [v - dv, v + dv]
+//! the fraction of odd cells along each axis comes from the integral of the 1D square wave,
+//! and a cell is odd in the sum exactly when one of its two axes is odd, so the fraction of
+//! `b` is `su + sv - 2 su sv`. Past a footprint of one cell the answer is the mean, 1/2.
+//! The grid uses the same separable box: the fraction of line along each axis, and a point
+//! lies on a line when it does on either axis (`lu + lv - lu lv`).
+
+use super::{Filter, TexPoint};
+
+/// The footprint's half-widths along u and v.
+#[inline]
+fn half_widths(p: &TexPoint) -> (f64, f64) {
+    let du = (p.duv_dx.x.abs()).max(p.duv_dy.x.abs()) as f64;
+    let dv = (p.duv_dx.y.abs()).max(p.duv_dy.y.abs()) as f64;
+    (sanitize(du), sanitize(dv))
+}
+
+#[inline]
+fn sanitize(d: f64) -> f64 {
+    if d.is_finite() {
+        d
+    } else {
+        1e30
+    }
+}
+
+#[inline]
+fn coord(x: f32) -> f64 {
+    if x.is_finite() {
+        x as f64
+    } else {
+        0.0
+    }
+}
+
+/// The weight of the checker's `b` (1 on odd cells, 0 on even ones, a fraction filtered).
+pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
+    let (u, v) = (coord(p.uv.x), coord(p.uv.y));
+    let point = || ((u.floor() + v.floor()).rem_euclid(2.0) != 0.0) as u8 as f64;
+    if filter == Filter::Bilinear {
+        return point();
+    }
+    let (du, dv) = half_widths(p);
+    if (u - du).floor() == (u + du).floor() && (v - dv).floor() == (v + dv).floor() {
+        return point();
+    }
+    if du >= 1.0 || dv >= 1.0 {
+        return 0.5;
+    }
+    // Integral from 0 to x of the square wave that is 1 on odd cells [2k + 1, 2k + 2).
+    let odd_integral =
+        |x: f64| (x / 2.0).floor() + 2.0 * ((x / 2.0 - (x / 2.0).floor()) - 0.5).max(0.0);
+    let fraction = |c: f64, d: f64| {
+        if d == 0.0 {
+            (c.floor().rem_euclid(2.0) != 0.0) as u8 as f64
+        } else {
+            (odd_integral(c + d) - odd_integral(c - d)) / (2.0 * d)
+        }
+    };
+    let (su, sv) = (fraction(u, du), fraction(v, dv));
+    (su + sv - 2.0 * su * sv).clamp(0.0, 1.0)
+}
+
+/// The weight of the grid's line colour: lines of full width `width` centred on integer u
+/// and on integer v.
+pub fn grid_line_weight(p: &TexPoint, width: f64, filter: Filter) -> f64 {
+    let (u, v) = (coord(p.uv.x), coord(p.uv.y));
+    let w = width.clamp(0.0, 1.0);
+    let on_line = |x: f64| {
+        let y = x + w / 2.0;
+        (y - y.floor() < w) as u8 as f64
+    };
+    // Integral from 0 to x of the line indicator (1 on [k - w/2, k + w/2)).
+    let integral = |x: f64| {
+        let y = x + w / 2.0;
+        y.floor() * w + (y - y.floor()).min(w)
+    };
+    let fraction = |c: f64, d: f64| {
+        if filter == Filter::Bilinear || d == 0.0 {
+            on_line(c)
+        } else if d >= 1.0 {
+            w
+        } else {
+            ((integral(c + d) - integral(c - d)) / (2.0 * d)).clamp(0.0, 1.0)
+        }
+    };
+    let (du, dv) = half_widths(p);
+    let (lu, lv) = (fraction(u, du), fraction(v, dv));
+    lu + lv - lu * lv
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec2;
+
+    fn at(u: f32, v: f32, d: f32) -> TexPoint {
+        TexPoint {
+            uv: Vec2::new(u, v),
+            duv_dx: Vec2::new(d, 0.0),
+            duv_dy: Vec2::new(0.0, d),
+        }
+    }
+
+    #[test]
+    fn the_checker_point_samples_its_cells() {
+        assert_eq!(checker_weight(&at(0.5, 0.5, 0.0), Filter::Trilinear), 0.0);
+        assert_eq!(checker_weight(&at(1.5, 0.5, 0.0), Filter::Trilinear), 1.0);
+        assert_eq!(checker_weight(&at(-0.5, 0.5, 0.0), Filter::Trilinear), 1.0);
+        assert_eq!(checker_weight(&at(1.5, 1.5, 0.0), Filter::Bilinear), 0.0);
+    }
+
+    #[test]
+    fn the_filtered_checker_averages_its_footprint() {
+        // A box of half-width 0.5 centred on the corner (1, 1) covers a quarter of each of
+        // four cells: two odd, two even.
+        let w = checker_weight(&at(1.0, 1.0, 0.5), Filter::Trilinear);
+        assert!((w - 0.5).abs() < 1e-12, "{w}");
+        // Centred on the edge u = 1 inside the even row: half even, half odd.
+        let w = checker_weight(&at(1.0, 0.5, 0.25), Filter::Trilinear);
+        assert!((w - 0.5).abs() < 1e-12, "{w}");
+        let w = checker_weight(&at(0.9, 0.5, 0.2), Filter::Trilinear);
+        // The box [0.7, 1.1] x [0.3, 0.7]: 0.1 of its 0.4 along u is in the odd cell.
+        assert!((w - 0.25).abs() < 1e-6, "{w}");
+        // Footprints past a cell give the mean.
+        assert_eq!(checker_weight(&at(0.3, 0.3, 3.0), Filter::Trilinear), 0.5);
+        // Unfiltered, a wide footprint still point-samples.
+        assert_eq!(checker_weight(&at(0.3, 0.3, 3.0), Filter::Bilinear), 0.0);
+    }
+
+    #[test]
+    fn the_grid_covers_its_line_fraction() {
+        assert_eq!(
+            grid_line_weight(&at(0.02, 0.5, 0.0), 0.1, Filter::Trilinear),
+            1.0
+        );
+        assert_eq!(
+            grid_line_weight(&at(0.5, 0.5, 0.0), 0.1, Filter::Trilinear),
+            0.0
+        );
+        // A box of one cell along both axes: line fraction w on each axis.
+        let w = grid_line_weight(&at(0.5, 0.5, 1.0), 0.1, Filter::Trilinear);
+        assert!((w - (0.1 + 0.1 - 0.01)).abs() < 1e-12, "{w}");
+        // Half a cell wide along u only, centred on a line: 0.1 / 1.0 line fraction in u.
+        let p = TexPoint {
+            uv: Vec2::new(1.0, 0.5),
+            duv_dx: Vec2::new(0.5, 0.0),
+            duv_dy: Vec2::ZERO,
+        };
+        let w = grid_line_weight(&p, 0.1, Filter::Trilinear);
+        assert!((w - 0.1).abs() < 1e-9, "{w}");
+    }
+}
