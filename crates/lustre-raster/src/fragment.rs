@@ -13,6 +13,10 @@ use crate::tile::{Visibility, NO_TRIANGLE};
 use crate::vertex::{shading_frame, Vertices};
 use crate::{Context, Geometry};
 use lustre_core::brdf::Brdf;
+use lustre_core::material::Material;
+use lustre_core::texture::footprint::UvTriangle;
+use lustre_core::texture::TexPoint;
+use std::borrow::Cow;
 use lustre_core::math::{Frame, Vec3, Vec4};
 use lustre_core::scene::ShadingMode;
 use lustre_core::spectrum::Spectrum;
@@ -110,11 +114,53 @@ pub(crate) fn facing_viewer(n: Vec3, ng: Vec3, wo: Vec3) -> (Vec3, Vec3) {
 
 /// Flat shading's one intensity per triangle: lighting at the centroid of the original
 /// triangle with its face normal (so the pieces of a clipped triangle agree).
+/// The texture-space point at world point `p` of a triangle: UV from the original (unclipped)
+/// triangle's vertices, the footprint from the camera (`lustre_core::texture::footprint`).
+fn texture_point(ctx: &Context, geo: &Geometry, tri: &TriangleRef, p: Vec3) -> TexPoint {
+    let o = &geo.objects[tri.object];
+    let mesh = &ctx.scene.objects[o.index].mesh;
+    let Some(uvs) = &mesh.uvs else {
+        return TexPoint::default();
+    };
+    let Some(idx) = mesh.indices.get((tri.original - o.tri_base) as usize) else {
+        return TexPoint::default();
+    };
+    let world = idx.map(|i| geo.vertices.world.get((o.vertex_base + i) as usize).copied());
+    let uv = idx.map(|i| uvs.get(i as usize).copied());
+    match (world, uv) {
+        ([Some(a), Some(b), Some(c)], [Some(x), Some(y), Some(z)]) => ctx.footprint.at(
+            &UvTriangle {
+                p: [a, b, c],
+                uv: [x, y, z],
+            },
+            p,
+        ),
+        _ => TexPoint::default(),
+    }
+}
+
+/// The material of a triangle at world point `p`: itself, or rebuilt there when textured.
+#[inline]
+fn material_at<'m>(
+    ctx: &'m Context,
+    geo: &Geometry,
+    tri: &TriangleRef,
+    material: usize,
+    p: Vec3,
+) -> Cow<'m, Material> {
+    let m = &ctx.scene.materials[material];
+    match &m.textures {
+        None => Cow::Borrowed(m),
+        Some(_) => m.at_point(&texture_point(ctx, geo, tri, p)),
+    }
+}
+
 fn flat_intensity(ctx: &Context, geo: &Geometry, original: u32) -> Spectrum {
     let tri = geo.triangle(ctx, original);
     let obj = &geo.objects[tri.object];
-    let brdf: &dyn Brdf = &ctx.scene.materials[obj.material];
     let centroid = tri.v.iter().map(|&i| tri.verts.world[i]).sum::<Vec3>() / 3.0;
+    let material = material_at(ctx, geo, &tri, obj.material, centroid);
+    let brdf: &dyn Brdf = material.as_ref();
     let ng = face_normal(&tri, obj.mirrors);
     let frame = Frame::from_normal(ng);
     let wo = (ctx.eye - centroid).normalize_or_zero();
@@ -179,8 +225,9 @@ pub(crate) fn phong_at(
     let [i0, i1, i2] = tri.v;
     let verts = tri.verts;
     let obj = &geo.objects[tri.object];
-    let brdf: &dyn Brdf = &ctx.scene.materials[obj.material];
     let p = verts.world[i0] * b0 + verts.world[i1] * b1 + verts.world[i2] * b2;
+    let material = material_at(ctx, geo, tri, obj.material, p);
+    let brdf: &dyn Brdf = material.as_ref();
     let interpolated = verts.normal[i0] * b0 + verts.normal[i1] * b1 + verts.normal[i2] * b2;
     // Renormalise; a mesh without usable normals falls back to the face normal.
     let ng = face_normal(tri, obj.mirrors);

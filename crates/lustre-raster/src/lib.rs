@@ -233,6 +233,8 @@ pub(crate) struct Context<'a> {
     pub sample_shading: bool,
     /// Raised by another thread to stop the render (see [`render_cancellable`]).
     pub cancel: Option<&'a AtomicBool>,
+    /// The camera's pixel footprint, for texture lookups.
+    pub footprint: lustre_core::texture::footprint::PixelFootprint,
 }
 
 impl<'a> Context<'a> {
@@ -256,6 +258,7 @@ impl<'a> Context<'a> {
             sample_reach: 0,
             sample_shading: s.sample_shading,
             cancel: None,
+            footprint: lustre_core::texture::footprint::PixelFootprint::new(cam),
         };
         ctx.sample_reach = samples::reach(&ctx.samples);
         // Flat shading lights the face normal alone; the other modes may need tangents.

@@ -1161,6 +1161,32 @@ impl Accel {
         }
     }
 
+    /// The hit's triangle in world space with its texture coordinates, where it is a mesh
+    /// triangle and the mesh has them (for texture lookups and their footprint).
+    pub fn uv_triangle(&self, hit: &Hit) -> Option<lustre_core::texture::footprint::UvTriangle> {
+        let inst = self.instances.get(hit.inst as usize)?;
+        let Shape::Mesh { blas } = inst.shape else {
+            return None;
+        };
+        let (o, prim) = *self.blas.get(blas as usize)?.ids.get(hit.slot as usize)?;
+        let object = if o == NO_OBJECT { inst.object } else { o } as usize;
+        let mesh = self.meshes.get(object)?;
+        let uvs = mesh.uvs.as_ref()?;
+        let idx = mesh.indices.get(prim as usize)?.map(|i| i as usize);
+        let xf = self.objects.get(object)?;
+        let p = idx.map(|i| mesh.positions.get(i).map(|q| xf.to_world.transform_point3(*q)));
+        let uv = idx.map(|i| uvs.get(i).copied());
+        match (p, uv) {
+            ([Some(a), Some(b), Some(c)], [Some(x), Some(y), Some(z)]) => {
+                Some(lustre_core::texture::footprint::UvTriangle {
+                    p: [a, b, c],
+                    uv: [x, y, z],
+                })
+            }
+            _ => None,
+        }
+    }
+
     /// Geometric normal (oriented to the shading normal), shading normal and tangent of a
     /// triangle of an object at barycentrics (b1, b2). `ng_world` is the world-space face
     /// normal (any length) with counter-clockwise world winding.

@@ -68,6 +68,8 @@ pub struct Tracer<'a> {
     /// lights (1 with only an environment, 0 without one or with a constant one, which
     /// BRDF sampling alone handles: see [`EnvLight::is_sampled`]).
     p_env: f32,
+    /// The camera's pixel footprint, for texture lookups (`lustre_core::texture::footprint`).
+    footprint: lustre_core::texture::footprint::PixelFootprint,
 }
 
 /// What one camera sample is evaluated in: its colour context (the render's RGB one, or the
@@ -126,6 +128,7 @@ impl<'a> Tracer<'a> {
                 .0
                 .map(|v| if v.is_finite() { v.max(0.0) } else { 0.0 }),
             subsurface: SubsurfaceLight::build(scene, accel),
+            footprint: lustre_core::texture::footprint::PixelFootprint::new(&scene.camera),
         }
     }
 
@@ -329,6 +332,20 @@ impl<'a> Tracer<'a> {
         else {
             p.done = true; // a pure emitter, or a bad material index: black
             return;
+        };
+        // A textured material is built at the hit's UV, with the camera's pixel footprint
+        // there; a hit without UVs reads the textures at UV (0, 0).
+        let at_hit;
+        let material = match &material.textures {
+            None => material,
+            Some(_) => {
+                let tp = match accel.uv_triangle(&hit) {
+                    Some(tri) => self.footprint.at(&tri, s.p),
+                    None => lustre_core::texture::TexPoint::default(),
+                };
+                at_hit = material.at_point(&tp).into_owned();
+                &at_hit
+            }
         };
 
         let base = match s.tangent {

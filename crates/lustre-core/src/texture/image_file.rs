@@ -22,7 +22,7 @@ pub const MAX_TEXTURE_TEXELS: u64 = 1 << 24;
 pub const MAX_TEXTURE_FILE_BYTES: u64 = 512 << 20;
 
 /// How stored values become linear ones.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Encoding {
     /// The sRGB transfer curve (IEC 61966-2-1): colour images.
     Srgb,

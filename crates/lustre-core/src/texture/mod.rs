@@ -11,6 +11,7 @@
 //! from its base parameters with the looked-up values in their place. No model knows that
 //! it is textured. See docs/textures.md for the scene syntax and the filtering rules.
 
+pub mod footprint;
 pub mod image_file;
 pub mod material;
 pub mod mip;

@@ -6,6 +6,10 @@ use super::{did_you_mean, limits, number, quoted_list, span_of, Ctx, Resolver, R
 use crate::raw::FreeTable;
 use lustre_core::brdf::{ModelInfo, ParamKind, ParamSet, ParamValue};
 use lustre_core::material::{Lobe, Material, Subsurface};
+use lustre_core::math::Vec2;
+use lustre_core::texture::material::{MaterialTextures, TexturedLobe, TexturedParam};
+use lustre_core::texture::TexPoint;
+use std::sync::Arc;
 use std::collections::HashMap;
 use std::ops::Range;
 use toml::Spanned;
@@ -39,6 +43,7 @@ impl Resolver<'_> {
             Some((_, raw_sss)) => Some(self.subsurface(&ctx, raw_sss)?),
             None => None,
         };
+        let mut textures = MaterialTextures::default();
         let mut lobes = match &t.lobes {
             Some((key, list)) => {
                 if let Some((model_key, _)) = t.get("model") {
@@ -69,12 +74,17 @@ impl Resolver<'_> {
                 for (i, lobe) in list.get_ref().iter().enumerate() {
                     let lctx = Ctx(format!("{} lobe {}", ctx.0, i + 1));
                     lobes.push(self.lobe(&lctx, lobe, true)?);
+                    self.collect_lobe_textures(&mut textures, i);
                 }
                 lobes
             }
             // A subsurface material may have no surface model: only the medium shows.
             None if subsurface.is_some() && t.get("model").is_none() => Vec::new(),
-            None => vec![self.lobe(&ctx, raw, false)?],
+            None => {
+                let lobe = self.lobe(&ctx, raw, false)?;
+                self.collect_lobe_textures(&mut textures, 0);
+                vec![lobe]
+            }
         };
         let subsurface = subsurface.map(|(description, single)| {
             lobes.extend(single);
@@ -86,8 +96,16 @@ impl Resolver<'_> {
             name,
             lobes,
             subsurface,
+            textures: (!textures.lobes.is_empty()).then(|| Arc::new(textures)),
         });
         Ok(())
+    }
+
+    fn collect_lobe_textures(&mut self, textures: &mut MaterialTextures, lobe: usize) {
+        if let Some(mut tl) = self.lobe_textures.take() {
+            tl.lobe = lobe;
+            textures.lobes.push(tl);
+        }
     }
 
     /// One model with its parameters: the whole material, or one entry of `lobes`.
@@ -131,6 +149,7 @@ impl Resolver<'_> {
         let mut weight = 1.0f32;
         let mut params = ParamSet::new();
         let mut spans: HashMap<String, Range<usize>> = HashMap::new();
+        let mut textured: Vec<TexturedParam> = Vec::new();
         for (k, v) in &t.entries {
             let field = k.get_ref().as_str();
             match field {
@@ -165,6 +184,32 @@ impl Resolver<'_> {
             // parameter check then refuses it for a non-colour parameter, or a reflectance
             // above 1.
             let value = match v.get_ref() {
+                toml::Value::Table(table) if super::texture::is_texture(table) => {
+                    let kind = info.param(field).map(|p| p.kind);
+                    let Some(kind @ (ParamKind::Float { .. } | ParamKind::Color { .. })) = kind
+                    else {
+                        return Err(self.err(
+                            span_of(v),
+                            format!(
+                                "{}: only number and colour parameters take a texture",
+                                ctx.field(field)
+                            ),
+                        ));
+                    };
+                    let texture = self.texture_param(ctx, field, span_of(v), table, kind)?;
+                    // The load-time model (for flat and Gouraud shading and every
+                    // listing) sees the texture's value at the centre of UV space.
+                    let centre = texture.eval(&TexPoint::at(Vec2::splat(0.5)));
+                    textured.push(TexturedParam {
+                        name: field.to_string(),
+                        kind,
+                        texture,
+                    });
+                    match kind {
+                        ParamKind::Color { .. } => ParamValue::Color(centre),
+                        _ => ParamValue::Float(centre[0]),
+                    }
+                }
                 toml::Value::Table(table) => ParamValue::Spectrum(self.spectrum(
                     ctx,
                     field,
@@ -209,6 +254,12 @@ impl Resolver<'_> {
         for w in &built.warnings {
             self.warn(span_of(raw), format!("{}: {w}", ctx.0));
         }
+        self.lobe_textures = (!textured.is_empty()).then(|| TexturedLobe {
+            lobe: 0,
+            build: info.build,
+            base: params.clone(),
+            params: textured,
+        });
         Ok(Lobe {
             weight,
             brdf: built.brdf,

@@ -16,6 +16,7 @@ use lights::LightOut;
 mod materials;
 mod objects;
 mod spectra;
+mod texture;
 
 use crate::error::{SceneError, SourceText};
 use crate::raw::{RawCamera, RawRender, RawScene, Vec3Raw};
@@ -63,6 +64,8 @@ pub(crate) fn load(text: &str, source_name: &str, base_dir: &Path) -> Result<Res
         material_index: HashMap::new(),
         meshes: HashMap::new(),
         obj_files: HashMap::new(),
+        texture_images: HashMap::new(),
+        lobe_textures: None,
     };
     r.scene(raw)
 }
@@ -144,6 +147,10 @@ struct Resolver<'a> {
     meshes: HashMap<String, Arc<TriangleMesh>>,
     /// Loaded OBJ files by location and normal options.
     obj_files: HashMap<String, Arc<objects::LoadedObj>>,
+    /// Texture images by file and how they are read (resolve/texture.rs).
+    texture_images: HashMap<texture::ImageKey, Arc<lustre_core::texture::mip::MipMap>>,
+    /// The textured parameters of the lobe just resolved, for its material to collect.
+    lobe_textures: Option<lustre_core::texture::material::TexturedLobe>,
 }
 
 fn span_of<T>(v: &Spanned<T>) -> Range<usize> {

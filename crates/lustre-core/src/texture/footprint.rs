@@ -1,0 +1,161 @@
+//! The footprint of one pixel in texture space, from the camera.
+//!
+//! Both renderers take the footprint the same way, after pbrt-v4's camera-approximated
+//! differentials (Pharr, Jakob and Humphreys, *Physically Based Rendering*, 4th ed.,
+//! section 10.1.1): the rays through the pixel one step right and one step down are
+//! intersected with the plane of the triangle at the shading point, and the UV there (from
+//! the triangle's barycentrics, extrapolated across its plane) minus the UV at the point is
+//! `duv/dx` and `duv/dy`. The tracer uses it at every bounce, as pbrt-v4 does; a point that
+//! the camera sees edge-on gets a very large footprint, which reads the pyramid's coarsest
+//! levels rather than aliasing.
+
+use super::TexPoint;
+use crate::camera::Camera;
+use crate::math::{Mat4, Vec2, Vec3, Vec4};
+
+/// The camera's matrices, computed once per render.
+#[derive(Clone, Copy, Debug)]
+pub struct PixelFootprint {
+    eye: Vec3,
+    view_projection: Mat4,
+    inverse_view: Mat4,
+    width: f32,
+    height: f32,
+    tan_half: f32,
+    aspect: f32,
+}
+
+/// One triangle with its texture coordinates, in world space.
+#[derive(Clone, Copy, Debug)]
+pub struct UvTriangle {
+    pub p: [Vec3; 3],
+    pub uv: [Vec2; 3],
+}
+
+impl UvTriangle {
+    /// Barycentric weights of a point of the triangle's plane.
+    #[inline]
+    fn barycentrics(&self, q: Vec3) -> Option<[f32; 3]> {
+        let (v0, v1, v2) = (self.p[1] - self.p[0], self.p[2] - self.p[0], q - self.p[0]);
+        let (d00, d01, d11) = (v0.dot(v0), v0.dot(v1), v1.dot(v1));
+        let (d20, d21) = (v2.dot(v0), v2.dot(v1));
+        let det = d00 * d11 - d01 * d01;
+        if !(det.abs() > 0.0) || !det.is_finite() {
+            return None;
+        }
+        let b1 = (d11 * d20 - d01 * d21) / det;
+        let b2 = (d00 * d21 - d01 * d20) / det;
+        Some([1.0 - b1 - b2, b1, b2])
+    }
+
+    /// The UV at a point of the triangle's plane.
+    #[inline]
+    pub fn uv_at(&self, q: Vec3) -> Option<Vec2> {
+        let b = self.barycentrics(q)?;
+        Some(self.uv[0] * b[0] + self.uv[1] * b[1] + self.uv[2] * b[2])
+    }
+
+    /// The unit normal of its plane (any orientation).
+    #[inline]
+    fn normal(&self) -> Vec3 {
+        (self.p[1] - self.p[0])
+            .cross(self.p[2] - self.p[0])
+            .normalize_or_zero()
+    }
+}
+
+/// A footprint so large that lookups read the coarsest level.
+const HUGE: f32 = 1e6;
+
+impl PixelFootprint {
+    pub fn new(camera: &Camera) -> PixelFootprint {
+        PixelFootprint {
+            eye: camera.eye,
+            view_projection: camera.view_projection(),
+            inverse_view: camera.view_matrix().inverse(),
+            width: camera.width as f32,
+            height: camera.height as f32,
+            tan_half: (0.5 * camera.fov_y).tan(),
+            aspect: camera.aspect(),
+        }
+    }
+
+    /// The unit direction of the camera ray through film point (x, y), pixel units.
+    #[inline]
+    fn direction(&self, x: f32, y: f32) -> Vec3 {
+        let ndc_x = 2.0 * x / self.width - 1.0;
+        let ndc_y = 1.0 - 2.0 * y / self.height;
+        let d = Vec3::new(ndc_x * self.tan_half * self.aspect, ndc_y * self.tan_half, -1.0);
+        self.inverse_view.transform_vector3(d).normalize_or_zero()
+    }
+
+    /// The texture-space point at world point `p` on triangle `tri` (its UV interpolated
+    /// from the triangle, the derivatives from the camera).
+    pub fn at(&self, tri: &UvTriangle, p: Vec3) -> TexPoint {
+        let Some(uv) = tri.uv_at(p).filter(|uv| uv.is_finite()) else {
+            return TexPoint::at(tri.uv[0]);
+        };
+        let huge = TexPoint {
+            uv,
+            duv_dx: Vec2::splat(HUGE),
+            duv_dy: Vec2::splat(HUGE),
+        };
+        let clip = self.view_projection * Vec4::new(p.x, p.y, p.z, 1.0);
+        if !(clip.w > 0.0) {
+            return huge;
+        }
+        let x = (clip.x / clip.w + 1.0) * 0.5 * self.width;
+        let y = (1.0 - clip.y / clip.w) * 0.5 * self.height;
+        let n = tri.normal();
+        let plane = (p - self.eye).dot(n);
+        let step = |d: Vec3| -> Option<Vec2> {
+            let denom = d.dot(n);
+            let t = plane / denom;
+            if !(t > 0.0) || !t.is_finite() {
+                return None;
+            }
+            let q = self.eye + d * t;
+            let duv = tri.uv_at(q)? - uv;
+            duv.is_finite().then_some(duv)
+        };
+        match (step(self.direction(x + 1.0, y)), step(self.direction(x, y + 1.0))) {
+            (Some(dx), Some(dy)) => TexPoint {
+                uv,
+                duv_dx: dx,
+                duv_dy: dy,
+            },
+            _ => huge,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_plane_facing_the_camera_has_the_analytic_footprint() {
+        // A 90-degree camera 1 unit from a plane z = 0 whose UV is (x, y): the film is
+        // 2 units wide at the plane, so one pixel of 100 is 0.02 in u.
+        let cam = Camera {
+            eye: Vec3::new(0.0, 0.0, 1.0),
+            look_at: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y: 90f32.to_radians(),
+            width: 100,
+            height: 100,
+            near: 0.1,
+            far: 10.0,
+        };
+        let fp = PixelFootprint::new(&cam);
+        let tri = UvTriangle {
+            p: [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(-1.0, 1.0, 0.0)],
+            uv: [Vec2::new(-1.0, -1.0), Vec2::new(1.0, -1.0), Vec2::new(-1.0, 1.0)],
+        };
+        let t = fp.at(&tri, Vec3::new(0.1, 0.2, 0.0));
+        assert!((t.uv - Vec2::new(0.1, 0.2)).length() < 1e-5, "{t:?}");
+        assert!((t.duv_dx - Vec2::new(0.02, 0.0)).length() < 1e-4, "{t:?}");
+        // One pixel down the film is -y in the world.
+        assert!((t.duv_dy - Vec2::new(0.0, -0.02)).length() < 1e-4, "{t:?}");
+    }
+}
