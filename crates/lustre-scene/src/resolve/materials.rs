@@ -188,13 +188,11 @@ impl Resolver<'_> {
                     let kind = info.param(field).map(|p| p.kind);
                     let Some(kind @ (ParamKind::Float { .. } | ParamKind::Color { .. })) = kind
                     else {
-                        return Err(self.err(
-                            span_of(v),
-                            format!(
-                                "{}: only number and colour parameters take a texture",
-                                ctx.field(field)
-                            ),
-                        ));
+                        let why = match kind {
+                            None => format!("unknown parameter for model '{}'", info.key),
+                            Some(_) => "only number and colour parameters take a texture".into(),
+                        };
+                        return Err(self.err(span_of(v), format!("{}: {why}", ctx.field(field))));
                     };
                     let texture = self.texture_param(ctx, field, span_of(v), table, kind)?;
                     // The load-time model (for flat and Gouraud shading and every

@@ -1,0 +1,161 @@
+//! Textures in the rasterizer: a uniform texture renders the constant's bytes in every
+//! shading mode and both colour modes, and mip-mapping removes the moire of a checker
+//! plane seen at a grazing angle.
+
+use lustre_core::film::Film;
+use lustre_core::scene::Scene;
+use lustre_raster::{render, RasterOptions};
+use std::path::Path;
+
+fn load(text: &str, dir: &Path) -> Scene {
+    lustre_scene::load_str(text, "test.toml", dir)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .scene
+}
+
+fn dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("lustre-raster-tex-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A sphere and a plane under a point light, with the given parameter lines for the
+/// sphere's Phong material and the plane's Lambert one.
+fn scene(sphere: &str, plane: &str, shading: &str, mode: &str) -> String {
+    format!(
+        r#"
+background = [0.1, 0.1, 0.1]
+ambient = [0.2, 0.2, 0.2]
+[camera]
+eye = [0, -4, 2]
+look_at = [0, 0, 0.5]
+up = [0, 0, 1]
+fov = 45
+width = 64
+height = 48
+[render]
+shading = "{shading}"
+color_mode = "{mode}"
+[[material]]
+name = "ball"
+model = "phong"
+{sphere}
+[[material]]
+name = "floor"
+model = "lambert"
+{plane}
+[[light]]
+name = "key"
+type = "point"
+position = [2, -3, 4]
+intensity = 30
+[[object]]
+name = "ball"
+shape = "sphere"
+radius = 0.8
+material = "ball"
+transform = [{{ translate = [0, 0, 0.8] }}]
+[[object]]
+name = "floor"
+shape = "plane"
+size = [6, 6]
+material = "floor"
+"#
+    )
+}
+
+#[test]
+fn a_uniform_texture_renders_the_bytes_of_its_constant() {
+    let d = dir("uniform");
+    // A uniform 8-bit PNG: its texels decode to one sRGB value, written out as the constant.
+    let v8 = 140u8;
+    image::RgbImage::from_pixel(5, 3, image::Rgb([v8, v8 / 2, 20]))
+        .save(d.join("flat.png"))
+        .unwrap();
+    let lin = |v: u8| lustre_core::film::srgb_decode(v as f32 / 255.0);
+    let constant_floor = format!("color = [{:?}, {:?}, {:?}]", lin(v8), lin(v8 / 2), lin(20));
+    let textured_floor = r#"color = { image = "flat.png", scale = 7, rotation_deg = 30 }"#;
+    let constant_ball = "color = [0.6, 0.3, 0.2]\nks = 0.25\nn = 20";
+    let textured_ball = r#"color = { texture = "checker", a = [0.6, 0.3, 0.2], b = [0.6, 0.3, 0.2], scale = 8 }
+ks = { texture = "mix", a = 0.25, b = 0.25, amount = { texture = "grid", line = 0, fill = 1 } }
+n = { texture = "scale", input = 20, by = 1 }"#;
+    for shading in ["flat", "gouraud", "phong"] {
+        for mode in ["rgb", "spectral"] {
+            let a = load(&scene(constant_ball, &constant_floor, shading, mode), &d);
+            let b = load(&scene(textured_ball, textured_floor, shading, mode), &d);
+            assert!(b.materials.iter().all(|m| m.textures.is_some()));
+            let (fa, fb) = (render(&a, &RasterOptions::default()), render(&b, &RasterOptions::default()));
+            assert!(fa.pixels == fb.pixels, "{shading} {mode}: the textured image differs");
+        }
+    }
+}
+
+/// A checker plane stretching to the horizon, from a camera just above it.
+fn horizon(texture: &str) -> String {
+    format!(
+        r#"
+background = [0, 0, 0]
+[camera]
+eye = [0, 0, 0.5]
+look_at = [0, 20, 0.3]
+up = [0, 0, 1]
+fov = 40
+width = 160
+height = 120
+far = 1000
+[render]
+convention = "classic"
+[[material]]
+name = "floor"
+model = "lambert"
+color = {texture}
+[[light]]
+name = "sun"
+type = "directional"
+direction = [0, 0, -1]
+intensity = 1
+[[object]]
+name = "floor"
+shape = "plane"
+size = [400, 400]
+material = "floor"
+"#
+    )
+}
+
+/// Standard deviation of the pixel values in the rows just below the horizon, relative to
+/// their mean: a filtered checker there is an even grey, an aliased one a noisy pattern.
+pub fn horizon_contrast(f: &Film) -> f64 {
+    let lum = |p: &[f32; 3]| (p[0] + p[1] + p[2]) as f64 / 3.0;
+    let first = (0..f.height)
+        .find(|&y| (0..f.width).any(|x| lum(&f.pixels[(y * f.width + x) as usize]) > 0.0))
+        .expect("the plane is in view");
+    let rows = first + 1..first + 7;
+    let v: Vec<f64> = rows
+        .flat_map(|y| (0..f.width).map(move |x| (y * f.width + x) as usize))
+        .map(|i| lum(&f.pixels[i]))
+        .collect();
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / v.len() as f64;
+    var.sqrt() / mean
+}
+
+#[test]
+fn mip_mapping_removes_the_moire_at_the_horizon() {
+    let d = dir("horizon");
+    // A 64 x 64 checker image of 8 x 8 texel cells, black and white.
+    image::GrayImage::from_fn(64, 64, |x, y| image::Luma([if (x / 8 + y / 8) % 2 == 0 { 255 } else { 0 }]))
+        .save(d.join("checker.png"))
+        .unwrap();
+    let render_with = |t: &str| render(&load(&horizon(t), &d), &RasterOptions::default());
+    let image_off = render_with(r#"{ image = "checker.png", scale = 50, filter = "bilinear" }"#);
+    let image_on = render_with(r#"{ image = "checker.png", scale = 50 }"#);
+    let pattern_off = render_with(r#"{ texture = "checker", a = 0.9, b = 0.1, scale = 400, filter = "bilinear" }"#);
+    let pattern_on = render_with(r#"{ texture = "checker", a = 0.9, b = 0.1, scale = 400 }"#);
+    let c = [&image_off, &image_on, &pattern_off, &pattern_on].map(horizon_contrast);
+    eprintln!("horizon contrast: image off {:.3} on {:.3}, pattern off {:.3} on {:.3}", c[0], c[1], c[2], c[3]);
+    assert!(c[0] > 0.5 && c[2] > 0.5, "{c:?}: without filtering the horizon aliases");
+    // Measured: 0.87 and 0.80 unfiltered, 0.10 and 0.00 filtered (the image's coarsest
+    // levels are its exact mean; the band's lower rows still resolve a little pattern).
+    assert!(c[1] < 0.2 && c[3] < 0.05, "{c:?}: filtered, the horizon is an even grey");
+}
