@@ -1,0 +1,116 @@
+//! Textures in the tracer: a uniform texture renders the constant's bytes in both colour
+//! modes, and a textured material varies where its texture does.
+
+use lustre_core::film::Film;
+use lustre_core::scene::Scene;
+use lustre_trace::{render, TraceOptions};
+use std::path::Path;
+
+fn load(text: &str, dir: &Path) -> Scene {
+    lustre_scene::load_str(text, "test.toml", dir)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .scene
+}
+
+fn scene(ball: &str, floor: &str, mode: &str) -> String {
+    format!(
+        r#"
+background = [0.1, 0.1, 0.1]
+[camera]
+eye = [0, -4, 2]
+look_at = [0, 0, 0.5]
+up = [0, 0, 1]
+fov = 45
+width = 48
+height = 36
+[render]
+renderer = "direct"
+spp = 4
+color_mode = "{mode}"
+convention = "radiometric"
+[[material]]
+name = "ball"
+model = "cook_torrance"
+{ball}
+[[material]]
+name = "floor"
+model = "lambert"
+{floor}
+[[light]]
+name = "key"
+type = "point"
+position = [2, -3, 4]
+intensity = 30
+[[light]]
+name = "panel"
+type = "quad"
+corner = [-1, -1, 3]
+edge_u = [2, 0, 0]
+edge_v = [0, 2, 0]
+radiance = 2
+[[object]]
+name = "ball"
+shape = "sphere"
+radius = 0.8
+material = "ball"
+transform = [{{ translate = [0, 0, 0.8] }}]
+[[object]]
+name = "floor"
+shape = "plane"
+size = [6, 6]
+material = "floor"
+"#
+    )
+}
+
+fn trace(s: &Scene) -> Film {
+    render(s, &TraceOptions::from_scene(s))
+}
+
+#[test]
+fn a_uniform_texture_renders_the_bytes_of_its_constant() {
+    let d = std::env::temp_dir().join(format!("lustre-trace-tex-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    Film::new(3, 7, [0.25, 0.5, 0.75])
+        .write_exr(&d.join("flat.exr"))
+        .unwrap();
+    let constant = ("alpha = 0.3", "color = [0.25, 0.5, 0.75]");
+    let textured = (
+        r#"alpha = { texture = "checker", a = 0.3, b = 0.3, scale = 5, rotation_deg = 10 }"#,
+        r#"color = { image = "flat.exr", scale = [3, 2], wrap = "mirror" }"#,
+    );
+    for mode in ["rgb", "spectral"] {
+        let a = load(&scene(constant.0, constant.1, mode), &d);
+        let b = load(&scene(textured.0, textured.1, mode), &d);
+        assert!(b.materials.iter().all(|m| m.textures.is_some()));
+        assert!(trace(&a).pixels == trace(&b).pixels, "{mode}: the textured image differs");
+    }
+}
+
+#[test]
+fn a_checker_floor_alternates_between_its_colours() {
+    let d = Path::new(".");
+    let plain = load(&scene("alpha = 0.3", "color = [0.8, 0.8, 0.8]", "rgb"), d);
+    let checker = load(
+        &scene(
+            "alpha = 0.3",
+            r#"color = { texture = "checker", a = [0.8, 0.8, 0.8], b = [0.1, 0.1, 0.1], scale = 3 }"#,
+            "rgb",
+        ),
+        d,
+    );
+    let (fp, fc) = (trace(&plain), trace(&checker));
+    // Floor pixels are either as bright as the plain floor (a cells) or about 1/8 of it.
+    let (mut same, mut dark) = (0, 0);
+    for (p, c) in fp.pixels.iter().zip(&fc.pixels) {
+        if p[1] > 0.2 && (p[1] - 0.1).abs() > 1e-3 {
+            let r = c[1] / p[1];
+            if (r - 1.0).abs() < 1e-4 {
+                same += 1;
+            } else if (r - 0.125).abs() < 0.02 {
+                dark += 1;
+            }
+        }
+    }
+    assert!(same > 100 && dark > 100, "{same} unchanged, {dark} darkened");
+}
