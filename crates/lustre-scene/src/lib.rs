@@ -24,6 +24,7 @@ mod obj_lines;
 mod raw;
 mod resolve;
 pub mod shapes;
+pub mod tangents;
 pub mod teapot;
 pub mod transform;
 

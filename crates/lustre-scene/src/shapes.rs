@@ -123,15 +123,22 @@ pub fn cuboid(size: Vec3) -> TriangleMesh {
 }
 
 /// A flat disc of the given radius at height `z`, facing +z (`up`) or -z, as a fan.
+/// Its UVs map the disc's bounding square to [0, 1]^2 (u along +x, v along +y).
 fn push_cap(mesh: &mut TriangleMesh, radius: f32, z: f32, segments: u32, up: bool) {
     let n = if up { Vec3::Z } else { -Vec3::Z };
     let centre = mesh.positions.len() as u32;
     mesh.positions.push(Vec3::new(0.0, 0.0, z));
     mesh.normals.push(n);
+    if let Some(uvs) = &mut mesh.uvs {
+        uvs.push(Vec2::splat(0.5));
+    }
     for i in 0..segments {
         let (c, s) = ring(i, segments);
         mesh.positions.push(Vec3::new(radius * c, radius * s, z));
         mesh.normals.push(n);
+        if let Some(uvs) = &mut mesh.uvs {
+            uvs.push(Vec2::new(0.5 + 0.5 * c, 0.5 + 0.5 * s));
+        }
     }
     for i in 0..segments {
         let a = centre + 1 + i;
@@ -142,6 +149,8 @@ fn push_cap(mesh: &mut TriangleMesh, radius: f32, z: f32, segments: u32, up: boo
 }
 
 /// A cylinder around the z axis from z = 0 to z = `height`, with optional flat caps.
+/// UVs: u = angle / 2 pi from +x, v = z / height on the side; the caps map their bounding
+/// square to [0, 1]^2.
 pub fn cylinder(radius: f32, height: f32, segments: u32, caps: bool) -> TriangleMesh {
     cone_frustum(radius, radius, height, segments, caps)
 }
@@ -155,7 +164,11 @@ pub fn cone(radius: f32, height: f32, segments: u32, caps: bool) -> TriangleMesh
 /// A truncated cone from radius `r0` at z = 0 to `r1` at z = `height`.
 fn cone_frustum(r0: f32, r1: f32, height: f32, segments: u32, caps: bool) -> TriangleMesh {
     let n = segments.max(3);
-    let mut m = TriangleMesh::default();
+    // UVs of the side: u = i / segments around the axis from +x, v = z / height.
+    let mut m = TriangleMesh {
+        uvs: Some(Vec::new()),
+        ..TriangleMesh::default()
+    };
     // Side normal: perpendicular to the slanted edge (r1 - r0, height) in the (r, z) plane.
     let (nr, nz) = (height, r0 - r1);
     let len = (nr * nr + nz * nz).sqrt().max(f32::MIN_POSITIVE);
@@ -173,6 +186,9 @@ fn cone_frustum(r0: f32, r1: f32, height: f32, segments: u32, caps: bool) -> Tri
             };
             m.positions.push(Vec3::new(r * c, r * s, z));
             m.normals.push(Vec3::new(nr * nc, nr * ns, nz));
+            if let Some(uvs) = &mut m.uvs {
+                uvs.push(Vec2::new(i as f32 / n as f32, if z == 0.0 { 0.0 } else { 1.0 }));
+            }
         }
     }
     for i in 0..n {

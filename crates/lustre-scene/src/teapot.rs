@@ -9,7 +9,7 @@
 //! several control points coincide (the lid's knob, the bottom's centre) are dropped.
 
 use crate::normals::{clean, compute_normals, Weighting};
-use lustre_core::math::Vec3;
+use lustre_core::math::{Vec2, Vec3};
 use lustre_core::mesh::TriangleMesh;
 
 /// The embedded patch file.
@@ -93,13 +93,20 @@ pub fn teapot(level: u32) -> TriangleMesh {
 /// Tessellate control nets into one mesh.
 pub fn tessellate(nets: &[[Vec3; 16]], level: u32) -> TriangleMesh {
     let n = level.max(1);
-    let mut m = TriangleMesh::default();
+    // UVs are each patch's own (u, v) in [0, 1]^2: a texture repeats once per patch.
+    let mut m = TriangleMesh {
+        uvs: Some(Vec::new()),
+        ..TriangleMesh::default()
+    };
     for net in nets {
         let base = m.positions.len() as u32;
         for i in 0..=n {
             for j in 0..=n {
                 let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
                 m.positions.push(eval_patch(net, u, v));
+                if let Some(uvs) = &mut m.uvs {
+                    uvs.push(Vec2::new(u, v));
+                }
             }
         }
         let row = n + 1;

@@ -108,3 +108,30 @@ fn bad_textures_are_located_errors() {
         }
     }
 }
+
+#[test]
+fn every_built_in_shape_has_uvs_in_the_unit_square() {
+    use lustre_core::math::{Vec2, Vec3};
+    use lustre_scene::shapes;
+    let profile = [Vec2::new(0.5, 0.0), Vec2::new(1.0, 0.5), Vec2::new(0.3, 1.0)];
+    let meshes = [
+        ("sphere", shapes::uv_sphere(1.0, 16, 8)),
+        ("plane", shapes::quad(Vec2::new(2.0, 3.0))),
+        ("box", shapes::cuboid(Vec3::ONE)),
+        ("cylinder", shapes::cylinder(1.0, 2.0, 12, true)),
+        ("cone", shapes::cone(1.0, 2.0, 12, true)),
+        ("revolution", shapes::revolution(&profile, 12)),
+        ("teapot", lustre_scene::teapot::teapot(4)),
+    ];
+    for (name, m) in meshes {
+        let uvs = m.uvs.as_ref().unwrap_or_else(|| panic!("{name}: no UVs"));
+        assert_eq!(uvs.len(), m.positions.len(), "{name}");
+        assert!(
+            uvs.iter().all(|t| (0.0..=1.0).contains(&t.x) && (0.0..=1.0).contains(&t.y)),
+            "{name}"
+        );
+        // Not all one point: the parameterisation spans the square.
+        let (lo, hi) = uvs.iter().fold((Vec2::splat(1.0), Vec2::ZERO), |(lo, hi), t| (lo.min(*t), hi.max(*t)));
+        assert!(lo.cmple(Vec2::splat(0.01)).all() && hi.cmpge(Vec2::splat(0.99)).all(), "{name}: {lo} {hi}");
+    }
+}

@@ -114,3 +114,120 @@ fn a_checker_floor_alternates_between_its_colours() {
     }
     assert!(same > 100 && dark > 100, "{same} unchanged, {dark} darkened");
 }
+
+/// The built-in sphere written as an OBJ with its UVs and normals (no tangents).
+fn sphere_obj(path: &Path, segments_u: u32, segments_v: u32) {
+    let m = lustre_scene::shapes::uv_sphere(1.0, segments_u, segments_v);
+    let mut s = String::new();
+    for p in &m.positions {
+        s += &format!("v {:?} {:?} {:?}\n", p.x, p.y, p.z);
+    }
+    for n in &m.normals {
+        s += &format!("vn {:?} {:?} {:?}\n", n.x, n.y, n.z);
+    }
+    for t in m.uvs.as_ref().unwrap() {
+        s += &format!("vt {:?} {:?}\n", t.x, t.y);
+    }
+    for [a, b, c] in &m.indices {
+        let (a, b, c) = (a + 1, b + 1, c + 1);
+        s += &format!("f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}\n");
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+fn anisotropic_sphere(object: &str) -> String {
+    format!(
+        r#"
+background = [0, 0, 0]
+[camera]
+eye = [0, -3.2, 1.2]
+look_at = [0, 0, 0]
+up = [0, 0, 1]
+fov = 40
+width = 64
+height = 64
+[render]
+renderer = "direct"
+spp = 4
+convention = "radiometric"
+[[material]]
+name = "brushed"
+model = "cook_torrance"
+color = [0.9, 0.6, 0.3]
+kd = 0.0
+ks = 1.0
+alpha_x = 0.05
+alpha_y = 0.4
+[[light]]
+name = "key"
+type = "point"
+position = [2, -3, 3]
+intensity = 20
+[[light]]
+name = "fill"
+type = "point"
+position = [-3, -2, -1]
+intensity = 8
+[[object]]
+name = "ball"
+material = "brushed"
+{object}
+"#
+    )
+}
+
+/// An anisotropic model on the sphere given as an OBJ with UVs (tangents from MikkTSpace)
+/// gives the built-in sphere's image (tangents along the longitude): the frame follows u.
+#[test]
+fn an_anisotropic_obj_sphere_with_uvs_matches_the_built_in_sphere() {
+    let d = std::env::temp_dir().join(format!("lustre-trace-aniso-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    sphere_obj(&d.join("sphere.obj"), 48, 24);
+    let built_in = load(&anisotropic_sphere("shape = \"sphere\"\nsegments = [48, 24]"), &d);
+    let loaded = lustre_scene::load_str(
+        &anisotropic_sphere("shape = \"obj\"\nfile = \"sphere.obj\""),
+        "t.toml",
+        &d,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(loaded.scene.objects[0].mesh.tangents.is_some());
+    assert!(
+        loaded.warnings.iter().all(|w| !w.contains("without UVs")),
+        "{:?}",
+        loaded.warnings
+    );
+    let (a, b) = (trace(&built_in), trace(&loaded.scene));
+    let mut errors: Vec<f64> = a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .filter(|(p, _)| p[0] > 1e-3)
+        .map(|(p, q)| ((p[0] - q[0]).abs() / p[0]) as f64)
+        .collect();
+    assert!(errors.len() > 300, "{} lit pixels", errors.len());
+    errors.sort_by(f64::total_cmp);
+    let median = errors[errors.len() / 2];
+    eprintln!("median relative error {median:.2e} over {} pixels", errors.len());
+    assert!(median < 1e-2, "median relative error {median}");
+}
+
+#[test]
+fn an_anisotropic_material_on_a_mesh_without_uvs_is_warned_about() {
+    let d = std::env::temp_dir().join(format!("lustre-trace-aniso-nouv-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::write(d.join("tri.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let loaded = lustre_scene::load_str(
+        &anisotropic_sphere("shape = \"obj\"\nfile = \"tri.obj\""),
+        "t.toml",
+        &d,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        loaded
+            .warnings
+            .iter()
+            .any(|w| w.contains("anisotropic material \"brushed\"") && w.contains("without UVs")),
+        "{:?}",
+        loaded.warnings
+    );
+}

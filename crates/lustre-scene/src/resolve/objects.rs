@@ -73,6 +73,7 @@ impl Resolver<'_> {
                 material,
             });
         }
+        self.warn_missing_uvs(raw, &objects[first_new..]);
         if let Some(color) = emission {
             for (i, obj) in objects.iter().enumerate().skip(first_new) {
                 area_lights.push(AreaLight {
@@ -346,6 +347,46 @@ impl Resolver<'_> {
                     clean(&mut m);
                     m
                 }))
+            }
+        }
+    }
+
+    /// A mesh without UVs under a material that needs them: an anisotropic model then runs
+    /// in a frame from the normal alone, and a texture reads one value everywhere.
+    fn warn_missing_uvs(&mut self, raw: &Spanned<RawObject>, placed: &[Object]) {
+        for obj in placed {
+            if obj.mesh.uvs.is_some() {
+                continue;
+            }
+            let Some(m) = self.materials.get(obj.material) else {
+                continue;
+            };
+            let anisotropic = lustre_core::brdf::Brdf::lobes(m).contains(lustre_core::brdf::LobeFlags::ANISOTROPIC);
+            let (name, textured) = (m.name.clone(), m.textures.is_some());
+            if anisotropic {
+                let frame = if obj.mesh.tangents.is_some() {
+                    "its tangents run around the object's z axis (z x n)"
+                } else {
+                    "its tangent is an arbitrary direction perpendicular to the normal (from the normal alone)"
+                };
+                self.warn(
+                    span_of(raw),
+                    format!(
+                        "object \"{}\": the anisotropic material \"{}\" is on a mesh without UVs, so {frame}; give the mesh texture coordinates for tangents from MikkTSpace",
+                        crate::limits::echo(&obj.name),
+                        crate::limits::echo(&name)
+                    ),
+                );
+            }
+            if textured {
+                self.warn(
+                    span_of(raw),
+                    format!(
+                        "object \"{}\": the textured material \"{}\" is on a mesh without UVs, so its textures read their value at UV (0, 0) everywhere",
+                        crate::limits::echo(&obj.name),
+                        crate::limits::echo(&name)
+                    ),
+                );
             }
         }
     }
@@ -739,6 +780,10 @@ fn build_obj(data: obj::ObjFile, normals: Option<(Weighting, f64)>) -> LoadedObj
             };
             let mut mesh = mesh;
             clean(&mut mesh);
+            // With UVs, the tangents are MikkTSpace's (what normal maps are baked against).
+            if let Some(t) = crate::tangents::mikktspace_tangents(&mesh) {
+                mesh.tangents = Some(t);
+            }
             Some((part.name, part.material, Arc::new(mesh)))
         })
         .collect();
