@@ -17,7 +17,8 @@ use super::Wrap;
 pub struct Level {
     pub width: usize,
     pub height: usize,
-    /// Row-major, top row first (v = 0 is the top of the image).
+    /// Row-major, top row first; a level's own lookups take v = 0 at the top row (the
+    /// texture node above flips v so that scenes see v = 0 at the bottom).
     pub texels: Vec<[f32; 3]>,
 }
 

@@ -208,7 +208,10 @@ impl Texture {
         match self {
             Texture::Constant(c) => *c,
             Texture::Image(img) => {
-                let q = img.transform.apply(p);
+                // v = 0 is the image's bottom row (OBJ, OpenGL and pbrt-v4 alike), and the
+                // rows are stored top first.
+                let mut q = img.transform.apply(p);
+                q.uv.y = 1.0 - q.uv.y;
                 match img.filter {
                     Filter::Bilinear => img.map.levels[0].bilinear(q.uv.x, q.uv.y, img.wrap),
                     Filter::Trilinear => img.map.trilinear(
