@@ -75,7 +75,10 @@ alpha = { image = "rough.exr", scale = 2 }
 ks = { texture = "grid", line = 0.2, fill = 0.5, scale = 8 }
 kd = 0.5"#;
     for renderer in ["raster", "direct"] {
-        let (a, b) = (scene(&dir, constant, renderer), scene(&dir, textured, renderer));
+        let (a, b) = (
+            scene(&dir, constant, renderer),
+            scene(&dir, textured, renderer),
+        );
         let runs = if renderer == "raster" { 7 } else { 3 };
         let frame = |s: &Scene| {
             if renderer == "raster" {
@@ -85,7 +88,10 @@ kd = 0.5"#;
             }
         };
         let (ta, tb) = (time(runs, || frame(&a)), time(runs, || frame(&b)));
-        println!("{renderer}: constant {ta:.1} ms, textured {tb:.1} ms, ratio {:.2}", tb / ta);
+        println!(
+            "{renderer}: constant {ta:.1} ms, textured {tb:.1} ms, ratio {:.2}",
+            tb / ta
+        );
     }
     let n = 4096;
     let t = time(3, || {

@@ -14,12 +14,12 @@ use crate::vertex::{shading_frame, Vertices};
 use crate::{Context, Geometry};
 use lustre_core::brdf::Brdf;
 use lustre_core::material::Material;
-use lustre_core::texture::footprint::UvTriangle;
-use lustre_core::texture::TexPoint;
-use std::borrow::Cow;
 use lustre_core::math::{Frame, Vec3, Vec4};
 use lustre_core::scene::ShadingMode;
 use lustre_core::spectrum::Spectrum;
+use lustre_core::texture::footprint::UvTriangle;
+use lustre_core::texture::TexPoint;
+use std::borrow::Cow;
 
 /// One triangle as the fragment stage sees it.
 #[derive(Clone, Copy)]
@@ -125,7 +125,12 @@ fn texture_point(ctx: &Context, geo: &Geometry, tri: &TriangleRef, p: Vec3) -> T
     let Some(idx) = mesh.indices.get((tri.original - o.tri_base) as usize) else {
         return TexPoint::default();
     };
-    let world = idx.map(|i| geo.vertices.world.get((o.vertex_base + i) as usize).copied());
+    let world = idx.map(|i| {
+        geo.vertices
+            .world
+            .get((o.vertex_base + i) as usize)
+            .copied()
+    });
     let uv = idx.map(|i| uvs.get(i as usize).copied());
     match (world, uv) {
         ([Some(a), Some(b), Some(c)], [Some(x), Some(y), Some(z)]) => ctx.footprint.at(

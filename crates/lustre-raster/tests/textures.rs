@@ -84,8 +84,14 @@ n = { texture = "scale", input = 20, by = 1 }"#;
             let a = load(&scene(constant_ball, &constant_floor, shading, mode), &d);
             let b = load(&scene(textured_ball, textured_floor, shading, mode), &d);
             assert!(b.materials.iter().all(|m| m.textures.is_some()));
-            let (fa, fb) = (render(&a, &RasterOptions::default()), render(&b, &RasterOptions::default()));
-            assert!(fa.pixels == fb.pixels, "{shading} {mode}: the textured image differs");
+            let (fa, fb) = (
+                render(&a, &RasterOptions::default()),
+                render(&b, &RasterOptions::default()),
+            );
+            assert!(
+                fa.pixels == fb.pixels,
+                "{shading} {mode}: the textured image differs"
+            );
         }
     }
 }
@@ -144,18 +150,31 @@ pub fn horizon_contrast(f: &Film) -> f64 {
 fn mip_mapping_removes_the_moire_at_the_horizon() {
     let d = dir("horizon");
     // A 64 x 64 checker image of 8 x 8 texel cells, black and white.
-    image::GrayImage::from_fn(64, 64, |x, y| image::Luma([if (x / 8 + y / 8) % 2 == 0 { 255 } else { 0 }]))
-        .save(d.join("checker.png"))
-        .unwrap();
+    image::GrayImage::from_fn(64, 64, |x, y| {
+        image::Luma([if (x / 8 + y / 8) % 2 == 0 { 255 } else { 0 }])
+    })
+    .save(d.join("checker.png"))
+    .unwrap();
     let render_with = |t: &str| render(&load(&horizon(t), &d), &RasterOptions::default());
     let image_off = render_with(r#"{ image = "checker.png", scale = 50, filter = "bilinear" }"#);
     let image_on = render_with(r#"{ image = "checker.png", scale = 50 }"#);
-    let pattern_off = render_with(r#"{ texture = "checker", a = 0.9, b = 0.1, scale = 400, filter = "bilinear" }"#);
+    let pattern_off = render_with(
+        r#"{ texture = "checker", a = 0.9, b = 0.1, scale = 400, filter = "bilinear" }"#,
+    );
     let pattern_on = render_with(r#"{ texture = "checker", a = 0.9, b = 0.1, scale = 400 }"#);
     let c = [&image_off, &image_on, &pattern_off, &pattern_on].map(horizon_contrast);
-    eprintln!("horizon contrast: image off {:.3} on {:.3}, pattern off {:.3} on {:.3}", c[0], c[1], c[2], c[3]);
-    assert!(c[0] > 0.5 && c[2] > 0.5, "{c:?}: without filtering the horizon aliases");
+    eprintln!(
+        "horizon contrast: image off {:.3} on {:.3}, pattern off {:.3} on {:.3}",
+        c[0], c[1], c[2], c[3]
+    );
+    assert!(
+        c[0] > 0.5 && c[2] > 0.5,
+        "{c:?}: without filtering the horizon aliases"
+    );
     // Measured: 0.87 and 0.80 unfiltered, 0.10 and 0.00 filtered (the image's coarsest
     // levels are its exact mean; the band's lower rows still resolve a little pattern).
-    assert!(c[1] < 0.2 && c[3] < 0.05, "{c:?}: filtered, the horizon is an even grey");
+    assert!(
+        c[1] < 0.2 && c[3] < 0.05,
+        "{c:?}: filtered, the horizon is an even grey"
+    );
 }

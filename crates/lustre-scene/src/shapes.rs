@@ -187,7 +187,10 @@ fn cone_frustum(r0: f32, r1: f32, height: f32, segments: u32, caps: bool) -> Tri
             m.positions.push(Vec3::new(r * c, r * s, z));
             m.normals.push(Vec3::new(nr * nc, nr * ns, nz));
             if let Some(uvs) = &mut m.uvs {
-                uvs.push(Vec2::new(i as f32 / n as f32, if z == 0.0 { 0.0 } else { 1.0 }));
+                uvs.push(Vec2::new(
+                    i as f32 / n as f32,
+                    if z == 0.0 { 0.0 } else { 1.0 },
+                ));
             }
         }
     }

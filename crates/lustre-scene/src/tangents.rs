@@ -85,7 +85,11 @@ mod tests {
         let analytic = sphere.tangents.take().unwrap();
         let t = mikktspace_tangents(&sphere).unwrap();
         let mut max_dot = 0f32;
-        for ((t, n), (a, p)) in t.iter().zip(&sphere.normals).zip(analytic.iter().zip(&sphere.positions)) {
+        for ((t, n), (a, p)) in t
+            .iter()
+            .zip(&sphere.normals)
+            .zip(analytic.iter().zip(&sphere.positions))
+        {
             assert!((t.length() - 1.0).abs() < 1e-5);
             max_dot = max_dot.max(t.dot(*n).abs());
             // Away from the poles MikkTSpace's u direction is the longitude tangent.

@@ -1174,7 +1174,11 @@ impl Accel {
         let uvs = mesh.uvs.as_ref()?;
         let idx = mesh.indices.get(prim as usize)?.map(|i| i as usize);
         let xf = self.objects.get(object)?;
-        let p = idx.map(|i| mesh.positions.get(i).map(|q| xf.to_world.transform_point3(*q)));
+        let p = idx.map(|i| {
+            mesh.positions
+                .get(i)
+                .map(|q| xf.to_world.transform_point3(*q))
+        });
         let uv = idx.map(|i| uvs.get(i).copied());
         match (p, uv) {
             ([Some(a), Some(b), Some(c)], [Some(x), Some(y), Some(z)]) => {

@@ -83,7 +83,10 @@ fn a_uniform_texture_renders_the_bytes_of_its_constant() {
         let a = load(&scene(constant.0, constant.1, mode), &d);
         let b = load(&scene(textured.0, textured.1, mode), &d);
         assert!(b.materials.iter().all(|m| m.textures.is_some()));
-        assert!(trace(&a).pixels == trace(&b).pixels, "{mode}: the textured image differs");
+        assert!(
+            trace(&a).pixels == trace(&b).pixels,
+            "{mode}: the textured image differs"
+        );
     }
 }
 
@@ -112,7 +115,10 @@ fn a_checker_floor_alternates_between_its_colours() {
             }
         }
     }
-    assert!(same > 100 && dark > 100, "{same} unchanged, {dark} darkened");
+    assert!(
+        same > 100 && dark > 100,
+        "{same} unchanged, {dark} darkened"
+    );
 }
 
 /// The built-in sphere written as an OBJ with its UVs and normals (no tangents).
@@ -183,7 +189,10 @@ fn an_anisotropic_obj_sphere_with_uvs_matches_the_built_in_sphere() {
     let d = std::env::temp_dir().join(format!("lustre-trace-aniso-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     sphere_obj(&d.join("sphere.obj"), 48, 24);
-    let built_in = load(&anisotropic_sphere("shape = \"sphere\"\nsegments = [48, 24]"), &d);
+    let built_in = load(
+        &anisotropic_sphere("shape = \"sphere\"\nsegments = [48, 24]"),
+        &d,
+    );
     let loaded = lustre_scene::load_str(
         &anisotropic_sphere("shape = \"obj\"\nfile = \"sphere.obj\""),
         "t.toml",
@@ -207,7 +216,10 @@ fn an_anisotropic_obj_sphere_with_uvs_matches_the_built_in_sphere() {
     assert!(errors.len() > 300, "{} lit pixels", errors.len());
     errors.sort_by(f64::total_cmp);
     let median = errors[errors.len() / 2];
-    eprintln!("median relative error {median:.2e} over {} pixels", errors.len());
+    eprintln!(
+        "median relative error {median:.2e} over {} pixels",
+        errors.len()
+    );
     assert!(median < 1e-2, "median relative error {median}");
 }
 

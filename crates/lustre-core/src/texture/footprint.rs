@@ -85,7 +85,11 @@ impl PixelFootprint {
     fn direction(&self, x: f32, y: f32) -> Vec3 {
         let ndc_x = 2.0 * x / self.width - 1.0;
         let ndc_y = 1.0 - 2.0 * y / self.height;
-        let d = Vec3::new(ndc_x * self.tan_half * self.aspect, ndc_y * self.tan_half, -1.0);
+        let d = Vec3::new(
+            ndc_x * self.tan_half * self.aspect,
+            ndc_y * self.tan_half,
+            -1.0,
+        );
         self.inverse_view.transform_vector3(d).normalize_or_zero()
     }
 
@@ -118,7 +122,10 @@ impl PixelFootprint {
             let duv = tri.uv_at(q)? - uv;
             duv.is_finite().then_some(duv)
         };
-        match (step(self.direction(x + 1.0, y)), step(self.direction(x, y + 1.0))) {
+        match (
+            step(self.direction(x + 1.0, y)),
+            step(self.direction(x, y + 1.0)),
+        ) {
             (Some(dx), Some(dy)) => TexPoint {
                 uv,
                 duv_dx: dx,
@@ -149,8 +156,16 @@ mod tests {
         };
         let fp = PixelFootprint::new(&cam);
         let tri = UvTriangle {
-            p: [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(-1.0, 1.0, 0.0)],
-            uv: [Vec2::new(-1.0, -1.0), Vec2::new(1.0, -1.0), Vec2::new(-1.0, 1.0)],
+            p: [
+                Vec3::new(-1.0, -1.0, 0.0),
+                Vec3::new(1.0, -1.0, 0.0),
+                Vec3::new(-1.0, 1.0, 0.0),
+            ],
+            uv: [
+                Vec2::new(-1.0, -1.0),
+                Vec2::new(1.0, -1.0),
+                Vec2::new(-1.0, 1.0),
+            ],
         };
         let t = fp.at(&tri, Vec3::new(0.1, 0.2, 0.0));
         assert!((t.uv - Vec2::new(0.1, 0.2)).length() < 1e-5, "{t:?}");

@@ -55,16 +55,28 @@ impl MaterialTextures {
     /// The material as it is at one shading point: the textured lobes rebuilt with their
     /// looked-up values, the others shared.
     pub fn at(&self, material: &Material, p: &TexPoint) -> Material {
-        let mut lobes: Vec<Lobe> = material.lobes.clone();
-        for tl in &self.lobes {
+        // The model names are for messages only: a point's material leaves them empty, so
+        // that copying the lobes allocates nothing but the list.
+        let mut lobes: Vec<Lobe> = material
+            .lobes
+            .iter()
+            .map(|l| Lobe {
+                weight: l.weight,
+                brdf: l.brdf.clone(),
+                model: String::new(),
+            })
+            .collect();
+        for (k, tl) in self.lobes.iter().enumerate() {
             let Some(slot) = lobes.get_mut(tl.lobe) else {
                 continue;
             };
-            let mut params = tl.base.clone();
-            for tp in &tl.params {
-                params.set(&tp.name, tp.value(p));
-            }
-            if let Ok(built) = (tl.build)(&params) {
+            let built = with_params(self as *const _ as usize + k, &tl.base, |params| {
+                for tp in &tl.params {
+                    params.set(&tp.name, tp.value(p));
+                }
+                (tl.build)(params)
+            });
+            if let Ok(built) = built {
                 slot.brdf = built.brdf;
             }
         }
@@ -75,6 +87,32 @@ impl MaterialTextures {
             textures: None,
         }
     }
+}
+
+/// Run `f` on this thread's working copy of a lobe's parameter set (made from `base` on
+/// first use, then reused: only the textured values change between points, and `set`
+/// overwrites them in place without allocating). A copy is reused only while its base
+/// equals `base`, so a later material at the same address never sees stale parameters.
+fn with_params<R>(key: usize, base: &ParamSet, f: impl FnOnce(&mut ParamSet) -> R) -> R {
+    use std::cell::RefCell;
+    type Slot = (usize, ParamSet, ParamSet);
+    thread_local! {
+        static WORKING: RefCell<Vec<Slot>> = const { RefCell::new(Vec::new()) };
+    }
+    WORKING.with(|w| {
+        let mut w = w.borrow_mut();
+        let i = match w.iter().position(|(k, b, _)| *k == key && b == base) {
+            Some(i) => i,
+            None => {
+                if w.len() >= 64 {
+                    w.clear();
+                }
+                w.push((key, base.clone(), base.clone()));
+                w.len() - 1
+            }
+        };
+        f(&mut w[i].2)
+    })
 }
 
 impl Material {

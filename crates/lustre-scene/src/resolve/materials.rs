@@ -9,9 +9,9 @@ use lustre_core::material::{Lobe, Material, Subsurface};
 use lustre_core::math::Vec2;
 use lustre_core::texture::material::{MaterialTextures, TexturedLobe, TexturedParam};
 use lustre_core::texture::TexPoint;
-use std::sync::Arc;
 use std::collections::HashMap;
 use std::ops::Range;
+use std::sync::Arc;
 use toml::Spanned;
 
 impl Resolver<'_> {

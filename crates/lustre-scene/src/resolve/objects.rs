@@ -361,7 +361,8 @@ impl Resolver<'_> {
             let Some(m) = self.materials.get(obj.material) else {
                 continue;
             };
-            let anisotropic = lustre_core::brdf::Brdf::lobes(m).contains(lustre_core::brdf::LobeFlags::ANISOTROPIC);
+            let anisotropic = lustre_core::brdf::Brdf::lobes(m)
+                .contains(lustre_core::brdf::LobeFlags::ANISOTROPIC);
             let (name, textured) = (m.name.clone(), m.textures.is_some());
             if anisotropic {
                 let frame = if obj.mesh.tangents.is_some() {

@@ -37,7 +37,11 @@ struct Place<'c> {
 impl Place<'_> {
     fn at(&self, key: &str) -> String {
         if self.path.is_empty() {
-            format!("{} texture field \"{}\"", self.ctx.field(self.field), limits::echo(key))
+            format!(
+                "{} texture field \"{}\"",
+                self.ctx.field(self.field),
+                limits::echo(key)
+            )
         } else {
             format!(
                 "{} texture field \"{}.{}\"",
@@ -87,7 +91,10 @@ impl Resolver<'_> {
         let (lo, hi) = texture.bounds();
         let channels = if is_color { 3 } else { 1 };
         let lo = lo[..channels].iter().cloned().fold(f64::INFINITY, f64::min);
-        let hi = hi[..channels].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let hi = hi[..channels]
+            .iter()
+            .cloned()
+            .fold(f64::NEG_INFINITY, f64::max);
         if lo >= min && hi <= max {
             return Ok(texture);
         }
@@ -115,14 +122,20 @@ impl Resolver<'_> {
         if depth > MAX_DEPTH {
             return Err(self.err(
                 place.span.clone(),
-                format!("{}: textures nest at most {MAX_DEPTH} deep", place.at("texture")),
+                format!(
+                    "{}: textures nest at most {MAX_DEPTH} deep",
+                    place.at("texture")
+                ),
             ));
         }
         if let Some(file) = t.get("image") {
             if t.contains_key("texture") {
                 return Err(self.err(
                     place.span.clone(),
-                    format!("{}: give \"image\" or \"texture\", not both", place.at("image")),
+                    format!(
+                        "{}: give \"image\" or \"texture\", not both",
+                        place.at("image")
+                    ),
                 ));
             }
             return self.image_texture(place, t, file, is_color);
@@ -141,9 +154,24 @@ impl Resolver<'_> {
             }
         };
         let allowed: &[&str] = match kind {
-            "checker" => &["texture", "a", "b", "scale", "offset", "rotation_deg", "filter"],
+            "checker" => &[
+                "texture",
+                "a",
+                "b",
+                "scale",
+                "offset",
+                "rotation_deg",
+                "filter",
+            ],
             "grid" => &[
-                "texture", "line", "fill", "width", "scale", "offset", "rotation_deg", "filter",
+                "texture",
+                "line",
+                "fill",
+                "width",
+                "scale",
+                "offset",
+                "rotation_deg",
+                "filter",
             ],
             "scale" => &["texture", "input", "by"],
             "mix" => &["texture", "a", "b", "amount"],
@@ -163,12 +191,17 @@ impl Resolver<'_> {
         self.known_fields(place, t, allowed)?;
         let input = |r: &mut Self, key: &str, default: Option<f64>| -> Result<Box<Texture>> {
             match t.get(key) {
-                Some(v) => r.input(&place.inner(key), place, key, v, is_color, depth).map(Box::new),
+                Some(v) => r
+                    .input(&place.inner(key), place, key, v, is_color, depth)
+                    .map(Box::new),
                 None => match default {
                     Some(d) => Ok(Box::new(Texture::Constant([d; 3]))),
                     None => Err(r.err(
                         place.span.clone(),
-                        format!("{}: missing (a number, a colour or a texture)", place.at(key)),
+                        format!(
+                            "{}: missing (a number, a colour or a texture)",
+                            place.at(key)
+                        ),
                     )),
                 },
             }
@@ -190,7 +223,10 @@ impl Resolver<'_> {
                         _ => {
                             return Err(self.err(
                                 place.span.clone(),
-                                format!("{}: must be a number in [0, 1] (a fraction of a cell)", place.at("width")),
+                                format!(
+                                    "{}: must be a number in [0, 1] (a fraction of a cell)",
+                                    place.at("width")
+                                ),
                             ))
                         }
                     },
@@ -256,7 +292,16 @@ impl Resolver<'_> {
         self.known_fields(
             place,
             t,
-            &["image", "encoding", "wrap", "filter", "channel", "scale", "offset", "rotation_deg"],
+            &[
+                "image",
+                "encoding",
+                "wrap",
+                "filter",
+                "channel",
+                "scale",
+                "offset",
+                "rotation_deg",
+            ],
         )?;
         let toml::Value::String(name) = file else {
             return Err(self.err(
@@ -273,17 +318,27 @@ impl Resolver<'_> {
             Some(_) => {
                 return Err(self.err(
                     place.span.clone(),
-                    format!("{}: must be one of {}", place.at("encoding"), quoted_list(&Encoding::NAMES)),
+                    format!(
+                        "{}: must be one of {}",
+                        place.at("encoding"),
+                        quoted_list(&Encoding::NAMES)
+                    ),
                 ))
             }
         };
         let wrap = match t.get("wrap") {
             None => Wrap::Repeat,
-            Some(toml::Value::String(s)) if Wrap::parse(s).is_some() => Wrap::parse(s).unwrap_or_default(),
+            Some(toml::Value::String(s)) if Wrap::parse(s).is_some() => {
+                Wrap::parse(s).unwrap_or_default()
+            }
             Some(_) => {
                 return Err(self.err(
                     place.span.clone(),
-                    format!("{}: must be one of {}", place.at("wrap"), quoted_list(&Wrap::NAMES)),
+                    format!(
+                        "{}: must be one of {}",
+                        place.at("wrap"),
+                        quoted_list(&Wrap::NAMES)
+                    ),
                 ))
             }
         };
@@ -293,7 +348,10 @@ impl Resolver<'_> {
             Some(_) => {
                 return Err(self.err(
                     place.span.clone(),
-                    format!("{}: must be 0, 1 or 2 (red, green, blue)", place.at("channel")),
+                    format!(
+                        "{}: must be 0, 1 or 2 (red, green, blue)",
+                        place.at("channel")
+                    ),
                 ))
             }
         };
@@ -373,7 +431,11 @@ impl Resolver<'_> {
             }
             Some(_) => Err(self.err(
                 place.span.clone(),
-                format!("{}: must be one of {}", place.at("filter"), quoted_list(&Filter::NAMES)),
+                format!(
+                    "{}: must be one of {}",
+                    place.at("filter"),
+                    quoted_list(&Filter::NAMES)
+                ),
             )),
         }
     }
@@ -396,7 +458,9 @@ impl Resolver<'_> {
                 Some(toml::Value::Array(a)) if a.len() == 2 => {
                     let n: Option<Vec<f64>> = a.iter().map(number).collect();
                     match n {
-                        Some(n) if n.iter().all(|x| ok(*x)) => Ok(Vec2::new(n[0] as f32, n[1] as f32)),
+                        Some(n) if n.iter().all(|x| ok(*x)) => {
+                            Ok(Vec2::new(n[0] as f32, n[1] as f32))
+                        }
                         _ => Err(bad()),
                     }
                 }
@@ -413,7 +477,10 @@ impl Resolver<'_> {
                 _ => {
                     return Err(self.err(
                         place.span.clone(),
-                        format!("{}: must be a number of degrees in [-3600, 3600]", place.at("rotation_deg")),
+                        format!(
+                            "{}: must be a number of degrees in [-3600, 3600]",
+                            place.at("rotation_deg")
+                        ),
                     ))
                 }
             },
