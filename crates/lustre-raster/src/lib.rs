@@ -248,6 +248,8 @@ pub(crate) struct Context<'a> {
     pub emission: Vec<Option<([f32; 3], bool)>>,
     /// What uncovered pixels show: the environment in view, or the background colour.
     pub background: background::Background<'a>,
+    /// The camera's pixel footprint, for texture lookups.
+    pub footprint: lustre_core::texture::footprint::PixelFootprint,
 }
 
 impl<'a> Context<'a> {
@@ -278,6 +280,7 @@ impl<'a> Context<'a> {
             cancel: None,
             emission: area_samples::emission_by_object(scene),
             background: background::Background::new(scene),
+            footprint: lustre_core::texture::footprint::PixelFootprint::new(cam),
         };
         ctx.sample_reach = samples::reach(&ctx.samples);
         // Flat shading lights the face normal alone; the other modes may need tangents.

@@ -16,6 +16,7 @@ use lights::LightOut;
 mod materials;
 mod objects;
 mod spectra;
+mod texture;
 
 use crate::error::{SceneError, SourceText};
 use crate::raw::{RawCamera, RawRender, RawScene, Vec3Raw};
@@ -75,6 +76,8 @@ pub(crate) fn load_with(
         meshes: HashMap::new(),
         obj_files: HashMap::new(),
         provided,
+        texture_images: HashMap::new(),
+        lobe_textures: None,
     };
     r.scene(raw)
 }
@@ -158,6 +161,10 @@ struct Resolver<'a> {
     obj_files: HashMap<String, Arc<objects::LoadedObj>>,
     /// Mesh files held in memory, by the path the scene gives them.
     provided: &'a HashMap<String, crate::obj::ObjFile>,
+    /// Texture images by file and how they are read (resolve/texture.rs).
+    texture_images: HashMap<texture::ImageKey, Arc<lustre_core::texture::mip::MipMap>>,
+    /// The textured parameters of the lobe just resolved, for its material to collect.
+    lobe_textures: Option<lustre_core::texture::material::TexturedLobe>,
 }
 
 fn span_of<T>(v: &Spanned<T>) -> Range<usize> {
