@@ -9,7 +9,6 @@ mod merge;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use lustre_core::math::Vec3;
 use lustre_core::scene::{Interpolation, Renderer, ShadingMode, ToneMap};
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::ColorMode;
@@ -360,86 +359,54 @@ fn render(args: RenderArgs) -> Result<()> {
     use lustre_scene::limits;
 
     // Flags override the scene's settings.
-    let s = &mut scene.settings;
-    if let Some(r) = args.renderer {
-        s.renderer = match r {
+    let overrides = lustre_render::overrides::Overrides {
+        renderer: args.renderer.map(|r| match r {
             RendererArg::Raster => Renderer::Raster,
             RendererArg::Direct => Renderer::Direct,
             RendererArg::Path => Renderer::Path,
-        };
-    }
-    if let Some(m) = args.shading {
-        s.shading = match m {
+        }),
+        shading: args.shading.map(|m| match m {
             ShadingArg::Flat => ShadingMode::Flat,
             ShadingArg::Gouraud => ShadingMode::Gouraud,
             ShadingArg::Phong => ShadingMode::Phong,
             ShadingArg::FastPhong => ShadingMode::FastPhong,
-        };
-    }
-    if let Some(i) = args.interpolation {
-        s.interpolation = match i {
+        }),
+        interpolation: args.interpolation.map(|i| match i {
             InterpolationArg::Perspective => Interpolation::Perspective,
             InterpolationArg::Screen => Interpolation::Screen,
-        };
-    }
-    if let Some(c) = args.color {
-        s.color_mode = match c {
-            ColorArg::Rgb => ColorMode::Rgb,
-            ColorArg::Spectral => ColorMode::Spectral,
-        };
-    }
-    if let Some(t) = args.tonemap {
-        s.tonemap = match t {
-            ToneMapArg::Clamp => ToneMap::Clamp,
-            ToneMapArg::Reinhard => ToneMap::Reinhard,
-        };
-    }
-    if let Some(e) = args.exposure {
-        s.exposure = flag_limit("exposure", limits::exposure(e as f64))?;
-    }
-    if let Some(n) = args.spp {
-        s.spp = flag_limit("spp", limits::spp(n as i64))?;
-    }
-    if let Some(seed) = args.seed {
-        s.seed = seed;
-    }
-    if let Some(d) = args.max_depth {
-        s.max_depth = flag_limit("max-depth", limits::max_depth(d as i64))?;
-    }
-    if args.cull {
-        s.cull_backfaces = true;
-    }
-    if args.shadows {
-        s.raster_shadows = true;
-    }
-    if let Some(n) = &args.msaa {
-        s.msaa = n.parse().context("--msaa")?;
-    }
-    if args.sample_shading {
-        s.sample_shading = true;
-    }
-    if let Some(c) = args.convention {
-        scene.convention = match c {
+        }),
+        convention: args.convention.map(|c| match c {
             ConventionArg::Classic => Convention::Classic,
             ConventionArg::Radiometric => Convention::Radiometric,
-        };
-    }
-    let cam = &mut scene.camera;
-    // A side given alone keeps the scene's aspect; the other side is then derived, and both
-    // go through the scene file's limits (saturating, so a huge one is refused, not wrapped).
-    let (width, height) = match (args.width, args.height) {
-        (Some(w), Some(h)) => (w as i64, h as i64),
-        (Some(w), None) => {
-            let aspect = cam.height as f64 / cam.width as f64;
-            (w as i64, ((w as f64 * aspect).round() as i64).max(1))
-        }
-        (None, Some(h)) => {
-            let aspect = cam.width as f64 / cam.height as f64;
-            (((h as f64 * aspect).round() as i64).max(1), h as i64)
-        }
-        (None, None) => (cam.width as i64, cam.height as i64),
+        }),
+        color_mode: args.color.map(|c| match c {
+            ColorArg::Rgb => ColorMode::Rgb,
+            ColorArg::Spectral => ColorMode::Spectral,
+        }),
+        width: args.width,
+        height: args.height,
+        spp: args.spp,
+        seed: args.seed,
+        max_depth: args.max_depth,
+        exposure: args.exposure,
+        tonemap: args.tonemap.map(|t| match t {
+            ToneMapArg::Clamp => ToneMap::Clamp,
+            ToneMapArg::Reinhard => ToneMap::Reinhard,
+        }),
+        msaa: args
+            .msaa
+            .as_deref()
+            .map(str::parse)
+            .transpose()
+            .context("--msaa")?,
+        cull_backfaces: args.cull,
+        raster_shadows: args.shadows,
+        sample_shading: args.sample_shading,
     };
-    (cam.width, cam.height) = flag_limit("width/--height", limits::image_size(width, height))?;
+    overrides
+        .apply(&mut scene)
+        .map_err(|e| anyhow::anyhow!("--{}: {}", e.field, e.message))?;
+    let cam = &scene.camera;
     if let Some(c) = args.crop {
         if c[2] > cam.width || c[3] > cam.height {
             bail!(
@@ -484,55 +451,24 @@ fn render(args: RenderArgs) -> Result<()> {
     let bar = progress_bar(args.quiet);
     let report = |f: f32| bar.set_position((f.clamp(0.0, 1.0) * 1000.0) as u64);
     let start = Instant::now();
-    let mut placed = None;
-    let (film, output) = pool.install(|| match settings.renderer {
-        Renderer::Raster => {
-            // Shadows in the raster pipeline are the tracer's shadow rays from each lit
-            // point; the two renderers then agree on direct light (see docs/trace.md).
-            let tester = settings
-                .raster_shadows
-                .then(|| lustre_trace::ShadowTester::new(&scene));
-            let visible = |p: Vec3, ng: Vec3, inc: &lustre_core::light::Incidence| {
-                tester
-                    .as_ref()
-                    .is_none_or(|t| t.visible_from_surface(p, ng, inc))
-            };
-            let film = lustre_raster::render(
-                &scene,
-                &lustre_raster::RasterOptions {
-                    progress: Some(&report),
-                    visibility: tester
-                        .is_some()
-                        .then_some(&visible as lustre_raster::Visibility),
-                },
-            );
-            (film, args.output.clone())
+    let job = lustre_render::Job {
+        crop: args.crop,
+        progress: Some(&report),
+        cancel: None,
+    };
+    let rendered = pool
+        .install(|| lustre_render::render(&scene, &job))
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let film = rendered.film;
+    // A crop is written as its own window, placed in the whole image (see `lustre merge`);
+    // the file name says where it sits too.
+    let (output, placed) = match args.crop {
+        Some(_) => {
+            let w = rendered.window;
+            (crop_file_name(&args.output, w), Some((w[0], w[1])))
         }
-        Renderer::Direct | Renderer::Path => {
-            let opts = lustre_trace::TraceOptions {
-                integrator: if settings.renderer == Renderer::Direct {
-                    lustre_trace::Integrator::Direct
-                } else {
-                    lustre_trace::Integrator::Path
-                },
-                spp: settings.spp,
-                seed: settings.seed,
-                max_depth: settings.max_depth,
-                crop: args.crop,
-                progress: Some(&report),
-            };
-            match args.crop {
-                // A crop is written as its own window, placed in the whole image (see
-                // `lustre merge`); the file name says where it sits too.
-                Some(_) => {
-                    let (film, window) = lustre_trace::render_window(&scene, &opts);
-                    placed = Some((window[0], window[1]));
-                    (film, crop_file_name(&args.output, window))
-                }
-                None => (lustre_trace::render(&scene, &opts), args.output.clone()),
-            }
-        }
-    });
+        None => (args.output.clone(), None),
+    };
     let elapsed = start.elapsed();
     bar.finish_and_clear();
 

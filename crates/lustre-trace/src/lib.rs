@@ -139,6 +139,41 @@ pub fn render(scene: &Scene, opts: &TraceOptions) -> Film {
 /// Render only the crop window: a film of the window's size and the window itself (its
 /// top-left corner is the offset in the full image). [`merge`] accepts these directly.
 pub fn render_window(scene: &Scene, opts: &TraceOptions) -> (Film, [u32; 4]) {
+    render_window_until(scene, opts, None)
+}
+
+/// A render stopped by its cancel flag: no image comes back.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Cancelled;
+
+impl std::fmt::Display for Cancelled {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("render cancelled")
+    }
+}
+
+impl std::error::Error for Cancelled {}
+
+/// As [`render_window`], but rows not yet started are skipped once `cancel` is true (set from
+/// any thread). A render that saw the flag raised returns [`Cancelled`]; an uncancelled one
+/// gives exactly the bytes of [`render_window`], since rows are independent.
+pub fn render_window_cancellable(
+    scene: &Scene,
+    opts: &TraceOptions,
+    cancel: &std::sync::atomic::AtomicBool,
+) -> Result<(Film, [u32; 4]), Cancelled> {
+    let out = render_window_until(scene, opts, Some(cancel));
+    if cancel.load(Ordering::Relaxed) {
+        return Err(Cancelled);
+    }
+    Ok(out)
+}
+
+fn render_window_until(
+    scene: &Scene,
+    opts: &TraceOptions,
+    cancel: Option<&std::sync::atomic::AtomicBool>,
+) -> (Film, [u32; 4]) {
     let (w, h) = (scene.camera.width, scene.camera.height);
     let rect = crop_window(w, h, opts.crop);
     let [x0, y0, x1, y1] = rect;
@@ -159,6 +194,9 @@ pub fn render_window(scene: &Scene, opts: &TraceOptions) -> (Film, [u32; 4]) {
         .par_chunks_mut(ww as usize)
         .enumerate()
         .for_each(|(row, pixels)| {
+            if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                return;
+            }
             let y = y0 + row as u32;
             // The row's camera samples in (pixel, sample) order, traced BATCH at a time;
             // each pixel sums its samples in sample order, as one path at a time would.
