@@ -65,10 +65,18 @@ impl Film {
     }
 
     pub fn write_png(&self, path: &Path, exposure: f32, tonemap: ToneMap) -> Result<(), FilmError> {
-        use image::ImageEncoder;
-        let pixels = self.to_srgb8(exposure, tonemap);
         // Encoded in memory and written in one checked call: the image crate's file writer
         // drops its buffer unflushed, which loses the error of a small file on a full disk.
+        let bytes = self
+            .encode_png(exposure, tonemap)
+            .map_err(|e| write_error(path, e))?;
+        io::write_file(path, &bytes).map_err(|e| write_error(path, e.reason))
+    }
+
+    /// The bytes of the PNG file [`Film::write_png`] writes.
+    pub fn encode_png(&self, exposure: f32, tonemap: ToneMap) -> Result<Vec<u8>, String> {
+        use image::ImageEncoder;
+        let pixels = self.to_srgb8(exposure, tonemap);
         let mut bytes = Vec::new();
         image::codecs::png::PngEncoder::new(&mut bytes)
             .write_image(
@@ -77,8 +85,8 @@ impl Film {
                 self.height,
                 image::ExtendedColorType::Rgb8,
             )
-            .map_err(|e| write_error(path, e))?;
-        io::write_file(path, &bytes).map_err(|e| write_error(path, e.reason))
+            .map_err(|e| e.to_string())?;
+        Ok(bytes)
     }
 
     /// Write linear floats. The blocks are compressed and written in order on this thread:
