@@ -6,7 +6,8 @@
 //! ```
 //!
 //! DIRS.f32 holds N rows of six little-endian f32 (wi x, y, z, wo x, y, z); OUT.f32 receives
-//! N rows of three (f_r in RGB, 1/sr).
+//! N rows of three (f_r in RGB, 1/sr). With `LUSTRE_TIME=1` in the environment the
+//! evaluation loop's rate (one thread) is printed to stderr, for docs/bench-log.md.
 
 use lustre_core::brdf::EvalContext;
 use lustre_core::math::Vec3;
@@ -40,6 +41,7 @@ fn run() -> Result<(), String> {
         .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
         .collect();
     let mut out = Vec::with_capacity(floats.len() / 2 * 4);
+    let start = std::time::Instant::now();
     for row in floats.chunks_exact(6) {
         let wi = Vec3::new(row[0], row[1], row[2]);
         let wo = Vec3::new(row[3], row[4], row[5]);
@@ -47,6 +49,11 @@ fn run() -> Result<(), String> {
         for c in 0..3 {
             out.extend_from_slice(&f.0[c].to_le_bytes());
         }
+    }
+    if std::env::var_os("LUSTRE_TIME").is_some() {
+        let n = floats.len() / 6;
+        let s = start.elapsed().as_secs_f64();
+        eprintln!("{n} evaluations in {s:.4} s: {:.3e} per second", n as f64 / s);
     }
     std::fs::write(output, out).map_err(|e| format!("{output}: {e}"))
 }
