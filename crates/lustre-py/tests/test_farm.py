@@ -1,6 +1,7 @@
 """The Dask farm on a local cluster of worker processes."""
 
 import os
+import signal
 import time
 
 import numpy as np
@@ -59,14 +60,17 @@ def test_a_killed_worker_does_not_lose_the_frame(client):
     opts = dict(renderer="path", spp=48, seed=5, width=96)
     futures_done = {}
 
+    pids = client.run(os.getpid)
+
     def kill_busy_worker():
-        # Wait until a worker is busy with a tile, then end its process abruptly; the nanny
+        # Wait until a worker is busy with a tile, then kill its process (SIGKILL); the nanny
         # starts a new one and the scheduler reruns the lost tiles.
         deadline = time.time() + 60
         while time.time() < deadline:
             busy = [w for w, tasks in client.processing().items() if any("lustre-tile" in str(t) for t in tasks)]
-            if busy:
-                client.run(os._exit, 1, workers=[busy[0]], wait=False)
+            if busy and busy[0] in pids:
+                time.sleep(0.2)
+                os.kill(pids[busy[0]], signal.SIGKILL)
                 futures_done["killed"] = busy[0]
                 return
             time.sleep(0.05)

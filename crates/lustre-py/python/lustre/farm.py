@@ -205,7 +205,8 @@ def _client(args):
 
     if args.scheduler:
         return Client(args.scheduler), None
-    cluster = LocalCluster(n_workers=args.local, threads_per_worker=args.threads_per_worker, processes=True)
+    cluster = LocalCluster(n_workers=args.local, threads_per_worker=args.threads_per_worker, processes=True,
+                           dashboard_address=None)
     return Client(cluster), cluster
 
 
