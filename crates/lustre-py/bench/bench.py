@@ -55,7 +55,9 @@ def bench_eval():
 
 
 def bench_threads():
-    opts = dict(renderer="path", spp=16, width=256)
+    # One rayon thread per render: on two cores, two renders at once take about one
+    # render's time only if neither holds the GIL while it runs.
+    opts = dict(renderer="path", spp=16, width=256, threads=1)
     one = best(lambda: lustre.render(CORNELL, **opts), runs=2)
 
     def two():
@@ -67,20 +69,35 @@ def bench_threads():
 
     both = best(two, runs=2)
     print(f"one render {one:.3f} s; two renders in two threads {both:.3f} s ({both / one:.2f}x one)")
+    # Load-independent evidence: a pure-Python thread keeps running while a render runs.
+    stop, count = threading.Event(), [0]
+
+    def spin():
+        while not stop.is_set():
+            count[0] += 1
+
+    spinner = threading.Thread(target=spin)
+    spinner.start()
+    t = time.perf_counter()
+    lustre.render(CORNELL, **opts)
+    dt = time.perf_counter() - t
+    stop.set()
+    spinner.join()
+    print(f"a Python thread looped {count[0]:,} times during a {dt:.2f} s render")
 
 
 def bench_farm():
     from dask.distributed import Client, LocalCluster
     from lustre import farm
 
-    opts = dict(renderer="path", spp=2, width=1024)
+    opts = dict(renderer="path", spp=1, width=1024)
     t0 = time.perf_counter()
     single = lustre.render(CORNELL, **opts)
     print(f"single process (rayon, all cores): {time.perf_counter() - t0:.2f} s")
     for workers in (1, 2):
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cl, Client(cl) as c:
             farm.render_tiles(c, str(CORNELL), 4, renderer="path", spp=1, width=64)  # warm the workers
-            for tiles in (16, 64):
+            for tiles in (16,):
                 t = time.perf_counter()
                 img = farm.render_tiles(c, str(CORNELL), tiles, **opts)
                 dt = time.perf_counter() - t

@@ -197,9 +197,8 @@ impl Brdf {
         let channels = Channels::new(wavelengths)?;
         let brdf = &*self.brdf;
         let n = wi.len();
-        let out = py.allow_threads(|| {
-            per_row(n, &channels, scale, |i, ctx| brdf.eval(wo[i], wi[i], ctx))
-        });
+        let out = py
+            .allow_threads(|| per_row(n, &channels, scale, |i, ctx| brdf.eval(wo[i], wi[i], ctx)));
         Ok(to_array(py, n, channels.count(), out))
     }
 
@@ -252,7 +251,11 @@ impl Brdf {
                 uv.shape()
             )));
         }
-        let u: Vec<Vec2> = uv.rows().into_iter().map(|r| Vec2::new(r[0], r[1])).collect();
+        let u: Vec<Vec2> = uv
+            .rows()
+            .into_iter()
+            .map(|r| Vec2::new(r[0], r[1]))
+            .collect();
         same_length(wo.len(), u.len())?;
         let channels = Channels::new(wavelengths)?;
         let contexts = channels.contexts();
@@ -274,7 +277,8 @@ impl Brdf {
                         let value = if g == 0 {
                             s.f
                         } else if s.is_delta {
-                            brdf.sample(wo[i], u[i], ctx).map_or(Spectrum::ZERO, |t| t.f)
+                            brdf.sample(wo[i], u[i], ctx)
+                                .map_or(Spectrum::ZERO, |t| t.f)
                         } else {
                             brdf.eval(wo[i], s.wi, ctx)
                         };

@@ -96,7 +96,12 @@ fn measurements(data: &Bound<'_, PyDict>) -> PyResult<Measurements> {
             .map_err(|_| value_error(format!("data['{k}']: expected a 1-D float64 array")))?;
         Ok(a.as_array().to_vec())
     };
-    let (ti, pi, to, po) = (get("theta_i")?, get("phi_i")?, get("theta_o")?, get("phi_o")?);
+    let (ti, pi, to, po) = (
+        get("theta_i")?,
+        get("phi_i")?,
+        get("theta_o")?,
+        get("phi_o")?,
+    );
     let value = data
         .get_item("value")?
         .ok_or_else(|| value_error("data: no 'value' array"))?;
@@ -286,8 +291,7 @@ pub fn compare<'py>(
         max_iterations,
         max_theta_deg,
     )?;
-    let (ok, failed) =
-        py.allow_threads(|| lustre_analysis::fit::compare(&data, &models, &base));
+    let (ok, failed) = py.allow_threads(|| lustre_analysis::fit::compare(&data, &models, &base));
     let reports = PyList::empty(py);
     for r in &ok {
         reports.append(report_dict(py, r)?)?;

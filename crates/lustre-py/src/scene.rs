@@ -179,7 +179,10 @@ fn choice<T: Copy>(field: &str, value: Option<&str>, options: &[(&str, T)]) -> P
         .map(|(_, t)| Some(*t))
         .ok_or_else(|| {
             let names: Vec<&str> = options.iter().map(|(n, _)| *n).collect();
-            value_error(format!("{field}: '{v}' is not one of: {}", names.join(", ")))
+            value_error(format!(
+                "{field}: '{v}' is not one of: {}",
+                names.join(", ")
+            ))
         })
 }
 
@@ -220,7 +223,11 @@ pub fn render<'py>(
         renderer: choice(
             "renderer",
             renderer,
-            &[("raster", R::Raster), ("direct", R::Direct), ("path", R::Path)],
+            &[
+                ("raster", R::Raster),
+                ("direct", R::Direct),
+                ("path", R::Path),
+            ],
         )?,
         shading: choice(
             "shading",

@@ -53,7 +53,10 @@ fn run() -> Result<(), String> {
     if std::env::var_os("LUSTRE_TIME").is_some() {
         let n = floats.len() / 6;
         let s = start.elapsed().as_secs_f64();
-        eprintln!("{n} evaluations in {s:.4} s: {:.3e} per second", n as f64 / s);
+        eprintln!(
+            "{n} evaluations in {s:.4} s: {:.3e} per second",
+            n as f64 / s
+        );
     }
     std::fs::write(output, out).map_err(|e| format!("{output}: {e}"))
 }
