@@ -263,6 +263,9 @@ pub fn fit<'py>(
     report_dict(py, &report)
 }
 
+/// The reports (best first) and the models that failed with their messages.
+type Compared<'py> = (Bound<'py, PyList>, Vec<(String, String)>);
+
 /// Fit several models to the same data; returns (reports best first, failures as
 /// (model, message) pairs), as `lustre compare` does.
 #[pyfunction]
@@ -278,7 +281,7 @@ pub fn compare<'py>(
     restarts: usize,
     max_iterations: usize,
     max_theta_deg: f64,
-) -> PyResult<(Bound<'py, PyList>, Vec<(String, String)>)> {
+) -> PyResult<Compared<'py>> {
     let data = data_from(data)?;
     let first = models.first().map(String::as_str).unwrap_or("lambert");
     let base = options(

@@ -186,6 +186,9 @@ fn choice<T: Copy>(field: &str, value: Option<&str>, options: &[(&str, T)]) -> P
         })
 }
 
+/// The image, its window, and the exposure and tone map its PNG uses.
+type Rendered<'py> = (Bound<'py, PyArray3<f32>>, [u32; 4], f32, &'static str);
+
 /// Render `scene` with its own settings, each keyword replacing one. Returns (image,
 /// window, exposure, tonemap): the (H, W, 3) float32 linear image of the window
 /// `[x0, y0, x1, y1]` (the whole frame without a crop) and the display settings its PNG uses.
@@ -217,7 +220,7 @@ pub fn render<'py>(
     sample_shading: bool,
     threads: Option<usize>,
     progress: Option<Bound<'py, PyAny>>,
-) -> PyResult<(Bound<'py, PyArray3<f32>>, [u32; 4], f32, &'static str)> {
+) -> PyResult<Rendered<'py>> {
     use Renderer as R;
     let overrides = Overrides {
         renderer: choice(
