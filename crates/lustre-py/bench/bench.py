@@ -95,7 +95,7 @@ def bench_farm():
     single = lustre.render(CORNELL, **opts)
     print(f"single process (rayon, all cores): {time.perf_counter() - t0:.2f} s")
     for workers in (1, 2):
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cl, Client(cl) as c:
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0") as cl, Client(cl) as c:
             farm.render_tiles(c, str(CORNELL), 4, renderer="path", spp=1, width=64)  # warm the workers
             for tiles in (16,):
                 t = time.perf_counter()

@@ -206,7 +206,7 @@ def _client(args):
     if args.scheduler:
         return Client(args.scheduler), None
     cluster = LocalCluster(n_workers=args.local, threads_per_worker=args.threads_per_worker, processes=True,
-                           dashboard_address=None)
+                           dashboard_address=":0")
     return Client(cluster), cluster
 
 
