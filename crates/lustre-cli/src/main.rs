@@ -12,7 +12,6 @@ mod sequence;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use lustre_core::math::Vec3;
 use lustre_core::scene::{Interpolation, Renderer, ShadingMode, ToneMap};
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::ColorMode;
@@ -372,86 +371,54 @@ fn render(args: RenderArgs) -> Result<()> {
     use lustre_scene::limits;
 
     // Flags override the scene's settings.
-    let s = &mut scene.settings;
-    if let Some(r) = args.renderer {
-        s.renderer = match r {
+    let overrides = lustre_render::overrides::Overrides {
+        renderer: args.renderer.map(|r| match r {
             RendererArg::Raster => Renderer::Raster,
             RendererArg::Direct => Renderer::Direct,
             RendererArg::Path => Renderer::Path,
-        };
-    }
-    if let Some(m) = args.shading {
-        s.shading = match m {
+        }),
+        shading: args.shading.map(|m| match m {
             ShadingArg::Flat => ShadingMode::Flat,
             ShadingArg::Gouraud => ShadingMode::Gouraud,
             ShadingArg::Phong => ShadingMode::Phong,
             ShadingArg::FastPhong => ShadingMode::FastPhong,
-        };
-    }
-    if let Some(i) = args.interpolation {
-        s.interpolation = match i {
+        }),
+        interpolation: args.interpolation.map(|i| match i {
             InterpolationArg::Perspective => Interpolation::Perspective,
             InterpolationArg::Screen => Interpolation::Screen,
-        };
-    }
-    if let Some(c) = args.color {
-        s.color_mode = match c {
-            ColorArg::Rgb => ColorMode::Rgb,
-            ColorArg::Spectral => ColorMode::Spectral,
-        };
-    }
-    if let Some(t) = args.tonemap {
-        s.tonemap = match t {
-            ToneMapArg::Clamp => ToneMap::Clamp,
-            ToneMapArg::Reinhard => ToneMap::Reinhard,
-        };
-    }
-    if let Some(e) = args.exposure {
-        s.exposure = flag_limit("exposure", limits::exposure(e as f64))?;
-    }
-    if let Some(n) = args.spp {
-        s.spp = flag_limit("spp", limits::spp(n as i64))?;
-    }
-    if let Some(seed) = args.seed {
-        s.seed = seed;
-    }
-    if let Some(d) = args.max_depth {
-        s.max_depth = flag_limit("max-depth", limits::max_depth(d as i64))?;
-    }
-    if args.cull {
-        s.cull_backfaces = true;
-    }
-    if args.shadows {
-        s.raster_shadows = true;
-    }
-    if let Some(n) = &args.msaa {
-        s.msaa = n.parse().context("--msaa")?;
-    }
-    if args.sample_shading {
-        s.sample_shading = true;
-    }
-    if let Some(c) = args.convention {
-        scene.convention = match c {
+        }),
+        convention: args.convention.map(|c| match c {
             ConventionArg::Classic => Convention::Classic,
             ConventionArg::Radiometric => Convention::Radiometric,
-        };
-    }
-    let cam = &mut scene.camera;
-    // A side given alone keeps the scene's aspect; the other side is then derived, and both
-    // go through the scene file's limits (saturating, so a huge one is refused, not wrapped).
-    let (width, height) = match (args.width, args.height) {
-        (Some(w), Some(h)) => (w as i64, h as i64),
-        (Some(w), None) => {
-            let aspect = cam.height as f64 / cam.width as f64;
-            (w as i64, ((w as f64 * aspect).round() as i64).max(1))
-        }
-        (None, Some(h)) => {
-            let aspect = cam.width as f64 / cam.height as f64;
-            (((h as f64 * aspect).round() as i64).max(1), h as i64)
-        }
-        (None, None) => (cam.width as i64, cam.height as i64),
+        }),
+        color_mode: args.color.map(|c| match c {
+            ColorArg::Rgb => ColorMode::Rgb,
+            ColorArg::Spectral => ColorMode::Spectral,
+        }),
+        width: args.width,
+        height: args.height,
+        spp: args.spp,
+        seed: args.seed,
+        max_depth: args.max_depth,
+        exposure: args.exposure,
+        tonemap: args.tonemap.map(|t| match t {
+            ToneMapArg::Clamp => ToneMap::Clamp,
+            ToneMapArg::Reinhard => ToneMap::Reinhard,
+        }),
+        msaa: args
+            .msaa
+            .as_deref()
+            .map(str::parse)
+            .transpose()
+            .context("--msaa")?,
+        cull_backfaces: args.cull,
+        raster_shadows: args.shadows,
+        sample_shading: args.sample_shading,
     };
-    (cam.width, cam.height) = flag_limit("width/--height", limits::image_size(width, height))?;
+    overrides
+        .apply(&mut scene)
+        .map_err(|e| anyhow::anyhow!("--{}: {}", e.field, e.message))?;
+    let cam = &scene.camera;
     if let Some(c) = args.crop {
         if c[2] > cam.width || c[3] > cam.height {
             bail!(
@@ -506,7 +473,7 @@ fn render(args: RenderArgs) -> Result<()> {
             &args.output,
             &report,
         )
-    });
+    })?;
     let elapsed = start.elapsed();
     bar.finish_and_clear();
     write_film(&film, &output, placed, &scene)?;
@@ -556,63 +523,23 @@ pub(crate) fn render_frame(
     crop: Option<[u32; 4]>,
     output: &Path,
     report: &(dyn Fn(f32) + Sync),
-) -> (lustre_core::film::Film, PathBuf, Option<(u32, u32)>) {
-    let scene = &slices[0];
-    let settings = &scene.settings;
-    let mut placed = None;
-    let (film, output) = match settings.renderer {
-        Renderer::Raster => {
-            // Shadows in the raster pipeline are the tracer's shadow rays from each lit
-            // point; the two renderers then agree on direct light (see docs/trace.md).
-            let tester = settings
-                .raster_shadows
-                .then(|| lustre_trace::ShadowTester::new(scene));
-            let visible = |p: Vec3, ng: Vec3, inc: &lustre_core::light::Incidence| {
-                tester
-                    .as_ref()
-                    .is_none_or(|t| t.visible_from_surface(p, ng, inc))
-            };
-            let film = lustre_raster::render(
-                scene,
-                &lustre_raster::RasterOptions {
-                    progress: Some(report),
-                    visibility: tester
-                        .is_some()
-                        .then_some(&visible as lustre_raster::Visibility),
-                },
-            );
-            (film, output.to_path_buf())
-        }
-        Renderer::Direct | Renderer::Path => {
-            let opts = lustre_trace::TraceOptions {
-                integrator: if settings.renderer == Renderer::Direct {
-                    lustre_trace::Integrator::Direct
-                } else {
-                    lustre_trace::Integrator::Path
-                },
-                spp: settings.spp,
-                seed: settings.seed,
-                max_depth: settings.max_depth,
-                crop,
-                progress: Some(report),
-            };
-            let (film, window) = if slices.len() > 1 {
-                lustre_trace::motion::render_motion_window(slices, &opts)
-            } else {
-                lustre_trace::render_window(scene, &opts)
-            };
-            match crop {
-                // A crop is written as its own window, placed in the whole image (see
-                // `lustre merge`); the file name says where it sits too.
-                Some(_) => {
-                    placed = Some((window[0], window[1]));
-                    (film, crop_file_name(output, window))
-                }
-                None => (film, output.to_path_buf()),
-            }
-        }
+) -> Result<(lustre_core::film::Film, PathBuf, Option<(u32, u32)>)> {
+    let job = lustre_render::Job {
+        crop,
+        progress: Some(report),
+        cancel: None,
     };
-    (film, output, placed)
+    let rendered =
+        lustre_render::render_slices(slices, &job).map_err(|e| anyhow::anyhow!("{e}"))?;
+    // A crop is written as its own window, placed in the whole image (see `lustre merge`);
+    // the file name says where it sits too.
+    Ok(match crop {
+        Some(_) => {
+            let w = rendered.window;
+            (rendered.film, crop_file_name(output, w), Some((w[0], w[1])))
+        }
+        None => (rendered.film, output.to_path_buf(), None),
+    })
 }
 
 /// A bar that appears only when a render takes longer than a moment (and never with -q or

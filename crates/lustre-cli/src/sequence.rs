@@ -288,18 +288,18 @@ pub(crate) fn run(
         let report = |f: f32| bar.set_position(done + (f.clamp(0.0, 1.0) * 1000.0) as u64);
         let tmp = partial_name(path);
         let (film, written, placed) = if modes.is_empty() {
-            pool.install(|| render_frame(&slices, args.crop, &tmp, &report))
+            pool.install(|| render_frame(&slices, args.crop, &tmp, &report))?
         } else {
-            let films: Vec<Film> = modes
+            let films = modes
                 .iter()
                 .enumerate()
                 .map(|(k, &mode)| {
                     let mut s = slices.clone();
                     s.iter_mut().for_each(|s| s.settings.shading = mode);
                     let part = |f: f32| report((k as f32 + f) / modes.len() as f32);
-                    pool.install(|| render_frame(&s, None, &tmp, &part)).0
+                    Ok(pool.install(|| render_frame(&s, None, &tmp, &part))?.0)
                 })
-                .collect();
+                .collect::<Result<Vec<Film>>>()?;
             (side_by_side(&films), tmp.clone(), None)
         };
         write_film(&film, &written, placed, &slices[0])?;
