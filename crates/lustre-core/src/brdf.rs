@@ -244,7 +244,9 @@ pub enum ParamDefault {
     Text(&'static str),
 }
 
-/// One entry of a model's parameter list.
+/// One entry of a model's parameter list. A model declares its entries through the typed
+/// handles of [`crate::schema`], which fill the last two fields; a hand-written literal ends
+/// with `..ParamInfo::BASE` to take their defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParamInfo {
     pub name: &'static str,
@@ -253,6 +255,26 @@ pub struct ParamInfo {
     /// Unit, or "" for dimensionless.
     pub unit: &'static str,
     pub doc: &'static str,
+    /// The parameter has an effect only while a choice parameter of the same model has one
+    /// of the listed values (`ior` only with `fresnel = "dielectric"`); None: always.
+    pub active_when: Option<ActiveWhen>,
+    /// Whether a texture may drive this parameter over a surface. Only float and colour
+    /// parameters can be textured; see [`ParamInfo::is_textureable`].
+    pub textureable: bool,
+}
+
+/// A parameter's dependency on a choice parameter: active while `param` is one of `values`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActiveWhen {
+    pub param: &'static str,
+    pub values: &'static [&'static str],
+}
+
+impl ActiveWhen {
+    /// Whether the dependency holds for the given value of the choice parameter.
+    pub fn holds(&self, choice: &str) -> bool {
+        self.values.contains(&choice)
+    }
 }
 
 /// A value given for a parameter.
@@ -380,7 +402,7 @@ impl ParamSet {
     pub fn color_value(&self, info: &ModelInfo, name: &str) -> Color {
         match self.get(name) {
             Some(ParamValue::Spectrum(s)) => {
-                spectral_reads::note(name);
+                reads::note_spectral(name);
                 Color::Spectral(s.clone())
             }
             _ => Color::Rgb(self.color(info, name)),
@@ -409,6 +431,40 @@ impl ParamSet {
 }
 
 impl ParamInfo {
+    /// The defaults of the schema's fields for a hand-written literal
+    /// (`ParamInfo { name: "n", kind, default, unit, doc, ..ParamInfo::BASE }`): always
+    /// active, textureable where the kind allows it.
+    pub const BASE: ParamInfo = ParamInfo {
+        name: "",
+        kind: ParamKind::Text,
+        default: ParamDefault::Text(""),
+        unit: "",
+        doc: "",
+        active_when: None,
+        textureable: true,
+    };
+
+    /// Whether a texture may drive this parameter: a float or colour declared textureable.
+    pub fn is_textureable(&self) -> bool {
+        self.textureable && matches!(self.kind, ParamKind::Float { .. } | ParamKind::Color { .. })
+    }
+
+    /// Whether the parameter has an effect under the given parameter set: its
+    /// [`ActiveWhen`] choice (given, or that choice's default) is one of the listed values.
+    pub fn is_active(&self, info: &ModelInfo, params: &ParamSet) -> bool {
+        let Some(w) = self.active_when else {
+            return true;
+        };
+        let choice = match params.get(w.param) {
+            Some(ParamValue::Text(t)) => t.as_str(),
+            _ => match info.param(w.param).map(|p| p.default) {
+                Some(ParamDefault::Text(t)) => t,
+                _ => return true,
+            },
+        };
+        w.holds(choice)
+    }
+
     /// Refuse a value of the wrong kind, NaN, or out of range, with the allowed range.
     pub fn check(&self, value: &ParamValue) -> Result<(), ParamError> {
         let bad = |m: String| Err(ParamError::new(self.name, m));
@@ -517,14 +573,38 @@ impl ModelInfo {
 
     /// Validate then build. A spectrum given for a parameter that the model read only as RGB
     /// (through [`ParamSet::color`], not [`ParamSet::color_value`]) adds a warning: it
-    /// renders as its RGB projection, in both colour modes.
+    /// renders as its RGB projection, in both colour modes. A value given for a parameter
+    /// that its [`ActiveWhen`] makes inactive adds a warning too. A constructor that reads,
+    /// through a [`crate::schema::Param`] handle, a parameter its list does not declare is
+    /// refused with that parameter's name (a model's own mistake, never a panic).
     pub fn instantiate(&self, params: &ParamSet) -> Result<Built, ParamError> {
         params.validate(self)?;
-        let (built, read) = spectral_reads::record(|| (self.build)(params));
+        let (built, reads) = reads::record(|| (self.build)(params));
+        if let Some(name) = reads.declared.iter().find(|n| self.param(n).is_none()) {
+            let known: Vec<&str> = self.params.iter().map(|p| p.name).collect();
+            return Err(ParamError::new(
+                *name,
+                format!(
+                    "model '{}' reads a parameter its list does not declare (its parameters: {})",
+                    self.key,
+                    known.join(", ")
+                ),
+            ));
+        }
         let mut built = built?;
         for (name, value) in &params.values {
+            if let Some(p) = self.param(name) {
+                if let (false, Some(w)) = (p.is_active(self, params), p.active_when) {
+                    built.warnings.push(format!(
+                        "\"{name}\" has no effect on model '{}': it applies only when {} is {}",
+                        self.key,
+                        w.param,
+                        w.values.join(" or ")
+                    ));
+                }
+            }
             if let ParamValue::Spectrum(s) = value {
-                if !read.iter().any(|r| r == name) {
+                if !reads.spectral.iter().any(|r| r == name) {
                     let c = s.reflectance_rgb().0;
                     built.warnings.push(format!(
                         "\"{name}\": model '{}' reads this colour as RGB only, so the spectrum ({}) \
@@ -569,25 +649,42 @@ impl Built {
     }
 }
 
-/// Which spectrum-valued parameters a model's `build` read as spectra: a per-thread stack of
-/// records, one per [`ModelInfo::instantiate`] in progress (a model may build another).
-mod spectral_reads {
+/// What a model's `build` read: the spectrum-valued parameters it read as spectra, and the
+/// names it read through typed handles. A per-thread stack of records, one per
+/// [`ModelInfo::instantiate`] in progress (a model may build another).
+pub(crate) mod reads {
     use std::cell::RefCell;
 
-    thread_local! {
-        static STACK: RefCell<Vec<Vec<String>>> = const { RefCell::new(Vec::new()) };
+    #[derive(Default)]
+    pub(crate) struct Reads {
+        pub spectral: Vec<String>,
+        pub declared: Vec<&'static str>,
     }
 
-    pub(super) fn note(name: &str) {
+    thread_local! {
+        static STACK: RefCell<Vec<Reads>> = const { RefCell::new(Vec::new()) };
+    }
+
+    pub(crate) fn note_spectral(name: &str) {
         STACK.with(|s| {
             if let Some(top) = s.borrow_mut().last_mut() {
-                top.push(name.to_string());
+                top.spectral.push(name.to_string());
             }
         });
     }
 
-    pub(super) fn record<T>(f: impl FnOnce() -> T) -> (T, Vec<String>) {
-        STACK.with(|s| s.borrow_mut().push(Vec::new()));
+    pub(crate) fn note_declared(name: &'static str) {
+        STACK.with(|s| {
+            if let Some(top) = s.borrow_mut().last_mut() {
+                if !top.declared.contains(&name) {
+                    top.declared.push(name);
+                }
+            }
+        });
+    }
+
+    pub(crate) fn record<T>(f: impl FnOnce() -> T) -> (T, Reads) {
+        STACK.with(|s| s.borrow_mut().push(Reads::default()));
         let out = f();
         let read = STACK.with(|s| s.borrow_mut().pop().unwrap_or_default());
         (out, read)

@@ -28,6 +28,7 @@ pub mod math;
 pub mod mesh;
 pub mod sampling;
 pub mod scene;
+pub mod schema;
 pub mod shading;
 pub mod sky;
 pub mod spectrum;
