@@ -116,7 +116,11 @@ impl<K> Param<K> {
 
     /// Active only while the choice parameter `on` is one of `values`; every value must be
     /// one that `on` offers.
-    pub const fn active_when(mut self, on: &Param<Choice>, values: &'static [&'static str]) -> Self {
+    pub const fn active_when(
+        mut self,
+        on: &Param<Choice>,
+        values: &'static [&'static str],
+    ) -> Self {
         let ParamKind::Choice(options) = on.info.kind else {
             panic!("active_when names a parameter that is not a choice");
         };
@@ -235,7 +239,13 @@ impl Param<Colour> {
 
 impl Param<Flag> {
     pub const fn flag(name: &'static str, default: bool, doc: &'static str) -> Self {
-        declared(name, ParamKind::Bool, ParamDefault::Bool(default), doc, false)
+        declared(
+            name,
+            ParamKind::Bool,
+            ParamDefault::Bool(default),
+            doc,
+            false,
+        )
     }
 
     pub fn read(&self, set: &ParamSet) -> bool {
@@ -294,7 +304,13 @@ impl Param<Choice> {
 
 impl Param<Text> {
     pub const fn text(name: &'static str, default: &'static str, doc: &'static str) -> Self {
-        declared(name, ParamKind::Text, ParamDefault::Text(default), doc, false)
+        declared(
+            name,
+            ParamKind::Text,
+            ParamDefault::Text(default),
+            doc,
+            false,
+        )
     }
 
     pub fn read(&self, set: &ParamSet) -> String {
@@ -453,7 +469,10 @@ mod tests {
         let inactive = ParamSet::new().with("x", ParamValue::Float(0.5));
         let w = GOOD.instantiate(&inactive).unwrap().warnings;
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].contains("\"x\"") && w[0].contains("form is b"), "{w:?}");
+        assert!(
+            w[0].contains("\"x\"") && w[0].contains("form is b"),
+            "{w:?}"
+        );
         let active = inactive.with("form", ParamValue::Text("b".into()));
         assert!(GOOD.instantiate(&active).unwrap().warnings.is_empty());
         assert!(!X.info.is_active(&GOOD, &ParamSet::new()));
@@ -470,7 +489,13 @@ mod tests {
     fn the_markdown_table_has_a_row_per_parameter_with_its_dependency() {
         let t = markdown_table(PARAMS);
         assert_eq!(t.lines().count(), 2 + PARAMS.len());
-        assert!(t.contains("| `x` | 1 | [0, 2] | - | `form` = b | a number |"), "{t}");
-        assert!(t.contains("| `form` | \"a\" | a, b, c | - | always | which form |"), "{t}");
+        assert!(
+            t.contains("| `x` | 1 | [0, 2] | - | `form` = b | a number |"),
+            "{t}"
+        );
+        assert!(
+            t.contains("| `form` | \"a\" | a, b, c | - | always | which form |"),
+            "{t}"
+        );
     }
 }

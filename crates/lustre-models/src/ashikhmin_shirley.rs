@@ -39,11 +39,11 @@
 
 use crate::common::{self, pick};
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
+use lustre_core::schema::{Colour, Float, Param};
 use lustre_core::spectrum::{Color, Spectrum, LANES};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -165,49 +165,37 @@ impl Brdf for AshikhminShirley {
     }
 }
 
-static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "rd",
-        kind: ParamKind::Color { min: 0.0, max: 1.0 },
-        default: ParamDefault::Color([0.5, 0.1, 0.1]),
-        unit: "",
-        doc: "diffuse colour R_d",
-    },
-    ParamInfo {
-        name: "rs",
-        kind: ParamKind::Color { min: 0.0, max: 1.0 },
-        default: ParamDefault::Color([0.05, 0.05, 0.05]),
-        unit: "",
-        doc: "specular reflectance at normal incidence R_s (Schlick's F0)",
-    },
-    ParamInfo {
-        name: "nu",
-        kind: ParamKind::Float {
-            min: 1.0,
-            max: 10000.0,
-        },
-        default: ParamDefault::Float(100.0),
-        unit: "",
-        doc: "Phong exponent along the tangent x",
-    },
-    ParamInfo {
-        name: "nv",
-        kind: ParamKind::Float {
-            min: 1.0,
-            max: 10000.0,
-        },
-        default: ParamDefault::Float(100.0),
-        unit: "",
-        doc: "Phong exponent along the tangent y",
-    },
-];
+const RD: Param<Colour> = Param::colour("rd", 0.0, 1.0, [0.5, 0.1, 0.1], "diffuse colour R_d");
+const RS: Param<Colour> = Param::colour(
+    "rs",
+    0.0,
+    1.0,
+    [0.05, 0.05, 0.05],
+    "specular reflectance at normal incidence R_s (Schlick's F0)",
+);
+const NU: Param<Float> = Param::float(
+    "nu",
+    1.0,
+    10000.0,
+    100.0,
+    "Phong exponent along the tangent x",
+);
+const NV: Param<Float> = Param::float(
+    "nv",
+    1.0,
+    10000.0,
+    100.0,
+    "Phong exponent along the tangent y",
+);
+
+static PARAMS: &[ParamInfo] = &[RD.info, RS.info, NU.info, NV.info];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     Ok(Built::new(AshikhminShirley {
-        rd: p.color_value(&INFO, "rd"),
-        rs: p.color_value(&INFO, "rs"),
-        nu: p.float(&INFO, "nu"),
-        nv: p.float(&INFO, "nv"),
+        rd: RD.read(p),
+        rs: RS.read(p),
+        nu: NU.read(p),
+        nv: NV.read(p),
     }))
 }
 

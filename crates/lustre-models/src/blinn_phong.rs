@@ -31,7 +31,9 @@
 //! n = 128
 //! ```
 
-use crate::phong::{coefficient_warning, sample_cos_power, PARAMS};
+use crate::phong::{
+    coefficient_warning, sample_cos_power, COLOR, KA, KD, KS, N, NORMALIZED, PARAMS,
+};
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamSet,
 };
@@ -118,12 +120,12 @@ impl Brdf for BlinnPhong {
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     let m = BlinnPhong {
-        color: p.color_value(&INFO, "color"),
-        ka: p.f32(&INFO, "ka"),
-        kd: p.f32(&INFO, "kd"),
-        ks: p.f32(&INFO, "ks"),
-        n: p.f32(&INFO, "n"),
-        normalized: p.bool(&INFO, "normalized"),
+        color: COLOR.read(p),
+        ka: KA.f32(p),
+        kd: KD.f32(p),
+        ks: KS.f32(p),
+        n: N.f32(p),
+        normalized: NORMALIZED.read(p),
     };
     let warning = coefficient_warning(m.ka, m.kd, m.ks);
     let mut built = Built::new(m);

@@ -1,7 +1,5 @@
 //! Small helpers the model files share (kept here so each model file stays about its model).
 
-use crate::microfacet::{self, MicrofacetLobe, Shadowing};
-use lustre_core::brdf::{ModelInfo, ParamSet};
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
 use lustre_core::spectrum::{Rgb, Spectrum};
@@ -71,19 +69,4 @@ pub fn cosine_pdf(cos: f64) -> f64 {
 #[inline]
 pub fn splat(v: f64) -> Spectrum {
     Spectrum::splat(v as f32)
-}
-
-/// (alpha_x, alpha_y) from the `alpha`, `alpha_x`, `alpha_y` parameters: an explicit
-/// non-zero alpha_x / alpha_y overrides the isotropic `alpha`.
-pub fn alphas(p: &ParamSet, info: &ModelInfo) -> (f64, f64) {
-    let a = p.float(info, "alpha");
-    let ax = p.float(info, "alpha_x");
-    let ay = p.float(info, "alpha_y");
-    (if ax > 0.0 { ax } else { a }, if ay > 0.0 { ay } else { a })
-}
-
-/// A microfacet lobe from the `distribution` and `shadowing` choices.
-pub fn lobe(p: &ParamSet, info: &ModelInfo, ax: f64, ay: f64) -> MicrofacetLobe {
-    let ndf = microfacet::distribution(&p.text(info, "distribution"), ax, ay);
-    MicrofacetLobe::new(ndf, Shadowing::parse(&p.text(info, "shadowing")))
 }

@@ -61,15 +61,16 @@
 //! alpha_y = 0.3
 //! ```
 
-use crate::common::{self, splat};
+use crate::common::splat;
 use crate::fresnel::{self, conductor as fresnel_conductor};
 use crate::microfacet::{d3, MicrofacetLobe};
+use crate::params::Roughness;
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::color::ior::{self, ComplexIor};
 use lustre_core::math::{Vec2, Vec3};
+use lustre_core::schema::{Colour, FilePath, Param, Text};
 use lustre_core::spectrum::{Rgb, Spectrum, Wavelengths, LANES};
 use std::sync::{Arc, OnceLock};
 
@@ -348,56 +349,50 @@ pub fn rgb_table_markdown() -> String {
     out
 }
 
-const ROUGHNESS: [ParamInfo; 5] = crate::cook_torrance::roughness_params!(0.1, 0.0, "ggx", "smith");
+const ETA: Param<Colour> = Param::colour(
+    "eta",
+    0.01,
+    10.0,
+    [0.2, 0.2, 0.2],
+    "real part n of the complex index of refraction, per RGB lane",
+);
+const K: Param<Colour> = Param::colour(
+    "k",
+    0.0,
+    20.0,
+    [3.0, 3.0, 3.0],
+    "extinction coefficient k (imaginary part of the index), per RGB lane",
+);
+const ROUGHNESS: Roughness = Roughness::new(0.1, 0.0, "ggx", "smith");
+const MATERIAL: Param<Text> = Param::text(
+    "material",
+    "",
+    "name of a measured metal (Cu, Au, Ag, Al, Cr, Fe, Ni, Ti, W, brass, \
+     Cu_McPeak, Au_pbrt, ...; sources listed below): overrides eta and k",
+);
+const IOR_FILE: Param<FilePath> = Param::file(
+    "ior_file",
+    "a CSV of wavelength_nm, n, k (header and # comments allowed): overrides \
+     material, eta and k",
+);
 
+const R: [ParamInfo; 5] = ROUGHNESS.infos();
 static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "eta",
-        kind: ParamKind::Color {
-            min: 0.01,
-            max: 10.0,
-        },
-        default: ParamDefault::Color([0.2, 0.2, 0.2]),
-        unit: "",
-        doc: "real part n of the complex index of refraction, per RGB lane",
-    },
-    ParamInfo {
-        name: "k",
-        kind: ParamKind::Color {
-            min: 0.0,
-            max: 20.0,
-        },
-        default: ParamDefault::Color([3.0, 3.0, 3.0]),
-        unit: "",
-        doc: "extinction coefficient k (imaginary part of the index), per RGB lane",
-    },
-    ROUGHNESS[0],
-    ROUGHNESS[1],
-    ROUGHNESS[2],
-    ROUGHNESS[3],
-    ROUGHNESS[4],
-    ParamInfo {
-        name: "material",
-        kind: ParamKind::Text,
-        default: ParamDefault::Text(""),
-        unit: "",
-        doc: "name of a measured metal (Cu, Au, Ag, Al, Cr, Fe, Ni, Ti, W, brass, \
-              Cu_McPeak, Au_pbrt, ...; sources listed below): overrides eta and k",
-    },
-    ParamInfo {
-        name: "ior_file",
-        kind: ParamKind::File,
-        default: ParamDefault::Text(""),
-        unit: "",
-        doc: "a CSV of wavelength_nm, n, k (header and # comments allowed): overrides \
-              material, eta and k",
-    },
+    ETA.info,
+    K.info,
+    R[0],
+    R[1],
+    R[2],
+    R[3],
+    R[4],
+    MATERIAL.info,
+    IOR_FILE.info,
 ];
 
 /// Measured constants from the parameters: `ior_file` (read and fitted now) or `material`
 /// (a shipped table, fitted once per process).
 fn measured_constants(p: &ParamSet) -> Result<Option<(Arc<ComplexIor>, RgbFit)>, ParamError> {
-    let file = p.text(&INFO, "ior_file");
+    let file = IOR_FILE.read(p);
     if !file.trim().is_empty() {
         let text = std::fs::read_to_string(&file)
             .map_err(|e| ParamError::new("ior_file", format!("cannot read {file}: {e}")))?;
@@ -421,7 +416,7 @@ fn measured_constants(p: &ParamSet) -> Result<Option<(Arc<ComplexIor>, RgbFit)>,
         let fit = fit_rgb(&|l| table.at(l));
         return Ok(Some((Arc::new(table), fit)));
     }
-    let material = p.text(&INFO, "material");
+    let material = MATERIAL.read(p);
     if material.is_empty() {
         return Ok(None);
     }
@@ -442,12 +437,12 @@ fn measured_constants(p: &ParamSet) -> Result<Option<(Arc<ComplexIor>, RgbFit)>,
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     let measured = measured_constants(p)?;
-    let (ax, ay) = common::alphas(p, &INFO);
-    let lobe = (ax > 0.0 || ay > 0.0).then(|| common::lobe(p, &INFO, ax, ay));
+    let (ax, ay) = ROUGHNESS.alphas(p);
+    let lobe = (ax > 0.0 || ay > 0.0).then(|| ROUGHNESS.lobe(p, ax, ay));
     let smooth = lobe.is_none();
     let mut m = Conductor {
-        eta: p.color(&INFO, "eta"),
-        k: p.color(&INFO, "k"),
+        eta: ETA.rgb(p),
+        k: K.rgb(p),
         lobe,
         spectral: None,
         rgb_fit: None,

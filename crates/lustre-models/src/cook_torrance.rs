@@ -56,16 +56,17 @@
 //! ```
 
 use crate::common::{self, pick, splat};
-use crate::fresnel::{self, Fresnel};
+use crate::fresnel::Fresnel;
 #[cfg(test)]
 use crate::microfacet::DISTRIBUTIONS;
 use crate::microfacet::{d3, MicrofacetLobe, Shadowing};
+use crate::params::{Roughness, FRESNEL};
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
+use lustre_core::schema::{Colour, Flag, Float, Param};
 use lustre_core::spectrum::{Color, Spectrum};
 use std::f64::consts::PI;
 
@@ -153,162 +154,56 @@ impl Brdf for CookTorrance {
     }
 }
 
-/// The parameters shared by the microfacet models' roughness.
-macro_rules! roughness_params {
-    ($alpha:expr, $min:expr, $dist:expr, $shadow:expr) => {
-        [
-            lustre_core::brdf::ParamInfo {
-                name: "alpha",
-                kind: lustre_core::brdf::ParamKind::Float {
-                    min: $min,
-                    max: 1.0,
-                },
-                default: lustre_core::brdf::ParamDefault::Float($alpha),
-                unit: "",
-                doc: "roughness: the RMS slope m (Beckmann, Gaussian) or GGX's alpha",
-            },
-            lustre_core::brdf::ParamInfo {
-                name: "alpha_x",
-                kind: lustre_core::brdf::ParamKind::Float { min: 0.0, max: 1.0 },
-                default: lustre_core::brdf::ParamDefault::Float(0.0),
-                unit: "",
-                doc: "roughness along the tangent x (anisotropic); 0 = use alpha",
-            },
-            lustre_core::brdf::ParamInfo {
-                name: "alpha_y",
-                kind: lustre_core::brdf::ParamKind::Float { min: 0.0, max: 1.0 },
-                default: lustre_core::brdf::ParamDefault::Float(0.0),
-                unit: "",
-                doc: "roughness along the tangent y (anisotropic); 0 = use alpha",
-            },
-            lustre_core::brdf::ParamInfo {
-                name: "distribution",
-                kind: lustre_core::brdf::ParamKind::Choice($crate::microfacet::DISTRIBUTIONS),
-                default: lustre_core::brdf::ParamDefault::Text($dist),
-                unit: "",
-                doc: "microfacet distribution D: ggx, beckmann, or the Torrance-Sparrow gaussian",
-            },
-            lustre_core::brdf::ParamInfo {
-                name: "shadowing",
-                kind: lustre_core::brdf::ParamKind::Choice($crate::microfacet::SHADOWINGS),
-                default: lustre_core::brdf::ParamDefault::Text($shadow),
-                unit: "",
-                doc: "shadowing-masking G: smith (height-correlated), smith_separable, \
-                      vcavity (Cook-Torrance), none",
-            },
-        ]
-    };
-}
-#[allow(unused_imports)]
-pub(crate) use roughness_params;
+const COLOR: Param<Colour> = Param::colour(
+    "color",
+    0.0,
+    1.0,
+    [0.5, 0.5, 0.5],
+    "diffuse colour C (R_d = C / pi)",
+);
+const KD: Param<Float> = Param::float(
+    "kd",
+    0.0,
+    1.0,
+    0.0,
+    "diffuse weight d (the paper's s + d = 1)",
+);
+const KS: Param<Float> = Param::float("ks", 0.0, 1.0, 1.0, "specular weight s");
+const ROUGHNESS: Roughness = Roughness::new(0.3, 0.001, "beckmann", "vcavity");
+const PAPER_NORMALIZATION: Param<Flag> = Param::flag(
+    "paper_normalization",
+    false,
+    "use the paper's pi in the denominator instead of the modern 4 (4/pi brighter)",
+);
 
-const ROUGHNESS: [ParamInfo; 5] = roughness_params!(0.3, 0.001, "beckmann", "vcavity");
-
+const R: [ParamInfo; 5] = ROUGHNESS.infos();
+const F: [ParamInfo; 5] = FRESNEL.infos();
 static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "color",
-        kind: ParamKind::Color { min: 0.0, max: 1.0 },
-        default: ParamDefault::Color([0.5, 0.5, 0.5]),
-        unit: "",
-        doc: "diffuse colour C (R_d = C / pi)",
-    },
-    ParamInfo {
-        name: "kd",
-        kind: ParamKind::Float { min: 0.0, max: 1.0 },
-        default: ParamDefault::Float(0.0),
-        unit: "",
-        doc: "diffuse weight d (the paper's s + d = 1)",
-    },
-    ParamInfo {
-        name: "ks",
-        kind: ParamKind::Float { min: 0.0, max: 1.0 },
-        default: ParamDefault::Float(1.0),
-        unit: "",
-        doc: "specular weight s",
-    },
-    ROUGHNESS[0],
-    ROUGHNESS[1],
-    ROUGHNESS[2],
-    ROUGHNESS[3],
-    ROUGHNESS[4],
-    ParamInfo {
-        name: "fresnel",
-        kind: ParamKind::Choice(fresnel::NAMES),
-        default: ParamDefault::Text("cook"),
-        unit: "",
-        doc: "Fresnel term: schlick, cook (n from F0), cook_shift (colour shift toward the \
-              light's colour), dielectric (ior), conductor (eta, k), none",
-    },
-    ParamInfo {
-        name: "f0",
-        kind: ParamKind::Color { min: 0.0, max: 1.0 },
-        default: ParamDefault::Color([0.9, 0.9, 0.9]),
-        unit: "",
-        doc: "reflectance at normal incidence (schlick, cook, cook_shift)",
-    },
-    ParamInfo {
-        name: "ior",
-        kind: ParamKind::Float { min: 1.0, max: 4.0 },
-        default: ParamDefault::Float(1.5),
-        unit: "",
-        doc: "real index of refraction (fresnel = dielectric)",
-    },
-    ParamInfo {
-        name: "eta",
-        kind: ParamKind::Color {
-            min: 0.01,
-            max: 10.0,
-        },
-        default: ParamDefault::Color([0.2, 0.2, 0.2]),
-        unit: "",
-        doc: "real part n of the complex index, per RGB lane (fresnel = conductor)",
-    },
-    ParamInfo {
-        name: "k",
-        kind: ParamKind::Color {
-            min: 0.0,
-            max: 20.0,
-        },
-        default: ParamDefault::Color([3.0, 3.0, 3.0]),
-        unit: "",
-        doc: "extinction coefficient k, per RGB lane (fresnel = conductor)",
-    },
-    ParamInfo {
-        name: "paper_normalization",
-        kind: ParamKind::Bool,
-        default: ParamDefault::Bool(false),
-        unit: "",
-        doc: "use the paper's pi in the denominator instead of the modern 4 (4/pi brighter)",
-    },
+    COLOR.info,
+    KD.info,
+    KS.info,
+    R[0],
+    R[1],
+    R[2],
+    R[3],
+    R[4],
+    F[0],
+    F[1],
+    F[2],
+    F[3],
+    F[4],
+    PAPER_NORMALIZATION.info,
 ];
 
-/// The Fresnel choice of a model whose parameter list has `fresnel`, `f0`, `ior`, `eta`, `k`.
-pub(crate) fn fresnel_of(p: &ParamSet, info: &ModelInfo) -> Fresnel {
-    let f0 = p.color(info, "f0");
-    match p.text(info, "fresnel").as_str() {
-        "schlick" => Fresnel::Schlick { f0 },
-        "cook_shift" => Fresnel::CookShift { f0 },
-        "dielectric" => Fresnel::Dielectric {
-            eta: p.float(info, "ior"),
-        },
-        "conductor" => Fresnel::Conductor {
-            eta: p.color(info, "eta"),
-            k: p.color(info, "k"),
-        },
-        "none" => Fresnel::One,
-        _ => Fresnel::Cook { f0 },
-    }
-}
-
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let (ax, ay) = common::alphas(p, &INFO);
+    let (ax, ay) = ROUGHNESS.alphas(p);
     let m = CookTorrance {
-        color: p.color_value(&INFO, "color"),
-        kd: p.f32(&INFO, "kd"),
-        ks: p.f32(&INFO, "ks"),
-        lobe: common::lobe(p, &INFO, ax, ay),
-        fresnel: fresnel_of(p, &INFO),
-        paper_normalization: p.bool(&INFO, "paper_normalization"),
+        color: COLOR.read(p),
+        kd: KD.f32(p),
+        ks: KS.f32(p),
+        lobe: ROUGHNESS.lobe(p, ax, ay),
+        fresnel: FRESNEL.read(p),
+        paper_normalization: PAPER_NORMALIZATION.read(p),
     };
     let sum = m.kd + m.ks;
     let paper = m.paper_normalization;
@@ -344,6 +239,7 @@ pub static INFO: ModelInfo = ModelInfo {
 mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
+    use crate::fresnel;
     use lustre_core::brdf::ParamValue;
     use lustre_core::spectrum::Rgb;
 

@@ -151,12 +151,12 @@
 
 use crate::fresnel;
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::color::ior::{self, ComplexIor};
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
+use lustre_core::schema::{Colour, Float, Param, Text};
 use lustre_core::spectrum::{ColorMode, Rgb, Spectrum, Wavelengths, LANES};
 use std::f64::consts::PI;
 
@@ -893,72 +893,65 @@ impl Brdf for Htsg {
 const AL_ETA_RGB: [f64; 3] = [1.43, 0.94, 0.69];
 const AL_K_RGB: [f64; 3] = [7.51, 6.42, 5.63];
 
+const SIGMA0: Param<Float> = Param::float(
+    "sigma0",
+    0.0,
+    20.0,
+    0.28,
+    "RMS height of the surface; 0 is a smooth mirror",
+)
+.unit("um");
+const TAU: Param<Float> = Param::float(
+    "tau",
+    0.01,
+    200.0,
+    1.77,
+    "autocorrelation length of the heights (mean slope ~ 2 sigma0 / tau)",
+)
+.unit("um");
+const MATERIAL: Param<Text> = Param::text(
+    "material",
+    "Al",
+    "measured complex index by name (Al, Cu, Au, Ag, ...); empty: use eta and k",
+);
+const ETA: Param<Colour> = Param::colour(
+    "eta",
+    0.01,
+    10.0,
+    AL_ETA_RGB,
+    "real part n of the index per lane (used when material is empty)",
+);
+const K: Param<Colour> = Param::colour(
+    "k",
+    0.0,
+    20.0,
+    AL_K_RGB,
+    "imaginary part k of the index per lane (used when material is empty)",
+);
+const UNIFORM_DIFFUSE: Param<Colour> = Param::colour(
+    "uniform_diffuse",
+    0.0,
+    std::f64::consts::FRAC_1_PI,
+    [0.0, 0.0, 0.0],
+    "a(lambda), the uniform-diffuse BRDF value (albedo pi a; at most 1/pi)",
+)
+.unit("1/sr");
+
 pub(crate) static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "sigma0",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 20.0,
-        },
-        default: ParamDefault::Float(0.28),
-        unit: "um",
-        doc: "RMS height of the surface; 0 is a smooth mirror",
-    },
-    ParamInfo {
-        name: "tau",
-        kind: ParamKind::Float {
-            min: 0.01,
-            max: 200.0,
-        },
-        default: ParamDefault::Float(1.77),
-        unit: "um",
-        doc: "autocorrelation length of the heights (mean slope ~ 2 sigma0 / tau)",
-    },
-    ParamInfo {
-        name: "material",
-        kind: ParamKind::Text,
-        default: ParamDefault::Text("Al"),
-        unit: "",
-        doc: "measured complex index by name (Al, Cu, Au, Ag, ...); empty: use eta and k",
-    },
-    ParamInfo {
-        name: "eta",
-        kind: ParamKind::Color {
-            min: 0.01,
-            max: 10.0,
-        },
-        default: ParamDefault::Color(AL_ETA_RGB),
-        unit: "",
-        doc: "real part n of the index per lane (used when material is empty)",
-    },
-    ParamInfo {
-        name: "k",
-        kind: ParamKind::Color {
-            min: 0.0,
-            max: 20.0,
-        },
-        default: ParamDefault::Color(AL_K_RGB),
-        unit: "",
-        doc: "imaginary part k of the index per lane (used when material is empty)",
-    },
-    ParamInfo {
-        name: "uniform_diffuse",
-        kind: ParamKind::Color {
-            min: 0.0,
-            max: std::f64::consts::FRAC_1_PI,
-        },
-        default: ParamDefault::Color([0.0, 0.0, 0.0]),
-        unit: "1/sr",
-        doc: "a(lambda), the uniform-diffuse BRDF value (albedo pi a; at most 1/pi)",
-    },
+    SIGMA0.info,
+    TAU.info,
+    MATERIAL.info,
+    ETA.info,
+    K.info,
+    UNIFORM_DIFFUSE.info,
 ];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let name = p.text(&INFO, "material");
+    let name = MATERIAL.read(p);
     let index = if name.trim().is_empty() {
         Index::Rgb {
-            eta: p.color(&INFO, "eta"),
-            k: p.color(&INFO, "k"),
+            eta: ETA.rgb(p),
+            k: K.rgb(p),
         }
     } else {
         match ior::named(name.trim()) {
@@ -975,10 +968,10 @@ fn build(p: &ParamSet) -> Result<Built, ParamError> {
         }
     };
     let m = Htsg {
-        sigma0: p.float(&INFO, "sigma0"),
-        tau: p.float(&INFO, "tau"),
+        sigma0: SIGMA0.read(p),
+        tau: TAU.read(p),
         index,
-        uniform_diffuse: p.color(&INFO, "uniform_diffuse"),
+        uniform_diffuse: UNIFORM_DIFFUSE.rgb(p),
     };
     let slope = 2.0 * m.sigma0 / m.tau;
     let mut built = Built::new(m);
@@ -1007,7 +1000,7 @@ pub static INFO: ModelInfo = ModelInfo {
 mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
-    use lustre_core::brdf::ParamValue;
+    use lustre_core::brdf::{ParamDefault, ParamValue};
     use lustre_core::math::spherical_direction;
 
     fn dir(theta_deg: f64, phi_deg: f64) -> Vec3 {

@@ -21,10 +21,10 @@
 //! ```
 
 use lustre_core::brdf::{
-    Brdf, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError, ParamInfo, ParamKind,
-    ParamSet,
+    Brdf, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::Vec3;
+use lustre_core::schema::{Colour, Param};
 use lustre_core::spectrum::{Color, Spectrum};
 use std::f32::consts::FRAC_1_PI;
 
@@ -54,17 +54,19 @@ impl Brdf for Lambert {
     }
 }
 
-static PARAMS: &[ParamInfo] = &[ParamInfo {
-    name: "color",
-    kind: ParamKind::Color { min: 0.0, max: 1.0 },
-    default: ParamDefault::Color([0.8, 0.8, 0.8]),
-    unit: "",
-    doc: "reflectance rho: the fraction of incident light scattered (its albedo)",
-}];
+const COLOR: Param<Colour> = Param::colour(
+    "color",
+    0.0,
+    1.0,
+    [0.8, 0.8, 0.8],
+    "reflectance rho: the fraction of incident light scattered (its albedo)",
+);
+
+static PARAMS: &[ParamInfo] = &[COLOR.info];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     Ok(Built::new(Lambert {
-        reflectance: p.color_value(&INFO, "color"),
+        reflectance: COLOR.read(p),
     }))
 }
 

@@ -27,6 +27,7 @@ pub mod lambert;
 pub mod measured;
 pub mod microfacet;
 pub mod oren_nayar;
+pub mod params;
 pub mod phong;
 pub mod plastic;
 pub mod principled;

@@ -92,11 +92,11 @@
 //! ```
 
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
+use lustre_core::schema::{FilePath, Param};
 use lustre_core::spectrum::{Rgb, Spectrum};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::io::Write;
@@ -1032,17 +1032,16 @@ impl Brdf for Measured {
     }
 }
 
-static PARAMS: &[ParamInfo] = &[ParamInfo {
-    name: "file",
-    kind: ParamKind::File,
-    default: ParamDefault::Text(""),
-    unit: "",
-    doc: "the measured data: a MERL .binary table or a gonioreflectometer .csv (the layout \
+const FILE: Param<FilePath> = Param::file(
+    "file",
+    "the measured data: a MERL .binary table or a gonioreflectometer .csv (the layout \
           `lustre gonio` writes), relative to the scene file",
-}];
+);
+
+static PARAMS: &[ParamInfo] = &[FILE.info];
 
 fn build(p: &ParamSet) -> std::result::Result<Built, ParamError> {
-    let file = p.text(&INFO, "file");
+    let file = FILE.read(p);
     if file.trim().is_empty() {
         return Err(ParamError::new(
             "file",
@@ -1069,12 +1068,12 @@ pub static INFO: ModelInfo = ModelInfo {
 /// a file parameter with no default and refuses to build without it (an optional file, like
 /// the conductor's `ior_file`, does not count).
 pub fn needs_file(info: &ModelInfo) -> bool {
-    info.params
-        .iter()
-        .any(|p| matches!(p.kind, ParamKind::File) && p.default == ParamDefault::Text(""))
-        && info
-            .instantiate(&lustre_core::brdf::ParamSet::new())
-            .is_err()
+    info.params.iter().any(|p| {
+        matches!(p.kind, lustre_core::brdf::ParamKind::File)
+            && p.default == lustre_core::brdf::ParamDefault::Text("")
+    }) && info
+        .instantiate(&lustre_core::brdf::ParamSet::new())
+        .is_err()
 }
 
 #[cfg(test)]

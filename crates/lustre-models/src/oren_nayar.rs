@@ -45,10 +45,10 @@
 //! ```
 
 use lustre_core::brdf::{
-    Brdf, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError, ParamInfo, ParamKind,
-    ParamSet,
+    Brdf, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::Vec3;
+use lustre_core::schema::{Choice, Colour, Float, Param};
 use lustre_core::spectrum::{Color, Spectrum};
 use std::f64::consts::{FRAC_1_PI, PI};
 
@@ -130,35 +130,35 @@ impl Brdf for OrenNayar {
     }
 }
 
-static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "color",
-        kind: ParamKind::Color { min: 0.0, max: 1.0 },
-        default: ParamDefault::Color([0.8, 0.8, 0.8]),
-        unit: "",
-        doc: "albedo rho of the Lambertian facets",
-    },
-    ParamInfo {
-        name: "sigma",
-        kind: ParamKind::Float { min: 0.0, max: 1.5 },
-        default: ParamDefault::Float(0.3),
-        unit: "rad",
-        doc: "roughness: standard deviation of the facet slope angle, in radians (0 = Lambert)",
-    },
-    ParamInfo {
-        name: "form",
-        kind: ParamKind::Choice(&["full", "qualitative"]),
-        default: ParamDefault::Text("full"),
-        unit: "",
-        doc: "full: the paper's approximation with interreflections; qualitative: its simpler A + B form",
-    },
-];
+const COLOR: Param<Colour> = Param::colour(
+    "color",
+    0.0,
+    1.0,
+    [0.8, 0.8, 0.8],
+    "albedo rho of the Lambertian facets",
+);
+const SIGMA: Param<Float> = Param::float(
+    "sigma",
+    0.0,
+    1.5,
+    0.3,
+    "roughness: standard deviation of the facet slope angle, in radians (0 = Lambert)",
+)
+.unit("rad");
+const FORM: Param<Choice> = Param::choice(
+    "form",
+    &["full", "qualitative"],
+    "full",
+    "full: the paper's approximation with interreflections; qualitative: its simpler A + B form",
+);
+
+static PARAMS: &[ParamInfo] = &[COLOR.info, SIGMA.info, FORM.info];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     Ok(Built::new(OrenNayar {
-        color: p.color_value(&INFO, "color"),
-        sigma: p.float(&INFO, "sigma"),
-        form: if p.text(&INFO, "form") == "qualitative" {
+        color: COLOR.read(p),
+        sigma: SIGMA.read(p),
+        form: if FORM.read(p) == "qualitative" {
             Form::Qualitative
         } else {
             Form::Full

@@ -45,11 +45,11 @@
 //! ```
 
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{reflect, Frame, Vec2, Vec3};
 use lustre_core::sampling;
+use lustre_core::schema::{Colour, Flag, Float, Param};
 use lustre_core::spectrum::{Color, Spectrum};
 use std::f32::consts::{FRAC_1_PI, PI};
 
@@ -152,52 +152,42 @@ pub fn sample_cos_power(u: Vec2, n: f32) -> Vec3 {
     Vec3::new(sin_a * phi.cos(), sin_a * phi.sin(), cos_a)
 }
 
+pub(crate) const COLOR: Param<Colour> = Param::colour(
+    "color",
+    0.0,
+    1.0,
+    [0.8, 0.8, 0.8],
+    "object colour C, used by the diffuse and ambient terms",
+);
+pub(crate) const KA: Param<Float> = Param::float(
+    "ka",
+    0.0,
+    1.0,
+    0.1,
+    "ambient coefficient (classic convention)",
+);
+pub(crate) const KD: Param<Float> = Param::float("kd", 0.0, 1.0, 0.6, "diffuse coefficient");
+pub(crate) const KS: Param<Float> = Param::float("ks", 0.0, 1.0, 0.3, "specular coefficient");
+pub(crate) const N: Param<Float> = Param::float(
+    "n",
+    0.0,
+    10000.0,
+    32.0,
+    "specular exponent: large is a small sharp highlight",
+);
+pub(crate) const NORMALIZED: Param<Flag> = Param::flag(
+    "normalized",
+    false,
+    "use the energy-conserving form of Lafortune and Willems 1994",
+);
+
 pub(crate) static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "color",
-        kind: ParamKind::Color { min: 0.0, max: 1.0 },
-        default: ParamDefault::Color([0.8, 0.8, 0.8]),
-        unit: "",
-        doc: "object colour C, used by the diffuse and ambient terms",
-    },
-    ParamInfo {
-        name: "ka",
-        kind: ParamKind::Float { min: 0.0, max: 1.0 },
-        default: ParamDefault::Float(0.1),
-        unit: "",
-        doc: "ambient coefficient (classic convention)",
-    },
-    ParamInfo {
-        name: "kd",
-        kind: ParamKind::Float { min: 0.0, max: 1.0 },
-        default: ParamDefault::Float(0.6),
-        unit: "",
-        doc: "diffuse coefficient",
-    },
-    ParamInfo {
-        name: "ks",
-        kind: ParamKind::Float { min: 0.0, max: 1.0 },
-        default: ParamDefault::Float(0.3),
-        unit: "",
-        doc: "specular coefficient",
-    },
-    ParamInfo {
-        name: "n",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 10000.0,
-        },
-        default: ParamDefault::Float(32.0),
-        unit: "",
-        doc: "specular exponent: large is a small sharp highlight",
-    },
-    ParamInfo {
-        name: "normalized",
-        kind: ParamKind::Bool,
-        default: ParamDefault::Bool(false),
-        unit: "",
-        doc: "use the energy-conserving form of Lafortune and Willems 1994",
-    },
+    COLOR.info,
+    KA.info,
+    KD.info,
+    KS.info,
+    N.info,
+    NORMALIZED.info,
 ];
 
 /// The lecture's rule ka + kd + ks <= 1, as a warning naming the sum.
@@ -215,12 +205,12 @@ pub(crate) fn coefficient_warning(ka: f32, kd: f32, ks: f32) -> Option<String> {
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     let m = Phong {
-        color: p.color_value(&INFO, "color"),
-        ka: p.f32(&INFO, "ka"),
-        kd: p.f32(&INFO, "kd"),
-        ks: p.f32(&INFO, "ks"),
-        n: p.f32(&INFO, "n"),
-        normalized: p.bool(&INFO, "normalized"),
+        color: COLOR.read(p),
+        ka: KA.f32(p),
+        kd: KD.f32(p),
+        ks: KS.f32(p),
+        n: N.f32(p),
+        normalized: NORMALIZED.read(p),
     };
     let warning = coefficient_warning(m.ka, m.kd, m.ks);
     let mut built = Built::new(m);

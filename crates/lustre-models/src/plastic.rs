@@ -52,13 +52,14 @@
 use crate::common::{self, pick, splat};
 use crate::fresnel::dielectric;
 use crate::microfacet::{d3, MicrofacetLobe};
+use crate::params::Roughness;
 use glam::DVec2;
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
+use lustre_core::schema::{Colour, Float, Param};
 use lustre_core::spectrum::{Color, Spectrum};
 use std::f64::consts::PI;
 
@@ -239,39 +240,30 @@ impl Brdf for Plastic {
     }
 }
 
-const ROUGHNESS: [ParamInfo; 5] = crate::cook_torrance::roughness_params!(0.1, 0.0, "ggx", "smith");
+const COLOR: Param<Colour> = Param::colour(
+    "color",
+    0.0,
+    1.0,
+    [0.8, 0.1, 0.1],
+    "body (diffuse) reflectance rho under the coat",
+);
+const IOR: Param<Float> = Param::float(
+    "ior",
+    1.0,
+    3.0,
+    1.5,
+    "index of refraction of the clear coat",
+);
+const ROUGHNESS: Roughness = Roughness::new(0.1, 0.0, "ggx", "smith");
 
-static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "color",
-        kind: ParamKind::Color { min: 0.0, max: 1.0 },
-        default: ParamDefault::Color([0.8, 0.1, 0.1]),
-        unit: "",
-        doc: "body (diffuse) reflectance rho under the coat",
-    },
-    ParamInfo {
-        name: "ior",
-        kind: ParamKind::Float { min: 1.0, max: 3.0 },
-        default: ParamDefault::Float(1.5),
-        unit: "",
-        doc: "index of refraction of the clear coat",
-    },
-    ROUGHNESS[0],
-    ROUGHNESS[1],
-    ROUGHNESS[2],
-    ROUGHNESS[3],
-    ROUGHNESS[4],
-];
+const R: [ParamInfo; 5] = ROUGHNESS.infos();
+static PARAMS: &[ParamInfo] = &[COLOR.info, IOR.info, R[0], R[1], R[2], R[3], R[4]];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let (ax, ay) = common::alphas(p, &INFO);
-    let coat = (ax > 0.0 || ay > 0.0).then(|| common::lobe(p, &INFO, ax, ay));
+    let (ax, ay) = ROUGHNESS.alphas(p);
+    let coat = (ax > 0.0 || ay > 0.0).then(|| ROUGHNESS.lobe(p, ax, ay));
     let smooth = coat.is_none();
-    let mut built = Built::new(Plastic::new(
-        p.color_value(&INFO, "color"),
-        p.float(&INFO, "ior"),
-        coat,
-    ));
+    let mut built = Built::new(Plastic::new(COLOR.read(p), IOR.read(p), coat));
     if smooth {
         built = built.warn(
             "a smooth plastic coat (alpha = 0) is a delta lobe: its highlight is invisible \

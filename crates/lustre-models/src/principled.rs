@@ -61,11 +61,11 @@ use crate::common;
 use crate::microfacet::{d3, Ggx, Ndf};
 use glam::DVec3;
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
+use lustre_core::schema::{Colour, Float, Param};
 use lustre_core::spectrum::{luminance, Color, Spectrum};
 use std::f64::consts::PI;
 
@@ -264,76 +264,78 @@ impl Brdf for Principled {
     }
 }
 
-macro_rules! unit_param {
-    ($name:expr, $default:expr, $doc:expr) => {
-        ParamInfo {
-            name: $name,
-            kind: ParamKind::Float { min: 0.0, max: 1.0 },
-            default: ParamDefault::Float($default),
-            unit: "",
-            doc: $doc,
-        }
-    };
+/// A weight in [0, 1], the kind of most of Burley's parameters.
+const fn unit_param(name: &'static str, default: f64, doc: &'static str) -> Param<Float> {
+    Param::float(name, 0.0, 1.0, default, doc)
 }
 
+const BASE_COLOR: Param<Colour> =
+    Param::colour("base_color", 0.0, 1.0, [0.8, 0.8, 0.8], "surface colour");
+const METALLIC: Param<Float> = unit_param(
+    "metallic",
+    0.0,
+    "0 = dielectric, 1 = metal (coloured specular, no diffuse)",
+);
+const SUBSURFACE: Param<Float> = unit_param(
+    "subsurface",
+    0.0,
+    "blend the diffuse toward a flattened subsurface look",
+);
+const SPECULAR: Param<Float> = unit_param(
+    "specular",
+    0.5,
+    "dielectric specular: F0 = 0.08 specular (0.5 = 4%)",
+);
+const SPECULAR_TINT: Param<Float> = unit_param(
+    "specular_tint",
+    0.0,
+    "tint the dielectric specular toward the base colour",
+);
+const ROUGHNESS: Param<Float> =
+    unit_param("roughness", 0.5, "perceptual roughness r (GGX alpha = r^2)");
+const ANISOTROPIC: Param<Float> =
+    unit_param("anisotropic", 0.0, "highlight aspect ratio (0 = isotropic)");
+const SHEEN: Param<Float> = unit_param("sheen", 0.0, "grazing sheen for cloth");
+const SHEEN_TINT: Param<Float> =
+    unit_param("sheen_tint", 0.5, "tint the sheen toward the base colour");
+const CLEARCOAT: Param<Float> = unit_param(
+    "clearcoat",
+    0.0,
+    "strength of the second, clear-coat specular lobe",
+);
+const CLEARCOAT_GLOSS: Param<Float> = unit_param(
+    "clearcoat_gloss",
+    1.0,
+    "clear-coat glossiness (0 = satin, 1 = gloss)",
+);
+
 static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "base_color",
-        kind: ParamKind::Color { min: 0.0, max: 1.0 },
-        default: ParamDefault::Color([0.8, 0.8, 0.8]),
-        unit: "",
-        doc: "surface colour",
-    },
-    unit_param!(
-        "metallic",
-        0.0,
-        "0 = dielectric, 1 = metal (coloured specular, no diffuse)"
-    ),
-    unit_param!(
-        "subsurface",
-        0.0,
-        "blend the diffuse toward a flattened subsurface look"
-    ),
-    unit_param!(
-        "specular",
-        0.5,
-        "dielectric specular: F0 = 0.08 specular (0.5 = 4%)"
-    ),
-    unit_param!(
-        "specular_tint",
-        0.0,
-        "tint the dielectric specular toward the base colour"
-    ),
-    unit_param!("roughness", 0.5, "perceptual roughness r (GGX alpha = r^2)"),
-    unit_param!("anisotropic", 0.0, "highlight aspect ratio (0 = isotropic)"),
-    unit_param!("sheen", 0.0, "grazing sheen for cloth"),
-    unit_param!("sheen_tint", 0.5, "tint the sheen toward the base colour"),
-    unit_param!(
-        "clearcoat",
-        0.0,
-        "strength of the second, clear-coat specular lobe"
-    ),
-    unit_param!(
-        "clearcoat_gloss",
-        1.0,
-        "clear-coat glossiness (0 = satin, 1 = gloss)"
-    ),
+    BASE_COLOR.info,
+    METALLIC.info,
+    SUBSURFACE.info,
+    SPECULAR.info,
+    SPECULAR_TINT.info,
+    ROUGHNESS.info,
+    ANISOTROPIC.info,
+    SHEEN.info,
+    SHEEN_TINT.info,
+    CLEARCOAT.info,
+    CLEARCOAT_GLOSS.info,
 ];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let f = |n| p.float(&INFO, n);
     Ok(Built::new(Principled::new(
-        p.color_value(&INFO, "base_color"),
-        f("metallic"),
-        f("subsurface"),
-        f("specular"),
-        f("specular_tint"),
-        f("roughness"),
-        f("anisotropic"),
-        f("sheen"),
-        f("sheen_tint"),
-        f("clearcoat"),
-        f("clearcoat_gloss"),
+        BASE_COLOR.read(p),
+        METALLIC.read(p),
+        SUBSURFACE.read(p),
+        SPECULAR.read(p),
+        SPECULAR_TINT.read(p),
+        ROUGHNESS.read(p),
+        ANISOTROPIC.read(p),
+        SHEEN.read(p),
+        SHEEN_TINT.read(p),
+        CLEARCOAT.read(p),
+        CLEARCOAT_GLOSS.read(p),
     )))
 }
 

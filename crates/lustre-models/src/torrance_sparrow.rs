@@ -49,11 +49,11 @@ use crate::common::{self, pick, splat};
 use crate::fresnel;
 use crate::microfacet::{d3, Gaussian, MicrofacetLobe, Shadowing, SHADOWINGS};
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
+use lustre_core::schema::{Choice, Colour, Float, Param};
 use lustre_core::spectrum::{Color, Spectrum};
 use std::sync::Arc;
 
@@ -148,76 +148,58 @@ impl Brdf for TorranceSparrow {
     }
 }
 
+const COLOR: Param<Colour> =
+    Param::colour("color", 0.0, 1.0, [0.5, 0.5, 0.5], "diffuse colour rho");
+const KD: Param<Float> = Param::float("kd", 0.0, 1.0, 0.3, "diffuse weight");
+const KS: Param<Float> = Param::float("ks", 0.0, 1.0, 0.7, "specular weight");
+const M: Param<Float> = Param::float(
+    "m",
+    0.001,
+    1.0,
+    0.2,
+    "width m of the Gaussian exp(-(alpha/m)^2) in the facet slope angle alpha",
+)
+.unit("rad");
+const IOR: Param<Float> = Param::float(
+    "ior",
+    1.0,
+    10.0,
+    1.5,
+    "real part n of the facets' index of refraction",
+);
+const K: Param<Float> = Param::float(
+    "k",
+    0.0,
+    20.0,
+    0.0,
+    "extinction coefficient k of the facets' index (0: a dielectric)",
+);
+const SHADOWING: Param<Choice> = Param::choice(
+    "shadowing",
+    SHADOWINGS,
+    "vcavity",
+    "shadowing-masking G: vcavity (the paper's V-grooves), smith, smith_separable, none",
+);
+
 static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "color",
-        kind: ParamKind::Color { min: 0.0, max: 1.0 },
-        default: ParamDefault::Color([0.5, 0.5, 0.5]),
-        unit: "",
-        doc: "diffuse colour rho",
-    },
-    ParamInfo {
-        name: "kd",
-        kind: ParamKind::Float { min: 0.0, max: 1.0 },
-        default: ParamDefault::Float(0.3),
-        unit: "",
-        doc: "diffuse weight",
-    },
-    ParamInfo {
-        name: "ks",
-        kind: ParamKind::Float { min: 0.0, max: 1.0 },
-        default: ParamDefault::Float(0.7),
-        unit: "",
-        doc: "specular weight",
-    },
-    ParamInfo {
-        name: "m",
-        kind: ParamKind::Float {
-            min: 0.001,
-            max: 1.0,
-        },
-        default: ParamDefault::Float(0.2),
-        unit: "rad",
-        doc: "width m of the Gaussian exp(-(alpha/m)^2) in the facet slope angle alpha",
-    },
-    ParamInfo {
-        name: "ior",
-        kind: ParamKind::Float {
-            min: 1.0,
-            max: 10.0,
-        },
-        default: ParamDefault::Float(1.5),
-        unit: "",
-        doc: "real part n of the facets' index of refraction",
-    },
-    ParamInfo {
-        name: "k",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 20.0,
-        },
-        default: ParamDefault::Float(0.0),
-        unit: "",
-        doc: "extinction coefficient k of the facets' index (0: a dielectric)",
-    },
-    ParamInfo {
-        name: "shadowing",
-        kind: ParamKind::Choice(SHADOWINGS),
-        default: ParamDefault::Text("vcavity"),
-        unit: "",
-        doc: "shadowing-masking G: vcavity (the paper's V-grooves), smith, smith_separable, none",
-    },
+    COLOR.info,
+    KD.info,
+    KS.info,
+    M.info,
+    IOR.info,
+    K.info,
+    SHADOWING.info,
 ];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     let m = TorranceSparrow::new(
-        p.color_value(&INFO, "color"),
-        p.f32(&INFO, "kd"),
-        p.f32(&INFO, "ks"),
-        p.float(&INFO, "m"),
-        p.float(&INFO, "ior"),
-        p.float(&INFO, "k"),
-        Shadowing::parse(&p.text(&INFO, "shadowing")),
+        COLOR.read(p),
+        KD.f32(p),
+        KS.f32(p),
+        M.read(p),
+        IOR.read(p),
+        K.read(p),
+        Shadowing::parse(&SHADOWING.read(p)),
     );
     let sum = m.kd + m.ks;
     let mut built = Built::new(m);

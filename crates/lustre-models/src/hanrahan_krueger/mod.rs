@@ -91,11 +91,11 @@ use crate::bssrdf::{hg, lanes_from_channels, refract_away, refract_cos};
 use crate::fresnel::dielectric as fresnel_dielectric;
 use crate::microfacet::{d3, Ggx, MicrofacetLobe, Shadowing};
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{reflect, Vec2, Vec3};
 use lustre_core::sampling;
+use lustre_core::schema::{Choice, Colour, Float, Param};
 use lustre_core::spectrum::Spectrum;
 use multiple::MultipleScattering;
 use std::f64::consts::PI;
@@ -397,128 +397,168 @@ pub fn subsurface_albedo(m: &HanrahanKrueger, c: usize, wo: Vec3, single_only: b
 // ---------------------------------------------------------------------------------------
 // Parameters and construction.
 
-const COEF: ParamKind = ParamKind::Color { min: 0.0, max: 1e4 };
-const UNIT: ParamKind = ParamKind::Color { min: 0.0, max: 1.0 };
+const PRESET: Param<Choice> = Param::choice(
+    "preset",
+    &["custom", "skin", "leaf"],
+    "custom",
+    "a preset layer stack (skin: epidermis + dermis; leaf); 'custom' reads the layer parameters",
+);
+const CUSTOM: &[&str] = &["custom"];
+const LAYERS: Param<Float> = Param::float("layers", 1.0, 2.0, 1.0, "number of layers (1 or 2)")
+    .active_when(&PRESET, CUSTOM)
+    .not_textureable();
+const ETA: Param<Float> = Param::float(
+    "eta",
+    1.0,
+    3.0,
+    1.4,
+    "index of refraction of the top boundary",
+)
+.active_when(&PRESET, CUSTOM);
+const ROUGHNESS: Param<Float> = Param::float(
+    "roughness",
+    0.0,
+    1.0,
+    0.0,
+    "GGX alpha of the top surface (0: smooth, a delta reflection)",
+);
 
+/// The parameters of one layer of a custom stack.
+struct LayerParams {
+    sigma_s: Param<Colour>,
+    sigma_a: Param<Colour>,
+    albedo: Param<Colour>,
+    depth: Param<Colour>,
+    thickness: Param<Float>,
+    g: Param<Float>,
+}
+
+impl LayerParams {
+    const fn infos(&self) -> [ParamInfo; 6] {
+        [
+            self.sigma_s.info,
+            self.sigma_a.info,
+            self.albedo.info,
+            self.depth.info,
+            self.thickness.info,
+            self.g.info,
+        ]
+    }
+}
+
+/// Layer `$n`'s parameters, named with its number (`sigma_s_1`), with its default
+/// scattering and absorption coefficients and thickness.
 macro_rules! layer_params {
     ($n:literal, $ss:expr, $sa:expr, $d:expr) => {
-        [
-            ParamInfo {
-                name: concat!("sigma_s_", $n),
-                kind: COEF,
-                default: ParamDefault::Color($ss),
-                unit: "mm^-1",
-                doc: concat!("scattering coefficient of layer ", $n),
-            },
-            ParamInfo {
-                name: concat!("sigma_a_", $n),
-                kind: COEF,
-                default: ParamDefault::Color($sa),
-                unit: "mm^-1",
-                doc: concat!("absorption coefficient of layer ", $n),
-            },
-            ParamInfo {
-                name: concat!("albedo_", $n),
-                kind: UNIT,
-                default: ParamDefault::Color([0.0, 0.0, 0.0]),
-                unit: "",
-                doc: concat!(
+        LayerParams {
+            sigma_s: Param::colour(
+                concat!("sigma_s_", $n),
+                0.0,
+                1e4,
+                $ss,
+                concat!("scattering coefficient of layer ", $n),
+            )
+            .unit("mm^-1")
+            .active_when(&PRESET, CUSTOM),
+            sigma_a: Param::colour(
+                concat!("sigma_a_", $n),
+                0.0,
+                1e4,
+                $sa,
+                concat!("absorption coefficient of layer ", $n),
+            )
+            .unit("mm^-1")
+            .active_when(&PRESET, CUSTOM),
+            albedo: Param::colour(
+                concat!("albedo_", $n),
+                0.0,
+                1.0,
+                [0.0, 0.0, 0.0],
+                concat!(
                     "single-scattering albedo of layer ",
                     $n,
                     " (given with depth_",
                     $n,
                     ", replaces the sigmas)"
                 ),
-            },
-            ParamInfo {
-                name: concat!("depth_", $n),
-                kind: COEF,
-                default: ParamDefault::Color([0.0, 0.0, 0.0]),
-                unit: "",
-                doc: concat!(
+            )
+            .active_when(&PRESET, CUSTOM),
+            depth: Param::colour(
+                concat!("depth_", $n),
+                0.0,
+                1e4,
+                [0.0, 0.0, 0.0],
+                concat!(
                     "optical depth of layer ",
                     $n,
                     " (given with albedo_",
                     $n,
                     ")"
                 ),
-            },
-            ParamInfo {
-                name: concat!("thickness_", $n),
-                kind: ParamKind::Float { min: 0.0, max: 1e3 },
-                default: ParamDefault::Float($d),
-                unit: "mm",
-                doc: concat!("thickness of layer ", $n),
-            },
-            ParamInfo {
-                name: concat!("g_", $n),
-                kind: ParamKind::Float {
-                    min: -0.99,
-                    max: 0.99,
-                },
-                default: ParamDefault::Float(0.8),
-                unit: "",
-                doc: concat!("Henyey-Greenstein asymmetry of layer ", $n),
-            },
-        ]
+            )
+            .active_when(&PRESET, CUSTOM),
+            thickness: Param::float(
+                concat!("thickness_", $n),
+                0.0,
+                1e3,
+                $d,
+                concat!("thickness of layer ", $n),
+            )
+            .unit("mm")
+            .active_when(&PRESET, CUSTOM),
+            g: Param::float(
+                concat!("g_", $n),
+                -0.99,
+                0.99,
+                0.8,
+                concat!("Henyey-Greenstein asymmetry of layer ", $n),
+            )
+            .active_when(&PRESET, CUSTOM),
+        }
     };
 }
 
-const L1: [ParamInfo; 6] = layer_params!("1", [20.0, 20.0, 20.0], [0.5, 1.0, 2.0], 0.2);
-const L2: [ParamInfo; 6] = layer_params!("2", [20.0, 20.0, 20.0], [0.05, 0.3, 0.4], 2.0);
+const LAYER_1: LayerParams = layer_params!("1", [20.0, 20.0, 20.0], [0.5, 1.0, 2.0], 0.2);
+const LAYER_2: LayerParams = layer_params!("2", [20.0, 20.0, 20.0], [0.05, 0.3, 0.4], 2.0);
+const L1: [ParamInfo; 6] = LAYER_1.infos();
+const L2: [ParamInfo; 6] = LAYER_2.infos();
 
 static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "preset",
-        kind: ParamKind::Choice(&["custom", "skin", "leaf"]),
-        default: ParamDefault::Text("custom"),
-        unit: "",
-        doc: "a preset layer stack (skin: epidermis + dermis; leaf); 'custom' reads the layer parameters",
-    },
-    ParamInfo {
-        name: "layers",
-        kind: ParamKind::Float { min: 1.0, max: 2.0 },
-        default: ParamDefault::Float(1.0),
-        unit: "",
-        doc: "number of layers (1 or 2)",
-    },
-    L1[0], L1[1], L1[2], L1[3], L1[4], L1[5],
-    L2[0], L2[1], L2[2], L2[3], L2[4], L2[5],
-    ParamInfo {
-        name: "eta",
-        kind: ParamKind::Float { min: 1.0, max: 3.0 },
-        default: ParamDefault::Float(1.4),
-        unit: "",
-        doc: "index of refraction of the top boundary",
-    },
-    ParamInfo {
-        name: "roughness",
-        kind: ParamKind::Float { min: 0.0, max: 1.0 },
-        default: ParamDefault::Float(0.0),
-        unit: "",
-        doc: "GGX alpha of the top surface (0: smooth, a delta reflection)",
-    },
+    PRESET.info,
+    LAYERS.info,
+    L1[0],
+    L1[1],
+    L1[2],
+    L1[3],
+    L1[4],
+    L1[5],
+    L2[0],
+    L2[1],
+    L2[2],
+    L2[3],
+    L2[4],
+    L2[5],
+    ETA.info,
+    ROUGHNESS.info,
 ];
 
 fn c64(c: lustre_core::spectrum::Rgb) -> [f64; 3] {
     c.0.map(|v| v as f64)
 }
 
-fn read_layer(p: &ParamSet, n: u32) -> Layer {
-    let name = |s: &str| format!("{s}_{n}");
-    let thickness = p.float(&INFO, &name("thickness"));
-    let g = p.float(&INFO, &name("g"));
-    if p.get(&name("albedo")).is_some() || p.get(&name("depth")).is_some() {
-        Layer::from_albedo_depth(
-            c64(p.color(&INFO, &name("albedo"))),
-            c64(p.color(&INFO, &name("depth"))),
-            thickness,
-            g,
-        )
+fn given<K>(p: &ParamSet, param: &Param<K>) -> bool {
+    p.get(param.info.name).is_some()
+}
+
+fn read_layer(p: &ParamSet, l: &LayerParams) -> Layer {
+    let thickness = l.thickness.read(p);
+    let g = l.g.read(p);
+    if given(p, &l.albedo) || given(p, &l.depth) {
+        Layer::from_albedo_depth(c64(l.albedo.rgb(p)), c64(l.depth.rgb(p)), thickness, g)
     } else {
         Layer {
-            sigma_s: c64(p.color(&INFO, &name("sigma_s"))),
-            sigma_a: c64(p.color(&INFO, &name("sigma_a"))),
+            sigma_s: c64(l.sigma_s.rgb(p)),
+            sigma_a: c64(l.sigma_a.rgb(p)),
             thickness,
             g,
         }
@@ -526,9 +566,9 @@ fn read_layer(p: &ParamSet, n: u32) -> Layer {
 }
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let preset = p.text(&INFO, "preset");
-    let roughness = p.float(&INFO, "roughness");
-    let (layers, eta, mut warnings) = match preset.as_str() {
+    let preset = PRESET.read(p);
+    let roughness = ROUGHNESS.read(p);
+    let (layers, eta, mut warnings) = match preset {
         "skin" | "leaf" => {
             let (l, e) = if preset == "skin" {
                 HanrahanKrueger::skin_layers()
@@ -544,33 +584,42 @@ fn build(p: &ParamSet) -> Result<Built, ParamError> {
             (l, e, w)
         }
         _ => {
-            let n = p.float(&INFO, "layers");
+            let n = LAYERS.read(p);
             if n.fract() != 0.0 {
                 return Err(ParamError::new(
                     "layers",
                     format!("must be 1 or 2, got {n}"),
                 ));
             }
-            for k in 1..=2 {
-                let (a, d) = (format!("albedo_{k}"), format!("depth_{k}"));
-                if p.get(&a).is_some() != p.get(&d).is_some() {
+            for l in [&LAYER_1, &LAYER_2] {
+                let (a, d) = (l.albedo.info.name, l.depth.info.name);
+                if given(p, &l.albedo) != given(p, &l.depth) {
+                    let missing = if given(p, &l.albedo) { d } else { a };
                     return Err(ParamError::new(
-                        if p.get(&a).is_some() { d } else { a },
-                        format!("albedo_{k} and depth_{k} are given together (or use sigma_s_{k}, sigma_a_{k})"),
+                        missing,
+                        format!(
+                            "{a} and {d} are given together (or use {}, {})",
+                            l.sigma_s.info.name, l.sigma_a.info.name
+                        ),
                     ));
                 }
-                if p.get(&a).is_some()
-                    && (p.get(&format!("sigma_s_{k}")).is_some()
-                        || p.get(&format!("sigma_a_{k}")).is_some())
-                {
+                if given(p, &l.albedo) && (given(p, &l.sigma_s) || given(p, &l.sigma_a)) {
                     return Err(ParamError::new(
-                        format!("albedo_{k}"),
-                        format!("give either albedo_{k} + depth_{k} or sigma_s_{k} + sigma_a_{k}, not both"),
+                        a,
+                        format!(
+                            "give either {a} + {d} or {} + {}, not both",
+                            l.sigma_s.info.name, l.sigma_a.info.name
+                        ),
                     ));
                 }
             }
-            let layers: Vec<Layer> = (1..=n as u32).map(|k| read_layer(p, k)).collect();
-            (layers, p.float(&INFO, "eta"), Vec::new())
+            let stack: &[&LayerParams] = if n == 2.0 {
+                &[&LAYER_1, &LAYER_2]
+            } else {
+                &[&LAYER_1]
+            };
+            let layers: Vec<Layer> = stack.iter().map(|l| read_layer(p, l)).collect();
+            (layers, ETA.read(p), Vec::new())
         }
     };
     let m = HanrahanKrueger::new(layers, eta, roughness);
