@@ -20,6 +20,7 @@ pub mod bssrdf;
 mod common;
 pub mod conductor;
 pub mod cook_torrance;
+pub mod docs;
 pub mod fresnel;
 pub mod hanrahan_krueger;
 pub mod htsg;
@@ -142,6 +143,43 @@ mod registry_tests {
             );
         }
         assert_eq!(keys().len(), REGISTRY.len());
+    }
+
+    /// Every dependency names a choice parameter of the same model and values it offers,
+    /// and every option of every choice builds from the defaults without reading a
+    /// parameter the model does not declare (which `instantiate` refuses).
+    #[test]
+    fn every_dependency_and_every_choice_is_declared() {
+        use lustre_core::brdf::{ParamKind, ParamValue};
+        for info in REGISTRY.iter().filter(|i| !measured::needs_file(i)) {
+            for p in info.params {
+                if let Some(w) = p.active_when {
+                    let on = info.param(w.param).unwrap_or_else(|| {
+                        panic!("{}.{} depends on undeclared {}", info.key, p.name, w.param)
+                    });
+                    let ParamKind::Choice(options) = on.kind else {
+                        panic!(
+                            "{}.{} depends on {}, not a choice",
+                            info.key, p.name, w.param
+                        );
+                    };
+                    assert!(w.values.iter().all(|v| options.contains(v)), "{}", p.name);
+                }
+                if let ParamKind::Choice(options) = p.kind {
+                    for o in options {
+                        let set = ParamSet::new().with(p.name, ParamValue::Text(o.to_string()));
+                        if let Err(e) = info.instantiate(&set) {
+                            assert!(
+                                !e.message.contains("does not declare"),
+                                "{} {} = {o}: {e}",
+                                info.key,
+                                p.name
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// A one-lobe material takes its sample's f and pdf from the lobe's sample instead of
@@ -470,66 +508,6 @@ mod albedo_table {
                 r.max_albedo,
                 r.worst_wo.z.clamp(-1.0, 1.0).acos().to_degrees()
             );
-        }
-    }
-
-    /// The model table of docs/models.md:
-    /// `cargo test -p lustre-models models_table -- --ignored --nocapture`.
-    #[test]
-    #[ignore]
-    fn models_table() {
-        use lustre_core::brdf::{LobeFlags, ParamDefault, ParamKind};
-        let flag_names = [
-            (LobeFlags::DIFFUSE, "diffuse"),
-            (LobeFlags::GLOSSY, "glossy"),
-            (LobeFlags::SPECULAR, "specular"),
-            (LobeFlags::ANISOTROPIC, "anisotropic"),
-            (LobeFlags::NON_RECIPROCAL, "non-reciprocal"),
-            (LobeFlags::NOT_ENERGY_CONSERVING, "not energy conserving"),
-        ];
-        for info in crate::REGISTRY {
-            // A measured table's lobes are those of any file it reads.
-            let lobes = if crate::measured::needs_file(info) {
-                LobeFlags::DIFFUSE | LobeFlags::GLOSSY
-            } else {
-                info.instantiate(&ParamSet::new()).unwrap().brdf.lobes()
-            };
-            let flags: Vec<&str> = flag_names
-                .iter()
-                .filter(|(f, _)| lobes.contains(*f))
-                .map(|(_, n)| *n)
-                .collect();
-            println!("### `{}` — {}\n", info.key, info.title);
-            println!("{}\n", info.summary);
-            println!("*Citation.* {}\n", info.citation);
-            println!("*Flags with the defaults:* {}\n", flags.join(", "));
-            println!("| parameter | default | range | unit | meaning |");
-            println!("|---|---|---|---|---|");
-            for p in info.params {
-                let default = match p.default {
-                    ParamDefault::Float(v) => format!("{v}"),
-                    ParamDefault::Color(c) => format!("[{}, {}, {}]", c[0], c[1], c[2]),
-                    ParamDefault::Bool(b) => format!("{b}"),
-                    ParamDefault::Text(t) => format!("\"{t}\""),
-                };
-                let range = match p.kind {
-                    ParamKind::Float { min, max } => format!("[{min}, {max}]"),
-                    ParamKind::Color { min, max } => format!("[{min}, {max}] per channel"),
-                    ParamKind::Bool => "true / false".into(),
-                    ParamKind::Choice(c) => c.join(", "),
-                    ParamKind::Text => "text".into(),
-                    ParamKind::File => "file path (relative to the scene)".into(),
-                };
-                println!(
-                    "| `{}` | {} | {} | {} | {} |",
-                    p.name,
-                    default,
-                    range,
-                    if p.unit.is_empty() { "-" } else { p.unit },
-                    p.doc
-                );
-            }
-            println!();
         }
     }
 }
