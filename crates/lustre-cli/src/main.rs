@@ -632,8 +632,12 @@ fn models(only: Option<&str>) -> Result<()> {
             } else {
                 format!(" {}", p.unit)
             };
+            let when = p
+                .active_when
+                .map(|w| format!(" (only when {} = {})", w.param, w.values.join(" | ")))
+                .unwrap_or_default();
             println!(
-                "      {:<18} {:<22} default {:<18} {}",
+                "      {:<18} {:<22} default {:<18} {}{when}",
                 p.name,
                 format!("{range}{unit}"),
                 default,

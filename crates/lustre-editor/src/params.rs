@@ -167,6 +167,13 @@ pub fn models_json() -> Value {
                         "default": default_to_json(&p.default),
                         "unit": p.unit,
                         "doc": p.doc,
+                        // The choice this parameter depends on, for the panel to hide or
+                        // grey it out: {"param": "fresnel", "in": ["conductor"]}, or null.
+                        "active_when": p.active_when.map(|w| json!({
+                            "param": w.param,
+                            "in": w.values,
+                        })),
+                        "textureable": p.is_textureable(),
                     });
                     match p.kind {
                         ParamKind::Float { min, max } => {
@@ -273,5 +280,41 @@ mod tests {
         let refused = model("measured").unwrap_err();
         assert!(refused.message.contains("data file"), "{}", refused.message);
         assert!(model("cook_torrance").is_ok());
+    }
+
+    #[test]
+    fn each_parameter_carries_its_dependency_and_texture_flag() {
+        let listed = models_json();
+        let ct = listed["models"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["key"] == "cook_torrance")
+            .unwrap();
+        let param = |name: &str| {
+            ct["params"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|p| p["name"] == name)
+                .unwrap_or_else(|| panic!("{name}"))
+                .clone()
+        };
+        assert_eq!(
+            param("eta")["active_when"],
+            json!({"param": "fresnel", "in": ["conductor"]})
+        );
+        assert_eq!(
+            param("ior")["active_when"],
+            json!({"param": "fresnel", "in": ["dielectric"]})
+        );
+        assert_eq!(
+            param("f0")["active_when"],
+            json!({"param": "fresnel", "in": ["schlick", "cook", "cook_shift"]})
+        );
+        assert_eq!(param("kd")["active_when"], Value::Null);
+        assert_eq!(param("kd")["textureable"], json!(true));
+        assert_eq!(param("color")["textureable"], json!(true));
+        assert_eq!(param("fresnel")["textureable"], json!(false));
     }
 }

@@ -17,12 +17,9 @@
 //!    p(h) = sqrt((n_u + 1)(n_v + 1))/(2 pi) (n.h)^(n_u cos^2 phi + n_v sin^2 phi), and
 //!    p(k2) = p(h)/(4 k1.h).
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `rd` | [0.5, 0.1, 0.1] | [0, 1] | diffuse colour R_d |
-//! | `rs` | [0.05, 0.05, 0.05] | [0, 1] | specular reflectance at normal incidence R_s |
-//! | `nu` | 100 | [1, 10000] | Phong exponent along the tangent x |
-//! | `nv` | 100 | [1, 10000] | Phong exponent along the tangent y |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models ashikhmin_shirley` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! **Deviations.** None. The model is reciprocal; its albedo stays below 1 over the suite's
 //! spread of parameters (measured values in docs/models.md).

@@ -13,16 +13,9 @@
 //! 1. smooth: f_r = F(cos theta_o) delta(wi - R(wo)) / cos theta_i, R the mirror direction;
 //! 2. rough: f_r = F(wo . h) D(h) G(wo, wi) / (4 cos theta_o cos theta_i).
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `eta` | [0.2, 0.2, 0.2] | [0.01, 10] per lane | real part n of the index, per RGB lane |
-//! | `k` | [3, 3, 3] | [0, 20] per lane | extinction coefficient k, per RGB lane |
-//! | `alpha` | 0.1 | [0, 1] | roughness (GGX alpha / Beckmann RMS slope); 0 = smooth mirror |
-//! | `alpha_x`, `alpha_y` | 0 | [0, 1] | anisotropic roughness; 0 = use `alpha` |
-//! | `distribution` | ggx | ggx, beckmann, gaussian | D |
-//! | `shadowing` | smith | smith, smith_separable, vcavity, none | G |
-//! | `material` | "" | text | name of a measured metal (overrides `eta`, `k`; see below) |
-//! | `ior_file` | "" | file | a CSV of `wavelength_nm, n, k` (overrides `material`) |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models conductor` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! The default n, k are a neutral, silvery test metal (F0 = 0.92), not a measured material.
 //!

@@ -27,20 +27,9 @@
 //!    formula, per lane (`cook`) or with their colour shift toward the light's colour
 //!    (`cook_shift`); or Schlick, exact dielectric, exact conductor (fresnel module).
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `color` | [0.5, 0.5, 0.5] | [0, 1] | diffuse colour C (R_d = C/pi) |
-//! | `kd` | 0 | [0, 1] | diffuse weight d |
-//! | `ks` | 1 | [0, 1] | specular weight s |
-//! | `alpha` | 0.3 | [0.001, 1] | roughness: RMS slope m (Beckmann, Gaussian) or GGX alpha |
-//! | `alpha_x`, `alpha_y` | 0 | [0, 1] | anisotropic roughness along the tangents; 0 = use `alpha` |
-//! | `distribution` | beckmann | beckmann, ggx, gaussian | D |
-//! | `shadowing` | vcavity | vcavity, smith, smith_separable, none | G |
-//! | `fresnel` | cook | schlick, cook, cook_shift, dielectric, conductor, none | F |
-//! | `f0` | [0.9, 0.9, 0.9] | [0, 1] | normal-incidence reflectance (schlick, cook, cook_shift) |
-//! | `ior` | 1.5 | [1, 4] | real index (dielectric) |
-//! | `eta`, `k` | [0.2,0.2,0.2], [3,3,3] | [0.01, 10], [0, 20] | n and k per lane (conductor) |
-//! | `paper_normalization` | false | bool | the paper's pi instead of 4 |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models cook_torrance` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! **Deviations.** The paper integrates R over the light's solid angle and adds an ambient
 //! term; Lustre's point lights make the first unnecessary and the ambient term belongs to the

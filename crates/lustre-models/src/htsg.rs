@@ -127,14 +127,9 @@
 //!   otherwise a Beckmann half-vector proposal with m = 2 sigma0 / tau (70%) or the cosine
 //!   (30%); `pdf` is that mixture's exact density, so the chi-square test applies.
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `sigma0` | 0.28 | [0, 20] um | RMS height of the surface; 0 = smooth mirror |
-//! | `tau` | 1.77 | [0.01, 200] um | autocorrelation length (mean slope ~ 2 sigma0 / tau) |
-//! | `material` | "Al" | a name of `ior::names()` or "" | measured n + ik; "" uses `eta`, `k` |
-//! | `eta` | [1.43, 0.94, 0.69] | [0.01, 10] | n per lane (R, G, B) when `material = ""` |
-//! | `k` | [7.51, 6.42, 5.63] | [0, 20] | k per lane when `material = ""` |
-//! | `uniform_diffuse` | [0, 0, 0] | [0, 1/pi] 1/sr | a(lambda), the uniform-diffuse BRDF |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models htsg` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! The `eta`/`k` defaults are Rakic's aluminium at 630/532/465 nm. The loader warns when
 //! 2 sigma0 / tau > 1 (slopes beyond the Kirchhoff approximation's comfort).

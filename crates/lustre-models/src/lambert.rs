@@ -7,9 +7,9 @@
 //! **Reference.** J. H. Lambert, *Photometria, sive de mensura et gradibus luminis, colorum et
 //! umbrae*, 1760. In BRDF form: f_r = rho / pi (e.g. Nicodemus et al. 1977, NBS Monograph 160).
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `color` | [0.8, 0.8, 0.8] | [0, 1] each | reflectance rho (directional albedo) |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models lambert` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! **Deviations.** None.
 //!

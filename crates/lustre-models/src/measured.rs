@@ -77,9 +77,9 @@
 //! `pdf` is that mixture's exact density (the chi-square test of the conformance suite
 //! applies).
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `file` | "" (required) | a path | MERL `.binary` or gonio `.csv`, relative to the scene file |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models measured` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! **Deviations.** Colours are linear sRGB triples; in spectral mode they are upsampled like
 //! any reflectance colour (`ctx.color`), so a measured table is not a spectral measurement.

@@ -26,11 +26,9 @@
 //! radians (the paper's Gaussian distribution of facet slopes with zero mean). sigma = 0 is
 //! Lambert exactly (C1 = A = 1, all other terms vanish).
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `color` | [0.8, 0.8, 0.8] | [0, 1] | facet albedo rho |
-//! | `sigma` | 0.3 | [0, 1.5] rad | standard deviation of the facet slope angle |
-//! | `form` | full | full, qualitative | the full model (Eq. 6) or the qualitative one (Eq. 7) |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models oren_nayar` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! **Deviations.** Near grazing, with the directions on opposite sides (cos dphi < 0), the
 //! approximation's term cos(dphi) C2 tan(beta) can make Eq. (1) negative; Lustre clamps f1

@@ -18,14 +18,9 @@
 //! exceeds 1 at grazing incidence for any ks > 0. The normalised form is reciprocal and its
 //! albedo is at most kd + ks <= 1.
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `color` | [0.8, 0.8, 0.8] | [0, 1] | object colour C (diffuse and ambient) |
-//! | `ka` | 0.1 | [0, 1] | ambient coefficient |
-//! | `kd` | 0.6 | [0, 1] | diffuse coefficient |
-//! | `ks` | 0.3 | [0, 1] | specular coefficient |
-//! | `n` | 32 | [0, 10000] | specular exponent |
-//! | `normalized` | false | bool | Lafortune-Willems energy-conserving form |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models phong` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! The loader checks ka + kd + ks <= 1 (the lecture states = 1) and warns when a material
 //! breaks it: such a surface reflects more light than it receives.

@@ -24,14 +24,9 @@
 //! 24 x 24 stratified estimate with the coat's own visible-normal sampler; linear
 //! interpolation), E_avg by the trapezoidal rule on that table; F_avg by Simpson's rule.
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `color` | [0.8, 0.1, 0.1] | [0, 1] | body (diffuse) reflectance rho |
-//! | `ior` | 1.5 | [1, 3] | index of refraction of the coat |
-//! | `alpha` | 0.1 | [0, 1] | coat roughness; 0 = smooth (delta) coat |
-//! | `alpha_x`, `alpha_y` | 0 | [0, 1] | anisotropic coat roughness; 0 = use `alpha` |
-//! | `distribution` | ggx | ggx, beckmann, gaussian | coat D |
-//! | `shadowing` | smith | smith, smith_separable, vcavity, none | coat G |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models plastic` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! **Deviations.** A physically layered model would refract light into the coat, reflect
 //! part of it back down at the inner interface (total internal reflection beyond the

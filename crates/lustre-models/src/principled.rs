@@ -27,19 +27,9 @@
 //!    with F0 = 0.04, G = Smith GGX with alpha = 0.25; f_c = 0.25 clearcoat D F G/(4 cos cos);
 //! 6. f_r = (1 - metallic)(lerp(f_d, f_ss, subsurface) + f_sh) + f_s + f_c.
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `base_color` | [0.8, 0.8, 0.8] | [0, 1] | surface colour C |
-//! | `metallic` | 0 | [0, 1] | 0 dielectric, 1 metal |
-//! | `subsurface` | 0 | [0, 1] | blend toward the flattened subsurface diffuse |
-//! | `specular` | 0.5 | [0, 1] | dielectric F0 = 0.08 specular (0.5 is F0 = 4%) |
-//! | `specular_tint` | 0 | [0, 1] | tint the dielectric specular toward C |
-//! | `roughness` | 0.5 | [0, 1] | perceptual roughness r (alpha = r^2) |
-//! | `anisotropic` | 0 | [0, 1] | aspect ratio of the highlight |
-//! | `sheen` | 0 | [0, 1] | grazing sheen (cloth) |
-//! | `sheen_tint` | 0.5 | [0, 1] | tint the sheen toward C |
-//! | `clearcoat` | 0 | [0, 1] | strength of the clear-coat lobe |
-//! | `clearcoat_gloss` | 1 | [0, 1] | clear-coat glossiness |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models principled` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! **Deviations.** BRDF only (no transmission, as in the 2012 notes). The specular G uses
 //! the anisotropic alphas directly (as the BRDF Explorer code does), not the notes'

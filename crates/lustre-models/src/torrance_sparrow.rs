@@ -21,15 +21,9 @@
 //! 4. F: exact Fresnel reflectance of the facet at psi with the complex index n + ik
 //!    (fresnel Eq. 1-2; k = 0 is a dielectric).
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `color` | [0.5, 0.5, 0.5] | [0, 1] | diffuse colour rho |
-//! | `kd` | 0.3 | [0, 1] | diffuse weight |
-//! | `ks` | 0.7 | [0, 1] | specular weight |
-//! | `m` | 0.2 | [0.001, 1] rad | width of the slope-angle Gaussian (RMS slope) |
-//! | `ior` | 1.5 | [1, 10] | real part n of the facets' index |
-//! | `k` | 0 | [0, 20] | extinction coefficient of the facets' index (0: dielectric) |
-//! | `shadowing` | vcavity | vcavity, smith, smith_separable, none | G |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models torrance_sparrow` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! **Deviations.** The paper leaves the Gaussian's constant free (it is absorbed into the
 //! measured magnitude); Lustre normalises it (int D cos = 1) so that ks means a reflectance.

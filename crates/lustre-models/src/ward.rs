@@ -26,13 +26,9 @@
 //!    h is exp(..)/(pi alpha_x alpha_y cos^3 theta_h) (= Beckmann D(h) cos theta_h) and
 //!    pdf(wi) = p(h)/(4 wo.h).
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `rho_d` | [0.03, 0.03, 0.03] | [0, 1] | diffuse reflectance |
-//! | `rho_s` | [0.7, 0.7, 0.7] | [0, 1] | specular reflectance |
-//! | `alpha_x` | 0.05 | [0.001, 1] | RMS slope along the tangent x |
-//! | `alpha_y` | 0.25 | [0.001, 1] | RMS slope along the tangent y |
-//! | `form` | corrected | corrected, original | normalisation: Eq. (2) or Eq. (1) |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models ward` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! The defaults give a brushed-stainless-steel look (a dark, weakly diffuse metal with
 //! streaks across x); they were chosen by eye, not fitted to a measurement.

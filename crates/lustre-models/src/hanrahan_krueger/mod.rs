@@ -31,18 +31,9 @@
 //!
 //! Quantities are cited by section and name rather than by equation number.
 //!
-//! | parameter | default | range | unit | meaning |
-//! |---|---|---|---|---|
-//! | `preset` | "custom" | custom, skin, leaf | | use a preset stack (ignores the layer params) |
-//! | `layers` | 1 | 1-2 | | number of layers used |
-//! | `sigma_s_1`, `sigma_s_2` | [20, 20, 20] | [0, 1e4] | mm^-1 | scattering coefficient |
-//! | `sigma_a_1`, `sigma_a_2` | [0.5, 1, 2] | [0, 1e4] | mm^-1 | absorption coefficient |
-//! | `albedo_1`, `albedo_2` | — | [0, 1] | | single-scattering albedo W (with `depth_n`, replaces sigma) |
-//! | `depth_1`, `depth_2` | — | [0, 1e4] | | optical depth tau = sigma_t d (with `albedo_n`) |
-//! | `thickness_1`, `thickness_2` | 0.2, 2 | [0, 1e3] | mm | layer thickness d |
-//! | `g_1`, `g_2` | 0.8 | [-0.99, 0.99] | | HG asymmetry |
-//! | `eta` | 1.4 | [1, 3] | | index of refraction at the top boundary |
-//! | `roughness` | 0 | [0, 1] | | GGX alpha of the surface; 0 = smooth (delta) |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models hanrahan_krueger` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! **Presets.** `skin`: epidermis (0.1 mm, pigment absorption rising to the blue, g = 0.79)
 //! over dermis (2 mm, hemoglobin absorption in the green and blue, g = 0.81), eta = 1.38.
