@@ -103,6 +103,25 @@ fn unknown_model_parameter_is_named() {
     expect_error(&text, 8, &["roughness"]);
 }
 
+/// A misspelt parameter is refused at load with the file, line, column and field, and the
+/// message lists the model's real parameters.
+#[test]
+fn misspelt_parameter_is_located_by_file_line_column_and_field() {
+    let text = format!(
+        "{CAMERA}\n[[material]]\nname = \"m\"\nmodel = \"cook_torrance\"\n  alpah = 0.2\n"
+    );
+    let err = expect_error(&text, 8, &["alpah", "alpha", "cook_torrance"]);
+    match &err {
+        SceneError::At { column, .. } => assert_eq!(*column, 3),
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        err.to_string()
+            .starts_with("scene.toml:8:3: material \"m\" field \"alpah\""),
+        "{err}"
+    );
+}
+
 #[test]
 fn lobe_parameters_are_checked_in_their_lobe() {
     let text = format!(
