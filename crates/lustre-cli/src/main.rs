@@ -7,7 +7,7 @@ mod lab;
 mod merge;
 
 use anyhow::{bail, Context, Result};
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use lustre_core::math::Vec3;
 use lustre_core::scene::{Interpolation, Renderer, ShadingMode, ToneMap};
@@ -132,43 +132,15 @@ struct EditorArgs {
     scene: Option<PathBuf>,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum ShadingArg {
-    Flat,
-    Gouraud,
-    Phong,
-    FastPhong,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum RendererArg {
-    Raster,
-    Direct,
-    Path,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum InterpolationArg {
-    Perspective,
-    Screen,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ToneMapArg {
-    Clamp,
-    Reinhard,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ConventionArg {
-    Classic,
-    Radiometric,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ColorArg {
-    Rgb,
-    Spectral,
+/// A clap value parser for a render setting, from the setting's one list of names
+/// (`lustre_core::setting`): the same flags, help and errors as a mirror enum would give.
+fn setting<T: Clone + Send + Sync + 'static>(
+    names: &'static [&'static str],
+    parse: fn(&str) -> Option<T>,
+) -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names)
+        .try_map(move |s| parse(&s).ok_or_else(|| format!("unknown value '{s}'")))
 }
 
 #[derive(Args)]
@@ -182,20 +154,20 @@ struct RenderArgs {
     #[arg(short, long, default_value = "out.png")]
     output: PathBuf,
     /// Renderer: the raster pipeline, or ray-traced direct light, or the path tracer.
-    #[arg(long, value_enum)]
-    renderer: Option<RendererArg>,
+    #[arg(long, value_parser = setting(Renderer::NAMES, Renderer::parse))]
+    renderer: Option<Renderer>,
     /// Where lighting is evaluated: per polygon, per vertex, or per pixel.
-    #[arg(long, value_enum)]
-    shading: Option<ShadingArg>,
+    #[arg(long, value_parser = setting(ShadingMode::NAMES, ShadingMode::parse))]
+    shading: Option<ShadingMode>,
     /// Attribute interpolation across triangles.
-    #[arg(long, value_enum)]
-    interpolation: Option<InterpolationArg>,
+    #[arg(long, value_parser = setting(Interpolation::NAMES, Interpolation::parse))]
+    interpolation: Option<Interpolation>,
     /// Lighting convention (classic intensities or radiometric radiance).
-    #[arg(long, value_enum)]
-    convention: Option<ConventionArg>,
+    #[arg(long, value_parser = setting(Convention::NAMES, Convention::parse))]
+    convention: Option<Convention>,
     /// Colour mode.
-    #[arg(long, value_enum)]
-    color: Option<ColorArg>,
+    #[arg(long, value_parser = setting(ColorMode::NAMES, ColorMode::parse))]
+    color: Option<ColorMode>,
     /// Image width in pixels (the height follows the scene's aspect unless given).
     #[arg(long)]
     width: Option<u32>,
@@ -233,8 +205,8 @@ struct RenderArgs {
     #[arg(long)]
     exposure: Option<f32>,
     /// Tone map for PNG output.
-    #[arg(long, value_enum)]
-    tonemap: Option<ToneMapArg>,
+    #[arg(long, value_parser = setting(ToneMap::NAMES, ToneMap::parse))]
+    tonemap: Option<ToneMap>,
     /// No progress bar or summary.
     #[arg(short, long)]
     quiet: bool,
@@ -362,37 +334,19 @@ fn render(args: RenderArgs) -> Result<()> {
     // Flags override the scene's settings.
     let s = &mut scene.settings;
     if let Some(r) = args.renderer {
-        s.renderer = match r {
-            RendererArg::Raster => Renderer::Raster,
-            RendererArg::Direct => Renderer::Direct,
-            RendererArg::Path => Renderer::Path,
-        };
+        s.renderer = r;
     }
     if let Some(m) = args.shading {
-        s.shading = match m {
-            ShadingArg::Flat => ShadingMode::Flat,
-            ShadingArg::Gouraud => ShadingMode::Gouraud,
-            ShadingArg::Phong => ShadingMode::Phong,
-            ShadingArg::FastPhong => ShadingMode::FastPhong,
-        };
+        s.shading = m;
     }
     if let Some(i) = args.interpolation {
-        s.interpolation = match i {
-            InterpolationArg::Perspective => Interpolation::Perspective,
-            InterpolationArg::Screen => Interpolation::Screen,
-        };
+        s.interpolation = i;
     }
     if let Some(c) = args.color {
-        s.color_mode = match c {
-            ColorArg::Rgb => ColorMode::Rgb,
-            ColorArg::Spectral => ColorMode::Spectral,
-        };
+        s.color_mode = c;
     }
     if let Some(t) = args.tonemap {
-        s.tonemap = match t {
-            ToneMapArg::Clamp => ToneMap::Clamp,
-            ToneMapArg::Reinhard => ToneMap::Reinhard,
-        };
+        s.tonemap = t;
     }
     if let Some(e) = args.exposure {
         s.exposure = flag_limit("exposure", limits::exposure(e as f64))?;
@@ -419,10 +373,7 @@ fn render(args: RenderArgs) -> Result<()> {
         s.sample_shading = true;
     }
     if let Some(c) = args.convention {
-        scene.convention = match c {
-            ConventionArg::Classic => Convention::Classic,
-            ConventionArg::Radiometric => Convention::Radiometric,
-        };
+        scene.convention = c;
     }
     let cam = &mut scene.camera;
     // A side given alone keeps the scene's aspect; the other side is then derived, and both

@@ -29,6 +29,7 @@ pub mod mesh;
 pub mod sampling;
 pub mod scene;
 pub mod schema;
+pub mod setting;
 pub mod shading;
 pub mod sky;
 pub mod spectrum;

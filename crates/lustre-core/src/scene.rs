@@ -27,27 +27,6 @@ pub enum ShadingMode {
     FastPhong,
 }
 
-impl ShadingMode {
-    pub const NAMES: [&'static str; 4] = ["flat", "gouraud", "phong", "fast-phong"];
-    pub fn parse(s: &str) -> Option<ShadingMode> {
-        match s {
-            "flat" => Some(ShadingMode::Flat),
-            "gouraud" => Some(ShadingMode::Gouraud),
-            "phong" => Some(ShadingMode::Phong),
-            "fast-phong" => Some(ShadingMode::FastPhong),
-            _ => None,
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            ShadingMode::Flat => "flat",
-            ShadingMode::Gouraud => "gouraud",
-            ShadingMode::Phong => "phong",
-            ShadingMode::FastPhong => "fast-phong",
-        }
-    }
-}
-
 /// How attributes are interpolated across a triangle on screen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Interpolation {
@@ -79,25 +58,6 @@ pub enum Renderer {
     Direct,
     /// Unidirectional path tracing: direct plus indirect light.
     Path,
-}
-
-impl Renderer {
-    pub const NAMES: [&'static str; 3] = ["raster", "direct", "path"];
-    pub fn parse(s: &str) -> Option<Renderer> {
-        match s {
-            "raster" => Some(Renderer::Raster),
-            "direct" => Some(Renderer::Direct),
-            "path" => Some(Renderer::Path),
-            _ => None,
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            Renderer::Raster => "raster",
-            Renderer::Direct => "direct",
-            Renderer::Path => "path",
-        }
-    }
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -36,14 +36,6 @@ pub enum Convention {
 }
 
 impl Convention {
-    pub fn parse(s: &str) -> Option<Convention> {
-        match s {
-            "classic" => Some(Convention::Classic),
-            "radiometric" => Some(Convention::Radiometric),
-            _ => None,
-        }
-    }
-
     /// The factor between pi f_r cos and f_r cos for the two conventions.
     #[inline]
     pub fn scale(self) -> f32 {

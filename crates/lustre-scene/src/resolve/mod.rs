@@ -442,22 +442,18 @@ impl Resolver<'_> {
         let ctx = Ctx("render".into());
         let mut s = RenderSettings::default();
         if let Some(v) = &r.renderer {
-            s.renderer = self.choice(&ctx, "renderer", v, &Renderer::NAMES, Renderer::parse)?;
+            s.renderer = self.choice(&ctx, "renderer", v, Renderer::NAMES, Renderer::parse)?;
         }
         if let Some(v) = &r.shading {
-            s.shading = self.choice(&ctx, "shading", v, &ShadingMode::NAMES, ShadingMode::parse)?;
+            s.shading = self.choice(&ctx, "shading", v, ShadingMode::NAMES, ShadingMode::parse)?;
         }
         if let Some(v) = &r.interpolation {
             s.interpolation = self.choice(
                 &ctx,
                 "interpolation",
                 v,
-                &["perspective", "screen"],
-                |n| match n {
-                    "perspective" => Some(Interpolation::Perspective),
-                    "screen" => Some(Interpolation::Screen),
-                    _ => None,
-                },
+                Interpolation::NAMES,
+                Interpolation::parse,
             )?;
         }
         if let Some(v) = &r.cull_backfaces {
@@ -468,29 +464,21 @@ impl Resolver<'_> {
                 &ctx,
                 "convention",
                 v,
-                &["classic", "radiometric"],
+                Convention::NAMES,
                 Convention::parse,
             )?,
             None => Convention::Classic,
         };
         if let Some(v) = &r.color_mode {
             s.color_mode =
-                self.choice(&ctx, "color_mode", v, &["rgb", "spectral"], |n| match n {
-                    "rgb" => Some(ColorMode::Rgb),
-                    "spectral" => Some(ColorMode::Spectral),
-                    _ => None,
-                })?;
+                self.choice(&ctx, "color_mode", v, ColorMode::NAMES, ColorMode::parse)?;
         }
         if let Some(v) = &r.exposure {
             s.exposure = limits::exposure(*v.get_ref())
                 .map_err(|m| self.field_err(&ctx, "exposure", v, m))?;
         }
         if let Some(v) = &r.tonemap {
-            s.tonemap = self.choice(&ctx, "tonemap", v, &["clamp", "reinhard"], |n| match n {
-                "clamp" => Some(ToneMap::Clamp),
-                "reinhard" => Some(ToneMap::Reinhard),
-                _ => None,
-            })?;
+            s.tonemap = self.choice(&ctx, "tonemap", v, ToneMap::NAMES, ToneMap::parse)?;
         }
         if let Some(v) = &r.spp {
             s.spp = self.int(&ctx, "spp", v, 1, limits::MAX_SPP)? as u32;
