@@ -1,8 +1,9 @@
 //! Special functions the models need, in `f64`: the error function, its complement and its
 //! inverse, and a small complex type for Fresnel's equations with an absorbing medium.
 //!
-//! `erfc` is the Chebyshev-fitted form of W. H. Press et al., *Numerical Recipes*, 2nd ed.,
-//! Sec. 6.2 (fractional error below 1.2e-7 everywhere). `erf_inv` starts from M. Giles'
+//! `erfc` sums erf's series near 0 and Laplace's continued fraction beyond (relative error
+//! below 1e-13, tested against reference values); HTSG's shadowing and Beckmann's Smith
+//! Lambda both read it. `erf_inv` starts from M. Giles'
 //! single-precision approximation ("Approximating the erfinv function", GPU Computing Gems
 //! Jade, 2011) and polishes it with two Newton steps on `erf`, so that `erf(erf_inv(x)) = x`
 //! to the accuracy of `erf` itself (the Beckmann visible-normal sampler relies on that
@@ -10,24 +11,59 @@
 
 use std::f64::consts::PI;
 
-/// Complementary error function erfc(x) = 1 - erf(x).
+const SQRT_PI: f64 = 1.772_453_850_905_516;
+
+/// The complementary error function, relative error below 1e-13 for every x (tested against
+/// reference values to 17 digits).
+///
+/// For 0 <= x < 1.5: erf from its series with positive terms (Abramowitz and Stegun 7.1.6),
+/// erf(x) = 2/sqrt(pi) e^(-x^2) sum_n 2^n x^(2n+1) / (1 3 5 ... (2n+1)), at most 25 terms,
+/// and erfc = 1 - erf. For x >= 1.5: Laplace's continued fraction (A&S 7.1.14),
+/// erfc(x) = e^(-x^2)/sqrt(pi) / (x + (1/2)/(x + 1/(x + (3/2)/(x + ...)))), evaluated by
+/// the modified Lentz method, at most ~90 levels (fewer as x grows: 33 at x = 3). Negative x: erfc(x) = 2 - erfc(-x).
 pub fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let poly = -z * z - 1.265_512_23
-        + t * (1.000_023_68
-            + t * (0.374_091_96
-                + t * (0.096_784_18
-                    + t * (-0.186_288_06
-                        + t * (0.278_868_07
-                            + t * (-1.135_203_98
-                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
-    let ans = t * poly.exp();
-    if x >= 0.0 {
-        ans
-    } else {
-        2.0 - ans
+    if x.is_nan() {
+        return f64::NAN;
     }
+    if x < 0.0 {
+        return 2.0 - erfc(-x);
+    }
+    if x < 1.5 {
+        let x2 = x * x;
+        let (mut term, mut sum, mut n) = (x, x, 0.0);
+        loop {
+            n += 1.0;
+            term *= 2.0 * x2 / (2.0 * n + 1.0);
+            sum += term;
+            if term <= 1e-17 * sum {
+                break;
+            }
+        }
+        return 1.0 - 2.0 / SQRT_PI * (-x2).exp() * sum;
+    }
+    if x > 27.3 {
+        return 0.0; // below the smallest f64
+    }
+    let tiny = 1e-300;
+    let (mut f, mut c, mut d) = (x, x, 0.0f64);
+    for n in 1..200 {
+        let a = 0.5 * n as f64;
+        d = x + a * d;
+        if d.abs() < tiny {
+            d = tiny;
+        }
+        d = 1.0 / d;
+        c = x + a / c;
+        if c.abs() < tiny {
+            c = tiny;
+        }
+        let delta = c * d;
+        f *= delta;
+        if (delta - 1.0).abs() < 1e-16 {
+            break;
+        }
+    }
+    (-x * x).exp() / (SQRT_PI * f)
 }
 
 /// Error function.
@@ -147,6 +183,36 @@ impl std::ops::Div for Complex {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn erfc_matches_reference_values() {
+        // Reference: CPython's math.erfc (correctly rounded to ~1 ulp), 17 digits.
+        for (x, e) in [
+            (-1.0, 1.842700792949715),
+            (0.0, 1.0),
+            (0.1, 0.8875370839817152),
+            (0.5, 0.4795001221869535),
+            (1.0, 0.15729920705028513),
+            (1.5, 0.033894853524689274),
+            (1.999, 0.004698443348629488),
+            (2.0, 0.004677734981047265),
+            (2.5, 0.0004069520174449589),
+            (3.0, 2.2090496998585438e-05),
+            (4.0, 1.541725790028002e-08),
+            (6.0, 2.1519736712498916e-17),
+            (10.0, 2.088487583762545e-45),
+            (20.0, 5.3958656116079005e-176),
+            (26.0, 5.663192408856143e-296),
+        ] {
+            let v = erfc(x);
+            assert!(
+                ((v - e) / e).abs() < 1e-13,
+                "erfc({x}) = {v:e}, expected {e:e}"
+            );
+        }
+        assert_eq!(erfc(30.0), 0.0);
+        assert!(erfc(f64::NAN).is_nan());
+    }
 
     #[test]
     fn erf_known_values() {
