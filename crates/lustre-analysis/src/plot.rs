@@ -1958,18 +1958,9 @@ pub fn sphere_data(subject: &Subject, opts: &SphereOptions) -> SphereData {
     SphereData { size: n, pixels }
 }
 
+/// An 8-bit sRGB value; a value that is not finite (a model's failure) shows black.
 fn srgb8(v: f32) -> u8 {
-    let v = if v.is_finite() {
-        v.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let s = if v <= 0.003_130_8 {
-        12.92 * v
-    } else {
-        1.055 * v.powf(1.0 / 2.4) - 0.055
-    };
-    (s * 255.0 + 0.5) as u8
+    lustre_core::film::encode_srgb8(if v.is_finite() { v } else { 0.0 })
 }
 
 /// Render the lit sphere (PNG recommended; SVG works but stores one rectangle per pixel).

@@ -444,6 +444,18 @@ impl ParamInfo {
         textureable: true,
     };
 
+    /// Whether `value` is this parameter's default.
+    pub fn is_default(&self, value: &ParamValue) -> bool {
+        match (self.default, value) {
+            (ParamDefault::Float(d), ParamValue::Float(v)) => d == *v,
+            (ParamDefault::Color(d), ParamValue::Color(c)) => d == *c,
+            (ParamDefault::Color(d), ParamValue::Float(v)) => d.iter().all(|x| *x == *v),
+            (ParamDefault::Bool(d), ParamValue::Bool(b)) => d == *b,
+            (ParamDefault::Text(d), ParamValue::Text(t)) => d == t,
+            _ => false,
+        }
+    }
+
     /// Whether a texture may drive this parameter: a float or colour declared textureable.
     pub fn is_textureable(&self) -> bool {
         self.textureable && matches!(self.kind, ParamKind::Float { .. } | ParamKind::Color { .. })
@@ -574,7 +586,8 @@ impl ModelInfo {
     /// Validate then build. A spectrum given for a parameter that the model read only as RGB
     /// (through [`ParamSet::color`], not [`ParamSet::color_value`]) adds a warning: it
     /// renders as its RGB projection, in both colour modes. A value given for a parameter
-    /// that its [`ActiveWhen`] makes inactive adds a warning too. A constructor that reads,
+    /// that its [`ActiveWhen`] makes inactive adds a warning too, unless it is the default (a
+    /// complete parameter list, as a fit report writes, warns of nothing). A constructor that reads,
     /// through a [`crate::schema::Param`] handle, a parameter its list does not declare is
     /// refused with that parameter's name (a model's own mistake, never a panic).
     pub fn instantiate(&self, params: &ParamSet) -> Result<Built, ParamError> {
@@ -594,7 +607,8 @@ impl ModelInfo {
         let mut built = built?;
         for (name, value) in &params.values {
             if let Some(p) = self.param(name) {
-                if let (false, Some(w)) = (p.is_active(self, params), p.active_when) {
+                let inactive = !p.is_active(self, params) && !p.is_default(value);
+                if let (true, Some(w)) = (inactive, p.active_when) {
                     built.warnings.push(format!(
                         "\"{name}\" has no effect on model '{}': it applies only when {} is {}",
                         self.key,

@@ -473,6 +473,8 @@ mod tests {
             w[0].contains("\"x\"") && w[0].contains("form is b"),
             "{w:?}"
         );
+        let at_default = ParamSet::new().with("x", ParamValue::Float(1.0));
+        assert!(GOOD.instantiate(&at_default).unwrap().warnings.is_empty());
         let active = inactive.with("form", ParamValue::Text("b".into()));
         assert!(GOOD.instantiate(&active).unwrap().warnings.is_empty());
         assert!(!X.info.is_active(&GOOD, &ParamSet::new()));

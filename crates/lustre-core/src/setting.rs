@@ -85,10 +85,17 @@ mod tests {
     fn every_name_parses_to_a_value_with_that_name() {
         round_trips(ShadingMode::NAMES, ShadingMode::parse, ShadingMode::name);
         round_trips(Renderer::NAMES, Renderer::parse, Renderer::name);
-        round_trips(Interpolation::NAMES, Interpolation::parse, Interpolation::name);
+        round_trips(
+            Interpolation::NAMES,
+            Interpolation::parse,
+            Interpolation::name,
+        );
         round_trips(ToneMap::NAMES, ToneMap::parse, ToneMap::name);
         round_trips(Convention::NAMES, Convention::parse, Convention::name);
         round_trips(ColorMode::NAMES, ColorMode::parse, ColorMode::name);
-        assert_eq!(ShadingMode::NAMES, ["flat", "gouraud", "phong", "fast-phong"]);
+        assert_eq!(
+            ShadingMode::NAMES,
+            ["flat", "gouraud", "phong", "fast-phong"]
+        );
     }
 }

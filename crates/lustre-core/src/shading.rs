@@ -490,14 +490,7 @@ mod tests {
             [85, 85, 85],
             [52, 52, 52],
         ];
-        let decode = |v: u8| {
-            let c = v as f32 / 255.0;
-            if c <= 0.04045 {
-                c / 12.92
-            } else {
-                ((c + 0.055) / 1.055).powf(2.4)
-            }
-        };
+        let decode = |v: u8| crate::film::srgb_decode(v as f32 / 255.0);
         CHART.iter().map(|c| Rgb(c.map(decode))).collect()
     }
 

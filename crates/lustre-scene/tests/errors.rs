@@ -107,9 +107,8 @@ fn unknown_model_parameter_is_named() {
 /// message lists the model's real parameters.
 #[test]
 fn misspelt_parameter_is_located_by_file_line_column_and_field() {
-    let text = format!(
-        "{CAMERA}\n[[material]]\nname = \"m\"\nmodel = \"cook_torrance\"\n  alpah = 0.2\n"
-    );
+    let text =
+        format!("{CAMERA}\n[[material]]\nname = \"m\"\nmodel = \"cook_torrance\"\n  alpah = 0.2\n");
     let err = expect_error(&text, 8, &["alpah", "alpha", "cook_torrance"]);
     match &err {
         SceneError::At { column, .. } => assert_eq!(*column, 3),

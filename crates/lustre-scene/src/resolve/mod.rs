@@ -460,13 +460,7 @@ impl Resolver<'_> {
             s.cull_backfaces = *v.get_ref();
         }
         let convention = match &r.convention {
-            Some(v) => self.choice(
-                &ctx,
-                "convention",
-                v,
-                Convention::NAMES,
-                Convention::parse,
-            )?,
+            Some(v) => self.choice(&ctx, "convention", v, Convention::NAMES, Convention::parse)?,
             None => Convention::Classic,
         };
         if let Some(v) = &r.color_mode {
