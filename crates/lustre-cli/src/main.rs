@@ -545,7 +545,7 @@ fn scenes() {
 }
 
 fn models(only: Option<&str>) -> Result<()> {
-    use lustre_core::brdf::{ParamDefault, ParamKind};
+    use lustre_core::brdf::ParamKind;
     if let Some(k) = only {
         if lustre_models::find(k).is_none() {
             let keys = lustre_models::keys();
@@ -572,12 +572,7 @@ fn models(only: Option<&str>) -> Result<()> {
                 ParamKind::Text => "text".into(),
                 ParamKind::File => "file path (relative to the scene file)".into(),
             };
-            let default = match p.default {
-                ParamDefault::Float(v) => format!("{v}"),
-                ParamDefault::Color(c) => format!("[{}, {}, {}]", c[0], c[1], c[2]),
-                ParamDefault::Bool(b) => format!("{b}"),
-                ParamDefault::Text(t) => format!("\"{t}\""),
-            };
+            let default = lustre_core::schema::default_text(p.default);
             let unit = if p.unit.is_empty() {
                 String::new()
             } else {

@@ -3,6 +3,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "cli/tutorial.rs"]
+mod tutorial;
+
 fn lustre() -> Command {
     Command::new(env!("CARGO_BIN_EXE_lustre"))
 }
