@@ -8,7 +8,10 @@
 //!
 //! Each model also publishes its static side, a [`ModelInfo`]: scene key, title, citation and
 //! its parameter list ([`ParamInfo`]). That one list is read by the scene loader, `lustre
-//! models`, the editor's sliders and the fitter's bounds.
+//! models`, the editor's sliders, the fitter's bounds and the tables of docs/models.md. A
+//! model declares the list with the typed handles of [`crate::schema`] and reads its values
+//! through them; the string-keyed readers of [`ParamSet`] (`p.float(&INFO, "n")`) remain for
+//! code that has no handle, and panic on a name the list lacks.
 
 use crate::math::{local, Vec2, Vec3};
 use crate::sampling;

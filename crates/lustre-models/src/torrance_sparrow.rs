@@ -193,7 +193,7 @@ fn build(p: &ParamSet) -> Result<Built, ParamError> {
         M.read(p),
         IOR.read(p),
         K.read(p),
-        Shadowing::parse(&SHADOWING.read(p)),
+        Shadowing::parse(SHADOWING.read(p)),
     );
     let sum = m.kd + m.ks;
     let mut built = Built::new(m);
