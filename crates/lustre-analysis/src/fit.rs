@@ -11,7 +11,8 @@
 //! spans more than a factor of 50 (an exponent in [0, 10000], a roughness in [0.001, 1]) is
 //! searched on a logarithmic scale, the others linearly. A parameter that does not change
 //! f_r at the data when moved from its default (the ambient `ka` of the classic models, an
-//! index of refraction the chosen Fresnel term ignores) is reported as such and kept. A
+//! index of refraction the chosen Fresnel term ignores) is reported as such and kept; one
+//! whose `active_when` the held choices rule out is not fitted at all unless named in `free`. A
 //! parameter whose zero means "use another one" (default 0 at the bottom of its range and a
 //! doc saying "0 = ...", like a microfacet model's `alpha_x` / `alpha_y` that default to the
 //! isotropic `alpha`) is fitted only when named in `free`.
@@ -276,7 +277,13 @@ fn make_vars(info: &ModelInfo, opts: &FitOptions) -> Result<Vec<Var>> {
     for p in info.params {
         let chosen = match &opts.free {
             Some(free) => free.iter().any(|n| n == p.name),
-            None => opts.fixed.get(p.name).is_none() && !is_zero_switch(p),
+            // A parameter the held choices make inactive (`ior` when `fresnel` is not
+            // "dielectric") is no unknown.
+            None => {
+                opts.fixed.get(p.name).is_none()
+                    && !is_zero_switch(p)
+                    && p.is_active(info, &opts.fixed)
+            }
         };
         if !chosen {
             continue;
