@@ -10,7 +10,7 @@ mod movie;
 mod sequence;
 
 use anyhow::{bail, Context, Result};
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use lustre_core::scene::{Interpolation, Renderer, ShadingMode, ToneMap};
 use lustre_core::shading::Convention;
@@ -136,43 +136,15 @@ struct EditorArgs {
     scene: Option<PathBuf>,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum ShadingArg {
-    Flat,
-    Gouraud,
-    Phong,
-    FastPhong,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum RendererArg {
-    Raster,
-    Direct,
-    Path,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum InterpolationArg {
-    Perspective,
-    Screen,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ToneMapArg {
-    Clamp,
-    Reinhard,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ConventionArg {
-    Classic,
-    Radiometric,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ColorArg {
-    Rgb,
-    Spectral,
+/// A clap value parser for a render setting, from the setting's one list of names
+/// (`lustre_core::setting`): the same flags, help and errors as a mirror enum would give.
+fn setting<T: Clone + Send + Sync + 'static>(
+    names: &'static [&'static str],
+    parse: fn(&str) -> Option<T>,
+) -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names)
+        .try_map(move |s| parse(&s).ok_or_else(|| format!("unknown value '{s}'")))
 }
 
 #[derive(Args)]
@@ -186,20 +158,20 @@ struct RenderArgs {
     #[arg(short, long, default_value = "out.png")]
     output: PathBuf,
     /// Renderer: the raster pipeline, or ray-traced direct light, or the path tracer.
-    #[arg(long, value_enum)]
-    renderer: Option<RendererArg>,
+    #[arg(long, value_parser = setting(Renderer::NAMES, Renderer::parse))]
+    renderer: Option<Renderer>,
     /// Where lighting is evaluated: per polygon, per vertex, or per pixel.
-    #[arg(long, value_enum)]
-    shading: Option<ShadingArg>,
+    #[arg(long, value_parser = setting(ShadingMode::NAMES, ShadingMode::parse))]
+    shading: Option<ShadingMode>,
     /// Attribute interpolation across triangles.
-    #[arg(long, value_enum)]
-    interpolation: Option<InterpolationArg>,
+    #[arg(long, value_parser = setting(Interpolation::NAMES, Interpolation::parse))]
+    interpolation: Option<Interpolation>,
     /// Lighting convention (classic intensities or radiometric radiance).
-    #[arg(long, value_enum)]
-    convention: Option<ConventionArg>,
+    #[arg(long, value_parser = setting(Convention::NAMES, Convention::parse))]
+    convention: Option<Convention>,
     /// Colour mode.
-    #[arg(long, value_enum)]
-    color: Option<ColorArg>,
+    #[arg(long, value_parser = setting(ColorMode::NAMES, ColorMode::parse))]
+    color: Option<ColorMode>,
     /// Image width in pixels (the height follows the scene's aspect unless given).
     #[arg(long)]
     width: Option<u32>,
@@ -237,8 +209,8 @@ struct RenderArgs {
     #[arg(long)]
     exposure: Option<f32>,
     /// Tone map for PNG output.
-    #[arg(long, value_enum)]
-    tonemap: Option<ToneMapArg>,
+    #[arg(long, value_parser = setting(ToneMap::NAMES, ToneMap::parse))]
+    tonemap: Option<ToneMap>,
     /// No progress bar or summary.
     #[arg(short, long)]
     quiet: bool,
@@ -372,39 +344,18 @@ fn render(args: RenderArgs) -> Result<()> {
 
     // Flags override the scene's settings.
     let overrides = lustre_render::overrides::Overrides {
-        renderer: args.renderer.map(|r| match r {
-            RendererArg::Raster => Renderer::Raster,
-            RendererArg::Direct => Renderer::Direct,
-            RendererArg::Path => Renderer::Path,
-        }),
-        shading: args.shading.map(|m| match m {
-            ShadingArg::Flat => ShadingMode::Flat,
-            ShadingArg::Gouraud => ShadingMode::Gouraud,
-            ShadingArg::Phong => ShadingMode::Phong,
-            ShadingArg::FastPhong => ShadingMode::FastPhong,
-        }),
-        interpolation: args.interpolation.map(|i| match i {
-            InterpolationArg::Perspective => Interpolation::Perspective,
-            InterpolationArg::Screen => Interpolation::Screen,
-        }),
-        convention: args.convention.map(|c| match c {
-            ConventionArg::Classic => Convention::Classic,
-            ConventionArg::Radiometric => Convention::Radiometric,
-        }),
-        color_mode: args.color.map(|c| match c {
-            ColorArg::Rgb => ColorMode::Rgb,
-            ColorArg::Spectral => ColorMode::Spectral,
-        }),
+        renderer: args.renderer,
+        shading: args.shading,
+        interpolation: args.interpolation,
+        convention: args.convention,
+        color_mode: args.color,
         width: args.width,
         height: args.height,
         spp: args.spp,
         seed: args.seed,
         max_depth: args.max_depth,
         exposure: args.exposure,
-        tonemap: args.tonemap.map(|t| match t {
-            ToneMapArg::Clamp => ToneMap::Clamp,
-            ToneMapArg::Reinhard => ToneMap::Reinhard,
-        }),
+        tonemap: args.tonemap,
         msaa: args
             .msaa
             .as_deref()
@@ -572,7 +523,7 @@ fn scenes() {
 }
 
 fn models(only: Option<&str>) -> Result<()> {
-    use lustre_core::brdf::{ParamDefault, ParamKind};
+    use lustre_core::brdf::ParamKind;
     if let Some(k) = only {
         if lustre_models::find(k).is_none() {
             let keys = lustre_models::keys();
@@ -599,19 +550,18 @@ fn models(only: Option<&str>) -> Result<()> {
                 ParamKind::Text => "text".into(),
                 ParamKind::File => "file path (relative to the scene file)".into(),
             };
-            let default = match p.default {
-                ParamDefault::Float(v) => format!("{v}"),
-                ParamDefault::Color(c) => format!("[{}, {}, {}]", c[0], c[1], c[2]),
-                ParamDefault::Bool(b) => format!("{b}"),
-                ParamDefault::Text(t) => format!("\"{t}\""),
-            };
+            let default = lustre_core::schema::default_text(p.default);
             let unit = if p.unit.is_empty() {
                 String::new()
             } else {
                 format!(" {}", p.unit)
             };
+            let when = p
+                .active_when
+                .map(|w| format!(" (only when {} = {})", w.param, w.values.join(" | ")))
+                .unwrap_or_default();
             println!(
-                "      {:<18} {:<22} default {:<18} {}",
+                "      {:<18} {:<22} default {:<18} {}{when}",
                 p.name,
                 format!("{range}{unit}"),
                 default,

@@ -36,14 +36,6 @@ pub enum Convention {
 }
 
 impl Convention {
-    pub fn parse(s: &str) -> Option<Convention> {
-        match s {
-            "classic" => Some(Convention::Classic),
-            "radiometric" => Some(Convention::Radiometric),
-            _ => None,
-        }
-    }
-
     /// The factor between pi f_r cos and f_r cos for the two conventions.
     #[inline]
     pub fn scale(self) -> f32 {
@@ -511,14 +503,7 @@ mod tests {
             [85, 85, 85],
             [52, 52, 52],
         ];
-        let decode = |v: u8| {
-            let c = v as f32 / 255.0;
-            if c <= 0.04045 {
-                c / 12.92
-            } else {
-                ((c + 0.055) / 1.055).powf(2.4)
-            }
-        };
+        let decode = |v: u8| crate::film::srgb_decode(v as f32 / 255.0);
         CHART.iter().map(|c| Rgb(c.map(decode))).collect()
     }
 

@@ -17,12 +17,9 @@
 //!    p(h) = sqrt((n_u + 1)(n_v + 1))/(2 pi) (n.h)^(n_u cos^2 phi + n_v sin^2 phi), and
 //!    p(k2) = p(h)/(4 k1.h).
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `rd` | [0.5, 0.1, 0.1] | [0, 1] | diffuse colour R_d |
-//! | `rs` | [0.05, 0.05, 0.05] | [0, 1] | specular reflectance at normal incidence R_s |
-//! | `nu` | 100 | [1, 10000] | Phong exponent along the tangent x |
-//! | `nv` | 100 | [1, 10000] | Phong exponent along the tangent y |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models ashikhmin_shirley` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! **Deviations.** None. The model is reciprocal; its albedo stays below 1 over the suite's
 //! spread of parameters (measured values in docs/models.md).
@@ -39,11 +36,11 @@
 
 use crate::common::{self, pick};
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
+use lustre_core::schema::{Colour, Float, Param};
 use lustre_core::spectrum::{Color, Spectrum, LANES};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -165,49 +162,37 @@ impl Brdf for AshikhminShirley {
     }
 }
 
-static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "rd",
-        kind: ParamKind::Color { min: 0.0, max: 1.0 },
-        default: ParamDefault::Color([0.5, 0.1, 0.1]),
-        unit: "",
-        doc: "diffuse colour R_d",
-    },
-    ParamInfo {
-        name: "rs",
-        kind: ParamKind::Color { min: 0.0, max: 1.0 },
-        default: ParamDefault::Color([0.05, 0.05, 0.05]),
-        unit: "",
-        doc: "specular reflectance at normal incidence R_s (Schlick's F0)",
-    },
-    ParamInfo {
-        name: "nu",
-        kind: ParamKind::Float {
-            min: 1.0,
-            max: 10000.0,
-        },
-        default: ParamDefault::Float(100.0),
-        unit: "",
-        doc: "Phong exponent along the tangent x",
-    },
-    ParamInfo {
-        name: "nv",
-        kind: ParamKind::Float {
-            min: 1.0,
-            max: 10000.0,
-        },
-        default: ParamDefault::Float(100.0),
-        unit: "",
-        doc: "Phong exponent along the tangent y",
-    },
-];
+const RD: Param<Colour> = Param::colour("rd", 0.0, 1.0, [0.5, 0.1, 0.1], "diffuse colour R_d");
+const RS: Param<Colour> = Param::colour(
+    "rs",
+    0.0,
+    1.0,
+    [0.05, 0.05, 0.05],
+    "specular reflectance at normal incidence R_s (Schlick's F0)",
+);
+const NU: Param<Float> = Param::float(
+    "nu",
+    1.0,
+    10000.0,
+    100.0,
+    "Phong exponent along the tangent x",
+);
+const NV: Param<Float> = Param::float(
+    "nv",
+    1.0,
+    10000.0,
+    100.0,
+    "Phong exponent along the tangent y",
+);
+
+static PARAMS: &[ParamInfo] = &[RD.info, RS.info, NU.info, NV.info];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     Ok(Built::new(AshikhminShirley {
-        rd: p.color_value(&INFO, "rd"),
-        rs: p.color_value(&INFO, "rs"),
-        nu: p.float(&INFO, "nu"),
-        nv: p.float(&INFO, "nv"),
+        rd: RD.read(p),
+        rs: RS.read(p),
+        nu: NU.read(p),
+        nv: NV.read(p),
     }))
 }
 

@@ -127,14 +127,9 @@
 //!   otherwise a Beckmann half-vector proposal with m = 2 sigma0 / tau (70%) or the cosine
 //!   (30%); `pdf` is that mixture's exact density, so the chi-square test applies.
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `sigma0` | 0.28 | [0, 20] um | RMS height of the surface; 0 = smooth mirror |
-//! | `tau` | 1.77 | [0.01, 200] um | autocorrelation length (mean slope ~ 2 sigma0 / tau) |
-//! | `material` | "Al" | a name of `ior::names()` or "" | measured n + ik; "" uses `eta`, `k` |
-//! | `eta` | [1.43, 0.94, 0.69] | [0.01, 10] | n per lane (R, G, B) when `material = ""` |
-//! | `k` | [7.51, 6.42, 5.63] | [0, 20] | k per lane when `material = ""` |
-//! | `uniform_diffuse` | [0, 0, 0] | [0, 1/pi] 1/sr | a(lambda), the uniform-diffuse BRDF |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models htsg` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! The `eta`/`k` defaults are Rakic's aluminium at 630/532/465 nm. The loader warns when
 //! 2 sigma0 / tau > 1 (slopes beyond the Kirchhoff approximation's comfort).
@@ -150,13 +145,14 @@
 //! ```
 
 use crate::fresnel;
+use crate::special::erfc;
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::color::ior::{self, ComplexIor};
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
+use lustre_core::schema::{Colour, Float, Param, Text};
 use lustre_core::spectrum::{ColorMode, Rgb, Spectrum, Wavelengths, LANES};
 use std::f64::consts::PI;
 
@@ -185,59 +181,6 @@ const SQRT_PI: f64 = 1.772_453_850_905_516;
 // ---------------------------------------------------------------------------------------
 // Special functions (f64)
 // ---------------------------------------------------------------------------------------
-
-/// The complementary error function, relative error below 1e-13 for every x (tested against
-/// reference values to 17 digits).
-///
-/// For 0 <= x < 1.5: erf from its series with positive terms (Abramowitz and Stegun 7.1.6),
-/// erf(x) = 2/sqrt(pi) e^(-x^2) sum_n 2^n x^(2n+1) / (1 3 5 ... (2n+1)), at most 25 terms,
-/// and erfc = 1 - erf. For x >= 1.5: Laplace's continued fraction (A&S 7.1.14),
-/// erfc(x) = e^(-x^2)/sqrt(pi) / (x + (1/2)/(x + 1/(x + (3/2)/(x + ...)))), evaluated by
-/// the modified Lentz method, at most ~90 levels (fewer as x grows: 33 at x = 3). Negative x: erfc(x) = 2 - erfc(-x).
-pub fn erfc(x: f64) -> f64 {
-    if x.is_nan() {
-        return f64::NAN;
-    }
-    if x < 0.0 {
-        return 2.0 - erfc(-x);
-    }
-    if x < 1.5 {
-        let x2 = x * x;
-        let (mut term, mut sum, mut n) = (x, x, 0.0);
-        loop {
-            n += 1.0;
-            term *= 2.0 * x2 / (2.0 * n + 1.0);
-            sum += term;
-            if term <= 1e-17 * sum {
-                break;
-            }
-        }
-        return 1.0 - 2.0 / SQRT_PI * (-x2).exp() * sum;
-    }
-    if x > 27.3 {
-        return 0.0; // below the smallest f64
-    }
-    let tiny = 1e-300;
-    let (mut f, mut c, mut d) = (x, x, 0.0f64);
-    for n in 1..200 {
-        let a = 0.5 * n as f64;
-        d = x + a * d;
-        if d.abs() < tiny {
-            d = tiny;
-        }
-        d = 1.0 / d;
-        c = x + a / c;
-        if c.abs() < tiny {
-            c = tiny;
-        }
-        let delta = c * d;
-        f *= delta;
-        if (delta - 1.0).abs() < 1e-16 {
-            break;
-        }
-    }
-    (-x * x).exp() / (SQRT_PI * f)
-}
 
 /// ln Gamma(x) for x > 0: Stirling's series to the x^-9 term for x >= 15 (truncation error
 /// below 3e-16 there), shifted up by the recurrence Gamma(x + 1) = x Gamma(x) below.
@@ -893,72 +836,65 @@ impl Brdf for Htsg {
 const AL_ETA_RGB: [f64; 3] = [1.43, 0.94, 0.69];
 const AL_K_RGB: [f64; 3] = [7.51, 6.42, 5.63];
 
+const SIGMA0: Param<Float> = Param::float(
+    "sigma0",
+    0.0,
+    20.0,
+    0.28,
+    "RMS height of the surface; 0 is a smooth mirror",
+)
+.unit("um");
+const TAU: Param<Float> = Param::float(
+    "tau",
+    0.01,
+    200.0,
+    1.77,
+    "autocorrelation length of the heights (mean slope ~ 2 sigma0 / tau)",
+)
+.unit("um");
+const MATERIAL: Param<Text> = Param::text(
+    "material",
+    "Al",
+    "measured complex index by name (Al, Cu, Au, Ag, ...); empty: use eta and k",
+);
+const ETA: Param<Colour> = Param::colour(
+    "eta",
+    0.01,
+    10.0,
+    AL_ETA_RGB,
+    "real part n of the index per lane (used when material is empty)",
+);
+const K: Param<Colour> = Param::colour(
+    "k",
+    0.0,
+    20.0,
+    AL_K_RGB,
+    "imaginary part k of the index per lane (used when material is empty)",
+);
+const UNIFORM_DIFFUSE: Param<Colour> = Param::colour(
+    "uniform_diffuse",
+    0.0,
+    std::f64::consts::FRAC_1_PI,
+    [0.0, 0.0, 0.0],
+    "a(lambda), the uniform-diffuse BRDF value (albedo pi a; at most 1/pi)",
+)
+.unit("1/sr");
+
 pub(crate) static PARAMS: &[ParamInfo] = &[
-    ParamInfo {
-        name: "sigma0",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 20.0,
-        },
-        default: ParamDefault::Float(0.28),
-        unit: "um",
-        doc: "RMS height of the surface; 0 is a smooth mirror",
-    },
-    ParamInfo {
-        name: "tau",
-        kind: ParamKind::Float {
-            min: 0.01,
-            max: 200.0,
-        },
-        default: ParamDefault::Float(1.77),
-        unit: "um",
-        doc: "autocorrelation length of the heights (mean slope ~ 2 sigma0 / tau)",
-    },
-    ParamInfo {
-        name: "material",
-        kind: ParamKind::Text,
-        default: ParamDefault::Text("Al"),
-        unit: "",
-        doc: "measured complex index by name (Al, Cu, Au, Ag, ...); empty: use eta and k",
-    },
-    ParamInfo {
-        name: "eta",
-        kind: ParamKind::Color {
-            min: 0.01,
-            max: 10.0,
-        },
-        default: ParamDefault::Color(AL_ETA_RGB),
-        unit: "",
-        doc: "real part n of the index per lane (used when material is empty)",
-    },
-    ParamInfo {
-        name: "k",
-        kind: ParamKind::Color {
-            min: 0.0,
-            max: 20.0,
-        },
-        default: ParamDefault::Color(AL_K_RGB),
-        unit: "",
-        doc: "imaginary part k of the index per lane (used when material is empty)",
-    },
-    ParamInfo {
-        name: "uniform_diffuse",
-        kind: ParamKind::Color {
-            min: 0.0,
-            max: std::f64::consts::FRAC_1_PI,
-        },
-        default: ParamDefault::Color([0.0, 0.0, 0.0]),
-        unit: "1/sr",
-        doc: "a(lambda), the uniform-diffuse BRDF value (albedo pi a; at most 1/pi)",
-    },
+    SIGMA0.info,
+    TAU.info,
+    MATERIAL.info,
+    ETA.info,
+    K.info,
+    UNIFORM_DIFFUSE.info,
 ];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let name = p.text(&INFO, "material");
+    let name = MATERIAL.read(p);
     let index = if name.trim().is_empty() {
         Index::Rgb {
-            eta: p.color(&INFO, "eta"),
-            k: p.color(&INFO, "k"),
+            eta: ETA.rgb(p),
+            k: K.rgb(p),
         }
     } else {
         match ior::named(name.trim()) {
@@ -975,10 +911,10 @@ fn build(p: &ParamSet) -> Result<Built, ParamError> {
         }
     };
     let m = Htsg {
-        sigma0: p.float(&INFO, "sigma0"),
-        tau: p.float(&INFO, "tau"),
+        sigma0: SIGMA0.read(p),
+        tau: TAU.read(p),
         index,
-        uniform_diffuse: p.color(&INFO, "uniform_diffuse"),
+        uniform_diffuse: UNIFORM_DIFFUSE.rgb(p),
     };
     let slope = 2.0 * m.sigma0 / m.tau;
     let mut built = Built::new(m);
@@ -1007,7 +943,7 @@ pub static INFO: ModelInfo = ModelInfo {
 mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
-    use lustre_core::brdf::ParamValue;
+    use lustre_core::brdf::{ParamDefault, ParamValue};
     use lustre_core::math::spherical_direction;
 
     fn dir(theta_deg: f64, phi_deg: f64) -> Vec3 {
@@ -1025,36 +961,6 @@ mod tests {
 
     fn spectral() -> EvalContext {
         EvalContext::spectral(Wavelengths([410.0, 500.0, 590.0, 680.0]))
-    }
-
-    #[test]
-    fn erfc_matches_reference_values() {
-        // Reference: CPython's math.erfc (correctly rounded to ~1 ulp), 17 digits.
-        for (x, e) in [
-            (-1.0, 1.842700792949715),
-            (0.0, 1.0),
-            (0.1, 0.8875370839817152),
-            (0.5, 0.4795001221869535),
-            (1.0, 0.15729920705028513),
-            (1.5, 0.033894853524689274),
-            (1.999, 0.004698443348629488),
-            (2.0, 0.004677734981047265),
-            (2.5, 0.0004069520174449589),
-            (3.0, 2.2090496998585438e-05),
-            (4.0, 1.541725790028002e-08),
-            (6.0, 2.1519736712498916e-17),
-            (10.0, 2.088487583762545e-45),
-            (20.0, 5.3958656116079005e-176),
-            (26.0, 5.663192408856143e-296),
-        ] {
-            let v = erfc(x);
-            assert!(
-                ((v - e) / e).abs() < 1e-13,
-                "erfc({x}) = {v:e}, expected {e:e}"
-            );
-        }
-        assert_eq!(erfc(30.0), 0.0);
-        assert!(erfc(f64::NAN).is_nan());
     }
 
     #[test]

@@ -7,9 +7,9 @@
 //! **Reference.** J. H. Lambert, *Photometria, sive de mensura et gradibus luminis, colorum et
 //! umbrae*, 1760. In BRDF form: f_r = rho / pi (e.g. Nicodemus et al. 1977, NBS Monograph 160).
 //!
-//! | parameter | default | range | meaning |
-//! |---|---|---|---|
-//! | `color` | [0.8, 0.8, 0.8] | [0, 1] each | reflectance rho (directional albedo) |
+//! **Parameters.** Declared once, as the `Param` handles before `PARAMS` in this file;
+//! `lustre models lambert` and docs/models.md list them with their defaults, ranges and
+//! the choices they depend on.
 //!
 //! **Deviations.** None.
 //!
@@ -21,10 +21,10 @@
 //! ```
 
 use lustre_core::brdf::{
-    Brdf, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError, ParamInfo, ParamKind,
-    ParamSet,
+    Brdf, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::Vec3;
+use lustre_core::schema::{Colour, Param};
 use lustre_core::spectrum::{Color, Spectrum};
 use std::f32::consts::FRAC_1_PI;
 
@@ -54,17 +54,19 @@ impl Brdf for Lambert {
     }
 }
 
-static PARAMS: &[ParamInfo] = &[ParamInfo {
-    name: "color",
-    kind: ParamKind::Color { min: 0.0, max: 1.0 },
-    default: ParamDefault::Color([0.8, 0.8, 0.8]),
-    unit: "",
-    doc: "reflectance rho: the fraction of incident light scattered (its albedo)",
-}];
+const COLOR: Param<Colour> = Param::colour(
+    "color",
+    0.0,
+    1.0,
+    [0.8, 0.8, 0.8],
+    "reflectance rho: the fraction of incident light scattered (its albedo)",
+);
+
+static PARAMS: &[ParamInfo] = &[COLOR.info];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
     Ok(Built::new(Lambert {
-        reflectance: p.color_value(&INFO, "color"),
+        reflectance: COLOR.read(p),
     }))
 }
 

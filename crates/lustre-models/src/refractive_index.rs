@@ -272,6 +272,7 @@ pub const IOR: ParamInfo = ParamInfo {
     default: ParamDefault::Float(1.5),
     unit: "",
     doc: "index of refraction of the interior (constant; ior_table, ior_file or ior_formula override it)",
+    ..ParamInfo::BASE
 };
 pub const EXT_IOR: ParamInfo = ParamInfo {
     name: "ext_ior",
@@ -282,6 +283,7 @@ pub const EXT_IOR: ParamInfo = ParamInfo {
     default: ParamDefault::Float(1.0),
     unit: "",
     doc: "index of refraction of the medium outside (1 = air, 1.333 = water)",
+    ..ParamInfo::BASE
 };
 pub const IOR_TABLE: ParamInfo = ParamInfo {
     name: "ior_table",
@@ -289,6 +291,7 @@ pub const IOR_TABLE: ParamInfo = ParamInfo {
     default: ParamDefault::Text(""),
     unit: "",
     doc: "a shipped measured index: BK7 (SCHOTT N-BK7), water (20 C) or PMMA (dispersive)",
+    ..ParamInfo::BASE
 };
 pub const IOR_FILE: ParamInfo = ParamInfo {
     name: "ior_file",
@@ -296,6 +299,7 @@ pub const IOR_FILE: ParamInfo = ParamInfo {
     default: ParamDefault::Text(""),
     unit: "",
     doc: "a CSV of wavelength_nm, n covering 360-830 nm (header and # comments allowed)",
+    ..ParamInfo::BASE
 };
 pub const IOR_FORMULA: ParamInfo = ParamInfo {
     name: "ior_formula",
@@ -303,6 +307,7 @@ pub const IOR_FORMULA: ParamInfo = ParamInfo {
     default: ParamDefault::Text(""),
     unit: "",
     doc: "\"cauchy A B [C]\" or \"sellmeier B1 B2 B3 C1 C2 C3\" (wavelength in micrometres)",
+    ..ParamInfo::BASE
 };
 pub const ABSORPTION_COLOR: ParamInfo = ParamInfo {
     name: "absorption_color",
@@ -310,6 +315,7 @@ pub const ABSORPTION_COLOR: ParamInfo = ParamInfo {
     default: ParamDefault::Color([1.0, 1.0, 1.0]),
     unit: "",
     doc: "fraction of light the interior transmits over absorption_distance (white = clear)",
+    ..ParamInfo::BASE
 };
 pub const ABSORPTION_DISTANCE: ParamInfo = ParamInfo {
     name: "absorption_distance",
@@ -320,6 +326,7 @@ pub const ABSORPTION_DISTANCE: ParamInfo = ParamInfo {
     default: ParamDefault::Float(1.0),
     unit: "scene units",
     doc: "the path length inside over which absorption_color is transmitted",
+    ..ParamInfo::BASE
 };
 
 #[cfg(test)]

@@ -271,6 +271,7 @@ pub static INFO: ModelInfo = ModelInfo {
             unit: "",
             doc:
                 "roughness (GGX alpha / Beckmann RMS slope); use `dielectric` for a smooth surface",
+            ..ParamInfo::BASE
         },
         ParamInfo {
             name: "alpha_x",
@@ -278,6 +279,7 @@ pub static INFO: ModelInfo = ModelInfo {
             default: ParamDefault::Float(0.0),
             unit: "",
             doc: "roughness along the tangent (0 = use alpha)",
+            ..ParamInfo::BASE
         },
         ParamInfo {
             name: "alpha_y",
@@ -285,6 +287,7 @@ pub static INFO: ModelInfo = ModelInfo {
             default: ParamDefault::Float(0.0),
             unit: "",
             doc: "roughness along the bitangent (0 = use alpha)",
+            ..ParamInfo::BASE
         },
         ParamInfo {
             name: "distribution",
@@ -292,6 +295,7 @@ pub static INFO: ModelInfo = ModelInfo {
             default: ParamDefault::Text("ggx"),
             unit: "",
             doc: "microfacet normal distribution",
+            ..ParamInfo::BASE
         },
         ri::IOR,
         ri::EXT_IOR,
