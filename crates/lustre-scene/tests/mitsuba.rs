@@ -99,9 +99,9 @@ fn bad_mitsuba_files_give_file_line_and_column() {
         e.contains("plugin.xml:2:3") && e.contains("unknown or unsupported shape \"bezier\""),
         "{e}"
     );
-    let e = err("glass.xml", &format!("<scene version=\"3.0.0\">\n  <default name=\"fov\" value=\"40\"/>\n  {SENSOR}\n  <bsdf type=\"dielectric\"/>\n</scene>"));
+    let e = err("glass.xml", &format!("<scene version=\"3.0.0\">\n  <default name=\"fov\" value=\"40\"/>\n  {SENSOR}\n  <bsdf type=\"dielectric\"><string name=\"int_ior\" value=\"unobtainium\"/></bsdf>\n</scene>"));
     assert!(
-        e.contains("glass.xml:8:3") && e.contains("\"dielectric\" is not available"),
+        e.contains("glass.xml:8:") && e.contains("unknown material \"unobtainium\""),
         "{e}"
     );
     let e = err(
@@ -136,4 +136,26 @@ fn bad_mitsuba_files_give_file_line_and_column() {
     // A missing mesh file names the path looked for.
     let e = err("mesh.xml", "<scene version=\"3.0.0\">\n  <shape type=\"ply\">\n    <string name=\"filename\" value=\"gone.ply\"/>\n  </shape>\n</scene>");
     assert!(e.contains("mesh.xml:2:3") && e.contains("gone.ply"), "{e}");
+}
+
+#[test]
+fn dielectric_bsdfs_map_onto_the_glass_models() {
+    let dir = temp_dir("glass");
+    let xml = format!(
+        r#"<scene version="3.0.0">
+  <default name="fov" value="40"/>
+  {SENSOR}
+  <shape type="sphere"><bsdf type="dielectric"><string name="int_ior" value="water"/></bsdf></shape>
+  <shape type="cube"><bsdf type="roughdielectric"><float name="int_ior" value="1.7"/><float name="alpha" value="0.2"/><string name="distribution" value="ggx"/></bsdf></shape>
+  <shape type="rectangle"><bsdf type="thindielectric"/></shape>
+  <emitter type="constant"><rgb name="radiance" value="1"/></emitter>
+</scene>"#
+    );
+    let p = write(&dir, "glass.xml", &xml);
+    let loaded = lustre_scene::load_file(&p).unwrap();
+    let s = &loaded.scene;
+    assert_eq!(s.objects.len(), 3);
+    for o in &s.objects {
+        assert!(s.materials[o.material].transmits(), "{:?}", o.material);
+    }
 }

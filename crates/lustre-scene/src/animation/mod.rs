@@ -125,6 +125,13 @@ pub struct AnimatedScene {
 
 /// Load a scene file and its animation.
 pub fn load_file(path: &Path) -> Result<AnimatedScene, SceneError> {
+    // glTF, Mitsuba XML and lone meshes carry no Lustre animation table.
+    if crate::formats::is_foreign_scene(path) {
+        return Ok(AnimatedScene {
+            loaded: crate::load_file(path)?,
+            animation: None,
+        });
+    }
     let name = path.display().to_string();
     let text = lustre_core::io::read_text_bounded(path, lustre_core::io::MAX_SCENE_FILE_BYTES)
         .map_err(|e| SceneError::Read {

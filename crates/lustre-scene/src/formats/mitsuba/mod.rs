@@ -16,7 +16,7 @@ use crate::limits::echo;
 use glam::{DMat4, DVec3};
 use lustre_core::math::{Mat4, Vec3};
 use lustre_core::mesh::TriangleMesh;
-use props::{attr, Props, Src};
+use props::{attr, Props, Src, Value};
 use roxmltree::Node;
 use std::collections::HashMap;
 use std::fmt::Write;
@@ -27,7 +27,35 @@ pub const MAX_INCLUDE_DEPTH: usize = 16;
 /// Deepest element nesting a BSDF may sit at (a `twosided` in a `twosided` in ...).
 pub const MAX_NESTING: usize = 32;
 
-const BSDFS: &str = "diffuse, conductor, roughconductor, plastic, roughplastic, twosided";
+const BSDFS: &str = "diffuse, conductor, roughconductor, plastic, roughplastic, dielectric, \
+                     roughdielectric, thindielectric, twosided";
+
+/// Mitsuba's named indices of refraction (constant in every variant).
+const MITSUBA_IORS: &[(&str, f64)] = &[
+    ("vacuum", 1.0),
+    ("helium", 1.00004),
+    ("hydrogen", 1.00013),
+    ("air", 1.000277),
+    ("carbon dioxide", 1.00045),
+    ("water", 1.3330),
+    ("acetone", 1.36),
+    ("ethanol", 1.361),
+    ("carbon tetrachloride", 1.461),
+    ("glycerol", 1.4729),
+    ("benzene", 1.501),
+    ("silicone oil", 1.52045),
+    ("bromine", 1.661),
+    ("water ice", 1.31),
+    ("fused quartz", 1.458),
+    ("pyrex", 1.470),
+    ("acrylic glass", 1.49),
+    ("polypropylene", 1.49),
+    ("bk7", 1.5046),
+    ("sodium chloride", 1.544),
+    ("amber", 1.55),
+    ("pet", 1.5750),
+    ("diamond", 2.419),
+];
 const SHAPES: &str = "obj, ply, rectangle, cube, sphere, disk, cylinder";
 const EMITTERS: &str = "point, spot, directional, area (inside a shape), envmap, constant";
 
@@ -266,18 +294,27 @@ impl Importer {
                 }
                 self.roughness(src, &props, &kind, &mut body)?;
                 if props.get("specular_reflectance").is_some() {
-                    self.warnings.push(format!("{}: conductor: specular_reflectance is not applied", src.at(node)));
+                    self.warnings.push(format!(
+                        "{}: conductor: specular_reflectance is not applied",
+                        src.at(node)
+                    ));
                 }
             }
             "plastic" | "roughplastic" => {
                 let rho = props.color(src, "diffuse_reflectance", [0.5; 3], &mut self.warnings)?;
                 let int_ior = props.float(src, "int_ior", 1.49)?;
                 let ext_ior = props.float(src, "ext_ior", 1.000277)?;
-                let _ = write!(body, "model = \"plastic\"\ncolor = {}\nior = {:?}\n", c(rho), int_ior / ext_ior);
+                let _ = write!(
+                    body,
+                    "model = \"plastic\"\ncolor = {}\nior = {:?}\n",
+                    c(rho),
+                    int_ior / ext_ior
+                );
                 self.roughness(src, &props, &kind, &mut body)?;
                 for unread in ["specular_reflectance", "nonlinear"] {
                     if props.get(unread).is_some() {
-                        self.warnings.push(format!("{}: {kind}: {unread} is not applied", src.at(node)));
+                        self.warnings
+                            .push(format!("{}: {kind}: {unread} is not applied", src.at(node)));
                     }
                 }
                 self.warnings.push(format!(
@@ -289,13 +326,37 @@ impl Importer {
                 ));
             }
             "dielectric" | "roughdielectric" | "thindielectric" => {
-                return Err(src.err(
-                    node,
-                    format!("BSDF \"{kind}\" is not available: this build of Lustre has no dielectric (glass) model"),
-                ))
+                let int_ior = self.named_ior(src, &props, "int_ior", 1.5046)?;
+                let ext_ior = self.named_ior(src, &props, "ext_ior", 1.000277)?;
+                let model = match kind.as_str() {
+                    "dielectric" => "dielectric",
+                    "roughdielectric" => "rough_dielectric",
+                    _ => "thin_dielectric",
+                };
+                let _ = write!(
+                    body,
+                    "model = \"{model}\"\nior = {int_ior:?}\next_ior = {ext_ior:?}\n"
+                );
+                if kind == "roughdielectric" {
+                    let mut rough = String::new();
+                    self.roughness(src, &props, &kind, &mut rough)?;
+                    body.push_str(&rough);
+                }
+                for unread in ["specular_reflectance", "specular_transmittance"] {
+                    if props.get(unread).is_some() {
+                        self.warnings
+                            .push(format!("{}: {kind}: {unread} is not applied", src.at(node)));
+                    }
+                }
             }
             other => {
-                return Err(src.err(node, format!("unknown or unsupported BSDF \"{}\" (Lustre reads {BSDFS})", echo(other))))
+                return Err(src.err(
+                    node,
+                    format!(
+                        "unknown or unsupported BSDF \"{}\" (Lustre reads {BSDFS})",
+                        echo(other)
+                    ),
+                ))
             }
         }
         self.note_unread(src, node, &props, &kind);
@@ -343,6 +404,48 @@ impl Importer {
             let _ = writeln!(body, "alpha = {:?}", props.float(src, "alpha", 0.1)?);
         }
         Ok(())
+    }
+
+    /// An index of refraction given as a number or by one of Mitsuba's names (its table of
+    /// constant indices: Mitsuba 3 documentation, "Dielectric"), so that an imported glass
+    /// has the index Mitsuba renders it with.
+    fn named_ior(
+        &mut self,
+        src: Src,
+        props: &Props,
+        name: &str,
+        default: f64,
+    ) -> Result<f64, String> {
+        let Some((_, value, node)) = props.get(name) else {
+            return Ok(default);
+        };
+        let eta = match value {
+            Value::Float(x) => *x,
+            Value::Integer(x) => *x as f64,
+            Value::Text(t) => MITSUBA_IORS
+                .iter()
+                .find(|(n, _)| *n == t.as_str())
+                .map(|&(_, v)| v)
+                .ok_or_else(|| {
+                    let names: Vec<&str> = MITSUBA_IORS.iter().map(|(n, _)| *n).collect();
+                    src.err(
+                        *node,
+                        format!(
+                            "{name}: unknown material \"{}\" (known: {})",
+                            echo(t),
+                            names.join(", ")
+                        ),
+                    )
+                })?,
+            _ => return Err(src.err(*node, format!("{name} must be a number or a material name"))),
+        };
+        if !(eta > 0.0) || !eta.is_finite() {
+            return Err(src.err(
+                *node,
+                format!("{name} must be a positive number, not {eta}"),
+            ));
+        }
+        Ok(eta)
     }
 
     fn shape(&mut self, src: Src, node: Node, base: &Path) -> Result<(), String> {
