@@ -469,12 +469,15 @@ pub(crate) fn write_film(
 /// the shutter (one for a still frame; the ray tracers average several for motion blur, the
 /// rasterizer draws the first). Returns the film, the file it goes to (a crop's name says
 /// its window) and a crop's place in the whole image.
+/// A rendered frame: its film, the file to write it to, and where a crop sits in the image.
+pub(crate) type RenderedFrame = (lustre_core::film::Film, PathBuf, Option<(u32, u32)>);
+
 pub(crate) fn render_frame(
     slices: &[lustre_core::scene::Scene],
     crop: Option<[u32; 4]>,
     output: &Path,
     report: &(dyn Fn(f32) + Sync),
-) -> Result<(lustre_core::film::Film, PathBuf, Option<(u32, u32)>)> {
+) -> Result<RenderedFrame> {
     let job = lustre_render::Job {
         crop,
         progress: Some(report),
