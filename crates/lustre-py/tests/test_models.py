@@ -8,6 +8,9 @@ from conftest import cargo_run
 
 # Parameters that need a data file are left to the models' own Rust tests.
 NEEDS_FILE = {"measured"}
+# Smooth interfaces: their reflection and refraction are delta lobes, so f is zero for any
+# pair of directions drawn at random (the lobes are reached through `sample` only).
+DELTA_ONLY = {"dielectric", "thin_dielectric"}
 
 
 def random_directions(rng, n):
@@ -79,7 +82,10 @@ def test_eval_equals_rust_bit_for_bit(model, tmp_path):
         assert r.returncode == 0, r.stderr
         rust = np.fromfile(out, dtype="<f4").reshape(n, 3)
         assert py.tobytes() == rust.tobytes(), f"{model.key} {params}: {np.sum(py != rust)} values differ"
-        assert np.any(py > 0), f"{model.key}: every value is zero, the check proves nothing"
+        if model.key in DELTA_ONLY:
+            assert not np.any(py), f"{model.key}: a delta lobe has no value off its direction"
+        else:
+            assert np.any(py > 0), f"{model.key}: every value is zero, the check proves nothing"
 
 
 def test_classic_convention_is_pi_times_radiometric():

@@ -12,7 +12,7 @@ from ._lustre import Scene as Scene
 __version__: str
 
 # --- BEGIN generated from lustre.models() (python -m lustre._stubs --write) ---
-ModelKey = Literal["lambert", "phong", "blinn_phong", "cook_torrance", "conductor", "plastic", "oren_nayar", "ward", "ashikhmin_shirley", "torrance_sparrow", "principled", "htsg", "measured", "hanrahan_krueger"]
+ModelKey = Literal["lambert", "phong", "blinn_phong", "cook_torrance", "conductor", "plastic", "oren_nayar", "ward", "ashikhmin_shirley", "torrance_sparrow", "principled", "htsg", "measured", "hanrahan_krueger", "dielectric", "rough_dielectric", "thin_dielectric"]
 
 # lambert: Lambert (ideal diffuse)
 #   color: rgb in [0, 1], default (0.8, 0.8, 0.8). reflectance rho: the fraction of incident light scattered (its albedo)
@@ -124,6 +124,32 @@ ModelKey = Literal["lambert", "phong", "blinn_phong", "cook_torrance", "conducto
 #   g_2: [-0.99, 0.99], default 0.8. Henyey-Greenstein asymmetry of layer 2
 #   eta: [1, 3], default 1.4. index of refraction of the top boundary
 #   roughness: [0, 1], default 0.0. GGX alpha of the top surface (0: smooth, a delta reflection)
+# dielectric: Smooth dielectric (glass, water)
+#   ior: [0.01, 10], default 1.5. index of refraction of the interior (constant; ior_table, ior_file or ior_formula override it)
+#   ext_ior: [0.01, 10], default 1.0. index of refraction of the medium outside (1 = air, 1.333 = water)
+#   ior_table: text, default ''. a shipped measured index: BK7 (SCHOTT N-BK7), water (20 C) or PMMA (dispersive)
+#   ior_file: file, default ''. a CSV of wavelength_nm, n covering 360-830 nm (header and # comments allowed)
+#   ior_formula: text, default ''. "cauchy A B [C]" or "sellmeier B1 B2 B3 C1 C2 C3" (wavelength in micrometres)
+#   absorption_color: rgb in [0, 1], default (1.0, 1.0, 1.0). fraction of light the interior transmits over absorption_distance (white = clear)
+#   absorption_distance: [1e-06, 1e+09] scene units, default 1.0. the path length inside over which absorption_color is transmitted
+# rough_dielectric: Rough dielectric (Walter et al. 2007)
+#   alpha: [0.001, 1], default 0.1. roughness (GGX alpha / Beckmann RMS slope); use `dielectric` for a smooth surface
+#   alpha_x: [0, 1], default 0.0. roughness along the tangent (0 = use alpha)
+#   alpha_y: [0, 1], default 0.0. roughness along the bitangent (0 = use alpha)
+#   distribution: ggx | beckmann, default 'ggx'. microfacet normal distribution
+#   ior: [0.01, 10], default 1.5. index of refraction of the interior (constant; ior_table, ior_file or ior_formula override it)
+#   ext_ior: [0.01, 10], default 1.0. index of refraction of the medium outside (1 = air, 1.333 = water)
+#   ior_table: text, default ''. a shipped measured index: BK7 (SCHOTT N-BK7), water (20 C) or PMMA (dispersive)
+#   ior_file: file, default ''. a CSV of wavelength_nm, n covering 360-830 nm (header and # comments allowed)
+#   ior_formula: text, default ''. "cauchy A B [C]" or "sellmeier B1 B2 B3 C1 C2 C3" (wavelength in micrometres)
+#   absorption_color: rgb in [0, 1], default (1.0, 1.0, 1.0). fraction of light the interior transmits over absorption_distance (white = clear)
+#   absorption_distance: [1e-06, 1e+09] scene units, default 1.0. the path length inside over which absorption_color is transmitted
+# thin_dielectric: Thin dielectric sheet
+#   ior: [0.01, 10], default 1.5. index of refraction of the interior (constant; ior_table, ior_file or ior_formula override it)
+#   ext_ior: [0.01, 10], default 1.0. index of refraction of the medium outside (1 = air, 1.333 = water)
+#   ior_table: text, default ''. a shipped measured index: BK7 (SCHOTT N-BK7), water (20 C) or PMMA (dispersive)
+#   ior_file: file, default ''. a CSV of wavelength_nm, n covering 360-830 nm (header and # comments allowed)
+#   ior_formula: text, default ''. "cauchy A B [C]" or "sellmeier B1 B2 B3 C1 C2 C3" (wavelength in micrometres)
 # --- END generated ---
 
 F32Array = npt.NDArray[np.float32]
