@@ -35,7 +35,7 @@ pub struct Guard {
     pub bind: IpAddr,
     /// The port it listens on (the real one when 0 was asked for).
     pub port: u16,
-    /// This session's token, 64 hex digits.
+    /// The running editor's token, 64 hex digits.
     pub token: String,
     pub max_body: usize,
     pub body_deadline: Duration,

@@ -118,7 +118,7 @@ fn a_cross_origin_text_plain_post_is_refused() {
 #[test]
 fn a_missing_or_wrong_token_is_refused() {
     let (ed, lib) = library_editor("token");
-    // The page carries this session's token.
+    // The page carries the running editor's token.
     let page = String::from_utf8(get(&ed, "/").body).unwrap();
     assert!(
         page.contains(&format!(
