@@ -32,7 +32,7 @@ const S = {
   shape: 'sphere', background: 'black', backlight: false,
   // A built-in environment ('studio', 'sky') or 'lights'; its turn in degrees.
   environment: 'studio', envRotation: 0,
-  shading: 'phong', convention: 'classic',
+  shading: 'phong', convention: 'classic', colorMode: 'rgb',
   light: [-0.5, 0.55, 0.67],
   thetaI: 45, lobeLog: false,
   scenes: [],
@@ -164,19 +164,6 @@ function starterSlots() {
 
 const sel = () => S.slots[S.selected];
 
-// ---------------------------------------------------------------------------------------
-// Colour: the parameters are linear sRGB; the colour picker speaks encoded sRGB hex.
-
-const toSrgb = (x) => (x <= 0.0031308 ? 12.92 * x : 1.055 * Math.pow(x, 1 / 2.4) - 0.055);
-const toLinear = (x) => (x <= 0.04045 ? x / 12.92 : Math.pow((x + 0.055) / 1.055, 2.4));
-function linToHex(c) {
-  return '#' + c.map((x) => Math.round(Math.min(1, Math.max(0, toSrgb(x))) * 255).toString(16).padStart(2, '0')).join('');
-}
-function hexToLin(h) {
-  return [1, 3, 5].map((i) => +toLinear(parseInt(h.slice(i, i + 2), 16) / 255).toFixed(4));
-}
-const fmt = (v) => (Math.abs(v) >= 100 ? v.toFixed(0) : Math.abs(v) >= 10 ? v.toFixed(1) : (+v.toFixed(3)).toString());
-
 // Wide ranges (an exponent in [0, 10000]) get a cubic slider so small values stay reachable.
 function sliderMap(q) {
   const wide = q.max - q.min > 100;
@@ -249,6 +236,7 @@ function numberKeys(num, q, take) {
 }
 
 function paramRow(mat, q) {
+  if (q.textureable && isTexture(mat.params[q.name])) return textureRow(mat, q);
   const row = el('div', { class: 'param', 'data-param': q.name });
   const label = el('label', { title: q.doc }, q.name);
   if (q.unit) label.append(el('span', { class: 'unit', text: q.unit }));
@@ -317,7 +305,7 @@ function paramRow(mat, q) {
         show();
         changed();
       });
-      wrap.append(pick, lin);
+      wrap.append(pick, lin, spectrumPlot(mat, q));
     } else {
       // Values beyond 1 (indices of refraction): three number fields.
       ['r', 'g', 'b'].forEach((ch, i) => {
@@ -359,6 +347,7 @@ function paramRow(mat, q) {
     pick.addEventListener('change', () => { beginEdit(mat, true); mat.params[q.name] = pick.value; changed(); });
     row.append(pick, el('span'));
   }
+  if (q.textureable) row.append(textureChooser(mat, q));
   row.append(err, el('div', { class: 'why' }), el('div', { class: 'doc', text: q.doc }));
   return row;
 }
@@ -370,7 +359,7 @@ function stage() {
   return {
     shape: S.shape, shading: S.shading, convention: S.convention,
     background: S.background, light: S.light, backlight: S.backlight,
-    environment: S.environment, environment_rotation: S.envRotation,
+    environment: S.environment, environment_rotation: S.envRotation, color_mode: S.colorMode,
   };
 }
 
@@ -385,6 +374,7 @@ async function fetchImage(slot, view, size, mat) {
   const abort = new AbortController();
   outstanding.set(key, abort);
   let r;
+  const t0 = performance.now();
   try {
     r = await api('/api/preview', {
       slot, view, generation, size, model: mat.model, params: mat.params, ...stage(),
@@ -397,9 +387,15 @@ async function fetchImage(slot, view, size, mat) {
   }
   if (r.status === 409) return null;               // superseded by a newer request
   if (!r.ok) throw new ServerError(r.status, await errorText(r));
+  // Where the time goes: the render, the server's whole answer (encoding included), the
+  // round trip to the headers, the body and the decoding into a bitmap.
+  const t1 = performance.now();
   const serverMs = +(r.headers.get('X-Render-Ms') || 0);
-  const bitmap = await createImageBitmap(await r.blob());
-  return { bitmap, serverMs, generation };
+  const blob = await r.blob();
+  const t2 = performance.now();
+  const bitmap = await createImageBitmap(blob);
+  const parts = { serverMs, serverTotalMs: +(r.headers.get('X-Server-Ms') || 0), headersMs: t1 - t0, bodyMs: t2 - t1, decodeMs: performance.now() - t2, bytes: blob.size };
+  return { bitmap, serverMs, generation, parts };
 }
 
 function draw(canvas, bitmap, smooth = true) {
@@ -424,6 +420,7 @@ function changed(opts = {}) {
   live.lastChange = now;
   refreshActive();
   refreshModified();
+  refreshSpectra();
   sendFirst();
   sendLobe();
   clearTimeout(live.refineTimer);
@@ -448,6 +445,7 @@ async function sendFirst() {
       if (t && t.first === undefined) {
         t.first = performance.now() - t.changeAt;
         t.firstServer = img.serverMs;
+        t.firstParts = img.parts;
       }
       // Time from the change this image shows to its display.
       live.lastFirstMs = performance.now() - sentAt;
@@ -619,6 +617,7 @@ async function loadLibrary() {
     mats.push({ ...s, name });
   }
   S.slots = mats;
+  forgetGridHistory();
   if (S.slots.length > S.gridSize) setGrid(S.slots.length <= 15 ? 15 : 24);
   setBaseline();
   if ((lib.warnings || []).length) status(lib.warnings.join('; '), true);
@@ -734,6 +733,7 @@ async function main() {
   // The title alone fits the panel; the key is in the option's tooltip and the summary.
   for (const m of S.models) $('model').append(el('option', { value: m.key, text: m.title, title: m.key }));
 
+  await loadTextureImages();
   if (!(await loadLibrary())) { S.slots = starterSlots(); setBaseline(); }
   buildSlots();
   wireSlots();
@@ -749,6 +749,7 @@ async function main() {
   $('retry').addEventListener('click', retry);
   wireSeg('shape', 'shape');
   wireSeg('background', 'background');
+  $('color-mode').addEventListener('change', () => { S.colorMode = $('color-mode').value; changed({ keepThumbs: true }); scheduleSideViews(true); });
   for (const id of ['shading', 'convention']) {
     $(id).addEventListener('change', () => { S[id] = $(id).value; changed({ keepThumbs: true }); scheduleSideViews(true); });
   }

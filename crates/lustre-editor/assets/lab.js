@@ -469,9 +469,13 @@ async function renderStrip() {
     const fig = box.querySelector(`figure[data-slot="${i}"]`);
     const mat = S.slots[i];
     fig.querySelector('figcaption').textContent = `${i + 1}. ${mat.name} — ${mat.model}`;
+    // A slot whose material and stage are those of its image is not rendered again: a
+    // slider moves one slot, and the others' renders would compete with its preview.
+    const key = JSON.stringify([mat.model, mat.params, stage()]);
+    if (fig.dataset.shown === key) return;
     try {
       const img = await fetchImage(i, 'compare', COMPARE_SIZE, mat);
-      if (img) draw(fig.querySelector('canvas'), img.bitmap);
+      if (img) { draw(fig.querySelector('canvas'), img.bitmap); fig.dataset.shown = key; }
     } catch (e) { failed(e, `${mat.name}: `); }
   }));
 }

@@ -12,9 +12,22 @@ const snap = (m) => ({ name: m.name, model: m.model, params: structuredClone(m.p
 const snapText = (m) => JSON.stringify(snap(m));
 
 // Per material object: its undo history, the state last loaded or saved, its last thumbnail.
+// Undo steps carry a sequence number, so that Ctrl+Z takes whichever is newer: the
+// selected slot's last edit or the grid's last add, duplicate, delete or move (GRID).
 const HISTORY = new WeakMap();
 const BASELINE = new WeakMap();
 const THUMBS = new WeakMap();
+
+let undoSeq = 0;
+// The grid's history: {op: 'insert'|'delete'|'move', mat, at, from, seq}, with `mat` the
+// slot's material object itself, so a deleted slot comes back with its own history.
+const GRID = { undo: [], redo: [] };
+
+function gridStep(step) {
+  GRID.undo.push({ ...step, seq: ++undoSeq });
+  if (GRID.undo.length > UNDO_DEPTH) GRID.undo.shift();
+  GRID.redo = [];
+}
 
 function history(mat) {
   let h = HISTORY.get(mat);
@@ -27,9 +40,10 @@ function history(mat) {
 function beginEdit(mat = sel(), closeGroup = false) {
   const h = history(mat);
   if (!h.open) {
-    h.undo.push(snap(mat));
+    h.undo.push({ ...snap(mat), seq: ++undoSeq });
     if (h.undo.length > UNDO_DEPTH) h.undo.shift();
     h.redo = [];
+    GRID.redo = [];
     h.open = true;
   }
   clearTimeout(h.timer);
@@ -49,15 +63,43 @@ function undoRedo(redo) {
   const h = history(mat);
   h.open = false;
   clearTimeout(h.timer);
+  const pick = (list) => (list.length ? list[list.length - 1].seq : -1);
+  const slotSeq = pick(redo ? h.redo : h.undo);
+  const gridSeq = pick(redo ? GRID.redo : GRID.undo);
+  if (slotSeq < 0 && gridSeq < 0) { status(redo ? 'Nothing to redo' : 'Nothing to undo'); return; }
+  if (gridSeq > slotSeq) { gridUndoRedo(redo); return; }
   const from = redo ? h.redo : h.undo;
   const to = redo ? h.undo : h.redo;
-  if (from.length === 0) { status(redo ? 'Nothing to redo' : 'Nothing to undo'); return; }
-  to.push(snap(mat));
+  to.push({ ...snap(mat), seq: ++undoSeq });
   restore(mat, from.pop());
   buildPanel();
   updateSlotName();
   changed();
   status(`${redo ? 'Redone' : 'Undone'} on ${mat.name} (${h.undo.length} more to undo, ${h.redo.length} to redo)`);
+}
+
+// Undo (or redo) the grid's last step: an added slot goes, a deleted one comes back where
+// it was, a moved one goes back.
+function gridUndoRedo(redo) {
+  const step = (redo ? GRID.redo : GRID.undo).pop();
+  (redo ? GRID.undo : GRID.redo).push({ ...step, seq: ++undoSeq });
+  const removing = (step.op === 'insert') !== redo;
+  const present = S.slots.includes(step.mat);
+  // A library loaded since leaves nothing to undo; the grid keeps its bounds.
+  if (present === !removing && step.op !== 'move') { status('That slot is no longer in the grid', true); return; }
+  if (!present && step.op === 'move') { status('That slot is no longer in the grid', true); return; }
+  if (!removing && step.op !== 'move' && S.slots.length >= MAX_SLOTS) { status(`at most ${MAX_SLOTS} slots`, true); return; }
+  if (removing && step.op !== 'move' && S.slots.length <= 1) { status('the last slot cannot be deleted', true); return; }
+  if (step.op === 'move') {
+    const i = S.slots.indexOf(step.mat);
+    placeSlot(i, redo ? step.at : step.from);
+  } else if (removing) {
+    removeSlot(S.slots.indexOf(step.mat));
+  } else {
+    putSlot(step.mat, step.at);
+  }
+  const what = { insert: 'adding', delete: 'deleting', move: 'moving' }[step.op];
+  status(`${redo ? 'Redone' : 'Undone'}: ${what} ${step.mat.name}`);
 }
 const undo = () => undoRedo(false);
 const redo = () => undoRedo(true);
@@ -65,6 +107,9 @@ const redo = () => undoRedo(true);
 // ---------------------------------------------------------------------------------------
 // Modified state: per slot against the state last loaded or saved; the library as a whole
 // (slot order, added and deleted slots included).
+
+// A library loaded replaces every slot: the grid's steps no longer apply.
+function forgetGridHistory() { GRID.undo = []; GRID.redo = []; }
 
 function setBaseline() {
   for (const m of S.slots) BASELINE.set(m, snapText(m));
@@ -87,8 +132,8 @@ function refreshModified() {
   $('lib-state').textContent = lib ? '● modified, not saved' : 'saved';
   document.title = `${lib ? '● ' : ''}Lustre Material Editor`;
   const h = S.slots.length ? history(sel()) : { undo: [], redo: [] };
-  $('undo').disabled = h.undo.length === 0;
-  $('redo').disabled = h.redo.length === 0;
+  $('undo').disabled = h.undo.length === 0 && GRID.undo.length === 0;
+  $('redo').disabled = h.redo.length === 0 && GRID.redo.length === 0;
   $('slot-add').disabled = $('slot-dup').disabled = S.slots.length >= MAX_SLOTS;
   $('slot-del').disabled = S.slots.length <= 1;
 }
@@ -149,6 +194,12 @@ function buildSlots() {
 
 function insertSlot(mat, at) {
   if (S.slots.length >= MAX_SLOTS) { status(`at most ${MAX_SLOTS} slots`, true); return false; }
+  gridStep({ op: 'insert', mat, at });
+  putSlot(mat, at);
+  return true;
+}
+
+function putSlot(mat, at) {
   // Compare marks follow their slots.
   S.compare = new Set([...S.compare].map((c) => (c >= at ? c + 1 : c)));
   S.slots.splice(at, 0, mat);
@@ -156,7 +207,6 @@ function insertSlot(mat, at) {
   buildSlots();
   select(at);
   renderSlotThumb(at);
-  return true;
 }
 
 function addSlot() {
@@ -172,12 +222,18 @@ function duplicateSlot() {
 function deleteSlot() {
   if (S.slots.length <= 1) { status('the last slot cannot be deleted', true); return; }
   const i = S.selected;
+  gridStep({ op: 'delete', mat: S.slots[i], at: i });
+  const gone = removeSlot(i);
+  status(`Deleted ${gone.name}`);
+}
+
+function removeSlot(i) {
   const gone = S.slots.splice(i, 1)[0];
   S.compare = new Set([...S.compare].filter((c) => c !== i).map((c) => (c > i ? c - 1 : c)));
   buildSlots();
   select(Math.min(i, S.slots.length - 1));
   renderCompare();
-  status(`Deleted ${gone.name}`);
+  return gone;
 }
 
 function resetSlot() {
@@ -198,6 +254,12 @@ function renameSlot() {
 // Move slot `from` to position `to` (the index it has after the move).
 function moveSlot(from, to) {
   to = Math.max(0, Math.min(S.slots.length - 1, to));
+  if (from === to) return;
+  gridStep({ op: 'move', mat: S.slots[from], from, at: to });
+  placeSlot(from, to);
+}
+
+function placeSlot(from, to) {
   if (from === to) return;
   const order = S.slots.map((_, k) => k);
   const [m] = S.slots.splice(from, 1);

@@ -252,6 +252,10 @@ async function previewTimings(slots) {
     refined_ms_median: med(t.map((x) => x.refined)), refined_ms_max: Math.max(...t.map((x) => x.refined)),
     refined_server_ms_median: med(t.map((x) => x.refinedServer)),
     refined_request_ms_median: med(t.map((x) => x.refinedRequest)),
+    // The first image's parts: render, whole server answer, request to headers, body,
+    // decoding; the rest of `first` is waiting for a request still out and drawing.
+    first_parts_median: Object.fromEntries(['serverMs', 'serverTotalMs', 'headersMs', 'bodyMs', 'decodeMs', 'bytes']
+      .map((k) => [k, med(t.filter((x) => x.firstParts).map((x) => x.firstParts[k]))])),
     note: 'refined counts from the change, including the 140 ms pause the page waits for; refined_request from sending the refine request to drawing it',
   };
   console.log(`preview timings (${slots} slots):`, JSON.stringify(result));

@@ -37,4 +37,4 @@ echo "e2e: running the browser tests"
 if [ -n "${LUSTRE_E2E_ONLY:-}" ]; then
   exec node --test --test-concurrency=1 --test-reporter=spec --test-name-pattern="$LUSTRE_E2E_ONLY" editor.test.mjs
 fi
-exec node --test --test-concurrency=1 --test-reporter=spec editor.test.mjs workflow.test.mjs
+exec node --test --test-concurrency=1 --test-reporter=spec editor.test.mjs workflow.test.mjs inputs.test.mjs

@@ -9,6 +9,7 @@
 use crate::library::LibMaterial;
 use crate::params::{self, BadRequest};
 use crate::scenes::{SceneSource, Scenes};
+use crate::textures::TextureFolder;
 use serde::Deserialize;
 
 /// Largest side of an "apply" render, pixels.
@@ -56,6 +57,16 @@ pub(crate) fn objects_of(table: &toml::Table) -> Vec<String> {
 
 /// The scene text with the material substituted and the resolution bounded.
 pub fn substituted(req: &ApplyRequest, source: &SceneSource) -> Result<String, BadRequest> {
+    substituted_with(req, source, &TextureFolder::default())
+}
+
+/// [`substituted`], texture images read from `textures` (written as absolute paths, since
+/// the scene's own folder is another).
+pub fn substituted_with(
+    req: &ApplyRequest,
+    source: &SceneSource,
+    textures: &TextureFolder,
+) -> Result<String, BadRequest> {
     if !(16..=MAX_SIDE).contains(&req.size) {
         return Err(BadRequest {
             message: format!("size: {} is out of range [16, {MAX_SIDE}] pixels", req.size),
@@ -70,8 +81,15 @@ pub fn substituted(req: &ApplyRequest, source: &SceneSource) -> Result<String, B
 
     // The material, in scene syntax, under a name the example does not use.
     let info = params::model(&req.material.model)?;
-    let set = params::from_json(info, &req.material.params)?;
-    params::build(info, &set)?;
+    textures.material(&req.material.name, &req.material.model, &req.material.params)?;
+    let constants: serde_json::Map<String, serde_json::Value> = req
+        .material
+        .params
+        .iter()
+        .filter(|(_, v)| !crate::textures::is_texture(v))
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
+    let set = params::from_json(info, &constants)?;
     let used: Vec<String> = table
         .get("material")
         .and_then(|v| v.as_array())
@@ -90,6 +108,11 @@ pub fn substituted(req: &ApplyRequest, source: &SceneSource) -> Result<String, B
     mat.insert("model".into(), toml::Value::String(info.key.into()));
     for (k, v) in &set.values {
         mat.insert(k.clone(), params::value_to_toml(v));
+    }
+    for (k, v) in &req.material.params {
+        if crate::textures::is_texture(v) {
+            mat.insert(k.clone(), textures.to_toml(k, v, true)?);
+        }
     }
     match table.get_mut("material") {
         Some(toml::Value::Array(a)) => a.push(toml::Value::Table(mat)),
@@ -164,8 +187,17 @@ pub fn substituted(req: &ApplyRequest, source: &SceneSource) -> Result<String, B
 /// Render the scene with the material on the object (the raster pipeline, whatever
 /// renderer the scene asks for: the editor is for quick looks).
 pub fn render(req: &ApplyRequest, scenes: &Scenes) -> Result<(Vec<u8>, Vec<String>), BadRequest> {
+    render_with(req, scenes, &TextureFolder::default())
+}
+
+/// [`render`], texture images read from `textures`.
+pub fn render_with(
+    req: &ApplyRequest,
+    scenes: &Scenes,
+    textures: &TextureFolder,
+) -> Result<(Vec<u8>, Vec<String>), BadRequest> {
     let source = scenes.get(&req.scene)?;
-    let text = substituted(req, source)?;
+    let text = substituted_with(req, source, textures)?;
     let loaded = source.load_text(&text)?;
     let film = lustre_raster::render(&loaded.scene, &lustre_raster::RasterOptions::default());
     let s = &loaded.scene.settings;

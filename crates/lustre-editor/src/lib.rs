@@ -32,7 +32,9 @@ pub mod render;
 pub mod routes;
 pub mod scenes;
 pub mod server;
+pub mod spectrum;
 pub mod strict_json;
+pub mod textures;
 
 use anyhow::Context as _;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};

@@ -3,6 +3,7 @@
 //! is pasted into a scene unchanged.
 
 use crate::params::{self, BadRequest};
+use crate::textures::TextureFolder;
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
 use std::path::Path;
@@ -31,6 +32,15 @@ fn check_name(name: &str) -> Result<(), BadRequest> {
 
 /// Check every material (names unique, models known, parameters valid) and write the TOML.
 pub fn to_toml(materials: &[LibMaterial]) -> Result<String, BadRequest> {
+    to_toml_with(materials, &TextureFolder::default())
+}
+
+/// [`to_toml`] for a library whose textures read images from `textures` (named relative to
+/// the library, which lies in that folder).
+pub fn to_toml_with(
+    materials: &[LibMaterial],
+    textures: &TextureFolder,
+) -> Result<String, BadRequest> {
     if materials.len() > MAX_MATERIALS {
         return Err(BadRequest::new(format!(
             "at most {MAX_MATERIALS} materials in a library"
@@ -50,11 +60,19 @@ pub fn to_toml(materials: &[LibMaterial]) -> Result<String, BadRequest> {
             )));
         }
         let info = params::model(&m.model)?;
-        let set = params::from_json(info, &m.params)?;
-        params::build(info, &set).map_err(|e| BadRequest {
-            message: format!("material '{}': {}", m.name, e.message),
-            ..e
-        })?;
+        textures
+            .material(&m.name, &m.model, &m.params)
+            .map_err(|e| BadRequest {
+                message: format!("material '{}': {}", m.name, e.message),
+                ..e
+            })?;
+        let constants: Map<String, Value> = m
+            .params
+            .iter()
+            .filter(|(_, v)| !crate::textures::is_texture(v))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        let set = params::from_json(info, &constants)?;
         out.push_str("\n[[material]]\n");
         out.push_str(&format!("name = {}\n", toml::Value::String(m.name.clone())));
         out.push_str(&format!(
@@ -65,6 +83,9 @@ pub fn to_toml(materials: &[LibMaterial]) -> Result<String, BadRequest> {
         for p in info.params {
             if let Some(v) = set.get(p.name) {
                 out.push_str(&format!("{} = {}\n", p.name, params::value_to_toml(v)));
+            } else if let Some(t) = m.params.get(p.name) {
+                let t = textures.to_toml(p.name, t, false)?;
+                out.push_str(&format!("{} = {}\n", p.name, t));
             }
         }
     }
@@ -74,6 +95,14 @@ pub fn to_toml(materials: &[LibMaterial]) -> Result<String, BadRequest> {
 /// Read a library (or any scene file's materials). Materials given as `lobes` are skipped
 /// with a warning: the editor edits one model per material.
 pub fn from_toml(text: &str) -> Result<(Vec<LibMaterial>, Vec<String>), String> {
+    from_toml_with(text, &TextureFolder::default())
+}
+
+/// [`from_toml`] for a library whose textures read images from `textures`.
+pub fn from_toml_with(
+    text: &str,
+    textures: &TextureFolder,
+) -> Result<(Vec<LibMaterial>, Vec<String>), String> {
     let table: toml::Table = text.parse().map_err(|e: toml::de::Error| e.to_string())?;
     let mut out = Vec::new();
     let mut warnings = Vec::new();
@@ -103,6 +132,10 @@ pub fn from_toml(text: &str) -> Result<(Vec<LibMaterial>, Vec<String>), String> 
             if k == "name" || k == "model" {
                 continue;
             }
+            if let Some(t) = v.as_table().filter(|t| t.contains_key("texture") || t.contains_key("image")) {
+                params.insert(k.clone(), crate::textures::toml_to_json(&toml::Value::Table(t.clone())));
+                continue;
+            }
             let pv = params::value_from_toml(v)
                 .ok_or(format!("material '{name}': {k}: unsupported value {v}"))?;
             params.insert(k.clone(), params::value_to_json(&pv));
@@ -113,7 +146,7 @@ pub fn from_toml(text: &str) -> Result<(Vec<LibMaterial>, Vec<String>), String> 
             params,
         };
         // Validate as the scene loader would; a bad entry is reported, not fatal.
-        match to_toml(std::slice::from_ref(&m)) {
+        match to_toml_with(std::slice::from_ref(&m), textures) {
             Ok(_) => out.push(m),
             Err(e) => warnings.push(format!("skipped: {}", e.message)),
         }

@@ -190,6 +190,18 @@ pub struct PreviewRequest {
     /// Turn of the environment about the vertical axis, degrees (the preview's drag).
     #[serde(default)]
     pub environment_rotation: f32,
+    /// `"rgb"` (default) or `"spectral"`: the raster's colour mode.
+    #[serde(default)]
+    pub color_mode: ColorModeName,
+}
+
+/// The colour mode a preview is rendered in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ColorModeName {
+    #[default]
+    Rgb,
+    Spectral,
 }
 
 /// The preview's look: everything but the material.
@@ -206,12 +218,22 @@ pub struct Stage {
     pub environment: Option<&'static str>,
     /// Radians about the vertical axis.
     pub environment_rotation: f32,
+    pub color_mode: lustre_core::spectrum::ColorMode,
 }
 
 impl PreviewRequest {
     /// Check everything the request says except the generation; build the material. Scene
     /// meshes are looked up in `scenes`.
     pub fn resolve(&self, scenes: &Scenes) -> Result<(Stage, Material), BadRequest> {
+        self.resolve_with(scenes, &crate::textures::TextureFolder::default())
+    }
+
+    /// [`Self::resolve`], with texture images read from `textures`.
+    pub fn resolve_with(
+        &self,
+        scenes: &Scenes,
+        textures: &crate::textures::TextureFolder,
+    ) -> Result<(Stage, Material), BadRequest> {
         if !(MIN_SIZE..=MAX_SIZE).contains(&self.size) {
             return Err(BadRequest {
                 message: format!(
@@ -259,7 +281,7 @@ impl PreviewRequest {
         if self.view.len() > 32 {
             return Err(BadRequest::new("view: at most 32 characters"));
         }
-        let (material, _) = params::material("preview", &self.model, &self.params)?;
+        let (material, _) = textures.material("preview", &self.model, &self.params)?;
         let shape = parse_shape(&self.shape, scenes)?;
         Ok((
             Stage {
@@ -272,6 +294,10 @@ impl PreviewRequest {
                 backlight: self.backlight,
                 environment,
                 environment_rotation: self.environment_rotation.rem_euclid(360.0).to_radians(),
+                color_mode: match self.color_mode {
+                    ColorModeName::Rgb => lustre_core::spectrum::ColorMode::Rgb,
+                    ColorModeName::Spectral => lustre_core::spectrum::ColorMode::Spectral,
+                },
             },
             material,
         ))
@@ -424,6 +450,7 @@ pub fn scene(stage: &Stage, material: Material) -> Scene {
         convention: stage.convention,
         settings: RenderSettings {
             shading: stage.shading,
+            color_mode: stage.color_mode,
             ..RenderSettings::default()
         },
     }

@@ -6,7 +6,7 @@
 
 use crate::guard::{self, Guard};
 use crate::params::BadRequest;
-use crate::{apply, lab, library, params, render, scenes, RenderHook, RenderProbe};
+use crate::{apply, lab, library, params, render, scenes, spectrum, textures, RenderHook, RenderProbe};
 use axum::body::Bytes;
 use axum::extract::State as Extract;
 use axum::http::{header, HeaderName, HeaderValue, Method, StatusCode, Uri};
@@ -25,6 +25,7 @@ const EDITOR_JS: &str = include_str!("../assets/editor.js");
 const EDITOR_CSS: &str = include_str!("../assets/editor.css");
 const SLOTS_JS: &str = include_str!("../assets/slots.js");
 const LAB_JS: &str = include_str!("../assets/lab.js");
+const INPUTS_JS: &str = include_str!("../assets/inputs.js");
 
 /// Where the page's HTML takes the session token.
 const TOKEN_SLOT: &str = "{{LUSTRE_TOKEN}}";
@@ -53,6 +54,10 @@ pub fn router(state: Shared, guard: Arc<Guard>) -> axum::Router {
             get(|| async { asset("text/javascript; charset=utf-8", LAB_JS) }),
         )
         .route(
+            "/inputs.js",
+            get(|| async { asset("text/javascript; charset=utf-8", INPUTS_JS) }),
+        )
+        .route(
             "/editor.css",
             get(|| async { asset("text/css; charset=utf-8", EDITOR_CSS) }),
         )
@@ -69,6 +74,11 @@ pub fn router(state: Shared, guard: Arc<Guard>) -> axum::Router {
             get(|| blocking(|| json_reply(200, &library::examples_json()))),
         )
         .route("/api/meshes", post(json(meshes)))
+        .route("/api/spectrum", post(json(spectrum_route)))
+        .route(
+            "/api/textures",
+            get(|Extract(st): Extract<Shared>| blocking(move || textures_get(&st))),
+        )
         .route(
             "/api/library",
             get(|Extract(st): Extract<Shared>| blocking(move || library_get(&st)))
@@ -235,6 +245,8 @@ pub struct State {
     library_lock: Mutex<()>,
     /// The built-in examples and the scene file given at start.
     scenes: scenes::Scenes,
+    /// Where texture images come from: the library's folder.
+    textures: textures::TextureFolder,
 }
 
 impl State {
@@ -245,6 +257,7 @@ impl State {
         scenes: scenes::Scenes,
     ) -> State {
         State {
+            textures: textures::TextureFolder::for_library(library.as_deref()),
             library,
             token,
             render_hook,
@@ -339,7 +352,7 @@ fn preview(state: &State, v: Value) -> Reply {
         Ok(r) => r,
         Err(r) => return r,
     };
-    let (stage, material) = match req.resolve(&state.scenes) {
+    let (stage, material) = match req.resolve_with(&state.scenes, &state.textures) {
         Ok(x) => x,
         Err(e) => return bad(e),
     };
@@ -389,6 +402,10 @@ fn preview(state: &State, v: Value) -> Reply {
 }
 
 fn lobe(state: &State, v: Value) -> Reply {
+    let v = match at_centre(state, v) {
+        Ok(v) => v,
+        Err(e) => return bad(e),
+    };
     let req: render::LobeRequest = match parse(v) {
         Ok(r) => r,
         Err(r) => return r,
@@ -403,6 +420,10 @@ fn lobe(state: &State, v: Value) -> Reply {
 }
 
 fn albedo(state: &State, v: Value) -> Reply {
+    let v = match at_centre(state, v) {
+        Ok(v) => v,
+        Err(e) => return bad(e),
+    };
     let req: lab::AlbedoRequest = match parse(v) {
         Ok(r) => r,
         Err(r) => return r,
@@ -420,6 +441,10 @@ fn albedo(state: &State, v: Value) -> Reply {
 }
 
 fn slice(state: &State, v: Value) -> Reply {
+    let v = match at_centre(state, v) {
+        Ok(v) => v,
+        Err(e) => return bad(e),
+    };
     let req: lab::SliceRequest = match parse(v) {
         Ok(r) => r,
         Err(r) => return r,
@@ -434,6 +459,10 @@ fn slice(state: &State, v: Value) -> Reply {
 }
 
 fn lobe3d(state: &State, v: Value) -> Reply {
+    let v = match at_centre(state, v) {
+        Ok(v) => v,
+        Err(e) => return bad(e),
+    };
     let req: lab::Lobe3dRequest = match parse(v) {
         Ok(r) => r,
         Err(r) => return r,
@@ -445,6 +474,42 @@ fn lobe3d(state: &State, v: Value) -> Reply {
         Ok(v) => json_reply(200, &v),
         Err(e) => bad(e),
     }
+}
+
+/// A reflectance view evaluates one point of the surface: each texture of the request's
+/// `params` is replaced by its value at UV (0.5, 0.5), as the scene loader's listings do.
+fn at_centre(state: &State, mut v: Value) -> Result<Value, BadRequest> {
+    let model = v.get("model").and_then(Value::as_str).map(str::to_string);
+    if let (Some(model), Some(Value::Object(p))) = (model, v.get("params")) {
+        if textures::any_texture(p) {
+            let flat = state.textures.at_centre(&model, p)?;
+            v["params"] = Value::Object(flat);
+        }
+    }
+    Ok(v)
+}
+
+fn spectrum_route(_state: &State, v: Value) -> Reply {
+    let req: spectrum::SpectrumRequest = match parse(v) {
+        Ok(r) => r,
+        Err(r) => return r,
+    };
+    match spectrum::spectrum(&req) {
+        Ok(v) => json_reply(200, &v),
+        Err(e) => bad(e),
+    }
+}
+
+/// `GET /api/textures`: the images a texture may name (the library folder's PNG and EXR).
+fn textures_get(state: &State) -> Reply {
+    json_reply(
+        200,
+        &json!({
+            "folder": state.textures.dir().map(|d| d.display().to_string()),
+            "images": state.textures.images(),
+            "kinds": ["checker", "grid", "image"],
+        }),
+    )
 }
 
 fn library_get(state: &State) -> Reply {
@@ -466,7 +531,7 @@ fn library_get(state: &State) -> Reply {
             Err(e) => return error(500, format!("cannot read {e}")),
         }
     };
-    match library::from_toml(&text) {
+    match library::from_toml_with(&text, &state.textures) {
         Ok((materials, warnings)) => json_reply(
             200,
             &json!({ "path": path.display().to_string(), "materials": library::to_json(&materials),
@@ -495,7 +560,7 @@ fn library_post(state: &State, v: Value) -> Reply {
             "no library file: start the editor as `lustre editor LIBRARY.toml` to save",
         );
     };
-    let text = match library::to_toml(&req.materials) {
+    let text = match library::to_toml_with(&req.materials, &state.textures) {
         Ok(t) => t,
         Err(e) => return bad(e),
     };
@@ -531,7 +596,7 @@ fn apply_scene(state: &State, v: Value) -> Reply {
         Err(r) => return r,
     };
     let t0 = Instant::now();
-    match apply::render(&req, &state.scenes) {
+    match apply::render_with(&req, &state.scenes, &state.textures) {
         Ok((png, warnings)) => {
             let mut r = png_reply(png);
             r.headers.push((
