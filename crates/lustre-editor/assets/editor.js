@@ -236,7 +236,7 @@ function numberKeys(num, q, take) {
 }
 
 function paramRow(mat, q) {
-  if (q.textureable && isTexture(mat.params[q.name])) return textureRow(mat, q);
+  if (takesTexture(q) && isTexture(mat.params[q.name])) return textureRow(mat, q);
   const row = el('div', { class: 'param', 'data-param': q.name });
   const label = el('label', { title: q.doc }, q.name);
   if (q.unit) label.append(el('span', { class: 'unit', text: q.unit }));
@@ -347,7 +347,7 @@ function paramRow(mat, q) {
     pick.addEventListener('change', () => { beginEdit(mat, true); mat.params[q.name] = pick.value; changed(); });
     row.append(pick, el('span'));
   }
-  if (q.textureable) row.append(textureChooser(mat, q));
+  if (takesTexture(q)) row.append(textureChooser(mat, q));
   row.append(err, el('div', { class: 'why' }), el('div', { class: 'doc', text: q.doc }));
   return row;
 }
@@ -390,6 +390,7 @@ async function fetchImage(slot, view, size, mat) {
   // Where the time goes: the render, the server's whole answer (encoding included), the
   // round trip to the headers, the body and the decoding into a bitmap.
   const t1 = performance.now();
+  if (slot === S.selected) showNote(r.headers.get('X-Note'));
   const serverMs = +(r.headers.get('X-Render-Ms') || 0);
   const blob = await r.blob();
   const t2 = performance.now();

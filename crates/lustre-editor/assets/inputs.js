@@ -5,6 +5,9 @@
 'use strict';
 
 const TEXTURE_KINDS = ['checker', 'grid'];
+// Numbers and reflectance colours (three-number colours beyond 1, indices of refraction,
+// keep their fields: a texture of them is written in a scene file).
+const takesTexture = (q) => q.textureable && (q.kind === 'float' || (q.kind === 'color' && q.max <= 1));
 const isTexture = (v) => v !== null && typeof v === 'object' && !Array.isArray(v) && ('texture' in v || 'image' in v);
 // Filled at start from GET /api/textures: the images a texture may name.
 const TEXTURES = { images: [], folder: null };
@@ -88,6 +91,13 @@ function drawSpectrum(canvas, s) {
   canvas.title = `reflectance spectrum used in spectral mode (${lo}–${hi} nm, ${s.kind}); ` +
     `back to RGB: ${s.round_trip.map((v) => v.toFixed(3)).join(', ')}`;
   canvas.dataset.peak = String(s.lambda_nm[s.value.indexOf(Math.max(...s.value))]);
+}
+
+// What the server says about how it rendered the selected slot (a textured material under
+// an environment is lit by the lights), under the preview.
+function showNote(note) {
+  const n = $('preview-note');
+  if (n) { n.textContent = note || ''; n.hidden = !note; }
 }
 
 // ---------------------------------------------------------------------------------------

@@ -135,6 +135,17 @@ test('a colour and a roughness take textures: previewed, saved and applied to a 
   assert.equal(await page.locator('.param[data-param="color"].textured input[type=color]').count(), 2, 'a and b');
   const checker = await pixels(page, '#preview');
   assert.notDeepEqual(checker, flat, 'the preview shows the checker');
+  // Under the studio a textured sample is lit by the lights, and the page says so.
+  assert.match(await page.textContent('#preview-note'), /textured material is previewed under the lights/);
+  const lit = await page.evaluate(() => {
+    const c = document.getElementById('preview');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let a = 0, b = 0;
+    for (let k = 0; k < d.length; k += 4) { if (d[k] > d[k + 2] + 20) a++; else if (d[k + 2] > d[k] + 20) b++; }
+    return { a, b };
+  });
+  // clay's colour on the a cells, a contrasting (bluish) b on the others.
+  assert.ok(lit.a > 500 && lit.b > 500, JSON.stringify(lit));
   // Its scale is typed; the preview follows.
   await page.fill('.param[data-param="color"] .tex-fields input[type=number]', '3');
   await nextPreview(page);

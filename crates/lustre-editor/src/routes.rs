@@ -367,6 +367,8 @@ fn preview(state: &State, v: Value) -> Reply {
             cancel: &cancel,
         });
     }
+    let note = (stage.environment.is_some() && material.textures.is_some())
+        .then_some(render::TEXTURED_UNDER_ENVIRONMENT);
     let t0 = Instant::now();
     let result = render::render(&stage, material, &cancel);
     state.end_render(req.slot, &req.view, &cancel);
@@ -398,6 +400,9 @@ fn preview(state: &State, v: Value) -> Reply {
     reply
         .headers
         .push(("X-Generation", req.generation.to_string()));
+    if let Some(note) = note {
+        reply.headers.push(("X-Note", note.to_string()));
+    }
     reply
 }
 

@@ -429,6 +429,35 @@ mod tests {
         assert_eq!(flat["color"], json!([0.25, 0.5, 0.75]));
     }
 
+    fn preview(params: Value) -> lustre_core::film::Film {
+        let req: crate::render::PreviewRequest = serde_json::from_value(json!({
+            "model": "lambert", "params": params, "size": 48, "environment": "lights",
+        }))
+        .expect("request");
+        let scenes = crate::scenes::Scenes::new(None).expect("scenes");
+        let (stage, material) = req
+            .resolve_with(&scenes, &TextureFolder::default())
+            .expect("resolves");
+        crate::render::render(&stage, material, &std::sync::atomic::AtomicBool::new(false))
+            .expect("renders")
+    }
+
+    #[test]
+    fn a_uniform_checker_previews_as_its_constant_and_a_contrasting_one_does_not() {
+        let constant = preview(json!({"color": [0.6, 0.3, 0.2]}));
+        let uniform = preview(json!({"color": {"texture": "checker", "a": [0.6, 0.3, 0.2], "b": [0.6, 0.3, 0.2], "scale": 8}}));
+        assert_eq!(constant.pixels, uniform.pixels, "the same bytes as the constant");
+        let checker = preview(json!({"color": {"texture": "checker", "a": [0.6, 0.3, 0.2], "b": [0.05, 0.05, 0.4], "scale": 8}}));
+        // Blue-dominant pixels appear only where the checker's b cells are.
+        let blue = checker
+            .pixels
+            .iter()
+            .filter(|p| p[2] > p[0] && p[2] > 0.01)
+            .count();
+        let red = checker.pixels.iter().filter(|p| p[0] > p[2] && p[0] > 0.01).count();
+        assert!(blue > 50 && red > 50, "blue {blue}, red {red} of 48 x 48");
+    }
+
     #[test]
     fn json_and_toml_texture_tables_round_trip() {
         let v = json!({"texture": "mix", "a": 0.2, "b": [0.1, 0.2, 0.3], "amount": {"image": "m.png", "channel": 1}});
