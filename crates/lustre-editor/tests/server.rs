@@ -10,6 +10,8 @@ use std::net::{IpAddr, Ipv4Addr, TcpStream};
 use std::path::PathBuf;
 use std::time::Duration;
 
+#[path = "server/inputs.rs"]
+mod inputs;
 #[path = "server/renders.rs"]
 mod renders;
 #[path = "server/security.rs"]
@@ -125,7 +127,7 @@ fn serves_the_page_and_the_models_from_the_registry() {
         .skip(1)
         .map(|s| s.split('"').next().unwrap())
         .collect();
-    assert_eq!(scripts, ["/slots.js", "/lab.js", "/editor.js"]);
+    assert_eq!(scripts, ["/slots.js", "/lab.js", "/inputs.js", "/editor.js"]);
     for path in scripts {
         let js = get(&ed, path);
         assert_eq!(js.status, 200, "{path}");
