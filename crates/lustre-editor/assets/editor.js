@@ -347,8 +347,8 @@ function paramRow(mat, q) {
     pick.addEventListener('change', () => { beginEdit(mat, true); mat.params[q.name] = pick.value; changed(); });
     row.append(pick, el('span'));
   }
-  if (takesTexture(q)) row.append(textureChooser(mat, q));
-  row.append(err, el('div', { class: 'why' }), el('div', { class: 'doc', text: q.doc }));
+  const doc = el('div', { class: 'doc' }, ...(takesTexture(q) ? [textureChooser(mat, q)] : []), q.doc);
+  row.append(err, el('div', { class: 'why' }), doc);
   return row;
 }
 
@@ -422,8 +422,10 @@ function changed(opts = {}) {
   refreshActive();
   refreshModified();
   refreshSpectra();
+  // The lobe goes out when the first image is back, not beside it: on two busy cores the
+  // two requests would share them.
+  live.lobeDirty = true;
   sendFirst();
-  sendLobe();
   clearTimeout(live.refineTimer);
   live.refineTimer = setTimeout(refine, REFINE_DELAY);
   if (!opts.keepThumbs) scheduleSideViews();
@@ -456,6 +458,7 @@ async function sendFirst() {
     failed(e);
   } finally {
     live.inflight = false;
+    if (live.lobeDirty) { live.lobeDirty = false; sendLobe(); }
     if (live.dirty) sendFirst();
   }
 }
