@@ -315,16 +315,17 @@ test('screenshots', { skip: !process.env.LUSTRE_SCREENSHOTS }, async () => {
   await page.selectOption('#wipe-b', String(await slotIndex(page, 'brushed steel')));
   await page.waitForTimeout(1500);
   await page.locator('.compare-panel').screenshot({ path: join(dir, 'editor-wipe.png') });
-  // Spectral mode: gold's colours with their spectra; then a checker on clay's colour.
+  // A checker on clay's colour; then, in spectral mode, gold's colours with their spectra.
   await page.click('#compare-mode button[data-v="strip"]');
+  await page.click(`.slot[data-slot="${await slotIndex(page, 'clay')}"]`);
+  const n = await page.evaluate(() => window.lustreTimings.length);
+  await page.selectOption('.param[data-param="color"] select.tex-kind', 'checker');
+  await page.waitForFunction((k) => window.lustreTimings.length > k, n, { timeout: 60000 });
+  await page.locator('.preview-panel').screenshot({ path: join(dir, 'editor-texture.png') });
+  await page.click(`.slot[data-slot="${gold}"]`);
   await page.selectOption('#color-mode', 'spectral');
   await page.waitForFunction(() => document.querySelector('.param[data-param="f0"] canvas.spd').dataset.peak !== undefined, null, { timeout: 30000 });
   const box = await page.locator('#params').boundingBox();
   await page.screenshot({ path: join(dir, 'editor-spectrum.png'), clip: { x: box.x, y: box.y, width: box.width, height: 250 } });
-  await page.click(`.slot[data-slot="${await slotIndex(page, 'clay')}"]`);
-  await page.selectOption('.param[data-param="color"] select.tex-kind', 'checker');
-  const n = await page.evaluate(() => window.lustreTimings.length);
-  await page.waitForFunction((k) => window.lustreTimings.length > k, n, { timeout: 60000 });
-  await page.locator('.preview-panel').screenshot({ path: join(dir, 'editor-texture.png') });
   await page.close();
 });
