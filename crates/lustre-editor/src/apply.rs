@@ -81,7 +81,11 @@ pub fn substituted_with(
 
     // The material, in scene syntax, under a name the example does not use.
     let info = params::model(&req.material.model)?;
-    textures.material(&req.material.name, &req.material.model, &req.material.params)?;
+    textures.material(
+        &req.material.name,
+        &req.material.model,
+        &req.material.params,
+    )?;
     let constants: serde_json::Map<String, serde_json::Value> = req
         .material
         .params

@@ -132,8 +132,14 @@ pub fn from_toml_with(
             if k == "name" || k == "model" {
                 continue;
             }
-            if let Some(t) = v.as_table().filter(|t| t.contains_key("texture") || t.contains_key("image")) {
-                params.insert(k.clone(), crate::textures::toml_to_json(&toml::Value::Table(t.clone())));
+            if let Some(t) = v
+                .as_table()
+                .filter(|t| t.contains_key("texture") || t.contains_key("image"))
+            {
+                params.insert(
+                    k.clone(),
+                    crate::textures::toml_to_json(&toml::Value::Table(t.clone())),
+                );
                 continue;
             }
             let pv = params::value_from_toml(v)

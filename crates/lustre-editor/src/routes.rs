@@ -6,7 +6,9 @@
 
 use crate::guard::{self, Guard};
 use crate::params::BadRequest;
-use crate::{apply, lab, library, params, render, scenes, spectrum, textures, RenderHook, RenderProbe};
+use crate::{
+    apply, lab, library, params, render, scenes, spectrum, textures, RenderHook, RenderProbe,
+};
 use axum::body::Bytes;
 use axum::extract::State as Extract;
 use axum::http::{header, HeaderName, HeaderValue, Method, StatusCode, Uri};

@@ -69,7 +69,9 @@ mod tests {
         assert_eq!(v["kind"], "constant");
         let values = v["value"].as_array().unwrap();
         assert_eq!(values.len(), 95, "360..830 nm every 5 nm");
-        assert!(values.iter().all(|x| (x.as_f64().unwrap() - 0.4).abs() < 1e-6));
+        assert!(values
+            .iter()
+            .all(|x| (x.as_f64().unwrap() - 0.4).abs() < 1e-6));
     }
 
     #[test]

@@ -97,7 +97,7 @@ impl TextureFolder {
         }
         let listed = self.images();
         for n in named {
-            if !listed.iter().any(|l| *l == n) {
+            if !listed.contains(&n) {
                 let offer = if self.dir.is_none() {
                     "the editor was started without a library, so no images are offered".into()
                 } else if listed.is_empty() {
@@ -139,7 +139,10 @@ impl TextureFolder {
             lobe.base = set.clone();
         }
         // The load-time model, as the scene loader makes it: textures read at UV (0.5, 0.5).
-        let centre = lookups.at(&material, &TexPoint::at(lustre_core::math::Vec2::splat(0.5)));
+        let centre = lookups.at(
+            &material,
+            &TexPoint::at(lustre_core::math::Vec2::splat(0.5)),
+        );
         material.lobes = centre.lobes;
         material.lobes[0].model = info.key.into();
         material.textures = Some(Arc::new(lookups));
@@ -193,9 +196,10 @@ impl TextureFolder {
             mat.insert(k.clone(), json_to_toml(v).map_err(|m| bad_param(k, m))?);
         }
         // The loader wants a camera; it is never rendered.
-        let mut scene: toml::Table = "[camera]\neye = [0.0, 0.0, 1.0]\nlook_at = [0.0, 0.0, 0.0]\nwidth = 16\nheight = 16\n"
-            .parse()
-            .expect("a fixed camera table parses");
+        let mut scene: toml::Table =
+            "[camera]\neye = [0.0, 0.0, 1.0]\nlook_at = [0.0, 0.0, 0.0]\nwidth = 16\nheight = 16\n"
+                .parse()
+                .expect("a fixed camera table parses");
         scene.insert(
             "material".into(),
             toml::Value::Array(vec![toml::Value::Table(mat)]),
@@ -252,12 +256,12 @@ fn bad_param(param: &str, message: String) -> BadRequest {
     }
 }
 
+/// A request's parameters split: the constants, and the textured ones.
+type ConstantsAndTextures = (Map<String, Value>, Map<String, Value>);
+
 /// The constants and the textured parameters of a request; a texture on a parameter that
 /// takes none (a choice, a switch, an unknown name) is refused by name.
-fn split(
-    info: &ModelInfo,
-    given: &Map<String, Value>,
-) -> Result<(Map<String, Value>, Map<String, Value>), BadRequest> {
+fn split(info: &ModelInfo, given: &Map<String, Value>) -> Result<ConstantsAndTextures, BadRequest> {
     let (mut constants, mut textured) = (Map::new(), Map::new());
     for (k, v) in given {
         if !is_texture(v) {
@@ -341,7 +345,9 @@ pub fn json_to_toml(v: &Value) -> Result<toml::Value, String> {
             None => toml::Value::Float(n.as_f64().unwrap_or(f64::NAN)),
         },
         Value::String(s) => toml::Value::String(s.clone()),
-        Value::Array(a) => toml::Value::Array(a.iter().map(json_to_toml).collect::<Result<_, _>>()?),
+        Value::Array(a) => {
+            toml::Value::Array(a.iter().map(json_to_toml).collect::<Result<_, _>>()?)
+        }
         Value::Object(o) => {
             let mut t = toml::Table::new();
             for (k, x) in o {
@@ -389,10 +395,20 @@ mod tests {
             )
             .expect("builds");
         let t = m.textures.as_ref().expect("textured");
-        let lookup = |u: f32, v: f32| t.lobes[0].params[0].texture.eval(&TexPoint::at(lustre_core::math::Vec2::new(u, v)));
+        let lookup = |u: f32, v: f32| {
+            t.lobes[0].params[0]
+                .texture
+                .eval(&TexPoint::at(lustre_core::math::Vec2::new(u, v)))
+        };
         let (a, b) = (lookup(0.1, 0.1), lookup(0.6, 0.1));
-        assert!((a[0] - 0.8).abs() < 1e-6 && (a[2] - 0.1).abs() < 1e-6, "{a:?}");
-        assert!((b[0] - 0.1).abs() < 1e-6 && (b[2] - 0.8).abs() < 1e-6, "{b:?}");
+        assert!(
+            (a[0] - 0.8).abs() < 1e-6 && (a[2] - 0.1).abs() < 1e-6,
+            "{a:?}"
+        );
+        assert!(
+            (b[0] - 0.1).abs() < 1e-6 && (b[2] - 0.8).abs() < 1e-6,
+            "{b:?}"
+        );
     }
 
     #[test]
@@ -405,13 +421,29 @@ mod tests {
                 &params(json!({"fresnel": {"texture": "checker", "a": 0, "b": 1}})),
             )
             .expect_err("refused");
-        assert!(choice.message.contains("takes no texture"), "{}", choice.message);
+        assert!(
+            choice.message.contains("takes no texture"),
+            "{}",
+            choice.message
+        );
         let image = folder
-            .material("t", "lambert", &params(json!({"color": {"image": "wood.png"}})))
+            .material(
+                "t",
+                "lambert",
+                &params(json!({"color": {"image": "wood.png"}})),
+            )
             .expect_err("refused");
-        assert!(image.message.contains("without a library"), "{}", image.message);
+        assert!(
+            image.message.contains("without a library"),
+            "{}",
+            image.message
+        );
         let path = folder
-            .material("t", "lambert", &params(json!({"color": {"image": "../etc/x.png"}})))
+            .material(
+                "t",
+                "lambert",
+                &params(json!({"color": {"image": "../etc/x.png"}})),
+            )
             .expect_err("refused");
         assert!(path.message.contains("not a path"), "{}", path.message);
     }
@@ -445,16 +477,27 @@ mod tests {
     #[test]
     fn a_uniform_checker_previews_as_its_constant_and_a_contrasting_one_does_not() {
         let constant = preview(json!({"color": [0.6, 0.3, 0.2]}));
-        let uniform = preview(json!({"color": {"texture": "checker", "a": [0.6, 0.3, 0.2], "b": [0.6, 0.3, 0.2], "scale": 8}}));
-        assert_eq!(constant.pixels, uniform.pixels, "the same bytes as the constant");
-        let checker = preview(json!({"color": {"texture": "checker", "a": [0.6, 0.3, 0.2], "b": [0.05, 0.05, 0.4], "scale": 8}}));
+        let uniform = preview(
+            json!({"color": {"texture": "checker", "a": [0.6, 0.3, 0.2], "b": [0.6, 0.3, 0.2], "scale": 8}}),
+        );
+        assert_eq!(
+            constant.pixels, uniform.pixels,
+            "the same bytes as the constant"
+        );
+        let checker = preview(
+            json!({"color": {"texture": "checker", "a": [0.6, 0.3, 0.2], "b": [0.05, 0.05, 0.4], "scale": 8}}),
+        );
         // Blue-dominant pixels appear only where the checker's b cells are.
         let blue = checker
             .pixels
             .iter()
             .filter(|p| p[2] > p[0] && p[2] > 0.01)
             .count();
-        let red = checker.pixels.iter().filter(|p| p[0] > p[2] && p[0] > 0.01).count();
+        let red = checker
+            .pixels
+            .iter()
+            .filter(|p| p[0] > p[2] && p[0] > 0.01)
+            .count();
         assert!(blue > 50 && red > 50, "blue {blue}, red {red} of 48 x 48");
     }
 

@@ -127,7 +127,10 @@ fn serves_the_page_and_the_models_from_the_registry() {
         .skip(1)
         .map(|s| s.split('"').next().unwrap())
         .collect();
-    assert_eq!(scripts, ["/slots.js", "/lab.js", "/inputs.js", "/editor.js"]);
+    assert_eq!(
+        scripts,
+        ["/slots.js", "/lab.js", "/inputs.js", "/editor.js"]
+    );
     for path in scripts {
         let js = get(&ed, path);
         assert_eq!(js.status, 200, "{path}");

@@ -58,7 +58,12 @@ fn textures_preview_save_and_apply_with_images_of_the_library_folder_only() {
     };
     let constant = preview(json!({ "color": [0.5, 0.5, 0.5] }));
     let image = preview(json!({ "color": { "image": "stripes.png" } }));
-    assert_eq!(image.status, 200, "{}", String::from_utf8_lossy(&image.body));
+    assert_eq!(
+        image.status,
+        200,
+        "{}",
+        String::from_utf8_lossy(&image.body)
+    );
     assert_ne!(image.body, constant.body);
     // Under an environment a textured sample is lit by the lights, and the answer says so.
     let env = post(
@@ -89,7 +94,10 @@ fn textures_preview_save_and_apply_with_images_of_the_library_folder_only() {
     let r = post(&ed, "/api/library", &json!({ "materials": materials }));
     assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
     let text = std::fs::read_to_string(&path).unwrap();
-    assert!(text.contains("color = { image = \"stripes.png\", scale = 2 }"), "{text}");
+    assert!(
+        text.contains("color = { image = \"stripes.png\", scale = 2 }"),
+        "{text}"
+    );
     let back = get(&ed, "/api/library").json();
     assert_eq!(back["materials"], materials, "{back}");
     // The saved file loads as a scene's materials, the image found beside it.
