@@ -1,8 +1,6 @@
 //! The image bytes do not depend on the number of threads.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use lustre_core::film::Film;
 use lustre_core::math::{Mat4, Vec3};
 use lustre_core::scene::{Scene, ShadingMode};

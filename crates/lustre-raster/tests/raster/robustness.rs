@@ -1,8 +1,6 @@
 //! Bad input is skipped, never a panic or a NaN pixel.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use lustre_core::math::{Mat4, Vec3};
 use lustre_core::mesh::TriangleMesh;
 use lustre_core::scene::ShadingMode;

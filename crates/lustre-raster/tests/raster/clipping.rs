@@ -1,9 +1,7 @@
 //! Near-plane clipping: a triangle crossing the near plane renders its visible part with the
 //! right depth and shading; one entirely behind the camera renders nothing.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::scene::{Scene, ShadingMode};
 use lustre_raster::{depth_buffer, render, RasterOptions};

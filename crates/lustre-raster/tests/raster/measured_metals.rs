@@ -1,5 +1,5 @@
 //! The measured_metals example in RGB and spectral mode: each sphere's mean colour agrees
-//! between the modes within 1 %. `cargo test -p lustre-raster --test measured_metals --
+//! between the modes within 1 %. `cargo test -p lustre-raster --test raster measured_metals:: --
 //! --nocapture` prints the table that docs/color.md shows.
 
 use glam::Vec2;

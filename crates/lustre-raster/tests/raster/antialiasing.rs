@@ -1,9 +1,7 @@
 //! Multisample antialiasing: coverage comes out in proportion to the samples covered, the
 //! bytes do not depend on the thread count, and the resolve is a box filter.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use lustre_core::film::Film;
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::scene::{Scene, ShadingMode};

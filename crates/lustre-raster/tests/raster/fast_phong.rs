@@ -1,8 +1,6 @@
 //! Fast Phong (Bishop and Weimer 1986) against exact per-pixel Phong.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use lustre_core::film::Film;
 use lustre_core::math::Vec3;
 use lustre_core::scene::{Scene, ShadingMode};

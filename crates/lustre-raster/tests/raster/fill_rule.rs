@@ -1,8 +1,6 @@
 //! The fill rule: triangles sharing edges cover each pixel of their silhouette exactly once.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use lustre_core::math::{Vec2, Vec3};
 use lustre_raster::coverage_counts;
 

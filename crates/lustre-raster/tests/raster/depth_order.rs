@@ -1,9 +1,7 @@
 //! The z-buffer: the nearer surface wins whatever the submission order; exact ties keep the
 //! triangle submitted first.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use lustre_core::math::Vec3;
 use lustre_core::scene::{Scene, ShadingMode};
 use lustre_raster::{render, RasterOptions};

@@ -1,9 +1,7 @@
 //! Flat, Gouraud and Phong shading against known answers, and screen-space versus
 //! perspective-correct interpolation.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use lustre_core::camera::Camera;
 use lustre_core::film::Film;
 use lustre_core::math::{Vec2, Vec3};

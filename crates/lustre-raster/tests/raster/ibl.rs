@@ -5,7 +5,7 @@
 // `!(x > 0.0)` rejects NaN as well as non-positive values, as in the crates.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-mod common;
+use crate::common;
 
 use lustre_core::brdf::{Brdf, EvalContext, ParamSet, ParamValue};
 use lustre_core::environment::Environment;

@@ -1,9 +1,7 @@
 //! Back-face culling removes faces turned away from the camera and keeps the others,
 //! including under a mirroring transform.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use lustre_core::math::{Mat4, Vec3};
 use lustre_core::scene::Scene;
 use lustre_raster::{render, RasterOptions};

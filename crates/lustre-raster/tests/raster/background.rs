@@ -1,9 +1,7 @@
 //! Uncovered pixels show the environment along their camera ray, or the background colour
 //! where the environment is hidden from the camera.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use lustre_core::environment::Environment;
 use lustre_core::math::Vec3;
 use lustre_core::spectrum::Rgb;

@@ -8,9 +8,7 @@
 //! so that point's few-percent offset from the polygon changes neither the light nor the view
 //! by a visible amount; what is left is the normal field, which the test measures.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use lustre_core::math::Vec3;
 use lustre_core::mesh::TriangleMesh;
 use lustre_core::scene::ShadingMode;
