@@ -129,7 +129,7 @@ fn cornell_box_uses_the_measured_geometry() {
 
 #[test]
 fn the_complete_example_in_format_md_loads() {
-    let doc = include_str!("../FORMAT.md");
+    let doc = include_str!("../../FORMAT.md");
     let start = doc.find("```toml\n").expect("a toml block") + "```toml\n".len();
     let end = start + doc[start..].find("```").unwrap();
     let loaded = lustre_scene::load_str(&doc[start..end], "FORMAT.md", std::path::Path::new("."))

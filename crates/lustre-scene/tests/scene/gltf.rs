@@ -1,8 +1,7 @@
 //! glTF 2.0 import: the node hierarchy, camera and lights map as documented; `.glb` and
 //! `.gltf` + `.bin` give the same scene; bad files give located errors.
 
-mod support;
-use support::gltf_writer::{glb, quad_buffer, quad_json};
+use crate::support::gltf_writer::{glb, quad_buffer, quad_json};
 
 use lustre_core::light::{LightKind, SpotProfile};
 use lustre_core::math::{Mat4, Vec3};
