@@ -1,7 +1,6 @@
 //! Analytic scenes with exact answers.
 
-mod common;
-use common::*;
+use crate::common::*;
 use lustre_core::light::AreaShape;
 use lustre_core::math::{Mat4, Vec3};
 use lustre_core::shading::Convention;

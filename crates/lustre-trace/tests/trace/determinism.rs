@@ -1,7 +1,6 @@
 //! Same bytes for any thread count; crops merged equal the whole render.
 
-mod common;
-use common::*;
+use crate::common::*;
 use lustre_core::film::Film;
 use lustre_core::light::AreaShape;
 use lustre_core::math::{Mat4, Vec3};

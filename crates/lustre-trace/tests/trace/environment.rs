@@ -1,8 +1,7 @@
 //! Environment light in the tracer: white furnaces with exact answers, spectral mode,
 //! hiding from the camera, and determinism.
 
-mod common;
-use common::with_threads;
+use crate::common::with_threads;
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::math::Vec3;
 use lustre_core::scene::Scene;

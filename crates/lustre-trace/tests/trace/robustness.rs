@@ -1,8 +1,7 @@
 //! Intersection robustness: no leaks at shared edges and vertices, no self-intersection
 //! (acne) on curved meshes, and no panic or NaN on bad input.
 
-mod common;
-use common::*;
+use crate::common::*;
 use lustre_core::light::AreaShape;
 use lustre_core::math::{Mat4, Vec2, Vec3};
 use lustre_core::mesh::TriangleMesh;

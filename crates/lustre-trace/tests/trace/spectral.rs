@@ -1,8 +1,7 @@
 //! Spectral mode in the tracer: per-sample wavelengths that converge to the RGB answer where
 //! the scene is spectrally flat, determinism, and the measured Cornell box.
 
-mod common;
-use common::*;
+use crate::common::*;
 use lustre_core::film::Film;
 use lustre_core::light::AreaShape;
 use lustre_core::math::{Mat4, Vec3};
