@@ -1,26 +1,6 @@
 //! End-to-end tests of the `lustre` binary: exit codes, error messages, determinism.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-#[path = "cli/tutorial.rs"]
-mod tutorial;
-
-fn lustre() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_lustre"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lustre-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
+use crate::common::{lustre, scratch, write};
 
 const GOOD: &str = r#"
 [camera]

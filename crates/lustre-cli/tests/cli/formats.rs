@@ -2,22 +2,11 @@
 //! same bytes as their Lustre TOML equivalents, and `lustre convert` round-trips each
 //! format to the same bytes.
 
-#[path = "../../lustre-scene/tests/support/gltf_writer.rs"]
-mod gltf_writer;
+use crate::common::{lustre, scratch};
+use crate::gltf_writer;
 
 use lustre_scene::formats::{ply, scene_text::num};
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn lustre() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_lustre"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lustre-cli-formats-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// Render `scene` (or an example) to PNG bytes with extra flags.
 fn render(dir: &Path, scene: &[&str], extra: &[&str], out: &str) -> Vec<u8> {
@@ -55,7 +44,7 @@ fn write_gltf(dir: &Path) -> PathBuf {
 
 #[test]
 fn gltf_hierarchy_renders_the_bytes_of_the_equivalent_toml_scene() {
-    let dir = temp_dir("gltf");
+    let dir = scratch("formats-gltf");
     let gltf = write_gltf(&dir);
     // The same quad, the same hierarchy written as transform steps, the same camera/lights.
     std::fs::write(
@@ -158,7 +147,7 @@ fn write_cornell_xml(dir: &Path) -> PathBuf {
 
 #[test]
 fn mitsuba_cornell_box_renders_the_bytes_of_the_toml_cornell_box() {
-    let dir = temp_dir("mitsuba");
+    let dir = scratch("formats-mitsuba");
     let xml = write_cornell_xml(&dir);
     let raster = ["--renderer", "raster"];
     let a = render(&dir, &[xml.to_str().unwrap()], &raster, "xml.png");
@@ -172,7 +161,7 @@ fn mitsuba_cornell_box_renders_the_bytes_of_the_toml_cornell_box() {
 
 #[test]
 fn a_converted_ply_renders_the_bytes_of_the_ply() {
-    let dir = temp_dir("ply");
+    let dir = scratch("formats-ply");
     let mesh = lustre_scene::shapes::uv_sphere(1.0, 16, 8);
     let p = dir.join("ball.ply");
     std::fs::write(&p, ply::write(&mesh, true, ply::Encoding::Ascii)).unwrap();
@@ -195,7 +184,7 @@ fn a_converted_ply_renders_the_bytes_of_the_ply() {
 
 #[test]
 fn foreign_format_errors_are_located_and_exit_non_zero() {
-    let dir = temp_dir("errors");
+    let dir = scratch("formats-errors");
     let p = dir.join("bad.xml");
     std::fs::write(
         &p,

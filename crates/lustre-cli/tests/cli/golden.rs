@@ -9,11 +9,10 @@
 //! Regenerate after an intended change (then look at the images before committing them):
 //!
 //! ```sh
-//! LUSTRE_BLESS=1 cargo test -p lustre-cli --test golden
+//! LUSTRE_BLESS=1 cargo test -p lustre-cli --test cli golden::
 //! ```
 
 use std::path::PathBuf;
-use std::process::Command;
 
 const CASES: &[(&str, &[&str])] = &[
     ("teapot_flat", &["--width", "160"]),
@@ -35,7 +34,7 @@ fn golden_images() {
     let mut failures = Vec::new();
     for (name, args) in CASES {
         let out = tmp.join(format!("{name}.png"));
-        let o = Command::new(env!("CARGO_BIN_EXE_lustre"))
+        let o = crate::common::lustre()
             .args(["render", "-q", "--example", name])
             .args(*args)
             .arg("-o")

@@ -1,18 +1,9 @@
 //! The `lustre` binary against inputs found by trying to break it: every one ends in a clear
 //! error and a non-zero exit, or now works, never in a panic, a hang or a lost error.
 
+use crate::common::{lustre, scratch};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn lustre() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_lustre"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lustre-hard-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::process::Output;
 
 fn run(args: &[&str]) -> Output {
     lustre().args(args).output().unwrap()

@@ -1,11 +1,7 @@
 //! The raster renderer's command-line settings: antialiasing, fast Phong, and area lights
 //! drawn whatever chose the raster.
 
-use std::process::Command;
-
-fn lustre() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_lustre"))
-}
+use crate::common::lustre;
 
 fn out(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("lustre-raster-flags-{}", std::process::id()));

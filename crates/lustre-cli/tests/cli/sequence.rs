@@ -2,19 +2,9 @@
 //! byte, an interrupted and resumed sequence gives the same files, bad ranges and unwritable
 //! patterns are clear errors, and the movie outputs are written.
 
+use crate::common::{lustre, scratch};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn lustre() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_lustre"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lustre-seq-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::process::Output;
 
 const SCENE: &str = r#"
 [camera]

@@ -33,7 +33,7 @@ fn tutorial_commands_run() {
     let doc = std::fs::read_to_string(doc_path).expect("docs/tutorial.md");
     let blocks = sh_blocks(&doc);
     assert!(blocks.len() >= 5, "{} blocks", blocks.len());
-    let dir = super::scratch("tutorial");
+    let dir = crate::common::scratch("tutorial");
     let bin = Path::new(env!("CARGO_BIN_EXE_lustre")).parent().unwrap();
     let path = format!(
         "{}:{}",

@@ -1,0 +1,34 @@
+//! What every module of the binary's tests starts from: the `lustre` binary under test and a
+//! scratch folder per test.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Mutex;
+
+pub fn lustre() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_lustre"))
+}
+
+/// An empty folder of this test process, named `name`. All modules run in one process, in
+/// parallel, so a name handed out twice would let two tests write over each other's files:
+/// that panics instead.
+pub fn scratch(name: &str) -> PathBuf {
+    static NAMES: Mutex<Option<HashSet<String>>> = Mutex::new(None);
+    let fresh = NAMES
+        .lock()
+        .unwrap()
+        .get_or_insert_with(HashSet::new)
+        .insert(name.to_string());
+    assert!(fresh, "scratch folder '{name}' is handed out twice");
+    let dir = std::env::temp_dir().join(format!("lustre-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
