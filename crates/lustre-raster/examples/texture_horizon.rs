@@ -1,6 +1,6 @@
 //! The checker plane at a grazing angle, with mip-mapping off and on: writes
 //! docs/images/texture_horizon_{off,on}.png (the pictures of docs/textures.md) and prints the
-//! horizon's contrast statistic of tests/textures.rs.
+//! horizon's contrast statistic of tests/raster/textures.rs.
 //!
 //! `cargo run -p lustre-raster --example texture_horizon`
 
