@@ -267,3 +267,22 @@ pub fn with_threads<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
         .unwrap()
         .install(f)
 }
+
+/// The camera of the closed-room scenes: 40 x 30 pixels, inside the room near its z = 4 wall.
+pub fn room_camera() -> Camera {
+    camera(
+        Vec3::new(0.0, 1.0, 3.5),
+        Vec3::new(0.0, 1.0, 0.0),
+        50.0,
+        40,
+        30,
+    )
+}
+
+/// A closed 3 x 2.5 x 5.5 room around `room_camera()`: a box wound inside out, so that its
+/// faces look inward.
+pub fn room_walls() -> TriangleMesh {
+    let mut m = cube(Vec3::new(-1.5, 0.0, -1.5), Vec3::new(1.5, 2.5, 4.0));
+    m.indices.iter_mut().for_each(|t| t.swap(1, 2));
+    m
+}

@@ -13,18 +13,8 @@ use std::sync::Arc;
 /// A closed grey room (rho 0.7 walls, a rho 0.3 ball), a ceiling area light and a point
 /// light, both white: spectrally flat everywhere, so spectral mode must give the RGB image.
 fn room(mode: ColorMode) -> Scene {
-    let cam = camera(
-        Vec3::new(0.0, 1.0, 3.5),
-        Vec3::new(0.0, 1.0, 0.0),
-        50.0,
-        40,
-        30,
-    );
-    let walls = Arc::new({
-        let mut m = cube(Vec3::new(-1.5, 0.0, -1.5), Vec3::new(1.5, 2.5, 4.0));
-        m.indices.iter_mut().for_each(|t| t.swap(1, 2));
-        m
-    });
+    let cam = room_camera();
+    let walls = Arc::new(room_walls());
     let ball = Arc::new(uv_sphere(0.4, 24, 12));
     let mut s = scene(
         cam,
