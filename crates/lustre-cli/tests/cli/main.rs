@@ -1,6 +1,7 @@
-//! The command line's integration tests, one binary for the crate: every test binary links
-//! the whole workspace, so one link per crate instead of one per subject. Each module is one
-//! subject; `common` holds the binary under test and the scratch folders.
+//! The command line's integration tests, one binary for the crate: each test binary is linked
+//! on its own and instantiates its own copy of the generic code it uses, so one binary per
+//! crate pays that once (docs/testing.md). Each module is one subject; `common` holds the
+//! binary under test and the scratch folders.
 
 mod agreement;
 mod commands;

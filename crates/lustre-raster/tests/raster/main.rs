@@ -1,6 +1,7 @@
-//! The rasterizer's integration tests, one binary for the crate: every test binary links the
-//! whole workspace, so one link instead of one per subject is most of the tests' build time.
-//! Each module is one subject; `common` builds the scenes they share.
+//! The rasterizer's integration tests, one binary for the crate: each test binary is linked on
+//! its own and instantiates its own copy of the generic code it uses, so one binary per crate
+//! pays that once (docs/testing.md). Each module is one subject; `common` builds the scenes
+//! they share.
 
 mod antialiasing;
 mod background;
