@@ -1,0 +1,16 @@
+//! The ray tracer's integration tests, one binary for the crate: each test binary is linked on
+//! its own and instantiates its own copy of the generic code it uses, so one binary per crate
+//! pays that once (docs/testing.md). Each module is one subject; `common` builds the scenes
+//! they share.
+
+mod analytic;
+mod common;
+mod determinism;
+mod environment;
+mod glass;
+mod htsg_mirror;
+mod motion_blur;
+mod robustness;
+mod spectral;
+mod subsurface;
+mod textures;
