@@ -1,5 +1,5 @@
-//! Data against fits in the plane of incidence: the measured samples nearest the plane and
-//! each fitted model's curve through them.
+//! Data against fits in the plane of incidence: the measured samples that lie in the plane,
+//! a panel per angle of incidence, with each fitted model's curve through them.
 
 use super::*;
 

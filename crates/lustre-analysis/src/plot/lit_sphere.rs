@@ -1,4 +1,5 @@
-//! A sphere lit by one light and shaded with the model, tone mapped for display.
+//! A unit sphere seen orthographically, lit by one directional light and shaded with the
+//! model, optionally tone mapped (ACES) for display.
 
 use super::*;
 

@@ -1,5 +1,5 @@
-//! The 3D lobe: f_r over the outgoing hemisphere for one incident direction, drawn as a
-//! shaded surface in perspective.
+//! The 3D lobe: f_r (or the chosen quantity) over the outgoing hemisphere for one incident
+//! direction, as a surface of quads seen by an orthographic camera and shaded by a headlight.
 
 use super::*;
 

@@ -1,5 +1,5 @@
-//! The polar plot of f_r (or f_r cos theta_i, or the albedo-normalised lobe) in the plane
-//! of incidence, several models overlaid, and the directions it samples.
+//! The polar plot in the plane of incidence: the chosen quantity (f_r, f_r cos theta_i,
+//! the classic intensity) of several models overlaid, and the directions it samples.
 
 use super::*;
 
