@@ -18,7 +18,6 @@
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::math::{spherical_direction, Vec2, Vec3};
 use lustre_core::sampling::{self, Rng};
-use std::f32::consts::PI;
 
 #[derive(Clone, Debug)]
 pub struct Expect {
@@ -368,6 +367,7 @@ pub fn check_report(m: &dyn Brdf, expect: &Expect) -> Report {
 /// significance of 1% corrected for the number of tests run in the suite (Sidak).
 pub mod chi_square {
     use super::*;
+    pub use crate::special::chi2_cdf;
 
     const THETA_BINS: usize = 10;
     const PHI_BINS: usize = 20;
@@ -461,90 +461,5 @@ pub mod chi_square {
         }
         let p = (phi / (2.0 * std::f64::consts::PI) * PHI_BINS as f64) as usize;
         Some(t.min(THETA_BINS - 1) * PHI_BINS + p.min(PHI_BINS - 1))
-    }
-
-    /// Regularised lower incomplete gamma P(k/2, x/2): the chi-square CDF.
-    pub fn chi2_cdf(x: f64, k: f64) -> f64 {
-        lower_gamma_regularized(k / 2.0, x / 2.0)
-    }
-
-    fn lower_gamma_regularized(a: f64, x: f64) -> f64 {
-        if x <= 0.0 {
-            return 0.0;
-        }
-        if x < a + 1.0 {
-            // Series.
-            let mut sum = 1.0 / a;
-            let mut term = sum;
-            let mut n = a;
-            for _ in 0..10_000 {
-                n += 1.0;
-                term *= x / n;
-                sum += term;
-                if term.abs() < sum.abs() * 1e-15 {
-                    break;
-                }
-            }
-            sum * (-x + a * x.ln() - ln_gamma(a)).exp()
-        } else {
-            // Continued fraction (Lentz) for the upper function.
-            let tiny = 1e-300;
-            let mut b = x + 1.0 - a;
-            let mut c = 1.0 / tiny;
-            let mut d = 1.0 / b;
-            let mut h = d;
-            for i in 1..10_000 {
-                let an = -(i as f64) * (i as f64 - a);
-                b += 2.0;
-                d = an * d + b;
-                if d.abs() < tiny {
-                    d = tiny;
-                }
-                c = b + an / c;
-                if c.abs() < tiny {
-                    c = tiny;
-                }
-                d = 1.0 / d;
-                let del = d * c;
-                h *= del;
-                if (del - 1.0).abs() < 1e-15 {
-                    break;
-                }
-            }
-            1.0 - (-x + a * x.ln() - ln_gamma(a)).exp() * h
-        }
-    }
-
-    /// Lanczos approximation (g = 7, n = 9).
-    fn ln_gamma(x: f64) -> f64 {
-        const C: [f64; 9] = [
-            0.999_999_999_999_809_9,
-            676.520_368_121_885_1,
-            -1_259.139_216_722_402_8,
-            771.323_428_777_653_1,
-            -176.615_029_162_140_6,
-            12.507_343_278_686_905,
-            -0.138_571_095_265_720_12,
-            9.984_369_578_019_572e-6,
-            1.505_632_735_149_311_6e-7,
-        ];
-        if x < 0.5 {
-            return (PI as f64 / ((PI as f64) * x).sin()).ln() - ln_gamma(1.0 - x);
-        }
-        let x = x - 1.0;
-        let mut a = C[0];
-        let t = x + 7.5;
-        for (i, &c) in C.iter().enumerate().skip(1) {
-            a += c / (x + i as f64);
-        }
-        0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
-    }
-
-    #[test]
-    fn chi2_cdf_known_values() {
-        // chi2 with 1 dof at 3.841 is the 95% point; with 10 dof at 18.307.
-        assert!((chi2_cdf(3.841, 1.0) - 0.95).abs() < 1e-3);
-        assert!((chi2_cdf(18.307, 10.0) - 0.95).abs() < 1e-3);
-        assert!((chi2_cdf(2.0, 2.0) - (1.0 - (-1.0f64).exp())).abs() < 1e-9);
     }
 }

@@ -1,5 +1,11 @@
 //! Special functions the models need, in `f64`: the error function, its complement and its
-//! inverse, and a small complex type for Fresnel's equations with an absorbing medium.
+//! inverse, ln Gamma and the chi-square distribution, and a small complex type for Fresnel's
+//! equations with an absorbing medium. They live once, here, for every crate above the
+//! models (the tracer's environment sampler tests read `chi2_cdf` too).
+//!
+//! `ln_gamma` is Stirling's series shifted up by the recurrence (HTSG's series reads it for
+//! ln m!); `chi2_cdf` is the regularised incomplete gamma P(k/2, x/2), by its series or its
+//! continued fraction, which the samplers' chi-square tests turn into p-values.
 //!
 //! `erfc` sums erf's series near 0 and Laplace's continued fraction beyond (relative error
 //! below 1e-13, tested against reference values); HTSG's shadowing and Beckmann's Smith
@@ -116,6 +122,77 @@ pub fn erf_inv(x: f64) -> f64 {
     y.clamp(-6.0, 6.0)
 }
 
+/// ln Gamma(x) for x > 0: Stirling's series to the x^-9 term for x >= 15 (truncation error
+/// below 3e-16 there), shifted up by the recurrence Gamma(x + 1) = x Gamma(x) below.
+pub fn ln_gamma(x: f64) -> f64 {
+    let mut x = x;
+    let mut shift = 0.0;
+    while x < 15.0 {
+        shift += x.ln();
+        x += 1.0;
+    }
+    let r = 1.0 / x;
+    let r2 = r * r;
+    let series = r
+        * (1.0 / 12.0
+            - r2 * (1.0 / 360.0 - r2 * (1.0 / 1260.0 - r2 * (1.0 / 1680.0 - r2 / 1188.0))));
+    (x - 0.5) * x.ln() - x + 0.5 * (2.0 * PI).ln() + series - shift
+}
+
+/// The chi-square distribution function with `k` degrees of freedom at `x`: P(k/2, x/2).
+pub fn chi2_cdf(x: f64, k: f64) -> f64 {
+    lower_gamma_regularized(k / 2.0, x / 2.0)
+}
+
+/// The regularised lower incomplete gamma function P(a, x) = gamma(a, x) / Gamma(a): its
+/// series below x = a + 1, the continued fraction of the upper function (Lentz) above.
+pub fn lower_gamma_regularized(a: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if x < a + 1.0 {
+        // Series.
+        let mut sum = 1.0 / a;
+        let mut term = sum;
+        let mut n = a;
+        for _ in 0..10_000 {
+            n += 1.0;
+            term *= x / n;
+            sum += term;
+            if term.abs() < sum.abs() * 1e-15 {
+                break;
+            }
+        }
+        sum * (-x + a * x.ln() - ln_gamma(a)).exp()
+    } else {
+        // Continued fraction (Lentz) for the upper function.
+        let tiny = 1e-300;
+        let mut b = x + 1.0 - a;
+        let mut c = 1.0 / tiny;
+        let mut d = 1.0 / b;
+        let mut h = d;
+        for i in 1..10_000 {
+            let an = -(i as f64) * (i as f64 - a);
+            b += 2.0;
+            d = an * d + b;
+            if d.abs() < tiny {
+                d = tiny;
+            }
+            c = b + an / c;
+            if c.abs() < tiny {
+                c = tiny;
+            }
+            d = 1.0 / d;
+            let del = d * c;
+            h *= del;
+            if (del - 1.0).abs() < 1e-15 {
+                break;
+            }
+        }
+        1.0 - (-x + a * x.ln() - ln_gamma(a)).exp() * h
+    }
+}
+
 /// A complex number, only as much of one as Fresnel's equations need.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Complex {
@@ -183,6 +260,14 @@ impl std::ops::Div for Complex {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn chi2_cdf_known_values() {
+        // chi2 with 1 dof at 3.841 is the 95% point; with 10 dof at 18.307.
+        assert!((chi2_cdf(3.841, 1.0) - 0.95).abs() < 1e-3);
+        assert!((chi2_cdf(18.307, 10.0) - 0.95).abs() < 1e-3);
+        assert!((chi2_cdf(2.0, 2.0) - (1.0 - (-1.0f64).exp())).abs() < 1e-9);
+    }
 
     #[test]
     fn erfc_matches_reference_values() {

@@ -186,6 +186,7 @@ mod tests {
     use lustre_core::brdf::EvalContext;
     use lustre_core::environment::{EnvMap, SunDisc, Up};
     use lustre_core::sampling::Rng;
+    use lustre_models::special::chi2_cdf;
     use std::sync::Arc;
 
     /// The mass of `pdf` over the world bin z in [z0, z1], phi in [p0, p1] by an n x n
@@ -205,36 +206,6 @@ mod tests {
             }
         }
         sum * (z1 - z0) * (p1 - p0) / (n * n) as f64
-    }
-
-    /// Upper tail of the chi-square distribution by the Wilson-Hilferty cube-root
-    /// normal approximation (accurate to a few percent of p for dof > 30).
-    fn chi2_upper_tail(x: f64, k: f64) -> f64 {
-        let a = 2.0 / (9.0 * k);
-        let z = ((x / k).powf(1.0 / 3.0) - (1.0 - a)) / a.sqrt();
-        0.5 * erfc(z / std::f64::consts::SQRT_2)
-    }
-
-    /// Complementary error function (Numerical Recipes' erfcc, |error| < 1.2e-7).
-    fn erfc(x: f64) -> f64 {
-        let z = x.abs();
-        let t = 1.0 / (1.0 + 0.5 * z);
-        let r = t
-            * (-z * z - 1.26551223
-                + t * (1.00002368
-                    + t * (0.37409196
-                        + t * (0.09678418
-                            + t * (-0.18628806
-                                + t * (0.27886807
-                                    + t * (-1.13520398
-                                        + t * (1.48851587
-                                            + t * (-0.82215223 + t * 0.17087277)))))))))
-                .exp();
-        if x >= 0.0 {
-            r
-        } else {
-            2.0 - r
-        }
     }
 
     fn test_map() -> Environment {
@@ -357,7 +328,7 @@ mod tests {
                 chsq += (pooled_o - pooled_e).powi(2) / pooled_e.max(5.0);
                 dof += 1;
             }
-            let p_value = chi2_upper_tail(chsq, (dof - 1) as f64);
+            let p_value = 1.0 - chi2_cdf(chsq, (dof - 1) as f64);
             assert!(
                 p_value > 1e-3,
                 "{}: chi2 {chsq:.1}, dof {dof}, p {p_value:e}",

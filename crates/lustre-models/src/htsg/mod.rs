@@ -180,10 +180,11 @@ mod series;
 #[cfg(test)]
 mod tests;
 
+pub use crate::special::ln_gamma;
 pub use geometry::{
     effective_sigma, geometry_factor, geometry_factor_eq76, k_factor, shadowing1, z0_ratio,
 };
-pub use series::{d_sum, g_of, ln_gamma, rough_limit, series, Series};
+pub use series::{d_sum, g_of, rough_limit, series, Series};
 
 // ---------------------------------------------------------------------------------------
 // The model

@@ -2,24 +2,8 @@
 //! its proven truncation, and the rough-surface limit that replaces it for large g.
 
 use super::{G_BLEND_END, G_ROUGH, SERIES_EPS};
+use crate::special::ln_gamma;
 use std::f64::consts::PI;
-
-/// ln Gamma(x) for x > 0: Stirling's series to the x^-9 term for x >= 15 (truncation error
-/// below 3e-16 there), shifted up by the recurrence Gamma(x + 1) = x Gamma(x) below.
-pub fn ln_gamma(x: f64) -> f64 {
-    let mut x = x;
-    let mut shift = 0.0;
-    while x < 15.0 {
-        shift += x.ln();
-        x += 1.0;
-    }
-    let r = 1.0 / x;
-    let r2 = r * r;
-    let series = r
-        * (1.0 / 12.0
-            - r2 * (1.0 / 360.0 - r2 * (1.0 / 1260.0 - r2 * (1.0 / 1680.0 - r2 / 1188.0))));
-    (x - 0.5) * x.ln() - x + 0.5 * (2.0 * PI).ln() + series - shift
-}
 
 /// Size of the tables of ln m and ln m! (the series rarely needs m beyond ~1200).
 pub(super) const LN_TABLE: usize = 2048;
