@@ -1,5 +1,8 @@
 //! Small helpers the model files share (kept here so each model file stays about its model).
 
+use crate::microfacet::{d3, MicrofacetLobe};
+use lustre_core::brdf::BrdfSample;
+use lustre_core::bsdf::BsdfSample;
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
 use lustre_core::spectrum::{Rgb, Spectrum};
@@ -69,4 +72,41 @@ pub fn cosine_pdf(cos: f64) -> f64 {
 #[inline]
 pub fn splat(v: f64) -> Spectrum {
     Spectrum::splat(v as f32)
+}
+
+/// A direction from the mixture of a microfacet lobe, chosen with probability `p_lobe`, and
+/// the cosine-weighted hemisphere (the sampler of the glossy-plus-diffuse models); None when
+/// the lobe's sample falls below the surface.
+pub fn sample_lobe_or_cosine(
+    lobe: &MicrofacetLobe,
+    wo: Vec3,
+    u: Vec2,
+    p_lobe: f32,
+) -> Option<Vec3> {
+    let (from_lobe, u) = pick(u, p_lobe);
+    if from_lobe {
+        Some(lobe.sample(d3(wo), u.as_dvec2())?.0.as_vec3())
+    } else {
+        Some(sampling::cosine_hemisphere(u))
+    }
+}
+
+/// The density of [`sample_lobe_or_cosine`] per unit solid angle (0 below the surface).
+pub fn lobe_or_cosine_pdf(lobe: &MicrofacetLobe, wo: Vec3, wi: Vec3, p_lobe: f32) -> f32 {
+    if wo.z <= 0.0 || wi.z <= 0.0 {
+        return 0.0;
+    }
+    let ps = p_lobe as f64;
+    (ps * lobe.pdf(d3(wo), d3(wi)) + (1.0 - ps) * cosine_pdf(wi.z as f64)) as f32
+}
+
+/// A transmission model's sample through the reflection interface, which has no crossed
+/// index to report.
+pub fn without_eta(s: BsdfSample) -> BrdfSample {
+    BrdfSample {
+        wi: s.wi,
+        f: s.f,
+        pdf: s.pdf,
+        is_delta: s.is_delta,
+    }
 }

@@ -38,8 +38,9 @@
 //! ior_table = "BK7"
 //! ```
 
+use crate::common;
 use crate::fresnel;
-use crate::refractive_index::{self as ri, Interface};
+use crate::refractive_index::{Interface, INTERFACE};
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamSet,
 };
@@ -107,12 +108,7 @@ impl Brdf for Dielectric {
     }
 
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
-        self.sample_bsdf(wo, u.x, u, ctx).map(|s| BrdfSample {
-            wi: s.wi,
-            f: s.f,
-            pdf: s.pdf,
-            is_delta: true,
-        })
+        self.sample_bsdf(wo, u.x, u, ctx).map(common::without_eta)
     }
 
     fn sample_bsdf(&self, wo: Vec3, uc: f32, _u: Vec2, ctx: &EvalContext) -> Option<BsdfSample> {
@@ -140,20 +136,12 @@ pub static INFO: ModelInfo = ModelInfo {
                Stanford 1997, Sec. 5.2 (non-symmetric scattering due to refraction)",
     summary:
         "A smooth transparent interface: Fresnel-weighted mirror reflection and Snell refraction",
-    params: &[
-        ri::IOR,
-        ri::EXT_IOR,
-        ri::IOR_TABLE,
-        ri::IOR_FILE,
-        ri::IOR_FORMULA,
-        ri::ABSORPTION_COLOR,
-        ri::ABSORPTION_DISTANCE,
-    ],
+    params: &INTERFACE.infos(),
     build,
 };
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let interface = Interface::from_params(p, &INFO)?;
+    let interface = INTERFACE.read(p)?;
     Ok(Built::new(Dielectric::new(interface)))
 }
 

@@ -29,10 +29,9 @@
 //! Absorption is Beer-Lambert, T(d) = exp(-sigma_a d) (A. Beer 1852) (R3), with
 //! sigma_a = -ln(absorption_color) / absorption_distance per lane.
 
-use lustre_core::brdf::{
-    EvalContext, ModelInfo, ParamDefault, ParamError, ParamInfo, ParamKind, ParamSet,
-};
+use lustre_core::brdf::{EvalContext, ParamError, ParamInfo, ParamSet};
 use lustre_core::color::{Tabulated, LAMBDA_MAX, LAMBDA_MIN};
+use lustre_core::schema::{Colour, FilePath, Float, Param, Text};
 use lustre_core::spectrum::{ColorMode, Spectrum};
 
 /// The wavelength whose index RGB-mode renders use.
@@ -178,16 +177,120 @@ impl Interface {
             d as f32,
         ))
     }
+}
 
-    /// Read the parameters of this page from a model's set.
-    pub fn from_params(p: &ParamSet, info: &ModelInfo) -> Result<Interface, ParamError> {
-        let table = p.text(info, "ior_table");
-        let file = p.text(info, "ior_file");
-        let formula = p.text(info, "ior_formula");
+/// The parameters of this page as typed handles, declared once for every glass model.
+#[derive(Clone, Copy, Debug)]
+pub struct InterfaceParams {
+    pub ior: Param<Float>,
+    pub ext_ior: Param<Float>,
+    pub ior_table: Param<Text>,
+    pub ior_file: Param<FilePath>,
+    pub ior_formula: Param<Text>,
+    pub absorption_color: Param<Colour>,
+    pub absorption_distance: Param<Float>,
+}
+
+/// The interface group of `dielectric`, `rough_dielectric` and `thin_dielectric`.
+///
+/// The indices and the absorption describe the media on either side, not the surface, so no
+/// texture may drive them: a path that enters at one point and leaves at another must see
+/// one interior (pbrt-v4's `DielectricMaterial` and Mitsuba's `dielectric` likewise take a
+/// constant index and texture only the roughness).
+pub const INTERFACE: InterfaceParams = InterfaceParams {
+    ior: Param::float(
+        "ior",
+        0.01,
+        10.0,
+        1.5,
+        "index of refraction of the interior (constant; ior_table, ior_file or ior_formula override it)",
+    )
+    .not_textureable(),
+    ext_ior: Param::float(
+        "ext_ior",
+        0.01,
+        10.0,
+        1.0,
+        "index of refraction of the medium outside (1 = air, 1.333 = water)",
+    )
+    .not_textureable(),
+    ior_table: Param::text(
+        "ior_table",
+        "",
+        "a shipped measured index: BK7 (SCHOTT N-BK7), water (20 C) or PMMA (dispersive)",
+    ),
+    ior_file: Param::file(
+        "ior_file",
+        "a CSV of wavelength_nm, n covering 360-830 nm (header and # comments allowed)",
+    ),
+    ior_formula: Param::text(
+        "ior_formula",
+        "",
+        "\"cauchy A B [C]\" or \"sellmeier B1 B2 B3 C1 C2 C3\" (wavelength in micrometres)",
+    ),
+    absorption_color: Param::colour(
+        "absorption_color",
+        0.0,
+        1.0,
+        [1.0, 1.0, 1.0],
+        "fraction of light the interior transmits over absorption_distance (white = clear)",
+    )
+    .not_textureable(),
+    absorption_distance: Param::float(
+        "absorption_distance",
+        1e-6,
+        1e9,
+        1.0,
+        "the path length inside over which absorption_color is transmitted",
+    )
+    .unit("scene units")
+    .not_textureable(),
+};
+
+impl InterfaceParams {
+    /// The five parameters of the two indices (a thin sheet has no interior to absorb in).
+    pub const fn index_infos(&self) -> [ParamInfo; 5] {
+        [
+            self.ior.info,
+            self.ext_ior.info,
+            self.ior_table.info,
+            self.ior_file.info,
+            self.ior_formula.info,
+        ]
+    }
+
+    /// The index parameters followed by the interior's absorption.
+    pub const fn infos(&self) -> [ParamInfo; 7] {
+        let i = self.index_infos();
+        [
+            i[0],
+            i[1],
+            i[2],
+            i[3],
+            i[4],
+            self.absorption_color.info,
+            self.absorption_distance.info,
+        ]
+    }
+
+    /// The interface with the interior's absorption, for a model that lists [`Self::infos`].
+    pub fn read(&self, p: &ParamSet) -> Result<Interface, ParamError> {
+        let mut interface = self.read_index(p)?;
+        let c = self.absorption_color.rgb(p).0.map(|v| v as f64);
+        let d = self.absorption_distance.read(p);
+        interface.absorption = (c != [1.0; 3]).then_some((c, d));
+        Ok(interface)
+    }
+
+    /// The interface with a clear interior, for a model that lists [`Self::index_infos`].
+    pub fn read_index(&self, p: &ParamSet) -> Result<Interface, ParamError> {
+        let table = self.ior_table.read(p);
+        let file = self.ior_file.read(p);
+        let formula = self.ior_formula.read(p);
         let given: Vec<&str> = [
-            ("ior_table", &table),
-            ("ior_file", &file),
-            ("ior_formula", &formula),
+            (self.ior_table.info.name, &table),
+            (self.ior_file.info.name, &file),
+            (self.ior_formula.info.name, &formula),
         ]
         .iter()
         .filter(|(_, v)| !v.trim().is_empty())
@@ -208,7 +311,7 @@ impl Interface {
                 .find(|t| t.eq_ignore_ascii_case(table.trim()))
                 .ok_or_else(|| {
                     ParamError::new(
-                        "ior_table",
+                        self.ior_table.info.name,
                         format!(
                             "'{table}' is not a shipped dielectric table (known: {})",
                             TABLES.join(", ")
@@ -216,7 +319,10 @@ impl Interface {
                     )
                 })?;
             let measured = lustre_core::color::ior::named(name).ok_or_else(|| {
-                ParamError::new("ior_table", format!("the table '{name}' is not shipped"))
+                ParamError::new(
+                    self.ior_table.info.name,
+                    format!("the table '{name}' is not shipped"),
+                )
             })?;
             IndexCurve::Table(measured.n.clone())
         } else if !file.trim().is_empty() {
@@ -224,13 +330,13 @@ impl Interface {
                 std::path::Path::new(&file),
                 lustre_core::io::MAX_DATA_FILE_BYTES,
             )
-            .map_err(|e| ParamError::new("ior_file", e.to_string()))?;
+            .map_err(|e| ParamError::new(self.ior_file.info.name, e.to_string()))?;
             let t = Tabulated::from_csv(&text, 1, false)
-                .map_err(|e| ParamError::new("ior_file", format!("{file}: {e}")))?;
+                .map_err(|e| ParamError::new(self.ior_file.info.name, format!("{file}: {e}")))?;
             let (lo, hi) = (t.lambda[0], t.lambda[t.lambda.len() - 1]);
             if lo > LAMBDA_MIN || hi < LAMBDA_MAX {
                 return Err(ParamError::new(
-                    "ior_file",
+                    self.ior_file.info.name,
                     format!(
                         "{file}: the table covers {lo}-{hi} nm, but the spectral renderer samples \
                          {LAMBDA_MIN}-{LAMBDA_MAX} nm: extend it to cover that range"
@@ -239,95 +345,25 @@ impl Interface {
             }
             IndexCurve::Table(t)
         } else if !formula.trim().is_empty() {
-            IndexCurve::parse_formula(&formula).map_err(|e| ParamError::new("ior_formula", e))?
+            IndexCurve::parse_formula(&formula)
+                .map_err(|e| ParamError::new(self.ior_formula.info.name, e))?
         } else {
-            IndexCurve::Constant(p.float(info, "ior"))
+            IndexCurve::Constant(self.ior.read(p))
         };
-        let field = given.first().copied().unwrap_or("ior");
+        let field = given.first().copied().unwrap_or(self.ior.info.name);
         if let Some((l, n)) = interior.first_bad_wavelength() {
             return Err(ParamError::new(
                 field,
                 format!("the index is {n} at {l} nm: an index of refraction must be a finite number > 0"),
             ));
         }
-        let absorption = match info.param("absorption_color") {
-            Some(_) => {
-                let c = p.color(info, "absorption_color").0.map(|v| v as f64);
-                let d = p.float(info, "absorption_distance");
-                (c != [1.0; 3]).then_some((c, d))
-            }
-            None => None,
-        };
         Ok(Interface {
             interior,
-            exterior: p.float(info, "ext_ior"),
-            absorption,
+            exterior: self.ext_ior.read(p),
+            absorption: None,
         })
     }
 }
-
-pub const IOR: ParamInfo = ParamInfo {
-    name: "ior",
-    kind: ParamKind::Float { min: 0.01, max: 10.0 },
-    default: ParamDefault::Float(1.5),
-    unit: "",
-    doc: "index of refraction of the interior (constant; ior_table, ior_file or ior_formula override it)",
-    ..ParamInfo::BASE
-};
-pub const EXT_IOR: ParamInfo = ParamInfo {
-    name: "ext_ior",
-    kind: ParamKind::Float {
-        min: 0.01,
-        max: 10.0,
-    },
-    default: ParamDefault::Float(1.0),
-    unit: "",
-    doc: "index of refraction of the medium outside (1 = air, 1.333 = water)",
-    ..ParamInfo::BASE
-};
-pub const IOR_TABLE: ParamInfo = ParamInfo {
-    name: "ior_table",
-    kind: ParamKind::Text,
-    default: ParamDefault::Text(""),
-    unit: "",
-    doc: "a shipped measured index: BK7 (SCHOTT N-BK7), water (20 C) or PMMA (dispersive)",
-    ..ParamInfo::BASE
-};
-pub const IOR_FILE: ParamInfo = ParamInfo {
-    name: "ior_file",
-    kind: ParamKind::File,
-    default: ParamDefault::Text(""),
-    unit: "",
-    doc: "a CSV of wavelength_nm, n covering 360-830 nm (header and # comments allowed)",
-    ..ParamInfo::BASE
-};
-pub const IOR_FORMULA: ParamInfo = ParamInfo {
-    name: "ior_formula",
-    kind: ParamKind::Text,
-    default: ParamDefault::Text(""),
-    unit: "",
-    doc: "\"cauchy A B [C]\" or \"sellmeier B1 B2 B3 C1 C2 C3\" (wavelength in micrometres)",
-    ..ParamInfo::BASE
-};
-pub const ABSORPTION_COLOR: ParamInfo = ParamInfo {
-    name: "absorption_color",
-    kind: ParamKind::Color { min: 0.0, max: 1.0 },
-    default: ParamDefault::Color([1.0, 1.0, 1.0]),
-    unit: "",
-    doc: "fraction of light the interior transmits over absorption_distance (white = clear)",
-    ..ParamInfo::BASE
-};
-pub const ABSORPTION_DISTANCE: ParamInfo = ParamInfo {
-    name: "absorption_distance",
-    kind: ParamKind::Float {
-        min: 1e-6,
-        max: 1e9,
-    },
-    default: ParamDefault::Float(1.0),
-    unit: "scene units",
-    doc: "the path length inside over which absorption_color is transmitted",
-    ..ParamInfo::BASE
-};
 
 #[cfg(test)]
 mod tests {
@@ -350,6 +386,23 @@ mod tests {
         }
         // SCHOTT's catalogue n_d of N-BK7 at 587.56 nm is 1.51680.
         assert!((f.at(587.56) - 1.51680).abs() < 1e-5);
+    }
+
+    /// The media's parameters are constant over a surface; a rough glass's roughness is not.
+    #[test]
+    fn only_the_roughness_of_glass_may_be_textured() {
+        for info in [
+            &crate::dielectric::INFO,
+            &crate::rough_dielectric::INFO,
+            &crate::thin_dielectric::INFO,
+        ] {
+            for p in info.params {
+                let textureable = matches!(p.name, "alpha" | "alpha_x" | "alpha_y");
+                assert_eq!(p.is_textureable(), textureable, "{}.{}", info.key, p.name);
+            }
+        }
+        assert_eq!(crate::thin_dielectric::INFO.params.len(), 5);
+        assert_eq!(crate::dielectric::INFO.params.len(), 7);
     }
 
     #[test]

@@ -50,16 +50,17 @@
 //! ior = 1.5
 //! ```
 
+use crate::common;
 use crate::fresnel;
 use crate::microfacet::{Beckmann, Ggx, Ndf};
-use crate::refractive_index::{self as ri, Interface};
+use crate::refractive_index::{Interface, INTERFACE};
 use glam::{DVec2, DVec3};
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamDefault, ParamError,
-    ParamInfo, ParamKind, ParamSet,
+    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::bsdf::{BsdfSample, TransportMode};
 use lustre_core::math::{Vec2, Vec3};
+use lustre_core::schema::{Choice, Float, Param};
 use lustre_core::spectrum::Spectrum;
 use std::sync::Arc;
 
@@ -214,12 +215,7 @@ impl Brdf for RoughDielectric {
     /// ones (u.x 2^12 mod 1) the lobe. The tracer calls `sample_bsdf` with its own number.
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
         let uc = (u.x * 4096.0).fract();
-        self.sample_bsdf(wo, uc, u, ctx).map(|s| BrdfSample {
-            wi: s.wi,
-            f: s.f,
-            pdf: s.pdf,
-            is_delta: false,
-        })
+        self.sample_bsdf(wo, uc, u, ctx).map(common::without_eta)
     }
 
     fn sample_bsdf(&self, wo: Vec3, uc: f32, u: Vec2, ctx: &EvalContext) -> Option<BsdfSample> {
@@ -253,6 +249,48 @@ impl Brdf for RoughDielectric {
     }
 }
 
+const ALPHA: Param<Float> = Param::float(
+    "alpha",
+    0.001,
+    1.0,
+    0.1,
+    "roughness (GGX alpha / Beckmann RMS slope); use `dielectric` for a smooth surface",
+);
+const ALPHA_X: Param<Float> = Param::float(
+    "alpha_x",
+    0.0,
+    1.0,
+    0.0,
+    "roughness along the tangent (0 = use alpha)",
+);
+const ALPHA_Y: Param<Float> = Param::float(
+    "alpha_y",
+    0.0,
+    1.0,
+    0.0,
+    "roughness along the bitangent (0 = use alpha)",
+);
+const DISTRIBUTION: Param<Choice> = Param::choice(
+    "distribution",
+    &["ggx", "beckmann"],
+    "ggx",
+    "microfacet normal distribution",
+);
+const I: [ParamInfo; 7] = INTERFACE.infos();
+static PARAMS: &[ParamInfo] = &[
+    ALPHA.info,
+    ALPHA_X.info,
+    ALPHA_Y.info,
+    DISTRIBUTION.info,
+    I[0],
+    I[1],
+    I[2],
+    I[3],
+    I[4],
+    I[5],
+    I[6],
+];
+
 pub static INFO: ModelInfo = ModelInfo {
     key: "rough_dielectric",
     title: "Rough dielectric (Walter et al. 2007)",
@@ -260,74 +298,30 @@ pub static INFO: ModelInfo = ModelInfo {
         "B. Walter, S. R. Marschner, H. Li, K. E. Torrance, Microfacet Models for Refraction \
                through Rough Surfaces, Eurographics Symposium on Rendering 2007",
     summary: "Frosted glass: microfacet reflection and refraction with GGX or Beckmann facets",
-    params: &[
-        ParamInfo {
-            name: "alpha",
-            kind: ParamKind::Float {
-                min: 0.001,
-                max: 1.0,
-            },
-            default: ParamDefault::Float(0.1),
-            unit: "",
-            doc:
-                "roughness (GGX alpha / Beckmann RMS slope); use `dielectric` for a smooth surface",
-            ..ParamInfo::BASE
-        },
-        ParamInfo {
-            name: "alpha_x",
-            kind: ParamKind::Float { min: 0.0, max: 1.0 },
-            default: ParamDefault::Float(0.0),
-            unit: "",
-            doc: "roughness along the tangent (0 = use alpha)",
-            ..ParamInfo::BASE
-        },
-        ParamInfo {
-            name: "alpha_y",
-            kind: ParamKind::Float { min: 0.0, max: 1.0 },
-            default: ParamDefault::Float(0.0),
-            unit: "",
-            doc: "roughness along the bitangent (0 = use alpha)",
-            ..ParamInfo::BASE
-        },
-        ParamInfo {
-            name: "distribution",
-            kind: ParamKind::Choice(&["ggx", "beckmann"]),
-            default: ParamDefault::Text("ggx"),
-            unit: "",
-            doc: "microfacet normal distribution",
-            ..ParamInfo::BASE
-        },
-        ri::IOR,
-        ri::EXT_IOR,
-        ri::IOR_TABLE,
-        ri::IOR_FILE,
-        ri::IOR_FORMULA,
-        ri::ABSORPTION_COLOR,
-        ri::ABSORPTION_DISTANCE,
-    ],
+    params: PARAMS,
     build,
 };
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let interface = Interface::from_params(p, &INFO)?;
+    let interface = INTERFACE.read(p)?;
     if interface.interior.is_constant() && (interface.eta_at(550.0) - 1.0).abs() < 1e-3 {
         return Err(ParamError::new(
-            "ior",
+            INTERFACE.ior.info.name,
             "the interior and exterior indices are equal: the surface would not bend light \
              (refraction through rough facets is undefined at eta = 1); change ior or ext_ior",
         ));
     }
-    let alpha = p.float(&INFO, "alpha");
-    let pick = |name: &str| {
-        let v = p.float(&INFO, name);
+    let alpha = ALPHA.read(p);
+    let pick = |handle: &Param<Float>| {
+        let v = handle.read(p);
         if v > 0.0 {
             v
         } else {
             alpha
         }
     };
-    let (ax, ay) = (pick("alpha_x").max(1e-3), pick("alpha_y").max(1e-3));
-    let ndf: Arc<dyn Ndf> = match p.text(&INFO, "distribution").as_str() {
+    let (ax, ay) = (pick(&ALPHA_X).max(1e-3), pick(&ALPHA_Y).max(1e-3));
+    let ndf: Arc<dyn Ndf> = match DISTRIBUTION.read(p) {
         "beckmann" => Arc::new(Beckmann::new(ax, ay)),
         _ => Arc::new(Ggx::new(ax, ay)),
     };

@@ -31,8 +31,9 @@
 //! ior = 1.5
 //! ```
 
+use crate::common;
 use crate::fresnel;
-use crate::refractive_index::{self as ri, Interface};
+use crate::refractive_index::{Interface, INTERFACE};
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamSet,
 };
@@ -76,12 +77,7 @@ impl Brdf for ThinDielectric {
     }
 
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
-        self.sample_bsdf(wo, u.x, u, ctx).map(|s| BrdfSample {
-            wi: s.wi,
-            f: s.f,
-            pdf: s.pdf,
-            is_delta: true,
-        })
+        self.sample_bsdf(wo, u.x, u, ctx).map(common::without_eta)
     }
 
     fn sample_bsdf(&self, wo: Vec3, uc: f32, _u: Vec2, ctx: &EvalContext) -> Option<BsdfSample> {
@@ -124,19 +120,12 @@ pub static INFO: ModelInfo = ModelInfo {
     citation: "M. Born and E. Wolf, Principles of Optics, 7th ed., Sec. 7.6 (multiple reflections \
                in a plane-parallel plate, summed incoherently)",
     summary: "A pane of glass as one surface: internal reflections summed, no refraction offset",
-    params: &[
-        ri::IOR,
-        ri::EXT_IOR,
-        ri::IOR_TABLE,
-        ri::IOR_FILE,
-        ri::IOR_FORMULA,
-    ],
+    params: &INTERFACE.index_infos(),
     build,
 };
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let mut interface = Interface::from_params(p, &INFO)?;
-    interface.absorption = None;
+    let interface = INTERFACE.read_index(p)?;
     Ok(Built::new(ThinDielectric::new(interface)))
 }
 

@@ -39,14 +39,13 @@
 //! ior = 1.7
 //! ```
 
-use crate::common::{self, pick, splat};
+use crate::common::{self, splat};
 use crate::fresnel;
 use crate::microfacet::{d3, Gaussian, MicrofacetLobe, Shadowing, SHADOWINGS};
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{Vec2, Vec3};
-use lustre_core::sampling;
 use lustre_core::schema::{Choice, Colour, Float, Param};
 use lustre_core::spectrum::{Color, Spectrum};
 use std::sync::Arc;
@@ -113,21 +112,12 @@ impl Brdf for TorranceSparrow {
         if wo.z <= 0.0 {
             return None;
         }
-        let (spec, u) = pick(u, self.specular_probability());
-        let wi = if spec {
-            self.lobe.sample(d3(wo), u.as_dvec2())?.0.as_vec3()
-        } else {
-            sampling::cosine_hemisphere(u)
-        };
+        let wi = common::sample_lobe_or_cosine(&self.lobe, wo, u, self.specular_probability())?;
         BrdfSample::at(self, wo, wi, ctx)
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> f32 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
-        }
-        let ps = self.specular_probability() as f64;
-        (ps * self.lobe.pdf(d3(wo), d3(wi)) + (1.0 - ps) * common::cosine_pdf(wi.z as f64)) as f32
+        common::lobe_or_cosine_pdf(&self.lobe, wo, wi, self.specular_probability())
     }
 
     fn lobes(&self) -> LobeFlags {
