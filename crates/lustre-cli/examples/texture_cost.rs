@@ -1,9 +1,11 @@
 //! The cost of textures: the teapot with a constant Cook-Torrance material, then with its
 //! colour, roughness and specular weight textured (a checker, a 512 x 512 image, a grid),
-//! in the tracer (`direct`, 4 spp) and the rasterizer (Phong shading); and the mip-pyramid
+//! in the tracer (`direct`, 4 spp) and the rasterizer (Phong shading), once with a uniform
+//! roughness image and once with one that differs at every texel; and the mip-pyramid
 //! build of a 4096 x 4096 image. Prints the median of several runs of each.
 //!
-//! `cargo run -p lustre-cli --example texture_cost`
+//! `cargo run -p lustre-cli --example texture_cost [raster|direct|mip]...` (no argument:
+//! all three).
 
 use lustre_core::scene::Scene;
 use lustre_core::texture::mip::MipMap;
@@ -69,15 +71,33 @@ fn main() {
     lustre_core::film::Film::new(512, 512, [0.3, 0.3, 0.3])
         .write_exr(&dir.join("rough.exr"))
         .unwrap();
+    // A roughness that differs at every texel (a diagonal ramp with a fine ripple), so that
+    // no two neighbouring shading points read the same value.
+    let mut ramp = lustre_core::film::Film::new(512, 512, [0.0; 3]);
+    for y in 0..512 {
+        for x in 0..512 {
+            let v =
+                0.1 + 0.4 * (x + y) as f32 / 1022.0 + 0.02 * ((x * 7 + y * 13) % 17) as f32 / 17.0;
+            ramp.set(x, y, [v; 3]);
+        }
+    }
+    ramp.write_exr(&dir.join("ramp.exr")).unwrap();
     let constant = "color = [0.8, 0.4, 0.2]\nalpha = 0.3\nks = 0.5\nkd = 0.5";
     let textured = r#"color = { texture = "checker", a = [0.8, 0.4, 0.2], b = [0.2, 0.4, 0.8], scale = 4 }
 alpha = { image = "rough.exr", scale = 2 }
 ks = { texture = "grid", line = 0.2, fill = 0.5, scale = 8 }
 kd = 0.5"#;
+    let only: Vec<String> = std::env::args().skip(1).collect();
+    let wanted = |what: &str| only.is_empty() || only.iter().any(|a| a == what);
+    let varying = textured.replace("rough.exr", "ramp.exr");
     for renderer in ["raster", "direct"] {
-        let (a, b) = (
+        if !wanted(renderer) {
+            continue;
+        }
+        let (a, b, c) = (
             scene(&dir, constant, renderer),
             scene(&dir, textured, renderer),
+            scene(&dir, &varying, renderer),
         );
         let runs = if renderer == "raster" { 7 } else { 3 };
         let frame = |s: &Scene| {
@@ -87,11 +107,20 @@ kd = 0.5"#;
                 let _ = lustre_trace::render(s, &lustre_trace::TraceOptions::from_scene(s));
             }
         };
-        let (ta, tb) = (time(runs, || frame(&a)), time(runs, || frame(&b)));
-        println!(
-            "{renderer}: constant {ta:.1} ms, textured {tb:.1} ms, ratio {:.2}",
-            tb / ta
+        let (ta, tb, tc) = (
+            time(runs, || frame(&a)),
+            time(runs, || frame(&b)),
+            time(runs, || frame(&c)),
         );
+        println!(
+            "{renderer}: constant {ta:.1} ms, textured {tb:.1} ms, ratio {:.2}; \
+             with a varying roughness image {tc:.1} ms, ratio {:.2}",
+            tb / ta,
+            tc / ta
+        );
+    }
+    if !wanted("mip") {
+        return;
     }
     let n = 4096;
     let t = time(3, || {

@@ -701,6 +701,11 @@ impl Built {
 /// [`ModelInfo::instantiate`] in progress (a model may build another).
 pub(crate) mod reads {
     use std::cell::RefCell;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// Records in progress on any thread: a model built outside `instantiate` (a textured
+    /// lobe at a shading point) then skips the per-thread stack on every parameter read.
+    static ACTIVE: AtomicUsize = AtomicUsize::new(0);
 
     #[derive(Default)]
     pub(crate) struct Reads {
@@ -713,6 +718,9 @@ pub(crate) mod reads {
     }
 
     pub(crate) fn note_spectral(name: &str) {
+        if ACTIVE.load(Ordering::Relaxed) == 0 {
+            return;
+        }
         STACK.with(|s| {
             if let Some(top) = s.borrow_mut().last_mut() {
                 top.spectral.push(name.to_string());
@@ -721,6 +729,9 @@ pub(crate) mod reads {
     }
 
     pub(crate) fn note_declared(name: &'static str) {
+        if ACTIVE.load(Ordering::Relaxed) == 0 {
+            return;
+        }
         STACK.with(|s| {
             if let Some(top) = s.borrow_mut().last_mut() {
                 if !top.declared.contains(&name) {
@@ -731,9 +742,11 @@ pub(crate) mod reads {
     }
 
     pub(crate) fn record<T>(f: impl FnOnce() -> T) -> (T, Reads) {
+        ACTIVE.fetch_add(1, Ordering::SeqCst);
         STACK.with(|s| s.borrow_mut().push(Reads::default()));
         let out = f();
         let read = STACK.with(|s| s.borrow_mut().pop().unwrap_or_default());
+        ACTIVE.fetch_sub(1, Ordering::SeqCst);
         (out, read)
     }
 }

@@ -37,9 +37,8 @@ impl Level {
         // Far outside [0, 1] the texel index would overflow; the wrap makes the exact
         // position meaningless there anyway.
         let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
-        let (x0, y0) = (x.floor(), y.floor());
-        let (tx, ty) = (x - x0, y - y0);
-        let (x0, y0) = (x0 as i64, y0 as i64);
+        let (x0, y0) = (floor_i64(x), floor_i64(y));
+        let (tx, ty) = (x - x0 as f64, y - y0 as f64);
         let a = self.texel(x0, y0, wrap);
         let b = self.texel(x0 + 1, y0, wrap);
         let c = self.texel(x0, y0 + 1, wrap);
@@ -50,6 +49,14 @@ impl Level {
             lerp(top, bottom, ty)
         })
     }
+}
+
+/// `x.floor() as i64` for |x| < 2^52, without the library call (x86-64's baseline has no
+/// rounding instruction): the truncation, one lower for a negative non-integer.
+#[inline]
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    t - ((t as f64) > x) as i64
 }
 
 #[inline]
@@ -225,6 +232,15 @@ mod tests {
                 let got = m.trilinear(u, -0.8, [0.2, 0.0], [0.0, 0.05], wrap);
                 assert_eq!(got, [v as f64, (2.0 * v) as f64, 0.3f32 as f64]);
             }
+        }
+    }
+
+    #[test]
+    fn the_fast_floor_is_floor() {
+        for x in [
+            0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.999, -2.999, -3.0, 1e15, -1e15, -1e-300, 7.5e14,
+        ] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
         }
     }
 

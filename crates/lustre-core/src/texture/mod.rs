@@ -65,6 +65,10 @@ impl Wrap {
     /// The texel index in [0, n) that index `i` reads (n >= 1).
     #[inline]
     pub fn index(self, i: i64, n: usize) -> usize {
+        // Inside the image every mode reads the texel itself (no division on that path).
+        if (i as u64) < n as u64 {
+            return i as usize;
+        }
         let n = n as i64;
         (match self {
             Wrap::Repeat => i.rem_euclid(n),
