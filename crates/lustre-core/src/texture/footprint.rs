@@ -32,27 +32,52 @@ pub struct UvTriangle {
     pub uv: [Vec2; 3],
 }
 
+/// What the barycentrics of every point of one triangle's plane share: its edges and their
+/// Gram determinant (computed once for the three points a footprint reads).
+#[derive(Clone, Copy, Debug)]
+struct PlaneBasis {
+    v0: Vec3,
+    v1: Vec3,
+    d00: f32,
+    d01: f32,
+    d11: f32,
+    det: f32,
+}
+
 impl UvTriangle {
-    /// Barycentric weights of a point of the triangle's plane.
+    /// The triangle's basis, or None when it is degenerate.
     #[inline]
-    fn barycentrics(&self, q: Vec3) -> Option<[f32; 3]> {
-        let (v0, v1, v2) = (self.p[1] - self.p[0], self.p[2] - self.p[0], q - self.p[0]);
+    fn basis(&self) -> Option<PlaneBasis> {
+        let (v0, v1) = (self.p[1] - self.p[0], self.p[2] - self.p[0]);
         let (d00, d01, d11) = (v0.dot(v0), v0.dot(v1), v1.dot(v1));
-        let (d20, d21) = (v2.dot(v0), v2.dot(v1));
         let det = d00 * d11 - d01 * d01;
         if !(det.abs() > 0.0) || !det.is_finite() {
             return None;
         }
-        let b1 = (d11 * d20 - d01 * d21) / det;
-        let b2 = (d00 * d21 - d01 * d20) / det;
-        Some([1.0 - b1 - b2, b1, b2])
+        Some(PlaneBasis {
+            v0,
+            v1,
+            d00,
+            d01,
+            d11,
+            det,
+        })
+    }
+
+    /// The UV at a point of the triangle's plane, from its barycentric weights.
+    #[inline]
+    fn uv_in(&self, b: &PlaneBasis, q: Vec3) -> Vec2 {
+        let v2 = q - self.p[0];
+        let (d20, d21) = (v2.dot(b.v0), v2.dot(b.v1));
+        let b1 = (b.d11 * d20 - b.d01 * d21) / b.det;
+        let b2 = (b.d00 * d21 - b.d01 * d20) / b.det;
+        self.uv[0] * (1.0 - b1 - b2) + self.uv[1] * b1 + self.uv[2] * b2
     }
 
     /// The UV at a point of the triangle's plane.
     #[inline]
     pub fn uv_at(&self, q: Vec3) -> Option<Vec2> {
-        let b = self.barycentrics(q)?;
-        Some(self.uv[0] * b[0] + self.uv[1] * b[1] + self.uv[2] * b[2])
+        Some(self.uv_in(&self.basis()?, q))
     }
 
     /// The unit normal of its plane (any orientation).
@@ -96,9 +121,13 @@ impl PixelFootprint {
     /// The texture-space point at world point `p` on triangle `tri` (its UV interpolated
     /// from the triangle, the derivatives from the camera).
     pub fn at(&self, tri: &UvTriangle, p: Vec3) -> TexPoint {
-        let Some(uv) = tri.uv_at(p).filter(|uv| uv.is_finite()) else {
+        let Some(basis) = tri.basis() else {
             return TexPoint::at(tri.uv[0]);
         };
+        let uv = tri.uv_in(&basis, p);
+        if !uv.is_finite() {
+            return TexPoint::at(tri.uv[0]);
+        }
         let huge = TexPoint {
             uv,
             duv_dx: Vec2::splat(HUGE),
@@ -119,7 +148,7 @@ impl PixelFootprint {
                 return None;
             }
             let q = self.eye + d * t;
-            let duv = tri.uv_at(q)? - uv;
+            let duv = tri.uv_in(&basis, q) - uv;
             duv.is_finite().then_some(duv)
         };
         match (

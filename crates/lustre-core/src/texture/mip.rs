@@ -59,6 +59,17 @@ fn floor_i64(x: f64) -> i64 {
     t - ((t as f64) > x) as i64
 }
 
+/// `x.floor()` without the library call; the same value (bar the sign of a zero).
+#[inline]
+pub(crate) fn floor(x: f64) -> f64 {
+    if x.abs() < 4.0e15 {
+        let t = x as i64 as f64;
+        t - ((t > x) as u8 as f64)
+    } else {
+        x.floor()
+    }
+}
+
 #[inline]
 fn finite_or_zero(x: f32) -> f32 {
     if x.is_finite() {
@@ -238,9 +249,25 @@ mod tests {
     #[test]
     fn the_fast_floor_is_floor() {
         for x in [
-            0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.999, -2.999, -3.0, 1e15, -1e15, -1e-300, 7.5e14,
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2.999,
+            -2.999,
+            -3.0,
+            1e15,
+            -1e15,
+            -1e-300,
+            7.5e14,
+            1e30,
+            -1e30,
+            4.5e15 + 1.0,
         ] {
             assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+            assert_eq!(floor(x), x.floor(), "{x}");
         }
     }
 

@@ -8,6 +8,7 @@
 //! The grid uses the same separable box: the fraction of line along each axis, and a point
 //! lies on a line when it does on either axis (`lu + lv - lu lv`).
 
+use super::mip::floor;
 use super::{Filter, TexPoint};
 
 /// The footprint's half-widths along u and v.
@@ -39,23 +40,22 @@ fn coord(x: f32) -> f64 {
 /// The weight of the checker's `b` (1 on odd cells, 0 on even ones, a fraction filtered).
 pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
     let (u, v) = (coord(p.uv.x), coord(p.uv.y));
-    let point = || ((u.floor() + v.floor()).rem_euclid(2.0) != 0.0) as u8 as f64;
+    let point = || ((floor(u) + floor(v)).rem_euclid(2.0) != 0.0) as u8 as f64;
     if filter == Filter::Bilinear {
         return point();
     }
     let (du, dv) = half_widths(p);
-    if (u - du).floor() == (u + du).floor() && (v - dv).floor() == (v + dv).floor() {
+    if floor(u - du) == floor(u + du) && floor(v - dv) == floor(v + dv) {
         return point();
     }
     if du >= 1.0 || dv >= 1.0 {
         return 0.5;
     }
     // Integral from 0 to x of the square wave that is 1 on odd cells [2k + 1, 2k + 2).
-    let odd_integral =
-        |x: f64| (x / 2.0).floor() + 2.0 * ((x / 2.0 - (x / 2.0).floor()) - 0.5).max(0.0);
+    let odd_integral = |x: f64| floor(x / 2.0) + 2.0 * ((x / 2.0 - floor(x / 2.0)) - 0.5).max(0.0);
     let fraction = |c: f64, d: f64| {
         if d == 0.0 {
-            (c.floor().rem_euclid(2.0) != 0.0) as u8 as f64
+            (floor(c).rem_euclid(2.0) != 0.0) as u8 as f64
         } else {
             (odd_integral(c + d) - odd_integral(c - d)) / (2.0 * d)
         }
@@ -71,12 +71,12 @@ pub fn grid_line_weight(p: &TexPoint, width: f64, filter: Filter) -> f64 {
     let w = width.clamp(0.0, 1.0);
     let on_line = |x: f64| {
         let y = x + w / 2.0;
-        (y - y.floor() < w) as u8 as f64
+        (y - floor(y) < w) as u8 as f64
     };
     // Integral from 0 to x of the line indicator (1 on [k - w/2, k + w/2)).
     let integral = |x: f64| {
         let y = x + w / 2.0;
-        y.floor() * w + (y - y.floor()).min(w)
+        floor(y) * w + (y - floor(y)).min(w)
     };
     let fraction = |c: f64, d: f64| {
         if filter == Filter::Bilinear || d == 0.0 {
