@@ -2,7 +2,8 @@
 //! colour, roughness and specular weight textured (a checker, a 512 x 512 image, a grid),
 //! in the tracer (`direct`, 4 spp) and the rasterizer (Phong shading), once with a uniform
 //! roughness image and once with one that differs at every texel; and the mip-pyramid
-//! build of a 4096 x 4096 image. Prints the median of several runs of each.
+//! build of a 4096 x 4096 image. Prints the median of several runs of each, as wall time and
+//! as the CPU time of all threads (which a machine loaded by other work inflates less).
 //!
 //! `cargo run -p lustre-cli --example texture_cost [raster|direct|mip]...` (no argument:
 //! all three).
@@ -52,17 +53,34 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn time(runs: usize, mut f: impl FnMut()) -> f64 {
+/// The CPU time of every thread of this process so far, in ns (Linux's schedstat: the time
+/// each thread ran, not the time it waited for a core), or None elsewhere.
+fn cpu_ns() -> Option<u64> {
+    let mut sum = 0;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        sum += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(sum)
+}
+
+/// The median wall time and the median CPU time (all threads) of `runs` calls, in ms.
+fn time(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
     f(); // warm-up
-    median(
-        (0..runs)
-            .map(|_| {
-                let t = Instant::now();
-                f();
-                t.elapsed().as_secs_f64() * 1e3
-            })
-            .collect(),
-    )
+    let (wall, cpu): (Vec<f64>, Vec<f64>) = (0..runs)
+        .map(|_| {
+            let c = cpu_ns();
+            let t = Instant::now();
+            f();
+            let wall = t.elapsed().as_secs_f64() * 1e3;
+            let cpu = match (c, cpu_ns()) {
+                (Some(a), Some(b)) => (b - a) as f64 * 1e-6,
+                _ => f64::NAN,
+            };
+            (wall, cpu)
+        })
+        .unzip();
+    (median(wall), median(cpu))
 }
 
 fn main() {
@@ -113,18 +131,30 @@ kd = 0.5"#;
             time(runs, || frame(&c)),
         );
         println!(
-            "{renderer}: constant {ta:.1} ms, textured {tb:.1} ms, ratio {:.2}; \
-             with a varying roughness image {tc:.1} ms, ratio {:.2}",
-            tb / ta,
-            tc / ta
+            "{renderer}: wall: constant {:.1} ms, textured {:.1} ms (ratio {:.2}), varying \
+             image {:.1} ms (ratio {:.2}); CPU: constant {:.1} ms, textured {:.1} ms (ratio \
+             {:.2}), varying image {:.1} ms (ratio {:.2})",
+            ta.0,
+            tb.0,
+            tb.0 / ta.0,
+            tc.0,
+            tc.0 / ta.0,
+            ta.1,
+            tb.1,
+            tb.1 / ta.1,
+            tc.1,
+            tc.1 / ta.1
         );
     }
     if !wanted("mip") {
         return;
     }
     let n = 4096;
-    let t = time(3, || {
+    let (t, c) = time(3, || {
         let _ = MipMap::build(n, n, vec![[0.5, 0.25, 0.125]; n * n]);
     });
-    println!("mip pyramid of {n} x {n}: {t:.0} ms (including the level-0 allocation)");
+    println!(
+        "mip pyramid of {n} x {n}: wall {t:.0} ms, CPU {c:.0} ms (including the level-0 \
+         allocation)"
+    );
 }
