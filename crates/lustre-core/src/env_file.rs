@@ -1,4 +1,5 @@
-//! Reading environment maps from files: OpenEXR (the exr crate) and Radiance RGBE `.hdr`
+//! Reading environment maps from files: OpenEXR ([`crate::exr_file`], the reader texture
+//! images share) and Radiance RGBE `.hdr`
 //! (the image crate's reader), with the checks that keep bad files out of pictures.
 //!
 //! - The file must exist and be a regular file; its format is chosen by extension
@@ -86,16 +87,7 @@ pub fn load_map(path: &Path) -> Result<LoadedMap, EnvFileError> {
     };
     let (width, height, texels) = match ext.as_deref() {
         Some("exr") => {
-            let header = exr::meta::MetaData::read_from_file(path, false)
-                .map_err(|e| unreadable(e.to_string()))?;
-            let first = header
-                .headers
-                .first()
-                .ok_or_else(|| unreadable("the file has no image".into()))?;
-            let size = first.layer_size;
-            check_size(&name, size.width() as u32, size.height() as u32)?;
-            let film = crate::film::Film::read_exr(path).map_err(|e| unreadable(e.to_string()))?;
-            (film.width, film.height, film.pixels)
+            crate::exr_file::read_rgb(path, |w, h| check_size(&name, w, h), &unreadable)?
         }
         Some("hdr") => {
             let reader = image::ImageReader::open(path)

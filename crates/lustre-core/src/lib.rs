@@ -20,6 +20,7 @@ pub mod color;
 pub mod distribution;
 pub mod env_file;
 pub mod environment;
+pub mod exr_file;
 pub mod film;
 pub mod ibl;
 pub mod io;

@@ -1,5 +1,6 @@
 //! Reading texture images: PNG (8 or 16 bits per channel, grey or colour, with or without
-//! alpha) through the image crate, OpenEXR through the film's reader.
+//! alpha) through the image crate, OpenEXR through the one EXR reader
+//! ([`crate::exr_file`]) that environment maps use too.
 //!
 //! - The file must be a regular file of at most [`MAX_TEXTURE_FILE_BYTES`]; it is read once
 //!   with a bounded read ([`crate::io::read_bounded`]) for PNG, and its header is read
@@ -162,19 +163,10 @@ pub fn load(path: &Path, encoding: Encoding) -> Result<LoadedImage, TextureError
                     ),
                 });
             }
-            let header = exr::meta::MetaData::read_from_file(path, false)
-                .map_err(|e| unreadable(e.to_string()))?;
-            let first = header
-                .headers
-                .first()
-                .ok_or_else(|| unreadable("the file has no image".into()))?;
-            let size = first.layer_size;
-            check_size(&name, size.width() as u32, size.height() as u32)?;
-            let film = crate::film::Film::read_exr(path).map_err(|e| unreadable(e.to_string()))?;
-            check_size(&name, film.width, film.height)?;
+            let (width, height, texels) =
+                crate::exr_file::read_rgb(path, |w, h| check_size(&name, w, h), &unreadable)?;
             let mut cleaned_texels = 0;
-            let texels = film
-                .pixels
+            let texels = texels
                 .into_iter()
                 .map(|t| {
                     if t.iter().all(|v| v.is_finite()) {
@@ -186,8 +178,8 @@ pub fn load(path: &Path, encoding: Encoding) -> Result<LoadedImage, TextureError
                 })
                 .collect();
             Ok(LoadedImage {
-                width: film.width as usize,
-                height: film.height as usize,
+                width: width as usize,
+                height: height as usize,
                 texels,
                 cleaned_texels,
             })
