@@ -86,9 +86,7 @@ pub fn load_map(path: &Path) -> Result<LoadedMap, EnvFileError> {
         message,
     };
     let (width, height, texels) = match ext.as_deref() {
-        Some("exr") => {
-            crate::exr_file::read_rgb(path, |w, h| check_size(&name, w, h), &unreadable)?
-        }
+        Some("exr") => crate::exr_file::read_rgb(path, |w, h| check_size(&name, w, h), unreadable)?,
         Some("hdr") => {
             let reader = image::ImageReader::open(path)
                 .map_err(|e| unreadable(e.to_string()))?

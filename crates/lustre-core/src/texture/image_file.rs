@@ -164,7 +164,7 @@ pub fn load(path: &Path, encoding: Encoding) -> Result<LoadedImage, TextureError
                 });
             }
             let (width, height, texels) =
-                crate::exr_file::read_rgb(path, |w, h| check_size(&name, w, h), &unreadable)?;
+                crate::exr_file::read_rgb(path, |w, h| check_size(&name, w, h), unreadable)?;
             let mut cleaned_texels = 0;
             let texels = texels
                 .into_iter()
