@@ -1,9 +1,12 @@
 //! The cost of textures: the teapot with a constant Cook-Torrance material, then with its
 //! colour, roughness and specular weight textured (a checker, a 512 x 512 image, a grid),
-//! in the tracer (`direct`, 4 spp) and the rasterizer (Phong shading); and the mip-pyramid
-//! build of a 4096 x 4096 image. Prints the median of several runs of each.
+//! in the tracer (`direct`, 4 spp) and the rasterizer (Phong shading), once with a uniform
+//! roughness image and once with one that differs at every texel; and the mip-pyramid
+//! build of a 4096 x 4096 image. Prints the median of several runs of each, as wall time and
+//! as the CPU time of all threads (which a machine loaded by other work inflates less).
 //!
-//! `cargo run -p lustre-cli --example texture_cost`
+//! `cargo run -p lustre-cli --example texture_cost [raster|direct|mip]...` (no argument:
+//! all three).
 
 use lustre_core::scene::Scene;
 use lustre_core::texture::mip::MipMap;
@@ -50,17 +53,34 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn time(runs: usize, mut f: impl FnMut()) -> f64 {
+/// The CPU time of every thread of this process so far, in ns (Linux's schedstat: the time
+/// each thread ran, not the time it waited for a core), or None elsewhere.
+fn cpu_ns() -> Option<u64> {
+    let mut sum = 0;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        sum += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(sum)
+}
+
+/// The median wall time and the median CPU time (all threads) of `runs` calls, in ms.
+fn time(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
     f(); // warm-up
-    median(
-        (0..runs)
-            .map(|_| {
-                let t = Instant::now();
-                f();
-                t.elapsed().as_secs_f64() * 1e3
-            })
-            .collect(),
-    )
+    let (wall, cpu): (Vec<f64>, Vec<f64>) = (0..runs)
+        .map(|_| {
+            let c = cpu_ns();
+            let t = Instant::now();
+            f();
+            let wall = t.elapsed().as_secs_f64() * 1e3;
+            let cpu = match (c, cpu_ns()) {
+                (Some(a), Some(b)) => (b - a) as f64 * 1e-6,
+                _ => f64::NAN,
+            };
+            (wall, cpu)
+        })
+        .unzip();
+    (median(wall), median(cpu))
 }
 
 fn main() {
@@ -69,15 +89,33 @@ fn main() {
     lustre_core::film::Film::new(512, 512, [0.3, 0.3, 0.3])
         .write_exr(&dir.join("rough.exr"))
         .unwrap();
+    // A roughness that differs at every texel (a diagonal ramp with a fine ripple), so that
+    // no two neighbouring shading points read the same value.
+    let mut ramp = lustre_core::film::Film::new(512, 512, [0.0; 3]);
+    for y in 0..512 {
+        for x in 0..512 {
+            let v =
+                0.1 + 0.4 * (x + y) as f32 / 1022.0 + 0.02 * ((x * 7 + y * 13) % 17) as f32 / 17.0;
+            ramp.set(x, y, [v; 3]);
+        }
+    }
+    ramp.write_exr(&dir.join("ramp.exr")).unwrap();
     let constant = "color = [0.8, 0.4, 0.2]\nalpha = 0.3\nks = 0.5\nkd = 0.5";
     let textured = r#"color = { texture = "checker", a = [0.8, 0.4, 0.2], b = [0.2, 0.4, 0.8], scale = 4 }
 alpha = { image = "rough.exr", scale = 2 }
 ks = { texture = "grid", line = 0.2, fill = 0.5, scale = 8 }
 kd = 0.5"#;
+    let only: Vec<String> = std::env::args().skip(1).collect();
+    let wanted = |what: &str| only.is_empty() || only.iter().any(|a| a == what);
+    let varying = textured.replace("rough.exr", "ramp.exr");
     for renderer in ["raster", "direct"] {
-        let (a, b) = (
+        if !wanted(renderer) {
+            continue;
+        }
+        let (a, b, c) = (
             scene(&dir, constant, renderer),
             scene(&dir, textured, renderer),
+            scene(&dir, &varying, renderer),
         );
         let runs = if renderer == "raster" { 7 } else { 3 };
         let frame = |s: &Scene| {
@@ -87,15 +125,36 @@ kd = 0.5"#;
                 let _ = lustre_trace::render(s, &lustre_trace::TraceOptions::from_scene(s));
             }
         };
-        let (ta, tb) = (time(runs, || frame(&a)), time(runs, || frame(&b)));
+        let (ta, tb, tc) = (
+            time(runs, || frame(&a)),
+            time(runs, || frame(&b)),
+            time(runs, || frame(&c)),
+        );
         println!(
-            "{renderer}: constant {ta:.1} ms, textured {tb:.1} ms, ratio {:.2}",
-            tb / ta
+            "{renderer}: wall: constant {:.1} ms, textured {:.1} ms (ratio {:.2}), varying \
+             image {:.1} ms (ratio {:.2}); CPU: constant {:.1} ms, textured {:.1} ms (ratio \
+             {:.2}), varying image {:.1} ms (ratio {:.2})",
+            ta.0,
+            tb.0,
+            tb.0 / ta.0,
+            tc.0,
+            tc.0 / ta.0,
+            ta.1,
+            tb.1,
+            tb.1 / ta.1,
+            tc.1,
+            tc.1 / ta.1
         );
     }
+    if !wanted("mip") {
+        return;
+    }
     let n = 4096;
-    let t = time(3, || {
+    let (t, c) = time(3, || {
         let _ = MipMap::build(n, n, vec![[0.5, 0.25, 0.125]; n * n]);
     });
-    println!("mip pyramid of {n} x {n}: {t:.0} ms (including the level-0 allocation)");
+    println!(
+        "mip pyramid of {n} x {n}: wall {t:.0} ms, CPU {c:.0} ms (including the level-0 \
+         allocation)"
+    );
 }
