@@ -85,6 +85,16 @@ impl<'a> Background<'a> {
     }
 }
 
+impl Background<'_> {
+    /// The background of every pixel of `rect`, row-major.
+    pub(crate) fn tile(&self, rect: crate::scan::PixelRect) -> Vec<[f32; 3]> {
+        (rect.y0..rect.y1)
+            .flat_map(|y| (rect.x0..rect.x1).map(move |x| (x, y)))
+            .map(|(x, y)| self.at(x, y))
+            .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

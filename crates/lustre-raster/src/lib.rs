@@ -129,13 +129,6 @@ fn render_with(
         report(opts, 1.0);
         return Ok(film);
     }
-    if !ctx.background.is_uniform() {
-        // Empty tiles keep what the film holds: the environment seen by each pixel.
-        let w = cam.width as usize;
-        for (i, px) in film.pixels.iter_mut().enumerate() {
-            *px = ctx.background.at((i % w) as i64, (i / w) as i64);
-        }
-    }
     let geo = Geometry::build(&ctx, opts).ok_or(stopped(0))?;
     let bands_done = AtomicUsize::new(0);
     let tiles_done = AtomicUsize::new(0);
@@ -146,10 +139,12 @@ fn render_with(
             if ctx.cancelled() {
                 return None;
             }
-            // An empty tile keeps the background the film was filled with.
+            // An empty tile keeps the background colour the film was filled with, or shows
+            // the environment, looked up here so that the tiles share that work.
             if tile::is_empty(&geo, t) {
                 tiles_done.fetch_add(1, Ordering::Relaxed);
-                return None;
+                return (!ctx.background.is_uniform())
+                    .then(|| ctx.background.tile(ctx.grid.rect(t)));
             }
             let visible = tile::resolve_visibility(&ctx, &geo, t)?;
             let shaded = fragment::shade_tile(&ctx, &geo, &visible)?;
