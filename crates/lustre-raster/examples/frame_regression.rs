@@ -29,12 +29,21 @@ fn frames() -> Vec<(&'static str, Scene)> {
         s
     };
     vec![
-        ("grid_phong", grid_scene::sphere_grid(10, ShadingMode::Phong)),
-        ("grid_gouraud", grid_scene::sphere_grid(10, ShadingMode::Gouraud)),
+        (
+            "grid_phong",
+            grid_scene::sphere_grid(10, ShadingMode::Phong),
+        ),
+        (
+            "grid_gouraud",
+            grid_scene::sphere_grid(10, ShadingMode::Gouraud),
+        ),
         ("grid_flat", grid_scene::sphere_grid(10, ShadingMode::Flat)),
         ("grid_msaa4", msaa),
         ("grid_studio", studio),
-        ("sphere_phong", grid_scene::sphere_grid(1, ShadingMode::Phong)),
+        (
+            "sphere_phong",
+            grid_scene::sphere_grid(1, ShadingMode::Phong),
+        ),
         ("default_phong", default(ShadingMode::Phong)),
         ("default_fast_phong", default(ShadingMode::FastPhong)),
     ]
