@@ -116,7 +116,7 @@ fn render_with(
     cancel: Option<&AtomicBool>,
 ) -> Result<Film, Cancelled> {
     let cam = &scene.camera;
-    let mut film = filled_film(cam.width, cam.height, scene.background.0);
+    let mut film = Film::new(cam.width, cam.height, scene.background.0);
     let lights = area_samples::with_area_lights(scene);
     let mut ctx = Context::new(scene, &lights, opts.visibility);
     ctx.cancel = cancel;
@@ -161,18 +161,6 @@ fn render_with(
         return Err(stopped(tiles_done.into_inner()));
     }
     Ok(film)
-}
-
-/// A film of the background colour, written in parallel: a 1080p film is 25 MB, and
-/// clearing it on one thread is a large part of a frame with little geometry.
-fn filled_film(width: u32, height: u32, fill: [f32; 3]) -> Film {
-    use rayon::prelude::*;
-    let n = width as usize * height as usize;
-    Film {
-        width,
-        height,
-        pixels: (0..n).into_par_iter().map(|_| fill).collect(),
-    }
 }
 
 /// The z-buffer of a render: depth in [0, 1] per pixel (row-major), +infinity where no
