@@ -304,9 +304,27 @@ impl<'a> Shader<'a> {
         self
     }
 
-    /// The lit colour of a point (linear sRGB in lanes 0..3), as [`direct_lighting`].
+    /// The lit colour of a point (linear sRGB in lanes 0..3), as [`direct_lighting`]. The
+    /// environment, if any, lights `brdf` when it is one of the materials given to
+    /// [`Shader::with_environment`] (found by address); see [`Shader::shade_material`] for a
+    /// material's value at a textured point.
     pub fn shade(
         &self,
+        brdf: &dyn Brdf,
+        p: Vec3,
+        frame: &Frame,
+        wo: Vec3,
+        visible: impl FnMut(Vec3, &Incidence) -> bool,
+    ) -> Spectrum {
+        self.shade_material(None, brdf, p, frame, wo, visible)
+    }
+
+    /// As [`Shader::shade`], for `brdf` standing for the environment's material number
+    /// `material` at this point (a textured material rebuilt at its texture lookups): the
+    /// environment reads that material's response, the lights and the sun `brdf` itself.
+    pub fn shade_material(
+        &self,
+        material: Option<usize>,
         brdf: &dyn Brdf,
         p: Vec3,
         frame: &Frame,
@@ -331,7 +349,7 @@ impl<'a> Shader<'a> {
                 let l = direct_lighting(&self.sets[0], brdf, p, frame, wo, visible);
                 match &self.env {
                     None => l,
-                    Some(env) => l + env.shade_with_sun(0, brdf, frame, wo, sun_visible),
+                    Some(env) => l + env.shade_material(0, material, brdf, frame, wo, sun_visible),
                 }
             }
             crate::spectrum::ColorMode::Spectral => {
@@ -345,7 +363,7 @@ impl<'a> Shader<'a> {
                     if let Some(env) = &self.env {
                         // The environment's spectra are absolute (RGB white is D65); the
                         // sets' lights are relative to D65, as the weights expect.
-                        let mut e = env.shade_with_sun(g, brdf, frame, wo, sun_visible);
+                        let mut e = env.shade_material(g, material, brdf, frame, wo, sun_visible);
                         for (c, lambda) in e.0.iter_mut().zip(set.ctx.lambdas.0) {
                             *c /= crate::color::d65(lambda);
                         }

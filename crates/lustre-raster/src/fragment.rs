@@ -169,7 +169,7 @@ fn flat_intensity(ctx: &Context, geo: &Geometry, original: u32) -> Spectrum {
     let ng = face_normal(&tri, obj.mirrors);
     let frame = Frame::from_normal(ng);
     let wo = (ctx.eye - centroid).normalize_or_zero();
-    ctx.light(brdf, centroid, ng, &frame, wo)
+    ctx.light(obj.material, brdf, centroid, ng, &frame, wo)
 }
 
 /// A small direct-mapped cache of flat intensities. The value is a pure function of the
@@ -246,7 +246,7 @@ pub(crate) fn phong_at(
     let wo = (ctx.eye - p).normalize_or_zero();
     let (n, ng) = facing_viewer(n, ng, wo);
     let frame = shading_frame(n, tangent, obj.use_tangents);
-    ctx.light(brdf, p, ng, &frame, wo)
+    ctx.light(obj.material, brdf, p, ng, &frame, wo)
 }
 
 /// Shade every pixel of a resolved tile and resolve its samples (see the `samples`

@@ -285,10 +285,13 @@ impl<'a> Context<'a> {
     }
 
     /// Lighting at a point: the one lighting function, in the render's colour mode, with the
-    /// caller's shadow test if any. `ng` is the geometric normal at `p`.
+    /// caller's shadow test if any. `material` is the scene's material index and `brdf` that
+    /// material at the point (itself, or its value at the point's texture lookups); `ng` is
+    /// the geometric normal at `p`.
     #[inline]
     pub(crate) fn light(
         &self,
+        material: usize,
         brdf: &dyn Brdf,
         p: Vec3,
         ng: Vec3,
@@ -296,10 +299,15 @@ impl<'a> Context<'a> {
         wo: Vec3,
     ) -> Spectrum {
         match self.visibility {
-            None => self.shader.shade(brdf, p, frame, wo, |_, _| true),
-            Some(visible) => self
+            None => self
                 .shader
-                .shade(brdf, p, frame, wo, |q, inc| visible(q, ng, inc)),
+                .shade_material(Some(material), brdf, p, frame, wo, |_, _| true),
+            Some(visible) => {
+                self.shader
+                    .shade_material(Some(material), brdf, p, frame, wo, |q, inc| {
+                        visible(q, ng, inc)
+                    })
+            }
         }
     }
 

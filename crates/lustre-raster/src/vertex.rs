@@ -236,7 +236,7 @@ pub(crate) fn run(ctx: &Context, objects: &[ObjectInfo]) -> Vertices {
                     let frame = shading_frame(normal[k], tangent.get(k).copied(), obj.use_tangents);
                     let wo = (ctx.eye - world[k]).normalize_or_zero();
                     // A vertex has no face: its normal stands in for the geometric one.
-                    *out = ctx.light(brdf, world[k], normal[k], &frame, wo);
+                    *out = ctx.light(obj.material, brdf, world[k], normal[k], &frame, wo);
                 }
             }
         });

@@ -48,6 +48,7 @@ use crate::environment::{EnvMap, EnvSource, Environment};
 use crate::material::Material;
 use crate::math::{Frame, Vec3};
 use crate::spectrum::{ColorMode, Spectrum};
+use crate::texture::TexPoint;
 use prefilter::{Pyramid, RgbImage};
 use sh::Sh9;
 use split_sum::{BinWeight, Response};
@@ -169,6 +170,8 @@ pub struct EnvShading<'a> {
     tables: Arc<EnvTables>,
     materials: &'a [Material],
     responses: Vec<Response>,
+    /// Each textured material at its textures' means, whose response is in `responses`.
+    means: Vec<Option<Material>>,
     /// The sun: world direction and perpendicular irradiance per group.
     sun: Option<(Vec3, Vec<Spectrum>)>,
     convention_scale: f32,
@@ -192,24 +195,36 @@ impl<'a> EnvShading<'a> {
                 .collect();
             Some((dir, e))
         });
+        let means: Vec<Option<Material>> = materials
+            .iter()
+            .map(|m| {
+                m.textures
+                    .as_ref()
+                    .map(|_| m.at_point(&TexPoint::whole()).into_owned())
+            })
+            .collect();
         EnvShading {
             env,
             contexts: contexts.to_vec(),
             tables: EnvTables::shared(&env.source, contexts),
             materials,
+            // A response is a fit over directions, too slow to make per point: a textured
+            // material's is made once, at its textures' means.
             responses: materials
                 .iter()
-                .map(|m| Response::of_material(m, contexts))
+                .zip(&means)
+                .map(|(m, mean)| Response::of_material(mean.as_ref().unwrap_or(m), contexts))
                 .collect(),
+            means,
             sun,
             convention_scale,
         }
     }
 
-    /// The response of `brdf` if it is one of the scene's materials (the raster passes
-    /// `&scene.materials[i]`), found by address.
+    /// The index of `brdf` if it is one of the scene's materials (`&materials[i]`), found
+    /// by address.
     #[inline]
-    fn response_of(&self, brdf: &dyn Brdf) -> Option<&Response> {
+    fn index_of(&self, brdf: &dyn Brdf) -> Option<usize> {
         let p = brdf as *const dyn Brdf as *const u8 as usize;
         let base = self.materials.as_ptr() as usize;
         let size = std::mem::size_of::<Material>();
@@ -217,7 +232,7 @@ impl<'a> EnvShading<'a> {
             return None;
         }
         let i = (p - base) / size;
-        (i < self.materials.len() && base + i * size == p).then(|| &self.responses[i])
+        (i < self.materials.len() && base + i * size == p).then_some(i)
     }
 
     /// The environment's contribution at a surface point, in group `group`'s lanes: the
@@ -243,7 +258,30 @@ impl<'a> EnvShading<'a> {
         wo: Vec3,
         sun_visible: bool,
     ) -> Spectrum {
-        let Some(resp) = self.response_of(brdf) else {
+        self.shade_material(group, None, brdf, frame, wo, sun_visible)
+    }
+
+    /// As [`EnvShading::shade_with_sun`], with `brdf` standing for material number
+    /// `material` (`None`: found by address): its diffuse and glossy terms come from that
+    /// material's response. A textured material's response is made at its textures' means;
+    /// its diffuse term is scaled per channel by the ratio of `brdf` to that mean material
+    /// at one off-specular pair of directions, so a textured colour shows in the
+    /// environment's diffuse light, while its glossy term stays the mean's (a roughness
+    /// texture changes only the lights' and the sun's terms, which evaluate `brdf`). A
+    /// `brdf` that is none of the materials gets no environment light.
+    pub fn shade_material(
+        &self,
+        group: usize,
+        material: Option<usize>,
+        brdf: &dyn Brdf,
+        frame: &Frame,
+        wo: Vec3,
+        sun_visible: bool,
+    ) -> Spectrum {
+        let Some((resp, index)) = material
+            .or_else(|| self.index_of(brdf))
+            .and_then(|i| Some((self.responses.get(i)?, i)))
+        else {
             return Spectrum::ZERO;
         };
         let mut frame = *frame;
@@ -261,8 +299,11 @@ impl<'a> EnvShading<'a> {
         let k = split_sum::COS_BINS;
         let block = group * k..(group + 1) * k;
         let e = sh::irradiance(&self.tables.sh[group], self.env.to_map(n)) * scale;
-        let mut out =
-            e * (1.0 / PI) * (bins.spectrum(&resp.diffuse[block.clone()]) + resp.ambient[group]);
+        let mut diffuse = bins.spectrum(&resp.diffuse[block.clone()]) + resp.ambient[group];
+        if let Some(mean) = self.means.get(index).and_then(Option::as_ref) {
+            diffuse = diffuse * texture_ratio(brdf, mean, &self.contexts[group]);
+        }
+        let mut out = e * (1.0 / PI) * diffuse;
         if !resp.glossy.is_empty() {
             // Toward the mirror side, in the plane of n and wo.
             let tangent = (n * cos_o - wo).normalize_or_zero();
@@ -291,6 +332,22 @@ impl<'a> EnvShading<'a> {
         }
         (out * self.convention_scale).sanitized()
     }
+}
+
+/// The per-channel ratio of a textured point's model to its material at the textures'
+/// means, seen from the normal with light 37 degrees off it (away from a mirror lobe's peak,
+/// so a diffuse colour dominates); 1 in a channel where the mean reflects nothing.
+fn texture_ratio(point: &dyn Brdf, mean: &Material, ctx: &EvalContext) -> Spectrum {
+    let wo = Vec3::Z;
+    let wi = Vec3::new(0.6, 0.0, 0.8);
+    let (f, f_mean) = (point.eval(wo, wi, ctx), mean.eval(wo, wi, ctx));
+    let mut r = Spectrum::ONE;
+    for ((r, f), m) in r.0.iter_mut().zip(f.0).zip(f_mean.0) {
+        if m > 1e-6 {
+            *r = (f / m).max(0.0);
+        }
+    }
+    r
 }
 
 #[cfg(test)]

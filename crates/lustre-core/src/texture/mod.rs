@@ -37,6 +37,16 @@ impl TexPoint {
             ..TexPoint::default()
         }
     }
+
+    /// A footprint covering the whole unit square of UV: a lookup reads the texture's
+    /// mean (an image's coarsest mip level).
+    pub fn whole() -> TexPoint {
+        TexPoint {
+            uv: Vec2::splat(0.5),
+            duv_dx: Vec2::X,
+            duv_dy: Vec2::Y,
+        }
+    }
 }
 
 /// What a lookup outside [0, 1] reads.

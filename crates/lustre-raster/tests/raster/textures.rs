@@ -96,6 +96,52 @@ n = { texture = "scale", input = 20, by = 1 }"#;
     }
 }
 
+/// The sphere-and-plane scene lit by the studio alone.
+fn under_the_studio(sphere: &str, plane: &str) -> String {
+    scene(sphere, plane, "phong", "rgb")
+        .replace(
+            "ambient = [0.2, 0.2, 0.2]",
+            "ambient = [0, 0, 0]\n[environment]\nname = \"studio\"",
+        )
+        .replace("intensity = 30", "intensity = 0")
+}
+
+#[test]
+fn a_textured_material_is_lit_by_the_environment_with_its_texture() {
+    let d = dir("studio");
+    let ball = "color = [0.6, 0.3, 0.2]\nks = 0.25\nn = 20";
+    let uniform =
+        r#"color = { texture = "checker", a = [0.7, 0.7, 0.7], b = [0.7, 0.7, 0.7], scale = 4 }"#;
+    let checker =
+        r#"color = { texture = "checker", a = [0.9, 0.9, 0.9], b = [0.1, 0.1, 0.1], scale = 4 }"#;
+    let options = RasterOptions::default();
+    let constant = render(
+        &load(&under_the_studio(ball, "color = [0.7, 0.7, 0.7]"), &d),
+        &options,
+    );
+    let flat = render(&load(&under_the_studio(ball, uniform), &d), &options);
+    assert!(
+        constant.pixels == flat.pixels,
+        "a uniform texture under the studio differs from its constant"
+    );
+    let checked = render(&load(&under_the_studio(ball, checker), &d), &options);
+    // The floor's pixels, below the sphere: the checker's two albedos (9:1) must show as
+    // two clearly different levels of environment light, not one mean and not black.
+    let lum = |p: &[f32; 3]| (p[0] + p[1] + p[2]) / 3.0;
+    let floor: Vec<f32> = (40..48)
+        .flat_map(|y| (0..64).map(move |x| (x, y)))
+        .map(|(x, y)| lum(&checked.pixels[(y * checked.width + x) as usize]))
+        .collect();
+    let (lo, hi) = floor
+        .iter()
+        .fold((f32::MAX, 0.0f32), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    assert!(lo > 0.0, "a floor pixel is black under the studio");
+    assert!(
+        hi > 4.0 * lo,
+        "the checker does not show in the environment light: {lo} .. {hi}"
+    );
+}
+
 /// A checker plane stretching to the horizon, from a camera just above it.
 fn horizon(texture: &str) -> String {
     format!(
