@@ -36,6 +36,7 @@ pub mod sky;
 pub mod spectrum;
 pub mod studio;
 pub mod texture;
+pub mod two_sided;
 
 pub use brdf::{Brdf, BrdfSample, EvalContext, LobeFlags};
 pub use math::{Frame, Mat4, Vec2, Vec3, Vec4};

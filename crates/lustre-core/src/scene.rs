@@ -128,4 +128,39 @@ impl Scene {
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
     }
+
+    /// The first object whose material index names none of the scene's materials.
+    ///
+    /// Lustre's one policy for such an object: the scene is refused before any renderer
+    /// sees it. The scene loader reports it as a located error at the object's `material`
+    /// field, and `lustre_render::render` refuses a hand-built scene that has one. A
+    /// renderer called directly with such a scene leaves the object out (the raster and
+    /// the tracer alike), rather than guessing a material.
+    pub fn invalid_material(&self) -> Option<InvalidMaterial> {
+        self.objects.iter().enumerate().find_map(|(object, o)| {
+            (o.material >= self.materials.len()).then_some(InvalidMaterial {
+                object,
+                material: o.material,
+            })
+        })
+    }
+}
+
+/// An object whose material index is out of range: see [`Scene::invalid_material`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InvalidMaterial {
+    /// Index into [`Scene::objects`].
+    pub object: usize,
+    /// Its material index.
+    pub material: usize,
+}
+
+impl std::fmt::Display for InvalidMaterial {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "object {}: material index {} names no material of the scene",
+            self.object, self.material
+        )
+    }
 }

@@ -166,8 +166,9 @@ impl LightSpectra {
 /// Outgoing value (intensity or radiance, per the convention) at a surface point.
 ///
 /// `p` is the world position, `frame` the shading frame (its `n` the shading normal), `wo`
-/// the unit world direction toward the viewer. Surfaces are two-sided: a normal facing away
-/// from the viewer is flipped, so a single polygon is lit from whichever side it is seen.
+/// the unit world direction toward the viewer. Surfaces are two-sided: a frame facing away
+/// from the viewer is flipped ([`crate::two_sided::frame_facing`]), so a single polygon is
+/// lit from whichever side it is seen.
 /// `visible(p, incidence)` says whether the light reaches the point (always true for the
 /// lecture's model; shadow rays or shadow maps plug in here).
 pub fn direct_lighting(
@@ -183,14 +184,7 @@ pub fn direct_lighting(
         // only by area lights calls this at every path vertex.
         return Spectrum::ZERO;
     }
-    let mut frame = *frame;
-    if wo.dot(frame.n) < 0.0 {
-        frame = Frame {
-            s: frame.s,
-            t: -frame.t,
-            n: -frame.n,
-        };
-    }
+    let frame = crate::two_sided::frame_facing(frame, wo);
     let wo_local = frame.to_local(wo);
     let mut out = brdf.ambient(&set.ctx) * set.ambient;
     let scale = set.convention.scale();

@@ -4,9 +4,9 @@
 //! engines do, from Lustre's own models. The reflected radiance
 //! `L_o(v) = integral L_env(l) f(v, l) cos(theta_l) dl` is approximated by three terms:
 //!
-//! 1. **Diffuse**: `A_d(n . v) E(n) / pi`, with E the irradiance from nine
-//!    spherical-harmonic coefficients of the map ([`sh`], Ramamoorthi and Hanrahan 2001)
-//!    and A_d the diffuse albedo of the material at this view angle;
+//! 1. **Diffuse**: `A_d(n . v) E(n) / pi`, with E the irradiance from eighteen
+//!    spherical-harmonic coefficients of the map, bands 0-2 and 4 ([`sh`], Ramamoorthi and
+//!    Hanrahan 2001) and A_d the diffuse albedo of the material at this view angle;
 //! 2. **Glossy** (the split sum, Karis 2013): for each glossy part of the material,
 //!    `A_g(n . v) * P(m, alpha(n . v))`, with P the environment prefiltered by a GGX
 //!    kernel of the part's equivalent roughness ([`prefilter`]), read along the part's mean
@@ -49,7 +49,7 @@ use crate::material::Material;
 use crate::math::{Frame, Vec3};
 use crate::spectrum::{ColorMode, Spectrum};
 use prefilter::{Pyramid, RgbImage};
-use sh::Sh9;
+use sh::ShCoeffs;
 use split_sum::{BinWeight, Response};
 use std::f32::consts::PI;
 use std::sync::{Arc, Mutex, Weak};
@@ -58,7 +58,7 @@ use std::sync::{Arc, Mutex, Weak};
 /// the map frame and without the environment's scale (both are applied at lookup).
 #[derive(Debug)]
 pub struct EnvTables {
-    pub sh: Vec<Sh9>,
+    pub sh: Vec<ShCoeffs>,
     pub pyramid: Pyramid,
 }
 
@@ -246,14 +246,7 @@ impl<'a> EnvShading<'a> {
         let Some(resp) = self.response_of(brdf) else {
             return Spectrum::ZERO;
         };
-        let mut frame = *frame;
-        if wo.dot(frame.n) < 0.0 {
-            frame = Frame {
-                s: frame.s,
-                t: -frame.t,
-                n: -frame.n,
-            };
-        }
+        let frame = crate::two_sided::frame_facing(frame, wo);
         let n = frame.n;
         let cos_o = wo.dot(n).clamp(0.0, 1.0);
         let bins = BinWeight::at(cos_o);

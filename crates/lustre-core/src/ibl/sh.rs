@@ -1,19 +1,23 @@
-//! Irradiance from nine spherical-harmonic coefficients (Ramamoorthi and Hanrahan 2001).
+//! Irradiance from spherical harmonics (Ramamoorthi and Hanrahan 2001), bands 0, 1, 2 and 4.
 //!
 //! The irradiance a Lambertian surface with normal n receives from an environment,
 //! `E(n) = integral L(w) max(n . w, 0) dw` (R&H Eq. 1), is a convolution of the radiance
-//! with the clamped cosine. The clamped cosine's spherical-harmonic coefficients fall off as
-//! l^(-5/2): `A_0 = pi`, `A_1 = 2 pi / 3`, `A_2 = pi / 4`, zero for odd l > 1 (Eq. 8 and 9),
-//! so the irradiance keeps only the bands l <= 2 of the radiance:
-//! `E(n) = sum_{l <= 2, m} A_l L_lm Y_lm(n)` (Eq. 7), with the radiance coefficients
+//! with the clamped cosine, so in spherical harmonics it is a product per band:
+//! `E(n) = sum_{l, m} A_l L_lm Y_lm(n)` (Eq. 7), with the radiance coefficients
 //! `L_lm = integral L(w) Y_lm(w) dw` (Eq. 10) computed as a sum over the map's texels, each
-//! weighted by its solid angle. The evaluation is the quadratic polynomial of Eq. 13 with the
-//! constants c1..c5 printed there.
+//! weighted by its solid angle. The clamped cosine's coefficients are `A_0 = pi`,
+//! `A_1 = 2 pi / 3`, zero for odd l > 1, and for even l (Eq. 9)
+//! `A_l = 2 pi (-1)^(l/2 - 1) / ((l + 2)(l - 1)) * l! / (2^l ((l/2)!)^2)`:
+//! `A_2 = pi / 4`, `A_4 = -pi / 24`, `A_6 = pi / 64`.
 //!
-//! Ramamoorthi and Hanrahan bound the error of the nine terms at about 3 % of the irradiance
-//! on average for natural lighting (9 % in the worst case, a point light); a constant
-//! environment is represented exactly (only L_00 is non-zero). Both are tested below on the
-//! generated studio and on the sky.
+//! Why band 4 as well as R&H's nine terms (l <= 2): their bound, about 3 % of the mean
+//! irradiance on average, holds for natural light; an environment whose energy sits in a
+//! few small bright sources (the generated studio's soft boxes, close to R&H's point-light
+//! worst case) misses it with nine terms (measured 3.5 % on average, 9.4 % at worst). Band 3
+//! is multiplied by A_3 = 0, so adding band 4 costs nine coefficients, not sixteen, and the
+//! first term left out is A_6, a third of A_4: the studio's error falls to the figures in
+//! docs/raster.md (tested below and in `ibl/tests.rs`). A constant environment is
+//! represented exactly (only L_00 is non-zero).
 //!
 //! Reference: R. Ramamoorthi and P. Hanrahan, "An Efficient Representation for Irradiance
 //! Environment Maps", SIGGRAPH 2001, pp. 497-500.
@@ -22,15 +26,21 @@ use crate::math::Vec3;
 use crate::spectrum::Spectrum;
 use std::f32::consts::PI;
 
-/// Nine radiance coefficients L_lm in the order (0,0), (1,-1), (1,0), (1,1), (2,-2), (2,-1),
-/// (2,0), (2,1), (2,2), each in the lanes of one colour context.
-pub type Sh9 = [Spectrum; 9];
+/// Number of coefficients kept: bands 0, 1, 2 (nine) and band 4 (nine).
+pub const SH_COUNT: usize = 18;
 
-/// The real spherical harmonics Y_lm for l <= 2 at a unit direction (Eq. 3), in the order of
-/// [`Sh9`]. The map frame's +Y is up; the formulas are symmetric in the choice of axes, so
-/// the polynomial of [`irradiance`] reads them in the same frame.
-pub fn basis(d: Vec3) -> [f32; 9] {
+/// Radiance coefficients L_lm in the order (0,0), (1,-1), (1,0), (1,1), (2,-2), (2,-1),
+/// (2,0), (2,1), (2,2), (4,-4) .. (4,4), each in the lanes of one colour context.
+pub type ShCoeffs = [Spectrum; SH_COUNT];
+
+/// The real spherical harmonics Y_lm of bands 0, 1, 2 and 4 at a unit direction, in the
+/// order of [`ShCoeffs`] (Eq. 3 for l <= 2; band 4 from the same normalisation,
+/// `sqrt((2l + 1)/(4 pi) (l - |m|)!/(l + |m|)!)` times the associated Legendre function).
+/// The map frame's +Y is up; the irradiance is a sum over whole bands, which is invariant
+/// under rotation, so any fixed choice of axes gives the same E(n).
+pub fn basis(d: Vec3) -> [f32; SH_COUNT] {
     let (x, y, z) = (d.x, d.y, d.z);
+    let (x2, y2, z2) = (x * x, y * y, z * z);
     [
         0.282_095,
         0.488_603 * y,
@@ -38,16 +48,44 @@ pub fn basis(d: Vec3) -> [f32; 9] {
         0.488_603 * x,
         1.092_548 * x * y,
         1.092_548 * y * z,
-        0.315_392 * (3.0 * z * z - 1.0),
+        0.315_392 * (3.0 * z2 - 1.0),
         1.092_548 * x * z,
-        0.546_274 * (x * x - y * y),
+        0.546_274 * (x2 - y2),
+        2.503_343 * x * y * (x2 - y2),
+        1.770_131 * (3.0 * x2 - y2) * y * z,
+        0.946_175 * x * y * (7.0 * z2 - 1.0),
+        0.669_047 * y * z * (7.0 * z2 - 3.0),
+        0.105_786 * (35.0 * z2 * z2 - 30.0 * z2 + 3.0),
+        0.669_047 * x * z * (7.0 * z2 - 3.0),
+        0.473_087 * (x2 - y2) * (7.0 * z2 - 1.0),
+        1.770_131 * (x2 - 3.0 * y2) * x * z,
+        0.625_836 * (x2 * x2 - 6.0 * x2 * y2 + y2 * y2),
     ]
 }
 
+/// The clamped cosine's coefficient A_l (Eq. 8 and 9) for each entry of [`ShCoeffs`].
+const KERNEL: [f32; SH_COUNT] = {
+    let a0 = PI;
+    let a1 = 2.0 * PI / 3.0;
+    let a2 = PI / 4.0;
+    let a4 = -PI / 24.0;
+    [
+        a0, a1, a1, a1, a2, a2, a2, a2, a2, a4, a4, a4, a4, a4, a4, a4, a4, a4,
+    ]
+};
+
 /// Accumulates the projection sum L_lm = sum L(w_i) Y_lm(w_i) dw_i (Eq. 10).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Projector {
-    coeffs: [Spectrum; 9],
+    coeffs: ShCoeffs,
+}
+
+impl Default for Projector {
+    fn default() -> Projector {
+        Projector {
+            coeffs: [Spectrum::ZERO; SH_COUNT],
+        }
+    }
 }
 
 impl Projector {
@@ -59,38 +97,126 @@ impl Projector {
         }
     }
 
-    pub fn finish(self) -> Sh9 {
+    pub fn finish(self) -> ShCoeffs {
         self.coeffs
     }
 }
 
 /// The coefficients of a constant radiance: only L_00 = 4 pi Y_00 L is non-zero.
-pub fn constant(l: Spectrum) -> Sh9 {
-    let mut c = [Spectrum::ZERO; 9];
+pub fn constant(l: Spectrum) -> ShCoeffs {
+    let mut c = [Spectrum::ZERO; SH_COUNT];
     c[0] = l * (4.0 * PI * 0.282_095);
     c
 }
 
-/// Eq. 13's constants.
-const C1: f32 = 0.429_043;
-const C2: f32 = 0.511_664;
-const C3: f32 = 0.743_125;
-const C4: f32 = 0.886_227;
-const C5: f32 = 0.247_708;
-
-/// Irradiance E(n) at unit normal `n` (same frame as the coefficients), Eq. 13:
-///
-/// ```text
-/// E(n) = c1 L22 (x^2 - y^2) + c3 L20 z^2 + c4 L00 - c5 L20
-///      + 2 c1 (L2-2 xy + L21 xz + L2-1 yz) + 2 c2 (L11 x + L1-1 y + L10 z)
-/// ```
+/// Irradiance E(n) at unit normal `n` (same frame as the coefficients), Eq. 7:
+/// `sum A_l L_lm Y_lm(n)` over the kept coefficients.
 ///
 /// Clamped at zero: the truncated series can dip slightly below zero opposite a bright
 /// source, where the true irradiance is small but never negative.
-pub fn irradiance(l: &Sh9, n: Vec3) -> Spectrum {
-    let (x, y, z) = (n.x, n.y, n.z);
-    let e = l[8] * (C1 * (x * x - y * y)) + l[6] * (C3 * z * z) + l[0] * C4 - l[6] * C5
-        + (l[4] * (x * y) + l[7] * (x * z) + l[5] * (y * z)) * (2.0 * C1)
-        + (l[3] * x + l[1] * y + l[2] * z) * (2.0 * C2);
+pub fn irradiance(l: &ShCoeffs, n: Vec3) -> Spectrum {
+    let y = basis(n);
+    let mut e = Spectrum::ZERO;
+    for i in 0..SH_COUNT {
+        e += l[i] * (KERNEL[i] * y[i]);
+    }
     e.map(|v| v.max(0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Unit directions with their solid angles: a fine latitude-longitude grid.
+    fn sphere_quadrature(n: usize) -> Vec<(Vec3, f32)> {
+        let (w, h) = (2 * n, n);
+        let mut out = Vec::with_capacity(w * h);
+        for j in 0..h {
+            let (t0, t1) = (PI * j as f32 / h as f32, PI * (j + 1) as f32 / h as f32);
+            let d_omega = (t0.cos() - t1.cos()) * 2.0 * PI / w as f32;
+            let theta = 0.5 * (t0 + t1);
+            for i in 0..w {
+                let phi = 2.0 * PI * (i as f32 + 0.5) / w as f32;
+                let d = Vec3::new(
+                    theta.sin() * phi.cos(),
+                    theta.sin() * phi.sin(),
+                    theta.cos(),
+                );
+                out.push((d, d_omega));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_basis_is_orthonormal() {
+        // integral Y_i Y_j dw = delta_ij: a wrong constant or a typo in a polynomial shows
+        // here as a diagonal away from 1 or a non-zero off-diagonal entry.
+        let q = sphere_quadrature(256);
+        let mut gram = [[0.0f64; SH_COUNT]; SH_COUNT];
+        for (d, w) in &q {
+            let y = basis(*d);
+            for i in 0..SH_COUNT {
+                for j in 0..SH_COUNT {
+                    gram[i][j] += (y[i] * y[j] * w) as f64;
+                }
+            }
+        }
+        for (i, row) in gram.iter().enumerate() {
+            for (j, g) in row.iter().enumerate() {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((g - want).abs() < 2e-3, "<Y{i}, Y{j}> = {g}");
+            }
+        }
+    }
+
+    /// Legendre polynomial P_l(x) by its three-term recurrence.
+    fn legendre(l: usize, x: f64) -> f64 {
+        let (mut p0, mut p1) = (1.0, x);
+        if l == 0 {
+            return 1.0;
+        }
+        for k in 1..l {
+            let p2 = ((2 * k + 1) as f64 * x * p1 - k as f64 * p0) / (k + 1) as f64;
+            (p0, p1) = (p1, p2);
+        }
+        p1
+    }
+
+    #[test]
+    fn a_directional_light_gives_the_truncated_clamped_cosine_exactly() {
+        // A delta light of irradiance 1 from direction s projects to L_lm = Y_lm(s), and by
+        // the addition theorem E(n) = sum_l A_l (2l + 1) / (4 pi) P_l(n . s): an exact answer
+        // that checks every basis constant and the kernel together, for any s.
+        let kept = [0usize, 1, 2, 4];
+        let a = |l: usize| match l {
+            0 => std::f64::consts::PI,
+            1 => 2.0 * std::f64::consts::PI / 3.0,
+            2 => std::f64::consts::PI / 4.0,
+            _ => -std::f64::consts::PI / 24.0,
+        };
+        let q = sphere_quadrature(32);
+        let mut worst = 0.0f64;
+        for (s, _) in q.iter().step_by(37) {
+            let mut p = Projector::default();
+            p.add(*s, Spectrum::splat(1.0), 1.0);
+            let sh = p.finish();
+            for (n, _) in q.iter().step_by(11) {
+                let x = n.dot(*s) as f64;
+                let want: f64 = kept
+                    .iter()
+                    .map(|&l| {
+                        a(l) * (2 * l + 1) as f64 / (4.0 * std::f64::consts::PI) * legendre(l, x)
+                    })
+                    .sum::<f64>()
+                    .max(0.0);
+                let got = irradiance(&sh, *n)[0] as f64;
+                assert!((got - want).abs() < 2e-5, "s {s}, n {n}: {got} vs {want}");
+                worst = worst.max((got - x.max(0.0)).abs());
+            }
+        }
+        // The truncation's own error against max(n . s, 0): 0.0586 of the peak at worst
+        // (nine terms: 0.094, R&H's point-light case).
+        assert!(worst < 0.0600, "worst error {worst}");
+    }
 }

@@ -51,9 +51,14 @@ fn exact_irradiance(map: &EnvMap, n: Vec3) -> [f64; 3] {
 /// measure them: each normal's absolute error divided by the irradiance averaged over all
 /// normals (a bound that holds for any lighting cannot be relative to each normal's own
 /// value, which is zero behind a point light). Returns (mean, largest) of that, and the
-/// mean error relative to each normal's own irradiance, for the record.
-fn sh_errors(map: Arc<EnvMap>) -> (f64, f64, f64) {
-    let tables = EnvTables::new(&EnvSource::Map(map.clone()), &[EvalContext::RGB]);
+/// mean error relative to each normal's own irradiance, for the record. Only the first
+/// `kept` coefficients are used (9: Ramamoorthi and Hanrahan's bands l <= 2; all of them:
+/// with band 4).
+fn sh_errors(map: Arc<EnvMap>, kept: usize) -> (f64, f64, f64) {
+    let mut tables = EnvTables::new(&EnvSource::Map(map.clone()), &[EvalContext::RGB]);
+    for c in tables.sh[0].iter_mut().skip(kept) {
+        *c = Spectrum::ZERO;
+    }
     let ns = normals(400);
     let pairs: Vec<(f64, f64)> = ns
         .iter()
@@ -100,24 +105,33 @@ fn sh_irradiance_of_a_constant_environment_is_exact() {
 
 #[test]
 fn sh_irradiance_of_the_studio_is_within_ramamoorthi_and_hanrahans_bound() {
-    // Ramamoorthi and Hanrahan: about 1 % on average for their measured environments,
-    // at most 9 % in theory. The generated studio is not natural light: nearly all of its
-    // energy is in a few small, bright soft boxes (close to point lights, the theoretical
-    // worst case), and nine terms miss it by more: measured 3.5 % on average and 9.4 % at
-    // worst (4.3 % of each normal's own irradiance on average). The bound tested here is
-    // that measurement rounded up, so a regression of the projection or of Eq. 13 fails.
-    let (mean, max, own) = sh_errors(Arc::new(crate::studio::studio_map(256)));
+    // The bound: within 3 % of the exact irradiance on average (Ramamoorthi and
+    // Hanrahan's measure). The generated studio is not natural light: nearly all of its
+    // energy is in a few small, bright soft boxes (close to point lights, R&H's worst
+    // case), and their nine terms miss it: measured 3.5 % on average, 9.4 % at worst,
+    // checked below so that this test is known to fail at the bound without band 4. With
+    // band 4 (sh.rs): measured 1.2 % on average, 4.0 % at worst (1.7 % of each normal's own
+    // irradiance); the second bound is that worst case rounded up.
+    let map = Arc::new(crate::studio::studio_map(256));
+    let (mean9, max9, _) = sh_errors(map.clone(), 9);
+    eprintln!("studio, 9 terms: mean error {mean9:.4}, max {max9:.4}");
+    assert!(
+        mean9 > 0.03,
+        "nine terms were measured above the bound: {mean9}"
+    );
+    let (mean, max, own) = sh_errors(map, sh::SH_COUNT);
     eprintln!("studio: mean error {mean:.4}, max {max:.4} (of the mean irradiance); {own:.4} of each normal's own");
-    assert!(mean <= 0.036 && max <= 0.095, "mean {mean}, max {max}");
+    assert!(mean <= 0.03 && max <= 0.045, "mean {mean}, max {max}");
 }
 
 #[test]
 fn sh_irradiance_of_the_sky_is_within_ramamoorthi_and_hanrahans_bound() {
-    // Measured: 0.4 % on average, 1.1 % at worst, within the 3 % bound.
-    // The sky without its sun (the sun is lit as a directional light, not through SH).
+    // Measured: 0.07 % on average, 0.2 % at worst (nine terms: 0.4 % and 1.1 %), within
+    // the 3 % bound. The sky without its sun (the sun is lit as a directional light, not
+    // through SH).
     let env = crate::sky::sky(&crate::sky::SkyParams::default(), 256).expect("sky");
     let map = env.map().expect("a map").clone();
-    let (mean, max, own) = sh_errors(Arc::new(map));
+    let (mean, max, own) = sh_errors(Arc::new(map), sh::SH_COUNT);
     eprintln!("sky: mean error {mean:.4}, max {max:.4} (of the mean irradiance); {own:.4} of each normal's own");
     assert!(mean <= 0.03 && max <= 0.09, "mean {mean}, max {max}");
 }
