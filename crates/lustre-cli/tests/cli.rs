@@ -379,3 +379,24 @@ fn laboratory_commands_measure_fit_and_plot() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("n"));
 }
+
+#[test]
+fn an_object_whose_material_does_not_exist_is_a_located_load_error() {
+    // The one invalid-material policy: refused at load with file, line and field, for
+    // every renderer (neither draws the object its own way), exit code 1.
+    let bad = GOOD.replace("material = \"red\"", "material = \"blue\"");
+    for renderer in ["raster", "path"] {
+        let with_renderer = bad.replace(
+            "[[light]]",
+            &format!("[render]\nrenderer = \"{renderer}\"\n\n[[light]]"),
+        );
+        fails_with(
+            &with_renderer,
+            &[
+                ":17:",
+                "object \"object 1\" field \"material\"",
+                "no material named \"blue\"",
+            ],
+        );
+    }
+}

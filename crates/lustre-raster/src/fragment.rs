@@ -90,28 +90,6 @@ fn face_normal(tri: &TriangleRef, mirrors: bool) -> Vec3 {
     }
 }
 
-/// The smallest cosine between an interpolated normal and the direction to the viewer.
-const MIN_VIEW_COSINE: f32 = 1e-3;
-
-/// Orient a pixel's normals to the side of the surface the viewer sees. That side is
-/// decided by the geometric normal `ng` (surfaces are two-sided, and the winding's sign is
-/// arbitrary); the interpolated normal `n` is taken on the same side. Near a silhouette an
-/// interpolated normal can face away from the viewer while its triangle faces the viewer
-/// (the rim's vertex normals point past the eye): judged by itself it would be flipped and
-/// the far side lit, a dark pixel on a lit rim. Such a normal is tilted toward the viewer
-/// until it just faces it.
-#[inline]
-pub(crate) fn facing_viewer(n: Vec3, ng: Vec3, wo: Vec3) -> (Vec3, Vec3) {
-    let ng = if ng.dot(wo) < 0.0 { -ng } else { ng };
-    let n = if n.dot(ng) < 0.0 { -n } else { n };
-    let cos = n.dot(wo);
-    if cos >= MIN_VIEW_COSINE {
-        return (n, ng);
-    }
-    let tilted = (n + (MIN_VIEW_COSINE - cos) * wo).normalize_or_zero();
-    (if tilted == Vec3::ZERO { ng } else { tilted }, ng)
-}
-
 /// Flat shading's one intensity per triangle: lighting at the centroid of the original
 /// triangle with its face normal (so the pieces of a clipped triangle agree).
 /// The texture-space point at world point `p` of a triangle: UV from the original (unclipped)
@@ -244,7 +222,8 @@ pub(crate) fn phong_at(
         .use_tangents
         .then(|| verts.tangent[i0] * b0 + verts.tangent[i1] * b1 + verts.tangent[i2] * b2);
     let wo = (ctx.eye - p).normalize_or_zero();
-    let (n, ng) = facing_viewer(n, ng, wo);
+    // Two-sided: the one rule of lustre_core::two_sided (the tracer applies it too).
+    let (n, ng) = lustre_core::two_sided::facing_viewer(n, ng, wo);
     let frame = shading_frame(n, tangent, obj.use_tangents);
     ctx.light(brdf, p, ng, &frame, wo)
 }

@@ -80,10 +80,21 @@ pub fn check_crop(scene: &Scene, crop: Option<[u32; 4]>) -> Result<(), RenderErr
     Ok(())
 }
 
+/// Refuse a scene with an object whose material index names no material (a hand-built
+/// scene: the loader refuses such a file), so that no renderer sees one
+/// ([`Scene::invalid_material`]).
+pub fn check_materials(scene: &Scene) -> Result<(), RenderError> {
+    match scene.invalid_material() {
+        Some(bad) => Err(RenderError::Invalid(bad.to_string())),
+        None => Ok(()),
+    }
+}
+
 /// Render the scene with the renderer its settings name, on the current rayon pool. The
 /// result does not depend on the pool's thread count.
 pub fn render(scene: &Scene, job: &Job) -> Result<Rendered, RenderError> {
     check_crop(scene, job.crop)?;
+    check_materials(scene)?;
     let settings = &scene.settings;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let cancelled = || job.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
@@ -157,6 +168,9 @@ pub fn render_slices(slices: &[Scene], job: &Job) -> Result<Rendered, RenderErro
         return render(scene, job);
     }
     check_crop(scene, job.crop)?;
+    for s in slices {
+        check_materials(s)?;
+    }
     if job.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
         return Err(RenderError::Cancelled);
     }

@@ -1,5 +1,6 @@
 //! The shared render path: crops, cancellation and the overrides' checks.
 
+use glam::Vec3;
 use lustre_core::scene::{Renderer, Scene};
 use lustre_render::overrides::Overrides;
 use lustre_render::{render, Job, RenderError};
@@ -111,5 +112,125 @@ fn bad_crops_and_overrides_are_refused_with_their_field() {
     assert_eq!(
         s.settings.spp, scene.settings.spp,
         "a refused set changes nothing"
+    );
+}
+
+#[test]
+fn a_material_index_out_of_range_is_refused_for_every_renderer() {
+    // The one policy (Scene::invalid_material): neither renderer draws such an object in
+    // its own way; the shared render path refuses the scene, naming the object.
+    for renderer in [Renderer::Raster, Renderer::Direct, Renderer::Path] {
+        let mut scene = cornell(renderer, 8);
+        let bad = scene.materials.len();
+        scene.objects[1].material = bad;
+        match render(&scene, &Job::default()) {
+            Err(RenderError::Invalid(m)) => assert!(
+                m.contains("object 1") && m.contains(&format!("material index {bad}")),
+                "{renderer:?}: {m}"
+            ),
+            other => panic!("{renderer:?}: {:?}", other.map(|r| r.window)),
+        }
+        let slices = [scene.clone(), scene];
+        assert!(matches!(
+            lustre_render::render_slices(&slices, &Job::default()),
+            Err(RenderError::Invalid(_))
+        ));
+    }
+}
+
+/// A 2 x 2 Lambertian quad at the origin, seen by a camera on +z, lit by a directional
+/// light arriving from above and in front (from (0, 1, 0.5)). `pose`: "front" (facing +z),
+/// "back" (facing -z) or "tilted" (facing (0, 0.866, 0.5)). Its vertex normals are
+/// `normals` (None: the face's own).
+fn lit_quad(renderer: Renderer, pose: &str, normals: Option<Vec3>) -> Scene {
+    let rotate = match pose {
+        "back" => "transform = [{ rotate = { axis = [0, 1, 0], angle = 180 } }]",
+        "tilted" => "transform = [{ rotate = { axis = [1, 0, 0], angle = -60 } }]",
+        _ => "",
+    };
+    let text = format!(
+        r#"
+[camera]
+eye = [0.0, 0.0, 4.0]
+look_at = [0.0, 0.0, 0.0]
+fov = 20
+width = 16
+height = 16
+[render]
+renderer = "{r}"
+convention = "radiometric"
+spp = 4
+[[material]]
+name = "white"
+model = "lambert"
+color = [0.8, 0.8, 0.8]
+[[object]]
+shape = "quad"
+size = [2.0, 2.0]
+material = "white"
+{rotate}
+[[light]]
+type = "directional"
+direction = [0.0, -1.0, -0.5]
+intensity = 1.0
+"#,
+        r = match renderer {
+            Renderer::Raster => "raster",
+            Renderer::Direct => "direct",
+            Renderer::Path => "path",
+        }
+    );
+    let mut scene = lustre_scene::load_str(&text, "quad.toml", std::path::Path::new("."))
+        .expect("the quad scene loads")
+        .scene;
+    if let Some(n) = normals {
+        let mesh = std::sync::Arc::make_mut(&mut scene.objects[0].mesh);
+        mesh.normals = vec![n; mesh.positions.len()];
+    }
+    scene
+}
+
+fn centre(renderer: Renderer, pose: &str, normals: Option<Vec3>) -> f32 {
+    let scene = lit_quad(renderer, pose, normals);
+    let film = render(&scene, &Job::default()).expect("renders").film;
+    film.pixels[(8 * film.width + 8) as usize][1]
+}
+
+#[test]
+fn both_renderers_shade_a_two_sided_quad_alike_from_either_side_and_at_a_silhouette() {
+    // The one two-sided rule (lustre_core::two_sided) in both renderers. Lambert 0.8 under
+    // irradiance 1 at cos = 0.5 / |(0, 1, 0.5)| = 0.447: L = 0.8 / pi * 0.447.
+    let cos = 0.5 / (1.25f32).sqrt();
+    let want = 0.8 / std::f32::consts::PI * cos;
+    for pose in ["front", "back"] {
+        for renderer in [Renderer::Raster, Renderer::Direct] {
+            let got = centre(renderer, pose, None);
+            assert!(
+                (got - want).abs() <= 1e-4,
+                "{renderer:?} {pose}: {got} vs {want}"
+            );
+        }
+    }
+    // A silhouette: the face (tilted toward the light) looks at the viewer but its vertex
+    // normals point up and slightly away from the viewer, on the face's side (a rim's
+    // normals). The geometric normal decides the side, and the shading normal is tilted
+    // until it just faces the viewer: about (0, 1, 0.001), so cos = 1 / |(0, 1, 0.5)| =
+    // 0.894. Judged by the shading normal alone it would be flipped to (0, -1, 0.05), away
+    // from the light: black.
+    let rim = Vec3::new(0.0, 1.0, -0.05).normalize();
+    let cos = 1.0 / (1.25f32).sqrt();
+    let want = 0.8 / std::f32::consts::PI * cos;
+    for renderer in [Renderer::Raster, Renderer::Direct] {
+        let got = centre(renderer, "tilted", Some(rim));
+        assert!(
+            (got - want).abs() <= 2e-3 * want,
+            "{renderer:?} rim: {got} vs {want}"
+        );
+    }
+    let raster = centre(Renderer::Raster, "tilted", Some(rim));
+    let traced = centre(Renderer::Direct, "tilted", Some(rim));
+    assert!(
+        (raster - traced).abs() <= 1e-4,
+        "raster {raster}, tracer {traced}"
     );
 }

@@ -332,7 +332,8 @@ fn mesh_triangles(
 
 impl Accel {
     /// Build the structure for a scene: bottom levels in parallel, then the top level.
-    /// Objects with a non-invertible or non-finite transform are left out.
+    /// Objects with a non-invertible or non-finite transform, or a material index out of
+    /// range, are left out.
     pub fn new(scene: &Scene) -> Accel {
         let objects: Vec<ObjectXf> = scene
             .objects
@@ -340,7 +341,12 @@ impl Accel {
             .map(|o| {
                 let m3 = Mat3::from_mat4(o.transform);
                 let det = m3.determinant();
-                let valid = det.is_finite() && det.abs() > 1e-30 && o.transform.is_finite();
+                // An object without a material is left out, as the raster leaves it out
+                // (Scene::invalid_material: the loader refuses such a scene).
+                let valid = det.is_finite()
+                    && det.abs() > 1e-30
+                    && o.transform.is_finite()
+                    && o.material < scene.materials.len();
                 ObjectXf {
                     to_world: Affine3A::from_mat4(o.transform),
                     normal: if valid {

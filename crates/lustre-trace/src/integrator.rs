@@ -40,6 +40,7 @@ use lustre_core::sampling::{power_heuristic, Rng};
 use lustre_core::scene::Scene;
 use lustre_core::shading::{direct_lighting, Convention, LightSet, LightSpectra};
 use lustre_core::spectrum::{ColorMode, Spectrum, Wavelengths, LANES};
+use lustre_core::two_sided::{facing_viewer, frame_facing};
 
 /// Paths traced together ([`Tracer::radiance_batch`]): enough independent paths to keep
 /// the processor's pipeline full, few enough that their state stays in L1.
@@ -344,7 +345,7 @@ impl<'a> Tracer<'a> {
             .and_then(|o| self.scene.objects.get(o))
             .and_then(|o| self.scene.materials.get(o.material))
         else {
-            p.done = true; // a pure emitter, or a bad material index: black
+            p.done = true; // a pure emitter (Accel leaves out objects without a material)
             return;
         };
         // A textured material is built at the hit's UV, with the camera's pixel footprint
@@ -382,18 +383,19 @@ impl<'a> Tracer<'a> {
         } else {
             (wave, ctx)
         };
-        // Two-sided: the frame faces the viewer (as direct_lighting does). The geometric
-        // side of the viewer decides which directions are reflection.
+        // Two-sided: the rule of lustre_core::two_sided, the raster's too. The geometric
+        // side of the viewer decides which directions are reflection; the shading normal
+        // is taken on that side and, at a silhouette, tilted until it faces the viewer.
         let frame = if transmissive {
             outward_frame(base, s.ng)
-        } else if wo.dot(base.n) < 0.0 {
-            Frame {
-                s: base.s,
-                t: -base.t,
-                n: -base.n,
-            }
         } else {
-            base
+            match facing_viewer(base.n, s.ng, wo).0 {
+                n if n == base.n || n == -base.n => frame_facing(&base, wo),
+                n => match s.tangent {
+                    Some(t) => Frame::from_normal_tangent(n, t),
+                    None => Frame::from_normal(n),
+                },
+            }
         };
         let ng = s.ng;
         let side = if transmissive || wo.dot(ng) >= 0.0 {
@@ -424,7 +426,8 @@ impl<'a> Tracer<'a> {
         let dl = if !lecture {
             Spectrum::ZERO
         } else {
-            direct_lighting(set, material, s.p, &base, wo, |q, inc: &Incidence| {
+            let lit = if transmissive { &base } else { &frame };
+            direct_lighting(set, material, s.p, lit, wo, |q, inc: &Incidence| {
                 // Light from behind the geometric surface is blocked by the surface itself.
                 if inc.wi.dot(ng) * side <= 0.0 {
                     return false;

@@ -17,9 +17,11 @@
 //!    resolves Rd's peak (Jensen and Buhler, Sec. 4.1);
 //! 2. at each, the irradiance transmitted into the medium,
 //!    `E_t = sum_lights F_t(cos) E_light cos` with the tracer's own lighting: point, spot and
-//!    directional lights with a shadow ray each, and [`AREA_SAMPLES`] samples of the area
-//!    lights (the same light sampling as the integrators, with shadow rays). Only light that
-//!    arrives from outside the object (the side its normals face) enters it;
+//!    directional lights with a shadow ray each, [`AREA_SAMPLES`] samples of the area
+//!    lights (the same light sampling as the integrators, with shadow rays) and
+//!    [`ENV_SAMPLES`] samples of the scene's environment (its importance sampler, the sun
+//!    included, with shadow rays). Only light that arrives from outside the object (the
+//!    side its normals face) enters it;
 //! 3. the samples go into the octree of [`PointCloud`] with the material's error criterion.
 //!
 //! **Pass 2, at every ray hit on such an object:**
@@ -46,6 +48,7 @@
 use crate::accel::{Accel, Ray};
 use crate::bssrdf::pointcloud::{place_samples, IrradianceSample, PointCloud};
 use crate::bssrdf::profile::ProfileTable;
+use crate::environment::EnvLight;
 use crate::lights::Emitters;
 use glam::Vec3;
 use lustre_core::brdf::EvalContext;
@@ -60,6 +63,10 @@ use std::f32::consts::FRAC_1_PI;
 /// Area-light samples per irradiance sample. Their noise averages out in the sum over the
 /// many samples inside one profile radius.
 pub const AREA_SAMPLES: u32 = 16;
+
+/// Environment samples per irradiance sample; as with [`AREA_SAMPLES`], the sum over many
+/// samples inside the profile's radius averages their noise.
+pub const ENV_SAMPLES: u32 = 16;
 /// The most irradiance samples one object gets when the material leaves the count to the
 /// renderer (beyond this the spacing grows past the mean free path; say so in the docs).
 pub const MAX_AUTO_POINTS: usize = 1_000_000;
@@ -110,6 +117,7 @@ impl SubsurfaceLight {
         // Irradiance in RGB: the paper's coefficients are per RGB channel; the result is
         // read into the render's lanes at pass 2.
         let emitters = Emitters::new(scene, accel, &EvalContext::RGB);
+        let env = scene.environment.as_ref().map(EnvLight::new);
         let objects = scene
             .objects
             .iter()
@@ -117,7 +125,15 @@ impl SubsurfaceLight {
             .map(|(i, o)| {
                 let desc = scene.materials.get(o.material)?.subsurface.as_ref()?;
                 let material = DipoleMaterial::from_description(desc).ok()?;
-                Some(build_object(scene, accel, &emitters, i, desc, material))
+                Some(build_object(
+                    scene,
+                    accel,
+                    &emitters,
+                    env.as_ref(),
+                    i,
+                    desc,
+                    material,
+                ))
             })
             .collect();
         SubsurfaceLight { objects }
@@ -182,6 +198,7 @@ fn build_object(
     scene: &Scene,
     accel: &Accel,
     emitters: &Emitters,
+    env: Option<&EnvLight>,
     object: usize,
     desc: &Subsurface,
     material: DipoleMaterial,
@@ -222,7 +239,7 @@ fn build_object(
             let (p, ng, ns) = point?;
             let mut rng = Rng::new(seed, i as u64);
             let e = transmitted_irradiance(
-                scene, accel, emitters, &lights, &material, p, ng, ns, &mut rng,
+                scene, accel, emitters, env, &lights, &material, p, ng, ns, &mut rng,
             );
             Some(IrradianceSample { p, n: ns, area, e })
         })
@@ -242,6 +259,7 @@ fn transmitted_irradiance(
     scene: &Scene,
     accel: &Accel,
     emitters: &Emitters,
+    env: Option<&EnvLight>,
     light_colors: &[Spectrum],
     material: &DipoleMaterial,
     p: Vec3,
@@ -289,6 +307,29 @@ fn transmitted_irradiance(
             area += ls.le * (cos * material.transmittance(cos) / ls.pdf);
         }
         e += area * (1.0 / AREA_SAMPLES as f32);
+    }
+    if let Some(env) = env {
+        let mut sky = Spectrum::ZERO;
+        for k in 0..ENV_SAMPLES {
+            let u_sel = (k as f32 + rng.uniform()) / ENV_SAMPLES as f32;
+            let Some(es) = env.sample(u_sel, rng.uniform2()) else {
+                continue;
+            };
+            let cos = es.wi.dot(ns);
+            if !(cos > 0.0) || !(es.wi.dot(ng) > 0.0) {
+                continue;
+            }
+            let le = env.env.radiance(es.wi, &EvalContext::RGB);
+            if le.is_black() {
+                continue;
+            }
+            let o = accel.offset(p, ng, es.wi);
+            if accel.occluded(&Ray::new(o, es.wi, f32::INFINITY)) {
+                continue;
+            }
+            sky += le * (cos * material.transmittance(cos) / es.pdf);
+        }
+        e += sky * (1.0 / ENV_SAMPLES as f32);
     }
     e.sanitized()
 }

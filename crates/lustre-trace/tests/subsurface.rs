@@ -216,3 +216,52 @@ two_sided = true
         assert!(mean(&one)[0] > 0.0);
     }
 }
+
+#[test]
+fn an_environment_lights_the_medium_with_its_transmitted_irradiance() {
+    // A sphere in a constant environment of radiance 1 and no other light: nothing
+    // occludes a convex object, so every irradiance sample of pass 1 estimates
+    // E_t = integral over the hemisphere of F_t(cos) cos dw = 2 pi integral_0^1 F_t(mu) mu dmu.
+    // The mean over the cloud averages the samples' Monte Carlo noise.
+    let toml = r#"
+[environment]
+radiance = [1.0, 1.0, 1.0]
+[camera]
+eye = [0.0, 0.0, 200.0]
+look_at = [0.0, 0.0, 0.0]
+width = 8
+height = 8
+[render]
+renderer = "direct"
+convention = "radiometric"
+[[material]]
+name = "medium"
+subsurface = { preset = "marble", unit = "mm", single_scattering = false }
+[[object]]
+shape = "sphere"
+radius = 20.0
+material = "medium"
+"#;
+    let scene = load(toml);
+    let accel = lustre_trace::accel::Accel::new(&scene);
+    let light = lustre_trace::subsurface::SubsurfaceLight::build(&scene, &accel);
+    let cloud = light.cloud(0).expect("the sphere has a cloud");
+    let desc = scene.materials[0].subsurface.as_ref().expect("subsurface");
+    let material = DipoleMaterial::from_description(desc).expect("valid");
+    let n = 4096;
+    let exact: f32 = (0..n)
+        .map(|i| {
+            let mu = (i as f32 + 0.5) / n as f32;
+            2.0 * PI * material.transmittance(mu) * mu / n as f32
+        })
+        .sum();
+    let count = cloud.samples.len() as f32;
+    assert!(count > 100.0, "{count} samples");
+    for c in 0..3 {
+        let mean = cloud.samples.iter().map(|s| s.e[c]).sum::<f32>() / count;
+        assert!(
+            (mean - exact).abs() <= 0.02 * exact,
+            "channel {c}: mean E_t {mean}, exact {exact}"
+        );
+    }
+}

@@ -19,11 +19,11 @@ mod spectra;
 mod texture;
 
 use crate::error::{SceneError, SourceText};
-use crate::raw::{RawCamera, RawRender, RawScene, Vec3Raw};
+use crate::raw::{RawCamera, RawObject, RawRender, RawScene, Vec3Raw};
 use lustre_core::camera::Camera;
 use lustre_core::material::Material;
 use lustre_core::math::Vec3;
-use lustre_core::mesh::TriangleMesh;
+use lustre_core::mesh::{Object, TriangleMesh};
 use lustre_core::scene::{Interpolation, RenderSettings, Renderer, Scene, ShadingMode, ToneMap};
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::{ColorMode, Rgb};
@@ -182,6 +182,35 @@ fn quoted_list(items: &[&str]) -> String {
 }
 
 impl Resolver<'_> {
+    /// The one invalid-material policy (`Scene::invalid_material`): every object the table
+    /// `raw` made has a material of the scene, or the file is refused here, at the table's
+    /// `material` field (the table itself when it names none), so no renderer sees one.
+    fn check_materials(
+        &self,
+        raw: &Spanned<RawObject>,
+        index: usize,
+        made: &[Object],
+    ) -> Result<()> {
+        let Some(bad) = made.iter().find(|o| o.material >= self.materials.len()) else {
+            return Ok(());
+        };
+        let o = raw.get_ref();
+        let name = o
+            .name
+            .as_ref()
+            .map_or_else(|| format!("object {}", index + 1), |n| n.get_ref().clone());
+        let span = o.material.as_ref().map_or_else(|| span_of(raw), span_of);
+        Err(self.err(
+            span,
+            format!(
+                "{}: material index {} names none of the scene's {} materials",
+                Ctx::named("object", &name).field("material"),
+                bad.material,
+                self.materials.len()
+            ),
+        ))
+    }
+
     fn err(&self, span: Range<usize>, message: impl Into<String>) -> SceneError {
         self.src.error(span, message)
     }
@@ -348,7 +377,9 @@ impl Resolver<'_> {
         }
         let mut objects = Vec::new();
         for (i, o) in raw.object.iter().enumerate() {
+            let first = objects.len();
             self.object(o, i, &mut objects, &mut area_lights)?;
+            self.check_materials(o, i, &objects[first..])?;
         }
         // Warnings that depend on the renderer (the raster ignores area lights) come from
         // `render_warnings`, after a caller's overrides: the CLI's --renderer may choose it.
