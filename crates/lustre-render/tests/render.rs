@@ -141,7 +141,7 @@ fn a_material_index_out_of_range_is_refused_for_every_renderer() {
 /// A 2 x 2 Lambertian quad at the origin, seen by a camera on +z, lit by a directional
 /// light arriving from above and in front (from (0, 1, 0.5)). `pose`: "front" (facing +z),
 /// "back" (facing -z) or "tilted" (facing (0, 0.866, 0.5)). Its vertex normals are
-/// `normals` (None: the face's own).
+/// `normals`, given in world space (None: the face's own).
 fn lit_quad(renderer: Renderer, pose: &str, normals: Option<Vec3>) -> Scene {
     let rotate = match pose {
         "back" => "transform = [{ rotate = { axis = [0, 1, 0], angle = 180 } }]",
@@ -154,12 +154,12 @@ fn lit_quad(renderer: Renderer, pose: &str, normals: Option<Vec3>) -> Scene {
 eye = [0.0, 0.0, 4.0]
 look_at = [0.0, 0.0, 0.0]
 fov = 20
-width = 16
-height = 16
+width = 17
+height = 17
 [render]
 renderer = "{r}"
 convention = "radiometric"
-spp = 4
+spp = 64
 [[material]]
 name = "white"
 model = "lambert"
@@ -184,6 +184,8 @@ intensity = 1.0
         .expect("the quad scene loads")
         .scene;
     if let Some(n) = normals {
+        // World-space normals into the object's space (its transform is a rotation).
+        let n = glam::Mat3::from_mat4(scene.objects[0].transform).transpose() * n;
         let mesh = std::sync::Arc::make_mut(&mut scene.objects[0].mesh);
         mesh.normals = vec![n; mesh.positions.len()];
     }
@@ -193,6 +195,7 @@ intensity = 1.0
 fn centre(renderer: Renderer, pose: &str, normals: Option<Vec3>) -> f32 {
     let scene = lit_quad(renderer, pose, normals);
     let film = render(&scene, &Job::default()).expect("renders").film;
+    // The middle pixel: its centre's ray meets the quad at the origin, seen along +z.
     film.pixels[(8 * film.width + 8) as usize][1]
 }
 
