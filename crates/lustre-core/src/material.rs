@@ -33,6 +33,9 @@ pub struct Material {
     /// Parameters driven by textures (`crate::texture::material`), applied per shading
     /// point by [`Material::at_point`]; `None` for a uniform material.
     pub textures: Option<Arc<crate::texture::material::MaterialTextures>>,
+    /// A normal or bump map (`crate::texture::relief`), applied by the renderers to the
+    /// shading frame; `None` for a surface shaded with its mesh's own normals.
+    pub relief: Option<Arc<crate::texture::relief::Relief>>,
 }
 
 /// A homogeneous, highly scattering medium under the surface, described by the reduced
@@ -73,6 +76,7 @@ impl Material {
             }],
             subsurface: None,
             textures: None,
+            relief: None,
         }
     }
 

@@ -85,6 +85,7 @@ impl MaterialTextures {
             lobes,
             subsurface: material.subsurface.clone(),
             textures: None,
+            relief: material.relief.clone(),
         }
     }
 }

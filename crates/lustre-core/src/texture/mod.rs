@@ -16,6 +16,7 @@ pub mod image_file;
 pub mod material;
 pub mod mip;
 pub mod procedural;
+pub mod relief;
 
 use crate::math::Vec2;
 use mip::MipMap;
