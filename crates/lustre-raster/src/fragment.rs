@@ -246,7 +246,10 @@ pub(crate) fn phong_at(
     let wo = (ctx.eye - p).normalize_or_zero();
     let (n, ng) = facing_viewer(n, ng, wo);
     let frame = shading_frame(n, tangent, obj.use_tangents);
-    ctx.light(brdf, p, ng, &frame, wo)
+    match crate::relief::relief_frame(ctx, geo, tri, p, &frame, ng, wo) {
+        Some(perturbed) => crate::relief::light_above(ctx, brdf, p, ng, &perturbed, wo),
+        None => ctx.light(brdf, p, ng, &frame, wo),
+    }
 }
 
 /// Shade every pixel of a resolved tile and resolve its samples (see the `samples`

@@ -37,6 +37,7 @@ mod background;
 mod clip;
 mod fast_phong;
 mod fragment;
+mod relief;
 mod samples;
 mod scan;
 mod setup;

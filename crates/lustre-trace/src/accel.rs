@@ -31,6 +31,8 @@ use lustre_core::scene::Scene;
 use std::collections::HashMap;
 use std::sync::Arc;
 
+mod relief;
+
 /// Relative size of the offset that moves a ray origin off the surface it starts on.
 ///
 /// A hit point computed from barycentrics and transformed to world space carries an error of

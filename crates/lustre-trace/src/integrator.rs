@@ -366,6 +366,24 @@ impl<'a> Tracer<'a> {
             Some(t) => Frame::from_normal_tangent(s.ns, t),
             None => Frame::from_normal(s.ns),
         };
+        // A normal or bump map replaces the frame (it then faces the viewer); light from
+        // below the geometric surface is rejected below whatever the frame (`usable`).
+        let relief = material
+            .relief
+            .as_ref()
+            .and_then(|r| Some((r, accel.relief_triangle(&hit)?)));
+        let base = match relief {
+            Some((relief, tri)) => {
+                let tp = self.footprint.at(
+                    &lustre_core::texture::footprint::UvTriangle { p: tri.p, uv: tri.uv },
+                    s.p,
+                );
+                relief
+                    .shading_frame(&tp, &tri, s.p, &base, s.ng, wo)
+                    .unwrap_or(base)
+            }
+            None => base,
+        };
         // A transmitting material is shaded in its outward frame (transmission.rs).
         let transmissive = material.transmits();
         let hero_wave;

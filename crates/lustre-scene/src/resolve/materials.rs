@@ -43,6 +43,7 @@ impl Resolver<'_> {
             Some((_, raw_sss)) => Some(self.subsurface(&ctx, raw_sss)?),
             None => None,
         };
+        let relief = self.material_relief(&ctx, t)?;
         let mut textures = MaterialTextures::default();
         let mut lobes = match &t.lobes {
             Some((key, list)) => {
@@ -55,7 +56,9 @@ impl Resolver<'_> {
                         ),
                     ));
                 }
-                if let Some((k, _)) = t.entries.iter().find(|(k, _)| k.get_ref() != "name") {
+                if let Some((k, _)) = t.entries.iter().find(|(k, _)| {
+                    k.get_ref() != "name" && !super::relief::RELIEF_KEYS.contains(&k.get_ref().as_str())
+                }) {
                     return Err(self.err(
                         span_of(k),
                         format!(
@@ -97,6 +100,7 @@ impl Resolver<'_> {
             lobes,
             subsurface,
             textures: (!textures.lobes.is_empty()).then(|| Arc::new(textures)),
+            relief: relief.map(Arc::new),
         });
         Ok(())
     }
@@ -155,6 +159,18 @@ impl Resolver<'_> {
             match field {
                 "model" => continue,
                 "name" if !in_lobes => continue,
+                f if super::relief::RELIEF_KEYS.contains(&f) => {
+                    if in_lobes {
+                        return Err(self.err(
+                            span_of(k),
+                            format!(
+                                "{}: belongs to the material, not to one of its lobes",
+                                ctx.field(f)
+                            ),
+                        ));
+                    }
+                    continue;
+                }
                 "weight" if in_lobes => {
                     let w = match v.get_ref() {
                         toml::Value::Float(f) => *f,

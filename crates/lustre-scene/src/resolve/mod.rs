@@ -15,6 +15,7 @@ mod lights;
 use lights::LightOut;
 mod materials;
 mod objects;
+mod relief;
 mod spectra;
 mod texture;
 
@@ -78,6 +79,7 @@ pub(crate) fn load_with(
         provided,
         texture_images: HashMap::new(),
         lobe_textures: None,
+        relief_meshes: HashMap::new(),
     };
     r.scene(raw)
 }
@@ -165,6 +167,10 @@ struct Resolver<'a> {
     texture_images: HashMap<texture::ImageKey, Arc<lustre_core::texture::mip::MipMap>>,
     /// The textured parameters of the lobe just resolved, for its material to collect.
     lobe_textures: Option<lustre_core::texture::material::TexturedLobe>,
+    /// Meshes given MikkTSpace tangents for a normal or bump map, by the mesh they came
+    /// from (resolve/relief.rs): source -> (source, with tangents); holding the source
+    /// keeps its address from being reused while the map lives.
+    relief_meshes: HashMap<usize, (Arc<TriangleMesh>, Arc<TriangleMesh>)>,
 }
 
 fn span_of<T>(v: &Spanned<T>) -> Range<usize> {

@@ -86,6 +86,7 @@ impl Resolver<'_> {
             });
         }
         self.warn_missing_uvs(raw, &objects[first_new..]);
+        self.relief_tangents(raw, &mut objects[first_new..]);
         if let Some(color) = emission {
             for (i, obj) in objects.iter().enumerate().skip(first_new) {
                 area_lights.push(AreaLight {

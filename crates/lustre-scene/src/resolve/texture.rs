@@ -112,6 +112,25 @@ impl Resolver<'_> {
         })
     }
 
+    /// A texture read as plain data (linear unless its `encoding` says otherwise, three
+    /// channels), for material field `field` whose value spans `span`: what a normal or
+    /// bump map holds (resolve/relief.rs).
+    pub(super) fn data_texture(
+        &mut self,
+        ctx: &Ctx,
+        field: &str,
+        span: Range<usize>,
+        table: &toml::Table,
+    ) -> Result<Texture> {
+        let place = Place {
+            ctx,
+            field,
+            path: String::new(),
+            span,
+        };
+        self.texture_table(&place, table, false, 0)
+    }
+
     fn texture_table(
         &mut self,
         place: &Place,
