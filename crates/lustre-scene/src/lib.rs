@@ -28,6 +28,7 @@ mod raw;
 mod resolve;
 pub mod shapes;
 pub mod tangents;
+pub mod mtl_maps;
 pub mod teapot;
 pub mod transform;
 

@@ -66,6 +66,8 @@ pub struct MtlMaterial {
     pub kd: [f32; 3],
     pub ks: [f32; 3],
     pub ns: Option<f32>,
+    /// Its texture maps (`crate::mtl_maps`).
+    pub maps: crate::mtl_maps::MtlMaps,
 }
 
 #[derive(Debug, Clone)]
@@ -152,14 +154,24 @@ pub fn parse(
         ..Default::default()
     };
     let failed_mtl: RefCell<Option<String>> = RefCell::new(None);
+    let mtl_dirs: RefCell<Vec<Option<PathBuf>>> = RefCell::new(Vec::new());
     let result =
         tobj::load_obj_buf(
             &mut BufReader::new(text.as_bytes()),
             &options,
             |mtl| match read_mtl(mtl).and_then(|(mtl_text, mtl_name)| {
-                crate::obj_lines::check_mtl(&mtl_text, &mtl_name).map(|()| mtl_text)
+                crate::obj_lines::check_mtl(&mtl_text, &mtl_name).map(|()| (mtl_text, mtl_name))
             }) {
-                Ok(mtl_text) => tobj::load_mtl_buf(&mut BufReader::new(mtl_text.as_bytes())),
+                Ok((mtl_text, name)) => {
+                let r = tobj::load_mtl_buf(&mut BufReader::new(mtl_text.as_bytes()));
+                // Which folder each material's maps are named relative to.
+                if let Ok((mats, _)) = &r {
+                    let dir = (!name.starts_with(DATA_PREFIX))
+                        .then(|| Path::new(&name).parent().unwrap_or(Path::new(".")).to_path_buf());
+                    mtl_dirs.borrow_mut().extend(std::iter::repeat_n(dir, mats.len()));
+                }
+                r
+            }
                 Err(message) => {
                     *failed_mtl.borrow_mut() = Some(message);
                     Err(tobj::LoadError::OpenFileFailed)
@@ -178,9 +190,12 @@ pub fn parse(
             })
         }
     };
+    let mtl_dirs = mtl_dirs.into_inner();
     let materials = materials
         .into_iter()
-        .map(|m| MtlMaterial {
+        .enumerate()
+        .map(|(i, m)| MtlMaterial {
+            maps: crate::mtl_maps::MtlMaps::from_tobj(&m, mtl_dirs.get(i).cloned().flatten().as_deref()),
             name: m.name,
             ka: m.ambient.unwrap_or([0.0; 3]),
             kd: m.diffuse.unwrap_or([0.8; 3]),
@@ -275,6 +290,7 @@ mod tests {
             kd: [0.6, 0.3, 0.15],
             ks: [0.3, 0.3, 0.3],
             ns: Some(50.0),
+            maps: Default::default(),
         };
         let (p, notes) = phong_params(&m);
         assert!(notes.is_empty());

@@ -14,6 +14,7 @@ mod environment;
 mod lights;
 use lights::LightOut;
 mod materials;
+mod mtl_maps;
 mod objects;
 mod relief;
 mod spectra;

@@ -763,10 +763,14 @@ impl Resolver<'_> {
                 format!("material \"{name}\" (from MTL): {note}"),
             );
         }
+        let (textures, relief) =
+            self.mtl_maps(ctx, &mtl.name, &mtl.maps, info, &params, span.clone())?;
         self.material_index
             .insert(name.clone(), self.materials.len());
-        self.materials
-            .push(Material::single(&name, info.key, built.brdf));
+        let mut material = Material::single(&name, info.key, built.brdf);
+        material.textures = textures.map(Arc::new);
+        material.relief = relief.map(Arc::new);
+        self.materials.push(material);
         Ok(self.materials.len() - 1)
     }
 }
