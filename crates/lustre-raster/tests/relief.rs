@@ -17,10 +17,7 @@ fn load(text: &str, dir: &Path) -> Scene {
 }
 
 fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "lustre-raster-relief-{tag}-{}",
-        std::process::id()
-    ));
+    let d = std::env::temp_dir().join(format!("lustre-raster-relief-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
 }
@@ -136,7 +133,7 @@ transform = [{{ translate = [0, 0, -0.8] }}]
         )
     };
     for mode in ["rgb", "spectral"] {
-        for shading in ["flat", "gouraud", "phong", "fast_phong"] {
+        for shading in ["flat", "gouraud", "phong", "fast-phong"] {
             let plain = raster(&load(&scene("", shading, mode), d));
             for relief in [
                 "normal_map = [0.5, 0.5, 1.0]",

@@ -21,6 +21,7 @@ pub mod exact_normals;
 pub mod formats;
 pub mod hint;
 pub mod limits;
+pub mod mtl_maps;
 pub mod normals;
 pub mod obj;
 mod obj_lines;
@@ -28,7 +29,6 @@ mod raw;
 mod resolve;
 pub mod shapes;
 pub mod tangents;
-pub mod mtl_maps;
 pub mod teapot;
 pub mod transform;
 
@@ -238,6 +238,10 @@ static EXAMPLES: &[Example] = &[
         "bench_spheres",
         "Benchmark: 10 x 10 UV spheres of 140 x 70 segments (1.96 M triangles) at 1920 x 1080"
     ),
+    example!(
+        "bricks",
+        "Bricks with colour, roughness and bump maps under a grazing sun and the studio: bumped (left) and flat (right)"
+    ),
 ];
 
 /// Every built-in example, in the order `lustre scenes` lists them.
@@ -251,9 +255,17 @@ pub fn example(name: &str) -> Option<&'static Example> {
 }
 
 impl Example {
-    /// Load the example. Built-ins reach data through `data:` paths, so no files are needed.
+    /// Load the example. Built-ins reach data through `data:` paths; the few that read
+    /// files beside them (the brick example's textures) find them in the source tree's
+    /// `examples/` folder when it exists, else relative to the working directory.
     pub fn load(&self) -> Result<LoadedScene, SceneError> {
-        load_str(self.toml, &format!("example:{}", self.name), Path::new("."))
+        let shipped = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples"));
+        let base = if shipped.is_dir() {
+            shipped
+        } else {
+            Path::new(".")
+        };
+        load_str(self.toml, &format!("example:{}", self.name), base)
     }
 }
 

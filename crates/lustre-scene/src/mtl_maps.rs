@@ -58,8 +58,8 @@ fn arity(option: &str) -> Option<usize> {
     Some(match option {
         "-o" | "-s" | "-t" => 3,
         "-mm" => 2,
-        "-bm" | "-blendu" | "-blendv" | "-boost" | "-texres" | "-clamp" | "-imfchan"
-        | "-type" | "-cc" => 1,
+        "-bm" | "-blendu" | "-blendv" | "-boost" | "-texres" | "-clamp" | "-imfchan" | "-type"
+        | "-cc" => 1,
         _ => return None,
     })
 }
@@ -82,7 +82,10 @@ pub fn parse(text: &str, dir: &Path) -> Option<MtlMap> {
         let mut args = Vec::new();
         let mut j = i + 1;
         while j < words.len() && args.len() < n {
-            let numeric = !matches!(w, "-clamp" | "-imfchan" | "-type" | "-blendu" | "-blendv" | "-cc");
+            let numeric = !matches!(
+                w,
+                "-clamp" | "-imfchan" | "-type" | "-blendu" | "-blendv" | "-cc"
+            );
             if numeric && words[j].parse::<f64>().is_err() {
                 break;
             }
@@ -98,7 +101,9 @@ pub fn parse(text: &str, dir: &Path) -> Option<MtlMap> {
             "-o" if finite && nums.len() >= 2 => map.offset = [nums[0], nums[1]],
             "-bm" if finite && nums.len() == 1 => map.bump_multiplier = nums[0],
             "-clamp" => map.clamp = args.first() == Some(&"on"),
-            _ => map.ignored.push(format!("{w} {}", args.join(" ")).trim().to_string()),
+            _ => map
+                .ignored
+                .push(format!("{w} {}", args.join(" ")).trim().to_string()),
         }
         i = j;
     }
@@ -116,7 +121,11 @@ mod tests {
 
     #[test]
     fn options_come_before_the_file_and_unknown_ones_are_named() {
-        let m = parse("-bm 0.25 -s 2 3 1 -o 0.5 0 -clamp on -mm 0 1 tex/bricks h.png", Path::new("/m")).unwrap();
+        let m = parse(
+            "-bm 0.25 -s 2 3 1 -o 0.5 0 -clamp on -mm 0 1 tex/bricks h.png",
+            Path::new("/m"),
+        )
+        .unwrap();
         assert_eq!(m.file, Path::new("/m/tex/bricks h.png"));
         assert_eq!(m.bump_multiplier, 0.25);
         assert_eq!(m.scale, [2.0, 3.0]);
@@ -125,7 +134,10 @@ mod tests {
         assert_eq!(m.ignored, vec!["-mm 0 1".to_string()]);
         let plain = parse("albedo.png", Path::new("d")).unwrap();
         assert_eq!(plain.file, Path::new("d/albedo.png"));
-        assert_eq!((plain.scale, plain.bump_multiplier, plain.clamp), ([1.0, 1.0], 1.0, false));
+        assert_eq!(
+            (plain.scale, plain.bump_multiplier, plain.clamp),
+            ([1.0, 1.0], 1.0, false)
+        );
         assert!(parse("-bm 2", Path::new(".")).is_none());
     }
 }

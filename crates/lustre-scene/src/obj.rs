@@ -163,15 +163,21 @@ pub fn parse(
                 crate::obj_lines::check_mtl(&mtl_text, &mtl_name).map(|()| (mtl_text, mtl_name))
             }) {
                 Ok((mtl_text, name)) => {
-                let r = tobj::load_mtl_buf(&mut BufReader::new(mtl_text.as_bytes()));
-                // Which folder each material's maps are named relative to.
-                if let Ok((mats, _)) = &r {
-                    let dir = (!name.starts_with(DATA_PREFIX))
-                        .then(|| Path::new(&name).parent().unwrap_or(Path::new(".")).to_path_buf());
-                    mtl_dirs.borrow_mut().extend(std::iter::repeat_n(dir, mats.len()));
+                    let r = tobj::load_mtl_buf(&mut BufReader::new(mtl_text.as_bytes()));
+                    // Which folder each material's maps are named relative to.
+                    if let Ok((mats, _)) = &r {
+                        let dir = (!name.starts_with(DATA_PREFIX)).then(|| {
+                            Path::new(&name)
+                                .parent()
+                                .unwrap_or(Path::new("."))
+                                .to_path_buf()
+                        });
+                        mtl_dirs
+                            .borrow_mut()
+                            .extend(std::iter::repeat_n(dir, mats.len()));
+                    }
+                    r
                 }
-                r
-            }
                 Err(message) => {
                     *failed_mtl.borrow_mut() = Some(message);
                     Err(tobj::LoadError::OpenFileFailed)
@@ -195,7 +201,10 @@ pub fn parse(
         .into_iter()
         .enumerate()
         .map(|(i, m)| MtlMaterial {
-            maps: crate::mtl_maps::MtlMaps::from_tobj(&m, mtl_dirs.get(i).cloned().flatten().as_deref()),
+            maps: crate::mtl_maps::MtlMaps::from_tobj(
+                &m,
+                mtl_dirs.get(i).cloned().flatten().as_deref(),
+            ),
             name: m.name,
             ka: m.ambient.unwrap_or([0.0; 3]),
             kd: m.diffuse.unwrap_or([0.8; 3]),

@@ -375,7 +375,10 @@ impl<'a> Tracer<'a> {
         let base = match relief {
             Some((relief, tri)) => {
                 let tp = self.footprint.at(
-                    &lustre_core::texture::footprint::UvTriangle { p: tri.p, uv: tri.uv },
+                    &lustre_core::texture::footprint::UvTriangle {
+                        p: tri.p,
+                        uv: tri.uv,
+                    },
                     s.p,
                 );
                 relief

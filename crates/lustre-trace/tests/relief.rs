@@ -308,7 +308,10 @@ fn sphere_stats(film: &Film) -> (f32, f32) {
     let (w, h) = (film.width as f32, film.height as f32);
     let (mut sum, mut n, mut max) = (0.0f64, 0, 0.0f32);
     for (i, p) in film.pixels.iter().enumerate() {
-        let (x, y) = ((i % film.width as usize) as f32 + 0.5, (i / film.width as usize) as f32 + 0.5);
+        let (x, y) = (
+            (i % film.width as usize) as f32 + 0.5,
+            (i / film.width as usize) as f32 + 0.5,
+        );
         // The sphere's image has a radius of about 0.72 of the half-width at fov 20.
         let r = ((x - 0.5 * w).powi(2) + (y - 0.5 * h).powi(2)).sqrt() / (0.5 * w);
         if r < 0.6 {
@@ -336,15 +339,23 @@ fn a_white_furnace_returns_the_sky_view_factor_of_the_tilt_and_never_more_than_o
     };
     // Without a map every pixel is exactly 1.
     let (mean, max) = sphere_stats(&render(&furnace("", &d), &opts(64)));
-    assert!((mean - 1.0).abs() < 1e-3 && max <= 1.0 + 1e-3, "{mean} {max}");
+    assert!(
+        (mean - 1.0).abs() < 1e-3 && max <= 1.0 + 1e-3,
+        "{mean} {max}"
+    );
     // A constant tilt theta: the cosine lobe around the tilted normal loses its part below
     // the geometric horizon, (1 - cos theta) / 2.
     for deg in [20f32, 45.0] {
         let t = deg.to_radians();
-        let s = furnace(&format!("normal_map = {}", encode([t.sin(), 0.0, t.cos()])), &d);
+        let s = furnace(
+            &format!("normal_map = {}", encode([t.sin(), 0.0, t.cos()])),
+            &d,
+        );
         let (mean, max) = sphere_stats(&render(&s, &opts(1024)));
         let expected = 0.5 * (1.0 + t.cos());
-        eprintln!("furnace, constant tilt {deg} degrees: mean {mean} (expected {expected}), max {max}");
+        eprintln!(
+            "furnace, constant tilt {deg} degrees: mean {mean} (expected {expected}), max {max}"
+        );
         assert!(
             (mean - expected).abs() < 0.01 && max <= 1.0 + 1e-4,
             "{deg} degrees: mean {mean}, expected {expected}; max {max}"
@@ -357,5 +368,8 @@ fn a_white_furnace_returns_the_sky_view_factor_of_the_tilt_and_never_more_than_o
     );
     let (mean, max) = sphere_stats(&render(&bumpy, &opts(256)));
     eprintln!("furnace, grid bump: mean {mean}, max {max}");
-    assert!(mean < 0.999 && mean > 0.5 && max <= 1.0 + 1e-4, "{mean} {max}");
+    assert!(
+        mean < 0.999 && mean > 0.5 && max <= 1.0 + 1e-4,
+        "{mean} {max}"
+    );
 }

@@ -267,10 +267,9 @@ pub fn finest_texel(texture: &Texture) -> Option<Vec2> {
             min(finest_texel(a), finest_texel(b))
         }
         Texture::Grid { line, fill, .. } => min(finest_texel(line), finest_texel(fill)),
-        Texture::Mix { a, b, amount } => min(
-            min(finest_texel(a), finest_texel(b)),
-            finest_texel(amount),
-        ),
+        Texture::Mix { a, b, amount } => {
+            min(min(finest_texel(a), finest_texel(b)), finest_texel(amount))
+        }
         Texture::Clamp { input, .. } => finest_texel(input),
         #[allow(unreachable_patterns)]
         _ => None,

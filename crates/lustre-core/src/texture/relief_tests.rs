@@ -10,9 +10,7 @@ fn square(mirrored: bool) -> ReliefTriangle {
         Vec3::new(1.0, 0.0, 0.0),
         Vec3::new(0.0, 1.0, 0.0),
     ];
-    let uv = p.map(|q| {
-        Vec2::new(if mirrored { 1.0 - q.x } else { q.x }, q.y)
-    });
+    let uv = p.map(|q| Vec2::new(if mirrored { 1.0 - q.x } else { q.x }, q.y));
     ReliefTriangle {
         p,
         uv,
@@ -37,7 +35,10 @@ fn up_frame() -> Frame {
 }
 
 fn point() -> (TexPoint, Vec3) {
-    (TexPoint::at(Vec2::new(0.25, 0.25)), Vec3::new(0.25, 0.25, 0.0))
+    (
+        TexPoint::at(Vec2::new(0.25, 0.25)),
+        Vec3::new(0.25, 0.25, 0.0),
+    )
 }
 
 #[test]
@@ -65,22 +66,18 @@ fn a_constant_tilted_map_tilts_the_plane_analytically() {
     for (convention, mirrored, expected) in [
         (NormalConvention::OpenGl, false, m),
         // DirectX reads green the other way: the same texel tilts toward -v.
-        (
-            NormalConvention::DirectX,
-            false,
-            Vec3::new(m.x, -m.y, m.z),
-        ),
+        (NormalConvention::DirectX, false, Vec3::new(m.x, -m.y, m.z)),
         // A mirrored island (u = 1 - x): +u is -x, and +v is still +y.
-        (
-            NormalConvention::OpenGl,
-            true,
-            Vec3::new(-m.x, m.y, m.z),
-        ),
+        (NormalConvention::OpenGl, true, Vec3::new(-m.x, m.y, m.z)),
     ] {
         let f = constant_map(m, convention)
             .shading_frame(&tp, &square(mirrored), p, &up_frame(), Vec3::Z, Vec3::Z)
             .expect("a tilted texel perturbs");
-        assert!((f.n - expected).length() < 1e-6, "{convention:?} {mirrored}: {:?}", f.n);
+        assert!(
+            (f.n - expected).length() < 1e-6,
+            "{convention:?} {mirrored}: {:?}",
+            f.n
+        );
         // The frame stays orthonormal.
         assert!(f.s.dot(f.n).abs() < 1e-6 && f.t.dot(f.n).abs() < 1e-6);
         assert!((f.s.length() - 1.0).abs() < 1e-6);
@@ -114,9 +111,7 @@ fn the_bump_of_a_linear_ramp_is_the_ramp_s_tilted_normal() {
     // h = u on a 64-texel ramp (texel centres at (i + 0.5) / 64): bilinear lookups are
     // exactly linear between the centres, so central differences give the slope exactly.
     let n = 64;
-    let texels: Vec<[f32; 3]> = (0..n)
-        .map(|i| [(i as f32 + 0.5) / n as f32; 3])
-        .collect();
+    let texels: Vec<[f32; 3]> = (0..n).map(|i| [(i as f32 + 0.5) / n as f32; 3]).collect();
     for filter in [Filter::Bilinear, Filter::Trilinear] {
         let texture = Texture::Image(ImageTexture {
             map: Arc::new(MipMap::build(n, 1, texels.clone())),

@@ -57,7 +57,8 @@ impl Resolver<'_> {
                     ));
                 }
                 if let Some((k, _)) = t.entries.iter().find(|(k, _)| {
-                    k.get_ref() != "name" && !super::relief::RELIEF_KEYS.contains(&k.get_ref().as_str())
+                    k.get_ref() != "name"
+                        && !super::relief::RELIEF_KEYS.contains(&k.get_ref().as_str())
                 }) {
                     return Err(self.err(
                         span_of(k),

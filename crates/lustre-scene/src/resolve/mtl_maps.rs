@@ -32,9 +32,16 @@ impl Resolver<'_> {
     ) -> Result<(Option<MaterialTextures>, Option<Relief>)> {
         let mctx = Ctx(format!("{} MTL material \"{name}\"", ctx.0));
         let mut textured = Vec::new();
-        let mut param = |r: &mut Self, field: &str, key: &str, map: &Option<MtlMap>, srgb: bool| -> Result<()> {
+        let mut param = |r: &mut Self,
+                         field: &str,
+                         key: &str,
+                         map: &Option<MtlMap>,
+                         srgb: bool|
+         -> Result<()> {
             let Some(map) = map else { return Ok(()) };
-            let Some(p) = info.param(field) else { return Ok(()) };
+            let Some(p) = info.param(field) else {
+                return Ok(());
+            };
             let image = r.mtl_image(&mctx, key, map, srgb, span.clone())?;
             let base = match params.get(field) {
                 Some(lustre_core::brdf::ParamValue::Color(c)) => *c,
@@ -57,7 +64,10 @@ impl Resolver<'_> {
         if maps.d.is_some() {
             self.warn(
                 span.clone(),
-                format!("{}: map_d (opacity) is not rendered: the surface is opaque", mctx.0),
+                format!(
+                    "{}: map_d (opacity) is not rendered: the surface is opaque",
+                    mctx.0
+                ),
             );
         }
         let relief = match (&maps.norm, &maps.bump) {
@@ -65,7 +75,10 @@ impl Resolver<'_> {
                 if bump.is_some() {
                     self.warn(
                         span.clone(),
-                        format!("{}: both norm and bump are given: the normal map (norm) is used", mctx.0),
+                        format!(
+                            "{}: both norm and bump are given: the normal map (norm) is used",
+                            mctx.0
+                        ),
                     );
                 }
                 Some(Relief::NormalMap {
@@ -112,15 +125,24 @@ impl Resolver<'_> {
         }
         let mut t = toml::Table::new();
         t.insert("image".into(), map.file.display().to_string().into());
-        t.insert("encoding".into(), if srgb { "srgb" } else { "linear" }.into());
+        t.insert(
+            "encoding".into(),
+            if srgb { "srgb" } else { "linear" }.into(),
+        );
         if map.clamp {
             t.insert("wrap".into(), "clamp".into());
         }
         if map.scale != [1.0, 1.0] {
-            t.insert("scale".into(), toml::Value::Array(map.scale.iter().map(|&x| x.into()).collect()));
+            t.insert(
+                "scale".into(),
+                toml::Value::Array(map.scale.iter().map(|&x| x.into()).collect()),
+            );
         }
         if map.offset != [0.0, 0.0] {
-            t.insert("offset".into(), toml::Value::Array(map.offset.iter().map(|&x| x.into()).collect()));
+            t.insert(
+                "offset".into(),
+                toml::Value::Array(map.offset.iter().map(|&x| x.into()).collect()),
+            );
         }
         self.data_texture(ctx, key, span, &t)
     }

@@ -12,8 +12,8 @@
 
 use super::{number, quoted_list, span_of, Ctx, Resolver, Result};
 use crate::raw::{FreeTable, RawObject};
-use lustre_core::texture::relief::{NormalConvention, Relief};
 use lustre_core::mesh::Object;
+use lustre_core::texture::relief::{NormalConvention, Relief};
 use lustre_core::texture::Texture;
 use std::ops::Range;
 use std::sync::Arc;

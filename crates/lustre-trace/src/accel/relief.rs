@@ -14,16 +14,20 @@ impl Accel {
             return None;
         };
         let (o, prim) = *self.blas.get(blas as usize)?.ids.get(hit.slot as usize)?;
-        let object = if o == super::NO_OBJECT { inst.object } else { o } as usize;
+        let object = if o == super::NO_OBJECT {
+            inst.object
+        } else {
+            o
+        } as usize;
         let mesh = self.meshes.get(object)?;
         let xf = self.objects.get(object)?;
         let tangents = mesh.tangents.as_ref().and_then(|t| {
             let idx = mesh.indices.get(prim as usize)?;
             let t = idx.map(|i| t.get(i as usize).copied());
             match t {
-                [Some(a), Some(b), Some(c)] => Some(
-                    [a, b, c].map(|v| xf.to_world.transform_vector3(v).normalize_or_zero()),
-                ),
+                [Some(a), Some(b), Some(c)] => {
+                    Some([a, b, c].map(|v| xf.to_world.transform_vector3(v).normalize_or_zero()))
+                }
                 _ => None,
             }
         });
