@@ -145,7 +145,7 @@ fn a_map_on_a_mesh_without_uvs_warns_that_it_is_ignored() {
     let loaded = load_str(
         &scene(
             "model = \"lambert\"\nnormal_map = [0.6, 0.5, 0.9]",
-            "file = \"tri.obj\"",
+            "shape = \"obj\"\nfile = \"tri.obj\"",
         ),
         "t.toml",
         &d,
@@ -160,6 +160,8 @@ fn a_map_on_a_mesh_without_uvs_warns_that_it_is_ignored() {
         loaded.warnings
     );
 }
+
+const MTL_SCENE: &str = "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\n[[object]]\nname = \"o\"\nshape = \"obj\"\nfile = \"models/quad.obj\"\n";
 
 #[test]
 fn mtl_maps_drive_the_phong_material_relative_to_the_mtl_file() {
@@ -181,12 +183,7 @@ fn mtl_maps_drive_the_phong_material_relative_to_the_mtl_file() {
         "newmtl a\nKd 0.8 0.4 0.2\nKs 0.5 0.5 0.5\nNs 40\nmap_Kd -s 2 2 tex/kd.exr\nmap_Ks tex/ks.exr\nmap_Ns tex/ns.exr\nmap_Bump -bm 0.05 -mm 0 1 tex/h.exr\nmap_d tex/h.exr\n\nnewmtl b\nKd 0.5 0.5 0.5\nnorm tex/n.exr\n",
     )
     .unwrap();
-    let loaded = load_str(
-        &scene("model = \"lambert\"", "file = \"models/quad.obj\""),
-        "t.toml",
-        &d,
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let loaded = load_str(MTL_SCENE, "t.toml", &d).unwrap_or_else(|e| panic!("{e}"));
     let by_name = |n: &str| {
         loaded
             .scene
@@ -215,14 +212,10 @@ fn mtl_maps_drive_the_phong_material_relative_to_the_mtl_file() {
     assert!(w.contains("map_d (opacity) is not rendered"), "{w}");
     // A missing map is an error that names the file where the MTL file is.
     std::fs::remove_file(sub.join("tex/ks.exr")).unwrap();
-    let e = load_str(
-        &scene("model = \"lambert\"", "file = \"models/quad.obj\""),
-        "t.toml",
-        &d,
-    )
-    .err()
-    .expect("a missing map is refused")
-    .to_string();
+    let e = load_str(MTL_SCENE, "t.toml", &d)
+        .err()
+        .expect("a missing map is refused")
+        .to_string();
     assert!(
         e.contains("models/tex/ks.exr") && e.contains("map_Ks"),
         "{e}"
