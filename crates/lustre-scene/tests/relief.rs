@@ -212,10 +212,10 @@ fn mtl_maps_drive_the_phong_material_relative_to_the_mtl_file() {
     assert!(w.contains("map_d (opacity) is not rendered"), "{w}");
     // A missing map is an error that names the file where the MTL file is.
     std::fs::remove_file(sub.join("tex/ks.exr")).unwrap();
-    let e = load_str(MTL_SCENE, "t.toml", &d)
-        .err()
-        .expect("a missing map is refused")
-        .to_string();
+    let e = match load_str(MTL_SCENE, "t.toml", &d) {
+        Ok(_) => panic!("a missing map is refused"),
+        Err(e) => e.to_string(),
+    };
     assert!(
         e.contains("models/tex/ks.exr") && e.contains("map_Ks"),
         "{e}"
