@@ -225,7 +225,12 @@ pub(crate) fn phong_at(
     // Two-sided: the one rule of lustre_core::two_sided (the tracer applies it too).
     let (n, ng) = lustre_core::two_sided::facing_viewer(n, ng, wo);
     let frame = shading_frame(n, tangent, obj.use_tangents);
-    ctx.light(obj.material, brdf, p, ng, &frame, wo)
+    match crate::relief::relief_frame(ctx, geo, tri, p, &frame, ng, wo) {
+        Some(perturbed) => {
+            crate::relief::light_above(ctx, obj.material, brdf, p, ng, &perturbed, wo)
+        }
+        None => ctx.light(obj.material, brdf, p, ng, &frame, wo),
+    }
 }
 
 /// Shade every pixel of a resolved tile and resolve its samples (see the `samples`
