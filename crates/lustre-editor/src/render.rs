@@ -419,12 +419,7 @@ pub fn scene(stage: &Stage, material: Material) -> Scene {
     };
     // Under an environment the sample is lit by it alone (the raster's image-based
     // lighting, which also replaces the ambient term); the map's up is the preview's +z.
-    // The raster's image-based lighting holds one response per scene material, made at
-    // set-up, and finds it by the material's address; a textured material is rebuilt per
-    // point, so it would get no environment light at all. Such a sample is lit by the
-    // editor's lights instead (see TEXTURED_UNDER_ENVIRONMENT).
-    let environment = stage.environment.filter(|_| material.textures.is_none());
-    let environment = environment.and_then(|name| {
+    let environment = stage.environment.and_then(|name| {
         let mut env = builtin_environment(name)?;
         env.orient(lustre_core::environment::Up::Z, stage.environment_rotation);
         // Hidden from the camera: the raster would draw it as the background, and the
@@ -460,11 +455,6 @@ pub fn scene(stage: &Stage, material: Material) -> Scene {
         },
     }
 }
-
-/// What the preview's `X-Note` says when a textured sample is lit by the lights although
-/// an environment was asked for.
-pub const TEXTURED_UNDER_ENVIRONMENT: &str = "a textured material is previewed under the lights: \
-     the raster's image-based lighting has no per-point response for textures";
 
 /// Render the preview; returns the film with the background drawn in, or
 /// [`lustre_raster::Cancelled`] when `cancel` was raised before it was done.

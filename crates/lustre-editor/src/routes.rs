@@ -369,8 +369,6 @@ fn preview(state: &State, v: Value) -> Reply {
             cancel: &cancel,
         });
     }
-    let note = (stage.environment.is_some() && material.textures.is_some())
-        .then_some(render::TEXTURED_UNDER_ENVIRONMENT);
     let t0 = Instant::now();
     let result = render::render(&stage, material, &cancel);
     state.end_render(req.slot, &req.view, &cancel);
@@ -402,9 +400,6 @@ fn preview(state: &State, v: Value) -> Reply {
     reply
         .headers
         .push(("X-Generation", req.generation.to_string()));
-    if let Some(note) = note {
-        reply.headers.push(("X-Note", note.to_string()));
-    }
     reply
 }
 

@@ -82,11 +82,10 @@ pub(crate) fn light_above(
             .shade_material(Some(material), brdf, p, frame, wo, |_, inc| {
                 inc.wi.dot(ng) > 0.0
             }),
-        Some(visible) => {
-            ctx.shader
-                .shade_material(Some(material), brdf, p, frame, wo, |q, inc| {
-                    inc.wi.dot(ng) > 0.0 && visible(q, ng, inc)
-                })
-        }
+        Some(visible) => ctx
+            .shader
+            .shade_material(Some(material), brdf, p, frame, wo, |q, inc| {
+                inc.wi.dot(ng) > 0.0 && visible(q, ng, inc)
+            }),
     }
 }

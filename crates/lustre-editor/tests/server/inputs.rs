@@ -65,14 +65,20 @@ fn textures_preview_save_and_apply_with_images_of_the_library_folder_only() {
         String::from_utf8_lossy(&image.body)
     );
     assert_ne!(image.body, constant.body);
-    // Under an environment a textured sample is lit by the lights, and the answer says so.
-    let env = post(
-        &ed,
-        "/api/preview",
-        &json!({ "model": "lambert", "params": { "color": { "texture": "checker", "a": 0.8, "b": 0.1 } }, "size": 32 }),
-    );
-    assert_eq!(env.status, 200);
-    assert!(env.header("X-Note").is_some_and(|n| n.contains("lights")));
+    // Under an environment (the studio, the default) a textured sample is lit by it: the
+    // image differs from the same sample under the editor's lights.
+    let checker = json!({ "color": { "texture": "checker", "a": 0.8, "b": 0.1 } });
+    let lit = |environment: &str| {
+        let r = post(
+            &ed,
+            "/api/preview",
+            &json!({ "model": "lambert", "params": checker, "size": 32, "environment": environment }),
+        );
+        assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
+        assert!(r.header("X-Note").is_none());
+        r.body
+    };
+    assert_ne!(lit("studio"), lit("lights"));
     // Nothing outside the folder's listing is read.
     for name in ["../x.png", "/etc/passwd", "notes.txt", "missing.png"] {
         let r = preview(json!({ "color": { "image": name } }));
