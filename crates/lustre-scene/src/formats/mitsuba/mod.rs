@@ -9,6 +9,8 @@
 //! `twosided`) and emitters (`point`, `spot`, `directional`, `area`, `envmap`, `constant`).
 //! Every error names the file, line and column of the element it is about.
 
+mod bsdf;
+mod iors;
 mod props;
 
 use super::scene_text::{self as text, Imported, MeshFile, UniqueNames};
@@ -16,7 +18,7 @@ use crate::limits::echo;
 use glam::{DMat4, DVec3};
 use lustre_core::math::{Mat4, Vec3};
 use lustre_core::mesh::TriangleMesh;
-use props::{attr, Props, Src, Value};
+use props::{attr, Props, Src};
 use roxmltree::Node;
 use std::collections::HashMap;
 use std::fmt::Write;
@@ -30,32 +32,6 @@ pub const MAX_NESTING: usize = 32;
 const BSDFS: &str = "diffuse, conductor, roughconductor, plastic, roughplastic, dielectric, \
                      roughdielectric, thindielectric, twosided";
 
-/// Mitsuba's named indices of refraction (constant in every variant).
-const MITSUBA_IORS: &[(&str, f64)] = &[
-    ("vacuum", 1.0),
-    ("helium", 1.00004),
-    ("hydrogen", 1.00013),
-    ("air", 1.000277),
-    ("carbon dioxide", 1.00045),
-    ("water", 1.3330),
-    ("acetone", 1.36),
-    ("ethanol", 1.361),
-    ("carbon tetrachloride", 1.461),
-    ("glycerol", 1.4729),
-    ("benzene", 1.501),
-    ("silicone oil", 1.52045),
-    ("bromine", 1.661),
-    ("water ice", 1.31),
-    ("fused quartz", 1.458),
-    ("pyrex", 1.470),
-    ("acrylic glass", 1.49),
-    ("polypropylene", 1.49),
-    ("bk7", 1.5046),
-    ("sodium chloride", 1.544),
-    ("amber", 1.55),
-    ("pet", 1.5750),
-    ("diamond", 2.419),
-];
 const SHAPES: &str = "obj, ply, rectangle, cube, sphere, disk, cylinder";
 const EMITTERS: &str = "point, spot, directional, area (inside a shape), envmap, constant";
 
@@ -223,229 +199,6 @@ impl Importer {
                 unread.join(", ")
             ));
         }
-    }
-
-    /// A BSDF element (or a `<ref>` to one) as a scene material's name.
-    fn bsdf(&mut self, src: Src, node: Node) -> Result<String, String> {
-        if node.tag_name().name() == "ref" {
-            let id = self
-                .attr(src, node, "id")?
-                .ok_or_else(|| src.err(node, "needs an \"id\""))?;
-            return self.bsdfs.get(&id).cloned().ok_or_else(|| {
-                src.err(
-                    node,
-                    format!(
-                        "no BSDF with id \"{}\" is defined before this reference",
-                        echo(&id)
-                    ),
-                )
-            });
-        }
-        if node.ancestors().count() > MAX_NESTING {
-            return Err(src.err(
-                node,
-                format!("BSDFs nested deeper than {MAX_NESTING} levels"),
-            ));
-        }
-        let kind = self.kind(src, node)?;
-        if kind == "twosided" {
-            // Lustre shades both sides of every surface, so the wrapper adds nothing.
-            let inner = node
-                .children()
-                .find(|n| n.is_element() && matches!(n.tag_name().name(), "bsdf" | "ref"))
-                .ok_or_else(|| src.err(node, "a twosided BSDF needs a nested <bsdf>"))?;
-            let name = self.bsdf(src, inner)?;
-            if let Some(id) = self.attr(src, node, "id")? {
-                self.bsdfs.insert(id, name.clone());
-            }
-            return Ok(name);
-        }
-        let props = Props::read(src, node, &self.defaults)?;
-        self.material_count += 1;
-        let wanted = self
-            .attr(src, node, "id")?
-            .unwrap_or_else(|| format!("bsdf {}", self.material_count));
-        let name = self.names.take(&wanted);
-        let mut body = String::new();
-        let c = |v: [f64; 3]| format!("[{:?}, {:?}, {:?}]", v[0], v[1], v[2]);
-        match kind.as_str() {
-            "diffuse" => {
-                let rho = props.color(src, "reflectance", [0.5; 3], &mut self.warnings)?;
-                let _ = write!(body, "model = \"lambert\"\ncolor = {}\n", c(rho));
-            }
-            "conductor" | "roughconductor" => {
-                body.push_str("model = \"conductor\"\n");
-                match (props.get("eta").is_some(), props.text(src, "material")?) {
-                    (true, _) => {
-                        let eta = props.color(src, "eta", [0.2; 3], &mut self.warnings)?;
-                        let k = props.color(src, "k", [3.0; 3], &mut self.warnings)?;
-                        let _ = write!(body, "eta = {}\nk = {}\n", c(eta), c(k));
-                    }
-                    (false, Some(m)) if m != "none" => {
-                        let _ = writeln!(body, "material = {}", text::quote(&m));
-                    }
-                    _ => {
-                        self.warnings.push(format!(
-                            "{}: conductor \"none\" (a perfect mirror) is approximated by eta = 0.01, k = 20 (reflectance 0.9999)",
-                            src.at(node)
-                        ));
-                        let _ = write!(body, "eta = [0.01, 0.01, 0.01]\nk = [20.0, 20.0, 20.0]\n");
-                    }
-                }
-                self.roughness(src, &props, &kind, &mut body)?;
-                if props.get("specular_reflectance").is_some() {
-                    self.warnings.push(format!(
-                        "{}: conductor: specular_reflectance is not applied",
-                        src.at(node)
-                    ));
-                }
-            }
-            "plastic" | "roughplastic" => {
-                let rho = props.color(src, "diffuse_reflectance", [0.5; 3], &mut self.warnings)?;
-                let int_ior = props.float(src, "int_ior", 1.49)?;
-                let ext_ior = props.float(src, "ext_ior", 1.000277)?;
-                let _ = write!(
-                    body,
-                    "model = \"plastic\"\ncolor = {}\nior = {:?}\n",
-                    c(rho),
-                    int_ior / ext_ior
-                );
-                self.roughness(src, &props, &kind, &mut body)?;
-                for unread in ["specular_reflectance", "nonlinear"] {
-                    if props.get(unread).is_some() {
-                        self.warnings
-                            .push(format!("{}: {kind}: {unread} is not applied", src.at(node)));
-                    }
-                }
-                self.warnings.push(format!(
-                    "{}: {kind} \"{}\": Lustre's plastic body is the energy-coupled diffuse of Kelemen and \
-                     Szirmay-Kalos, not Mitsuba's internal-scattering body term (docs/formats.md); \
-                     the highlight is the same, the body differs slightly in brightness",
-                    src.at(node),
-                    echo(&name)
-                ));
-            }
-            "dielectric" | "roughdielectric" | "thindielectric" => {
-                let int_ior = self.named_ior(src, &props, "int_ior", 1.5046)?;
-                let ext_ior = self.named_ior(src, &props, "ext_ior", 1.000277)?;
-                let model = match kind.as_str() {
-                    "dielectric" => "dielectric",
-                    "roughdielectric" => "rough_dielectric",
-                    _ => "thin_dielectric",
-                };
-                let _ = write!(
-                    body,
-                    "model = \"{model}\"\nior = {int_ior:?}\next_ior = {ext_ior:?}\n"
-                );
-                if kind == "roughdielectric" {
-                    let mut rough = String::new();
-                    self.roughness(src, &props, &kind, &mut rough)?;
-                    body.push_str(&rough);
-                }
-                for unread in ["specular_reflectance", "specular_transmittance"] {
-                    if props.get(unread).is_some() {
-                        self.warnings
-                            .push(format!("{}: {kind}: {unread} is not applied", src.at(node)));
-                    }
-                }
-            }
-            other => {
-                return Err(src.err(
-                    node,
-                    format!(
-                        "unknown or unsupported BSDF \"{}\" (Lustre reads {BSDFS})",
-                        echo(other)
-                    ),
-                ))
-            }
-        }
-        self.note_unread(src, node, &props, &kind);
-        let _ = write!(
-            self.materials,
-            "\n[[material]]\nname = {}\n{body}",
-            text::quote(&name)
-        );
-        if let Some(id) = self.attr(src, node, "id")? {
-            self.bsdfs.insert(id, name.clone());
-        }
-        Ok(name)
-    }
-
-    /// `alpha` (or `alpha_u`/`alpha_v`) and `distribution` of a rough BSDF; 0 for a smooth one.
-    fn roughness(
-        &mut self,
-        src: Src,
-        props: &Props,
-        kind: &str,
-        body: &mut String,
-    ) -> Result<(), String> {
-        if !kind.starts_with("rough") {
-            body.push_str("alpha = 0.0\n");
-            return Ok(());
-        }
-        let distribution = props
-            .text(src, "distribution")?
-            .unwrap_or_else(|| "beckmann".into());
-        if !matches!(distribution.as_str(), "beckmann" | "ggx") {
-            return Err(format!(
-                "{kind}: distribution \"{}\" (beckmann or ggx)",
-                echo(&distribution)
-            ));
-        }
-        let _ = writeln!(body, "distribution = \"{distribution}\"");
-        if props.get("alpha_u").is_some() || props.get("alpha_v").is_some() {
-            let _ = write!(
-                body,
-                "alpha_x = {:?}\nalpha_y = {:?}\n",
-                props.float(src, "alpha_u", 0.1)?,
-                props.float(src, "alpha_v", 0.1)?
-            );
-        } else {
-            let _ = writeln!(body, "alpha = {:?}", props.float(src, "alpha", 0.1)?);
-        }
-        Ok(())
-    }
-
-    /// An index of refraction given as a number or by one of Mitsuba's names (its table of
-    /// constant indices: Mitsuba 3 documentation, "Dielectric"), so that an imported glass
-    /// has the index Mitsuba renders it with.
-    fn named_ior(
-        &mut self,
-        src: Src,
-        props: &Props,
-        name: &str,
-        default: f64,
-    ) -> Result<f64, String> {
-        let Some((_, value, node)) = props.get(name) else {
-            return Ok(default);
-        };
-        let eta = match value {
-            Value::Float(x) => *x,
-            Value::Integer(x) => *x as f64,
-            Value::Text(t) => MITSUBA_IORS
-                .iter()
-                .find(|(n, _)| *n == t.as_str())
-                .map(|&(_, v)| v)
-                .ok_or_else(|| {
-                    let names: Vec<&str> = MITSUBA_IORS.iter().map(|(n, _)| *n).collect();
-                    src.err(
-                        *node,
-                        format!(
-                            "{name}: unknown material \"{}\" (known: {})",
-                            echo(t),
-                            names.join(", ")
-                        ),
-                    )
-                })?,
-            _ => return Err(src.err(*node, format!("{name} must be a number or a material name"))),
-        };
-        if !(eta > 0.0) || !eta.is_finite() {
-            return Err(src.err(
-                *node,
-                format!("{name} must be a positive number, not {eta}"),
-            ));
-        }
-        Ok(eta)
     }
 
     fn shape(&mut self, src: Src, node: Node, base: &Path) -> Result<(), String> {
