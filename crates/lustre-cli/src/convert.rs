@@ -1,5 +1,5 @@
 //! `lustre convert IN -o OUT.toml`: a glTF, Mitsuba or PLY/OBJ file written as a Lustre
-//! scene, with its meshes as binary PLY files beside it, so that what the importer
+//! scene, with its meshes as binary PLY files (and its texture images) beside it, so that what the importer
 //! understood can be read and edited. Rendering the written scene gives the same image as
 //! rendering the original: the scene text is the one the importer builds the scene from,
 //! and binary PLY stores each `f32` bit for bit.
@@ -52,15 +52,32 @@ pub fn convert(args: ConvertArgs) -> Result<()> {
         lustre_core::io::write_file(&dir.join(&file), &bytes)
             .map_err(|e| anyhow::anyhow!("cannot write the mesh: {e}"))?;
     }
+    // Texture images (embedded in the source or read beside it) go beside the scene too.
+    for (name, bytes) in &imported.images {
+        let file = format!(
+            "{out_stem}.{}",
+            name.split_once('.').map_or(name.as_str(), |(_, rest)| rest)
+        );
+        toml = toml.replace(
+            &format!("image = {}", lustre_scene::formats::scene_text::quote(name)),
+            &format!(
+                "image = {}",
+                lustre_scene::formats::scene_text::quote(&file)
+            ),
+        );
+        lustre_core::io::write_file(&dir.join(&file), bytes)
+            .map_err(|e| anyhow::anyhow!("cannot write the image: {e}"))?;
+    }
     // The written scene must load: check it before saying it was written.
     let check = lustre_scene::load_str(&toml, &args.output.display().to_string(), &dir);
     lustre_core::io::write_file(&args.output, toml.as_bytes())
         .map_err(|e| anyhow::anyhow!("cannot write the scene: {e}"))?;
     check.map_err(|e| anyhow::anyhow!("the written scene does not load: {e}"))?;
     eprintln!(
-        "wrote {} and {} mesh file(s) beside it",
+        "wrote {} and {} mesh file(s) and {} image(s) beside it",
         args.output.display(),
-        imported.meshes.len()
+        imported.meshes.len(),
+        imported.images.len()
     );
     Ok(())
 }

@@ -63,7 +63,7 @@ fn gltf_hierarchy_renders_the_bytes_of_the_equivalent_toml_scene() {
         "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n\
          property float nx\nproperty float ny\nproperty float nz\nproperty float u\nproperty float v\n\
          element face 2\nproperty list uchar int vertex_indices\nend_header\n\
-         -0.5 -0.5 0 0 0 1 0 0\n0.5 -0.5 0 0 0 1 1 0\n0.5 0.5 0 0 0 1 1 1\n-0.5 0.5 0 0 0 1 0 1\n\
+         -0.5 -0.5 0 0 0 1 0 1\n0.5 -0.5 0 0 0 1 1 1\n0.5 0.5 0 0 0 1 1 0\n-0.5 0.5 0 0 0 1 0 0\n\
          3 0 1 2\n3 0 2 3\n",
     )
     .unwrap();

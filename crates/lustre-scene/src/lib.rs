@@ -91,7 +91,13 @@ pub fn load_imported(
     base_dir: &Path,
 ) -> Result<LoadedScene, SceneError> {
     let converted = format!("{source_name} (as converted to a Lustre scene)");
-    let resolved = resolve::load_with(&imported.toml, &converted, base_dir, &imported.provided())?;
+    let resolved = resolve::load_with(
+        &imported.toml,
+        &converted,
+        base_dir,
+        &imported.provided(),
+        &imported.provided_images(),
+    )?;
     let mut warnings = imported.warnings.clone();
     warnings.extend(resolved.warnings);
     Ok(LoadedScene {

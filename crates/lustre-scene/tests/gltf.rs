@@ -106,7 +106,7 @@ fn hierarchy_camera_lights_and_materials_map_as_documented() {
     assert_eq!(m.lobes.len(), 1, "{m:?}");
     let w = loaded.warnings.join("\n");
     assert!(
-        w.contains("baseColorTexture ('albedo.png')") && w.contains("not applied"),
+        w.contains("normalTexture (embedded image 0)") && w.contains("not applied"),
         "{w}"
     );
     assert!(
@@ -169,4 +169,253 @@ fn bad_gltf_files_give_located_errors() {
     std::fs::write(&p, glb(&json, &bin)).unwrap();
     let e = lustre_scene::load_file(&p).unwrap_err().to_string();
     assert!(e.contains("mode LINES is not supported"), "{e}");
+}
+
+/// A textured quad: glTF UVs (0,0) (1,0) (1,1) (0,1) on the corners, a base-colour image
+/// in the file beside it and a metallic-roughness image in the GLB's binary chunk.
+/// `base_info` is the JSON of the baseColorTexture's texture info.
+fn textured_glb(dir: &std::path::Path, base_info: &str, sampler: &str) -> PathBuf {
+    // Rows top to bottom: red, green / blue, grey 188.
+    let albedo =
+        support::gltf_writer::png_rgb8(2, 2, &[255, 0, 0, 0, 255, 0, 0, 0, 255, 188, 188, 188]);
+    std::fs::write(dir.join("albedo.png"), &albedo).unwrap();
+    // Green = roughness, blue = metallic.
+    let mr = support::gltf_writer::png_rgb8(2, 2, &[0, 51, 255, 0, 102, 0, 0, 153, 255, 0, 204, 0]);
+    let mut bin = quad_buffer();
+    let mr_offset = bin.len();
+    bin.extend(&mr);
+    while !bin.len().is_multiple_of(4) {
+        bin.push(0);
+    }
+    let json = quad_json(None, bin.len())
+        .replace(
+            r#""metallicFactor": 0.25, "roughnessFactor": 0.5}, "normalTexture": {"index": 0}}]"#,
+            &format!(
+                r#""metallicFactor": 0.5, "roughnessFactor": 1, "baseColorTexture": {base_info}, "metallicRoughnessTexture": {{"index": 1}}}}}}]"#
+            ),
+        )
+        .replace("[0.8, 0.1, 0.1, 1]", "[0.5, 1, 1, 1]")
+        .replace(
+            r#""textures": [{"source": 0}]"#,
+            &format!(r#""samplers": [{sampler}], "textures": [{{"source": 0, "sampler": 0}}, {{"source": 1}}]"#),
+        )
+        .replace(
+            r#"{"buffer": 0, "byteOffset": 128, "byteLength": 12}"#,
+            &format!(
+                r#"{{"buffer": 0, "byteOffset": 128, "byteLength": 12}}, {{"buffer": 0, "byteOffset": {mr_offset}, "byteLength": {}}}"#,
+                mr.len()
+            ),
+        );
+    // The images: one file beside the .glb, one in its binary chunk.
+    let (head, rest) = json.split_once(r#""images": ["#).unwrap();
+    let rest = &rest[rest.find("\"meshes\"").unwrap()..];
+    let json = format!(
+        r#"{head}"images": [{{"uri": "albedo.png"}}, {{"bufferView": 3, "mimeType": "image/png"}}],
+  {rest}"#
+    );
+    assert!(json.contains("metallicRoughnessTexture") && json.contains("\"bufferView\": 3"));
+    let p = dir.join("textured.glb");
+    std::fs::write(&p, glb(&json, &bin)).unwrap();
+    p
+}
+
+/// The material's texture for parameter `name`, looked up at Lustre UV `uv`.
+fn texel(m: &lustre_core::material::Material, name: &str, uv: [f32; 2]) -> [f64; 3] {
+    let t = m.textures.as_ref().expect("textured");
+    let p = t.lobes[0]
+        .params
+        .iter()
+        .find(|p| p.name == name)
+        .unwrap_or_else(|| panic!("no texture on {name}"));
+    p.texture
+        .eval(&lustre_core::texture::TexPoint::at(uv.into()))
+}
+
+fn assert_near(a: [f64; 3], b: [f64; 3], tol: f64) {
+    for k in 0..3 {
+        assert!((a[k] - b[k]).abs() <= tol, "{a:?} != {b:?}");
+    }
+}
+
+#[test]
+fn gltf_textures_resolve_to_their_texels_times_the_factors() {
+    let dir = temp_dir("textured");
+    let p = textured_glb(
+        &dir,
+        r#"{"index": 0}"#,
+        r#"{"wrapS": 33071, "wrapT": 33071, "minFilter": 9729}"#,
+    );
+    let loaded = lustre_scene::load_file(&p).unwrap_or_else(|e| panic!("{e}"));
+    let m = loaded
+        .scene
+        .materials
+        .iter()
+        .find(|m| m.name == "red")
+        .unwrap();
+    let srgb = |b: u8| lustre_core::film::srgb_decode(b as f32 / 255.0) as f64;
+    // glTF's v = 0 is the image's top row; Lustre's mesh keeps (u, 1 - v).
+    assert_eq!(
+        loaded.scene.objects[0].mesh.uvs.as_ref().unwrap()[0],
+        lustre_core::math::Vec2::new(0.0, 1.0)
+    );
+    // Base colour: sRGB texels times baseColorFactor [0.5, 1, 1]. Texel centres at the
+    // quarter points; Lustre UV (0.25, 0.75) is glTF (0.25, 0.25), the top-left texel.
+    assert_near(texel(m, "base_color", [0.25, 0.75]), [0.5, 0.0, 0.0], 1e-6);
+    assert_near(texel(m, "base_color", [0.75, 0.75]), [0.0, 1.0, 0.0], 1e-6);
+    assert_near(texel(m, "base_color", [0.25, 0.25]), [0.0, 0.0, 1.0], 1e-6);
+    let g = srgb(188);
+    assert_near(texel(m, "base_color", [0.75, 0.25]), [0.5 * g, g, g], 1e-6);
+    // Metallic = blue x 0.5, roughness = green x 1, both linear.
+    let metallic = |uv| texel(m, "metallic", uv)[0];
+    let roughness = |uv| texel(m, "roughness", uv)[0];
+    assert!((metallic([0.25, 0.75]) - 0.5).abs() < 1e-6);
+    assert!((metallic([0.75, 0.75]) - 0.0).abs() < 1e-6);
+    assert!((roughness([0.25, 0.75]) - 0.2).abs() < 1e-6);
+    assert!((roughness([0.75, 0.75]) - 0.4).abs() < 1e-6);
+    assert!((roughness([0.25, 0.25]) - 0.6).abs() < 1e-6);
+    assert!((roughness([0.75, 0.25]) - 0.8).abs() < 1e-6);
+    // The sampler: CLAMP_TO_EDGE and LINEAR (no mip-maps) onto clamp and bilinear; the
+    // texture without a sampler repeats and is filtered trilinearly.
+    let param = |name: &str| {
+        let t = m.textures.as_ref().unwrap().lobes[0]
+            .params
+            .iter()
+            .find(|p| p.name == name)
+            .unwrap()
+            .texture
+            .clone();
+        match t {
+            lustre_core::texture::Texture::Scale { a, .. } => match *a {
+                lustre_core::texture::Texture::Image(i) => i,
+                other => panic!("{other:?}"),
+            },
+            other => panic!("{other:?}"),
+        }
+    };
+    let base = param("base_color");
+    assert_eq!(base.wrap, lustre_core::texture::Wrap::Clamp);
+    assert_eq!(base.filter, lustre_core::texture::Filter::Bilinear);
+    let rough = param("roughness");
+    assert_eq!(rough.wrap, lustre_core::texture::Wrap::Repeat);
+    assert_eq!(rough.filter, lustre_core::texture::Filter::Trilinear);
+    // Clamped: past the right edge reads the right column.
+    assert_near(texel(m, "base_color", [1.7, 0.75]), [0.0, 1.0, 0.0], 1e-6);
+    let w = loaded.warnings.join("\n");
+    assert!(!w.contains("baseColorTexture ("), "{w}");
+    // Imported, the images are carried in memory, named for lustre convert.
+    let imported = lustre_scene::formats::import_file(&p).unwrap();
+    let names: Vec<&str> = imported.images.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["textured.image0.png", "textured.image1.png"]);
+}
+
+#[test]
+fn khr_texture_transform_reads_the_texel_the_extension_names() {
+    let dir = temp_dir("transform");
+    // Rotate a quarter turn counter-clockwise, then offset by half a tile in u.
+    let p = textured_glb(
+        &dir,
+        r#"{"index": 0, "extensions": {"KHR_texture_transform": {"offset": [0.5, 0], "rotation": 1.5707963267948966, "scale": [1, 1]}}}"#,
+        "{}",
+    );
+    let loaded = lustre_scene::load_file(&p).unwrap_or_else(|e| panic!("{e}"));
+    let m = loaded
+        .scene
+        .materials
+        .iter()
+        .find(|m| m.name == "red")
+        .unwrap();
+    // glTF uv (0.25, 0.75): o + R uv = (0.5 - 0.75, 0.25) = (-0.25, 0.25), repeated to
+    // (0.75, 0.25): the top-right texel (green). It is Lustre UV (0.25, 0.25).
+    assert_near(texel(m, "base_color", [0.25, 0.25]), [0.0, 1.0, 0.0], 1e-4);
+    // glTF (0.75, 0.25): (0.5 - 0.25, 0.75) = (0.25, 0.75), the bottom-left texel (blue).
+    assert_near(texel(m, "base_color", [0.75, 0.75]), [0.0, 0.0, 1.0], 1e-4);
+    let w = loaded.warnings.join("\n");
+    assert!(!w.contains("KHR_texture_transform"), "{w}");
+}
+
+#[test]
+fn a_jpeg_texture_is_refused_by_name() {
+    let dir = temp_dir("jpeg");
+    let p = textured_glb(&dir, r#"{"index": 0}"#, "{}");
+    std::fs::write(dir.join("albedo.png"), [0xFF, 0xD8, 0xFF, 0xE0, 0, 16]).unwrap();
+    let e = lustre_scene::load_file(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("baseColorTexture") && e.contains("JPEG") && e.contains("PNG"),
+        "{e}"
+    );
+}
+
+#[test]
+fn sparse_accessors_substitute_onto_their_base_and_onto_zeros() {
+    let mut bin = quad_buffer();
+    let extra = bin.len();
+    // Sparse POSITION: vertex 2 becomes (1, 1, 0.5). u16 index 2, padded, then the value.
+    bin.extend(2u16.to_le_bytes());
+    bin.extend([0, 0]);
+    for x in [1.0f32, 1.0, 0.5] {
+        bin.extend(x.to_le_bytes());
+    }
+    // TEXCOORD_0 without a view: zeros, with vertices 1 and 2 (u8 indices) set.
+    let uv_at = bin.len();
+    bin.extend([1u8, 2, 0, 0]);
+    for x in [1.0f32, 0.0, 1.0, 1.0] {
+        bin.extend(x.to_le_bytes());
+    }
+    let json = |index: u8| {
+        let mut b = bin.clone();
+        b[uv_at + 1] = index;
+        let j = quad_json(None, b.len())
+            .replace(
+                r#"{"buffer": 0, "byteOffset": 128, "byteLength": 12}"#,
+                &format!(
+                    r#"{{"buffer": 0, "byteOffset": 128, "byteLength": 12}}, {{"buffer": 0, "byteOffset": {extra}, "byteLength": {}}}"#,
+                    b.len() - extra
+                ),
+            )
+            .replace(
+                r#""count": 4, "type": "VEC3", "min": [-0.5,-0.5,0], "max": [0.5,0.5,0]}"#,
+                &format!(
+                    r#""count": 4, "type": "VEC3", "min": [-0.5,-0.5,0], "max": [1,1,0.5], "sparse": {{"count": 1, "indices": {{"bufferView": 3, "componentType": 5123}}, "values": {{"bufferView": 3, "byteOffset": 4}}}}}}"#
+                ),
+            )
+            .replace(
+                r#"{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}"#,
+                &format!(
+                    r#"{{"componentType": 5126, "count": 4, "type": "VEC2", "sparse": {{"count": 2, "indices": {{"bufferView": 3, "byteOffset": {}, "componentType": 5121}}, "values": {{"bufferView": 3, "byteOffset": {}}}}}}}"#,
+                    uv_at - extra,
+                    uv_at - extra + 4
+                ),
+            );
+        assert!(j.matches("sparse").count() == 2, "{j}");
+        glb(&j, &b)
+    };
+    let imported = lustre_scene::formats::gltf::import_bytes(&json(2), "s.glb", "s", |_| {
+        Err("no files".into())
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mesh = &imported.meshes[0].1.mesh;
+    assert_eq!(
+        mesh.positions,
+        [
+            Vec3::new(-0.5, -0.5, 0.0),
+            Vec3::new(0.5, -0.5, 0.0),
+            Vec3::new(1.0, 1.0, 0.5),
+            Vec3::new(-0.5, 0.5, 0.0)
+        ]
+    );
+    // glTF UVs (0,0) (1,0) (1,1) (0,0), stored as (u, 1 - v).
+    let uv = |u, v| lustre_core::math::Vec2::new(u, v);
+    assert_eq!(
+        mesh.uvs.as_deref().unwrap(),
+        [uv(0.0, 1.0), uv(1.0, 1.0), uv(1.0, 0.0), uv(0.0, 1.0)]
+    );
+    // An index past the accessor's count is a located error.
+    let e = lustre_scene::formats::gltf::import_bytes(&json(9), "s.glb", "s", |_| {
+        Err("no files".into())
+    })
+    .unwrap_err();
+    assert!(
+        e.contains("s.glb") && e.contains("sparse indices") && e.contains("index 1 is 9"),
+        "{e}"
+    );
 }

@@ -159,3 +159,116 @@ fn dielectric_bsdfs_map_onto_the_glass_models() {
         assert!(s.materials[o.material].transmits(), "{:?}", o.material);
     }
 }
+
+fn textured(m: &lustre_core::material::Material, name: &str) -> lustre_core::texture::Texture {
+    m.textures.as_ref().expect("textured").lobes[0]
+        .params
+        .iter()
+        .find(|p| p.name == name)
+        .unwrap_or_else(|| panic!("no texture on {name}"))
+        .texture
+        .clone()
+}
+
+#[test]
+fn bitmap_and_checkerboard_textures_drive_the_bsdf_parameters() {
+    use lustre_core::texture::{Filter, TexPoint, Texture, Wrap};
+    let dir = temp_dir("textures");
+    // 2 x 1 texels: left 0.25, right 0.75 (linear), written as EXR so the values are exact.
+    let mut film = lustre_core::film::Film::new(2, 1, [0.25, 0.25, 0.25]);
+    film.pixels[1] = [0.75, 0.75, 0.75];
+    film.write_exr(&dir.join("rough.exr")).unwrap();
+    let xml = format!(
+        r#"<scene version="3.0.0">
+  <default name="fov" value="60"/>
+  {SENSOR}
+  <texture type="checkerboard" id="checks">
+    <rgb name="color0" value="1, 0, 0"/><rgb name="color1" value="0, 0, 1"/>
+    <transform name="to_uv"><scale x="2" y="2"/></transform>
+  </texture>
+  <bsdf type="diffuse" id="floor"><ref name="reflectance" id="checks"/></bsdf>
+  <bsdf type="roughplastic" id="shiny">
+    <texture type="checkerboard" name="diffuse_reflectance"/>
+    <texture type="bitmap" name="alpha">
+      <string name="filename" value="rough.exr"/><boolean name="raw" value="true"/>
+      <string name="wrap_mode" value="clamp"/>
+    </texture>
+  </bsdf>
+  <shape type="rectangle"><ref id="floor"/></shape>
+  <shape type="cube"><ref id="shiny"/></shape>
+</scene>"#
+    );
+    let p = write(&dir, "textures.xml", &xml);
+    let loaded = lustre_scene::load_file(&p).unwrap_or_else(|e| panic!("{e}"));
+    let w = loaded.warnings.join("\n");
+    assert!(!w.contains("not applied") && !w.contains("not read"), "{w}");
+    let floor = loaded
+        .scene
+        .materials
+        .iter()
+        .find(|m| m.name == "floor")
+        .unwrap();
+    let shiny = loaded
+        .scene
+        .materials
+        .iter()
+        .find(|m| m.name == "shiny")
+        .unwrap();
+    // Mitsuba's checkerboard at its uv_M = (u, 1 - v), to_uv 2x: color0 where the
+    // fractional parts of 2 uv_M are on the same side of one half.
+    let checks = textured(floor, "color");
+    for (i, j) in (0..8).flat_map(|i| (0..8).map(move |j| (i, j))) {
+        let (u, v) = ((i as f64 + 0.5) / 8.0, (j as f64 + 0.5) / 8.0);
+        let (mu, mv) = (2.0 * u, 2.0 * (1.0 - v));
+        let same = ((mu - mu.floor()) > 0.5) == ((mv - mv.floor()) > 0.5);
+        let want = if same {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 0.0, 1.0]
+        };
+        let got = checks.eval(&TexPoint::at([u as f32, v as f32].into()));
+        assert_eq!(got, want, "at ({u}, {v})");
+    }
+    // Mitsuba's defaults: color0 0.4, color1 0.2.
+    let plain = textured(shiny, "color");
+    let got = plain.eval(&TexPoint::at([0.1, 0.9].into()));
+    assert_eq!(got, [0.4; 3]);
+    // The bitmap: raw (linear), clamped, bilinear (Mitsuba's bitmap has no mip-maps).
+    let alpha = textured(shiny, "alpha");
+    let Texture::Image(image) = &alpha else {
+        panic!("{alpha:?}")
+    };
+    assert_eq!(image.wrap, Wrap::Clamp);
+    assert_eq!(image.filter, Filter::Bilinear);
+    assert!((alpha.eval(&TexPoint::at([0.25, 0.5].into()))[0] - 0.25).abs() < 1e-6);
+    assert!((alpha.eval(&TexPoint::at([0.75, 0.5].into()))[0] - 0.75).abs() < 1e-6);
+    assert!((alpha.eval(&TexPoint::at([3.0, 0.5].into()))[0] - 0.75).abs() < 1e-6);
+}
+
+#[test]
+fn bad_textures_give_located_errors() {
+    let dir = temp_dir("bad-textures");
+    for (body, wanted) in [
+        (
+            r#"<bsdf type="diffuse"><texture type="bitmap" name="reflectance"><string name="filename" value="missing.png"/></texture></bsdf>"#,
+            "missing.png",
+        ),
+        (
+            r#"<bsdf type="diffuse"><texture type="noise" name="reflectance"/></bsdf>"#,
+            "unknown or unsupported texture \"noise\"",
+        ),
+        (
+            r#"<bsdf type="diffuse"><ref name="reflectance" id="nope"/></bsdf>"#,
+            "no texture with id \"nope\"",
+        ),
+        (
+            r#"<bsdf type="diffuse"><texture type="checkerboard" name="reflectance"><transform name="to_uv"><matrix value="1 1 0 0  0 1 0 0  0 0 1 0  0 0 0 1"/></transform></texture></bsdf>"#,
+            "to_uv shears",
+        ),
+    ] {
+        let xml = format!("<scene version=\"3.0.0\">\n  {body}\n</scene>");
+        let p = write(&dir, "bad.xml", &xml);
+        let e = lustre_scene::formats::import_file(&p).unwrap_err();
+        assert!(e.contains("bad.xml:2:") && e.contains(wanted), "{e}");
+    }
+}

@@ -115,31 +115,7 @@ pub fn load(path: &Path, encoding: Encoding) -> Result<LoadedImage, TextureError
     match ext.as_deref() {
         Some("png") => {
             let bytes = read_bounded(path, MAX_TEXTURE_FILE_BYTES).map_err(file_error)?;
-            let reader = || {
-                image::ImageReader::with_format(
-                    std::io::Cursor::new(bytes.as_slice()),
-                    image::ImageFormat::Png,
-                )
-            };
-            let (w, h) = reader()
-                .into_dimensions()
-                .map_err(|e| unreadable(e.to_string()))?;
-            check_size(&name, w, h)?;
-            let img = reader()
-                .decode()
-                .map_err(|e| unreadable(e.to_string()))?
-                .into_rgb32f();
-            let decode = |v: f32| match encoding {
-                Encoding::Srgb => crate::film::srgb_decode(v),
-                Encoding::Linear => v,
-            };
-            let texels = img.pixels().map(|p| p.0.map(decode)).collect();
-            Ok(LoadedImage {
-                width: img.width() as usize,
-                height: img.height() as usize,
-                texels,
-                cleaned_texels: 0,
-            })
+            decode_png(&name, &bytes, encoding)
         }
         Some("exr") => {
             // The file-size and regular-file checks, without reading the pixels twice.
@@ -194,6 +170,40 @@ pub fn load(path: &Path, encoding: Encoding) -> Result<LoadedImage, TextureError
         }
         _ => Err(TextureError::Format { path: name }),
     }
+}
+
+/// A PNG image's bytes, held in memory (an image embedded in a glTF file), decoded with
+/// the same checks as a PNG file; `name` names it in messages.
+pub fn decode_png(
+    name: &str,
+    bytes: &[u8],
+    encoding: Encoding,
+) -> Result<LoadedImage, TextureError> {
+    let unreadable = |message: String| TextureError::Unreadable {
+        path: name.to_string(),
+        message,
+    };
+    let reader =
+        || image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Png);
+    let (w, h) = reader()
+        .into_dimensions()
+        .map_err(|e| unreadable(e.to_string()))?;
+    check_size(name, w, h)?;
+    let img = reader()
+        .decode()
+        .map_err(|e| unreadable(e.to_string()))?
+        .into_rgb32f();
+    let decode = |v: f32| match encoding {
+        Encoding::Srgb => crate::film::srgb_decode(v),
+        Encoding::Linear => v,
+    };
+    let texels = img.pixels().map(|p| p.0.map(decode)).collect();
+    Ok(LoadedImage {
+        width: img.width() as usize,
+        height: img.height() as usize,
+        texels,
+        cleaned_texels: 0,
+    })
 }
 
 #[cfg(test)]

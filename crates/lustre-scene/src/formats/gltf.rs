@@ -22,6 +22,7 @@
 
 use super::gltf_buffers::{decode_data_uri, glb_bin_offset, BufferOrigin};
 use super::scene_text::{self as text, Imported, MeshFile, UniqueNames};
+use super::{gltf_accessor, gltf_textures};
 use crate::limits::echo;
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
@@ -34,13 +35,15 @@ use std::path::Path;
 
 /// Luminous efficacy of 555 nm light, lm/W: candela -> W/sr and lux -> W/m^2.
 pub const LUMENS_PER_WATT: f32 = 683.0;
-/// Most elements one accessor may hold.
-pub const MAX_ACCESSOR_COUNT: usize = 1 << 26;
+pub use super::gltf_accessor::MAX_ACCESSOR_COUNT;
 /// Deepest node hierarchy followed.
 pub const MAX_NODE_DEPTH: usize = 256;
 /// The extensions this importer reads.
-pub const SUPPORTED_EXTENSIONS: [&str; 2] =
-    ["KHR_lights_punctual", "KHR_materials_emissive_strength"];
+pub const SUPPORTED_EXTENSIONS: [&str; 3] = [
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_texture_transform",
+];
 
 /// Import a `.gltf` or `.glb` file; buffers named by relative URIs are read from its folder.
 pub fn import_file(path: &Path) -> Result<Imported, String> {
@@ -133,6 +136,7 @@ pub fn import_bytes(
         }
         buffers.push((data, origin));
     }
+    let images = gltf_textures::Images::read(&doc, name, stem, &buffers, &read_uri)?;
     let scene = doc
         .default_scene()
         .or_else(|| doc.scenes().next())
@@ -142,6 +146,7 @@ pub fn import_bytes(
         name,
         stem,
         buffers: &buffers,
+        images,
         warnings,
         objects: String::new(),
         lights: String::new(),
@@ -184,6 +189,8 @@ struct Out<'a> {
     name: &'a str,
     stem: &'a str,
     buffers: &'a [(Vec<u8>, BufferOrigin)],
+    /// The images of the applied textures (gltf_textures.rs).
+    images: gltf_textures::Images,
     warnings: Vec<String>,
     objects: String,
     lights: String,
@@ -271,7 +278,9 @@ impl Out<'_> {
             }
             let file = format!("{}.mesh{}.{}.ply", self.stem, mesh.index(), prim.index());
             if self.mesh_written.insert(file.clone()) {
-                let m = self.primitive(&prim, &what)?;
+                let (set, warning) = gltf_textures::uv_set(&prim.material(), self.name);
+                self.warnings.extend(warning);
+                let m = self.primitive(&prim, &what, set)?;
                 self.meshes.push((file.clone(), m));
             }
             let m = &self
@@ -314,7 +323,12 @@ impl Out<'_> {
         Ok(())
     }
 
-    fn primitive(&self, prim: &gltf::Primitive, what: &str) -> Result<MeshFile, String> {
+    fn primitive(
+        &self,
+        prim: &gltf::Primitive,
+        what: &str,
+        uv_set: u32,
+    ) -> Result<MeshFile, String> {
         let positions_acc = prim
             .get(&Semantic::Positions)
             .ok_or_else(|| format!("{}: {what} has no POSITION attribute", self.name))?;
@@ -324,14 +338,24 @@ impl Out<'_> {
             Some(a) => Some(self.read_vec3(&a, &format!("{what} NORMAL"))?),
             None => None,
         };
-        let uvs = match prim.get(&Semantic::TexCoords(0)) {
+        // The UV set the material's textures read; v flipped to Lustre's convention
+        // (v = 0 at an image's bottom row), which glTF puts at the top row.
+        let set = uv_set;
+        let uv_attr = format!("TEXCOORD_{set}");
+        let uvs = match prim.get(&Semantic::TexCoords(set)) {
             Some(a) => {
-                let v = self.read(&a, Dimensions::Vec2, &format!("{what} TEXCOORD_0"))?;
+                let v = self.read(&a, Dimensions::Vec2, &format!("{what} {uv_attr}"))?;
                 Some(
                     v.chunks_exact(2)
-                        .map(|c| Vec2::new(c[0] as f32, c[1] as f32))
+                        .map(|c| Vec2::new(c[0] as f32, (1.0 - c[1]) as f32))
                         .collect::<Vec<_>>(),
                 )
+            }
+            None if set > 0 => {
+                return Err(format!(
+                    "{}: {what}: its material's textures read {uv_attr}, which the primitive does not have",
+                    self.name
+                ))
             }
             None => None,
         };
@@ -348,7 +372,7 @@ impl Out<'_> {
         };
         for (attr, n) in [
             ("NORMAL", normals.as_ref().map(Vec::len)),
-            ("TEXCOORD_0", uvs.as_ref().map(Vec::len)),
+            (uv_attr.as_str(), uvs.as_ref().map(Vec::len)),
             ("TANGENT", tangents.as_ref().map(Vec::len)),
         ] {
             if let Some(n) = n.filter(|&n| n != count) {
@@ -407,121 +431,9 @@ impl Out<'_> {
             .collect())
     }
 
-    /// An accessor's elements as numbers (normalised integers mapped to [0, 1] or [-1, 1]
-    /// as the specification says), after checking every byte it reads lies in its view and
-    /// its buffer.
+    /// An accessor's elements as numbers (see [`gltf_accessor::read`]).
     fn read(&self, a: &gltf::Accessor, dims: Dimensions, what: &str) -> Result<Vec<f64>, String> {
-        let err = |m: String| format!("{}: {what} (accessor {}): {m}", self.name, a.index());
-        if a.dimensions() != dims {
-            return Err(err(format!("type {:?}, expected {dims:?}", a.dimensions())));
-        }
-        if a.sparse().is_some() {
-            return Err(err("sparse accessors are not supported".into()));
-        }
-        let count = a.count();
-        if count > MAX_ACCESSOR_COUNT {
-            return Err(err(format!(
-                "{count} elements (at most {MAX_ACCESSOR_COUNT})"
-            )));
-        }
-        let n = dims.multiplicity();
-        let component = a.data_type().size();
-        let element = n * component;
-        let Some(view) = a.view() else {
-            return Err(err(
-                "no buffer view (an all-zero accessor is not supported)".into(),
-            ));
-        };
-        let stride = view.stride().unwrap_or(element);
-        if stride < element {
-            return Err(err(format!(
-                "buffer view {} has a stride of {stride} bytes, less than an element's {element}",
-                view.index()
-            )));
-        }
-        let (data, origin) = &self.buffers[view.buffer().index()];
-        // Offsets come from the file and may be anything up to 2^64: add with checks.
-        let overflow = || err("its byte offsets overflow".into());
-        let start = view.offset().checked_add(a.offset()).ok_or_else(overflow)?;
-        let needed = if count == 0 {
-            0
-        } else {
-            stride * (count - 1) + element
-        };
-        let end = start.checked_add(needed).ok_or_else(overflow)?;
-        let view_end = view
-            .offset()
-            .checked_add(view.length())
-            .ok_or_else(overflow)?;
-        if end > view_end {
-            return Err(err(format!(
-                "reads bytes {start}..{end} of buffer {} but its view {} ends at byte {view_end}",
-                view.buffer().index(),
-                view.index()
-            )));
-        }
-        if end > data.len() {
-            return Err(err(format!(
-                "reads up to {} but the buffer ends at {} (truncated)",
-                origin.at(end),
-                data.len()
-            )));
-        }
-        let normalized = a.normalized();
-        let mut out = Vec::with_capacity(count * n);
-        for i in 0..count {
-            for k in 0..n {
-                let at = start + i * stride + k * component;
-                let b = &data[at..at + component];
-                let x = match a.data_type() {
-                    DataType::I8 => {
-                        let v = b[0] as i8 as f64;
-                        if normalized {
-                            (v / 127.0).max(-1.0)
-                        } else {
-                            v
-                        }
-                    }
-                    DataType::U8 => {
-                        let v = b[0] as f64;
-                        if normalized {
-                            v / 255.0
-                        } else {
-                            v
-                        }
-                    }
-                    DataType::I16 => {
-                        let v = i16::from_le_bytes([b[0], b[1]]) as f64;
-                        if normalized {
-                            (v / 32767.0).max(-1.0)
-                        } else {
-                            v
-                        }
-                    }
-                    DataType::U16 => {
-                        let v = u16::from_le_bytes([b[0], b[1]]) as f64;
-                        if normalized {
-                            v / 65535.0
-                        } else {
-                            v
-                        }
-                    }
-                    DataType::U32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-                    DataType::F32 => {
-                        let v = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-                        if !v.is_finite() {
-                            return Err(err(format!(
-                                "element {i} is not a finite number ({})",
-                                origin.at(at)
-                            )));
-                        }
-                        v as f64
-                    }
-                };
-                out.push(x);
-            }
-        }
-        Ok(out)
+        gltf_accessor::read(self.buffers, self.name, a, dims, what)
     }
 
     /// The scene name of a primitive's material, written on first use.
@@ -675,8 +587,46 @@ impl Out<'_> {
             };
             let pbr = m.pbr_metallic_roughness();
             let [r, g, b, a] = pbr.base_color_factor();
-            let _ = write!(toml, "\n[[material]]\nname = {}\nmodel = \"principled\"\nbase_color = {}\nmetallic = {}\nroughness = {}\nspecular = 0.5\n",
-                text::quote(name), text::rgb([r, g, b]), text::num(pbr.metallic_factor()), text::num(pbr.roughness_factor()));
+            let what = |slot: &str| format!("{}: material \"{}\" {slot}", self.name, echo(name));
+            let mut base_color = text::rgb([r, g, b]);
+            let mut metallic = text::num(pbr.metallic_factor());
+            let mut roughness = text::num(pbr.roughness_factor());
+            if let Some(info) = pbr.base_color_texture() {
+                base_color = gltf_textures::texture_table(
+                    &info,
+                    &self.images,
+                    "srgb",
+                    None,
+                    &base_color,
+                    &mut self.warnings,
+                    &what("baseColorTexture"),
+                );
+            }
+            if let Some(info) = pbr.metallic_roughness_texture() {
+                let w = what("metallicRoughnessTexture");
+                metallic = gltf_textures::texture_table(
+                    &info,
+                    &self.images,
+                    "linear",
+                    Some(2),
+                    &metallic,
+                    &mut self.warnings,
+                    &w,
+                );
+                // The sampler's warnings are said once, for the metallic reading.
+                let mut again = Vec::new();
+                roughness = gltf_textures::texture_table(
+                    &info,
+                    &self.images,
+                    "linear",
+                    Some(1),
+                    &roughness,
+                    &mut again,
+                    &w,
+                );
+            }
+            let _ = write!(toml, "\n[[material]]\nname = {}\nmodel = \"principled\"\nbase_color = {base_color}\nmetallic = {metallic}\nroughness = {roughness}\nspecular = 0.5\n",
+                text::quote(name));
             if a < 1.0 || m.alpha_mode() != gltf::material::AlphaMode::Opaque {
                 self.warnings.push(format!("{}: material \"{}\": alpha (base colour alpha {a}, mode {:?}) is ignored; the surface is opaque", self.name, echo(name), m.alpha_mode()));
             }
@@ -693,14 +643,6 @@ impl Out<'_> {
                     textures.push(format!("{slot} ({from})"));
                 }
             };
-            note(
-                "baseColorTexture",
-                pbr.base_color_texture().map(|i| i.texture()),
-            );
-            note(
-                "metallicRoughnessTexture",
-                pbr.metallic_roughness_texture().map(|i| i.texture()),
-            );
             note("normalTexture", m.normal_texture().map(|i| i.texture()));
             note(
                 "occlusionTexture",
@@ -709,7 +651,7 @@ impl Out<'_> {
             note("emissiveTexture", m.emissive_texture().map(|i| i.texture()));
             if !textures.is_empty() {
                 self.warnings.push(format!(
-                    "{}: material \"{}\": textures read but not applied: {}",
+                    "{}: material \"{}\": textures not applied (docs/formats.md says why): {}",
                     self.name,
                     echo(name),
                     textures.join(", ")
@@ -724,6 +666,7 @@ impl Out<'_> {
         Ok(Imported {
             toml,
             meshes: self.meshes,
+            images: self.images.files,
             warnings: self.warnings,
         })
     }

@@ -7,7 +7,9 @@
 //! each format maps to and what it refuses.
 
 pub mod gltf;
+mod gltf_accessor;
 mod gltf_buffers;
+mod gltf_textures;
 pub mod mitsuba;
 pub mod ply;
 pub mod scene_text;
@@ -125,6 +127,7 @@ pub fn import_mesh_file(path: &std::path::Path) -> Result<scene_text::Imported, 
     Ok(scene_text::Imported {
         toml,
         meshes: vec![(file, scene_text::MeshFile { mesh, has_normals })],
+        images: Vec::new(),
         warnings,
     })
 }

@@ -14,6 +14,10 @@ pub struct Imported {
     pub toml: String,
     /// Mesh files by the relative path the text names them with, in the order written.
     pub meshes: Vec<(String, MeshFile)>,
+    /// Texture images (PNG bytes) by the relative path the text names them with: images
+    /// embedded in the source file, or read beside it, carried so that the scene needs no
+    /// file but its own.
+    pub images: Vec<(String, Vec<u8>)>,
     pub warnings: Vec<String>,
 }
 
@@ -46,6 +50,13 @@ impl Imported {
                 (file.clone(), obj)
             })
             .collect()
+    }
+}
+
+impl Imported {
+    /// The images as the in-memory files the scene resolver looks up first.
+    pub(crate) fn provided_images(&self) -> HashMap<String, Vec<u8>> {
+        self.images.iter().cloned().collect()
     }
 }
 

@@ -48,16 +48,24 @@ pub(crate) struct Resolved {
 
 /// Parse `text` and build the scene. `base_dir` anchors relative file paths.
 pub(crate) fn load(text: &str, source_name: &str, base_dir: &Path) -> Result<Resolved> {
-    load_with(text, source_name, base_dir, &HashMap::new())
+    load_with(
+        text,
+        source_name,
+        base_dir,
+        &HashMap::new(),
+        &HashMap::new(),
+    )
 }
 
-/// [`load`] with mesh files held in memory (an imported glTF or Mitsuba scene's meshes),
-/// found by the path the scene text gives them before any file is looked for.
+/// [`load`] with mesh files and texture images held in memory (an imported glTF or
+/// Mitsuba scene's), found by the path the scene text gives them before any file is
+/// looked for.
 pub(crate) fn load_with(
     text: &str,
     source_name: &str,
     base_dir: &Path,
     provided: &HashMap<String, crate::obj::ObjFile>,
+    provided_images: &HashMap<String, Vec<u8>>,
 ) -> Result<Resolved> {
     let src = SourceText {
         name: source_name,
@@ -76,6 +84,7 @@ pub(crate) fn load_with(
         meshes: HashMap::new(),
         obj_files: HashMap::new(),
         provided,
+        provided_images,
         texture_images: HashMap::new(),
         lobe_textures: None,
     };
@@ -161,6 +170,8 @@ struct Resolver<'a> {
     obj_files: HashMap<String, Arc<objects::LoadedObj>>,
     /// Mesh files held in memory, by the path the scene gives them.
     provided: &'a HashMap<String, crate::obj::ObjFile>,
+    /// Texture images (PNG bytes) held in memory, by the path the scene gives them.
+    provided_images: &'a HashMap<String, Vec<u8>>,
     /// Texture images by file and how they are read (resolve/texture.rs).
     texture_images: HashMap<texture::ImageKey, Arc<lustre_core::texture::mip::MipMap>>,
     /// The textured parameters of the lobe just resolved, for its material to collect.

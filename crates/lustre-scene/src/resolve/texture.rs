@@ -358,7 +358,7 @@ impl Resolver<'_> {
         let filter = self.filter(place, t)?;
         let transform = self.uv_transform(place, t)?;
         let path = self.base_dir.join(name.trim());
-        let map = self.image_map(place, &path, encoding, channel)?;
+        let map = self.image_map(place, name.trim(), &path, encoding, channel)?;
         Ok(Texture::Image(ImageTexture {
             map,
             wrap,
@@ -372,6 +372,7 @@ impl Resolver<'_> {
     fn image_map(
         &mut self,
         place_span: &Place,
+        name: &str,
         path: &std::path::Path,
         encoding: Encoding,
         channel: Option<usize>,
@@ -380,7 +381,11 @@ impl Resolver<'_> {
         if let Some(m) = self.texture_images.get(&key) {
             return Ok(m.clone());
         }
-        let mut img = image_file::load(path, encoding).map_err(|e| {
+        let loaded = match self.provided_images.get(name) {
+            Some(bytes) => image_file::decode_png(&path.display().to_string(), bytes, encoding),
+            None => image_file::load(path, encoding),
+        };
+        let mut img = loaded.map_err(|e| {
             self.err(
                 place_span.span.clone(),
                 format!("{}: {e}", place_span.at("image")),

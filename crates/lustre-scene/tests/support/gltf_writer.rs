@@ -34,6 +34,14 @@ pub fn quad_buffer() -> Vec<u8> {
 /// The document; `buffer_uri` is None for a GLB's binary chunk.
 pub fn quad_json(buffer_uri: Option<&str>, buffer_len: usize) -> String {
     let uri = buffer_uri.map_or(String::new(), |u| format!("\"uri\": \"{u}\", "));
+    let albedo = data_uri(
+        "image/png",
+        &png_rgb8(
+            2,
+            2,
+            &[200, 40, 40, 40, 200, 40, 40, 40, 200, 255, 255, 255],
+        ),
+    );
     format!(
         r#"{{
   "asset": {{"version": "2.0"}},
@@ -53,10 +61,9 @@ pub fn quad_json(buffer_uri: Option<&str>, buffer_len: usize) -> String {
     {{"name": "lamp", "type": "point", "color": [1, 0.5, 0.25], "intensity": 6830}},
     {{"name": "spot", "type": "spot", "intensity": 1366, "spot": {{"innerConeAngle": 0.2, "outerConeAngle": 0.5}}}}
   ]}}}},
-  "materials": [{{"name": "red", "pbrMetallicRoughness": {{"baseColorFactor": [0.8, 0.1, 0.1, 1], "metallicFactor": 0.25, "roughnessFactor": 0.5,
-     "baseColorTexture": {{"index": 0}}}}}}],
+  "materials": [{{"name": "red", "pbrMetallicRoughness": {{"baseColorFactor": [0.8, 0.1, 0.1, 1], "metallicFactor": 0.25, "roughnessFactor": 0.5}}, "normalTexture": {{"index": 0}}}}],
   "textures": [{{"source": 0}}],
-  "images": [{{"uri": "albedo.png"}}],
+  "images": [{{"uri": "{albedo}"}}],
   "meshes": [{{"name": "quad", "primitives": [{{"attributes": {{"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}}, "indices": 3, "material": 0}}]}}],
   "buffers": [{{{uri}"byteLength": {buffer_len}}}],
   "bufferViews": [
@@ -97,4 +104,82 @@ pub fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
     out.extend(b"BIN\0");
     out.extend(&b);
     out
+}
+
+/// An 8-bit RGB PNG of `width` x `height` texels, rows top to bottom, stored without
+/// compression (zlib "stored" blocks), so a test knows every byte of the image.
+#[allow(dead_code)]
+pub fn png_rgb8(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
+    assert_eq!(rgb.len(), (width * height * 3) as usize);
+    let mut raw = Vec::new();
+    for row in rgb.chunks_exact(width as usize * 3) {
+        raw.push(0); // filter type None
+        raw.extend(row);
+    }
+    let mut z = vec![0x78, 0x01];
+    let blocks: Vec<&[u8]> = raw.chunks(65535).collect();
+    for (i, b) in blocks.iter().enumerate() {
+        z.push(u8::from(i + 1 == blocks.len()));
+        z.extend((b.len() as u16).to_le_bytes());
+        z.extend((!(b.len() as u16)).to_le_bytes());
+        z.extend(*b);
+    }
+    let (mut a, mut b) = (1u32, 0u32);
+    for &x in &raw {
+        a = (a + x as u32) % 65521;
+        b = (b + a) % 65521;
+    }
+    z.extend(((b << 16) | a).to_be_bytes());
+    let mut ihdr = Vec::new();
+    ihdr.extend(width.to_be_bytes());
+    ihdr.extend(height.to_be_bytes());
+    ihdr.extend([8, 2, 0, 0, 0]); // 8 bits, RGB, deflate, no filter, no interlace
+    let mut out = b"\x89PNG\r\n\x1a\n".to_vec();
+    for (kind, data) in [
+        (&b"IHDR"[..], ihdr),
+        (&b"IDAT"[..], z),
+        (&b"IEND"[..], Vec::new()),
+    ] {
+        out.extend((data.len() as u32).to_be_bytes());
+        let mut chunk = kind.to_vec();
+        chunk.extend(&data);
+        out.extend(&chunk);
+        out.extend(crc32(&chunk).to_be_bytes());
+    }
+    out
+}
+
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = 0xFFFF_FFFFu32;
+    for &b in bytes {
+        c ^= b as u32;
+        for _ in 0..8 {
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+/// A base64 `data:` URI.
+#[allow(dead_code)]
+pub fn data_uri(mime: &str, bytes: &[u8]) -> String {
+    const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = format!("data:{mime};base64,");
+    for c in bytes.chunks(3) {
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
 }

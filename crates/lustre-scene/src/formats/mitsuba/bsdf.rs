@@ -56,8 +56,8 @@ impl Importer {
         let c = |v: [f64; 3]| format!("[{:?}, {:?}, {:?}]", v[0], v[1], v[2]);
         match kind.as_str() {
             "diffuse" => {
-                let rho = props.color(src, "reflectance", [0.5; 3], &mut self.warnings)?;
-                let _ = write!(body, "model = \"lambert\"\ncolor = {}\n", c(rho));
+                let rho = self.param_or_texture(src, &props, "reflectance", [0.5; 3], true)?;
+                let _ = write!(body, "model = \"lambert\"\ncolor = {rho}\n");
             }
             "conductor" | "roughconductor" => {
                 body.push_str("model = \"conductor\"\n");
@@ -87,13 +87,13 @@ impl Importer {
                 }
             }
             "plastic" | "roughplastic" => {
-                let rho = props.color(src, "diffuse_reflectance", [0.5; 3], &mut self.warnings)?;
+                let rho =
+                    self.param_or_texture(src, &props, "diffuse_reflectance", [0.5; 3], true)?;
                 let int_ior = props.float(src, "int_ior", 1.49)?;
                 let ext_ior = props.float(src, "ext_ior", 1.000277)?;
                 let _ = write!(
                     body,
-                    "model = \"plastic\"\ncolor = {}\nior = {:?}\n",
-                    c(rho),
+                    "model = \"plastic\"\ncolor = {rho}\nior = {:?}\n",
                     int_ior / ext_ior
                 );
                 self.roughness(src, &props, &kind, &mut body)?;
@@ -180,14 +180,12 @@ impl Importer {
         }
         let _ = writeln!(body, "distribution = \"{distribution}\"");
         if props.get("alpha_u").is_some() || props.get("alpha_v").is_some() {
-            let _ = write!(
-                body,
-                "alpha_x = {:?}\nalpha_y = {:?}\n",
-                props.float(src, "alpha_u", 0.1)?,
-                props.float(src, "alpha_v", 0.1)?
-            );
+            let alpha_u = self.param_or_texture(src, props, "alpha_u", [0.1; 3], false)?;
+            let alpha_v = self.param_or_texture(src, props, "alpha_v", [0.1; 3], false)?;
+            let _ = write!(body, "alpha_x = {alpha_u}\nalpha_y = {alpha_v}\n");
         } else {
-            let _ = writeln!(body, "alpha = {:?}", props.float(src, "alpha", 0.1)?);
+            let alpha = self.param_or_texture(src, props, "alpha", [0.1; 3], false)?;
+            let _ = writeln!(body, "alpha = {alpha}");
         }
         Ok(())
     }

@@ -12,6 +12,7 @@
 mod bsdf;
 mod iors;
 mod props;
+mod texture;
 
 use super::scene_text::{self as text, Imported, MeshFile, UniqueNames};
 use crate::limits::echo;
@@ -60,6 +61,8 @@ impl Importer {
             defaults: HashMap::new(),
             includes: Vec::new(),
             bsdfs: HashMap::new(),
+            textures: HashMap::new(),
+            base: PathBuf::from("."),
             warnings: Vec::new(),
             materials: String::new(),
             objects: String::new(),
@@ -81,6 +84,10 @@ struct Importer {
     includes: Vec<PathBuf>,
     /// Material names by BSDF `id`.
     bsdfs: HashMap<String, String>,
+    /// Lustre texture tables by top-level texture `id`.
+    textures: HashMap<String, String>,
+    /// The folder of the file being read: texture files are relative to it.
+    base: PathBuf,
     warnings: Vec<String>,
     materials: String,
     objects: String,
@@ -127,9 +134,11 @@ impl Importer {
         let canonical = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
         self.includes.push(canonical);
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+        let outer = std::mem::replace(&mut self.base, base.clone());
         for node in root.children().filter(Node::is_element) {
             self.top_level(src, node, &base)?;
         }
+        self.base = outer;
         self.includes.pop();
         Ok(())
     }
@@ -171,8 +180,9 @@ impl Importer {
             "emitter" => self.emitter(src, node, base)?,
             "sensor" => self.sensor(src, node)?,
             "integrator" => self.integrator(src, node)?,
-            "texture" | "medium" | "phase" => self.warnings.push(format!(
-                "{}: <{}> is not read (textures and participating media are not supported by this importer)",
+            "texture" => self.top_level_texture(src, node)?,
+            "medium" | "phase" => self.warnings.push(format!(
+                "{}: <{}> is not read (participating media are not supported by this importer)",
                 src.at(node),
                 node.tag_name().name()
             )),
@@ -579,6 +589,7 @@ impl Importer {
         Ok(Imported {
             toml,
             meshes: self.meshes,
+            images: Vec::new(),
             warnings: self.warnings,
         })
     }

@@ -84,7 +84,11 @@ pub enum Value {
     Rgb([f64; 3]),
     Vector([f64; 3]),
     Transform(DMat4),
-    /// A `texture` or a spectrum given by wavelengths: named, not read.
+    /// A `<texture>` element, read where a parameter takes one (texture.rs).
+    Texture,
+    /// `<ref id="..." name="...">`: a texture defined at the top level.
+    TextureRef(String),
+    /// A spectrum given by wavelengths: named, not read.
     Unread(String),
 }
 
@@ -120,10 +124,11 @@ impl<'a, 'input> Props<'a, 'input> {
             let value = match tag {
                 "float" | "integer" | "boolean" | "string" | "rgb" | "spectrum" | "point"
                 | "vector" | "transform" => property(src, n, defaults)?,
-                "texture" => Value::Unread(format!(
-                    "texture of type \"{}\"",
-                    n.attribute("type").unwrap_or("?")
-                )),
+                "texture" => Value::Texture,
+                "ref" if n.attribute("name").is_some() => Value::TextureRef(
+                    attr(src, n, "id", defaults)?
+                        .ok_or_else(|| src.err(n, "a <ref> needs an \"id\""))?,
+                ),
                 _ => continue,
             };
             let name = attr(src, n, "name", defaults)?
@@ -183,6 +188,13 @@ impl<'a, 'input> Props<'a, 'input> {
             Some((_, Value::Unread(what), n)) => {
                 warnings.push(format!(
                     "{}: property \"{name}\": a {what} is not read; the default {default:?} is used",
+                    src.at(*n)
+                ));
+                Ok(default)
+            }
+            Some((_, Value::Texture | Value::TextureRef(_), n)) => {
+                warnings.push(format!(
+                    "{}: property \"{name}\": a texture is not applied to this parameter; the default {default:?} is used",
                     src.at(*n)
                 ));
                 Ok(default)
