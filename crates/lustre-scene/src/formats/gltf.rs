@@ -7,7 +7,7 @@
 //! - the default scene (else the first), its node hierarchy, each node's matrix or TRS
 //!   composed parent-first; a mesh primitive becomes an `[[object]]` with the node's world
 //!   matrix as one `matrix` step;
-//! - primitives of mode TRIANGLES, with POSITION, NORMAL, TEXCOORD_0, TANGENT (xyz) and
+//! - primitives of mode TRIANGLES, with POSITION, NORMAL, TEXCOORD_n, TANGENT (xyz) and
 //!   indices; other modes are refused by name;
 //! - the first perspective camera met: eye, look-at and up from its node, `yfov` as the
 //!   vertical field of view, `aspectRatio` as the image's width / height, `znear`/`zfar`;
@@ -18,7 +18,11 @@
 //!   metallic, roughness, specular = 0.5 (F0 = 0.04, glTF's dielectric reflectance);
 //!   emissiveFactor (times KHR_materials_emissive_strength) makes the object emissive.
 //!
-//! Textures are named in a warning and not applied; unsupported extensions are listed.
+//! - base-colour and metallic-roughness textures with their samplers, UV sets and
+//!   `KHR_texture_transform` (gltf_textures.rs); sparse accessors (gltf_accessor.rs).
+//!
+//! Normal, occlusion and emissive textures are named in a warning and not applied;
+//! unsupported extensions are listed.
 
 use super::gltf_buffers::{decode_data_uri, glb_bin_offset, BufferOrigin};
 use super::scene_text::{self as text, Imported, MeshFile, UniqueNames};

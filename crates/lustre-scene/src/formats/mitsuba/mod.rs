@@ -6,7 +6,8 @@
 //! `near_clip`/`far_clip`) with its `hdrfilm` size and its sampler's `sample_count`, the
 //! `path`/`direct` integrators, shapes (`obj`, `ply`, `rectangle`, `cube`, `sphere`, `disk`,
 //! `cylinder`), BSDFs (`diffuse`, `conductor`, `roughconductor`, `plastic`, `roughplastic`,
-//! `twosided`) and emitters (`point`, `spot`, `directional`, `area`, `envmap`, `constant`).
+//! `twosided`; bsdf.rs), their `bitmap` and `checkerboard` textures (texture.rs) and
+//! emitters (`point`, `spot`, `directional`, `area`, `envmap`, `constant`).
 //! Every error names the file, line and column of the element it is about.
 
 mod bsdf;
