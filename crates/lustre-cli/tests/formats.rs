@@ -100,6 +100,31 @@ fn gltf_hierarchy_renders_the_bytes_of_the_equivalent_toml_scene() {
     assert!(a == c, "the converted glTF renders differently");
 }
 
+#[test]
+fn a_textured_gltf_converts_with_its_image_and_renders_the_same_bytes() {
+    let dir = temp_dir("gltf-textured");
+    let plain = write_gltf(&dir);
+    let untextured = render(&dir, &[plain.to_str().unwrap()], &[], "plain.png");
+    // The same file with its embedded 2 x 2 image as the base colour.
+    let bin = gltf_writer::quad_buffer();
+    let json = gltf_writer::quad_json(Some("scene.bin"), bin.len())
+        .replace(r#""normalTexture": {"index": 0}"#, r#""baseColorTexture": {"index": 0}"#);
+    assert!(json.contains("baseColorTexture"));
+    let gltf = dir.join("textured.gltf");
+    std::fs::write(&gltf, json).unwrap();
+    let a = render(&dir, &[gltf.to_str().unwrap()], &[], "textured.png");
+    assert!(a != untextured, "the base-colour texture changed nothing");
+    let out_dir = dir.join("out");
+    std::fs::create_dir_all(&out_dir).unwrap();
+    let out = out_dir.join("converted.toml");
+    convert(&gltf, &out);
+    let toml = std::fs::read_to_string(&out).unwrap();
+    assert!(toml.contains("image = \"converted.image0.png\""), "{toml}");
+    assert!(out_dir.join("converted.image0.png").is_file());
+    let c = render(&dir, &[out.to_str().unwrap()], &[], "converted.png");
+    assert!(a == c, "the converted textured glTF renders differently");
+}
+
 /// The Cornell box of the built-in example, as a Mitsuba 3 scene: one PLY per part of the
 /// embedded OBJ, the same paints, camera and point light.
 fn write_cornell_xml(dir: &Path) -> PathBuf {

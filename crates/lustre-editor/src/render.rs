@@ -311,6 +311,7 @@ pub fn camera(width: u32, height: u32) -> Camera {
         height,
         near: 0.5,
         far: 50.0,
+        projection: lustre_core::camera::Projection::Perspective,
     }
 }
 

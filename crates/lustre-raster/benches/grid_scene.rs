@@ -51,6 +51,7 @@ pub fn sphere_grid(side: u32, shading: ShadingMode) -> Scene {
             height: 1080,
             near: 0.1,
             far: 100.0,
+            projection: lustre_core::camera::Projection::Perspective,
         },
         objects,
         materials: vec![Material::single("red_plastic", "phong", brdf)],

@@ -77,6 +77,7 @@ fn main() {
             height: 160,
             near: 0.1,
             far: 100.0,
+            projection: lustre_core::camera::Projection::Perspective,
         },
         objects,
         materials,

@@ -29,7 +29,12 @@ impl Rays {
     fn new(cam: &Camera) -> Rays {
         Rays {
             camera_to_world: cam.view_matrix().inverse(),
-            tan_half: (0.5 * cam.fov_y).tan(),
+            // An orthographic camera looks along one direction from every pixel: a zero
+            // slope makes every direction below the view direction itself.
+            tan_half: match cam.projection {
+                lustre_core::camera::Projection::Perspective => (0.5 * cam.fov_y).tan(),
+                lustre_core::camera::Projection::Orthographic { .. } => 0.0,
+            },
             aspect: cam.aspect(),
             width: cam.width as f32,
             height: cam.height as f32,

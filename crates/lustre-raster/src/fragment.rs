@@ -168,7 +168,7 @@ fn flat_intensity(ctx: &Context, geo: &Geometry, original: u32) -> Spectrum {
     let brdf: &dyn Brdf = material.as_ref();
     let ng = face_normal(&tri, obj.mirrors);
     let frame = Frame::from_normal(ng);
-    let wo = (ctx.eye - centroid).normalize_or_zero();
+    let wo = ctx.scene.camera.toward_camera(centroid);
     ctx.light(brdf, centroid, ng, &frame, wo)
 }
 
@@ -243,7 +243,7 @@ pub(crate) fn phong_at(
     let tangent = obj
         .use_tangents
         .then(|| verts.tangent[i0] * b0 + verts.tangent[i1] * b1 + verts.tangent[i2] * b2);
-    let wo = (ctx.eye - p).normalize_or_zero();
+    let wo = ctx.scene.camera.toward_camera(p);
     let (n, ng) = facing_viewer(n, ng, wo);
     let frame = shading_frame(n, tangent, obj.use_tangents);
     ctx.light(brdf, p, ng, &frame, wo)
@@ -353,7 +353,7 @@ impl<'g> PixelShader<'_, 'g> {
             return c;
         };
         let corner = tri.verts.world[tri.v[0]];
-        if two_sided || face_normal(tri, obj.mirrors).dot(self.ctx.eye - corner) > 0.0 {
+        if two_sided || face_normal(tri, obj.mirrors).dot(self.ctx.scene.camera.toward_camera(corner)) > 0.0 {
             [c[0] + le[0], c[1] + le[1], c[2] + le[2]]
         } else {
             c

@@ -234,7 +234,7 @@ pub(crate) fn run(ctx: &Context, objects: &[ObjectInfo]) -> Vertices {
                         .at_point(&lustre_core::texture::TexPoint::at(uv.unwrap_or_default()));
                     let brdf: &dyn Brdf = material.as_ref();
                     let frame = shading_frame(normal[k], tangent.get(k).copied(), obj.use_tangents);
-                    let wo = (ctx.eye - world[k]).normalize_or_zero();
+                    let wo = ctx.scene.camera.toward_camera(world[k]);
                     // A vertex has no face: its normal stands in for the geometric one.
                     *out = ctx.light(brdf, world[k], normal[k], &frame, wo);
                 }

@@ -61,6 +61,10 @@ pub(crate) struct RawCamera {
     pub height: Option<Spanned<i64>>,
     pub near: Option<Spanned<f64>>,
     pub far: Option<Spanned<f64>>,
+    /// "perspective" (the default) or "orthographic".
+    pub projection: Option<Spanned<String>>,
+    /// An orthographic camera's film height in world units.
+    pub view_height: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]

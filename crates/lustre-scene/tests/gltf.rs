@@ -419,3 +419,26 @@ fn sparse_accessors_substitute_onto_their_base_and_onto_zeros() {
         "{e}"
     );
 }
+
+#[test]
+fn an_orthographic_gltf_camera_maps_onto_an_orthographic_camera() {
+    let bin = quad_buffer();
+    let json = quad_json(None, bin.len()).replace(
+        r#"{"type": "perspective", "perspective": {"yfov": 0.75, "aspectRatio": 1.5, "znear": 0.5, "zfar": 50}}"#,
+        r#"{"type": "orthographic", "orthographic": {"xmag": 3, "ymag": 2, "znear": 0.5, "zfar": 50}}"#,
+    );
+    assert!(json.contains("xmag"));
+    let dir = temp_dir("ortho");
+    let p = dir.join("ortho.glb");
+    std::fs::write(&p, glb(&json, &bin)).unwrap();
+    let loaded = lustre_scene::load_file(&p).unwrap_or_else(|e| panic!("{e}"));
+    let c = loaded.scene.camera;
+    // ymag is half the height; xmag / ymag the aspect.
+    assert_eq!(
+        c.projection,
+        lustre_core::camera::Projection::Orthographic { height: 4.0 }
+    );
+    assert_eq!((c.width, c.height), (540, 360));
+    assert_eq!((c.near, c.far), (0.5, 50.0));
+    assert_eq!(c.eye, Vec3::new(0.0, 0.0, 10.0));
+}

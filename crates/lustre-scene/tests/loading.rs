@@ -318,3 +318,43 @@ fn computed_normals_keep_a_box_flat_and_a_sphere_smooth() {
         assert!(n.dot(p.normalize()) > 0.99);
     }
 }
+
+#[test]
+fn orthographic_camera_syntax_and_its_errors() {
+    let scene = |camera: &str| {
+        format!(
+            "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\n{camera}\n[[material]]\nname = \"m\"\nmodel = \"lambert\"\n\
+             [[light]]\nname = \"l\"\ntype = \"directional\"\ndirection = [0, 0, -1]\n\
+             [[object]]\nname = \"q\"\nshape = \"quad\"\nmaterial = \"m\"\n"
+        )
+    };
+    let dir = std::path::Path::new(".");
+    let s = lustre_scene::load_str(
+        &scene("projection = \"orthographic\"\nview_height = 2.5"),
+        "o.toml",
+        dir,
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+    .scene;
+    assert_eq!(
+        s.camera.projection,
+        lustre_core::camera::Projection::Orthographic { height: 2.5 }
+    );
+    let p = lustre_scene::load_str(&scene(""), "p.toml", dir).unwrap().scene;
+    assert_eq!(p.camera.projection, lustre_core::camera::Projection::Perspective);
+    for (camera, wanted) in [
+        ("view_height = 2", "view_height\": applies to an orthographic camera"),
+        ("projection = \"orthographic\"", "an orthographic camera needs"),
+        (
+            "projection = \"orthographic\"\nview_height = 2\nfov = 30",
+            "fov\": applies to a perspective camera",
+        ),
+        ("projection = \"fisheye\"", "\"fisheye\" is not a projection"),
+        ("projection = \"orthographic\"\nview_height = -1", "must be greater than 0"),
+    ] {
+        let e = lustre_scene::load_str(&scene(camera), "bad.toml", dir)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bad.toml:") && e.contains(wanted), "{camera}: {e}");
+    }
+}

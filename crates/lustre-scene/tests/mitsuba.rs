@@ -272,3 +272,29 @@ fn bad_textures_give_located_errors() {
         assert!(e.contains("bad.xml:2:") && e.contains(wanted), "{e}");
     }
 }
+
+#[test]
+fn an_orthographic_sensor_maps_onto_an_orthographic_camera() {
+    let dir = temp_dir("ortho");
+    // Mitsuba's film spans y in [-1/aspect, 1/aspect], scaled by to_world: aspect 2 and a
+    // scale of 3 give a view 3 units high.
+    let xml = r#"<scene version="3.0.0">
+  <sensor type="orthographic">
+    <transform name="to_world"><scale x="3" y="3" z="1"/><lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="200"/><integer name="height" value="100"/></film>
+  </sensor>
+  <shape type="rectangle"/>
+  <emitter type="constant"/>
+</scene>"#;
+    let p = write(&dir, "ortho.xml", xml);
+    let loaded = lustre_scene::load_file(&p).unwrap_or_else(|e| panic!("{e}"));
+    let c = loaded.scene.camera;
+    match c.projection {
+        lustre_core::camera::Projection::Orthographic { height } => {
+            assert!((height - 3.0).abs() < 1e-6, "{height}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!((c.width, c.height), (200, 100));
+    assert_eq!(c.eye, lustre_core::math::Vec3::new(0.0, 0.0, 5.0));
+}

@@ -1573,6 +1573,7 @@ mod tests {
                 height: 8,
                 near: 0.01,
                 far: 100.0,
+                projection: lustre_core::camera::Projection::Perspective,
             },
             objects,
             materials: Vec::new(),

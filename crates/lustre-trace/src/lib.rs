@@ -274,6 +274,8 @@ struct CameraRays {
     height: f32,
     tan_half: f32,
     aspect: f32,
+    /// An orthographic camera's half width and half height, world units.
+    ortho_half: Option<(f32, f32)>,
 }
 
 impl CameraRays {
@@ -285,6 +287,12 @@ impl CameraRays {
             height: c.height as f32,
             tan_half: (0.5 * c.fov_y).tan(),
             aspect: c.aspect(),
+            ortho_half: match c.projection {
+                lustre_core::camera::Projection::Perspective => None,
+                lustre_core::camera::Projection::Orthographic { height } => {
+                    Some((0.5 * height * c.aspect(), 0.5 * height))
+                }
+            },
         }
     }
 
@@ -292,6 +300,11 @@ impl CameraRays {
     fn ray_through(&self, film: Vec2) -> (Vec3, Vec3) {
         let ndc_x = 2.0 * film.x / self.width - 1.0;
         let ndc_y = 1.0 - 2.0 * film.y / self.height;
+        if let Some((hw, hh)) = self.ortho_half {
+            let on_film = Vec3::new(hw * ndc_x, hh * ndc_y, 0.0);
+            let dir = self.inv_view.transform_vector3(-Vec3::Z).normalize();
+            return (self.inv_view.transform_point3(on_film), dir);
+        }
         let dir_cam = Vec3::new(
             ndc_x * self.tan_half * self.aspect,
             ndc_y * self.tan_half,
@@ -500,13 +513,20 @@ mod tests {
             height: 200,
             near: 0.1,
             far: 100.0,
+            projection: lustre_core::camera::Projection::Perspective,
         };
-        let fast = CameraRays::new(&cam);
-        for (x, y) in [(0.0, 0.0), (12.25, 199.9), (160.0, 100.0), (319.5, 0.5)] {
-            let a = cam.ray_through(Vec2::new(x, y));
-            let b = fast.ray_through(Vec2::new(x, y));
-            assert_eq!(a.0, b.0);
-            assert_eq!(a.1, b.1);
+        let ortho = lustre_core::camera::Camera {
+            projection: lustre_core::camera::Projection::Orthographic { height: 3.0 },
+            ..cam
+        };
+        for cam in [cam, ortho] {
+            let fast = CameraRays::new(&cam);
+            for (x, y) in [(0.0, 0.0), (12.25, 199.9), (160.0, 100.0), (319.5, 0.5)] {
+                let a = cam.ray_through(Vec2::new(x, y));
+                let b = fast.ray_through(Vec2::new(x, y));
+                assert_eq!(a.0, b.0);
+                assert_eq!(a.1, b.1);
+            }
         }
     }
 

@@ -7,7 +7,8 @@
 //! the triangle's barycentrics, extrapolated across its plane) minus the UV at the point is
 //! `duv/dx` and `duv/dy`. The tracer uses it at every bounce, as pbrt-v4 does; a point that
 //! the camera sees edge-on gets a very large footprint, which reads the pyramid's coarsest
-//! levels rather than aliasing.
+//! levels rather than aliasing. For an orthographic camera the neighbouring rays are
+//! parallel to the pixel's and start one pixel's width (or height) of the film away.
 
 use super::TexPoint;
 use crate::camera::Camera;
@@ -23,6 +24,8 @@ pub struct PixelFootprint {
     height: f32,
     tan_half: f32,
     aspect: f32,
+    /// The orthographic film's height in world units; None for a perspective camera.
+    ortho_height: Option<f32>,
 }
 
 /// One triangle with its texture coordinates, in world space.
@@ -77,20 +80,31 @@ impl PixelFootprint {
             height: camera.height as f32,
             tan_half: (0.5 * camera.fov_y).tan(),
             aspect: camera.aspect(),
+            ortho_height: match camera.projection {
+                crate::camera::Projection::Perspective => None,
+                crate::camera::Projection::Orthographic { height } => Some(height),
+            },
         }
     }
 
-    /// The unit direction of the camera ray through film point (x, y), pixel units.
+    /// The camera ray through film point (x, y), pixel units: origin and unit direction.
     #[inline]
-    fn direction(&self, x: f32, y: f32) -> Vec3 {
+    fn ray(&self, x: f32, y: f32) -> (Vec3, Vec3) {
         let ndc_x = 2.0 * x / self.width - 1.0;
         let ndc_y = 1.0 - 2.0 * y / self.height;
+        if let Some(h) = self.ortho_height {
+            let film = Vec3::new(0.5 * h * self.aspect * ndc_x, 0.5 * h * ndc_y, 0.0);
+            return (
+                self.inverse_view.transform_point3(film),
+                self.inverse_view.transform_vector3(-Vec3::Z).normalize_or_zero(),
+            );
+        }
         let d = Vec3::new(
             ndc_x * self.tan_half * self.aspect,
             ndc_y * self.tan_half,
             -1.0,
         );
-        self.inverse_view.transform_vector3(d).normalize_or_zero()
+        (self.eye, self.inverse_view.transform_vector3(d).normalize_or_zero())
     }
 
     /// The texture-space point at world point `p` on triangle `tri` (its UV interpolated
@@ -111,20 +125,18 @@ impl PixelFootprint {
         let x = (clip.x / clip.w + 1.0) * 0.5 * self.width;
         let y = (1.0 - clip.y / clip.w) * 0.5 * self.height;
         let n = tri.normal();
-        let plane = (p - self.eye).dot(n);
-        let step = |d: Vec3| -> Option<Vec2> {
-            let denom = d.dot(n);
-            let t = plane / denom;
+        let step = |(o, d): (Vec3, Vec3)| -> Option<Vec2> {
+            let t = (p - o).dot(n) / d.dot(n);
             if !(t > 0.0) || !t.is_finite() {
                 return None;
             }
-            let q = self.eye + d * t;
+            let q = o + d * t;
             let duv = tri.uv_at(q)? - uv;
             duv.is_finite().then_some(duv)
         };
         match (
-            step(self.direction(x + 1.0, y)),
-            step(self.direction(x, y + 1.0)),
+            step(self.ray(x + 1.0, y)),
+            step(self.ray(x, y + 1.0)),
         ) {
             (Some(dx), Some(dy)) => TexPoint {
                 uv,
@@ -153,6 +165,7 @@ mod tests {
             height: 100,
             near: 0.1,
             far: 10.0,
+            projection: crate::camera::Projection::Perspective,
         };
         let fp = PixelFootprint::new(&cam);
         let tri = UvTriangle {
@@ -172,5 +185,24 @@ mod tests {
         assert!((t.duv_dx - Vec2::new(0.02, 0.0)).length() < 1e-4, "{t:?}");
         // One pixel down the film is -y in the world.
         assert!((t.duv_dy - Vec2::new(0.0, -0.02)).length() < 1e-4, "{t:?}");
+        // Orthographic, 2 units high over 100 rows: 0.02 per pixel at any distance, on a
+        // plane tilted away too (the parallel rays meet it farther apart in u).
+        let ortho = Camera {
+            eye: Vec3::new(0.0, 0.0, 7.0),
+            projection: crate::camera::Projection::Orthographic { height: 2.0 },
+            ..cam
+        };
+        let fp = PixelFootprint::new(&ortho);
+        let t = fp.at(&tri, Vec3::new(0.1, 0.2, 0.0));
+        assert!((t.duv_dx - Vec2::new(0.02, 0.0)).length() < 1e-4, "{t:?}");
+        assert!((t.duv_dy - Vec2::new(0.0, -0.02)).length() < 1e-4, "{t:?}");
+        let c = 60f32.to_radians().cos();
+        let tilted = UvTriangle {
+            p: tri.p.map(|q| Vec3::new(q.x * c, q.y, q.x * (1.0 - c * c).sqrt() - 1.0)),
+            uv: tri.uv,
+        };
+        let q = Vec3::new(0.1 * c, 0.2, 0.1 * (1.0 - c * c).sqrt() - 1.0);
+        let t = fp.at(&tilted, q);
+        assert!((t.duv_dx - Vec2::new(0.02 / c, 0.0)).length() < 1e-4, "{t:?}");
     }
 }

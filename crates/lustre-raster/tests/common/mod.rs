@@ -27,6 +27,7 @@ pub fn camera(eye: Vec3, look_at: Vec3, fov_deg: f32, width: u32, height: u32) -
         height,
         near: 0.1,
         far: 100.0,
+        projection: lustre_core::camera::Projection::Perspective,
     }
 }
 

@@ -9,8 +9,9 @@
 //!   matrix as one `matrix` step;
 //! - primitives of mode TRIANGLES, with POSITION, NORMAL, TEXCOORD_n, TANGENT (xyz) and
 //!   indices; other modes are refused by name;
-//! - the first perspective camera met: eye, look-at and up from its node, `yfov` as the
-//!   vertical field of view, `aspectRatio` as the image's width / height, `znear`/`zfar`;
+//! - the first camera met: eye, look-at and up from its node; perspective: `yfov` as the
+//!   vertical field of view, `aspectRatio` as the image's width / height; orthographic:
+//!   `2 ymag` as the view's height, `xmag / ymag` as the aspect; `znear`/`zfar`;
 //! - KHR_lights_punctual: point and spot (candela) and directional (lux) lights, divided by
 //!   683 lm/W to radiant intensity (W/sr) and irradiance (W/m^2); spot cones use the
 //!   extension's own falloff (spot profile `"gltf"`);
@@ -249,7 +250,7 @@ impl Out<'_> {
             self.mesh(doc, &node, &mesh, world)?;
         }
         if let Some(camera) = node.camera() {
-            self.camera(&node, &camera, world);
+            self.camera(&camera, world);
         }
         if let Some(light) = node.light() {
             self.light(&node, &light, world)?;
@@ -455,23 +456,34 @@ impl Out<'_> {
         name
     }
 
-    fn camera(&mut self, node: &gltf::Node, camera: &gltf::Camera, world: Mat4) {
-        let gltf::camera::Projection::Perspective(p) = camera.projection() else {
-            self.warnings.push(format!(
-                "{}: {}: orthographic cameras are not supported; ignored",
-                self.name,
-                node_label(node)
-            ));
-            return;
-        };
+    fn camera(&mut self, camera: &gltf::Camera, world: Mat4) {
         if self.camera.is_some() {
             self.cameras_skipped += 1;
             return;
         }
+        // (aspect ratio, the projection's lines of the [camera] table, znear, zfar).
+        let (aspect, projection, znear, zfar) = match camera.projection() {
+            gltf::camera::Projection::Perspective(p) => (
+                p.aspect_ratio(),
+                format!("fov = {}\n", text::num(p.yfov().to_degrees())),
+                p.znear(),
+                p.zfar(),
+            ),
+            // xmag and ymag are half the view's width and height (glTF 2.0, 3.10.3).
+            gltf::camera::Projection::Orthographic(o) => (
+                Some(o.xmag() / o.ymag()),
+                format!(
+                    "projection = \"orthographic\"\nview_height = {}\n",
+                    text::num(2.0 * o.ymag().abs())
+                ),
+                o.znear(),
+                Some(o.zfar()),
+            ),
+        };
         let eye = world.transform_point3(Vec3::ZERO);
         let forward = world.transform_vector3(-Vec3::Z).normalize_or_zero();
         let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
-        let (width, height) = match p.aspect_ratio() {
+        let (width, height) = match aspect {
             Some(aspect) if aspect.is_finite() && aspect > 0.0 => match exact_size(aspect) {
                 Some(size) => size,
                 None => {
@@ -488,9 +500,9 @@ impl Out<'_> {
             _ => (640, 480),
         };
         let mut s = String::new();
-        let _ = writeln!(s, "[camera]\neye = {}\nlook_at = {}\nup = {}\nfov = {}\nwidth = {width}\nheight = {height}\nnear = {}",
-            text::vec3(eye), text::vec3(eye + forward), text::vec3(up), text::num(p.yfov().to_degrees()), text::num(p.znear()));
-        match p.zfar() {
+        let _ = write!(s, "[camera]\neye = {}\nlook_at = {}\nup = {}\n{projection}width = {width}\nheight = {height}\nnear = {}\n",
+            text::vec3(eye), text::vec3(eye + forward), text::vec3(up), text::num(znear));
+        match zfar {
             Some(f) => {
                 let _ = writeln!(s, "far = {}", text::num(f));
             }
@@ -547,7 +559,7 @@ impl Out<'_> {
     fn finish(mut self, doc: &gltf::Document) -> Result<Imported, String> {
         if self.cameras_skipped > 0 {
             self.warnings.push(format!(
-                "{}: the first perspective camera is used; {} other(s) ignored",
+                "{}: the first camera is used; {} other(s) ignored",
                 self.name, self.cameras_skipped
             ));
         }
@@ -565,7 +577,7 @@ impl Out<'_> {
             }
             None => {
                 self.warnings.push(format!(
-                    "{}: the scene has no perspective camera; one is placed to frame it",
+                    "{}: the scene has no camera; one is placed to frame it",
                     self.name
                 ));
                 let (eye, look, near, far) = text::framing_camera(lo, hi);

@@ -458,6 +458,7 @@ impl Resolver<'_> {
                 format!("camera: near ({near}) must be less than far ({far})"),
             ));
         }
+        let projection = self.projection(&ctx, raw)?;
         Ok(Camera {
             eye,
             look_at,
@@ -467,7 +468,65 @@ impl Resolver<'_> {
             height: height as u32,
             near,
             far,
+            projection,
         })
+    }
+
+    /// `projection` and its `view_height`: an orthographic camera needs the height and
+    /// takes no `fov`; a perspective one takes no height.
+    fn projection(
+        &self,
+        ctx: &Ctx,
+        raw: &Spanned<RawCamera>,
+    ) -> Result<lustre_core::camera::Projection> {
+        use lustre_core::camera::Projection;
+        let c = raw.get_ref();
+        let orthographic = match &c.projection {
+            None => false,
+            Some(p) => match p.get_ref().as_str() {
+                "perspective" => false,
+                "orthographic" => true,
+                other => {
+                    return Err(self.field_err(
+                        ctx,
+                        "projection",
+                        p,
+                        format!(
+                            "\"{}\" is not a projection; known: \"perspective\", \"orthographic\"",
+                            crate::limits::echo(other)
+                        ),
+                    ))
+                }
+            },
+        };
+        match (orthographic, &c.view_height) {
+            (false, None) => Ok(Projection::Perspective),
+            (false, Some(h)) => Err(self.field_err(
+                ctx,
+                "view_height",
+                h,
+                "applies to an orthographic camera (projection = \"orthographic\")",
+            )),
+            (true, None) => Err(self.err(
+                span_of(raw),
+                format!(
+                    "{}: an orthographic camera needs the film's height in world units",
+                    ctx.field("view_height")
+                ),
+            )),
+            (true, Some(h)) => {
+                if let Some(f) = &c.fov {
+                    return Err(self.field_err(
+                        ctx,
+                        "fov",
+                        f,
+                        "applies to a perspective camera; an orthographic one has a view_height",
+                    ));
+                }
+                let height = self.positive(ctx, "view_height", h)?;
+                Ok(Projection::Orthographic { height })
+            }
+        }
     }
 
     fn render(&self, r: &RawRender) -> Result<(RenderSettings, Convention)> {

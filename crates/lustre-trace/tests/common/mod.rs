@@ -207,6 +207,7 @@ pub fn camera(eye: Vec3, look_at: Vec3, fov_deg: f32, width: u32, height: u32) -
         height,
         near: 0.01,
         far: 1000.0,
+        projection: lustre_core::camera::Projection::Perspective,
     }
 }
 

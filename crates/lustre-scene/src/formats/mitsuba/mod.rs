@@ -3,7 +3,7 @@
 //!
 //! Read: `<default>` parameters and `$name` substitution, `<include>` (recursion refused),
 //! `id`/`<ref>`, the `perspective` sensor (`fov` along `fov_axis`, `to_world`,
-//! `near_clip`/`far_clip`) with its `hdrfilm` size and its sampler's `sample_count`, the
+//! `near_clip`/`far_clip`) and the `orthographic` one with its `hdrfilm` size and its sampler's `sample_count`, the
 //! `path`/`direct` integrators, shapes (`obj`, `ply`, `rectangle`, `cube`, `sphere`, `disk`,
 //! `cylinder`), BSDFs (`diffuse`, `conductor`, `roughconductor`, `plastic`, `roughplastic`,
 //! `twosided`; bsdf.rs), their `bitmap` and `checkerboard` textures (texture.rs) and
@@ -449,11 +449,11 @@ impl Importer {
 
     fn sensor(&mut self, src: Src, node: Node) -> Result<(), String> {
         let kind = self.kind(src, node)?;
-        if kind != "perspective" && kind != "thinlens" {
+        if !matches!(kind.as_str(), "perspective" | "thinlens" | "orthographic") {
             return Err(src.err(
                 node,
                 format!(
-                    "unsupported sensor \"{}\" (Lustre reads perspective)",
+                    "unsupported sensor \"{}\" (Lustre reads perspective, thinlens, orthographic)",
                     echo(&kind)
                 ),
             ));
@@ -485,6 +485,26 @@ impl Importer {
                 _ => {}
             }
         }
+        let aspect = width as f64 / height as f64;
+        let near = props.float(src, "near_clip", 0.01)?;
+        let far = props.float(src, "far_clip", 10000.0)?;
+        let m = props.transform(src, "to_world")?.unwrap_or(DMat4::IDENTITY);
+        let eye = m.transform_point3(DVec3::ZERO);
+        let forward = m.transform_vector3(DVec3::Z);
+        let up = m.transform_vector3(DVec3::Y);
+        if kind == "orthographic" {
+            // Mitsuba's orthographic film spans x in [-1, 1] and y in [-1/aspect, 1/aspect]
+            // of camera space (src/sensors/orthographic.cpp), scaled by to_world.
+            let view_height = 2.0 / aspect * up.length();
+            self.note_unread(src, node, &props, &kind);
+            self.camera = Some(format!(
+                "[camera]\neye = {}\nlook_at = {}\nup = {}\nprojection = \"orthographic\"\nview_height = {view_height:?}\nwidth = {width}\nheight = {height}\nnear = {near:?}\nfar = {far:?}\n",
+                v3(eye),
+                v3(eye + forward),
+                v3(up)
+            ));
+            return Ok(());
+        }
         if props.get("focal_length").is_some() {
             return Err(src.err(
                 node,
@@ -495,7 +515,6 @@ impl Importer {
         if !(fov > 0.0 && fov < 180.0) {
             return Err(src.err(node, "needs <float name=\"fov\"> in (0, 180) degrees"));
         }
-        let aspect = width as f64 / height as f64;
         let axis = props.text(src, "fov_axis")?.unwrap_or_else(|| "x".into());
         let half = (fov.to_radians() / 2.0).tan();
         let vertical = match axis.as_str() {
@@ -517,12 +536,6 @@ impl Importer {
             }
         };
         let fov_y = vertical.map_or(fov, |t| 2.0 * t.atan().to_degrees());
-        let near = props.float(src, "near_clip", 0.01)?;
-        let far = props.float(src, "far_clip", 10000.0)?;
-        let m = props.transform(src, "to_world")?.unwrap_or(DMat4::IDENTITY);
-        let eye = m.transform_point3(DVec3::ZERO);
-        let forward = m.transform_vector3(DVec3::Z);
-        let up = m.transform_vector3(DVec3::Y);
         self.note_unread(src, node, &props, &kind);
         self.camera = Some(format!(
             "[camera]\neye = {}\nlook_at = {}\nup = {}\nfov = {fov_y:?}\nwidth = {width}\nheight = {height}\nnear = {near:?}\nfar = {far:?}\n",
