@@ -96,7 +96,11 @@ impl Camera {
         let ndc_y = 1.0 - 2.0 * film.y / self.height as f32;
         if let Projection::Orthographic { height } = self.projection {
             let inv_view = self.view_matrix().inverse();
-            let on_film = Vec3::new(0.5 * height * self.aspect() * ndc_x, 0.5 * height * ndc_y, 0.0);
+            let on_film = Vec3::new(
+                0.5 * height * self.aspect() * ndc_x,
+                0.5 * height * ndc_y,
+                0.0,
+            );
             let dir = inv_view.transform_vector3(-Vec3::Z).normalize();
             return (inv_view.transform_point3(on_film), dir);
         }
@@ -139,7 +143,10 @@ mod tests {
         let c = ortho();
         for z in [-1.5, -5.0, -60.0] {
             let s = c.clip_to_screen(c.projection_matrix() * Vec4::new(1.0, 1.0, z, 1.0));
-            assert!((s.x - 125.0).abs() < 1e-3 && (s.y - 25.0).abs() < 1e-3, "{s:?}");
+            assert!(
+                (s.x - 125.0).abs() < 1e-3 && (s.y - 25.0).abs() < 1e-3,
+                "{s:?}"
+            );
         }
         let n = c.clip_to_screen(c.projection_matrix() * Vec4::new(0.0, 0.0, -1.0, 1.0));
         let f = c.clip_to_screen(c.projection_matrix() * Vec4::new(0.0, 0.0, -100.0, 1.0));

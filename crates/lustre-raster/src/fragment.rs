@@ -353,7 +353,9 @@ impl<'g> PixelShader<'_, 'g> {
             return c;
         };
         let corner = tri.verts.world[tri.v[0]];
-        if two_sided || face_normal(tri, obj.mirrors).dot(self.ctx.scene.camera.toward_camera(corner)) > 0.0 {
+        if two_sided
+            || face_normal(tri, obj.mirrors).dot(self.ctx.scene.camera.toward_camera(corner)) > 0.0
+        {
             [c[0] + le[0], c[1] + le[1], c[2] + le[2]]
         } else {
             c

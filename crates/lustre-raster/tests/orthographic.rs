@@ -46,7 +46,10 @@ fn an_orthographic_unit_square_covers_its_exact_pixel_extent_at_any_distance() {
     for distance in [3.0f32, 40.0] {
         let s = square_scene(distance, "raster");
         let (lo, hi) = s.objects[0].mesh.bounds();
-        assert_eq!((lo, hi), (Vec3::new(-0.5, -0.5, 0.0), Vec3::new(0.5, 0.5, 0.0)));
+        assert_eq!(
+            (lo, hi),
+            (Vec3::new(-0.5, -0.5, 0.0), Vec3::new(0.5, 0.5, 0.0))
+        );
         let film = lustre_raster::render(&s, &lustre_raster::RasterOptions::default());
         // x in [-4, 4] over 80 columns, y in [-2, 2] over 40 rows (down): the square is
         // columns 35..45 and rows 15..25.

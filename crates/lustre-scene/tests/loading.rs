@@ -340,21 +340,41 @@ fn orthographic_camera_syntax_and_its_errors() {
         s.camera.projection,
         lustre_core::camera::Projection::Orthographic { height: 2.5 }
     );
-    let p = lustre_scene::load_str(&scene(""), "p.toml", dir).unwrap().scene;
-    assert_eq!(p.camera.projection, lustre_core::camera::Projection::Perspective);
+    let p = lustre_scene::load_str(&scene(""), "p.toml", dir)
+        .unwrap()
+        .scene;
+    assert_eq!(
+        p.camera.projection,
+        lustre_core::camera::Projection::Perspective
+    );
     for (camera, wanted) in [
-        ("view_height = 2", "view_height\": applies to an orthographic camera"),
-        ("projection = \"orthographic\"", "an orthographic camera needs"),
+        (
+            "view_height = 2",
+            "view_height\": applies to an orthographic camera",
+        ),
+        (
+            "projection = \"orthographic\"",
+            "an orthographic camera needs",
+        ),
         (
             "projection = \"orthographic\"\nview_height = 2\nfov = 30",
             "fov\": applies to a perspective camera",
         ),
-        ("projection = \"fisheye\"", "\"fisheye\" is not a projection"),
-        ("projection = \"orthographic\"\nview_height = -1", "must be greater than 0"),
+        (
+            "projection = \"fisheye\"",
+            "\"fisheye\" is not a projection",
+        ),
+        (
+            "projection = \"orthographic\"\nview_height = -1",
+            "must be greater than 0",
+        ),
     ] {
         let e = lustre_scene::load_str(&scene(camera), "bad.toml", dir)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("bad.toml:") && e.contains(wanted), "{camera}: {e}");
+        assert!(
+            e.contains("bad.toml:") && e.contains(wanted),
+            "{camera}: {e}"
+        );
     }
 }

@@ -96,7 +96,9 @@ impl PixelFootprint {
             let film = Vec3::new(0.5 * h * self.aspect * ndc_x, 0.5 * h * ndc_y, 0.0);
             return (
                 self.inverse_view.transform_point3(film),
-                self.inverse_view.transform_vector3(-Vec3::Z).normalize_or_zero(),
+                self.inverse_view
+                    .transform_vector3(-Vec3::Z)
+                    .normalize_or_zero(),
             );
         }
         let d = Vec3::new(
@@ -104,7 +106,10 @@ impl PixelFootprint {
             ndc_y * self.tan_half,
             -1.0,
         );
-        (self.eye, self.inverse_view.transform_vector3(d).normalize_or_zero())
+        (
+            self.eye,
+            self.inverse_view.transform_vector3(d).normalize_or_zero(),
+        )
     }
 
     /// The texture-space point at world point `p` on triangle `tri` (its UV interpolated
@@ -134,10 +139,7 @@ impl PixelFootprint {
             let duv = tri.uv_at(q)? - uv;
             duv.is_finite().then_some(duv)
         };
-        match (
-            step(self.ray(x + 1.0, y)),
-            step(self.ray(x, y + 1.0)),
-        ) {
+        match (step(self.ray(x + 1.0, y)), step(self.ray(x, y + 1.0))) {
             (Some(dx), Some(dy)) => TexPoint {
                 uv,
                 duv_dx: dx,
@@ -198,11 +200,16 @@ mod tests {
         assert!((t.duv_dy - Vec2::new(0.0, -0.02)).length() < 1e-4, "{t:?}");
         let c = 60f32.to_radians().cos();
         let tilted = UvTriangle {
-            p: tri.p.map(|q| Vec3::new(q.x * c, q.y, q.x * (1.0 - c * c).sqrt() - 1.0)),
+            p: tri
+                .p
+                .map(|q| Vec3::new(q.x * c, q.y, q.x * (1.0 - c * c).sqrt() - 1.0)),
             uv: tri.uv,
         };
         let q = Vec3::new(0.1 * c, 0.2, 0.1 * (1.0 - c * c).sqrt() - 1.0);
         let t = fp.at(&tilted, q);
-        assert!((t.duv_dx - Vec2::new(0.02 / c, 0.0)).length() < 1e-4, "{t:?}");
+        assert!(
+            (t.duv_dx - Vec2::new(0.02 / c, 0.0)).length() < 1e-4,
+            "{t:?}"
+        );
     }
 }
