@@ -225,7 +225,6 @@ pub(crate) struct Context<'a> {
     /// The lights, read in the render's colour mode (spectral: a fixed wavelength set).
     pub shader: Shader<'a>,
     pub visibility: Option<Visibility<'a>>,
-    pub eye: Vec3,
     /// Guard band: x and y are clipped to |x|, |y| <= guard * w.
     pub guard: f32,
     /// Perspective-correct interpolation (else the lecture's screen-space interpolation).
@@ -267,7 +266,6 @@ impl<'a> Context<'a> {
             shader: Shader::new(lights, scene.ambient, scene.convention, s.color_mode)
                 .with_environment(scene.environment.as_ref(), &scene.materials),
             visibility,
-            eye: cam.eye,
             guard: (GUARD_BAND_PIXELS / longest).max(1.0),
             perspective: s.interpolation == Interpolation::Perspective,
             shading: s.shading,
