@@ -374,9 +374,7 @@ fn sparse_accessors_substitute_onto_their_base_and_onto_zeros() {
             )
             .replace(
                 r#""count": 4, "type": "VEC3", "min": [-0.5,-0.5,0], "max": [0.5,0.5,0]}"#,
-                &format!(
-                    r#""count": 4, "type": "VEC3", "min": [-0.5,-0.5,0], "max": [1,1,0.5], "sparse": {{"count": 1, "indices": {{"bufferView": 3, "componentType": 5123}}, "values": {{"bufferView": 3, "byteOffset": 4}}}}}}"#
-                ),
+                r#""count": 4, "type": "VEC3", "min": [-0.5,-0.5,0], "max": [1,1,0.5], "sparse": {"count": 1, "indices": {"bufferView": 3, "componentType": 5123}, "values": {"bufferView": 3, "byteOffset": 4}}}"#,
             )
             .replace(
                 r#"{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}"#,
