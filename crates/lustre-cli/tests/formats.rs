@@ -108,10 +108,13 @@ fn a_textured_gltf_converts_with_its_image_and_renders_the_same_bytes() {
     // The same file with its embedded 2 x 2 image as the base colour.
     let bin = gltf_writer::quad_buffer();
     let json = gltf_writer::quad_json(Some("scene.bin"), bin.len()).replace(
-        r#""normalTexture": {"index": 0}"#,
-        r#""baseColorTexture": {"index": 0}"#,
+        r#""roughnessFactor": 0.5}, "normalTexture": {"index": 0}"#,
+        r#""roughnessFactor": 0.5, "baseColorTexture": {"index": 0}}"#,
     );
-    assert!(json.contains("baseColorTexture"));
+    assert!(
+        json.contains(r#""baseColorTexture": {"index": 0}}}]"#),
+        "{json}"
+    );
     let gltf = dir.join("textured.gltf");
     std::fs::write(&gltf, json).unwrap();
     let a = render(&dir, &[gltf.to_str().unwrap()], &[], "textured.png");
