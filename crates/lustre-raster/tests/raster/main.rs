@@ -15,6 +15,8 @@ mod fast_phong;
 mod fill_rule;
 mod ibl;
 mod measured_metals;
+mod orthographic;
+mod relief;
 mod robustness;
 mod shading_modes;
 mod silhouettes;

@@ -7,10 +7,11 @@
 //! - the default scene (else the first), its node hierarchy, each node's matrix or TRS
 //!   composed parent-first; a mesh primitive becomes an `[[object]]` with the node's world
 //!   matrix as one `matrix` step;
-//! - primitives of mode TRIANGLES, with POSITION, NORMAL, TEXCOORD_0, TANGENT (xyz) and
+//! - primitives of mode TRIANGLES, with POSITION, NORMAL, TEXCOORD_n, TANGENT (xyz) and
 //!   indices; other modes are refused by name;
-//! - the first perspective camera met: eye, look-at and up from its node, `yfov` as the
-//!   vertical field of view, `aspectRatio` as the image's width / height, `znear`/`zfar`;
+//! - the first camera met: eye, look-at and up from its node; perspective: `yfov` as the
+//!   vertical field of view, `aspectRatio` as the image's width / height; orthographic:
+//!   `2 ymag` as the view's height, `xmag / ymag` as the aspect; `znear`/`zfar`;
 //! - KHR_lights_punctual: point and spot (candela) and directional (lux) lights, divided by
 //!   683 lm/W to radiant intensity (W/sr) and irradiance (W/m^2); spot cones use the
 //!   extension's own falloff (spot profile `"gltf"`);
@@ -18,10 +19,15 @@
 //!   metallic, roughness, specular = 0.5 (F0 = 0.04, glTF's dielectric reflectance);
 //!   emissiveFactor (times KHR_materials_emissive_strength) makes the object emissive.
 //!
-//! Textures are named in a warning and not applied; unsupported extensions are listed.
+//! - base-colour and metallic-roughness textures with their samplers, UV sets and
+//!   `KHR_texture_transform` (gltf_textures.rs); sparse accessors (gltf_accessor.rs).
+//!
+//! Normal, occlusion and emissive textures are named in a warning and not applied;
+//! unsupported extensions are listed.
 
 use super::gltf_buffers::{decode_data_uri, glb_bin_offset, BufferOrigin};
 use super::scene_text::{self as text, Imported, MeshFile, UniqueNames};
+use super::{gltf_accessor, gltf_textures};
 use crate::limits::echo;
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
@@ -34,13 +40,15 @@ use std::path::Path;
 
 /// Luminous efficacy of 555 nm light, lm/W: candela -> W/sr and lux -> W/m^2.
 pub const LUMENS_PER_WATT: f32 = 683.0;
-/// Most elements one accessor may hold.
-pub const MAX_ACCESSOR_COUNT: usize = 1 << 26;
+pub use super::gltf_accessor::MAX_ACCESSOR_COUNT;
 /// Deepest node hierarchy followed.
 pub const MAX_NODE_DEPTH: usize = 256;
 /// The extensions this importer reads.
-pub const SUPPORTED_EXTENSIONS: [&str; 2] =
-    ["KHR_lights_punctual", "KHR_materials_emissive_strength"];
+pub const SUPPORTED_EXTENSIONS: [&str; 3] = [
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_texture_transform",
+];
 
 /// Import a `.gltf` or `.glb` file; buffers named by relative URIs are read from its folder.
 pub fn import_file(path: &Path) -> Result<Imported, String> {
@@ -133,6 +141,7 @@ pub fn import_bytes(
         }
         buffers.push((data, origin));
     }
+    let images = gltf_textures::Images::read(&doc, name, stem, &buffers, &read_uri)?;
     let scene = doc
         .default_scene()
         .or_else(|| doc.scenes().next())
@@ -142,6 +151,7 @@ pub fn import_bytes(
         name,
         stem,
         buffers: &buffers,
+        images,
         warnings,
         objects: String::new(),
         lights: String::new(),
@@ -184,6 +194,8 @@ struct Out<'a> {
     name: &'a str,
     stem: &'a str,
     buffers: &'a [(Vec<u8>, BufferOrigin)],
+    /// The images of the applied textures (gltf_textures.rs).
+    images: gltf_textures::Images,
     warnings: Vec<String>,
     objects: String,
     lights: String,
@@ -238,7 +250,7 @@ impl Out<'_> {
             self.mesh(doc, &node, &mesh, world)?;
         }
         if let Some(camera) = node.camera() {
-            self.camera(&node, &camera, world);
+            self.camera(&camera, world);
         }
         if let Some(light) = node.light() {
             self.light(&node, &light, world)?;
@@ -271,7 +283,9 @@ impl Out<'_> {
             }
             let file = format!("{}.mesh{}.{}.ply", self.stem, mesh.index(), prim.index());
             if self.mesh_written.insert(file.clone()) {
-                let m = self.primitive(&prim, &what)?;
+                let (set, warning) = gltf_textures::uv_set(&prim.material(), self.name);
+                self.warnings.extend(warning);
+                let m = self.primitive(&prim, &what, set)?;
                 self.meshes.push((file.clone(), m));
             }
             let m = &self
@@ -314,7 +328,12 @@ impl Out<'_> {
         Ok(())
     }
 
-    fn primitive(&self, prim: &gltf::Primitive, what: &str) -> Result<MeshFile, String> {
+    fn primitive(
+        &self,
+        prim: &gltf::Primitive,
+        what: &str,
+        uv_set: u32,
+    ) -> Result<MeshFile, String> {
         let positions_acc = prim
             .get(&Semantic::Positions)
             .ok_or_else(|| format!("{}: {what} has no POSITION attribute", self.name))?;
@@ -324,14 +343,24 @@ impl Out<'_> {
             Some(a) => Some(self.read_vec3(&a, &format!("{what} NORMAL"))?),
             None => None,
         };
-        let uvs = match prim.get(&Semantic::TexCoords(0)) {
+        // The UV set the material's textures read; v flipped to Lustre's convention
+        // (v = 0 at an image's bottom row), which glTF puts at the top row.
+        let set = uv_set;
+        let uv_attr = format!("TEXCOORD_{set}");
+        let uvs = match prim.get(&Semantic::TexCoords(set)) {
             Some(a) => {
-                let v = self.read(&a, Dimensions::Vec2, &format!("{what} TEXCOORD_0"))?;
+                let v = self.read(&a, Dimensions::Vec2, &format!("{what} {uv_attr}"))?;
                 Some(
                     v.chunks_exact(2)
-                        .map(|c| Vec2::new(c[0] as f32, c[1] as f32))
+                        .map(|c| Vec2::new(c[0] as f32, (1.0 - c[1]) as f32))
                         .collect::<Vec<_>>(),
                 )
+            }
+            None if set > 0 => {
+                return Err(format!(
+                    "{}: {what}: its material's textures read {uv_attr}, which the primitive does not have",
+                    self.name
+                ))
             }
             None => None,
         };
@@ -348,7 +377,7 @@ impl Out<'_> {
         };
         for (attr, n) in [
             ("NORMAL", normals.as_ref().map(Vec::len)),
-            ("TEXCOORD_0", uvs.as_ref().map(Vec::len)),
+            (uv_attr.as_str(), uvs.as_ref().map(Vec::len)),
             ("TANGENT", tangents.as_ref().map(Vec::len)),
         ] {
             if let Some(n) = n.filter(|&n| n != count) {
@@ -407,121 +436,9 @@ impl Out<'_> {
             .collect())
     }
 
-    /// An accessor's elements as numbers (normalised integers mapped to [0, 1] or [-1, 1]
-    /// as the specification says), after checking every byte it reads lies in its view and
-    /// its buffer.
+    /// An accessor's elements as numbers (see [`gltf_accessor::read`]).
     fn read(&self, a: &gltf::Accessor, dims: Dimensions, what: &str) -> Result<Vec<f64>, String> {
-        let err = |m: String| format!("{}: {what} (accessor {}): {m}", self.name, a.index());
-        if a.dimensions() != dims {
-            return Err(err(format!("type {:?}, expected {dims:?}", a.dimensions())));
-        }
-        if a.sparse().is_some() {
-            return Err(err("sparse accessors are not supported".into()));
-        }
-        let count = a.count();
-        if count > MAX_ACCESSOR_COUNT {
-            return Err(err(format!(
-                "{count} elements (at most {MAX_ACCESSOR_COUNT})"
-            )));
-        }
-        let n = dims.multiplicity();
-        let component = a.data_type().size();
-        let element = n * component;
-        let Some(view) = a.view() else {
-            return Err(err(
-                "no buffer view (an all-zero accessor is not supported)".into(),
-            ));
-        };
-        let stride = view.stride().unwrap_or(element);
-        if stride < element {
-            return Err(err(format!(
-                "buffer view {} has a stride of {stride} bytes, less than an element's {element}",
-                view.index()
-            )));
-        }
-        let (data, origin) = &self.buffers[view.buffer().index()];
-        // Offsets come from the file and may be anything up to 2^64: add with checks.
-        let overflow = || err("its byte offsets overflow".into());
-        let start = view.offset().checked_add(a.offset()).ok_or_else(overflow)?;
-        let needed = if count == 0 {
-            0
-        } else {
-            stride * (count - 1) + element
-        };
-        let end = start.checked_add(needed).ok_or_else(overflow)?;
-        let view_end = view
-            .offset()
-            .checked_add(view.length())
-            .ok_or_else(overflow)?;
-        if end > view_end {
-            return Err(err(format!(
-                "reads bytes {start}..{end} of buffer {} but its view {} ends at byte {view_end}",
-                view.buffer().index(),
-                view.index()
-            )));
-        }
-        if end > data.len() {
-            return Err(err(format!(
-                "reads up to {} but the buffer ends at {} (truncated)",
-                origin.at(end),
-                data.len()
-            )));
-        }
-        let normalized = a.normalized();
-        let mut out = Vec::with_capacity(count * n);
-        for i in 0..count {
-            for k in 0..n {
-                let at = start + i * stride + k * component;
-                let b = &data[at..at + component];
-                let x = match a.data_type() {
-                    DataType::I8 => {
-                        let v = b[0] as i8 as f64;
-                        if normalized {
-                            (v / 127.0).max(-1.0)
-                        } else {
-                            v
-                        }
-                    }
-                    DataType::U8 => {
-                        let v = b[0] as f64;
-                        if normalized {
-                            v / 255.0
-                        } else {
-                            v
-                        }
-                    }
-                    DataType::I16 => {
-                        let v = i16::from_le_bytes([b[0], b[1]]) as f64;
-                        if normalized {
-                            (v / 32767.0).max(-1.0)
-                        } else {
-                            v
-                        }
-                    }
-                    DataType::U16 => {
-                        let v = u16::from_le_bytes([b[0], b[1]]) as f64;
-                        if normalized {
-                            v / 65535.0
-                        } else {
-                            v
-                        }
-                    }
-                    DataType::U32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-                    DataType::F32 => {
-                        let v = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-                        if !v.is_finite() {
-                            return Err(err(format!(
-                                "element {i} is not a finite number ({})",
-                                origin.at(at)
-                            )));
-                        }
-                        v as f64
-                    }
-                };
-                out.push(x);
-            }
-        }
-        Ok(out)
+        gltf_accessor::read(self.buffers, self.name, a, dims, what)
     }
 
     /// The scene name of a primitive's material, written on first use.
@@ -539,23 +456,34 @@ impl Out<'_> {
         name
     }
 
-    fn camera(&mut self, node: &gltf::Node, camera: &gltf::Camera, world: Mat4) {
-        let gltf::camera::Projection::Perspective(p) = camera.projection() else {
-            self.warnings.push(format!(
-                "{}: {}: orthographic cameras are not supported; ignored",
-                self.name,
-                node_label(node)
-            ));
-            return;
-        };
+    fn camera(&mut self, camera: &gltf::Camera, world: Mat4) {
         if self.camera.is_some() {
             self.cameras_skipped += 1;
             return;
         }
+        // (aspect ratio, the projection's lines of the [camera] table, znear, zfar).
+        let (aspect, projection, znear, zfar) = match camera.projection() {
+            gltf::camera::Projection::Perspective(p) => (
+                p.aspect_ratio(),
+                format!("fov = {}\n", text::num(p.yfov().to_degrees())),
+                p.znear(),
+                p.zfar(),
+            ),
+            // xmag and ymag are half the view's width and height (glTF 2.0, 3.10.3).
+            gltf::camera::Projection::Orthographic(o) => (
+                Some(o.xmag() / o.ymag()),
+                format!(
+                    "projection = \"orthographic\"\nview_height = {}\n",
+                    text::num(2.0 * o.ymag().abs())
+                ),
+                o.znear(),
+                Some(o.zfar()),
+            ),
+        };
         let eye = world.transform_point3(Vec3::ZERO);
         let forward = world.transform_vector3(-Vec3::Z).normalize_or_zero();
         let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
-        let (width, height) = match p.aspect_ratio() {
+        let (width, height) = match aspect {
             Some(aspect) if aspect.is_finite() && aspect > 0.0 => match exact_size(aspect) {
                 Some(size) => size,
                 None => {
@@ -572,9 +500,9 @@ impl Out<'_> {
             _ => (640, 480),
         };
         let mut s = String::new();
-        let _ = writeln!(s, "[camera]\neye = {}\nlook_at = {}\nup = {}\nfov = {}\nwidth = {width}\nheight = {height}\nnear = {}",
-            text::vec3(eye), text::vec3(eye + forward), text::vec3(up), text::num(p.yfov().to_degrees()), text::num(p.znear()));
-        match p.zfar() {
+        let _ = write!(s, "[camera]\neye = {}\nlook_at = {}\nup = {}\n{projection}width = {width}\nheight = {height}\nnear = {}\n",
+            text::vec3(eye), text::vec3(eye + forward), text::vec3(up), text::num(znear));
+        match zfar {
             Some(f) => {
                 let _ = writeln!(s, "far = {}", text::num(f));
             }
@@ -631,7 +559,7 @@ impl Out<'_> {
     fn finish(mut self, doc: &gltf::Document) -> Result<Imported, String> {
         if self.cameras_skipped > 0 {
             self.warnings.push(format!(
-                "{}: the first perspective camera is used; {} other(s) ignored",
+                "{}: the first camera is used; {} other(s) ignored",
                 self.name, self.cameras_skipped
             ));
         }
@@ -649,7 +577,7 @@ impl Out<'_> {
             }
             None => {
                 self.warnings.push(format!(
-                    "{}: the scene has no perspective camera; one is placed to frame it",
+                    "{}: the scene has no camera; one is placed to frame it",
                     self.name
                 ));
                 let (eye, look, near, far) = text::framing_camera(lo, hi);
@@ -675,8 +603,46 @@ impl Out<'_> {
             };
             let pbr = m.pbr_metallic_roughness();
             let [r, g, b, a] = pbr.base_color_factor();
-            let _ = write!(toml, "\n[[material]]\nname = {}\nmodel = \"principled\"\nbase_color = {}\nmetallic = {}\nroughness = {}\nspecular = 0.5\n",
-                text::quote(name), text::rgb([r, g, b]), text::num(pbr.metallic_factor()), text::num(pbr.roughness_factor()));
+            let what = |slot: &str| format!("{}: material \"{}\" {slot}", self.name, echo(name));
+            let mut base_color = text::rgb([r, g, b]);
+            let mut metallic = text::num(pbr.metallic_factor());
+            let mut roughness = text::num(pbr.roughness_factor());
+            if let Some(info) = pbr.base_color_texture() {
+                base_color = gltf_textures::texture_table(
+                    &info,
+                    &self.images,
+                    "srgb",
+                    None,
+                    &base_color,
+                    &mut self.warnings,
+                    &what("baseColorTexture"),
+                );
+            }
+            if let Some(info) = pbr.metallic_roughness_texture() {
+                let w = what("metallicRoughnessTexture");
+                metallic = gltf_textures::texture_table(
+                    &info,
+                    &self.images,
+                    "linear",
+                    Some(2),
+                    &metallic,
+                    &mut self.warnings,
+                    &w,
+                );
+                // The sampler's warnings are said once, for the metallic reading.
+                let mut again = Vec::new();
+                roughness = gltf_textures::texture_table(
+                    &info,
+                    &self.images,
+                    "linear",
+                    Some(1),
+                    &roughness,
+                    &mut again,
+                    &w,
+                );
+            }
+            let _ = write!(toml, "\n[[material]]\nname = {}\nmodel = \"principled\"\nbase_color = {base_color}\nmetallic = {metallic}\nroughness = {roughness}\nspecular = 0.5\n",
+                text::quote(name));
             if a < 1.0 || m.alpha_mode() != gltf::material::AlphaMode::Opaque {
                 self.warnings.push(format!("{}: material \"{}\": alpha (base colour alpha {a}, mode {:?}) is ignored; the surface is opaque", self.name, echo(name), m.alpha_mode()));
             }
@@ -693,14 +659,6 @@ impl Out<'_> {
                     textures.push(format!("{slot} ({from})"));
                 }
             };
-            note(
-                "baseColorTexture",
-                pbr.base_color_texture().map(|i| i.texture()),
-            );
-            note(
-                "metallicRoughnessTexture",
-                pbr.metallic_roughness_texture().map(|i| i.texture()),
-            );
             note("normalTexture", m.normal_texture().map(|i| i.texture()));
             note(
                 "occlusionTexture",
@@ -709,7 +667,7 @@ impl Out<'_> {
             note("emissiveTexture", m.emissive_texture().map(|i| i.texture()));
             if !textures.is_empty() {
                 self.warnings.push(format!(
-                    "{}: material \"{}\": textures read but not applied: {}",
+                    "{}: material \"{}\": textures not applied (docs/formats.md says why): {}",
                     self.name,
                     echo(name),
                     textures.join(", ")
@@ -724,6 +682,7 @@ impl Out<'_> {
         Ok(Imported {
             toml,
             meshes: self.meshes,
+            images: self.images.files,
             warnings: self.warnings,
         })
     }

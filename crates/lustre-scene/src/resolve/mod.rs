@@ -50,16 +50,24 @@ pub(crate) struct Resolved {
 
 /// Parse `text` and build the scene. `base_dir` anchors relative file paths.
 pub(crate) fn load(text: &str, source_name: &str, base_dir: &Path) -> Result<Resolved> {
-    load_with(text, source_name, base_dir, &HashMap::new())
+    load_with(
+        text,
+        source_name,
+        base_dir,
+        &HashMap::new(),
+        &HashMap::new(),
+    )
 }
 
-/// [`load`] with mesh files held in memory (an imported glTF or Mitsuba scene's meshes),
-/// found by the path the scene text gives them before any file is looked for.
+/// [`load`] with mesh files and texture images held in memory (an imported glTF or
+/// Mitsuba scene's), found by the path the scene text gives them before any file is
+/// looked for.
 pub(crate) fn load_with(
     text: &str,
     source_name: &str,
     base_dir: &Path,
     provided: &HashMap<String, crate::obj::ObjFile>,
+    provided_images: &HashMap<String, Vec<u8>>,
 ) -> Result<Resolved> {
     let src = SourceText {
         name: source_name,
@@ -78,6 +86,7 @@ pub(crate) fn load_with(
         meshes: HashMap::new(),
         obj_files: HashMap::new(),
         provided,
+        provided_images,
         texture_images: HashMap::new(),
         lobe_textures: None,
         relief_meshes: HashMap::new(),
@@ -164,6 +173,8 @@ struct Resolver<'a> {
     obj_files: HashMap<String, Arc<objects::LoadedObj>>,
     /// Mesh files held in memory, by the path the scene gives them.
     provided: &'a HashMap<String, crate::obj::ObjFile>,
+    /// Texture images (PNG bytes) held in memory, by the path the scene gives them.
+    provided_images: &'a HashMap<String, Vec<u8>>,
     /// Texture images by file and how they are read (resolve/texture.rs).
     texture_images: HashMap<texture::ImageKey, Arc<lustre_core::texture::mip::MipMap>>,
     /// The textured parameters of the lobe just resolved, for its material to collect.
@@ -485,6 +496,7 @@ impl Resolver<'_> {
                 format!("camera: near ({near}) must be less than far ({far})"),
             ));
         }
+        let projection = self.projection(&ctx, raw)?;
         Ok(Camera {
             eye,
             look_at,
@@ -494,7 +506,65 @@ impl Resolver<'_> {
             height: height as u32,
             near,
             far,
+            projection,
         })
+    }
+
+    /// `projection` and its `view_height`: an orthographic camera needs the height and
+    /// takes no `fov`; a perspective one takes no height.
+    fn projection(
+        &self,
+        ctx: &Ctx,
+        raw: &Spanned<RawCamera>,
+    ) -> Result<lustre_core::camera::Projection> {
+        use lustre_core::camera::Projection;
+        let c = raw.get_ref();
+        let orthographic = match &c.projection {
+            None => false,
+            Some(p) => match p.get_ref().as_str() {
+                "perspective" => false,
+                "orthographic" => true,
+                other => {
+                    return Err(self.field_err(
+                        ctx,
+                        "projection",
+                        p,
+                        format!(
+                            "\"{}\" is not a projection; known: \"perspective\", \"orthographic\"",
+                            crate::limits::echo(other)
+                        ),
+                    ))
+                }
+            },
+        };
+        match (orthographic, &c.view_height) {
+            (false, None) => Ok(Projection::Perspective),
+            (false, Some(h)) => Err(self.field_err(
+                ctx,
+                "view_height",
+                h,
+                "applies to an orthographic camera (projection = \"orthographic\")",
+            )),
+            (true, None) => Err(self.err(
+                span_of(raw),
+                format!(
+                    "{}: an orthographic camera needs the film's height in world units",
+                    ctx.field("view_height")
+                ),
+            )),
+            (true, Some(h)) => {
+                if let Some(f) = &c.fov {
+                    return Err(self.field_err(
+                        ctx,
+                        "fov",
+                        f,
+                        "applies to a perspective camera; an orthographic one has a view_height",
+                    ));
+                }
+                let height = self.positive(ctx, "view_height", h)?;
+                Ok(Projection::Orthographic { height })
+            }
+        }
     }
 
     fn render(&self, r: &RawRender) -> Result<(RenderSettings, Convention)> {

@@ -15,6 +15,7 @@ mod loading;
 mod mitsuba;
 mod never_panics;
 mod ply;
+mod relief;
 mod spectra;
 mod subsurface;
 mod support;

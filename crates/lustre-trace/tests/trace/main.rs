@@ -10,6 +10,8 @@ mod environment;
 mod glass;
 mod htsg_mirror;
 mod motion_blur;
+mod orthographic;
+mod relief;
 mod robustness;
 mod spectral;
 mod subsurface;
