@@ -326,8 +326,12 @@ fn render(args: RenderArgs) -> Result<()> {
                 names.join(", ")
             );
         };
-        lustre_scene::animation::load_str(ex.toml, &format!("example:{}", ex.name), Path::new("."))
-            .map_err(|e| anyhow::anyhow!("{e}"))?
+        lustre_scene::animation::load_str(
+            ex.toml,
+            &format!("example:{}", ex.name),
+            lustre_scene::Example::base_dir(),
+        )
+        .map_err(|e| anyhow::anyhow!("{e}"))?
     } else {
         lustre_scene::animation::AnimatedScene {
             loaded: lustre_scene::default_scene(),

@@ -95,7 +95,7 @@ impl Scenes {
                 name: e.name.to_string(),
                 description: e.description.to_string(),
                 text: e.toml.to_string(),
-                base_dir: PathBuf::from("."),
+                base_dir: lustre_scene::Example::base_dir().to_path_buf(),
                 source_name: format!("example:{}", e.name),
             })
             .collect();

@@ -138,14 +138,16 @@ impl TextureFolder {
         for lobe in &mut lookups.lobes {
             lobe.base = set.clone();
         }
+        let lookups = Arc::new(lookups);
         // The load-time model, as the scene loader makes it: textures read at UV (0.5, 0.5).
-        let centre = lookups.at(
+        let centre = MaterialTextures::at(
+            &lookups,
             &material,
             &TexPoint::at(lustre_core::math::Vec2::splat(0.5)),
         );
         material.lobes = centre.lobes;
         material.lobes[0].model = info.key.into();
-        material.textures = Some(Arc::new(lookups));
+        material.textures = Some(lookups);
         Ok((material, warnings))
     }
 

@@ -121,9 +121,12 @@ impl Scene {
                 names.join(", ")
             )));
         };
-        let loaded =
-            lustre_scene::load_str(ex.toml, &format!("example:{}", ex.name), Path::new("."))
-                .map_err(scene_error)?;
+        let loaded = lustre_scene::load_str(
+            ex.toml,
+            &format!("example:{}", ex.name),
+            lustre_scene::Example::base_dir(),
+        )
+        .map_err(scene_error)?;
         Ok(Scene { loaded })
     }
 

@@ -265,13 +265,22 @@ impl Example {
     /// files beside them (the brick example's textures) find them in the source tree's
     /// `examples/` folder when it exists, else relative to the working directory.
     pub fn load(&self) -> Result<LoadedScene, SceneError> {
+        load_str(
+            self.toml,
+            &format!("example:{}", self.name),
+            Example::base_dir(),
+        )
+    }
+
+    /// The folder the examples' own files (the brick textures) are read from: the source
+    /// tree's `examples/` folder when it exists, else the working directory.
+    pub fn base_dir() -> &'static Path {
         let shipped = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples"));
-        let base = if shipped.is_dir() {
+        if shipped.is_dir() {
             shipped
         } else {
             Path::new(".")
-        };
-        load_str(self.toml, &format!("example:{}", self.name), base)
+        }
     }
 }
 

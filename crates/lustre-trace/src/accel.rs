@@ -1584,7 +1584,14 @@ mod tests {
                 projection: lustre_core::camera::Projection::Perspective,
             },
             objects,
-            materials: Vec::new(),
+            // Every object's material 0: an object without one is left out.
+            materials: vec![lustre_core::material::Material::single(
+                "grey",
+                "lambert",
+                Arc::new(lustre_models::lambert::Lambert {
+                    reflectance: lustre_core::spectrum::Color::Rgb(Rgb([0.5, 0.5, 0.5])),
+                }),
+            )],
             lights: Vec::new(),
             area_lights,
             background: Rgb::BLACK,

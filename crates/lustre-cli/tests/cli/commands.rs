@@ -63,7 +63,10 @@ fn same_bytes_for_one_and_two_threads() {
 }
 
 fn fails_with(scene_text: &str, expect: &[&str]) {
-    let dir = scratch("bad");
+    // One folder per call: the tests calling this run in parallel.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = scratch(&format!("bad-{call}"));
     let name = format!("bad{}.toml", expect.join("").len());
     let scene = write(&dir, &name, scene_text);
     let o = lustre()

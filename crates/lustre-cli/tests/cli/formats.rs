@@ -91,13 +91,13 @@ fn gltf_hierarchy_renders_the_bytes_of_the_equivalent_toml_scene() {
 
 #[test]
 fn a_textured_gltf_converts_with_its_image_and_renders_the_same_bytes() {
-    let dir = temp_dir("gltf-textured");
+    let dir = scratch("formats-gltf-textured");
     let plain = write_gltf(&dir);
     let untextured = render(&dir, &[plain.to_str().unwrap()], &[], "plain.png");
     // The same file with its embedded 2 x 2 image as the base colour.
     let bin = gltf_writer::quad_buffer();
     let json = gltf_writer::quad_json(Some("scene.bin"), bin.len()).replace(
-        r#""roughnessFactor": 0.5}, "normalTexture": {"index": 0}"#,
+        r#""roughnessFactor": 0.5}, "occlusionTexture": {"index": 0}"#,
         r#""roughnessFactor": 0.5, "baseColorTexture": {"index": 0}}"#,
     );
     assert!(

@@ -643,6 +643,15 @@ impl Out<'_> {
             }
             let _ = write!(toml, "\n[[material]]\nname = {}\nmodel = \"principled\"\nbase_color = {base_color}\nmetallic = {metallic}\nroughness = {roughness}\nspecular = 0.5\n",
                 text::quote(name));
+            if let Some(info) = m.normal_texture() {
+                let table = gltf_textures::normal_map_table(
+                    &info,
+                    &self.images,
+                    &mut self.warnings,
+                    &what("normalTexture"),
+                );
+                let _ = writeln!(toml, "normal_map = {table}");
+            }
             if a < 1.0 || m.alpha_mode() != gltf::material::AlphaMode::Opaque {
                 self.warnings.push(format!("{}: material \"{}\": alpha (base colour alpha {a}, mode {:?}) is ignored; the surface is opaque", self.name, echo(name), m.alpha_mode()));
             }
@@ -659,7 +668,6 @@ impl Out<'_> {
                     textures.push(format!("{slot} ({from})"));
                 }
             };
-            note("normalTexture", m.normal_texture().map(|i| i.texture()));
             note(
                 "occlusionTexture",
                 m.occlusion_texture().map(|i| i.texture()),

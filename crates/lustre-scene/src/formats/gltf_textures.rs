@@ -5,6 +5,8 @@
 //!   `base_color`; `metallicRoughnessTexture`: linear, its blue channel times
 //!   `metallicFactor` on `metallic` and its green channel times `roughnessFactor` on
 //!   `roughness` (glTF 2.0 specification, 3.9.2 "Metallic-Roughness Material").
+//! - `normalTexture`: Lustre's `normal_map` (linear, `strength` = its `scale`, OpenGL
+//!   convention; see [`normal_map_table`]).
 //! - `texCoord` (or `KHR_texture_transform`'s) picks the UV set the primitive's mesh keeps.
 //! - Samplers: `REPEAT`, `CLAMP_TO_EDGE`, `MIRRORED_REPEAT` onto `repeat`, `clamp`,
 //!   `mirror`; a minification filter with mip-maps (or none given) onto `trilinear`, one
@@ -24,18 +26,23 @@ use crate::limits::echo;
 use gltf::texture::{MagFilter, MinFilter, WrappingMode};
 use std::collections::HashMap;
 
-/// The texture slots Lustre applies, for a material: (slot name, texture info).
+/// The texture slots Lustre applies, for a material: (slot name, texture, the UV set it
+/// reads).
 pub(super) fn applied_slots<'a>(
     m: &gltf::Material<'a>,
-) -> Vec<(&'static str, gltf::texture::Info<'a>)> {
+) -> Vec<(&'static str, gltf::texture::Texture<'a>, u32)> {
     let pbr = m.pbr_metallic_roughness();
-    [
+    let mut slots: Vec<_> = [
         ("baseColorTexture", pbr.base_color_texture()),
         ("metallicRoughnessTexture", pbr.metallic_roughness_texture()),
     ]
     .into_iter()
-    .filter_map(|(slot, info)| info.map(|i| (slot, i)))
-    .collect()
+    .filter_map(|(slot, info)| info.map(|i| (slot, i.texture(), tex_coord(&i))))
+    .collect();
+    if let Some(n) = m.normal_texture() {
+        slots.push(("normalTexture", n.texture(), n.tex_coord()));
+    }
+    slots
 }
 
 /// The UV set a texture reads: `KHR_texture_transform`'s `texCoord` overrides the info's.
@@ -49,14 +56,14 @@ pub(super) fn tex_coord(info: &gltf::texture::Info) -> u32 {
 /// and a warning when the textures name different sets (the mesh holds one).
 pub(super) fn uv_set(m: &gltf::Material, file: &str) -> (u32, Option<String>) {
     let slots = applied_slots(m);
-    let Some((first_slot, first)) = slots.first() else {
+    let Some((first_slot, _, first)) = slots.first() else {
         return (0, None);
     };
-    let set = tex_coord(first);
+    let set = *first;
     let differing: Vec<String> = slots
         .iter()
-        .filter(|(_, i)| tex_coord(i) != set)
-        .map(|(slot, i)| format!("{slot} (TEXCOORD_{})", tex_coord(i)))
+        .filter(|(_, _, s)| *s != set)
+        .map(|(slot, _, s)| format!("{slot} (TEXCOORD_{s})"))
         .collect();
     let warning = (!differing.is_empty()).then(|| {
         format!(
@@ -89,8 +96,8 @@ impl Images {
     ) -> Result<Images, String> {
         let mut out = Images::default();
         for m in doc.materials() {
-            for (slot, info) in applied_slots(&m) {
-                let image = info.texture().source();
+            for (slot, texture, _) in applied_slots(&m) {
+                let image = texture.source();
                 let index = image.index();
                 if out.names.contains_key(&index) {
                     continue;
@@ -158,7 +165,55 @@ pub(super) fn texture_table(
     warnings: &mut Vec<String>,
     what: &str,
 ) -> String {
-    let texture = info.texture();
+    let image = image_table(
+        &info.texture(),
+        info.texture_transform(),
+        images,
+        encoding,
+        channel,
+        warnings,
+        what,
+    );
+    format!("{{ texture = \"scale\", input = {{ {image} }}, by = {factor} }}")
+}
+
+/// A `normalTexture` as Lustre's `normal_map` table: the image read linear, its x and y
+/// scaled by the texture's `scale` (glTF 2.0, 3.9.3: "scaledNormal = normalize((<sampled
+/// normal texture value> * 2.0 - 1.0) * vec3(<normal scale>, <normal scale>, 1.0))", which
+/// is Lustre's `strength`). glTF's tangent space is OpenGL's (+Y up in the image); with the
+/// mesh's v flipped to Lustre's (v up), green lies along +v, Lustre's `"opengl"`.
+pub(super) fn normal_map_table(
+    info: &gltf::material::NormalTexture,
+    images: &Images,
+    warnings: &mut Vec<String>,
+    what: &str,
+) -> String {
+    let image = image_table(
+        &info.texture(),
+        None,
+        images,
+        "linear",
+        None,
+        warnings,
+        what,
+    );
+    format!(
+        "{{ {image}, strength = {}, convention = \"opengl\" }}",
+        text::num(info.scale())
+    )
+}
+
+/// The fields of an image texture table (without braces): file, encoding, sampler, channel
+/// and UV transform.
+fn image_table(
+    texture: &gltf::texture::Texture,
+    transform: Option<gltf::texture::TextureTransform>,
+    images: &Images,
+    encoding: &str,
+    channel: Option<u8>,
+    warnings: &mut Vec<String>,
+    what: &str,
+) -> String {
     let file = images
         .names
         .get(&texture.source().index())
@@ -197,14 +252,14 @@ pub(super) fn texture_table(
         ));
     }
     let mut image = format!(
-        "{{ image = {}, encoding = \"{encoding}\", wrap = \"{}\", filter = \"{filter}\"",
+        "image = {}, encoding = \"{encoding}\", wrap = \"{}\", filter = \"{filter}\"",
         text::quote(&file),
         wrap(sampler.wrap_s())
     );
     if let Some(c) = channel {
         image.push_str(&format!(", channel = {c}"));
     }
-    if let Some(t) = info.texture_transform() {
+    if let Some(t) = transform {
         let (scale, offset, degrees) = uv_transform(t.offset(), t.rotation(), t.scale());
         image.push_str(&format!(
             ", scale = [{}, {}], offset = [{}, {}], rotation_deg = {}",
@@ -215,8 +270,7 @@ pub(super) fn texture_table(
             text::num(degrees)
         ));
     }
-    image.push_str(" }");
-    format!("{{ texture = \"scale\", input = {image}, by = {factor} }}")
+    image
 }
 
 /// `KHR_texture_transform` (offset o, rotation r, scale s: uv' = o + R(r) S uv, R

@@ -105,7 +105,7 @@ fn hierarchy_camera_lights_and_materials_map_as_documented() {
     assert_eq!(m.lobes.len(), 1, "{m:?}");
     let w = loaded.warnings.join("\n");
     assert!(
-        w.contains("normalTexture (embedded image 0)") && w.contains("not applied"),
+        w.contains("occlusionTexture (embedded image 0)") && w.contains("not applied"),
         "{w}"
     );
     assert!(
@@ -175,11 +175,18 @@ fn bad_gltf_files_give_located_errors() {
 /// `base_info` is the JSON of the baseColorTexture's texture info.
 fn textured_glb(dir: &std::path::Path, base_info: &str, sampler: &str) -> PathBuf {
     // Rows top to bottom: red, green / blue, grey 188.
-    let albedo =
-        support::gltf_writer::png_rgb8(2, 2, &[255, 0, 0, 0, 255, 0, 0, 0, 255, 188, 188, 188]);
+    let albedo = crate::support::gltf_writer::png_rgb8(
+        2,
+        2,
+        &[255, 0, 0, 0, 255, 0, 0, 0, 255, 188, 188, 188],
+    );
     std::fs::write(dir.join("albedo.png"), &albedo).unwrap();
     // Green = roughness, blue = metallic.
-    let mr = support::gltf_writer::png_rgb8(2, 2, &[0, 51, 255, 0, 102, 0, 0, 153, 255, 0, 204, 0]);
+    let mr = crate::support::gltf_writer::png_rgb8(
+        2,
+        2,
+        &[0, 51, 255, 0, 102, 0, 0, 153, 255, 0, 204, 0],
+    );
     let mut bin = quad_buffer();
     let mr_offset = bin.len();
     bin.extend(&mr);
@@ -188,7 +195,7 @@ fn textured_glb(dir: &std::path::Path, base_info: &str, sampler: &str) -> PathBu
     }
     let json = quad_json(None, bin.len())
         .replace(
-            r#""metallicFactor": 0.25, "roughnessFactor": 0.5}, "normalTexture": {"index": 0}}]"#,
+            r#""metallicFactor": 0.25, "roughnessFactor": 0.5}, "occlusionTexture": {"index": 0}}]"#,
             &format!(
                 r#""metallicFactor": 0.5, "roughnessFactor": 1, "baseColorTexture": {base_info}, "metallicRoughnessTexture": {{"index": 1}}}}}}]"#
             ),
@@ -438,4 +445,40 @@ fn an_orthographic_gltf_camera_maps_onto_an_orthographic_camera() {
     assert_eq!((c.width, c.height), (540, 360));
     assert_eq!((c.near, c.far), (0.5, 50.0));
     assert_eq!(c.eye, Vec3::new(0.0, 0.0, 10.0));
+}
+
+#[test]
+fn a_gltf_normal_texture_becomes_the_material_s_normal_map_with_its_scale() {
+    let dir = temp_dir("gltf-normal-map");
+    let bin = quad_buffer();
+    let json = quad_json(None, bin.len()).replace(
+        r#""occlusionTexture": {"index": 0}"#,
+        r#""normalTexture": {"index": 0, "scale": 0.5}"#,
+    );
+    assert!(json.contains("normalTexture"), "{json}");
+    let p = dir.join("normal.glb");
+    std::fs::write(&p, glb(&json, &bin)).unwrap();
+    let loaded = lustre_scene::load_file(&p).unwrap_or_else(|e| panic!("{e}"));
+    let m = loaded
+        .scene
+        .materials
+        .iter()
+        .find(|m| m.name == "red")
+        .expect("material red");
+    match m.relief.as_deref() {
+        Some(lustre_core::texture::relief::Relief::NormalMap {
+            strength,
+            convention,
+            ..
+        }) => {
+            assert_eq!(*strength, 0.5);
+            assert_eq!(
+                *convention,
+                lustre_core::texture::relief::NormalConvention::OpenGl
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    let w = loaded.warnings.join("\n");
+    assert!(!w.contains("normalTexture"), "{w}");
 }

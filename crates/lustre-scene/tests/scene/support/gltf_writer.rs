@@ -61,7 +61,7 @@ pub fn quad_json(buffer_uri: Option<&str>, buffer_len: usize) -> String {
     {{"name": "lamp", "type": "point", "color": [1, 0.5, 0.25], "intensity": 6830}},
     {{"name": "spot", "type": "spot", "intensity": 1366, "spot": {{"innerConeAngle": 0.2, "outerConeAngle": 0.5}}}}
   ]}}}},
-  "materials": [{{"name": "red", "pbrMetallicRoughness": {{"baseColorFactor": [0.8, 0.1, 0.1, 1], "metallicFactor": 0.25, "roughnessFactor": 0.5}}, "normalTexture": {{"index": 0}}}}],
+  "materials": [{{"name": "red", "pbrMetallicRoughness": {{"baseColorFactor": [0.8, 0.1, 0.1, 1], "metallicFactor": 0.25, "roughnessFactor": 0.5}}, "occlusionTexture": {{"index": 0}}}}],
   "textures": [{{"source": 0}}],
   "images": [{{"uri": "{albedo}"}}],
   "meshes": [{{"name": "quad", "primitives": [{{"attributes": {{"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}}, "indices": 3, "material": 0}}]}}],
