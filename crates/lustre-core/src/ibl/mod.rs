@@ -294,7 +294,7 @@ impl<'a> EnvShading<'a> {
         let e = sh::irradiance(&self.tables.sh[group], self.env.to_map(n)) * scale;
         let mut diffuse = bins.spectrum(&resp.diffuse[block.clone()]) + resp.ambient[group];
         if let Some(mean) = self.means.get(index).and_then(Option::as_ref) {
-            diffuse = diffuse * texture_ratio(brdf, mean, &self.contexts[group]);
+            diffuse *= texture_ratio(brdf, mean, &self.contexts[group]);
         }
         let mut out = e * (1.0 / PI) * diffuse;
         if !resp.glossy.is_empty() {
