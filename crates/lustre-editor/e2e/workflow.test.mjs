@@ -327,11 +327,26 @@ test('leaving with unsaved changes asks first; after saving it does not', async 
 
 test('a dropped connection shows a banner with a retry', async () => {
   const { page } = await open();
-  await page.route('**/api/preview', (route) => route.abort('connectionrefused'));
+  // The server is unreachable while `down`; every preview request is counted.
+  let down = true;
+  let requests = 0;
+  await page.route('**/api/preview', (route) => {
+    requests++;
+    return down ? route.abort('connectionrefused') : route.continue();
+  });
   await page.click('.slot[data-slot="2"]');
   await page.waitForSelector('#banner:not([hidden])', { timeout: 10000 });
   assert.match(await page.textContent('#banner'), /connection/i);
-  await page.unroute('**/api/preview');
+  // Let the page's own follow-up requests (the refinement) fail too, then retry while the
+  // server is still down: the retry asks again, and the banner comes back.
+  await page.waitForTimeout(1000);
+  const before = requests;
+  await page.click('#retry');
+  await page.waitForFunction(() => !document.getElementById('banner').hidden, null, { timeout: 10000 });
+  assert.ok(requests > before, 'the retry sends the preview again');
+  await page.waitForTimeout(1000);
+  // Reachable again: the retry's preview arrives and the banner goes.
+  down = false;
   const n = await page.evaluate(() => window.lustreTimings.length);
   await page.click('#retry');
   await page.waitForFunction((k) => window.lustreTimings.length > k, n, { timeout: 10000 });
