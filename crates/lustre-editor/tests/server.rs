@@ -52,7 +52,18 @@ impl Resp {
 fn raw(ed: &RunningEditor, request: &[u8]) -> Resp {
     let mut s = TcpStream::connect(ed.addr()).unwrap();
     s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
-    s.write_all(request).unwrap();
+    // A server that refuses a request may answer and close before it has read all of it
+    // (an oversized body): the rest of the write then fails, and the answer is still there
+    // to read.
+    if let Err(e) = s.write_all(request) {
+        assert!(
+            matches!(
+                e.kind(),
+                std::io::ErrorKind::BrokenPipe | std::io::ErrorKind::ConnectionReset
+            ),
+            "{e}"
+        );
+    }
     let mut buf = Vec::new();
     let _ = s.read_to_end(&mut buf);
     let split = buf
