@@ -145,191 +145,15 @@ fn edge_column(a: &RasterVertex, b: &RasterVertex, yc: i64) -> i64 {
     ceil_div(n, SUBPIXEL * d)
 }
 
-/// Bounding boxes (inside the tile) of at most this many pixel centres are scanned by
-/// stepping exact edge functions over the box; larger ones by the scan-line walk, whose
-/// per-row divisions then pay for themselves.
-const SMALL_BOX_PIXELS: i64 = 48;
-
 /// Scan-convert one triangle inside `rect` (a tile, already inside the image), calling
 /// `emit(x, y, attrs)` for every covered pixel, in scan-line order. `attrs` is
 /// (depth, q, q*b1, q*b2): depth and q = 1/w (or 1) interpolated, and the weights b1, b2 of
 /// vertices 1 and 2 multiplied by q, so that b = attrs.z / attrs.y at every pixel.
 /// The caller has skipped zero-area triangles.
-///
-/// Two exact paths give the same pixels and the same attributes: small boxes (most
-/// triangles of a dense mesh cover a pixel or two) test each pixel centre of the box
-/// against the three edge functions, larger ones walk the edges scan line by scan line.
 #[inline]
 pub(crate) fn scan_triangle(
     v: &[RasterVertex; 3],
     rect: PixelRect,
-    emit: impl FnMut(i64, i64, Vec4),
-) {
-    // The pixel centres of the bounding box inside the tile: the rows are those the scan
-    // line walk visits (top.y <= centre < bottom.y), the columns those a span can reach.
-    let min_x = v[0].x.min(v[1].x).min(v[2].x) as i64;
-    let max_x = v[0].x.max(v[1].x).max(v[2].x) as i64;
-    let min_y = v[0].y.min(v[1].y).min(v[2].y) as i64;
-    let max_y = v[0].y.max(v[1].y).max(v[2].y) as i64;
-    let bounds = PixelRect {
-        x0: first_centre_at_or_after(min_x).max(rect.x0),
-        x1: first_centre_at_or_after(max_x).min(rect.x1),
-        y0: first_centre_at_or_after(min_y).max(rect.y0),
-        y1: first_centre_at_or_after(max_y).min(rect.y1),
-    };
-    if bounds.x0 >= bounds.x1 || bounds.y0 >= bounds.y1 {
-        return; // no pixel centre of this tile lies in the bounding box
-    }
-    let area2 = signed_area2(v);
-    if area2 == 0 {
-        return;
-    }
-    if (bounds.x1 - bounds.x0) * (bounds.y1 - bounds.y0) <= SMALL_BOX_PIXELS {
-        scan_box(v, bounds, area2, emit);
-    } else {
-        scan_lines(v, rect, area2, emit);
-    }
-}
-
-/// The attributes' plane: their values at vertex 0 and their screen-space gradients (per
-/// pixel in x and in y), constant over the triangle.
-#[inline]
-fn attribute_plane(v: &[RasterVertex; 3], area2: i64) -> (Vec4, Vec4, Vec4) {
-    let to_px = 1.0 / SUBPIXEL as f32;
-    let (x0, y0) = (v[0].x as i64, v[0].y as i64);
-    let a0 = Vec4::new(v[0].z, v[0].q, 0.0, 0.0);
-    let a1 = Vec4::new(v[1].z, v[1].q, v[1].q, 0.0);
-    let a2 = Vec4::new(v[2].z, v[2].q, 0.0, v[2].q);
-    let dx1 = (v[1].x as i64 - x0) as f32 * to_px;
-    let dy1 = (v[1].y as i64 - y0) as f32 * to_px;
-    let dx2 = (v[2].x as i64 - x0) as f32 * to_px;
-    let dy2 = (v[2].y as i64 - y0) as f32 * to_px;
-    let inv_area = (((SUBPIXEL * SUBPIXEL) as f64) / area2 as f64) as f32;
-    let (d1, d2) = (a1 - a0, a2 - a0);
-    (
-        a0,
-        (d1 * dy2 - d2 * dy1) * inv_area,
-        (d2 * dx1 - d1 * dx2) * inv_area,
-    )
-}
-
-/// Where a span starts: the attributes interpolated down the left edge from the previous
-/// span (one row down plus the edge's integer step in x), or, for the first span, read from
-/// the triangle's plane. Both scan paths call this, so both give the same values.
-#[inline]
-fn span_start(
-    v: &[RasterVertex; 3],
-    plane: &(Vec4, Vec4, Vec4),
-    previous: Option<(i64, Vec4)>,
-    x_begin: i64,
-    yc: i64,
-) -> Vec4 {
-    let (a0, ddx, ddy) = *plane;
-    match previous {
-        Some((prev_x, prev)) => prev + ddy + ddx * (x_begin - prev_x) as f32,
-        None => {
-            let to_px = 1.0 / SUBPIXEL as f32;
-            let fx = (x_begin * SUBPIXEL + HALF_PIXEL - v[0].x as i64) as f32 * to_px;
-            let fy = (yc - v[0].y as i64) as f32 * to_px;
-            a0 + ddx * fx + ddy * fy
-        }
-    }
-}
-
-/// One edge function of a triangle, E(p) = dx (p.y - a.y) - dy (p.x - a.x) for the edge
-/// from a to b, its sign fixed so that the interior is positive, minus one where the fill
-/// rule leaves the edge's own points out: a pixel centre is inside when every E >= 0.
-#[derive(Clone, Copy)]
-struct Edge {
-    /// E at the current pixel centre.
-    value: i64,
-    /// Change of E per pixel to the right and per row down.
-    step_x: i64,
-    step_y: i64,
-}
-
-impl Edge {
-    /// The edge from `a` to `b` of a triangle of signed area `area2`, evaluated at the
-    /// fixed-point point `p`.
-    #[inline]
-    fn new(a: &RasterVertex, b: &RasterVertex, area2: i64, p: [i64; 2]) -> Edge {
-        let sign = area2.signum();
-        let dx = sign * (b.x as i64 - a.x as i64);
-        let dy = sign * (b.y as i64 - a.y as i64);
-        // The half-open rule of the scan-line walk is the top-left rule: a centre on an
-        // edge is in when the interior lies right of the edge (a left edge: dy < 0) or below
-        // a horizontal one (a top edge: dy == 0, dx > 0), and out otherwise.
-        let left_or_top = dy < 0 || (dy == 0 && dx > 0);
-        let value = dx * (p[1] - a.y as i64) - dy * (p[0] - a.x as i64);
-        Edge {
-            value: if left_or_top { value } else { value - 1 },
-            step_x: -dy * SUBPIXEL,
-            step_y: dx * SUBPIXEL,
-        }
-    }
-}
-
-/// The small-box path: every pixel centre of `bounds` tested against the three exact edge
-/// functions, stepped by integer increments. The covered centres of a row form one span
-/// (the triangle is convex), whose attributes are interpolated as the scan-line walk does.
-#[inline]
-fn scan_box(
-    v: &[RasterVertex; 3],
-    bounds: PixelRect,
-    area2: i64,
-    mut emit: impl FnMut(i64, i64, Vec4),
-) {
-    let p = [
-        bounds.x0 * SUBPIXEL + HALF_PIXEL,
-        bounds.y0 * SUBPIXEL + HALF_PIXEL,
-    ];
-    let mut rows = [
-        Edge::new(&v[1], &v[2], area2, p),
-        Edge::new(&v[2], &v[0], area2, p),
-        Edge::new(&v[0], &v[1], area2, p),
-    ];
-    let inside = |e: &[i64; 3]| (e[0] | e[1] | e[2]) >= 0;
-    let mut plane: Option<(Vec4, Vec4, Vec4)> = None;
-    let mut previous: Option<(i64, Vec4)> = None;
-    for row in bounds.y0..bounds.y1 {
-        let mut e = rows.map(|r| r.value);
-        let step = rows.map(|r| r.step_x);
-        let mut x = bounds.x0;
-        while x < bounds.x1 && !inside(&e) {
-            x += 1;
-            for k in 0..3 {
-                e[k] += step[k];
-            }
-        }
-        if x < bounds.x1 {
-            let plane = *plane.get_or_insert_with(|| attribute_plane(v, area2));
-            let yc = row * SUBPIXEL + HALF_PIXEL;
-            let start = span_start(v, &plane, previous, x, yc);
-            previous = Some((x, start));
-            let mut attrs = start;
-            while x < bounds.x1 && inside(&e) {
-                emit(x, row, attrs);
-                attrs += plane.1;
-                x += 1;
-                for k in 0..3 {
-                    e[k] += step[k];
-                }
-            }
-        } else {
-            previous = None;
-        }
-        for r in rows.iter_mut() {
-            r.value += r.step_y;
-        }
-    }
-}
-
-/// The scan-line walk: each row's span found from the exact x-intercepts of the edges.
-#[inline]
-fn scan_lines(
-    v: &[RasterVertex; 3],
-    rect: PixelRect,
-    area2: i64,
     mut emit: impl FnMut(i64, i64, Vec4),
 ) {
     // Sort the corners top to bottom (the rows of the upper and lower halves).
@@ -356,9 +180,33 @@ fn scan_lines(
         return; // no scan line of this tile crosses the triangle
     }
     let mid_y = mid.y as i64;
-    // The plane is computed at the first span that covers a pixel: many sliver triangles
-    // cover none.
-    let mut plane: Option<(Vec4, Vec4, Vec4)> = None;
+
+    let area2 = signed_area2(v);
+    if area2 == 0 {
+        return;
+    }
+    let to_px = 1.0 / SUBPIXEL as f32;
+    let (x0, y0) = (v[0].x as i64, v[0].y as i64);
+    // Per-vertex attributes: depth, q, and the two weights premultiplied by q.
+    let a0 = Vec4::new(v[0].z, v[0].q, 0.0, 0.0);
+    // Screen-space gradients of the attributes (constant over the triangle), computed at the
+    // first span that covers a pixel: many tiny triangles cover none.
+    let gradients = || {
+        let a1 = Vec4::new(v[1].z, v[1].q, v[1].q, 0.0);
+        let a2 = Vec4::new(v[2].z, v[2].q, 0.0, v[2].q);
+        let dx1 = (v[1].x as i64 - x0) as f32 * to_px;
+        let dy1 = (v[1].y as i64 - y0) as f32 * to_px;
+        let dx2 = (v[2].x as i64 - x0) as f32 * to_px;
+        let dy2 = (v[2].y as i64 - y0) as f32 * to_px;
+        let inv_area = (((SUBPIXEL * SUBPIXEL) as f64) / area2 as f64) as f32;
+        let (d1, d2) = (a1 - a0, a2 - a0);
+        (
+            (d1 * dy2 - d2 * dy1) * inv_area,
+            (d2 * dx1 - d1 * dx2) * inv_area,
+        )
+    };
+    let mut grads: Option<(Vec4, Vec4)> = None;
+
     let mut edge_walk: Option<(i64, Vec4)> = None;
     for row in row_begin..row_end {
         let yc = row * SUBPIXEL + HALF_PIXEL;
@@ -380,14 +228,24 @@ fn scan_lines(
             edge_walk = None;
             continue;
         }
-        let plane = *plane.get_or_insert_with(|| attribute_plane(v, area2));
-        let start = span_start(v, &plane, edge_walk, x_begin, yc);
+        let (ddx, ddy) = *grads.get_or_insert_with(gradients);
+        // The attributes where the span starts, interpolated down the left edge: one row
+        // down plus the edge's (integer) step in x. The first span starts from the
+        // triangle's plane.
+        let start = match edge_walk {
+            Some((prev_x, prev)) => prev + ddy + ddx * (x_begin - prev_x) as f32,
+            None => {
+                let fx = (x_begin * SUBPIXEL + HALF_PIXEL - x0) as f32 * to_px;
+                let fy = (yc - y0) as f32 * to_px;
+                a0 + ddx * fx + ddy * fy
+            }
+        };
         edge_walk = Some((x_begin, start));
         // Across the span: a constant increment per pixel.
         let mut attrs = start;
         for x in x_begin..x_end {
             emit(x, row, attrs);
-            attrs += plane.1;
+            attrs += ddx;
         }
     }
 }
@@ -457,65 +315,6 @@ mod tests {
         ] {
             assert_eq!(ceil_div(n, d), -((-n).div_euclid(d)));
         }
-    }
-
-    /// The small-box path against the scan-line walk on random triangles whose corners lie
-    /// on a grid of quarter pixels (so that pixel centres fall exactly on edges and corners,
-    /// where the fill rule decides), clipped by random tiles: the same pixels, in the same
-    /// order, with bit-identical attributes.
-    #[test]
-    fn the_small_box_path_matches_the_scan_line_walk() {
-        let mut seed = 7u64;
-        let mut next = |n: u64| {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 33) % n
-        };
-        let (mut boxed, mut on_edges) = (0, 0);
-        for _ in 0..20_000 {
-            let corner = |next: &mut dyn FnMut(u64) -> u64| RasterVertex {
-                x: (next(40) as i32) * SUBPIXEL as i32 / 4,
-                y: (next(40) as i32) * SUBPIXEL as i32 / 4,
-                z: next(1000) as f32 / 1000.0,
-                q: 0.5 + next(1000) as f32 / 1000.0,
-            };
-            let v = [corner(&mut next), corner(&mut next), corner(&mut next)];
-            let area2 = signed_area2(&v);
-            if area2 == 0 {
-                continue;
-            }
-            let (x0, y0) = (next(6) as i64, next(6) as i64);
-            let rect = PixelRect {
-                x0,
-                y0,
-                x1: x0 + 1 + next(8) as i64,
-                y1: y0 + 1 + next(8) as i64,
-            };
-            let mut fast = Vec::new();
-            scan_triangle(&v, rect, |x, y, a| {
-                fast.push((x, y, a.to_array().map(f32::to_bits)))
-            });
-            let mut walk = Vec::new();
-            scan_lines(&v, rect, area2, |x, y, a| {
-                walk.push((x, y, a.to_array().map(f32::to_bits)))
-            });
-            assert_eq!(fast, walk, "{v:?} in {rect:?}");
-            boxed += 1;
-            let on_edge = |x: i64, y: i64| {
-                let p = [x * SUBPIXEL + HALF_PIXEL, y * SUBPIXEL + HALF_PIXEL];
-                (0..3).any(|k| {
-                    let (a, b) = (v[k], v[(k + 1) % 3]);
-                    (b.x as i64 - a.x as i64) * (p[1] - a.y as i64)
-                        == (b.y as i64 - a.y as i64) * (p[0] - a.x as i64)
-                })
-            };
-            if (0..10).any(|x| (0..10).any(|y| on_edge(x, y))) {
-                on_edges += 1;
-            }
-        }
-        // The cases that test the fill rule occur often.
-        assert!(boxed > 15_000 && on_edges > 5_000, "{boxed} {on_edges}");
     }
 
     #[test]
