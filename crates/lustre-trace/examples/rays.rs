@@ -1,12 +1,14 @@
-//! Rays per second on one thread: primary (closest hit) and shadow (any hit) rays on the
-//! benchmark scenes, without criterion (quick to build), in CPU time of the tracing thread
+//! Rays per second on one thread: primary (closest hit), shadow (any hit) and incoherent
+//! secondary (closest hit) rays on the benchmark scenes, without criterion (quick to build), in CPU time of the tracing thread
 //! (`/proc/thread-self/schedstat`, so load from other processes on a shared machine does
 //! not count) and in wall time.
 //!
 //! `cargo run --release -p lustre-trace --example rays -- [rounds] [scene name filter]`
 //!
 //! The rays are those of `benches/trace.rs`: primary rays through every 4th (sphere grid)
-//! or 2nd (Cornell box) pixel centre; shadow rays from their hits to the light.
+//! or 2nd (Cornell box) pixel centre; shadow rays from their hits to the light; secondary
+//! rays from the same hits in cosine-distributed directions about the facing geometric
+//! normal (a diffuse bounce: neighbouring rays share no direction, so no coherence).
 
 #[path = "../benches/common/scenes.rs"]
 mod scenes;
@@ -22,7 +24,26 @@ fn thread_cpu_ns() -> Option<u64> {
     s.split_whitespace().next()?.parse().ok()
 }
 
-fn rays_of(scene: &Scene, accel: &Accel) -> (Vec<Ray>, Vec<Ray>) {
+/// A cosine-distributed direction about the unit normal `n` from two numbers in [0, 1).
+fn cosine_direction(n: Vec3, u: f32, v: f32) -> Vec3 {
+    let (r, phi) = (u.sqrt(), std::f32::consts::TAU * v);
+    let t = if n.x.abs() > 0.9 { Vec3::Y } else { Vec3::X };
+    let b1 = n.cross(t).normalize();
+    let b2 = n.cross(b1);
+    b1 * (r * phi.cos()) + b2 * (r * phi.sin()) + n * (1.0 - u).max(0.0).sqrt()
+}
+
+/// A number in [0, 1) from an index and a stream (a 32-bit integer hash: the rays must be
+/// the same on every run, and need no statistical quality beyond being scattered).
+fn hash01(i: usize, stream: u32) -> f32 {
+    let mut x = (i as u32) ^ stream.wrapping_mul(0x9e37_79b9);
+    x = (x ^ (x >> 16)).wrapping_mul(0x7feb_352d);
+    x = (x ^ (x >> 15)).wrapping_mul(0x846c_a68b);
+    x ^= x >> 16;
+    (x >> 8) as f32 / (1u32 << 24) as f32
+}
+
+fn rays_of(scene: &Scene, accel: &Accel) -> (Vec<Ray>, Vec<Ray>, Vec<Ray>) {
     let cam = &scene.camera;
     let step = if cam.width > 1000 { 4 } else { 2 };
     let mut primary = Vec::new();
@@ -37,9 +58,13 @@ fn rays_of(scene: &Scene, accel: &Accel) -> (Vec<Ray>, Vec<Ray>) {
         _ => Vec3::new(278.0, 548.6, 279.5),
     };
     let mut shadow = Vec::new();
+    let mut secondary = Vec::new();
     for (i, r) in primary.iter().enumerate() {
         if let Some(h) = accel.intersect(r) {
             let s = accel.surface(r, &h);
+            let facing = if s.ng.dot(r.d) > 0.0 { -s.ng } else { s.ng };
+            let d = cosine_direction(facing, hash01(i, 1), hash01(i, 2));
+            secondary.push(Ray::new(accel.offset(s.p, facing, d), d, f32::INFINITY));
             let t = if scene.lights.is_empty() {
                 let u = ((i * 7919) % 101) as f32 / 101.0 - 0.5;
                 let v = ((i * 104729) % 97) as f32 / 97.0 - 0.5;
@@ -51,7 +76,7 @@ fn rays_of(scene: &Scene, accel: &Accel) -> (Vec<Ray>, Vec<Ray>) {
             shadow.push(Ray::new(o, t - o, 1.0 - 1e-4));
         }
     }
-    (primary, shadow)
+    (primary, shadow, secondary)
 }
 
 /// Median over rounds of (CPU, wall) seconds per call of `f`. Each round repeats `f` until
@@ -103,7 +128,7 @@ fn main() {
         let t0 = Instant::now();
         let accel = Accel::new(scene);
         let build = t0.elapsed().as_secs_f64();
-        let (primary, shadow) = rays_of(scene, &accel);
+        let (primary, shadow, secondary) = rays_of(scene, &accel);
         let (pc, pw, hits) = time(rounds, || {
             primary
                 .iter()
@@ -113,15 +138,24 @@ fn main() {
         let (sc, sw, blocked) = time(rounds, || {
             shadow.iter().filter(|r| accel.occluded(r)).count()
         });
+        let (bc, bw, bounced) = time(rounds, || {
+            secondary
+                .iter()
+                .filter(|r| accel.intersect(r).is_some())
+                .count()
+        });
         let m = |n: usize, s: f64| n as f64 / s / 1e6;
         println!(
-            "{name:24} build {build:7.3} s | primary {:6.2} ({:6.2}) M/s, {} rays, {hits} hits | shadow {:6.2} ({:6.2}) M/s, {} rays, {blocked} blocked",
+            "{name:24} build {build:7.3} s | primary {:6.2} ({:6.2}) M/s, {} rays, {hits} hits | shadow {:6.2} ({:6.2}) M/s, {} rays, {blocked} blocked | secondary {:6.2} ({:6.2}) M/s, {} rays, {bounced} hits",
             m(primary.len(), pc),
             m(primary.len(), pw),
             primary.len(),
             m(shadow.len(), sc),
             m(shadow.len(), sw),
             shadow.len(),
+            m(secondary.len(), bc),
+            m(secondary.len(), bw),
+            secondary.len(),
         );
     }
 }
