@@ -43,6 +43,18 @@ fn hash01(i: usize, stream: u32) -> f32 {
     (x >> 8) as f32 / (1u32 << 24) as f32
 }
 
+/// Seconds every thread of this process has run on a CPU (Linux `/proc/self/stat`, in clock
+/// ticks of 1/100 s), or None elsewhere: the BVH build's cost, whatever other processes
+/// take of the machine.
+fn process_cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are the 14th and 15th.
+    let rest = s.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 fn rays_of(scene: &Scene, accel: &Accel) -> (Vec<Ray>, Vec<Ray>, Vec<Ray>) {
     let cam = &scene.camera;
     let step = if cam.width > 1000 { 4 } else { 2 };
@@ -125,9 +137,13 @@ fn main() {
     );
     for (name, make) in cases.iter().filter(|(n, _)| n.contains(only.as_str())) {
         let scene = &make();
-        let t0 = Instant::now();
+        let (t0, c0) = (Instant::now(), process_cpu_s());
         let accel = Accel::new(scene);
         let build = t0.elapsed().as_secs_f64();
+        let build_cpu = match (c0, process_cpu_s()) {
+            (Some(a), Some(b)) => b - a,
+            _ => f64::NAN,
+        };
         let (primary, shadow, secondary) = rays_of(scene, &accel);
         let (pc, pw, hits) = time(rounds, || {
             primary
@@ -146,7 +162,7 @@ fn main() {
         });
         let m = |n: usize, s: f64| n as f64 / s / 1e6;
         println!(
-            "{name:24} build {build:7.3} s | primary {:6.2} ({:6.2}) M/s, {} rays, {hits} hits | shadow {:6.2} ({:6.2}) M/s, {} rays, {blocked} blocked | secondary {:6.2} ({:6.2}) M/s, {} rays, {bounced} hits",
+            "{name:24} build {build:7.3} s ({build_cpu:.2} s CPU) | primary {:6.2} ({:6.2}) M/s, {} rays, {hits} hits | shadow {:6.2} ({:6.2}) M/s, {} rays, {blocked} blocked | secondary {:6.2} ({:6.2}) M/s, {} rays, {bounced} hits",
             m(primary.len(), pc),
             m(primary.len(), pw),
             primary.len(),

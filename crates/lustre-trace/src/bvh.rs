@@ -453,6 +453,38 @@ mod tests {
         }
     }
 
+    /// The box of every node, interior or leaf, is exactly the union of its primitives'
+    /// boxes: neither loose (slower rays) nor short (missed hits).
+    fn tight(nodes: &[Node], i: usize, order: &[u32], prims: &[PrimRef]) -> (Vec3, Vec3) {
+        let n = nodes[i];
+        let (lo, hi) = if n.is_leaf() {
+            order[n.a as usize..(n.a + n.count) as usize].iter().fold(
+                (Vec3::INFINITY, Vec3::NEG_INFINITY),
+                |(lo, hi), &id| {
+                    let r = &prims[id as usize];
+                    (lo.min(r.min.into()), hi.max(r.max.into()))
+                },
+            )
+        } else {
+            let (a, b) = tight(nodes, i + 1, order, prims);
+            let (c, d) = tight(nodes, n.a as usize, order, prims);
+            (a.min(c), b.max(d))
+        };
+        assert_eq!((lo.to_array(), hi.to_array()), (n.min, n.max), "node {i}");
+        (lo, hi)
+    }
+
+    #[test]
+    fn every_box_is_the_union_of_its_primitives() {
+        // 10 000 is above PAR_THRESHOLD: both the parallel and the sequential build.
+        for n in [2, 7, 100, 10_000] {
+            for leaves in [Leaves::SINGLE, Leaves::PACKETS] {
+                let bvh = build_with(refs(n), leaves);
+                tight(&bvh.nodes, 0, &bvh.order, &refs(n));
+            }
+        }
+    }
+
     #[test]
     fn identical_centroids_still_terminate() {
         let r: Vec<PrimRef> = (0..1000)
