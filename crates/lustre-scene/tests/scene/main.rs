@@ -13,6 +13,7 @@ mod gltf;
 mod hardening;
 mod loading;
 mod mitsuba;
+mod mitsuba_relief;
 mod never_panics;
 mod ply;
 mod relief;

@@ -1,6 +1,6 @@
 //! Mitsuba BSDF elements as Lustre materials: `diffuse`, `conductor`/`roughconductor`,
 //! `plastic`/`roughplastic`, the dielectrics and `twosided` (the table in
-//! `docs/formats.md` says what maps to what).
+//! `docs/formats.md` says what maps to what); `normalmap` and `bumpmap` are in relief.rs.
 
 use super::iors::MITSUBA_IORS;
 use super::props::{Props, Src, Value};
@@ -45,6 +45,9 @@ impl Importer {
                 self.bsdfs.insert(id, name.clone());
             }
             return Ok(name);
+        }
+        if kind == "normalmap" || kind == "bumpmap" {
+            return self.relief_adapter(src, node, &kind);
         }
         let props = Props::read(src, node, &self.defaults)?;
         self.material_count += 1;
@@ -146,11 +149,23 @@ impl Importer {
             }
         }
         self.note_unread(src, node, &props, &kind);
+        self.add_material(src, node, name, body)
+    }
+
+    /// Writes a material and keeps its body, so that an adapter (relief.rs) can wrap it.
+    pub(super) fn add_material(
+        &mut self,
+        src: Src,
+        node: Node,
+        name: String,
+        body: String,
+    ) -> Result<String, String> {
         let _ = write!(
             self.materials,
             "\n[[material]]\nname = {}\n{body}",
             text::quote(&name)
         );
+        self.material_bodies.insert(name.clone(), body);
         if let Some(id) = self.attr(src, node, "id")? {
             self.bsdfs.insert(id, name.clone());
         }

@@ -6,13 +6,14 @@
 //! `near_clip`/`far_clip`) and the `orthographic` one with its `hdrfilm` size and its sampler's `sample_count`, the
 //! `path`/`direct` integrators, shapes (`obj`, `ply`, `rectangle`, `cube`, `sphere`, `disk`,
 //! `cylinder`), BSDFs (`diffuse`, `conductor`, `roughconductor`, `plastic`, `roughplastic`,
-//! `twosided`; bsdf.rs), their `bitmap` and `checkerboard` textures (texture.rs) and
+//! `twosided`; bsdf.rs; the `normalmap` and `bumpmap` adapters, relief.rs), their `bitmap` and `checkerboard` textures (texture.rs) and
 //! emitters (`point`, `spot`, `directional`, `area`, `envmap`, `constant`).
 //! Every error names the file, line and column of the element it is about.
 
 mod bsdf;
 mod iors;
 mod props;
+mod relief;
 mod texture;
 
 use super::scene_text::{self as text, Imported, MeshFile, UniqueNames};
@@ -32,7 +33,7 @@ pub const MAX_INCLUDE_DEPTH: usize = 16;
 pub const MAX_NESTING: usize = 32;
 
 const BSDFS: &str = "diffuse, conductor, roughconductor, plastic, roughplastic, dielectric, \
-                     roughdielectric, thindielectric, twosided";
+                     roughdielectric, thindielectric, twosided, normalmap, bumpmap";
 
 const SHAPES: &str = "obj, ply, rectangle, cube, sphere, disk, cylinder";
 const EMITTERS: &str = "point, spot, directional, area (inside a shape), envmap, constant";
@@ -63,6 +64,7 @@ impl Importer {
             includes: Vec::new(),
             bsdfs: HashMap::new(),
             textures: HashMap::new(),
+            material_bodies: HashMap::new(),
             base: PathBuf::from("."),
             warnings: Vec::new(),
             materials: String::new(),
@@ -87,6 +89,8 @@ struct Importer {
     bsdfs: HashMap<String, String>,
     /// Lustre texture tables by top-level texture `id`.
     textures: HashMap<String, String>,
+    /// The scene text of each material written so far (after its name line), by name.
+    material_bodies: HashMap<String, String>,
     /// The folder of the file being read: texture files are relative to it.
     base: PathBuf,
     warnings: Vec<String>,

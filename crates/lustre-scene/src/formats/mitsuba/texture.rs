@@ -73,7 +73,7 @@ impl Importer {
     }
 
     /// A `<texture>` element as a Lustre texture table.
-    fn texture(&mut self, src: Src, node: Node) -> Result<String, String> {
+    pub(super) fn texture(&mut self, src: Src, node: Node) -> Result<String, String> {
         let kind = self.kind(src, node)?;
         let props = Props::read(src, node, &self.defaults)?;
         let to_uv = props.transform(src, "to_uv")?.unwrap_or(DMat4::IDENTITY);
