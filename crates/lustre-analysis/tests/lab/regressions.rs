@@ -1,7 +1,7 @@
 //! Regression tests of the laboratory's defects found by trying to break it: each is named
 //! after what it reproduces and failed before its fix.
 
-use super::{assert_png, spec, subject, tmp};
+use crate::{assert_png, spec, subject, tmp};
 use lustre_analysis::fit::{self, FitOptions};
 use lustre_analysis::gonio::{self, GonioGrid, GonioOptions, Specimen};
 use lustre_analysis::measured::{sph, to_vec3};

@@ -1,29 +1,6 @@
 //! End-to-end tests of the `lustre` binary: exit codes, error messages, determinism.
 
-use crate::common::{lustre, scratch, write};
-
-const GOOD: &str = r#"
-[camera]
-eye = [0.0, 0.0, 4.0]
-look_at = [0.0, 0.0, 0.0]
-up = [0.0, 1.0, 0.0]
-fov = 40
-width = 96
-height = 64
-
-[[material]]
-name = "red"
-model = "phong"
-color = [0.8, 0.3, 0.2]
-
-[[object]]
-shape = "sphere"
-material = "red"
-
-[[light]]
-type = "point"
-position = [3.0, 3.0, 5.0]
-"#;
+use crate::common::{lustre, scratch, write, SPHERE};
 
 #[test]
 fn renders_the_default_scene_without_arguments() {
@@ -45,7 +22,7 @@ fn renders_the_default_scene_without_arguments() {
 #[test]
 fn same_bytes_for_one_and_two_threads() {
     let dir = scratch("threads");
-    let scene = write(&dir, "s.toml", GOOD);
+    let scene = write(&dir, "s.toml", SPHERE);
     let mut outputs = Vec::new();
     for threads in ["1", "2"] {
         let out = dir.join(format!("t{threads}.png"));
@@ -89,7 +66,7 @@ fn fails_with(scene_text: &str, expect: &[&str]) {
 
 #[test]
 fn out_of_range_parameter_names_line_and_field() {
-    let bad = GOOD.replace(
+    let bad = SPHERE.replace(
         "color = [0.8, 0.3, 0.2]",
         "color = [0.8, 0.3, 0.2]\nks = 1.5",
     );
@@ -99,26 +76,26 @@ fn out_of_range_parameter_names_line_and_field() {
 
 #[test]
 fn syntax_error_names_line() {
-    let bad = GOOD.replace("fov = 40", "fov = = 40");
+    let bad = SPHERE.replace("fov = 40", "fov = = 40");
     fails_with(&bad, &[":6:"]);
 }
 
 #[test]
 fn unknown_model_is_refused() {
-    let bad = GOOD.replace("model = \"phong\"", "model = \"phongg\"");
+    let bad = SPHERE.replace("model = \"phong\"", "model = \"phongg\"");
     fails_with(&bad, &["phongg"]);
 }
 
 #[test]
 fn field_of_view_must_be_inside_0_180() {
-    fails_with(&GOOD.replace("fov = 40", "fov = 180"), &["fov"]);
-    fails_with(&GOOD.replace("fov = 40", "fov = 0"), &["fov"]);
+    fails_with(&SPHERE.replace("fov = 40", "fov = 180"), &["fov"]);
+    fails_with(&SPHERE.replace("fov = 40", "fov = 0"), &["fov"]);
 }
 
 #[test]
 fn zero_up_vector_is_refused() {
     fails_with(
-        &GOOD.replace("up = [0.0, 1.0, 0.0]", "up = [0.0, 0.0, 0.0]"),
+        &SPHERE.replace("up = [0.0, 1.0, 0.0]", "up = [0.0, 0.0, 0.0]"),
         &["up"],
     );
 }
@@ -208,7 +185,7 @@ fn every_example_renders() {
 #[test]
 fn mirror_under_point_lights_is_warned_about() {
     let dir = scratch("mirror");
-    let text = GOOD.replace(
+    let text = SPHERE.replace(
         "model = \"phong\"\ncolor = [0.8, 0.3, 0.2]",
         "model = \"conductor\"\nmaterial = \"Ag\"\nalpha = 0",
     );
@@ -367,7 +344,7 @@ fn laboratory_commands_measure_fit_and_plot() {
 fn an_object_whose_material_does_not_exist_is_a_located_load_error() {
     // The one invalid-material policy: refused at load with file, line and field, for
     // every renderer (neither draws the object its own way), exit code 1.
-    let bad = GOOD.replace("material = \"red\"", "material = \"blue\"");
+    let bad = SPHERE.replace("material = \"red\"", "material = \"blue\"");
     for renderer in ["raster", "path"] {
         let with_renderer = bad.replace(
             "[[light]]",

@@ -6,6 +6,31 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Mutex;
 
+/// A valid scene: a red Phong sphere under a point light, 96 x 64. Tests break it one field
+/// at a time or add to it.
+pub const SPHERE: &str = r#"
+[camera]
+eye = [0.0, 0.0, 4.0]
+look_at = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+fov = 40
+width = 96
+height = 64
+
+[[material]]
+name = "red"
+model = "phong"
+color = [0.8, 0.3, 0.2]
+
+[[object]]
+shape = "sphere"
+material = "red"
+
+[[light]]
+type = "point"
+position = [3.0, 3.0, 5.0]
+"#;
+
 pub fn lustre() -> Command {
     Command::new(env!("CARGO_BIN_EXE_lustre"))
 }

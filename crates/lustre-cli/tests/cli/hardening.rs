@@ -1,7 +1,7 @@
 //! The `lustre` binary against inputs found by trying to break it: every one ends in a clear
 //! error and a non-zero exit, or now works, never in a panic, a hang or a lost error.
 
-use crate::common::{lustre, scratch};
+use crate::common::{lustre, scratch, SPHERE};
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
@@ -11,6 +11,18 @@ fn run(args: &[&str]) -> Output {
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// `lustre render -q` of `text`, written as `s.toml` in `dir`, to `o.png` beside it.
+fn render_scene(dir: &Path, text: &str) -> Output {
+    std::fs::write(dir.join("s.toml"), text).unwrap();
+    run(&[
+        "render",
+        "-q",
+        dir.join("s.toml").to_str().unwrap(),
+        "-o",
+        dir.join("o.png").to_str().unwrap(),
+    ])
 }
 
 /// Expect a clean refusal (exit 1, not a panic's 101) whose message has every needle.
@@ -23,28 +35,6 @@ fn refused(o: &Output, needles: &[&str]) -> String {
     err
 }
 
-const SCENE: &str = r#"
-[camera]
-eye = [0.0, 0.0, 4.0]
-look_at = [0.0, 0.0, 0.0]
-fov = 40
-width = 64
-height = 48
-
-[[material]]
-name = "red"
-model = "lambert"
-color = [0.8, 0.3, 0.2]
-
-[[object]]
-shape = "sphere"
-material = "red"
-
-[[light]]
-type = "point"
-position = [3.0, 3.0, 5.0]
-"#;
-
 #[test]
 fn an_obj_whose_mtl_has_a_short_kd_is_refused_with_its_line() {
     let dir = scratch("mtl");
@@ -54,16 +44,10 @@ fn an_obj_whose_mtl_has_a_short_kd_is_refused_with_its_line() {
         "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n",
     )
     .unwrap();
-    let scene = format!("{SCENE}\n[[object]]\nshape = \"obj\"\nfile = \"t.obj\"\n");
-    std::fs::write(dir.join("s.toml"), scene).unwrap();
-    let out = dir.join("o.png");
-    let o = run(&[
-        "render",
-        "-q",
-        dir.join("s.toml").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = render_scene(
+        &dir,
+        &format!("{SPHERE}\n[[object]]\nshape = \"obj\"\nfile = \"t.obj\"\n"),
+    );
     refused(&o, &["m.mtl:2: field \"Kd\""]);
 }
 
@@ -118,34 +102,22 @@ fn flags_obey_the_scene_files_limits() {
 #[test]
 fn a_small_png_on_a_full_device_is_an_error() {
     let dir = scratch("full");
-    let link = dir.join("f.png");
-    let _ = std::fs::remove_file(&link);
-    std::os::unix::fs::symlink("/dev/full", &link).unwrap();
-    let o = run(&[
-        "render",
-        "-q",
-        "-o",
-        link.to_str().unwrap(),
-        "--width",
-        "64",
-        "--height",
-        "48",
-    ]);
-    refused(&o, &["No space left on device"]);
-    let exr = dir.join("f.exr");
-    let _ = std::fs::remove_file(&exr);
-    std::os::unix::fs::symlink("/dev/full", &exr).unwrap();
-    let o = run(&[
-        "render",
-        "-q",
-        "-o",
-        exr.to_str().unwrap(),
-        "--width",
-        "64",
-        "--height",
-        "48",
-    ]);
-    refused(&o, &["No space left on device"]);
+    for name in ["f.png", "f.exr"] {
+        let link = dir.join(name);
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink("/dev/full", &link).unwrap();
+        let o = run(&[
+            "render",
+            "-q",
+            "-o",
+            link.to_str().unwrap(),
+            "--width",
+            "64",
+            "--height",
+            "48",
+        ]);
+        refused(&o, &["No space left on device"]);
+    }
 }
 
 #[test]
@@ -158,17 +130,19 @@ fn a_library_the_editor_saves_with_principled_subsurface_pastes_into_a_scene() {
     let library = lustre_editor::library::to_toml(&materials).unwrap();
     assert!(library.contains("subsurface = 0.5"), "{library}");
     let dir = scratch("paste");
-    let scene = SCENE.replace("material = \"red\"", "material = \"skin\"") + &library;
-    std::fs::write(dir.join("s.toml"), scene).unwrap();
-    let out = dir.join("o.png");
-    let o = run(&[
-        "render",
-        "-q",
-        dir.join("s.toml").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let scene = SPHERE.replace("material = \"red\"", "material = \"skin\"") + &library;
+    let o = render_scene(&dir, &scene);
     assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// The lines of a successful render's standard error that speak of area lights.
+fn area_light_lines(o: &Output) -> Vec<String> {
+    assert!(o.status.success(), "{}", stderr(o));
+    stderr(o)
+        .lines()
+        .filter(|l| l.contains("area light"))
+        .map(String::from)
+        .collect()
 }
 
 #[test]
@@ -187,12 +161,7 @@ fn the_raster_on_an_area_lit_scene_says_the_same_whatever_chose_it() {
         "-o",
         out,
     ]);
-    assert!(by_flag.status.success(), "{}", stderr(&by_flag));
-    let flag_warning: Vec<String> = stderr(&by_flag)
-        .lines()
-        .filter(|l| l.contains("area light"))
-        .map(String::from)
-        .collect();
+    let flag_warning = area_light_lines(&by_flag);
     // The raster samples area lights: nothing to warn about.
     assert_eq!(flag_warning.len(), 0, "{}", stderr(&by_flag));
     let text = lustre_scene::example("cornell_box_area").unwrap().toml;
@@ -219,12 +188,7 @@ fn the_raster_on_an_area_lit_scene_says_the_same_whatever_chose_it() {
         "-o",
         out,
     ]);
-    assert!(by_file.status.success(), "{}", stderr(&by_file));
-    let file_warning: Vec<String> = stderr(&by_file)
-        .lines()
-        .filter(|l| l.contains("area light"))
-        .map(String::from)
-        .collect();
+    let file_warning = area_light_lines(&by_file);
     assert_eq!(flag_warning, file_warning);
 }
 

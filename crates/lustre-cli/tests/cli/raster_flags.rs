@@ -15,6 +15,15 @@ fn area_warnings(stderr: &[u8]) -> usize {
         .count()
 }
 
+/// The render succeeded without the raster's area-light warning, and its PNG `name` is lit
+/// by the box's ceiling panel: far from the black image of an unlit box.
+fn lit_by_the_panel_without_warning(o: &std::process::Output, name: &str) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(area_warnings(&o.stderr), 0, "{err}");
+    assert!(mean_value(&out(name)) > 20.0);
+}
+
 /// The mean of a PNG's 8-bit values.
 fn mean_value(path: &std::path::Path) -> f64 {
     let img = image::open(path).unwrap().to_rgb8();
@@ -37,15 +46,7 @@ fn raster_on_an_area_lit_scene_draws_its_light_whatever_chose_it() {
         .arg(out("area_flag.png"))
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(
-        area_warnings(&o.stderr),
-        0,
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    // Lit by the ceiling panel alone: far from the black image of an unlit box.
-    assert!(mean_value(&out("area_flag.png")) > 20.0);
+    lit_by_the_panel_without_warning(&o, "area_flag.png");
     // The scene file chooses it.
     let toml = lustre_scene::example("cornell_box_area")
         .unwrap()
@@ -60,14 +61,7 @@ fn raster_on_an_area_lit_scene_draws_its_light_whatever_chose_it() {
         .arg(out("area_file.png"))
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(
-        area_warnings(&o.stderr),
-        0,
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(mean_value(&out("area_file.png")) > 20.0);
+    lit_by_the_panel_without_warning(&o, "area_file.png");
     // The tracer draws area lights: no warning either.
     let o = lustre()
         .args([

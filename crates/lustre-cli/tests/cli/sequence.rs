@@ -124,44 +124,30 @@ fn an_interrupted_sequence_resumes_to_the_same_files() {
     let dir = scratch("resume");
     let s = scene(&dir);
     let s = s.to_str().unwrap();
+    // `--renderer direct --frames RANGE -o PATTERN` on the animated scene.
+    let direct = |range: &str, pattern: &Path| {
+        ok(&[
+            "render",
+            s,
+            "--renderer",
+            "direct",
+            "--frames",
+            range,
+            "-o",
+            pattern.to_str().unwrap(),
+        ])
+    };
     let whole = dir.join("whole_%02d.png");
-    ok(&[
-        "render",
-        s,
-        "--renderer",
-        "direct",
-        "--frames",
-        "0..6",
-        "-o",
-        whole.to_str().unwrap(),
-    ]);
+    direct("0..6", &whole);
     // "Interrupted" after frames 0..2, with a half-written temporary file of frame 2 left.
     let part = dir.join("part_%02d.png");
-    ok(&[
-        "render",
-        s,
-        "--renderer",
-        "direct",
-        "--frames",
-        "0..2",
-        "-o",
-        part.to_str().unwrap(),
-    ]);
+    direct("0..2", &part);
     std::fs::write(dir.join(".part_02.partial.png"), b"half a frame").unwrap();
     // A finished frame is not rendered again: mark one to see that it is kept.
     let marked = dir.join("part_01.png");
     let original = bytes(&marked);
     std::fs::write(&marked, b"kept").unwrap();
-    ok(&[
-        "render",
-        s,
-        "--renderer",
-        "direct",
-        "--frames",
-        "0..6",
-        "-o",
-        part.to_str().unwrap(),
-    ]);
+    direct("0..6", &part);
     assert_eq!(bytes(&marked), b"kept");
     std::fs::write(&marked, &original).unwrap();
     for n in 0..6 {
@@ -199,49 +185,25 @@ fn bad_ranges_and_patterns_are_clear_errors() {
         e.contains("frame 6 is outside the animation's frames 0..6") && e.contains("anim.toml:"),
         "{e}"
     );
-    let e = fails(&["render", s, "--frames", "2..9", "-o", p]);
+    // `--frames RANGE -o OUTPUT` on the animated scene.
+    let frames = |range: &str, output: &Path| {
+        fails(&["render", s, "--frames", range, "-o", output.to_str().unwrap()])
+    };
+    let e = frames("2..9", &pattern);
     assert!(e.contains("frame 8 is outside"), "{e}");
-    let e = fails(&[
-        "render",
-        s,
-        "--frames",
-        "0..3",
-        "-o",
-        dir.join("one.png").to_str().unwrap(),
-    ]);
+    let e = frames("0..3", &dir.join("one.png"));
     assert!(e.contains("need a file-name pattern"), "{e}");
-    let e = fails(&[
-        "render",
-        s,
-        "--frames",
-        "0..3",
-        "-o",
-        dir.join("f_%s.png").to_str().unwrap(),
-    ]);
+    let e = frames("0..3", &dir.join("f_%s.png"));
     assert!(e.contains("one %d or %0Nd"), "{e}");
     // A folder that cannot be made: a file stands where it should be.
     std::fs::write(dir.join("blocker"), b"").unwrap();
-    let e = fails(&[
-        "render",
-        s,
-        "--frames",
-        "0..3",
-        "-o",
-        dir.join("blocker/f_%02d.png").to_str().unwrap(),
-    ]);
+    let e = frames("0..3", &dir.join("blocker/f_%02d.png"));
     assert!(e.contains("cannot create the folder"), "{e}");
     assert!(!dir.join("f_0000.png").exists());
     // A scene without an animation.
     let still = dir.join("still.toml");
     std::fs::write(&still, SCENE.split("[animation]").next().unwrap()).unwrap();
-    let e = fails(&[
-        "render",
-        still.to_str().unwrap(),
-        "--frames",
-        "0..2",
-        "-o",
-        p,
-    ]);
+    let e = fails(&["render", still.to_str().unwrap(), "--frames", "0..2", "-o", p]);
     assert!(e.contains("need an [animation] table"), "{e}");
     let e = fails(&[
         "render",

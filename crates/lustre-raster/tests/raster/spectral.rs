@@ -2,65 +2,29 @@
 
 use lustre_core::film::Film;
 use lustre_raster::{render, RasterOptions};
+use lustre_testkit::load;
+use lustre_testkit::scenes::TwoSpheres;
 use std::path::Path;
 
-/// Two coloured spheres and a grey floor under a point light of the given colour, in spectral
-/// mode (the raster renderer's fixed 32 wavelengths).
+/// An orange Lambertian and a blue Blinn-Phong sphere on the testkit's grey floor under a
+/// point light of the given colour, in spectral mode (the raster renderer's fixed 32
+/// wavelengths).
 fn scene(light_color: &str) -> String {
-    format!(
-        r#"
-[camera]
-eye = [0, 1.5, 5]
-look_at = [0, 0.5, 0]
-width = 64
-height = 48
-
-[render]
-color_mode = "spectral"
-convention = "radiometric"
-
-[[material]]
-name = "orange"
-model = "lambert"
-color = [0.8, 0.4, 0.1]
-
-[[material]]
-name = "blue"
-model = "blinn_phong"
-color = [0.1, 0.3, 0.8]
-
-[[material]]
-name = "floor"
-model = "lambert"
-color = 0.5
-
-[[light]]
-type = "point"
-position = [2, 4, 3]
-intensity = 20
-color = {light_color}
-
-[[object]]
-shape = "sphere"
-material = "orange"
-transform = [{{ translate = [-0.8, 0.6, 0] }}]
-
-[[object]]
-shape = "sphere"
-material = "blue"
-transform = [{{ translate = [0.8, 0.6, 0] }}]
-
-[[object]]
-shape = "plane"
-size = 8
-material = "floor"
-"#
-    )
+    TwoSpheres {
+        width: 64,
+        height: 48,
+        render: "color_mode = \"spectral\"\nconvention = \"radiometric\"",
+        left: "model = \"lambert\"\ncolor = [0.8, 0.4, 0.1]",
+        right: "model = \"blinn_phong\"\ncolor = [0.1, 0.3, 0.8]",
+        lights: &format!(
+            "[[light]]\ntype = \"point\"\nposition = [2, 4, 3]\nintensity = 20\ncolor = {light_color}"
+        ),
+    }
+    .text()
 }
 
 fn raster(text: &str, dir: &Path) -> Film {
-    let loaded = lustre_scene::load_str(text, "scene.toml", dir).unwrap_or_else(|e| panic!("{e}"));
-    render(&loaded.scene, &RasterOptions::default())
+    render(&load(text, dir), &RasterOptions::default())
 }
 
 #[test]

@@ -3,70 +3,28 @@
 //! plane seen at a grazing angle.
 
 use lustre_core::film::Film;
-use lustre_core::scene::Scene;
 use lustre_raster::{render, RasterOptions};
-use std::path::Path;
+use lustre_testkit::scenes::BallOnFloor;
+use lustre_testkit::{load, mean_channel, scratch_dir};
 
-fn load(text: &str, dir: &Path) -> Scene {
-    lustre_scene::load_str(text, "test.toml", dir)
-        .unwrap_or_else(|e| panic!("{e}"))
-        .scene
-}
-
-fn dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("lustre-raster-tex-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// A sphere and a plane under a point light, with the given parameter lines for the
-/// sphere's Phong material and the plane's Lambert one.
+/// The testkit's sphere on a plane, 64 x 48, with the given parameter lines for the sphere's
+/// Phong material and the plane's Lambert one, under an ambient 0.2.
 fn scene(sphere: &str, plane: &str, shading: &str, mode: &str) -> String {
-    format!(
-        r#"
-background = [0.1, 0.1, 0.1]
-ambient = [0.2, 0.2, 0.2]
-[camera]
-eye = [0, -4, 2]
-look_at = [0, 0, 0.5]
-up = [0, 0, 1]
-fov = 45
-width = 64
-height = 48
-[render]
-shading = "{shading}"
-color_mode = "{mode}"
-[[material]]
-name = "ball"
-model = "phong"
-{sphere}
-[[material]]
-name = "floor"
-model = "lambert"
-{plane}
-[[light]]
-name = "key"
-type = "point"
-position = [2, -3, 4]
-intensity = 30
-[[object]]
-name = "ball"
-shape = "sphere"
-radius = 0.8
-material = "ball"
-transform = [{{ translate = [0, 0, 0.8] }}]
-[[object]]
-name = "floor"
-shape = "plane"
-size = [6, 6]
-material = "floor"
-"#
-    )
+    BallOnFloor {
+        top: "background = [0.1, 0.1, 0.1]\nambient = [0.2, 0.2, 0.2]",
+        width: 64,
+        height: 48,
+        render: &format!("shading = \"{shading}\"\ncolor_mode = \"{mode}\""),
+        ball: &format!("model = \"phong\"\n{sphere}"),
+        floor: &format!("model = \"lambert\"\n{plane}"),
+        ..BallOnFloor::default()
+    }
+    .text()
 }
 
 #[test]
 fn a_uniform_texture_renders_the_bytes_of_its_constant() {
-    let d = dir("uniform");
+    let d = scratch_dir("raster-tex-uniform");
     // A uniform 8-bit PNG: its texels decode to one sRGB value, written out as the constant.
     let v8 = 140u8;
     image::RgbImage::from_pixel(5, 3, image::Rgb([v8, v8 / 2, 20]))
@@ -98,17 +56,22 @@ n = { texture = "scale", input = 20, by = 1 }"#;
 
 /// The sphere-and-plane scene lit by the studio alone.
 fn under_the_studio(sphere: &str, plane: &str) -> String {
-    scene(sphere, plane, "phong", "rgb")
-        .replace(
-            "ambient = [0.2, 0.2, 0.2]",
-            "ambient = [0, 0, 0]\n[environment]\nname = \"studio\"",
-        )
-        .replace("intensity = 30", "intensity = 0")
+    BallOnFloor {
+        top: "background = [0.1, 0.1, 0.1]\n[environment]\nname = \"studio\"",
+        width: 64,
+        height: 48,
+        render: "shading = \"phong\"\ncolor_mode = \"rgb\"",
+        ball: &format!("model = \"phong\"\n{sphere}"),
+        floor: &format!("model = \"lambert\"\n{plane}"),
+        key: 0.0,
+        ..BallOnFloor::default()
+    }
+    .text()
 }
 
 #[test]
 fn a_textured_material_is_lit_by_the_environment_with_its_texture() {
-    let d = dir("studio");
+    let d = scratch_dir("raster-tex-studio");
     let ball = "color = [0.6, 0.3, 0.2]\nks = 0.25\nn = 20";
     let uniform =
         r#"color = { texture = "checker", a = [0.7, 0.7, 0.7], b = [0.7, 0.7, 0.7], scale = 4 }"#;
@@ -127,10 +90,9 @@ fn a_textured_material_is_lit_by_the_environment_with_its_texture() {
     let checked = render(&load(&under_the_studio(ball, checker), &d), &options);
     // The floor's pixels, below the sphere: the checker's two albedos (9:1) must show as
     // two clearly different levels of environment light, not one mean and not black.
-    let lum = |p: &[f32; 3]| (p[0] + p[1] + p[2]) / 3.0;
     let floor: Vec<f32> = (40..48)
         .flat_map(|y| (0..64).map(move |x| (x, y)))
-        .map(|(x, y)| lum(&checked.pixels[(y * checked.width + x) as usize]))
+        .map(|(x, y)| mean_channel(&checked.pixels[(y * checked.width + x) as usize]))
         .collect();
     let (lo, hi) = floor
         .iter()
@@ -194,7 +156,7 @@ pub fn horizon_contrast(f: &Film) -> f64 {
 
 #[test]
 fn mip_mapping_removes_the_moire_at_the_horizon() {
-    let d = dir("horizon");
+    let d = scratch_dir("raster-tex-horizon");
     // A 64 x 64 checker image of 8 x 8 texel cells, black and white.
     image::GrayImage::from_fn(64, 64, |x, y| {
         image::Luma([if (x / 8 + y / 8) % 2 == 0 { 255 } else { 0 }])

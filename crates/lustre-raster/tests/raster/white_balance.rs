@@ -3,72 +3,31 @@
 
 use lustre_core::film::{encode_srgb8, Film};
 use lustre_raster::{render, RasterOptions};
+use lustre_testkit::load;
+use lustre_testkit::scenes::TwoSpheres;
 use std::path::Path;
 
-/// Grey spheres of several albedos on a grey floor, lit by white and grey point lights, in
-/// the given colour mode. Lambert and Blinn-Phong (a white highlight on a grey base).
+/// A dark grey Lambertian and a grey Blinn-Phong sphere (a white highlight on a grey base)
+/// on the testkit's grey floor, lit by a white and a grey point light, in the given colour
+/// mode.
 fn grey_scene(mode: &str) -> String {
-    format!(
-        r#"
-[camera]
-eye = [0, 1.5, 5]
-look_at = [0, 0.5, 0]
-width = 80
-height = 60
-
-[render]
-color_mode = "{mode}"
-shading = "phong"
-convention = "radiometric"
-
-[[material]]
-name = "dark"
-model = "lambert"
-color = 0.18
-
-[[material]]
-name = "shiny"
-model = "blinn_phong"
-color = [0.6, 0.6, 0.6]
-
-[[material]]
-name = "floor"
-model = "lambert"
-color = 0.5
-
-[[light]]
-type = "point"
-position = [2, 4, 3]
-intensity = 20
-
-[[light]]
-type = "point"
-position = [-3, 2, 2]
-intensity = 6
-color = [0.7, 0.7, 0.7]
-
-[[object]]
-shape = "sphere"
-material = "dark"
-transform = [{{ translate = [-0.8, 0.6, 0] }}]
-
-[[object]]
-shape = "sphere"
-material = "shiny"
-transform = [{{ translate = [0.8, 0.6, 0] }}]
-
-[[object]]
-shape = "plane"
-size = 8
-material = "floor"
-"#
-    )
+    TwoSpheres {
+        width: 80,
+        height: 60,
+        render: &format!(
+            "color_mode = \"{mode}\"\nshading = \"phong\"\nconvention = \"radiometric\""
+        ),
+        left: "model = \"lambert\"\ncolor = 0.18",
+        right: "model = \"blinn_phong\"\ncolor = [0.6, 0.6, 0.6]",
+        lights: "[[light]]\ntype = \"point\"\nposition = [2, 4, 3]\nintensity = 20\n\
+                 [[light]]\ntype = \"point\"\nposition = [-3, 2, 2]\nintensity = 6\n\
+                 color = [0.7, 0.7, 0.7]",
+    }
+    .text()
 }
 
 fn raster(text: &str) -> Film {
-    let loaded = lustre_scene::load_str(text, "scene.toml", Path::new("."))
-        .unwrap_or_else(|e| panic!("{e}"));
-    render(&loaded.scene, &RasterOptions::default())
+    render(&load(text, Path::new(".")), &RasterOptions::default())
 }
 
 #[test]

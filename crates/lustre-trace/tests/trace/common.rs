@@ -287,3 +287,18 @@ pub fn room_walls() -> TriangleMesh {
     m.indices.iter_mut().for_each(|t| t.swap(1, 2));
     m
 }
+
+/// The room's lights: a one-sided 0.8 x 0.8 quad of radiance 5 just under the ceiling and a
+/// point light of intensity 2 at (1, 2, 1).
+pub fn light_the_room(s: &mut Scene) {
+    s.area_lights.push(area(
+        AreaShape::Quad {
+            corner: Vec3::new(-0.4, 2.49, -0.4),
+            edge_u: Vec3::new(0.8, 0.0, 0.0),
+            edge_v: Vec3::new(0.0, 0.0, 0.8),
+        },
+        5.0,
+        false,
+    ));
+    s.lights.push(point_light(Vec3::new(1.0, 2.0, 1.0), 2.0));
+}

@@ -1,41 +1,17 @@
 //! The orthographic camera in the tracer: parallel primary rays, and a unit square seen
 //! where its projection says whatever its distance.
 
+use lustre_core::scene::Scene;
+use lustre_testkit::load;
+use lustre_testkit::scenes::orthographic_square;
 use std::path::Path;
 
-fn square_scene(distance: f32) -> lustre_core::scene::Scene {
-    let text = format!(
-        r#"background = [0, 0, 0]
-[camera]
-eye = [0, 0, {distance}]
-look_at = [0, 0, 0]
-projection = "orthographic"
-view_height = 4
-width = 80
-height = 40
-near = 0.1
-far = 1000
-[render]
-renderer = "direct"
-spp = 4
-[[material]]
-name = "white"
-model = "lambert"
-color = [0.8, 0.8, 0.8]
-[[light]]
-name = "sun"
-type = "directional"
-direction = [0, 0, -1]
-intensity = 1
-[[object]]
-name = "square"
-shape = "quad"
-material = "white"
-"#
-    );
-    lustre_scene::load_str(&text, "ortho.toml", Path::new("."))
-        .unwrap_or_else(|e| panic!("{e}"))
-        .scene
+/// The testkit's orthographic unit square, traced with direct light.
+fn square_scene(distance: f32) -> Scene {
+    load(
+        &orthographic_square(distance, "renderer = \"direct\"\nspp = 4"),
+        Path::new("."),
+    )
 }
 
 #[test]

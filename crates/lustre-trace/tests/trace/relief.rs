@@ -1,149 +1,43 @@
 //! Normal and bump maps in the tracer: a flat map renders the bytes of no map, a tilted
 //! map lights a plane as the analytically tilted plane, light from below the geometric
 //! surface is rejected, a ramp's bump is its tilted normal, grazing views stay finite, and
-//! a white furnace returns the sky-view factor of the tilt (docs/textures.md).
+//! a white furnace returns the sky-view factor of the tilt (docs/textures.md). The lit-plane
+//! checks are lustre-testkit's, the ones the rasterizer passes on the same scenes.
 
 use lustre_core::film::Film;
 use lustre_core::scene::Scene;
+use lustre_testkit::plane::{
+    check_constant_tilted_map, check_grazing_stays_finite, check_light_from_below_is_rejected,
+    check_ramp_bump, encode_normal, tilted_x,
+};
+use lustre_testkit::scenes::BallOnFloor;
+use lustre_testkit::{load, scratch_dir};
 use lustre_trace::{render, Integrator, TraceOptions};
-use std::f32::consts::PI;
-use std::path::{Path, PathBuf};
-
-fn load(text: &str, dir: &Path) -> Scene {
-    lustre_scene::load_str(text, "test.toml", dir)
-        .unwrap_or_else(|e| panic!("{e}"))
-        .scene
-}
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lustre-trace-relief-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use std::path::Path;
 
 fn trace(s: &Scene) -> Film {
     render(s, &TraceOptions::from_scene(s))
 }
 
-/// A 4 x 4 Lambertian plane (UV = (x + 2, y + 2) / 4) filling the view from above, lit by
-/// a directional light of intensity 2 from `wi`; radiometric, `material` added to the
-/// plane's material.
-fn plane(material: &str, wi: [f32; 3], eye: [f32; 3]) -> String {
-    format!(
-        r#"
-background = [0, 0, 0]
-[camera]
-eye = {eye:?}
-look_at = [0, 0, 0]
-up = [0, 1, 0]
-fov = 30
-width = 24
-height = 24
-[render]
-renderer = "direct"
-spp = 2
-convention = "radiometric"
-[[material]]
-name = "floor"
-model = "lambert"
-color = [0.8, 0.8, 0.8]
-{material}
-[[light]]
-name = "sun"
-type = "directional"
-direction = [{}, {}, {}]
-intensity = 2
-[[object]]
-name = "floor"
-shape = "plane"
-size = [4, 4]
-material = "floor"
-"#,
-        -wi[0], -wi[1], -wi[2]
-    )
-}
-
-/// The radiance of the plane with shading normal `n` lit from `wi` (both unit): Lambert's
-/// 0.8 / pi times 2 cos, zero from below either normal.
-fn lambert_plane(n: [f32; 3], wi: [f32; 3]) -> f32 {
-    let cos = n[0] * wi[0] + n[1] * wi[1] + n[2] * wi[2];
-    if wi[2] <= 0.0 || cos <= 0.0 {
-        0.0
-    } else {
-        0.8 / PI * 2.0 * cos
-    }
-}
-
-fn unit(v: [f32; 3]) -> [f32; 3] {
-    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    v.map(|x| x / l)
-}
-
-/// The normal-map colour of unit normal `n`.
-fn encode(n: [f32; 3]) -> String {
-    let c = n.map(|x| 0.5 * (x + 1.0));
-    format!("[{}, {}, {}]", c[0], c[1], c[2])
-}
-
-/// Every pixel of `film` is `expected` within a relative 1e-5.
-fn all_pixels(film: &Film, expected: f32, what: &str) {
-    for (i, p) in film.pixels.iter().enumerate() {
-        for c in p {
-            assert!(
-                (c - expected).abs() <= 1e-5 * expected.max(1e-3),
-                "{what}: pixel {i} is {c}, expected {expected}"
-            );
-        }
-    }
-}
+/// The `[render]` table of the testkit's lit plane: direct light, 2 samples per pixel.
+const PLANE: &str = "renderer = \"direct\"\nspp = 2";
 
 #[test]
 fn a_flat_normal_map_or_a_flat_bump_renders_the_bytes_of_no_map() {
-    let d = temp_dir("flat");
+    let d = scratch_dir("trace-relief-flat");
     // A sphere with UVs and tangents, lit by a point and an area light, in both modes.
     let scene = |relief: &str, mode: &str| {
-        format!(
-            r#"
-[camera]
-eye = [0, -4, 2]
-look_at = [0, 0, 0.5]
-up = [0, 0, 1]
-width = 40
-height = 30
-[render]
-renderer = "direct"
-spp = 4
-color_mode = "{mode}"
-[[material]]
-name = "ball"
-model = "cook_torrance"
-alpha = 0.3
-{relief}
-[[light]]
-name = "key"
-type = "point"
-position = [2, -3, 4]
-intensity = 30
-[[light]]
-name = "panel"
-type = "quad"
-corner = [-1, -1, 3]
-edge_u = [2, 0, 0]
-edge_v = [0, 2, 0]
-radiance = 2
-[[object]]
-name = "ball"
-shape = "sphere"
-radius = 0.8
-material = "ball"
-[[object]]
-name = "floor"
-shape = "plane"
-size = [6, 6]
-material = "ball"
-transform = [{{ translate = [0, 0, -0.8] }}]
-"#
-        )
+        let material = format!("model = \"cook_torrance\"\nalpha = 0.3\n{relief}");
+        BallOnFloor {
+            width: 40,
+            height: 30,
+            render: &format!("renderer = \"direct\"\nspp = 4\ncolor_mode = \"{mode}\""),
+            ball: &material,
+            floor: &material,
+            panel: true,
+            ..BallOnFloor::default()
+        }
+        .text()
     };
     for mode in ["rgb", "spectral"] {
         let plain = trace(&load(&scene("", mode), &d));
@@ -164,110 +58,22 @@ transform = [{{ translate = [0, 0, -0.8] }}]
 
 #[test]
 fn a_constant_tilted_normal_map_lights_the_plane_as_the_tilted_plane() {
-    let d = Path::new(".");
-    let theta = 35f32.to_radians();
-    let wi = unit([0.3, 0.2, 0.9]);
-    // The plane's u runs along +x and v along +y.
-    let n = [theta.sin(), 0.0, theta.cos()];
-    let film = trace(&load(
-        &plane(&format!("normal_map = {}", encode(n)), wi, [0.0, 0.0, 6.0]),
-        d,
-    ));
-    all_pixels(&film, lambert_plane(n, wi), "opengl");
-    // Green up and down: the DirectX reading of a +v tilt is a -v tilt.
-    let n = [0.0, theta.sin(), theta.cos()];
-    let flipped = [0.0, -theta.sin(), theta.cos()];
-    let film = trace(&load(
-        &plane(
-            &format!("normal_map = {{ texture = \"scale\", input = {}, by = 1, convention = \"directx\" }}", encode(n)),
-            wi,
-            [0.0, 0.0, 6.0],
-        ),
-        d,
-    ));
-    all_pixels(&film, lambert_plane(flipped, wi), "directx");
-    // Strength 0.5 halves the tangent-space x and y.
-    let half = unit([0.5 * theta.sin(), 0.0, theta.cos()]);
-    let n = [theta.sin(), 0.0, theta.cos()];
-    let film = trace(&load(
-        &plane(
-            &format!(
-                "normal_map = {{ texture = \"mix\", a = {0}, b = {0}, strength = 0.5 }}",
-                encode(n)
-            ),
-            wi,
-            [0.0, 0.0, 6.0],
-        ),
-        d,
-    ));
-    all_pixels(&film, lambert_plane(half, wi), "strength 0.5");
+    check_constant_tilted_map(PLANE, trace);
 }
 
 #[test]
 fn light_from_below_the_geometric_surface_is_rejected() {
-    // The map tilts the normal 60 degrees toward +x; the light comes from 20 degrees below
-    // the horizon on that side, in the upper hemisphere of the tilted normal.
-    let theta = 60f32.to_radians();
-    let n = [theta.sin(), 0.0, theta.cos()];
-    let below = 20f32.to_radians();
-    let wi = [below.cos(), 0.0, -below.sin()];
-    assert!(n[0] * wi[0] + n[2] * wi[2] > 0.3);
-    let film = trace(&load(
-        &plane(&format!("normal_map = {}", encode(n)), wi, [0.0, 0.0, 6.0]),
-        Path::new("."),
-    ));
-    assert!(film.pixels.iter().all(|p| *p == [0.0; 3]), "light leaks");
-}
-
-/// A linear ramp h = u as a 256 x 4 EXR (texel centres at (i + 0.5) / 256).
-fn ramp(dir: &Path) {
-    let mut f = Film::new(256, 4, [0.0; 3]);
-    for (i, p) in f.pixels.iter_mut().enumerate() {
-        *p = [((i % 256) as f32 + 0.5) / 256.0; 3];
-    }
-    f.write_exr(&dir.join("ramp.exr")).unwrap();
+    check_light_from_below_is_rejected(PLANE, trace);
 }
 
 #[test]
 fn the_bump_of_a_linear_ramp_is_the_ramp_s_tilted_normal() {
-    let d = temp_dir("ramp");
-    ramp(&d);
-    let wi = unit([0.3, 0.2, 0.9]);
-    for height in [0.5f32, 2.0] {
-        // d = height * u over a plane 4 units wide: the slope is height / 4 along x.
-        let n = unit([-height / 4.0, 0.0, 1.0]);
-        let film = trace(&load(
-            &plane(
-                &format!("bump = {{ image = \"ramp.exr\", wrap = \"clamp\", height = {height} }}"),
-                wi,
-                [0.0, 0.0, 6.0],
-            ),
-            &d,
-        ));
-        all_pixels(&film, lambert_plane(n, wi), &format!("height {height}"));
-    }
+    check_ramp_bump(PLANE, trace, &scratch_dir("trace-relief-ramp"));
 }
 
 #[test]
 fn grazing_views_and_lights_of_a_strong_map_stay_finite_and_non_negative() {
-    let d = Path::new(".");
-    // A checker of normals tilted 70 degrees either way, seen and lit at grazing angles.
-    let t = 70f32.to_radians();
-    let map = format!(
-        "normal_map = {{ texture = \"checker\", a = {}, b = {}, scale = 9, filter = \"bilinear\" }}",
-        encode([t.sin(), 0.0, t.cos()]),
-        encode([-t.sin(), 0.0, t.cos()])
-    );
-    for (eye, wi) in [
-        ([0.0, -6.0, 0.05], unit([0.0, 1.0, 0.01])),
-        ([6.0, 0.0, 0.2], unit([-1.0, 0.0, 0.02])),
-        ([0.5, -6.0, 0.5], unit([1.0, 0.1, 0.0005])),
-    ] {
-        let film = trace(&load(&plane(&map, wi, eye), d));
-        for p in &film.pixels {
-            assert!(p.iter().all(|c| c.is_finite() && *c >= 0.0), "{p:?}");
-        }
-    }
+    check_grazing_stays_finite(PLANE, trace);
 }
 
 /// A unit Lambertian sphere of albedo 1 in a constant environment of radiance 1.
@@ -328,7 +134,7 @@ fn sphere_stats(film: &Film) -> (f32, f32) {
 
 #[test]
 fn a_white_furnace_returns_the_sky_view_factor_of_the_tilt_and_never_more_than_one() {
-    let d = temp_dir("furnace");
+    let d = scratch_dir("trace-relief-furnace");
     let opts = |spp| TraceOptions {
         integrator: Integrator::Path,
         spp,
@@ -348,7 +154,7 @@ fn a_white_furnace_returns_the_sky_view_factor_of_the_tilt_and_never_more_than_o
     for deg in [20f32, 45.0] {
         let t = deg.to_radians();
         let s = furnace(
-            &format!("normal_map = {}", encode([t.sin(), 0.0, t.cos()])),
+            &format!("normal_map = {}", encode_normal(tilted_x(deg))),
             &d,
         );
         let (mean, max) = sphere_stats(&render(&s, &opts(1024)));

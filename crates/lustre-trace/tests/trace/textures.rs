@@ -3,64 +3,26 @@
 
 use lustre_core::film::Film;
 use lustre_core::scene::Scene;
+use lustre_testkit::scenes::BallOnFloor;
+use lustre_testkit::{load, load_full, scratch_dir};
 use lustre_trace::{render, TraceOptions};
 use std::path::Path;
 
-fn load(text: &str, dir: &Path) -> Scene {
-    lustre_scene::load_str(text, "test.toml", dir)
-        .unwrap_or_else(|e| panic!("{e}"))
-        .scene
-}
-
+/// The testkit's sphere on a plane under the key and the panel light, traced with direct
+/// light (radiometric), with the given lines for the sphere's Cook-Torrance material and the
+/// plane's Lambert one.
 fn scene(ball: &str, floor: &str, mode: &str) -> String {
-    format!(
-        r#"
-background = [0.1, 0.1, 0.1]
-[camera]
-eye = [0, -4, 2]
-look_at = [0, 0, 0.5]
-up = [0, 0, 1]
-fov = 45
-width = 48
-height = 36
-[render]
-renderer = "direct"
-spp = 4
-color_mode = "{mode}"
-convention = "radiometric"
-[[material]]
-name = "ball"
-model = "cook_torrance"
-{ball}
-[[material]]
-name = "floor"
-model = "lambert"
-{floor}
-[[light]]
-name = "key"
-type = "point"
-position = [2, -3, 4]
-intensity = 30
-[[light]]
-name = "panel"
-type = "quad"
-corner = [-1, -1, 3]
-edge_u = [2, 0, 0]
-edge_v = [0, 2, 0]
-radiance = 2
-[[object]]
-name = "ball"
-shape = "sphere"
-radius = 0.8
-material = "ball"
-transform = [{{ translate = [0, 0, 0.8] }}]
-[[object]]
-name = "floor"
-shape = "plane"
-size = [6, 6]
-material = "floor"
-"#
-    )
+    BallOnFloor {
+        top: "background = [0.1, 0.1, 0.1]",
+        render: &format!(
+            "renderer = \"direct\"\nspp = 4\ncolor_mode = \"{mode}\"\nconvention = \"radiometric\""
+        ),
+        ball: &format!("model = \"cook_torrance\"\n{ball}"),
+        floor: &format!("model = \"lambert\"\n{floor}"),
+        panel: true,
+        ..BallOnFloor::default()
+    }
+    .text()
 }
 
 fn trace(s: &Scene) -> Film {
@@ -69,8 +31,7 @@ fn trace(s: &Scene) -> Film {
 
 #[test]
 fn a_uniform_texture_renders_the_bytes_of_its_constant() {
-    let d = std::env::temp_dir().join(format!("lustre-trace-tex-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
+    let d = scratch_dir("trace-tex-uniform");
     Film::new(3, 7, [0.25, 0.5, 0.75])
         .write_exr(&d.join("flat.exr"))
         .unwrap();
@@ -186,19 +147,16 @@ material = "brushed"
 /// gives the built-in sphere's image (tangents along the longitude): the frame follows u.
 #[test]
 fn an_anisotropic_obj_sphere_with_uvs_matches_the_built_in_sphere() {
-    let d = std::env::temp_dir().join(format!("lustre-trace-aniso-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
+    let d = scratch_dir("trace-aniso");
     sphere_obj(&d.join("sphere.obj"), 48, 24);
     let built_in = load(
         &anisotropic_sphere("shape = \"sphere\"\nsegments = [48, 24]"),
         &d,
     );
-    let loaded = lustre_scene::load_str(
+    let loaded = load_full(
         &anisotropic_sphere("shape = \"obj\"\nfile = \"sphere.obj\""),
-        "t.toml",
         &d,
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    );
     assert!(loaded.scene.objects[0].mesh.tangents.is_some());
     assert!(
         loaded.warnings.iter().all(|w| !w.contains("without UVs")),
@@ -225,15 +183,12 @@ fn an_anisotropic_obj_sphere_with_uvs_matches_the_built_in_sphere() {
 
 #[test]
 fn an_anisotropic_material_on_a_mesh_without_uvs_is_warned_about() {
-    let d = std::env::temp_dir().join(format!("lustre-trace-aniso-nouv-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
+    let d = scratch_dir("trace-aniso-nouv");
     std::fs::write(d.join("tri.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
-    let loaded = lustre_scene::load_str(
+    let loaded = load_full(
         &anisotropic_sphere("shape = \"obj\"\nfile = \"tri.obj\""),
-        "t.toml",
         &d,
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    );
     assert!(
         loaded
             .warnings

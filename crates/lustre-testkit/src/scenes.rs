@@ -1,0 +1,187 @@
+//! Scenes that both renderers' tests render, as scene text: what a test varies is a field,
+//! the rest is written here once.
+
+/// A sphere of radius 0.8 resting on a 6 x 6 plane (the sphere's centre at z = 0.8), seen
+/// from (0, -4, 2) toward (0, 0, 0.5) with z up, under a point light of intensity `key` at
+/// (2, -3, 4) and, with `panel`, a 2 x 2 quad light of radiance 2 at z = 3.
+#[derive(Clone, Debug)]
+pub struct BallOnFloor<'a> {
+    /// Top-level lines before the camera: background, ambient, an `[environment]` table.
+    pub top: &'a str,
+    pub width: u32,
+    pub height: u32,
+    /// The body of the `[render]` table.
+    pub render: &'a str,
+    /// The sphere's material after its name: the model and its parameters.
+    pub ball: &'a str,
+    /// The plane's material after its name.
+    pub floor: &'a str,
+    pub key: f32,
+    pub panel: bool,
+}
+
+impl Default for BallOnFloor<'_> {
+    fn default() -> Self {
+        Self {
+            top: "",
+            width: 48,
+            height: 36,
+            render: "",
+            ball: "model = \"lambert\"",
+            floor: "model = \"lambert\"",
+            key: 30.0,
+            panel: false,
+        }
+    }
+}
+
+impl BallOnFloor<'_> {
+    pub fn text(&self) -> String {
+        let panel = if self.panel {
+            "[[light]]\nname = \"panel\"\ntype = \"quad\"\ncorner = [-1, -1, 3]\n\
+             edge_u = [2, 0, 0]\nedge_v = [0, 2, 0]\nradiance = 2\n"
+        } else {
+            ""
+        };
+        format!(
+            r#"
+{top}
+[camera]
+eye = [0, -4, 2]
+look_at = [0, 0, 0.5]
+up = [0, 0, 1]
+fov = 45
+width = {width}
+height = {height}
+[render]
+{render}
+[[material]]
+name = "ball"
+{ball}
+[[material]]
+name = "floor"
+{floor}
+[[light]]
+name = "key"
+type = "point"
+position = [2, -3, 4]
+intensity = {key}
+{panel}
+[[object]]
+name = "ball"
+shape = "sphere"
+radius = 0.8
+material = "ball"
+transform = [{{ translate = [0, 0, 0.8] }}]
+[[object]]
+name = "floor"
+shape = "plane"
+size = [6, 6]
+material = "floor"
+"#,
+            top = self.top,
+            width = self.width,
+            height = self.height,
+            render = self.render,
+            ball = self.ball,
+            floor = self.floor,
+            key = self.key,
+        )
+    }
+}
+
+/// A unit square (the `quad` shape, [-0.5, 0.5]^2 at z = 0, white Lambert under a light
+/// along -z) under an orthographic camera `distance` away on +z, 4 world units high over 40
+/// rows of 80 columns: 10 pixels per unit, the square on columns 35..45 and rows 15..25.
+/// `render` is the body of the `[render]` table.
+pub fn orthographic_square(distance: f32, render: &str) -> String {
+    format!(
+        r#"background = [0, 0, 0]
+[camera]
+eye = [0, 0, {distance}]
+look_at = [0, 0, 0]
+projection = "orthographic"
+view_height = 4
+width = 80
+height = 40
+near = 0.1
+far = 1000
+[render]
+{render}
+[[material]]
+name = "white"
+model = "lambert"
+color = [0.8, 0.8, 0.8]
+[[light]]
+name = "sun"
+type = "directional"
+direction = [0, 0, -1]
+intensity = 1
+[[object]]
+name = "square"
+shape = "quad"
+material = "white"
+"#
+    )
+}
+
+/// Two unit spheres side by side (centres at x = -0.8 and 0.8, 0.6 up) on an 8 x 8 floor of
+/// Lambertian albedo 0.5, seen from (0, 1.5, 5) toward (0, 0.5, 0) with y up.
+#[derive(Clone, Debug)]
+pub struct TwoSpheres<'a> {
+    pub width: u32,
+    pub height: u32,
+    /// The body of the `[render]` table.
+    pub render: &'a str,
+    /// The left sphere's material after its name: the model and its parameters.
+    pub left: &'a str,
+    /// The right sphere's material after its name.
+    pub right: &'a str,
+    /// The `[[light]]` tables, whole.
+    pub lights: &'a str,
+}
+
+impl TwoSpheres<'_> {
+    pub fn text(&self) -> String {
+        format!(
+            r#"
+[camera]
+eye = [0, 1.5, 5]
+look_at = [0, 0.5, 0]
+width = {width}
+height = {height}
+[render]
+{render}
+[[material]]
+name = "left"
+{left}
+[[material]]
+name = "right"
+{right}
+[[material]]
+name = "floor"
+model = "lambert"
+color = 0.5
+{lights}
+[[object]]
+shape = "sphere"
+material = "left"
+transform = [{{ translate = [-0.8, 0.6, 0] }}]
+[[object]]
+shape = "sphere"
+material = "right"
+transform = [{{ translate = [0.8, 0.6, 0] }}]
+[[object]]
+shape = "plane"
+size = 8
+material = "floor"
+"#,
+            width = self.width,
+            height = self.height,
+            render = self.render,
+            left = self.left,
+            right = self.right,
+            lights = self.lights,
+        )
+    }
+}
