@@ -1,6 +1,6 @@
 //! End-to-end tests of the `lustre` binary: exit codes, error messages, determinism.
 
-use crate::common::{lustre, scratch, write, SPHERE};
+use crate::common::{lustre, scratch, succeeds, write, SPHERE};
 
 #[test]
 fn renders_the_default_scene_without_arguments() {
@@ -158,25 +158,11 @@ fn every_example_renders() {
     assert!(names.len() >= 5, "{text}");
     for name in names {
         let out = dir.join(format!("{name}.png"));
-        let o = lustre()
-            .args([
-                "render",
-                "-q",
-                "--width",
-                "64",
-                "--spp",
-                "1",
-                "--example",
-                name,
-                "-o",
-            ])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&o.stderr)
+        succeeds(
+            lustre()
+                .args(["render", "-q", "--width", "64", "--spp", "1", "--example", name, "-o"])
+                .arg(&out),
+            name,
         );
         assert!(out.exists());
     }

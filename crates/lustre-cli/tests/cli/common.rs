@@ -35,6 +35,17 @@ pub fn lustre() -> Command {
     Command::new(env!("CARGO_BIN_EXE_lustre"))
 }
 
+/// Runs `command` and expects it to succeed; the failure names `what` and shows stderr.
+pub fn succeeds(command: &mut Command, what: &str) -> std::process::Output {
+    let o = command.output().unwrap();
+    assert!(
+        o.status.success(),
+        "{what}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
 /// An empty folder of this test process, named `name`. All modules run in one process, in
 /// parallel, so a name handed out twice would let two tests write over each other's files:
 /// that panics instead.

@@ -34,17 +34,13 @@ fn golden_images() {
     let mut failures = Vec::new();
     for (name, args) in CASES {
         let out = tmp.join(format!("{name}.png"));
-        let o = crate::common::lustre()
-            .args(["render", "-q", "--example", name])
-            .args(*args)
-            .arg("-o")
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&o.stderr)
+        crate::common::succeeds(
+            crate::common::lustre()
+                .args(["render", "-q", "--example", name])
+                .args(*args)
+                .arg("-o")
+                .arg(&out),
+            name,
         );
         let reference = golden_dir().join(format!("{name}.png"));
         if bless {

@@ -106,6 +106,16 @@ pub fn quad(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> TriangleMesh {
     mesh(vec![a, b, c, d], vec![[0, 1, 2], [0, 2, 3]], n)
 }
 
+/// The square [-half, half]^2 at z = 0, facing +z.
+pub fn square_at_z0(half: f32) -> TriangleMesh {
+    quad(
+        Vec3::new(-half, -half, 0.0),
+        Vec3::new(half, -half, 0.0),
+        Vec3::new(half, half, 0.0),
+        Vec3::new(-half, half, 0.0),
+    )
+}
+
 pub fn add(scene: &mut Scene, mesh: TriangleMesh, material: usize) {
     add_transformed(scene, mesh, material, Mat4::IDENTITY);
 }

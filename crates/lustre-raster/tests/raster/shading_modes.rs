@@ -135,16 +135,7 @@ fn phong_shading_of_a_flat_quad_matches_the_model_per_pixel() {
     s.materials.push(phong(color, ka, kd, ks, n));
     s.lights.push(point_light(light));
     let half = 3.0;
-    add(
-        &mut s,
-        quad(
-            Vec3::new(-half, -half, 0.0),
-            Vec3::new(half, -half, 0.0),
-            Vec3::new(half, half, 0.0),
-            Vec3::new(-half, half, 0.0),
-        ),
-        0,
-    );
+    add(&mut s, square_at_z0(half), 0);
     let film = render(&s, &RasterOptions::default());
     let mut checked = 0;
     let mut brightest = 0.0f32;
@@ -291,16 +282,7 @@ fn lambertian_plane_under_a_point_light_is_exact_in_the_radiometric_convention()
     l.color = lustre_core::spectrum::Rgb([1.0; 3]).into();
     s.lights.push(l);
     let half = 3.0;
-    add(
-        &mut s,
-        quad(
-            Vec3::new(-half, -half, 0.0),
-            Vec3::new(half, -half, 0.0),
-            Vec3::new(half, half, 0.0),
-            Vec3::new(-half, half, 0.0),
-        ),
-        0,
-    );
+    add(&mut s, square_at_z0(half), 0);
     let film = render(&s, &RasterOptions::default());
     let mut checked = 0;
     for y in 0..H {

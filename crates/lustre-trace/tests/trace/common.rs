@@ -302,3 +302,20 @@ pub fn light_the_room(s: &mut Scene) {
     ));
     s.lights.push(point_light(Vec3::new(1.0, 2.0, 1.0), 2.0));
 }
+
+/// The bits of every channel of every pixel: equal bits are equal images, NaNs included.
+pub fn bits(f: &lustre_core::film::Film) -> Vec<[u32; 3]> {
+    f.pixels.iter().map(|p| p.map(f32::to_bits)).collect()
+}
+
+/// The images of `s` with direct light and with paths (4 samples, depth 6) are the same
+/// bytes rendered on 1 and on 2 threads, and not black.
+pub fn same_bytes_for_one_and_two_threads(s: &Scene) {
+    for integ in [Integrator::Direct, Integrator::Path] {
+        let o = opts(integ, 4, 6);
+        let one = with_threads(1, || lustre_trace::render(s, &o));
+        let two = with_threads(2, || lustre_trace::render(s, &o));
+        assert_eq!(bits(&one), bits(&two), "{integ:?}");
+        assert!(one.pixels.iter().any(|p| p[1] > 0.0));
+    }
+}

@@ -30,20 +30,9 @@ fn room() -> Scene {
     s
 }
 
-fn bits(f: &Film) -> Vec<[u32; 3]> {
-    f.pixels.iter().map(|p| p.map(f32::to_bits)).collect()
-}
-
 #[test]
 fn identical_bytes_for_one_and_two_threads() {
-    let s = room();
-    for integ in [Integrator::Direct, Integrator::Path] {
-        let o = opts(integ, 4, 6);
-        let one = with_threads(1, || render(&s, &o));
-        let two = with_threads(2, || render(&s, &o));
-        assert_eq!(bits(&one), bits(&two), "{integ:?}");
-        assert!(one.pixels.iter().any(|p| p[1] > 0.0));
-    }
+    same_bytes_for_one_and_two_threads(&room());
 }
 
 #[test]

@@ -38,10 +38,6 @@ fn channel_means(f: &Film) -> [f64; 3] {
     m.map(|v| v / f.pixels.len() as f64)
 }
 
-fn bits(f: &Film) -> Vec<[u32; 3]> {
-    f.pixels.iter().map(|p| p.map(f32::to_bits)).collect()
-}
-
 #[test]
 fn a_flat_scene_by_point_light_matches_rgb_pixel_by_pixel() {
     // Direct light from a point light only: the camera rays are the same in both modes (the
@@ -134,14 +130,7 @@ fn a_flat_path_traced_scene_matches_rgb_on_average() {
 
 #[test]
 fn spectral_renders_are_the_same_bytes_for_one_and_two_threads() {
-    let s = room(ColorMode::Spectral);
-    for integ in [Integrator::Direct, Integrator::Path] {
-        let o = opts(integ, 4, 6);
-        let one = with_threads(1, || render(&s, &o));
-        let two = with_threads(2, || render(&s, &o));
-        assert_eq!(bits(&one), bits(&two), "{integ:?}");
-        assert!(one.pixels.iter().any(|p| p[1] > 0.0));
-    }
+    same_bytes_for_one_and_two_threads(&room(ColorMode::Spectral));
 }
 
 #[test]
