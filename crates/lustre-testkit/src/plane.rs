@@ -100,7 +100,12 @@ pub fn check_constant_tilted_map(render: &str, run: impl Fn(&Scene) -> Film) {
     let theta = 35f32.to_radians();
     let n = tilted_x(35.0);
     let film = run(&load(
-        &lit_plane(render, &format!("normal_map = {}", encode_normal(n)), wi, eye),
+        &lit_plane(
+            render,
+            &format!("normal_map = {}", encode_normal(n)),
+            wi,
+            eye,
+        ),
         d,
     ));
     assert_uniform(&film, lambert_radiance(n, wi), "opengl");
@@ -130,7 +135,10 @@ pub fn check_light_from_below_is_rejected(render: &str, run: impl Fn(&Scene) -> 
     let wi = [below.cos(), 0.0, -below.sin()];
     assert!(n[0] * wi[0] + n[2] * wi[2] > 0.3);
     let map = format!("normal_map = {}", encode_normal(n));
-    let film = run(&load(&lit_plane(render, &map, wi, [0.0, 0.0, 6.0]), Path::new(".")));
+    let film = run(&load(
+        &lit_plane(render, &map, wi, [0.0, 0.0, 6.0]),
+        Path::new("."),
+    ));
     assert!(film.pixels.iter().all(|p| *p == [0.0; 3]), "light leaks");
 }
 
@@ -141,7 +149,8 @@ pub fn check_ramp_bump(render: &str, run: impl Fn(&Scene) -> Film, dir: &Path) {
     let wi = unit([0.3, 0.2, 0.9]);
     for height in [0.5f32, 2.0] {
         let n = unit([-height / 4.0, 0.0, 1.0]);
-        let bump = format!("bump = {{ image = \"ramp.exr\", wrap = \"clamp\", height = {height} }}");
+        let bump =
+            format!("bump = {{ image = \"ramp.exr\", wrap = \"clamp\", height = {height} }}");
         let film = run(&load(&lit_plane(render, &bump, wi, [0.0, 0.0, 6.0]), dir));
         assert_uniform(&film, lambert_radiance(n, wi), &format!("height {height}"));
     }

@@ -84,9 +84,7 @@ fn gonio_run_writes_the_documented_csv() {
     .is_err());
 }
 
-
 // The rendered microfacet surface
-
 
 #[test]
 fn heightfield_gonio_conserves_energy_and_fits_its_slope() {

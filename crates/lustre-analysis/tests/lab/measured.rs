@@ -3,7 +3,9 @@
 
 use crate::{spec, subject, tmp, v3};
 use lustre_analysis::gonio::{self, GonioGrid};
-use lustre_analysis::measured::{from_half_diff, MeasuredBrdf, Measurements, MERL_DIMS, MERL_SCALE};
+use lustre_analysis::measured::{
+    from_half_diff, MeasuredBrdf, Measurements, MERL_DIMS, MERL_SCALE,
+};
 use lustre_analysis::plot;
 use lustre_analysis::Subject;
 use lustre_core::brdf::{Brdf, EvalContext};

@@ -160,7 +160,17 @@ fn every_example_renders() {
         let out = dir.join(format!("{name}.png"));
         succeeds(
             lustre()
-                .args(["render", "-q", "--width", "64", "--spp", "1", "--example", name, "-o"])
+                .args([
+                    "render",
+                    "-q",
+                    "--width",
+                    "64",
+                    "--spp",
+                    "1",
+                    "--example",
+                    name,
+                    "-o",
+                ])
                 .arg(&out),
             name,
         );

@@ -187,7 +187,14 @@ fn bad_ranges_and_patterns_are_clear_errors() {
     );
     // `--frames RANGE -o OUTPUT` on the animated scene.
     let frames = |range: &str, output: &Path| {
-        fails(&["render", s, "--frames", range, "-o", output.to_str().unwrap()])
+        fails(&[
+            "render",
+            s,
+            "--frames",
+            range,
+            "-o",
+            output.to_str().unwrap(),
+        ])
     };
     let e = frames("2..9", &pattern);
     assert!(e.contains("frame 8 is outside"), "{e}");
@@ -203,7 +210,14 @@ fn bad_ranges_and_patterns_are_clear_errors() {
     // A scene without an animation.
     let still = dir.join("still.toml");
     std::fs::write(&still, SCENE.split("[animation]").next().unwrap()).unwrap();
-    let e = fails(&["render", still.to_str().unwrap(), "--frames", "0..2", "-o", p]);
+    let e = fails(&[
+        "render",
+        still.to_str().unwrap(),
+        "--frames",
+        "0..2",
+        "-o",
+        p,
+    ]);
     assert!(e.contains("need an [animation] table"), "{e}");
     let e = fails(&[
         "render",
