@@ -3,7 +3,9 @@
 //! checked, spectral curves, and regressions. Each module under lab/ is one subject; the
 //! helpers they share stand here.
 
+use lustre_analysis::fit::FitReport;
 use lustre_analysis::{ModelSpec, Subject};
+use lustre_core::brdf::ParamValue;
 use lustre_core::Vec3;
 use std::path::PathBuf;
 
@@ -45,4 +47,13 @@ fn assert_png(path: &std::path::Path) -> (u32, u32) {
     let non_white = rgb.pixels().filter(|p| p.0 != [255, 255, 255]).count();
     assert!(non_white > 1000, "{} looks empty", path.display());
     (img.width(), img.height())
+}
+
+/// A fitted parameter as one number: a colour as the mean of its channels.
+fn float_of(report: &FitReport, name: &str) -> f64 {
+    match report.params.get(name) {
+        Some(ParamValue::Float(v)) => *v,
+        Some(ParamValue::Color(c)) => (c[0] + c[1] + c[2]) / 3.0,
+        other => panic!("{name}: {other:?}"),
+    }
 }

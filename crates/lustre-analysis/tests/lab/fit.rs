@@ -1,7 +1,7 @@
 //! Fitting: fits that recover known parameters of every fitted model, determinism, the
 //! fit and compare commands, a fit to a MERL file.
 
-use crate::{assert_png, subject, tmp};
+use crate::{assert_png, float_of, subject, tmp};
 use lustre_analysis::fit::{self, ColorFit, CompareCommand, DataSource, FitCommand, FitOptions};
 use lustre_analysis::gonio::{self, GonioGrid};
 use lustre_analysis::measured::MeasuredBrdf;
@@ -14,14 +14,6 @@ fn fit_grid() -> GonioGrid {
         phi_i_deg: vec![0.0],
         theta_o_steps: 30,
         phi_o_steps: 60,
-    }
-}
-
-fn float_of(report: &fit::FitReport, name: &str) -> f64 {
-    match report.params.get(name) {
-        Some(ParamValue::Float(v)) => *v,
-        Some(ParamValue::Color(c)) => (c[0] + c[1] + c[2]) / 3.0,
-        other => panic!("{name}: {other:?}"),
     }
 }
 

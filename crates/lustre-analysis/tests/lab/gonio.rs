@@ -1,7 +1,7 @@
 //! The virtual gonioreflectometer: its output integrates to the albedo, its CSV is the
 //! documented one, and the rendered microfacet surface conserves energy and fits its slope.
 
-use crate::{spec, subject, tmp};
+use crate::{float_of, spec, subject, tmp};
 use lustre_analysis::fit::{self, FitOptions};
 use lustre_analysis::gonio::{self, GonioGrid, GonioOptions};
 use lustre_analysis::measured::Measurements;
