@@ -287,3 +287,35 @@ pub fn room_walls() -> TriangleMesh {
     m.indices.iter_mut().for_each(|t| t.swap(1, 2));
     m
 }
+
+/// The room's lights: a one-sided 0.8 x 0.8 quad of radiance 5 just under the ceiling and a
+/// point light of intensity 2 at (1, 2, 1).
+pub fn light_the_room(s: &mut Scene) {
+    s.area_lights.push(area(
+        AreaShape::Quad {
+            corner: Vec3::new(-0.4, 2.49, -0.4),
+            edge_u: Vec3::new(0.8, 0.0, 0.0),
+            edge_v: Vec3::new(0.0, 0.0, 0.8),
+        },
+        5.0,
+        false,
+    ));
+    s.lights.push(point_light(Vec3::new(1.0, 2.0, 1.0), 2.0));
+}
+
+/// The bits of every channel of every pixel: equal bits are equal images, NaNs included.
+pub fn bits(f: &lustre_core::film::Film) -> Vec<[u32; 3]> {
+    f.pixels.iter().map(|p| p.map(f32::to_bits)).collect()
+}
+
+/// The images of `s` with direct light and with paths (4 samples, depth 6) are the same
+/// bytes rendered on 1 and on 2 threads, and not black.
+pub fn same_bytes_for_one_and_two_threads(s: &Scene) {
+    for integ in [Integrator::Direct, Integrator::Path] {
+        let o = opts(integ, 4, 6);
+        let one = with_threads(1, || lustre_trace::render(s, &o));
+        let two = with_threads(2, || lustre_trace::render(s, &o));
+        assert_eq!(bits(&one), bits(&two), "{integ:?}");
+        assert!(one.pixels.iter().any(|p| p[1] > 0.0));
+    }
+}
