@@ -390,7 +390,6 @@ async function fetchImage(slot, view, size, mat) {
   // Where the time goes: the render, the server's whole answer (encoding included), the
   // round trip to the headers, the body and the decoding into a bitmap.
   const t1 = performance.now();
-  if (slot === S.selected) showNote(r.headers.get('X-Note'));
   const serverMs = +(r.headers.get('X-Render-Ms') || 0);
   const blob = await r.blob();
   const t2 = performance.now();

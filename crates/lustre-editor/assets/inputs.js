@@ -93,13 +93,6 @@ function drawSpectrum(canvas, s) {
   canvas.dataset.peak = String(s.lambda_nm[s.value.indexOf(Math.max(...s.value))]);
 }
 
-// What the server says about how it rendered the selected slot (a textured material under
-// an environment is lit by the lights), under the preview.
-function showNote(note) {
-  const n = $('preview-note');
-  if (n) { n.textContent = note || ''; n.hidden = !note; }
-}
-
 // ---------------------------------------------------------------------------------------
 // Textures: a textureable parameter's row offers "constant", a checker, a grid or an image;
 // a textured parameter's row edits the texture's inputs instead of the constant.

@@ -135,8 +135,7 @@ test('a colour and a roughness take textures: previewed, saved and applied to a 
   assert.equal(await page.locator('.param[data-param="color"].textured input[type=color]').count(), 2, 'a and b');
   const checker = await pixels(page, '#preview');
   assert.notDeepEqual(checker, flat, 'the preview shows the checker');
-  // Under the studio a textured sample is lit by it, with no note under the preview.
-  assert.ok(await page.isHidden('#preview-note'));
+  // Under the studio a textured sample is lit by it.
   const lit = await page.evaluate(() => {
     const c = document.getElementById('preview');
     const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;

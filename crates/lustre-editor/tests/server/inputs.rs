@@ -75,7 +75,6 @@ fn textures_preview_save_and_apply_with_images_of_the_library_folder_only() {
             &json!({ "model": "lambert", "params": checker, "size": 32, "environment": environment }),
         );
         assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
-        assert!(r.header("X-Note").is_none());
         r.body
     };
     assert_ne!(lit("studio"), lit("lights"));
