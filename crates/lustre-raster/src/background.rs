@@ -5,15 +5,23 @@
 //! The environment is looked up in linear sRGB, in either colour mode: the raster's spectral
 //! mode integrates surface lighting over wavelengths, and a background texel has no surface
 //! to integrate, so its RGB is the answer.
+//!
+//! The map's (u, v) comes from the polynomial arctangent of `lustre_core::ibl::equirect`
+//! rather than the library's `acos` and `atan2` (most of this frame is background: the
+//! inverse trigonometry was the largest cost of drawing it), so a pixel shows the texel the
+//! tracer's camera ray sees except within `equirect::MAX_ANGLE_ERROR` (1e-6 rad) of a
+//! texel's edge, where it may show the neighbour.
 
 use lustre_core::camera::Camera;
-use lustre_core::environment::Environment;
-use lustre_core::math::{Mat4, Vec3};
+use lustre_core::environment::{EnvSource, Environment};
+use lustre_core::ibl::equirect;
+use lustre_core::math::{Mat3, Mat4, Vec3};
 use lustre_core::scene::Scene;
 
 pub(crate) struct Background<'a> {
     colour: [f32; 3],
-    env: Option<(&'a Environment, Rays)>,
+    /// The environment, the camera's rays and camera space -> the map frame in one matrix.
+    env: Option<(&'a Environment, Rays, Mat3)>,
 }
 
 /// Camera rays through pixel centres, with the camera's inverse view made once.
@@ -41,17 +49,25 @@ impl Rays {
         }
     }
 
-    /// The unit world direction through the centre of pixel (x, y), as
-    /// [`Camera::ray_through`] computes it.
-    fn direction(&self, x: i64, y: i64) -> Vec3 {
+    /// The direction through the centre of pixel (x, y) in camera space (not unit).
+    #[inline]
+    fn camera_direction(&self, x: i64, y: i64) -> Vec3 {
         let ndc_x = 2.0 * (x as f32 + 0.5) / self.width - 1.0;
         let ndc_y = 1.0 - 2.0 * (y as f32 + 0.5) / self.height;
-        let d = Vec3::new(
+        Vec3::new(
             ndc_x * self.tan_half * self.aspect,
             ndc_y * self.tan_half,
             -1.0,
-        );
-        self.camera_to_world.transform_vector3(d).normalize()
+        )
+    }
+
+    /// The unit world direction through the centre of pixel (x, y), as
+    /// [`Camera::ray_through`] computes it.
+    #[cfg(test)]
+    fn direction(&self, x: i64, y: i64) -> Vec3 {
+        self.camera_to_world
+            .transform_vector3(self.camera_direction(x, y))
+            .normalize()
     }
 }
 
@@ -61,7 +77,11 @@ impl<'a> Background<'a> {
             .environment
             .as_ref()
             .filter(|e| e.visible_to_camera)
-            .map(|e| (e, Rays::new(&scene.camera)));
+            .map(|e| {
+                let rays = Rays::new(&scene.camera);
+                let to_map = e.orientation.transpose() * Mat3::from_mat4(rays.camera_to_world);
+                (e, rays, to_map)
+            });
         Background {
             colour: scene.background.0,
             env,
@@ -78,8 +98,8 @@ impl<'a> Background<'a> {
     pub(crate) fn at(&self, x: i64, y: i64) -> [f32; 3] {
         match &self.env {
             None => self.colour,
-            Some((env, rays)) => {
-                let c = env.radiance_rgb(rays.direction(x, y));
+            Some((env, rays, to_map)) => {
+                let c = radiance_rgb(env, (*to_map * rays.camera_direction(x, y)).normalize());
                 if c.iter().all(|v| v.is_finite()) {
                     c
                 } else {
@@ -88,6 +108,22 @@ impl<'a> Background<'a> {
             }
         }
     }
+}
+
+/// The environment's radiance along unit map-frame direction `d` in linear sRGB, scale and
+/// sun included: [`Environment::radiance_rgb`] with the map read at `equirect`'s (u, v).
+#[inline]
+fn radiance_rgb(env: &Environment, d: Vec3) -> [f32; 3] {
+    let mut l = match &env.source {
+        EnvSource::Constant(rgb) => rgb.0,
+        EnvSource::Map(m) => m.texels[m.texel_index_uv(equirect::uv_of_direction(d))],
+    };
+    if let Some(sun) = env.sun.as_ref().filter(|s| s.covers(d)) {
+        for (l, s) in l.iter_mut().zip(sun.radiance.0) {
+            *l += s;
+        }
+    }
+    l.map(|v| v * env.scale)
 }
 
 impl Background<'_> {

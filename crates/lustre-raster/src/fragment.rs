@@ -265,7 +265,13 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
                     gid => shader.pixel(gid, attrs[0], pixel),
                 }
             } else {
-                shader.resolve(ids, attrs, pixel, ctx.background.at(pixel[0], pixel[1]))
+                // The background is looked up only for a pixel some sample of which is uncovered.
+                let background = if ids.contains(&NO_TRIANGLE) {
+                    ctx.background.at(pixel[0], pixel[1])
+                } else {
+                    [0.0; 3]
+                };
+                shader.resolve(ids, attrs, pixel, background)
             });
         }
     }

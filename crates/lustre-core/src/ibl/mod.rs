@@ -39,6 +39,7 @@
 //! only: [`EnvTables::shared`] keeps the last few, so rotating or rescaling an environment
 //! (the editor's drag) and re-rendering does not filter the map again.
 
+pub mod equirect;
 pub mod prefilter;
 pub mod sh;
 pub mod split_sum;
@@ -51,7 +52,7 @@ use crate::spectrum::{ColorMode, Spectrum};
 use crate::texture::TexPoint;
 use prefilter::{Pyramid, RgbImage};
 use sh::ShCoeffs;
-use split_sum::{BinWeight, Response};
+use split_sum::{BinWeight, Quadrature, Response};
 use std::f32::consts::PI;
 use std::sync::{Arc, Mutex, Weak};
 
@@ -187,6 +188,17 @@ impl<'a> EnvShading<'a> {
         contexts: &[EvalContext],
         convention_scale: f32,
     ) -> EnvShading<'a> {
+        EnvShading::with_quadrature(env, materials, contexts, convention_scale, Quadrature::Full)
+    }
+
+    /// As [`EnvShading::new`], the materials' responses fitted with `quadrature`.
+    pub fn with_quadrature(
+        env: &'a Environment,
+        materials: &'a [Material],
+        contexts: &[EvalContext],
+        convention_scale: f32,
+        quadrature: Quadrature,
+    ) -> EnvShading<'a> {
         let sun = env.sun.as_ref().and_then(|s| {
             let dir = env.sun_direction()?;
             let e = contexts
@@ -213,7 +225,9 @@ impl<'a> EnvShading<'a> {
             responses: materials
                 .iter()
                 .zip(&means)
-                .map(|(m, mean)| Response::of_material(mean.as_ref().unwrap_or(m), contexts))
+                .map(|(m, mean)| {
+                    Response::of_material_with(mean.as_ref().unwrap_or(m), contexts, quadrature)
+                })
                 .collect(),
             means,
             sun,

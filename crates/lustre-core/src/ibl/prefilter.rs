@@ -137,7 +137,7 @@ impl RgbImage {
 /// The four texels around map direction `d` and their bilinear weights.
 #[inline]
 fn bilinear_taps(width: u32, height: u32, d: Vec3) -> ([usize; 4], [f32; 4]) {
-    bilinear_taps_uv(width, height, crate::environment::uv_of_direction(d))
+    bilinear_taps_uv(width, height, super::equirect::uv_of_direction(d))
 }
 
 /// The four texels around equirectangular coordinates `uv` and their bilinear weights.
@@ -145,11 +145,13 @@ fn bilinear_taps(width: u32, height: u32, d: Vec3) -> ([usize; 4], [f32; 4]) {
 fn bilinear_taps_uv(width: u32, height: u32, uv: Vec2) -> ([usize; 4], [f32; 4]) {
     let x = uv.x * width as f32 - 0.5;
     let y = (uv.y * height as f32 - 0.5).clamp(0.0, (height - 1) as f32);
-    let (x0, y0) = (x.floor(), y.floor());
+    let (x0, y0) = (super::equirect::floor(x), super::equirect::floor(y));
     let (fx, fy) = (x - x0, y - y0);
+    // u is in [0, 1], so x0 is in [-1, width - 1]: the wrap needs no division.
     let w = width as i64;
-    let xa = (x0 as i64).rem_euclid(w) as usize;
-    let xb = (x0 as i64 + 1).rem_euclid(w) as usize;
+    let x0 = x0 as i64;
+    let xa = if x0 < 0 { x0 + w } else { x0.min(w - 1) } as usize;
+    let xb = if xa + 1 >= width as usize { 0 } else { xa + 1 };
     let ya = y0 as usize;
     let yb = (ya + 1).min(height as usize - 1);
     let row = width as usize;
@@ -277,11 +279,12 @@ impl Pyramid {
     pub fn lookup(&self, group: usize, d: Vec3, alpha: f32) -> Spectrum {
         let last = self.levels.len() - 1;
         let r = alpha.clamp(0.0, 1.0).sqrt() * last as f32;
-        let k0 = (r.floor() as usize).min(last);
+        // r >= 0: truncation is its floor.
+        let k0 = (r as usize).min(last);
         let k1 = (k0 + 1).min(last);
         let t = r - k0 as f32;
-        // One (u, v) for both levels: the inverse trigonometry is most of a lookup's cost.
-        let uv = crate::environment::uv_of_direction(d);
+        // One (u, v) for both levels, from the polynomial arctangent.
+        let uv = super::equirect::uv_of_direction(d);
         let a = self.levels[k0].bilinear(group, uv);
         if t <= 0.0 || k1 == k0 {
             return a;

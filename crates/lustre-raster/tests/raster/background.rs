@@ -57,14 +57,22 @@ fn each_pixel_sees_the_sky_in_its_own_direction() {
             if t > 0.0 && p.x.abs() < 0.6 && p.y.abs() < 0.6 {
                 continue;
             }
-            let want = env.radiance_rgb(d);
             let got = film.get(x, y);
-            for c in 0..3 {
-                assert!(
-                    (got[c] - want[c]).abs() <= 1e-5 * want[c].max(1.0),
-                    "({x}, {y})"
-                );
-            }
+            let close = |want: [f32; 3]| {
+                (0..3).all(|c| (got[c] - want[c]).abs() <= 1e-5 * want[c].max(1.0))
+            };
+            // The raster's (u, v) is within 1e-6 rad of the library's
+            // (`lustre_core::ibl::equirect`): a direction that close to a texel's edge may
+            // show the neighbour, which a step of 3e-6 along one of the axes reaches.
+            let near = [Vec3::X, Vec3::Y, Vec3::Z]
+                .into_iter()
+                .flat_map(|a| [a, -a])
+                .map(|a| (d + a * 3e-6).normalize());
+            assert!(
+                close(env.radiance_rgb(d)) || near.into_iter().any(|e| close(env.radiance_rgb(e))),
+                "({x}, {y}): {got:?} against {:?}",
+                env.radiance_rgb(d)
+            );
             distinct.insert(got[1].to_bits());
             compared += 1;
         }
