@@ -277,9 +277,23 @@ impl<'a> Shader<'a> {
     /// `ibl` module page), so the sets' ambient colour is dropped. `shade` then adds the
     /// environment's light to points whose BRDF is one of `materials`.
     pub fn with_environment(
+        self,
+        environment: Option<&'a crate::environment::Environment>,
+        materials: &'a [crate::material::Material],
+    ) -> Shader<'a> {
+        self.with_environment_fitted(
+            environment,
+            materials,
+            crate::ibl::split_sum::Quadrature::Full,
+        )
+    }
+
+    /// As [`Shader::with_environment`], the materials' responses fitted with `quadrature`.
+    pub fn with_environment_fitted(
         mut self,
         environment: Option<&'a crate::environment::Environment>,
         materials: &'a [crate::material::Material],
+        quadrature: crate::ibl::split_sum::Quadrature,
     ) -> Shader<'a> {
         let Some(env) = environment else {
             return self;
@@ -289,11 +303,12 @@ impl<'a> Shader<'a> {
         for set in &mut self.sets {
             set.ambient = Spectrum::ZERO;
         }
-        self.env = Some(crate::ibl::EnvShading::new(
+        self.env = Some(crate::ibl::EnvShading::with_quadrature(
             env,
             materials,
             &contexts,
             convention.scale(),
+            quadrature,
         ));
         self
     }

@@ -367,7 +367,7 @@ function stage() {
 // or cancel it anyway), quietly.
 const outstanding = new Map();
 
-async function fetchImage(slot, view, size, mat) {
+async function fetchImage(slot, view, size, mat, quick = false) {
   const generation = nextGen();
   const key = `${slot}/${view}`;
   if (outstanding.has(key)) outstanding.get(key).abort();
@@ -377,7 +377,7 @@ async function fetchImage(slot, view, size, mat) {
   const t0 = performance.now();
   try {
     r = await api('/api/preview', {
-      slot, view, generation, size, model: mat.model, params: mat.params, ...stage(),
+      slot, view, generation, size, model: mat.model, params: mat.params, ...stage(), quick,
     }, abort.signal);
   } catch (e) {
     if (e.name === 'AbortError') return null;      // superseded here, before an answer
@@ -438,7 +438,8 @@ async function sendFirst() {
   const slot = S.selected;
   const sentAt = live.lastChange;
   try {
-    const img = await fetchImage(slot, 'preview', FIRST_SIZE, mat);
+    // Quick: the environment's fit of the material takes a quarter of the samples.
+    const img = await fetchImage(slot, 'preview', FIRST_SIZE, mat, true);
     if (img && img.generation > live.shownGen && slot === S.selected) {
       live.shownGen = img.generation;
       draw($('preview'), img.bitmap, true);

@@ -193,6 +193,11 @@ pub struct PreviewRequest {
     /// `"rgb"` (default) or `"spectral"`: the raster's colour mode.
     #[serde(default)]
     pub color_mode: ColorModeName,
+    /// A first image while a slider moves: under an environment the material's split-sum
+    /// response is fitted with a quarter of the samples (`Quadrature::Preview`), and the
+    /// refined image that follows (without `quick`) fits it fully.
+    #[serde(default)]
+    pub quick: bool,
 }
 
 /// The colour mode a preview is rendered in.
@@ -219,6 +224,8 @@ pub struct Stage {
     /// Radians about the vertical axis.
     pub environment_rotation: f32,
     pub color_mode: lustre_core::spectrum::ColorMode,
+    /// How finely the environment's responses are fitted ([`PreviewRequest::quick`]).
+    pub environment_fit: lustre_core::ibl::split_sum::Quadrature,
 }
 
 impl PreviewRequest {
@@ -297,6 +304,11 @@ impl PreviewRequest {
                 color_mode: match self.color_mode {
                     ColorModeName::Rgb => lustre_core::spectrum::ColorMode::Rgb,
                     ColorModeName::Spectral => lustre_core::spectrum::ColorMode::Spectral,
+                },
+                environment_fit: if self.quick {
+                    lustre_core::ibl::split_sum::Quadrature::Preview
+                } else {
+                    lustre_core::ibl::split_sum::Quadrature::Full
                 },
             },
             material,
@@ -465,11 +477,11 @@ pub fn render(
     cancel: &AtomicBool,
 ) -> Result<Film, lustre_raster::Cancelled> {
     let scene = scene(stage, material);
-    let mut film = lustre_raster::render_cancellable(
-        &scene,
-        &lustre_raster::RasterOptions::default(),
-        cancel,
-    )?;
+    let opts = lustre_raster::RasterOptions {
+        environment_fit: stage.environment_fit,
+        ..Default::default()
+    };
+    let mut film = lustre_raster::render_cancellable(&scene, &opts, cancel)?;
     fill_background(&mut film, stage.background);
     Ok(film)
 }

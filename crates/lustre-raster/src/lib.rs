@@ -67,6 +67,9 @@ pub struct RasterOptions<'a> {
     /// light reaches every surface that faces it. The raster crate has no ray caster of its
     /// own; the caller passes one (the CLI passes the tracer's shadow rays).
     pub visibility: Option<Visibility<'a>>,
+    /// How finely the environment's split-sum responses are fitted (`Preview`: a quarter of
+    /// the samples, for a quick first image; see `lustre_core::ibl::split_sum`).
+    pub environment_fit: lustre_core::ibl::split_sum::Quadrature,
 }
 
 /// Render the scene with the raster pipeline. Settings come from `scene.settings` (shading
@@ -119,7 +122,7 @@ fn render_with(
     let cam = &scene.camera;
     let mut film = Film::new(cam.width, cam.height, scene.background.0);
     let lights = area_samples::with_area_lights(scene);
-    let mut ctx = Context::new(scene, &lights, opts.visibility);
+    let mut ctx = Context::new(scene, &lights, opts);
     ctx.cancel = cancel;
     let tiles = ctx.grid.count().max(1);
     let stopped = |tiles_done| Cancelled { tiles_done, tiles };
@@ -173,7 +176,7 @@ pub fn depth_buffer(scene: &Scene) -> Vec<f32> {
     if depth.is_empty() {
         return depth;
     }
-    let ctx = Context::new(scene, &scene.lights, None).at_pixel_centres();
+    let ctx = Context::new(scene, &scene.lights, &RasterOptions::default()).at_pixel_centres();
     let geo = Geometry::build(&ctx, &RasterOptions::default()).expect("never cancelled");
     tile::assemble(
         &ctx.grid,
@@ -194,7 +197,7 @@ pub fn coverage_counts(scene: &Scene) -> Vec<u32> {
     if counts.is_empty() {
         return counts;
     }
-    let ctx = Context::new(scene, &scene.lights, None).at_pixel_centres();
+    let ctx = Context::new(scene, &scene.lights, &RasterOptions::default()).at_pixel_centres();
     let geo = Geometry::build(&ctx, &RasterOptions::default()).expect("never cancelled");
     tile::assemble(
         &ctx.grid,
@@ -252,7 +255,7 @@ impl<'a> Context<'a> {
     fn new(
         scene: &'a Scene,
         lights: &'a [lustre_core::light::Light],
-        visibility: Option<Visibility<'a>>,
+        opts: &RasterOptions<'a>,
     ) -> Context<'a> {
         let cam = &scene.camera;
         let s = &scene.settings;
@@ -260,8 +263,12 @@ impl<'a> Context<'a> {
         let mut ctx = Context {
             scene,
             shader: Shader::new(lights, scene.ambient, scene.convention, s.color_mode)
-                .with_environment(scene.environment.as_ref(), &scene.materials),
-            visibility,
+                .with_environment_fitted(
+                    scene.environment.as_ref(),
+                    &scene.materials,
+                    opts.environment_fit,
+                ),
+            visibility: opts.visibility,
             guard: (GUARD_BAND_PIXELS / longest).max(1.0),
             perspective: s.interpolation == Interpolation::Perspective,
             shading: s.shading,

@@ -118,6 +118,7 @@ pub fn render(scene: &Scene, job: &Job) -> Result<Rendered, RenderError> {
                 visibility: tester
                     .is_some()
                     .then_some(&visible as lustre_raster::Visibility),
+                ..Default::default()
             };
             let film = match job.cancel {
                 Some(flag) => lustre_raster::render_cancellable(scene, &opts, flag)

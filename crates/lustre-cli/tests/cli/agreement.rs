@@ -73,6 +73,7 @@ fn raster_with_shadow_rays_agrees_with_the_tracer() {
         &lustre_raster::RasterOptions {
             progress: None,
             visibility: Some(&visible),
+            ..Default::default()
         },
     );
     let trace = traced(&scene, 16);

@@ -31,8 +31,10 @@
 //! quartile of f over cosine-distributed directions (the part of f that does not depend on
 //! direction), the rest is the glossy part with its own moments.
 //!
-//! Cost per material: 16 view angles x 256 samples x (1 + wavelength groups) model samples
-//! (about 4 000 in RGB mode, 37 000 in spectral mode), and 4 000 evaluations for the split.
+//! Cost per material ([`Quadrature::Full`]): 16 view angles x 256 samples per colour context,
+//! plus 256 more in RGB for the lobe's shape in spectral mode (in RGB mode the albedo's own
+//! samples give it): 4 096 model samples in RGB mode, 36 864 in spectral mode, and 4 096
+//! evaluations for the split. [`Quadrature::Preview`] takes a quarter of each.
 
 use crate::brdf::{Brdf, EvalContext, LobeFlags};
 use crate::material::Material;
@@ -43,8 +45,28 @@ use std::sync::OnceLock;
 
 /// View angles tabulated, uniform in cos(theta_o).
 pub const COS_BINS: usize = 16;
-/// The stratified grid is `GRID` x `GRID` per view angle.
-const GRID: u32 = 16;
+
+/// How many samples a response is fitted with, per view angle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Quadrature {
+    /// A 16 x 16 stratified grid: the tables of docs/raster.md's measured bounds.
+    #[default]
+    Full,
+    /// An 8 x 8 grid, a quarter of the samples, for a quick first image (the editor's while a
+    /// slider moves, refined with [`Quadrature::Full`] once it stops); the difference
+    /// between the two is measured in docs/editor.md.
+    Preview,
+}
+
+impl Quadrature {
+    /// The side of the stratified grid.
+    pub fn grid(self) -> u32 {
+        match self {
+            Quadrature::Full => 16,
+            Quadrature::Preview => 8,
+        }
+    }
+}
 
 /// cos(theta_o) at the centre of bin `j`.
 pub fn bin_cos(j: usize) -> f32 {
@@ -84,7 +106,8 @@ impl BinWeight {
     #[inline]
     pub fn at(cos_o: f32) -> BinWeight {
         let p = (cos_o * COS_BINS as f32 - 0.5).clamp(0.0, (COS_BINS - 1) as f32);
-        let lo = p.floor() as usize;
+        // p >= 0: truncation is its floor (`floor` is a library call on this target).
+        let lo = p as usize;
         BinWeight {
             lo,
             hi: (lo + 1).min(COS_BINS - 1),
@@ -104,6 +127,15 @@ impl BinWeight {
 impl Response {
     /// The response of a material: its lobes, each weighted.
     pub fn of_material(m: &Material, contexts: &[EvalContext]) -> Response {
+        Response::of_material_with(m, contexts, Quadrature::Full)
+    }
+
+    /// As [`Response::of_material`], fitted with `quadrature`.
+    pub fn of_material_with(
+        m: &Material,
+        contexts: &[EvalContext],
+        quadrature: Quadrature,
+    ) -> Response {
         let groups = contexts.len();
         let mut r = Response {
             groups,
@@ -112,7 +144,7 @@ impl Response {
             ambient: contexts.iter().map(|c| m.ambient(c)).collect(),
         };
         for lobe in &m.lobes {
-            r.add_lobe(lobe.brdf.as_ref(), lobe.weight, contexts);
+            r.add_lobe(lobe.brdf.as_ref(), lobe.weight, contexts, quadrature.grid());
         }
         r
     }
@@ -126,11 +158,11 @@ impl Response {
             glossy: Vec::new(),
             ambient: contexts.iter().map(|c| brdf.ambient(c)).collect(),
         };
-        r.add_lobe(brdf, 1.0, contexts);
+        r.add_lobe(brdf, 1.0, contexts, Quadrature::Full.grid());
         r
     }
 
-    fn add_lobe(&mut self, brdf: &dyn Brdf, weight: f32, contexts: &[EvalContext]) {
+    fn add_lobe(&mut self, brdf: &dyn Brdf, weight: f32, contexts: &[EvalContext], grid: u32) {
         let flags = brdf.lobes();
         let has_glossy = flags.contains(LobeFlags::GLOSSY) || flags.contains(LobeFlags::SPECULAR);
         let has_diffuse = flags.contains(LobeFlags::DIFFUSE);
@@ -144,7 +176,8 @@ impl Response {
         for j in 0..COS_BINS {
             let c = bin_cos(j);
             let wo = Vec3::new((1.0 - c * c).max(0.0).sqrt(), 0.0, c);
-            let fit = fit_lobe(brdf, wo, contexts, has_diffuse && has_glossy, !has_glossy);
+            let split = has_diffuse && has_glossy;
+            let fit = fit_lobe(brdf, wo, contexts, grid, split, !has_glossy);
             for g in 0..groups {
                 self.diffuse[g * COS_BINS + j] += fit.diffuse[g] * weight;
                 part.albedo[g * COS_BINS + j] = fit.glossy[g] * weight;
@@ -171,15 +204,16 @@ fn fit_lobe(
     brdf: &dyn Brdf,
     wo: Vec3,
     contexts: &[EvalContext],
+    side: u32,
     split: bool,
     all_diffuse: bool,
 ) -> LobeFit {
-    let n = GRID * GRID;
+    let n = side * side;
     let groups = contexts.len();
     let grid = |i: u32| {
         Vec2::new(
-            ((i % GRID) as f32 + 0.5) / GRID as f32,
-            ((i / GRID) as f32 + 0.5) / GRID as f32,
+            ((i % side) as f32 + 0.5) / side as f32,
+            ((i / side) as f32 + 0.5) / side as f32,
         )
     };
     // The direction-independent level of f (mixed lobes only): the lower quartile of
@@ -203,27 +237,38 @@ fn fit_lobe(
             })
         })
         .collect();
-    let mut albedo = vec![Spectrum::ZERO; groups];
-    for (g, ctx) in contexts.iter().enumerate() {
-        for i in 0..n {
-            if let Some(w) = weight(brdf, wo, grid(i), ctx, floor[g]) {
-                albedo[g] += w.1;
-            }
-        }
-        albedo[g] = (albedo[g] / n as f32).map(|v| v.max(0.0));
-    }
     // The lobe's shape is read in RGB whatever the colour mode, so both modes use the same
-    // directions and roughness.
-    let rgb_floor = floor_dir.map_or(Spectrum::ZERO, |wi| {
-        brdf.eval(wo, wi, &EvalContext::RGB).map(|v| v.max(0.0))
-    });
+    // directions and roughness; in RGB mode its samples are the albedo's own.
     let mut sum_w = 0.0f64;
     let mut sum_l = Vec3::ZERO.as_dvec3();
-    for i in 0..n {
-        if let Some((wi, w)) = weight(brdf, wo, grid(i), &EvalContext::RGB, rgb_floor) {
-            let lw = luminance(w).max(0.0) as f64;
-            sum_w += lw;
-            sum_l += wi.as_dvec3() * lw;
+    let mut moments = |wi: Vec3, w: Spectrum| {
+        let lw = luminance(w).max(0.0) as f64;
+        sum_w += lw;
+        sum_l += wi.as_dvec3() * lw;
+    };
+    let mut albedo = vec![Spectrum::ZERO; groups];
+    let mut shape_done = false;
+    for (g, ctx) in contexts.iter().enumerate() {
+        let shape = !shape_done && *ctx == EvalContext::RGB;
+        for i in 0..n {
+            if let Some((wi, w)) = weight(brdf, wo, grid(i), ctx, floor[g]) {
+                albedo[g] += w;
+                if shape {
+                    moments(wi, w);
+                }
+            }
+        }
+        shape_done |= shape;
+        albedo[g] = (albedo[g] / n as f32).map(|v| v.max(0.0));
+    }
+    if !shape_done {
+        let rgb_floor = floor_dir.map_or(Spectrum::ZERO, |wi| {
+            brdf.eval(wo, wi, &EvalContext::RGB).map(|v| v.max(0.0))
+        });
+        for i in 0..n {
+            if let Some((wi, w)) = weight(brdf, wo, grid(i), &EvalContext::RGB, rgb_floor) {
+                moments(wi, w);
+            }
         }
     }
     let diffuse: Vec<Spectrum> = floor.iter().map(|f| *f * PI).collect();

@@ -246,3 +246,153 @@ fn ibl_against_monte_carlo_of_the_same_model_under_the_studio() {
         "copper {mean_c} {median_c}"
     );
 }
+
+/// Directional albedo of `brdf` at `cos_o` from its own importance sampler on an `n` x `n`
+/// stratified grid (the reference for lobes too sharp for a uniform grid).
+fn sampled_albedo(brdf: &dyn Brdf, cos_o: f32, n: u32) -> f64 {
+    let wo = Vec3::new((1.0 - cos_o * cos_o).max(0.0).sqrt(), 0.0, cos_o);
+    let mut sum = 0.0f64;
+    for j in 0..n {
+        for i in 0..n {
+            let u = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+            if let Some(s) = brdf.sample(wo, u, &EvalContext::RGB) {
+                if s.pdf > 0.0 && s.wi.z > 0.0 && s.f[1].is_finite() {
+                    sum += (s.f[1] * s.wi.z / s.pdf) as f64;
+                }
+            }
+        }
+    }
+    sum / (n * n) as f64
+}
+
+#[test]
+fn white_furnace_a_fresnel_one_conductor_renders_its_albedo_at_every_roughness() {
+    // Inside a constant environment of radiance 1 (radiometric) the prefiltered levels are
+    // exactly 1, so each pixel of a Cook-Torrance sphere with F = 1 (GGX, Smith) shows the
+    // split-sum table's albedo at its own n . v: the test measures the table's quadrature
+    // and its interpolation between view angles against the model's directional albedo,
+    // made here with 128 x 128 importance samples at 65 view angles (linear in between).
+    // Pixels are compared where cos(theta_o) >= 0.1 at the analytic sphere's hit point (at
+    // the rim the mesh's interpolated normals and partial pixels differ from the sphere).
+    let size = 64;
+    for alpha in [0.05, 0.2, 0.5, 1.0] {
+        let brdf = model(
+            "cook_torrance",
+            &[
+                ("kd", ParamValue::Float(0.0)),
+                ("ks", ParamValue::Float(1.0)),
+                ("alpha", ParamValue::Float(alpha)),
+                ("distribution", ParamValue::Text("ggx".into())),
+                ("shadowing", ParamValue::Text("smith".into())),
+                ("fresnel", ParamValue::Text("none".into())),
+            ],
+        );
+        let table: Vec<f64> = (0..=64)
+            .map(|k| sampled_albedo(brdf.as_ref(), (k as f32 / 64.0).max(1e-3), 128))
+            .collect();
+        let reference = |c: f32| {
+            let p = (c * 64.0).clamp(0.0, 64.0);
+            let k = (p as usize).min(63);
+            let t = (p - k as f32) as f64;
+            table[k] * (1.0 - t) + table[k + 1] * t
+        };
+        let cam = common::camera(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 32.0, size, size);
+        let mut scene = common::scene(cam.clone());
+        scene.convention = Convention::Radiometric;
+        scene.materials.push(Material::single("m", "m", brdf.clone()));
+        scene.environment = Some(Environment::constant(Rgb([1.0; 3])));
+        scene.objects.push(Object {
+            name: "sphere".into(),
+            mesh: Arc::new(lustre_scene::shapes::uv_sphere(1.0, 192, 96)),
+            transform: Mat4::IDENTITY,
+            material: 0,
+        });
+        let film = lustre_raster::render(&scene, &Default::default());
+        let (mut worst, mut sum, mut count) = (0.0f64, 0.0f64, 0);
+        for y in 0..size {
+            for x in 0..size {
+                let (o, d) = common::pixel_ray(&cam, x, y);
+                // The unit sphere's nearer hit: |o + t d| = 1.
+                let b = o.dot(d);
+                let disc = b * b - (o.length_squared() - 1.0);
+                if disc <= 0.0 || common::is_background(&film, x, y) {
+                    continue;
+                }
+                let n = (o + d * (-b - disc.sqrt())).normalize();
+                let cos_o = n.dot(-d);
+                if cos_o < 0.1 {
+                    continue;
+                }
+                let got = film.get(x, y);
+                let want = reference(cos_o);
+                let err = (got[1] as f64 - want).abs() / want;
+                worst = worst.max(err);
+                sum += err;
+                count += 1;
+                assert!(
+                    (got[0] - got[1]).abs() < 1e-5 && (got[2] - got[1]).abs() < 1e-5,
+                    "F = 1 reflects every channel alike: {got:?}"
+                );
+            }
+        }
+        assert!(count > 1500, "{count}");
+        let mean = sum / count as f64;
+        eprintln!("alpha {alpha}: relative error mean {mean:.4}, worst {worst:.4}");
+        assert!(mean <= MEAN_BOUND && worst <= WORST_BOUND, "alpha {alpha}: mean {mean}, worst {worst}");
+    }
+}
+
+/// The split sum's error in a white furnace, relative to the model's directional albedo
+/// (docs/raster.md, "What each approximation costs"): measured at most 1.1 % on average
+/// (alpha 0.2) and 1.9 % at worst (alpha 1), rounded up so that a regression fails.
+const MEAN_BOUND: f64 = 0.015;
+const WORST_BOUND: f64 = 0.025;
+
+#[test]
+fn the_quick_fit_stays_near_the_full_one() {
+    // The editor's first image fits the response with an 8 x 8 grid per view angle instead
+    // of 16 x 16 (`Quadrature::Preview`): its albedo table, equivalent roughness and mean
+    // direction stay within the measured distances of the full fit's, bin by bin, for
+    // rough copper and a Phong plastic (a mixed lobe, split into diffuse and glossy).
+    use lustre_core::ibl::split_sum::Quadrature;
+    let plastic = model(
+        "phong",
+        &[
+            ("color", ParamValue::Color([0.8, 0.3, 0.2])),
+            ("kd", ParamValue::Float(0.6)),
+            ("ks", ParamValue::Float(0.3)),
+            ("n", ParamValue::Float(32.0)),
+        ],
+    );
+    let (mut worst_albedo, mut worst_alpha, mut worst_dir) = (0.0f32, 0.0f32, 0.0f32);
+    for brdf in [copper(0.1), copper(0.3), copper(0.6), plastic] {
+        let m = Material::single("m", "m", brdf);
+        let full = Response::of_material_with(&m, &[EvalContext::RGB], Quadrature::Full);
+        let quick = Response::of_material_with(&m, &[EvalContext::RGB], Quadrature::Preview);
+        assert_eq!(full.glossy.len(), quick.glossy.len());
+        let total = |r: &Response, j: usize| {
+            let mut t = r.diffuse[j];
+            for p in &r.glossy {
+                t += p.albedo[j];
+            }
+            t
+        };
+        for j in 0..COS_BINS {
+            let (a, b) = (total(&full, j), total(&quick, j));
+            for c in 0..3 {
+                worst_albedo = worst_albedo.max((a[c] - b[c]).abs() / a[c].max(1e-3));
+            }
+            for (p, q) in full.glossy.iter().zip(&quick.glossy) {
+                worst_alpha = worst_alpha.max((p.alpha[j] - q.alpha[j]).abs());
+                let (d, e) = (p.direction[j], q.direction[j]);
+                worst_dir = worst_dir.max((d.0 * e.0 + d.1 * e.1).clamp(-1.0, 1.0).acos());
+            }
+        }
+    }
+    eprintln!("quick fit: albedo {worst_albedo:.4} (relative), alpha {worst_alpha:.4}, direction {worst_dir:.4} rad");
+    // Measured: 2.8 % (albedo), 0.024 (alpha), 0.048 rad (direction).
+    assert!(
+        worst_albedo <= 0.035 && worst_alpha <= 0.03 && worst_dir <= 0.06,
+        "albedo {worst_albedo}, alpha {worst_alpha}, direction {worst_dir}"
+    );
+}
