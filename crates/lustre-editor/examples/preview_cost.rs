@@ -74,7 +74,10 @@ fn main() -> anyhow::Result<()> {
             }
         }
         let (_, material) = request(96, "studio", false, alpha)?;
-        for (k, q) in [Quadrature::Full, Quadrature::Preview].into_iter().enumerate() {
+        for (k, q) in [Quadrature::Full, Quadrature::Preview]
+            .into_iter()
+            .enumerate()
+        {
             let t = Instant::now();
             std::hint::black_box(Response::of_material_with(
                 &material,

@@ -13,15 +13,16 @@
 //! Chebyshev nodes); the whole circle follows from the octant symmetries
 //! `atan(1/a) = pi/2 - atan(a)`, `atan2(y, -x) = pi - atan2(y, x)` and oddness. Its error is
 //! 2.5e-7 rad in exact arithmetic; in f32, tested over the sphere, both angles are within
-//! [`MAX_ANGLE_ERROR`] of the library's: a 1/3000 of a texel of a 2048-wide map (0.003 rad
-//! per texel), so a lookup reads the library's texel except where a direction lies within
-//! that distance of a texel edge, where it reads the neighbour.
+//! [`MAX_ANGLE_ERROR`] of the exact ones: a 1/3000 of a texel of a 2048-wide map (0.003 rad
+//! per texel), so a lookup reads the texel the library's angles give except where a
+//! direction lies within that distance of a texel edge, where it may read the neighbour
+//! (near the poles the library's f32 `acos` is the less accurate of the two).
 
 use crate::math::{Vec2, Vec3};
 use std::f32::consts::{FRAC_PI_2, PI};
 
-/// The largest difference, in radians, between an angle of [`uv_of_direction`] and the
-/// library's (tested below on a dense set of directions).
+/// The largest difference, in radians, between an angle of [`uv_of_direction`] and the exact
+/// angle of the same f32 direction (tested below on a dense set of directions).
 pub const MAX_ANGLE_ERROR: f32 = 1e-6;
 
 /// Coefficients of `atan(a) ~ a (c0 + c1 a^2 + ... + c6 a^12)` on [0, 1].
@@ -106,21 +107,38 @@ mod tests {
     }
 
     #[test]
-    fn the_angles_are_the_librarys_within_the_bound() {
-        let mut worst: f32 = 0.0;
+    fn the_angles_are_exact_within_the_bound() {
+        // Against the angles of the same f32 direction computed in f64 (the library's f32
+        // acos near the poles is itself off by more than this bound), and against the
+        // library's uv_of_direction away from the poles.
+        use std::f64::consts::PI as PI64;
+        let mut worst: f64 = 0.0;
         for d in directions() {
             let d = d.normalize();
-            let exact = crate::environment::uv_of_direction(d);
+            let (x, y, z) = (d.x as f64, d.y as f64, d.z as f64);
+            let theta = (x * x + z * z).sqrt().atan2(y);
+            let phi = (-x).atan2(z).rem_euclid(2.0 * PI64);
             let fast = uv_of_direction(d);
-            let dv = (fast.y - exact.y).abs() * PI;
-            // u wraps at 1: compare on the circle.
-            let du = (fast.x - exact.x).abs();
-            let du = du.min(1.0 - du) * 2.0 * PI;
-            // phi is meaningless at the poles (any u is the same direction).
-            let du = if d.y.abs() > 0.999_999 { 0.0 } else { du };
+            let dv = (fast.y as f64 * PI64 - theta).abs();
+            // u wraps at 1: compare on the circle; an error in phi moves the direction by
+            // sin(theta) times as much (nothing at a pole, where phi is arbitrary).
+            let du = (fast.x as f64 * 2.0 * PI64 - phi).abs();
+            let du = du.min(2.0 * PI64 - du) * theta.sin();
             worst = worst.max(dv).max(du);
-            assert!((0.0..1.0).contains(&fast.x) && (0.0..=1.0).contains(&fast.y), "{d}");
+            assert!(
+                (0.0..1.0).contains(&fast.x) && (0.0..=1.0).contains(&fast.y),
+                "{d}"
+            );
+            if d.y.abs() < 0.9 {
+                let lib = crate::environment::uv_of_direction(d);
+                let du = (fast.x - lib.x).abs();
+                assert!(
+                    du.min(1.0 - du) < 1e-6 && (fast.y - lib.y).abs() < 1e-6,
+                    "{d}"
+                );
+            }
         }
+        let worst = worst as f32;
         assert!(worst <= MAX_ANGLE_ERROR, "worst angle error {worst} rad");
         // The bound is tight enough to mean something: the polynomial is not exact.
         assert!(worst > 1e-8, "{worst}");
@@ -128,7 +146,13 @@ mod tests {
 
     #[test]
     fn atan2_keeps_the_quadrants() {
-        for (y, x) in [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0), (0.0, -1.0)] {
+        for (y, x) in [
+            (1.0, 1.0),
+            (1.0, -1.0),
+            (-1.0, -1.0),
+            (-1.0, 1.0),
+            (0.0, -1.0),
+        ] {
             let (f, e) = (atan2(y, x), f32::atan2(y, x));
             assert!((f - e).abs() < 1e-6, "atan2({y}, {x}) = {f}, not {e}");
         }

@@ -236,9 +236,9 @@ fn ibl_against_monte_carlo_of_the_same_model_under_the_studio() {
     let (mean_d, median_d) = sphere_errors(&env, diffuse);
     let (mean_c, median_c) = sphere_errors(&env, copper(0.3));
     eprintln!("diffuse: mean {mean_d:.4} median {median_d:.4}; copper 0.3: mean {mean_c:.4} median {median_c:.4}");
-    // Measured: diffuse 3.9 % mean, 3.0 % median; copper 14.5 % mean, 12.1 % median.
+    // Measured: diffuse 1.5 % mean, 0.9 % median; copper 14.5 % mean, 12.1 % median.
     assert!(
-        mean_d <= 0.045 && median_d <= 0.035,
+        mean_d <= 0.02 && median_d <= 0.012,
         "diffuse {mean_d} {median_d}"
     );
     assert!(
@@ -299,7 +299,9 @@ fn white_furnace_a_fresnel_one_conductor_renders_its_albedo_at_every_roughness()
         let cam = common::camera(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 32.0, size, size);
         let mut scene = common::scene(cam.clone());
         scene.convention = Convention::Radiometric;
-        scene.materials.push(Material::single("m", "m", brdf.clone()));
+        scene
+            .materials
+            .push(Material::single("m", "m", brdf.clone()));
         scene.environment = Some(Environment::constant(Rgb([1.0; 3])));
         scene.objects.push(Object {
             name: "sphere".into(),
@@ -338,7 +340,10 @@ fn white_furnace_a_fresnel_one_conductor_renders_its_albedo_at_every_roughness()
         assert!(count > 1500, "{count}");
         let mean = sum / count as f64;
         eprintln!("alpha {alpha}: relative error mean {mean:.4}, worst {worst:.4}");
-        assert!(mean <= MEAN_BOUND && worst <= WORST_BOUND, "alpha {alpha}: mean {mean}, worst {worst}");
+        assert!(
+            mean <= MEAN_BOUND && worst <= WORST_BOUND,
+            "alpha {alpha}: mean {mean}, worst {worst}"
+        );
     }
 }
 
