@@ -297,7 +297,7 @@ fn white_furnace_a_fresnel_one_conductor_renders_its_albedo_at_every_roughness()
             table[k] * (1.0 - t) + table[k + 1] * t
         };
         let cam = common::camera(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 32.0, size, size);
-        let mut scene = common::scene(cam.clone());
+        let mut scene = common::scene(cam);
         scene.convention = Convention::Radiometric;
         scene
             .materials
