@@ -6,15 +6,16 @@
 //! asking for billions of triangles.
 
 //!
-//! The work is split by table: [`materials`] (models and their parameter lists), [`lights`]
-//! and [`objects`] (shapes, normals, transforms, OBJ files); this file holds the entry point,
-//! the camera and render settings, and the checks every table shares.
+//! The work is split by table: [`materials`] (models and their parameter lists), [`lights`],
+//! [`objects`] (shapes, normals, transforms) and [`obj_files`] (OBJ files); this file holds
+//! the entry point, the camera and render settings, and the checks every table shares.
 
 mod environment;
 mod lights;
 use lights::LightOut;
 mod materials;
 mod mtl_maps;
+mod obj_files;
 mod objects;
 mod relief;
 mod spectra;
@@ -170,7 +171,7 @@ struct Resolver<'a> {
     /// Generated meshes by a key of their parameters, so identical shapes share one mesh.
     meshes: HashMap<String, Arc<TriangleMesh>>,
     /// Loaded OBJ files by location and normal options.
-    obj_files: HashMap<String, Arc<objects::LoadedObj>>,
+    obj_files: HashMap<String, Arc<obj_files::LoadedObj>>,
     /// Mesh files held in memory, by the path the scene gives them.
     provided: &'a HashMap<String, crate::obj::ObjFile>,
     /// Texture images (PNG bytes) held in memory, by the path the scene gives them.

@@ -23,6 +23,47 @@ use toml::Spanned;
 pub(super) const RELIEF_KEYS: [&str; 2] = ["normal_map", "bump"];
 
 impl Resolver<'_> {
+    /// A mesh without UVs under a material that needs them: an anisotropic model then runs
+    /// in a frame from the normal alone, and a texture reads one value everywhere.
+    pub(super) fn warn_missing_uvs(&mut self, raw: &Spanned<RawObject>, placed: &[Object]) {
+        for obj in placed {
+            if obj.mesh.uvs.is_some() {
+                continue;
+            }
+            let Some(m) = self.materials.get(obj.material) else {
+                continue;
+            };
+            let anisotropic = lustre_core::brdf::Brdf::lobes(m)
+                .contains(lustre_core::brdf::LobeFlags::ANISOTROPIC);
+            let (name, textured) = (m.name.clone(), m.textures.is_some());
+            if anisotropic {
+                let frame = if obj.mesh.tangents.is_some() {
+                    "its tangents run around the object's z axis (z x n)"
+                } else {
+                    "its tangent is an arbitrary direction perpendicular to the normal (from the normal alone)"
+                };
+                self.warn(
+                    span_of(raw),
+                    format!(
+                        "object \"{}\": the anisotropic material \"{}\" is on a mesh without UVs, so {frame}; give the mesh texture coordinates for tangents from MikkTSpace",
+                        crate::limits::echo(&obj.name),
+                        crate::limits::echo(&name)
+                    ),
+                );
+            }
+            if textured {
+                self.warn(
+                    span_of(raw),
+                    format!(
+                        "object \"{}\": the textured material \"{}\" is on a mesh without UVs, so its textures read their value at UV (0, 0) everywhere",
+                        crate::limits::echo(&obj.name),
+                        crate::limits::echo(&name)
+                    ),
+                );
+            }
+        }
+    }
+
     /// Objects whose material has a relief: a mesh with UVs gets MikkTSpace tangents (the
     /// frame normal maps are baked against; a built-in shape's own tangents circle its z
     /// axis), and a mesh without UVs a warning that its map is ignored.
