@@ -12,20 +12,24 @@
 
 use super::TexPoint;
 use crate::camera::Camera;
-use crate::math::{Mat4, Vec2, Vec3, Vec4};
+use crate::math::{Vec2, Vec3};
 
-/// The camera's matrices, computed once per render.
+/// What the camera's rays share, computed once per render.
+///
+/// A perspective camera's ray through film point (x, y) has the direction
+/// `d(x, y) = d0 + x step_x + y step_y` (unnormalised, unit depth along `forward`), so the
+/// ray one pixel to the right of a point's own ray is that ray plus `step_x`; an
+/// orthographic camera's rays are parallel to `forward` and start `step_x` apart.
 #[derive(Clone, Copy, Debug)]
 pub struct PixelFootprint {
     eye: Vec3,
-    view_projection: Mat4,
-    inverse_view: Mat4,
-    width: f32,
-    height: f32,
-    tan_half: f32,
-    aspect: f32,
-    /// The orthographic film's height in world units; None for a perspective camera.
-    ortho_height: Option<f32>,
+    /// The unit viewing direction.
+    forward: Vec3,
+    /// The change of a perspective ray's direction (at unit depth), or of an orthographic
+    /// ray's origin, one pixel right and one pixel down the film.
+    step_x: Vec3,
+    step_y: Vec3,
+    orthographic: bool,
 }
 
 /// One triangle with its texture coordinates, in world space.
@@ -77,18 +81,19 @@ impl UvTriangle {
         self.uv[0] * (1.0 - b1 - b2) + self.uv[1] * b1 + self.uv[2] * b2
     }
 
+    /// The change of UV along an offset `d` in the triangle's plane.
+    #[inline]
+    fn duv_of(&self, b: &PlaneBasis, d: Vec3) -> Vec2 {
+        let (d0, d1) = (d.dot(b.v0), d.dot(b.v1));
+        let b1 = (b.d11 * d0 - b.d01 * d1) / b.det;
+        let b2 = (b.d00 * d1 - b.d01 * d0) / b.det;
+        (self.uv[1] - self.uv[0]) * b1 + (self.uv[2] - self.uv[0]) * b2
+    }
+
     /// The UV at a point of the triangle's plane.
     #[inline]
     pub fn uv_at(&self, q: Vec3) -> Option<Vec2> {
         Some(self.uv_in(&self.basis()?, q))
-    }
-
-    /// The unit normal of its plane (any orientation).
-    #[inline]
-    fn normal(&self) -> Vec3 {
-        (self.p[1] - self.p[0])
-            .cross(self.p[2] - self.p[0])
-            .normalize_or_zero()
     }
 }
 
@@ -97,48 +102,35 @@ const HUGE: f32 = 1e6;
 
 impl PixelFootprint {
     pub fn new(camera: &Camera) -> PixelFootprint {
+        let to_world = camera.view_matrix().inverse();
+        let (w, h) = (camera.width as f32, camera.height as f32);
+        let aspect = camera.aspect();
+        // The film's extent per pixel: at unit depth for a perspective camera, in world
+        // units for an orthographic one (film x = half width * ndc_x, ndc_x = 2 x / w - 1;
+        // film y = half height * ndc_y, ndc_y = 1 - 2 y / h).
+        let (half_height, orthographic) = match camera.projection {
+            crate::camera::Projection::Perspective => ((0.5 * camera.fov_y).tan(), false),
+            crate::camera::Projection::Orthographic { height } => (0.5 * height, true),
+        };
         PixelFootprint {
             eye: camera.eye,
-            view_projection: camera.view_projection(),
-            inverse_view: camera.view_matrix().inverse(),
-            width: camera.width as f32,
-            height: camera.height as f32,
-            tan_half: (0.5 * camera.fov_y).tan(),
-            aspect: camera.aspect(),
-            ortho_height: match camera.projection {
-                crate::camera::Projection::Perspective => None,
-                crate::camera::Projection::Orthographic { height } => Some(height),
-            },
+            forward: to_world.transform_vector3(-Vec3::Z).normalize_or_zero(),
+            step_x: to_world.transform_vector3(Vec3::new(2.0 * half_height * aspect / w, 0.0, 0.0)),
+            step_y: to_world.transform_vector3(Vec3::new(0.0, -2.0 * half_height / h, 0.0)),
+            orthographic,
         }
-    }
-
-    /// The camera ray through film point (x, y), pixel units: origin and unit direction.
-    #[inline]
-    fn ray(&self, x: f32, y: f32) -> (Vec3, Vec3) {
-        let ndc_x = 2.0 * x / self.width - 1.0;
-        let ndc_y = 1.0 - 2.0 * y / self.height;
-        if let Some(h) = self.ortho_height {
-            let film = Vec3::new(0.5 * h * self.aspect * ndc_x, 0.5 * h * ndc_y, 0.0);
-            return (
-                self.inverse_view.transform_point3(film),
-                self.inverse_view
-                    .transform_vector3(-Vec3::Z)
-                    .normalize_or_zero(),
-            );
-        }
-        let d = Vec3::new(
-            ndc_x * self.tan_half * self.aspect,
-            ndc_y * self.tan_half,
-            -1.0,
-        );
-        (
-            self.eye,
-            self.inverse_view.transform_vector3(d).normalize_or_zero(),
-        )
     }
 
     /// The texture-space point at world point `p` on triangle `tri` (its UV interpolated
     /// from the triangle, the derivatives from the camera).
+    ///
+    /// The rays one pixel right and one pixel down are intersected with the triangle's
+    /// plane in closed form: with a = p - eye, depth = a . forward and n the plane's normal,
+    /// the perspective ray `a / depth + s` (s a pixel step) meets the plane at
+    /// `p + a (t / depth - 1) + s t`, t = depth (a . n) / (a . n + depth (s . n)); the
+    /// orthographic ray shifted by s meets it at `p + s - forward (s . n) / (forward . n)`.
+    /// The UV difference is the plane's UV gradient applied to that offset.
+    #[inline]
     pub fn at(&self, tri: &UvTriangle, p: Vec3) -> TexPoint {
         let Some(basis) = tri.basis() else {
             return TexPoint::at(tri.uv[0]);
@@ -152,23 +144,32 @@ impl PixelFootprint {
             duv_dx: Vec2::splat(HUGE),
             duv_dy: Vec2::splat(HUGE),
         };
-        let clip = self.view_projection * Vec4::new(p.x, p.y, p.z, 1.0);
-        if !(clip.w > 0.0) {
-            return huge;
-        }
-        let x = (clip.x / clip.w + 1.0) * 0.5 * self.width;
-        let y = (1.0 - clip.y / clip.w) * 0.5 * self.height;
-        let n = tri.normal();
-        let step = |(o, d): (Vec3, Vec3)| -> Option<Vec2> {
-            let t = (p - o).dot(n) / d.dot(n);
+        // Any scale of the normal gives the same intersections.
+        let n = basis.v0.cross(basis.v1);
+        let a = p - self.eye;
+        let depth = a.dot(self.forward);
+        let offset = |s: Vec3| -> Option<Vec3> {
+            if self.orthographic {
+                let (fwd_n, sn) = (self.forward.dot(n), s.dot(n));
+                // The shifted ray starts on the eye's plane and must meet the plane ahead.
+                let t = depth - sn / fwd_n;
+                return (t > 0.0 && t.is_finite()).then(|| s - self.forward * (sn / fwd_n));
+            }
+            if !(depth > 0.0) {
+                return None;
+            }
+            let (an, sn) = (a.dot(n), s.dot(n));
+            let t = depth * an / (an + depth * sn);
             if !(t > 0.0) || !t.is_finite() {
                 return None;
             }
-            let q = o + d * t;
-            let duv = tri.uv_in(&basis, q) - uv;
-            duv.is_finite().then_some(duv)
+            Some(a * (t / depth - 1.0) + s * t)
         };
-        match (step(self.ray(x + 1.0, y)), step(self.ray(x, y + 1.0))) {
+        let duv = |d: Option<Vec3>| -> Option<Vec2> {
+            let d = tri.duv_of(&basis, d?);
+            d.is_finite().then_some(d)
+        };
+        match (duv(offset(self.step_x)), duv(offset(self.step_y))) {
             (Some(dx), Some(dy)) => TexPoint {
                 uv,
                 duv_dx: dx,

@@ -24,17 +24,6 @@ pub struct TexturedParam {
     pub texture: Texture,
 }
 
-impl TexturedParam {
-    #[inline]
-    fn value(&self, p: &TexPoint) -> ParamValue {
-        let v = self.texture.eval(p);
-        match self.kind {
-            ParamKind::Color { .. } => ParamValue::Color(v),
-            _ => ParamValue::Float(v[0]),
-        }
-    }
-}
-
 /// The textured parameters of one lobe.
 #[derive(Clone, Debug)]
 pub struct TexturedLobe {
@@ -55,62 +44,83 @@ pub struct MaterialTextures {
 
 impl MaterialTextures {
     /// The material as it is at one shading point: the textured lobes' models for the
-    /// looked-up values, the others shared.
-    ///
-    /// Each thread keeps, per textured lobe, a working copy of the lobe's parameter set,
-    /// the values it last held and the model built from them. A point whose values equal
-    /// the last ones bit for bit (a checker's cell, a mask, a grid's fill) shares that model;
-    /// otherwise only the changed values are written into the working set and the model's
-    /// `build` runs on it directly (the loader has validated everything else). Either way
-    /// the model is the one a rebuild from these values gives, so the bytes do not depend on
-    /// the order the points are shaded in.
+    /// looked-up values, the others shared (an owned copy of [`MaterialTextures::shared`]).
     pub fn at(textures: &Arc<MaterialTextures>, material: &Material, p: &TexPoint) -> Material {
-        // The model names are for messages only: a point's material leaves them empty, so
-        // that copying the lobes allocates nothing but the list.
-        let mut lobes: Vec<Lobe> = material
-            .lobes
-            .iter()
-            .map(|l| Lobe {
-                weight: l.weight,
-                brdf: l.brdf.clone(),
-                model: String::new(),
-            })
-            .collect();
-        with_working(textures, |working| {
-            for (tl, w) in textures.lobes.iter().zip(working.iter_mut()) {
-                let Some(slot) = lobes.get_mut(tl.lobe) else {
-                    continue;
-                };
-                let fresh = w.model.is_none();
-                let mut changed = fresh;
-                for (tp, last) in tl.params.iter().zip(w.last.iter_mut()) {
-                    let value = tp.value(p);
-                    let bits = match &value {
-                        ParamValue::Color(c) => c.map(f64::to_bits),
-                        ParamValue::Float(v) => [v.to_bits(), 0, 0],
-                        _ => [0; 3],
+        (*Self::shared(textures, material, p)).clone()
+    }
+
+    /// The material at one shading point, shared with the thread's previous point of the
+    /// same material when every textured value there is the same.
+    ///
+    /// Each thread keeps, per material, the values its textures last gave, per textured
+    /// lobe a working copy of the lobe's parameter set and the model built from it, and the
+    /// point material assembled from those models. A point whose values equal the last ones
+    /// bit for bit (a uniform image, a checker's cell, a grid's fill) gets that material
+    /// again: no build, no allocation. Otherwise only the changed values are written into
+    /// the working sets, the changed lobes' `build` runs directly (the loader has validated
+    /// everything else) and a new point material is assembled. Either way the material is
+    /// the one a rebuild from these values gives, so the bytes do not depend on the order
+    /// the points are shaded in.
+    pub fn shared(
+        textures: &Arc<MaterialTextures>,
+        material: &Material,
+        p: &TexPoint,
+    ) -> Arc<Material> {
+        with_working(textures, |w| {
+            let fresh = w.material.is_none();
+            let mut changed = fresh;
+            for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
+                for ((tp, last), &slot) in tl.params.iter().zip(wl.last.iter_mut()).zip(&wl.slots) {
+                    let v = tp.texture.eval(p);
+                    let bits = match tp.kind {
+                        ParamKind::Color { .. } => v.map(f64::to_bits),
+                        _ => [v[0].to_bits(), 0, 0],
                     };
                     if fresh || bits != *last {
                         *last = bits;
-                        w.params.set(&tp.name, value);
+                        let value = match tp.kind {
+                            ParamKind::Color { .. } => ParamValue::Color(v),
+                            _ => ParamValue::Float(v[0]),
+                        };
+                        wl.params.values[slot].1 = value;
+                        wl.dirty = true;
                         changed = true;
                     }
                 }
-                if changed {
-                    w.model = (tl.build)(&w.params).ok().map(|b| b.brdf);
+            }
+            if let (false, Some(m)) = (changed, &w.material) {
+                return m.clone();
+            }
+            // The model names are for messages only: a point's material leaves them empty,
+            // so that assembling it allocates nothing but the lobe list.
+            let mut lobes: Vec<Lobe> = material
+                .lobes
+                .iter()
+                .map(|l| Lobe {
+                    weight: l.weight,
+                    brdf: l.brdf.clone(),
+                    model: String::new(),
+                })
+                .collect();
+            for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
+                if wl.dirty {
+                    wl.dirty = false;
+                    wl.model = (tl.build)(&wl.params).ok().map(|b| b.brdf);
                 }
-                if let Some(m) = &w.model {
+                if let (Some(slot), Some(m)) = (lobes.get_mut(tl.lobe), &wl.model) {
                     slot.brdf = m.clone();
                 }
             }
-        });
-        Material {
-            name: String::new(),
-            lobes,
-            subsurface: material.subsurface.clone(),
-            textures: None,
-            relief: material.relief.clone(),
-        }
+            let at = Arc::new(Material {
+                name: String::new(),
+                lobes,
+                subsurface: material.subsurface.clone(),
+                textures: None,
+                relief: material.relief.clone(),
+            });
+            w.material = Some(at.clone());
+            at
+        })
     }
 }
 
@@ -119,17 +129,29 @@ struct WorkingLobe {
     params: ParamSet,
     /// The bits of each textured parameter's last value.
     last: Vec<[u64; 3]>,
+    /// Where each textured parameter is in `params.values`.
+    slots: Vec<usize>,
+    /// Some value changed since `model` was built.
+    dirty: bool,
     /// The model built from `params`; `None` before the first point (or where the model
     /// refused the values: the lobe then keeps its load-time model).
     model: Option<Arc<dyn Brdf>>,
 }
 
+/// One thread's working state of one material.
+struct Working {
+    lobes: Vec<WorkingLobe>,
+    /// The point material for the values in `lobes`; `None` before the first point.
+    material: Option<Arc<Material>>,
+}
+
 /// Run `f` on this thread's working state of a material's textured lobes, made on first
-/// use. The state is found by the material's address; it holds a `Weak` to the textures, so
-/// that address cannot be reused by another material while the state exists.
-fn with_working<R>(textures: &Arc<MaterialTextures>, f: impl FnOnce(&mut [WorkingLobe]) -> R) -> R {
+/// use. The state is found by the material's address (the last one found is tried first);
+/// it holds a `Weak` to the textures, so that address cannot be reused by another material
+/// while the state exists.
+fn with_working<R>(textures: &Arc<MaterialTextures>, f: impl FnOnce(&mut Working) -> R) -> R {
     use std::cell::RefCell;
-    type Slot = (Weak<MaterialTextures>, Vec<WorkingLobe>);
+    type Slot = (Weak<MaterialTextures>, Working);
     thread_local! {
         static WORKING: RefCell<Vec<Slot>> = const { RefCell::new(Vec::new()) };
     }
@@ -138,7 +160,7 @@ fn with_working<R>(textures: &Arc<MaterialTextures>, f: impl FnOnce(&mut [Workin
         let me = Arc::as_ptr(textures);
         let i = match w
             .iter()
-            .position(|(owner, _)| std::ptr::eq(owner.as_ptr(), me))
+            .rposition(|(owner, _)| std::ptr::eq(owner.as_ptr(), me))
         {
             Some(i) => i,
             None => {
@@ -148,13 +170,40 @@ fn with_working<R>(textures: &Arc<MaterialTextures>, f: impl FnOnce(&mut [Workin
                 let lobes = textures
                     .lobes
                     .iter()
-                    .map(|tl| WorkingLobe {
-                        params: tl.base.clone(),
-                        last: vec![[0; 3]; tl.params.len()],
-                        model: None,
+                    .map(|tl| {
+                        // Every textured parameter gets its entry now (the first point
+                        // writes them all before the first build), found by index after.
+                        let mut params = tl.base.clone();
+                        let slots = tl
+                            .params
+                            .iter()
+                            .map(|tp| {
+                                if params.get(&tp.name).is_none() {
+                                    params.set(&tp.name, ParamValue::Float(0.0));
+                                }
+                                params
+                                    .values
+                                    .iter()
+                                    .position(|(n, _)| *n == tp.name)
+                                    .unwrap_or(0)
+                            })
+                            .collect();
+                        WorkingLobe {
+                            params,
+                            last: vec![[0; 3]; tl.params.len()],
+                            slots,
+                            dirty: true,
+                            model: None,
+                        }
                     })
                     .collect();
-                w.push((Arc::downgrade(textures), lobes));
+                w.push((
+                    Arc::downgrade(textures),
+                    Working {
+                        lobes,
+                        material: None,
+                    },
+                ));
                 w.len() - 1
             }
         };
@@ -162,13 +211,132 @@ fn with_working<R>(textures: &Arc<MaterialTextures>, f: impl FnOnce(&mut [Workin
     })
 }
 
+/// A material at one shading point: the material itself where it has no textures, else
+/// the point material of [`MaterialTextures::shared`].
+#[derive(Clone, Debug)]
+pub enum PointMaterial<'a> {
+    Uniform(&'a Material),
+    Textured(Arc<Material>),
+}
+
+impl std::ops::Deref for PointMaterial<'_> {
+    type Target = Material;
+    #[inline]
+    fn deref(&self) -> &Material {
+        match self {
+            PointMaterial::Uniform(m) => m,
+            PointMaterial::Textured(m) => m,
+        }
+    }
+}
+
+impl AsRef<Material> for PointMaterial<'_> {
+    #[inline]
+    fn as_ref(&self) -> &Material {
+        self
+    }
+}
+
+impl PointMaterial<'_> {
+    /// An owned copy (a clone of the material's lobe list).
+    pub fn into_owned(self) -> Material {
+        match self {
+            PointMaterial::Uniform(m) => m.clone(),
+            PointMaterial::Textured(m) => Arc::try_unwrap(m).unwrap_or_else(|m| (*m).clone()),
+        }
+    }
+}
+
 impl Material {
     /// This material at a shading point: itself when it has no textures (no copy made),
     /// else the material with its textured lobes' models for the values there.
-    pub fn at_point(&self, p: &TexPoint) -> std::borrow::Cow<'_, Material> {
+    #[inline]
+    pub fn at_point(&self, p: &TexPoint) -> PointMaterial<'_> {
         match &self.textures {
-            None => std::borrow::Cow::Borrowed(self),
-            Some(t) => std::borrow::Cow::Owned(MaterialTextures::at(t, self, p)),
+            None => PointMaterial::Uniform(self),
+            Some(t) => PointMaterial::Textured(MaterialTextures::shared(t, self, p)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brdf::{EvalContext, LobeFlags};
+    use crate::math::{Vec2, Vec3};
+    use crate::spectrum::Spectrum;
+    use crate::texture::{Filter, UvTransform};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// A grey Lambertian whose albedo is the parameter `a`.
+    #[derive(Debug)]
+    struct Grey(f64);
+
+    impl Brdf for Grey {
+        fn eval(&self, _: Vec3, _: Vec3, _: &EvalContext) -> Spectrum {
+            Spectrum::splat(self.0 as f32 / std::f32::consts::PI)
+        }
+        fn lobes(&self) -> LobeFlags {
+            LobeFlags::DIFFUSE
+        }
+    }
+
+    static BUILDS: AtomicUsize = AtomicUsize::new(0);
+
+    fn build(p: &ParamSet) -> Result<Built, ParamError> {
+        BUILDS.fetch_add(1, Ordering::SeqCst);
+        match p.get("a") {
+            Some(ParamValue::Float(a)) => Ok(Built::new(Grey(*a))),
+            _ => Ok(Built::new(Grey(0.5))),
+        }
+    }
+
+    fn textured(texture: Texture) -> Material {
+        let mut m = Material::single("m", "grey", Arc::new(Grey(0.5)));
+        m.textures = Some(Arc::new(MaterialTextures {
+            lobes: vec![TexturedLobe {
+                lobe: 0,
+                build,
+                base: ParamSet::new(),
+                params: vec![TexturedParam {
+                    name: "a".into(),
+                    kind: ParamKind::Float { min: 0.0, max: 1.0 },
+                    texture,
+                }],
+            }],
+        }));
+        m
+    }
+
+    fn albedo(m: &Material) -> f32 {
+        m.eval(Vec3::Z, Vec3::Z, &EvalContext::RGB)[0] * std::f32::consts::PI
+    }
+
+    #[test]
+    fn points_with_the_same_values_share_one_point_material_and_one_build() {
+        // A checker of 0.2 and 0.7: points of one cell share the material; a cell change
+        // builds once and gives the cell's value.
+        let m = textured(Texture::Checker {
+            a: Box::new(Texture::Constant([0.2; 3])),
+            b: Box::new(Texture::Constant([0.7; 3])),
+            transform: UvTransform::default(),
+            filter: Filter::Bilinear,
+        });
+        let at = |u: f32| match m.at_point(&TexPoint::at(Vec2::new(u, 0.5))) {
+            PointMaterial::Textured(a) => a,
+            PointMaterial::Uniform(_) => panic!("a textured material read as uniform"),
+        };
+        let before = BUILDS.load(Ordering::SeqCst);
+        let (a, b) = (at(0.25), at(0.5));
+        assert!(Arc::ptr_eq(&a, &b), "two points of one cell got two materials");
+        let c = at(1.5);
+        assert!(!Arc::ptr_eq(&a, &c));
+        assert_eq!(BUILDS.load(Ordering::SeqCst) - before, 2);
+        assert!((albedo(&a) - 0.2).abs() < 1e-6 && (albedo(&c) - 0.7).abs() < 1e-6);
+        // Back to the first cell: rebuilt with its value (the state holds the last only).
+        assert!((albedo(&at(0.75)) - 0.2).abs() < 1e-6);
+        // The owned copy is the same material.
+        let owned = m.at_point(&TexPoint::at(Vec2::new(1.25, 0.5))).into_owned();
+        assert!((albedo(&owned) - 0.7).abs() < 1e-6);
     }
 }

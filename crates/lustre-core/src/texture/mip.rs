@@ -39,10 +39,21 @@ impl Level {
         let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
         let (x0, y0) = (floor_i64(x), floor_i64(y));
         let (tx, ty) = (x - x0 as f64, y - y0 as f64);
-        let a = self.texel(x0, y0, wrap);
-        let b = self.texel(x0 + 1, y0, wrap);
-        let c = self.texel(x0, y0 + 1, wrap);
-        let d = self.texel(x0 + 1, y0 + 1, wrap);
+        // Inside the image (every mode reads the texels themselves): two rows of two.
+        let (a, b, c, d) = if (x0 as u64) < self.width as u64 - 1
+            && (y0 as u64) < self.height as u64 - 1
+        {
+            let i = y0 as usize * self.width + x0 as usize;
+            let (top, bottom) = (&self.texels[i..i + 2], &self.texels[i + self.width..][..2]);
+            (top[0], top[1], bottom[0], bottom[1])
+        } else {
+            (
+                self.texel(x0, y0, wrap),
+                self.texel(x0 + 1, y0, wrap),
+                self.texel(x0, y0 + 1, wrap),
+                self.texel(x0 + 1, y0 + 1, wrap),
+            )
+        };
         std::array::from_fn(|k| {
             let top = lerp(a[k] as f64, b[k] as f64, tx);
             let bottom = lerp(c[k] as f64, d[k] as f64, tx);
@@ -141,20 +152,21 @@ impl MipMap {
         wrap: Wrap,
     ) -> [f64; 3] {
         let (w, h) = (self.width() as f64, self.height() as f64);
-        let len = |d: [f32; 2]| {
+        let len2 = |d: [f32; 2]| {
             let (a, b) = (d[0] as f64 * w, d[1] as f64 * h);
-            (a * a + b * b).sqrt()
+            a * a + b * b
         };
-        let width = len(duv_dx).max(len(duv_dy));
+        // log2 of the footprint's width in texels, from its square (no square root).
+        let width2 = len2(duv_dx).max(len2(duv_dy));
         let top = (self.levels.len() - 1) as f64;
-        let lod = if width.is_finite() && width > 1.0 {
-            width.log2().min(top)
-        } else if width.is_finite() {
+        let lod = if width2.is_finite() && width2 > 1.0 {
+            (0.5 * width2.log2()).min(top)
+        } else if width2.is_finite() {
             0.0
         } else {
             top
         };
-        let l0 = lod.floor() as usize;
+        let l0 = lod as usize;
         let t = lod - l0 as f64;
         let a = self.levels[l0].bilinear(u, v, wrap);
         if t == 0.0 || l0 + 1 >= self.levels.len() {

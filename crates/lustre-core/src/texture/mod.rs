@@ -74,7 +74,7 @@ impl Wrap {
     }
 
     /// The texel index in [0, n) that index `i` reads (n >= 1).
-    #[inline]
+    #[inline(always)]
     pub fn index(self, i: i64, n: usize) -> usize {
         // Inside the image every mode reads the texel itself (no division on that path).
         if (i as u64) < n as u64 {

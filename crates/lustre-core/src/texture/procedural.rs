@@ -37,10 +37,17 @@ fn coord(x: f32) -> f64 {
     }
 }
 
+/// Whether an integer-valued `x` is odd (without a floating-point remainder; every float
+/// from 2^53 up is an even integer).
+#[inline]
+fn odd(x: f64) -> bool {
+    x.abs() < 9.0e15 && (x as i64) & 1 != 0
+}
+
 /// The weight of the checker's `b` (1 on odd cells, 0 on even ones, a fraction filtered).
 pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
     let (u, v) = (coord(p.uv.x), coord(p.uv.y));
-    let point = || ((floor(u) + floor(v)).rem_euclid(2.0) != 0.0) as u8 as f64;
+    let point = || (odd(floor(u)) != odd(floor(v))) as u8 as f64;
     if filter == Filter::Bilinear {
         return point();
     }
@@ -55,7 +62,7 @@ pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
     let odd_integral = |x: f64| floor(x / 2.0) + 2.0 * ((x / 2.0 - floor(x / 2.0)) - 0.5).max(0.0);
     let fraction = |c: f64, d: f64| {
         if d == 0.0 {
-            (floor(c).rem_euclid(2.0) != 0.0) as u8 as f64
+            odd(floor(c)) as u8 as f64
         } else {
             (odd_integral(c + d) - odd_integral(c - d)) / (2.0 * d)
         }
