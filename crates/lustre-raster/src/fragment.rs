@@ -13,13 +13,12 @@ use crate::tile::{Visibility, NO_TRIANGLE};
 use crate::vertex::{shading_frame, Vertices};
 use crate::{Context, Geometry};
 use lustre_core::brdf::Brdf;
-use lustre_core::material::Material;
 use lustre_core::math::{Frame, Vec3, Vec4};
 use lustre_core::scene::ShadingMode;
 use lustre_core::spectrum::Spectrum;
 use lustre_core::texture::footprint::UvTriangle;
+use lustre_core::texture::material::PointMaterial;
 use lustre_core::texture::TexPoint;
-use std::borrow::Cow;
 
 /// One triangle as the fragment stage sees it.
 #[derive(Clone, Copy)]
@@ -130,10 +129,10 @@ fn material_at<'m>(
     tri: &TriangleRef,
     material: usize,
     p: Vec3,
-) -> Cow<'m, Material> {
+) -> PointMaterial<'m> {
     let m = &ctx.scene.materials[material];
     match &m.textures {
-        None => Cow::Borrowed(m),
+        None => PointMaterial::Uniform(m),
         Some(_) => m.at_point(&texture_point(ctx, geo, tri, p)),
     }
 }
@@ -147,19 +146,28 @@ fn flat_intensity(ctx: &Context, geo: &Geometry, original: u32) -> Spectrum {
     let ng = face_normal(&tri, obj.mirrors);
     let frame = Frame::from_normal(ng);
     let wo = ctx.scene.camera.toward_camera(centroid);
-    ctx.light(obj.material, brdf, centroid, ng, &frame, wo)
+    // A normal or bump map is read at the centroid: one perturbed normal per triangle.
+    match crate::relief::relief_frame(ctx, geo, &tri, centroid, &frame, ng, wo) {
+        Some(perturbed) => {
+            crate::relief::light_above(ctx, obj.material, brdf, centroid, ng, &perturbed, wo)
+        }
+        None => ctx.light(obj.material, brdf, centroid, ng, &frame, wo),
+    }
 }
 
-/// A small direct-mapped cache of flat intensities. The value is a pure function of the
+/// A small direct-mapped cache of flat intensities, and of the corner intensities of
+/// Gouraud triangles under a normal or bump map. Each value is a pure function of the
 /// triangle, so caching cannot change the image.
 struct FlatCache {
     slots: [(u32, Spectrum); 64],
+    corners: [(u32, [Spectrum; 3]); 64],
 }
 
 impl FlatCache {
     fn new() -> FlatCache {
         FlatCache {
             slots: [(NO_TRIANGLE, Spectrum::ZERO); 64],
+            corners: [(NO_TRIANGLE, [Spectrum::ZERO; 3]); 64],
         }
     }
 
@@ -170,6 +178,86 @@ impl FlatCache {
         }
         slot.1
     }
+
+    fn corners(&mut self, original: u32, compute: impl FnOnce() -> [Spectrum; 3]) -> [Spectrum; 3] {
+        let slot = &mut self.corners[(original as usize) & 63];
+        if slot.0 != original {
+            *slot = (original, compute());
+        }
+        slot.1
+    }
+}
+
+/// Gouraud shading under a normal or bump map: each corner of the original triangle lit
+/// with the map's normal there (read with the camera's footprint at the corner, in this
+/// triangle's tangent frame), where the map perturbs it; elsewhere the vertex's own
+/// intensity. A vertex shared by triangles gets one value per triangle: the same on a
+/// smooth UV island with MikkTSpace tangents (normal maps), slightly different across
+/// edges where the triangles' dp/du differ (bump maps).
+fn gouraud_relief_corners(ctx: &Context, geo: &Geometry, original: u32) -> [Spectrum; 3] {
+    let tri = geo.triangle(ctx, original);
+    let obj = &geo.objects[tri.object];
+    let mesh = &ctx.scene.objects[obj.index].mesh;
+    let ng = face_normal(&tri, obj.mirrors);
+    let verts = tri.verts;
+    tri.v.map(|i| {
+        let (p, n) = (verts.world[i], verts.normal[i]);
+        let uv = mesh
+            .uvs
+            .as_ref()
+            .and_then(|u| u.get(i - obj.vertex_base as usize))
+            .copied();
+        let material = ctx.scene.materials[obj.material]
+            .at_point(&TexPoint::at(uv.unwrap_or_default()));
+        let brdf: &dyn Brdf = material.as_ref();
+        let tangent = obj.use_tangents.then(|| verts.tangent[i]);
+        let frame = shading_frame(n, tangent, obj.use_tangents);
+        let wo = ctx.scene.camera.toward_camera(p);
+        match crate::relief::relief_frame(ctx, geo, &tri, p, &frame, ng, wo) {
+            Some(perturbed) => {
+                crate::relief::light_above(ctx, obj.material, brdf, p, ng, &perturbed, wo)
+            }
+            None => verts.intensity[i],
+        }
+    })
+}
+
+/// The Gouraud colour of a point with weights (b1, b2) of a triangle whose material has a
+/// normal or bump map: the original triangle's corner intensities interpolated (a clipped
+/// piece finds its weights in the original triangle from the interpolated world point).
+fn gouraud_relief(
+    ctx: &Context,
+    geo: &Geometry,
+    tri: &TriangleRef,
+    b: [f32; 3],
+    cache: &mut FlatCache,
+) -> Spectrum {
+    let c = cache.corners(tri.original, || {
+        gouraud_relief_corners(ctx, geo, tri.original)
+    });
+    let w = if std::ptr::eq(tri.verts, &geo.vertices) {
+        b
+    } else {
+        let p: Vec3 = (0..3).map(|k| tri.verts.world[tri.v[k]] * b[k]).sum();
+        let o = geo.triangle(ctx, tri.original);
+        let q = o.v.map(|i| o.verts.world[i]);
+        barycentrics(q, p).unwrap_or(b)
+    };
+    c[0] * w[0] + c[1] * w[1] + c[2] * w[2]
+}
+
+/// Barycentric weights of a point of a triangle's plane.
+fn barycentrics(t: [Vec3; 3], q: Vec3) -> Option<[f32; 3]> {
+    let (v0, v1, v2) = (t[1] - t[0], t[2] - t[0], q - t[0]);
+    let (d00, d01, d11) = (v0.dot(v0), v0.dot(v1), v1.dot(v1));
+    let (d20, d21) = (v2.dot(v0), v2.dot(v1));
+    let det = d00 * d11 - d01 * d01;
+    if !(det.abs() > 0.0) || !det.is_finite() {
+        return None;
+    }
+    let b1 = (d11 * d20 - d01 * d21) / det;
+    let b2 = (d00 * d21 - d01 * d20) / det;
+    Some([1.0 - b1 - b2, b1, b2])
 }
 
 /// Shade one visible fragment with weights (b1, b2) of its triangle's corners 1 and 2.
@@ -187,6 +275,10 @@ fn shade(
     match ctx.shading {
         ShadingMode::Flat => flat.get(tri.original, || flat_intensity(ctx, geo, tri.original)),
         ShadingMode::Gouraud => {
+            let obj = &geo.objects[tri.object];
+            if ctx.scene.materials[obj.material].relief.is_some() {
+                return gouraud_relief(ctx, geo, tri, [b0, b1, b2], flat);
+            }
             verts.intensity[i0] * b0 + verts.intensity[i1] * b1 + verts.intensity[i2] * b2
         }
         ShadingMode::Phong => phong_at(ctx, geo, tri, b1, b2),

@@ -1,11 +1,14 @@
-//! Normal and bump maps in the raster: the shading frame of a Phong pixel replaced by the
+//! Normal and bump maps in the raster: the shading frame of a lit point replaced by the
 //! material's relief (`lustre_core::texture::relief`, the one rule both renderers use),
 //! read on the original (unclipped) triangle with the camera's footprint, and lit with
 //! light from below the geometric surface rejected.
 //!
-//! Flat and Gouraud shading light one normal per triangle or per vertex: a map's detail is
-//! finer than that, and they ignore it. Fast Phong fits its series to Phong's values, maps
-//! included, so it smooths the map over each triangle.
+//! Where each mode reads the map: Phong at every pixel; flat at each triangle's centroid
+//! (one perturbed normal per triangle, as flat shading has one normal per triangle);
+//! Gouraud at each triangle's three corners, whose intensities are interpolated (detail
+//! finer than a triangle is lost, as Gouraud loses a highlight between vertices). Fast
+//! Phong fits its series to Phong's values, maps included, so it smooths the map over each
+//! triangle.
 
 use crate::fragment::TriangleRef;
 use crate::{Context, Geometry};

@@ -1,5 +1,5 @@
-//! Normal and bump maps in the rasterizer (Phong shading): a flat map renders the bytes of
-//! no map in every shading mode, a tilted map lights a plane as the analytically tilted
+//! Normal and bump maps in the rasterizer: a flat map renders the bytes of no map in every
+//! shading mode, a tilted map lights a plane as the analytically tilted
 //! plane (the value the tracer's test of the same scene checks), light from below the
 //! geometric surface is rejected, a ramp's bump is its tilted normal, and grazing views
 //! stay finite (docs/textures.md).
@@ -155,23 +155,27 @@ fn a_constant_tilted_normal_map_lights_the_plane_as_the_tilted_plane() {
     let theta = 35f32.to_radians();
     let wi = unit([0.3, 0.2, 0.9]);
     let n = [theta.sin(), 0.0, theta.cos()];
-    let text = plane(&format!("normal_map = {}", encode(n)), wi, [0.0, 0.0, 6.0]);
-    let film = raster(&load(&text, d));
-    all_pixels(&film, lambert_plane(n, wi), "opengl");
-    let n = [0.0, theta.sin(), theta.cos()];
-    let flipped = [0.0, -theta.sin(), theta.cos()];
-    let film = raster(&load(
-        &plane(
+    // Flat shading reads the map at each triangle's centroid and Gouraud at its corners: on
+    // a plane under a directional light every mode gives the tilted plane's one value.
+    for shading in ["phong", "flat", "gouraud"] {
+        let text = plane(&format!("normal_map = {}", encode(n)), wi, [0.0, 0.0, 6.0])
+            .replace("shading = \"phong\"", &format!("shading = \"{shading}\""));
+        let film = raster(&load(&text, d));
+        all_pixels(&film, lambert_plane(n, wi), &format!("opengl, {shading}"));
+        let n = [0.0, theta.sin(), theta.cos()];
+        let flipped = [0.0, -theta.sin(), theta.cos()];
+        let text = plane(
             &format!(
                 "normal_map = {{ texture = \"scale\", input = {}, by = 1, convention = \"directx\" }}",
                 encode(n)
             ),
             wi,
             [0.0, 0.0, 6.0],
-        ),
-        d,
-    ));
-    all_pixels(&film, lambert_plane(flipped, wi), "directx");
+        )
+        .replace("shading = \"phong\"", &format!("shading = \"{shading}\""));
+        let film = raster(&load(&text, d));
+        all_pixels(&film, lambert_plane(flipped, wi), &format!("directx, {shading}"));
+    }
 }
 
 #[test]
@@ -196,17 +200,20 @@ fn the_bump_of_a_linear_ramp_is_the_ramp_s_tilted_normal() {
     }
     f.write_exr(&d.join("ramp.exr")).unwrap();
     let wi = unit([0.3, 0.2, 0.9]);
-    for height in [0.5f32, 2.0] {
-        let n = unit([-height / 4.0, 0.0, 1.0]);
-        let film = raster(&load(
-            &plane(
+    // Phong per pixel and flat at the centroids (Gouraud reads the plane's corners, where
+    // the clamped ramp's central difference is one-sided).
+    for shading in ["phong", "flat"] {
+        for height in [0.5f32, 2.0] {
+            let n = unit([-height / 4.0, 0.0, 1.0]);
+            let text = plane(
                 &format!("bump = {{ image = \"ramp.exr\", wrap = \"clamp\", height = {height} }}"),
                 wi,
                 [0.0, 0.0, 6.0],
-            ),
-            &d,
-        ));
-        all_pixels(&film, lambert_plane(n, wi), &format!("height {height}"));
+            )
+            .replace("shading = \"phong\"", &format!("shading = \"{shading}\""));
+            let film = raster(&load(&text, &d));
+            all_pixels(&film, lambert_plane(n, wi), &format!("height {height}, {shading}"));
+        }
     }
 }
 
