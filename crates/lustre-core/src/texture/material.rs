@@ -328,7 +328,10 @@ mod tests {
         };
         let before = BUILDS.load(Ordering::SeqCst);
         let (a, b) = (at(0.25), at(0.5));
-        assert!(Arc::ptr_eq(&a, &b), "two points of one cell got two materials");
+        assert!(
+            Arc::ptr_eq(&a, &b),
+            "two points of one cell got two materials"
+        );
         let c = at(1.5);
         assert!(!Arc::ptr_eq(&a, &c));
         assert_eq!(BUILDS.load(Ordering::SeqCst) - before, 2);

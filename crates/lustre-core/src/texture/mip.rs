@@ -40,20 +40,19 @@ impl Level {
         let (x0, y0) = (floor_i64(x), floor_i64(y));
         let (tx, ty) = (x - x0 as f64, y - y0 as f64);
         // Inside the image (every mode reads the texels themselves): two rows of two.
-        let (a, b, c, d) = if (x0 as u64) < self.width as u64 - 1
-            && (y0 as u64) < self.height as u64 - 1
-        {
-            let i = y0 as usize * self.width + x0 as usize;
-            let (top, bottom) = (&self.texels[i..i + 2], &self.texels[i + self.width..][..2]);
-            (top[0], top[1], bottom[0], bottom[1])
-        } else {
-            (
-                self.texel(x0, y0, wrap),
-                self.texel(x0 + 1, y0, wrap),
-                self.texel(x0, y0 + 1, wrap),
-                self.texel(x0 + 1, y0 + 1, wrap),
-            )
-        };
+        let (a, b, c, d) =
+            if (x0 as u64) < self.width as u64 - 1 && (y0 as u64) < self.height as u64 - 1 {
+                let i = y0 as usize * self.width + x0 as usize;
+                let (top, bottom) = (&self.texels[i..i + 2], &self.texels[i + self.width..][..2]);
+                (top[0], top[1], bottom[0], bottom[1])
+            } else {
+                (
+                    self.texel(x0, y0, wrap),
+                    self.texel(x0 + 1, y0, wrap),
+                    self.texel(x0, y0 + 1, wrap),
+                    self.texel(x0 + 1, y0 + 1, wrap),
+                )
+            };
         std::array::from_fn(|k| {
             let top = lerp(a[k] as f64, b[k] as f64, tx);
             let bottom = lerp(c[k] as f64, d[k] as f64, tx);

@@ -174,7 +174,11 @@ fn a_constant_tilted_normal_map_lights_the_plane_as_the_tilted_plane() {
         )
         .replace("shading = \"phong\"", &format!("shading = \"{shading}\""));
         let film = raster(&load(&text, d));
-        all_pixels(&film, lambert_plane(flipped, wi), &format!("directx, {shading}"));
+        all_pixels(
+            &film,
+            lambert_plane(flipped, wi),
+            &format!("directx, {shading}"),
+        );
     }
 }
 
@@ -212,7 +216,11 @@ fn the_bump_of_a_linear_ramp_is_the_ramp_s_tilted_normal() {
             )
             .replace("shading = \"phong\"", &format!("shading = \"{shading}\""));
             let film = raster(&load(&text, &d));
-            all_pixels(&film, lambert_plane(n, wi), &format!("height {height}, {shading}"));
+            all_pixels(
+                &film,
+                lambert_plane(n, wi),
+                &format!("height {height}, {shading}"),
+            );
         }
     }
 }

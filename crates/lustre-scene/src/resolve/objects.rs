@@ -1,9 +1,7 @@
 //! `[[object]]`: generated shapes, computed normals and transforms composed in the order
 //! written (OBJ files are read in `obj_files.rs`). Identical shapes share one mesh.
 
-use super::{
-    number, span_of, Ctx, Resolver, Result, DEFAULT_CREASE_DEG, MAX_SHAPE_TRIANGLES,
-};
+use super::{number, span_of, Ctx, Resolver, Result, DEFAULT_CREASE_DEG, MAX_SHAPE_TRIANGLES};
 
 use crate::exact_normals;
 use crate::normals::{clean, compute_normals, Weighting};
@@ -550,7 +548,6 @@ impl Resolver<'_> {
             None => NormalChoice::Own,
         })
     }
-
 }
 
 /// `[[a, b, c, d], x 4]` or 16 numbers, row-major, all finite.
