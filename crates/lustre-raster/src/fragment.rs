@@ -252,7 +252,7 @@ fn barycentrics(t: [Vec3; 3], q: Vec3) -> Option<[f32; 3]> {
     let (d00, d01, d11) = (v0.dot(v0), v0.dot(v1), v1.dot(v1));
     let (d20, d21) = (v2.dot(v0), v2.dot(v1));
     let det = d00 * d11 - d01 * d01;
-    if !(det.abs() > 0.0) || !det.is_finite() {
+    if det.abs() <= 0.0 || !det.is_finite() {
         return None;
     }
     let b1 = (d11 * d20 - d01 * d21) / det;

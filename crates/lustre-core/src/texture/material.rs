@@ -2,13 +2,14 @@
 //!
 //! A lobe's model is built once at load time from its constant parameters; the parameters
 //! that a texture drives are listed here with that texture. At a shading point
-//! [`MaterialTextures::at`] looks every texture up, writes the values that changed since
-//! the thread's previous point into a working copy of the lobe's base [`ParamSet`] and calls
-//! the model's own `build` (or shares the previous point's model when no value changed):
-//! the same code path as a constant parameter, so a uniform texture gives the constant's
-//! model bit for bit and no model needs to know about textures. The loader has already clamped each texture to its
-//! parameter's range, so the build sees only valid values; should a model still refuse a
-//! combination (a cross-parameter rule), the lobe keeps its load-time model.
+//! [`MaterialTextures::shared`] looks every texture up, writes the values that changed
+//! since the thread's previous point into a working copy of the lobe's base [`ParamSet`]
+//! and calls the model's own `build` (or gives the previous point's material again when no
+//! value changed): the same code path as a constant parameter, so a uniform texture gives
+//! the constant's model bit for bit and no model needs to know about textures. The loader
+//! has already clamped each texture to its parameter's range, so the build sees only valid
+//! values; should a model still refuse a combination (a cross-parameter rule), the lobe
+//! keeps its load-time model.
 
 use super::{TexPoint, Texture};
 use crate::brdf::{Brdf, Built, ParamError, ParamKind, ParamSet, ParamValue};
