@@ -41,7 +41,7 @@ fn coord(x: f32) -> f64 {
 /// from 2^53 up is an even integer).
 #[inline]
 fn odd(x: f64) -> bool {
-    x.abs() < 9.0e15 && (x as i64) & 1 != 0
+    x.abs() < 9_007_199_254_740_992.0 && (x as i64) & 1 != 0
 }
 
 /// The weight of the checker's `b` (1 on odd cells, 0 on even ones, a fraction filtered).
