@@ -1,4 +1,4 @@
-//! Normal and bump maps in the rasterizer (Phong shading): a flat map renders the bytes of
+//! Normal and bump maps in the rasterizer: a flat map renders the bytes of
 //! no map in every shading mode, a tilted map lights a plane as the analytically tilted
 //! plane, light from below the geometric surface is rejected, a ramp's bump is its tilted
 //! normal, and grazing views stay finite (docs/textures.md). The lit-plane checks are
@@ -55,7 +55,11 @@ fn a_flat_normal_map_or_a_flat_bump_renders_the_bytes_of_no_map() {
 
 #[test]
 fn a_constant_tilted_normal_map_lights_the_plane_as_the_tilted_plane() {
-    check_constant_tilted_map(PLANE, raster);
+    // Flat shading reads the map at each triangle's centroid and Gouraud at its corners: on
+    // a plane under a directional light every mode gives the tilted plane's one value.
+    for shading in ["phong", "flat", "gouraud"] {
+        check_constant_tilted_map(&format!("shading = \"{shading}\""), raster);
+    }
 }
 
 #[test]
@@ -65,7 +69,15 @@ fn light_from_below_the_geometric_surface_is_rejected() {
 
 #[test]
 fn the_bump_of_a_linear_ramp_is_the_ramp_s_tilted_normal() {
-    check_ramp_bump(PLANE, raster, &scratch_dir("raster-relief-ramp"));
+    // Phong per pixel and flat at the centroids (Gouraud reads the plane's corners, where
+    // the clamped ramp's central difference is one-sided).
+    for shading in ["phong", "flat"] {
+        check_ramp_bump(
+            &format!("shading = \"{shading}\""),
+            raster,
+            &scratch_dir(&format!("raster-relief-ramp-{shading}")),
+        );
+    }
 }
 
 #[test]
