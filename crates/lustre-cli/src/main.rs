@@ -12,7 +12,7 @@ mod sequence;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use lustre_core::scene::{Interpolation, Renderer, ShadingMode, ToneMap};
+use lustre_core::scene::{Interpolation, PixelFilter, Renderer, SamplerKind, ShadingMode, ToneMap};
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::ColorMode;
 use std::path::{Path, PathBuf};
@@ -190,6 +190,12 @@ struct RenderArgs {
     /// Longest path for the path tracer.
     #[arg(long)]
     max_depth: Option<u32>,
+    /// Sample generator (ray tracer).
+    #[arg(long, value_parser = setting(SamplerKind::NAMES, SamplerKind::parse))]
+    sampler: Option<SamplerKind>,
+    /// Pixel filter handling (ray tracer): importance-sampled or splatted tent.
+    #[arg(long, value_parser = setting(PixelFilter::NAMES, PixelFilter::parse))]
+    pixel_filter: Option<PixelFilter>,
     /// Render only the pixel window x0,y0,x1,y1 (half-open); write EXR and join with `lustre merge`.
     #[arg(long, value_parser = parse_crop)]
     crop: Option<[u32; 4]>,
@@ -369,6 +375,8 @@ fn render(args: RenderArgs) -> Result<()> {
         cull_backfaces: args.cull,
         raster_shadows: args.shadows,
         sample_shading: args.sample_shading,
+        sampler: args.sampler,
+        pixel_filter: args.pixel_filter,
     };
     overrides
         .apply(&mut scene)

@@ -60,6 +60,28 @@ pub enum Renderer {
     Path,
 }
 
+/// Where the ray tracer's random numbers come from (docs/trace.md, "Sampling").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SamplerKind {
+    /// Owen-scrambled Sobol' points per pixel, each dimension pair its own (0,2)-sequence.
+    #[default]
+    Sobol,
+    /// Independent uniform numbers from a per-sample PCG stream.
+    Independent,
+}
+
+/// How the ray tracer's samples reach the pixels through the tent filter of radius 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PixelFilter {
+    /// Filter importance sampling: each sample's film position is drawn from the tent
+    /// around its own pixel, and the sample counts for that pixel alone.
+    #[default]
+    Importance,
+    /// Samples uniform in their pixel, each splatted with tent weights over the pixels it
+    /// reaches; a pixel is the weighted mean of what reached it.
+    Splat,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
     pub renderer: Renderer,
@@ -82,6 +104,10 @@ pub struct RenderSettings {
     pub msaa: u32,
     /// With `msaa` > 1: light every sample (true) instead of once per pixel and triangle.
     pub sample_shading: bool,
+    /// The ray tracer's sample generator.
+    pub sampler: SamplerKind,
+    /// The ray tracer's reconstruction: filter importance sampling or splatting.
+    pub pixel_filter: PixelFilter,
 }
 
 impl Default for RenderSettings {
@@ -100,6 +126,8 @@ impl Default for RenderSettings {
             raster_shadows: false,
             msaa: 1,
             sample_shading: false,
+            sampler: SamplerKind::default(),
+            pixel_filter: PixelFilter::default(),
         }
     }
 }

@@ -2,7 +2,7 @@
 //! CLI and the messages list them), `parse` and `name` from the one table below; the scene
 //! loader, the CLI's value parsers and the editor all read these.
 
-use crate::scene::{Interpolation, Renderer, ShadingMode, ToneMap};
+use crate::scene::{Interpolation, PixelFilter, Renderer, SamplerKind, ShadingMode, ToneMap};
 use crate::shading::Convention;
 use crate::spectrum::ColorMode;
 
@@ -65,6 +65,16 @@ named_setting!(ColorMode {
     Spectral => "spectral",
 });
 
+named_setting!(SamplerKind {
+    Sobol => "sobol",
+    Independent => "independent",
+});
+
+named_setting!(PixelFilter {
+    Importance => "importance",
+    Splat => "splat",
+});
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,6 +103,8 @@ mod tests {
         round_trips(ToneMap::NAMES, ToneMap::parse, ToneMap::name);
         round_trips(Convention::NAMES, Convention::parse, Convention::name);
         round_trips(ColorMode::NAMES, ColorMode::parse, ColorMode::name);
+        round_trips(SamplerKind::NAMES, SamplerKind::parse, SamplerKind::name);
+        round_trips(PixelFilter::NAMES, PixelFilter::parse, PixelFilter::name);
         assert_eq!(
             ShadingMode::NAMES,
             ["flat", "gouraud", "phong", "fast-phong"]

@@ -281,6 +281,9 @@ pub fn render<'py>(
         cull_backfaces: cull,
         raster_shadows: shadows,
         sample_shading,
+        // The tracer's sampler and pixel filter come from the scene file here.
+        sampler: None,
+        pixel_filter: None,
     };
     let mut scene = scene.loaded.scene.clone();
     overrides.apply(&mut scene).map_err(|e| {

@@ -1,7 +1,9 @@
 //! Settings given on top of a scene's own: the CLI's render flags and the Python package's
 //! keyword arguments, checked against the same limits as the scene file's fields.
 
-use lustre_core::scene::{Interpolation, Renderer, Scene, ShadingMode, ToneMap};
+use lustre_core::scene::{
+    Interpolation, PixelFilter, Renderer, SamplerKind, Scene, ShadingMode, ToneMap,
+};
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::ColorMode;
 use lustre_scene::limits;
@@ -26,6 +28,8 @@ pub struct Overrides {
     pub cull_backfaces: bool,
     pub raster_shadows: bool,
     pub sample_shading: bool,
+    pub sampler: Option<SamplerKind>,
+    pub pixel_filter: Option<PixelFilter>,
 }
 
 /// A refused value: `field` is the flag's name without dashes (`spp`, `max-depth`,
@@ -99,6 +103,12 @@ impl Overrides {
         }
         if let Some(c) = self.color_mode {
             s.color_mode = c;
+        }
+        if let Some(k) = self.sampler {
+            s.sampler = k;
+        }
+        if let Some(f) = self.pixel_filter {
+            s.pixel_filter = f;
         }
         if let Some(t) = self.tonemap {
             s.tonemap = t;

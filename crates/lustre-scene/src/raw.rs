@@ -84,6 +84,8 @@ pub(crate) struct RawRender {
     pub shadows: Option<Spanned<bool>>,
     pub msaa: Option<Spanned<i64>>,
     pub sample_shading: Option<Spanned<bool>>,
+    pub sampler: Option<Spanned<String>>,
+    pub pixel_filter: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]

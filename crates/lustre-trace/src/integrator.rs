@@ -25,22 +25,24 @@
 //! before it reaches the film, so the image converges to the spectral integral as samples
 //! are added.
 
+mod shading_frame;
+
 use crate::accel::{Accel, Hit, Ray};
 use crate::environment::EnvLight;
 use crate::lights::Emitters;
 use crate::subsurface::SubsurfaceLight;
-use crate::transmission::{keep_lane, outward_frame, sides_agree};
+use crate::transmission::{keep_lane, sides_agree};
 use crate::Integrator;
 use glam::Vec3;
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::color::{sample_wavelengths, SpectralSum, UNIFORM_LAMBDA_PDF};
 use lustre_core::light::Incidence;
 use lustre_core::math::Frame;
-use lustre_core::sampling::{power_heuristic, Rng};
+use crate::sampler::PathSampler;
+use lustre_core::sampling::power_heuristic;
 use lustre_core::scene::Scene;
 use lustre_core::shading::{direct_lighting, Convention, LightSet, LightSpectra};
 use lustre_core::spectrum::{ColorMode, Spectrum, Wavelengths, LANES};
-use lustre_core::two_sided::{facing_viewer, frame_facing};
 
 /// Paths traced together ([`Tracer::radiance_batch`]): enough independent paths to keep
 /// the processor's pipeline full, few enough that their state stays in L1.
@@ -140,7 +142,7 @@ impl<'a> Tracer<'a> {
         &self,
         origin: Vec3,
         dir: Vec3,
-        rng: &mut Rng,
+        rng: &mut PathSampler,
         integrator: Integrator,
         max_depth: u32,
         u_lambda: f32,
@@ -271,7 +273,15 @@ impl<'a> Tracer<'a> {
     /// One path vertex at `p.hit`: what it emits toward the previous vertex, then, if the
     /// path may scatter here, the lecture lights, subsurface light, one area-light sample
     /// (left in `p.pending` with its shadow ray) and one BRDF sample for the next ray.
-    fn shade(&self, wave: &Wave, p: &mut PathState, rng: &mut Rng, max_depth: u32, path: bool) {
+    fn shade(
+        &self,
+        wave: &Wave,
+        p: &mut PathState,
+        rng: &mut PathSampler,
+        max_depth: u32,
+        path: bool,
+    ) {
+        rng.start_vertex(p.bounce);
         // A path past a dispersive interface is evaluated at its one kept wavelength.
         let hero_wave;
         let wave = match p.hero {
@@ -363,33 +373,8 @@ impl<'a> Tracer<'a> {
             }
         };
 
-        let base = match s.tangent {
-            Some(t) => Frame::from_normal_tangent(s.ns, t),
-            None => Frame::from_normal(s.ns),
-        };
-        // A normal or bump map replaces the frame (it then faces the viewer); light from
-        // below the geometric surface is rejected below whatever the frame (`usable`).
-        let relief = material
-            .relief
-            .as_ref()
-            .and_then(|r| Some((r, accel.relief_triangle(&hit)?)));
-        let base = match relief {
-            Some((relief, tri)) => {
-                let tp = self.footprint.at(
-                    &lustre_core::texture::footprint::UvTriangle {
-                        p: tri.p,
-                        uv: tri.uv,
-                    },
-                    s.p,
-                );
-                relief
-                    .shading_frame(&tp, &tri, s.p, &base, s.ng, wo)
-                    .unwrap_or(base)
-            }
-            None => base,
-        };
-        // A transmitting material is shaded in its outward frame (transmission.rs).
         let transmissive = material.transmits();
+        let (base, frame) = self.shading_frames(material, &hit, &s, wo, transmissive);
         let hero_wave;
         let (wave, ctx) = if transmissive && p.hero.is_none() && material.dispersive(ctx) {
             // Keep one of the four wavelengths, chosen uniformly (each lane's wavelength is
@@ -403,20 +388,6 @@ impl<'a> Tracer<'a> {
             (&hero_wave, &hero_wave.ctx)
         } else {
             (wave, ctx)
-        };
-        // Two-sided: the rule of lustre_core::two_sided, the raster's too. The geometric
-        // side of the viewer decides which directions are reflection; the shading normal
-        // is taken on that side and, at a silhouette, tilted until it faces the viewer.
-        let frame = if transmissive {
-            outward_frame(base, s.ng)
-        } else {
-            match facing_viewer(base.n, s.ng, wo).0 {
-                n if n == base.n || n == -base.n => frame_facing(&base, wo),
-                n => match s.tangent {
-                    Some(t) => Frame::from_normal_tangent(n, t),
-                    None => Frame::from_normal(n),
-                },
-            }
         };
         let ng = s.ng;
         let side = if transmissive || wo.dot(ng) >= 0.0 {
@@ -639,7 +610,7 @@ impl Tracer<'_> {
 pub struct CameraSample {
     pub origin: Vec3,
     pub dir: Vec3,
-    pub rng: Rng,
+    pub rng: PathSampler,
     /// Spectral renders: the wavelength offset (see [`Tracer::radiance_batch`]).
     pub u_lambda: f32,
 }
@@ -742,6 +713,7 @@ impl PathState {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use lustre_core::scene::SamplerKind;
 
     /// A batch gives every sample the value it gets alone, bit for bit, in RGB and spectral
     /// mode, with lecture lights, area lights, mirrors, measured and subsurface materials,
@@ -769,12 +741,17 @@ mod tests {
             let accel = Accel::new(&scene);
             let tracer = Tracer::new(&scene, &accel);
             let cam = &scene.camera;
-            for integrator in [Integrator::Direct, Integrator::Path] {
+            for (integrator, kind) in [
+                (Integrator::Direct, SamplerKind::Sobol),
+                (Integrator::Path, SamplerKind::Sobol),
+                (Integrator::Path, SamplerKind::Independent),
+            ] {
                 // Camera samples through every pixel, in a batch larger than the renderer's.
                 let mut samples: Vec<CameraSample> = Vec::new();
                 for y in 0..cam.height {
                     for x in 0..cam.width {
-                        let mut rng = Rng::for_pixel(x, y, 3, 11);
+                        let key = lustre_core::sampling::Rng::pixel_key(x, y, 11);
+                        let mut rng = PathSampler::for_pixel_sample(kind, key, 3);
                         let film =
                             glam::Vec2::new(x as f32 + rng.uniform(), y as f32 + rng.uniform());
                         let (origin, dir) = cam.ray_through(film);

@@ -4,17 +4,19 @@
 //! tracer as the reference for indirect light, over a two-level BVH.
 //!
 //! Key design decision: *a pixel is a pure function of (scene, pixel, seed)*. Every camera
-//! sample draws its random numbers from `Rng::for_pixel(x, y, sample, seed)`, the
-//! reconstruction filter is applied by importance sampling (each sample's film position is
-//! drawn from the tent filter around its own pixel, so no sample is shared between pixels),
-//! and a pixel's samples are summed in a fixed order. Hence the same bytes for any thread
-//! count, and crops that [`merge`] into exactly the whole render, with no overlap borders.
+//! sample draws its numbers from a [`sampler::PathSampler`] made from (pixel, sample, seed)
+//! alone (Owen-scrambled Sobol' points by default, or independent PCG streams), and a
+//! pixel's samples are summed in a fixed order. The tent filter is either importance-sampled
+//! (each sample's film position drawn from the tent around its own pixel, so no sample is
+//! shared between pixels) or splatted, gathered in a fixed order (see `pixels.rs`). Hence the
+//! same bytes for any thread count, and crops that [`merge`] into exactly the whole render,
+//! with no overlap borders.
 //!
 //! Spectral mode (`color_mode = "spectral"`): each camera sample also draws its four
 //! wavelengths from the same stream, stratified over the pixel's samples (sample s of N takes
 //! its hero offset in the s-th of N equal strata of [0, 1/4), so the pixel's 4N wavelengths
 //! stratify 360-830 nm), and the sample's spectral radiance becomes linear sRGB before it is
-//! summed (see [`integrator`]). RGB renders draw exactly the random numbers they always did.
+//! summed (see [`integrator`]).
 //!
 //! The lecture's lights are evaluated by `lustre_core::shading::direct_lighting`, the one
 //! lighting function the rasterizer also calls, with a shadow ray as its visibility test; the
@@ -38,17 +40,18 @@ pub mod environment;
 pub mod integrator;
 pub mod lights;
 pub mod motion;
+mod pixels;
+pub mod sampler;
 pub mod subsurface;
 pub mod transmission;
 
 use accel::Accel;
-use glam::{Vec2, Vec3};
-use integrator::{CameraSample, Tracer, BATCH};
+use glam::Vec3;
+use integrator::Tracer;
 use lustre_core::film::Film;
 use lustre_core::light::Incidence;
-use lustre_core::sampling::Rng;
-use lustre_core::scene::{Renderer, Scene};
-use lustre_core::spectrum::Spectrum;
+use lustre_core::scene::{PixelFilter, Renderer, Scene};
+use pixels::{CameraRays, PixelSampling};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU32, Ordering};
 
@@ -186,12 +189,21 @@ fn render_window_until(
     }
     let accel = Accel::new(scene);
     let tracer = Tracer::new(scene, &accel);
-    let spp = opts.spp.max(1);
-    let inv_spp = 1.0 / spp as f32;
+    let job = PixelSampling {
+        tracer: &tracer,
+        camera: CameraRays::new(&scene.camera),
+        integrator: opts.integrator,
+        max_depth: opts.max_depth,
+        seed: opts.seed,
+        spp: opts.spp.max(1),
+        sampler: scene.settings.sampler,
+        spectral: scene.settings.color_mode == lustre_core::spectrum::ColorMode::Spectral,
+    };
+    if scene.settings.pixel_filter == PixelFilter::Splat {
+        job.splat_window(rect, (w, h), &mut film, cancel, opts.progress);
+        return (film, rect);
+    }
     let done = AtomicU32::new(0);
-    let camera = CameraRays::new(&scene.camera);
-    let spectral = scene.settings.color_mode == lustre_core::spectrum::ColorMode::Spectral;
-    let lambda_strata = (lustre_core::spectrum::LANES as u32 * spp) as f32;
     film.pixels
         .par_chunks_mut(ww as usize)
         .enumerate()
@@ -199,135 +211,13 @@ fn render_window_until(
             if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 return;
             }
-            let y = y0 + row as u32;
-            // The row's camera samples in (pixel, sample) order, traced BATCH at a time;
-            // each pixel sums its samples in sample order, as one path at a time would.
-            let mut sums = vec![[0.0f32; 3]; pixels.len()];
-            let mut batch: Vec<CameraSample> = Vec::with_capacity(BATCH);
-            let mut owners: Vec<usize> = Vec::with_capacity(BATCH);
-            let mut out = [Spectrum::ZERO; BATCH];
-            let mut flush = |batch: &mut Vec<CameraSample>, owners: &mut Vec<usize>| {
-                let n = batch.len();
-                tracer.radiance_batch(batch, opts.integrator, opts.max_depth, &mut out[..n]);
-                for (l, &col) in out[..n].iter().zip(owners.iter()) {
-                    for (c, v) in sums[col].iter_mut().enumerate() {
-                        *v += l[c];
-                    }
-                }
-                batch.clear();
-                owners.clear();
-            };
-            for col in 0..pixels.len() {
-                let x = x0 + col as u32;
-                let key = Rng::pixel_key(x, y, opts.seed);
-                for s in 0..spp {
-                    let mut rng = Rng::for_pixel_sample(key, s);
-                    let fx = x as f32 + 0.5 + tent(rng.uniform());
-                    let fy = y as f32 + 0.5 + tent(rng.uniform());
-                    let u_lambda = if spectral {
-                        (s as f32 + rng.uniform()) / lambda_strata
-                    } else {
-                        0.0
-                    };
-                    let (o, d) = camera.ray_through(Vec2::new(fx, fy));
-                    if !(o.is_finite() && d.is_finite()) {
-                        continue;
-                    }
-                    batch.push(CameraSample {
-                        origin: o,
-                        dir: d,
-                        rng,
-                        u_lambda,
-                    });
-                    owners.push(col);
-                    if batch.len() == BATCH {
-                        flush(&mut batch, &mut owners);
-                    }
-                }
-            }
-            flush(&mut batch, &mut owners);
-            for (px, sum) in pixels.iter_mut().zip(&sums) {
-                *px = sum.map(|v| {
-                    let v = v * inv_spp;
-                    if v.is_finite() && v > 0.0 {
-                        v
-                    } else {
-                        0.0
-                    }
-                });
-            }
+            job.importance_row(y0 + row as u32, x0, pixels);
             if let Some(p) = opts.progress {
                 let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                 p(n as f32 / wh as f32);
             }
         });
     (film, rect)
-}
-
-/// `Camera::ray_through` with the inverse view matrix computed once per render instead of
-/// once per ray: the same operations in the same order, so the same rays bit for bit (a
-/// test checks), through the rasterizer's picture plane.
-struct CameraRays {
-    eye: Vec3,
-    inv_view: lustre_core::math::Mat4,
-    width: f32,
-    height: f32,
-    tan_half: f32,
-    aspect: f32,
-    /// An orthographic camera's half width and half height, world units.
-    ortho_half: Option<(f32, f32)>,
-}
-
-impl CameraRays {
-    fn new(c: &lustre_core::camera::Camera) -> CameraRays {
-        CameraRays {
-            eye: c.eye,
-            inv_view: c.view_matrix().inverse(),
-            width: c.width as f32,
-            height: c.height as f32,
-            tan_half: (0.5 * c.fov_y).tan(),
-            aspect: c.aspect(),
-            ortho_half: match c.projection {
-                lustre_core::camera::Projection::Perspective => None,
-                lustre_core::camera::Projection::Orthographic { height } => {
-                    Some((0.5 * height * c.aspect(), 0.5 * height))
-                }
-            },
-        }
-    }
-
-    #[inline]
-    fn ray_through(&self, film: Vec2) -> (Vec3, Vec3) {
-        let ndc_x = 2.0 * film.x / self.width - 1.0;
-        let ndc_y = 1.0 - 2.0 * film.y / self.height;
-        if let Some((hw, hh)) = self.ortho_half {
-            let on_film = Vec3::new(hw * ndc_x, hh * ndc_y, 0.0);
-            let dir = self.inv_view.transform_vector3(-Vec3::Z).normalize();
-            return (self.inv_view.transform_point3(on_film), dir);
-        }
-        let dir_cam = Vec3::new(
-            ndc_x * self.tan_half * self.aspect,
-            ndc_y * self.tan_half,
-            -1.0,
-        );
-        let dir = self.inv_view.transform_vector3(dir_cam).normalize();
-        (self.eye, dir)
-    }
-}
-
-/// Offset drawn from the tent filter of radius 1 pixel, by inverting its CDF.
-#[inline]
-fn tent(u: f32) -> f32 {
-    let u = 2.0 * u;
-    // Both halves through one square root and selects: u is random, so a branch here
-    // would be mispredicted half the time (twice per camera sample).
-    let lower = u < 1.0;
-    let r = (if lower { u } else { (2.0 - u).max(0.0) }).sqrt();
-    if lower {
-        r - 1.0
-    } else {
-        1.0 - r
-    }
 }
 
 fn paste(film: &mut Film, part: &Film, rect: [u32; 4]) {
@@ -495,46 +385,5 @@ impl ShadowTester {
     /// The underlying structure, for other ray queries.
     pub fn accel(&self) -> &Accel {
         &self.accel
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn precomputed_camera_rays_are_the_cameras_rays() {
-        let cam = lustre_core::camera::Camera {
-            eye: Vec3::new(1.0, 2.0, 3.0),
-            look_at: Vec3::new(-0.5, 0.2, 0.1),
-            up: Vec3::Y,
-            fov_y: 0.9,
-            width: 320,
-            height: 200,
-            near: 0.1,
-            far: 100.0,
-            projection: lustre_core::camera::Projection::Perspective,
-        };
-        let ortho = lustre_core::camera::Camera {
-            projection: lustre_core::camera::Projection::Orthographic { height: 3.0 },
-            ..cam
-        };
-        for cam in [cam, ortho] {
-            let fast = CameraRays::new(&cam);
-            for (x, y) in [(0.0, 0.0), (12.25, 199.9), (160.0, 100.0), (319.5, 0.5)] {
-                let a = cam.ray_through(Vec2::new(x, y));
-                let b = fast.ray_through(Vec2::new(x, y));
-                assert_eq!(a.0, b.0);
-                assert_eq!(a.1, b.1);
-            }
-        }
-    }
-
-    #[test]
-    fn tent_samples_cover_minus_one_to_one() {
-        assert_eq!(tent(0.0), -1.0);
-        assert_eq!(tent(0.5), 0.0);
-        assert!((tent(0.999_999) - 1.0).abs() < 1e-2);
-        assert!((tent(0.125) + 0.5).abs() < 1e-6);
     }
 }

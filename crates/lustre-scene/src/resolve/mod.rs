@@ -26,7 +26,9 @@ use lustre_core::camera::Camera;
 use lustre_core::material::Material;
 use lustre_core::math::Vec3;
 use lustre_core::mesh::{Object, TriangleMesh};
-use lustre_core::scene::{Interpolation, RenderSettings, Renderer, Scene, ShadingMode, ToneMap};
+use lustre_core::scene::{
+    Interpolation, PixelFilter, RenderSettings, Renderer, SamplerKind, Scene, ShadingMode, ToneMap,
+};
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::{ColorMode, Rgb};
 use std::collections::HashMap;
@@ -624,6 +626,13 @@ impl Resolver<'_> {
         }
         if let Some(v) = &r.sample_shading {
             s.sample_shading = *v.get_ref();
+        }
+        if let Some(v) = &r.sampler {
+            s.sampler = self.choice(&ctx, "sampler", v, SamplerKind::NAMES, SamplerKind::parse)?;
+        }
+        if let Some(v) = &r.pixel_filter {
+            s.pixel_filter =
+                self.choice(&ctx, "pixel_filter", v, PixelFilter::NAMES, PixelFilter::parse)?;
         }
         Ok((s, convention))
     }

@@ -6,6 +6,7 @@
 
 use glam::Vec3;
 use lustre_core::sampling::Rng;
+use lustre_trace::sampler::PathSampler;
 use lustre_trace::accel::Accel;
 use lustre_trace::integrator::Tracer;
 use lustre_trace::Integrator;
@@ -39,7 +40,7 @@ fn mean_through(scene: &lustre_core::scene::Scene, n: u32) -> [f64; 3] {
     let tracer = Tracer::new(scene, &accel);
     let mut sum = [0f64; 3];
     for i in 0..n {
-        let mut rng = Rng::new(17, i as u64);
+        let mut rng = PathSampler::Independent(Rng::new(17, i as u64));
         let u_lambda = rng.uniform();
         let l = tracer.radiance(
             Vec3::new(0.0, 0.0, 5.0),

@@ -1,0 +1,305 @@
+//! # The tracer's sample generators
+//!
+//! Each camera sample draws its numbers from a [`PathSampler`] made from (pixel, sample
+//! index, seed) alone, so a pixel stays a pure function of the scene, the pixel and the seed
+//! whatever the thread count or tiling.
+//!
+//! `sobol` (the default): padded, Owen-scrambled Sobol' points, after Burley, "Practical
+//! Hash-based Owen Scrambling", JCGT 9(4), 2020. Every draw of a path has a *slot*, named by
+//! the path vertex it belongs to (the camera, then bounce 0, 1, ...) and its position among
+//! that vertex's draws. A slot's values over a pixel's samples are the first two dimensions
+//! of the Sobol' sequence (Sobol' 1967; dimension 1 is the van der Corput sequence, the
+//! radical inverse in base 2, and dimension 2 has the direction numbers of the primitive
+//! polynomial x + 1, every m_k = 1, the first entry of Joe and Kuo, "Constructing Sobol'
+//! sequences with better two-dimensional projections", SIAM J. Sci. Comput. 30(5), 2008),
+//! which together form a (0,2)-sequence in base 2: the first 2^m points put exactly one
+//! point in every elementary interval of area 2^-m. Each slot gets its own nested uniform
+//! (Owen) scramble of each coordinate and its own Owen shuffle of the sample index, both
+//! hashed from (pixel, seed, slot) with Burley's Laine-Karras-style permutation (his
+//! section 3, the constants of his listing 2). The scramble keeps the net property and makes
+//! every point uniform on [0,1)^2; the shuffle sends the indices [0, 2^m) onto one aligned
+//! block [k 2^m, (k+1) 2^m) for every m, and every such block of a (0,2)-sequence is itself a
+//! net, so a pixel with 2^m samples holds a whole net in every slot. The shuffle also
+//! decorrelates the slots of a sample from one another (without it, two slots' values would
+//! share their leading bits).
+//!
+//! Slots are fixed per vertex ([`PathSampler::start_vertex`]): a path that draws more at one
+//! bounce (a dispersive choice, a transmission lobe) does not shift the slots of the next
+//! one, so the samples of a pixel stay aligned where they matter most.
+//!
+//! `independent`: the per-sample PCG stream of `Rng::for_pixel_sample`; slots are ignored
+//! and the draws are exactly those the tracer made before it had a choice.
+
+use glam::Vec2;
+use lustre_core::sampling::{mix64, Rng};
+use lustre_core::scene::SamplerKind;
+
+/// The random numbers of one camera sample's path.
+#[derive(Clone, Debug)]
+pub enum PathSampler {
+    Independent(Rng),
+    Sobol(SobolSampler),
+}
+
+impl PathSampler {
+    /// The generator of sample `sample` of the pixel whose key is
+    /// `Rng::pixel_key(x, y, seed)`, positioned at the camera's slots.
+    #[inline]
+    pub fn for_pixel_sample(kind: SamplerKind, key: u64, sample: u32) -> PathSampler {
+        match kind {
+            SamplerKind::Independent => PathSampler::Independent(Rng::for_pixel_sample(key, sample)),
+            SamplerKind::Sobol => PathSampler::Sobol(SobolSampler::new(key, sample)),
+        }
+    }
+
+    /// Uniform in [0, 1).
+    #[inline]
+    pub fn uniform(&mut self) -> f32 {
+        match self {
+            PathSampler::Independent(rng) => rng.uniform(),
+            PathSampler::Sobol(s) => s.uniform(),
+        }
+    }
+
+    /// Uniform in [0, 1)^2; a Sobol' slot's pairs are stratified together.
+    #[inline]
+    pub fn uniform2(&mut self) -> Vec2 {
+        match self {
+            PathSampler::Independent(rng) => rng.uniform2(),
+            PathSampler::Sobol(s) => s.uniform2(),
+        }
+    }
+
+    /// Move to the first slot of path vertex `bounce` (0: the camera ray's hit).
+    #[inline]
+    pub fn start_vertex(&mut self, bounce: u32) {
+        if let PathSampler::Sobol(s) = self {
+            s.vertex = bounce + 1;
+            s.draw = 0;
+        }
+    }
+}
+
+/// Padded Owen-scrambled Sobol' draws of one sample of one pixel (see the module page).
+#[derive(Clone, Debug)]
+pub struct SobolSampler {
+    key: u64,
+    index: u32,
+    /// 0: the camera's draws; b + 1: those of path vertex b.
+    vertex: u32,
+    /// Draws made so far at this vertex.
+    draw: u32,
+}
+
+impl SobolSampler {
+    pub fn new(pixel_key: u64, index: u32) -> SobolSampler {
+        SobolSampler {
+            key: pixel_key,
+            index,
+            vertex: 0,
+            draw: 0,
+        }
+    }
+
+    /// The hash of the current slot, then the next slot.
+    #[inline]
+    fn next_slot(&mut self) -> u64 {
+        let slot = (self.vertex as u64) << 32 | self.draw as u64;
+        self.draw += 1;
+        mix64(self.key ^ mix64(slot ^ 0x5be0_cd19_137e_2179))
+    }
+
+    #[inline]
+    pub fn uniform(&mut self) -> f32 {
+        let h = self.next_slot();
+        let i = owen_scramble(self.index, h as u32);
+        to_unit(owen_scramble(sobol_dim0(i), (h >> 32) as u32))
+    }
+
+    #[inline]
+    pub fn uniform2(&mut self) -> Vec2 {
+        let h = self.next_slot();
+        let i = owen_scramble(self.index, h as u32);
+        let h2 = mix64(h);
+        Vec2::new(
+            to_unit(owen_scramble(sobol_dim0(i), (h >> 32) as u32)),
+            to_unit(owen_scramble(sobol_dim1(i), h2 as u32)),
+        )
+    }
+}
+
+/// 24 high bits to a float: exactly representable, strictly below 1.
+#[inline]
+fn to_unit(x: u32) -> f32 {
+    (x >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// The first Sobol' dimension as 32 fraction bits: the base-2 radical inverse of `i`.
+#[inline]
+pub fn sobol_dim0(i: u32) -> u32 {
+    i.reverse_bits()
+}
+
+/// The second Sobol' dimension as 32 fraction bits: the XOR of the direction numbers of
+/// `i`'s set bits, v_1 = 1/2 and v_k = v_{k-1} XOR v_{k-1}/2 (every m_k = 1).
+#[inline]
+pub fn sobol_dim1(mut i: u32) -> u32 {
+    let mut v = 1u32 << 31;
+    let mut x = 0;
+    while i != 0 {
+        if i & 1 != 0 {
+            x ^= v;
+        }
+        i >>= 1;
+        v ^= v >> 1;
+    }
+    x
+}
+
+/// A nested uniform scramble of the bits of `x` (most significant first), keyed by `seed`:
+/// each bit is flipped or not as a hash of the bits above it decides (Burley 2020, the
+/// Laine-Karras permutation applied to the reversed bits).
+#[inline]
+pub fn owen_scramble(x: u32, seed: u32) -> u32 {
+    let mut v = x.reverse_bits();
+    // Each step changes a bit only as the bits below it (above it once reversed back)
+    // decide: additions carry upward, and products with even constants only move bits up.
+    v = v.wrapping_add(seed);
+    v ^= v.wrapping_mul(0x6c50_b47c);
+    v ^= v.wrapping_mul(0xb82f_1e52);
+    v ^= v.wrapping_mul(0xc7af_e638);
+    v ^= v.wrapping_mul(0x8d22_f6e6);
+    v.reverse_bits()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// For 2^m points, every elementary interval [a 2^-j, (a+1) 2^-j) x [b 2^-(m-j),
+    /// (b+1) 2^-(m-j)) holds exactly one point.
+    fn is_02_net(points: &[(u32, u32)], m: u32) -> bool {
+        (0..=m).all(|j| {
+            let mut seen = vec![false; 1 << m];
+            points.iter().all(|&(x, y)| {
+                let cell = if j == 0 { 0 } else { (x >> (32 - j)) as usize } << (m - j)
+                    | if m - j == 0 { 0 } else { (y >> (32 - (m - j))) as usize };
+                !std::mem::replace(&mut seen[cell], true)
+            })
+        })
+    }
+
+    #[test]
+    fn the_first_two_sobol_dimensions_are_a_02_sequence() {
+        // The known start of the second dimension: 0, 1/2, 3/4, 1/4.
+        let d1: Vec<u32> = (0..4).map(sobol_dim1).collect();
+        assert_eq!(d1, [0, 1 << 31, 3 << 30, 1 << 30]);
+        for m in 0..=10 {
+            let pts: Vec<(u32, u32)> = (0..1u32 << m).map(|i| (sobol_dim0(i), sobol_dim1(i))).collect();
+            assert!(is_02_net(&pts, m), "2^{m} unscrambled points");
+        }
+        // The check can fail: points 1..=4 are no net (points 2 and 4 both lie in
+        // [0, 1/2) x [1/2, 1)).
+        let shifted: Vec<(u32, u32)> = (1..5).map(|i| (sobol_dim0(i), sobol_dim1(i))).collect();
+        assert!(!is_02_net(&shifted, 2));
+    }
+
+    #[test]
+    fn scrambled_and_shuffled_pixels_are_02_nets_in_every_slot() {
+        for m in [2, 4, 6, 8] {
+            for (px, slot_draws) in [(0u64, 0u32), (77, 1), (12345, 5)] {
+                let key = Rng::pixel_key(px as u32, 3, 9);
+                // The pairs of one slot over the pixel's 2^m samples.
+                for vertex in [None, Some(0), Some(4)] {
+                    let pts: Vec<(u32, u32)> = (0..1u32 << m)
+                        .map(|s| {
+                            let mut smp = PathSampler::for_pixel_sample(SamplerKind::Sobol, key, s);
+                            if let Some(b) = vertex {
+                                smp.start_vertex(b);
+                            }
+                            for _ in 0..slot_draws {
+                                smp.uniform();
+                            }
+                            let u = smp.uniform2();
+                            assert!((0.0..1.0).contains(&u.x) && (0.0..1.0).contains(&u.y));
+                            let bits = |v: f32| ((v * 16_777_216.0) as u32) << 8;
+                            (bits(u.x), bits(u.y))
+                        })
+                        .collect();
+                    assert!(is_02_net(&pts, m), "2^{m} samples, pixel {px}, slot {slot_draws}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn one_dimensional_slots_are_stratified() {
+        let key = Rng::pixel_key(5, 6, 7);
+        for m in [3, 7] {
+            let mut seen = vec![false; 1 << m];
+            for s in 0..1u32 << m {
+                let mut smp = PathSampler::for_pixel_sample(SamplerKind::Sobol, key, s);
+                smp.start_vertex(2);
+                let u = smp.uniform();
+                assert!((0.0..1.0).contains(&u));
+                let cell = (u * (1 << m) as f32) as usize;
+                assert!(!std::mem::replace(&mut seen[cell], true), "2^{m}: two in one stratum");
+            }
+        }
+    }
+
+    /// The shuffle sends 0..2^m onto one aligned block k 2^m..(k+1) 2^m (the bits above the
+    /// m low ones are flipped alike for all), and any such block of a (0,2)-sequence is a net.
+    #[test]
+    fn the_owen_shuffle_maps_every_power_of_two_prefix_onto_an_aligned_block() {
+        for seed in [0, 1, 0xdead_beef] {
+            for m in [1, 5, 9] {
+                let mut seen = vec![false; 1 << m];
+                let block = owen_scramble(0, seed) >> m;
+                for i in 0..1u32 << m {
+                    let j = owen_scramble(i, seed);
+                    assert_eq!(j >> m, block);
+                    assert!(!std::mem::replace(&mut seen[(j & ((1 << m) - 1)) as usize], true));
+                }
+                let pts: Vec<(u32, u32)> = (0..1u32 << m)
+                    .map(|i| owen_scramble(i, seed))
+                    .map(|j| (sobol_dim0(j), sobol_dim1(j)))
+                    .collect();
+                assert!(is_02_net(&pts, m));
+            }
+        }
+    }
+
+    /// Different slots of one pixel look independent: the correlation of two slots' values
+    /// over many samples is near zero, and their mean is 1/2.
+    #[test]
+    fn slots_are_decorrelated_and_uniform() {
+        let key = Rng::pixel_key(1, 2, 3);
+        let n = 4096;
+        let (mut sa, mut sb, mut sab) = (0.0f64, 0.0f64, 0.0f64);
+        for s in 0..n {
+            let mut smp = PathSampler::for_pixel_sample(SamplerKind::Sobol, key, s);
+            let a = smp.uniform() as f64;
+            smp.start_vertex(0);
+            let b = smp.uniform() as f64;
+            sa += a;
+            sb += b;
+            sab += a * b;
+        }
+        let n = n as f64;
+        let cov = sab / n - (sa / n) * (sb / n);
+        assert!((sa / n - 0.5).abs() < 1e-3 && (sb / n - 0.5).abs() < 1e-3);
+        // Independent uniforms: the covariance's standard error is 1/12/sqrt(n) = 1.3e-3.
+        assert!(cov.abs() < 5e-3, "covariance {cov}");
+    }
+
+    #[test]
+    fn the_independent_sampler_is_the_pcg_stream() {
+        let key = Rng::pixel_key(4, 5, 6);
+        let mut a = PathSampler::for_pixel_sample(SamplerKind::Independent, key, 3);
+        let mut b = Rng::for_pixel_sample(key, 3);
+        a.start_vertex(1);
+        assert_eq!(a.uniform(), b.uniform());
+        assert_eq!(a.uniform2(), b.uniform2());
+    }
+}
