@@ -13,6 +13,7 @@ mod motion_blur;
 mod orthographic;
 mod relief;
 mod robustness;
+mod sampling;
 mod spectral;
 mod subsurface;
 mod textures;
