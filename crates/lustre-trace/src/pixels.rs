@@ -155,7 +155,12 @@ impl PixelSampling<'_> {
     }
 
     /// The partial sums of the source pixels `xs` of row `y` (zeros once `cancel` is up).
-    fn splat_row(&self, y: u32, xs: std::ops::Range<u32>, cancel: Option<&AtomicBool>) -> Vec<Splats> {
+    fn splat_row(
+        &self,
+        y: u32,
+        xs: std::ops::Range<u32>,
+        cancel: Option<&AtomicBool>,
+    ) -> Vec<Splats> {
         let mut row = vec![[[0.0f32; 4]; 9]; xs.len()];
         if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return row;

@@ -47,7 +47,9 @@ impl PathSampler {
     #[inline]
     pub fn for_pixel_sample(kind: SamplerKind, key: u64, sample: u32) -> PathSampler {
         match kind {
-            SamplerKind::Independent => PathSampler::Independent(Rng::for_pixel_sample(key, sample)),
+            SamplerKind::Independent => {
+                PathSampler::Independent(Rng::for_pixel_sample(key, sample))
+            }
             SamplerKind::Sobol => PathSampler::Sobol(SobolSampler::new(key, sample)),
         }
     }
@@ -183,7 +185,11 @@ mod tests {
             let mut seen = vec![false; 1 << m];
             points.iter().all(|&(x, y)| {
                 let cell = if j == 0 { 0 } else { (x >> (32 - j)) as usize } << (m - j)
-                    | if m - j == 0 { 0 } else { (y >> (32 - (m - j))) as usize };
+                    | if m - j == 0 {
+                        0
+                    } else {
+                        (y >> (32 - (m - j))) as usize
+                    };
                 !std::mem::replace(&mut seen[cell], true)
             })
         })
@@ -195,7 +201,9 @@ mod tests {
         let d1: Vec<u32> = (0..4).map(sobol_dim1).collect();
         assert_eq!(d1, [0, 1 << 31, 3 << 30, 1 << 30]);
         for m in 0..=10 {
-            let pts: Vec<(u32, u32)> = (0..1u32 << m).map(|i| (sobol_dim0(i), sobol_dim1(i))).collect();
+            let pts: Vec<(u32, u32)> = (0..1u32 << m)
+                .map(|i| (sobol_dim0(i), sobol_dim1(i)))
+                .collect();
             assert!(is_02_net(&pts, m), "2^{m} unscrambled points");
         }
         // The check can fail: points 1..=4 are no net (points 2 and 4 both lie in
@@ -226,7 +234,10 @@ mod tests {
                             (bits(u.x), bits(u.y))
                         })
                         .collect();
-                    assert!(is_02_net(&pts, m), "2^{m} samples, pixel {px}, slot {slot_draws}");
+                    assert!(
+                        is_02_net(&pts, m),
+                        "2^{m} samples, pixel {px}, slot {slot_draws}"
+                    );
                 }
             }
         }
@@ -243,7 +254,10 @@ mod tests {
                 let u = smp.uniform();
                 assert!((0.0..1.0).contains(&u));
                 let cell = (u * (1 << m) as f32) as usize;
-                assert!(!std::mem::replace(&mut seen[cell], true), "2^{m}: two in one stratum");
+                assert!(
+                    !std::mem::replace(&mut seen[cell], true),
+                    "2^{m}: two in one stratum"
+                );
             }
         }
     }
@@ -259,7 +273,10 @@ mod tests {
                 for i in 0..1u32 << m {
                     let j = owen_scramble(i, seed);
                     assert_eq!(j >> m, block);
-                    assert!(!std::mem::replace(&mut seen[(j & ((1 << m) - 1)) as usize], true));
+                    assert!(!std::mem::replace(
+                        &mut seen[(j & ((1 << m) - 1)) as usize],
+                        true
+                    ));
                 }
                 let pts: Vec<(u32, u32)> = (0..1u32 << m)
                     .map(|i| owen_scramble(i, seed))

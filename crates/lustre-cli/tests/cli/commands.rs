@@ -110,6 +110,48 @@ fn unknown_model_is_refused() {
 }
 
 #[test]
+fn an_unknown_sampler_or_pixel_filter_is_refused() {
+    let bad = format!("{GOOD}\n[render]\nrenderer = \"direct\"\nsampler = \"halton\"\n");
+    fails_with(&bad, &["sampler", "halton"]);
+    let bad = format!("{GOOD}\n[render]\npixel_filter = \"gauss\"\n");
+    fails_with(&bad, &["pixel_filter", "gauss"]);
+}
+
+#[test]
+fn the_sampler_and_pixel_filter_flags_reach_the_tracer() {
+    let dir = scratch("sampler-flags");
+    let scene = write(&dir, "s.toml", GOOD);
+    let mut outputs = Vec::new();
+    for (sampler, filter) in [
+        ("sobol", "importance"),
+        ("independent", "importance"),
+        ("sobol", "splat"),
+    ] {
+        let out = dir.join(format!("{sampler}-{filter}.png"));
+        let o = lustre()
+            .arg("render")
+            .arg(&scene)
+            .args([
+                "-q",
+                "--renderer",
+                "direct",
+                "--spp",
+                "2",
+                "--sampler",
+                sampler,
+            ])
+            .args(["--pixel-filter", filter, "-o"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        outputs.push(std::fs::read(&out).unwrap());
+    }
+    assert_ne!(outputs[0], outputs[1]);
+    assert_ne!(outputs[0], outputs[2]);
+}
+
+#[test]
 fn field_of_view_must_be_inside_0_180() {
     fails_with(&GOOD.replace("fov = 40", "fov = 180"), &["fov"]);
     fails_with(&GOOD.replace("fov = 40", "fov = 0"), &["fov"]);
@@ -142,6 +184,8 @@ fn bad_flags_are_refused_cleanly() {
         vec!["render", "--threads", "0", "-q"],
         vec!["render", "--example", "no_such_scene", "-q"],
         vec!["render", "-o", "/tmp/lustre-x.jpeg", "-q", "--width", "32"],
+        vec!["render", "--sampler", "halton", "-q"],
+        vec!["render", "--pixel-filter", "gauss", "-q"],
     ] {
         let o = lustre().args(&args).output().unwrap();
         assert!(!o.status.success(), "{args:?} should fail");

@@ -631,8 +631,13 @@ impl Resolver<'_> {
             s.sampler = self.choice(&ctx, "sampler", v, SamplerKind::NAMES, SamplerKind::parse)?;
         }
         if let Some(v) = &r.pixel_filter {
-            s.pixel_filter =
-                self.choice(&ctx, "pixel_filter", v, PixelFilter::NAMES, PixelFilter::parse)?;
+            s.pixel_filter = self.choice(
+                &ctx,
+                "pixel_filter",
+                v,
+                PixelFilter::NAMES,
+                PixelFilter::parse,
+            )?;
         }
         Ok((s, convention))
     }

@@ -6,9 +6,9 @@
 
 use glam::Vec3;
 use lustre_core::sampling::Rng;
-use lustre_trace::sampler::PathSampler;
 use lustre_trace::accel::Accel;
 use lustre_trace::integrator::Tracer;
+use lustre_trace::sampler::PathSampler;
 use lustre_trace::Integrator;
 use std::path::Path;
 

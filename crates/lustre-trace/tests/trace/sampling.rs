@@ -49,7 +49,12 @@ fn room(sampler: SamplerKind, filter: PixelFilter) -> Scene {
 
 #[test]
 fn every_sampler_and_filter_gives_the_same_bytes_for_any_threads_and_crops() {
-    let windows = [[0, 0, 13, 7], [13, 0, 40, 7], [0, 7, 29, 30], [29, 7, 40, 30]];
+    let windows = [
+        [0, 0, 13, 7],
+        [13, 0, 40, 7],
+        [0, 7, 29, 30],
+        [29, 7, 40, 30],
+    ];
     let mut images = Vec::new();
     for (sampler, filter) in COMBINATIONS {
         let s = room(sampler, filter);
@@ -75,7 +80,11 @@ fn every_sampler_and_filter_gives_the_same_bytes_for_any_threads_and_crops() {
     // The settings reach the renderer: all four images differ.
     for i in 0..images.len() {
         for j in i + 1..images.len() {
-            assert_ne!(images[i], images[j], "{:?} and {:?}", COMBINATIONS[i], COMBINATIONS[j]);
+            assert_ne!(
+                images[i], images[j],
+                "{:?} and {:?}",
+                COMBINATIONS[i], COMBINATIONS[j]
+            );
         }
     }
 }
@@ -110,7 +119,11 @@ fn receiver(sampler: SamplerKind, filter: PixelFilter) -> (Scene, f64) {
         Vec3::new(0.0, 40.0, 0.0),
     ));
     let cam = camera(Vec3::new(4.0, -3.0, 0.6), Vec3::ZERO, 0.01, 1, 1);
-    let mut s = scene(cam, vec![object(plane, Mat4::IDENTITY, 0)], vec![lambert(1.0)]);
+    let mut s = scene(
+        cam,
+        vec![object(plane, Mat4::IDENTITY, 0)],
+        vec![lambert(1.0)],
+    );
     let (x0, x1, y0, y1, h) = (-0.3f32, 0.7f32, 0.2f32, 0.9f32, 1.0f32);
     s.area_lights.push(area(
         AreaShape::Quad {
@@ -140,7 +153,10 @@ fn error_over_seeds(sampler: SamplerKind, filter: PixelFilter, spp: u32, seeds: 
         sum += v;
         sq += (v - e) * (v - e);
     }
-    (sum / seeds as f64 / exact, sq / seeds as f64 / (exact * exact))
+    (
+        sum / seeds as f64 / exact,
+        sq / seeds as f64 / (exact * exact),
+    )
 }
 
 /// At 16 samples the Sobol' pixel's error over seeds is several times below the
@@ -153,9 +169,18 @@ fn sobol_points_lower_the_error_of_an_area_light_at_equal_samples() {
     for filter in [PixelFilter::Importance, PixelFilter::Splat] {
         let (mean_i, mse_i) = error_over_seeds(SamplerKind::Independent, filter, 16, seeds);
         let (mean_s, mse_s) = error_over_seeds(SamplerKind::Sobol, filter, 16, seeds);
-        assert!((mean_i - 1.0).abs() < 4.0 * (mse_i / seeds as f64).sqrt() + 1e-3, "{filter:?}: independent mean {mean_i}");
-        assert!((mean_s - 1.0).abs() < 4.0 * (mse_s / seeds as f64).sqrt() + 1e-3, "{filter:?}: Sobol mean {mean_s}");
-        assert!(mse_s * 3.0 < mse_i, "{filter:?}: relative MSE Sobol {mse_s:e}, independent {mse_i:e}");
+        assert!(
+            (mean_i - 1.0).abs() < 4.0 * (mse_i / seeds as f64).sqrt() + 1e-3,
+            "{filter:?}: independent mean {mean_i}"
+        );
+        assert!(
+            (mean_s - 1.0).abs() < 4.0 * (mse_s / seeds as f64).sqrt() + 1e-3,
+            "{filter:?}: Sobol mean {mean_s}"
+        );
+        assert!(
+            mse_s * 3.0 < mse_i,
+            "{filter:?}: relative MSE Sobol {mse_s:e}, independent {mse_i:e}"
+        );
     }
 }
 
@@ -165,8 +190,13 @@ fn sobol_points_lower_the_error_of_an_area_light_at_equal_samples() {
 fn a_splatted_constant_image_is_that_constant_everywhere() {
     let sphere = Arc::new(icosphere(5.0, 2));
     let cam = camera(Vec3::ZERO, Vec3::new(0.0, 0.0, -1.0), 60.0, 9, 7);
-    let mut s = scene(cam, vec![object(sphere, Mat4::IDENTITY, 0)], vec![lambert(0.0)]);
-    s.area_lights.push(area(AreaShape::Mesh { object: 0 }, 1.0, true));
+    let mut s = scene(
+        cam,
+        vec![object(sphere, Mat4::IDENTITY, 0)],
+        vec![lambert(0.0)],
+    );
+    s.area_lights
+        .push(area(AreaShape::Mesh { object: 0 }, 1.0, true));
     for sampler in [SamplerKind::Sobol, SamplerKind::Independent] {
         s.settings.sampler = sampler;
         s.settings.pixel_filter = PixelFilter::Splat;
