@@ -75,10 +75,11 @@ pub enum SamplerKind {
 pub enum PixelFilter {
     /// Filter importance sampling: each sample's film position is drawn from the tent
     /// around its own pixel, and the sample counts for that pixel alone.
-    #[default]
     Importance,
     /// Samples uniform in their pixel, each splatted with tent weights over the pixels it
-    /// reaches; a pixel is the weighted mean of what reached it.
+    /// reaches; a pixel is the weighted mean of what reached it. The default: the more
+    /// efficient of the two, measured (docs/trace.md, "Sampling").
+    #[default]
     Splat,
 }
 
