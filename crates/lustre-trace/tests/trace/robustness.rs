@@ -245,8 +245,17 @@ fn bad_input_renders_without_panic_or_nan() {
     // Empty scene: background only.
     let mut s = scene(cam, Vec::new(), Vec::new());
     s.background = lustre_core::spectrum::Rgb([0.1, 0.2, 0.3]);
+    // Importance sampling gives the background bit for bit; splatting's weighted mean
+    // gives it to rounding.
+    s.settings.pixel_filter = lustre_core::scene::PixelFilter::Importance;
     let f = render(&s, &opts(Integrator::Path, 2, 4));
     assert!(f.pixels.iter().all(|p| *p == [0.1, 0.2, 0.3]));
+    s.settings.pixel_filter = lustre_core::scene::PixelFilter::Splat;
+    let f = render(&s, &opts(Integrator::Path, 2, 4));
+    assert!(f
+        .pixels
+        .iter()
+        .all(|p| (0..3).all(|c| (p[c] - [0.1, 0.2, 0.3][c]).abs() < 1e-6)));
 
     // Degenerate, NaN and out-of-range triangles, a bad material index, a singular
     // transform, NaN light data, degenerate area lights.

@@ -63,8 +63,12 @@ fn a_flat_scene_by_point_light_matches_rgb_pixel_by_pixel() {
     // carry different radiance and converge only as 1/sqrt(spp). Measured at 64 spp: median
     // 0.4%, 90th percentile 2.2%, 99th 12%. Tolerances: median 1%, 90th percentile 5%,
     // image mean 0.2% per channel.
+    // With importance sampling a pixel's value is the mean of its own samples, whose
+    // wavelengths stratify the range; a splatted pixel mixes four pixels' strata with
+    // unequal weights, which cancel less (the test measures the quadrature, not the filter).
     let mut rgb_scene = room(ColorMode::Rgb);
     rgb_scene.area_lights.clear();
+    rgb_scene.settings.pixel_filter = lustre_core::scene::PixelFilter::Importance;
     let mut spec_scene = rgb_scene.clone();
     spec_scene.settings.color_mode = ColorMode::Spectral;
     let o = opts(Integrator::Direct, 64, 1);
@@ -100,8 +104,12 @@ fn a_flat_scene_by_point_light_matches_rgb_pixel_by_pixel() {
 #[test]
 fn spectral_error_falls_with_samples() {
     // The same scene: the spectral image converges to the RGB one as samples are added.
+    // With importance sampling a pixel's value is the mean of its own samples, whose
+    // wavelengths stratify the range; a splatted pixel mixes four pixels' strata with
+    // unequal weights, which cancel less (the test measures the quadrature, not the filter).
     let mut rgb_scene = room(ColorMode::Rgb);
     rgb_scene.area_lights.clear();
+    rgb_scene.settings.pixel_filter = lustre_core::scene::PixelFilter::Importance;
     let mut spec_scene = rgb_scene.clone();
     spec_scene.settings.color_mode = ColorMode::Spectral;
     let err = |spp: u32| {
