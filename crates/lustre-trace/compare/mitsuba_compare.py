@@ -158,15 +158,24 @@ class Lustre:
 
 
 class Mitsuba:
-    def __init__(self, variant):
+    def __init__(self, variant, sampler="independent"):
         self.variant = variant
-        self.name = "mitsuba " + variant
+        self.sampler = sampler
+        self.name = "mitsuba " + variant + ("" if sampler == "independent" else " " + sampler)
         self.scenes = {}
 
     def render(self, mi, xml, spp, seed, out):
         mi.set_variant(self.variant)
         key = (xml, self.variant)
         if key not in self.scenes:
+            if self.sampler != "independent":
+                # The same scene with another of Mitsuba's samplers (e.g. its (0,2)-sequence
+                # `ldsampler`, the counterpart of Lustre's scrambled Sobol').
+                with open(xml) as f:
+                    text = f.read().replace('<sampler type="independent">', '<sampler type="%s">' % self.sampler)
+                xml = xml[: -len(".xml")] + "." + self.sampler + ".xml"
+                with open(xml, "w") as f:
+                    f.write(text)
             self.scenes[key] = mi.load_file(xml)
         scene = self.scenes[key]
         t, c = time.perf_counter(), cpu_self()
@@ -182,6 +191,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scenes", nargs="+", default=SCENES, choices=SCENES)
     ap.add_argument("--variants", nargs="+", default=["scalar_rgb", "llvm_ad_rgb"])
+    ap.add_argument(
+        "--mitsuba-samplers",
+        nargs="+",
+        default=["independent"],
+        help="Mitsuba samplers timed for every variant (e.g. independent ldsampler); list "
+        "independent first: the error E is llvm_ad_rgb's with it",
+    )
     ap.add_argument("--size", type=int, default=256, help="image width and height")
     ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--seeds", type=int, default=3, help="timed rounds, one seed each")
@@ -213,7 +229,7 @@ def main():
     for variant in args.variants:
         try:
             mi.set_variant(variant)
-            renderers.append(Mitsuba(variant))
+            renderers.extend(Mitsuba(variant, sampler) for sampler in args.mitsuba_samplers)
         except Exception as e:  # e.g. llvm_ad_rgb without libLLVM
             print("%s: unavailable (%s)" % (variant, e))
     mitsubas = [r for r in renderers if isinstance(r, Mitsuba)]

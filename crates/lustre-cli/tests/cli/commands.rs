@@ -88,16 +88,16 @@ fn unknown_model_is_refused() {
 
 #[test]
 fn an_unknown_sampler_or_pixel_filter_is_refused() {
-    let bad = format!("{GOOD}\n[render]\nrenderer = \"direct\"\nsampler = \"halton\"\n");
+    let bad = format!("{SPHERE}\n[render]\nrenderer = \"direct\"\nsampler = \"halton\"\n");
     fails_with(&bad, &["sampler", "halton"]);
-    let bad = format!("{GOOD}\n[render]\npixel_filter = \"gauss\"\n");
+    let bad = format!("{SPHERE}\n[render]\npixel_filter = \"gauss\"\n");
     fails_with(&bad, &["pixel_filter", "gauss"]);
 }
 
 #[test]
 fn the_sampler_and_pixel_filter_flags_reach_the_tracer() {
     let dir = scratch("sampler-flags");
-    let scene = write(&dir, "s.toml", GOOD);
+    let scene = write(&dir, "s.toml", SPHERE);
     let mut outputs = Vec::new();
     for (sampler, filter) in [
         ("sobol", "importance"),
