@@ -32,16 +32,7 @@ fn room(sampler: SamplerKind, filter: PixelFilter) -> Scene {
         ],
         vec![lambert(0.7), lambert(0.3)],
     );
-    s.area_lights.push(area(
-        AreaShape::Quad {
-            corner: Vec3::new(-0.4, 2.49, -0.4),
-            edge_u: Vec3::new(0.8, 0.0, 0.0),
-            edge_v: Vec3::new(0.0, 0.0, 0.8),
-        },
-        5.0,
-        false,
-    ));
-    s.lights.push(point_light(Vec3::new(1.0, 2.0, 1.0), 2.0));
+    light_the_room(&mut s);
     s.settings.sampler = sampler;
     s.settings.pixel_filter = filter;
     s
