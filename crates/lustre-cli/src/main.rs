@@ -12,7 +12,9 @@ mod sequence;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use lustre_core::scene::{Interpolation, PixelFilter, Renderer, SamplerKind, ShadingMode, ToneMap};
+use lustre_core::scene::{
+    Interpolation, PixelFilter, Renderer, SamplerKind, ShadingMode, ToneMap, TraceSchedule,
+};
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::ColorMode;
 use std::path::{Path, PathBuf};
@@ -196,6 +198,9 @@ struct RenderArgs {
     /// Pixel filter handling (ray tracer): importance-sampled or splatted tent.
     #[arg(long, value_parser = setting(PixelFilter::NAMES, PixelFilter::parse))]
     pixel_filter: Option<PixelFilter>,
+    /// Path schedule (ray tracer): small batches or wavefront; the same image either way.
+    #[arg(long, value_parser = setting(TraceSchedule::NAMES, TraceSchedule::parse))]
+    trace_schedule: Option<TraceSchedule>,
     /// Render only the pixel window x0,y0,x1,y1 (half-open); write EXR and join with `lustre merge`.
     #[arg(long, value_parser = parse_crop)]
     crop: Option<[u32; 4]>,
@@ -377,6 +382,7 @@ fn render(args: RenderArgs) -> Result<()> {
         sample_shading: args.sample_shading,
         sampler: args.sampler,
         pixel_filter: args.pixel_filter,
+        trace_schedule: args.trace_schedule,
     };
     overrides
         .apply(&mut scene)

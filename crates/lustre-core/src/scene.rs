@@ -83,6 +83,18 @@ pub enum PixelFilter {
     Splat,
 }
 
+/// How the ray tracer schedules its paths (docs/trace.md, "The wavefront integrator"); both
+/// give the same image bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TraceSchedule {
+    /// Small batches of paths, each advanced through all its bounces together.
+    #[default]
+    Batch,
+    /// Waves of many paths advanced stage by stage (intersect, shade by material, shadow
+    /// rays).
+    Wavefront,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
     pub renderer: Renderer,
@@ -109,6 +121,8 @@ pub struct RenderSettings {
     pub sampler: SamplerKind,
     /// The ray tracer's reconstruction: filter importance sampling or splatting.
     pub pixel_filter: PixelFilter,
+    /// The ray tracer's path schedule.
+    pub trace_schedule: TraceSchedule,
 }
 
 impl Default for RenderSettings {
@@ -129,6 +143,7 @@ impl Default for RenderSettings {
             sample_shading: false,
             sampler: SamplerKind::default(),
             pixel_filter: PixelFilter::default(),
+            trace_schedule: TraceSchedule::default(),
         }
     }
 }

@@ -2,7 +2,9 @@
 //! CLI and the messages list them), `parse` and `name` from the one table below; the scene
 //! loader, the CLI's value parsers and the editor all read these.
 
-use crate::scene::{Interpolation, PixelFilter, Renderer, SamplerKind, ShadingMode, ToneMap};
+use crate::scene::{
+    Interpolation, PixelFilter, Renderer, SamplerKind, ShadingMode, ToneMap, TraceSchedule,
+};
 use crate::shading::Convention;
 use crate::spectrum::ColorMode;
 
@@ -75,6 +77,11 @@ named_setting!(PixelFilter {
     Splat => "splat",
 });
 
+named_setting!(TraceSchedule {
+    Batch => "batch",
+    Wavefront => "wavefront",
+});
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -105,6 +112,11 @@ mod tests {
         round_trips(ColorMode::NAMES, ColorMode::parse, ColorMode::name);
         round_trips(SamplerKind::NAMES, SamplerKind::parse, SamplerKind::name);
         round_trips(PixelFilter::NAMES, PixelFilter::parse, PixelFilter::name);
+        round_trips(
+            TraceSchedule::NAMES,
+            TraceSchedule::parse,
+            TraceSchedule::name,
+        );
         assert_eq!(
             ShadingMode::NAMES,
             ["flat", "gouraud", "phong", "fast-phong"]

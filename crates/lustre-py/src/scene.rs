@@ -284,6 +284,7 @@ pub fn render<'py>(
         // The tracer's sampler and pixel filter come from the scene file here.
         sampler: None,
         pixel_filter: None,
+        trace_schedule: None,
     };
     let mut scene = scene.loaded.scene.clone();
     overrides.apply(&mut scene).map_err(|e| {

@@ -3,6 +3,7 @@
 
 use lustre_core::scene::{
     Interpolation, PixelFilter, Renderer, SamplerKind, Scene, ShadingMode, ToneMap,
+    TraceSchedule,
 };
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::ColorMode;
@@ -30,6 +31,7 @@ pub struct Overrides {
     pub sample_shading: bool,
     pub sampler: Option<SamplerKind>,
     pub pixel_filter: Option<PixelFilter>,
+    pub trace_schedule: Option<TraceSchedule>,
 }
 
 /// A refused value: `field` is the flag's name without dashes (`spp`, `max-depth`,
@@ -109,6 +111,9 @@ impl Overrides {
         }
         if let Some(f) = self.pixel_filter {
             s.pixel_filter = f;
+        }
+        if let Some(t) = self.trace_schedule {
+            s.trace_schedule = t;
         }
         if let Some(t) = self.tonemap {
             s.tonemap = t;

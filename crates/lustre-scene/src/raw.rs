@@ -86,6 +86,7 @@ pub(crate) struct RawRender {
     pub sample_shading: Option<Spanned<bool>>,
     pub sampler: Option<Spanned<String>>,
     pub pixel_filter: Option<Spanned<String>>,
+    pub trace_schedule: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]

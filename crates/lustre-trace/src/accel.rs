@@ -31,6 +31,7 @@ use lustre_core::scene::Scene;
 use std::collections::HashMap;
 use std::sync::Arc;
 
+mod hit_object;
 mod primitive;
 mod query;
 mod relief;

@@ -183,28 +183,7 @@ impl<'a> Tracer<'a> {
         max_depth: u32,
         out: &mut [Spectrum],
     ) {
-        let spectral = self.spectra.as_ref();
-        // Spectral samples: each its own wavelengths and lights read at them.
-        let waves: Vec<(Wavelengths, Wave)> = match spectral {
-            None => Vec::new(),
-            Some(spectra) => samples
-                .iter()
-                .map(|cs| {
-                    let lambdas = sample_wavelengths(cs.u_lambda);
-                    let ctx = EvalContext::spectral(lambdas);
-                    let mut deep =
-                        spectra.light_set(&self.scene.lights, Convention::Radiometric, ctx);
-                    deep.ambient = Spectrum::ZERO;
-                    let wave = Wave {
-                        ctx,
-                        first: spectra.light_set(&self.scene.lights, self.scene.convention, ctx),
-                        deep,
-                        background: Spectrum::ZERO,
-                    };
-                    (lambdas, wave)
-                })
-                .collect(),
-        };
+        let waves = self.sample_waves(samples);
         debug_assert_eq!(samples.len(), out.len());
         let wave_of = |i: usize| waves.get(i).map_or(&self.rgb, |w| &w.1);
         let path = integrator == Integrator::Path;
@@ -235,11 +214,7 @@ impl<'a> Tracer<'a> {
                 // The light samples' shadow rays.
                 live = 0;
                 for p in paths.iter_mut() {
-                    if let Some((ray, contribution)) = p.pending.take() {
-                        if !self.accel.occluded(&ray) {
-                            p.phys += contribution;
-                        }
-                    }
+                    p.resolve_shadow(self.accel);
                     live += !p.done as usize;
                 }
             }
@@ -249,10 +224,57 @@ impl<'a> Tracer<'a> {
         }
     }
 
+    /// Spectral renders: each sample's four wavelengths and the lecture lights read at them
+    /// (`[i]` for `samples[i]`); RGB renders: empty (every sample is evaluated in
+    /// [`Tracer::rgb_wave`]).
+    pub(crate) fn sample_waves(&self, samples: &[CameraSample]) -> Vec<(Wavelengths, Wave<'_>)> {
+        match self.spectra.as_ref() {
+            None => Vec::new(),
+            Some(spectra) => samples
+                .iter()
+                .map(|cs| {
+                    let lambdas = sample_wavelengths(cs.u_lambda);
+                    let ctx = EvalContext::spectral(lambdas);
+                    let mut deep =
+                        spectra.light_set(&self.scene.lights, Convention::Radiometric, ctx);
+                    deep.ambient = Spectrum::ZERO;
+                    let wave = Wave {
+                        ctx,
+                        first: spectra.light_set(&self.scene.lights, self.scene.convention, ctx),
+                        deep,
+                        background: Spectrum::ZERO,
+                    };
+                    (lambdas, wave)
+                })
+                .collect(),
+        }
+    }
+
+    /// The colour context and lights of an RGB render's every sample.
+    pub(crate) fn rgb_wave(&self) -> &Wave<'_> {
+        &self.rgb
+    }
+
+    /// Whether the scene has an environment (then every ray needs its true closest hit:
+    /// see [`PathState::find_hit`]).
+    pub(crate) fn has_environment(&self) -> bool {
+        self.env.is_some()
+    }
+
+    /// The scene's acceleration structure.
+    pub(crate) fn accel(&self) -> &Accel {
+        self.accel
+    }
+
+    /// The scene traced.
+    pub(crate) fn scene(&self) -> &Scene {
+        self.scene
+    }
+
     /// What a finished path carries back: its sums in the scene's convention, sanitized;
     /// in spectral mode (`lambdas`) converted to linear sRGB, with the background added in
     /// RGB where the camera ray left the scene.
-    fn finish(&self, p: &PathState, lambdas: Option<&Wavelengths>) -> Spectrum {
+    pub(crate) fn finish(&self, p: &PathState, lambdas: Option<&Wavelengths>) -> Spectrum {
         let l = (p.fixed + p.phys * self.scale).sanitized();
         match lambdas {
             None => l,
@@ -273,7 +295,7 @@ impl<'a> Tracer<'a> {
     /// One path vertex at `p.hit`: what it emits toward the previous vertex, then, if the
     /// path may scatter here, the lecture lights, subsurface light, one area-light sample
     /// (left in `p.pending` with its shadow ray) and one BRDF sample for the next ray.
-    fn shade(
+    pub(crate) fn shade(
         &self,
         wave: &Wave,
         p: &mut PathState,
@@ -618,9 +640,9 @@ pub struct CameraSample {
 /// One path in flight: its ray, throughput, sums and MIS state, the hit of its ray, and
 /// the shadow ray of its last light sample with the contribution that ray carries if it is
 /// unblocked.
-struct PathState {
+pub(crate) struct PathState {
     ray: Ray,
-    hit: Option<Hit>,
+    pub(crate) hit: Option<Hit>,
     /// Already in output units (lecture lights at the first vertex, the background).
     fixed: Spectrum,
     /// Radiance, scaled by the convention at the end.
@@ -634,7 +656,7 @@ struct PathState {
     bounce: u32,
     /// The camera ray left the scene.
     escaped: bool,
-    done: bool,
+    pub(crate) done: bool,
     pending: Option<(Ray, Spectrum)>,
     /// The absorption coefficient of the interior the ray travels in (None: clear).
     medium: Option<Spectrum>,
@@ -645,7 +667,7 @@ struct PathState {
 
 impl PathState {
     /// A path before its camera ray is set ([`PathState::start`]).
-    const UNSTARTED: PathState = PathState {
+    pub(crate) const UNSTARTED: PathState = PathState {
         ray: Ray {
             o: Vec3::ZERO,
             d: Vec3::Z,
@@ -672,7 +694,7 @@ impl PathState {
     /// forward to the wider loads that copied them (6 % of a Cornell box `direct` profile
     /// fell on those copies; frames were as much faster without them).
     #[inline]
-    fn start(&mut self, origin: Vec3, dir: Vec3) {
+    pub(crate) fn start(&mut self, origin: Vec3, dir: Vec3) {
         self.ray.o = origin;
         self.ray.d = dir;
         self.ray.tmax = f32::INFINITY;
@@ -692,11 +714,39 @@ impl PathState {
         self.hero = None;
     }
 
+    /// The pending light sample's shadow ray, traced: its contribution is added if the ray
+    /// is unblocked (nothing in [`Tracer::shade`] reads `phys`, so adding it after the
+    /// vertex is the same sum in the same order).
+    #[inline]
+    pub(crate) fn resolve_shadow(&mut self, accel: &Accel) {
+        if let Some((ray, contribution)) = self.pending.take() {
+            if !accel.occluded(&ray) {
+                self.phys += contribution;
+            }
+        }
+    }
+
+    /// The pending shadow ray, if the last vertex left one.
+    pub(crate) fn pending_shadow(&self) -> Option<&Ray> {
+        self.pending.as_ref().map(|(ray, _)| ray)
+    }
+
+    /// Add the pending light sample's contribution (its shadow ray was found unblocked) or
+    /// drop it.
+    #[inline]
+    pub(crate) fn settle_shadow(&mut self, unblocked: bool) {
+        if let Some((_, contribution)) = self.pending.take() {
+            if unblocked {
+                self.phys += contribution;
+            }
+        }
+    }
+
     /// The hit of the path's ray: only what it sees of the emitters if the path ends at
     /// that vertex and every emitter is analytic (see [`Accel::visible_emitter`]).
     /// `emitters_only_allowed` is false when a miss means something (an environment): then
     /// every ray needs its true closest hit.
-    fn find_hit(&mut self, accel: &Accel, max_depth: u32, path: bool, emitters_only_allowed: bool) {
+    pub(crate) fn find_hit(&mut self, accel: &Accel, max_depth: u32, path: bool, emitters_only_allowed: bool) {
         let may_scatter = self.bounce < max_depth && (path || self.only_delta);
         self.hit = if self.bounce > 0
             && !may_scatter

@@ -44,6 +44,7 @@ mod pixels;
 pub mod sampler;
 pub mod subsurface;
 pub mod transmission;
+pub mod wavefront;
 
 use accel::Accel;
 use glam::Vec3;
@@ -147,6 +148,15 @@ pub fn render_window(scene: &Scene, opts: &TraceOptions) -> (Film, [u32; 4]) {
     render_window_until(scene, opts, None)
 }
 
+/// [`render_window`] under a given path schedule (the scene's `trace_schedule` ignored).
+pub fn render_window_scheduled(
+    scene: &Scene,
+    opts: &TraceOptions,
+    schedule: wavefront::Schedule,
+) -> (Film, [u32; 4]) {
+    render_window_with(scene, opts, None, schedule)
+}
+
 /// A render stopped by its cancel flag: no image comes back.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Cancelled;
@@ -179,6 +189,16 @@ fn render_window_until(
     opts: &TraceOptions,
     cancel: Option<&std::sync::atomic::AtomicBool>,
 ) -> (Film, [u32; 4]) {
+    let schedule = wavefront::Schedule::from_setting(scene.settings.trace_schedule);
+    render_window_with(scene, opts, cancel, schedule)
+}
+
+fn render_window_with(
+    scene: &Scene,
+    opts: &TraceOptions,
+    cancel: Option<&std::sync::atomic::AtomicBool>,
+    schedule: wavefront::Schedule,
+) -> (Film, [u32; 4]) {
     let (w, h) = (scene.camera.width, scene.camera.height);
     let rect = crop_window(w, h, opts.crop);
     let [x0, y0, x1, y1] = rect;
@@ -198,6 +218,7 @@ fn render_window_until(
         spp: opts.spp.max(1),
         sampler: scene.settings.sampler,
         spectral: scene.settings.color_mode == lustre_core::spectrum::ColorMode::Spectral,
+        schedule,
     };
     if scene.settings.pixel_filter == PixelFilter::Splat {
         job.splat_window(rect, (w, h), &mut film, cancel, opts.progress);

@@ -17,7 +17,8 @@
 //! sums in a fixed order. A crop traces one pixel of margin around its window, so crops and
 //! tiles give exactly the whole render's bytes.
 
-use crate::integrator::{CameraSample, Tracer, BATCH};
+use crate::integrator::{CameraSample, Tracer};
+use crate::wavefront::Schedule;
 use crate::sampler::PathSampler;
 use crate::Integrator;
 use glam::{Vec2, Vec3};
@@ -47,6 +48,8 @@ pub(crate) struct PixelSampling<'a> {
     pub spp: u32,
     pub sampler: SamplerKind,
     pub spectral: bool,
+    /// How the samples' paths are grouped (the same values either way).
+    pub schedule: Schedule,
 }
 
 impl PixelSampling<'_> {
@@ -93,7 +96,8 @@ impl PixelSampling<'_> {
         ))
     }
 
-    /// Trace every sample of the pixels `xs` of row `y`, [`BATCH`] at a time, and hand each
+    /// Trace every sample of the pixels `xs` of row `y`, as many at a time as the schedule
+    /// takes ([`Schedule::samples_per_call`]), and hand each
     /// value to `add(column, position in its pixel, value)` in (pixel, sample) order.
     fn trace_row(
         &self,
@@ -102,13 +106,19 @@ impl PixelSampling<'_> {
         splat: bool,
         mut add: impl FnMut(usize, Vec2, &Spectrum),
     ) {
-        let mut batch: Vec<CameraSample> = Vec::with_capacity(BATCH);
-        let mut owners: Vec<(usize, Vec2)> = Vec::with_capacity(BATCH);
-        let mut out = [Spectrum::ZERO; BATCH];
+        let cap = self.schedule.samples_per_call();
+        let mut batch: Vec<CameraSample> = Vec::with_capacity(cap);
+        let mut owners: Vec<(usize, Vec2)> = Vec::with_capacity(cap);
+        let mut out = vec![Spectrum::ZERO; cap];
         let mut flush = |batch: &mut Vec<CameraSample>, owners: &mut Vec<(usize, Vec2)>| {
             let n = batch.len();
-            self.tracer
-                .radiance_batch(batch, self.integrator, self.max_depth, &mut out[..n]);
+            self.schedule.trace(
+                self.tracer,
+                batch,
+                self.integrator,
+                self.max_depth,
+                &mut out[..n],
+            );
             for (l, &(col, u)) in out[..n].iter().zip(owners.iter()) {
                 add(col, u, l);
             }
@@ -124,7 +134,7 @@ impl PixelSampling<'_> {
                 };
                 batch.push(cs);
                 owners.push(((x - x0) as usize, u));
-                if batch.len() == BATCH {
+                if batch.len() == cap {
                     flush(&mut batch, &mut owners);
                 }
             }

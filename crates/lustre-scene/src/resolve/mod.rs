@@ -29,6 +29,7 @@ use lustre_core::math::Vec3;
 use lustre_core::mesh::{Object, TriangleMesh};
 use lustre_core::scene::{
     Interpolation, PixelFilter, RenderSettings, Renderer, SamplerKind, Scene, ShadingMode, ToneMap,
+    TraceSchedule,
 };
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::{ColorMode, Rgb};
@@ -638,6 +639,15 @@ impl Resolver<'_> {
                 v,
                 PixelFilter::NAMES,
                 PixelFilter::parse,
+            )?;
+        }
+        if let Some(v) = &r.trace_schedule {
+            s.trace_schedule = self.choice(
+                &ctx,
+                "trace_schedule",
+                v,
+                TraceSchedule::NAMES,
+                TraceSchedule::parse,
             )?;
         }
         Ok((s, convention))
