@@ -2,11 +2,11 @@
 //! round-robin, and check that they give the same image bit for bit.
 //!
 //! `cargo run --release -p lustre-trace --example wavefront_bench -- [--spp N]
-//! [--size W] [--rounds R] SCENE.toml...`
+//! [--size W] [--rounds R] [--waves A,B,..] SCENE...`
 //!
 //! Each scene is rendered with the path integrator at its own aspect ratio scaled to width
 //! W (default 256), N samples per pixel (default 16), R rounds (default 3) of batch then
-//! wavefront. Prints per scene and schedule the median wall time and the median process CPU
+//! wavefront at each wave size (default [`WAVE`]). Prints per scene and schedule the median wall time and the median process CPU
 //! time per camera sample (user + system, from /proc/self/stat; Linux only, else 0).
 
 use lustre_trace::wavefront::{Schedule, WAVE};
@@ -41,6 +41,7 @@ fn main() {
     let mut spp = 16u32;
     let mut size = 256u32;
     let mut rounds = 3usize;
+    let mut waves = vec![WAVE];
     let mut files = Vec::new();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -53,6 +54,13 @@ fn main() {
             "--spp" => spp = number("--spp").max(1) as u32,
             "--size" => size = number("--size").max(1) as u32,
             "--rounds" => rounds = number("--rounds").max(1) as usize,
+            "--waves" => {
+                waves = args
+                    .next()
+                    .map(|v| v.split(',').filter_map(|w| w.parse().ok()).collect())
+                    .filter(|w: &Vec<usize>| !w.is_empty())
+                    .unwrap_or_else(|| fail("--waves needs sizes, e.g. 256,1024"))
+            }
             _ => files.push(a),
         }
     }
@@ -60,7 +68,7 @@ fn main() {
         fail("usage: wavefront_bench [--spp N] [--size W] [--rounds R] SCENE.toml...");
     }
     println!(
-        "{} threads, {spp} spp, width {size}, {rounds} rounds, wave {WAVE}",
+        "{} threads, {spp} spp, width {size}, {rounds} rounds, waves {waves:?}",
         rayon::current_num_threads()
     );
     for file in &files {
@@ -74,10 +82,11 @@ fn main() {
         opts.integrator = Integrator::Path;
         opts.spp = spp;
         let samples = (scene.camera.width * scene.camera.height * spp) as f64;
-        let schedules = [Schedule::Batch, Schedule::Wavefront { wave: WAVE }];
-        let mut wall = [Vec::new(), Vec::new()];
-        let mut cpu = [Vec::new(), Vec::new()];
-        let mut images: [Option<Vec<[u32; 3]>>; 2] = [None, None];
+        let mut schedules = vec![Schedule::Batch];
+        schedules.extend(waves.iter().map(|&wave| Schedule::Wavefront { wave }));
+        let mut wall = vec![Vec::new(); schedules.len()];
+        let mut cpu = vec![Vec::new(); schedules.len()];
+        let mut images: Vec<Option<Vec<[u32; 3]>>> = vec![None; schedules.len()];
         for _ in 0..rounds {
             for (k, &schedule) in schedules.iter().enumerate() {
                 let (c0, t0) = (cpu_seconds(), std::time::Instant::now());
@@ -87,20 +96,21 @@ fn main() {
                 images[k] = Some(film.pixels.iter().map(|p| p.map(f32::to_bits)).collect());
             }
         }
-        let same = images[0] == images[1];
-        for (k, name) in ["batch", "wavefront"].iter().enumerate() {
-            let w = median(&mut wall[k]);
-            let c = median(&mut cpu[k]);
+        let (batch_wall, batch_cpu) = (median(&mut wall[0]), median(&mut cpu[0]));
+        for (k, schedule) in schedules.iter().enumerate() {
+            let (w, c) = (median(&mut wall[k]), median(&mut cpu[k]));
+            let name = match schedule {
+                Schedule::Batch => "batch".to_string(),
+                Schedule::Wavefront { wave } => format!("wave {wave}"),
+            };
             println!(
-                "{file}: {name:9} wall {w:.3} s, cpu {c:.3} s, cpu per sample {:.3} us",
-                c / samples * 1e6
+                "{file}: {name:10} wall {w:.3} s, cpu {c:.3} s, cpu per sample {:.3} us, \
+                 cpu / batch {:.3}, wall / batch {:.3}, image {}",
+                c / samples * 1e6,
+                c / batch_cpu,
+                w / batch_wall,
+                if images[k] == images[0] { "= batch" } else { "DIFFERS" }
             );
         }
-        println!(
-            "{file}: wavefront / batch cpu {:.3}, wall {:.3}; images {}",
-            median(&mut cpu[1]) / median(&mut cpu[0]),
-            median(&mut wall[1]) / median(&mut wall[0]),
-            if same { "identical" } else { "DIFFER" }
-        );
     }
 }

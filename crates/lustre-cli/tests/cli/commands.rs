@@ -128,6 +128,40 @@ fn the_sampler_and_pixel_filter_flags_reach_the_tracer() {
     assert_ne!(outputs[0], outputs[2]);
 }
 
+/// `--trace-schedule` and the scene's `trace_schedule` reach the tracer: the wavefront
+/// schedule gives the batch schedule's bytes, and an unknown name is refused by both.
+#[test]
+fn the_trace_schedule_flag_and_setting_give_the_same_image() {
+    let dir = scratch("trace-schedule");
+    let scene = write(&dir, "s.toml", SPHERE);
+    let mut outputs = Vec::new();
+    for schedule in ["batch", "wavefront"] {
+        let out = dir.join(format!("{schedule}.png"));
+        let o = lustre()
+            .arg("render")
+            .arg(&scene)
+            .args(["-q", "--renderer", "path", "--spp", "2"])
+            .args(["--trace-schedule", schedule, "-o"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        outputs.push(std::fs::read(&out).unwrap());
+    }
+    assert_eq!(outputs[0], outputs[1]);
+    let o = lustre()
+        .arg("render")
+        .arg(&scene)
+        .args(["-q", "--trace-schedule", "simd", "-o"])
+        .arg(dir.join("bad.png"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("simd"));
+    let bad = format!("{SPHERE}\n[render]\ntrace_schedule = \"simd\"\n");
+    fails_with(&bad, &["trace_schedule", "simd"]);
+}
+
 #[test]
 fn field_of_view_must_be_inside_0_180() {
     fails_with(&SPHERE.replace("fov = 40", "fov = 180"), &["fov"]);
