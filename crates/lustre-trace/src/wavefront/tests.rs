@@ -141,3 +141,29 @@ fn the_trace_schedule_setting_picks_the_schedule() {
     let (by_batch, _) = render_window_scheduled(&scene, &o, Schedule::Batch);
     assert!(bits(&by_setting) == bits(&by_batch));
 }
+
+/// Motion blur renders each instant as its own scene, so it runs under the scene's schedule
+/// too: the wavefront gives the batch's blurred image, bit for bit.
+#[test]
+fn motion_blur_under_the_wavefront_is_the_batch_image() {
+    use lustre_core::scene::TraceSchedule;
+    let still = example("cornell_box_area", 18, 12);
+    let mut moved = still.clone();
+    moved.camera.eye += glam::Vec3::new(15.0, 0.0, 0.0);
+    let o = opts(Integrator::Path, 4, None);
+    let under = |schedule: TraceSchedule| {
+        let slices: Vec<Scene> = [&still, &moved]
+            .into_iter()
+            .map(|s| {
+                let mut s = s.clone();
+                s.settings.trace_schedule = schedule;
+                s
+            })
+            .collect();
+        crate::motion::render_motion_window(&slices, &o).0
+    };
+    let batch = under(TraceSchedule::Batch);
+    let wave = under(TraceSchedule::Wavefront);
+    assert!(lit(&batch) > batch.pixels.len() / 2);
+    assert!(bits(&batch) == bits(&wave));
+}
