@@ -2,8 +2,7 @@
 //! keyword arguments, checked against the same limits as the scene file's fields.
 
 use lustre_core::scene::{
-    Interpolation, PixelFilter, Renderer, SamplerKind, Scene, ShadingMode, ToneMap,
-    TraceSchedule,
+    Interpolation, PixelFilter, Renderer, SamplerKind, Scene, ShadingMode, ToneMap, TraceSchedule,
 };
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::ColorMode;

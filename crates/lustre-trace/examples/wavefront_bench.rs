@@ -6,8 +6,9 @@
 //!
 //! Each scene is rendered with the path integrator at its own aspect ratio scaled to width
 //! W (default 256), N samples per pixel (default 16), R rounds (default 3) of batch then
-//! wavefront at each wave size (default [`WAVE`]). Prints per scene and schedule the median wall time and the median process CPU
-//! time per camera sample (user + system, from /proc/self/stat; Linux only, else 0).
+//! wavefront at each wave size (default [`WAVE`]), odd rounds in reverse order. Prints per
+//! scene and schedule the median wall time and the median process CPU time per camera
+//! sample (user + system, from /proc/self/stat; Linux only, else 0).
 
 use lustre_trace::wavefront::{Schedule, WAVE};
 use lustre_trace::{render_window_scheduled, Integrator, TraceOptions};
@@ -87,8 +88,14 @@ fn main() {
         let mut wall = vec![Vec::new(); schedules.len()];
         let mut cpu = vec![Vec::new(); schedules.len()];
         let mut images: Vec<Option<Vec<[u32; 3]>>> = vec![None; schedules.len()];
-        for _ in 0..rounds {
-            for (k, &schedule) in schedules.iter().enumerate() {
+        for round in 0..rounds {
+            // Odd rounds run the schedules in reverse, so none always runs first.
+            let mut turn: Vec<usize> = (0..schedules.len()).collect();
+            if round % 2 == 1 {
+                turn.reverse();
+            }
+            for k in turn {
+                let schedule = schedules[k];
                 let (c0, t0) = (cpu_seconds(), std::time::Instant::now());
                 let (film, _) = render_window_scheduled(&scene, &opts, schedule);
                 wall[k].push(t0.elapsed().as_secs_f64());
@@ -109,7 +116,11 @@ fn main() {
                 c / samples * 1e6,
                 c / batch_cpu,
                 w / batch_wall,
-                if images[k] == images[0] { "= batch" } else { "DIFFERS" }
+                if images[k] == images[0] {
+                    "= batch"
+                } else {
+                    "DIFFERS"
+                }
             );
         }
     }

@@ -746,7 +746,13 @@ impl PathState {
     /// that vertex and every emitter is analytic (see [`Accel::visible_emitter`]).
     /// `emitters_only_allowed` is false when a miss means something (an environment): then
     /// every ray needs its true closest hit.
-    pub(crate) fn find_hit(&mut self, accel: &Accel, max_depth: u32, path: bool, emitters_only_allowed: bool) {
+    pub(crate) fn find_hit(
+        &mut self,
+        accel: &Accel,
+        max_depth: u32,
+        path: bool,
+        emitters_only_allowed: bool,
+    ) {
         let may_scatter = self.bounce < max_depth && (path || self.only_delta);
         self.hit = if self.bounce > 0
             && !may_scatter

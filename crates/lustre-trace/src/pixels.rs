@@ -18,8 +18,8 @@
 //! tiles give exactly the whole render's bytes.
 
 use crate::integrator::{CameraSample, Tracer};
-use crate::wavefront::Schedule;
 use crate::sampler::PathSampler;
+use crate::wavefront::Schedule;
 use crate::Integrator;
 use glam::{Vec2, Vec3};
 use lustre_core::film::Film;

@@ -133,7 +133,10 @@ fn the_trace_schedule_setting_picks_the_schedule() {
         Schedule::from_setting(TraceSchedule::Wavefront),
         Schedule::Wavefront { wave: super::WAVE }
     );
-    assert_eq!(Schedule::from_setting(TraceSchedule::Batch), Schedule::Batch);
+    assert_eq!(
+        Schedule::from_setting(TraceSchedule::Batch),
+        Schedule::Batch
+    );
     let mut scene = example("cornell_box", 16, 12);
     let o = opts(Integrator::Path, 2, None);
     scene.settings.trace_schedule = TraceSchedule::Wavefront;
