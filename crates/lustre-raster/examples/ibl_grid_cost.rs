@@ -1,45 +1,93 @@
 //! The cost of image-based lighting on the benchmark's sphere grid: the grid's frame
-//! (1920 x 1080, 100 Phong spheres, one point light) timed as it is and with the studio
-//! added, best of `runs`: `cargo run --release -p lustre-raster --example ibl_grid_cost
-//! -- [runs]`. The first render with the studio also builds its tables (once per map,
-//! kept for later frames); it is reported apart.
+//! (1920 x 1080, 100 Phong spheres, one point light) rendered as it is and with the studio
+//! added, the two alternating, `runs` pairs:
+//! `cargo run --release -p lustre-raster --example ibl_grid_cost -- [runs] [plain|studio]`.
+//!
+//! Each pair's ratio is printed as wall time and as the CPU time of all threads (Linux's
+//! schedstat: the time each thread ran, not the time it waited for a core, so a machine
+//! loaded by other work inflates it far less), then the medians. The first render with the
+//! studio also builds its tables (once per map, kept for later frames); it is reported
+//! apart. With `plain` or `studio` only that frame is rendered, `runs` times (for a
+//! profiler).
 
 #[path = "../benches/grid_scene.rs"]
 mod grid_scene;
 
-use lustre_core::scene::ShadingMode;
+use lustre_core::scene::{Scene, ShadingMode};
 use std::time::Instant;
 
-fn best(scene: &lustre_core::scene::Scene, runs: u32) -> f64 {
-    (0..runs)
-        .map(|_| {
-            let t = Instant::now();
-            let film = lustre_raster::render(scene, &Default::default());
-            std::hint::black_box(film);
-            t.elapsed().as_secs_f64()
-        })
-        .fold(f64::INFINITY, f64::min)
+/// The CPU time of every thread of this process so far, in ns, or None off Linux.
+fn cpu_ns() -> Option<u64> {
+    let mut sum = 0;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        sum += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(sum)
+}
+
+/// One frame's wall and CPU time, in ms.
+fn frame(scene: &Scene) -> (f64, f64) {
+    let c = cpu_ns();
+    let t = Instant::now();
+    let film = lustre_raster::render(scene, &Default::default());
+    std::hint::black_box(film);
+    let wall = t.elapsed().as_secs_f64() * 1e3;
+    let cpu = match (c, cpu_ns()) {
+        (Some(a), Some(b)) => (b - a) as f64 * 1e-6,
+        _ => f64::NAN,
+    };
+    (wall, cpu)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }
 
 fn main() {
-    let runs: u32 = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(5);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let runs: usize = args
+        .iter()
+        .find_map(|a| a.parse().ok())
+        .unwrap_or(5)
+        .max(1);
     let plain = grid_scene::sphere_grid(10, ShadingMode::Phong);
     let mut lit = plain.clone();
     lit.environment = lustre_core::environment::named("studio");
-    let t = Instant::now();
-    let film = lustre_raster::render(&lit, &Default::default());
-    std::hint::black_box(film);
-    let first = t.elapsed().as_secs_f64();
-    let a = best(&plain, runs);
-    let b = best(&lit, runs);
+    let first = frame(&lit);
     println!(
-        "point light: {:.1} ms; with the studio: {:.1} ms ({:.2}x); first studio frame (tables built): {:.1} ms",
-        a * 1e3,
-        b * 1e3,
-        b / a,
-        first * 1e3
+        "first studio frame (tables built): {:.1} ms wall, {:.1} ms CPU",
+        first.0, first.1
+    );
+    if let Some(only) = args.iter().find(|a| *a == "plain" || *a == "studio") {
+        let scene = if only == "plain" { &plain } else { &lit };
+        for _ in 0..runs {
+            let (wall, cpu) = frame(scene);
+            println!("{only}: {wall:.1} ms wall, {cpu:.1} ms CPU");
+        }
+        return;
+    }
+    let mut ratios = (Vec::new(), Vec::new());
+    frame(&plain); // warm-up
+    for _ in 0..runs {
+        let a = frame(&plain);
+        let b = frame(&lit);
+        println!(
+            "point light {:.1} ms wall, {:.1} ms CPU; studio {:.1} ms wall, {:.1} ms CPU; ratio {:.2} wall, {:.2} CPU",
+            a.0,
+            a.1,
+            b.0,
+            b.1,
+            b.0 / a.0,
+            b.1 / a.1
+        );
+        ratios.0.push(b.0 / a.0);
+        ratios.1.push(b.1 / a.1);
+    }
+    println!(
+        "median ratio: {:.2} wall, {:.2} CPU",
+        median(ratios.0),
+        median(ratios.1)
     );
 }
