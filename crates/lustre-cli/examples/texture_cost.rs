@@ -2,17 +2,24 @@
 //! colour, roughness and specular weight textured (a checker, a 512 x 512 image, a grid),
 //! in the tracer (`direct`, 4 spp) and the rasterizer (Phong shading), once with a uniform
 //! roughness image and once with one that differs at every texel; and the mip-pyramid
-//! build of a 4096 x 4096 image. Prints the median of several runs of each, as wall time and
+//! build of a 4096 x 4096 image; `studio` renders the raster's frames again lit by the
+//! studio environment as well (the environment's diffuse term follows a textured colour
+//! per point). Prints the median of several runs of each, as wall time and
 //! as the CPU time of all threads (which a machine loaded by other work inflates less).
 //!
-//! `cargo run -p lustre-cli --example texture_cost [raster|direct|mip]...` (no argument:
-//! all three).
+//! `cargo run -p lustre-cli --example texture_cost [raster|direct|studio|mip]...` (no
+//! argument: all four).
 
 use lustre_core::scene::Scene;
 use lustre_core::texture::mip::MipMap;
 use std::time::Instant;
 
 fn scene(dir: &std::path::Path, params: &str, renderer: &str) -> Scene {
+    // `studio`: the raster, with the studio environment added to the point light.
+    let (renderer, environment) = match renderer {
+        "studio" => ("raster", "[environment]\nname = \"studio\"\nscale = 0.5\n"),
+        other => (other, ""),
+    };
     let text = format!(
         r#"
 background = [0.05, 0.05, 0.05]
@@ -41,7 +48,7 @@ name = "teapot"
 shape = "teapot"
 level = 8
 material = "teapot"
-"#
+{environment}"#
     );
     lustre_scene::load_str(&text, "texture_cost.toml", dir)
         .unwrap_or_else(|e| panic!("{e}"))
@@ -108,7 +115,7 @@ kd = 0.5"#;
     let only: Vec<String> = std::env::args().skip(1).collect();
     let wanted = |what: &str| only.is_empty() || only.iter().any(|a| a == what);
     let varying = textured.replace("rough.exr", "ramp.exr");
-    for renderer in ["raster", "direct"] {
+    for renderer in ["raster", "direct", "studio"] {
         if !wanted(renderer) {
             continue;
         }
@@ -117,9 +124,9 @@ kd = 0.5"#;
             scene(&dir, textured, renderer),
             scene(&dir, &varying, renderer),
         );
-        let runs = if renderer == "raster" { 7 } else { 3 };
+        let runs = if renderer == "direct" { 3 } else { 7 };
         let frame = |s: &Scene| {
-            if renderer == "raster" {
+            if renderer != "direct" {
                 let _ = lustre_raster::render(s, &lustre_raster::RasterOptions::default());
             } else {
                 let _ = lustre_trace::render(s, &lustre_trace::TraceOptions::from_scene(s));
