@@ -47,7 +47,7 @@ pub mod split_sum;
 use crate::brdf::{Brdf, EvalContext};
 use crate::environment::{EnvMap, EnvSource, Environment};
 use crate::material::Material;
-use crate::math::{Frame, Vec3};
+use crate::math::{Frame, Mat3, Vec3};
 use crate::spectrum::{ColorMode, Spectrum};
 use crate::texture::TexPoint;
 use prefilter::{Pyramid, RgbImage};
@@ -171,8 +171,12 @@ pub struct EnvShading<'a> {
     tables: Arc<EnvTables>,
     materials: &'a [Material],
     responses: Vec<Response>,
-    /// Each textured material at its textures' means, whose response is in `responses`.
-    means: Vec<Option<Material>>,
+    /// Each textured material at its textures' means (whose response is in `responses`):
+    /// its value at [`texture_ratio`]'s pair of directions, per group. It is the same at
+    /// every point, so it is evaluated here once rather than once per point.
+    means: Vec<Option<Vec<Spectrum>>>,
+    /// World -> map frame (the transpose of the environment's orientation, made once).
+    to_map: Mat3,
     /// The sun: world direction and perpendicular irradiance per group.
     sun: Option<(Vec3, Vec<Spectrum>)>,
     convention_scale: f32,
@@ -207,12 +211,19 @@ impl<'a> EnvShading<'a> {
                 .collect();
             Some((dir, e))
         });
-        let means: Vec<Option<Material>> = materials
+        let mean_materials: Vec<Option<Material>> = materials
             .iter()
             .map(|m| {
                 m.textures
                     .as_ref()
                     .map(|_| m.at_point(&TexPoint::whole()).into_owned())
+            })
+            .collect();
+        let means = mean_materials
+            .iter()
+            .map(|mean| {
+                mean.as_ref()
+                    .map(|m| contexts.iter().map(|c| ratio_probe(m, c)).collect())
             })
             .collect();
         EnvShading {
@@ -224,12 +235,13 @@ impl<'a> EnvShading<'a> {
             // material's is made once, at its textures' means.
             responses: materials
                 .iter()
-                .zip(&means)
+                .zip(&mean_materials)
                 .map(|(m, mean)| {
                     Response::of_material_with(mean.as_ref().unwrap_or(m), contexts, quadrature)
                 })
                 .collect(),
             means,
+            to_map: env.orientation.transpose(),
             sun,
             convention_scale,
         }
@@ -305,10 +317,10 @@ impl<'a> EnvShading<'a> {
         let scale = self.env.scale;
         let k = split_sum::COS_BINS;
         let block = group * k..(group + 1) * k;
-        let e = sh::irradiance(&self.tables.sh[group], self.env.to_map(n)) * scale;
+        let e = sh::irradiance(&self.tables.sh[group], self.to_map * n) * scale;
         let mut diffuse = bins.spectrum(&resp.diffuse[block.clone()]) + resp.ambient[group];
         if let Some(mean) = self.means.get(index).and_then(Option::as_ref) {
-            diffuse *= texture_ratio(brdf, mean, &self.contexts[group]);
+            diffuse *= texture_ratio(brdf, mean[group], &self.contexts[group]);
         }
         let mut out = e * (1.0 / PI) * diffuse;
         if !resp.glossy.is_empty() {
@@ -326,7 +338,7 @@ impl<'a> EnvShading<'a> {
                 let m = (n * mn + tangent * mt).normalize_or_zero();
                 let m = if m == Vec3::ZERO { n } else { m };
                 let alpha = bins.scalar(&part.alpha);
-                let l = self.tables.pyramid.lookup(group, self.env.to_map(m), alpha);
+                let l = self.tables.pyramid.lookup(group, self.to_map * m, alpha);
                 out += albedo * l * scale;
             }
         }
@@ -341,13 +353,23 @@ impl<'a> EnvShading<'a> {
     }
 }
 
+/// The pair of directions at which [`texture_ratio`] compares a point's model with the
+/// mean's: seen from the normal with light 37 degrees off it (away from a mirror lobe's
+/// peak, so a diffuse colour dominates).
+const PROBE_WO: Vec3 = Vec3::Z;
+const PROBE_WI: Vec3 = Vec3::new(0.6, 0.0, 0.8);
+
+/// A model's value at the probe pair.
+#[inline]
+fn ratio_probe(brdf: &dyn Brdf, ctx: &EvalContext) -> Spectrum {
+    brdf.eval(PROBE_WO, PROBE_WI, ctx)
+}
+
 /// The per-channel ratio of a textured point's model to its material at the textures'
-/// means, seen from the normal with light 37 degrees off it (away from a mirror lobe's peak,
-/// so a diffuse colour dominates); 1 in a channel where the mean reflects nothing.
-fn texture_ratio(point: &dyn Brdf, mean: &Material, ctx: &EvalContext) -> Spectrum {
-    let wo = Vec3::Z;
-    let wi = Vec3::new(0.6, 0.0, 0.8);
-    let (f, f_mean) = (point.eval(wo, wi, ctx), mean.eval(wo, wi, ctx));
+/// means (`f_mean`: the mean's [`ratio_probe`]) at the probe pair; 1 in a channel where the
+/// mean reflects nothing.
+fn texture_ratio(point: &dyn Brdf, f_mean: Spectrum, ctx: &EvalContext) -> Spectrum {
+    let f = ratio_probe(point, ctx);
     let mut r = Spectrum::ONE;
     for ((r, f), m) in r.0.iter_mut().zip(f.0).zip(f_mean.0) {
         if m > 1e-6 {
