@@ -47,11 +47,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let runs: usize = args
-        .iter()
-        .find_map(|a| a.parse().ok())
-        .unwrap_or(5)
-        .max(1);
+    let runs: usize = args.iter().find_map(|a| a.parse().ok()).unwrap_or(5).max(1);
     let plain = grid_scene::sphere_grid(10, ShadingMode::Phong);
     let mut lit = plain.clone();
     lit.environment = lustre_core::environment::named("studio");
