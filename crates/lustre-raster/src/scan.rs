@@ -26,6 +26,10 @@ const HALF_PIXEL: i64 = SUBPIXEL / 2;
 /// edge arithmetic fits an i64 (the guard band keeps real coordinates far inside it).
 const FIXED_LIMIT: f32 = (1u32 << 28) as f32;
 
+/// Triangles whose bounding box holds at most this many pixel columns (inside the tile) find
+/// each span by testing centres instead of walking the edges.
+const NARROW_COLUMNS: i64 = 4;
+
 /// A vertex after the perspective divide and viewport, ready to scan.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct RasterVertex {
@@ -145,6 +149,131 @@ fn edge_column(a: &RasterVertex, b: &RasterVertex, yc: i64) -> i64 {
     ceil_div(n, SUBPIXEL * d)
 }
 
+/// A triangle's corners sorted top to bottom (by y, then x), and the side of the long edge
+/// top-bot its middle corner lies on: all that coverage depends on.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Sorted {
+    pub top: RasterVertex,
+    pub mid: RasterVertex,
+    pub bot: RasterVertex,
+    /// The two short edges are the left side of every span.
+    pub mid_is_left: bool,
+}
+
+impl Sorted {
+    #[inline]
+    pub fn new(v: &[RasterVertex; 3]) -> Sorted {
+        let mut s = [v[0], v[1], v[2]];
+        if (s[1].y, s[1].x) < (s[0].y, s[0].x) {
+            s.swap(0, 1);
+        }
+        if (s[2].y, s[2].x) < (s[1].y, s[1].x) {
+            s.swap(1, 2);
+        }
+        if (s[1].y, s[1].x) < (s[0].y, s[0].x) {
+            s.swap(0, 1);
+        }
+        let [top, mid, bot] = s;
+        let cross = (mid.y as i64 - top.y as i64) * (bot.x as i64 - top.x as i64)
+            - (mid.x as i64 - top.x as i64) * (bot.y as i64 - top.y as i64);
+        Sorted {
+            top,
+            mid,
+            bot,
+            mid_is_left: cross > 0,
+        }
+    }
+
+    /// Does the scan-line walk cover the fixed-point point (x, y)? The walk's own decisions
+    /// as one test: the point's row lies in [top.y, bot.y), and x is at or right of the left
+    /// edge and left of the right edge on that row. "At or right of the edge from a to b"
+    /// (a.y < b.y) is the sign of the edge function (x - a.x)(b.y - a.y) - (y - a.y)(b.x - a.x),
+    /// which is exactly the comparison `edge_column`'s division makes, so the answers agree
+    /// bit for bit, ties included.
+    #[inline]
+    pub fn covers(&self, x: i64, y: i64) -> bool {
+        y >= self.top.y as i64 && y < self.bot.y as i64 && self.covers_on_row(x, y)
+    }
+
+    /// `covers` for a point whose row is known to cross the triangle (top.y <= y < bot.y).
+    #[inline]
+    fn covers_on_row(&self, x: i64, y: i64) -> bool {
+        let (top, mid, bot) = (&self.top, &self.mid, &self.bot);
+        let right_of = |a: &RasterVertex, b: &RasterVertex| {
+            let (ax, ay) = (a.x as i64, a.y as i64);
+            (x - ax) * (b.y as i64 - ay) - (y - ay) * (b.x as i64 - ax) >= 0
+        };
+        let short = if y < mid.y as i64 {
+            right_of(top, mid)
+        } else {
+            right_of(mid, bot)
+        };
+        let long = right_of(top, bot);
+        if self.mid_is_left {
+            short && !long
+        } else {
+            long && !short
+        }
+    }
+}
+
+/// Does the triangle cover any sample of the pixels in `px` (its pixel bounds)? `offsets`
+/// are the samples' fixed-point offsets from the pixel centre and `area2` the triangle's
+/// `signed_area2` (not zero). The same answer as scanning every sample.
+///
+/// A sample strictly inside the triangle (all three edge functions of the interior's sign)
+/// is covered and one strictly outside an edge is not, whatever the fill rule; only a
+/// sample exactly on an edge needs the scan's own decision (`Sorted::covers`).
+#[inline]
+pub(crate) fn covers_any_sample(
+    v: &[RasterVertex; 3],
+    area2: i64,
+    px: PixelRect,
+    offsets: &[[i64; 2]],
+) -> bool {
+    // The edge functions E(a, b; p) = (p.x - a.x)(b.y - a.y) - (p.y - a.y)(b.x - a.x) of the
+    // edges 0-1, 1-2, 2-0 are all of the sign opposite to the area's inside the triangle.
+    let sign = if area2 > 0 { -1 } else { 1 };
+    let edge = |a: &RasterVertex, b: &RasterVertex| {
+        let (dx, dy) = (b.x as i64 - a.x as i64, b.y as i64 - a.y as i64);
+        (dx * sign, dy * sign, a.x as i64, a.y as i64)
+    };
+    let edges = [edge(&v[0], &v[1]), edge(&v[1], &v[2]), edge(&v[2], &v[0])];
+    let mut on_edge = false;
+    for row in px.y0..px.y1 {
+        let yc = row * SUBPIXEL + HALF_PIXEL;
+        for col in px.x0..px.x1 {
+            let xc = col * SUBPIXEL + HALF_PIXEL;
+            for o in offsets {
+                let (x, y) = (xc + o[0], yc + o[1]);
+                let least = edges
+                    .iter()
+                    .map(|&(dx, dy, ax, ay)| (x - ax) * dy - (y - ay) * dx)
+                    .min()
+                    .unwrap_or(0);
+                if least > 0 {
+                    return true;
+                }
+                on_edge |= least == 0;
+            }
+        }
+    }
+    // Rare: some sample lies exactly on an edge; decide as the scan does.
+    on_edge && {
+        let s = Sorted::new(v);
+        (px.y0..px.y1).any(|row| {
+            (px.x0..px.x1).any(|col| {
+                offsets.iter().any(|o| {
+                    s.covers(
+                        col * SUBPIXEL + HALF_PIXEL + o[0],
+                        row * SUBPIXEL + HALF_PIXEL + o[1],
+                    )
+                })
+            })
+        })
+    }
+}
+
 /// Scan-convert one triangle inside `rect` (a tile, already inside the image), calling
 /// `emit(x, y, attrs)` for every covered pixel, in scan-line order. `attrs` is
 /// (depth, q, q*b1, q*b2): depth and q = 1/w (or 1) interpolated, and the weights b1, b2 of
@@ -154,31 +283,43 @@ fn edge_column(a: &RasterVertex, b: &RasterVertex, yc: i64) -> i64 {
 pub(crate) fn scan_triangle(
     v: &[RasterVertex; 3],
     rect: PixelRect,
+    emit: impl FnMut(i64, i64, Vec4),
+) {
+    scan_spans(v, rect, NARROW_COLUMNS, emit);
+}
+
+/// `scan_triangle`, finding the spans of boxes at most `narrow_columns` wide by testing
+/// centres and of wider ones by walking the edges (the two give the same spans).
+#[inline(always)]
+fn scan_spans(
+    v: &[RasterVertex; 3],
+    rect: PixelRect,
+    narrow_columns: i64,
     mut emit: impl FnMut(i64, i64, Vec4),
 ) {
-    // Sort the corners top to bottom (the rows of the upper and lower halves).
-    let mut s = [v[0], v[1], v[2]];
-    if (s[1].y, s[1].x) < (s[0].y, s[0].x) {
-        s.swap(0, 1);
-    }
-    if (s[2].y, s[2].x) < (s[1].y, s[1].x) {
-        s.swap(1, 2);
-    }
-    if (s[1].y, s[1].x) < (s[0].y, s[0].x) {
-        s.swap(0, 1);
-    }
-    let [top, mid, bot] = s;
-    // Is the middle corner left of the long edge top-bot? Then the two short edges are the
-    // left side of every span.
-    let cross = (mid.y as i64 - top.y as i64) * (bot.x as i64 - top.x as i64)
-        - (mid.x as i64 - top.x as i64) * (bot.y as i64 - top.y as i64);
-    let mid_is_left = cross > 0;
+    let sorted = Sorted::new(v);
+    let Sorted {
+        top,
+        mid,
+        bot,
+        mid_is_left,
+    } = sorted;
 
     let row_begin = first_centre_at_or_after(top.y as i64).max(rect.y0);
     let row_end = first_centre_at_or_after(bot.y as i64).min(rect.y1);
     if row_begin >= row_end {
         return; // no scan line of this tile crosses the triangle
     }
+    // The columns whose centres the bounding box holds, inside the tile: every covered
+    // pixel is among them. A narrow triangle's span is found by testing these few centres
+    // with the exact edge test, cheaper than the walk's two exact divisions per scan line
+    // and the same span.
+    let col_begin = first_centre_at_or_after(top.x.min(mid.x).min(bot.x) as i64).max(rect.x0);
+    let col_end = first_centre_at_or_after(top.x.max(mid.x).max(bot.x) as i64).min(rect.x1);
+    if col_begin >= col_end {
+        return;
+    }
+    let narrow = col_end - col_begin <= narrow_columns;
     let mid_y = mid.y as i64;
 
     let area2 = signed_area2(v);
@@ -210,20 +351,33 @@ pub(crate) fn scan_triangle(
     let mut edge_walk: Option<(i64, Vec4)> = None;
     for row in row_begin..row_end {
         let yc = row * SUBPIXEL + HALF_PIXEL;
-        // Walk the edges: where does this scan line enter and leave the triangle?
-        let long = edge_column(&top, &bot, yc);
-        let short = if yc < mid_y {
-            edge_column(&top, &mid, yc)
+        // Where does this scan line enter and leave the triangle (inside the tile)?
+        let (x_begin, x_end) = if narrow {
+            let inside = |col: i64| sorted.covers_on_row(col * SUBPIXEL + HALF_PIXEL, yc);
+            let mut b = col_begin;
+            while b < col_end && !inside(b) {
+                b += 1;
+            }
+            let mut e = b;
+            while e < col_end && inside(e) {
+                e += 1;
+            }
+            (b, e)
         } else {
-            edge_column(&mid, &bot, yc)
+            // Walk the edges.
+            let long = edge_column(&top, &bot, yc);
+            let short = if yc < mid_y {
+                edge_column(&top, &mid, yc)
+            } else {
+                edge_column(&mid, &bot, yc)
+            };
+            let (left, right) = if mid_is_left {
+                (short, long)
+            } else {
+                (long, short)
+            };
+            (left.max(rect.x0), right.min(rect.x1))
         };
-        let (left, right) = if mid_is_left {
-            (short, long)
-        } else {
-            (long, short)
-        };
-        let x_begin = left.max(rect.x0);
-        let x_end = right.min(rect.x1);
         if x_begin >= x_end {
             edge_walk = None;
             continue;
@@ -315,6 +469,124 @@ mod tests {
         ] {
             assert_eq!(ceil_div(n, d), -((-n).div_euclid(d)));
         }
+    }
+
+    /// A small random generator (the tests need no crate for it).
+    fn lcg(seed: &mut u64) -> u64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        *seed >> 33
+    }
+
+    /// Random small triangles on a quarter-pixel grid (so that many corners and edges pass
+    /// exactly through pixel centres and sample positions), some degenerate.
+    fn small_triangles(count: usize, span: u64) -> Vec<[RasterVertex; 3]> {
+        let mut seed = 7u64;
+        (0..count)
+            .map(|_| {
+                let (cx, cy) = (lcg(&mut seed) % 256, lcg(&mut seed) % 256);
+                [0, 1, 2].map(|_| RasterVertex {
+                    x: ((cx + lcg(&mut seed) % span) * 64) as i32 - 2048,
+                    y: ((cy + lcg(&mut seed) % span) * 64) as i32 - 2048,
+                    z: (lcg(&mut seed) % 1000) as f32 / 1000.0,
+                    q: 0.5 + (lcg(&mut seed) % 100) as f32 / 100.0,
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn narrow_spans_are_the_edge_walks_spans_and_attributes() {
+        // Tiles of 16 pixels from -8, so that triangles straddle tile edges.
+        let mut fragments = 0;
+        for (k, t) in small_triangles(20_000, 24).iter().enumerate() {
+            if signed_area2(t) == 0 {
+                continue;
+            }
+            let (tx, ty) = ((k % 5) as i64 * 16 - 8, (k / 5 % 5) as i64 * 16 - 8);
+            let rect = PixelRect {
+                x0: tx,
+                y0: ty,
+                x1: tx + 16,
+                y1: ty + 16,
+            };
+            let run = |narrow: i64| {
+                let mut out = Vec::new();
+                scan_spans(t, rect, narrow, |x, y, a| {
+                    out.push((x, y, a.to_array().map(f32::to_bits)))
+                });
+                out
+            };
+            let walked = run(0);
+            assert_eq!(run(NARROW_COLUMNS), walked, "{t:?} in {rect:?}");
+            assert_eq!(run(i64::MAX), walked, "{t:?} in {rect:?}");
+            fragments += walked.len();
+        }
+        assert!(fragments > 1000, "{fragments}");
+    }
+
+    #[test]
+    fn the_setup_sample_test_agrees_with_the_scan() {
+        let (mut covering, mut empty) = (0, 0);
+        for offsets in [
+            crate::samples::offsets(1),
+            crate::samples::offsets(4),
+            crate::samples::offsets(8),
+        ] {
+            let reach = crate::samples::reach(&offsets);
+            for t in small_triangles(20_000, 8) {
+                let area2 = signed_area2(&t);
+                if area2 == 0 {
+                    continue;
+                }
+                // pixel_bounds clips to [0, width) x [0, height): shift into the image.
+                let moved = t.map(|mut r| {
+                    r.x += 16 * SUBPIXEL as i32;
+                    r.y += 16 * SUBPIXEL as i32;
+                    r
+                });
+                let Some(px) = pixel_bounds(&moved, 128, 128, reach) else {
+                    continue;
+                };
+                // Each sample of each pixel of the box scanned alone, and told by `covers`.
+                let s = Sorted::new(&moved);
+                let mut scanned = false;
+                for o in &offsets {
+                    let shifted = moved.map(|mut r| {
+                        r.x -= o[0] as i32;
+                        r.y -= o[1] as i32;
+                        r
+                    });
+                    for row in px.y0..px.y1 {
+                        for col in px.x0..px.x1 {
+                            let pixel = PixelRect {
+                                x0: col,
+                                y0: row,
+                                x1: col + 1,
+                                y1: row + 1,
+                            };
+                            let mut hit = false;
+                            scan_spans(&shifted, pixel, 0, |_, _, _| hit = true);
+                            let (x, y) = (col * SUBPIXEL + HALF_PIXEL, row * SUBPIXEL + HALF_PIXEL);
+                            assert_eq!(s.covers(x + o[0], y + o[1]), hit, "{moved:?} {col} {row}");
+                            scanned |= hit;
+                        }
+                    }
+                }
+                assert_eq!(
+                    covers_any_sample(&moved, area2, px, &offsets),
+                    scanned,
+                    "{moved:?}"
+                );
+                if scanned {
+                    covering += 1;
+                } else {
+                    empty += 1;
+                }
+            }
+        }
+        assert!(covering > 1000 && empty > 1000, "{covering} {empty}");
     }
 
     #[test]

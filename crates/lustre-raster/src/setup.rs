@@ -19,6 +19,10 @@ use rayon::prelude::*;
 /// Triangles per setup chunk.
 pub(crate) const CHUNK_TRIANGLES: usize = 4096;
 
+/// Triangles whose pixel bounds hold at most this many samples have them tested in setup
+/// (three edge functions per sample): most such triangles cover none.
+const SMALL_BOX_SAMPLES: usize = 2;
+
 /// A triangle made by the clipper: its corners index the chunk's `clipped_verts`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct ClippedTri {
@@ -189,8 +193,21 @@ fn bin(
     let Some(px) = scan::pixel_bounds(v, ctx.grid.width, ctx.grid.height, ctx.sample_reach) else {
         return false;
     };
+    // A triangle smaller than a pixel mostly falls between the sample positions: its few
+    // candidate samples are tested here, exactly as the scan would, and a triangle that
+    // covers none costs no bin entry and no scan.
+    if px.width() * px.height() * ctx.samples.len() <= SMALL_BOX_SAMPLES
+        && !scan::covers_any_sample(v, area, px, &ctx.samples)
+    {
+        return false;
+    }
     let (tx0, tx1) = (px.x0 / TILE, (px.x1 - 1) / TILE);
     let (ty0, ty1) = (px.y0 / TILE, (px.y1 - 1) / TILE);
+    if tx0 == tx1 && ty0 == ty1 {
+        // Most triangles lie inside one tile.
+        pairs.push(((ty0 * ctx.grid.tiles_x + tx0) as u32, entry));
+        return true;
+    }
     for ty in ty0..=ty1 {
         for tx in tx0..=tx1 {
             pairs.push(((ty * ctx.grid.tiles_x + tx) as u32, entry));
