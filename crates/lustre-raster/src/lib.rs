@@ -41,6 +41,7 @@ mod relief;
 mod samples;
 mod scan;
 mod setup;
+mod small;
 mod tile;
 mod vertex;
 

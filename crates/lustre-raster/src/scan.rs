@@ -21,7 +21,7 @@ use lustre_core::math::Vec4;
 
 /// Sub-pixel steps per pixel (8 bits of sub-pixel precision).
 pub(crate) const SUBPIXEL: i64 = 256;
-const HALF_PIXEL: i64 = SUBPIXEL / 2;
+pub(crate) const HALF_PIXEL: i64 = SUBPIXEL / 2;
 /// Fixed-point coordinates are clamped to this magnitude so that every product in the
 /// edge arithmetic fits an i64 (the guard band keeps real coordinates far inside it).
 const FIXED_LIMIT: f32 = (1u32 << 28) as f32;
@@ -94,7 +94,7 @@ pub(crate) fn signed_area2(v: &[RasterVertex; 3]) -> i64 {
 /// The index of the first pixel (column or row) whose centre is at or after the fixed-point
 /// coordinate `c`: the smallest i with i * 256 + 128 >= c.
 #[inline]
-fn first_centre_at_or_after(c: i64) -> i64 {
+pub(crate) fn first_centre_at_or_after(c: i64) -> i64 {
     (c - HALF_PIXEL + SUBPIXEL - 1) >> 8
 }
 
@@ -190,7 +190,7 @@ impl Sorted {
     /// (a.y < b.y) is the sign of the edge function (x - a.x)(b.y - a.y) - (y - a.y)(b.x - a.x),
     /// which is exactly the comparison `edge_column`'s division makes, so the answers agree
     /// bit for bit, ties included.
-    #[inline]
+    #[cfg(test)]
     pub fn covers(&self, x: i64, y: i64) -> bool {
         y >= self.top.y as i64 && y < self.bot.y as i64 && self.covers_on_row(x, y)
     }
@@ -217,63 +217,6 @@ impl Sorted {
     }
 }
 
-/// Does the triangle cover any sample of the pixels in `px` (its pixel bounds)? `offsets`
-/// are the samples' fixed-point offsets from the pixel centre and `area2` the triangle's
-/// `signed_area2` (not zero). The same answer as scanning every sample.
-///
-/// A sample strictly inside the triangle (all three edge functions of the interior's sign)
-/// is covered and one strictly outside an edge is not, whatever the fill rule; only a
-/// sample exactly on an edge needs the scan's own decision (`Sorted::covers`).
-#[inline]
-pub(crate) fn covers_any_sample(
-    v: &[RasterVertex; 3],
-    area2: i64,
-    px: PixelRect,
-    offsets: &[[i64; 2]],
-) -> bool {
-    // The edge functions E(a, b; p) = (p.x - a.x)(b.y - a.y) - (p.y - a.y)(b.x - a.x) of the
-    // edges 0-1, 1-2, 2-0 are all of the sign opposite to the area's inside the triangle.
-    let sign = if area2 > 0 { -1 } else { 1 };
-    let edge = |a: &RasterVertex, b: &RasterVertex| {
-        let (dx, dy) = (b.x as i64 - a.x as i64, b.y as i64 - a.y as i64);
-        (dx * sign, dy * sign, a.x as i64, a.y as i64)
-    };
-    let edges = [edge(&v[0], &v[1]), edge(&v[1], &v[2]), edge(&v[2], &v[0])];
-    let mut on_edge = false;
-    for row in px.y0..px.y1 {
-        let yc = row * SUBPIXEL + HALF_PIXEL;
-        for col in px.x0..px.x1 {
-            let xc = col * SUBPIXEL + HALF_PIXEL;
-            for o in offsets {
-                let (x, y) = (xc + o[0], yc + o[1]);
-                let least = edges
-                    .iter()
-                    .map(|&(dx, dy, ax, ay)| (x - ax) * dy - (y - ay) * dx)
-                    .min()
-                    .unwrap_or(0);
-                if least > 0 {
-                    return true;
-                }
-                on_edge |= least == 0;
-            }
-        }
-    }
-    // Rare: some sample lies exactly on an edge; decide as the scan does.
-    on_edge && {
-        let s = Sorted::new(v);
-        (px.y0..px.y1).any(|row| {
-            (px.x0..px.x1).any(|col| {
-                offsets.iter().any(|o| {
-                    s.covers(
-                        col * SUBPIXEL + HALF_PIXEL + o[0],
-                        row * SUBPIXEL + HALF_PIXEL + o[1],
-                    )
-                })
-            })
-        })
-    }
-}
-
 /// Scan-convert one triangle inside `rect` (a tile, already inside the image), calling
 /// `emit(x, y, attrs)` for every covered pixel, in scan-line order. `attrs` is
 /// (depth, q, q*b1, q*b2): depth and q = 1/w (or 1) interpolated, and the weights b1, b2 of
@@ -285,18 +228,62 @@ pub(crate) fn scan_triangle(
     rect: PixelRect,
     emit: impl FnMut(i64, i64, Vec4),
 ) {
-    scan_spans(v, rect, NARROW_COLUMNS, emit);
+    scan_spans(v, rect, SpanSource::Fastest, emit);
 }
 
-/// `scan_triangle`, finding the spans of boxes at most `narrow_columns` wide by testing
-/// centres and of wider ones by walking the edges (the two give the same spans).
+/// How `scan_spans` finds each scan line's span (all three give the same spans).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum SpanSource {
+    /// A small triangle's coverage mask (`small`), else centre tests for a narrow box,
+    /// else the edge walk: the fastest that applies.
+    Fastest,
+    /// Always the edge walk (the reference the others are tested against).
+    #[cfg(test)]
+    Walk,
+    /// Centre tests wherever the box is narrow, never the mask.
+    #[cfg(test)]
+    CentreTests,
+}
+
+/// `scan_triangle`, with the spans found as `source` says.
 #[inline(always)]
 fn scan_spans(
     v: &[RasterVertex; 3],
     rect: PixelRect,
-    narrow_columns: i64,
+    source: SpanSource,
     mut emit: impl FnMut(i64, i64, Vec4),
 ) {
+    let area2 = signed_area2(v);
+    if area2 == 0 {
+        return;
+    }
+    if source == SpanSource::Fastest && crate::small::is_small(v) {
+        let mask = crate::small::coverage(v, area2, [0, 0], rect);
+        if mask.bits == 0 {
+            return;
+        }
+        let mut walk = AttributeWalk::new(v, area2);
+        for r in 0..4 {
+            let row = mask.row0 + r;
+            let bits = mask.row(r);
+            if bits == 0 {
+                walk.gap();
+                continue;
+            }
+            // A convex triangle's covered centres on one row are contiguous.
+            let x_begin = mask.col0 + bits.trailing_zeros() as i64;
+            let x_end = x_begin + bits.count_ones() as i64;
+            walk.span(row, x_begin, x_end, &mut emit);
+        }
+        return;
+    }
+    let narrow_columns = match source {
+        SpanSource::Fastest => NARROW_COLUMNS,
+        #[cfg(test)]
+        SpanSource::CentreTests => NARROW_COLUMNS,
+        #[cfg(test)]
+        SpanSource::Walk => 0,
+    };
     let sorted = Sorted::new(v);
     let Sorted {
         top,
@@ -322,33 +309,7 @@ fn scan_spans(
     let narrow = col_end - col_begin <= narrow_columns;
     let mid_y = mid.y as i64;
 
-    let area2 = signed_area2(v);
-    if area2 == 0 {
-        return;
-    }
-    let to_px = 1.0 / SUBPIXEL as f32;
-    let (x0, y0) = (v[0].x as i64, v[0].y as i64);
-    // Per-vertex attributes: depth, q, and the two weights premultiplied by q.
-    let a0 = Vec4::new(v[0].z, v[0].q, 0.0, 0.0);
-    // Screen-space gradients of the attributes (constant over the triangle), computed at the
-    // first span that covers a pixel: many tiny triangles cover none.
-    let gradients = || {
-        let a1 = Vec4::new(v[1].z, v[1].q, v[1].q, 0.0);
-        let a2 = Vec4::new(v[2].z, v[2].q, 0.0, v[2].q);
-        let dx1 = (v[1].x as i64 - x0) as f32 * to_px;
-        let dy1 = (v[1].y as i64 - y0) as f32 * to_px;
-        let dx2 = (v[2].x as i64 - x0) as f32 * to_px;
-        let dy2 = (v[2].y as i64 - y0) as f32 * to_px;
-        let inv_area = (((SUBPIXEL * SUBPIXEL) as f64) / area2 as f64) as f32;
-        let (d1, d2) = (a1 - a0, a2 - a0);
-        (
-            (d1 * dy2 - d2 * dy1) * inv_area,
-            (d2 * dx1 - d1 * dx2) * inv_area,
-        )
-    };
-    let mut grads: Option<(Vec4, Vec4)> = None;
-
-    let mut edge_walk: Option<(i64, Vec4)> = None;
+    let mut walk = AttributeWalk::new(v, area2);
     for row in row_begin..row_end {
         let yc = row * SUBPIXEL + HALF_PIXEL;
         // Where does this scan line enter and leave the triangle (inside the tile)?
@@ -379,23 +340,78 @@ fn scan_spans(
             (left.max(rect.x0), right.min(rect.x1))
         };
         if x_begin >= x_end {
-            edge_walk = None;
+            walk.gap();
             continue;
         }
-        let (ddx, ddy) = *grads.get_or_insert_with(gradients);
-        // The attributes where the span starts, interpolated down the left edge: one row
-        // down plus the edge's (integer) step in x. The first span starts from the
-        // triangle's plane.
-        let start = match edge_walk {
+        walk.span(row, x_begin, x_end, &mut emit);
+    }
+}
+
+/// The attributes (depth, q, q*b1, q*b2) along a triangle's spans, from the top scan line
+/// down: linear in screen space with constant gradients. Each span starts from the one
+/// above it, one row down plus the left edge's whole-pixel step in x; a span with no span
+/// above it (the first, or one after a scan line that covered nothing) starts from the
+/// triangle's plane. Across a span the attributes grow by a constant per pixel.
+struct AttributeWalk<'v> {
+    v: &'v [RasterVertex; 3],
+    area2: i64,
+    a0: Vec4,
+    /// d/dx and d/dy, computed at the first span: many tiny triangles cover nothing.
+    grads: Option<(Vec4, Vec4)>,
+    /// The previous scan line's first column and attributes there.
+    above: Option<(i64, Vec4)>,
+}
+
+impl<'v> AttributeWalk<'v> {
+    #[inline(always)]
+    fn new(v: &'v [RasterVertex; 3], area2: i64) -> AttributeWalk<'v> {
+        AttributeWalk {
+            v,
+            area2,
+            // Per-vertex attributes: depth, q, and the two weights premultiplied by q.
+            a0: Vec4::new(v[0].z, v[0].q, 0.0, 0.0),
+            grads: None,
+            above: None,
+        }
+    }
+
+    /// A scan line that covers nothing.
+    #[inline(always)]
+    fn gap(&mut self) {
+        self.above = None;
+    }
+
+    /// Emit the pixels x_begin..x_end (not empty) of scan line `row`.
+    #[inline(always)]
+    fn span(&mut self, row: i64, x_begin: i64, x_end: i64, emit: &mut impl FnMut(i64, i64, Vec4)) {
+        let to_px = 1.0 / SUBPIXEL as f32;
+        let v = self.v;
+        let (x0, y0) = (v[0].x as i64, v[0].y as i64);
+        let (a0, area2) = (self.a0, self.area2);
+        let (ddx, ddy) = *self.grads.get_or_insert_with(|| {
+            let a1 = Vec4::new(v[1].z, v[1].q, v[1].q, 0.0);
+            let a2 = Vec4::new(v[2].z, v[2].q, 0.0, v[2].q);
+            let dx1 = (v[1].x as i64 - x0) as f32 * to_px;
+            let dy1 = (v[1].y as i64 - y0) as f32 * to_px;
+            let dx2 = (v[2].x as i64 - x0) as f32 * to_px;
+            let dy2 = (v[2].y as i64 - y0) as f32 * to_px;
+            let inv_area = (((SUBPIXEL * SUBPIXEL) as f64) / area2 as f64) as f32;
+            let (d1, d2) = (a1 - a0, a2 - a0);
+            (
+                (d1 * dy2 - d2 * dy1) * inv_area,
+                (d2 * dx1 - d1 * dx2) * inv_area,
+            )
+        });
+        let start = match self.above {
             Some((prev_x, prev)) => prev + ddy + ddx * (x_begin - prev_x) as f32,
             None => {
+                let yc = row * SUBPIXEL + HALF_PIXEL;
                 let fx = (x_begin * SUBPIXEL + HALF_PIXEL - x0) as f32 * to_px;
                 let fy = (yc - y0) as f32 * to_px;
                 a0 + ddx * fx + ddy * fy
             }
         };
-        edge_walk = Some((x_begin, start));
-        // Across the span: a constant increment per pixel.
+        self.above = Some((x_begin, start));
         let mut attrs = start;
         for x in x_begin..x_end {
             emit(x, row, attrs);
@@ -511,23 +527,23 @@ mod tests {
                 x1: tx + 16,
                 y1: ty + 16,
             };
-            let run = |narrow: i64| {
+            let run = |source: SpanSource| {
                 let mut out = Vec::new();
-                scan_spans(t, rect, narrow, |x, y, a| {
+                scan_spans(t, rect, source, |x, y, a| {
                     out.push((x, y, a.to_array().map(f32::to_bits)))
                 });
                 out
             };
-            let walked = run(0);
-            assert_eq!(run(NARROW_COLUMNS), walked, "{t:?} in {rect:?}");
-            assert_eq!(run(i64::MAX), walked, "{t:?} in {rect:?}");
+            let walked = run(SpanSource::Walk);
+            assert_eq!(run(SpanSource::CentreTests), walked, "{t:?} in {rect:?}");
+            assert_eq!(run(SpanSource::Fastest), walked, "{t:?} in {rect:?}");
             fragments += walked.len();
         }
         assert!(fragments > 1000, "{fragments}");
     }
 
     #[test]
-    fn the_setup_sample_test_agrees_with_the_scan() {
+    fn the_setup_sample_masks_and_centre_tests_agree_with_the_scan() {
         let (mut covering, mut empty) = (0, 0);
         for offsets in [
             crate::samples::offsets(1),
@@ -567,18 +583,25 @@ mod tests {
                                 y1: row + 1,
                             };
                             let mut hit = false;
-                            scan_spans(&shifted, pixel, 0, |_, _, _| hit = true);
+                            scan_spans(&shifted, pixel, SpanSource::Walk, |_, _, _| hit = true);
                             let (x, y) = (col * SUBPIXEL + HALF_PIXEL, row * SUBPIXEL + HALF_PIXEL);
                             assert_eq!(s.covers(x + o[0], y + o[1]), hit, "{moved:?} {col} {row}");
                             scanned |= hit;
                         }
                     }
                 }
-                assert_eq!(
-                    covers_any_sample(&moved, area2, px, &offsets),
-                    scanned,
-                    "{moved:?}"
-                );
+                if crate::small::is_small(&moved) {
+                    let image = PixelRect {
+                        x0: 0,
+                        y0: 0,
+                        x1: 128,
+                        y1: 128,
+                    };
+                    let masked = offsets
+                        .iter()
+                        .any(|&o| crate::small::coverage(&moved, area2, o, image).bits != 0);
+                    assert_eq!(masked, scanned, "{moved:?}");
+                }
                 if scanned {
                     covering += 1;
                 } else {

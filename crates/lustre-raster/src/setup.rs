@@ -10,7 +10,8 @@
 //! independent of scheduling.
 
 use crate::clip::{self, Classification, Polygon};
-use crate::scan::{self, RasterVertex};
+use crate::scan::{self, PixelRect, RasterVertex};
+use crate::small;
 use crate::tile::TILE;
 use crate::vertex::{clip_position, ObjectInfo, Vertices};
 use crate::Context;
@@ -18,10 +19,6 @@ use rayon::prelude::*;
 
 /// Triangles per setup chunk.
 pub(crate) const CHUNK_TRIANGLES: usize = 4096;
-
-/// Triangles whose pixel bounds hold at most this many samples have them tested in setup
-/// (three edge functions per sample): most such triangles cover none.
-const SMALL_BOX_SAMPLES: usize = 2;
 
 /// A triangle made by the clipper: its corners index the chunk's `clipped_verts`.
 #[derive(Clone, Copy, Debug)]
@@ -193,13 +190,23 @@ fn bin(
     let Some(px) = scan::pixel_bounds(v, ctx.grid.width, ctx.grid.height, ctx.sample_reach) else {
         return false;
     };
-    // A triangle smaller than a pixel mostly falls between the sample positions: its few
-    // candidate samples are tested here, exactly as the scan would, and a triangle that
-    // covers none costs no bin entry and no scan.
-    if px.width() * px.height() * ctx.samples.len() <= SMALL_BOX_SAMPLES
-        && !scan::covers_any_sample(v, area, px, &ctx.samples)
-    {
-        return false;
+    // A small triangle often falls between the sample positions: its coverage mask (the
+    // scan's own decision) is computed here, and a triangle that covers no sample costs no
+    // bin entry and no scan.
+    if small::is_small(v) {
+        let image = PixelRect {
+            x0: 0,
+            y0: 0,
+            x1: ctx.grid.width,
+            y1: ctx.grid.height,
+        };
+        if ctx
+            .samples
+            .iter()
+            .all(|&offset| small::coverage(v, area, offset, image).bits == 0)
+        {
+            return false;
+        }
     }
     let (tx0, tx1) = (px.x0 / TILE, (px.x1 - 1) / TILE);
     let (ty0, ty1) = (px.y0 / TILE, (px.y1 - 1) / TILE);
