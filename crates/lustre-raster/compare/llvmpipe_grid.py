@@ -33,7 +33,7 @@ antialiases without `--msaa`.
 Usage, from the repository root:
     cargo build --release -p lustre-raster --example sphere_grid
     python3 crates/lustre-raster/compare/llvmpipe_grid.py [--sides 10 1] [--rounds 5]
-        [--frames 5] [--msaa 1] [--compare out/llvmpipe] [--lustre PATH]
+        [--frames 5] [--msaa 1] [--compare out/llvmpipe] [--lustre PATH [PATH ...]]
 
 Without moderngl the script makes a virtual environment in target/llvmpipe-venv (moderngl,
 numpy and Pillow from PyPI) and runs itself there. EGL and llvmpipe come from the system
@@ -253,30 +253,42 @@ def main():
     p.add_argument("--frames", type=int, default=5)
     p.add_argument("--msaa", type=int, default=1)
     p.add_argument("--compare", metavar="DIR")
-    p.add_argument("--lustre", default=LUSTRE)
+    p.add_argument(
+        "--lustre",
+        nargs="+",
+        default=[LUSTRE],
+        help="sphere_grid binaries; several (e.g. two builds) alternate within each round",
+    )
     a = p.parse_args()
-    if not os.path.exists(a.lustre):
-        sys.exit(f"{a.lustre} not found: cargo build --release -p lustre-raster --example sphere_grid")
+    for binary in a.lustre:
+        if not os.path.exists(binary):
+            sys.exit(f"{binary} not found: cargo build --release -p lustre-raster --example sphere_grid")
     print(f"load average before: {load()}; CPUs: {os.cpu_count()}")
     for side in a.sides:
         gl = Llvmpipe(side, a.msaa)
-        ours, theirs = [], []
+        ours, theirs = [[] for _ in a.lustre], []
         for r in range(a.rounds):
-            png = None
-            if a.compare and r == a.rounds - 1:
-                os.makedirs(a.compare, exist_ok=True)
-                png = os.path.join(a.compare, f"lustre_{side}.png")
-            ours += lustre_frames(a.lustre, side, a.frames, a.msaa, png)
+            for k, binary in enumerate(a.lustre):
+                png = None
+                if a.compare and r == a.rounds - 1 and k == len(a.lustre) - 1:
+                    os.makedirs(a.compare, exist_ok=True)
+                    png = os.path.join(a.compare, f"lustre_{side}.png")
+                ours[k] += lustre_frames(binary, side, a.frames, a.msaa, png)
             gl.frame()  # warm-up: the shaders are compiled at the first draw
             theirs += [gl.frame() for _ in range(a.frames)]
-        mo, mt = statistics.median(ours), statistics.median(theirs)
+        mt = statistics.median(theirs)
         print(
             f"{side} x {side} spheres ({gl.triangles} triangles), {WIDTH} x {HEIGHT}, Phong, "
             f"msaa {a.msaa}, {a.rounds} x {a.frames} frames each:\n"
-            f"  Lustre:   median {mo * 1e3:7.1f} ms, min {min(ours) * 1e3:7.1f} ms\n"
-            f"  llvmpipe: median {mt * 1e3:7.1f} ms, min {min(theirs) * 1e3:7.1f} ms ({gl.renderer})\n"
-            f"  llvmpipe / Lustre: {mt / mo:.2f}x (medians), {min(theirs) / min(ours):.2f}x (minima)"
+            f"  llvmpipe: median {mt * 1e3:7.1f} ms, min {min(theirs) * 1e3:7.1f} ms ({gl.renderer})"
         )
+        for binary, times in zip(a.lustre, ours):
+            mo = statistics.median(times)
+            print(
+                f"  Lustre {binary}:\n"
+                f"    median {mo * 1e3:7.1f} ms, min {min(times) * 1e3:7.1f} ms; "
+                f"llvmpipe / Lustre: {mt / mo:.2f}x (medians), {min(theirs) / min(times):.2f}x (minima)"
+            )
         if a.compare:
             from PIL import Image
 

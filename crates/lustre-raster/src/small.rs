@@ -10,8 +10,8 @@
 //! edge out) and half-open rows (top vertex's row in, bottom vertex's row out): the tests
 //! compare the two on random triangles whose corners and edges pass through centres.
 //!
-//! Because the triangle is small, every edge function over its box fits an i32, and the 16
-//! candidates of a 4 x 4 box are evaluated as one loop of independent lanes.
+//! Because the triangle is small, every edge function over its box fits an i32, and each
+//! candidate costs three additions and one sign test.
 
 use crate::scan::{first_centre_at_or_after, PixelRect, RasterVertex, HALF_PIXEL, SUBPIXEL};
 
@@ -67,66 +67,63 @@ pub(crate) fn coverage(
     let col_end = first_centre_at_or_after(max_x - offset[0]);
     let row0 = first_centre_at_or_after(min_y - offset[1]);
     let row_end = first_centre_at_or_after(max_y - offset[1]);
-    // The lanes that are candidates inside `clip`.
-    let span = |lo: i64, hi: i64| -> u32 {
-        let (lo, hi) = (lo.clamp(0, 4), hi.clamp(0, 4));
-        if lo >= hi {
-            0
-        } else {
-            ((1u32 << hi) - 1) & !((1u32 << lo) - 1)
-        }
-    };
-    let cols = span(clip.x0 - col0, col_end.min(clip.x1) - col0);
-    let rows = span(clip.y0 - row0, row_end.min(clip.y1) - row0);
-    if cols == 0 || rows == 0 {
+    // The candidates inside `clip`, relative to the box (at most 4 x 4).
+    let (c_lo, c_hi) = (
+        (clip.x0 - col0).max(0),
+        (col_end.min(clip.x1) - col0).min(4),
+    );
+    let (r_lo, r_hi) = (
+        (clip.y0 - row0).max(0),
+        (row_end.min(clip.y1) - row0).min(4),
+    );
+    let mut bits = 0u32;
+    if c_lo >= c_hi || r_lo >= r_hi {
         return Mask {
             col0,
             row0,
             bits: 0,
         };
     }
-    let mut valid = 0u32;
-    for r in 0..4 {
-        if rows & (1 << r) != 0 {
-            valid |= cols << (4 * r);
-        }
-    }
-
-    // The sample position of the box's first candidate.
+    // The sample position of the first candidate.
     let (px, py) = (
-        col0 * SUBPIXEL + HALF_PIXEL + offset[0],
-        row0 * SUBPIXEL + HALF_PIXEL + offset[1],
+        (col0 + c_lo) * SUBPIXEL + HALF_PIXEL + offset[0],
+        (row0 + r_lo) * SUBPIXEL + HALF_PIXEL + offset[1],
     );
     let sign = if area2 > 0 { -1 } else { 1 };
-    let mut e0 = [0i32; 3];
-    let mut step_x = [0i32; 3];
-    let mut step_y = [0i32; 3];
-    let mut least = [0i32; 3];
-    for k in 0..3 {
+    // Per edge: its function at the first candidate less the least value that counts as
+    // inside (0 on an inclusive edge, 1 on an exclusive one), and its steps per pixel.
+    let edge = |k: usize| {
         let (a, b) = (&v[k], &v[(k + 1) % 3]);
         let (ax, ay) = (a.x as i64, a.y as i64);
-        let dx = (b.x as i64 - ax) * sign;
-        let dy = (b.y as i64 - ay) * sign;
         // E(p) = (p.x - a.x) A + (p.y - a.y) B with A = dy, B = -dx.
-        let (ea, eb) = (dy, -dx);
-        e0[k] = ((px - ax) * ea + (py - ay) * eb) as i32;
-        step_x[k] = (ea * SUBPIXEL) as i32;
-        step_y[k] = (eb * SUBPIXEL) as i32;
-        let inclusive = ea > 0 || (ea == 0 && eb > 0);
-        least[k] = if inclusive { 0 } else { 1 };
-    }
-    let mut bits = 0u32;
-    for lane in 0..16 {
-        let (c, r) = ((lane & 3) as i32, (lane >> 2) as i32);
-        let mut inside = true;
-        for k in 0..3 {
-            inside &= e0[k] + step_x[k] * c + step_y[k] * r >= least[k];
+        let ea = (b.y as i64 - ay) * sign;
+        let eb = -(b.x as i64 - ax) * sign;
+        let exclusive = !(ea > 0 || (ea == 0 && eb > 0)) as i64;
+        (
+            ((px - ax) * ea + (py - ay) * eb - exclusive) as i32,
+            (ea * SUBPIXEL) as i32,
+            (eb * SUBPIXEL) as i32,
+        )
+    };
+    let (e0, e1, e2) = (edge(0), edge(1), edge(2));
+    let (mut r0, mut r1, mut r2) = (e0.0, e1.0, e2.0);
+    for r in r_lo..r_hi {
+        let (mut f0, mut f1, mut f2) = (r0, r1, r2);
+        for c in c_lo..c_hi {
+            // Inside when no edge function is negative: one sign test for all three.
+            let inside = (f0 | f1 | f2) >= 0;
+            bits |= (inside as u32) << (4 * r + c);
+            f0 += e0.1;
+            f1 += e1.1;
+            f2 += e2.1;
         }
-        bits |= (inside as u32) << lane;
+        r0 += e0.2;
+        r1 += e1.2;
+        r2 += e2.2;
     }
     Mask {
         col0,
         row0,
-        bits: (bits & valid) as u16,
+        bits: bits as u16,
     }
 }
