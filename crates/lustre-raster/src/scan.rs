@@ -602,6 +602,14 @@ mod tests {
                         .any(|&o| crate::small::coverage(&moved, area2, o, image).bits != 0);
                     assert_eq!(masked, scanned, "{moved:?}");
                 }
+                if offsets.len() == 1 && px.width() == 1 && px.height() == 1 {
+                    let (x, y) = (px.x0 * SUBPIXEL + HALF_PIXEL, px.y0 * SUBPIXEL + HALF_PIXEL);
+                    assert_eq!(
+                        crate::small::covers_point(&moved, area2, x, y),
+                        scanned,
+                        "{moved:?}"
+                    );
+                }
                 if scanned {
                     covering += 1;
                 } else {

@@ -10,7 +10,7 @@
 //! independent of scheduling.
 
 use crate::clip::{self, Classification, Polygon};
-use crate::scan::{self, PixelRect, RasterVertex};
+use crate::scan::{self, RasterVertex};
 use crate::small;
 use crate::tile::TILE;
 use crate::vertex::{clip_position, ObjectInfo, Vertices};
@@ -193,20 +193,20 @@ fn bin(
     // A small triangle often falls between the sample positions: its coverage mask (the
     // scan's own decision) is computed here, and a triangle that covers no sample costs no
     // bin entry and no scan.
-    if small::is_small(v) {
-        let image = PixelRect {
-            x0: 0,
-            y0: 0,
-            x1: ctx.grid.width,
-            y1: ctx.grid.height,
-        };
-        if ctx
-            .samples
-            .iter()
-            .all(|&offset| small::coverage(v, area, offset, image).bits == 0)
-        {
-            return false;
-        }
+    // A triangle whose box holds a single pixel centre often misses it: that one centre
+    // is tested here by the scan's own rule, and a triangle that misses it costs no bin
+    // entry and no scan.
+    if px.width() == 1
+        && px.height() == 1
+        && ctx.samples.len() == 1
+        && !small::covers_point(
+            v,
+            area,
+            px.x0 * scan::SUBPIXEL + scan::HALF_PIXEL,
+            px.y0 * scan::SUBPIXEL + scan::HALF_PIXEL,
+        )
+    {
+        return false;
     }
     let (tx0, tx1) = (px.x0 / TILE, (px.x1 - 1) / TILE);
     let (ty0, ty1) = (px.y0 / TILE, (px.y1 - 1) / TILE);

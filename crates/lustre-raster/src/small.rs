@@ -127,3 +127,20 @@ pub(crate) fn coverage(
         bits: bits as u16,
     }
 }
+
+/// Does the triangle (`area2` its non-zero `signed_area2`) cover the fixed-point point
+/// (x, y)? `coverage`'s rule for one point.
+#[inline]
+pub(crate) fn covers_point(v: &[RasterVertex; 3], area2: i64, x: i64, y: i64) -> bool {
+    let sign = if area2 > 0 { -1 } else { 1 };
+    let mut least = 0i64;
+    for k in 0..3 {
+        let (a, b) = (&v[k], &v[(k + 1) % 3]);
+        let (ax, ay) = (a.x as i64, a.y as i64);
+        let ea = (b.y as i64 - ay) * sign;
+        let eb = -(b.x as i64 - ax) * sign;
+        let exclusive = !(ea > 0 || (ea == 0 && eb > 0)) as i64;
+        least = least.min((x - ax) * ea + (y - ay) * eb - exclusive);
+    }
+    least >= 0
+}
