@@ -41,7 +41,6 @@ mod relief;
 mod samples;
 mod scan;
 mod setup;
-mod small;
 mod tile;
 mod vertex;
 

@@ -217,6 +217,28 @@ impl Sorted {
     }
 }
 
+/// Does the triangle (`area2` its non-zero `signed_area2`) cover the fixed-point point
+/// (x, y)? The scan's rule written per edge: with the edge function E(p) = (p.x - a.x) A + (p.y - a.y) B
+/// of each edge a -> b, signed so that it is positive inside, a point exactly on an edge is
+/// inside when the edge is a left edge (A > 0: the interior lies to its right) or a
+/// horizontal top edge (A = 0, B > 0: the interior lies below), as the walk's half-open
+/// spans and rows decide. No sorting and no division: setup uses it on triangles whose box
+/// holds a single pixel centre (the tests compare it with the scan).
+#[inline]
+pub(crate) fn covers_point(v: &[RasterVertex; 3], area2: i64, x: i64, y: i64) -> bool {
+    let sign = if area2 > 0 { -1 } else { 1 };
+    let mut least = 0i64;
+    for k in 0..3 {
+        let (a, b) = (&v[k], &v[(k + 1) % 3]);
+        let (ax, ay) = (a.x as i64, a.y as i64);
+        let ea = (b.y as i64 - ay) * sign;
+        let eb = -(b.x as i64 - ax) * sign;
+        let exclusive = !(ea > 0 || (ea == 0 && eb > 0)) as i64;
+        least = least.min((x - ax) * ea + (y - ay) * eb - exclusive);
+    }
+    least >= 0
+}
+
 /// Scan-convert one triangle inside `rect` (a tile, already inside the image), calling
 /// `emit(x, y, attrs)` for every covered pixel, in scan-line order. `attrs` is
 /// (depth, q, q*b1, q*b2): depth and q = 1/w (or 1) interpolated, and the weights b1, b2 of
@@ -231,18 +253,14 @@ pub(crate) fn scan_triangle(
     scan_spans(v, rect, SpanSource::Fastest, emit);
 }
 
-/// How `scan_spans` finds each scan line's span (all three give the same spans).
+/// How `scan_spans` finds each scan line's span (both give the same spans).
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub(crate) enum SpanSource {
-    /// A small triangle's coverage mask (`small`), else centre tests for a narrow box,
-    /// else the edge walk: the fastest that applies.
+    /// Centre tests for a narrow box, else the edge walk.
     Fastest,
-    /// Always the edge walk (the reference the others are tested against).
+    /// Always the edge walk (the reference the other is tested against).
     #[cfg(test)]
     Walk,
-    /// Centre tests wherever the box is narrow, never the mask.
-    #[cfg(test)]
-    CentreTests,
 }
 
 /// `scan_triangle`, with the spans found as `source` says.
@@ -257,30 +275,8 @@ fn scan_spans(
     if area2 == 0 {
         return;
     }
-    if source == SpanSource::Fastest && crate::small::is_small(v) {
-        let mask = crate::small::coverage(v, area2, [0, 0], rect);
-        if mask.bits == 0 {
-            return;
-        }
-        let mut walk = AttributeWalk::new(v, area2);
-        for r in 0..4 {
-            let row = mask.row0 + r;
-            let bits = mask.row(r);
-            if bits == 0 {
-                walk.gap();
-                continue;
-            }
-            // A convex triangle's covered centres on one row are contiguous.
-            let x_begin = mask.col0 + bits.trailing_zeros() as i64;
-            let x_end = x_begin + bits.count_ones() as i64;
-            walk.span(row, x_begin, x_end, &mut emit);
-        }
-        return;
-    }
     let narrow_columns = match source {
         SpanSource::Fastest => NARROW_COLUMNS,
-        #[cfg(test)]
-        SpanSource::CentreTests => NARROW_COLUMNS,
         #[cfg(test)]
         SpanSource::Walk => 0,
     };
@@ -535,7 +531,6 @@ mod tests {
                 out
             };
             let walked = run(SpanSource::Walk);
-            assert_eq!(run(SpanSource::CentreTests), walked, "{t:?} in {rect:?}");
             assert_eq!(run(SpanSource::Fastest), walked, "{t:?} in {rect:?}");
             fragments += walked.len();
         }
@@ -543,7 +538,7 @@ mod tests {
     }
 
     #[test]
-    fn the_setup_sample_masks_and_centre_tests_agree_with_the_scan() {
+    fn the_point_tests_agree_with_the_scan() {
         let (mut covering, mut empty) = (0, 0);
         for offsets in [
             crate::samples::offsets(1),
@@ -590,25 +585,9 @@ mod tests {
                         }
                     }
                 }
-                if crate::small::is_small(&moved) {
-                    let image = PixelRect {
-                        x0: 0,
-                        y0: 0,
-                        x1: 128,
-                        y1: 128,
-                    };
-                    let masked = offsets
-                        .iter()
-                        .any(|&o| crate::small::coverage(&moved, area2, o, image).bits != 0);
-                    assert_eq!(masked, scanned, "{moved:?}");
-                }
                 if offsets.len() == 1 && px.width() == 1 && px.height() == 1 {
                     let (x, y) = (px.x0 * SUBPIXEL + HALF_PIXEL, px.y0 * SUBPIXEL + HALF_PIXEL);
-                    assert_eq!(
-                        crate::small::covers_point(&moved, area2, x, y),
-                        scanned,
-                        "{moved:?}"
-                    );
+                    assert_eq!(covers_point(&moved, area2, x, y), scanned, "{moved:?}");
                 }
                 if scanned {
                     covering += 1;

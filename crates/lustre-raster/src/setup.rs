@@ -11,7 +11,6 @@
 
 use crate::clip::{self, Classification, Polygon};
 use crate::scan::{self, RasterVertex};
-use crate::small;
 use crate::tile::TILE;
 use crate::vertex::{clip_position, ObjectInfo, Vertices};
 use crate::Context;
@@ -199,7 +198,7 @@ fn bin(
     if px.width() == 1
         && px.height() == 1
         && ctx.samples.len() == 1
-        && !small::covers_point(
+        && !scan::covers_point(
             v,
             area,
             px.x0 * scan::SUBPIXEL + scan::HALF_PIXEL,
