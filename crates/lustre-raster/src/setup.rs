@@ -189,31 +189,8 @@ fn bin(
     let Some(px) = scan::pixel_bounds(v, ctx.grid.width, ctx.grid.height, ctx.sample_reach) else {
         return false;
     };
-    // A small triangle often falls between the sample positions: its coverage mask (the
-    // scan's own decision) is computed here, and a triangle that covers no sample costs no
-    // bin entry and no scan.
-    // A triangle whose box holds a single pixel centre often misses it: that one centre
-    // is tested here by the scan's own rule, and a triangle that misses it costs no bin
-    // entry and no scan.
-    if px.width() == 1
-        && px.height() == 1
-        && ctx.samples.len() == 1
-        && !scan::covers_point(
-            v,
-            area,
-            px.x0 * scan::SUBPIXEL + scan::HALF_PIXEL,
-            px.y0 * scan::SUBPIXEL + scan::HALF_PIXEL,
-        )
-    {
-        return false;
-    }
     let (tx0, tx1) = (px.x0 / TILE, (px.x1 - 1) / TILE);
     let (ty0, ty1) = (px.y0 / TILE, (px.y1 - 1) / TILE);
-    if tx0 == tx1 && ty0 == ty1 {
-        // Most triangles lie inside one tile.
-        pairs.push(((ty0 * ctx.grid.tiles_x + tx0) as u32, entry));
-        return true;
-    }
     for ty in ty0..=ty1 {
         for tx in tx0..=tx1 {
             pairs.push(((ty * ctx.grid.tiles_x + tx) as u32, entry));
