@@ -86,7 +86,8 @@ impl PathSampler {
 #[derive(Clone, Debug)]
 pub struct SobolSampler {
     key: u64,
-    index: u32,
+    /// The sample index with its bits reversed, the order the index shuffle works in.
+    index_reversed: u32,
     /// 0: the camera's draws; b + 1: those of path vertex b.
     vertex: u32,
     /// Draws made so far at this vertex.
@@ -97,7 +98,7 @@ impl SobolSampler {
     pub fn new(pixel_key: u64, index: u32) -> SobolSampler {
         SobolSampler {
             key: pixel_key,
-            index,
+            index_reversed: index.reverse_bits(),
             vertex: 0,
             draw: 0,
         }
@@ -111,21 +112,27 @@ impl SobolSampler {
         mix64(self.key ^ mix64(slot ^ 0x5be0_cd19_137e_2179))
     }
 
+    // The draws below are `owen_scramble(sobol_dimN(owen_scramble(index, ..)), ..)` with the
+    // bit reversals that cancel left out: `owen_scramble` is reverse . laine_karras . reverse
+    // and `sobol_dim0` is a reversal, so of the seven reversals of a pair three remain.
+
     #[inline]
     pub fn uniform(&mut self) -> f32 {
         let h = self.next_slot();
-        let i = owen_scramble(self.index, h as u32);
-        to_unit(owen_scramble(sobol_dim0(i), (h >> 32) as u32))
+        // sobol_dim0 of the shuffled index, i.e. the shuffled index reversed.
+        let x0 = laine_karras(self.index_reversed, h as u32);
+        to_unit(laine_karras(x0.reverse_bits(), (h >> 32) as u32).reverse_bits())
     }
 
     #[inline]
     pub fn uniform2(&mut self) -> Vec2 {
         let h = self.next_slot();
-        let i = owen_scramble(self.index, h as u32);
+        let x0 = laine_karras(self.index_reversed, h as u32);
+        let i = x0.reverse_bits();
         let h2 = mix64(h);
         Vec2::new(
-            to_unit(owen_scramble(sobol_dim0(i), (h >> 32) as u32)),
-            to_unit(owen_scramble(sobol_dim1(i), h2 as u32)),
+            to_unit(laine_karras(i, (h >> 32) as u32).reverse_bits()),
+            to_unit(laine_karras(pascal_superset_sum(i), h2 as u32).reverse_bits()),
         )
     }
 }
@@ -144,18 +151,28 @@ pub fn sobol_dim0(i: u32) -> u32 {
 
 /// The second Sobol' dimension as 32 fraction bits: the XOR of the direction numbers of
 /// `i`'s set bits, v_1 = 1/2 and v_k = v_{k-1} XOR v_{k-1}/2 (every m_k = 1).
+///
+/// Those direction numbers are the rows of Pascal's triangle mod 2: v_{j+1} has the fraction
+/// bit 2^-(r+1) set exactly when the binomial coefficient C(j, r) is odd, which by Lucas'
+/// theorem is when the bits of r are a subset of those of j. So fraction bit 2^-(r+1) of the
+/// point is the XOR of the index bits j whose bit pattern contains r's: a superset sum over
+/// the five bits of a bit position, five shift-mask-XOR steps instead of a loop over the
+/// index's 32 bits (which scrambled indices fill). The tests check it against that loop.
 #[inline]
-pub fn sobol_dim1(mut i: u32) -> u32 {
-    let mut v = 1u32 << 31;
-    let mut x = 0;
-    while i != 0 {
-        if i & 1 != 0 {
-            x ^= v;
-        }
-        i >>= 1;
-        v ^= v >> 1;
-    }
-    x
+pub fn sobol_dim1(i: u32) -> u32 {
+    pascal_superset_sum(i).reverse_bits()
+}
+
+/// [`sobol_dim1`] before its final bit reversal: bit r is the XOR of the bits j of `i`
+/// whose positions contain r's bits (j & r == r), i.e. fraction bit 2^-(r+1) of the point.
+#[inline]
+fn pascal_superset_sum(i: u32) -> u32 {
+    let mut y = i;
+    y ^= (y >> 1) & 0x5555_5555;
+    y ^= (y >> 2) & 0x3333_3333;
+    y ^= (y >> 4) & 0x0f0f_0f0f;
+    y ^= (y >> 8) & 0x00ff_00ff;
+    y ^ (y >> 16)
 }
 
 /// A nested uniform scramble of the bits of `x` (most significant first), keyed by `seed`:
@@ -163,15 +180,20 @@ pub fn sobol_dim1(mut i: u32) -> u32 {
 /// Laine-Karras permutation applied to the reversed bits).
 #[inline]
 pub fn owen_scramble(x: u32, seed: u32) -> u32 {
-    let mut v = x.reverse_bits();
-    // Each step changes a bit only as the bits below it (above it once reversed back)
-    // decide: additions carry upward, and products with even constants only move bits up.
+    laine_karras(x.reverse_bits(), seed).reverse_bits()
+}
+
+/// Burley's Laine-Karras-style hash of `v`, keyed by `seed`: each step changes a bit only as
+/// the bits below it decide (additions carry upward, and products with even constants only
+/// move bits up), so on reversed bits it is a nested uniform scramble.
+#[inline]
+fn laine_karras(mut v: u32, seed: u32) -> u32 {
     v = v.wrapping_add(seed);
     v ^= v.wrapping_mul(0x6c50_b47c);
     v ^= v.wrapping_mul(0xb82f_1e52);
     v ^= v.wrapping_mul(0xc7af_e638);
     v ^= v.wrapping_mul(0x8d22_f6e6);
-    v.reverse_bits()
+    v
 }
 
 #[cfg(test)]
@@ -193,6 +215,92 @@ mod tests {
                 !std::mem::replace(&mut seen[cell], true)
             })
         })
+    }
+
+    /// [`sobol_dim1`] as its definition: the XOR of the direction numbers of `i`'s set bits.
+    fn sobol_dim1_by_direction_numbers(mut i: u32) -> u32 {
+        let mut v = 1u32 << 31;
+        let mut x = 0;
+        while i != 0 {
+            if i & 1 != 0 {
+                x ^= v;
+            }
+            i >>= 1;
+            v ^= v >> 1;
+        }
+        x
+    }
+
+    #[test]
+    fn the_superset_sum_gives_the_direction_numbers_xor_bit_for_bit() {
+        // Every index below 2^20, each single bit and pairs of bits (the direction numbers
+        // themselves and their XORs), and scrambled indices that fill all 32 bits.
+        for i in 0..1u32 << 20 {
+            assert_eq!(
+                sobol_dim1(i),
+                sobol_dim1_by_direction_numbers(i),
+                "index {i:#x}"
+            );
+        }
+        for a in 0..32 {
+            for b in 0..32 {
+                let i = (1u32 << a) | (1u32 << b);
+                assert_eq!(
+                    sobol_dim1(i),
+                    sobol_dim1_by_direction_numbers(i),
+                    "index {i:#x}"
+                );
+            }
+        }
+        let mut rng = Rng::new(0x50b0_1d1e, 1);
+        for _ in 0..1_000_000 {
+            let i = rng.next_u32();
+            assert_eq!(
+                sobol_dim1(i),
+                sobol_dim1_by_direction_numbers(i),
+                "index {i:#x}"
+            );
+        }
+        assert_eq!(
+            sobol_dim1(u32::MAX),
+            sobol_dim1_by_direction_numbers(u32::MAX)
+        );
+    }
+
+    /// The sampler's draws are the composition its documentation names, bit for bit: the
+    /// shuffled index, the Sobol' dimension, the per-slot scramble.
+    #[test]
+    fn draws_are_the_scrambled_sobol_points_of_the_shuffled_index() {
+        let mut rng = Rng::new(7, 11);
+        for _ in 0..2000 {
+            let key = Rng::pixel_key(rng.next_u32() % 4096, rng.next_u32() % 4096, 5);
+            let index = rng.next_u32() >> (rng.next_u32() % 32);
+            let mut smp = SobolSampler::new(key, index);
+            let mut slot = SobolSampler::new(key, index);
+            for vertex in 0..4 {
+                smp.vertex = vertex;
+                smp.draw = 0;
+                slot.vertex = vertex;
+                slot.draw = 0;
+                for _ in 0..3 {
+                    let h = slot.next_slot();
+                    let i = owen_scramble(index, h as u32);
+                    let u = to_unit(owen_scramble(sobol_dim0(i), (h >> 32) as u32));
+                    assert_eq!(smp.uniform().to_bits(), u.to_bits());
+                    let h = slot.next_slot();
+                    let i = owen_scramble(index, h as u32);
+                    let v = Vec2::new(
+                        to_unit(owen_scramble(sobol_dim0(i), (h >> 32) as u32)),
+                        to_unit(owen_scramble(sobol_dim1(i), mix64(h) as u32)),
+                    );
+                    let w = smp.uniform2();
+                    assert_eq!(
+                        (w.x.to_bits(), w.y.to_bits()),
+                        (v.x.to_bits(), v.y.to_bits())
+                    );
+                }
+            }
+        }
     }
 
     #[test]
