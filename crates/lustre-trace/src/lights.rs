@@ -49,9 +49,24 @@ enum EmShape {
         /// Cumulative world areas, last = total.
         cdf: Vec<f32>,
         area: f32,
+        /// `prims[k]` in world space, made once here rather than at every sample.
+        tris: Vec<EmTriangle>,
     },
     /// Degenerate (zero area, bad object index): emits nothing and is never chosen.
     Nothing,
+}
+
+/// One triangle of an emissive mesh as its samples need it: [`Accel::world_triangle`] and,
+/// where it is the same at every point of the triangle, the geometric normal
+/// [`Accel::shading`] gives there (see [`Accel::constant_geometric_normal`]).
+#[derive(Clone, Copy, Debug)]
+struct EmTriangle {
+    p: [Vec3; 3],
+    /// The world face normal `world_triangle` returns (twice the area in length).
+    n_world: Vec3,
+    /// None: the normal depends on the point (a smooth mesh whose vertex normals lean
+    /// across the face), and `Accel::shading` computes it per sample.
+    ng: Option<Vec3>,
 }
 
 #[derive(Debug)]
@@ -175,15 +190,21 @@ impl Emitters {
                 AreaShape::Mesh { object } => {
                     let mut prims = Vec::new();
                     let mut cdf = Vec::new();
+                    let mut tris = Vec::new();
                     let mut sum = 0.0f64;
                     if let Some(mesh) = accel.mesh_of(object) {
                         for k in 0..mesh.indices.len() {
-                            if let Some((_, n)) = accel.world_triangle(object, k) {
+                            if let Some((p, n)) = accel.world_triangle(object, k) {
                                 let a = 0.5 * n.length() as f64;
                                 if a > 0.0 && a.is_finite() {
                                     sum += a;
                                     prims.push(k as u32);
                                     cdf.push(sum as f32);
+                                    tris.push(EmTriangle {
+                                        p,
+                                        n_world: n,
+                                        ng: accel.constant_geometric_normal(object, k, n),
+                                    });
                                 }
                             }
                         }
@@ -194,6 +215,7 @@ impl Emitters {
                             prims,
                             cdf,
                             area: sum as f32,
+                            tris,
                         }
                     } else {
                         EmShape::Nothing
@@ -319,6 +341,7 @@ impl Emitters {
                 prims,
                 cdf,
                 area,
+                tris,
             } => {
                 let k = pick(cdf, u.x);
                 let lo = if k == 0 { 0.0 } else { cdf[k - 1] };
@@ -328,12 +351,20 @@ impl Emitters {
                 } else {
                     0.5
                 };
-                let (t, n_world) = accel.world_triangle(*object, prims[k] as usize)?;
+                let tri = &tris[k];
+                let t = tri.p;
                 // Uniform point on the triangle (pbrt-v3 eq. 13.14 warp).
                 let su = ux.sqrt();
                 let (b1, b2) = (1.0 - su, u.y * su);
                 let p = t[0] * (1.0 - b1 - b2) + t[1] * b1 + t[2] * b2;
-                let (ng, _, _) = accel.shading(*object, prims[k] as usize, b1, b2, n_world);
+                let ng = match tri.ng {
+                    Some(ng) => ng,
+                    None => {
+                        accel
+                            .shading(*object, prims[k] as usize, b1, b2, tri.n_world)
+                            .0
+                    }
+                };
                 (p, ng, 1.0 / area)
             }
             EmShape::Nothing => return None,
@@ -455,3 +486,6 @@ impl Emitters {
         sel * dist2 / (cos_l * area)
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -209,6 +209,43 @@ impl Accel {
         (ng, ns, tangent)
     }
 
+    /// The geometric normal [`Accel::shading`] returns for triangle `prim` of `object` (world
+    /// face normal `ng_world`, any length) at every point of the triangle, where that does
+    /// not depend on the point: always for a mesh without vertex normals, and for one with
+    /// them where all three vertex normals (through the normal matrix) lie clearly on one
+    /// side of the face, more than 1e-3 of the longest of them from its plane. Then every
+    /// convex combination lies on that side too, with a margin far above rounding (and the
+    /// few 1e-7 by which a rounded barycentric can fall below zero), so the orientation
+    /// `shading` picks from the interpolated normal is that side's. None otherwise.
+    pub(crate) fn constant_geometric_normal(
+        &self,
+        object: usize,
+        prim: usize,
+        ng_world: Vec3,
+    ) -> Option<Vec3> {
+        let ng = unit_face_normal(ng_world);
+        let mesh = self.meshes.get(object)?;
+        let xf = self.objects.get(object)?;
+        if mesh.normals.len() != mesh.positions.len() {
+            return Some(ng);
+        }
+        let idx = mesh.indices.get(prim)?;
+        let normals = idx.map(|i| xf.normal * mesh.normals[i as usize]);
+        let longest = normals.iter().map(|n| n.length()).fold(0.0f32, f32::max);
+        // Lengths far from 1 could underflow or overflow in the interpolation's squares.
+        if !(longest > 1e-10 && longest < 1e10) {
+            return None;
+        }
+        let margin = 1e-3 * longest;
+        if normals.iter().all(|n| ng.dot(*n) > margin) {
+            Some(ng)
+        } else if normals.iter().all(|n| ng.dot(*n) < -margin) {
+            Some(-ng)
+        } else {
+            None
+        }
+    }
+
     /// World-space triangle `prim` of `object` with its counter-clockwise face normal
     /// (twice the area in length), for emissive-mesh sampling.
     pub(crate) fn world_triangle(&self, object: usize, prim: usize) -> Option<([Vec3; 3], Vec3)> {
