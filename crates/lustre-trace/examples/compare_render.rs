@@ -5,11 +5,33 @@
 //! `cargo run --release -p lustre-trace --example compare_render -- SCENE OUT.exr
 //! [--spp N] [--seed S] [--integrator direct|path] [--max-depth N]`
 //!
-//! Prints `render S s` (the `render` call alone: BVH build and tracing, not the scene load or
-//! the EXR write) and the image's mean RGB. Every option it does not name is the scene's, so
+//! Prints `build S s (CPU C s)` (the BVH build), `trace S s (CPU C s)` (the rendering with
+//! that BVH), `render S s` (the two together, not the scene load or the EXR write) and the
+//! image's mean RGB. CPU times are the process's, all threads (Linux; absent elsewhere). Every option it does not name is the scene's, so
 //! a sampler or filter chosen in the scene file carries through.
 
-use lustre_trace::{render, Integrator, TraceOptions};
+use lustre_trace::accel::Accel;
+use lustre_trace::{render_with_accel, Integrator, TraceOptions};
+
+/// The process's user and system CPU time so far, all threads: fields 14 and 15 of
+/// /proc/self/stat, in clock ticks of 1/100 s (Linux's USER_HZ).
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The command name (field 2) is in parentheses and may hold spaces: count from after it.
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i)?.parse::<f64>().ok();
+    // After the name, field 3 (state) is index 0, so fields 14 and 15 are 11 and 12.
+    Some((ticks(11)? + ticks(12)?) / 100.0)
+}
+
+/// " (CPU S s)" for the CPU time between two readings, or nothing without them.
+fn cpu_note(from: Option<f64>, to: Option<f64>) -> String {
+    match (from, to) {
+        (Some(a), Some(b)) => format!(" (CPU {:.2} s)", b - a),
+        _ => String::new(),
+    }
+}
 
 fn fail(message: &str) -> ! {
     eprintln!("compare_render: {message}");
@@ -49,9 +71,20 @@ fn main() {
             _ => fail(&format!("unknown option {flag:?}")),
         }
     }
+    let cpu_start = process_cpu_seconds();
     let t = std::time::Instant::now();
-    let film = render(&scene, &opts);
+    let accel = Accel::new(&scene);
+    let build = t.elapsed().as_secs_f64();
+    let cpu_built = process_cpu_seconds();
+    let film = render_with_accel(&scene, &accel, &opts);
     let secs = t.elapsed().as_secs_f64();
+    let cpu_done = process_cpu_seconds();
+    println!("build {build:.4} s{}", cpu_note(cpu_start, cpu_built));
+    println!(
+        "trace {:.4} s{}",
+        secs - build,
+        cpu_note(cpu_built, cpu_done)
+    );
     println!(
         "render {secs:.4} s on {} threads, {:?} {} spp seed {}",
         rayon::current_num_threads(),

@@ -141,6 +141,19 @@ pub fn render(scene: &Scene, opts: &TraceOptions) -> Film {
     film
 }
 
+/// [`render`] with the scene's acceleration structure built beforehand ([`Accel::new`] of
+/// this `scene`), so that a caller can time the build apart from the tracing or reuse it.
+pub fn render_with_accel(scene: &Scene, accel: &Accel, opts: &TraceOptions) -> Film {
+    let (win, rect) = render_window_in(scene, opts, None, Some(accel));
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    if rect == [0, 0, w, h] {
+        return win;
+    }
+    let mut film = Film::new(w, h, [0.0; 3]);
+    paste(&mut film, &win, rect);
+    film
+}
+
 /// Render only the crop window: a film of the window's size and the window itself (its
 /// top-left corner is the offset in the full image). [`merge`] accepts these directly.
 pub fn render_window(scene: &Scene, opts: &TraceOptions) -> (Film, [u32; 4]) {
@@ -179,6 +192,17 @@ fn render_window_until(
     opts: &TraceOptions,
     cancel: Option<&std::sync::atomic::AtomicBool>,
 ) -> (Film, [u32; 4]) {
+    render_window_in(scene, opts, cancel, None)
+}
+
+/// The window's render with `prebuilt` as the scene's acceleration structure, or one built
+/// here if it is `None` (and only if the window is not empty).
+fn render_window_in(
+    scene: &Scene,
+    opts: &TraceOptions,
+    cancel: Option<&std::sync::atomic::AtomicBool>,
+    prebuilt: Option<&Accel>,
+) -> (Film, [u32; 4]) {
     let (w, h) = (scene.camera.width, scene.camera.height);
     let rect = crop_window(w, h, opts.crop);
     let [x0, y0, x1, y1] = rect;
@@ -187,8 +211,15 @@ fn render_window_until(
     if ww == 0 || wh == 0 {
         return (film, rect);
     }
-    let accel = Accel::new(scene);
-    let tracer = Tracer::new(scene, &accel);
+    let built;
+    let accel = match prebuilt {
+        Some(a) => a,
+        None => {
+            built = Accel::new(scene);
+            &built
+        }
+    };
+    let tracer = Tracer::new(scene, accel);
     let job = PixelSampling {
         tracer: &tracer,
         camera: CameraRays::new(&scene.camera),
