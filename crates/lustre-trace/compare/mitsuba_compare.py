@@ -392,10 +392,15 @@ def main():
                 runs.setdefault((kind, r.name), []).append((wall, cpu, e, load, r.build, getattr(r, "build_cpu", float("nan"))))
 
     print()
+    sizes = []
+    if any(k != "sphere_grid" for k in args.scenes):
+        sizes.append("%d x %d" % (args.size, args.size))
+    if "sphere_grid" in args.scenes:
+        sizes.append("sphere_grid %d x %d" % (args.grid_width, args.grid_width * 9 // 16))
     print(
-        "%d x %d (sphere_grid %d x %d), %d spp, %d seeds; medians of wall / CPU s, mean MSE; "
-        "time to error E = t x MSE / E; build: Lustre's BVH (wall; its CPU "
-        "in brackets), Mitsuba's load_file (its Embree build printed apart); neither is in wall or CPU" % (args.size, args.size, args.grid_width, args.grid_width * 9 // 16, args.spp, args.seeds)
+        "%s, %d spp, %d seeds; medians of wall / CPU s, mean MSE; time to error E = t x MSE / E; "
+        "build: Lustre's BVH (wall; its CPU in brackets), Mitsuba's load_file (its Embree build "
+        "printed apart); neither is in wall or CPU" % (", ".join(sizes), args.spp, args.seeds)
     )
     for kind in args.scenes:
         rows = {}

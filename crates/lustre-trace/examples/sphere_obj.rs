@@ -15,10 +15,11 @@ fn main() {
         eprintln!("usage: sphere_obj RADIUS SEGMENTS_U SEGMENTS_V OUT.obj");
         std::process::exit(2);
     };
-    if !(radius > 0.0 && radius.is_finite())
-        || !(3.0..=4096.0).contains(&nu)
-        || !(2.0..=4096.0).contains(&nv)
-    {
+    let valid = radius > 0.0
+        && radius.is_finite()
+        && (3.0..=4096.0).contains(&nu)
+        && (2.0..=4096.0).contains(&nv);
+    if !valid {
         eprintln!("sphere_obj: the radius must be positive, SEGMENTS_U in 3..=4096 and SEGMENTS_V in 2..=4096");
         std::process::exit(2);
     }
