@@ -69,6 +69,10 @@ impl EvalContext {
                 ColorMode::Rgb => s.reflectance_rgb().to_spectrum(),
                 ColorMode::Spectral => s.reflectance_at(&self.lambdas),
             },
+            Color::Texel(t) => match self.mode {
+                ColorMode::Rgb => c.reflectance_rgb().to_spectrum(),
+                ColorMode::Spectral => t.spectrum.at(&self.lambdas),
+            },
         }
     }
 
@@ -84,6 +88,8 @@ impl EvalContext {
                 ColorMode::Rgb => s.light_rgb().to_spectrum(),
                 ColorMode::Spectral => s.light_at(&self.lambdas),
             },
+            // A textured light colour is upsampled as an illuminant from its RGB value.
+            Color::Texel(_) => self.illuminant(c.light_rgb()),
         }
     }
 
@@ -319,6 +325,9 @@ pub enum ParamValue {
     /// [`ParamSet::color_value`] renders it as a spectrum; one that reads only
     /// [`ParamSet::color`] gets its RGB projection, and [`ModelInfo::instantiate`] warns.
     Spectrum(SpectralColor),
+    /// A textured colour at one shading point (RGB value and spectral blend), written by
+    /// [`crate::texture::material`] in spectral mode; RGB readers see its RGB value.
+    Texel(Arc<crate::color::texel::TexelColor>),
     Bool(bool),
     Text(String),
 }
@@ -329,6 +338,9 @@ impl ParamValue {
             ParamValue::Float(v) => format!("{v}"),
             ParamValue::Color(c) => format!("[{}, {}, {}]", c[0], c[1], c[2]),
             ParamValue::Spectrum(s) => format!("spectrum ({})", s.label()),
+            ParamValue::Texel(t) => {
+                format!("[{}, {}, {}] (textured)", t.rgb[0], t.rgb[1], t.rgb[2])
+            }
             ParamValue::Bool(b) => format!("{b}"),
             ParamValue::Text(t) => format!("\"{t}\""),
         }
@@ -420,6 +432,7 @@ impl ParamSet {
     pub fn color(&self, info: &ModelInfo, name: &str) -> Rgb {
         let c = match self.get(name) {
             Some(ParamValue::Color(c)) => *c,
+            Some(ParamValue::Texel(t)) => t.rgb,
             Some(ParamValue::Spectrum(s)) => return s.reflectance_rgb(),
             Some(ParamValue::Float(v)) => [*v; 3],
             _ => match info.param(name).map(|p| p.default) {
@@ -438,6 +451,7 @@ impl ParamSet {
                 reads::note_spectral(name);
                 Color::Spectral(s.clone())
             }
+            Some(ParamValue::Texel(t)) => Color::Texel(t.clone()),
             _ => Color::Rgb(self.color(info, name)),
         }
     }

@@ -217,6 +217,7 @@ impl Param<Colour> {
                 reads::note_spectral(self.info.name);
                 Color::Spectral(s.clone())
             }
+            Some(ParamValue::Texel(t)) => Color::Texel(t.clone()),
             _ => Color::Rgb(self.rgb(set)),
         }
     }
@@ -226,6 +227,7 @@ impl Param<Colour> {
     pub fn rgb(&self, set: &ParamSet) -> Rgb {
         let c = match self.given(set) {
             Some(ParamValue::Color(c)) => *c,
+            Some(ParamValue::Texel(t)) => t.rgb,
             Some(ParamValue::Spectrum(s)) => return s.reflectance_rgb(),
             Some(ParamValue::Float(v)) => [*v; 3],
             _ => match self.info.default {

@@ -92,7 +92,7 @@ impl<'a> LightSet<'a> {
             crate::spectrum::Color::Rgb(rgb) => {
                 crate::color::upsample::illuminant_over_d65(*rgb, &lambdas)
             }
-            crate::spectrum::Color::Spectral(_) => {
+            crate::spectrum::Color::Spectral(_) | crate::spectrum::Color::Texel(_) => {
                 let s = ctx.light(c);
                 Spectrum(std::array::from_fn(|i| s.0[i] / white[i]))
             }

@@ -234,6 +234,10 @@ pub fn upsample_reflectance(c: Rgb, lambdas: &Wavelengths) -> Spectrum {
 pub enum Color {
     Rgb(Rgb),
     Spectral(SpectralColor),
+    /// A textured colour at one shading point: its RGB value and the filtered blend of its
+    /// texels' spectra (see [`crate::color::texel`]). It reads as its RGB value in RGB mode
+    /// and as the blend in spectral mode, in both roles.
+    Texel(Arc<crate::color::texel::TexelColor>),
 }
 
 impl Color {
@@ -245,6 +249,7 @@ impl Color {
         match self {
             Color::Rgb(c) => *c,
             Color::Spectral(s) => s.reflectance_rgb(),
+            Color::Texel(t) => Rgb(t.rgb.map(|v| v as f32)),
         }
     }
 
@@ -254,6 +259,7 @@ impl Color {
         match self {
             Color::Rgb(c) => *c,
             Color::Spectral(s) => s.light_rgb(),
+            Color::Texel(t) => Rgb(t.rgb.map(|v| v as f32)),
         }
     }
 
@@ -266,6 +272,7 @@ impl Color {
         match self {
             Color::Rgb(c) => format!("[{}, {}, {}]", c.0[0], c.0[1], c.0[2]),
             Color::Spectral(s) => s.label().to_string(),
+            Color::Texel(t) => format!("[{}, {}, {}] (textured)", t.rgb[0], t.rgb[1], t.rgb[2]),
         }
     }
 }

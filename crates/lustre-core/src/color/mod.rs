@@ -14,6 +14,8 @@
 
 pub mod ior;
 pub mod quadrature;
+pub mod rgb_table;
+pub mod texel;
 pub mod upsample;
 
 mod tabulated;

@@ -5,17 +5,16 @@
 //! quadratic polynomial in wavelength, s(lambda) = S(c0 x^2 + c1 x + c2) with
 //! S(z) = 1/2 + z / (2 sqrt(1 + z^2)) (their Eq. 3-4): smooth, bounded in (0, 1), three
 //! numbers per colour. The coefficients are found per colour by Gauss-Newton iteration on
-//! the round-trip error in linear sRGB (the paper optimises in CIELAB and precomputes a
-//! 3D table; Lustre fits each distinct colour on first use and caches it, which is exact to
-//! the solver's tolerance instead of to a table's interpolation). Greys, including white
-//! and black, are the constant spectrum, exactly.
+//! the round-trip error in linear sRGB (the paper optimises in CIELAB). As in the paper,
+//! the renderers read a precomputed table of these fits ([`super::rgb_table`]) rather than
+//! fitting per colour; [`fit_reflectance`] is the direct fit that fills and checks it.
+//! Greys, including white and black, are the constant spectrum, exactly.
 //!
 //! Illuminant colours (light RGB) become scale * s(lambda) * D65(lambda) with
 //! scale = 2 max(rgb), as pbrt-v4 does, so (1, 1, 1) light is exactly D65.
 
 use super::{cmf, d65, matrices, LAMBDA_MAX, LAMBDA_MIN};
 use crate::spectrum::{Rgb, Spectrum, Wavelengths, LANES};
-use std::cell::RefCell;
 use std::sync::OnceLock;
 
 /// A fitted reflectance spectrum.
@@ -99,6 +98,22 @@ pub fn fit_reflectance(target: [f32; 3]) -> SigmoidSpectrum {
     SigmoidSpectrum::Sigmoid(c)
 }
 
+/// Fit the reflectance whose colour is `target`, starting from the coefficients `start`
+/// (a nearby colour's fit): Gauss-Newton without the continuation from grey.
+pub fn fit_from(start: [f64; 3], target: [f32; 3]) -> [f64; 3] {
+    let t = target.map(|v| v.clamp(0.0, 1.0) as f64);
+    gauss_newton(start, t, 40)
+}
+
+/// The largest channel error of the coefficients' round trip against `target` (linear
+/// sRGB under D65).
+pub fn fit_error(c: [f64; 3], target: [f32; 3]) -> f64 {
+    let r = round_trip(c);
+    (0..3)
+        .map(|k| (r[k] - target[k].clamp(0.0, 1.0) as f64).abs())
+        .fold(0.0, f64::max)
+}
+
 fn gauss_newton(mut c: [f64; 3], goal: [f64; 3], iterations: usize) -> [f64; 3] {
     let residual = |c: [f64; 3]| {
         let r = round_trip(c);
@@ -156,35 +171,14 @@ fn gauss_newton(mut c: [f64; 3], goal: [f64; 3], iterations: usize) -> [f64; 3] 
     c
 }
 
-/// A small per-thread cache in front of the fitter: a render meets the same few colours
-/// millions of times.
-const CACHE: usize = 64;
-
-/// One cache slot: the colour's bit pattern and its fit.
-type CacheSlot = Option<([u32; 3], SigmoidSpectrum)>;
-
-thread_local! {
-    static FITS: RefCell<Vec<CacheSlot>> = RefCell::new(vec![None; CACHE]);
-}
-
-/// The fitted spectrum of a reflectance colour (cached).
+/// The spectrum of a reflectance colour, from the coefficient table
+/// ([`super::rgb_table`]): greys exactly constant, other colours interpolated from the
+/// table's fits. A trilinear lookup, no fitting: models that keep an RGB colour read it
+/// here at every evaluation, and textures read it once per texel when their spectral
+/// pyramid is built.
+#[inline]
 pub fn reflectance_spectrum(c: [f32; 3]) -> SigmoidSpectrum {
-    let key = c.map(f32::to_bits);
-    let slot = (key[0].wrapping_mul(73_856_093)
-        ^ key[1].wrapping_mul(19_349_663)
-        ^ key[2].wrapping_mul(83_492_791)) as usize
-        % CACHE;
-    FITS.with(|f| {
-        let mut f = f.borrow_mut();
-        if let Some((k, s)) = f[slot] {
-            if k == key {
-                return s;
-            }
-        }
-        let s = fit_reflectance(c);
-        f[slot] = Some((key, s));
-        s
-    })
+    super::rgb_table::table().lookup(c)
 }
 
 /// A reflectance colour read at four wavelengths. Channels above 1 are clamped (a

@@ -13,7 +13,9 @@
 
 use super::{TexPoint, Texture};
 use crate::brdf::{Brdf, Built, ParamError, ParamKind, ParamSet, ParamValue};
+use crate::color::texel::SpectralBlend;
 use crate::material::{Lobe, Material};
+use crate::spectrum::ColorMode;
 use std::sync::{Arc, Weak};
 
 /// One parameter driven by a texture.
@@ -67,20 +69,47 @@ impl MaterialTextures {
         material: &Material,
         p: &TexPoint,
     ) -> Arc<Material> {
+        Self::shared_in(textures, material, p, ColorMode::Rgb)
+    }
+
+    /// [`MaterialTextures::shared`] for a colour mode: in spectral mode a textured colour
+    /// carries its texels' spectra ([`Texture::eval_spectral`]), and a point shares the
+    /// previous point's material only when those are equal too.
+    pub fn shared_in(
+        textures: &Arc<MaterialTextures>,
+        material: &Material,
+        p: &TexPoint,
+        mode: ColorMode,
+    ) -> Arc<Material> {
+        let spectral = mode == ColorMode::Spectral;
         with_working(textures, |w| {
             let fresh = w.material.is_none();
             let mut changed = fresh;
             for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
-                for ((tp, last), &slot) in tl.params.iter().zip(wl.last.iter_mut()).zip(&wl.slots) {
-                    let v = tp.texture.eval(p);
+                for (((tp, last), last_spectrum), &slot) in tl
+                    .params
+                    .iter()
+                    .zip(wl.last.iter_mut())
+                    .zip(wl.last_spectrum.iter_mut())
+                    .zip(&wl.slots)
+                {
+                    let colour = matches!(tp.kind, ParamKind::Color { .. });
+                    let texel = (colour && spectral).then(|| tp.texture.eval_spectral(p));
+                    let v = match &texel {
+                        Some(t) => t.rgb,
+                        None => tp.texture.eval(p),
+                    };
                     let bits = match tp.kind {
                         ParamKind::Color { .. } => v.map(f64::to_bits),
                         _ => [v[0].to_bits(), 0, 0],
                     };
-                    if fresh || bits != *last {
+                    let spectrum = texel.as_ref().map(|t| t.spectrum);
+                    if fresh || bits != *last || spectrum != *last_spectrum {
                         *last = bits;
-                        let value = match tp.kind {
-                            ParamKind::Color { .. } => ParamValue::Color(v),
+                        *last_spectrum = spectrum;
+                        let value = match (texel, tp.kind) {
+                            (Some(t), _) => ParamValue::Texel(Arc::new(t)),
+                            (None, ParamKind::Color { .. }) => ParamValue::Color(v),
                             _ => ParamValue::Float(v[0]),
                         };
                         wl.params.values[slot].1 = value;
@@ -130,6 +159,8 @@ struct WorkingLobe {
     params: ParamSet,
     /// The bits of each textured parameter's last value.
     last: Vec<[u64; 3]>,
+    /// Each textured colour's last spectral blend (spectral mode; `None` otherwise).
+    last_spectrum: Vec<Option<SpectralBlend>>,
     /// Where each textured parameter is in `params.values`.
     slots: Vec<usize>,
     /// Some value changed since `model` was built.
@@ -192,6 +223,7 @@ fn with_working<R>(textures: &Arc<MaterialTextures>, f: impl FnOnce(&mut Working
                         WorkingLobe {
                             params,
                             last: vec![[0; 3]; tl.params.len()],
+                            last_spectrum: vec![None; tl.params.len()],
                             slots,
                             dirty: true,
                             model: None,
@@ -253,9 +285,18 @@ impl Material {
     /// else the material with its textured lobes' models for the values there.
     #[inline]
     pub fn at_point(&self, p: &TexPoint) -> PointMaterial<'_> {
+        self.at_point_in(p, ColorMode::Rgb)
+    }
+
+    /// [`Material::at_point`] for a colour mode: in spectral mode textured colours carry
+    /// their texels' precomputed spectra, so nothing is upsampled at the point. (In RGB mode
+    /// the two are the same; a spectral render that calls `at_point` still renders right,
+    /// its textured colours upsampled from RGB by the coefficient table per evaluation.)
+    #[inline]
+    pub fn at_point_in(&self, p: &TexPoint, mode: ColorMode) -> PointMaterial<'_> {
         match &self.textures {
             None => PointMaterial::Uniform(self),
-            Some(t) => PointMaterial::Textured(MaterialTextures::shared(t, self, p)),
+            Some(t) => PointMaterial::Textured(MaterialTextures::shared_in(t, self, p, mode)),
         }
     }
 }
@@ -318,8 +359,8 @@ mod tests {
         // A checker of 0.2 and 0.7: points of one cell share the material; a cell change
         // builds once and gives the cell's value.
         let m = textured(Texture::Checker {
-            a: Box::new(Texture::Constant([0.2; 3])),
-            b: Box::new(Texture::Constant([0.7; 3])),
+            a: Box::new(Texture::constant([0.2; 3])),
+            b: Box::new(Texture::constant([0.7; 3])),
             transform: UvTransform::default(),
             filter: Filter::Bilinear,
         });

@@ -9,8 +9,19 @@
 //! Lookups interpolate with `a + t (b - a)`, which returns `a` exactly when `a == b`: a
 //! uniform texture returns its texel value bit for bit, whatever the coordinates and the
 //! footprint. A non-finite coordinate is read as 0, so no lookup returns a NaN.
+//!
+//! **Spectral form.** For spectral mode every level also has, per texel, the coefficients
+//! of its colour's upsampled spectrum (Jakob and Hanika 2019, from the coefficient table of
+//! [`crate::color::rgb_table`]; each level's texels from that level's own RGB texels, so a
+//! level's spectra round-trip to the same colours RGB mode filters). They are computed once
+//! per pyramid, on its first spectral lookup or by [`MipMap::spectral_levels`] ahead of a
+//! render, and never in RGB mode. The spectral lookups ([`MipMap::trilinear_spectral`])
+//! read the same taps with the same weights as the RGB ones and return the taps' spectra
+//! with those weights ([`SpectralBlend`]): linear filtering of the spectra themselves.
 
 use super::Wrap;
+use crate::color::texel::{SpectralBlend, TexelCoeffs};
+use std::sync::OnceLock;
 
 /// One level of the pyramid.
 #[derive(Clone, Debug, PartialEq)]
@@ -61,6 +72,61 @@ impl Level {
     }
 }
 
+impl Level {
+    /// The four taps of a bilinear lookup at (u, v): texel indices (top left, top right,
+    /// bottom left, bottom right) and the weights along x and y, as [`Level::bilinear`]
+    /// reads them.
+    #[inline]
+    fn taps(&self, u: f32, v: f32, wrap: Wrap) -> ([usize; 4], f64, f64) {
+        let x = finite_or_zero(u) as f64 * self.width as f64 - 0.5;
+        let y = finite_or_zero(v) as f64 * self.height as f64 - 0.5;
+        let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
+        let (x0, y0) = (floor_i64(x), floor_i64(y));
+        let (tx, ty) = (x - x0 as f64, y - y0 as f64);
+        let at =
+            |x: i64, y: i64| wrap.index(y, self.height) * self.width + wrap.index(x, self.width);
+        (
+            [
+                at(x0, y0),
+                at(x0 + 1, y0),
+                at(x0, y0 + 1),
+                at(x0 + 1, y0 + 1),
+            ],
+            tx,
+            ty,
+        )
+    }
+
+    /// The bilinear lookup of [`Level::bilinear`] with the taps' spectra (`spectra` holds
+    /// this level's texel coefficients).
+    fn bilinear_spectral(
+        &self,
+        spectra: &[TexelCoeffs],
+        u: f32,
+        v: f32,
+        wrap: Wrap,
+    ) -> ([f64; 3], Option<SpectralBlend>) {
+        let (i, tx, ty) = self.taps(u, v, wrap);
+        let (a, b, c, d) = (
+            self.texels[i[0]],
+            self.texels[i[1]],
+            self.texels[i[2]],
+            self.texels[i[3]],
+        );
+        let rgb = std::array::from_fn(|k| {
+            let top = lerp(a[k] as f64, b[k] as f64, tx);
+            let bottom = lerp(c[k] as f64, d[k] as f64, tx);
+            lerp(top, bottom, ty)
+        });
+        let s = i.map(|i| SpectralBlend::single(spectra[i]));
+        let blend = SpectralBlend::lerp(&s[0], &s[1], tx).and_then(|top| {
+            let bottom = SpectralBlend::lerp(&s[2], &s[3], tx)?;
+            SpectralBlend::lerp(&top, &bottom, ty)
+        });
+        (rgb, blend)
+    }
+}
+
 /// `x.floor() as i64` for |x| < 2^52, without the library call (x86-64's baseline has no
 /// rounding instruction): the truncation, one lower for a negative non-integer.
 #[inline]
@@ -96,9 +162,19 @@ pub(crate) fn lerp(a: f64, b: f64, t: f64) -> f64 {
 }
 
 /// The pyramid.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct MipMap {
     pub levels: Vec<Level>,
+    /// Per level, per texel: the spectrum's coefficients (made on first spectral use).
+    spectral: OnceLock<Vec<Vec<TexelCoeffs>>>,
+}
+
+/// Pyramids are equal when their texels are (whether the spectral form is made yet is not
+/// part of the value).
+impl PartialEq for MipMap {
+    fn eq(&self, other: &MipMap) -> bool {
+        self.levels == other.levels
+    }
 }
 
 impl MipMap {
@@ -118,7 +194,10 @@ impl MipMap {
             let next = downsample(last);
             levels.push(next);
         }
-        MipMap { levels }
+        MipMap {
+            levels,
+            spectral: OnceLock::new(),
+        }
     }
 
     /// A pyramid of only the image itself (bilinear lookups, no mip-mapping).
@@ -129,6 +208,7 @@ impl MipMap {
                 height,
                 texels,
             }],
+            spectral: OnceLock::new(),
         }
     }
 
@@ -150,6 +230,19 @@ impl MipMap {
         duv_dy: [f32; 2],
         wrap: Wrap,
     ) -> [f64; 3] {
+        let (l0, t) = self.level_of_detail(duv_dx, duv_dy);
+        let a = self.levels[l0].bilinear(u, v, wrap);
+        if t == 0.0 || l0 + 1 >= self.levels.len() {
+            return a;
+        }
+        let b = self.levels[l0 + 1].bilinear(u, v, wrap);
+        std::array::from_fn(|k| lerp(a[k], b[k], t))
+    }
+
+    /// The level below the footprint's level of detail and the blend toward the next one:
+    /// log2 of the footprint's larger side in texels of level 0.
+    #[inline]
+    fn level_of_detail(&self, duv_dx: [f32; 2], duv_dy: [f32; 2]) -> (usize, f64) {
         let (w, h) = (self.width() as f64, self.height() as f64);
         let len2 = |d: [f32; 2]| {
             let (a, b) = (d[0] as f64 * w, d[1] as f64 * h);
@@ -166,13 +259,53 @@ impl MipMap {
             top
         };
         let l0 = lod as usize;
-        let t = lod - l0 as f64;
-        let a = self.levels[l0].bilinear(u, v, wrap);
+        (l0, lod - l0 as f64)
+    }
+
+    /// Every level's texel spectra, made on the first call (one table lookup per texel;
+    /// greys exactly constant).
+    pub fn spectral_levels(&self) -> &[Vec<TexelCoeffs>] {
+        self.spectral.get_or_init(|| {
+            self.levels
+                .iter()
+                .map(|l| l.texels.iter().map(|t| TexelCoeffs::of_rgb(*t)).collect())
+                .collect()
+        })
+    }
+
+    /// [`Level::bilinear`] on level 0 with the taps' spectra; `None` for the blend only
+    /// where it cannot be held (see [`SpectralBlend::lerp`]).
+    pub fn bilinear_spectral(
+        &self,
+        u: f32,
+        v: f32,
+        wrap: Wrap,
+    ) -> ([f64; 3], Option<SpectralBlend>) {
+        self.levels[0].bilinear_spectral(&self.spectral_levels()[0], u, v, wrap)
+    }
+
+    /// [`MipMap::trilinear`] with the taps' spectra: the same levels, taps and weights.
+    pub fn trilinear_spectral(
+        &self,
+        u: f32,
+        v: f32,
+        duv_dx: [f32; 2],
+        duv_dy: [f32; 2],
+        wrap: Wrap,
+    ) -> ([f64; 3], Option<SpectralBlend>) {
+        let spectra = self.spectral_levels();
+        let (l0, t) = self.level_of_detail(duv_dx, duv_dy);
+        let (a, sa) = self.levels[l0].bilinear_spectral(&spectra[l0], u, v, wrap);
         if t == 0.0 || l0 + 1 >= self.levels.len() {
-            return a;
+            return (a, sa);
         }
-        let b = self.levels[l0 + 1].bilinear(u, v, wrap);
-        std::array::from_fn(|k| lerp(a[k], b[k], t))
+        let (b, sb) = self.levels[l0 + 1].bilinear_spectral(&spectra[l0 + 1], u, v, wrap);
+        let rgb = std::array::from_fn(|k| lerp(a[k], b[k], t));
+        let blend = match (sa, sb) {
+            (Some(sa), Some(sb)) => SpectralBlend::lerp(&sa, &sb, t),
+            _ => None,
+        };
+        (rgb, blend)
     }
 
     /// The smallest and largest value of each channel (level 0 bounds every level).

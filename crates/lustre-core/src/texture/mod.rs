@@ -6,6 +6,16 @@
 //! inputs; image and pattern nodes carry a [`UvTransform`] and image nodes a [`Wrap`] mode.
 //! Every lookup returns three channels in f64; a scalar parameter reads channel 0.
 //!
+//! **Spectral mode.** A colour lookup there ([`Texture::eval_spectral`]) also returns the
+//! value's spectrum as a blend of precomputed texel spectra (see [`crate::color::texel`]):
+//! an image's taps with the filter's weights (its pyramid holds every texel's
+//! coefficients, made once), a constant's spectrum made when the constant is, a checker's,
+//! grid's or mix's two inputs blended with the pattern's weight, a scale by a grey as the
+//! blend's weights times the grey. Only two cases read the coefficient table at a lookup:
+//! a scale of two non-grey colours (a product of two spectra is no blend of them), and a
+//! blend of more than [`crate::color::texel::BLEND_TERMS`] distinct texel spectra; both
+//! take the table's spectrum of the RGB value there.
+//!
 //! Textures are model-agnostic: [`material::MaterialTextures`] names the parameters of a
 //! material's lobes that a texture drives, and builds the lobe's model at a shading point
 //! from its base parameters with the looked-up values in their place. No model knows that
@@ -18,6 +28,7 @@ pub mod mip;
 pub mod procedural;
 pub mod relief;
 
+use crate::color::texel::{SpectralBlend, TexelCoeffs, TexelColor};
 use crate::math::Vec2;
 use mip::MipMap;
 use std::sync::Arc;
@@ -176,10 +187,18 @@ pub struct ImageTexture {
     pub source: String,
 }
 
+/// A constant input: its value and the coefficients of its spectrum (made with it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConstantValue {
+    pub rgb: [f64; 3],
+    pub spectrum: TexelCoeffs,
+}
+
 /// A texture tree.
 #[derive(Clone, Debug)]
 pub enum Texture {
-    Constant([f64; 3]),
+    /// Made with [`Texture::constant`].
+    Constant(ConstantValue),
     Image(ImageTexture),
     /// Unit squares of `a` and `b` (a where floor(u) + floor(v) is even).
     Checker {
@@ -218,10 +237,100 @@ pub enum Texture {
 }
 
 impl Texture {
+    /// A constant, with its spectrum's coefficients (one table lookup, here, once).
+    pub fn constant(rgb: [f64; 3]) -> Texture {
+        Texture::Constant(ConstantValue {
+            rgb,
+            spectrum: TexelCoeffs::of_rgb(rgb.map(|v| v as f32)),
+        })
+    }
+
+    /// The value at a shading point with its spectrum (spectral mode): `rgb` is
+    /// [`Texture::eval`]'s value bit for bit.
+    pub fn eval_spectral(&self, p: &TexPoint) -> TexelColor {
+        match self.spectral(p) {
+            (rgb, Some(spectrum)) => TexelColor { rgb, spectrum },
+            (rgb, None) => TexelColor::from_rgb(rgb),
+        }
+    }
+
+    /// [`Texture::eval`] with the spectral blend, `None` where a blend cannot hold it.
+    fn spectral(&self, p: &TexPoint) -> ([f64; 3], Option<SpectralBlend>) {
+        match self {
+            Texture::Constant(c) => (c.rgb, Some(SpectralBlend::single(c.spectrum))),
+            Texture::Image(img) => {
+                let mut q = img.transform.apply(p);
+                q.uv.y = 1.0 - q.uv.y;
+                match img.filter {
+                    Filter::Bilinear => img.map.bilinear_spectral(q.uv.x, q.uv.y, img.wrap),
+                    Filter::Trilinear => img.map.trilinear_spectral(
+                        q.uv.x,
+                        q.uv.y,
+                        q.duv_dx.to_array(),
+                        q.duv_dy.to_array(),
+                        img.wrap,
+                    ),
+                }
+            }
+            Texture::Checker {
+                a,
+                b,
+                transform,
+                filter,
+            } => {
+                let q = transform.apply(p);
+                blend_spectral(a, b, procedural::checker_weight(&q, *filter), p)
+            }
+            Texture::Grid {
+                line,
+                fill,
+                width,
+                transform,
+                filter,
+            } => {
+                let q = transform.apply(p);
+                let w = procedural::grid_line_weight(&q, *width, *filter);
+                blend_spectral(fill, line, w, p)
+            }
+            Texture::Scale { a, b } => {
+                let ((x, sx), (y, sy)) = (a.spectral(p), b.spectral(p));
+                let rgb = std::array::from_fn(|k| x[k] * y[k]);
+                // A grey factor scales the weights; two colours' product is no blend.
+                let blend = match (sx, sy) {
+                    (Some(sx), Some(sy)) => match (sx.as_flat(), sy.as_flat()) {
+                        (_, Some(k)) => Some(sx.scaled(k)),
+                        (Some(k), None) => Some(sy.scaled(k)),
+                        (None, None) => None,
+                    },
+                    _ => None,
+                };
+                (rgb, blend)
+            }
+            Texture::Mix { a, b, amount } => {
+                let t = amount.eval(p)[0];
+                let ((x, sx), (y, sy)) = (a.spectral(p), b.spectral(p));
+                let rgb = std::array::from_fn(|k| mip::lerp(x[k], y[k], t));
+                let blend = match (sx, sy) {
+                    (Some(sx), Some(sy)) => SpectralBlend::lerp(&sx, &sy, t),
+                    _ => None,
+                };
+                (rgb, blend)
+            }
+            Texture::Clamp { input, min, max } => {
+                let (v, s) = input.spectral(p);
+                let clamped = v.map(|x| x.max(*min).min(*max));
+                // Texel spectra are reflectances in [0, 1] already, and so is any convex
+                // blend of them: a clamp to [0, 1] or wider keeps the blend.
+                let keeps = clamped == v || (*min <= 0.0 && *max >= 1.0);
+                (clamped, s.filter(|_| keeps))
+            }
+        }
+    }
+
     /// The value at a shading point.
     pub fn eval(&self, p: &TexPoint) -> [f64; 3] {
         match self {
-            Texture::Constant(c) => *c,
+            Texture::Constant(c) => c.rgb,
             Texture::Image(img) => {
                 // v = 0 is the image's bottom row (OBJ, OpenGL and pbrt-v4 alike), and the
                 // rows are stored top first.
@@ -280,7 +389,7 @@ impl Texture {
     /// load time).
     pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
         match self {
-            Texture::Constant(c) => (*c, *c),
+            Texture::Constant(c) => (c.rgb, c.rgb),
             Texture::Image(img) => img.map.channel_bounds(),
             Texture::Checker { a, b, .. } => union(a.bounds(), b.bounds()),
             Texture::Grid { line, fill, .. } => union(line.bounds(), fill.bounds()),
@@ -348,6 +457,29 @@ fn blend(a: &Texture, b: &Texture, w: f64, p: &TexPoint) -> [f64; 3] {
     }
 }
 
+/// [`blend`] with the spectra.
+#[inline]
+fn blend_spectral(
+    a: &Texture,
+    b: &Texture,
+    w: f64,
+    p: &TexPoint,
+) -> ([f64; 3], Option<SpectralBlend>) {
+    if w <= 0.0 {
+        a.spectral(p)
+    } else if w >= 1.0 {
+        b.spectral(p)
+    } else {
+        let ((x, sx), (y, sy)) = (a.spectral(p), b.spectral(p));
+        let rgb = std::array::from_fn(|k| mip::lerp(x[k], y[k], w));
+        let blend = match (sx, sy) {
+            (Some(sx), Some(sy)) => SpectralBlend::lerp(&sx, &sy, w),
+            _ => None,
+        };
+        (rgb, blend)
+    }
+}
+
 fn union(a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])) -> ([f64; 3], [f64; 3]) {
     (
         std::array::from_fn(|k| a.0[k].min(b.0[k])),
@@ -396,7 +528,7 @@ mod tests {
     #[test]
     fn a_uniform_tree_equals_its_constant_exactly() {
         let c = [0.3, 0.55, 0.125];
-        let k = || Box::new(Texture::Constant(c));
+        let k = || Box::new(Texture::constant(c));
         let trees = [
             Texture::Checker {
                 a: k(),
@@ -407,11 +539,11 @@ mod tests {
             Texture::Mix {
                 a: k(),
                 b: k(),
-                amount: Box::new(Texture::Constant([0.37; 3])),
+                amount: Box::new(Texture::constant([0.37; 3])),
             },
             Texture::Scale {
                 a: k(),
-                b: Box::new(Texture::Constant([1.0; 3])),
+                b: Box::new(Texture::constant([1.0; 3])),
             },
         ];
         for t in &trees {
@@ -430,7 +562,7 @@ mod tests {
     #[test]
     fn clamp_bounds_and_values_stay_in_range_and_nan_free() {
         let t = Texture::Clamp {
-            input: Box::new(Texture::Constant([-1.0, 0.5, f64::NAN])),
+            input: Box::new(Texture::constant([-1.0, 0.5, f64::NAN])),
             min: 0.0,
             max: 1.0,
         };

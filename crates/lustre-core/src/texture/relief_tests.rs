@@ -20,7 +20,7 @@ fn square(mirrored: bool) -> ReliefTriangle {
 
 fn constant_map(m: Vec3, convention: NormalConvention) -> Relief {
     Relief::NormalMap {
-        texture: Texture::Constant([
+        texture: Texture::constant([
             (0.5 * (m.x + 1.0)) as f64,
             (0.5 * (m.y + 1.0)) as f64,
             (0.5 * (m.z + 1.0)) as f64,
@@ -50,7 +50,7 @@ fn the_neutral_texel_leaves_the_frame_alone() {
         .is_none());
     // A flat height likewise.
     let b = Relief::Bump {
-        texture: Texture::Constant([0.7; 3]),
+        texture: Texture::constant([0.7; 3]),
         height: 3.0,
     };
     assert!(b
@@ -165,10 +165,10 @@ fn the_bump_step_is_a_texel_or_the_footprint() {
     let mix = Texture::Mix {
         a: Box::new(map(128)),
         b: Box::new(map(512)),
-        amount: Box::new(Texture::Constant([0.5; 3])),
+        amount: Box::new(Texture::constant([0.5; 3])),
     };
     assert_eq!(finest_texel(&mix).unwrap().x, 1.0 / 1024.0);
-    assert_eq!(finest_texel(&Texture::Constant([1.0; 3])), None);
+    assert_eq!(finest_texel(&Texture::constant([1.0; 3])), None);
 }
 
 #[test]

@@ -53,7 +53,7 @@ impl Resolver<'_> {
                 kind: p.kind,
                 texture: Texture::Scale {
                     a: Box::new(image),
-                    b: Box::new(Texture::Constant(base)),
+                    b: Box::new(Texture::constant(base)),
                 },
             });
             Ok(())

@@ -135,7 +135,7 @@ impl Resolver<'_> {
                 match c {
                     Some(c) if c.len() == 3 && c.iter().all(|x| (0.0..=1.0).contains(x)) => {
                         Relief::NormalMap {
-                            texture: Texture::Constant([c[0], c[1], c[2]]),
+                            texture: Texture::constant([c[0], c[1], c[2]]),
                             strength: 1.0,
                             convention: NormalConvention::OpenGl,
                         }

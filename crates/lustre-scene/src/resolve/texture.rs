@@ -214,7 +214,7 @@ impl Resolver<'_> {
                     .input(&place.inner(key), place, key, v, is_color, depth)
                     .map(Box::new),
                 None => match default {
-                    Some(d) => Ok(Box::new(Texture::Constant([d; 3]))),
+                    Some(d) => Ok(Box::new(Texture::constant([d; 3]))),
                     None => Err(r.err(
                         place.span.clone(),
                         format!(
@@ -281,7 +281,7 @@ impl Resolver<'_> {
             toml::Value::Array(a) if a.len() == 3 => {
                 let n: Option<Vec<f64>> = a.iter().map(number).collect();
                 match n {
-                    Some(n) if n.iter().all(|x| finite(*x)) => Ok(Texture::Constant([n[0], n[1], n[2]])),
+                    Some(n) if n.iter().all(|x| finite(*x)) => Ok(Texture::constant([n[0], n[1], n[2]])),
                     _ => Err(self.err(
                         outer.span.clone(),
                         format!("{}: a colour needs three finite numbers", outer.at(key)),
@@ -289,7 +289,7 @@ impl Resolver<'_> {
                 }
             }
             other => match number(other) {
-                Some(x) if finite(x) => Ok(Texture::Constant([x; 3])),
+                Some(x) if finite(x) => Ok(Texture::constant([x; 3])),
                 _ => Err(self.err(
                     outer.span.clone(),
                     format!(

@@ -1,0 +1,221 @@
+//! Spectral texels: a texture's colours as sigmoid spectra (Jakob and Hanika 2019), made
+//! once per texel, and the filtered blend of several of them that one lookup returns.
+//!
+//! In spectral mode an image's every texel, on every mip level, holds the coefficients of
+//! its colour's upsampled spectrum ([`TexelCoeffs`], from [`super::rgb_table`] when the
+//! pyramid's spectral form is built). A bilinear or trilinear lookup returns the taps'
+//! coefficients with the filter's weights ([`SpectralBlend`]); the model evaluates each
+//! tap's spectrum at the path's wavelengths and sums them with those weights. That is the
+//! linear filter applied to the upsampled spectra themselves, which is what a renderer
+//! that stored a spectrum per texel would compute: no fit and no table lookup at a
+//! shading point.
+//!
+//! Blends follow the RGB lookups' `a + t (b - a)` rule: blending a blend with an equal one
+//! gives it back unchanged, so a uniform texture's blend is its one texel's spectrum with
+//! weight 1, and it evaluates to the constant colour's spectrum bit for bit.
+
+use super::upsample::SigmoidSpectrum;
+use crate::spectrum::{Spectrum, Wavelengths, LANES};
+
+/// One texel's spectrum: the constant of a grey, or the sigmoid polynomial's coefficients
+/// (f32: the table stores f32, so nothing is lost).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TexelCoeffs {
+    Flat(f32),
+    Sigmoid([f32; 3]),
+}
+
+impl TexelCoeffs {
+    /// The spectrum of a linear sRGB reflectance (channels clamped to [0, 1]), from the
+    /// coefficient table: the same spectrum [`super::upsample::reflectance`] gives.
+    pub fn of_rgb(rgb: [f32; 3]) -> TexelCoeffs {
+        TexelCoeffs::from(super::upsample::reflectance_spectrum(rgb))
+    }
+
+    /// The value at `l` nm: the same arithmetic as [`SigmoidSpectrum::at`].
+    #[inline]
+    pub fn at(&self, l: f32) -> f32 {
+        SigmoidSpectrum::from(*self).at(l)
+    }
+}
+
+impl From<SigmoidSpectrum> for TexelCoeffs {
+    fn from(s: SigmoidSpectrum) -> TexelCoeffs {
+        match s {
+            SigmoidSpectrum::Constant(v) => TexelCoeffs::Flat(v),
+            SigmoidSpectrum::Sigmoid(c) => TexelCoeffs::Sigmoid(c.map(|v| v as f32)),
+        }
+    }
+}
+
+impl From<TexelCoeffs> for SigmoidSpectrum {
+    #[inline]
+    fn from(t: TexelCoeffs) -> SigmoidSpectrum {
+        match t {
+            TexelCoeffs::Flat(v) => SigmoidSpectrum::Constant(v),
+            TexelCoeffs::Sigmoid(c) => SigmoidSpectrum::Sigmoid(c.map(|v| v as f64)),
+        }
+    }
+}
+
+/// The most texel spectra one blend holds: the eight taps of a trilinear lookup, or a
+/// bilinear image mixed with up to four other spectra.
+pub const BLEND_TERMS: usize = 8;
+
+/// A weighted sum of texel spectra.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpectralBlend {
+    len: u8,
+    weight: [f32; BLEND_TERMS],
+    coeffs: [TexelCoeffs; BLEND_TERMS],
+}
+
+impl SpectralBlend {
+    /// One spectrum with weight 1.
+    pub fn single(c: TexelCoeffs) -> SpectralBlend {
+        let mut b = SpectralBlend {
+            len: 1,
+            weight: [0.0; BLEND_TERMS],
+            coeffs: [TexelCoeffs::Flat(0.0); BLEND_TERMS],
+        };
+        b.weight[0] = 1.0;
+        b.coeffs[0] = c;
+        b
+    }
+
+    pub fn terms(&self) -> impl Iterator<Item = (f32, TexelCoeffs)> + '_ {
+        (0..self.len as usize).map(|i| (self.weight[i], self.coeffs[i]))
+    }
+
+    /// `a + t (b - a)`: `a` itself when the two are equal or t = 0, `b` when t = 1, else
+    /// the union of their terms (equal spectra merged) with weights (1 - t) and t. `None`
+    /// when the union has more than [`BLEND_TERMS`] spectra.
+    pub fn lerp(a: &SpectralBlend, b: &SpectralBlend, t: f64) -> Option<SpectralBlend> {
+        if a == b || t == 0.0 {
+            return Some(*a);
+        }
+        if t == 1.0 {
+            return Some(*b);
+        }
+        let mut out = SpectralBlend { len: 0, ..*a };
+        let (wa, wb) = ((1.0 - t) as f32, t as f32);
+        for (w, c) in a
+            .terms()
+            .map(|(w, c)| (w * wa, c))
+            .chain(b.terms().map(|(w, c)| (w * wb, c)))
+        {
+            out.add(w, c)?;
+        }
+        Some(out)
+    }
+
+    /// The blend times a grey factor `k` (the weights scaled; `k` = 1 gives it back).
+    pub fn scaled(&self, k: f32) -> SpectralBlend {
+        if k == 1.0 {
+            return *self;
+        }
+        let mut out = *self;
+        for w in &mut out.weight[..self.len as usize] {
+            *w *= k;
+        }
+        out
+    }
+
+    /// The single grey this blend is, if it is one.
+    pub fn as_flat(&self) -> Option<f32> {
+        match (self.len, self.coeffs[0]) {
+            (1, TexelCoeffs::Flat(v)) => Some(self.weight[0] * v),
+            _ => None,
+        }
+    }
+
+    fn add(&mut self, w: f32, c: TexelCoeffs) -> Option<()> {
+        let n = self.len as usize;
+        if let Some(i) = self.coeffs[..n].iter().position(|k| *k == c) {
+            self.weight[i] += w;
+            return Some(());
+        }
+        if n == BLEND_TERMS {
+            return None;
+        }
+        self.weight[n] = w;
+        self.coeffs[n] = c;
+        self.len += 1;
+        Some(())
+    }
+
+    /// The blend at four wavelengths.
+    #[inline]
+    pub fn at(&self, lambdas: &Wavelengths) -> Spectrum {
+        let mut out = [0f32; LANES];
+        for (w, c) in self.terms() {
+            for (o, &l) in out.iter_mut().zip(lambdas.0.iter()) {
+                *o += w * c.at(l);
+            }
+        }
+        Spectrum(out)
+    }
+}
+
+/// A textured colour at one shading point: its RGB value (what RGB mode and RGB-only
+/// readers see) and its spectral blend (what spectral mode evaluates).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TexelColor {
+    pub rgb: [f64; 3],
+    pub spectrum: SpectralBlend,
+}
+
+impl TexelColor {
+    /// A colour whose spectrum is the table's upsampling of its RGB value: for textures
+    /// whose blend outgrew [`BLEND_TERMS`] (one table lookup).
+    pub fn from_rgb(rgb: [f64; 3]) -> TexelColor {
+        TexelColor {
+            rgb,
+            spectrum: SpectralBlend::single(TexelCoeffs::of_rgb(rgb.map(|v| v as f32))),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blending_equal_spectra_gives_them_back_exactly() {
+        let a = SpectralBlend::single(TexelCoeffs::Sigmoid([1.5, -2.0, 0.25]));
+        for t in [0.0, 0.3, 1.0, 1.7] {
+            assert_eq!(SpectralBlend::lerp(&a, &a, t), Some(a));
+        }
+        let w = Wavelengths([400.0, 500.0, 600.0, 700.0]);
+        let s = a.at(&w);
+        for i in 0..LANES {
+            assert_eq!(s[i], TexelCoeffs::Sigmoid([1.5, -2.0, 0.25]).at(w.0[i]));
+        }
+    }
+
+    #[test]
+    fn a_blend_is_the_weighted_sum_of_its_spectra() {
+        let (p, q) = (
+            TexelCoeffs::Sigmoid([3.0, -1.0, -0.5]),
+            TexelCoeffs::Flat(0.25),
+        );
+        let b = SpectralBlend::lerp(&SpectralBlend::single(p), &SpectralBlend::single(q), 0.25)
+            .unwrap();
+        let w = Wavelengths([380.0, 480.0, 580.0, 680.0]);
+        let s = b.at(&w);
+        for i in 0..LANES {
+            let want = 0.75 * p.at(w.0[i]) + 0.25 * q.at(w.0[i]);
+            assert!((s[i] - want).abs() < 1e-6, "{} vs {want}", s[i]);
+        }
+        // Nine distinct spectra do not fit; repeated ones merge.
+        let mut acc = SpectralBlend::single(TexelCoeffs::Flat(0.0));
+        for k in 1..BLEND_TERMS {
+            let next = SpectralBlend::single(TexelCoeffs::Flat(k as f32 / 10.0));
+            acc = SpectralBlend::lerp(&acc, &next, 0.5).unwrap();
+            acc = SpectralBlend::lerp(&acc, &next, 0.5).unwrap();
+        }
+        assert_eq!(acc.terms().count(), BLEND_TERMS);
+        let ninth = SpectralBlend::single(TexelCoeffs::Flat(0.9));
+        assert_eq!(SpectralBlend::lerp(&acc, &ninth, 0.5), None);
+    }
+}
