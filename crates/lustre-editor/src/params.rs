@@ -135,6 +135,7 @@ pub fn value_to_json(v: &ParamValue) -> Value {
     match v {
         ParamValue::Float(f) => json!(f),
         ParamValue::Color(c) => json!(c),
+        ParamValue::Texel(t) => json!(t.rgb),
         // The page edits colours in RGB: a spectrum shows as its projection.
         ParamValue::Spectrum(s) => json!(s.reflectance_rgb().0),
         ParamValue::Bool(b) => json!(b),
@@ -220,6 +221,9 @@ pub fn value_to_toml(v: &ParamValue) -> toml::Value {
         ParamValue::Float(f) => toml::Value::Float(*f),
         ParamValue::Color(c) => {
             toml::Value::Array(c.iter().map(|x| toml::Value::Float(*x)).collect())
+        }
+        ParamValue::Texel(t) => {
+            toml::Value::Array(t.rgb.iter().map(|x| toml::Value::Float(*x)).collect())
         }
         // A spectrum as the scene format writes one: its samples and scale.
         ParamValue::Spectrum(s) => {

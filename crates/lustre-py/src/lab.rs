@@ -189,6 +189,7 @@ fn py_value(py: Python<'_>, v: &ParamValue) -> PyResult<PyObject> {
     Ok(match v {
         ParamValue::Float(x) => x.into_pyobject(py)?.into_any().unbind(),
         ParamValue::Color(c) => c.to_vec().into_pyobject(py)?.into_any().unbind(),
+        ParamValue::Texel(t) => t.rgb.to_vec().into_pyobject(py)?.into_any().unbind(),
         ParamValue::Spectrum(s) => s.label().into_pyobject(py)?.into_any().unbind(),
         ParamValue::Bool(b) => b.into_pyobject(py)?.to_owned().into_any().unbind(),
         ParamValue::Text(t) => t.into_pyobject(py)?.into_any().unbind(),

@@ -133,7 +133,10 @@ fn material_at<'m>(
     let m = &ctx.scene.materials[material];
     match &m.textures {
         None => PointMaterial::Uniform(m),
-        Some(_) => m.at_point(&texture_point(ctx, geo, tri, p)),
+        Some(_) => m.at_point_in(
+            &texture_point(ctx, geo, tri, p),
+            ctx.scene.settings.color_mode,
+        ),
     }
 }
 

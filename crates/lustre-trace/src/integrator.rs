@@ -368,7 +368,7 @@ impl<'a> Tracer<'a> {
                     Some(tri) => self.footprint.at(&tri, s.p),
                     None => lustre_core::texture::TexPoint::default(),
                 };
-                at_hit = material.at_point(&tp).into_owned();
+                at_hit = material.at_point_in(&tp, ctx.mode).into_owned();
                 &at_hit
             }
         };

@@ -58,9 +58,9 @@ impl From<TexelCoeffs> for SigmoidSpectrum {
     }
 }
 
-/// The most texel spectra one blend holds: the eight taps of a trilinear lookup, or a
-/// bilinear image mixed with up to four other spectra.
-pub const BLEND_TERMS: usize = 8;
+/// The most texel spectra one blend holds: the eight taps of a trilinear lookup and four
+/// more (a trilinear image mixed with a constant or a checker's other colour, say).
+pub const BLEND_TERMS: usize = 12;
 
 /// A weighted sum of texel spectra.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -207,15 +207,15 @@ mod tests {
             let want = 0.75 * p.at(w.0[i]) + 0.25 * q.at(w.0[i]);
             assert!((s[i] - want).abs() < 1e-6, "{} vs {want}", s[i]);
         }
-        // Nine distinct spectra do not fit; repeated ones merge.
+        // One more distinct spectrum than a blend holds does not fit; repeated ones merge.
         let mut acc = SpectralBlend::single(TexelCoeffs::Flat(0.0));
         for k in 1..BLEND_TERMS {
-            let next = SpectralBlend::single(TexelCoeffs::Flat(k as f32 / 10.0));
+            let next = SpectralBlend::single(TexelCoeffs::Flat(k as f32 / 100.0));
             acc = SpectralBlend::lerp(&acc, &next, 0.5).unwrap();
             acc = SpectralBlend::lerp(&acc, &next, 0.5).unwrap();
         }
         assert_eq!(acc.terms().count(), BLEND_TERMS);
-        let ninth = SpectralBlend::single(TexelCoeffs::Flat(0.9));
-        assert_eq!(SpectralBlend::lerp(&acc, &ninth, 0.5), None);
+        let extra = SpectralBlend::single(TexelCoeffs::Flat(0.99));
+        assert_eq!(SpectralBlend::lerp(&acc, &extra, 0.5), None);
     }
 }

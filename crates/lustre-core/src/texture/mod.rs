@@ -27,6 +27,8 @@ pub mod material;
 pub mod mip;
 pub mod procedural;
 pub mod relief;
+#[cfg(test)]
+mod spectral_tests;
 
 use crate::color::texel::{SpectralBlend, TexelCoeffs, TexelColor};
 use crate::math::Vec2;

@@ -186,3 +186,38 @@ fn mip_mapping_removes_the_moire_at_the_horizon() {
         "{c:?}: filtered, the horizon is an even grey"
     );
 }
+
+#[test]
+fn a_colourful_textured_floor_renders_alike_in_both_colour_modes() {
+    // A 16 x 16 PNG of saturated and pale colours across the gamut (sRGB bytes), on the
+    // floor under the white key light and ambient: the spectral image (each texel's
+    // spectrum precomputed, the taps' spectra filtered) must match the RGB image within
+    // the upsampling's and the 32-wavelength quadrature's error: per channel within 8 % of
+    // the RGB value (or of 0.05 where that is darker), 0.5 % on average (measured: 6.3 %
+    // and 0.2 %, the largest on the most saturated texels).
+    let d = scratch_dir("raster-tex-spectral-rgb");
+    image::RgbImage::from_fn(16, 16, |x, y| {
+        let (u, v) = (x as f32 / 15.0, y as f32 / 15.0);
+        image::Rgb([
+            (255.0 * u) as u8,
+            (255.0 * v) as u8,
+            (255.0 * (1.0 - 0.5 * (u + v))) as u8,
+        ])
+    })
+    .save(d.join("colours.png"))
+    .unwrap();
+    let ball = "color = [0.6, 0.3, 0.2]\nks = 0.25\nn = 20";
+    let floor = r#"color = { image = "colours.png", scale = 2 }"#;
+    let film = |mode: &str| render(&load(&scene(ball, floor, "phong", mode), &d), &RasterOptions::default());
+    let (rgb, spectral) = (film("rgb"), film("spectral"));
+    let (mut worst, mut sum) = (0f32, 0f32);
+    for (a, b) in rgb.pixels.iter().zip(&spectral.pixels) {
+        for k in 0..3 {
+            let e = (a[k] - b[k]).abs() / a[k].max(0.05);
+            worst = worst.max(e);
+            sum += e;
+        }
+    }
+    let mean = sum / (3 * rgb.pixels.len()) as f32;
+    assert!(worst < 0.08 && mean < 0.005, "worst {worst}, mean {mean}");
+}
