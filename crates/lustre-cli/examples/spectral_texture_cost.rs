@@ -1,6 +1,6 @@
 //! The cost of a textured colour in spectral mode: a Lambert plane whose colour is a
 //! 512 x 512 image with a different colour at every texel, rendered by the rasterizer
-//! (Phong shading, 640 x 480) and the direct-light tracer (320 x 240, 4 spp) in RGB mode
+//! (Phong shading, 160 x 120) and the direct-light tracer (128 x 96, 2 spp) in RGB mode
 //! and in spectral mode, and in spectral mode once more with the colour upsampled the way
 //! Lustre did before texels carried spectra: the texture's RGB value at the point through
 //! a 64-entry per-thread cache in front of the Gauss-Newton fit, at every evaluation (the
@@ -9,8 +9,9 @@
 //!
 //! `cargo run --release -p lustre-cli --example spectral_texture_cost [raster|direct]...`
 //!
-//! Prints the median of several runs of each, as wall time and as the CPU time of all
-//! threads (which a machine loaded by other work inflates less).
+//! Prints the median of several runs of each (one run of the per-point fit, which takes
+//! seconds), as wall time and as the CPU time of all threads (which a machine loaded by
+//! other work inflates less). The frames are small because the per-point fit is slow.
 
 use lustre_core::brdf::{Brdf, Built, EvalContext, LobeFlags, ParamError, ParamSet, ParamValue};
 use lustre_core::color::upsample::{fit_reflectance, SigmoidSpectrum};
@@ -24,9 +25,9 @@ use std::time::Instant;
 
 fn scene(dir: &std::path::Path, renderer: &str, mode: &str) -> Scene {
     let (w, h, spp) = if renderer == "raster" {
-        (640, 480, 1)
+        (160, 120, 1)
     } else {
-        (320, 240, 4)
+        (128, 96, 2)
     };
     let text = format!(
         r#"
@@ -169,9 +170,12 @@ fn cpu_ns() -> Option<u64> {
     Some(sum)
 }
 
-/// The median wall time and median CPU time (all threads) of `runs` calls, in ms.
-fn time(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
-    f();
+/// The median wall time and median CPU time (all threads) of `runs` calls, in ms, after
+/// one untimed call when `warm_up`.
+fn time(runs: usize, warm_up: bool, mut f: impl FnMut()) -> (f64, f64) {
+    if warm_up {
+        f();
+    }
     let (wall, cpu): (Vec<f64>, Vec<f64>) = (0..runs)
         .map(|_| {
             let c = cpu_ns();
@@ -196,11 +200,7 @@ fn main() {
     std::fs::create_dir_all(&dir).unwrap();
     let n = 512u32;
     image::RgbImage::from_fn(n, n, |x, y| {
-        image::Rgb([
-            (x / 2) as u8,
-            (y / 2) as u8,
-            ((x * 7 + y * 13) % 251) as u8,
-        ])
+        image::Rgb([(x / 2) as u8, (y / 2) as u8, ((x * 7 + y * 13) % 251) as u8])
     })
     .save(dir.join("colours.png"))
     .unwrap();
@@ -213,7 +213,7 @@ fn main() {
         let rgb = scene(&dir, renderer, "rgb");
         let spectral = scene(&dir, renderer, "spectral");
         let before = fitting_per_point(scene(&dir, renderer, "spectral"));
-        let runs = if renderer == "raster" { 5 } else { 3 };
+        let runs = 5;
         let frame = |s: &Scene| {
             if renderer == "raster" {
                 let _ = lustre_raster::render(s, &lustre_raster::RasterOptions::default());
@@ -222,9 +222,9 @@ fn main() {
             }
         };
         let (tr, ts, tb) = (
-            time(runs, || frame(&rgb)),
-            time(runs, || frame(&spectral)),
-            time(runs, || frame(&before)),
+            time(runs, true, || frame(&rgb)),
+            time(runs, true, || frame(&spectral)),
+            time(1, false, || frame(&before)),
         );
         println!(
             "{renderer}: wall: rgb {:.1} ms, spectral {:.1} ms, spectral fitting per point \
@@ -245,7 +245,7 @@ fn main() {
         lustre_core::texture::image_file::Encoding::Srgb,
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let (t, c) = time(3, || {
+    let (t, c) = time(3, true, || {
         let m = MipMap::build(img.width, img.height, img.texels.clone());
         let _ = m.spectral_levels();
     });
@@ -253,7 +253,7 @@ fn main() {
         "pyramid of {n} x {n} with its spectral form: wall {t:.1} ms, CPU {c:.1} ms \
          (the RGB pyramid alone below)"
     );
-    let (t, c) = time(3, || {
+    let (t, c) = time(3, true, || {
         let _ = MipMap::build(img.width, img.height, img.texels.clone());
     });
     println!("pyramid of {n} x {n}: wall {t:.1} ms, CPU {c:.1} ms");

@@ -63,11 +63,19 @@ impl From<TexelCoeffs> for SigmoidSpectrum {
 pub const BLEND_TERMS: usize = 12;
 
 /// A weighted sum of texel spectra.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub struct SpectralBlend {
     len: u8,
     weight: [f32; BLEND_TERMS],
     coeffs: [TexelCoeffs; BLEND_TERMS],
+}
+
+/// Blends are equal when their terms are, in order (the slots past `len` are no part of
+/// the value).
+impl PartialEq for SpectralBlend {
+    fn eq(&self, other: &SpectralBlend) -> bool {
+        self.len == other.len && self.terms().eq(other.terms())
+    }
 }
 
 impl SpectralBlend {

@@ -208,7 +208,12 @@ fn a_colourful_textured_floor_renders_alike_in_both_colour_modes() {
     .unwrap();
     let ball = "color = [0.6, 0.3, 0.2]\nks = 0.25\nn = 20";
     let floor = r#"color = { image = "colours.png", scale = 2 }"#;
-    let film = |mode: &str| render(&load(&scene(ball, floor, "phong", mode), &d), &RasterOptions::default());
+    let film = |mode: &str| {
+        render(
+            &load(&scene(ball, floor, "phong", mode), &d),
+            &RasterOptions::default(),
+        )
+    };
     let (rgb, spectral) = (film("rgb"), film("spectral"));
     let (mut worst, mut sum) = (0f32, 0f32);
     for (a, b) in rgb.pixels.iter().zip(&spectral.pixels) {
