@@ -45,7 +45,7 @@ fn material(model: &str, field: &str, value: &str) -> String {
 fn spectral(c: &Color) -> &lustre_core::spectrum::SpectralColor {
     match c {
         Color::Spectral(s) => s,
-        Color::Rgb(rgb) => panic!("expected a spectrum, got {rgb:?}"),
+        other => panic!("expected a spectrum, got {other:?}"),
     }
 }
 
