@@ -485,17 +485,75 @@ pub fn named(name: &str) -> Option<Environment> {
     }
 }
 
-/// (u, v) of a map-frame direction (unit), in [0, 1)^2 x [0, 1].
+/// The largest difference, in radians, between an angle of [`uv_of_direction`] and the exact
+/// angle of the same f32 direction (tested below on a dense set of directions).
+pub const MAX_ANGLE_ERROR: f32 = 1e-6;
+
+/// (u, v) of a map-frame direction (not necessarily unit), in [0, 1) x [0, 1]: the inverse of
+/// [`direction_of_uv`], with both angles within [`MAX_ANGLE_ERROR`] of the exact ones.
+///
+/// Every environment lookup of both renderers goes through here (each glossy part of each
+/// lit raster pixel, every background pixel, every escaped path and every pdf of the map's
+/// sampler), so the angles come from one polynomial arctangent rather than the C library's
+/// `acos` and `atan2`, whose calls were the largest single cost of the raster's
+/// environment frame (docs/bench-log.md): `theta = atan2(sqrt(x^2 + z^2), y)` (the angle of
+/// `acos(y)` for a unit direction, and better conditioned near the poles) and
+/// `phi = atan2(-x, z)`. The error bound is 1/3000 of a texel of a 2048-wide map (0.003 rad
+/// per texel), so a direction reads the texel of its exact angles except within that
+/// distance of a texel's edge, where it may read the neighbour; the f32 library functions
+/// have the same kind of edge (near the poles a larger one). The map's sampler stays
+/// consistent with the lookup because both use this function: a sampled direction's pdf is
+/// the pdf of the texel that [`EnvMap::texel_index`] reads for it.
 #[inline]
 pub fn uv_of_direction(d: Vec3) -> Vec2 {
-    let theta = d.y.clamp(-1.0, 1.0).acos();
+    let theta = polynomial_atan2((d.x * d.x + d.z * d.z).sqrt(), d.y);
     // phi with sin(phi) = -x / sin(theta), cos(phi) = z / sin(theta).
-    let mut phi = (-d.x).atan2(d.z);
+    let mut phi = polynomial_atan2(-d.x, d.z);
     if phi < 0.0 {
         phi += 2.0 * PI;
     }
-    let u = phi / (2.0 * PI);
-    Vec2::new(if u >= 1.0 { 0.0 } else { u }, theta / PI)
+    let u = phi * (0.5 / PI);
+    Vec2::new(if u >= 1.0 { 0.0 } else { u }, theta * (1.0 / PI))
+}
+
+/// Coefficients of `atan(a) ~ a (c0 + c1 a^2 + ... + c6 a^12)` on [0, 1]: a minimax fit to
+/// atan made for this module (Lawson's iteration on least squares over 2000 Chebyshev
+/// nodes), 2.5e-7 rad from atan in exact arithmetic.
+const ATAN: [f32; 7] = [
+    0.999_996_1,
+    -0.333_173_7,
+    0.198_078_2,
+    -0.132_333_5,
+    0.079_623_74,
+    -0.033_604_235,
+    0.006_811_788,
+];
+
+/// atan2(y, x) in (-pi, pi], within [`MAX_ANGLE_ERROR`]; 0 at the origin. The polynomial
+/// covers [0, 1]; the whole circle follows from the octant symmetries
+/// `atan(1/a) = pi/2 - atan(a)`, `atan2(y, -x) = pi - atan2(y, x)` and oddness.
+#[inline]
+fn polynomial_atan2(y: f32, x: f32) -> f32 {
+    use std::f32::consts::FRAC_PI_2;
+    let (ax, ay) = (x.abs(), y.abs());
+    let (lo, hi) = if ay > ax { (ax, ay) } else { (ay, ax) };
+    let a = if hi > 0.0 { lo / hi } else { 0.0 };
+    let s = a * a;
+    let p = ATAN[0]
+        + s * (ATAN[1]
+            + s * (ATAN[2] + s * (ATAN[3] + s * (ATAN[4] + s * (ATAN[5] + s * ATAN[6])))));
+    let mut r = a * p;
+    if ay > ax {
+        r = FRAC_PI_2 - r;
+    }
+    if x < 0.0 {
+        r = PI - r;
+    }
+    if y < 0.0 {
+        -r
+    } else {
+        r
+    }
 }
 
 /// The map-frame direction at (u, v) (see the module's conventions).
@@ -525,6 +583,77 @@ mod tests {
                 assert!((back - uv).length() < 1e-4, "{uv} -> {back}");
             }
         }
+    }
+
+    /// Directions from a fine spiral over the sphere, plus the axes and the seams.
+    fn spiral_directions() -> Vec<Vec3> {
+        let n = 200_000;
+        let golden = PI * (3.0 - 5f32.sqrt());
+        let mut out: Vec<Vec3> = (0..n)
+            .map(|i| {
+                let y = 1.0 - 2.0 * (i as f32 + 0.5) / n as f32;
+                let r = (1.0 - y * y).sqrt();
+                let phi = golden * i as f32;
+                Vec3::new(r * phi.cos(), y, r * phi.sin())
+            })
+            .collect();
+        out.extend([Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z]);
+        out.extend([Vec3::new(1e-7, 0.0, 1.0), Vec3::new(-1e-7, 0.0, 1.0)]);
+        out
+    }
+
+    #[test]
+    fn the_angles_are_exact_within_the_bound() {
+        // Against the angles of the same f32 direction computed in f64 (the library's f32
+        // acos near the poles is itself off by more than this bound).
+        use std::f64::consts::PI as PI64;
+        let mut worst: f64 = 0.0;
+        for d in spiral_directions() {
+            let d = d.normalize();
+            let (x, y, z) = (d.x as f64, d.y as f64, d.z as f64);
+            let theta = (x * x + z * z).sqrt().atan2(y);
+            let phi = (-x).atan2(z).rem_euclid(2.0 * PI64);
+            let uv = uv_of_direction(d);
+            let dv = (uv.y as f64 * PI64 - theta).abs();
+            // u wraps at 1: compare on the circle; an error in phi moves the direction by
+            // sin(theta) times as much (nothing at a pole, where phi is arbitrary).
+            let du = (uv.x as f64 * 2.0 * PI64 - phi).abs();
+            let du = du.min(2.0 * PI64 - du) * theta.sin();
+            worst = worst.max(dv).max(du);
+            assert!(
+                (0.0..1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y),
+                "{d}"
+            );
+        }
+        let worst = worst as f32;
+        assert!(worst <= MAX_ANGLE_ERROR, "worst angle error {worst} rad");
+        // The bound is tight enough to mean something: the polynomial is not exact.
+        assert!(worst > 1e-8, "{worst}");
+    }
+
+    #[test]
+    fn a_direction_of_any_length_maps_as_its_unit_direction() {
+        for d in spiral_directions().into_iter().step_by(997) {
+            let (a, b) = (uv_of_direction(d), uv_of_direction(d * 37.5));
+            assert!((a - b).abs().max_element() < 1e-6, "{d}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn polynomial_atan2_keeps_the_quadrants() {
+        for (y, x) in [
+            (1.0, 1.0),
+            (1.0, -1.0),
+            (-1.0, -1.0),
+            (-1.0, 1.0),
+            (0.0, -1.0),
+            (0.3, 2.0),
+            (-2.0, 0.1),
+        ] {
+            let (f, e) = (polynomial_atan2(y, x), f32::atan2(y, x));
+            assert!((f - e).abs() < 1e-6, "atan2({y}, {x}) = {f}, not {e}");
+        }
+        assert_eq!(polynomial_atan2(0.0, 0.0), 0.0);
     }
 
     #[test]

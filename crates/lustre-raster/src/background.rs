@@ -6,15 +6,12 @@
 //! mode integrates surface lighting over wavelengths, and a background texel has no surface
 //! to integrate, so its RGB is the answer.
 //!
-//! The map's (u, v) comes from the polynomial arctangent of `lustre_core::ibl::equirect`
-//! rather than the library's `acos` and `atan2` (most of this frame is background: the
-//! inverse trigonometry was the largest cost of drawing it), so a pixel shows the texel the
-//! tracer's camera ray sees except within `equirect::MAX_ANGLE_ERROR` (1e-6 rad) of a
-//! texel's edge, where it may show the neighbour.
+//! The map is read at `lustre_core::environment::uv_of_direction`'s (u, v), the mapping the
+//! tracer's camera ray uses too, so a pixel shows the texel the tracer sees along its
+//! centre.
 
 use lustre_core::camera::Camera;
 use lustre_core::environment::{EnvSource, Environment};
-use lustre_core::ibl::equirect;
 use lustre_core::math::{Mat3, Mat4, Vec3};
 use lustre_core::scene::Scene;
 
@@ -111,12 +108,12 @@ impl<'a> Background<'a> {
 }
 
 /// The environment's radiance along unit map-frame direction `d` in linear sRGB, scale and
-/// sun included: [`Environment::radiance_rgb`] with the map read at `equirect`'s (u, v).
+/// sun included: [`Environment::radiance_rgb`] of the map-frame direction.
 #[inline]
 fn radiance_rgb(env: &Environment, d: Vec3) -> [f32; 3] {
     let mut l = match &env.source {
         EnvSource::Constant(rgb) => rgb.0,
-        EnvSource::Map(m) => m.texels[m.texel_index_uv(equirect::uv_of_direction(d))],
+        EnvSource::Map(m) => m.texels[m.texel_index(d)],
     };
     if let Some(sun) = env.sun.as_ref().filter(|s| s.covers(d)) {
         for (l, s) in l.iter_mut().zip(sun.radiance.0) {

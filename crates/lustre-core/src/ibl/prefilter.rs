@@ -137,7 +137,7 @@ impl RgbImage {
 /// The four texels around map direction `d` and their bilinear weights.
 #[inline]
 fn bilinear_taps(width: u32, height: u32, d: Vec3) -> ([usize; 4], [f32; 4]) {
-    bilinear_taps_uv(width, height, super::equirect::uv_of_direction(d))
+    bilinear_taps_uv(width, height, crate::environment::uv_of_direction(d))
 }
 
 /// The four texels around equirectangular coordinates `uv` and their bilinear weights.
@@ -284,7 +284,7 @@ impl Pyramid {
         let k1 = (k0 + 1).min(last);
         let t = r - k0 as f32;
         // One (u, v) for both levels, from the polynomial arctangent.
-        let uv = super::equirect::uv_of_direction(d);
+        let uv = crate::environment::uv_of_direction(d);
         let a = self.levels[k0].bilinear(group, uv);
         if t <= 0.0 || k1 == k0 {
             return a;
