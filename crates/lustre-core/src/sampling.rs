@@ -169,9 +169,56 @@ pub fn power_heuristic(nf: f32, f_pdf: f32, ng: f32, g_pdf: f32) -> f32 {
     (f * f) / (f * f + g * g)
 }
 
+/// The base-2 radical inverse of `i` (van der Corput's sequence) as 32 fraction bits: the
+/// binary digits of i mirrored about the radix point, `sum d_k 2^k -> sum d_k 2^(-k-1)`
+/// (pbrt-v4 section 8.6.1), which is a bit reversal. The first coordinate of the Hammersley
+/// and Halton sets and of Sobol' points; divide by 2^32 for a number in [0, 1).
+#[inline]
+pub fn radical_inverse_base2(i: u32) -> u32 {
+    i.reverse_bits()
+}
+
+/// The radical inverse of `i` in `base` (>= 2), in [0, 1): the coordinate of the Halton
+/// sequence for that base (Halton 1960; pbrt-v4 section 8.6.1). Base 2 is
+/// [`radical_inverse_base2`], exact; other bases sum the mirrored digits in f64.
+pub fn radical_inverse(i: u64, base: u64) -> f64 {
+    if base == 2 {
+        if let Ok(i) = u32::try_from(i) {
+            return radical_inverse_base2(i) as f64 * (1.0 / 4_294_967_296.0);
+        }
+    }
+    let inv = 1.0 / base as f64;
+    let (mut i, mut f, mut r) = (i, inv, 0.0);
+    while i > 0 {
+        r += f * (i % base) as f64;
+        i /= base;
+        f *= inv;
+    }
+    r
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn radical_inverses_mirror_the_digits() {
+        // 1 = 1b -> .1b, 6 = 110b -> .011b, 11 = 1011b -> .1101b.
+        assert_eq!(radical_inverse_base2(0), 0);
+        assert_eq!(radical_inverse_base2(1), 1 << 31);
+        assert_eq!(radical_inverse_base2(6), 0b011 << 29);
+        assert_eq!(radical_inverse_base2(11), 0b1101 << 28);
+        assert_eq!(radical_inverse_base2(u32::MAX), u32::MAX);
+        for (i, want) in [(0, 0.0), (1, 0.5), (2, 0.25), (3, 0.75), (6, 0.375), (11, 0.8125)] {
+            assert_eq!(radical_inverse(i, 2), want, "{i}");
+        }
+        // Base 2 beyond 32 bits: 2^32 -> 2^-33.
+        assert_eq!(radical_inverse(1 << 32, 2), 2f64.powi(-33));
+        // 5 = 12 in base 3 -> .21 = 2/3 + 1/9; 7 = 12 in base 5 -> .21 = 2/5 + 1/25.
+        assert!((radical_inverse(5, 3) - 7.0 / 9.0).abs() < 1e-15);
+        assert!((radical_inverse(7, 5) - 11.0 / 25.0).abs() < 1e-15);
+        assert_eq!(radical_inverse(0, 7), 0.0);
+    }
 
     /// The polynomial against f64 sine and cosine over its whole range, and the disk map
     /// against the textbook form (two wedges, libm) it replaces.

@@ -4,18 +4,10 @@
 
 use super::*;
 
-/// The radical inverse of `i` in base `b` (the Halton sequence's coordinate).
-pub(super) fn radical_inverse(mut i: u64, b: u64) -> f64 {
-    let inv = 1.0 / b as f64;
-    let (mut f, mut r) = (inv, 0.0);
-    while i > 0 {
-        r += f * (i % b) as f64;
-        i /= b;
-        f *= inv;
-    }
-    r
-}
+/// The Halton sequence's coordinate: the radical inverse of `i` in a prime base.
+pub(super) use lustre_core::sampling::radical_inverse;
 
+/// The bases of the Halton coordinates, one per fitted parameter.
 pub(super) const PRIMES: [u64; 24] = [
     2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71, 73, 79, 83, 89,
 ];

@@ -170,7 +170,7 @@ fn bilinear_taps_uv(width: u32, height: u32, uv: Vec2) -> ([usize; 4], [f32; 4])
 pub fn hammersley(i: u32, n: u32) -> Vec2 {
     Vec2::new(
         (i as f32 + 0.5) / n as f32,
-        (i.reverse_bits() as f64 / 4_294_967_296.0) as f32,
+        crate::sampling::radical_inverse(i as u64, 2) as f32,
     )
 }
 
