@@ -1,6 +1,7 @@
 //! The checker plane at a grazing angle, with mip-mapping off and on: writes
-//! docs/images/texture_horizon_{off,on}.png (the pictures of docs/textures.md) and prints the
-//! horizon's contrast statistic of tests/raster/textures.rs.
+//! docs/images/texture_horizon_{off,on}.png (the pictures of docs/textures.md) from the scene
+//! of tests/raster/textures.rs (`lustre_testkit::scenes::checker_horizon`), larger and under
+//! a sky.
 //!
 //! `cargo run -p lustre-raster --example texture_horizon`
 
@@ -12,35 +13,9 @@ fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let out = root.join("docs/images");
     for (name, filter) in [("off", "bilinear"), ("on", "trilinear")] {
-        let text = format!(
-            r#"
-background = [0.55, 0.65, 0.8]
-[camera]
-eye = [0, 0, 0.5]
-look_at = [0, 20, 0.3]
-up = [0, 0, 1]
-fov = 40
-width = 480
-height = 240
-far = 1000
-[render]
-convention = "classic"
-[[material]]
-name = "floor"
-model = "lambert"
-color = {{ texture = "checker", a = 0.9, b = 0.1, scale = 400, filter = "{filter}" }}
-[[light]]
-name = "sun"
-type = "directional"
-direction = [0, 0, -1]
-intensity = 1
-[[object]]
-name = "floor"
-shape = "plane"
-size = [400, 400]
-material = "floor"
-"#
-        );
+        let color =
+            format!(r#"{{ texture = "checker", a = 0.9, b = 0.1, scale = 400, filter = "{filter}" }}"#);
+        let text = lustre_testkit::scenes::checker_horizon(&color, [0.55, 0.65, 0.8], 480, 240);
         let scene = lustre_scene::load_str(&text, "texture_horizon.toml", &root)
             .unwrap_or_else(|e| panic!("{e}"))
             .scene;

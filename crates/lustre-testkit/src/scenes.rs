@@ -185,3 +185,40 @@ material = "floor"
         )
     }
 }
+
+/// A 400 x 400 plane (z = 0) stretching to the horizon, seen from 0.5 above it toward
+/// (0, 20, 0.3) with z up and a 40 degree field of view, lit straight down by a directional
+/// light of intensity 1 (classic convention): the scene where an unfiltered texture aliases
+/// into moire. `color` is the floor's colour value (a texture table), `background` the
+/// sky's colour.
+pub fn checker_horizon(color: &str, background: [f32; 3], width: u32, height: u32) -> String {
+    let [r, g, b] = background;
+    format!(
+        r#"background = [{r}, {g}, {b}]
+[camera]
+eye = [0, 0, 0.5]
+look_at = [0, 20, 0.3]
+up = [0, 0, 1]
+fov = 40
+width = {width}
+height = {height}
+far = 1000
+[render]
+convention = "classic"
+[[material]]
+name = "floor"
+model = "lambert"
+color = {color}
+[[light]]
+name = "sun"
+type = "directional"
+direction = [0, 0, -1]
+intensity = 1
+[[object]]
+name = "floor"
+shape = "plane"
+size = [400, 400]
+material = "floor"
+"#
+    )
+}

@@ -4,7 +4,7 @@
 
 use lustre_core::film::Film;
 use lustre_raster::{render, RasterOptions};
-use lustre_testkit::scenes::BallOnFloor;
+use lustre_testkit::scenes::{checker_horizon, BallOnFloor};
 use lustre_testkit::{load, mean_channel, scratch_dir};
 
 /// The testkit's sphere on a plane, 64 x 48, with the given parameter lines for the sphere's
@@ -104,39 +104,6 @@ fn a_textured_material_is_lit_by_the_environment_with_its_texture() {
     );
 }
 
-/// A checker plane stretching to the horizon, from a camera just above it.
-fn horizon(texture: &str) -> String {
-    format!(
-        r#"
-background = [0, 0, 0]
-[camera]
-eye = [0, 0, 0.5]
-look_at = [0, 20, 0.3]
-up = [0, 0, 1]
-fov = 40
-width = 160
-height = 120
-far = 1000
-[render]
-convention = "classic"
-[[material]]
-name = "floor"
-model = "lambert"
-color = {texture}
-[[light]]
-name = "sun"
-type = "directional"
-direction = [0, 0, -1]
-intensity = 1
-[[object]]
-name = "floor"
-shape = "plane"
-size = [400, 400]
-material = "floor"
-"#
-    )
-}
-
 /// Standard deviation of the pixel values in the rows just below the horizon, relative to
 /// their mean: a filtered checker there is an even grey, an aliased one a noisy pattern.
 pub fn horizon_contrast(f: &Film) -> f64 {
@@ -163,7 +130,10 @@ fn mip_mapping_removes_the_moire_at_the_horizon() {
     })
     .save(d.join("checker.png"))
     .unwrap();
-    let render_with = |t: &str| render(&load(&horizon(t), &d), &RasterOptions::default());
+    let render_with = |t: &str| {
+        let text = checker_horizon(t, [0.0; 3], 160, 120);
+        render(&load(&text, &d), &RasterOptions::default())
+    };
     let image_off = render_with(r#"{ image = "checker.png", scale = 50, filter = "bilinear" }"#);
     let image_on = render_with(r#"{ image = "checker.png", scale = 50 }"#);
     let pattern_off = render_with(
