@@ -4,7 +4,7 @@
 
 use crate::value_error;
 use lustre_core::film::Film;
-use lustre_core::scene::{Interpolation, Renderer, ShadingMode, ToneMap};
+use lustre_core::scene::{Interpolation, PixelFilter, Renderer, SamplerKind, ShadingMode, ToneMap};
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::ColorMode;
 use lustre_render::overrides::Overrides;
@@ -189,6 +189,22 @@ fn choice<T: Copy>(field: &str, value: Option<&str>, options: &[(&str, T)]) -> P
         })
 }
 
+/// A render setting by the name its enum spells (the scene file's and the CLI's names).
+fn named<T>(
+    field: &str,
+    value: Option<&str>,
+    names: &[&str],
+    parse: fn(&str) -> Option<T>,
+) -> PyResult<Option<T>> {
+    let Some(v) = value else { return Ok(None) };
+    parse(v).map(Some).ok_or_else(|| {
+        value_error(format!(
+            "{field}: '{v}' is not one of: {}",
+            names.join(", ")
+        ))
+    })
+}
+
 /// The image, its window, and the exposure and tone map its PNG uses.
 type Rendered<'py> = (Bound<'py, PyArray3<f32>>, [u32; 4], f32, &'static str);
 
@@ -199,7 +215,7 @@ type Rendered<'py> = (Bound<'py, PyArray3<f32>>, [u32; 4], f32, &'static str);
 #[pyo3(signature = (scene, *, renderer=None, spp=None, seed=None, crop=None, width=None,
     height=None, max_depth=None, shading=None, interpolation=None, convention=None,
     color=None, exposure=None, tonemap=None, msaa=None, cull=false, shadows=false,
-    sample_shading=false, threads=None, progress=None))]
+    sample_shading=false, sampler=None, pixel_filter=None, threads=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn render<'py>(
     py: Python<'py>,
@@ -221,6 +237,8 @@ pub fn render<'py>(
     cull: bool,
     shadows: bool,
     sample_shading: bool,
+    sampler: Option<&str>,
+    pixel_filter: Option<&str>,
     threads: Option<usize>,
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Rendered<'py>> {
@@ -281,9 +299,13 @@ pub fn render<'py>(
         cull_backfaces: cull,
         raster_shadows: shadows,
         sample_shading,
-        // The tracer's sampler and pixel filter come from the scene file here.
-        sampler: None,
-        pixel_filter: None,
+        sampler: named("sampler", sampler, SamplerKind::NAMES, SamplerKind::parse)?,
+        pixel_filter: named(
+            "pixel_filter",
+            pixel_filter,
+            PixelFilter::NAMES,
+            PixelFilter::parse,
+        )?,
     };
     let mut scene = scene.loaded.scene.clone();
     overrides.apply(&mut scene).map_err(|e| {

@@ -69,6 +69,31 @@ def test_bad_render_options_name_the_option():
         lustre.render(scene, renderer="path", width=32, crop=(0, 0, 64, 64))
 
 
+def test_sampler_and_pixel_filter_keywords_replace_the_scenes():
+    # The example writes both keys with their defaults; the keywords must give exactly the
+    # image of the scene file that names the alternatives.
+    text = CORNELL.read_text()
+    other = text.replace('sampler = "sobol"', 'sampler = "independent"').replace(
+        'pixel_filter = "splat"', 'pixel_filter = "importance"')
+    assert other.count('sampler = "independent"') == 1
+    assert other.count('pixel_filter = "importance"') == 1
+    opts = dict(renderer="path", spp=4, seed=3, width=32)
+    default = lustre.render(CORNELL, **opts)
+    from_file = lustre.render(lustre.Scene.from_toml(other), **opts)
+    from_keywords = lustre.render(CORNELL, sampler="independent", pixel_filter="importance", **opts)
+    assert from_keywords.tobytes() == from_file.tobytes()
+    assert from_keywords.tobytes() != default.tobytes()
+    # Each keyword on its own changes the image, and the defaults named change nothing.
+    assert lustre.render(CORNELL, sampler="independent", **opts).tobytes() != default.tobytes()
+    assert lustre.render(CORNELL, pixel_filter="importance", **opts).tobytes() != default.tobytes()
+    named = lustre.render(CORNELL, sampler="sobol", pixel_filter="splat", **opts)
+    assert named.tobytes() == default.tobytes()
+    with pytest.raises(ValueError, match="sampler: 'halton' is not one of: sobol, independent"):
+        lustre.render(CORNELL, sampler="halton", **opts)
+    with pytest.raises(ValueError, match="pixel_filter: 'box'"):
+        lustre.render(CORNELL, pixel_filter="box", **opts)
+
+
 def test_progress_is_called_and_ends_at_one():
     seen = []
     lustre.render(CORNELL, renderer="path", spp=8, width=64, progress=seen.append)

@@ -272,7 +272,8 @@ def render(
 
     Keywords replace the scene's settings as the CLI's flags do (``renderer`` raster, direct
     or path; ``shading``, ``interpolation``, ``convention``, ``color``, ``exposure``,
-    ``tonemap``, ``msaa``, ``cull``, ``shadows``, ``sample_shading``). ``crop`` renders the
+    ``tonemap``, ``msaa``, ``cull``, ``shadows``, ``sample_shading``; the tracers'
+    ``sampler``, sobol or independent, and ``pixel_filter``, splat or importance). ``crop`` renders the
     half-open window ``[x0, y0, x1, y1]`` only and returns that window. ``progress`` is
     called on the calling thread with the finished fraction; Ctrl-C stops the render and
     raises KeyboardInterrupt.
