@@ -118,7 +118,8 @@ fn cornell_box_uses_the_measured_geometry() {
         .find(|o| o.name == "cornell_box/left_wall")
         .unwrap();
     assert_eq!(left.material, red);
-    assert!((s.camera.fov_y.to_degrees() - 39.31).abs() < 1e-3);
+    // The widest view inside the box's front edges (the example's comment says why).
+    assert!((s.camera.fov_y.to_degrees() - 37.5).abs() < 1e-3);
     assert_eq!(s.camera.eye, glam::Vec3::new(278.0, 273.0, -800.0));
     // The point light is under the ceiling (y = 548.8), above the light patch.
     match s.lights[0].kind {
