@@ -209,7 +209,14 @@ mod tests {
         assert_eq!(radical_inverse_base2(6), 0b011 << 29);
         assert_eq!(radical_inverse_base2(11), 0b1101 << 28);
         assert_eq!(radical_inverse_base2(u32::MAX), u32::MAX);
-        for (i, want) in [(0, 0.0), (1, 0.5), (2, 0.25), (3, 0.75), (6, 0.375), (11, 0.8125)] {
+        for (i, want) in [
+            (0, 0.0),
+            (1, 0.5),
+            (2, 0.25),
+            (3, 0.75),
+            (6, 0.375),
+            (11, 0.8125),
+        ] {
             assert_eq!(radical_inverse(i, 2), want, "{i}");
         }
         // Base 2 beyond 32 bits: 2^32 -> 2^-33.

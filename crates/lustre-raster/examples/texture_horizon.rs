@@ -13,8 +13,9 @@ fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let out = root.join("docs/images");
     for (name, filter) in [("off", "bilinear"), ("on", "trilinear")] {
-        let color =
-            format!(r#"{{ texture = "checker", a = 0.9, b = 0.1, scale = 400, filter = "{filter}" }}"#);
+        let color = format!(
+            r#"{{ texture = "checker", a = 0.9, b = 0.1, scale = 400, filter = "{filter}" }}"#
+        );
         let text = lustre_testkit::scenes::checker_horizon(&color, [0.55, 0.65, 0.8], 480, 240);
         let scene = lustre_scene::load_str(&text, "texture_horizon.toml", &root)
             .unwrap_or_else(|e| panic!("{e}"))
