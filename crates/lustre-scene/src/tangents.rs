@@ -1,7 +1,8 @@
 //! Tangents from texture coordinates with MikkTSpace (Mikkelsen, "Simulation of Wrinkled
 //! Surfaces Revisited", MSc thesis, University of Copenhagen, 2008), through the
-//! `mikktspace` crate: the frame content tools bake normal maps against, and the direction
-//! of increasing u that an anisotropic model's x axis follows.
+//! `bevy_mikktspace` crate (a port of the reference implementation): the frame content tools
+//! bake normal maps against, and the direction of increasing u that an anisotropic model's x
+//! axis follows.
 //!
 //! MikkTSpace works per face corner; a mesh here has one tangent per vertex, so the corners'
 //! tangents at a vertex are summed (they agree wherever the UVs are continuous; a vertex on a
@@ -18,7 +19,7 @@ struct Corners<'m> {
     sums: Vec<Vec3>,
 }
 
-impl mikktspace::Geometry for Corners<'_> {
+impl bevy_mikktspace::Geometry for Corners<'_> {
     fn num_faces(&self) -> usize {
         self.mesh.indices.len()
     }
@@ -34,8 +35,15 @@ impl mikktspace::Geometry for Corners<'_> {
     fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
         self.uvs[self.mesh.indices[face][vert] as usize].to_array()
     }
-    fn set_tangent_encoded(&mut self, tangent: [f32; 4], face: usize, vert: usize) {
-        let t = Vec3::new(tangent[0], tangent[1], tangent[2]);
+    fn set_tangent(
+        &mut self,
+        tangent: Option<bevy_mikktspace::TangentSpace>,
+        face: usize,
+        vert: usize,
+    ) {
+        // None: a degenerate corner the algorithm found no value for; it adds nothing.
+        let Some(tangent) = tangent else { return };
+        let t = Vec3::from_array(tangent.tangent());
         if t.is_finite() {
             self.sums[self.mesh.indices[face][vert] as usize] += t;
         }
@@ -55,9 +63,7 @@ pub fn mikktspace_tangents(mesh: &TriangleMesh) -> Option<Vec<Vec3>> {
         uvs,
         sums: vec![Vec3::ZERO; n],
     };
-    if !mikktspace::generate_tangents(&mut corners) {
-        return None;
-    }
+    bevy_mikktspace::generate_tangents(&mut corners).ok()?;
     let tangents = corners
         .sums
         .iter()
