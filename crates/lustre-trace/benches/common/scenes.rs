@@ -28,6 +28,9 @@ pub fn cornell_area(width: u32, height: u32) -> Scene {
         .scene;
     s.camera.width = width;
     s.camera.height = height;
+    // The data page's 35 mm lens on 25 mm film, as compare/mitsuba_cornell.py's Mitsuba
+    // scene has it (the example narrows the view to stay inside the box's front edges).
+    s.camera.fov_y = 39.31f32.to_radians();
     s.lights.clear();
     s.convention = Convention::Radiometric;
     s.area_lights.push(AreaLight {
