@@ -146,7 +146,7 @@ fn to_unit(x: u32) -> f32 {
 /// The first Sobol' dimension as 32 fraction bits: the base-2 radical inverse of `i`.
 #[inline]
 pub fn sobol_dim0(i: u32) -> u32 {
-    i.reverse_bits()
+    lustre_core::sampling::radical_inverse_base2(i)
 }
 
 /// The second Sobol' dimension as 32 fraction bits: the XOR of the direction numbers of
