@@ -150,7 +150,7 @@ fn write_cornell_xml(dir: &Path) -> PathBuf {
         r#"<scene version="3.0.0">
   <default name="spp" value="16"/>
   <sensor type="perspective">
-    <float name="fov" value="39.31"/>
+    <float name="fov" value="37.5"/>
     <string name="fov_axis" value="y"/>
     <float name="near_clip" value="10"/>
     <float name="far_clip" value="3000"/>
