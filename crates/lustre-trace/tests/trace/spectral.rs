@@ -156,15 +156,16 @@ fn the_measured_cornell_box_renders_without_nan() {
         .pixels
         .iter()
         .all(|p| p.iter().all(|v| v.is_finite() && *v >= 0.0)));
-    // The walls keep their paint: the left (red) third of the picture is redder than the
-    // right (green) third.
+    // The walls keep their paint: the picture's left edge (the red wall) is redder than its
+    // right edge (the green wall). Only the outer eighth on each side: further in, the back
+    // wall enters the band at the top and bottom rows.
     let (mut left, mut right) = ([0f64; 3], [0f64; 3]);
     for y in 10..38 {
         for x in 0..48u32 {
             let p = film.get(x, y);
-            let side = if x < 10 {
+            let side = if x < 6 {
                 &mut left
-            } else if x >= 38 {
+            } else if x >= 42 {
                 &mut right
             } else {
                 continue;
