@@ -94,6 +94,16 @@ def test_sampler_and_pixel_filter_keywords_replace_the_scenes():
         lustre.render(CORNELL, pixel_filter="box", **opts)
 
 
+def test_the_wavefront_schedule_keyword_gives_the_batch_image():
+    # The two schedules order the same per-path work differently, so the bytes agree.
+    opts = dict(renderer="path", spp=4, seed=3, width=32)
+    batch = lustre.render(CORNELL, **opts)
+    wavefront = lustre.render(CORNELL, trace_schedule="wavefront", **opts)
+    assert wavefront.tobytes() == batch.tobytes()
+    with pytest.raises(ValueError, match="trace_schedule: 'streams' is not one of: batch, wavefront"):
+        lustre.render(CORNELL, trace_schedule="streams", **opts)
+
+
 def test_progress_is_called_and_ends_at_one():
     seen = []
     lustre.render(CORNELL, renderer="path", spp=8, width=64, progress=seen.append)
