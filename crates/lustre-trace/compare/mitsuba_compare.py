@@ -12,9 +12,9 @@ and lights cannot drift apart:
 * copper: the same box with both blocks in rough copper (`roughconductor`, GGX, alpha 0.15,
   eta and k of copper at R, G, B), path traced;
 * teapot: the box without its blocks and the Utah teapot (Lustre's tessellation, written by
-  examples/teapot_obj.rs with its smooth vertex normals) in orange Lambert, path traced;
+  examples/mesh_obj.rs with its smooth vertex normals) in orange Lambert, path traced;
 * sphere_grid: the benchmark grid of docs/trace.md, 10 x 10 UV spheres of radius 0.45 and
-  140 x 70 segments spaced 1.0 (1.93 M triangles; one OBJ written by examples/sphere_obj.rs,
+  140 x 70 segments spaced 1.0 (1.93 M triangles; one OBJ written by examples/mesh_obj.rs,
   placed 100 times, so each renderer builds one tree over all of them), camera at (0, 0, 12)
   with a vertical field of view of 45 degrees, at --grid-width x 9/16 of it; the spheres in
   Lambert (0.8, 0.3, 0.2) lit by a 4 x 4 quad light at (5, 5, 10) facing the origin, path
@@ -53,7 +53,7 @@ its warnings are printed).
 
 Usage (from the repository root; see docs/trace.md):
     python3 -m venv target/mitsuba-venv && target/mitsuba-venv/bin/pip install mitsuba numpy
-    cargo build --release -p lustre-trace --example compare_render --example teapot_obj
+    cargo build --release -p lustre-trace --example compare_render --example mesh_obj
     target/mitsuba-venv/bin/python crates/lustre-trace/compare/mitsuba_compare.py \\
         [--scenes cornell_direct cornell_path copper teapot sphere_grid] [--size 256] \\
         [--grid-width 480] [--spp 64] \\
@@ -324,11 +324,11 @@ def main():
     tmp = tempfile.mkdtemp(prefix="lustre-compare-")
     files = split_obj(OBJ, tmp)
     teapot = os.path.join(tmp, "teapot.obj")
-    subprocess.run([os.path.join(EXAMPLES, "teapot_obj"), str(TEAPOT_LEVEL), teapot], check=True, capture_output=True)
+    subprocess.run([os.path.join(EXAMPLES, "mesh_obj"), "teapot", str(TEAPOT_LEVEL), teapot], check=True, capture_output=True)
     if "sphere_grid" in args.scenes:
         sphere = os.path.join(tmp, "sphere.obj")
         subprocess.run(
-            [os.path.join(EXAMPLES, "sphere_obj")] + [str(x) for x in GRID_SPHERE] + [sphere],
+            [os.path.join(EXAMPLES, "mesh_obj"), "sphere"] + [str(x) for x in GRID_SPHERE] + [sphere],
             check=True,
             capture_output=True,
         )
@@ -351,7 +351,10 @@ def main():
     mitsubas = [r for r in renderers if isinstance(r, Mitsuba)]
     mi.set_variant(mitsubas[-1].variant if mitsubas else "scalar_rgb")
     print("machine: %d logical CPUs, load average %.1f" % (os.cpu_count(), os.getloadavg()[0]))
-    print("lustre command:", " ".join(renderers[0].template))
+    # Paths inside the checkout print relative to it, so a logged command reads anywhere.
+    shown = [os.path.relpath(a, ROOT) if os.path.isabs(a) and a.startswith(ROOT) else a
+             for a in renderers[0].template]
+    print("lustre command:", " ".join(shown))
     out = lambda tag: os.path.join(tmp, tag + ".exr")  # noqa: E731
 
     # 1. References: Lustre and the last Mitsuba variant (llvm_ad_rgb by default), averaged.

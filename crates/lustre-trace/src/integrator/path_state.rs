@@ -1,0 +1,147 @@
+//! The state of one path in flight, shared by the batch and wavefront schedules: its ray,
+//! throughput, sums and MIS state, and the shadow ray of its last light sample.
+
+use crate::accel::{Accel, Hit, Ray};
+use crate::sampler::PathSampler;
+use glam::Vec3;
+use lustre_core::spectrum::Spectrum;
+
+/// A camera ray and the generator its path draws from (after the film position and the
+/// wavelength offset were drawn).
+#[derive(Clone, Debug)]
+pub struct CameraSample {
+    pub origin: Vec3,
+    pub dir: Vec3,
+    pub rng: PathSampler,
+    /// Spectral renders: the wavelength offset (see [`Tracer::radiance_batch`]).
+    pub u_lambda: f32,
+}
+
+/// One path in flight: its ray, throughput, sums and MIS state, the hit of its ray, and
+/// the shadow ray of its last light sample with the contribution that ray carries if it is
+/// unblocked.
+pub(crate) struct PathState {
+    pub(super) ray: Ray,
+    pub(crate) hit: Option<Hit>,
+    /// Already in output units (lecture lights at the first vertex, the background).
+    pub(super) fixed: Spectrum,
+    /// Radiance, scaled by the convention at the end.
+    pub(super) phys: Spectrum,
+    pub(super) beta: Spectrum,
+    /// The last bounce was a delta lobe (or there was none): emitters count fully.
+    pub(super) specular: bool,
+    pub(super) only_delta: bool,
+    pub(super) prev_pdf: f32,
+    pub(super) prev_p: Vec3,
+    pub(super) bounce: u32,
+    /// The camera ray left the scene.
+    pub(super) escaped: bool,
+    pub(crate) done: bool,
+    pub(super) pending: Option<(Ray, Spectrum)>,
+    /// The absorption coefficient of the interior the ray travels in (None: clear).
+    pub(super) medium: Option<Spectrum>,
+    /// Spectral paths past a dispersive interface: the one wavelength kept (its lane carries
+    /// the path, the others are zero).
+    pub(super) hero: Option<f32>,
+}
+
+impl PathState {
+    /// A path before its camera ray is set ([`PathState::start`]).
+    pub(crate) const UNSTARTED: PathState = PathState {
+        ray: Ray {
+            o: Vec3::ZERO,
+            d: Vec3::Z,
+            tmax: f32::INFINITY,
+        },
+        hit: None,
+        fixed: Spectrum::ZERO,
+        phys: Spectrum::ZERO,
+        beta: Spectrum::ONE,
+        specular: true, // the camera ray sees emitters with full weight
+        only_delta: true,
+        prev_pdf: 0.0,
+        prev_p: Vec3::ZERO,
+        bounce: 0,
+        escaped: false,
+        done: false,
+        pending: None,
+        medium: None,
+        hero: None,
+    };
+
+    /// Start the path of a camera ray. Field by field, in place: building a whole new state
+    /// and moving it in went through stack temporaries whose pieces the processor could not
+    /// forward to the wider loads that copied them (6 % of a Cornell box `direct` profile
+    /// fell on those copies; frames were as much faster without them).
+    #[inline]
+    pub(crate) fn start(&mut self, origin: Vec3, dir: Vec3) {
+        self.ray.o = origin;
+        self.ray.d = dir;
+        self.ray.tmax = f32::INFINITY;
+        self.prev_p = origin;
+        self.hit = None;
+        self.fixed = Spectrum::ZERO;
+        self.phys = Spectrum::ZERO;
+        self.beta = Spectrum::ONE;
+        self.specular = true;
+        self.only_delta = true;
+        self.prev_pdf = 0.0;
+        self.bounce = 0;
+        self.escaped = false;
+        self.done = false;
+        self.pending = None;
+        self.medium = None;
+        self.hero = None;
+    }
+
+    /// The pending light sample's shadow ray, traced: its contribution is added if the ray
+    /// is unblocked (nothing in [`Tracer::shade`] reads `phys`, so adding it after the
+    /// vertex is the same sum in the same order).
+    #[inline]
+    pub(crate) fn resolve_shadow(&mut self, accel: &Accel) {
+        if let Some((ray, contribution)) = self.pending.take() {
+            if !accel.occluded(&ray) {
+                self.phys += contribution;
+            }
+        }
+    }
+
+    /// The pending shadow ray, if the last vertex left one.
+    pub(crate) fn pending_shadow(&self) -> Option<&Ray> {
+        self.pending.as_ref().map(|(ray, _)| ray)
+    }
+
+    /// Add the pending light sample's contribution (its shadow ray was found unblocked) or
+    /// drop it.
+    #[inline]
+    pub(crate) fn settle_shadow(&mut self, unblocked: bool) {
+        if let Some((_, contribution)) = self.pending.take() {
+            if unblocked {
+                self.phys += contribution;
+            }
+        }
+    }
+
+    /// The hit of the path's ray: only what it sees of the emitters if the path ends at
+    /// that vertex and every emitter is analytic (see [`Accel::visible_emitter`]).
+    /// `emitters_only_allowed` is false when a miss means something (an environment): then
+    /// every ray needs its true closest hit.
+    pub(crate) fn find_hit(
+        &mut self,
+        accel: &Accel,
+        max_depth: u32,
+        path: bool,
+        emitters_only_allowed: bool,
+    ) {
+        let may_scatter = self.bounce < max_depth && (path || self.only_delta);
+        self.hit = if self.bounce > 0
+            && !may_scatter
+            && emitters_only_allowed
+            && accel.emitters_are_analytic()
+        {
+            accel.visible_emitter(&self.ray)
+        } else {
+            accel.intersect(&self.ray)
+        };
+    }
+}
