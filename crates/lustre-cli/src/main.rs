@@ -201,6 +201,10 @@ struct RenderArgs {
     /// Path schedule (ray tracer): small batches or wavefront; the same image either way.
     #[arg(long, value_parser = setting(TraceSchedule::NAMES, TraceSchedule::parse))]
     trace_schedule: Option<TraceSchedule>,
+    /// Largest RGB component of one sample (ray tracer): brighter samples are scaled down to
+    /// it, which removes fireflies and darkens caustics (off by default).
+    #[arg(long)]
+    sample_clamp: Option<f32>,
     /// Render only the pixel window x0,y0,x1,y1 (half-open); write EXR and join with `lustre merge`.
     #[arg(long, value_parser = parse_crop)]
     crop: Option<[u32; 4]>,
@@ -383,6 +387,7 @@ fn render(args: RenderArgs) -> Result<()> {
         sampler: args.sampler,
         pixel_filter: args.pixel_filter,
         trace_schedule: args.trace_schedule,
+        sample_clamp: args.sample_clamp,
     };
     overrides
         .apply(&mut scene)

@@ -123,6 +123,11 @@ pub struct RenderSettings {
     pub pixel_filter: PixelFilter,
     /// The ray tracer's path schedule.
     pub trace_schedule: TraceSchedule,
+    /// The largest RGB component one ray-traced sample may carry (`None`: no limit). A
+    /// brighter sample is scaled down to it, hue kept: this removes fireflies at the price
+    /// of energy (a bias toward darker caustics and highlights), as pbrt-v4's film
+    /// `maxcomponentvalue` does.
+    pub sample_clamp: Option<f32>,
 }
 
 impl Default for RenderSettings {
@@ -144,6 +149,7 @@ impl Default for RenderSettings {
             sampler: SamplerKind::default(),
             pixel_filter: PixelFilter::default(),
             trace_schedule: TraceSchedule::default(),
+            sample_clamp: None,
         }
     }
 }

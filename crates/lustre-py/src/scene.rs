@@ -217,8 +217,8 @@ type Rendered<'py> = (Bound<'py, PyArray3<f32>>, [u32; 4], f32, &'static str);
 #[pyo3(signature = (scene, *, renderer=None, spp=None, seed=None, crop=None, width=None,
     height=None, max_depth=None, shading=None, interpolation=None, convention=None,
     color=None, exposure=None, tonemap=None, msaa=None, cull=false, shadows=false,
-    sample_shading=false, sampler=None, pixel_filter=None, trace_schedule=None, threads=None,
-    progress=None))]
+    sample_shading=false, sampler=None, pixel_filter=None, trace_schedule=None,
+    sample_clamp=None, threads=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn render<'py>(
     py: Python<'py>,
@@ -243,6 +243,7 @@ pub fn render<'py>(
     sampler: Option<&str>,
     pixel_filter: Option<&str>,
     trace_schedule: Option<&str>,
+    sample_clamp: Option<f32>,
     threads: Option<usize>,
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Rendered<'py>> {
@@ -316,6 +317,7 @@ pub fn render<'py>(
             TraceSchedule::NAMES,
             TraceSchedule::parse,
         )?,
+        sample_clamp,
     };
     let mut scene = scene.loaded.scene.clone();
     overrides.apply(&mut scene).map_err(|e| {

@@ -104,6 +104,20 @@ def test_the_wavefront_schedule_keyword_gives_the_batch_image():
         lustre.render(CORNELL, trace_schedule="streams", **opts)
 
 
+def test_the_sample_clamp_keyword_darkens_only_the_path_tracers_indirect_light():
+    glass = ROOT / "examples" / "glass_cornell.toml"
+    opts = dict(spp=4, seed=3, width=24)
+    free = lustre.render(glass, renderer="path", **opts)
+    clamped = lustre.render(glass, renderer="path", sample_clamp=0.5, **opts)
+    assert clamped.tobytes() != free.tobytes()
+    assert float(clamped.mean()) < float(free.mean())
+    # `direct` has no indirect light: the clamp leaves its image alone.
+    direct = lustre.render(glass, renderer="direct", **opts)
+    assert lustre.render(glass, renderer="direct", sample_clamp=0.5, **opts).tobytes() == direct.tobytes()
+    with pytest.raises(ValueError, match="sample_clamp: must be a finite number > 0"):
+        lustre.render(glass, sample_clamp=0.0, **opts)
+
+
 def test_progress_is_called_and_ends_at_one():
     seen = []
     lustre.render(CORNELL, renderer="path", spp=8, width=64, progress=seen.append)

@@ -31,6 +31,7 @@ pub struct Overrides {
     pub sampler: Option<SamplerKind>,
     pub pixel_filter: Option<PixelFilter>,
     pub trace_schedule: Option<TraceSchedule>,
+    pub sample_clamp: Option<f32>,
 }
 
 /// A refused value: `field` is the flag's name without dashes (`spp`, `max-depth`,
@@ -67,6 +68,10 @@ impl Overrides {
         let max_depth = self
             .max_depth
             .map(|d| checked("max-depth", limits::max_depth(d as i64)))
+            .transpose()?;
+        let sample_clamp = self
+            .sample_clamp
+            .map(|c| checked("sample-clamp", limits::sample_clamp(c as f64)))
             .transpose()?;
         if let Some(m) = self.msaa {
             if ![1, 4, 8].contains(&m) {
@@ -113,6 +118,9 @@ impl Overrides {
         }
         if let Some(t) = self.trace_schedule {
             s.trace_schedule = t;
+        }
+        if let Some(c) = sample_clamp {
+            s.sample_clamp = Some(c);
         }
         if let Some(t) = self.tonemap {
             s.tonemap = t;

@@ -109,6 +109,14 @@ fn bad_crops_and_overrides_are_refused_with_their_field() {
     .apply(&mut s)
     .expect_err("msaa 3 is refused");
     assert_eq!(e.field, "msaa");
+    let e = Overrides {
+        sample_clamp: Some(-1.0),
+        ..Overrides::default()
+    }
+    .apply(&mut s)
+    .expect_err("a negative sample clamp is refused");
+    assert_eq!(e.field, "sample-clamp");
+    assert_eq!(s.settings.sample_clamp, scene.settings.sample_clamp);
     assert_eq!(
         s.settings.spp, scene.settings.spp,
         "a refused set changes nothing"

@@ -79,6 +79,14 @@ pub fn exposure(x: f64) -> Result<f32, String> {
     Ok(x as f32)
 }
 
+/// The ray tracer's per-sample clamp: a finite number > 0 (in single precision too).
+pub fn sample_clamp(x: f64) -> Result<f32, String> {
+    if !(x.is_finite() && (x as f32).is_finite() && x as f32 > 0.0) {
+        return Err(format!("must be a finite number > 0, got {x}"));
+    }
+    Ok(x as f32)
+}
+
 /// A name from the input as an error message may repeat it: whole when short, else its
 /// first [`MAX_ECHOED_CHARS`] characters and its length.
 pub fn echo(name: &str) -> String {

@@ -87,6 +87,7 @@ pub(crate) struct RawRender {
     pub sampler: Option<Spanned<String>>,
     pub pixel_filter: Option<Spanned<String>>,
     pub trace_schedule: Option<Spanned<String>>,
+    pub sample_clamp: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]

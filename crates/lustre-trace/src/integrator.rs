@@ -56,6 +56,20 @@ const RR_START: u32 = 3;
 /// Shadow rays toward sampled light points stop this fraction short of the (offset) target.
 const SHADOW_SHORTEN: f32 = 1e-4;
 
+/// A sample's linear sRGB (lanes 0..3) scaled so that its largest component is at most
+/// `limit`: the colour's hue and saturation are kept and only its brightness is cut, so a
+/// clamped firefly stays the colour of the caustic it belongs to.
+pub(crate) fn clamp_sample(rgb: Spectrum, limit: f32) -> Spectrum {
+    let peak = rgb[0].max(rgb[1]).max(rgb[2]);
+    if peak > limit {
+        // The product may round one ulp past the limit; the limit is a promise.
+        let scale = limit / peak;
+        Spectrum(rgb.0.map(|v| (v * scale).min(limit)))
+    } else {
+        rgb
+    }
+}
+
 pub struct Tracer<'a> {
     scene: &'a Scene,
     accel: &'a Accel,
@@ -78,6 +92,8 @@ pub struct Tracer<'a> {
     p_env: f32,
     /// The camera's pixel footprint, for texture lookups (`lustre_core::texture::footprint`).
     footprint: lustre_core::texture::footprint::PixelFootprint,
+    /// The largest RGB component a finished sample may carry (the scene's `sample_clamp`).
+    sample_clamp: Option<f32>,
 }
 
 /// What one camera sample is evaluated in: its colour context (the render's RGB one, or the
@@ -137,6 +153,7 @@ impl<'a> Tracer<'a> {
                 .map(|v| if v.is_finite() { v.max(0.0) } else { 0.0 }),
             subsurface: SubsurfaceLight::build(scene, accel),
             footprint: lustre_core::texture::footprint::PixelFootprint::new(&scene.camera),
+            sample_clamp: scene.settings.sample_clamp,
         }
     }
 
@@ -202,28 +219,41 @@ impl<'a> Tracer<'a> {
             for (p, cs) in paths.iter_mut().zip(chunk.iter()) {
                 p.start(cs.origin, cs.dir);
             }
-            let mut live = paths.len();
-            while live > 0 {
-                // Hits of every live path's ray.
-                for p in paths.iter_mut().filter(|p| !p.done) {
-                    p.find_hit(self.accel, max_depth, path, self.env.is_none());
-                }
-                // Shading at the hits: emission, lecture lights, the light sample (its shadow
-                // ray left pending) and the next ray.
-                for (i, p) in paths.iter_mut().enumerate() {
-                    if !p.done {
-                        self.shade(wave_of(first + i), p, &mut chunk[i].rng, max_depth, path);
-                    }
-                }
-                // The light samples' shadow rays.
-                live = 0;
-                for p in paths.iter_mut() {
-                    p.resolve_shadow(self.accel);
-                    live += !p.done as usize;
-                }
-            }
+            self.advance(paths, chunk, |i| wave_of(first + i), path, max_depth);
             for (i, (p, o)) in paths.iter().zip(out.iter_mut()).enumerate() {
                 *o = self.finish(p, waves.get(first + i).map(|w| &w.0));
+            }
+        }
+    }
+
+    /// Trace started paths (`paths[i]` drawing from `chunk[i]`'s generator, evaluated in
+    /// `wave_of(i)`) until every one is done.
+    fn advance<'w>(
+        &'w self,
+        paths: &mut [PathState],
+        chunk: &mut [CameraSample],
+        wave_of: impl Fn(usize) -> &'w Wave<'w>,
+        path: bool,
+        max_depth: u32,
+    ) {
+        let mut live = paths.len();
+        while live > 0 {
+            // Hits of every live path's ray.
+            for p in paths.iter_mut().filter(|p| !p.done) {
+                p.find_hit(self.accel, max_depth, path, self.env.is_none());
+            }
+            // Shading at the hits: emission, lecture lights, the light sample (its shadow
+            // ray left pending) and the next ray.
+            for (i, p) in paths.iter_mut().enumerate() {
+                if !p.done {
+                    self.shade(wave_of(i), p, &mut chunk[i].rng, max_depth, path);
+                }
+            }
+            // The light samples' shadow rays.
+            live = 0;
+            for p in paths.iter_mut() {
+                p.resolve_shadow(self.accel, self.split());
+                live += !p.done as usize;
             }
         }
     }
@@ -277,16 +307,36 @@ impl<'a> Tracer<'a> {
 
     /// What a finished path carries back: its sums in the scene's convention, sanitized;
     /// in spectral mode (`lambdas`) converted to linear sRGB, with the background added in
-    /// RGB where the camera ray left the scene.
+    /// RGB where the camera ray left the scene; then scaled down to the sample clamp.
     pub(crate) fn finish(&self, p: &PathState, lambdas: Option<&Wavelengths>) -> Spectrum {
-        let l = (p.fixed + p.phys * self.scale).sanitized();
+        let direct = self.sample_rgb(p.fixed + p.phys * self.scale, p.escaped, lambdas);
+        match self.sample_clamp {
+            Some(limit) => {
+                let indirect = self.sample_rgb(p.indirect * self.scale, false, lambdas);
+                direct + clamp_sample(indirect, limit)
+            }
+            None => direct,
+        }
+    }
+
+    /// Whether the paths keep their indirect light apart, for the sample clamp.
+    #[inline]
+    pub(crate) fn split(&self) -> bool {
+        self.sample_clamp.is_some()
+    }
+
+    /// Light in the lanes as a sample's linear sRGB: sanitized; in spectral mode
+    /// (`lambdas`) integrated against the observer, with the background added in RGB where
+    /// the camera ray left the scene.
+    fn sample_rgb(&self, l: Spectrum, escaped: bool, lambdas: Option<&Wavelengths>) -> Spectrum {
+        let l = l.sanitized();
         match lambdas {
             None => l,
             Some(lambdas) => {
                 let mut sum = SpectralSum::default();
                 sum.add(l, lambdas, UNIFORM_LAMBDA_PDF);
                 let mut rgb = sum.to_rgb(LANES);
-                if p.escaped {
+                if escaped {
                     for (c, b) in rgb.iter_mut().zip(self.background_rgb) {
                         *c += b;
                     }
@@ -332,7 +382,7 @@ impl<'a> Tracer<'a> {
                         } else {
                             power_heuristic(1.0, p.prev_pdf, 1.0, self.p_env * env.pdf(p.ray.d))
                         };
-                        p.phys += p.beta * le * w;
+                        p.add_light(p.beta * le * w, p.emission_direct, self.split());
                     }
                 }
                 _ => {
@@ -368,7 +418,7 @@ impl<'a> Tracer<'a> {
                     let pl = (1.0 - self.p_env) * self.emitters.pdf(li, p.prev_p, s.p, s.ng);
                     power_heuristic(1.0, p.prev_pdf, 1.0, pl)
                 };
-                p.phys += p.beta * le * w;
+                p.add_light(p.beta * le * w, p.emission_direct, self.split());
             }
         }
 
@@ -408,6 +458,7 @@ impl<'a> Tracer<'a> {
             let lane = ((rng.uniform() * LANES as f32) as usize).min(LANES - 1);
             p.beta = keep_lane(p.beta, lane);
             p.phys = keep_lane(p.phys, lane);
+            p.indirect = keep_lane(p.indirect, lane);
             p.fixed = keep_lane(p.fixed, lane);
             p.hero = Some(ctx.lambdas.0[lane]);
             hero_wave = self.single_wavelength(ctx.lambdas.0[lane]);
@@ -462,12 +513,12 @@ impl<'a> Tracer<'a> {
         if p.bounce == 0 {
             p.fixed += beta * dl;
         } else {
-            p.phys += beta * dl;
+            p.add_light(beta * dl, p.only_delta, self.split());
         }
         // Light diffused beneath the surface (pass 2 of subsurface.rs), radiometric.
         if material.subsurface.is_some() {
             let sss = self.subsurface.radiance(s.object, s.p, s.ng, s.ns, wo, ctx);
-            p.phys += beta * sss;
+            p.add_light(beta * sss, p.only_delta, self.split());
         }
 
         // One area-light sample, MIS-weighted against BRDF sampling; its shadow ray is
@@ -511,7 +562,8 @@ impl<'a> Tracer<'a> {
                         let shadow = Ray::new(o, target - o, 1.0 - SHADOW_SHORTEN);
                         let pb = material.pdf(wo_l, wi_l, ctx);
                         let w = power_heuristic(1.0, ls.pdf, 1.0, pb);
-                        p.pending = Some((shadow, beta * f * ls.le * (wi_l.z.abs() * w / ls.pdf)));
+                        let c = beta * f * ls.le * (wi_l.z.abs() * w / ls.pdf);
+                        p.pending = Some((shadow, c, p.only_delta));
                     }
                 }
             }
@@ -552,6 +604,7 @@ impl<'a> Tracer<'a> {
             return;
         }
         p.specular = bs.is_delta;
+        p.emission_direct = p.only_delta;
         p.only_delta &= bs.is_delta;
         p.prev_pdf = bs.pdf;
         p.prev_p = s.p;
@@ -626,7 +679,8 @@ impl Tracer<'_> {
         let pb = material.pdf(wo_l, wi_l, ctx);
         let w = power_heuristic(1.0, pdf, 1.0, pb);
         let shadow = Ray::new(self.accel.offset(x, ng, es.wi), es.wi, f32::INFINITY);
-        p.pending = Some((shadow, p.beta * f * le * (wi_l.z.abs() * w / pdf)));
+        let c = p.beta * f * le * (wi_l.z.abs() * w / pdf);
+        p.pending = Some((shadow, c, p.only_delta));
     }
 }
 
@@ -704,5 +758,107 @@ mod tests {
             }
         }
         assert!(compared > 4000);
+    }
+
+    /// One RGB sample's direct and indirect light apart, as a tracer with a sample clamp
+    /// keeps them before it clamps the second.
+    fn parts(tracer: &Tracer, cs: &CameraSample, max_depth: u32) -> (Spectrum, Spectrum) {
+        assert!(tracer.split());
+        let mut chunk = [cs.clone()];
+        let mut paths = [PathState::UNSTARTED];
+        paths[0].start(cs.origin, cs.dir);
+        tracer.advance(
+            &mut paths,
+            &mut chunk,
+            |_| tracer.rgb_wave(),
+            true,
+            max_depth,
+        );
+        let p = &paths[0];
+        let direct = tracer.sample_rgb(p.fixed + p.phys * tracer.scale, p.escaped, None);
+        (
+            direct,
+            tracer.sample_rgb(p.indirect * tracer.scale, false, None),
+        )
+    }
+
+    /// With a sample clamp a sample is its direct light plus its indirect light scaled so
+    /// that its largest component is at most the limit (hue kept), bit for bit; the two
+    /// parts sum to the unclamped sample (to rounding: they are summed apart); the
+    /// `direct` integrator, which has no indirect light, gives the same bytes. The glass
+    /// box's caustic paths exceed the limit, so the clamp is exercised.
+    #[test]
+    fn the_sample_clamp_cuts_only_indirect_light() {
+        let mut scene = lustre_scene::example("glass_cornell")
+            .expect("example glass_cornell")
+            .load()
+            .expect("glass_cornell loads")
+            .scene;
+        scene.camera.width = 20;
+        scene.camera.height = 20;
+        scene.settings.sample_clamp = None;
+        let accel = Accel::new(&scene);
+        let limit = 1.5;
+        let with_clamp = |c: f32| {
+            let mut s = scene.clone();
+            s.settings.sample_clamp = Some(c);
+            s
+        };
+        let (clamped_scene, split_scene) = (with_clamp(limit), with_clamp(f32::MAX));
+        let free = Tracer::new(&scene, &accel);
+        let clamped = Tracer::new(&clamped_scene, &accel);
+        let split = Tracer::new(&split_scene, &accel);
+        let bits = |v: Spectrum| v.0.map(f32::to_bits);
+        let (mut over, mut under) = (0, 0);
+        for y in 0..20 {
+            for x in 0..20 {
+                for s in 0..16 {
+                    let key = lustre_core::sampling::Rng::pixel_key(x, y, 5);
+                    let mut rng = PathSampler::for_pixel_sample(SamplerKind::Sobol, key, s);
+                    let film = glam::Vec2::new(x as f32 + rng.uniform(), y as f32 + rng.uniform());
+                    let (origin, dir) = scene.camera.ray_through(film);
+                    let cs = CameraSample {
+                        origin,
+                        dir,
+                        rng,
+                        u_lambda: 0.5,
+                    };
+                    let trace = |t: &Tracer, integrator| {
+                        let mut r = cs.rng.clone();
+                        t.radiance(origin, dir, &mut r, integrator, 12, 0.5)
+                    };
+                    assert_eq!(
+                        bits(trace(&free, Integrator::Direct)),
+                        bits(trace(&clamped, Integrator::Direct))
+                    );
+                    let (a, b) = (
+                        trace(&free, Integrator::Path),
+                        trace(&clamped, Integrator::Path),
+                    );
+                    let (direct, indirect) = parts(&split, &cs, 12);
+                    assert_eq!(bits(b), bits(direct + clamp_sample(indirect, limit)));
+                    let sum = direct + indirect;
+                    let close = |u: f32, v: f32| (u - v).abs() <= 1e-5 * u.abs().max(1.0);
+                    assert!((0..3).all(|c| close(a[c], sum[c])), "{a:?} != {sum:?}");
+                    let peak = indirect[0].max(indirect[1]).max(indirect[2]);
+                    let kept = b - direct;
+                    if peak > limit {
+                        assert!(kept[0].max(kept[1]).max(kept[2]) <= limit * (1.0 + 1e-6));
+                        for c in 0..3 {
+                            let expected = indirect[c] * (limit / peak);
+                            assert!((kept[c] - expected).abs() <= 1e-6 * limit, "{kept:?}");
+                        }
+                        over += 1;
+                    } else {
+                        assert_eq!(bits(clamp_sample(indirect, limit)), bits(indirect));
+                        under += 1;
+                    }
+                }
+            }
+        }
+        assert!(
+            over > 0 && under > over,
+            "{over} samples clamped, {under} not"
+        );
     }
 }

@@ -274,7 +274,8 @@ def render(
     or path; ``shading``, ``interpolation``, ``convention``, ``color``, ``exposure``,
     ``tonemap``, ``msaa``, ``cull``, ``shadows``, ``sample_shading``; the tracers'
     ``sampler``, sobol or independent, ``pixel_filter``, splat or importance, and
-    ``trace_schedule``, batch or wavefront). ``crop`` renders the
+    ``trace_schedule``, batch or wavefront, and ``sample_clamp``, the largest RGB component
+    one sample may carry). ``crop`` renders the
     half-open window ``[x0, y0, x1, y1]`` only and returns that window. ``progress`` is
     called on the calling thread with the finished fraction; Ctrl-C stops the render and
     raises KeyboardInterrupt.

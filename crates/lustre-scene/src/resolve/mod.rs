@@ -650,6 +650,12 @@ impl Resolver<'_> {
                 TraceSchedule::parse,
             )?;
         }
+        if let Some(v) = &r.sample_clamp {
+            s.sample_clamp = Some(
+                limits::sample_clamp(*v.get_ref())
+                    .map_err(|m| self.field_err(&ctx, "sample_clamp", v, m))?,
+            );
+        }
         Ok((s, convention))
     }
 }

@@ -237,6 +237,21 @@ fn bad_choices_list_the_options() {
 }
 
 #[test]
+fn a_sample_clamp_must_be_positive_and_finite() {
+    for bad in ["0", "-2.5", "1e39", "nan"] {
+        let text = format!("{CAMERA}\n[render]\nsample_clamp = {bad}\n");
+        expect_error(
+            &text,
+            6,
+            &[
+                "render field \"sample_clamp\"",
+                "must be a finite number > 0",
+            ],
+        );
+    }
+}
+
+#[test]
 fn fields_that_do_not_apply_are_refused() {
     let text = format!("{CAMERA}\n[[light]]\ntype = \"directional\"\ndirection = [0, 0, -1]\nposition = [0, 0, 3]\n");
     expect_error(&text, 8, &["field \"position\"", "does not apply"]);

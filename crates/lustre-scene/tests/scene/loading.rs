@@ -178,7 +178,7 @@ emission = [2, 2, 2]
 #[test]
 fn render_settings_are_read() {
     let text = format!(
-        "{CAMERA}width = 320\nheight = 200\nfov = 60\n\n[render]\nrenderer = \"path\"\nshading = \"gouraud\"\ninterpolation = \"screen\"\ncull_backfaces = true\nconvention = \"radiometric\"\ncolor_mode = \"spectral\"\nexposure = -1.5\ntonemap = \"reinhard\"\nspp = 64\nseed = 7\nmax_depth = 5\nshadows = true\n"
+        "{CAMERA}width = 320\nheight = 200\nfov = 60\n\n[render]\nrenderer = \"path\"\nshading = \"gouraud\"\ninterpolation = \"screen\"\ncull_backfaces = true\nconvention = \"radiometric\"\ncolor_mode = \"spectral\"\nexposure = -1.5\ntonemap = \"reinhard\"\nspp = 64\nseed = 7\nmax_depth = 5\nshadows = true\nsample_clamp = 12.5\n"
     );
     let s = load(&text).scene;
     use lustre_core::scene::*;
@@ -197,6 +197,7 @@ fn render_settings_are_read() {
         (s.settings.spp, s.settings.seed, s.settings.max_depth),
         (64, 7, 5)
     );
+    assert_eq!(s.settings.sample_clamp, Some(12.5));
     assert_eq!((s.camera.width, s.camera.height), (320, 200));
 }
 

@@ -25,19 +25,28 @@ pub(crate) struct PathState {
     pub(crate) hit: Option<Hit>,
     /// Already in output units (lecture lights at the first vertex, the background).
     pub(super) fixed: Spectrum,
-    /// Radiance, scaled by the convention at the end.
+    /// Radiance, scaled by the convention at the end: all of it, or with a sample clamp
+    /// only the direct light (see [`PathState::add_light`]).
     pub(super) phys: Spectrum,
+    /// With a sample clamp: the indirect light, clamped on its own at the end.
+    pub(super) indirect: Spectrum,
     pub(super) beta: Spectrum,
     /// The last bounce was a delta lobe (or there was none): emitters count fully.
     pub(super) specular: bool,
+    /// Every bounce so far was a delta lobe: light found at this vertex is direct light.
     pub(super) only_delta: bool,
+    /// The emission this vertex's ray finds is direct light: the ray left a vertex reached
+    /// through delta lobes only (what the `direct` integrator also counts).
+    pub(super) emission_direct: bool,
     pub(super) prev_pdf: f32,
     pub(super) prev_p: Vec3,
     pub(super) bounce: u32,
     /// The camera ray left the scene.
     pub(super) escaped: bool,
     pub(crate) done: bool,
-    pub(super) pending: Option<(Ray, Spectrum)>,
+    /// The shadow ray of the last light sample, the contribution it carries if unblocked,
+    /// and whether that is direct light.
+    pub(super) pending: Option<(Ray, Spectrum, bool)>,
     /// The absorption coefficient of the interior the ray travels in (None: clear).
     pub(super) medium: Option<Spectrum>,
     /// Spectral paths past a dispersive interface: the one wavelength kept (its lane carries
@@ -56,9 +65,11 @@ impl PathState {
         hit: None,
         fixed: Spectrum::ZERO,
         phys: Spectrum::ZERO,
+        indirect: Spectrum::ZERO,
         beta: Spectrum::ONE,
         specular: true, // the camera ray sees emitters with full weight
         only_delta: true,
+        emission_direct: true,
         prev_pdf: 0.0,
         prev_p: Vec3::ZERO,
         bounce: 0,
@@ -82,9 +93,11 @@ impl PathState {
         self.hit = None;
         self.fixed = Spectrum::ZERO;
         self.phys = Spectrum::ZERO;
+        self.indirect = Spectrum::ZERO;
         self.beta = Spectrum::ONE;
         self.specular = true;
         self.only_delta = true;
+        self.emission_direct = true;
         self.prev_pdf = 0.0;
         self.bounce = 0;
         self.escaped = false;
@@ -94,30 +107,42 @@ impl PathState {
         self.hero = None;
     }
 
+    /// Add light found by the path. Without a sample clamp (`split` false) every
+    /// contribution goes to `phys`, in the order found; with one, the indirect light (what
+    /// the `direct` integrator does not compute) goes to `indirect`, to be clamped apart.
+    #[inline]
+    pub(super) fn add_light(&mut self, contribution: Spectrum, direct: bool, split: bool) {
+        if split && !direct {
+            self.indirect += contribution;
+        } else {
+            self.phys += contribution;
+        }
+    }
+
     /// The pending light sample's shadow ray, traced: its contribution is added if the ray
-    /// is unblocked (nothing in [`Tracer::shade`] reads `phys`, so adding it after the
+    /// is unblocked (nothing in [`Tracer::shade`] reads the sums, so adding it after the
     /// vertex is the same sum in the same order).
     #[inline]
-    pub(crate) fn resolve_shadow(&mut self, accel: &Accel) {
-        if let Some((ray, contribution)) = self.pending.take() {
+    pub(crate) fn resolve_shadow(&mut self, accel: &Accel, split: bool) {
+        if let Some((ray, contribution, direct)) = self.pending.take() {
             if !accel.occluded(&ray) {
-                self.phys += contribution;
+                self.add_light(contribution, direct, split);
             }
         }
     }
 
     /// The pending shadow ray, if the last vertex left one.
     pub(crate) fn pending_shadow(&self) -> Option<&Ray> {
-        self.pending.as_ref().map(|(ray, _)| ray)
+        self.pending.as_ref().map(|(ray, _, _)| ray)
     }
 
     /// Add the pending light sample's contribution (its shadow ray was found unblocked) or
     /// drop it.
     #[inline]
-    pub(crate) fn settle_shadow(&mut self, unblocked: bool) {
-        if let Some((_, contribution)) = self.pending.take() {
+    pub(crate) fn settle_shadow(&mut self, unblocked: bool, split: bool) {
+        if let Some((_, contribution, direct)) = self.pending.take() {
             if unblocked {
-                self.phys += contribution;
+                self.add_light(contribution, direct, split);
             }
         }
     }

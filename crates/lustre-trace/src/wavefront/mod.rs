@@ -139,7 +139,7 @@ pub(crate) fn radiance_wave(
         for &i in &shadows {
             let p = &mut paths[i as usize];
             let unblocked = p.pending_shadow().is_some_and(|ray| !accel.occluded(ray));
-            p.settle_shadow(unblocked);
+            p.settle_shadow(unblocked, tracer.split());
         }
         live.retain(|&i| !paths[i as usize].done);
     }

@@ -170,3 +170,27 @@ fn motion_blur_under_the_wavefront_is_the_batch_image() {
     assert!(lit(&batch) > batch.pixels.len() / 2);
     assert!(bits(&batch) == bits(&wave));
 }
+
+/// With a sample clamp the paths keep their indirect light apart in both schedules alike:
+/// the wavefront image is still the batch image, in RGB and spectral mode, and the clamp
+/// changes it (the glass box's caustics exceed the limit).
+#[test]
+fn the_wavefront_clamps_samples_as_the_batch_does() {
+    use lustre_core::spectrum::ColorMode;
+    for mode in [ColorMode::Rgb, ColorMode::Spectral] {
+        let name = format!("glass_cornell ({mode:?})");
+        let mut scene = example("glass_cornell", 20, 14);
+        scene.settings.color_mode = mode;
+        let o = opts(Integrator::Path, 3, None);
+        let (unclamped, _) = render_window_scheduled(&scene, &o, Schedule::Batch);
+        scene.settings.sample_clamp = Some(0.5);
+        let (batch, _) = render_window_scheduled(&scene, &o, Schedule::Batch);
+        let (wave, _) = render_window_scheduled(&scene, &o, Schedule::Wavefront { wave: 61 });
+        assert!(lit(&batch) > batch.pixels.len() / 20, "{name}");
+        assert!(bits(&batch) == bits(&wave), "{name}: the schedules differ");
+        assert!(
+            bits(&batch) != bits(&unclamped),
+            "{name}: the clamp changed nothing"
+        );
+    }
+}
