@@ -167,8 +167,7 @@ impl Importer {
             "include" => {
                 let file = self.attr(src, node, "filename")?.ok_or_else(|| src.err(node, "needs a \"filename\""))?;
                 let path = base.join(&file);
-                let canonical = std::fs::canonicalize(&path)
-                    .map_err(|e| src.err(node, format!("cannot read '{}': {}", path.display(), lustre_core::io::os_reason(&e))))?;
+                let canonical = src.readable(node, &path)?;
                 if let Some(i) = self.includes.iter().position(|p| *p == canonical) {
                     let chain: Vec<String> = self.includes[i..].iter().chain([&canonical]).map(|p| p.display().to_string()).collect();
                     return Err(src.err(node, format!("recursive include: {}", chain.join(" -> "))));
@@ -396,16 +395,7 @@ impl Importer {
                         .text(src, "filename")?
                         .ok_or_else(|| src.err(node, "needs a <string name=\"filename\">"))?;
                     let path = base.join(&file);
-                    let path = std::fs::canonicalize(&path).map_err(|e| {
-                        src.err(
-                            node,
-                            format!(
-                                "cannot read '{}': {}",
-                                path.display(),
-                                lustre_core::io::os_reason(&e)
-                            ),
-                        )
-                    })?;
+                    let path = src.readable(node, &path)?;
                     let _ = writeln!(
                         env,
                         "file = {}\nscale = {:?}",

@@ -8,6 +8,7 @@ use glam::{DMat4, DVec3};
 use roxmltree::Node;
 use std::cell::RefCell;
 use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
 
 /// One XML file being read: its name and text, for `file:line:column` messages.
 #[derive(Clone, Copy)]
@@ -30,6 +31,21 @@ impl Src<'_> {
             node.tag_name().name(),
             message.as_ref()
         )
+    }
+
+    /// The canonical path of a file that `node` names, or the error naming the node when
+    /// the file cannot be read.
+    pub fn readable(&self, node: Node, path: &Path) -> Result<PathBuf, String> {
+        std::fs::canonicalize(path).map_err(|e| {
+            self.err(
+                node,
+                format!(
+                    "cannot read '{}': {}",
+                    path.display(),
+                    lustre_core::io::os_reason(&e)
+                ),
+            )
+        })
     }
 }
 

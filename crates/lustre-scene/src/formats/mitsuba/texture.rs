@@ -92,16 +92,7 @@ impl Importer {
                     .text(src, "filename")?
                     .ok_or_else(|| src.err(node, "a bitmap needs a <string name=\"filename\">"))?;
                 let path = self.base.join(&file);
-                let path = std::fs::canonicalize(&path).map_err(|e| {
-                    src.err(
-                        node,
-                        format!(
-                            "cannot read '{}': {}",
-                            path.display(),
-                            lustre_core::io::os_reason(&e)
-                        ),
-                    )
-                })?;
+                let path = src.readable(node, &path)?;
                 let raw = match props.get("raw") {
                     None => false,
                     Some((_, Value::Boolean(b), _)) => *b,
