@@ -329,6 +329,31 @@ impl Builder<'_> {
         )
     }
 
+    /// The keys' frames and their values, each read by `value`, or None without keys; a
+    /// key whose value `value` refuses is an error that names the key and says what
+    /// `expected` is.
+    fn key_values<T>(
+        &self,
+        table: &str,
+        field: &str,
+        keys: &Option<RawKeys>,
+        frames: f64,
+        expected: &str,
+        value: impl Fn(&toml::Value) -> Option<T>,
+    ) -> Result<Option<(Vec<f64>, Vec<T>)>> {
+        let Some(keys) = keys else { return Ok(None) };
+        let times = self.times(table, field, keys, frames)?;
+        let mut values = Vec::with_capacity(times.len());
+        for k in keys.get_ref() {
+            let k = k.get_ref();
+            match value(k.value.get_ref()) {
+                Some(v) => values.push(v),
+                None => return Err(self.key_error(table, field, k, expected)),
+            }
+        }
+        Ok(Some((times, values)))
+    }
+
     fn vec_curve(
         &self,
         table: &str,
@@ -337,24 +362,9 @@ impl Builder<'_> {
         interp: Interp,
         frames: f64,
     ) -> Result<Option<Curve<[f64; 3]>>> {
-        let Some(keys) = keys else { return Ok(None) };
-        let times = self.times(table, field, keys, frames)?;
-        let mut values = Vec::with_capacity(times.len());
-        for k in keys.get_ref() {
-            let k = k.get_ref();
-            match as_vec3(k.value.get_ref()) {
-                Some(v) => values.push(v),
-                None => {
-                    return Err(self.key_error(
-                        table,
-                        field,
-                        k,
-                        "value = [x, y, z] of finite numbers",
-                    ))
-                }
-            }
-        }
-        Ok(Some(Curve::new(times, values, interp)))
+        let expected = "value = [x, y, z] of finite numbers";
+        let keyed = self.key_values(table, field, keys, frames, expected, as_vec3)?;
+        Ok(keyed.map(|(times, values)| Curve::new(times, values, interp)))
     }
 
     fn number_curve(
@@ -366,33 +376,24 @@ impl Builder<'_> {
         frames: f64,
         open_range: (f64, f64),
     ) -> Result<Option<Curve<f64>>> {
-        let Some(keys) = keys else { return Ok(None) };
-        let times = self.times(table, field, keys, frames)?;
         let (lo, hi) = open_range;
-        let mut values = Vec::with_capacity(times.len());
-        for k in keys.get_ref() {
-            let k = k.get_ref();
-            let v = as_number(k.value.get_ref()).filter(|v| v.is_finite());
-            let ok = v.filter(|v| {
-                if field == "intensity" {
-                    *v >= 0.0
-                } else {
-                    *v > lo && *v < hi
-                }
-            });
-            match ok {
-                Some(v) => values.push(v),
-                None => {
-                    let want = if field == "intensity" {
-                        "value = a number >= 0".to_string()
-                    } else {
-                        format!("value = a number in ({lo}, {hi})")
-                    };
-                    return Err(self.key_error(table, field, k, &want));
-                }
+        let intensity = field == "intensity";
+        let expected = if intensity {
+            "value = a number >= 0".to_string()
+        } else {
+            format!("value = a number in ({lo}, {hi})")
+        };
+        let allowed = |v: f64| {
+            if intensity {
+                v >= 0.0
+            } else {
+                v > lo && v < hi
             }
-        }
-        Ok(Some(Curve::new(times, values, interp)))
+        };
+        let keyed = self.key_values(table, field, keys, frames, &expected, |v| {
+            as_number(v).filter(|v| v.is_finite() && allowed(*v))
+        })?;
+        Ok(keyed.map(|(times, values)| Curve::new(times, values, interp)))
     }
 
     fn scale_curve(
@@ -402,27 +403,14 @@ impl Builder<'_> {
         interp: Interp,
         frames: f64,
     ) -> Result<Option<Curve<[f64; 3]>>> {
-        let Some(keys) = keys else { return Ok(None) };
-        let times = self.times(table, "scale", keys, frames)?;
-        let mut values = Vec::with_capacity(times.len());
-        for k in keys.get_ref() {
-            let k = k.get_ref();
-            let v = as_number(k.value.get_ref())
-                .map(|s| [s; 3])
-                .or_else(|| as_vec3(k.value.get_ref()));
-            match v.filter(|v| v.iter().all(|x| *x > 0.0)) {
-                Some(v) => values.push(v),
-                None => {
-                    return Err(self.key_error(
-                        table,
-                        "scale",
-                        k,
-                        "value = a positive number or [sx, sy, sz] of positive numbers",
-                    ))
-                }
-            }
-        }
-        Ok(Some(Curve::new(times, values, interp)))
+        let expected = "value = a positive number or [sx, sy, sz] of positive numbers";
+        let keyed = self.key_values(table, "scale", keys, frames, expected, |v| {
+            let uniform = as_number(v).map(|s| [s; 3]);
+            uniform
+                .or_else(|| as_vec3(v))
+                .filter(|v| v.iter().all(|x| *x > 0.0))
+        })?;
+        Ok(keyed.map(|(times, values)| Curve::new(times, values, interp)))
     }
 
     fn rotation_curve(
@@ -432,34 +420,16 @@ impl Builder<'_> {
         interp: Interp,
         frames: f64,
     ) -> Result<Option<RotationCurve>> {
-        let Some(keys) = keys else { return Ok(None) };
-        let times = self.times(table, "rotate", keys, frames)?;
-        let mut quats = Vec::with_capacity(times.len());
-        for k in keys.get_ref() {
-            let k = k.get_ref();
-            let q = k.value.get_ref().as_table().and_then(|t| {
-                if t.len() != 2 {
-                    return None;
-                }
-                let axis = as_vec3(t.get("axis")?)?;
-                let angle = as_number(t.get("angle")?).filter(|a| a.is_finite())?;
-                let axis = Vec3::new(axis[0] as f32, axis[1] as f32, axis[2] as f32);
-                (axis.length() > 0.0)
-                    .then(|| Quat::from_axis_angle(axis.normalize(), (angle as f32).to_radians()))
-            });
-            match q {
-                Some(q) => quats.push(q),
-                None => {
-                    return Err(self.key_error(
-                        table,
-                        "rotate",
-                        k,
-                        "value = { axis = [x, y, z] (not zero), angle = DEGREES }",
-                    ))
-                }
-            }
-        }
-        Ok(Some(RotationCurve::new(times, quats, interp)))
+        let expected = "value = { axis = [x, y, z] (not zero), angle = DEGREES }";
+        let keyed = self.key_values(table, "rotate", keys, frames, expected, |v| {
+            let t = v.as_table().filter(|t| t.len() == 2)?;
+            let axis = as_vec3(t.get("axis")?)?;
+            let angle = as_number(t.get("angle")?).filter(|a| a.is_finite())?;
+            let axis = Vec3::new(axis[0] as f32, axis[1] as f32, axis[2] as f32);
+            (axis.length() > 0.0)
+                .then(|| Quat::from_axis_angle(axis.normalize(), (angle as f32).to_radians()))
+        })?;
+        Ok(keyed.map(|(times, quats)| RotationCurve::new(times, quats, interp)))
     }
 
     fn nonzero_keys(&self, table: &str, field: &str, keys: &RawKeys) -> Result<()> {
