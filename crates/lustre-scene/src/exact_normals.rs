@@ -21,7 +21,7 @@
 
 use crate::normals::{azimuthal_tangents, clean};
 use crate::shapes;
-use crate::teapot::{parse_patches, NEWELL_PATCHES};
+use crate::teapot::{parse_patches, push_patch_triangles, NEWELL_PATCHES};
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::mesh::TriangleMesh;
 use std::f32::consts::PI;
@@ -97,15 +97,7 @@ pub fn teapot(level: u32) -> TriangleMesh {
                 m.normals.push(patch_normal(net, u, v));
             }
         }
-        let row = n + 1;
-        for i in 0..n {
-            for j in 0..n {
-                let a = base + i * row + j;
-                let (b, c, d) = (a + 1, a + row, a + row + 1);
-                m.indices.push([a, b, d]);
-                m.indices.push([a, d, c]);
-            }
-        }
+        push_patch_triangles(&mut m, base, n);
     }
     clean(&mut m);
     m.tangents = Some(azimuthal_tangents(&m.normals));

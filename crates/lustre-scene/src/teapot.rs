@@ -90,6 +90,21 @@ pub fn teapot(level: u32) -> TriangleMesh {
     tessellate(&nets, level)
 }
 
+/// The triangles of one patch whose (n + 1) x (n + 1) vertices, u-major, start at `base`:
+/// two per grid cell.
+pub(crate) fn push_patch_triangles(m: &mut TriangleMesh, base: u32, n: u32) {
+    let row = n + 1;
+    for i in 0..n {
+        for j in 0..n {
+            let a = base + i * row + j;
+            let (b, c, d) = (a + 1, a + row, a + row + 1);
+            // Newell's nets run so that (a, b, d) (v before u) faces outward.
+            m.indices.push([a, b, d]);
+            m.indices.push([a, d, c]);
+        }
+    }
+}
+
 /// Tessellate control nets into one mesh.
 pub fn tessellate(nets: &[[Vec3; 16]], level: u32) -> TriangleMesh {
     let n = level.max(1);
@@ -109,16 +124,7 @@ pub fn tessellate(nets: &[[Vec3; 16]], level: u32) -> TriangleMesh {
                 }
             }
         }
-        let row = n + 1;
-        for i in 0..n {
-            for j in 0..n {
-                let a = base + i * row + j;
-                let (b, c, d) = (a + 1, a + row, a + row + 1);
-                // Newell's nets run so that (a, b, d) (v before u) faces outward.
-                m.indices.push([a, b, d]);
-                m.indices.push([a, d, c]);
-            }
-        }
+        push_patch_triangles(&mut m, base, n);
     }
     m.normals = vec![Vec3::ZERO; m.positions.len()];
     clean(&mut m);
