@@ -31,8 +31,9 @@
 //! n = 128
 //! ```
 
+use crate::common::pick;
 use crate::phong::{
-    coefficient_warning, sample_cos_power, COLOR, KA, KD, KS, N, NORMALIZED, PARAMS,
+    build_from_phong_params, lobe_flags, sample_cos_power, specular_weight, Phong, PARAMS,
 };
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamSet,
@@ -50,17 +51,6 @@ pub struct BlinnPhong {
     pub ks: f32,
     pub n: f32,
     pub normalized: bool,
-}
-
-impl BlinnPhong {
-    fn specular_weight(&self) -> f32 {
-        let total = self.kd + self.ks;
-        if total > 0.0 {
-            self.ks / total
-        } else {
-            0.0
-        }
-    }
 }
 
 impl Brdf for BlinnPhong {
@@ -83,13 +73,11 @@ impl Brdf for BlinnPhong {
         if wo.z <= 0.0 {
             return None;
         }
-        let ps = self.specular_weight();
-        let wi = if u.x < ps {
-            let h = sample_cos_power(Vec2::new((u.x / ps).min(0.999_999_94), u.y), self.n);
-            reflect(wo, h)
+        let (specular, u) = pick(u, specular_weight(self.kd, self.ks));
+        let wi = if specular {
+            reflect(wo, sample_cos_power(u, self.n))
         } else {
-            let u0 = ((u.x - ps) / (1.0 - ps)).min(0.999_999_94);
-            sampling::cosine_hemisphere(Vec2::new(u0, u.y))
+            sampling::cosine_hemisphere(u)
         };
         BrdfSample::at(self, wo, wi, ctx)
     }
@@ -98,7 +86,7 @@ impl Brdf for BlinnPhong {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
-        let ps = self.specular_weight();
+        let ps = specular_weight(self.kd, self.ks);
         let h = (wo + wi).normalize();
         let pdf_h = (self.n + 1.0) / (2.0 * PI) * h.z.max(0.0).powf(self.n);
         let spec = pdf_h / (4.0 * wo.dot(h)).max(1e-12);
@@ -106,11 +94,7 @@ impl Brdf for BlinnPhong {
     }
 
     fn lobes(&self) -> LobeFlags {
-        let mut f = LobeFlags::DIFFUSE | LobeFlags::GLOSSY;
-        if !self.normalized {
-            f = f | LobeFlags::NON_RECIPROCAL | LobeFlags::NOT_ENERGY_CONSERVING;
-        }
-        f
+        lobe_flags(self.normalized)
     }
 
     fn ambient(&self, ctx: &EvalContext) -> Spectrum {
@@ -118,21 +102,30 @@ impl Brdf for BlinnPhong {
     }
 }
 
-fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let m = BlinnPhong {
-        color: COLOR.read(p),
-        ka: KA.f32(p),
-        kd: KD.f32(p),
-        ks: KS.f32(p),
-        n: N.f32(p),
-        normalized: NORMALIZED.read(p),
-    };
-    let warning = coefficient_warning(m.ka, m.kd, m.ks);
-    let mut built = Built::new(m);
-    if let Some(w) = warning {
-        built = built.warn(w);
+/// Phong's coefficients, with the highlight measured about the half vector instead.
+impl From<Phong> for BlinnPhong {
+    fn from(m: Phong) -> BlinnPhong {
+        let Phong {
+            color,
+            ka,
+            kd,
+            ks,
+            n,
+            normalized,
+        } = m;
+        BlinnPhong {
+            color,
+            ka,
+            kd,
+            ks,
+            n,
+            normalized,
+        }
     }
-    Ok(built)
+}
+
+fn build(p: &ParamSet) -> Result<Built, ParamError> {
+    build_from_phong_params(p, BlinnPhong::from)
 }
 
 pub static INFO: ModelInfo = ModelInfo {

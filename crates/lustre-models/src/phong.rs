@@ -39,6 +39,7 @@
 //! n = 32
 //! ```
 
+use crate::common::pick;
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
@@ -70,16 +71,6 @@ impl Phong {
             cos_alpha.powf(self.n)
         }
     }
-
-    fn specular_weight(&self) -> f32 {
-        // Probability of sampling the specular lobe: its share of kd + ks.
-        let total = self.kd + self.ks;
-        if total > 0.0 {
-            self.ks / total
-        } else {
-            0.0
-        }
-    }
 }
 
 impl Brdf for Phong {
@@ -102,15 +93,12 @@ impl Brdf for Phong {
         if wo.z <= 0.0 {
             return None;
         }
-        let ps = self.specular_weight();
-        let wi = if u.x < ps {
-            let u0 = u.x / ps;
-            let lobe_dir = sample_cos_power(Vec2::new(u0.min(0.999_999_94), u.y), self.n);
-            let r = reflect(wo, Vec3::Z);
-            Frame::from_normal(r).to_world(lobe_dir)
+        let (specular, u) = pick(u, specular_weight(self.kd, self.ks));
+        let wi = if specular {
+            let lobe_dir = sample_cos_power(u, self.n);
+            Frame::from_normal(reflect(wo, Vec3::Z)).to_world(lobe_dir)
         } else {
-            let u0 = (u.x - ps) / (1.0 - ps);
-            sampling::cosine_hemisphere(Vec2::new(u0.min(0.999_999_94), u.y))
+            sampling::cosine_hemisphere(u)
         };
         BrdfSample::at(self, wo, wi, ctx)
     }
@@ -119,7 +107,7 @@ impl Brdf for Phong {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
-        let ps = self.specular_weight();
+        let ps = specular_weight(self.kd, self.ks);
         let r = reflect(wo, Vec3::Z);
         let cos_alpha = r.dot(wi).max(0.0);
         let spec = (self.n + 1.0) / (2.0 * PI) * cos_alpha.powf(self.n);
@@ -127,15 +115,33 @@ impl Brdf for Phong {
     }
 
     fn lobes(&self) -> LobeFlags {
-        let mut f = LobeFlags::DIFFUSE | LobeFlags::GLOSSY;
-        if !self.normalized {
-            f = f | LobeFlags::NON_RECIPROCAL | LobeFlags::NOT_ENERGY_CONSERVING;
-        }
-        f
+        lobe_flags(self.normalized)
     }
 
     fn ambient(&self, ctx: &EvalContext) -> Spectrum {
         ctx.reflectance(&self.color) * self.ka
+    }
+}
+
+/// The probability of sampling the highlight rather than the diffuse term: the highlight's
+/// share of kd + ks (Phong and Blinn-Phong).
+pub(crate) fn specular_weight(kd: f32, ks: f32) -> f32 {
+    let total = kd + ks;
+    if total > 0.0 {
+        ks / total
+    } else {
+        0.0
+    }
+}
+
+/// The lobes of both forms of Phong and Blinn-Phong: the classic form's 1/cos theta_i makes
+/// it neither reciprocal nor energy conserving.
+pub(crate) fn lobe_flags(normalized: bool) -> LobeFlags {
+    let f = LobeFlags::DIFFUSE | LobeFlags::GLOSSY;
+    if normalized {
+        f
+    } else {
+        f | LobeFlags::NON_RECIPROCAL | LobeFlags::NOT_ENERGY_CONSERVING
     }
 }
 
@@ -147,30 +153,30 @@ pub fn sample_cos_power(u: Vec2, n: f32) -> Vec3 {
     Vec3::new(sin_a * phi.cos(), sin_a * phi.sin(), cos_a)
 }
 
-pub(crate) const COLOR: Param<Colour> = Param::colour(
+const COLOR: Param<Colour> = Param::colour(
     "color",
     0.0,
     1.0,
     [0.8, 0.8, 0.8],
     "object colour C, used by the diffuse and ambient terms",
 );
-pub(crate) const KA: Param<Float> = Param::float(
+const KA: Param<Float> = Param::float(
     "ka",
     0.0,
     1.0,
     0.1,
     "ambient coefficient (classic convention)",
 );
-pub(crate) const KD: Param<Float> = Param::float("kd", 0.0, 1.0, 0.6, "diffuse coefficient");
-pub(crate) const KS: Param<Float> = Param::float("ks", 0.0, 1.0, 0.3, "specular coefficient");
-pub(crate) const N: Param<Float> = Param::float(
+const KD: Param<Float> = Param::float("kd", 0.0, 1.0, 0.6, "diffuse coefficient");
+const KS: Param<Float> = Param::float("ks", 0.0, 1.0, 0.3, "specular coefficient");
+const N: Param<Float> = Param::float(
     "n",
     0.0,
     10000.0,
     32.0,
     "specular exponent: large is a small sharp highlight",
 );
-pub(crate) const NORMALIZED: Param<Flag> = Param::flag(
+const NORMALIZED: Param<Flag> = Param::flag(
     "normalized",
     false,
     "use the energy-conserving form of Lafortune and Willems 1994",
@@ -186,7 +192,7 @@ pub(crate) static PARAMS: &[ParamInfo] = &[
 ];
 
 /// The lecture's rule ka + kd + ks <= 1, as a warning naming the sum.
-pub(crate) fn coefficient_warning(ka: f32, kd: f32, ks: f32) -> Option<String> {
+fn coefficient_warning(ka: f32, kd: f32, ks: f32) -> Option<String> {
     let sum = ka + kd + ks;
     if sum > 1.0 + 1e-6 {
         Some(format!(
@@ -198,7 +204,12 @@ pub(crate) fn coefficient_warning(ka: f32, kd: f32, ks: f32) -> Option<String> {
     }
 }
 
-fn build(p: &ParamSet) -> Result<Built, ParamError> {
+/// Builds the model `make` forms from Phong's parameters (Blinn-Phong takes the same list),
+/// warning when the coefficients break the lecture's rule.
+pub(crate) fn build_from_phong_params<M: Brdf + 'static>(
+    p: &ParamSet,
+    make: impl FnOnce(Phong) -> M,
+) -> Result<Built, ParamError> {
     let m = Phong {
         color: COLOR.read(p),
         ka: KA.f32(p),
@@ -208,11 +219,15 @@ fn build(p: &ParamSet) -> Result<Built, ParamError> {
         normalized: NORMALIZED.read(p),
     };
     let warning = coefficient_warning(m.ka, m.kd, m.ks);
-    let mut built = Built::new(m);
+    let mut built = Built::new(make(m));
     if let Some(w) = warning {
         built = built.warn(w);
     }
     Ok(built)
+}
+
+fn build(p: &ParamSet) -> Result<Built, ParamError> {
+    build_from_phong_params(p, |m| m)
 }
 
 pub static INFO: ModelInfo = ModelInfo {
