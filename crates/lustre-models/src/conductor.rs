@@ -176,17 +176,9 @@ impl Brdf for Conductor {
     }
 
     fn lobes(&self) -> LobeFlags {
-        match &self.lobe {
-            None => LobeFlags::SPECULAR,
-            Some(l) => {
-                let (ax, ay) = l.ndf.alpha();
-                if ax != ay {
-                    LobeFlags::GLOSSY | LobeFlags::ANISOTROPIC
-                } else {
-                    LobeFlags::GLOSSY
-                }
-            }
-        }
+        self.lobe
+            .as_ref()
+            .map_or(LobeFlags::SPECULAR, |l| l.ndf.glossy_flags())
     }
 }
 

@@ -220,17 +220,10 @@ impl Brdf for Plastic {
     }
 
     fn lobes(&self) -> LobeFlags {
-        let coat = match &self.coat {
-            None => LobeFlags::SPECULAR,
-            Some(l) => {
-                let (ax, ay) = l.ndf.alpha();
-                if ax != ay {
-                    LobeFlags::GLOSSY | LobeFlags::ANISOTROPIC
-                } else {
-                    LobeFlags::GLOSSY
-                }
-            }
-        };
+        let coat = self
+            .coat
+            .as_ref()
+            .map_or(LobeFlags::SPECULAR, |l| l.ndf.glossy_flags());
         LobeFlags::DIFFUSE | coat
     }
 }

@@ -231,13 +231,7 @@ impl Brdf for RoughDielectric {
     }
 
     fn lobes(&self) -> LobeFlags {
-        let (ax, ay) = self.ndf.alpha();
-        let aniso = if ax != ay {
-            LobeFlags::ANISOTROPIC
-        } else {
-            LobeFlags::default()
-        };
-        LobeFlags::GLOSSY | LobeFlags::TRANSMISSION | aniso
+        self.ndf.glossy_flags() | LobeFlags::TRANSMISSION
     }
 
     fn interior(&self, ctx: &EvalContext) -> Option<Spectrum> {

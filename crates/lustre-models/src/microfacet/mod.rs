@@ -44,6 +44,7 @@ pub use gaussian::Gaussian;
 pub use ggx::Ggx;
 
 use glam::{DVec2, DVec3};
+use lustre_core::brdf::LobeFlags;
 use std::fmt::Debug;
 use std::sync::Arc;
 
@@ -63,6 +64,16 @@ pub trait Ndf: Send + Sync + Debug {
     fn pdf_wm(&self, wo: DVec3, wm: DVec3) -> f64;
     /// (alpha_x, alpha_y).
     fn alpha(&self) -> (f64, f64);
+    /// The lobe flags of a reflection or transmission lobe drawn from this distribution:
+    /// glossy, and anisotropic when alpha_x and alpha_y differ.
+    fn glossy_flags(&self) -> LobeFlags {
+        let (ax, ay) = self.alpha();
+        if ax != ay {
+            LobeFlags::GLOSSY | LobeFlags::ANISOTROPIC
+        } else {
+            LobeFlags::GLOSSY
+        }
+    }
     /// True when `sample_wm` samples visible normals, Eq. (M7).
     fn samples_visible_normals(&self) -> bool {
         true
