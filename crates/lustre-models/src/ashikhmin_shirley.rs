@@ -34,12 +34,11 @@
 //! nv = 400
 //! ```
 
-use crate::common::{self, pick};
+use crate::common;
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{Vec2, Vec3};
-use lustre_core::sampling;
 use lustre_core::schema::{Colour, Float, Param};
 use lustre_core::spectrum::{Color, Spectrum, LANES};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -69,6 +68,26 @@ impl AshikhminShirley {
             return 0.0;
         }
         ((self.nu + 1.0) * (self.nv + 1.0)).sqrt() / (2.0 * PI) * h.z.powf(self.exponent(h))
+    }
+
+    /// Eq. (4): a half vector drawn with density [`Self::pdf_h`], as cos theta_h and
+    /// (sin phi_h, cos phi_h).
+    fn sample_h(&self, u: Vec2) -> (f64, (f64, f64)) {
+        // A quadrant from u.x, then the first-quadrant angle.
+        let ux = u.x as f64 * 4.0;
+        let q = (ux.floor() as u32).min(3);
+        let v = ux - q as f64;
+        let base = (((self.nu + 1.0) / (self.nv + 1.0)).sqrt() * (FRAC_PI_2 * v).tan()).atan();
+        let phi = match q {
+            0 => base,
+            1 => PI - base,
+            2 => PI + base,
+            _ => 2.0 * PI - base,
+        };
+        let (sp, cp) = phi.sin_cos();
+        let e = self.nu * cp * cp + self.nv * sp * sp;
+        let cos_t = (1.0 - u.y as f64).max(0.0).powf(1.0 / (e + 1.0));
+        (cos_t, (sp, cp))
     }
 
     fn specular_probability(&self) -> f32 {
@@ -111,46 +130,14 @@ impl Brdf for AshikhminShirley {
         if wo.z <= 0.0 {
             return None;
         }
-        let (spec, u) = pick(u, self.specular_probability());
-        let wi = if spec {
-            // Eq. (4): a quadrant from u.x, then the first-quadrant angle.
-            let ux = u.x as f64 * 4.0;
-            let q = (ux.floor() as u32).min(3);
-            let v = ux - q as f64;
-            let base = (((self.nu + 1.0) / (self.nv + 1.0)).sqrt() * (FRAC_PI_2 * v).tan()).atan();
-            let phi = match q {
-                0 => base,
-                1 => PI - base,
-                2 => PI + base,
-                _ => 2.0 * PI - base,
-            };
-            let (sp, cp) = phi.sin_cos();
-            let e = self.nu * cp * cp + self.nv * sp * sp;
-            let cos_t = (1.0 - u.y as f64).max(0.0).powf(1.0 / (e + 1.0));
-            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-            let h = glam::DVec3::new(sin_t * cp, sin_t * sp, cos_t);
-            let o = wo.as_dvec3();
-            (2.0 * o.dot(h) * h - o).as_vec3()
-        } else {
-            sampling::cosine_hemisphere(u)
-        };
+        let p = self.specular_probability();
+        let wi = common::sample_half_vector_or_cosine(wo, u, p, |u| self.sample_h(u));
         BrdfSample::at(self, wo, wi, ctx)
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> f32 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
-        }
-        let ps = self.specular_probability() as f64;
-        let (o, i) = (wo.as_dvec3(), wi.as_dvec3());
-        let h = (o + i).normalize();
-        let c = o.dot(h);
-        let spec = if c > 0.0 {
-            self.pdf_h(h) / (4.0 * c) // Eq. (4)
-        } else {
-            0.0
-        };
-        (ps * spec + (1.0 - ps) * common::cosine_pdf(i.z)) as f32
+        // Eq. (4): the density of h over 4 (wo.h).
+        common::half_vector_or_cosine_pdf(wo, wi, self.specular_probability(), |h| self.pdf_h(h))
     }
 
     fn lobes(&self) -> LobeFlags {

@@ -1,6 +1,7 @@
 //! Small helpers the model files share (kept here so each model file stays about its model).
 
 use crate::microfacet::{d3, MicrofacetLobe};
+use glam::DVec3;
 use lustre_core::brdf::BrdfSample;
 use lustre_core::bsdf::BsdfSample;
 use lustre_core::math::{Vec2, Vec3};
@@ -61,6 +62,55 @@ pub fn sample_beckmann_reflection(m: f64, wo: Vec3, u1: f64, u2: f64) -> Option<
     let h = Vec3::new((sz * phi.cos()) as f32, (sz * phi.sin()) as f32, cz as f32);
     let c = wo.dot(h);
     (c > 0.0).then(|| (2.0 * c * h - wo).normalize())
+}
+
+/// A direction from the mixture whose density is [`half_vector_or_cosine_pdf`]: with
+/// probability `p_glossy`, wo reflected about the half vector that `sample_h` draws from the
+/// stretched uniform sample (given as cos theta_h and (sin phi_h, cos phi_h)); otherwise the
+/// cosine-weighted hemisphere. The sampler of Ward and Ashikhmin-Shirley.
+pub fn sample_half_vector_or_cosine(
+    wo: Vec3,
+    u: Vec2,
+    p_glossy: f32,
+    sample_h: impl FnOnce(Vec2) -> (f64, (f64, f64)),
+) -> Vec3 {
+    let (glossy, u) = pick(u, p_glossy);
+    if glossy {
+        let (cos_theta_h, phi_h) = sample_h(u);
+        reflect_about_half_vector(wo, cos_theta_h, phi_h)
+    } else {
+        sampling::cosine_hemisphere(u)
+    }
+}
+
+/// `wo` reflected about the half vector at polar angle theta_h (given by its cosine) and
+/// azimuth phi (given by its sine and cosine).
+fn reflect_about_half_vector(wo: Vec3, cos_theta_h: f64, (sin_phi, cos_phi): (f64, f64)) -> Vec3 {
+    let sin_theta_h = (1.0 - cos_theta_h * cos_theta_h).max(0.0).sqrt();
+    let h = DVec3::new(sin_theta_h * cos_phi, sin_theta_h * sin_phi, cos_theta_h);
+    let o = wo.as_dvec3();
+    (2.0 * o.dot(h) * h - o).as_vec3()
+}
+
+/// The density per solid angle of wi of the mixture that reflects wo about a half vector
+/// drawn with density `pdf_h` (per solid angle of h) with probability `p_glossy`, and
+/// otherwise samples the cosine-weighted hemisphere: p pdf_h(h) / (4 wo.h) + (1 - p) cos
+/// theta_i / pi, with the half-vector Jacobian of Eq. (M3). 0 below the surface.
+pub fn half_vector_or_cosine_pdf(
+    wo: Vec3,
+    wi: Vec3,
+    p_glossy: f32,
+    pdf_h: impl Fn(DVec3) -> f64,
+) -> f32 {
+    if wo.z <= 0.0 || wi.z <= 0.0 {
+        return 0.0;
+    }
+    let ps = p_glossy as f64;
+    let (o, i) = (wo.as_dvec3(), wi.as_dvec3());
+    let h = (o + i).normalize();
+    let c = o.dot(h);
+    let glossy = if c > 0.0 { pdf_h(h) / (4.0 * c) } else { 0.0 };
+    (ps * glossy + (1.0 - ps) * cosine_pdf(i.z)) as f32
 }
 
 /// The cosine-weighted hemisphere density.

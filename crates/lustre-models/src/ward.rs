@@ -46,12 +46,11 @@
 //! alpha_y = 0.25
 //! ```
 
-use crate::common::{self, pick};
+use crate::common;
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
 use lustre_core::math::{Vec2, Vec3};
-use lustre_core::sampling;
 use lustre_core::schema::{Choice, Colour, Float, Param};
 use lustre_core::spectrum::{Color, Spectrum};
 use std::f64::consts::PI;
@@ -103,6 +102,19 @@ impl Ward {
         }
     }
 
+    /// Eq. (3): a half vector drawn with density [`Self::pdf_h`], as cos theta_h and
+    /// (sin phi_h, cos phi_h).
+    fn sample_h(&self, u: Vec2) -> (f64, (f64, f64)) {
+        let (ax, ay) = (self.alpha_x, self.alpha_y);
+        let a = 2.0 * PI * u.y as f64;
+        let phi = (ay * a.sin()).atan2(ax * a.cos());
+        let (sp, cp) = phi.sin_cos();
+        let u1 = (1.0 - u.x as f64).max(1e-300); // in (0, 1]
+        let tan2 = -u1.ln() / (cp * cp / (ax * ax) + sp * sp / (ay * ay));
+        let cos_t = 1.0 / (1.0 + tan2).sqrt();
+        (cos_t, (sp, cp))
+    }
+
     /// Eq. (3): density of the sampled half vector, per solid angle.
     fn pdf_h(&self, h: glam::DVec3) -> f64 {
         if h.z <= 0.0 {
@@ -127,41 +139,13 @@ impl Brdf for Ward {
         if wo.z <= 0.0 {
             return None;
         }
-        let (spec, u) = pick(u, self.specular_probability());
-        let wi = if spec {
-            // Eq. (3).
-            let (ax, ay) = (self.alpha_x, self.alpha_y);
-            let a = 2.0 * PI * u.y as f64;
-            let phi = (ay * a.sin()).atan2(ax * a.cos());
-            let (sp, cp) = phi.sin_cos();
-            let u1 = (1.0 - u.x as f64).max(1e-300); // in (0, 1]
-            let tan2 = -u1.ln() / (cp * cp / (ax * ax) + sp * sp / (ay * ay));
-            let cos_t = 1.0 / (1.0 + tan2).sqrt();
-            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-            let h = glam::DVec3::new(sin_t * cp, sin_t * sp, cos_t);
-            let o = wo.as_dvec3();
-            let wi = 2.0 * o.dot(h) * h - o;
-            wi.as_vec3()
-        } else {
-            sampling::cosine_hemisphere(u)
-        };
+        let p = self.specular_probability();
+        let wi = common::sample_half_vector_or_cosine(wo, u, p, |u| self.sample_h(u));
         BrdfSample::at(self, wo, wi, ctx)
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> f32 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
-        }
-        let ps = self.specular_probability() as f64;
-        let (o, i) = (wo.as_dvec3(), wi.as_dvec3());
-        let h = (o + i).normalize();
-        let c = o.dot(h);
-        let spec = if c > 0.0 {
-            self.pdf_h(h) / (4.0 * c)
-        } else {
-            0.0
-        };
-        (ps * spec + (1.0 - ps) * common::cosine_pdf(i.z)) as f32
+        common::half_vector_or_cosine_pdf(wo, wi, self.specular_probability(), |h| self.pdf_h(h))
     }
 
     fn lobes(&self) -> LobeFlags {
