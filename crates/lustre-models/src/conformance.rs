@@ -373,19 +373,33 @@ pub mod chi_square {
     const PHI_BINS: usize = 20;
     const SAMPLES: usize = 200_000;
 
+    /// The two-number sampler, `Brdf::sample`, at wo against `pdf`.
     pub fn test(m: &dyn Brdf, wo: Vec3, ctx: &EvalContext) {
-        let mut observed = vec![0f64; THETA_BINS * PHI_BINS];
         let mut rng = Rng::new(99, (wo.z * 1000.0) as u64);
+        test_draws(m, wo, ctx, || {
+            m.sample(wo, rng.uniform2(), ctx)
+                .map(|s| (s.wi, s.is_delta))
+        });
+    }
+
+    /// Any sampler of `m` at wo against `pdf`: `draw` gives one sampled direction and
+    /// whether it came from a delta lobe (those are counted, not binned: `pdf` leaves them
+    /// out), or None where the sampler gives nothing.
+    pub fn test_draws(
+        m: &dyn Brdf,
+        wo: Vec3,
+        ctx: &EvalContext,
+        mut draw: impl FnMut() -> Option<(Vec3, bool)>,
+    ) {
+        let mut observed = vec![0f64; THETA_BINS * PHI_BINS];
         let mut delta = 0usize;
         for _ in 0..SAMPLES {
-            if let Some(s) = m.sample(wo, rng.uniform2(), ctx) {
-                if s.is_delta {
+            if let Some((wi, is_delta)) = draw() {
+                if is_delta {
                     delta += 1;
                     continue;
                 }
-                if let Some(b) = bin(s.wi) {
-                    observed[b] += 1.0;
-                }
+                observed[bin(wi)] += 1.0;
             }
         }
         if delta == SAMPLES {
@@ -452,7 +466,7 @@ pub mod chi_square {
         );
     }
 
-    fn bin(w: Vec3) -> Option<usize> {
+    fn bin(w: Vec3) -> usize {
         let z = w.z.clamp(-1.0, 1.0) as f64;
         let t = (((z + 1.0) / 2.0) * THETA_BINS as f64) as usize;
         let mut phi = (w.y as f64).atan2(w.x as f64);
@@ -460,6 +474,6 @@ pub mod chi_square {
             phi += 2.0 * std::f64::consts::PI;
         }
         let p = (phi / (2.0 * std::f64::consts::PI) * PHI_BINS as f64) as usize;
-        Some(t.min(THETA_BINS - 1) * PHI_BINS + p.min(PHI_BINS - 1))
+        t.min(THETA_BINS - 1) * PHI_BINS + p.min(PHI_BINS - 1)
     }
 }

@@ -2,7 +2,7 @@
 //! chi-square of every sampler (with its own lobe-choice number) against its pdf, the
 //! generalized reciprocity of refraction, the white furnace, and sample/eval/pdf agreement.
 
-use crate::conformance::{chi_square::chi2_cdf, cubature};
+use crate::conformance::chi_square;
 use crate::microfacet::{Beckmann, Ggx, Ndf};
 use crate::refractive_index::Interface;
 use crate::rough_dielectric::RoughDielectric;
@@ -11,10 +11,6 @@ use lustre_core::bsdf::TransportMode;
 use lustre_core::math::{spherical_direction, Vec2, Vec3};
 use lustre_core::sampling::Rng;
 use std::sync::Arc;
-
-const THETA_BINS: usize = 10;
-const PHI_BINS: usize = 20;
-const SAMPLES: usize = 200_000;
 
 /// Directions above (outside) and below (inside) the surface.
 pub fn sphere_directions() -> Vec<Vec3> {
@@ -27,82 +23,15 @@ pub fn sphere_directions() -> Vec<Vec3> {
     out
 }
 
-fn bin(w: Vec3) -> usize {
-    let z = w.z.clamp(-1.0, 1.0) as f64;
-    let t = (((z + 1.0) / 2.0) * THETA_BINS as f64) as usize;
-    let mut phi = (w.y as f64).atan2(w.x as f64);
-    if phi < 0.0 {
-        phi += 2.0 * std::f64::consts::PI;
-    }
-    let p = (phi / (2.0 * std::f64::consts::PI) * PHI_BINS as f64) as usize;
-    t.min(THETA_BINS - 1) * PHI_BINS + p.min(PHI_BINS - 1)
-}
-
 /// Chi-square of `sample_bsdf` (three independent numbers) against `pdf` over the sphere,
-/// pooled and Sidak-corrected as the reflection suite's test.
+/// by the reflection suite's harness.
 pub fn chi_square_sphere(m: &dyn Brdf, wo: Vec3, ctx: &EvalContext) {
-    let mut observed = vec![0f64; THETA_BINS * PHI_BINS];
     let mut rng = Rng::new(41, (wo.z * 1000.0 + 2000.0) as u64);
-    let mut delta = 0;
-    for _ in 0..SAMPLES {
+    chi_square::test_draws(m, wo, ctx, || {
         let uc = rng.uniform();
-        if let Some(s) = m.sample_bsdf(wo, uc, rng.uniform2(), ctx) {
-            if s.is_delta {
-                delta += 1;
-                continue;
-            }
-            observed[bin(s.wi)] += 1.0;
-        }
-    }
-    if delta == SAMPLES {
-        return;
-    }
-    let pdf = |w: Vec3| [m.pdf(wo, w, ctx) as f64, 0.0, 0.0];
-    let mut expected = vec![0f64; THETA_BINS * PHI_BINS];
-    for t in 0..THETA_BINS {
-        let z0 = -1.0 + 2.0 * t as f64 / THETA_BINS as f64;
-        let z1 = -1.0 + 2.0 * (t + 1) as f64 / THETA_BINS as f64;
-        let (th0, th1) = (z1.acos(), z0.acos());
-        for p in 0..PHI_BINS {
-            let p0 = 2.0 * std::f64::consts::PI * p as f64 / PHI_BINS as f64;
-            let p1 = 2.0 * std::f64::consts::PI * (p + 1) as f64 / PHI_BINS as f64;
-            expected[t * PHI_BINS + p] =
-                cubature::integrate(&pdf, th0, th1, p0, p1, 3, 3, 1e-6)[0] * SAMPLES as f64;
-        }
-    }
-    let mut order: Vec<usize> = (0..expected.len()).collect();
-    order.sort_by(|&a, &b| expected[a].partial_cmp(&expected[b]).unwrap());
-    let (mut chsq, mut dof, mut po, mut pe) = (0f64, 0usize, 0f64, 0f64);
-    for &i in &order {
-        if expected[i] == 0.0 {
-            assert!(
-                observed[i] <= SAMPLES as f64 * 1e-5,
-                "{m:?}: samples where pdf = 0, wo = {wo}"
-            );
-            continue;
-        }
-        if expected[i] < 5.0 {
-            po += observed[i];
-            pe += expected[i];
-        } else {
-            let d = observed[i] - expected[i];
-            chsq += d * d / expected[i];
-            dof += 1;
-        }
-    }
-    if pe > 0.0 {
-        chsq += (po - pe) * (po - pe) / pe.max(5.0);
-        dof += 1;
-    }
-    if dof < 2 {
-        return;
-    }
-    let p_value = 1.0 - chi2_cdf(chsq, (dof - 1) as f64);
-    let alpha = 1.0 - (1.0f64 - 0.01).powf(1.0 / 500.0);
-    assert!(
-        p_value > alpha,
-        "{m:?}: chi2 = {chsq:.1}, dof = {dof}, p = {p_value:.2e}, wo = {wo}"
-    );
+        m.sample_bsdf(wo, uc, rng.uniform2(), ctx)
+            .map(|s| (s.wi, s.is_delta))
+    });
 }
 
 /// Non-negative, finite, and `sample_bsdf` agrees with `eval` and `pdf` where it lands.
