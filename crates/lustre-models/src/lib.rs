@@ -272,259 +272,98 @@ mod registry_tests {
     }
 }
 
-/// The measured-albedo table of docs/models.md:
-/// `cargo test -p lustre-models albedo_table -- --ignored --nocapture`.
+/// The measured-albedo table of docs/models.md. Its rows, a model and its parameters each,
+/// are written once, in the table itself; `albedo_table` measures every row again and
+/// prints the table: `cargo test -p lustre-models albedo_table -- --ignored --nocapture`.
 #[cfg(test)]
 mod albedo_table {
     use crate::conformance::measure_albedo;
     use lustre_core::brdf::{ParamSet, ParamValue};
 
+    /// The table's rows: the model key and the parameters cell, as written.
+    fn rows() -> Vec<(String, String)> {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/models.md");
+        let doc = std::fs::read_to_string(path).expect("docs/models.md");
+        let (_, section) = doc
+            .split_once("\n## Measured albedo\n")
+            .expect("docs/models.md has a Measured albedo section");
+        section
+            .lines()
+            .take_while(|l| !l.starts_with("## "))
+            .filter_map(|l| l.strip_prefix("| `"))
+            .map(|l| {
+                let cells: Vec<&str> = l.split(" | ").collect();
+                (cells[0].trim_end_matches('`').into(), cells[1].into())
+            })
+            .collect()
+    }
+
+    /// A parameters cell, `name = value, ...` with each value as [`ParamValue::describe`]
+    /// writes it: a number, a colour `[r, g, b]`, a quoted text or a bool.
+    fn parse(cell: &str) -> ParamSet {
+        let mut set = ParamSet::new();
+        let mut rest = cell;
+        while !rest.is_empty() {
+            let (name, after) = rest.split_once(" = ").unwrap_or_else(|| panic!("{cell}"));
+            let end = match after.strip_prefix('[') {
+                Some(colour) => colour.find(']').unwrap_or_else(|| panic!("{cell}")) + 2,
+                None => after.find(", ").unwrap_or(after.len()),
+            };
+            set.set(name, value(&after[..end]));
+            rest = after[end..].trim_start_matches(", ");
+        }
+        set
+    }
+
+    fn value(text: &str) -> ParamValue {
+        let number = |t: &str| t.parse().unwrap_or_else(|_| panic!("not a number: {t}"));
+        if let Some(t) = text.strip_prefix('"') {
+            ParamValue::Text(t.trim_end_matches('"').into())
+        } else if let Some(c) = text.strip_prefix('[') {
+            let c: Vec<f64> = c.trim_end_matches(']').split(", ").map(number).collect();
+            ParamValue::Color([c[0], c[1], c[2]])
+        } else if let Ok(b) = text.parse::<bool>() {
+            ParamValue::Bool(b)
+        } else {
+            ParamValue::Float(number(text))
+        }
+    }
+
+    fn describe(set: &ParamSet) -> String {
+        let desc: Vec<String> = set
+            .values
+            .iter()
+            .map(|(n, v)| format!("{n} = {}", v.describe()))
+            .collect();
+        desc.join(", ")
+    }
+
+    /// Every row names a model and parameters it declares, and reads back as written.
+    #[test]
+    fn every_albedo_table_row_builds() {
+        let rows = rows();
+        assert!(rows.len() > 20, "{} rows", rows.len());
+        for (key, cell) in rows {
+            let info = crate::find(&key).unwrap_or_else(|| panic!("no model {key}"));
+            let set = parse(&cell);
+            assert_eq!(describe(&set), cell);
+            info.instantiate(&set)
+                .unwrap_or_else(|e| panic!("{key} {cell}: {e}"));
+        }
+    }
+
     #[test]
     #[ignore]
     fn albedo_table() {
-        let f = ParamValue::Float;
-        let t = |s: &str| ParamValue::Text(s.into());
-        let white = ParamValue::Color([1.0, 1.0, 1.0]);
-        let rows: Vec<(&str, ParamSet)> = vec![
-            (
-                "phong",
-                ParamSet::new()
-                    .with("kd", f(0.0))
-                    .with("ks", f(1.0))
-                    .with("n", f(0.0)),
-            ),
-            (
-                "phong",
-                ParamSet::new()
-                    .with("kd", f(0.0))
-                    .with("ks", f(1.0))
-                    .with("n", f(1.0)),
-            ),
-            (
-                "phong",
-                ParamSet::new()
-                    .with("kd", f(0.0))
-                    .with("ks", f(1.0))
-                    .with("n", f(10.0)),
-            ),
-            (
-                "phong",
-                ParamSet::new()
-                    .with("kd", f(0.5))
-                    .with("ks", f(0.5))
-                    .with("n", f(0.5)),
-            ),
-            (
-                "blinn_phong",
-                ParamSet::new()
-                    .with("kd", f(0.0))
-                    .with("ks", f(1.0))
-                    .with("n", f(1.0)),
-            ),
-            (
-                "blinn_phong",
-                ParamSet::new()
-                    .with("kd", f(0.0))
-                    .with("ks", f(1.0))
-                    .with("n", f(10.0)),
-            ),
-            (
-                "blinn_phong",
-                ParamSet::new()
-                    .with("kd", f(0.0))
-                    .with("ks", f(1.0))
-                    .with("n", f(100.0)),
-            ),
-            (
-                "cook_torrance",
-                ParamSet::new()
-                    .with("fresnel", t("none"))
-                    .with("alpha", f(0.1)),
-            ),
-            (
-                "cook_torrance",
-                ParamSet::new()
-                    .with("fresnel", t("none"))
-                    .with("alpha", f(0.5)),
-            ),
-            (
-                "cook_torrance",
-                ParamSet::new()
-                    .with("fresnel", t("none"))
-                    .with("alpha", f(1.0)),
-            ),
-            (
-                "cook_torrance",
-                ParamSet::new()
-                    .with("fresnel", t("none"))
-                    .with("alpha", f(0.5))
-                    .with("distribution", t("ggx")),
-            ),
-            (
-                "cook_torrance",
-                ParamSet::new()
-                    .with("fresnel", t("none"))
-                    .with("alpha", f(0.5))
-                    .with("shadowing", t("smith")),
-            ),
-            (
-                "cook_torrance",
-                ParamSet::new()
-                    .with("fresnel", t("none"))
-                    .with("alpha", f(0.1))
-                    .with("paper_normalization", ParamValue::Bool(true)),
-            ),
-            (
-                "cook_torrance",
-                ParamSet::new()
-                    .with("fresnel", t("none"))
-                    .with("alpha", f(0.5))
-                    .with("paper_normalization", ParamValue::Bool(true)),
-            ),
-            (
-                "cook_torrance",
-                ParamSet::new()
-                    .with("fresnel", t("none"))
-                    .with("alpha", f(0.5))
-                    .with("shadowing", t("none")),
-            ),
-            (
-                "ward",
-                ParamSet::new()
-                    .with("rho_d", f(0.0))
-                    .with("rho_s", white.clone())
-                    .with("alpha_x", f(0.1))
-                    .with("alpha_y", f(0.1))
-                    .with("form", t("original")),
-            ),
-            (
-                "ward",
-                ParamSet::new()
-                    .with("rho_d", f(0.0))
-                    .with("rho_s", white.clone())
-                    .with("alpha_x", f(0.5))
-                    .with("alpha_y", f(0.5))
-                    .with("form", t("original")),
-            ),
-            (
-                "ward",
-                ParamSet::new()
-                    .with("rho_d", f(0.0))
-                    .with("rho_s", white.clone())
-                    .with("alpha_x", f(1.0))
-                    .with("alpha_y", f(1.0))
-                    .with("form", t("original")),
-            ),
-            (
-                "ward",
-                ParamSet::new()
-                    .with("rho_d", f(0.0))
-                    .with("rho_s", white.clone())
-                    .with("alpha_x", f(0.5))
-                    .with("alpha_y", f(0.5)),
-            ),
-            (
-                "oren_nayar",
-                ParamSet::new()
-                    .with("color", white.clone())
-                    .with("sigma", f(0.2)),
-            ),
-            (
-                "oren_nayar",
-                ParamSet::new()
-                    .with("color", white.clone())
-                    .with("sigma", f(0.5)),
-            ),
-            (
-                "oren_nayar",
-                ParamSet::new()
-                    .with("color", white.clone())
-                    .with("sigma", f(1.0)),
-            ),
-            (
-                "oren_nayar",
-                ParamSet::new()
-                    .with("color", white.clone())
-                    .with("sigma", f(0.2))
-                    .with("form", t("qualitative")),
-            ),
-            (
-                "oren_nayar",
-                ParamSet::new()
-                    .with("color", white.clone())
-                    .with("sigma", f(0.5))
-                    .with("form", t("qualitative")),
-            ),
-            (
-                "ashikhmin_shirley",
-                ParamSet::new()
-                    .with("rd", white.clone())
-                    .with("rs", f(0.05))
-                    .with("nu", f(10.0))
-                    .with("nv", f(10.0)),
-            ),
-            (
-                "ashikhmin_shirley",
-                ParamSet::new()
-                    .with("rd", white.clone())
-                    .with("rs", f(0.05))
-                    .with("nu", f(1.0))
-                    .with("nv", f(1.0)),
-            ),
-            (
-                "principled",
-                ParamSet::new()
-                    .with("base_color", white.clone())
-                    .with("roughness", f(1.0)),
-            ),
-            (
-                "principled",
-                ParamSet::new()
-                    .with("base_color", white.clone())
-                    .with("roughness", f(0.1))
-                    .with("clearcoat", f(1.0)),
-            ),
-            (
-                "principled",
-                ParamSet::new()
-                    .with("base_color", white.clone())
-                    .with("roughness", f(0.5))
-                    .with("sheen", f(1.0)),
-            ),
-            (
-                "plastic",
-                ParamSet::new()
-                    .with("color", white.clone())
-                    .with("alpha", f(0.3)),
-            ),
-            (
-                "plastic",
-                ParamSet::new()
-                    .with("color", white.clone())
-                    .with("alpha", f(0.0)),
-            ),
-            (
-                "conductor",
-                ParamSet::new()
-                    .with("eta", f(0.01))
-                    .with("k", f(20.0))
-                    .with("alpha", f(0.8)),
-            ),
-        ];
         println!("| model | parameters | albedo at normal incidence | max albedo | at theta_o |");
         println!("|---|---|---|---|---|");
-        for (key, p) in rows {
-            let info = crate::find(key).unwrap();
-            let b = info.instantiate(&p).unwrap();
+        for (key, cell) in rows() {
+            let p = parse(&cell);
+            let b = crate::find(&key).unwrap().instantiate(&p).unwrap();
             let r = measure_albedo(b.brdf.as_ref());
-            let desc: Vec<String> = p
-                .values
-                .iter()
-                .map(|(n, v)| format!("{n} = {}", v.describe()))
-                .collect();
             println!(
                 "| `{key}` | {} | {:.4} | {:.4} | {:.0} deg |",
-                desc.join(", "),
+                describe(&p),
                 r.normal_albedo,
                 r.max_albedo,
                 r.worst_wo.z.clamp(-1.0, 1.0).acos().to_degrees()
