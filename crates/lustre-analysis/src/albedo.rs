@@ -8,8 +8,9 @@
 //! the deepest level). Delta lobes are added from their sampler weights, which are exact.
 
 use lustre_core::brdf::{Brdf, EvalContext};
-use lustre_core::math::{Vec2, Vec3};
+use lustre_core::math::Vec3;
 use lustre_core::LobeFlags;
+use lustre_models::albedo::delta_albedo;
 use std::f64::consts::PI;
 
 /// Absolute tolerance of the smooth part, shared out over the starting cells.
@@ -167,25 +168,4 @@ impl Cell {
         }
         out
     }
-}
-
-/// The reflectance of a model's delta lobes for wo, from the delta samples of a stratified
-/// sweep of its sampler (each weight f |cos| / pdf is exact, and already divides by the
-/// probability of choosing its lobe, so the plain average is the delta reflectance).
-fn delta_albedo(brdf: &dyn Brdf, wo: Vec3, ctx: &EvalContext) -> [f64; 3] {
-    let (nx, ny) = (2048, 4);
-    let mut sum = [0f64; 3];
-    for i in 0..nx {
-        for j in 0..ny {
-            let u = Vec2::new((i as f32 + 0.5) / nx as f32, (j as f32 + 0.5) / ny as f32);
-            if let Some(s) = brdf.sample(wo, u, ctx) {
-                if s.is_delta && s.pdf > 0.0 {
-                    for (c, v) in sum.iter_mut().enumerate() {
-                        *v += (s.f[c] * s.wi.z.abs() / s.pdf) as f64;
-                    }
-                }
-            }
-        }
-    }
-    sum.map(|v| v / (nx * ny) as f64)
 }

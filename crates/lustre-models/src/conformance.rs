@@ -15,6 +15,7 @@
 //! [`chi_square`] and is called from here too. Its expected counts come from the same
 //! adaptive cubature, so very sharp lobes (alpha down to ~0.01) are integrated correctly.
 
+pub use crate::albedo::delta_albedo;
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::math::{spherical_direction, Vec2, Vec3};
 use lustre_core::sampling::{self, Rng};
@@ -215,30 +216,6 @@ pub fn albedo_adaptive(m: &dyn Brdf, wo: Vec3, ctx: &EvalContext) -> [f64; 3] {
         16,
         2e-4,
     )
-}
-
-/// The reflectance of a model's delta lobes for wo, read from its sampler's delta samples
-/// (their weight f |cos| / pdf is exact, so a stratified average is too).
-pub fn delta_albedo(m: &dyn Brdf, wo: Vec3, ctx: &EvalContext) -> [f64; 3] {
-    // Lobe choice usually reads u.x, so u.x is stratified finely (the count of delta samples
-    // is then within 1/2048 of its probability).
-    let (nx, ny) = (2048, 4);
-    let mut sum = [0f64; 3];
-    for i in 0..nx {
-        for j in 0..ny {
-            let u = Vec2::new((i as f32 + 0.5) / nx as f32, (j as f32 + 0.5) / ny as f32);
-            if let Some(s) = m.sample(wo, u, ctx) {
-                if s.is_delta && s.pdf > 0.0 {
-                    for (c, v) in sum.iter_mut().enumerate() {
-                        *v += (s.f[c] * s.wi.z.abs() / s.pdf) as f64;
-                    }
-                }
-            }
-        }
-    }
-    // Each delta sample's weight already divides by the probability of choosing its lobe,
-    // so the plain average over all samples is the delta lobes' reflectance.
-    sum.map(|v| v / (nx * ny) as f64)
 }
 
 /// What a conformance run measured.

@@ -14,6 +14,7 @@
 
 use lustre_core::brdf::ModelInfo;
 
+pub mod albedo;
 pub mod ashikhmin_shirley;
 pub mod blinn_phong;
 pub mod bssrdf;
