@@ -119,6 +119,23 @@ fn pick(cdf: &[f32], u: f32) -> usize {
         .min(cdf.len().saturating_sub(1))
 }
 
+/// From `x` to the point `p` of a light whose normal there is `n`: the unit direction, the
+/// squared distance and the light's |cos| toward `x`, with which an area density becomes a
+/// solid-angle one. None when `p` is `x` or the light is seen edge-on.
+fn toward(x: Vec3, p: Vec3, n: Vec3) -> Option<(Vec3, f32, f32)> {
+    let d = p - x;
+    let dist2 = d.length_squared();
+    if !(dist2 > 0.0) {
+        return None;
+    }
+    let wi = d / dist2.sqrt();
+    let cos_l = n.dot(-wi).abs();
+    if !(cos_l > 0.0) {
+        return None;
+    }
+    Some((wi, dist2, cos_l))
+}
+
 impl Emitters {
     /// The scene's area lights. A spectral `ctx` also tabulates each light's emission
     /// spectrum for [`Emitters::le_at`] and [`Emitters::sample_at`] (its wavelengths are not
@@ -369,16 +386,7 @@ impl Emitters {
             }
             EmShape::Nothing => return None,
         };
-        let d = p - x;
-        let dist2 = d.length_squared();
-        if !(dist2 > 0.0) {
-            return None;
-        }
-        let wi = d / dist2.sqrt();
-        let cos_l = n.dot(-wi).abs();
-        if !(cos_l > 0.0) {
-            return None;
-        }
+        let (wi, dist2, cos_l) = toward(x, p, n)?;
         let pdf = sel * pdf_area * dist2 / cos_l;
         Some(LightSample {
             wi,
@@ -406,16 +414,7 @@ impl Emitters {
             // Inside: uniform by area.
             let n = uniform_sphere(u);
             let p = c + n * r;
-            let d = p - x;
-            let dist2 = d.length_squared();
-            if !(dist2 > 0.0) {
-                return None;
-            }
-            let wi = d / dist2.sqrt();
-            let cos_l = n.dot(-wi).abs();
-            if !(cos_l > 0.0) {
-                return None;
-            }
+            let (wi, dist2, cos_l) = toward(x, p, n)?;
             let pdf = sel * dist2 / (cos_l * 4.0 * PI * r * r);
             let le = if e.two_sided || n.dot(-wi) > 0.0 {
                 e.radiance(ctx)
