@@ -133,13 +133,7 @@ pub fn crop_window(width: u32, height: u32, crop: Option<[u32; 4]>) -> [u32; 4] 
 /// Runs on the current rayon pool.
 pub fn render(scene: &Scene, opts: &TraceOptions) -> Film {
     let (win, rect) = render_window(scene, opts);
-    let (w, h) = (scene.camera.width, scene.camera.height);
-    if rect == [0, 0, w, h] {
-        return win;
-    }
-    let mut film = Film::new(w, h, [0.0; 3]);
-    paste(&mut film, &win, rect);
-    film
+    full_frame(win, rect, (scene.camera.width, scene.camera.height))
 }
 
 /// [`render`] with the scene's acceleration structure built beforehand ([`Accel::new`] of
@@ -147,13 +141,7 @@ pub fn render(scene: &Scene, opts: &TraceOptions) -> Film {
 pub fn render_with_accel(scene: &Scene, accel: &Accel, opts: &TraceOptions) -> Film {
     let schedule = wavefront::Schedule::from_setting(scene.settings.trace_schedule);
     let (win, rect) = render_window_in(scene, opts, None, schedule, Some(accel));
-    let (w, h) = (scene.camera.width, scene.camera.height);
-    if rect == [0, 0, w, h] {
-        return win;
-    }
-    let mut film = Film::new(w, h, [0.0; 3]);
-    paste(&mut film, &win, rect);
-    film
+    full_frame(win, rect, (scene.camera.width, scene.camera.height))
 }
 
 /// Render only the crop window: a film of the window's size and the window itself (its
@@ -265,13 +253,20 @@ fn render_window_in(
     (film, rect)
 }
 
-fn paste(film: &mut Film, part: &Film, rect: [u32; 4]) {
+/// The `width` x `height` image of a rendered window `win` at `rect`: the window itself
+/// when it is the whole image, else the window pasted into a black frame.
+fn full_frame(win: Film, rect: [u32; 4], (width, height): (u32, u32)) -> Film {
+    if rect == [0, 0, width, height] {
+        return win;
+    }
+    let mut film = Film::new(width, height, [0.0; 3]);
     let [x0, y0, x1, y1] = rect;
     for y in y0..y1 {
         for x in x0..x1 {
-            film.set(x, y, part.get(x - x0, y - y0));
+            film.set(x, y, win.get(x - x0, y - y0));
         }
     }
+    film
 }
 
 /// Why crops could not be merged.

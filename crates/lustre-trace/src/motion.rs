@@ -77,12 +77,7 @@ pub fn render_motion_window(slices: &[Scene], opts: &TraceOptions) -> (Film, [u3
 pub fn render_motion(slices: &[Scene], opts: &TraceOptions) -> Film {
     let (win, rect) = render_motion_window(slices, opts);
     let cam = &slices[0].camera;
-    if rect == [0, 0, cam.width, cam.height] {
-        return win;
-    }
-    let mut film = Film::new(cam.width, cam.height, [0.0; 3]);
-    crate::paste(&mut film, &win, rect);
-    film
+    crate::full_frame(win, rect, (cam.width, cam.height))
 }
 
 #[cfg(test)]
