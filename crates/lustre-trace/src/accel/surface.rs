@@ -48,19 +48,8 @@ impl Accel {
         if let Some(l) = inst.light {
             return Some(l as usize);
         }
-        let object = self.hit_object(hit)?;
+        let object = self.object_of(hit)?;
         self.object_light[object].map(|l| l as usize)
-    }
-
-    fn hit_object(&self, hit: &Hit) -> Option<usize> {
-        let inst = &self.instances[hit.inst as usize];
-        match inst.shape {
-            Shape::Mesh { blas } => {
-                let (o, _) = self.blas[blas as usize].ids[hit.slot as usize];
-                Some(if o == NO_OBJECT { inst.object } else { o } as usize)
-            }
-            _ => None,
-        }
     }
 
     /// World-space geometry at a hit.
