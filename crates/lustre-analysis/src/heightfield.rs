@@ -78,26 +78,28 @@ impl HeightField {
             .map(|k| (-(k * k) as f64 / (2.0 * s * s)).exp())
             .collect();
         let wrap = |i: isize| i.rem_euclid(n as isize) as usize;
-        let mut tmp = vec![0.0; n * n];
-        for y in 0..n {
-            for x in 0..n {
-                tmp[y * n + x] = kernel
-                    .iter()
-                    .enumerate()
-                    .map(|(k, w)| w * noise[y * n + wrap(x as isize + k as isize - r)])
-                    .sum();
+        // One periodic pass of the kernel along x or along y.
+        let pass = |src: &[f64], along_x: bool| -> Vec<f64> {
+            let mut out = vec![0.0; n * n];
+            for y in 0..n {
+                for x in 0..n {
+                    let at = |d: isize| {
+                        if along_x {
+                            y * n + wrap(x as isize + d)
+                        } else {
+                            wrap(y as isize + d) * n + x
+                        }
+                    };
+                    out[y * n + x] = kernel
+                        .iter()
+                        .enumerate()
+                        .map(|(k, w)| w * src[at(k as isize - r)])
+                        .sum();
+                }
             }
-        }
-        let mut h = vec![0.0; n * n];
-        for y in 0..n {
-            for x in 0..n {
-                h[y * n + x] = kernel
-                    .iter()
-                    .enumerate()
-                    .map(|(k, w)| w * tmp[wrap(y as isize + k as isize - r) * n + x])
-                    .sum();
-            }
-        }
+            out
+        };
+        let h = pass(&pass(&noise, true), false);
         let mut field = HeightField { n, h };
         let s_now = field.rms_slope();
         if s_now > 0.0 {
