@@ -193,24 +193,14 @@ impl Figure for SphereFigure<'_> {
                 }
             }
         }
-        area.draw(&Text::new(
-            self.caption.clone(),
-            ((w / 2) as i32, h as i32 - pxi(32.0)),
-            anchored(
-                font_color(15.0, RGBColor(225, 225, 230)),
-                HPos::Center,
-                VPos::Center,
-            ),
-        ))?;
-        area.draw(&Text::new(
-            format!("light {}° from the view direction", self.light_theta_deg),
-            ((w / 2) as i32, h as i32 - pxi(13.0)),
-            anchored(
-                font_color(12.0, RGBColor(160, 160, 170)),
-                HPos::Center,
-                VPos::Center,
-            ),
-        ))?;
+        // A line of text centred across the figure, `above` (unscaled) pixels over its foot.
+        let centred_line = |text: String, above: f64, size: f64, color: RGBColor| {
+            let style = anchored(font_color(size, color), HPos::Center, VPos::Center);
+            area.draw(&Text::new(text, ((w / 2) as i32, h as i32 - pxi(above)), style))
+        };
+        centred_line(self.caption.clone(), 32.0, 15.0, RGBColor(225, 225, 230))?;
+        let light = format!("light {}° from the view direction", self.light_theta_deg);
+        centred_line(light, 13.0, 12.0, RGBColor(160, 160, 170))?;
         Ok(())
     }
 }
