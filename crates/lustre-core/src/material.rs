@@ -84,6 +84,23 @@ impl Material {
         self.lobes.iter().map(|l| l.weight).sum()
     }
 
+    /// The lobe that a uniform number `x` in [0, 1) chooses, each with probability its weight
+    /// over `total` (the sum of the weights), and `x` stretched back to [0, 1) within the
+    /// chosen lobe's share, for the lobe's own sampler.
+    fn choose_lobe(&self, x: f32, total: f32) -> (&Lobe, f32) {
+        let mut target = x * total;
+        let mut chosen = self.lobes.len() - 1;
+        for (i, l) in self.lobes.iter().enumerate() {
+            if target < l.weight {
+                chosen = i;
+                break;
+            }
+            target -= l.weight;
+        }
+        let lobe = &self.lobes[chosen];
+        (lobe, (target / lobe.weight).clamp(0.0, 0.999_999_94))
+    }
+
     /// True when some lobe passes light through the surface ([`crate::bsdf`]).
     pub fn transmits(&self) -> bool {
         self.lobes
@@ -123,19 +140,8 @@ impl Brdf for Material {
         if !(total > 0.0) {
             return None;
         }
-        // Choose a lobe by weight, then stretch u.x back to [0, 1).
-        let mut target = u.x * total;
-        let mut chosen = self.lobes.len() - 1;
-        for (i, l) in self.lobes.iter().enumerate() {
-            if target < l.weight {
-                chosen = i;
-                break;
-            }
-            target -= l.weight;
-        }
-        let lobe = &self.lobes[chosen];
-        let u_remapped = Vec2::new((target / lobe.weight).clamp(0.0, 0.999_999_94), u.y);
-        let s = lobe.brdf.sample(wo, u_remapped, ctx)?;
+        let (lobe, ux) = self.choose_lobe(u.x, total);
+        let s = lobe.brdf.sample(wo, Vec2::new(ux, u.y), ctx)?;
         let p_choice = lobe.weight / total;
         if s.is_delta {
             return Some(BrdfSample {
@@ -188,19 +194,9 @@ impl Brdf for Material {
         if !(total > 0.0) {
             return None;
         }
-        // Choose a lobe by weight with uc, then stretch uc back to [0, 1) for the lobe's own
-        // choice between reflection and refraction.
-        let mut target = uc * total;
-        let mut chosen = self.lobes.len() - 1;
-        for (i, l) in self.lobes.iter().enumerate() {
-            if target < l.weight {
-                chosen = i;
-                break;
-            }
-            target -= l.weight;
-        }
-        let lobe = &self.lobes[chosen];
-        let uc = (target / lobe.weight).clamp(0.0, 0.999_999_94);
+        // uc, stretched back, is left for the lobe's own choice between reflection and
+        // refraction.
+        let (lobe, uc) = self.choose_lobe(uc, total);
         let s = lobe.brdf.sample_bsdf(wo, uc, u, ctx)?;
         if s.is_delta {
             return Some(crate::bsdf::BsdfSample {
