@@ -102,6 +102,24 @@ fn out_of_range(name: &str, got: f64, (lo, hi): (f64, f64), unit: &str) -> BadRe
     }
 }
 
+/// A count in [lo, hi], or else the error naming the field and its range.
+fn count_in(name: &str, got: usize, (lo, hi): (usize, usize)) -> Result<(), BadRequest> {
+    if (lo..=hi).contains(&got) {
+        Ok(())
+    } else {
+        Err(out_of_range(name, got as f64, (lo as f64, hi as f64), ""))
+    }
+}
+
+/// An angle that is finite and in [lo, hi] degrees, or else the error naming the field.
+fn degrees_in(name: &str, got: f64, (lo, hi): (f64, f64)) -> Result<(), BadRequest> {
+    if got.is_finite() && (lo..=hi).contains(&got) {
+        Ok(())
+    } else {
+        Err(out_of_range(name, got, (lo, hi), " degrees"))
+    }
+}
+
 fn subject(key: &str, given: &Map<String, Value>) -> Result<(Subject, Vec<String>), BadRequest> {
     let info = params::model(key)?;
     let set = params::from_json(info, given)?;
@@ -119,15 +137,7 @@ pub fn albedo(
     req: &AlbedoRequest,
     keep_going: &dyn Fn() -> bool,
 ) -> Result<Option<Value>, BadRequest> {
-    let (lo, hi) = ALBEDO_STEPS;
-    if !(lo..=hi).contains(&req.steps) {
-        return Err(out_of_range(
-            "steps",
-            req.steps as f64,
-            (lo as f64, hi as f64),
-            "",
-        ));
-    }
+    count_in("steps", req.steps, ALBEDO_STEPS)?;
     let (s, warnings) = subject(&req.model, &req.params)?;
     let ctx = lustre_core::brdf::EvalContext::RGB;
     let at = |deg: f64| {
@@ -139,7 +149,10 @@ pub fn albedo(
     let mut albedo = vec![at(0.0)];
     let first = t0.elapsed().as_secs_f64().max(1e-6);
     let affordable = (ALBEDO_BUDGET.as_secs_f64() / first) as usize;
-    let steps = req.steps.min(affordable.saturating_sub(1)).max(lo);
+    let steps = req
+        .steps
+        .min(affordable.saturating_sub(1))
+        .max(ALBEDO_STEPS.0);
     let mut theta_deg = vec![0.0];
     let mut complete = true;
     for k in 1..=steps {
@@ -170,23 +183,9 @@ pub fn albedo(
 /// the -x side), on a (theta_o, phi_o) grid: `lustre_analysis::plot::lobe_data`, the numbers
 /// of `lustre plot lobe`.
 pub fn lobe3d(req: &Lobe3dRequest) -> Result<Value, BadRequest> {
-    let bounded = |name: &str, got: usize, (lo, hi): (usize, usize)| {
-        if (lo..=hi).contains(&got) {
-            Ok(())
-        } else {
-            Err(out_of_range(name, got as f64, (lo as f64, hi as f64), ""))
-        }
-    };
-    bounded("theta_steps", req.theta_steps, LOBE3D_THETA_STEPS)?;
-    bounded("phi_steps", req.phi_steps, LOBE3D_PHI_STEPS)?;
-    if !(req.theta_i_deg.is_finite() && (0.0..=89.0).contains(&req.theta_i_deg)) {
-        return Err(out_of_range(
-            "theta_i_deg",
-            req.theta_i_deg,
-            (0.0, 89.0),
-            " degrees",
-        ));
-    }
+    count_in("theta_steps", req.theta_steps, LOBE3D_THETA_STEPS)?;
+    count_in("phi_steps", req.phi_steps, LOBE3D_PHI_STEPS)?;
+    degrees_in("theta_i_deg", req.theta_i_deg, (0.0, 89.0))?;
     let (s, warnings) = subject(&req.model, &req.params)?;
     let mut opts = LobeOptions::new(ModelSpec::built(s.label.clone(), s.brdf.clone()), "");
     opts.theta_i_deg = req.theta_i_deg;
@@ -208,23 +207,8 @@ pub fn lobe3d(req: &Lobe3dRequest) -> Result<Value, BadRequest> {
 /// f_r (channel mean) over (theta_h, theta_d) at one phi_d
 /// (`lustre_analysis::plot::slice_data`); cells below the horizon are null.
 pub fn slice(req: &SliceRequest) -> Result<Value, BadRequest> {
-    let (lo, hi) = SLICE_RESOLUTION;
-    if !(lo..=hi).contains(&req.resolution) {
-        return Err(out_of_range(
-            "resolution",
-            req.resolution as f64,
-            (lo as f64, hi as f64),
-            "",
-        ));
-    }
-    if !(req.phi_d_deg.is_finite() && (0.0..=180.0).contains(&req.phi_d_deg)) {
-        return Err(out_of_range(
-            "phi_d_deg",
-            req.phi_d_deg,
-            (0.0, 180.0),
-            " degrees",
-        ));
-    }
+    count_in("resolution", req.resolution, SLICE_RESOLUTION)?;
+    degrees_in("phi_d_deg", req.phi_d_deg, (0.0, 180.0))?;
     let (s, warnings) = subject(&req.model, &req.params)?;
     let mut opts = SliceOptions::new(ModelSpec::built(s.label.clone(), s.brdf.clone()), "");
     opts.resolution = req.resolution;
