@@ -86,14 +86,7 @@ pub fn substituted_with(
         &req.material.model,
         &req.material.params,
     )?;
-    let constants: serde_json::Map<String, serde_json::Value> = req
-        .material
-        .params
-        .iter()
-        .filter(|(_, v)| !crate::textures::is_texture(v))
-        .map(|(k, v)| (k.clone(), v.clone()))
-        .collect();
-    let set = params::from_json(info, &constants)?;
+    let set = params::from_json(info, &crate::textures::constants(&req.material.params))?;
     let used: Vec<String> = table
         .get("material")
         .and_then(|v| v.as_array())

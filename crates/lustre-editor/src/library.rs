@@ -66,13 +66,7 @@ pub fn to_toml_with(
                 message: format!("material '{}': {}", m.name, e.message),
                 ..e
             })?;
-        let constants: Map<String, Value> = m
-            .params
-            .iter()
-            .filter(|(_, v)| !crate::textures::is_texture(v))
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect();
-        let set = params::from_json(info, &constants)?;
+        let set = params::from_json(info, &crate::textures::constants(&m.params))?;
         out.push_str("\n[[material]]\n");
         out.push_str(&format!("name = {}\n", toml::Value::String(m.name.clone())));
         out.push_str(&format!(

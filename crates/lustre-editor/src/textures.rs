@@ -35,6 +35,16 @@ pub fn is_texture(v: &Value) -> bool {
         .is_some_and(|o| o.contains_key("texture") || o.contains_key("image"))
 }
 
+/// The parameters of the map that hold a plain value, not a texture: what the model is
+/// built from before its textures are applied.
+pub fn constants(params: &Map<String, Value>) -> Map<String, Value> {
+    params
+        .iter()
+        .filter(|(_, v)| !is_texture(v))
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect()
+}
+
 /// True when any parameter of the map holds a texture.
 pub fn any_texture(params: &Map<String, Value>) -> bool {
     params.values().any(is_texture)
