@@ -196,7 +196,8 @@ impl Figure for SphereFigure<'_> {
         // A line of text centred across the figure, `above` (unscaled) pixels over its foot.
         let centred_line = |text: String, above: f64, size: f64, color: RGBColor| {
             let style = anchored(font_color(size, color), HPos::Center, VPos::Center);
-            area.draw(&Text::new(text, ((w / 2) as i32, h as i32 - pxi(above)), style))
+            let at = ((w / 2) as i32, h as i32 - pxi(above));
+            area.draw(&Text::new(text, at, style))
         };
         centred_line(self.caption.clone(), 32.0, 15.0, RGBColor(225, 225, 230))?;
         let light = format!("light {}° from the view direction", self.light_theta_deg);
