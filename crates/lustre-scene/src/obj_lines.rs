@@ -9,12 +9,23 @@
 //! last); MTL colours `Ka`, `Kd`, `Ks`, `Ke` of three numbers, `Ns`, `Ni`, `d` of one and
 //! `illum` an integer 0-255.
 
+use std::str::SplitWhitespace;
+
 /// `file:line: field "key": message`.
 fn at(file: &str, line: usize, key: &str, message: impl std::fmt::Display) -> String {
     format!(
         "{file}:{line}: field \"{}\": {message}",
         crate::limits::echo(key)
     )
+}
+
+/// Each line that is not blank: its number (from 1), its keyword and the words after it.
+fn statements(text: &str) -> impl Iterator<Item = (usize, &str, SplitWhitespace<'_>)> {
+    text.lines().enumerate().filter_map(|(i, line)| {
+        let mut words = line.split_whitespace();
+        let key = words.next()?;
+        Some((i + 1, key, words))
+    })
 }
 
 /// The first `n` words as numbers, or what is wrong with them.
@@ -40,10 +51,7 @@ fn numbers<'a>(words: &mut impl Iterator<Item = &'a str>, n: usize) -> Result<Ve
 
 /// Check an MTL file's text; `file` names it in messages.
 pub fn check_mtl(text: &str, file: &str) -> Result<(), String> {
-    for (i, line) in text.lines().enumerate() {
-        let line_no = i + 1;
-        let mut words = line.split_whitespace();
-        let Some(key) = words.next() else { continue };
+    for (line_no, key, mut words) in statements(text) {
         let fail = |message: String| at(file, line_no, key, message);
         match key {
             "Ka" | "Kd" | "Ks" | "Ke" => {
@@ -56,7 +64,7 @@ pub fn check_mtl(text: &str, file: &str) -> Result<(), String> {
                 Some(Ok(_)) | None => {}
                 Some(Err(_)) => return Err(fail("expected an integer 0-255".into())),
             },
-            "newmtl" if line.trim()["newmtl".len()..].trim().is_empty() => {
+            "newmtl" if words.next().is_none() => {
                 return Err(fail("a material needs a name".into()));
             }
             "map_Ka" | "map_Kd" | "map_Ks" | "map_Bump" | "map_bump" | "map_Ns" | "map_ns"
@@ -142,10 +150,7 @@ pub fn check_obj(text: &str, file: &str) -> Result<(), String> {
         file_has_normals: declares("vn"),
         ..Defined::default()
     };
-    for (i, line) in text.lines().enumerate() {
-        let line_no = i + 1;
-        let mut words = line.split_whitespace();
-        let Some(key) = words.next() else { continue };
+    for (line_no, key, mut words) in statements(text) {
         let fail = |message: String| at(file, line_no, key, message);
         match key {
             "v" => {
