@@ -9,9 +9,8 @@ use lustre_core::camera::Camera;
 use lustre_core::light::AreaLight;
 use lustre_core::mesh::{Object, TriangleMesh};
 use lustre_core::sampling::{uniform_sphere, Rng};
-use lustre_core::scene::RenderSettings;
-use lustre_core::shading::Convention;
 use lustre_core::spectrum::Rgb;
+use lustre_testkit::built::{self, grid_triangles, lambert, perspective, triangle_mesh};
 
 /// An n x n height field with shared vertices: every interior edge belongs to two
 /// triangles and every interior vertex to six, the cases where a non-watertight test leaks.
@@ -23,22 +22,7 @@ fn height_field(n: u32, rng: &mut Rng) -> TriangleMesh {
             positions.push(Vec3::new(i as f32 / n as f32, h, j as f32 / n as f32) * 2.0 - 1.0);
         }
     }
-    let row = n + 1;
-    let mut indices = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            let a = j * row + i;
-            indices.push([a, a + row, a + 1]);
-            indices.push([a + 1, a + row, a + row + 1]);
-        }
-    }
-    TriangleMesh {
-        positions,
-        normals: Vec::new(),
-        tangents: None,
-        uvs: None,
-        indices,
-    }
+    triangle_mesh(positions, Vec::new(), grid_triangles(n, n))
 }
 
 /// Random triangles of random sizes (some needle-thin) in the cube [-1, 1]^3.
@@ -53,54 +37,23 @@ fn soup(n: u32, rng: &mut Rng) -> TriangleMesh {
         }
         indices.push([3 * k, 3 * k + 1, 3 * k + 2]);
     }
-    TriangleMesh {
-        positions,
-        normals: Vec::new(),
-        tangents: None,
-        uvs: None,
-        indices,
-    }
+    triangle_mesh(positions, Vec::new(), indices)
 }
 
 fn scene(objects: Vec<Object>, area_lights: Vec<AreaLight>) -> Scene {
+    let camera = Camera {
+        near: 0.01,
+        ..perspective(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 0.8, 8, 8)
+    };
     Scene {
-        camera: Camera {
-            eye: Vec3::new(0.0, 0.0, 5.0),
-            look_at: Vec3::ZERO,
-            up: Vec3::Y,
-            fov_y: 0.8,
-            width: 8,
-            height: 8,
-            near: 0.01,
-            far: 100.0,
-            projection: lustre_core::camera::Projection::Perspective,
-        },
-        objects,
-        // Every object's material 0: an object without one is left out.
-        materials: vec![lustre_core::material::Material::single(
-            "grey",
-            "lambert",
-            Arc::new(lustre_models::lambert::Lambert {
-                reflectance: lustre_core::spectrum::Color::Rgb(Rgb([0.5, 0.5, 0.5])),
-            }),
-        )],
-        lights: Vec::new(),
         area_lights,
-        background: Rgb::BLACK,
-        environment: None,
-        ambient: Rgb::BLACK,
-        convention: Convention::Radiometric,
-        settings: RenderSettings::default(),
+        // Every object's material 0: an object without one is left out.
+        ..built::scene(camera, objects, vec![lambert("grey", [0.5; 3])])
     }
 }
 
 fn object(mesh: Arc<TriangleMesh>, transform: Mat4) -> Object {
-    Object {
-        name: "o".into(),
-        mesh,
-        transform,
-        material: 0,
-    }
+    built::object(mesh, transform, 0)
 }
 
 /// The closest hit by testing every triangle of every instance with the scalar

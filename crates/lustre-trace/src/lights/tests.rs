@@ -7,9 +7,8 @@ use lustre_core::camera::Camera;
 use lustre_core::light::AreaLight;
 use lustre_core::mesh::{Object, TriangleMesh};
 use lustre_core::sampling::Rng;
-use lustre_core::scene::RenderSettings;
-use lustre_core::shading::Convention;
 use lustre_core::spectrum::Rgb;
+use lustre_testkit::built::{self, grid_triangles, lambert, perspective, triangle_mesh};
 use std::sync::Arc;
 
 /// A unit UV sphere with its exact vertex normals times `normal_scale` (not unit, or
@@ -27,22 +26,8 @@ fn sphere(nu: u32, nv: u32, normal_scale: f32) -> TriangleMesh {
             ));
         }
     }
-    let row = nu + 1;
-    let mut indices = Vec::new();
-    for j in 0..nv {
-        for i in 0..nu {
-            let a = j * row + i;
-            indices.push([a, a + row, a + 1]);
-            indices.push([a + 1, a + row, a + row + 1]);
-        }
-    }
-    TriangleMesh {
-        normals: positions.iter().map(|p| *p * normal_scale).collect(),
-        positions,
-        tangents: None,
-        uvs: None,
-        indices,
-    }
+    let normals = positions.iter().map(|p| *p * normal_scale).collect();
+    triangle_mesh(positions, normals, grid_triangles(nu, nv))
 }
 
 /// Random triangles with random vertex normals: many of them lean across their faces.
@@ -58,13 +43,7 @@ fn leaning(n: u32, rng: &mut Rng) -> TriangleMesh {
         }
         indices.push([3 * k, 3 * k + 1, 3 * k + 2]);
     }
-    TriangleMesh {
-        positions,
-        normals,
-        tangents: None,
-        uvs: None,
-        indices,
-    }
+    triangle_mesh(positions, normals, indices)
 }
 
 fn scene(objects: Vec<Object>) -> Scene {
@@ -77,43 +56,18 @@ fn scene(objects: Vec<Object>) -> Scene {
             two_sided: object % 2 == 0,
         })
         .collect();
+    let camera = Camera {
+        near: 0.01,
+        ..perspective(Vec3::new(0.0, 0.0, 9.0), Vec3::ZERO, 0.8, 8, 8)
+    };
     Scene {
-        camera: Camera {
-            eye: Vec3::new(0.0, 0.0, 9.0),
-            look_at: Vec3::ZERO,
-            up: Vec3::Y,
-            fov_y: 0.8,
-            width: 8,
-            height: 8,
-            near: 0.01,
-            far: 100.0,
-            projection: lustre_core::camera::Projection::Perspective,
-        },
-        objects,
-        materials: vec![lustre_core::material::Material::single(
-            "grey",
-            "lambert",
-            Arc::new(lustre_models::lambert::Lambert {
-                reflectance: lustre_core::spectrum::Color::Rgb(Rgb([0.5, 0.5, 0.5])),
-            }),
-        )],
-        lights: Vec::new(),
         area_lights,
-        background: Rgb::BLACK,
-        environment: None,
-        ambient: Rgb::BLACK,
-        convention: Convention::Radiometric,
-        settings: RenderSettings::default(),
+        ..built::scene(camera, objects, vec![lambert("grey", [0.5; 3])])
     }
 }
 
 fn object(mesh: TriangleMesh, transform: Mat4) -> Object {
-    Object {
-        name: "o".into(),
-        mesh: Arc::new(mesh),
-        transform,
-        material: 0,
-    }
+    built::object(Arc::new(mesh), transform, 0)
 }
 
 /// [`Emitters::sample_at`] as it reads a mesh light: the sampled triangle rebuilt from the
