@@ -7,6 +7,7 @@
 //! renderer's `[render]` table and the call that renders a loaded scene, so the raster and the
 //! tracer are held to the same scenes and the same answers.
 
+use crate::text::camera_up;
 use crate::{assert_uniform, load};
 use lustre_core::film::Film;
 use lustre_core::scene::Scene;
@@ -17,16 +18,11 @@ use std::path::Path;
 /// the `[render]` table (the renderer and its settings), `material` lines added to the
 /// plane's material (a normal map, a bump).
 pub fn lit_plane(render: &str, material: &str, wi: [f32; 3], eye: [f32; 3]) -> String {
+    let camera = camera_up(eye.map(f64::from), [0.0; 3], [0.0, 1.0, 0.0], 30.0, 24, 24);
     format!(
         r#"
 background = [0, 0, 0]
-[camera]
-eye = {eye:?}
-look_at = [0, 0, 0]
-up = [0, 1, 0]
-fov = 30
-width = 24
-height = 24
+{camera}
 [render]
 {render}
 convention = "radiometric"

@@ -1,6 +1,8 @@
 //! Scenes that both renderers' tests render, as scene text: what a test varies is a field,
 //! the rest is written here once.
 
+use crate::text::camera_up;
+
 /// A sphere of radius 0.8 resting on a 6 x 6 plane (the sphere's centre at z = 0.8), seen
 /// from (0, -4, 2) toward (0, 0, 0.5) with z up, under a point light of intensity `key` at
 /// (2, -3, 4) and, with `panel`, a 2 x 2 quad light of radiance 2 at z = 3.
@@ -43,16 +45,18 @@ impl BallOnFloor<'_> {
         } else {
             ""
         };
+        let camera = camera_up(
+            [0.0, -4.0, 2.0],
+            [0.0, 0.0, 0.5],
+            [0.0, 0.0, 1.0],
+            45.0,
+            self.width,
+            self.height,
+        );
         format!(
             r#"
 {top}
-[camera]
-eye = [0, -4, 2]
-look_at = [0, 0, 0.5]
-up = [0, 0, 1]
-fov = 45
-width = {width}
-height = {height}
+{camera}
 [render]
 {render}
 [[material]]
@@ -80,8 +84,6 @@ size = [6, 6]
 material = "floor"
 "#,
             top = self.top,
-            width = self.width,
-            height = self.height,
             render = self.render,
             ball = self.ball,
             floor = self.floor,
@@ -193,15 +195,17 @@ material = "floor"
 /// sky's colour.
 pub fn checker_horizon(color: &str, background: [f32; 3], width: u32, height: u32) -> String {
     let [r, g, b] = background;
+    let camera = camera_up(
+        [0.0, 0.0, 0.5],
+        [0.0, 20.0, 0.3],
+        [0.0, 0.0, 1.0],
+        40.0,
+        width,
+        height,
+    );
     format!(
         r#"background = [{r}, {g}, {b}]
-[camera]
-eye = [0, 0, 0.5]
-look_at = [0, 20, 0.3]
-up = [0, 0, 1]
-fov = 40
-width = {width}
-height = {height}
+{camera}
 far = 1000
 [render]
 convention = "classic"
@@ -219,6 +223,33 @@ name = "floor"
 shape = "plane"
 size = [400, 400]
 material = "floor"
+"#
+    )
+}
+
+/// The white furnace: a unit sphere (`segments` around and pole to pole) of material "m",
+/// whose body after its name is `material`, inside a constant environment of radiance 1,
+/// seen through `camera` (a `[camera]` table); `render` is the body of the `[render]` table,
+/// to which the radiometric convention and a path depth of 6 are added.
+pub fn furnace_sphere(camera: &str, render: &str, material: &str, segments: [u32; 2]) -> String {
+    let [around, down] = segments;
+    format!(
+        r#"
+{camera}
+[render]
+{render}
+convention = "radiometric"
+max_depth = 6
+[environment]
+radiance = [1, 1, 1]
+[[material]]
+name = "m"
+{material}
+[[object]]
+shape = "sphere"
+radius = 1
+segments = [{around}, {down}]
+material = "m"
 "#
     )
 }

@@ -177,18 +177,8 @@ fn receiver_value(s: &lustre_core::scene::Scene, integrator: Integrator) -> f64 
 
 #[test]
 fn quad_light_irradiance_matches_the_form_factor() {
-    let (x0, x1, y0, y1, h) = (-0.3f32, 0.7f32, 0.2f32, 0.9f32, 1.0f32);
     let mut s = receiver_scene();
-    // edge_u x edge_v points down (toward the receiver).
-    s.area_lights.push(area(
-        AreaShape::Quad {
-            corner: Vec3::new(x0, y0, h),
-            edge_u: Vec3::new(0.0, y1 - y0, 0.0),
-            edge_v: Vec3::new(x1 - x0, 0.0, 0.0),
-        },
-        2.0,
-        false,
-    ));
+    let (x0, x1, y0, y1, h) = add_form_factor_quad(&mut s);
     let poly = [
         [x0 as f64, y0 as f64, h as f64],
         [x1 as f64, y0 as f64, h as f64],

@@ -6,24 +6,18 @@ use lustre_core::camera::Camera;
 use lustre_core::light::{AreaLight, AreaShape, Falloff, Light, LightKind};
 use lustre_core::material::Material;
 use lustre_core::math::{Mat4, Vec3};
-use lustre_core::mesh::{Object, TriangleMesh};
-use lustre_core::scene::{RenderSettings, Scene};
-use lustre_core::shading::Convention;
+use lustre_core::mesh::TriangleMesh;
+use lustre_core::scene::Scene;
 use lustre_core::spectrum::Rgb;
-use lustre_models::lambert::Lambert;
+use lustre_testkit::built::{self, triangle_mesh};
+pub use lustre_testkit::built::{object, scene};
 use lustre_trace::{Integrator, TraceOptions};
 use std::collections::HashMap;
 use std::f32::consts::PI;
 use std::sync::Arc;
 
 pub fn lambert(rho: f32) -> Material {
-    Material::single(
-        "m",
-        "lambert",
-        Arc::new(Lambert {
-            reflectance: Rgb([rho; 3]).into(),
-        }),
-    )
+    built::lambert("m", [rho; 3])
 }
 
 /// A UV sphere (same layout as the scene crate's): `nu` around, `nv` pole to pole, exact
@@ -59,13 +53,7 @@ pub fn uv_sphere(radius: f32, nu: u32, nv: u32) -> TriangleMesh {
             }
         }
     }
-    TriangleMesh {
-        positions,
-        normals,
-        tangents: None,
-        uvs: None,
-        indices,
-    }
+    triangle_mesh(positions, normals, indices)
 }
 
 /// An icosphere with shared vertices (each edge's midpoint made once): a closed,
@@ -130,25 +118,15 @@ pub fn icosphere(radius: f32, levels: u32) -> TriangleMesh {
         faces = next;
     }
     let normals = positions.clone();
-    TriangleMesh {
-        positions: positions.iter().map(|p| *p * radius).collect(),
-        normals,
-        tangents: None,
-        uvs: None,
-        indices: faces,
-    }
+    let positions = positions.iter().map(|p| *p * radius).collect();
+    triangle_mesh(positions, normals, faces)
 }
 
 /// The parallelogram corner + s u + t v as two triangles, normals along u x v.
 pub fn quad(corner: Vec3, u: Vec3, v: Vec3) -> TriangleMesh {
     let n = u.cross(v).normalize();
-    TriangleMesh {
-        positions: vec![corner, corner + u, corner + u + v, corner + v],
-        normals: vec![n; 4],
-        tangents: None,
-        uvs: None,
-        indices: vec![[0, 1, 2], [0, 2, 3]],
-    }
+    let positions = vec![corner, corner + u, corner + u + v, corner + v];
+    triangle_mesh(positions, vec![n; 4], vec![[0, 1, 2], [0, 2, 3]])
 }
 
 /// An axis-aligned box with 8 shared vertices and no vertex normals (flat, closed).
@@ -173,23 +151,9 @@ pub fn cube(lo: Vec3, hi: Vec3) -> TriangleMesh {
         indices.push([a, b, c]);
         indices.push([a, c, d]);
     }
-    TriangleMesh {
-        positions: (0..8).map(p).collect(),
-        normals: Vec::new(),
-        tangents: None,
-        uvs: None,
-        indices,
-    }
+    triangle_mesh((0..8).map(p).collect(), Vec::new(), indices)
 }
 
-pub fn object(mesh: Arc<TriangleMesh>, transform: Mat4, material: usize) -> Object {
-    Object {
-        name: "o".into(),
-        mesh,
-        transform,
-        material,
-    }
-}
 
 pub fn camera(eye: Vec3, look_at: Vec3, fov_deg: f32, width: u32, height: u32) -> Camera {
     let forward = (look_at - eye).normalize();
@@ -211,20 +175,6 @@ pub fn camera(eye: Vec3, look_at: Vec3, fov_deg: f32, width: u32, height: u32) -
     }
 }
 
-pub fn scene(camera: Camera, objects: Vec<Object>, materials: Vec<Material>) -> Scene {
-    Scene {
-        camera,
-        objects,
-        materials,
-        lights: Vec::new(),
-        area_lights: Vec::new(),
-        background: Rgb::BLACK,
-        environment: None,
-        ambient: Rgb::BLACK,
-        convention: Convention::Radiometric,
-        settings: RenderSettings::default(),
-    }
-}
 
 pub fn point_light(position: Vec3, intensity: f32) -> Light {
     Light {
@@ -318,4 +268,34 @@ pub fn same_bytes_for_one_and_two_threads(s: &Scene) {
         assert_eq!(bits(&one), bits(&two), "{integ:?}");
         assert!(one.pixels.iter().any(|p| p[1] > 0.0));
     }
+}
+
+/// The lit closed room of `room_walls` (material 0) seen by `room_camera`, with a UV sphere
+/// of radius 0.4 (24 x 12) at each of `balls` (centre, material).
+pub fn lit_room(balls: &[(Vec3, usize)], materials: Vec<Material>) -> Scene {
+    let ball = Arc::new(uv_sphere(0.4, 24, 12));
+    let mut objects = vec![object(Arc::new(room_walls()), Mat4::IDENTITY, 0)];
+    for &(centre, material) in balls {
+        objects.push(object(ball.clone(), Mat4::from_translation(centre), material));
+    }
+    let mut s = scene(room_camera(), objects, materials);
+    light_the_room(&mut s);
+    s
+}
+
+/// The rectangle [-0.3, 0.7] x [0.2, 0.9] at height 1 as a one-sided quad light of radiance
+/// 2 facing down, added to `s`: its extents (x0, x1, y0, y1, h).
+pub fn add_form_factor_quad(s: &mut Scene) -> (f32, f32, f32, f32, f32) {
+    let (x0, x1, y0, y1, h) = (-0.3f32, 0.7f32, 0.2f32, 0.9f32, 1.0f32);
+    // edge_u x edge_v points down (toward the receiver).
+    s.area_lights.push(area(
+        AreaShape::Quad {
+            corner: Vec3::new(x0, y0, h),
+            edge_u: Vec3::new(0.0, y1 - y0, 0.0),
+            edge_v: Vec3::new(x1 - x0, 0.0, 0.0),
+        },
+        2.0,
+        false,
+    ));
+    (x0, x1, y0, y1, h)
 }

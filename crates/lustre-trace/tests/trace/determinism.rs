@@ -2,32 +2,18 @@
 
 use crate::common::*;
 use lustre_core::film::Film;
-use lustre_core::math::{Mat4, Vec3};
+use lustre_core::math::Vec3;
 use lustre_core::scene::Scene;
 use lustre_trace::{merge, render, render_window, Integrator, MergeError};
-use std::sync::Arc;
 
 /// A small closed room with a ceiling light, two instanced spheres and a point light: every
 /// code path (flattened and instanced meshes, area and point lights, indirect light).
 fn room() -> Scene {
-    let cam = room_camera();
-    let walls = Arc::new(room_walls());
-    let ball = Arc::new(uv_sphere(0.4, 24, 12));
-    let mut s = scene(
-        cam,
-        vec![
-            object(walls, Mat4::IDENTITY, 0),
-            object(
-                ball.clone(),
-                Mat4::from_translation(Vec3::new(-0.6, 0.4, 0.0)),
-                1,
-            ),
-            object(ball, Mat4::from_translation(Vec3::new(0.6, 0.4, 0.3)), 0),
-        ],
-        vec![lambert(0.7), lambert(0.3)],
-    );
-    light_the_room(&mut s);
-    s
+    let balls = [
+        (Vec3::new(-0.6, 0.4, 0.0), 1),
+        (Vec3::new(0.6, 0.4, 0.3), 0),
+    ];
+    lit_room(&balls, vec![lambert(0.7), lambert(0.3)])
 }
 
 #[test]

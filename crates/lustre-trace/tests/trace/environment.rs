@@ -5,6 +5,8 @@ use crate::common::with_threads;
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::math::Vec3;
 use lustre_core::scene::Scene;
+use lustre_testkit::scenes::furnace_sphere;
+use lustre_testkit::text::camera;
 use lustre_trace::{render, Integrator, TraceOptions};
 
 fn load(text: &str) -> Scene {
@@ -15,35 +17,9 @@ fn load(text: &str) -> Scene {
 
 /// A unit sphere filling a small image, inside a constant environment of radiance 1.
 fn furnace(material: &str, renderer: &str, color_mode: &str, size: u32, fov: u32) -> Scene {
-    load(&format!(
-        r#"
-[camera]
-eye = [0, 0, 4]
-look_at = [0, 0, 0]
-fov = {fov}
-width = {size}
-height = {size}
-
-[render]
-renderer = "{renderer}"
-convention = "radiometric"
-color_mode = "{color_mode}"
-max_depth = 6
-
-[environment]
-radiance = [1, 1, 1]
-
-[[material]]
-name = "m"
-{material}
-
-[[object]]
-shape = "sphere"
-radius = 1
-segments = [256, 128]
-material = "m"
-"#
-    ))
+    let camera = camera([0.0, 0.0, 4.0], [0.0; 3], f64::from(fov), size, size);
+    let render = format!("renderer = \"{renderer}\"\ncolor_mode = \"{color_mode}\"");
+    load(&furnace_sphere(&camera, &render, material, [256, 128]))
 }
 
 fn opts(integrator: Integrator, spp: u32) -> TraceOptions<'static> {
@@ -163,15 +139,11 @@ fn a_fresnel_one_conductor_renders_its_albedo() {
 }
 
 fn studio_scene(visible: bool) -> Scene {
+    let camera = camera([0.0, 0.0, 4.0], [0.0; 3], 35.0, 24, 18);
     load(&format!(
         r#"
 background = [0.1, 0.2, 0.3]
-[camera]
-eye = [0, 0, 4]
-look_at = [0, 0, 0]
-fov = 35
-width = 24
-height = 18
+{camera}
 
 [render]
 renderer = "path"

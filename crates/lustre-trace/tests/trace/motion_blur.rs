@@ -11,15 +11,15 @@
 use lustre_scene::animation::load_str;
 use lustre_trace::motion::render_motion;
 use lustre_trace::{render, Integrator, TraceOptions};
+use lustre_testkit::text::camera;
 use std::path::Path;
 
-const SCENE: &str = r#"
-[camera]
-eye = [0, 0, 10]
-look_at = [0, 0, 0]
-fov = 22.619864948040426
-width = 48
-height = 16
+/// The moving square's scene, its shutter sampled at `time_samples` instants.
+fn scene(time_samples: u32) -> String {
+    let camera = camera([0.0, 0.0, 10.0], [0.0; 3], 22.619864948040426, 48, 16);
+    format!(
+        r#"
+{camera}
 
 [render]
 renderer = "direct"
@@ -43,12 +43,14 @@ material = "matte"
 [animation]
 frames = 2
 shutter = [0, 1]
-time_samples = TIME_SAMPLES
+time_samples = {time_samples}
 
 [[animation.object]]
 name = "square"
-translate = [ { frame = 0, value = [-3, 0, 0] }, { frame = 1, value = [1, 0, 0] } ]
-"#;
+translate = [ {{ frame = 0, value = [-3, 0, 0] }}, {{ frame = 1, value = [1, 0, 0] }} ]
+"#
+    )
+}
 
 /// The tracer's pixel filter: a tent of radius one pixel about the pixel's centre.
 fn tent_weights(n: usize) -> Vec<(f64, f64)> {
@@ -87,7 +89,7 @@ fn coverage(px: u32, py: u32) -> f64 {
 
 /// The blurred image, and L0 (a still frame's value inside the square).
 fn blurred(time_samples: u32, spp: u32) -> (lustre_core::film::Film, f64) {
-    let text = SCENE.replace("TIME_SAMPLES", &time_samples.to_string());
+    let text = scene(time_samples);
     let a = load_str(&text, "moving_square.toml", Path::new(".")).unwrap();
     let anim = a.animation.unwrap();
     let base = a.loaded.scene;

@@ -10,8 +10,9 @@ use lustre_testkit::plane::{
     check_constant_tilted_map, check_grazing_stays_finite, check_light_from_below_is_rejected,
     check_ramp_bump, encode_normal, tilted_x,
 };
-use lustre_testkit::scenes::BallOnFloor;
+use lustre_testkit::scenes::{furnace_sphere, BallOnFloor};
 use lustre_testkit::{load, scratch_dir};
+use lustre_testkit::text::camera;
 use lustre_trace::{render, Integrator, TraceOptions};
 use std::path::Path;
 
@@ -78,35 +79,10 @@ fn grazing_views_and_lights_of_a_strong_map_stay_finite_and_non_negative() {
 
 /// A unit Lambertian sphere of albedo 1 in a constant environment of radiance 1.
 fn furnace(relief: &str, dir: &Path) -> Scene {
-    load(
-        &format!(
-            r#"
-[camera]
-eye = [0, 0, 4]
-look_at = [0, 0, 0]
-fov = 20
-width = 16
-height = 16
-[render]
-renderer = "path"
-convention = "radiometric"
-max_depth = 6
-[environment]
-radiance = [1, 1, 1]
-[[material]]
-name = "m"
-model = "lambert"
-color = [1, 1, 1]
-{relief}
-[[object]]
-shape = "sphere"
-radius = 1
-segments = [128, 64]
-material = "m"
-"#
-        ),
-        dir,
-    )
+    let camera = camera([0.0, 0.0, 4.0], [0.0; 3], 20.0, 16, 16);
+    let material = format!("model = \"lambert\"\ncolor = [1, 1, 1]\n{relief}");
+    let text = furnace_sphere(&camera, "renderer = \"path\"", &material, [128, 64]);
+    load(&text, dir)
 }
 
 /// The mean and the largest value over the pixels that show the sphere.

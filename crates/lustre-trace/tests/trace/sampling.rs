@@ -115,16 +115,7 @@ fn receiver(sampler: SamplerKind, filter: PixelFilter) -> (Scene, f64) {
         vec![object(plane, Mat4::IDENTITY, 0)],
         vec![lambert(1.0)],
     );
-    let (x0, x1, y0, y1, h) = (-0.3f32, 0.7f32, 0.2f32, 0.9f32, 1.0f32);
-    s.area_lights.push(area(
-        AreaShape::Quad {
-            corner: Vec3::new(x0, y0, h),
-            edge_u: Vec3::new(0.0, y1 - y0, 0.0),
-            edge_v: Vec3::new(x1 - x0, 0.0, 0.0),
-        },
-        2.0,
-        false,
-    ));
+    let (x0, x1, y0, y1, h) = add_form_factor_quad(&mut s);
     s.settings.sampler = sampler;
     s.settings.pixel_filter = filter;
     let exact = 2.0 * rectangle_form_factor(x0 as f64, x1 as f64, y0 as f64, y1 as f64, h as f64);

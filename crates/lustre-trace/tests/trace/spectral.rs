@@ -3,27 +3,18 @@
 
 use crate::common::*;
 use lustre_core::film::Film;
-use lustre_core::math::{Mat4, Vec3};
+use lustre_core::math::Vec3;
 use lustre_core::scene::Scene;
 use lustre_core::spectrum::ColorMode;
 use lustre_trace::{render, Integrator};
-use std::sync::Arc;
 
 /// A closed grey room (rho 0.7 walls, a rho 0.3 ball), a ceiling area light and a point
 /// light, both white: spectrally flat everywhere, so spectral mode must give the RGB image.
 fn room(mode: ColorMode) -> Scene {
-    let cam = room_camera();
-    let walls = Arc::new(room_walls());
-    let ball = Arc::new(uv_sphere(0.4, 24, 12));
-    let mut s = scene(
-        cam,
-        vec![
-            object(walls, Mat4::IDENTITY, 0),
-            object(ball, Mat4::from_translation(Vec3::new(-0.6, 0.4, 0.0)), 1),
-        ],
+    let mut s = lit_room(
+        &[(Vec3::new(-0.6, 0.4, 0.0), 1)],
         vec![lambert(0.7), lambert(0.3)],
     );
-    light_the_room(&mut s);
     s.settings.color_mode = mode;
     s
 }

@@ -7,6 +7,7 @@
 use lustre_core::scene::Scene;
 use lustre_models::bssrdf::dipole::DipoleMaterial;
 use lustre_models::fresnel::dielectric as fresnel_dielectric;
+use lustre_testkit::text::camera_up;
 use lustre_trace::{render, Integrator, TraceOptions};
 use std::f32::consts::PI;
 
@@ -112,16 +113,11 @@ fn slab_under_uniform_light_gives_the_closed_form_total_reflectance() {
 
 /// A thin slab (2 mm) or a thick one, lit only from behind, seen from the front.
 fn backlit(thickness: f32, material: &str, spp: u32) -> String {
+    let camera = camera_up([0.0, 0.0, 120.0], [0.0; 3], [0.0, 1.0, 0.0], 8.0, 12, 12);
     format!(
         r#"
 background = [0.0, 0.0, 0.0]
-[camera]
-eye = [0.0, 0.0, 120.0]
-look_at = [0.0, 0.0, 0.0]
-up = [0.0, 1.0, 0.0]
-fov = 8.0
-width = 12
-height = 12
+{camera}
 near = 1
 far = 1000
 [render]

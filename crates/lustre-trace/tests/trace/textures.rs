@@ -5,6 +5,7 @@ use lustre_core::film::Film;
 use lustre_core::scene::Scene;
 use lustre_testkit::scenes::BallOnFloor;
 use lustre_testkit::{load, load_full, scratch_dir};
+use lustre_testkit::text::camera_up;
 use lustre_trace::{render, TraceOptions};
 use std::path::Path;
 
@@ -103,16 +104,11 @@ fn sphere_obj(path: &Path, segments_u: u32, segments_v: u32) {
 }
 
 fn anisotropic_sphere(object: &str) -> String {
+    let camera = camera_up([0.0, -3.2, 1.2], [0.0; 3], [0.0, 0.0, 1.0], 40.0, 64, 64);
     format!(
         r#"
 background = [0, 0, 0]
-[camera]
-eye = [0, -3.2, 1.2]
-look_at = [0, 0, 0]
-up = [0, 0, 1]
-fov = 40
-width = 64
-height = 64
+{camera}
 [render]
 renderer = "direct"
 spp = 4
