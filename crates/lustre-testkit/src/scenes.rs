@@ -1,7 +1,7 @@
 //! Scenes that both renderers' tests render, as scene text: what a test varies is a field,
 //! the rest is written here once.
 
-use crate::text::camera_up;
+use crate::text::{camera_up, sun};
 
 /// A sphere of radius 0.8 resting on a 6 x 6 plane (the sphere's centre at z = 0.8), seen
 /// from (0, -4, 2) toward (0, 0, 0.5) with z up, under a point light of intensity `key` at
@@ -97,6 +97,7 @@ material = "floor"
 /// rows of 80 columns: 10 pixels per unit, the square on columns 35..45 and rows 15..25.
 /// `render` is the body of the `[render]` table.
 pub fn orthographic_square(distance: f32, render: &str) -> String {
+    let sun = sun([0.0, 0.0, -1.0], 1.0);
     format!(
         r#"background = [0, 0, 0]
 [camera]
@@ -114,11 +115,7 @@ far = 1000
 name = "white"
 model = "lambert"
 color = [0.8, 0.8, 0.8]
-[[light]]
-name = "sun"
-type = "directional"
-direction = [0, 0, -1]
-intensity = 1
+{sun}
 [[object]]
 name = "square"
 shape = "quad"
@@ -195,6 +192,7 @@ material = "floor"
 /// sky's colour.
 pub fn checker_horizon(color: &str, background: [f32; 3], width: u32, height: u32) -> String {
     let [r, g, b] = background;
+    let sun = sun([0.0, 0.0, -1.0], 1.0);
     let camera = camera_up(
         [0.0, 0.0, 0.5],
         [0.0, 20.0, 0.3],
@@ -213,11 +211,7 @@ convention = "classic"
 name = "floor"
 model = "lambert"
 color = {color}
-[[light]]
-name = "sun"
-type = "directional"
-direction = [0, 0, -1]
-intensity = 1
+{sun}
 [[object]]
 name = "floor"
 shape = "plane"

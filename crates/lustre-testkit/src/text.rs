@@ -28,3 +28,10 @@ pub fn camera_up(
     let (eye, look_at, up) = (vec3(eye), vec3(look_at), vec3(up));
     format!("[camera]\neye = {eye}\nlook_at = {look_at}\nup = {up}\nfov = {fov}\nwidth = {width}\nheight = {height}")
 }
+
+/// A `[[light]]` table: the directional light "sun" travelling along `direction` with
+/// intensity `intensity`.
+pub fn sun(direction: [f64; 3], intensity: f64) -> String {
+    let direction = vec3(direction);
+    format!("[[light]]\nname = \"sun\"\ntype = \"directional\"\ndirection = {direction}\nintensity = {intensity}")
+}

@@ -37,12 +37,7 @@ fn each_pixel_sees_the_sky_in_its_own_direction() {
     s.materials.push(lambert([0.5; 3]));
     add(
         &mut s,
-        quad(
-            Vec3::new(-0.5, -0.5, 0.0),
-            Vec3::new(0.5, -0.5, 0.0),
-            Vec3::new(0.5, 0.5, 0.0),
-            Vec3::new(-0.5, 0.5, 0.0),
-        ),
+        square_at_z0(0.5),
         0,
     );
     let film = render(&s, &RasterOptions::default());

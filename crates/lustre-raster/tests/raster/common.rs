@@ -8,49 +8,30 @@ use lustre_core::light::{Falloff, Light, LightKind};
 use lustre_core::material::Material;
 use lustre_core::math::{Mat4, Vec2, Vec3, Vec4};
 use lustre_core::mesh::{Object, TriangleMesh};
-use lustre_core::scene::{RenderSettings, Scene, ShadingMode};
+use lustre_core::scene::{Scene, ShadingMode};
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::Rgb;
-use lustre_models::lambert::Lambert;
+use lustre_testkit::built;
 use lustre_models::phong::Phong;
 use std::sync::Arc;
 
 pub const BACKGROUND: [f32; 3] = [0.25, 0.5, 0.75];
 
 pub fn camera(eye: Vec3, look_at: Vec3, fov_deg: f32, width: u32, height: u32) -> Camera {
-    Camera {
-        eye,
-        look_at,
-        up: Vec3::Y,
-        fov_y: fov_deg.to_radians(),
-        width,
-        height,
-        near: 0.1,
-        far: 100.0,
-        projection: lustre_core::camera::Projection::Perspective,
-    }
+    built::perspective(eye, look_at, fov_deg.to_radians(), width, height)
 }
 
+/// An empty scene seen by `camera` on the blue-grey `BACKGROUND`, classic convention.
 pub fn scene(camera: Camera) -> Scene {
     Scene {
-        camera,
-        objects: Vec::new(),
-        materials: Vec::new(),
-        lights: Vec::new(),
-        area_lights: Vec::new(),
         background: Rgb(BACKGROUND),
-        environment: None,
-        ambient: Rgb::BLACK,
         convention: Convention::Classic,
-        settings: RenderSettings::default(),
+        ..built::scene(camera, Vec::new(), Vec::new())
     }
 }
 
 pub fn lambert(reflectance: [f32; 3]) -> Material {
-    let brdf: Arc<dyn Brdf> = Arc::new(Lambert {
-        reflectance: Rgb(reflectance).into(),
-    });
-    Material::single("lambert", "lambert", brdf)
+    built::lambert("lambert", reflectance)
 }
 
 pub fn phong(color: [f32; 3], ka: f32, kd: f32, ks: f32, n: f32) -> Material {
@@ -91,13 +72,7 @@ pub fn directional_light(direction: Vec3) -> Light {
 /// A mesh from positions and triangles, every vertex normal the given one.
 pub fn mesh(positions: Vec<Vec3>, indices: Vec<[u32; 3]>, normal: Vec3) -> TriangleMesh {
     let normals = vec![normal; positions.len()];
-    TriangleMesh {
-        positions,
-        normals,
-        tangents: None,
-        uvs: None,
-        indices,
-    }
+    built::triangle_mesh(positions, normals, indices)
 }
 
 /// A quad a, b, c, d (counter-clockwise seen from the front) as two triangles.

@@ -14,9 +14,10 @@ fn max_difference(a: &Film, b: &Film) -> f32 {
         .fold(0.0, f32::max)
 }
 
-fn with_mode(mut s: Scene, mode: ShadingMode) -> Scene {
-    s.settings.shading = mode;
-    s
+/// `s` rendered with exact per-pixel Phong and with fast Phong.
+fn exact_and_fast(s: &Scene) -> (Film, Film) {
+    let with = |mode| render(&with_shading(s.clone(), mode), &RasterOptions::default());
+    (with(ShadingMode::Phong), with(ShadingMode::FastPhong))
 }
 
 #[test]
@@ -39,14 +40,7 @@ fn fast_phong_is_exact_where_the_series_is() {
         ),
         0,
     );
-    let exact = render(
-        &with_mode(s.clone(), ShadingMode::Phong),
-        &RasterOptions::default(),
-    );
-    let fast = render(
-        &with_mode(s, ShadingMode::FastPhong),
-        &RasterOptions::default(),
-    );
+    let (exact, fast) = exact_and_fast(&s);
     assert!(exact.pixels.iter().filter(|p| **p != BACKGROUND).count() > 20_000);
     let d = max_difference(&exact, &fast);
     assert!(d < 1e-5, "{d}");
@@ -74,14 +68,7 @@ fn a_quadratic_intensity_is_reproduced_too() {
     let mut m = mesh(p, vec![[0, 1, 2]], Vec3::Z);
     m.normals = n;
     add(&mut s, m, 0);
-    let exact = render(
-        &with_mode(s.clone(), ShadingMode::Phong),
-        &RasterOptions::default(),
-    );
-    let fast = render(
-        &with_mode(s, ShadingMode::FastPhong),
-        &RasterOptions::default(),
-    );
+    let (exact, fast) = exact_and_fast(&s);
     let d = max_difference(&exact, &fast);
     assert!(d < 0.5 / 255.0, "{d}");
     assert!(d > 0.0, "the test must not be trivially exact");
@@ -98,14 +85,7 @@ const TEAPOT_ERROR_999: u32 = 10;
 fn fast_phong_stays_within_the_documented_bound_on_the_teapot() {
     let scene = lustre_scene::default_scene().scene;
     let (e, t) = (scene.settings.exposure, scene.settings.tonemap);
-    let exact = render(
-        &with_mode(scene.clone(), ShadingMode::Phong),
-        &RasterOptions::default(),
-    );
-    let fast = render(
-        &with_mode(scene.clone(), ShadingMode::FastPhong),
-        &RasterOptions::default(),
-    );
+    let (exact, fast) = exact_and_fast(&scene);
     let (a, b) = (exact.to_srgb8(e, t), fast.to_srgb8(e, t));
     let errors: Vec<u32> = a
         .iter()

@@ -74,12 +74,7 @@ fn progress_reaches_one() {
     s.materials.push(lambert([0.5; 3]));
     add(
         &mut s,
-        quad(
-            Vec3::new(-1.0, -1.0, 0.0),
-            Vec3::new(1.0, -1.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(-1.0, 1.0, 0.0),
-        ),
+        square_at_z0(1.0),
         0,
     );
     let last = std::sync::Mutex::new(Vec::new());

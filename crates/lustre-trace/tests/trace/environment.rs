@@ -1,7 +1,7 @@
 //! Environment light in the tracer: white furnaces with exact answers, spectral mode,
 //! hiding from the camera, and determinism.
 
-use crate::common::with_threads;
+use crate::common::{self, with_threads};
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::math::Vec3;
 use lustre_core::scene::Scene;
@@ -23,14 +23,7 @@ fn furnace(material: &str, renderer: &str, color_mode: &str, size: u32, fov: u32
 }
 
 fn opts(integrator: Integrator, spp: u32) -> TraceOptions<'static> {
-    TraceOptions {
-        integrator,
-        spp,
-        seed: 7,
-        max_depth: 6,
-        crop: None,
-        progress: None,
-    }
+    common::opts(integrator, spp, 6)
 }
 
 /// The white furnace: a white Lambertian sphere in a constant environment of radiance 1
