@@ -10,20 +10,7 @@ use lustre_core::math::spherical_direction;
 use lustre_core::sampling::{mix64, Rng};
 
 /// An analog random walk through the stack, the independent reference of these tests.
-trait Walk {
-    fn walk(&self, c: usize, mu_i: f64, rng: &mut Rng, max_events: u32) -> Option<(u32, f64, f64)>;
-    fn walk_albedo(
-        &self,
-        c: usize,
-        mu_i: f64,
-        photons: usize,
-        seed: u64,
-        min_events: u32,
-        max_events: u32,
-    ) -> f64;
-}
-
-impl Walk for HanrahanKrueger {
+impl HanrahanKrueger {
     /// One random walk through the stack for channel c, entering from outside with cosine
     /// `mu_i`. Returns (scattering events, weight, outside exit cosine) for a photon that
     /// leaves through the top, `None` when it is absorbed, lost through the bottom, or would
@@ -140,6 +127,16 @@ fn skin() -> HanrahanKrueger {
     HanrahanKrueger::new(l, e, 0.0)
 }
 
+/// A layer with the same coefficients in every channel.
+fn grey_layer(sigma_s: f64, sigma_a: f64, thickness: f64, g: f64) -> Layer {
+    Layer {
+        sigma_s: [sigma_s; 3],
+        sigma_a: [sigma_a; 3],
+        thickness,
+        g,
+    }
+}
+
 fn slab(w: f64, depth: f64, g: f64, eta: f64) -> HanrahanKrueger {
     HanrahanKrueger::new(
         vec![Layer::from_albedo_depth([w; 3], [depth; 3], 1.0, g)],
@@ -178,12 +175,7 @@ fn zero_optical_depth_gives_no_scattering() {
     for m in [
         slab(0.9, 0.0, 0.5, 1.5),
         HanrahanKrueger::new(
-            vec![Layer {
-                sigma_s: [0.0; 3],
-                sigma_a: [0.0; 3],
-                thickness: 5.0,
-                g: 0.0,
-            }],
+            vec![grey_layer(0.0, 0.0, 5.0, 0.0)],
             1.3,
             0.0,
         ),
@@ -201,12 +193,7 @@ fn zero_optical_depth_gives_no_scattering() {
 fn semi_infinite_isotropic_single_scatter_albedo() {
     for w in [1.0, 0.6] {
         let m = HanrahanKrueger::new(
-            vec![Layer {
-                sigma_s: [w; 3],
-                sigma_a: [1.0 - w; 3],
-                thickness: f64::INFINITY,
-                g: 0.0,
-            }],
+            vec![grey_layer(w, 1.0 - w, f64::INFINITY, 0.0)],
             1.0,
             0.0,
         );
@@ -335,12 +322,7 @@ fn chandrasekhar_h(w: f64, mu: f64) -> f64 {
 fn cost_is_bounded_and_albedo_matches_h_function_up_to_sigma_s_10000() {
     for sigma_s in [100.0, 1000.0, 10000.0] {
         let m = HanrahanKrueger::new(
-            vec![Layer {
-                sigma_s: [sigma_s; 3],
-                sigma_a: [0.5; 3],
-                thickness: 1000.0,
-                g: 0.0,
-            }],
+            vec![grey_layer(sigma_s, 0.5, 1000.0, 0.0)],
             1.0,
             0.0,
         );
@@ -376,18 +358,8 @@ fn cost_is_bounded_and_albedo_matches_h_function_up_to_sigma_s_10000() {
     assert!(f.is_finite() && f.min_value() >= 0.0);
     let m = HanrahanKrueger::new(
         vec![
-            Layer {
-                sigma_s: [1e4; 3],
-                sigma_a: [1e4; 3],
-                thickness: 1e3,
-                g: 0.8,
-            },
-            Layer {
-                sigma_s: [1e4; 3],
-                sigma_a: [0.0; 3],
-                thickness: 1e3,
-                g: 0.8,
-            },
+            grey_layer(1e4, 1e4, 1e3, 0.8),
+            grey_layer(1e4, 0.0, 1e3, 0.8),
         ],
         1.4,
         0.0,
@@ -401,12 +373,7 @@ fn cost_is_bounded_and_albedo_matches_h_function_up_to_sigma_s_10000() {
 fn a_conservative_semi_infinite_slab_reflects_everything() {
     for g in [0.0, 0.8] {
         let m = HanrahanKrueger::new(
-            vec![Layer {
-                sigma_s: [1e4; 3],
-                sigma_a: [0.0; 3],
-                thickness: 1e3,
-                g,
-            }],
+            vec![grey_layer(1e4, 0.0, 1e3, g)],
             1.0,
             0.0,
         );

@@ -16,6 +16,33 @@ fn cook(roughness: f64) -> std::sync::Arc<dyn Brdf> {
         .brdf
 }
 
+/// The worst relative error of `m` against `truth` (green, RGB mode) away from grazing
+/// angles: theta_i up to 60 degrees, theta_o from 5 to 65, three azimuths. `each` sees every
+/// pair of directions with the value of `m` there.
+fn worst_relative_error(
+    m: &dyn Brdf,
+    truth: &dyn Brdf,
+    mut each: impl FnMut(Vec3, Vec3, f64),
+) -> f64 {
+    let ctx = EvalContext::RGB;
+    let mut worst = 0.0f64;
+    for ti in [0.0f32, 20.0, 40.0, 60.0] {
+        for to in [5.0f32, 25.0, 45.0, 65.0] {
+            for po in [0.0f32, 90.0, 180.0] {
+                let wi = lustre_core::math::spherical_direction(ti.to_radians(), 0.0);
+                let wo = lustre_core::math::spherical_direction(to.to_radians(), po.to_radians());
+                let (a, b) = (
+                    m.eval(wo, wi, &ctx)[1] as f64,
+                    truth.eval(wo, wi, &ctx)[1] as f64,
+                );
+                worst = worst.max((a - b).abs() / b.max(1e-3));
+                each(wo, wi, a);
+            }
+        }
+    }
+    worst
+}
+
 /// A gonio-style grid of a model: sources every `step` degrees, detector 2 x 4 degrees.
 fn gonio_grid(brdf: &dyn Brdf, step: f64) -> Measurements {
     let mut samples = Vec::new();
@@ -131,22 +158,7 @@ fn merl_material_matches_its_model_and_passes_conformance() {
         .instantiate(&ParamSet::new().with("file", ParamValue::Text(path.display().to_string())))
         .unwrap();
     let m = built.brdf;
-    let ctx = EvalContext::RGB;
-    // Relative error of the interpolated table away from grazing angles.
-    let mut worst = 0.0f64;
-    for ti in [0.0f32, 20.0, 40.0, 60.0] {
-        for to in [5.0f32, 25.0, 45.0, 65.0] {
-            for po in [0.0f32, 90.0, 180.0] {
-                let wi = lustre_core::math::spherical_direction(ti.to_radians(), 0.0);
-                let wo = lustre_core::math::spherical_direction(to.to_radians(), po.to_radians());
-                let (a, b) = (
-                    m.eval(wo, wi, &ctx)[1] as f64,
-                    truth.eval(wo, wi, &ctx)[1] as f64,
-                );
-                worst = worst.max((a - b).abs() / b.max(1e-3));
-            }
-        }
-    }
+    let worst = worst_relative_error(m.as_ref(), truth.as_ref(), |_, _, _| {});
     assert!(worst < 0.08, "worst relative error {worst}");
     conformance::check(m.as_ref(), &Expect::reciprocal_unbounded());
 }
@@ -161,24 +173,11 @@ fn gonio_csv_material_matches_its_model_and_passes_conformance() {
     let m = Measured::load(&path).unwrap();
     assert!(matches!(m.data, MeasuredData::Gonio(_)));
     assert!(m.lobe_m.is_some(), "a glossy table gets the lobe sampler");
-    let ctx = EvalContext::RGB;
-    let mut worst = 0.0f64;
-    for ti in [0.0f32, 20.0, 40.0, 60.0] {
-        for to in [5.0f32, 25.0, 45.0, 65.0] {
-            for po in [0.0f32, 90.0, 180.0] {
-                let wi = lustre_core::math::spherical_direction(ti.to_radians(), 0.0);
-                let wo = lustre_core::math::spherical_direction(to.to_radians(), po.to_radians());
-                let (a, b) = (
-                    m.eval(wo, wi, &ctx)[1] as f64,
-                    truth.eval(wo, wi, &ctx)[1] as f64,
-                );
-                worst = worst.max((a - b).abs() / b.max(1e-3));
-                // Exactly reciprocal by construction.
-                let r = m.eval(wi, wo, &ctx)[1] as f64;
-                assert!((r - a).abs() <= 1e-6 * a.max(1e-6), "{r} vs {a}");
-            }
-        }
-    }
+    let worst = worst_relative_error(&m, truth.as_ref(), |wo, wi, a| {
+        // Exactly reciprocal by construction.
+        let r = m.eval(wi, wo, &EvalContext::RGB)[1] as f64;
+        assert!((r - a).abs() <= 1e-6 * a.max(1e-6), "{r} vs {a}");
+    });
     assert!(worst < 0.1, "worst relative error {worst}");
     conformance::check(&m, &Expect::reciprocal_unbounded());
 }
