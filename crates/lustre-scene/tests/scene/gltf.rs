@@ -2,6 +2,7 @@
 //! `.gltf` + `.bin` give the same scene; bad files give located errors.
 
 use crate::support::gltf_writer::{glb, quad_buffer, quad_json};
+use crate::support::spot;
 
 use lustre_core::light::{LightKind, SpotProfile};
 use lustre_core::math::{Mat4, Vec3};
@@ -78,23 +79,14 @@ fn hierarchy_camera_lights_and_materials_map_as_documented() {
             position: Vec3::new(0.0, 4.0, 4.0)
         }
     );
-    match s.lights[1].kind {
-        LightKind::Spot {
-            position,
-            direction,
-            cutoff,
-            profile,
-        } => {
-            assert_eq!(position, Vec3::new(0.0, 0.0, 6.0));
-            assert_eq!(direction, -Vec3::Z);
-            assert!((cutoff - 0.5).abs() < 1e-6);
-            let SpotProfile::Gltf { inner_angle } = profile else {
-                panic!("{profile:?}")
-            };
-            assert!((inner_angle - 0.2).abs() < 1e-6);
-        }
-        other => panic!("{other:?}"),
-    }
+    let (position, direction, cutoff, profile) = spot(&s.lights[1].kind);
+    assert_eq!(position, Vec3::new(0.0, 0.0, 6.0));
+    assert_eq!(direction, -Vec3::Z);
+    assert!((cutoff - 0.5).abs() < 1e-6);
+    let SpotProfile::Gltf { inner_angle } = profile else {
+        panic!("{profile:?}")
+    };
+    assert!((inner_angle - 0.2).abs() < 1e-6);
     assert!((s.lights[1].intensity - 2.0).abs() < 1e-5);
     // Material onto principled; the texture and the unknown extension named in warnings.
     let m = s
@@ -237,6 +229,16 @@ fn texel(m: &lustre_core::material::Material, name: &str, uv: [f32; 2]) -> [f64;
         .eval(&lustre_core::texture::TexPoint::at(uv.into()))
 }
 
+/// The material "red" of the textured quad.
+fn red(loaded: &lustre_scene::LoadedScene) -> &lustre_core::material::Material {
+    loaded
+        .scene
+        .materials
+        .iter()
+        .find(|m| m.name == "red")
+        .unwrap()
+}
+
 fn assert_near(a: [f64; 3], b: [f64; 3], tol: f64) {
     for k in 0..3 {
         assert!((a[k] - b[k]).abs() <= tol, "{a:?} != {b:?}");
@@ -252,12 +254,7 @@ fn gltf_textures_resolve_to_their_texels_times_the_factors() {
         r#"{"wrapS": 33071, "wrapT": 33071, "minFilter": 9729}"#,
     );
     let loaded = lustre_scene::load_file(&p).unwrap_or_else(|e| panic!("{e}"));
-    let m = loaded
-        .scene
-        .materials
-        .iter()
-        .find(|m| m.name == "red")
-        .unwrap();
+    let m = red(&loaded);
     let srgb = |b: u8| lustre_core::film::srgb_decode(b as f32 / 255.0) as f64;
     // glTF's v = 0 is the image's top row; Lustre's mesh keeps (u, 1 - v).
     assert_eq!(
@@ -324,12 +321,7 @@ fn khr_texture_transform_reads_the_texel_the_extension_names() {
         "{}",
     );
     let loaded = lustre_scene::load_file(&p).unwrap_or_else(|e| panic!("{e}"));
-    let m = loaded
-        .scene
-        .materials
-        .iter()
-        .find(|m| m.name == "red")
-        .unwrap();
+    let m = red(&loaded);
     // glTF uv (0.25, 0.75): o + R uv = (0.5 - 0.75, 0.25) = (-0.25, 0.25), repeated to
     // (0.75, 0.25): the top-right texel (green). It is Lustre UV (0.25, 0.25).
     assert_near(texel(m, "base_color", [0.25, 0.25]), [0.0, 1.0, 0.0], 1e-4);

@@ -1,6 +1,7 @@
 //! Mitsuba 3 XML import: mapping of sensors, BSDFs and emitters; located errors.
 
-use lustre_core::light::{LightKind, SpotProfile};
+use crate::support::spot;
+use lustre_core::light::SpotProfile;
 use std::path::{Path, PathBuf};
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -59,25 +60,16 @@ fn sensor_bsdfs_shapes_and_emitters_map_as_documented() {
     assert_eq!(s.settings.max_depth, 4);
     assert_eq!(s.objects.len(), 5);
     assert_eq!(s.area_lights.len(), 1);
-    match s.lights[0].kind {
-        LightKind::Spot {
-            position,
-            direction,
-            cutoff,
-            profile,
-        } => {
-            assert_eq!(position.y, 3.0);
-            assert!((direction.y + 1.0).abs() < 1e-6);
-            assert!((cutoff - 30f32.to_radians()).abs() < 1e-6);
-            assert_eq!(
-                profile,
-                SpotProfile::LinearAngle {
-                    inner_angle: 10f32.to_radians()
-                }
-            );
+    let (position, direction, cutoff, profile) = spot(&s.lights[0].kind);
+    assert_eq!(position.y, 3.0);
+    assert!((direction.y + 1.0).abs() < 1e-6);
+    assert!((cutoff - 30f32.to_radians()).abs() < 1e-6);
+    assert_eq!(
+        profile,
+        SpotProfile::LinearAngle {
+            inner_angle: 10f32.to_radians()
         }
-        other => panic!("{other:?}"),
-    }
+    );
     assert_eq!(s.lights[0].intensity, 4.0);
     assert!(s.environment.is_some());
     let w = loaded.warnings.join("\n");

@@ -1,36 +1,17 @@
 //! `normal_map` and `bump` on a material, and MTL texture maps: what is accepted, and
 //! located errors for what is refused.
 
+use crate::support::{load_error, one_object, warns};
 use lustre_core::texture::relief::{NormalConvention, Relief};
 use lustre_scene::load_str;
 use std::path::{Path, PathBuf};
 
 fn scene(material: &str, shape: &str) -> String {
-    format!(
-        r#"
-[camera]
-eye = [0, 0, 5]
-look_at = [0, 0, 0]
-[[material]]
-name = "m"
-{material}
-[[object]]
-name = "o"
-{shape}
-material = "m"
-[[light]]
-name = "l"
-type = "point"
-position = [0, 0, 5]
-"#
-    )
+    one_object(material, shape)
 }
 
 fn error(material: &str, dir: &Path) -> String {
-    match load_str(&scene(material, "shape = \"sphere\""), "t.toml", dir) {
-        Ok(_) => panic!("accepted: {material}"),
-        Err(e) => e.to_string(),
-    }
+    load_error(&scene(material, "shape = \"sphere\""), dir, material)
 }
 
 fn tmp(tag: &str) -> PathBuf {
@@ -152,10 +133,7 @@ fn a_map_on_a_mesh_without_uvs_warns_that_it_is_ignored() {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     assert!(
-        loaded
-            .warnings
-            .iter()
-            .any(|w| w.contains("has no UVs") && w.contains("normal map")),
+        warns(&loaded, &["has no UVs", "normal map"]),
         "{:?}",
         loaded.warnings
     );

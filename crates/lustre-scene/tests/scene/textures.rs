@@ -1,36 +1,19 @@
 //! The texture syntax: what it accepts, and located errors for what it refuses.
 
+use crate::support::{load_error, one_object, warns};
 use lustre_core::texture::{TexPoint, Texture};
 use lustre_scene::load_str;
 use std::path::Path;
 
 fn material(params: &str) -> String {
-    format!(
-        r#"
-[camera]
-eye = [0, 0, 5]
-look_at = [0, 0, 0]
-[[material]]
-name = "m"
-model = "cook_torrance"
-{params}
-[[object]]
-name = "o"
-shape = "sphere"
-material = "m"
-[[light]]
-name = "l"
-type = "point"
-position = [0, 0, 5]
-"#
+    one_object(
+        &format!("model = \"cook_torrance\"\n{params}"),
+        "shape = \"sphere\"",
     )
 }
 
 fn error(params: &str, dir: &Path) -> String {
-    match load_str(&material(params), "t.toml", dir) {
-        Ok(_) => panic!("accepted: {params}"),
-        Err(e) => e.to_string(),
-    }
+    load_error(&material(params), dir, params)
 }
 
 fn tmp() -> std::path::PathBuf {
@@ -82,10 +65,7 @@ fn out_of_range_textures_are_clamped_with_a_warning() {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     assert!(
-        loaded
-            .warnings
-            .iter()
-            .any(|w| w.contains("\"alpha\"") && w.contains("clamped")),
+        warns(&loaded, &["\"alpha\"", "clamped"]),
         "{:?}",
         loaded.warnings
     );
