@@ -1,6 +1,6 @@
 //! End-to-end tests of the `lustre` binary: exit codes, error messages, determinism.
 
-use crate::common::{lustre, scratch, succeeds, write, SPHERE};
+use crate::common::{fails, lustre, render, rendered, scratch, succeeds, write, SPHERE};
 
 #[test]
 fn renders_the_default_scene_without_arguments() {
@@ -22,19 +22,11 @@ fn renders_the_default_scene_without_arguments() {
 #[test]
 fn same_bytes_for_one_and_two_threads() {
     let dir = scratch("threads");
-    let scene = write(&dir, "s.toml", SPHERE);
+    let scene = write(&dir, "s.toml", &SPHERE);
     let mut outputs = Vec::new();
     for threads in ["1", "2"] {
         let out = dir.join(format!("t{threads}.png"));
-        let o = lustre()
-            .arg("render")
-            .arg(&scene)
-            .args(["-q", "--threads", threads, "-o"])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        outputs.push(std::fs::read(&out).unwrap());
+        outputs.push(rendered(&scene, &["--threads", threads], &out));
     }
     assert_eq!(outputs[0], outputs[1]);
 }
@@ -46,11 +38,7 @@ fn fails_with(scene_text: &str, expect: &[&str]) {
     let dir = scratch(&format!("bad-{call}"));
     let name = format!("bad{}.toml", expect.join("").len());
     let scene = write(&dir, &name, scene_text);
-    let o = lustre()
-        .arg("render")
-        .arg(&scene)
-        .args(["-q", "-o"])
-        .arg(dir.join("never.png"))
+    let o = render(Some(&scene), &[], &dir.join("never.png"))
         .output()
         .unwrap();
     assert!(!o.status.success(), "a bad scene must exit non-zero");
@@ -88,16 +76,19 @@ fn unknown_model_is_refused() {
 
 #[test]
 fn an_unknown_sampler_or_pixel_filter_is_refused() {
-    let bad = format!("{SPHERE}\n[render]\nrenderer = \"direct\"\nsampler = \"halton\"\n");
+    let bad = format!(
+        "{}\n[render]\nrenderer = \"direct\"\nsampler = \"halton\"\n",
+        *SPHERE
+    );
     fails_with(&bad, &["sampler", "halton"]);
-    let bad = format!("{SPHERE}\n[render]\npixel_filter = \"gauss\"\n");
+    let bad = format!("{}\n[render]\npixel_filter = \"gauss\"\n", *SPHERE);
     fails_with(&bad, &["pixel_filter", "gauss"]);
 }
 
 #[test]
 fn the_sampler_and_pixel_filter_flags_reach_the_tracer() {
     let dir = scratch("sampler-flags");
-    let scene = write(&dir, "s.toml", SPHERE);
+    let scene = write(&dir, "s.toml", &SPHERE);
     let mut outputs = Vec::new();
     for (sampler, filter) in [
         ("sobol", "importance"),
@@ -105,24 +96,12 @@ fn the_sampler_and_pixel_filter_flags_reach_the_tracer() {
         ("sobol", "splat"),
     ] {
         let out = dir.join(format!("{sampler}-{filter}.png"));
-        let o = lustre()
-            .arg("render")
-            .arg(&scene)
-            .args([
-                "-q",
-                "--renderer",
-                "direct",
-                "--spp",
-                "2",
-                "--sampler",
-                sampler,
-            ])
-            .args(["--pixel-filter", filter, "-o"])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        outputs.push(std::fs::read(&out).unwrap());
+        let flags = ["--renderer", "direct", "--spp", "2", "--sampler", sampler];
+        outputs.push(rendered(
+            &scene,
+            &[&flags[..], &["--pixel-filter", filter]].concat(),
+            &out,
+        ));
     }
     assert_ne!(outputs[0], outputs[1]);
     assert_ne!(outputs[0], outputs[2]);
@@ -133,32 +112,28 @@ fn the_sampler_and_pixel_filter_flags_reach_the_tracer() {
 #[test]
 fn the_trace_schedule_flag_and_setting_give_the_same_image() {
     let dir = scratch("trace-schedule");
-    let scene = write(&dir, "s.toml", SPHERE);
+    let scene = write(&dir, "s.toml", &SPHERE);
     let mut outputs = Vec::new();
     for schedule in ["batch", "wavefront"] {
         let out = dir.join(format!("{schedule}.png"));
-        let o = lustre()
-            .arg("render")
-            .arg(&scene)
-            .args(["-q", "--renderer", "path", "--spp", "2"])
-            .args(["--trace-schedule", schedule, "-o"])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        outputs.push(std::fs::read(&out).unwrap());
+        let flags = [
+            "--renderer",
+            "path",
+            "--spp",
+            "2",
+            "--trace-schedule",
+            schedule,
+        ];
+        outputs.push(rendered(&scene, &flags, &out));
     }
     assert_eq!(outputs[0], outputs[1]);
-    let o = lustre()
-        .arg("render")
-        .arg(&scene)
-        .args(["-q", "--trace-schedule", "simd", "-o"])
-        .arg(dir.join("bad.png"))
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("simd"));
-    let bad = format!("{SPHERE}\n[render]\ntrace_schedule = \"simd\"\n");
+    let err = fails(&mut render(
+        Some(&scene),
+        &["--trace-schedule", "simd"],
+        &dir.join("bad.png"),
+    ));
+    assert!(err.contains("simd"));
+    let bad = format!("{}\n[render]\ntrace_schedule = \"simd\"\n", *SPHERE);
     fails_with(&bad, &["trace_schedule", "simd"]);
 }
 
@@ -178,12 +153,7 @@ fn zero_up_vector_is_refused() {
 
 #[test]
 fn missing_scene_file_names_the_path() {
-    let o = lustre()
-        .args(["render", "/nonexistent/dir/scene.toml", "-q"])
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = fails(lustre().args(["render", "/nonexistent/dir/scene.toml", "-q"]));
     assert!(err.contains("/nonexistent/dir/scene.toml"), "{err}");
 }
 
@@ -236,22 +206,8 @@ fn every_example_renders() {
     assert!(names.len() >= 5, "{text}");
     for name in names {
         let out = dir.join(format!("{name}.png"));
-        succeeds(
-            lustre()
-                .args([
-                    "render",
-                    "-q",
-                    "--width",
-                    "64",
-                    "--spp",
-                    "1",
-                    "--example",
-                    name,
-                    "-o",
-                ])
-                .arg(&out),
-            name,
-        );
+        let flags = ["--width", "64", "--spp", "1", "--example", name];
+        succeeds(&mut render(None, &flags, &out), name);
         assert!(out.exists());
     }
 }
@@ -265,11 +221,7 @@ fn mirror_under_point_lights_is_warned_about() {
     );
     assert!(text.contains("conductor"));
     let scene = write(&dir, "m.toml", &text);
-    let o = lustre()
-        .arg("render")
-        .arg(&scene)
-        .args(["-q", "-o"])
-        .arg(dir.join("m.png"))
+    let o = render(Some(&scene), &[], &dir.join("m.png"))
         .output()
         .unwrap();
     assert!(o.status.success());
@@ -343,15 +295,14 @@ fn skin_decompose_then_synthesize_is_the_identity() {
     lustre_core::film::Film::new(32, 32, [0.3, 0.3, 0.3])
         .write_exr(&grey)
         .unwrap();
-    let o = lustre()
-        .args(["skin", "decompose"])
-        .arg(&grey)
-        .arg("--out")
-        .arg(dir.join("grey"))
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("grey.exr"));
+    let err = fails(
+        lustre()
+            .args(["skin", "decompose"])
+            .arg(&grey)
+            .arg("--out")
+            .arg(dir.join("grey")),
+    );
+    assert!(err.contains("grey.exr"));
 }
 
 #[test]
@@ -405,13 +356,12 @@ fn laboratory_commands_measure_fit_and_plot() {
         );
         assert!(std::fs::metadata(&out).unwrap().len() > 100);
     }
-    let o = lustre()
-        .args(["plot", "polar", "-m", "phong:n=-3", "-o"])
-        .arg(dir.join("bad.png"))
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("n"));
+    let err = fails(
+        lustre()
+            .args(["plot", "polar", "-m", "phong:n=-3", "-o"])
+            .arg(dir.join("bad.png")),
+    );
+    assert!(err.contains("n"));
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! same bytes as their Lustre TOML equivalents, and `lustre convert` round-trips each
 //! format to the same bytes.
 
-use crate::common::{lustre, scratch};
+use crate::common::{fails, lustre, scratch};
 use crate::gltf_writer;
 
 use lustre_scene::formats::{ply, scene_text::num};
@@ -221,14 +221,12 @@ fn foreign_format_errors_are_located_and_exit_non_zero() {
         "<scene version=\"3.0.0\">\n  <shape type=\"bezier\"/>\n</scene>\n",
     )
     .unwrap();
-    let o = lustre()
-        .arg("render")
-        .arg(&p)
-        .arg("-o")
-        .arg(dir.join("x.png"))
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = fails(
+        lustre()
+            .arg("render")
+            .arg(&p)
+            .arg("-o")
+            .arg(dir.join("x.png")),
+    );
     assert!(e.contains("bad.xml:2:3") && e.contains("\"bezier\""), "{e}");
 }

@@ -46,7 +46,10 @@ fn an_obj_whose_mtl_has_a_short_kd_is_refused_with_its_line() {
     .unwrap();
     let o = render_scene(
         &dir,
-        &format!("{SPHERE}\n[[object]]\nshape = \"obj\"\nfile = \"t.obj\"\n"),
+        &format!(
+            "{}\n[[object]]\nshape = \"obj\"\nfile = \"t.obj\"\n",
+            *SPHERE
+        ),
     );
     refused(&o, &["m.mtl:2: field \"Kd\""]);
 }

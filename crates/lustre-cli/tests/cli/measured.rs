@@ -12,6 +12,7 @@
 use lustre_analysis::gonio::{self, GonioGrid};
 use lustre_analysis::measured::{MeasuredBrdf, MERL_DIMS};
 use lustre_core::film::Film;
+use lustre_testkit::text::camera;
 use std::path::{Path, PathBuf};
 
 const MATERIAL: &str = r#"model = "cook_torrance"
@@ -29,14 +30,10 @@ fn dir() -> PathBuf {
 
 /// One sphere under two point lights; `material` is the body of the `[[material]]` table.
 fn scene(material: &str) -> String {
+    let camera = camera([0.0, 0.0, 4.2], [0.0; 3], 35.0, 96, 96);
     format!(
         r#"background = [0, 0, 0]
-[camera]
-eye = [0, 0, 4.2]
-look_at = [0, 0, 0]
-fov = 35
-width = 96
-height = 96
+{camera}
 
 [render]
 shading = "phong"

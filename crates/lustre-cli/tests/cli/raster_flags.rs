@@ -1,7 +1,7 @@
 //! The raster renderer's command-line settings: antialiasing, fast Phong, and area lights
 //! drawn whatever chose the raster.
 
-use crate::common::lustre;
+use crate::common::render;
 
 fn out(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("lustre-raster-flags-{}", std::process::id()));
@@ -24,6 +24,14 @@ fn lit_by_the_panel_without_warning(o: &std::process::Output, name: &str) {
     assert!(mean_value(&out(name)) > 20.0);
 }
 
+/// The built-in area-lit Cornell box rendered with `flags` into the PNG `name`.
+fn cornell_box_area(flags: &[&str], name: &str) -> std::process::Output {
+    let example = ["--example", "cornell_box_area"];
+    render(None, &[&example[..], flags].concat(), &out(name))
+        .output()
+        .unwrap()
+}
+
 /// The mean of a PNG's 8-bit values.
 fn mean_value(path: &std::path::Path) -> f64 {
     let img = image::open(path).unwrap().to_rgb8();
@@ -34,18 +42,7 @@ fn mean_value(path: &std::path::Path) -> f64 {
 #[test]
 fn raster_on_an_area_lit_scene_draws_its_light_whatever_chose_it() {
     // The flag chooses the raster for a scene that asks for the path tracer.
-    let o = lustre()
-        .args([
-            "render",
-            "--example",
-            "cornell_box_area",
-            "--renderer",
-            "raster",
-        ])
-        .args(["--width", "48", "-q", "-o"])
-        .arg(out("area_flag.png"))
-        .output()
-        .unwrap();
+    let o = cornell_box_area(&["--renderer", "raster", "--width", "48"], "area_flag.png");
     lit_by_the_panel_without_warning(&o, "area_flag.png");
     // The scene file chooses it.
     let toml = lustre_scene::example("cornell_box_area")
@@ -54,50 +51,29 @@ fn raster_on_an_area_lit_scene_draws_its_light_whatever_chose_it() {
         .replace("renderer = \"path\"", "renderer = \"raster\"");
     let path = out("area_raster.toml");
     std::fs::write(&path, toml).unwrap();
-    let o = lustre()
-        .arg("render")
-        .arg(&path)
-        .args(["--width", "48", "-q", "-o"])
-        .arg(out("area_file.png"))
+    let o = render(Some(&path), &["--width", "48"], &out("area_file.png"))
         .output()
         .unwrap();
     lit_by_the_panel_without_warning(&o, "area_file.png");
     // The tracer draws area lights: no warning either.
-    let o = lustre()
-        .args([
-            "render",
-            "--example",
-            "cornell_box_area",
-            "--renderer",
-            "direct",
-        ])
-        .args(["--width", "24", "--spp", "1", "-q", "-o"])
-        .arg(out("area_direct.png"))
-        .output()
-        .unwrap();
+    let flags = ["--renderer", "direct", "--width", "24", "--spp", "1"];
+    let o = cornell_box_area(&flags, "area_direct.png");
     assert!(o.status.success());
     assert_eq!(area_warnings(&o.stderr), 0);
 }
 
 #[test]
 fn msaa_and_fast_phong_flags_render_and_bad_counts_are_refused() {
-    let o = lustre()
-        .args([
-            "render",
-            "--msaa",
-            "4",
-            "--sample-shading",
-            "--shading",
-            "fast-phong",
-        ])
-        .args(["--width", "64", "-q", "-o"])
-        .arg(out("msaa.png"))
-        .output()
-        .unwrap();
+    let flags = ["--msaa", "4", "--sample-shading", "--shading", "fast-phong"];
+    let o = render(
+        None,
+        &[&flags[..], &["--width", "64"]].concat(),
+        &out("msaa.png"),
+    )
+    .output()
+    .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = lustre()
-        .args(["render", "--msaa", "3", "-q", "-o"])
-        .arg(out("msaa3.png"))
+    let o = render(None, &["--msaa", "3"], &out("msaa3.png"))
         .output()
         .unwrap();
     assert!(!o.status.success());
@@ -107,13 +83,7 @@ fn msaa_and_fast_phong_flags_render_and_bad_counts_are_refused() {
         "[camera]\neye = [0, 0, 4]\nlook_at = [0, 0, 0]\nwidth = 16\nheight = 16\n[render]\nmsaa = 3\n",
     )
     .unwrap();
-    let o = lustre()
-        .arg("render")
-        .arg(&path)
-        .args(["-q", "-o"])
-        .arg(out("m.png"))
-        .output()
-        .unwrap();
+    let o = render(Some(&path), &[], &out("m.png")).output().unwrap();
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("msaa") && err.contains(":7:"), "{err}");

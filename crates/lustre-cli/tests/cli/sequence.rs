@@ -3,16 +3,16 @@
 //! patterns are clear errors, and the movie outputs are written.
 
 use crate::common::{lustre, scratch};
+use lustre_testkit::text::camera;
 use std::path::{Path, PathBuf};
 use std::process::Output;
+use std::sync::LazyLock;
 
-const SCENE: &str = r#"
-[camera]
-eye = [0, 1, 5]
-look_at = [0, 0, 0]
-fov = 40
-width = 48
-height = 32
+static SCENE: LazyLock<String> = LazyLock::new(|| {
+    let camera = camera([0.0, 1.0, 5.0], [0.0; 3], 40.0, 48, 32);
+    format!(
+        r#"
+{camera}
 
 [render]
 spp = 4
@@ -39,16 +39,18 @@ time_samples = 2
 
 [[animation.object]]
 name = "box"
-turntable = { axis = [0, 1, 0] }
+turntable = {{ axis = [0, 1, 0] }}
 
 [[animation.light]]
 name = "key"
-orbit = { axis = [0, 1, 0], turns = -1 }
-"#;
+orbit = {{ axis = [0, 1, 0], turns = -1 }}
+"#
+    )
+});
 
 fn scene(dir: &Path) -> PathBuf {
     let p = dir.join("anim.toml");
-    std::fs::write(&p, SCENE).unwrap();
+    std::fs::write(&p, &*SCENE).unwrap();
     p
 }
 
