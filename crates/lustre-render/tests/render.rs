@@ -4,6 +4,7 @@ use glam::Vec3;
 use lustre_core::scene::{Renderer, Scene};
 use lustre_render::overrides::Overrides;
 use lustre_render::{render, Job, RenderError};
+use lustre_testkit::text::camera;
 use std::sync::atomic::AtomicBool;
 
 fn cornell(renderer: Renderer, width: u32) -> Scene {
@@ -148,14 +149,10 @@ fn lit_quad(renderer: Renderer, pose: &str, normals: Option<Vec3>) -> Scene {
         "tilted" => "transform = [{ rotate = { axis = [1, 0, 0], angle = -60 } }]",
         _ => "",
     };
+    let camera = camera([0.0, 0.0, 4.0], [0.0; 3], 20.0, 17, 17);
     let text = format!(
         r#"
-[camera]
-eye = [0.0, 0.0, 4.0]
-look_at = [0.0, 0.0, 0.0]
-fov = 20
-width = 17
-height = 17
+{camera}
 [render]
 renderer = "{r}"
 convention = "radiometric"
