@@ -3,7 +3,7 @@
 //! renders and their cancellation in `server/renders.rs`, the defences in
 //! `server/security.rs`.
 
-use lustre_editor::{start, EditorOptions, RunningEditor};
+use lustre_editor::{start, start_with, EditorOptions, RunningEditor, Tuning};
 use serde_json::{json, Value};
 use std::io::{Read, Write};
 use std::net::{IpAddr, Ipv4Addr, TcpStream};
@@ -17,14 +17,32 @@ mod renders;
 #[path = "server/security.rs"]
 mod security;
 
-fn editor(library: Option<PathBuf>) -> RunningEditor {
-    start(EditorOptions {
+/// The options of an editor on a free local port with the given library and no scene.
+fn local(library: Option<PathBuf>) -> EditorOptions {
+    EditorOptions {
         library,
         port: 0,
         bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
         scene: None,
-    })
-    .expect("the editor starts on a free port")
+    }
+}
+
+fn editor(library: Option<PathBuf>) -> RunningEditor {
+    start(local(library)).expect("the editor starts on a free port")
+}
+
+/// An editor on a free local port with no library and no scene, tuned by `tuning`.
+fn tuned_editor(tuning: Tuning) -> RunningEditor {
+    start_with(local(None), tuning).expect("the editor starts on a free port")
+}
+
+/// A JSON array of numbers as numbers.
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 struct Resp {

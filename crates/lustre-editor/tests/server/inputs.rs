@@ -2,7 +2,7 @@
 //! images a texture may name, textured previews, and textures saved to the library and
 //! applied to a scene in the scene syntax.
 
-use super::{editor, get, post, temp_path};
+use super::{editor, floats, get, post, temp_path};
 use serde_json::json;
 
 /// A 2 x 2 8-bit RGB PNG, written with the image crate's encoder.
@@ -24,12 +24,7 @@ fn the_spectrum_of_a_colour_is_the_renderers_upsampling() {
     assert_eq!(r.status, 200);
     let v = r.json();
     assert_eq!(v["range_nm"], json!([360.0, 830.0]));
-    let values: Vec<f64> = v["value"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let values = floats(&v["value"]);
     // A blue: high at 450 nm, low at 650 nm.
     assert!(values[18] > 0.5 && values[58] < 0.2, "{values:?}");
     let r = post(&ed, "/api/spectrum", &json!({ "color": [2.0, 0.0, 0.0] }));

@@ -2,10 +2,9 @@
 //! (never a sleep that guesses): a newer request for the same slot cancels one, a request
 //! for another slot cancels nothing, and other requests are answered meanwhile.
 
-use super::{get, post};
-use lustre_editor::{start_with, EditorOptions, RenderHook, RenderProbe, RunningEditor, Tuning};
+use super::{get, post, tuned_editor};
+use lustre_editor::{RenderHook, RenderProbe, RunningEditor, Tuning};
 use serde_json::{json, Value};
-use std::net::{IpAddr, Ipv4Addr};
 use std::sync::atomic::Ordering;
 use std::sync::{mpsc, Arc, Mutex};
 use std::time::Duration;
@@ -69,19 +68,10 @@ fn gated_editor(held: &[u64]) -> (RunningEditor, GateControl) {
             .unwrap()
             .send((probe.generation, raised));
     });
-    let ed = start_with(
-        EditorOptions {
-            library: None,
-            port: 0,
-            bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
-            scene: None,
-        },
-        Tuning {
-            render_hook: Some(hook),
-            ..Tuning::default()
-        },
-    )
-    .expect("the editor starts on a free port");
+    let ed = tuned_editor(Tuning {
+        render_hook: Some(hook),
+        ..Tuning::default()
+    });
     (
         ed,
         GateControl {

@@ -3,11 +3,11 @@
 //! the editor nor hold a connection past its deadline; the library is written without
 //! following a planted link, keeping its mode, and through a link that is the library.
 
-use super::{editor, get, page_head, post, raw, temp_path};
-use lustre_editor::{start_with, EditorOptions, Limits, RunningEditor, Tuning};
+use super::{editor, get, page_head, post, raw, temp_path, tuned_editor};
+use lustre_editor::{Limits, RunningEditor, Tuning};
 use serde_json::json;
 use std::io::{ErrorKind, Read, Write};
-use std::net::{IpAddr, Ipv4Addr, TcpStream};
+use std::net::TcpStream;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -323,19 +323,10 @@ impl Trickler {
 }
 
 fn limited_editor(limits: Limits) -> RunningEditor {
-    start_with(
-        EditorOptions {
-            library: None,
-            port: 0,
-            bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
-            scene: None,
-        },
-        Tuning {
-            limits,
-            ..Tuning::default()
-        },
-    )
-    .unwrap()
+    tuned_editor(Tuning {
+        limits,
+        ..Tuning::default()
+    })
 }
 
 /// Ten slow-loris connections (five trickling their headers, five their body) are all
