@@ -4,6 +4,7 @@
 //! helpers they share stand here.
 
 use lustre_analysis::fit::FitReport;
+use lustre_analysis::gonio::GonioGrid;
 use lustre_analysis::{ModelSpec, Subject};
 use lustre_core::brdf::ParamValue;
 use lustre_core::Vec3;
@@ -34,6 +35,17 @@ fn spec(text: &str) -> ModelSpec {
 
 fn subject(text: &str) -> Subject {
     spec(text).build().unwrap()
+}
+
+/// A gonioreflectometer grid with its sources at the polar angles `theta_i` (degrees) and
+/// azimuth 0, the detector's `theta_o_steps` x `phi_o_steps`.
+fn grid(theta_i: &[f64], theta_o_steps: usize, phi_o_steps: usize) -> GonioGrid {
+    GonioGrid {
+        theta_i_deg: theta_i.to_vec(),
+        phi_i_deg: vec![0.0],
+        theta_o_steps,
+        phi_o_steps,
+    }
 }
 
 fn v3(w: [f64; 3]) -> Vec3 {

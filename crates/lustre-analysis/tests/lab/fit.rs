@@ -1,7 +1,7 @@
 //! Fitting: fits that recover known parameters of every fitted model, determinism, the
 //! fit and compare commands, a fit to a MERL file.
 
-use crate::{assert_png, float_of, subject, tmp};
+use crate::{assert_png, float_of, grid, subject, tmp};
 use lustre_analysis::fit::{self, ColorFit, CompareCommand, DataSource, FitCommand, FitOptions};
 use lustre_analysis::gonio::{self, GonioGrid};
 use lustre_analysis::measured::MeasuredBrdf;
@@ -9,12 +9,7 @@ use lustre_analysis::ModelSpec;
 use lustre_core::brdf::{ParamSet, ParamValue};
 
 fn fit_grid() -> GonioGrid {
-    GonioGrid {
-        theta_i_deg: vec![10.0, 30.0, 50.0, 70.0],
-        phi_i_deg: vec![0.0],
-        theta_o_steps: 30,
-        phi_o_steps: 60,
-    }
+    grid(&[10.0, 30.0, 50.0, 70.0], 30, 60)
 }
 
 /// Generate gonio data from `key` with `truth` (plus `extra` held fixed), fit the names in

@@ -1,7 +1,7 @@
 //! The virtual gonioreflectometer: its output integrates to the albedo, its CSV is the
 //! documented one, and the rendered microfacet surface conserves energy and fits its slope.
 
-use crate::{float_of, spec, subject, tmp};
+use crate::{float_of, grid, spec, subject, tmp};
 use lustre_analysis::fit::{self, FitOptions};
 use lustre_analysis::gonio::{self, GonioGrid, GonioOptions};
 use lustre_analysis::measured::Measurements;
@@ -10,12 +10,7 @@ use lustre_core::Vec3;
 
 #[test]
 fn gonio_output_integrates_to_the_albedo() {
-    let grid = GonioGrid {
-        theta_i_deg: vec![0.0, 30.0, 60.0],
-        phi_i_deg: vec![0.0],
-        theta_o_steps: 90,
-        phi_o_steps: 180,
-    };
+    let grid = grid(&[0.0, 30.0, 60.0], 90, 180);
     let ctx = EvalContext::RGB;
     for text in [
         "lambert:color=0.8/0.5/0.2",
@@ -53,12 +48,7 @@ fn gonio_run_writes_the_documented_csv() {
     let out = tmp("gonio.csv");
     let report = gonio::run(&GonioOptions {
         specimen: gonio::Specimen::Model(spec("lambert:color=0.5")),
-        grid: GonioGrid {
-            theta_i_deg: vec![20.0],
-            phi_i_deg: vec![0.0],
-            theta_o_steps: 30,
-            phi_o_steps: 60,
-        },
+        grid: grid(&[20.0], 30, 60),
         noise: 0.0,
         seed: 1,
         output: out.clone(),
@@ -89,12 +79,7 @@ fn gonio_run_writes_the_documented_csv() {
 #[test]
 fn heightfield_gonio_conserves_energy_and_fits_its_slope() {
     use lustre_analysis::heightfield::{HeightField, HeightFieldOptions};
-    let grid = GonioGrid {
-        theta_i_deg: vec![0.0, 30.0, 60.0],
-        phi_i_deg: vec![0.0],
-        theta_o_steps: 45,
-        phi_o_steps: 90,
-    };
+    let grid = grid(&[0.0, 30.0, 60.0], 45, 90);
     let opts = HeightFieldOptions {
         resolution: 128,
         rms_slope: 0.15,

@@ -1,7 +1,7 @@
 //! Regression tests of the laboratory's defects found by trying to break it: each is named
 //! after what it reproduces and failed before its fix.
 
-use crate::{assert_png, spec, subject, tmp};
+use crate::{assert_png, grid, spec, subject, tmp};
 use lustre_analysis::fit::{self, FitOptions};
 use lustre_analysis::gonio::{self, GonioGrid, GonioOptions, Specimen};
 use lustre_analysis::measured::{sph, to_vec3};
@@ -10,22 +10,12 @@ use lustre_analysis::ModelSpec;
 use lustre_core::brdf::{Brdf, EvalContext, ParamSet, ParamValue};
 
 fn grazing_grid(theta_i: f64) -> GonioGrid {
-    GonioGrid {
-        theta_i_deg: vec![theta_i],
-        phi_i_deg: vec![0.0],
-        theta_o_steps: 45,
-        phi_o_steps: 90,
-    }
+    grid(&[theta_i], 45, 90)
 }
 
 fn small_data() -> lustre_analysis::measured::Measurements {
     let truth = subject("cook_torrance:alpha=0.3,kd=0.2,ks=0.8,distribution=ggx");
-    let grid = GonioGrid {
-        theta_i_deg: vec![20.0, 50.0],
-        phi_i_deg: vec![0.0],
-        theta_o_steps: 12,
-        phi_o_steps: 24,
-    };
+    let grid = grid(&[20.0, 50.0], 12, 24);
     gonio::measure(truth.brdf.as_ref(), &grid, 0.0, 1)
 }
 
