@@ -174,11 +174,7 @@ fn non_negative_finite_and_reciprocal() {
 fn zero_optical_depth_gives_no_scattering() {
     for m in [
         slab(0.9, 0.0, 0.5, 1.5),
-        HanrahanKrueger::new(
-            vec![grey_layer(0.0, 0.0, 5.0, 0.0)],
-            1.3,
-            0.0,
-        ),
+        HanrahanKrueger::new(vec![grey_layer(0.0, 0.0, 5.0, 0.0)], 1.3, 0.0),
     ] {
         for &a in &dirs() {
             for &b in &dirs() {
@@ -192,11 +188,7 @@ fn zero_optical_depth_gives_no_scattering() {
 #[test]
 fn semi_infinite_isotropic_single_scatter_albedo() {
     for w in [1.0, 0.6] {
-        let m = HanrahanKrueger::new(
-            vec![grey_layer(w, 1.0 - w, f64::INFINITY, 0.0)],
-            1.0,
-            0.0,
-        );
+        let m = HanrahanKrueger::new(vec![grey_layer(w, 1.0 - w, f64::INFINITY, 0.0)], 1.0, 0.0);
         for (mu, expect) in [(1.0f64, 0.15343), (0.5, 0.22535)] {
             let wo = Vec3::new((1.0 - mu * mu).sqrt() as f32, 0.0, mu as f32);
             let a = subsurface_albedo(&m, 0, wo, true);
@@ -321,11 +313,7 @@ fn chandrasekhar_h(w: f64, mu: f64) -> f64 {
 #[test]
 fn cost_is_bounded_and_albedo_matches_h_function_up_to_sigma_s_10000() {
     for sigma_s in [100.0, 1000.0, 10000.0] {
-        let m = HanrahanKrueger::new(
-            vec![grey_layer(sigma_s, 0.5, 1000.0, 0.0)],
-            1.0,
-            0.0,
-        );
+        let m = HanrahanKrueger::new(vec![grey_layer(sigma_s, 0.5, 1000.0, 0.0)], 1.0, 0.0);
         assert!(
             m.doublings() <= 3 * multiple::MAX_DOUBLINGS,
             "sigma_s {sigma_s}: {} doublings",
@@ -372,11 +360,7 @@ fn cost_is_bounded_and_albedo_matches_h_function_up_to_sigma_s_10000() {
 #[test]
 fn a_conservative_semi_infinite_slab_reflects_everything() {
     for g in [0.0, 0.8] {
-        let m = HanrahanKrueger::new(
-            vec![grey_layer(1e4, 0.0, 1e3, g)],
-            1.0,
-            0.0,
-        );
+        let m = HanrahanKrueger::new(vec![grey_layer(1e4, 0.0, 1e3, g)], 1.0, 0.0);
         for mu in [1.0f32, 0.5, 0.1] {
             let wo = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
             let a = subsurface_albedo(&m, 0, wo, false);

@@ -28,18 +28,21 @@ fn coverage_scene(corners: &[Vec2], msaa: u32, sample_shading: bool, mode: Shadi
     s
 }
 
+/// A screen-space quad whose right edge runs down the middle of pixel column 20.
+const VERTICAL_HALF: [Vec2; 4] = [
+    Vec2::new(-4.0, -4.0),
+    Vec2::new(20.5, -4.0),
+    Vec2::new(20.5, 70.0),
+    Vec2::new(-4.0, 70.0),
+];
+
 fn value(film: &Film, x: u32, y: u32) -> f32 {
     film.get(x, y)[1]
 }
 
 #[test]
 fn a_half_covered_pixel_comes_out_half_way() {
-    let vertical = [
-        Vec2::new(-4.0, -4.0),
-        Vec2::new(20.5, -4.0),
-        Vec2::new(20.5, 70.0),
-        Vec2::new(-4.0, 70.0),
-    ];
+    let vertical = VERTICAL_HALF;
     let horizontal = [
         Vec2::new(-4.0, -4.0),
         Vec2::new(70.0, -4.0),
@@ -95,12 +98,7 @@ fn a_half_covered_pixel_comes_out_half_way() {
 
 #[test]
 fn without_antialiasing_a_pixel_is_in_or_out() {
-    let vertical = [
-        Vec2::new(-4.0, -4.0),
-        Vec2::new(20.5, -4.0),
-        Vec2::new(20.5, 70.0),
-        Vec2::new(-4.0, 70.0),
-    ];
+    let vertical = VERTICAL_HALF;
     let film = render(
         &coverage_scene(&vertical, 1, false, ShadingMode::Phong),
         &RasterOptions::default(),

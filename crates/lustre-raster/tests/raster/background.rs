@@ -35,11 +35,7 @@ fn each_pixel_sees_the_sky_in_its_own_direction() {
     let mut s = empty_scene(Some(env.clone()));
     s.camera.look_at = Vec3::new(0.0, 2.0, 0.0);
     s.materials.push(lambert([0.5; 3]));
-    add(
-        &mut s,
-        square_at_z0(0.5),
-        0,
-    );
+    add(&mut s, square_at_z0(0.5), 0);
     let film = render(&s, &RasterOptions::default());
     let mut compared = 0;
     let mut distinct = std::collections::BTreeSet::new();

@@ -11,8 +11,8 @@ use lustre_core::mesh::{Object, TriangleMesh};
 use lustre_core::scene::{Scene, ShadingMode};
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::Rgb;
-use lustre_testkit::built;
 use lustre_models::phong::Phong;
+use lustre_testkit::built;
 use std::sync::Arc;
 
 pub const BACKGROUND: [f32; 3] = [0.25, 0.5, 0.75];
@@ -103,6 +103,15 @@ pub fn add_transformed(scene: &mut Scene, mesh: TriangleMesh, material: usize, t
         transform,
         material,
     });
+}
+
+/// The largest difference between two films of one size, over every channel of every pixel.
+pub fn max_difference(a: &Film, b: &Film) -> f32 {
+    a.pixels
+        .iter()
+        .zip(&b.pixels)
+        .flat_map(|(p, q)| (0..3).map(move |c| (p[c] - q[c]).abs()))
+        .fold(0.0, f32::max)
 }
 
 pub fn with_shading(mut scene: Scene, mode: ShadingMode) -> Scene {

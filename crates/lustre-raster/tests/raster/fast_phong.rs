@@ -6,14 +6,6 @@ use lustre_core::math::Vec3;
 use lustre_core::scene::{Scene, ShadingMode};
 use lustre_raster::{render, RasterOptions};
 
-fn max_difference(a: &Film, b: &Film) -> f32 {
-    a.pixels
-        .iter()
-        .zip(&b.pixels)
-        .flat_map(|(p, q)| (0..3).map(move |c| (p[c] - q[c]).abs()))
-        .fold(0.0, f32::max)
-}
-
 /// `s` rendered with exact per-pixel Phong and with fast Phong.
 fn exact_and_fast(s: &Scene) -> (Film, Film) {
     let with = |mode| render(&with_shading(s.clone(), mode), &RasterOptions::default());

@@ -72,11 +72,7 @@ fn zero_sized_images_render_empty() {
 fn progress_reaches_one() {
     let mut s = scene(camera(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 60.0, 200, 150));
     s.materials.push(lambert([0.5; 3]));
-    add(
-        &mut s,
-        square_at_z0(1.0),
-        0,
-    );
+    add(&mut s, square_at_z0(1.0), 0);
     let last = std::sync::Mutex::new(Vec::new());
     let progress = |f: f32| last.lock().unwrap().push(f);
     render(

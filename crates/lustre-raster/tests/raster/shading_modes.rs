@@ -3,7 +3,6 @@
 
 use crate::common::*;
 use lustre_core::camera::Camera;
-use lustre_core::film::Film;
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::scene::{Interpolation, Scene, ShadingMode};
 use lustre_raster::{render, RasterOptions};
@@ -90,14 +89,6 @@ fn gouraud_pixels_are_the_interpolated_vertex_intensities() {
             }
         }
     }
-}
-
-fn max_difference(a: &Film, b: &Film) -> f32 {
-    a.pixels
-        .iter()
-        .zip(&b.pixels)
-        .flat_map(|(p, q)| (0..3).map(move |i| (p[i] - q[i]).abs()))
-        .fold(0.0, f32::max)
 }
 
 #[test]

@@ -154,7 +154,6 @@ pub fn cube(lo: Vec3, hi: Vec3) -> TriangleMesh {
     triangle_mesh((0..8).map(p).collect(), Vec::new(), indices)
 }
 
-
 pub fn camera(eye: Vec3, look_at: Vec3, fov_deg: f32, width: u32, height: u32) -> Camera {
     let forward = (look_at - eye).normalize();
     let up = if forward.cross(Vec3::Y).length() < 1e-3 {
@@ -174,7 +173,6 @@ pub fn camera(eye: Vec3, look_at: Vec3, fov_deg: f32, width: u32, height: u32) -
         projection: lustre_core::camera::Projection::Perspective,
     }
 }
-
 
 pub fn point_light(position: Vec3, intensity: f32) -> Light {
     Light {
@@ -276,7 +274,11 @@ pub fn lit_room(balls: &[(Vec3, usize)], materials: Vec<Material>) -> Scene {
     let ball = Arc::new(uv_sphere(0.4, 24, 12));
     let mut objects = vec![object(Arc::new(room_walls()), Mat4::IDENTITY, 0)];
     for &(centre, material) in balls {
-        objects.push(object(ball.clone(), Mat4::from_translation(centre), material));
+        objects.push(object(
+            ball.clone(),
+            Mat4::from_translation(centre),
+            material,
+        ));
     }
     let mut s = scene(room_camera(), objects, materials);
     light_the_room(&mut s);

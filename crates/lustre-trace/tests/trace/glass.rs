@@ -73,24 +73,13 @@ fn a_glass_slab_transmits_one_minus_r_squared_over_one_minus_r_squared() {
 
 #[test]
 fn an_index_matched_absorbing_slab_transmits_its_beer_lambert_colour() {
-    let scene = slab(
-        "model = \"dielectric\"\nior = 1.0\nabsorption_color = [0.8, 0.5, 0.2]\nabsorption_distance = 0.5",
-        0.5,
-        false,
-    );
-    let got = mean_through(&scene, 16);
-    for (g, e) in got.iter().zip([0.8, 0.5, 0.2]) {
-        assert!((g - e).abs() < 1e-4, "{got:?}");
-    }
-    // Twice as thick: the square.
-    let scene = slab(
-        "model = \"dielectric\"\nior = 1.0\nabsorption_color = [0.8, 0.5, 0.2]\nabsorption_distance = 0.5",
-        1.0,
-        false,
-    );
-    let got = mean_through(&scene, 16);
-    for (g, e) in got.iter().zip([0.64, 0.25, 0.04]) {
-        assert!((g - e).abs() < 1e-4, "{got:?}");
+    let glass = "model = \"dielectric\"\nior = 1.0\nabsorption_color = [0.8, 0.5, 0.2]\nabsorption_distance = 0.5";
+    // At the absorption distance the colour itself; twice as thick, its square.
+    for (thickness, want) in [(0.5, [0.8, 0.5, 0.2]), (1.0, [0.64, 0.25, 0.04])] {
+        let got = mean_through(&slab(glass, thickness, false), 16);
+        for (g, e) in got.iter().zip(want) {
+            assert!((g - e).abs() < 1e-4, "{got:?}");
+        }
     }
 }
 

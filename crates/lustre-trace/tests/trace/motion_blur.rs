@@ -9,9 +9,9 @@
 //! moving interval that the test evaluates on a fine time grid.
 
 use lustre_scene::animation::load_str;
+use lustre_testkit::text::camera;
 use lustre_trace::motion::render_motion;
 use lustre_trace::{render, Integrator, TraceOptions};
-use lustre_testkit::text::camera;
 use std::path::Path;
 
 /// The moving square's scene, its shutter sampled at `time_samples` instants.

@@ -11,8 +11,8 @@ use lustre_testkit::plane::{
     check_ramp_bump, encode_normal, tilted_x,
 };
 use lustre_testkit::scenes::{furnace_sphere, BallOnFloor};
-use lustre_testkit::{load, scratch_dir};
 use lustre_testkit::text::camera;
+use lustre_testkit::{load, scratch_dir};
 use lustre_trace::{render, Integrator, TraceOptions};
 use std::path::Path;
 

@@ -29,6 +29,19 @@ fn channel_means(f: &Film) -> [f64; 3] {
     m.map(|v| v / f.pixels.len() as f64)
 }
 
+/// The room lit by its point light only, with importance-sampled pixels, in RGB and in
+/// spectral mode. With importance sampling a pixel's value is the mean of its own samples,
+/// whose wavelengths stratify the range; a splatted pixel mixes four pixels' strata with
+/// unequal weights, which cancel less (the tests measure the quadrature, not the filter).
+fn point_lit_rooms() -> (Scene, Scene) {
+    let mut rgb_scene = room(ColorMode::Rgb);
+    rgb_scene.area_lights.clear();
+    rgb_scene.settings.pixel_filter = lustre_core::scene::PixelFilter::Importance;
+    let mut spec_scene = rgb_scene.clone();
+    spec_scene.settings.color_mode = ColorMode::Spectral;
+    (rgb_scene, spec_scene)
+}
+
 #[test]
 fn a_flat_scene_by_point_light_matches_rgb_pixel_by_pixel() {
     // Direct light from a point light only: the camera rays are the same in both modes (the
@@ -40,14 +53,7 @@ fn a_flat_scene_by_point_light_matches_rgb_pixel_by_pixel() {
     // carry different radiance and converge only as 1/sqrt(spp). Measured at 64 spp: median
     // 0.4%, 90th percentile 2.2%, 99th 12%. Tolerances: median 1%, 90th percentile 5%,
     // image mean 0.2% per channel.
-    // With importance sampling a pixel's value is the mean of its own samples, whose
-    // wavelengths stratify the range; a splatted pixel mixes four pixels' strata with
-    // unequal weights, which cancel less (the test measures the quadrature, not the filter).
-    let mut rgb_scene = room(ColorMode::Rgb);
-    rgb_scene.area_lights.clear();
-    rgb_scene.settings.pixel_filter = lustre_core::scene::PixelFilter::Importance;
-    let mut spec_scene = rgb_scene.clone();
-    spec_scene.settings.color_mode = ColorMode::Spectral;
+    let (rgb_scene, spec_scene) = point_lit_rooms();
     let o = opts(Integrator::Direct, 64, 1);
     let rgb = render(&rgb_scene, &o);
     let spec = render(&spec_scene, &o);
@@ -81,14 +87,7 @@ fn a_flat_scene_by_point_light_matches_rgb_pixel_by_pixel() {
 #[test]
 fn spectral_error_falls_with_samples() {
     // The same scene: the spectral image converges to the RGB one as samples are added.
-    // With importance sampling a pixel's value is the mean of its own samples, whose
-    // wavelengths stratify the range; a splatted pixel mixes four pixels' strata with
-    // unequal weights, which cancel less (the test measures the quadrature, not the filter).
-    let mut rgb_scene = room(ColorMode::Rgb);
-    rgb_scene.area_lights.clear();
-    rgb_scene.settings.pixel_filter = lustre_core::scene::PixelFilter::Importance;
-    let mut spec_scene = rgb_scene.clone();
-    spec_scene.settings.color_mode = ColorMode::Spectral;
+    let (rgb_scene, spec_scene) = point_lit_rooms();
     let err = |spp: u32| {
         let o = opts(Integrator::Direct, spp, 1);
         let (a, b) = (render(&rgb_scene, &o), render(&spec_scene, &o));

@@ -4,8 +4,8 @@
 use lustre_core::film::Film;
 use lustre_core::scene::Scene;
 use lustre_testkit::scenes::BallOnFloor;
-use lustre_testkit::{load, load_full, scratch_dir};
 use lustre_testkit::text::camera_up;
+use lustre_testkit::{load, load_full, scratch_dir};
 use lustre_trace::{render, TraceOptions};
 use std::path::Path;
 
