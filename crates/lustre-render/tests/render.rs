@@ -54,19 +54,23 @@ fn an_unraised_cancel_flag_changes_no_byte_and_a_raised_one_stops() {
     }
 }
 
+/// The render of the pixel window `crop` of `scene`.
+fn render_crop(scene: &Scene, crop: [u32; 4]) -> Result<lustre_render::Rendered, RenderError> {
+    render(
+        scene,
+        &Job {
+            crop: Some(crop),
+            ..Job::default()
+        },
+    )
+}
+
 #[test]
 fn a_crop_is_the_window_of_the_whole_frame() {
     let scene = cornell(Renderer::Path, 24);
     let full = render(&scene, &Job::default()).expect("renders").film;
     let win = [3, 5, 17, 20];
-    let part = render(
-        &scene,
-        &Job {
-            crop: Some(win),
-            ..Job::default()
-        },
-    )
-    .expect("renders");
+    let part = render_crop(&scene, win).expect("renders");
     assert_eq!(part.window, win);
     for y in win[1]..win[3] {
         for x in win[0]..win[2] {
@@ -78,22 +82,10 @@ fn a_crop_is_the_window_of_the_whole_frame() {
 #[test]
 fn bad_crops_and_overrides_are_refused_with_their_field() {
     let scene = cornell(Renderer::Path, 24);
-    let outside = render(
-        &scene,
-        &Job {
-            crop: Some([0, 0, 25, 24]),
-            ..Job::default()
-        },
-    );
+    let outside = render_crop(&scene, [0, 0, 25, 24]);
     assert!(matches!(outside, Err(RenderError::Invalid(m)) if m.contains("outside")));
     let raster = cornell(Renderer::Raster, 24);
-    let refused = render(
-        &raster,
-        &Job {
-            crop: Some([0, 0, 8, 8]),
-            ..Job::default()
-        },
-    );
+    let refused = render_crop(&raster, [0, 0, 8, 8]);
     assert!(matches!(refused, Err(RenderError::Invalid(m)) if m.contains("ray tracer")));
     let mut s = scene.clone();
     let e = Overrides {
