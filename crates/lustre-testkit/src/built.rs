@@ -3,6 +3,7 @@
 //! does not vary.
 
 use lustre_core::camera::{Camera, Projection};
+use lustre_core::light::AreaLight;
 use lustre_core::material::Material;
 use lustre_core::math::{Mat4, Vec3};
 use lustre_core::mesh::{Object, TriangleMesh};
@@ -95,5 +96,20 @@ pub fn scene(camera: Camera, objects: Vec<Object>, materials: Vec<Material>) -> 
         ambient: Rgb::BLACK,
         convention: Convention::Radiometric,
         settings: RenderSettings::default(),
+    }
+}
+
+/// `objects` (each of material 0, a grey Lambertian of albedo 0.5) and `area_lights` seen by
+/// an 8 x 8 camera on the +z axis `distance` from the origin, looking at it (0.8 radians
+/// vertically, near plane 0.01): the scenes that exercise an acceleration structure or the
+/// emitters rather than a picture.
+pub fn grey_scene(distance: f32, objects: Vec<Object>, area_lights: Vec<AreaLight>) -> Scene {
+    let camera = Camera {
+        near: 0.01,
+        ..perspective(Vec3::new(0.0, 0.0, distance), Vec3::ZERO, 0.8, 8, 8)
+    };
+    Scene {
+        area_lights,
+        ..scene(camera, objects, vec![lambert("grey", [0.5; 3])])
     }
 }

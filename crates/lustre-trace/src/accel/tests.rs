@@ -5,12 +5,11 @@
 use super::primitive::analytic_hit;
 use super::*;
 use glam::{Mat4, Quat};
-use lustre_core::camera::Camera;
 use lustre_core::light::AreaLight;
 use lustre_core::mesh::{Object, TriangleMesh};
 use lustre_core::sampling::{uniform_sphere, Rng};
 use lustre_core::spectrum::Rgb;
-use lustre_testkit::built::{self, grid_triangles, lambert, perspective, triangle_mesh};
+use lustre_testkit::built::{self, grid_triangles, triangle_mesh};
 
 /// An n x n height field with shared vertices: every interior edge belongs to two
 /// triangles and every interior vertex to six, the cases where a non-watertight test leaks.
@@ -41,15 +40,8 @@ fn soup(n: u32, rng: &mut Rng) -> TriangleMesh {
 }
 
 fn scene(objects: Vec<Object>, area_lights: Vec<AreaLight>) -> Scene {
-    let camera = Camera {
-        near: 0.01,
-        ..perspective(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 0.8, 8, 8)
-    };
-    Scene {
-        area_lights,
-        // Every object's material 0: an object without one is left out.
-        ..built::scene(camera, objects, vec![lambert("grey", [0.5; 3])])
-    }
+    // Every object's material 0: an object without one is left out.
+    built::grey_scene(5.0, objects, area_lights)
 }
 
 fn object(mesh: Arc<TriangleMesh>, transform: Mat4) -> Object {

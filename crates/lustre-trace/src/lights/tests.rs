@@ -3,12 +3,11 @@
 
 use super::*;
 use glam::{Mat4, Quat};
-use lustre_core::camera::Camera;
 use lustre_core::light::AreaLight;
 use lustre_core::mesh::{Object, TriangleMesh};
 use lustre_core::sampling::Rng;
 use lustre_core::spectrum::Rgb;
-use lustre_testkit::built::{self, grid_triangles, lambert, perspective, triangle_mesh};
+use lustre_testkit::built::{self, grid_triangles, triangle_mesh};
 use std::sync::Arc;
 
 /// A unit UV sphere with its exact vertex normals times `normal_scale` (not unit, or
@@ -56,14 +55,7 @@ fn scene(objects: Vec<Object>) -> Scene {
             two_sided: object % 2 == 0,
         })
         .collect();
-    let camera = Camera {
-        near: 0.01,
-        ..perspective(Vec3::new(0.0, 0.0, 9.0), Vec3::ZERO, 0.8, 8, 8)
-    };
-    Scene {
-        area_lights,
-        ..built::scene(camera, objects, vec![lambert("grey", [0.5; 3])])
-    }
+    built::grey_scene(9.0, objects, area_lights)
 }
 
 fn object(mesh: TriangleMesh, transform: Mat4) -> Object {
