@@ -158,11 +158,7 @@ fn polygon_form_factor(x: [f64; 3], n: [f64; 3], poly: &[[f64; 3]]) -> f64 {
 /// A receiver plane z = 0 (albedo 1) seen at one point, the origin, by a 1x1 camera with a
 /// tiny field of view (footprint ~1e-3: the irradiance is flat there to 1e-5).
 fn receiver_scene() -> lustre_core::scene::Scene {
-    let plane = Arc::new(quad(
-        Vec3::new(-20.0, -20.0, 0.0),
-        Vec3::new(40.0, 0.0, 0.0),
-        Vec3::new(0.0, 40.0, 0.0),
-    ));
+    let plane = Arc::new(square(20.0, 0.0));
     let cam = camera(Vec3::new(4.0, -3.0, 0.6), Vec3::ZERO, 0.01, 1, 1);
     scene(
         cam,
@@ -273,16 +269,8 @@ fn disc_and_sphere_lights_match_closed_forms() {
 /// t = 1/2, i.e. |x_i| <= 0.8.
 #[test]
 fn occluder_gives_zero_direct_light_in_its_umbra() {
-    let plane = Arc::new(quad(
-        Vec3::new(-10.0, -10.0, 0.0),
-        Vec3::new(20.0, 0.0, 0.0),
-        Vec3::new(0.0, 20.0, 0.0),
-    ));
-    let occluder = Arc::new(quad(
-        Vec3::new(-0.5, -0.5, 1.0),
-        Vec3::new(1.0, 0.0, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
-    ));
+    let plane = Arc::new(square(10.0, 0.0));
+    let occluder = Arc::new(square(0.5, 1.0));
     // Camera below the occluder's height, looking down: no camera ray can reach it.
     let cam = camera(Vec3::new(0.0, -4.0, 0.5), Vec3::ZERO, 30.0, 64, 48);
     let base = scene(

@@ -129,6 +129,15 @@ pub fn quad(corner: Vec3, u: Vec3, v: Vec3) -> TriangleMesh {
     triangle_mesh(positions, vec![n; 4], vec![[0, 1, 2], [0, 2, 3]])
 }
 
+/// The square [-half, half]^2 at height z as a [`quad`] facing +z.
+pub fn square(half: f32, z: f32) -> TriangleMesh {
+    quad(
+        Vec3::new(-half, -half, z),
+        Vec3::new(2.0 * half, 0.0, 0.0),
+        Vec3::new(0.0, 2.0 * half, 0.0),
+    )
+}
+
 /// An axis-aligned box with 8 shared vertices and no vertex normals (flat, closed).
 pub fn cube(lo: Vec3, hi: Vec3) -> TriangleMesh {
     let p = |i: u32| {

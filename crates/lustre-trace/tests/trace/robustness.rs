@@ -346,16 +346,8 @@ fn shadow_tester_answers_like_the_tracer() {
     use lustre_core::light::Incidence;
     use lustre_core::spectrum::Spectrum;
     use lustre_trace::ShadowTester;
-    let plane = Arc::new(quad(
-        Vec3::new(-5.0, -5.0, 0.0),
-        Vec3::new(10.0, 0.0, 0.0),
-        Vec3::new(0.0, 10.0, 0.0),
-    ));
-    let occluder = Arc::new(quad(
-        Vec3::new(-0.5, -0.5, 1.0),
-        Vec3::new(1.0, 0.0, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
-    ));
+    let plane = Arc::new(square(5.0, 0.0));
+    let occluder = Arc::new(square(0.5, 1.0));
     let s = scene(
         camera(Vec3::Z * 5.0, Vec3::ZERO, 40.0, 4, 4),
         vec![

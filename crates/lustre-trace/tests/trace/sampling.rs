@@ -104,11 +104,7 @@ fn rectangle_form_factor(x0: f64, x1: f64, y0: f64, y1: f64, h: f64) -> f64 {
 /// A unit-albedo Lambert plane z = 0 under a rectangular light of radiance 2, seen at the
 /// origin by a 1x1 camera with a tiny field of view: the pixel's exact value is 2 F.
 fn receiver(sampler: SamplerKind, filter: PixelFilter) -> (Scene, f64) {
-    let plane = Arc::new(quad(
-        Vec3::new(-20.0, -20.0, 0.0),
-        Vec3::new(40.0, 0.0, 0.0),
-        Vec3::new(0.0, 40.0, 0.0),
-    ));
+    let plane = Arc::new(square(20.0, 0.0));
     let cam = camera(Vec3::new(4.0, -3.0, 0.6), Vec3::ZERO, 0.01, 1, 1);
     let mut s = scene(
         cam,
