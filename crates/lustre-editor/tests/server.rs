@@ -125,20 +125,26 @@ fn page_head(ed: &RunningEditor, method: &str, path: &str) -> String {
     head
 }
 
+/// The page's own request head for `method path` followed by `rest` (more headers, the
+/// blank line, a body), sent as raw bytes.
+fn after_head(ed: &RunningEditor, method: &str, path: &str, rest: &str) -> Resp {
+    raw(
+        ed,
+        format!("{}{rest}", page_head(ed, method, path)).as_bytes(),
+    )
+}
+
 fn get(ed: &RunningEditor, path: &str) -> Resp {
-    raw(ed, format!("{}\r\n", page_head(ed, "GET", path)).as_bytes())
+    after_head(ed, "GET", path, "\r\n")
 }
 
 fn post(ed: &RunningEditor, path: &str, body: &Value) -> Resp {
     let b = body.to_string();
-    raw(
+    after_head(
         ed,
-        format!(
-            "{}Content-Length: {}\r\n\r\n{b}",
-            page_head(ed, "POST", path),
-            b.len()
-        )
-        .as_bytes(),
+        "POST",
+        path,
+        &format!("Content-Length: {}\r\n\r\n{b}", b.len()),
     )
 }
 
@@ -226,15 +232,11 @@ fn foreign_hosts_and_origins_are_refused() {
     );
     assert_eq!(r.status, 403);
     let body = json!({ "model": "lambert", "size": 32 }).to_string();
-    let r = raw(
-        &ed,
-        format!(
-            "{}Origin: http://evil.example\r\nContent-Length: {}\r\n\r\n{body}",
-            page_head(&ed, "POST", "/api/preview"),
-            body.len()
-        )
-        .as_bytes(),
+    let rest = format!(
+        "Origin: http://evil.example\r\nContent-Length: {}\r\n\r\n{body}",
+        body.len()
     );
+    let r = after_head(&ed, "POST", "/api/preview", &rest);
     assert_eq!(r.status, 403);
     ed.shutdown();
 }
@@ -243,15 +245,8 @@ fn foreign_hosts_and_origins_are_refused() {
 fn oversized_requests_are_refused() {
     let ed = editor(None);
     // Declared too large: refused before the body is read.
-    let r = raw(
-        &ed,
-        format!(
-            "{}Content-Length: {}\r\n\r\n",
-            page_head(&ed, "POST", "/api/preview"),
-            lustre_editor::MAX_BODY + 1
-        )
-        .as_bytes(),
-    );
+    let rest = format!("Content-Length: {}\r\n\r\n", lustre_editor::MAX_BODY + 1);
+    let r = after_head(&ed, "POST", "/api/preview", &rest);
     assert_eq!(r.status, 413);
     // A chunked body has no length to check first: refused (411), never read unbounded.
     let chunk = vec![b' '; 64 * 1024];
@@ -274,13 +269,11 @@ fn oversized_requests_are_refused() {
     );
     assert_eq!(raw(&ed, &req).status, 431);
     // Bad JSON is a 400, not a crash; the server still answers afterwards.
-    let r = raw(
+    let r = after_head(
         &ed,
-        format!(
-            "{}Content-Length: 5\r\n\r\n{{{{{{{{{{",
-            page_head(&ed, "POST", "/api/preview")
-        )
-        .as_bytes(),
+        "POST",
+        "/api/preview",
+        "Content-Length: 5\r\n\r\n{{{{{",
     );
     assert_eq!(r.status, 400);
     assert_eq!(get(&ed, "/api/models").status, 200);

@@ -3,7 +3,7 @@
 //! the editor nor hold a connection past its deadline; the library is written without
 //! following a planted link, keeping its mode, and through a link that is the library.
 
-use super::{editor, get, page_head, post, raw, temp_path, tuned_editor};
+use super::{after_head, editor, get, page_head, post, raw, temp_path, tuned_editor};
 use lustre_editor::{Limits, RunningEditor, Tuning};
 use serde_json::json;
 use std::io::{ErrorKind, Read, Write};
@@ -44,14 +44,7 @@ fn origin_null_is_refused() {
     // token and the right content type.
     let h = format!("{token}Origin: null\r\n");
     assert_eq!(post_with(&ed, "/api/library", &h, SAVE), 403);
-    let r = raw(
-        &ed,
-        format!(
-            "{}Origin: null\r\n\r\n",
-            page_head(&ed, "GET", "/api/library")
-        )
-        .as_bytes(),
-    );
+    let r = after_head(&ed, "GET", "/api/library", "Origin: null\r\n\r\n");
     assert_eq!(r.status, 403);
     // Other origins, including this machine on another port or scheme.
     for origin in [
