@@ -1,6 +1,7 @@
 //! End-to-end tests of the `lustre` binary: exit codes, error messages, determinism.
 
 use crate::common::{fails, lustre, render, rendered, scratch, succeeds, write, SPHERE};
+use std::path::PathBuf;
 
 #[test]
 fn renders_the_default_scene_without_arguments() {
@@ -19,15 +20,22 @@ fn renders_the_default_scene_without_arguments() {
     assert!(distinct.len() > 50);
 }
 
+/// The sphere scene written into the scratch folder `name` and rendered once per set of
+/// flags in `runs`: the scene file, and the bytes of each image in order.
+fn sphere_renders(name: &str, runs: &[&[&str]]) -> (PathBuf, Vec<Vec<u8>>) {
+    let dir = scratch(name);
+    let scene = write(&dir, "s.toml", &SPHERE);
+    let images = runs
+        .iter()
+        .enumerate()
+        .map(|(i, flags)| rendered(&scene, flags, &dir.join(format!("{i}.png"))))
+        .collect();
+    (scene, images)
+}
+
 #[test]
 fn same_bytes_for_one_and_two_threads() {
-    let dir = scratch("threads");
-    let scene = write(&dir, "s.toml", &SPHERE);
-    let mut outputs = Vec::new();
-    for threads in ["1", "2"] {
-        let out = dir.join(format!("t{threads}.png"));
-        outputs.push(rendered(&scene, &["--threads", threads], &out));
-    }
+    let (_, outputs) = sphere_renders("threads", &[&["--threads", "1"], &["--threads", "2"]]);
     assert_eq!(outputs[0], outputs[1]);
 }
 
@@ -87,22 +95,17 @@ fn an_unknown_sampler_or_pixel_filter_is_refused() {
 
 #[test]
 fn the_sampler_and_pixel_filter_flags_reach_the_tracer() {
-    let dir = scratch("sampler-flags");
-    let scene = write(&dir, "s.toml", &SPHERE);
-    let mut outputs = Vec::new();
-    for (sampler, filter) in [
-        ("sobol", "importance"),
-        ("independent", "importance"),
-        ("sobol", "splat"),
-    ] {
-        let out = dir.join(format!("{sampler}-{filter}.png"));
+    let direct = |sampler, filter| {
         let flags = ["--renderer", "direct", "--spp", "2", "--sampler", sampler];
-        outputs.push(rendered(
-            &scene,
-            &[&flags[..], &["--pixel-filter", filter]].concat(),
-            &out,
-        ));
-    }
+        [&flags[..], &["--pixel-filter", filter]].concat()
+    };
+    let runs = [
+        direct("sobol", "importance"),
+        direct("independent", "importance"),
+        direct("sobol", "splat"),
+    ];
+    let runs: Vec<&[&str]> = runs.iter().map(Vec::as_slice).collect();
+    let (_, outputs) = sphere_renders("sampler-flags", &runs);
     assert_ne!(outputs[0], outputs[1]);
     assert_ne!(outputs[0], outputs[2]);
 }
@@ -111,26 +114,23 @@ fn the_sampler_and_pixel_filter_flags_reach_the_tracer() {
 /// schedule gives the batch schedule's bytes, and an unknown name is refused by both.
 #[test]
 fn the_trace_schedule_flag_and_setting_give_the_same_image() {
-    let dir = scratch("trace-schedule");
-    let scene = write(&dir, "s.toml", &SPHERE);
-    let mut outputs = Vec::new();
-    for schedule in ["batch", "wavefront"] {
-        let out = dir.join(format!("{schedule}.png"));
-        let flags = [
+    let path = |schedule| {
+        [
             "--renderer",
             "path",
             "--spp",
             "2",
             "--trace-schedule",
             schedule,
-        ];
-        outputs.push(rendered(&scene, &flags, &out));
-    }
+        ]
+    };
+    let (scene, outputs) = sphere_renders("trace-schedule", &[&path("batch"), &path("wavefront")]);
     assert_eq!(outputs[0], outputs[1]);
+    let bad_png = scene.with_file_name("bad.png");
     let err = fails(&mut render(
         Some(&scene),
         &["--trace-schedule", "simd"],
-        &dir.join("bad.png"),
+        &bad_png,
     ));
     assert!(err.contains("simd"));
     let bad = format!("{}\n[render]\ntrace_schedule = \"simd\"\n", *SPHERE);
@@ -265,25 +265,25 @@ fn skin_decompose_then_synthesize_is_the_identity() {
     .write_exr(&input)
     .unwrap();
     let maps = dir.join("maps");
-    let o = lustre()
-        .args(["skin", "decompose"])
-        .arg(&input)
-        .arg("--out")
-        .arg(&maps)
-        .arg("--reference-vectors")
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(
+        lustre()
+            .args(["skin", "decompose"])
+            .arg(&input)
+            .arg("--out")
+            .arg(&maps)
+            .arg("--reference-vectors"),
+        "skin decompose",
+    );
     assert!(maps.join("melanin.png").exists());
     let back = dir.join("back.exr");
-    let o = lustre()
-        .args(["skin", "synthesize"])
-        .arg(&maps)
-        .arg("-o")
-        .arg(&back)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(
+        lustre()
+            .args(["skin", "synthesize"])
+            .arg(&maps)
+            .arg("-o")
+            .arg(&back),
+        "skin synthesize",
+    );
     let got = lustre_core::film::Film::read_exr(&back).unwrap();
     for (a, b) in got.pixels.iter().zip(&img) {
         for k in 0..3 {
