@@ -3,11 +3,11 @@
 //! the editor nor hold a connection past its deadline; the library is written without
 //! following a planted link, keeping its mode, and through a link that is the library.
 
-use super::{editor, get, page_head, post, raw, temp_path};
-use lustre_editor::{start_with, EditorOptions, Limits, RunningEditor, Tuning};
+use super::{after_head, editor, get, page_head, post, raw, temp_path, tuned_editor};
+use lustre_editor::{Limits, RunningEditor, Tuning};
 use serde_json::json;
 use std::io::{ErrorKind, Read, Write};
-use std::net::{IpAddr, Ipv4Addr, TcpStream};
+use std::net::TcpStream;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -44,14 +44,7 @@ fn origin_null_is_refused() {
     // token and the right content type.
     let h = format!("{token}Origin: null\r\n");
     assert_eq!(post_with(&ed, "/api/library", &h, SAVE), 403);
-    let r = raw(
-        &ed,
-        format!(
-            "{}Origin: null\r\n\r\n",
-            page_head(&ed, "GET", "/api/library")
-        )
-        .as_bytes(),
-    );
+    let r = after_head(&ed, "GET", "/api/library", "Origin: null\r\n\r\n");
     assert_eq!(r.status, 403);
     // Other origins, including this machine on another port or scheme.
     for origin in [
@@ -323,19 +316,10 @@ impl Trickler {
 }
 
 fn limited_editor(limits: Limits) -> RunningEditor {
-    start_with(
-        EditorOptions {
-            library: None,
-            port: 0,
-            bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
-            scene: None,
-        },
-        Tuning {
-            limits,
-            ..Tuning::default()
-        },
-    )
-    .unwrap()
+    tuned_editor(Tuning {
+        limits,
+        ..Tuning::default()
+    })
 }
 
 /// Ten slow-loris connections (five trickling their headers, five their body) are all

@@ -158,11 +158,7 @@ fn polygon_form_factor(x: [f64; 3], n: [f64; 3], poly: &[[f64; 3]]) -> f64 {
 /// A receiver plane z = 0 (albedo 1) seen at one point, the origin, by a 1x1 camera with a
 /// tiny field of view (footprint ~1e-3: the irradiance is flat there to 1e-5).
 fn receiver_scene() -> lustre_core::scene::Scene {
-    let plane = Arc::new(quad(
-        Vec3::new(-20.0, -20.0, 0.0),
-        Vec3::new(40.0, 0.0, 0.0),
-        Vec3::new(0.0, 40.0, 0.0),
-    ));
+    let plane = Arc::new(square(20.0, 0.0));
     let cam = camera(Vec3::new(4.0, -3.0, 0.6), Vec3::ZERO, 0.01, 1, 1);
     scene(
         cam,
@@ -177,18 +173,8 @@ fn receiver_value(s: &lustre_core::scene::Scene, integrator: Integrator) -> f64 
 
 #[test]
 fn quad_light_irradiance_matches_the_form_factor() {
-    let (x0, x1, y0, y1, h) = (-0.3f32, 0.7f32, 0.2f32, 0.9f32, 1.0f32);
     let mut s = receiver_scene();
-    // edge_u x edge_v points down (toward the receiver).
-    s.area_lights.push(area(
-        AreaShape::Quad {
-            corner: Vec3::new(x0, y0, h),
-            edge_u: Vec3::new(0.0, y1 - y0, 0.0),
-            edge_v: Vec3::new(x1 - x0, 0.0, 0.0),
-        },
-        2.0,
-        false,
-    ));
+    let (x0, x1, y0, y1, h) = add_form_factor_quad(&mut s);
     let poly = [
         [x0 as f64, y0 as f64, h as f64],
         [x1 as f64, y0 as f64, h as f64],
@@ -283,16 +269,8 @@ fn disc_and_sphere_lights_match_closed_forms() {
 /// t = 1/2, i.e. |x_i| <= 0.8.
 #[test]
 fn occluder_gives_zero_direct_light_in_its_umbra() {
-    let plane = Arc::new(quad(
-        Vec3::new(-10.0, -10.0, 0.0),
-        Vec3::new(20.0, 0.0, 0.0),
-        Vec3::new(0.0, 20.0, 0.0),
-    ));
-    let occluder = Arc::new(quad(
-        Vec3::new(-0.5, -0.5, 1.0),
-        Vec3::new(1.0, 0.0, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
-    ));
+    let plane = Arc::new(square(10.0, 0.0));
+    let occluder = Arc::new(square(0.5, 1.0));
     // Camera below the occluder's height, looking down: no camera ray can reach it.
     let cam = camera(Vec3::new(0.0, -4.0, 0.5), Vec3::ZERO, 30.0, 64, 48);
     let base = scene(

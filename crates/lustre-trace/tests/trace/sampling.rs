@@ -104,27 +104,14 @@ fn rectangle_form_factor(x0: f64, x1: f64, y0: f64, y1: f64, h: f64) -> f64 {
 /// A unit-albedo Lambert plane z = 0 under a rectangular light of radiance 2, seen at the
 /// origin by a 1x1 camera with a tiny field of view: the pixel's exact value is 2 F.
 fn receiver(sampler: SamplerKind, filter: PixelFilter) -> (Scene, f64) {
-    let plane = Arc::new(quad(
-        Vec3::new(-20.0, -20.0, 0.0),
-        Vec3::new(40.0, 0.0, 0.0),
-        Vec3::new(0.0, 40.0, 0.0),
-    ));
+    let plane = Arc::new(square(20.0, 0.0));
     let cam = camera(Vec3::new(4.0, -3.0, 0.6), Vec3::ZERO, 0.01, 1, 1);
     let mut s = scene(
         cam,
         vec![object(plane, Mat4::IDENTITY, 0)],
         vec![lambert(1.0)],
     );
-    let (x0, x1, y0, y1, h) = (-0.3f32, 0.7f32, 0.2f32, 0.9f32, 1.0f32);
-    s.area_lights.push(area(
-        AreaShape::Quad {
-            corner: Vec3::new(x0, y0, h),
-            edge_u: Vec3::new(0.0, y1 - y0, 0.0),
-            edge_v: Vec3::new(x1 - x0, 0.0, 0.0),
-        },
-        2.0,
-        false,
-    ));
+    let (x0, x1, y0, y1, h) = add_form_factor_quad(&mut s);
     s.settings.sampler = sampler;
     s.settings.pixel_filter = filter;
     let exact = 2.0 * rectangle_form_factor(x0 as f64, x1 as f64, y0 as f64, y1 as f64, h as f64);
