@@ -137,6 +137,38 @@ fn the_trace_schedule_flag_and_setting_give_the_same_image() {
     fails_with(&bad, &["trace_schedule", "simd"]);
 }
 
+/// `--sample-clamp` and the scene's `sample_clamp` reach the tracer alike, and a limit that
+/// is not a positive number is refused by both with the field named.
+#[test]
+fn the_sample_clamp_flag_and_setting_give_the_same_image() {
+    let dir = scratch("sample-clamp");
+    // The Cornell box: its walls light each other, so it has indirect light to clamp.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/cornell_box.toml"
+    ))
+    .unwrap();
+    assert_eq!(text.matches("[render]\n").count(), 1);
+    let scene = write(&dir, "s.toml", &text);
+    let clamped = text.replace("[render]\n", "[render]\nsample_clamp = 0.05\n");
+    let clamped_scene = write(&dir, "c.toml", &clamped);
+    let path = ["--renderer", "path", "--spp", "2", "--width", "32"];
+    let free = rendered(&scene, &path, &dir.join("free.png"));
+    let flag = [&path[..], &["--sample-clamp", "0.05"]].concat();
+    let by_flag = rendered(&scene, &flag, &dir.join("flag.png"));
+    let by_setting = rendered(&clamped_scene, &path, &dir.join("setting.png"));
+    assert_eq!(by_flag, by_setting);
+    assert_ne!(free, by_flag, "a clamp of 0.05 changed nothing");
+    let err = fails(&mut render(
+        Some(&scene),
+        &["--sample-clamp", "-1"],
+        &dir.join("bad.png"),
+    ));
+    assert!(err.contains("--sample-clamp"), "{err}");
+    let bad = format!("{}\n[render]\nsample_clamp = 0\n", *SPHERE);
+    fails_with(&bad, &["sample_clamp", "finite number > 0"]);
+}
+
 #[test]
 fn field_of_view_must_be_inside_0_180() {
     fails_with(&SPHERE.replace("fov = 40", "fov = 180"), &["fov"]);
