@@ -161,10 +161,13 @@ fn the_sample_clamp_flag_and_setting_give_the_same_image() {
     assert_ne!(free, by_flag, "a clamp of 0.05 changed nothing");
     let err = fails(&mut render(
         Some(&scene),
-        &["--sample-clamp", "-1"],
+        &["--sample-clamp", "0"],
         &dir.join("bad.png"),
     ));
-    assert!(err.contains("--sample-clamp"), "{err}");
+    assert!(
+        err.contains("--sample-clamp: must be a finite number > 0"),
+        "{err}"
+    );
     let bad = format!("{}\n[render]\nsample_clamp = 0\n", *SPHERE);
     fails_with(&bad, &["sample_clamp", "finite number > 0"]);
 }
