@@ -247,6 +247,21 @@ pub trait Brdf: Send + Sync + Debug {
     fn ambient(&self, _ctx: &EvalContext) -> Spectrum {
         Spectrum::ZERO
     }
+
+    /// Where a textured parameter goes in this model without a rebuild: a slot for
+    /// [`Brdf::set_slot`], found once per material (`name` is one of the model's `Float` or
+    /// `Color` parameters). `None`, the default, sends every new value of the parameter
+    /// through the model's `build` instead.
+    fn param_slot(&self, _name: &str) -> Option<u32> {
+        None
+    }
+
+    /// Set a slot of [`Brdf::param_slot`] to `value` in place: afterwards the model must be
+    /// exactly the one `build` makes from its parameters with that value (the same bytes in
+    /// every render). False when it cannot take this value; the caller then rebuilds.
+    fn set_slot(&mut self, _slot: u32, _value: &ParamValue) -> bool {
+        false
+    }
 }
 
 /// The kind and range of one model parameter.

@@ -48,14 +48,15 @@ use crate::common::{self, splat};
 use crate::fresnel::Fresnel;
 #[cfg(test)]
 use crate::microfacet::DISTRIBUTIONS;
-use crate::microfacet::{d3, MicrofacetLobe, Shadowing};
+use crate::microfacet::{self, d3, MicrofacetLobe, Shadowing};
 use crate::params::{Roughness, FRESNEL};
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
+    ParamValue,
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::schema::{Colour, Flag, Float, Param};
-use lustre_core::spectrum::{Color, Spectrum};
+use lustre_core::spectrum::{Color, Rgb, Spectrum};
 use std::f64::consts::PI;
 
 #[derive(Clone, Debug)]
@@ -66,7 +67,35 @@ pub struct CookTorrance {
     pub lobe: MicrofacetLobe,
     pub fresnel: Fresnel,
     pub paper_normalization: bool,
+    /// What the lobe was made from, so that a textured roughness replaces it without a
+    /// rebuild: `alpha`, `alpha_x`, `alpha_y` as given and the distribution's name.
+    roughness: RoughnessInputs,
 }
+
+#[derive(Clone, Copy, Debug)]
+struct RoughnessInputs {
+    alpha: f64,
+    alpha_x: f64,
+    alpha_y: f64,
+    distribution: &'static str,
+}
+
+impl RoughnessInputs {
+    /// [`Roughness::alphas`]'s rule: a non-zero `alpha_x` or `alpha_y` overrides `alpha`.
+    fn alphas(&self) -> (f64, f64) {
+        let pick = |a: f64| if a > 0.0 { a } else { self.alpha };
+        (pick(self.alpha_x), pick(self.alpha_y))
+    }
+}
+
+/// The slots of [`Brdf::param_slot`]: the parameters a texture may drive that map to one
+/// field (Fresnel's inputs rebuild the model).
+const SLOT_COLOR: u32 = 0;
+const SLOT_KD: u32 = 1;
+const SLOT_KS: u32 = 2;
+const SLOT_ALPHA: u32 = 3;
+const SLOT_ALPHA_X: u32 = 4;
+const SLOT_ALPHA_Y: u32 = 5;
 
 impl CookTorrance {
     fn specular_probability(&self) -> f32 {
@@ -114,6 +143,43 @@ impl Brdf for CookTorrance {
 
     fn pdf(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> f32 {
         common::lobe_or_cosine_pdf(&self.lobe, wo, wi, self.specular_probability())
+    }
+
+    fn param_slot(&self, name: &str) -> Option<u32> {
+        let slots = [
+            (COLOR.info.name, SLOT_COLOR),
+            (KD.info.name, SLOT_KD),
+            (KS.info.name, SLOT_KS),
+            (ROUGHNESS.alpha.info.name, SLOT_ALPHA),
+            (ROUGHNESS.alpha_x.info.name, SLOT_ALPHA_X),
+            (ROUGHNESS.alpha_y.info.name, SLOT_ALPHA_Y),
+        ];
+        slots.iter().find(|(n, _)| *n == name).map(|&(_, s)| s)
+    }
+
+    /// The fields `build` reads these parameters into, set the way it sets them.
+    fn set_slot(&mut self, slot: u32, value: &ParamValue) -> bool {
+        match (slot, value) {
+            (SLOT_COLOR, ParamValue::Color(c)) => {
+                self.color = Color::Rgb(Rgb(c.map(|x| x as f32)));
+            }
+            (SLOT_COLOR, ParamValue::Texel(t)) => self.color = Color::Texel(t.clone()),
+            (SLOT_KD, ParamValue::Float(v)) => self.kd = *v as f32,
+            (SLOT_KS, ParamValue::Float(v)) => self.ks = *v as f32,
+            (SLOT_ALPHA | SLOT_ALPHA_X | SLOT_ALPHA_Y, ParamValue::Float(v)) => {
+                let r = &mut self.roughness;
+                match slot {
+                    SLOT_ALPHA => r.alpha = *v,
+                    SLOT_ALPHA_X => r.alpha_x = *v,
+                    _ => r.alpha_y = *v,
+                }
+                let (ax, ay) = r.alphas();
+                let ndf = microfacet::distribution(r.distribution, ax, ay);
+                self.lobe = MicrofacetLobe::new(ndf, self.lobe.shadowing);
+            }
+            _ => return false,
+        }
+        true
     }
 
     fn lobes(&self) -> LobeFlags {
@@ -174,7 +240,13 @@ static PARAMS: &[ParamInfo] = &[
 ];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let (ax, ay) = ROUGHNESS.alphas(p);
+    let roughness = RoughnessInputs {
+        alpha: ROUGHNESS.alpha.read(p),
+        alpha_x: ROUGHNESS.alpha_x.read(p),
+        alpha_y: ROUGHNESS.alpha_y.read(p),
+        distribution: ROUGHNESS.distribution.read(p),
+    };
+    let (ax, ay) = roughness.alphas();
     let m = CookTorrance {
         color: COLOR.read(p),
         kd: KD.f32(p),
@@ -182,6 +254,7 @@ fn build(p: &ParamSet) -> Result<Built, ParamError> {
         lobe: ROUGHNESS.lobe(p, ax, ay),
         fresnel: FRESNEL.read(p),
         paper_normalization: PAPER_NORMALIZATION.read(p),
+        roughness,
     };
     let sum = m.kd + m.ks;
     let paper = m.paper_normalization;
@@ -281,6 +354,44 @@ mod tests {
             "cook_torrance paper_normalization: max albedo {:.4}",
             r.max_albedo
         );
+    }
+
+    #[test]
+    fn a_slot_set_in_place_gives_the_model_build_gives() {
+        // Each slot in turn, from the model of the values so far: the model set in place
+        // and the model built from the same parameters print and evaluate the same.
+        let mut set = ParamSet::new()
+            .with("distribution", ParamValue::Text("ggx".into()))
+            .with("alpha_y", ParamValue::Float(0.4))
+            .with("kd", ParamValue::Float(0.2));
+        let steps = [
+            ("color", ParamValue::Color([0.1, 0.7, 0.3])),
+            ("kd", ParamValue::Float(0.45)),
+            ("ks", ParamValue::Float(0.25)),
+            ("alpha", ParamValue::Float(0.6)),
+            ("alpha_x", ParamValue::Float(0.15)),
+            ("alpha_y", ParamValue::Float(0.0)),
+        ];
+        let ctx = EvalContext::RGB;
+        let wo = Vec3::new(0.5, 0.1, 0.8).normalize();
+        let wi = Vec3::new(-0.3, -0.2, 0.9).normalize();
+        for (name, value) in steps {
+            let mut model = (INFO.build)(&set).unwrap().brdf;
+            let slot = model.param_slot(name).unwrap();
+            let only = std::sync::Arc::get_mut(&mut model).unwrap();
+            assert!(only.set_slot(slot, &value), "{name}");
+            set.set(name, value);
+            let built = (INFO.build)(&set).unwrap().brdf;
+            assert_eq!(format!("{model:?}"), format!("{built:?}"), "{name}");
+            let (a, b) = (model.eval(wo, wi, &ctx), built.eval(wo, wi, &ctx));
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "{name}");
+        }
+        // Fresnel's inputs rebuild the model; a slot refuses a value of the wrong kind.
+        let mut model = (INFO.build)(&set).unwrap().brdf;
+        assert_eq!(model.param_slot("f0"), None);
+        let slot = model.param_slot("kd").unwrap();
+        let only = std::sync::Arc::get_mut(&mut model).unwrap();
+        assert!(!only.set_slot(slot, &ParamValue::Bool(true)));
     }
 
     #[test]

@@ -2,17 +2,19 @@
 //!
 //! A lobe's model is built once at load time from its constant parameters; the parameters
 //! that a texture drives are listed here with that texture. At a shading point
-//! [`MaterialTextures::shared`] looks every texture up, writes the values that changed
-//! since the thread's previous point into a working copy of the lobe's base [`ParamSet`]
-//! and calls the model's own `build` (or gives the previous point's material again when no
-//! value changed): the same code path as a constant parameter, so a uniform texture gives
-//! the constant's model bit for bit and no model needs to know about textures. The loader
-//! has already clamped each texture to its parameter's range, so the build sees only valid
-//! values; should a model still refuse a combination (a cross-parameter rule), the lobe
-//! keeps its load-time model.
+//! [`MaterialTextures::shared`] looks every texture up and compares the values with the
+//! thread's previous point: equal, the previous point's material is given again; changed,
+//! the lobe's model takes the new values, either in place through the model's typed slots
+//! ([`crate::brdf::Brdf::param_slot`], [`crate::brdf::Brdf::set_slot`]: a field assignment, no parameter-set reads,
+//! no allocation) or, for a parameter without a slot, from a working copy of the lobe's
+//! base [`ParamSet`] through the model's own `build`. A slot's contract is to give the
+//! model `build` gives, so a uniform texture gives the constant's model bit for bit and no
+//! model needs to know about textures. The loader has already clamped each texture to its
+//! parameter's range, so the build sees only valid values; should a model still refuse a
+//! combination (a cross-parameter rule), the lobe keeps its load-time model.
 
 use super::{TexPoint, Texture};
-use crate::brdf::{Brdf, Built, ParamError, ParamKind, ParamSet, ParamValue};
+use crate::brdf::{Built, ParamError, ParamKind, ParamSet, ParamValue};
 use crate::color::texel::SpectralBlend;
 use crate::material::{Lobe, Material};
 use crate::spectrum::ColorMode;
@@ -56,14 +58,15 @@ impl MaterialTextures {
     /// same material when every textured value there is the same.
     ///
     /// Each thread keeps, per material, the values its textures last gave, per textured
-    /// lobe a working copy of the lobe's parameter set and the model built from it, and the
-    /// point material assembled from those models. A point whose values equal the last ones
-    /// bit for bit (a uniform image, a checker's cell, a grid's fill) gets that material
-    /// again: no build, no allocation. Otherwise only the changed values are written into
-    /// the working sets, the changed lobes' `build` runs directly (the loader has validated
-    /// everything else) and a new point material is assembled. Either way the material is
-    /// the one a rebuild from these values gives, so the bytes do not depend on the order
-    /// the points are shaded in.
+    /// lobe a working copy of the lobe's parameter set, and the point material it last
+    /// handed out. A point whose values equal the last ones bit for bit (a uniform image, a
+    /// checker's cell, a grid's fill) gets that material again: no build, no allocation.
+    /// Otherwise the changed lobes' models take the new values: in place through their
+    /// slots when the caller no longer holds the previous point's material (no parameter
+    /// set read, no point material assembled), else by their `build` (the loader has
+    /// validated everything else) in a newly assembled point material. Either way the
+    /// material is the one a rebuild from these values gives, so the bytes do not depend on
+    /// the order the points are shaded in.
     pub fn shared(
         textures: &Arc<MaterialTextures>,
         material: &Material,
@@ -82,37 +85,34 @@ impl MaterialTextures {
         mode: ColorMode,
     ) -> Arc<Material> {
         let spectral = mode == ColorMode::Spectral;
-        with_working(textures, |w| {
+        with_working(textures, material, |w| {
             let fresh = w.material.is_none();
             let mut changed = fresh;
             for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
-                for (((tp, last), last_spectrum), &slot) in tl
-                    .params
-                    .iter()
-                    .zip(wl.last.iter_mut())
-                    .zip(wl.last_spectrum.iter_mut())
-                    .zip(&wl.slots)
-                {
+                for (i, tp) in tl.params.iter().enumerate() {
                     let colour = matches!(tp.kind, ParamKind::Color { .. });
                     let texel = (colour && spectral).then(|| tp.texture.eval_spectral(p));
                     let v = match &texel {
                         Some(t) => t.rgb,
                         None => tp.texture.eval(p),
                     };
-                    let bits = match tp.kind {
-                        ParamKind::Color { .. } => v.map(f64::to_bits),
-                        _ => [v[0].to_bits(), 0, 0],
+                    let bits = if colour {
+                        v.map(f64::to_bits)
+                    } else {
+                        [v[0].to_bits(), 0, 0]
                     };
                     let spectrum = texel.as_ref().map(|t| t.spectrum);
-                    if fresh || bits != *last || spectrum != *last_spectrum {
-                        *last = bits;
-                        *last_spectrum = spectrum;
-                        let value = match (texel, tp.kind) {
+                    let param = &mut wl.params[i];
+                    if fresh || bits != param.last || spectrum != param.last_spectrum {
+                        param.last = bits;
+                        param.last_spectrum = spectrum;
+                        let value = match (texel, colour) {
                             (Some(t), _) => ParamValue::Texel(Arc::new(t)),
-                            (None, ParamKind::Color { .. }) => ParamValue::Color(v),
-                            _ => ParamValue::Float(v[0]),
+                            (None, true) => ParamValue::Color(v),
+                            (None, false) => ParamValue::Float(v[0]),
                         };
-                        wl.params.values[slot].1 = value;
+                        wl.set.values[param.index].1 = value;
+                        param.changed = true;
                         wl.dirty = true;
                         changed = true;
                     }
@@ -121,9 +121,20 @@ impl MaterialTextures {
             if let (false, Some(m)) = (changed, &w.material) {
                 return m.clone();
             }
-            // The model names are for messages only: a point's material leaves them empty,
-            // so that assembling it allocates nothing but the lobe list.
-            let mut lobes: Vec<Lobe> = material
+            // The previous point's material, changed in place where no one holds it any
+            // more (the usual case: a renderer drops a point's material before the next).
+            if let Some(at) = w.material.as_mut() {
+                if let Some(only) = Arc::get_mut(at) {
+                    update_lobes(textures, &mut w.lobes, &mut only.lobes, material);
+                    return at.clone();
+                }
+            }
+            // A new point material: the lobes of the previous one (or of the material),
+            // the changed ones rebuilt. The model names are for messages only: a point's
+            // material leaves them empty, so that assembling it allocates nothing but the
+            // lobe list.
+            let from = w.material.as_deref().unwrap_or(material);
+            let mut lobes: Vec<Lobe> = from
                 .lobes
                 .iter()
                 .map(|l| Lobe {
@@ -132,15 +143,7 @@ impl MaterialTextures {
                     model: String::new(),
                 })
                 .collect();
-            for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
-                if wl.dirty {
-                    wl.dirty = false;
-                    wl.model = (tl.build)(&wl.params).ok().map(|b| b.brdf);
-                }
-                if let (Some(slot), Some(m)) = (lobes.get_mut(tl.lobe), &wl.model) {
-                    slot.brdf = m.clone();
-                }
-            }
+            update_lobes(textures, &mut w.lobes, &mut lobes, material);
             let at = Arc::new(Material {
                 name: String::new(),
                 lobes,
@@ -154,20 +157,71 @@ impl MaterialTextures {
     }
 }
 
+/// Bring the changed lobes' models up to their working values: each changed value set in
+/// place through the model's [`crate::brdf::Brdf::set_slot`] where the model is held by `lobes` alone
+/// and has a slot for every changed parameter, else the model's `build` from the working
+/// set (which the loader validated), or the load-time model where the model refuses it.
+fn update_lobes(
+    textures: &MaterialTextures,
+    working: &mut [WorkingLobe],
+    lobes: &mut [Lobe],
+    material: &Material,
+) {
+    for (tl, wl) in textures.lobes.iter().zip(working.iter_mut()) {
+        if !std::mem::take(&mut wl.dirty) {
+            continue;
+        }
+        let Some(lobe) = lobes.get_mut(tl.lobe) else {
+            wl.params.iter_mut().for_each(|p| p.changed = false);
+            continue;
+        };
+        let mut in_place = false;
+        if let Some(model) = Arc::get_mut(&mut lobe.brdf) {
+            in_place = true;
+            for p in wl.params.iter().filter(|p| p.changed) {
+                let set = p
+                    .slot
+                    .is_some_and(|slot| model.set_slot(slot, &wl.set.values[p.index].1));
+                if !set {
+                    in_place = false;
+                    break;
+                }
+            }
+        }
+        wl.params.iter_mut().for_each(|p| p.changed = false);
+        if !in_place {
+            lobe.brdf = match (tl.build)(&wl.set) {
+                Ok(b) => b.brdf,
+                Err(_) => match material.lobes.get(tl.lobe) {
+                    Some(l) => l.brdf.clone(),
+                    None => lobe.brdf.clone(),
+                },
+            };
+        }
+    }
+}
+
+/// One thread's working state of one textured parameter.
+struct WorkingParam {
+    /// Where the parameter is in the lobe's working set.
+    index: usize,
+    /// The model's slot for it (`Brdf::param_slot` of the load-time model), if any.
+    slot: Option<u32>,
+    /// The bits of the last value.
+    last: [u64; 3],
+    /// A textured colour's last spectral blend (spectral mode; `None` otherwise).
+    last_spectrum: Option<SpectralBlend>,
+    /// The value changed since the lobe's model was last brought up to date.
+    changed: bool,
+}
+
 /// One thread's working state of one textured lobe.
 struct WorkingLobe {
-    params: ParamSet,
-    /// The bits of each textured parameter's last value.
-    last: Vec<[u64; 3]>,
-    /// Each textured colour's last spectral blend (spectral mode; `None` otherwise).
-    last_spectrum: Vec<Option<SpectralBlend>>,
-    /// Where each textured parameter is in `params.values`.
-    slots: Vec<usize>,
-    /// Some value changed since `model` was built.
+    /// The lobe's parameters with the textured ones at their last values.
+    set: ParamSet,
+    params: Vec<WorkingParam>,
+    /// Some value changed since the lobe's model was brought up to date.
     dirty: bool,
-    /// The model built from `params`; `None` before the first point (or where the model
-    /// refused the values: the lobe then keeps its load-time model).
-    model: Option<Arc<dyn Brdf>>,
 }
 
 /// One thread's working state of one material.
@@ -181,7 +235,11 @@ struct Working {
 /// use. The state is found by the material's address (the last one found is tried first);
 /// it holds a `Weak` to the textures, so that address cannot be reused by another material
 /// while the state exists.
-fn with_working<R>(textures: &Arc<MaterialTextures>, f: impl FnOnce(&mut Working) -> R) -> R {
+fn with_working<R>(
+    textures: &Arc<MaterialTextures>,
+    material: &Material,
+    f: impl FnOnce(&mut Working) -> R,
+) -> R {
     use std::cell::RefCell;
     type Slot = (Weak<MaterialTextures>, Working);
     thread_local! {
@@ -205,28 +263,33 @@ fn with_working<R>(textures: &Arc<MaterialTextures>, f: impl FnOnce(&mut Working
                     .map(|tl| {
                         // Every textured parameter gets its entry now (the first point
                         // writes them all before the first build), found by index after.
-                        let mut params = tl.base.clone();
-                        let slots = tl
+                        let mut set = tl.base.clone();
+                        let model = material.lobes.get(tl.lobe).map(|l| &l.brdf);
+                        let params = tl
                             .params
                             .iter()
                             .map(|tp| {
-                                if params.get(&tp.name).is_none() {
-                                    params.set(&tp.name, ParamValue::Float(0.0));
+                                if set.get(&tp.name).is_none() {
+                                    set.set(&tp.name, ParamValue::Float(0.0));
                                 }
-                                params
+                                let index = set
                                     .values
                                     .iter()
                                     .position(|(n, _)| *n == tp.name)
-                                    .unwrap_or(0)
+                                    .unwrap_or(0);
+                                WorkingParam {
+                                    index,
+                                    slot: model.and_then(|m| m.param_slot(&tp.name)),
+                                    last: [0; 3],
+                                    last_spectrum: None,
+                                    changed: false,
+                                }
                             })
                             .collect();
                         WorkingLobe {
+                            set,
                             params,
-                            last: vec![[0; 3]; tl.params.len()],
-                            last_spectrum: vec![None; tl.params.len()],
-                            slots,
                             dirty: true,
-                            model: None,
                         }
                     })
                     .collect();
@@ -304,7 +367,7 @@ impl Material {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::brdf::{EvalContext, LobeFlags};
+    use crate::brdf::{Brdf, EvalContext, LobeFlags};
     use crate::math::{Vec2, Vec3};
     use crate::spectrum::Spectrum;
     use crate::texture::{Filter, UvTransform};
@@ -383,5 +446,85 @@ mod tests {
         // The owned copy is the same material.
         let owned = m.at_point(&TexPoint::at(Vec2::new(1.25, 0.5))).into_owned();
         assert!((albedo(&owned) - 0.7).abs() < 1e-6);
+    }
+
+    /// [`Grey`] with its albedo in a slot.
+    #[derive(Debug)]
+    struct SlotGrey(f64);
+
+    impl Brdf for SlotGrey {
+        fn eval(&self, _: Vec3, _: Vec3, _: &EvalContext) -> Spectrum {
+            Spectrum::splat(self.0 as f32 / std::f32::consts::PI)
+        }
+        fn lobes(&self) -> LobeFlags {
+            LobeFlags::DIFFUSE
+        }
+        fn param_slot(&self, name: &str) -> Option<u32> {
+            (name == "a").then_some(7)
+        }
+        fn set_slot(&mut self, slot: u32, value: &ParamValue) -> bool {
+            match (slot, value) {
+                (7, ParamValue::Float(a)) => self.0 = *a,
+                _ => return false,
+            }
+            true
+        }
+    }
+
+    static SLOT_BUILDS: AtomicUsize = AtomicUsize::new(0);
+
+    fn build_slot_grey(p: &ParamSet) -> Result<Built, ParamError> {
+        SLOT_BUILDS.fetch_add(1, Ordering::SeqCst);
+        match p.get("a") {
+            Some(ParamValue::Float(a)) => Ok(Built::new(SlotGrey(*a))),
+            _ => Ok(Built::new(SlotGrey(0.5))),
+        }
+    }
+
+    #[test]
+    fn a_model_with_slots_takes_new_values_in_place_once_the_previous_point_is_dropped() {
+        let mut m = Material::single("m", "slot_grey", Arc::new(SlotGrey(0.5)));
+        m.textures = Some(Arc::new(MaterialTextures {
+            lobes: vec![TexturedLobe {
+                lobe: 0,
+                build: build_slot_grey,
+                base: ParamSet::new(),
+                params: vec![TexturedParam {
+                    name: "a".into(),
+                    kind: ParamKind::Float { min: 0.0, max: 1.0 },
+                    texture: Texture::Checker {
+                        a: Box::new(Texture::constant([0.2; 3])),
+                        b: Box::new(Texture::constant([0.7; 3])),
+                        transform: UvTransform::default(),
+                        filter: Filter::Bilinear,
+                    },
+                }],
+            }],
+        }));
+        let at = |u: f32| match m.at_point(&TexPoint::at(Vec2::new(u, 0.5))) {
+            PointMaterial::Textured(a) => a,
+            PointMaterial::Uniform(_) => panic!("a textured material read as uniform"),
+        };
+        let builds = || SLOT_BUILDS.load(Ordering::SeqCst);
+        let before = builds();
+        // The first point builds; later cells, each point dropped before the next, only
+        // set the slot of that same material.
+        let first = at(0.5);
+        let (address, albedo_first) = (Arc::as_ptr(&first), albedo(&first));
+        drop(first);
+        for (u, expect) in [(1.5, 0.7), (2.5, 0.2), (3.5, 0.7)] {
+            let a = at(u);
+            assert!((albedo(&a) - expect).abs() < 1e-6, "{u}: {}", albedo(&a));
+            assert_eq!(Arc::as_ptr(&a), address, "a new material at {u}");
+        }
+        assert!((albedo_first - 0.2).abs() < 1e-6);
+        assert_eq!(builds() - before, 1);
+        // A caller that keeps its point's material gets a new one for a new value: built,
+        // since the held model must not change under it.
+        let held = at(4.5);
+        let next = at(5.5);
+        assert!(!Arc::ptr_eq(&held, &next));
+        assert!((albedo(&held) - 0.2).abs() < 1e-6 && (albedo(&next) - 0.7).abs() < 1e-6);
+        assert_eq!(builds() - before, 2);
     }
 }

@@ -33,12 +33,34 @@ pub struct Level {
     pub texels: Vec<[f32; 3]>,
 }
 
+/// [`Wrap::index`], with a power-of-two side repeated by a mask instead of a division (for
+/// such an n, `i & (n - 1)` is `i.rem_euclid(n)`, negative i included).
+#[inline(always)]
+fn wrapped(wrap: Wrap, i: i64, n: usize) -> usize {
+    if (i as u64) < n as u64 {
+        return i as usize;
+    }
+    if wrap == Wrap::Repeat && n.is_power_of_two() {
+        return (i & (n as i64 - 1)) as usize;
+    }
+    wrap.index(i, n)
+}
+
 impl Level {
+    /// The columns and rows of a bilinear lookup's taps at (x0, y0) and (x0 + 1, y0 + 1),
+    /// each wrapped once.
     #[inline]
-    fn texel(&self, x: i64, y: i64, wrap: Wrap) -> [f32; 3] {
-        let x = wrap.index(x, self.width);
-        let y = wrap.index(y, self.height);
-        self.texels[y * self.width + x]
+    fn tap_lines(&self, x0: i64, y0: i64, wrap: Wrap) -> ([usize; 2], [usize; 2]) {
+        (
+            [
+                wrapped(wrap, x0, self.width),
+                wrapped(wrap, x0 + 1, self.width),
+            ],
+            [
+                wrapped(wrap, y0, self.height),
+                wrapped(wrap, y0 + 1, self.height),
+            ],
+        )
     }
 
     /// Bilinear lookup at (u, v) in [0, 1]^2 (texel centres at (i + 0.5) / width).
@@ -57,11 +79,13 @@ impl Level {
                 let (top, bottom) = (&self.texels[i..i + 2], &self.texels[i + self.width..][..2]);
                 (top[0], top[1], bottom[0], bottom[1])
             } else {
+                let ([xa, xb], [ya, yb]) = self.tap_lines(x0, y0, wrap);
+                let (top, bottom) = (ya * self.width, yb * self.width);
                 (
-                    self.texel(x0, y0, wrap),
-                    self.texel(x0 + 1, y0, wrap),
-                    self.texel(x0, y0 + 1, wrap),
-                    self.texel(x0 + 1, y0 + 1, wrap),
+                    self.texels[top + xa],
+                    self.texels[top + xb],
+                    self.texels[bottom + xa],
+                    self.texels[bottom + xb],
                 )
             };
         std::array::from_fn(|k| {
@@ -83,15 +107,10 @@ impl Level {
         let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
         let (x0, y0) = (floor_i64(x), floor_i64(y));
         let (tx, ty) = (x - x0 as f64, y - y0 as f64);
-        let at =
-            |x: i64, y: i64| wrap.index(y, self.height) * self.width + wrap.index(x, self.width);
+        let ([xa, xb], [ya, yb]) = self.tap_lines(x0, y0, wrap);
+        let (top, bottom) = (ya * self.width, yb * self.width);
         (
-            [
-                at(x0, y0),
-                at(x0 + 1, y0),
-                at(x0, y0 + 1),
-                at(x0 + 1, y0 + 1),
-            ],
+            [top + xa, top + xb, bottom + xa, bottom + xb],
             tx,
             ty,
         )
@@ -347,6 +366,20 @@ fn downsample(src: &Level) -> Level {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_masked_repeat_wraps_as_the_wrap_mode_does() {
+        for n in [1, 2, 3, 4, 5, 8, 512, 640] {
+            for wrap in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror] {
+                for i in -3000..3000 {
+                    assert_eq!(wrapped(wrap, i, n), wrap.index(i, n), "{wrap:?} {i} {n}");
+                }
+                for i in [i64::MIN / 4, -(1 << 40) - 3, (1 << 40) + 5, i64::MAX / 4] {
+                    assert_eq!(wrapped(wrap, i, n), wrap.index(i, n), "{wrap:?} {i} {n}");
+                }
+            }
+        }
+    }
 
     fn ramp(w: usize, h: usize) -> MipMap {
         // Texel (x, y) holds (x, y, 1): bilinear interpolation reproduces a linear function.
