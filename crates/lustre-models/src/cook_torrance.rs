@@ -291,7 +291,7 @@ mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
     use crate::fresnel;
-    use lustre_core::brdf::ParamValue;
+    use lustre_core::brdf::{ParamKind, ParamValue};
     use lustre_core::spectrum::Rgb;
 
     fn model(dist: &str, shadow: &str, fresnel: &str, alpha: (f64, f64), paper: bool) -> Built {
@@ -392,6 +392,99 @@ mod tests {
         let slot = model.param_slot("kd").unwrap();
         let only = std::sync::Arc::get_mut(&mut model).unwrap();
         assert!(!only.set_slot(slot, &ParamValue::Bool(true)));
+    }
+
+    #[test]
+    fn a_textured_point_is_the_model_built_from_its_values() {
+        // A checker colour, a roughness image that differs at every texel and a grid
+        // specular weight, looked up along a path of points (each point's material dropped
+        // before the next, so that the slots are set in place): every point's model prints
+        // and evaluates as the model `build` makes from that point's values.
+        use lustre_core::material::Material;
+        use lustre_core::texture::material::{MaterialTextures, TexturedLobe, TexturedParam};
+        use lustre_core::texture::mip::MipMap;
+        use lustre_core::texture::{Filter, ImageTexture, TexPoint, Texture, UvTransform, Wrap};
+        use std::sync::Arc;
+        let base = ParamSet::new()
+            .with("kd", ParamValue::Float(0.5))
+            .with("distribution", ParamValue::Text("ggx".into()));
+        let texels = (0..64)
+            .map(|i| [0.1 + 0.6 * i as f32 / 63.0 + 0.01 * (i % 5) as f32; 3])
+            .collect();
+        let uv = |scale: f32| UvTransform {
+            scale: lustre_core::math::Vec2::splat(scale),
+            ..UvTransform::default()
+        };
+        let k = |c: f64| Box::new(Texture::constant([c, 0.5 * c, 0.25]));
+        let params = vec![
+            TexturedParam {
+                name: "color".into(),
+                kind: COLOR.info.kind,
+                texture: Texture::Checker {
+                    a: k(0.8),
+                    b: k(0.2),
+                    transform: uv(4.0),
+                    filter: Filter::Trilinear,
+                },
+            },
+            TexturedParam {
+                name: "alpha".into(),
+                kind: ROUGHNESS.alpha.info.kind,
+                texture: Texture::Image(ImageTexture {
+                    map: Arc::new(MipMap::build(8, 8, texels)),
+                    wrap: Wrap::Repeat,
+                    filter: Filter::Trilinear,
+                    transform: uv(2.0),
+                    source: "ramp".into(),
+                }),
+            },
+            TexturedParam {
+                name: "ks".into(),
+                kind: KS.info.kind,
+                texture: Texture::Grid {
+                    line: Box::new(Texture::constant([0.2; 3])),
+                    fill: Box::new(Texture::constant([0.5; 3])),
+                    width: 0.05,
+                    transform: uv(8.0),
+                    filter: Filter::Trilinear,
+                },
+            },
+        ];
+        let mut material = Material::single("m", "cook_torrance", build(&base).unwrap().brdf);
+        let textures = Arc::new(MaterialTextures {
+            lobes: vec![TexturedLobe {
+                lobe: 0,
+                build,
+                base: base.clone(),
+                params: params.clone(),
+            }],
+        });
+        material.textures = Some(textures);
+        let ctx = EvalContext::RGB;
+        let wo = Vec3::new(0.5, 0.1, 0.8).normalize();
+        let wi = Vec3::new(-0.3, -0.2, 0.9).normalize();
+        for i in 0..400 {
+            let p = TexPoint {
+                uv: lustre_core::math::Vec2::new(i as f32 * 0.0037, 0.3 + i as f32 * 0.0011),
+                duv_dx: lustre_core::math::Vec2::new(0.002 * (i % 7) as f32, 0.0),
+                duv_dy: lustre_core::math::Vec2::new(0.0, 0.003),
+            };
+            let mut set = base.clone();
+            for tp in &params {
+                let v = tp.texture.eval(&p);
+                let value = match tp.kind {
+                    ParamKind::Color { .. } => ParamValue::Color(v),
+                    _ => ParamValue::Float(v[0]),
+                };
+                set.set(&tp.name, value);
+            }
+            let expect = build(&set).unwrap().brdf;
+            let got = material.at_point(&p);
+            let model = &got.lobes[0].brdf;
+            assert_eq!(format!("{model:?}"), format!("{expect:?}"), "point {i}");
+            let (a, b) = (model.eval(wo, wi, &ctx), expect.eval(wo, wi, &ctx));
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "point {i}");
+        }
     }
 
     #[test]

@@ -101,15 +101,28 @@ impl MaterialTextures {
                     } else {
                         [v[0].to_bits(), 0, 0]
                     };
-                    let spectrum = texel.as_ref().map(|t| t.spectrum);
                     let param = &mut wl.params[i];
-                    if fresh || bits != param.last || spectrum != param.last_spectrum {
+                    // The spectral blend is large: it is compared and kept only where there
+                    // is one (a textured colour in spectral mode).
+                    let same_spectrum = match &texel {
+                        Some(t) => param.last_spectrum.as_ref() == Some(&t.spectrum),
+                        None => param.last_spectrum.is_none(),
+                    };
+                    if fresh || bits != param.last || !same_spectrum {
                         param.last = bits;
-                        param.last_spectrum = spectrum;
-                        let value = match (texel, colour) {
-                            (Some(t), _) => ParamValue::Texel(Arc::new(t)),
-                            (None, true) => ParamValue::Color(v),
-                            (None, false) => ParamValue::Float(v[0]),
+                        let value = match texel {
+                            Some(t) => {
+                                param.last_spectrum = Some(t.spectrum);
+                                ParamValue::Texel(Arc::new(t))
+                            }
+                            None => {
+                                param.last_spectrum = None;
+                                if colour {
+                                    ParamValue::Color(v)
+                                } else {
+                                    ParamValue::Float(v[0])
+                                }
+                            }
                         };
                         wl.set.values[param.index].1 = value;
                         param.changed = true;

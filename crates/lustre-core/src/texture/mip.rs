@@ -72,10 +72,19 @@ impl Level {
         let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
         let (x0, y0) = (floor_i64(x), floor_i64(y));
         let (tx, ty) = (x - x0 as f64, y - y0 as f64);
-        // Inside the image (every mode reads the texels themselves): two rows of two.
+        // Inside the image (every mode reads the texels themselves): two rows of two. A
+        // repeat moves the top-left tap into the image first, so that only the taps across
+        // the image's edge take the wrapped path (the weights are the unwrapped ones).
+        let (ix, iy) = match wrap {
+            Wrap::Repeat => (
+                wrapped(wrap, x0, self.width) as i64,
+                wrapped(wrap, y0, self.height) as i64,
+            ),
+            _ => (x0, y0),
+        };
         let (a, b, c, d) =
-            if (x0 as u64) < self.width as u64 - 1 && (y0 as u64) < self.height as u64 - 1 {
-                let i = y0 as usize * self.width + x0 as usize;
+            if (ix as u64) < self.width as u64 - 1 && (iy as u64) < self.height as u64 - 1 {
+                let i = iy as usize * self.width + ix as usize;
                 let (top, bottom) = (&self.texels[i..i + 2], &self.texels[i + self.width..][..2]);
                 (top[0], top[1], bottom[0], bottom[1])
             } else {

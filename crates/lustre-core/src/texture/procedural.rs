@@ -52,8 +52,10 @@ pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
         return point();
     }
     let (du, dv) = half_widths(p);
-    if floor(u - du) == floor(u + du) && floor(v - dv) == floor(v + dv) {
-        return point();
+    let (u0, v0) = (floor(u - du), floor(v - dv));
+    if u0 == floor(u + du) && v0 == floor(v + dv) {
+        // The footprint is inside one cell, the point's own (u - du <= u <= u + du).
+        return (odd(u0) != odd(v0)) as u8 as f64;
     }
     if du >= 1.0 || dv >= 1.0 {
         return 0.5;
