@@ -118,11 +118,7 @@ impl Level {
         let (tx, ty) = (x - x0 as f64, y - y0 as f64);
         let ([xa, xb], [ya, yb]) = self.tap_lines(x0, y0, wrap);
         let (top, bottom) = (ya * self.width, yb * self.width);
-        (
-            [top + xa, top + xb, bottom + xa, bottom + xb],
-            tx,
-            ty,
-        )
+        ([top + xa, top + xb, bottom + xa, bottom + xb], tx, ty)
     }
 
     /// The bilinear lookup of [`Level::bilinear`] with the taps' spectra (`spectra` holds
