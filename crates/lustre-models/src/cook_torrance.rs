@@ -371,6 +371,13 @@ mod tests {
             ("alpha", ParamValue::Float(0.6)),
             ("alpha_x", ParamValue::Float(0.15)),
             ("alpha_y", ParamValue::Float(0.0)),
+            // A textured colour in spectral mode: the texel's spectrum travels with it.
+            (
+                "color",
+                ParamValue::Texel(std::sync::Arc::new(
+                    lustre_core::color::texel::TexelColor::from_rgb([0.3, 0.6, 0.2]),
+                )),
+            ),
         ];
         let ctx = EvalContext::RGB;
         let wo = Vec3::new(0.5, 0.1, 0.8).normalize();
