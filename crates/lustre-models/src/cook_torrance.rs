@@ -48,14 +48,15 @@ use crate::common::{self, splat};
 use crate::fresnel::Fresnel;
 #[cfg(test)]
 use crate::microfacet::DISTRIBUTIONS;
-use crate::microfacet::{d3, MicrofacetLobe, Shadowing};
+use crate::microfacet::{self, d3, MicrofacetLobe, Shadowing};
 use crate::params::{Roughness, FRESNEL};
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
+    ParamValue,
 };
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::schema::{Colour, Flag, Float, Param};
-use lustre_core::spectrum::{Color, Spectrum};
+use lustre_core::spectrum::{Color, Rgb, Spectrum};
 use std::f64::consts::PI;
 
 #[derive(Clone, Debug)]
@@ -66,7 +67,35 @@ pub struct CookTorrance {
     pub lobe: MicrofacetLobe,
     pub fresnel: Fresnel,
     pub paper_normalization: bool,
+    /// What the lobe was made from, so that a textured roughness replaces it without a
+    /// rebuild: `alpha`, `alpha_x`, `alpha_y` as given and the distribution's name.
+    roughness: RoughnessInputs,
 }
+
+#[derive(Clone, Copy, Debug)]
+struct RoughnessInputs {
+    alpha: f64,
+    alpha_x: f64,
+    alpha_y: f64,
+    distribution: &'static str,
+}
+
+impl RoughnessInputs {
+    /// [`Roughness::alphas`]'s rule: a non-zero `alpha_x` or `alpha_y` overrides `alpha`.
+    fn alphas(&self) -> (f64, f64) {
+        let pick = |a: f64| if a > 0.0 { a } else { self.alpha };
+        (pick(self.alpha_x), pick(self.alpha_y))
+    }
+}
+
+/// The slots of [`Brdf::param_slot`]: the parameters a texture may drive that map to one
+/// field (Fresnel's inputs rebuild the model).
+const SLOT_COLOR: u32 = 0;
+const SLOT_KD: u32 = 1;
+const SLOT_KS: u32 = 2;
+const SLOT_ALPHA: u32 = 3;
+const SLOT_ALPHA_X: u32 = 4;
+const SLOT_ALPHA_Y: u32 = 5;
 
 impl CookTorrance {
     fn specular_probability(&self) -> f32 {
@@ -114,6 +143,43 @@ impl Brdf for CookTorrance {
 
     fn pdf(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> f32 {
         common::lobe_or_cosine_pdf(&self.lobe, wo, wi, self.specular_probability())
+    }
+
+    fn param_slot(&self, name: &str) -> Option<u32> {
+        let slots = [
+            (COLOR.info.name, SLOT_COLOR),
+            (KD.info.name, SLOT_KD),
+            (KS.info.name, SLOT_KS),
+            (ROUGHNESS.alpha.info.name, SLOT_ALPHA),
+            (ROUGHNESS.alpha_x.info.name, SLOT_ALPHA_X),
+            (ROUGHNESS.alpha_y.info.name, SLOT_ALPHA_Y),
+        ];
+        slots.iter().find(|(n, _)| *n == name).map(|&(_, s)| s)
+    }
+
+    /// The fields `build` reads these parameters into, set the way it sets them.
+    fn set_slot(&mut self, slot: u32, value: &ParamValue) -> bool {
+        match (slot, value) {
+            (SLOT_COLOR, ParamValue::Color(c)) => {
+                self.color = Color::Rgb(Rgb(c.map(|x| x as f32)));
+            }
+            (SLOT_COLOR, ParamValue::Texel(t)) => self.color = Color::Texel(t.clone()),
+            (SLOT_KD, ParamValue::Float(v)) => self.kd = *v as f32,
+            (SLOT_KS, ParamValue::Float(v)) => self.ks = *v as f32,
+            (SLOT_ALPHA | SLOT_ALPHA_X | SLOT_ALPHA_Y, ParamValue::Float(v)) => {
+                let r = &mut self.roughness;
+                match slot {
+                    SLOT_ALPHA => r.alpha = *v,
+                    SLOT_ALPHA_X => r.alpha_x = *v,
+                    _ => r.alpha_y = *v,
+                }
+                let (ax, ay) = r.alphas();
+                let ndf = microfacet::distribution(r.distribution, ax, ay);
+                self.lobe = MicrofacetLobe::new(ndf, self.lobe.shadowing);
+            }
+            _ => return false,
+        }
+        true
     }
 
     fn lobes(&self) -> LobeFlags {
@@ -174,7 +240,13 @@ static PARAMS: &[ParamInfo] = &[
 ];
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    let (ax, ay) = ROUGHNESS.alphas(p);
+    let roughness = RoughnessInputs {
+        alpha: ROUGHNESS.alpha.read(p),
+        alpha_x: ROUGHNESS.alpha_x.read(p),
+        alpha_y: ROUGHNESS.alpha_y.read(p),
+        distribution: ROUGHNESS.distribution.read(p),
+    };
+    let (ax, ay) = roughness.alphas();
     let m = CookTorrance {
         color: COLOR.read(p),
         kd: KD.f32(p),
@@ -182,6 +254,7 @@ fn build(p: &ParamSet) -> Result<Built, ParamError> {
         lobe: ROUGHNESS.lobe(p, ax, ay),
         fresnel: FRESNEL.read(p),
         paper_normalization: PAPER_NORMALIZATION.read(p),
+        roughness,
     };
     let sum = m.kd + m.ks;
     let paper = m.paper_normalization;
@@ -218,7 +291,7 @@ mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
     use crate::fresnel;
-    use lustre_core::brdf::ParamValue;
+    use lustre_core::brdf::{ParamKind, ParamValue};
     use lustre_core::spectrum::Rgb;
 
     fn model(dist: &str, shadow: &str, fresnel: &str, alpha: (f64, f64), paper: bool) -> Built {
@@ -281,6 +354,144 @@ mod tests {
             "cook_torrance paper_normalization: max albedo {:.4}",
             r.max_albedo
         );
+    }
+
+    #[test]
+    fn a_slot_set_in_place_gives_the_model_build_gives() {
+        // Each slot in turn, from the model of the values so far: the model set in place
+        // and the model built from the same parameters print and evaluate the same.
+        let mut set = ParamSet::new()
+            .with("distribution", ParamValue::Text("ggx".into()))
+            .with("alpha_y", ParamValue::Float(0.4))
+            .with("kd", ParamValue::Float(0.2));
+        let steps = [
+            ("color", ParamValue::Color([0.1, 0.7, 0.3])),
+            ("kd", ParamValue::Float(0.45)),
+            ("ks", ParamValue::Float(0.25)),
+            ("alpha", ParamValue::Float(0.6)),
+            ("alpha_x", ParamValue::Float(0.15)),
+            ("alpha_y", ParamValue::Float(0.0)),
+            // A textured colour in spectral mode: the texel's spectrum travels with it.
+            (
+                "color",
+                ParamValue::Texel(std::sync::Arc::new(
+                    lustre_core::color::texel::TexelColor::from_rgb([0.3, 0.6, 0.2]),
+                )),
+            ),
+        ];
+        let ctx = EvalContext::RGB;
+        let wo = Vec3::new(0.5, 0.1, 0.8).normalize();
+        let wi = Vec3::new(-0.3, -0.2, 0.9).normalize();
+        for (name, value) in steps {
+            let mut model = (INFO.build)(&set).unwrap().brdf;
+            let slot = model.param_slot(name).unwrap();
+            let only = std::sync::Arc::get_mut(&mut model).unwrap();
+            assert!(only.set_slot(slot, &value), "{name}");
+            set.set(name, value);
+            let built = (INFO.build)(&set).unwrap().brdf;
+            assert_eq!(format!("{model:?}"), format!("{built:?}"), "{name}");
+            let (a, b) = (model.eval(wo, wi, &ctx), built.eval(wo, wi, &ctx));
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "{name}");
+        }
+        // Fresnel's inputs rebuild the model; a slot refuses a value of the wrong kind.
+        let mut model = (INFO.build)(&set).unwrap().brdf;
+        assert_eq!(model.param_slot("f0"), None);
+        let slot = model.param_slot("kd").unwrap();
+        let only = std::sync::Arc::get_mut(&mut model).unwrap();
+        assert!(!only.set_slot(slot, &ParamValue::Bool(true)));
+    }
+
+    #[test]
+    fn a_textured_point_is_the_model_built_from_its_values() {
+        // A checker colour, a roughness image that differs at every texel and a grid
+        // specular weight, looked up along a path of points (each point's material dropped
+        // before the next, so that the slots are set in place): every point's model prints
+        // and evaluates as the model `build` makes from that point's values.
+        use lustre_core::material::Material;
+        use lustre_core::texture::material::{MaterialTextures, TexturedLobe, TexturedParam};
+        use lustre_core::texture::mip::MipMap;
+        use lustre_core::texture::{Filter, ImageTexture, TexPoint, Texture, UvTransform, Wrap};
+        use std::sync::Arc;
+        let base = ParamSet::new()
+            .with("kd", ParamValue::Float(0.5))
+            .with("distribution", ParamValue::Text("ggx".into()));
+        let texels = (0..64)
+            .map(|i| [0.1 + 0.6 * i as f32 / 63.0 + 0.01 * (i % 5) as f32; 3])
+            .collect();
+        let uv = |scale: f32| UvTransform {
+            scale: lustre_core::math::Vec2::splat(scale),
+            ..UvTransform::default()
+        };
+        let k = |c: f64| Box::new(Texture::constant([c, 0.5 * c, 0.25]));
+        let params = vec![
+            TexturedParam {
+                name: "color".into(),
+                kind: COLOR.info.kind,
+                texture: Texture::Checker {
+                    a: k(0.8),
+                    b: k(0.2),
+                    transform: uv(4.0),
+                    filter: Filter::Trilinear,
+                },
+            },
+            TexturedParam {
+                name: "alpha".into(),
+                kind: ROUGHNESS.alpha.info.kind,
+                texture: Texture::Image(ImageTexture {
+                    map: Arc::new(MipMap::build(8, 8, texels)),
+                    wrap: Wrap::Repeat,
+                    filter: Filter::Trilinear,
+                    transform: uv(2.0),
+                    source: "ramp".into(),
+                }),
+            },
+            TexturedParam {
+                name: "ks".into(),
+                kind: KS.info.kind,
+                texture: Texture::Grid {
+                    line: Box::new(Texture::constant([0.2; 3])),
+                    fill: Box::new(Texture::constant([0.5; 3])),
+                    width: 0.05,
+                    transform: uv(8.0),
+                    filter: Filter::Trilinear,
+                },
+            },
+        ];
+        let mut material = Material::single("m", "cook_torrance", build(&base).unwrap().brdf);
+        let textures = Arc::new(MaterialTextures {
+            lobes: vec![TexturedLobe {
+                lobe: 0,
+                build,
+                base: base.clone(),
+                params: params.clone(),
+            }],
+        });
+        material.textures = Some(textures);
+        let ctx = EvalContext::RGB;
+        let wo = Vec3::new(0.5, 0.1, 0.8).normalize();
+        let wi = Vec3::new(-0.3, -0.2, 0.9).normalize();
+        for i in 0..400 {
+            let p = TexPoint {
+                uv: lustre_core::math::Vec2::new(i as f32 * 0.0037, 0.3 + i as f32 * 0.0011),
+                duv_dx: lustre_core::math::Vec2::new(0.002 * (i % 7) as f32, 0.0),
+                duv_dy: lustre_core::math::Vec2::new(0.0, 0.003),
+            };
+            let mut set = base.clone();
+            for tp in &params {
+                let v = tp.texture.eval(&p);
+                let value = match tp.kind {
+                    ParamKind::Color { .. } => ParamValue::Color(v),
+                    _ => ParamValue::Float(v[0]),
+                };
+                set.set(&tp.name, value);
+            }
+            let expect = build(&set).unwrap().brdf;
+            let got = material.at_point(&p);
+            let model = &got.lobes[0].brdf;
+            assert_eq!(format!("{model:?}"), format!("{expect:?}"), "point {i}");
+            let (a, b) = (model.eval(wo, wi, &ctx), expect.eval(wo, wi, &ctx));
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "point {i}");
+        }
     }
 
     #[test]
