@@ -15,7 +15,7 @@
 
 use crate::math::{local, Vec2, Vec3};
 use crate::sampling;
-use crate::spectrum::{Color, ColorMode, Rgb, SpectralColor, Spectrum, Wavelengths};
+use crate::spectrum::{Color, ColorMode, FittedRgb, Rgb, SpectralColor, Spectrum, Wavelengths};
 use std::fmt::Debug;
 use std::sync::Arc;
 
@@ -39,22 +39,24 @@ impl EvalContext {
     };
 
     /// A user reflectance colour read in this context's mode: the RGB triple itself, or its
-    /// upsampled spectrum at the context's wavelengths (Jakob and Hanika 2019).
+    /// spectrum (Jakob and Hanika 2019), fitted when the colour was made, at the context's
+    /// wavelengths.
     #[inline]
-    pub fn color(&self, c: Rgb) -> Spectrum {
+    pub fn color(&self, c: &FittedRgb) -> Spectrum {
         match self.mode {
-            ColorMode::Rgb => c.to_spectrum(),
-            ColorMode::Spectral => crate::spectrum::upsample_reflectance(c, &self.lambdas),
+            ColorMode::Rgb => c.rgb().to_spectrum(),
+            ColorMode::Spectral => c.reflectance_at(&self.lambdas),
         }
     }
 
     /// A light colour read in this context's mode: RGB, or scale x reflectance x D65 so that
-    /// white light is D65 (see [`crate::color::upsample::illuminant`]).
+    /// white light is D65 (see [`crate::color::upsample::illuminant`]), fitted when the
+    /// colour was made.
     #[inline]
-    pub fn illuminant(&self, c: Rgb) -> Spectrum {
+    pub fn illuminant(&self, c: &FittedRgb) -> Spectrum {
         match self.mode {
-            ColorMode::Rgb => c.to_spectrum(),
-            ColorMode::Spectral => crate::color::upsample::illuminant(c, &self.lambdas),
+            ColorMode::Rgb => c.rgb().to_spectrum(),
+            ColorMode::Spectral => c.illuminant_at(&self.lambdas),
         }
     }
 
@@ -64,7 +66,7 @@ impl EvalContext {
     #[inline]
     pub fn reflectance(&self, c: &Color) -> Spectrum {
         match c {
-            Color::Rgb(rgb) => self.color(*rgb),
+            Color::Rgb(rgb) => self.color(rgb),
             Color::Spectral(s) => match self.mode {
                 ColorMode::Rgb => s.reflectance_rgb().to_spectrum(),
                 ColorMode::Spectral => s.reflectance_at(&self.lambdas),
@@ -83,13 +85,17 @@ impl EvalContext {
     #[inline]
     pub fn light(&self, c: &Color) -> Spectrum {
         match c {
-            Color::Rgb(rgb) => self.illuminant(*rgb),
+            Color::Rgb(rgb) => self.illuminant(rgb),
             Color::Spectral(s) => match self.mode {
                 ColorMode::Rgb => s.light_rgb().to_spectrum(),
                 ColorMode::Spectral => s.light_at(&self.lambdas),
             },
-            // A textured light colour is upsampled as an illuminant from its RGB value.
-            Color::Texel(_) => self.illuminant(c.light_rgb()),
+            // A textured light colour (no renderer makes one: lights carry scene colours)
+            // is upsampled as an illuminant from its RGB value.
+            Color::Texel(_) => match self.mode {
+                ColorMode::Rgb => c.light_rgb().to_spectrum(),
+                ColorMode::Spectral => FittedRgb::new(c.light_rgb()).illuminant_at(&self.lambdas),
+            },
         }
     }
 
@@ -328,6 +334,11 @@ pub enum ParamValue {
     /// A textured colour at one shading point (RGB value and spectral blend), written by
     /// [`crate::texture::material`] in spectral mode; RGB readers see its RGB value.
     Texel(Arc<crate::color::texel::TexelColor>),
+    /// An RGB colour with its spectra already fitted ([`FittedRgb`]): the constant colours
+    /// of a textured lobe's parameters, fitted once at load
+    /// ([`ParamSet::with_fitted_colours`]) so that the lobe's build at a shading point reads
+    /// no coefficient table. RGB readers see the triple.
+    Fitted(FittedRgb),
     Bool(bool),
     Text(String),
 }
@@ -341,6 +352,7 @@ impl ParamValue {
             ParamValue::Texel(t) => {
                 format!("[{}, {}, {}] (textured)", t.rgb[0], t.rgb[1], t.rgb[2])
             }
+            ParamValue::Fitted(f) => Color::Rgb(*f).describe(),
             ParamValue::Bool(b) => format!("{b}"),
             ParamValue::Text(t) => format!("\"{t}\""),
         }
@@ -433,6 +445,7 @@ impl ParamSet {
         let c = match self.get(name) {
             Some(ParamValue::Color(c)) => *c,
             Some(ParamValue::Texel(t)) => t.rgb,
+            Some(ParamValue::Fitted(f)) => return f.rgb(),
             Some(ParamValue::Spectrum(s)) => return s.reflectance_rgb(),
             Some(ParamValue::Float(v)) => [*v; 3],
             _ => match info.param(name).map(|p| p.default) {
@@ -452,8 +465,39 @@ impl ParamSet {
                 Color::Spectral(s.clone())
             }
             Some(ParamValue::Texel(t)) => Color::Texel(t.clone()),
-            _ => Color::Rgb(self.color(info, name)),
+            Some(ParamValue::Fitted(f)) => Color::Rgb(*f),
+            _ => Color::from(self.color(info, name)),
         }
+    }
+
+    /// A colour parameter as RGB with its spectra fitted, for a model that keeps a plain
+    /// triple (a Fresnel F0): [`ParamSet::color`] fitted, or the value fitted already.
+    pub fn fitted(&self, info: &ModelInfo, name: &str) -> FittedRgb {
+        match self.get(name) {
+            Some(ParamValue::Fitted(f)) => *f,
+            _ => FittedRgb::new(self.color(info, name)),
+        }
+    }
+
+    /// This set with every RGB colour parameter of `info` that `textured` does not name
+    /// (given or left at its default) as a [`ParamValue::Fitted`]: the base of a textured
+    /// lobe, whose model is built again at shading points. The fits are made here, once,
+    /// so those builds read no coefficient table; the values are the ones the model would
+    /// read from the plain set.
+    pub fn with_fitted_colours(&self, info: &ModelInfo, textured: &[&str]) -> ParamSet {
+        let mut out = self.clone();
+        for p in info.params {
+            if !matches!(p.kind, ParamKind::Color { .. }) || textured.contains(&p.name) {
+                continue;
+            }
+            match self.get(p.name) {
+                Some(ParamValue::Color(_) | ParamValue::Float(_)) | None => {
+                    out.set(p.name, ParamValue::Fitted(self.fitted(info, p.name)));
+                }
+                _ => {}
+            }
+        }
+        out
     }
 
     pub fn bool(&self, info: &ModelInfo, name: &str) -> bool {
@@ -539,6 +583,9 @@ impl ParamInfo {
                     ));
                 }
                 Ok(())
+            }
+            (ParamKind::Color { .. }, ParamValue::Fitted(f)) => {
+                self.check(&ParamValue::Color(f.rgb().0.map(|v| v as f64)))
             }
             (ParamKind::Color { min, max }, ParamValue::Color(c)) => {
                 for v in c {

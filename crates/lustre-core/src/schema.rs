@@ -31,7 +31,7 @@
 //! compile error (a panic in const evaluation).
 
 use crate::brdf::{reads, ActiveWhen, ParamDefault, ParamInfo, ParamKind, ParamSet, ParamValue};
-use crate::spectrum::{Color, Rgb};
+use crate::spectrum::{Color, FittedRgb, Rgb};
 use std::marker::PhantomData;
 
 /// A real number in a range.
@@ -218,7 +218,18 @@ impl Param<Colour> {
                 Color::Spectral(s.clone())
             }
             Some(ParamValue::Texel(t)) => Color::Texel(t.clone()),
-            _ => Color::Rgb(self.rgb(set)),
+            Some(ParamValue::Fitted(f)) => Color::Rgb(*f),
+            _ => Color::from(self.rgb(set)),
+        }
+    }
+
+    /// The colour as RGB with its spectra fitted ([`FittedRgb`]), for a model that keeps a
+    /// plain triple: a spectrum gives its reflectance projection (as [`Param::rgb`]), a
+    /// textured value the fit of its RGB value.
+    pub fn fitted(&self, set: &ParamSet) -> FittedRgb {
+        match self.given(set) {
+            Some(ParamValue::Fitted(f)) => *f,
+            _ => FittedRgb::new(self.rgb(set)),
         }
     }
 
@@ -228,6 +239,7 @@ impl Param<Colour> {
         let c = match self.given(set) {
             Some(ParamValue::Color(c)) => *c,
             Some(ParamValue::Texel(t)) => t.rgb,
+            Some(ParamValue::Fitted(f)) => return f.rgb(),
             Some(ParamValue::Spectrum(s)) => return s.reflectance_rgb(),
             Some(ParamValue::Float(v)) => [*v; 3],
             _ => match self.info.default {

@@ -66,7 +66,7 @@ impl<'a> LightSet<'a> {
         LightSet {
             lights,
             colors: lights.iter().map(|l| light_color(l, &ctx)).collect(),
-            ambient: light_rgb(ambient, &ctx),
+            ambient: light_rgb(&ambient.into(), &ctx),
             convention,
             ctx,
         }
@@ -89,9 +89,7 @@ impl<'a> LightSet<'a> {
         let ctx = EvalContext::spectral(lambdas);
         let white = lambdas.0.map(crate::color::d65);
         let relative = |c: &crate::spectrum::Color| match c {
-            crate::spectrum::Color::Rgb(rgb) => {
-                crate::color::upsample::illuminant_over_d65(*rgb, &lambdas)
-            }
+            crate::spectrum::Color::Rgb(rgb) => rgb.illuminant_over_d65_at(&lambdas),
             crate::spectrum::Color::Spectral(_) | crate::spectrum::Color::Texel(_) => {
                 let s = ctx.light(c);
                 Spectrum(std::array::from_fn(|i| s.0[i] / white[i]))
@@ -114,7 +112,7 @@ fn light_color(l: &Light, ctx: &EvalContext) -> Spectrum {
     ctx.light(&l.color)
 }
 
-fn light_rgb(c: crate::spectrum::Rgb, ctx: &EvalContext) -> Spectrum {
+fn light_rgb(c: &crate::spectrum::FittedRgb, ctx: &EvalContext) -> Spectrum {
     ctx.illuminant(c)
 }
 
@@ -136,12 +134,13 @@ impl LightSpectra {
                 f(&EvalContext::spectral(crate::spectrum::Wavelengths([l; 4])))[0]
             })
         };
+        let ambient = ambient.into();
         LightSpectra {
             lights: lights
                 .iter()
                 .map(|light| at(&|ctx| light_color(light, ctx)))
                 .collect(),
-            ambient: at(&|ctx| light_rgb(ambient, ctx)),
+            ambient: at(&|ctx| light_rgb(&ambient, ctx)),
         }
     }
 

@@ -9,6 +9,8 @@
 use std::ops::{Add, AddAssign, Div, Index, IndexMut, Mul, MulAssign, Sub};
 use std::sync::Arc;
 
+pub use crate::color::fitted::FittedRgb;
+
 pub const LANES: usize = 4;
 
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -206,12 +208,6 @@ pub fn luminance(s: Spectrum) -> f32 {
     0.2126 * s[0] + 0.7152 * s[1] + 0.0722 * s[2]
 }
 
-/// Upsample a linear sRGB reflectance to a smooth spectrum and read it at `lambdas`
-/// (Jakob and Hanika 2019; see [`crate::color::upsample`]).
-pub fn upsample_reflectance(c: Rgb, lambdas: &Wavelengths) -> Spectrum {
-    crate::color::upsample::reflectance(c, lambdas)
-}
-
 /// A colour as the user gave it: an RGB triple, or a sampled spectrum.
 ///
 /// The same value is read in one of two roles, which fix what its numbers mean:
@@ -232,7 +228,9 @@ pub fn upsample_reflectance(c: Rgb, lambdas: &Wavelengths) -> Spectrum {
 /// cached, so RGB mode costs nothing extra.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Color {
-    Rgb(Rgb),
+    /// An RGB triple with its spectra, fitted when the colour was read
+    /// ([`crate::color::fitted`]).
+    Rgb(FittedRgb),
     Spectral(SpectralColor),
     /// A textured colour at one shading point: its RGB value and the filtered blend of its
     /// texels' spectra (see [`crate::color::texel`]). It reads as its RGB value in RGB mode
@@ -241,13 +239,13 @@ pub enum Color {
 }
 
 impl Color {
-    pub const WHITE: Color = Color::Rgb(Rgb::WHITE);
-    pub const BLACK: Color = Color::Rgb(Rgb::BLACK);
+    pub const WHITE: Color = Color::Rgb(FittedRgb::WHITE);
+    pub const BLACK: Color = Color::Rgb(FittedRgb::BLACK);
 
     /// The colour as RGB when it is a reflectance: the triple, or the spectrum's projection.
     pub fn reflectance_rgb(&self) -> Rgb {
         match self {
-            Color::Rgb(c) => *c,
+            Color::Rgb(c) => c.rgb(),
             Color::Spectral(s) => s.reflectance_rgb(),
             Color::Texel(t) => Rgb(t.rgb.map(|v| v as f32)),
         }
@@ -257,7 +255,7 @@ impl Color {
     /// projection (D65 -> (1, 1, 1), times the spectrum's scale).
     pub fn light_rgb(&self) -> Rgb {
         match self {
-            Color::Rgb(c) => *c,
+            Color::Rgb(c) => c.rgb(),
             Color::Spectral(s) => s.light_rgb(),
             Color::Texel(t) => Rgb(t.rgb.map(|v| v as f32)),
         }
@@ -270,16 +268,20 @@ impl Color {
     /// For messages: `[r, g, b]` or the spectrum's label.
     pub fn describe(&self) -> String {
         match self {
-            Color::Rgb(c) => format!("[{}, {}, {}]", c.0[0], c.0[1], c.0[2]),
+            Color::Rgb(c) => {
+                let c = c.rgb();
+                format!("[{}, {}, {}]", c.0[0], c.0[1], c.0[2])
+            }
             Color::Spectral(s) => s.label().to_string(),
             Color::Texel(t) => format!("[{}, {}, {}] (textured)", t.rgb[0], t.rgb[1], t.rgb[2]),
         }
     }
 }
 
+/// The colour with its spectra fitted (see [`FittedRgb::new`]).
 impl From<Rgb> for Color {
     fn from(c: Rgb) -> Color {
-        Color::Rgb(c)
+        Color::Rgb(FittedRgb::new(c))
     }
 }
 

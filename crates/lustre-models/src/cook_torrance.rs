@@ -270,7 +270,7 @@ mod tests {
         let ctx = EvalContext::RGB;
         let wo = Vec3::new(0.3, 0.0, 0.95).normalize();
         let wi = Vec3::new(-0.2, 0.1, 0.97).normalize();
-        let diffuse = ctx.color(Rgb([0.6, 0.3, 0.1])) * (0.3 / std::f32::consts::PI);
+        let diffuse = Rgb([0.6, 0.3, 0.1]).to_spectrum() * (0.3 / std::f32::consts::PI);
         let sa = a.brdf.eval(wo, wi, &ctx) - diffuse;
         let sb = b.brdf.eval(wo, wi, &ctx) - diffuse;
         for c in 0..3 {

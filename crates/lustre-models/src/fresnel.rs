@@ -41,7 +41,7 @@
 
 use crate::special::Complex;
 use lustre_core::brdf::EvalContext;
-use lustre_core::spectrum::{Rgb, Spectrum, LANES};
+use lustre_core::spectrum::{FittedRgb, Rgb, Spectrum, LANES};
 
 /// Eq. (1): unpolarised reflectance of a dielectric interface. `cos_i` is the cosine of the
 /// incident angle on the side the light comes from (negative: from inside, eta is inverted);
@@ -205,16 +205,16 @@ pub fn index_lanes(c: Rgb, ctx: &EvalContext) -> Spectrum {
 pub enum Fresnel {
     /// F = 1 (a perfect mirror facet).
     One,
-    /// Eq. (5) with a colour F0.
-    Schlick { f0: Rgb },
+    /// Eq. (5) with a colour F0 (its spectrum fitted when the model is built).
+    Schlick { f0: FittedRgb },
     /// Eq. (1) with one real index for every lane (the highlight keeps the light's colour).
     Dielectric { eta: f64 },
     /// Eq. (2) with n and k per lane.
     Conductor { eta: Rgb, k: Rgb },
     /// Eq. (3) per lane: n from each lane's F0, then the dielectric formula.
-    Cook { f0: Rgb },
+    Cook { f0: FittedRgb },
     /// Eq. (3) + (4): the curve of the average index shifts the F0 colour toward the light's.
-    CookShift { f0: Rgb },
+    CookShift { f0: FittedRgb },
 }
 
 /// The names scene files use for [`Fresnel`], in the order of the `fresnel` choice.
@@ -235,7 +235,7 @@ impl Fresnel {
             Fresnel::One => return Spectrum::ONE,
             Fresnel::Dielectric { eta } => return Spectrum::splat(dielectric(cos, eta) as f32),
             Fresnel::Schlick { f0 } => {
-                let f0 = ctx.color(f0);
+                let f0 = ctx.color(&f0);
                 for (o, &a) in out.iter_mut().zip(f0.0.iter()) {
                     *o = schlick(cos, a as f64) as f32;
                 }
@@ -247,17 +247,18 @@ impl Fresnel {
                 }
             }
             Fresnel::Cook { f0 } => {
-                let f0 = ctx.color(f0);
+                let f0 = ctx.color(&f0);
                 for (o, &a) in out.iter_mut().zip(f0.0.iter()) {
                     *o = cook(cos, cook_ior_from_f0(a as f64)) as f32;
                 }
             }
             Fresnel::CookShift { f0 } => {
-                let avg = (f0.0[0] + f0.0[1] + f0.0[2]) as f64 / 3.0;
+                let rgb = f0.rgb().0;
+                let avg = (rgb[0] + rgb[1] + rgb[2]) as f64 / 3.0;
                 let n_avg = cook_ior_from_f0(avg);
                 let f_avg0 = cook(1.0, n_avg);
                 let t = (cook(cos, n_avg) - f_avg0) / (1.0 - f_avg0).max(1e-9); // Eq. (4)
-                let f0 = ctx.color(f0);
+                let f0 = ctx.color(&f0);
                 for (o, &a) in out.iter_mut().zip(f0.0.iter()) {
                     *o = shift(a as f64, t) as f32; // Eq. (4)
                 }
@@ -374,7 +375,7 @@ mod tests {
     #[test]
     fn colour_shift_goes_from_f0_colour_to_the_lights() {
         let f = Fresnel::CookShift {
-            f0: Rgb([0.95, 0.64, 0.54]),
+            f0: Rgb([0.95, 0.64, 0.54]).into(),
         };
         let ctx = EvalContext::RGB;
         let head_on = f.eval(1.0, &ctx);
@@ -411,9 +412,11 @@ mod tests {
                 k: Rgb([3.9, 2.4, 2.2]),
             },
             Fresnel::Cook {
-                f0: Rgb([1.0, 0.0, 0.5]),
+                f0: Rgb([1.0, 0.0, 0.5]).into(),
             },
-            Fresnel::Schlick { f0: Rgb::WHITE },
+            Fresnel::Schlick {
+                f0: FittedRgb::WHITE,
+            },
         ] {
             for i in 0..=10 {
                 let s = f.eval(i as f64 / 10.0, &ctx);

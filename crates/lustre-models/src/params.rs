@@ -162,8 +162,12 @@ impl FresnelChoice {
     /// The chosen Fresnel term.
     pub fn read(&self, p: &ParamSet) -> Fresnel {
         match self.fresnel.read(p) {
-            "schlick" => Fresnel::Schlick { f0: self.f0.rgb(p) },
-            "cook_shift" => Fresnel::CookShift { f0: self.f0.rgb(p) },
+            "schlick" => Fresnel::Schlick {
+                f0: self.f0.fitted(p),
+            },
+            "cook_shift" => Fresnel::CookShift {
+                f0: self.f0.fitted(p),
+            },
             "dielectric" => Fresnel::Dielectric {
                 eta: self.ior.read(p),
             },
@@ -172,7 +176,9 @@ impl FresnelChoice {
                 k: self.k.rgb(p),
             },
             "none" => Fresnel::One,
-            _ => Fresnel::Cook { f0: self.f0.rgb(p) },
+            _ => Fresnel::Cook {
+                f0: self.f0.fitted(p),
+            },
         }
     }
 }

@@ -128,7 +128,7 @@ pub struct Interface {
     pub exterior: f64,
     /// The interior's Beer-Lambert colour (in [0, 1]) after `absorption_distance`; None for a
     /// clear interior.
-    pub absorption: Option<([f64; 3], f64)>,
+    pub absorption: Option<(lustre_core::spectrum::FittedRgb, f64)>,
 }
 
 impl Interface {
@@ -171,9 +171,8 @@ impl Interface {
     /// The interior's absorption coefficient per scene unit, Eq. (R3).
     pub fn sigma_a(&self, ctx: &EvalContext) -> Option<Spectrum> {
         let (c, d) = self.absorption?;
-        let rgb = lustre_core::spectrum::Rgb([c[0] as f32, c[1] as f32, c[2] as f32]);
         Some(lustre_core::bsdf::absorption_from_transmittance(
-            ctx.color(rgb),
+            ctx.color(&c),
             d as f32,
         ))
     }
@@ -276,9 +275,10 @@ impl InterfaceParams {
     /// The interface with the interior's absorption, for a model that lists [`Self::infos`].
     pub fn read(&self, p: &ParamSet) -> Result<Interface, ParamError> {
         let mut interface = self.read_index(p)?;
-        let c = self.absorption_color.rgb(p).0.map(|v| v as f64);
+        let c = self.absorption_color.rgb(p);
         let d = self.absorption_distance.read(p);
-        interface.absorption = (c != [1.0; 3]).then_some((c, d));
+        interface.absorption =
+            (c.0 != [1.0; 3]).then(|| (self.absorption_color.fitted(p), d));
         Ok(interface)
     }
 

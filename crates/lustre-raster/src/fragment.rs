@@ -210,8 +210,10 @@ fn gouraud_relief_corners(ctx: &Context, geo: &Geometry, original: u32) -> [Spec
             .as_ref()
             .and_then(|u| u.get(i - obj.vertex_base as usize))
             .copied();
-        let material =
-            ctx.scene.materials[obj.material].at_point(&TexPoint::at(uv.unwrap_or_default()));
+        let material = ctx.scene.materials[obj.material].at_point_in(
+            &TexPoint::at(uv.unwrap_or_default()),
+            ctx.scene.settings.color_mode,
+        );
         let brdf: &dyn Brdf = material.as_ref();
         let tangent = obj.use_tangents.then(|| verts.tangent[i]);
         let frame = shading_frame(n, tangent, obj.use_tangents);

@@ -230,8 +230,10 @@ pub(crate) fn run(ctx: &Context, objects: &[ObjectInfo]) -> Vertices {
                 if let Some(out) = intensity.get_mut(k) {
                     // A textured material is read at the vertex's UV, finest level.
                     let uv = mesh.uvs.as_ref().and_then(|u| u.get(i)).copied();
-                    let material = ctx.scene.materials[obj.material]
-                        .at_point(&lustre_core::texture::TexPoint::at(uv.unwrap_or_default()));
+                    let material = ctx.scene.materials[obj.material].at_point_in(
+                        &lustre_core::texture::TexPoint::at(uv.unwrap_or_default()),
+                        ctx.scene.settings.color_mode,
+                    );
                     let brdf: &dyn Brdf = material.as_ref();
                     let frame = shading_frame(normal[k], tangent.get(k).copied(), obj.use_tangents);
                     let wo = ctx.scene.camera.toward_camera(world[k]);

@@ -127,7 +127,8 @@ impl<'a> Tracer<'a> {
                 ctx,
                 first,
                 deep,
-                background: ctx.color(scene.background).sanitized(),
+                // `ctx` is RGB: the background triple itself.
+                background: scene.background.to_spectrum().sanitized(),
             },
             spectra: spectral.then(|| LightSpectra::new(&scene.lights, scene.ambient)),
             scale: scene.convention.scale(),

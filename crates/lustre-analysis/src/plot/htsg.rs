@@ -82,7 +82,7 @@ pub fn htsg_data(opts: &HtsgOptions) -> Result<HtsgData> {
         sigma0: opts.sigma0,
         tau: opts.tau,
         index: Index::Measured(table),
-        uniform_diffuse: Rgb::BLACK,
+        uniform_diffuse: Rgb::BLACK.into(),
     };
     let theta_deg: Vec<f64> = (0..=89).map(f64::from).collect();
     let curves = opts
@@ -235,7 +235,7 @@ pub fn experiment(opts: &ExperimentOptions) -> Result<ExperimentReport> {
         index: Index::Measured(ior::named(&opts.material).ok_or_else(|| {
             AnalysisError::Invalid(format!("no measured material '{}'", opts.material))
         })?),
-        uniform_diffuse: Rgb::BLACK,
+        uniform_diffuse: Rgb::BLACK.into(),
     };
     let fraction =
         |theta_deg: f64, nm: f64| model.specular_fraction(theta_deg.to_radians(), nm * 1e-3);

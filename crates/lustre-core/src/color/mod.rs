@@ -12,6 +12,7 @@
 //! matrices are built from the sRGB primaries and the white point *computed from the tables*
 //! (not the rounded standard one), so that this holds to rounding error.
 
+pub mod fitted;
 pub mod ior;
 pub mod quadrature;
 pub mod rgb_table;

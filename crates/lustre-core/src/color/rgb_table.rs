@@ -208,6 +208,7 @@ impl RgbTable {
         if c[0] == c[1] && c[1] == c[2] {
             return SigmoidSpectrum::Constant(c[0]);
         }
+        LOOKUPS.with(|n| n.set(n.get() + 1));
         let l = if c[0] > c[1] {
             if c[0] > c[2] {
                 0
@@ -244,6 +245,20 @@ impl RgbTable {
         let k = lerp(slice(0), slice(1), tz);
         SigmoidSpectrum::Sigmoid(k.map(|v| v as f64))
     }
+}
+
+thread_local! {
+    /// Interpolations of the table made on this thread (greys, which read no entry, are
+    /// not counted). A plain per-thread count, cheap enough for every lookup: tests read it
+    /// to show that rendering reads no table, only loading does.
+    static LOOKUPS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// How many times this thread has interpolated the table ([`RgbTable::lookup`] of a
+/// colour that is not grey). A renderer running in a one-thread pool does all its work on
+/// that thread, so a test reads this there before and after a render.
+pub fn lookups_on_this_thread() -> u64 {
+    LOOKUPS.with(|n| n.get())
 }
 
 /// The embedded table (decoded once).

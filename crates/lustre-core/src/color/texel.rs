@@ -13,9 +13,16 @@
 //! Blends follow the RGB lookups' `a + t (b - a)` rule: blending a blend with an equal one
 //! gives it back unchanged, so a uniform texture's blend is its one texel's spectrum with
 //! weight 1, and it evaluates to the constant colour's spectrum bit for bit.
+//!
+//! What one flat blend cannot hold, a [`TexelSpectrum`] holds as a small tree of blends: the
+//! product of two colours (an image times a coloured factor), the mix of two blends whose
+//! union outgrows [`BLEND_TERMS`], and a clamp narrower than a reflectance's [0, 1]. Every
+//! node is evaluated from the stored coefficients at the path's wavelengths, so no texture
+//! value reads the coefficient table at a shading point, whatever its tree.
 
 use super::upsample::SigmoidSpectrum;
 use crate::spectrum::{Spectrum, Wavelengths, LANES};
+use std::sync::Arc;
 
 /// One texel's spectrum: the constant of a grey, or the sigmoid polynomial's coefficients
 /// (f32: the table stores f32, so nothing is lost).
@@ -58,8 +65,9 @@ impl From<TexelCoeffs> for SigmoidSpectrum {
     }
 }
 
-/// The most texel spectra one blend holds: the eight taps of a trilinear lookup and four
-/// more (a trilinear image mixed with a constant or a checker's other colour, say).
+/// The most texel spectra one flat blend holds: the eight taps of a trilinear lookup and
+/// four more (a trilinear image mixed with a constant or a checker's other colour, say). A
+/// larger union is a [`TexelSpectrum::Mix`] of two blends.
 pub const BLEND_TERMS: usize = 12;
 
 /// A weighted sum of texel spectra.
@@ -97,7 +105,8 @@ impl SpectralBlend {
 
     /// `a + t (b - a)`: `a` itself when the two are equal or t = 0, `b` when t = 1, else
     /// the union of their terms (equal spectra merged) with weights (1 - t) and t. `None`
-    /// when the union has more than [`BLEND_TERMS`] spectra.
+    /// when the union has more than [`BLEND_TERMS`] spectra ([`TexelSpectrum::lerp`] then
+    /// keeps the two as a mix).
     pub fn lerp(a: &SpectralBlend, b: &SpectralBlend, t: f64) -> Option<SpectralBlend> {
         if a == b || t == 0.0 {
             return Some(*a);
@@ -165,23 +174,88 @@ impl SpectralBlend {
     }
 }
 
+/// A textured colour's spectrum: one flat blend of texel spectra (every lookup of an image,
+/// a pattern or a mix of constants), or the product, mix or clamp of such spectra where one
+/// blend cannot hold the result. Compared by value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TexelSpectrum {
+    Blend(SpectralBlend),
+    /// The lane-wise product of two spectra.
+    Product(Arc<(TexelSpectrum, TexelSpectrum)>),
+    /// `(1 - t) a + t b`, lane-wise, with the blends' f32 weights `(1 - t)` and `t`.
+    Mix(Arc<(TexelSpectrum, TexelSpectrum)>, f64),
+    /// The spectrum clamped to [min, max] at every wavelength.
+    Clamp(Arc<TexelSpectrum>, f64, f64),
+}
+
+impl From<SpectralBlend> for TexelSpectrum {
+    fn from(b: SpectralBlend) -> TexelSpectrum {
+        TexelSpectrum::Blend(b)
+    }
+}
+
+impl TexelSpectrum {
+    /// The flat blend this spectrum is, if it is one.
+    pub fn blend(&self) -> Option<&SpectralBlend> {
+        match self {
+            TexelSpectrum::Blend(b) => Some(b),
+            _ => None,
+        }
+    }
+
+    /// `a + t (b - a)`: one flat blend where [`SpectralBlend::lerp`] holds the union,
+    /// else a [`TexelSpectrum::Mix`] node (with the same shortcuts: `a` for equal inputs or
+    /// t = 0, `b` for t = 1).
+    pub fn lerp(a: TexelSpectrum, b: TexelSpectrum, t: f64) -> TexelSpectrum {
+        if a == b || t == 0.0 {
+            return a;
+        }
+        if t == 1.0 {
+            return b;
+        }
+        if let (TexelSpectrum::Blend(x), TexelSpectrum::Blend(y)) = (&a, &b) {
+            if let Some(m) = SpectralBlend::lerp(x, y, t) {
+                return TexelSpectrum::Blend(m);
+            }
+        }
+        TexelSpectrum::Mix(Arc::new((a, b)), t)
+    }
+
+    /// The product of two spectra: a grey factor scales the other's weights (one flat
+    /// blend, as [`SpectralBlend::scaled`]); two colours make a [`TexelSpectrum::Product`].
+    pub fn product(a: TexelSpectrum, b: TexelSpectrum) -> TexelSpectrum {
+        let flat = |s: &TexelSpectrum| s.blend().and_then(SpectralBlend::as_flat);
+        match (&a, &b, flat(&a), flat(&b)) {
+            (TexelSpectrum::Blend(x), _, _, Some(k)) => TexelSpectrum::Blend(x.scaled(k)),
+            (_, TexelSpectrum::Blend(y), Some(k), None) => TexelSpectrum::Blend(y.scaled(k)),
+            _ => TexelSpectrum::Product(Arc::new((a, b))),
+        }
+    }
+
+    /// The spectrum at four wavelengths.
+    pub fn at(&self, lambdas: &Wavelengths) -> Spectrum {
+        match self {
+            TexelSpectrum::Blend(b) => b.at(lambdas),
+            TexelSpectrum::Product(ab) => ab.0.at(lambdas) * ab.1.at(lambdas),
+            TexelSpectrum::Mix(ab, t) => {
+                let (wa, wb) = ((1.0 - t) as f32, *t as f32);
+                let (x, y) = (ab.0.at(lambdas), ab.1.at(lambdas));
+                Spectrum(std::array::from_fn(|i| wa * x.0[i] + wb * y.0[i]))
+            }
+            TexelSpectrum::Clamp(s, lo, hi) => {
+                let (lo, hi) = (*lo as f32, *hi as f32);
+                s.at(lambdas).map(|v| v.max(lo).min(hi))
+            }
+        }
+    }
+}
+
 /// A textured colour at one shading point: its RGB value (what RGB mode and RGB-only
-/// readers see) and its spectral blend (what spectral mode evaluates).
+/// readers see) and its spectrum (what spectral mode evaluates).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TexelColor {
     pub rgb: [f64; 3],
-    pub spectrum: SpectralBlend,
-}
-
-impl TexelColor {
-    /// A colour whose spectrum is the table's upsampling of its RGB value: for textures
-    /// whose blend outgrew [`BLEND_TERMS`] (one table lookup).
-    pub fn from_rgb(rgb: [f64; 3]) -> TexelColor {
-        TexelColor {
-            rgb,
-            spectrum: SpectralBlend::single(TexelCoeffs::of_rgb(rgb.map(|v| v as f32))),
-        }
-    }
+    pub spectrum: TexelSpectrum,
 }
 
 #[cfg(test)]
@@ -225,5 +299,41 @@ mod tests {
         assert_eq!(acc.terms().count(), BLEND_TERMS);
         let extra = SpectralBlend::single(TexelCoeffs::Flat(0.99));
         assert_eq!(SpectralBlend::lerp(&acc, &extra, 0.5), None);
+        // The spectrum that does not fit one blend is the mix of the two, exactly.
+        let mixed = TexelSpectrum::lerp(acc.into(), extra.into(), 0.25);
+        assert!(matches!(mixed, TexelSpectrum::Mix(..)));
+        let s = mixed.at(&w);
+        let (x, y) = (acc.at(&w), extra.at(&w));
+        for i in 0..LANES {
+            assert_eq!(s[i], 0.75 * x[i] + 0.25 * y[i]);
+        }
+    }
+
+    #[test]
+    fn a_product_of_two_colours_is_the_product_of_their_spectra() {
+        let (p, q) = (
+            SpectralBlend::single(TexelCoeffs::Sigmoid([3.0, -1.0, -0.5])),
+            SpectralBlend::lerp(
+                &SpectralBlend::single(TexelCoeffs::Sigmoid([-2.0, 1.5, 0.25])),
+                &SpectralBlend::single(TexelCoeffs::Flat(0.5)),
+                0.4,
+            )
+            .unwrap(),
+        );
+        let w = Wavelengths([390.0, 470.0, 590.0, 710.0]);
+        let prod = TexelSpectrum::product(p.into(), q.into());
+        assert!(matches!(prod, TexelSpectrum::Product(_)));
+        assert_eq!(prod.at(&w), p.at(&w) * q.at(&w));
+        // A grey factor scales the weights and stays one blend.
+        let grey = SpectralBlend::single(TexelCoeffs::Flat(0.5));
+        assert_eq!(
+            TexelSpectrum::product(p.into(), grey.into()),
+            TexelSpectrum::Blend(p.scaled(0.5))
+        );
+        // A clamp holds the spectrum inside its bounds at every wavelength.
+        let c = TexelSpectrum::Clamp(Arc::new(prod.clone()), 0.1, 0.2).at(&w);
+        for i in 0..LANES {
+            assert_eq!(c[i], prod.at(&w)[i].clamp(0.1, 0.2));
+        }
     }
 }

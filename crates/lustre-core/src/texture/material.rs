@@ -13,7 +13,7 @@
 
 use super::{TexPoint, Texture};
 use crate::brdf::{Brdf, Built, ParamError, ParamKind, ParamSet, ParamValue};
-use crate::color::texel::SpectralBlend;
+use crate::color::texel::TexelSpectrum;
 use crate::material::{Lobe, Material};
 use crate::spectrum::ColorMode;
 use std::sync::{Arc, Weak};
@@ -103,7 +103,7 @@ impl MaterialTextures {
                         ParamKind::Color { .. } => v.map(f64::to_bits),
                         _ => [v[0].to_bits(), 0, 0],
                     };
-                    let spectrum = texel.as_ref().map(|t| t.spectrum);
+                    let spectrum = texel.as_ref().map(|t| t.spectrum.clone());
                     if fresh || bits != *last || spectrum != *last_spectrum {
                         *last = bits;
                         *last_spectrum = spectrum;
@@ -160,7 +160,7 @@ struct WorkingLobe {
     /// The bits of each textured parameter's last value.
     last: Vec<[u64; 3]>,
     /// Each textured colour's last spectral blend (spectral mode; `None` otherwise).
-    last_spectrum: Vec<Option<SpectralBlend>>,
+    last_spectrum: Vec<Option<TexelSpectrum>>,
     /// Where each textured parameter is in `params.values`.
     slots: Vec<usize>,
     /// Some value changed since `model` was built.

@@ -11,10 +11,10 @@
 //! an image's taps with the filter's weights (its pyramid holds every texel's
 //! coefficients, made once), a constant's spectrum made when the constant is, a checker's,
 //! grid's or mix's two inputs blended with the pattern's weight, a scale by a grey as the
-//! blend's weights times the grey. Only two cases read the coefficient table at a lookup:
-//! a scale of two non-grey colours (a product of two spectra is no blend of them), and a
-//! blend of more than [`crate::color::texel::BLEND_TERMS`] distinct texel spectra; both
-//! take the table's spectrum of the RGB value there.
+//! blend's weights times the grey. A scale of two colours is the product of their spectra,
+//! a blend of more than [`crate::color::texel::BLEND_TERMS`] distinct texel spectra the mix
+//! of two blends, and a clamp inside [0, 1] the spectrum clamped at each wavelength (see
+//! [`crate::color::texel::TexelSpectrum`]): no lookup reads the coefficient table.
 //!
 //! Textures are model-agnostic: [`material::MaterialTextures`] names the parameters of a
 //! material's lobes that a texture drives, and builds the lobe's model at a shading point
@@ -30,7 +30,7 @@ pub mod relief;
 #[cfg(test)]
 mod spectral_tests;
 
-use crate::color::texel::{SpectralBlend, TexelCoeffs, TexelColor};
+use crate::color::texel::{SpectralBlend, TexelCoeffs, TexelColor, TexelSpectrum};
 use crate::math::Vec2;
 use mip::MipMap;
 use std::sync::Arc;
@@ -250,20 +250,18 @@ impl Texture {
     /// The value at a shading point with its spectrum (spectral mode): `rgb` is
     /// [`Texture::eval`]'s value bit for bit.
     pub fn eval_spectral(&self, p: &TexPoint) -> TexelColor {
-        match self.spectral(p) {
-            (rgb, Some(spectrum)) => TexelColor { rgb, spectrum },
-            (rgb, None) => TexelColor::from_rgb(rgb),
-        }
+        let (rgb, spectrum) = self.spectral(p);
+        TexelColor { rgb, spectrum }
     }
 
-    /// [`Texture::eval`] with the spectral blend, `None` where a blend cannot hold it.
-    fn spectral(&self, p: &TexPoint) -> ([f64; 3], Option<SpectralBlend>) {
+    /// [`Texture::eval`] with the spectrum.
+    fn spectral(&self, p: &TexPoint) -> ([f64; 3], TexelSpectrum) {
         match self {
-            Texture::Constant(c) => (c.rgb, Some(SpectralBlend::single(c.spectrum))),
+            Texture::Constant(c) => (c.rgb, SpectralBlend::single(c.spectrum).into()),
             Texture::Image(img) => {
                 let mut q = img.transform.apply(p);
                 q.uv.y = 1.0 - q.uv.y;
-                match img.filter {
+                let (rgb, blend) = match img.filter {
                     Filter::Bilinear => img.map.bilinear_spectral(q.uv.x, q.uv.y, img.wrap),
                     Filter::Trilinear => img.map.trilinear_spectral(
                         q.uv.x,
@@ -272,7 +270,11 @@ impl Texture {
                         q.duv_dy.to_array(),
                         img.wrap,
                     ),
-                }
+                };
+                // A lookup blends at most the eight taps of two levels, which one blend
+                // holds (BLEND_TERMS >= 8, checked below).
+                let blend = blend.expect("a trilinear lookup's taps fit one blend");
+                (rgb, blend.into())
             }
             Texture::Checker {
                 a,
@@ -297,34 +299,27 @@ impl Texture {
             Texture::Scale { a, b } => {
                 let ((x, sx), (y, sy)) = (a.spectral(p), b.spectral(p));
                 let rgb = std::array::from_fn(|k| x[k] * y[k]);
-                // A grey factor scales the weights; two colours' product is no blend.
-                let blend = match (sx, sy) {
-                    (Some(sx), Some(sy)) => match (sx.as_flat(), sy.as_flat()) {
-                        (_, Some(k)) => Some(sx.scaled(k)),
-                        (Some(k), None) => Some(sy.scaled(k)),
-                        (None, None) => None,
-                    },
-                    _ => None,
-                };
-                (rgb, blend)
+                (rgb, TexelSpectrum::product(sx, sy))
             }
             Texture::Mix { a, b, amount } => {
                 let t = amount.eval(p)[0];
                 let ((x, sx), (y, sy)) = (a.spectral(p), b.spectral(p));
                 let rgb = std::array::from_fn(|k| mip::lerp(x[k], y[k], t));
-                let blend = match (sx, sy) {
-                    (Some(sx), Some(sy)) => SpectralBlend::lerp(&sx, &sy, t),
-                    _ => None,
-                };
-                (rgb, blend)
+                (rgb, TexelSpectrum::lerp(sx, sy, t))
             }
             Texture::Clamp { input, min, max } => {
                 let (v, s) = input.spectral(p);
                 let clamped = v.map(|x| x.max(*min).min(*max));
                 // Texel spectra are reflectances in [0, 1] already, and so is any convex
-                // blend of them: a clamp to [0, 1] or wider keeps the blend.
+                // blend of them: a clamp to [0, 1] or wider keeps the spectrum; a narrower
+                // one clamps it at every wavelength.
                 let keeps = clamped == v || (*min <= 0.0 && *max >= 1.0);
-                (clamped, s.filter(|_| keeps))
+                let s = if keeps {
+                    s
+                } else {
+                    TexelSpectrum::Clamp(Arc::new(s), *min, *max)
+                };
+                (clamped, s)
             }
         }
     }
@@ -461,12 +456,7 @@ fn blend(a: &Texture, b: &Texture, w: f64, p: &TexPoint) -> [f64; 3] {
 
 /// [`blend`] with the spectra.
 #[inline]
-fn blend_spectral(
-    a: &Texture,
-    b: &Texture,
-    w: f64,
-    p: &TexPoint,
-) -> ([f64; 3], Option<SpectralBlend>) {
+fn blend_spectral(a: &Texture, b: &Texture, w: f64, p: &TexPoint) -> ([f64; 3], TexelSpectrum) {
     if w <= 0.0 {
         a.spectral(p)
     } else if w >= 1.0 {
@@ -474,13 +464,12 @@ fn blend_spectral(
     } else {
         let ((x, sx), (y, sy)) = (a.spectral(p), b.spectral(p));
         let rgb = std::array::from_fn(|k| mip::lerp(x[k], y[k], w));
-        let blend = match (sx, sy) {
-            (Some(sx), Some(sy)) => SpectralBlend::lerp(&sx, &sy, w),
-            _ => None,
-        };
-        (rgb, blend)
+        (rgb, TexelSpectrum::lerp(sx, sy, w))
     }
 }
+
+/// A trilinear lookup's eight taps fit one flat blend (`expect` in [`Texture::spectral`]).
+const _: () = assert!(crate::color::texel::BLEND_TERMS >= 8);
 
 fn union(a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])) -> ([f64; 3], [f64; 3]) {
     (

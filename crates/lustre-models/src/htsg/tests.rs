@@ -11,7 +11,7 @@ fn with(sigma0: f64, tau: f64, a: f32) -> Htsg {
     Htsg {
         sigma0,
         tau,
-        uniform_diffuse: Rgb([a, a * 0.8, a * 0.6]),
+        uniform_diffuse: Rgb([a, a * 0.8, a * 0.6]).into(),
         ..Htsg::aluminium()
     }
 }

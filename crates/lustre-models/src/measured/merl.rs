@@ -301,7 +301,15 @@ pub(super) fn spectrum_of(ctx: &EvalContext, c: Rgb) -> Spectrum {
     if !(peak > 0.0) {
         return Spectrum::ZERO;
     }
-    ctx.color(Rgb(c.0.map(|v| v / peak))) * peak
+    let hue = Rgb(c.0.map(|v| v / peak));
+    // The triple is a function of the direction pair, not a colour known at load: its
+    // spectrum is the table's at every evaluation.
+    match ctx.mode {
+        lustre_core::spectrum::ColorMode::Rgb => hue.to_spectrum() * peak,
+        lustre_core::spectrum::ColorMode::Spectral => {
+            lustre_core::color::upsample::reflectance(hue, &ctx.lambdas) * peak
+        }
+    }
 }
 
 pub(super) fn rgb_of(v: [f64; 3]) -> Rgb {

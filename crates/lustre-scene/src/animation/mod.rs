@@ -325,7 +325,7 @@ impl LightAnim {
         }
         if let Some(k) = &self.color {
             let c = k.eval(t);
-            light.color = Color::Rgb(Rgb([
+            light.color = Color::from(Rgb([
                 c[0].max(0.0) as f32,
                 c[1].max(0.0) as f32,
                 c[2].max(0.0) as f32,

@@ -272,7 +272,7 @@ impl Resolver<'_> {
         self.lobe_textures = (!textured.is_empty()).then(|| TexturedLobe {
             lobe: 0,
             build: info.build,
-            base: params.clone(),
+            base: params.with_fitted_colours(info, &textured_names(&textured)),
             params: textured,
         });
         Ok(Lobe {
@@ -555,3 +555,8 @@ impl Resolver<'_> {
 /// Jensen and Buhler's error criterion when the scene gives none (sr): about 1% mean
 /// error against a ten times finer criterion (docs/subsurface.md, `eps_probe`).
 pub(super) const DEFAULT_MAX_SOLID_ANGLE: f32 = 0.2;
+
+/// The names of a lobe's textured parameters (the ones its base keeps unfitted).
+pub(super) fn textured_names(textured: &[TexturedParam]) -> Vec<&str> {
+    textured.iter().map(|t| t.name.as_str()).collect()
+}

@@ -97,7 +97,7 @@ impl Resolver<'_> {
             lobes: vec![TexturedLobe {
                 lobe: 0,
                 build: info.build,
-                base: params.clone(),
+                base: params.with_fitted_colours(info, &super::materials::textured_names(&textured)),
                 params: textured,
             }],
         });

@@ -99,7 +99,7 @@ impl Resolver<'_> {
                 format!("colour channels must not be negative, got {c:?}"),
             ));
         }
-        Ok(Color::Rgb(Rgb(c.map(|x| x as f32))))
+        Ok(Color::from(Rgb(c.map(|x| x as f32))))
     }
 
     /// A spectrum table (the value of a colour field), checked and with its projections

@@ -81,7 +81,7 @@ fn scene(objects: Vec<Object>, area_lights: Vec<AreaLight>) -> Scene {
             "grey",
             "lambert",
             Arc::new(lustre_models::lambert::Lambert {
-                reflectance: lustre_core::spectrum::Color::Rgb(Rgb([0.5, 0.5, 0.5])),
+                reflectance: lustre_core::spectrum::Color::from(Rgb([0.5, 0.5, 0.5])),
             }),
         )],
         lights: Vec::new(),
