@@ -136,6 +136,7 @@ pub fn value_to_json(v: &ParamValue) -> Value {
         ParamValue::Float(f) => json!(f),
         ParamValue::Color(c) => json!(c),
         ParamValue::Texel(t) => json!(t.rgb),
+        ParamValue::Fitted(f) => json!(f.rgb().0),
         // The page edits colours in RGB: a spectrum shows as its projection.
         ParamValue::Spectrum(s) => json!(s.reflectance_rgb().0),
         ParamValue::Bool(b) => json!(b),
@@ -225,6 +226,9 @@ pub fn value_to_toml(v: &ParamValue) -> toml::Value {
         ParamValue::Texel(t) => {
             toml::Value::Array(t.rgb.iter().map(|x| toml::Value::Float(*x)).collect())
         }
+        ParamValue::Fitted(f) => toml::Value::Array(
+            f.rgb().0.iter().map(|x| toml::Value::Float(*x as f64)).collect(),
+        ),
         // A spectrum as the scene format writes one: its samples and scale.
         ParamValue::Spectrum(s) => {
             let list = |v: &[f32]| {

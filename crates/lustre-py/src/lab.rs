@@ -190,6 +190,7 @@ fn py_value(py: Python<'_>, v: &ParamValue) -> PyResult<PyObject> {
         ParamValue::Float(x) => x.into_pyobject(py)?.into_any().unbind(),
         ParamValue::Color(c) => c.to_vec().into_pyobject(py)?.into_any().unbind(),
         ParamValue::Texel(t) => t.rgb.to_vec().into_pyobject(py)?.into_any().unbind(),
+        ParamValue::Fitted(f) => f.rgb().0.to_vec().into_pyobject(py)?.into_any().unbind(),
         ParamValue::Spectrum(s) => s.label().into_pyobject(py)?.into_any().unbind(),
         ParamValue::Bool(b) => b.into_pyobject(py)?.to_owned().into_any().unbind(),
         ParamValue::Text(t) => t.into_pyobject(py)?.into_any().unbind(),

@@ -3,6 +3,7 @@
 //! analytic answers of the lit plane. A dev-dependency only; it stands above the scene crate
 //! (floor 2) and below nothing, so any renderer's tests can use it.
 
+pub mod colours;
 pub mod plane;
 pub mod scenes;
 

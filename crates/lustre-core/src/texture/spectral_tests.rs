@@ -57,7 +57,7 @@ fn a_lookups_spectrum_blends_the_precomputed_texel_spectra_of_its_taps() {
         assert_eq!(t.rgb, tex.eval(&p));
         // Every term is a texel's own precomputed spectrum; the weights sum to 1.
         let mut sum = 0f32;
-        for (w, c) in t.spectrum.terms() {
+        for (w, c) in t.spectrum.blend().expect("one flat blend").terms() {
             assert!(all.contains(&c), "{c:?} is no texel's spectrum");
             assert!((-1e-6..=1.0 + 1e-6).contains(&w), "weight {w}");
             sum += w;
@@ -124,10 +124,63 @@ fn a_mix_of_two_colours_blends_their_two_spectra() {
         TexelCoeffs::of_rgb(a.map(|v| v as f32)),
         TexelCoeffs::of_rgb(b.map(|v| v as f32)),
     );
-    assert_eq!(s.terms().count(), 2);
+    assert_eq!(s.blend().expect("one flat blend").terms().count(), 2);
     for l in [380.0f32, 450.0, 550.0, 650.0, 800.0] {
         let want = 0.75 * sa.at(l) + 0.25 * sb.at(l);
         let got = s.at(&Wavelengths([l; 4]))[0];
         assert!((got - want).abs() < 1e-6, "{l}: {got} vs {want}");
     }
+}
+
+/// A product of two colours, a mix of more spectra than one blend holds and a clamp inside
+/// [0, 1] are evaluated from the texels' stored spectra: the exact product, weighted sum
+/// and clamp of the inputs' spectra, with no read of the coefficient table.
+#[test]
+fn products_large_mixes_and_clamps_read_no_table() {
+    use crate::color::rgb_table::lookups_on_this_thread;
+    let a = image(MipMap::build(9, 5, colourful(9, 5)), Filter::Trilinear);
+    let b = image(MipMap::build(6, 11, colourful(6, 11)), Filter::Trilinear);
+    let kd = Texture::constant([0.9, 0.5, 0.2]);
+    let product = Texture::Scale {
+        a: Box::new(a.clone()),
+        b: Box::new(kd.clone()),
+    };
+    // Two trilinear images: up to 16 distinct texel spectra, more than one blend holds.
+    let mix = Texture::Mix {
+        a: Box::new(a.clone()),
+        b: Box::new(b.clone()),
+        amount: Box::new(Texture::constant([0.375; 3])),
+    };
+    let clamp = Texture::Clamp {
+        input: Box::new(product.clone()),
+        min: 0.05,
+        max: 0.6,
+    };
+    for t in [&a, &b, &kd, &product, &mix, &clamp] {
+        let _ = t.eval_spectral(&TexPoint::default()); // pyramids' spectra made here
+    }
+    let w = Wavelengths([391.0, 488.0, 577.0, 702.0]);
+    let before = lookups_on_this_thread();
+    let mut overflowed = false;
+    for p in points() {
+        let (sa, sb, sk) = (
+            a.eval_spectral(&p).spectrum.at(&w),
+            b.eval_spectral(&p).spectrum.at(&w),
+            kd.eval_spectral(&p).spectrum.at(&w),
+        );
+        let prod = product.eval_spectral(&p);
+        assert_eq!(prod.rgb, product.eval(&p));
+        assert_eq!(prod.spectrum.at(&w), sa * sk);
+        let m = mix.eval_spectral(&p).spectrum;
+        overflowed |= m.blend().is_none();
+        let got = m.at(&w);
+        for i in 0..4 {
+            let want = 0.625 * sa[i] + 0.375 * sb[i];
+            assert!((got[i] - want).abs() < 1e-6, "{p:?}: {got:?} vs {want}");
+        }
+        let c = clamp.eval_spectral(&p).spectrum.at(&w);
+        assert_eq!(c, (sa * sk).map(|v| v.clamp(0.05, 0.6)));
+    }
+    assert!(overflowed, "some mix holds more spectra than one blend");
+    assert_eq!(lookups_on_this_thread(), before, "a lookup read the table");
 }

@@ -12,6 +12,7 @@ mod depth_order;
 mod determinism;
 mod exact_normals;
 mod fast_phong;
+mod fitted_colours;
 mod fill_rule;
 mod ibl;
 mod measured_metals;

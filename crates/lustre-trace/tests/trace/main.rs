@@ -7,6 +7,7 @@ mod analytic;
 mod common;
 mod determinism;
 mod environment;
+mod fitted_colours;
 mod glass;
 mod htsg_mirror;
 mod motion_blur;

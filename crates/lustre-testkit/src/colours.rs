@@ -1,0 +1,97 @@
+//! A spectral scene whose every colour is known at load: constant model colours (Lambert,
+//! plastic, Cook-Torrance with a coloured Schlick F0, Phong), coloured point and area
+//! lights, a coloured background, an image times a coloured factor, a mix of two images
+//! (more texel spectra than one blend holds) and a textured roughness beside a constant
+//! colour. Both renderers' tests render it and count the coefficient-table reads.
+
+use lustre_core::film::Film;
+use std::path::Path;
+
+/// Two small colourful images, `a.exr` (7 x 5) and `b.exr` (6 x 4), written into `dir`.
+pub fn write_images(dir: &Path) {
+    for (name, w, h, seed) in [("a.exr", 7, 5, 1u32), ("b.exr", 6, 4, 2u32)] {
+        let mut f = Film::new(w, h, [0.0; 3]);
+        for (i, p) in f.pixels.iter_mut().enumerate() {
+            let k = i as u32 * 7 + seed * 13;
+            *p = [0, 1, 2].map(|c| ((k * (c + 3) + c * 5) % 17) as f32 / 17.0 * 0.9 + 0.05);
+        }
+        f.write_exr(&dir.join(name))
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+}
+
+/// The scene text (files against the folder of [`write_images`]), with `render` the body of
+/// its `[render]` table after `color_mode = "spectral"`.
+pub fn scene(render: &str) -> String {
+    let balls = [
+        "model = \"lambert\"\ncolor = [0.8, 0.3, 0.1]",
+        "model = \"plastic\"\ncolor = [0.1, 0.6, 0.3]",
+        "model = \"cook_torrance\"\nfresnel = \"schlick\"\nf0 = [0.95, 0.64, 0.54]\ncolor = [0.5, 0.2, 0.2]",
+        "model = \"phong\"\ncolor = [0.2, 0.3, 0.9]",
+        "model = \"lambert\"\ncolor = { texture = \"scale\", input = { image = \"a.exr\", encoding = \"linear\" }, by = [0.9, 0.5, 0.2] }",
+        "model = \"lambert\"\ncolor = { texture = \"mix\", a = { image = \"a.exr\", encoding = \"linear\" }, b = { image = \"b.exr\", encoding = \"linear\" }, amount = 0.375 }",
+    ];
+    let mut text = format!(
+        r#"
+background = [0.2, 0.4, 0.7]
+[camera]
+eye = [0, -7, 3]
+look_at = [0, 0, 0.5]
+up = [0, 0, 1]
+fov = 50
+width = 48
+height = 24
+[render]
+color_mode = "spectral"
+{render}
+[[material]]
+name = "floor"
+model = "plastic"
+color = [0.7, 0.6, 0.2]
+alpha = {{ image = "b.exr", encoding = "linear", channel = 0 }}
+[[light]]
+name = "key"
+type = "point"
+position = [2, -3, 4]
+intensity = 30
+color = [1.0, 0.8, 0.5]
+[[light]]
+name = "panel"
+type = "quad"
+corner = [-1, -1, 3]
+edge_u = [2, 0, 0]
+edge_v = [0, 2, 0]
+radiance = 2
+color = [0.6, 0.7, 1.0]
+[[object]]
+name = "floor"
+shape = "plane"
+size = [12, 6]
+material = "floor"
+"#
+    );
+    for (i, ball) in balls.iter().enumerate() {
+        let x = -3.75 + 1.5 * i as f32;
+        text.push_str(&format!(
+            "[[material]]\nname = \"ball{i}\"\n{ball}\n[[object]]\nname = \"ball{i}\"\nshape = \"sphere\"\nradius = 0.6\nmaterial = \"ball{i}\"\ntransform = [{{ translate = [{x}, 0, 0.6] }}]\n"
+        ));
+    }
+    text
+}
+
+/// How many times `f` reads the coefficient table, run in a pool of one thread (so that
+/// all its work is on the thread whose count is read).
+pub fn table_reads<T: Send>(f: impl FnOnce() -> T + Send) -> (T, u64) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool");
+    pool.install(|| {
+        let before = lustre_core::color::rgb_table::lookups_on_this_thread();
+        let out = f();
+        (
+            out,
+            lustre_core::color::rgb_table::lookups_on_this_thread() - before,
+        )
+    })
+}
