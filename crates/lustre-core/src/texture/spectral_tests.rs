@@ -161,8 +161,14 @@ fn products_large_mixes_and_clamps_read_no_table() {
     }
     let w = Wavelengths([391.0, 488.0, 577.0, 702.0]);
     let before = lookups_on_this_thread();
-    let mut overflowed = false;
-    for p in points() {
+    let (mut overflowed, mut clamped) = (false, false);
+    // The footprints of `points` and wider ones, which read two mip levels of each image.
+    let wide = points().map(|p| TexPoint {
+        duv_dx: p.duv_dx * 40.0 + Vec2::new(0.05, 0.0),
+        duv_dy: p.duv_dy * 4.0 + Vec2::new(0.0, 0.07),
+        ..p
+    });
+    for p in points().chain(wide) {
         let (sa, sb, sk) = (
             a.eval_spectral(&p).spectrum.at(&w),
             b.eval_spectral(&p).spectrum.at(&w),
@@ -178,9 +184,17 @@ fn products_large_mixes_and_clamps_read_no_table() {
             let want = 0.625 * sa[i] + 0.375 * sb[i];
             assert!((got[i] - want).abs() < 1e-6, "{p:?}: {got:?} vs {want}");
         }
+        // A value the clamp leaves alone keeps its spectrum; one it moves is clamped at
+        // every wavelength.
         let c = clamp.eval_spectral(&p).spectrum.at(&w);
-        assert_eq!(c, (sa * sk).map(|v| v.clamp(0.05, 0.6)));
+        if prod.rgb.iter().all(|v| (0.05..=0.6).contains(v)) {
+            assert_eq!(c, sa * sk);
+        } else {
+            clamped = true;
+            assert_eq!(c, (sa * sk).map(|v| v.clamp(0.05, 0.6)));
+        }
     }
     assert!(overflowed, "some mix holds more spectra than one blend");
+    assert!(clamped, "some value is clamped");
     assert_eq!(lookups_on_this_thread(), before, "a lookup read the table");
 }
