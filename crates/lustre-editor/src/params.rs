@@ -227,7 +227,11 @@ pub fn value_to_toml(v: &ParamValue) -> toml::Value {
             toml::Value::Array(t.rgb.iter().map(|x| toml::Value::Float(*x)).collect())
         }
         ParamValue::Fitted(f) => toml::Value::Array(
-            f.rgb().0.iter().map(|x| toml::Value::Float(*x as f64)).collect(),
+            f.rgb()
+                .0
+                .iter()
+                .map(|x| toml::Value::Float(*x as f64))
+                .collect(),
         ),
         // A spectrum as the scene format writes one: its samples and scale.
         ParamValue::Spectrum(s) => {

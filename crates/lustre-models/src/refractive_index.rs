@@ -277,8 +277,7 @@ impl InterfaceParams {
         let mut interface = self.read_index(p)?;
         let c = self.absorption_color.rgb(p);
         let d = self.absorption_distance.read(p);
-        interface.absorption =
-            (c.0 != [1.0; 3]).then(|| (self.absorption_color.fitted(p), d));
+        interface.absorption = (c.0 != [1.0; 3]).then(|| (self.absorption_color.fitted(p), d));
         Ok(interface)
     }
 

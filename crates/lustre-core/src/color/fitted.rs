@@ -164,7 +164,10 @@ mod tests {
                 );
             }
         }
-        for (constant, rgb) in [(FittedRgb::WHITE, Rgb::WHITE), (FittedRgb::BLACK, Rgb::BLACK)] {
+        for (constant, rgb) in [
+            (FittedRgb::WHITE, Rgb::WHITE),
+            (FittedRgb::BLACK, Rgb::BLACK),
+        ] {
             let made = FittedRgb::new(rgb);
             assert_eq!(constant.reflectance, made.reflectance);
             assert_eq!(constant.light, made.light);
@@ -183,6 +186,10 @@ mod tests {
         let _ = (f.reflectance_at(&w), f.illuminant_at(&w));
         assert_eq!(crate::color::rgb_table::lookups_on_this_thread(), made);
         let _ = FittedRgb::new(Rgb([0.25; 3]));
-        assert_eq!(crate::color::rgb_table::lookups_on_this_thread(), made, "greys");
+        assert_eq!(
+            crate::color::rgb_table::lookups_on_this_thread(),
+            made,
+            "greys"
+        );
     }
 }

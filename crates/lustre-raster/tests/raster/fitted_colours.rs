@@ -18,9 +18,16 @@ fn spectral_frames_read_no_coefficient_table_in_any_shading_mode() {
         // pyramid: the first frame may make them, a second one reads nothing.
         let (_, first) = table_reads(|| render(&s, &RasterOptions::default()));
         let (film, reads) = table_reads(|| render(&s, &RasterOptions::default()));
-        assert!(first <= 4 * 60, "{shading}: {first} reads: more than once per texel");
+        assert!(
+            first <= 4 * 60,
+            "{shading}: {first} reads: more than once per texel"
+        );
         assert_eq!(reads, 0, "{shading}: the frame read the coefficient table");
-        let lit = film.pixels.iter().filter(|p| mean_channel(p) > 0.05).count();
+        let lit = film
+            .pixels
+            .iter()
+            .filter(|p| mean_channel(p) > 0.05)
+            .count();
         assert!(lit > film.pixels.len() / 2, "{shading}: the frame is lit");
     }
 }

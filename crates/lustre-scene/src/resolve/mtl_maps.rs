@@ -97,7 +97,8 @@ impl Resolver<'_> {
             lobes: vec![TexturedLobe {
                 lobe: 0,
                 build: info.build,
-                base: params.with_fitted_colours(info, &super::materials::textured_names(&textured)),
+                base: params
+                    .with_fitted_colours(info, &super::materials::textured_names(&textured)),
                 params: textured,
             }],
         });
