@@ -5,6 +5,7 @@
 //! colour. Both renderers' tests render it and count the coefficient-table reads.
 
 use lustre_core::film::Film;
+use lustre_core::scene::Scene;
 use std::path::Path;
 
 /// Two small colourful images, `a.exr` (7 x 5) and `b.exr` (6 x 4), written into `dir`.
@@ -94,4 +95,33 @@ pub fn table_reads<T: Send>(f: impl FnOnce() -> T + Send) -> (T, u64) {
             lustre_core::color::rgb_table::lookups_on_this_thread() - before,
         )
     })
+}
+
+/// Loads [`scene`] with `render` from `dir` (images written there) and renders it twice
+/// with `run`, failing the test (named by `what`) unless loading reads the table, the first
+/// frame reads it at most once per texel of the images' pyramids (their spectra are made on
+/// their first spectral lookup), the second frame not at all, and the frame is lit.
+pub fn check_frames_read_no_table(
+    what: &str,
+    render: &str,
+    dir: &Path,
+    run: impl Fn(&Scene) -> Film + Sync,
+) {
+    let text = scene(render);
+    let (s, at_load) = table_reads(|| crate::load(&text, dir));
+    assert!(at_load > 0, "{what}: loading fits the scene's colours");
+    let (_, first) = table_reads(|| run(&s));
+    let (film, reads) = table_reads(|| run(&s));
+    // The two images' texels on all their levels, for each of their three colour uses.
+    assert!(
+        first <= 4 * 60,
+        "{what}: {first} reads: more than once per texel"
+    );
+    assert_eq!(reads, 0, "{what}: the frame read the coefficient table");
+    let lit = film
+        .pixels
+        .iter()
+        .filter(|p| crate::mean_channel(p) > 0.05)
+        .count();
+    assert!(lit > film.pixels.len() / 2, "{what}: the frame is lit");
 }

@@ -122,7 +122,7 @@ direction = [ { frame = 0, value = [0, -1, 0] }, { frame = 2, value = [0, 0, -2]
         _ => panic!(),
     }
     assert!((s.lights[0].intensity - 1.5).abs() < 1e-6);
-    assert_eq!(s.lights[0].color, Color::Rgb(Rgb([0.75, 0.0, 0.25])));
+    assert_eq!(s.lights[0].color, Color::from(Rgb([0.75, 0.0, 0.25])));
     match anim.scene_at(&base, 2.0).unwrap().lights[1].kind {
         LightKind::Directional { direction } => {
             assert!(close(direction, Vec3::new(0.0, 0.0, -1.0)))
