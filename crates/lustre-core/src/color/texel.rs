@@ -177,6 +177,10 @@ impl SpectralBlend {
 /// A textured colour's spectrum: one flat blend of texel spectra (every lookup of an image,
 /// a pattern or a mix of constants), or the product, mix or clamp of such spectra where one
 /// blend cannot hold the result. Compared by value.
+///
+/// The flat blend, what nearly every lookup returns, is held inline (a lookup allocates
+/// nothing); the rarer tree nodes behind an `Arc`.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum TexelSpectrum {
     Blend(SpectralBlend),
