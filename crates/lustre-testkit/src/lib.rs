@@ -5,6 +5,7 @@
 //! (floor 2) and below nothing, so any renderer's tests can use it.
 
 pub mod built;
+pub mod colours;
 pub mod plane;
 pub mod scenes;
 pub mod text;

@@ -15,7 +15,7 @@
 
 use super::{TexPoint, Texture};
 use crate::brdf::{Built, ParamError, ParamKind, ParamSet, ParamValue};
-use crate::color::texel::SpectralBlend;
+use crate::color::texel::TexelSpectrum;
 use crate::material::{Lobe, Material};
 use crate::spectrum::ColorMode;
 use std::sync::{Arc, Weak};
@@ -112,7 +112,7 @@ impl MaterialTextures {
                         param.last = bits;
                         let value = match texel {
                             Some(t) => {
-                                param.last_spectrum = Some(t.spectrum);
+                                param.last_spectrum = Some(t.spectrum.clone());
                                 ParamValue::Texel(Arc::new(t))
                             }
                             None => {
@@ -223,7 +223,7 @@ struct WorkingParam {
     /// The bits of the last value.
     last: [u64; 3],
     /// A textured colour's last spectral blend (spectral mode; `None` otherwise).
-    last_spectrum: Option<SpectralBlend>,
+    last_spectrum: Option<TexelSpectrum>,
     /// The value changed since the lobe's model was last brought up to date.
     changed: bool,
 }

@@ -13,6 +13,7 @@ mod determinism;
 mod exact_normals;
 mod fast_phong;
 mod fill_rule;
+mod fitted_colours;
 mod ibl;
 mod measured_metals;
 mod orthographic;
