@@ -8,11 +8,20 @@
 //!
 //! The map is read at `lustre_core::environment::uv_of_direction`'s (u, v), the mapping the
 //! tracer's camera ray uses too, so a pixel shows the texel the tracer sees along its
-//! centre.
+//! centre, except within 1/256 of a texel of a texel's edge: the (u, v) is computed exactly
+//! at the corners of 8 x 8 pixel blocks (aligned to the image, so the tiling does not
+//! change it) and interpolated bilinearly between them, the two polynomial arctangents per
+//! pixel being most of a background pixel's cost. A block is looked up exactly, pixel by
+//! pixel, where the interpolation would not hold: where its (u, v) at the centre pixel is
+//! more than [`UV_TOLERANCE_TEXELS`] from the interpolated one (the error of a bilinear
+//! interpolation of a smooth function is largest near the middle), where it straddles the
+//! map's seam u = 0 or a pole (its corners' u more than half a turn apart), and where the
+//! sun disc may lie in it.
 
 use lustre_core::camera::Camera;
+use lustre_core::environment::EnvMap;
 use lustre_core::environment::{EnvSource, Environment};
-use lustre_core::math::{Mat3, Mat4, Vec3};
+use lustre_core::math::{Mat3, Mat4, Vec2, Vec3};
 use lustre_core::scene::Scene;
 
 pub(crate) struct Background<'a> {
@@ -85,6 +94,11 @@ impl<'a> Background<'a> {
         }
     }
 
+    /// The colour of the pixels when no environment is in view.
+    pub(crate) fn colour(&self) -> [f32; 3] {
+        self.colour
+    }
+
     /// True when every pixel shows the same colour (no environment in view).
     pub(crate) fn is_uniform(&self) -> bool {
         self.env.is_none()
@@ -123,19 +137,211 @@ fn radiance_rgb(env: &Environment, d: Vec3) -> [f32; 3] {
     l.map(|v| v * env.scale)
 }
 
+/// The side of the pixel blocks over which a map's (u, v) is interpolated.
+const BLOCK: i64 = 8;
+
+/// How far the interpolated (u, v) may be from the exact one at a block's centre pixel, in
+/// texels of the map along each axis.
+pub(crate) const UV_TOLERANCE_TEXELS: f32 = 1.0 / 256.0;
+
 impl Background<'_> {
     /// The background of every pixel of `rect`, row-major.
     pub(crate) fn tile(&self, rect: crate::scan::PixelRect) -> Vec<[f32; 3]> {
-        (rect.y0..rect.y1)
-            .flat_map(|y| (rect.x0..rect.x1).map(move |x| (x, y)))
-            .map(|(x, y)| self.at(x, y))
-            .collect()
+        let Some((env, rays, to_map)) = &self.env else {
+            return vec![self.colour; rect.width() * rect.height()];
+        };
+        let EnvSource::Map(map) = &env.source else {
+            return (rect.y0..rect.y1)
+                .flat_map(|y| (rect.x0..rect.x1).map(move |x| (x, y)))
+                .map(|(x, y)| self.at(x, y))
+                .collect();
+        };
+        let width = rect.width();
+        let mut out = vec![self.colour; width * rect.height()];
+        let dir = |x: i64, y: i64| *to_map * rays.camera_direction(x, y);
+        let uv = |x: i64, y: i64| lustre_core::environment::uv_of_direction(dir(x, y));
+        let first = |v: i64| v.div_euclid(BLOCK) * BLOCK;
+        for by in (first(rect.y0)..rect.y1).step_by(BLOCK as usize) {
+            for bx in (first(rect.x0)..rect.x1).step_by(BLOCK as usize) {
+                let (ys, xs) = (
+                    by.max(rect.y0)..(by + BLOCK).min(rect.y1),
+                    bx.max(rect.x0)..(bx + BLOCK).min(rect.x1),
+                );
+                let corners = [
+                    uv(bx, by),
+                    uv(bx + BLOCK, by),
+                    uv(bx, by + BLOCK),
+                    uv(bx + BLOCK, by + BLOCK),
+                ];
+                let smooth = self.interpolates(env, map, &corners, bx, by, &dir);
+                for y in ys {
+                    let row = (y - rect.y0) as usize * width;
+                    if !smooth {
+                        for x in xs.clone() {
+                            out[row + (x - rect.x0) as usize] = self.at(x, y);
+                        }
+                        continue;
+                    }
+                    let fy = (y - by) as f32 * (1.0 / BLOCK as f32);
+                    let left = corners[0] + (corners[2] - corners[0]) * fy;
+                    let right = corners[1] + (corners[3] - corners[1]) * fy;
+                    let step = (right - left) * (1.0 / BLOCK as f32);
+                    for x in xs.clone() {
+                        let uv = left + step * (x - bx) as f32;
+                        let t = map.texels[map.texel_index_uv(uv)];
+                        let c = t.map(|v| v * env.scale);
+                        out[row + (x - rect.x0) as usize] = if c.iter().all(|v| v.is_finite()) {
+                            c
+                        } else {
+                            self.colour
+                        };
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether the block of pixels from (bx, by), whose corners' (u, v) are `corners`, may
+    /// be interpolated (see the module page).
+    fn interpolates(
+        &self,
+        env: &Environment,
+        map: &EnvMap,
+        corners: &[Vec2; 4],
+        bx: i64,
+        by: i64,
+        dir: &impl Fn(i64, i64) -> Vec3,
+    ) -> bool {
+        let (lo, hi) = corners.iter().fold((f32::MAX, f32::MIN), |(lo, hi), c| {
+            (lo.min(c.x), hi.max(c.x))
+        });
+        if hi - lo > 0.5 {
+            return false;
+        }
+        let half = BLOCK / 2;
+        let exact = lustre_core::environment::uv_of_direction(dir(bx + half, by + half));
+        let mean = (corners[0] + corners[1] + corners[2] + corners[3]) * 0.25;
+        let off = (exact - mean).abs();
+        if !(off.x * map.width as f32 <= UV_TOLERANCE_TEXELS
+            && off.y * map.height as f32 <= UV_TOLERANCE_TEXELS)
+        {
+            return false;
+        }
+        let Some(sun) = env.sun.as_ref() else {
+            return true;
+        };
+        // A pixel's direction is a convex combination of the corners' (the ray direction is
+        // linear in the pixel), so the block lies in the cone around its centre that holds
+        // the corners; the sun may be seen in it if its disc meets that cone.
+        let c = dir(bx + half, by + half).normalize();
+        let cos_reach = [
+            (bx, by),
+            (bx + BLOCK, by),
+            (bx, by + BLOCK),
+            (bx + BLOCK, by + BLOCK),
+        ]
+        .iter()
+        .map(|&(x, y)| c.dot(dir(x, y).normalize()))
+        .fold(1.0f32, f32::min)
+        .clamp(-1.0, 1.0);
+        if cos_reach <= 0.0 {
+            return false;
+        }
+        let sin_reach = (1.0 - cos_reach * cos_reach).sqrt();
+        let (sin_r, cos_r) = sun.angular_radius.sin_cos();
+        // cos(reach + radius), with a margin for the rounding of the normalised directions.
+        let cos_limit = cos_reach * cos_r - sin_reach * sin_r - 1e-5;
+        c.dot(sun.direction) < cos_limit
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each pixel of `scene`'s background through `tile` against the exact `at`: the
+    /// number that differ, and the number of pixels that see the sun.
+    fn tile_against_exact(scene: &Scene) -> (usize, usize) {
+        let bg = Background::new(scene);
+        let (w, h) = (scene.camera.width as i64, scene.camera.height as i64);
+        let whole = bg.tile(crate::scan::PixelRect {
+            x0: 0,
+            y0: 0,
+            x1: w,
+            y1: h,
+        });
+        // Another tiling, not aligned to the blocks, gives the same pixels.
+        let rect = crate::scan::PixelRect {
+            x0: 13,
+            y0: 7,
+            x1: 77,
+            y1: 50,
+        };
+        let part = bg.tile(rect);
+        for y in rect.y0..rect.y1 {
+            for x in rect.x0..rect.x1 {
+                let k = ((y - rect.y0) * (rect.x1 - rect.x0) + x - rect.x0) as usize;
+                assert_eq!(part[k], whole[(y * w + x) as usize], "({x}, {y})");
+            }
+        }
+        let (env, rays, to_map) = bg.env.as_ref().expect("an environment in view");
+        let (mut differ, mut sun) = (0, 0);
+        for y in 0..h {
+            for x in 0..w {
+                let exact = bg.at(x, y);
+                let d = (*to_map * rays.camera_direction(x, y)).normalize();
+                let sees_sun = env.sun.as_ref().is_some_and(|s| s.covers(d));
+                if sees_sun {
+                    sun += 1;
+                    assert_eq!(whole[(y * w + x) as usize], exact, "sun pixel ({x}, {y})");
+                }
+                if whole[(y * w + x) as usize] != exact {
+                    differ += 1;
+                }
+            }
+        }
+        (differ, sun)
+    }
+
+    #[test]
+    fn a_tile_shows_the_exact_texel_but_at_texel_edges_whatever_the_tiling() {
+        let mut scene = lustre_scene::default_scene().scene;
+        scene.camera.width = 320;
+        scene.camera.height = 180;
+        scene.environment = lustre_core::environment::named("studio");
+        let (differ, _) = tile_against_exact(&scene);
+        // Interpolated within 1/256 of a texel: at most that share of the pixels (those
+        // within it of a texel edge, along either axis) may show the neighbouring texel.
+        let pixels = (320 * 180) as f32;
+        assert!(
+            differ as f32 <= 2.0 * UV_TOLERANCE_TEXELS * pixels,
+            "{differ} of {pixels}"
+        );
+    }
+
+    #[test]
+    fn the_sun_disc_is_looked_up_exactly() {
+        let mut scene = lustre_scene::default_scene().scene;
+        scene.camera.width = 160;
+        scene.camera.height = 120;
+        scene.camera.fov_y = 3f32.to_radians();
+        let env = lustre_core::environment::named("sky").expect("sky");
+        let to_sun = env.sun_direction().expect("a sun");
+        scene.camera.look_at = scene.camera.eye + to_sun;
+        scene.camera.up = if to_sun.y.abs() > 0.99 {
+            Vec3::Z
+        } else {
+            Vec3::Y
+        };
+        scene.environment = Some(env);
+        let (differ, sun) = tile_against_exact(&scene);
+        assert!(sun > 100, "the sun covers {sun} pixels");
+        assert!(
+            differ as f32 <= 2.0 * UV_TOLERANCE_TEXELS * (160 * 120) as f32,
+            "{differ}"
+        );
+    }
 
     #[test]
     fn rays_match_the_cameras_own() {

@@ -347,6 +347,15 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
     let w = rect.width();
     let batch = crate::tile::TILE as usize * samples;
     let mut out = Vec::with_capacity(vis.id.len() / samples);
+    // The tile's background, made once for the whole tile (interpolated over pixel blocks,
+    // see the background module) where some sample shows it.
+    let background = (!ctx.background.is_uniform() && vis.id.contains(&NO_TRIANGLE))
+        .then(|| ctx.background.tile(rect));
+    let background_at = |k: usize| {
+        background
+            .as_ref()
+            .map_or(ctx.background.colour(), |b| b[k])
+    };
     for (ids, attrs) in vis.id.chunks(batch).zip(vis.attrs.chunks(batch)) {
         if ctx.cancelled() {
             return None;
@@ -356,13 +365,13 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
             let pixel = [rect.x0 + (k % w) as i64, rect.y0 + (k / w) as i64];
             out.push(if samples == 1 {
                 match ids[0] {
-                    NO_TRIANGLE => ctx.background.at(pixel[0], pixel[1]),
+                    NO_TRIANGLE => background_at(k),
                     gid => shader.pixel(gid, attrs[0], pixel),
                 }
             } else {
                 // The background is looked up only for a pixel some sample of which is uncovered.
                 let background = if ids.contains(&NO_TRIANGLE) {
-                    ctx.background.at(pixel[0], pixel[1])
+                    background_at(k)
                 } else {
                     [0.0; 3]
                 };

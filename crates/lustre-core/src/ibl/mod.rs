@@ -50,9 +50,9 @@ use crate::material::Material;
 use crate::math::{Frame, Mat3, Vec3};
 use crate::spectrum::{ColorMode, Spectrum};
 use crate::texture::TexPoint;
-use prefilter::{Pyramid, RgbImage};
-use sh::ShCoeffs;
-use split_sum::{BinWeight, Quadrature, Response};
+use prefilter::{Level, Pyramid, RgbImage};
+use sh::{IrradianceSeries, ShCoeffs};
+use split_sum::{BinWeight, GlossyPart, Quadrature, Response};
 use std::f32::consts::PI;
 use std::sync::{Arc, Mutex, Weak};
 
@@ -166,7 +166,6 @@ impl EnvTables {
 /// Everything the raster needs to light a scene's materials with its environment.
 #[derive(Clone, Debug)]
 pub struct EnvShading<'a> {
-    env: &'a Environment,
     contexts: Vec<EvalContext>,
     tables: Arc<EnvTables>,
     materials: &'a [Material],
@@ -175,11 +174,21 @@ pub struct EnvShading<'a> {
     /// its value at [`texture_ratio`]'s pair of directions, per group. It is the same at
     /// every point, so it is evaluated here once rather than once per point.
     means: Vec<Option<Vec<Spectrum>>>,
-    /// World -> map frame (the transpose of the environment's orientation, made once).
-    to_map: Mat3,
-    /// The sun: world direction and perpendicular irradiance per group.
+    /// Per material, per glossy part: the prefiltered environment at the part's one
+    /// roughness ([`fixed_roughness`]), baked once so that a lit pixel reads one level;
+    /// None for a part whose roughness changes too much with the view angle.
+    glossy_levels: Vec<Vec<Option<Level>>>,
+    /// Per group, the SH irradiance with the environment's scale, the convention's and the
+    /// diffuse term's 1/pi folded into its coefficients.
+    irradiance: Vec<IrradianceSeries>,
+    /// The environment's scale times the convention's, for the glossy term.
+    glossy_scale: f32,
+    /// World -> map frame (the transpose of the environment's orientation, made once);
+    /// None when it is the identity.
+    to_map: Option<Mat3>,
+    /// The sun: world direction and perpendicular irradiance per group, the convention's
+    /// scale included.
     sun: Option<(Vec3, Vec<Spectrum>)>,
-    convention_scale: f32,
 }
 
 impl<'a> EnvShading<'a> {
@@ -207,7 +216,7 @@ impl<'a> EnvShading<'a> {
             let dir = env.sun_direction()?;
             let e = contexts
                 .iter()
-                .map(|c| env.sun_radiance(c) * s.solid_angle())
+                .map(|c| env.sun_radiance(c) * (s.solid_angle() * convention_scale))
                 .collect();
             Some((dir, e))
         });
@@ -226,24 +235,42 @@ impl<'a> EnvShading<'a> {
                     .map(|m| contexts.iter().map(|c| ratio_probe(m, c)).collect())
             })
             .collect();
+        let tables = EnvTables::shared(&env.source, contexts);
+        // A response is a fit over directions, too slow to make per point: a textured
+        // material's is made once, at its textures' means.
+        let responses: Vec<Response> = materials
+            .iter()
+            .zip(&mean_materials)
+            .map(|(m, mean)| {
+                Response::of_material_with(mean.as_ref().unwrap_or(m), contexts, quadrature)
+            })
+            .collect();
+        let glossy_levels = responses
+            .iter()
+            .map(|r| {
+                r.glossy
+                    .iter()
+                    .map(|part| fixed_roughness(part).map(|a| tables.pyramid.baked(a)))
+                    .collect()
+            })
+            .collect();
+        let irradiance = tables
+            .sh
+            .iter()
+            .map(|c| IrradianceSeries::new(c, env.scale * convention_scale / PI))
+            .collect();
+        let to_map = env.orientation.transpose();
         EnvShading {
-            env,
             contexts: contexts.to_vec(),
-            tables: EnvTables::shared(&env.source, contexts),
+            tables,
             materials,
-            // A response is a fit over directions, too slow to make per point: a textured
-            // material's is made once, at its textures' means.
-            responses: materials
-                .iter()
-                .zip(&mean_materials)
-                .map(|(m, mean)| {
-                    Response::of_material_with(mean.as_ref().unwrap_or(m), contexts, quadrature)
-                })
-                .collect(),
+            responses,
             means,
-            to_map: env.orientation.transpose(),
+            glossy_levels,
+            irradiance,
+            glossy_scale: env.scale * convention_scale,
+            to_map: (to_map != Mat3::IDENTITY).then_some(to_map),
             sun,
-            convention_scale,
         }
     }
 
@@ -314,19 +341,21 @@ impl<'a> EnvShading<'a> {
         let n = frame.n;
         let cos_o = wo.dot(n).clamp(0.0, 1.0);
         let bins = BinWeight::at(cos_o);
-        let scale = self.env.scale;
         let k = split_sum::COS_BINS;
         let block = group * k..(group + 1) * k;
-        let e = sh::irradiance(&self.tables.sh[group], self.to_map * n) * scale;
+        let to_map = |v: Vec3| self.to_map.map_or(v, |m| m * v);
+        // E(n) with the scale, the convention's and 1/pi already in the coefficients.
+        let e = self.irradiance[group].eval(to_map(n));
         let mut diffuse = bins.spectrum(&resp.diffuse[block.clone()]) + resp.ambient[group];
         if let Some(mean) = self.means.get(index).and_then(Option::as_ref) {
             diffuse *= texture_ratio(brdf, mean[group], &self.contexts[group]);
         }
-        let mut out = e * (1.0 / PI) * diffuse;
+        let mut out = e * diffuse;
         if !resp.glossy.is_empty() {
             // Toward the mirror side, in the plane of n and wo.
             let tangent = (n * cos_o - wo).normalize_or_zero();
-            for part in &resp.glossy {
+            let baked = &self.glossy_levels[index];
+            for (part, level) in resp.glossy.iter().zip(baked) {
                 let albedo = bins.spectrum(&part.albedo[block.clone()]);
                 if albedo.is_black() {
                     continue;
@@ -335,11 +364,18 @@ impl<'a> EnvShading<'a> {
                     part.direction[bins.lo].0 * (1.0 - bins.t) + part.direction[bins.hi].0 * bins.t,
                     part.direction[bins.lo].1 * (1.0 - bins.t) + part.direction[bins.hi].1 * bins.t,
                 );
-                let m = (n * mn + tangent * mt).normalize_or_zero();
-                let m = if m == Vec3::ZERO { n } else { m };
-                let alpha = bins.scalar(&part.alpha);
-                let l = self.tables.pyramid.lookup(group, self.to_map * m, alpha);
-                out += albedo * l * scale;
+                // The map's (u, v) depends on the direction only, not its length: m is
+                // not normalised.
+                let m = n * mn + tangent * mt;
+                let m = to_map(if m.length_squared() > 0.0 { m } else { n });
+                let l = match level {
+                    Some(level) => level.lookup(group, m),
+                    None => self
+                        .tables
+                        .pyramid
+                        .lookup(group, m, bins.scalar(&part.alpha)),
+                };
+                out += albedo * l * self.glossy_scale;
             }
         }
         if let Some((dir, e_sun)) = self.sun.as_ref().filter(|_| sun_visible) {
@@ -349,8 +385,38 @@ impl<'a> EnvShading<'a> {
                 out += f * e_sun[group] * wi.z;
             }
         }
-        (out * self.convention_scale).sanitized()
+        out.sanitized()
     }
+}
+
+/// How far, in levels of the pyramid, a glossy part's roughness may stray from its mean
+/// over the view angles and still be lit at that mean: [`fixed_roughness`].
+pub const FIXED_ROUGHNESS_SPREAD: f32 = 0.5;
+
+/// The one roughness at which a glossy part is lit, when its equivalent roughness hardly
+/// changes with the view angle: the mean of the bins' level coordinates sqrt(alpha) (the
+/// pyramid's axis), each bin weighted by its cos(theta_o), the share of a sphere's
+/// projected area seen at that angle; None (the roughness read per pixel between two
+/// levels) when some bin lies more than [`FIXED_ROUGHNESS_SPREAD`] levels from the mean.
+pub fn fixed_roughness(part: &GlossyPart) -> Option<f32> {
+    let last = (prefilter::LEVELS - 1) as f32;
+    let level = |a: f32| a.clamp(0.0, 1.0).sqrt() * last;
+    let (mut sum, mut weight) = (0.0, 0.0);
+    for (j, a) in part.alpha.iter().enumerate() {
+        let w = split_sum::bin_cos(j);
+        sum += w * level(*a);
+        weight += w;
+    }
+    let mean = sum / weight;
+    let spread = part
+        .alpha
+        .iter()
+        .map(|a| (level(*a) - mean).abs())
+        .fold(0.0, f32::max);
+    (spread <= FIXED_ROUGHNESS_SPREAD && mean.is_finite()).then(|| {
+        let r = mean / last;
+        r * r
+    })
 }
 
 /// The pair of directions at which [`texture_ratio`] compares a point's model with the

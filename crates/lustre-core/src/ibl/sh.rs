@@ -39,27 +39,43 @@ pub type ShCoeffs = [Spectrum; SH_COUNT];
 /// The map frame's +Y is up; the irradiance is a sum over whole bands, which is invariant
 /// under rotation, so any fixed choice of axes gives the same E(n).
 pub fn basis(d: Vec3) -> [f32; SH_COUNT] {
+    let p = polynomials(d);
+    std::array::from_fn(|i| BASIS_SCALE[i] * p[i])
+}
+
+/// The normalisation constant of each entry of [`basis`].
+const BASIS_SCALE: [f32; SH_COUNT] = [
+    0.282_095, 0.488_603, 0.488_603, 0.488_603, 1.092_548, 1.092_548, 0.315_392, 1.092_548,
+    0.546_274, 2.503_343, 1.770_131, 0.946_175, 0.669_047, 0.105_786, 0.669_047, 0.473_087,
+    1.770_131, 0.625_836,
+];
+
+/// The polynomial part of each entry of [`basis`] (the entry without its constant).
+#[inline]
+fn polynomials(d: Vec3) -> [f32; SH_COUNT] {
     let (x, y, z) = (d.x, d.y, d.z);
     let (x2, y2, z2) = (x * x, y * y, z * z);
+    let (xy, yz, xz) = (x * y, y * z, x * z);
+    let x2_y2 = x2 - y2;
     [
-        0.282_095,
-        0.488_603 * y,
-        0.488_603 * z,
-        0.488_603 * x,
-        1.092_548 * x * y,
-        1.092_548 * y * z,
-        0.315_392 * (3.0 * z2 - 1.0),
-        1.092_548 * x * z,
-        0.546_274 * (x2 - y2),
-        2.503_343 * x * y * (x2 - y2),
-        1.770_131 * (3.0 * x2 - y2) * y * z,
-        0.946_175 * x * y * (7.0 * z2 - 1.0),
-        0.669_047 * y * z * (7.0 * z2 - 3.0),
-        0.105_786 * (35.0 * z2 * z2 - 30.0 * z2 + 3.0),
-        0.669_047 * x * z * (7.0 * z2 - 3.0),
-        0.473_087 * (x2 - y2) * (7.0 * z2 - 1.0),
-        1.770_131 * (x2 - 3.0 * y2) * x * z,
-        0.625_836 * (x2 * x2 - 6.0 * x2 * y2 + y2 * y2),
+        1.0,
+        y,
+        z,
+        x,
+        xy,
+        yz,
+        3.0 * z2 - 1.0,
+        xz,
+        x2_y2,
+        xy * x2_y2,
+        (3.0 * x2 - y2) * yz,
+        xy * (7.0 * z2 - 1.0),
+        yz * (7.0 * z2 - 3.0),
+        35.0 * z2 * z2 - 30.0 * z2 + 3.0,
+        xz * (7.0 * z2 - 3.0),
+        x2_y2 * (7.0 * z2 - 1.0),
+        (x2 - 3.0 * y2) * xz,
+        x2 * x2 - 6.0 * x2 * y2 + y2 * y2,
     ]
 }
 
@@ -123,6 +139,34 @@ pub fn irradiance(l: &ShCoeffs, n: Vec3) -> Spectrum {
     e.map(|v| v.max(0.0))
 }
 
+/// [`irradiance`] prepared for many normals: each coefficient multiplied once by its kernel
+/// A_l, its basis constant and a common `scale`, so that an evaluation is one product per
+/// coefficient with the polynomial part of its basis function. Equal to
+/// `irradiance(l, n) * scale` up to the rounding of the reordered products.
+#[derive(Clone, Debug)]
+pub struct IrradianceSeries {
+    terms: ShCoeffs,
+}
+
+impl IrradianceSeries {
+    pub fn new(l: &ShCoeffs, scale: f32) -> IrradianceSeries {
+        IrradianceSeries {
+            terms: std::array::from_fn(|i| l[i] * (KERNEL[i] * BASIS_SCALE[i] * scale)),
+        }
+    }
+
+    /// `scale` E(n) at unit normal `n`, clamped at zero as [`irradiance`] is.
+    #[inline]
+    pub fn eval(&self, n: Vec3) -> Spectrum {
+        let p = polynomials(n);
+        let mut e = self.terms[0];
+        for i in 1..SH_COUNT {
+            e += self.terms[i] * p[i];
+        }
+        e.map(|v| v.max(0.0))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -166,6 +210,27 @@ mod tests {
             for (j, g) in row.iter().enumerate() {
                 let want = if i == j { 1.0 } else { 0.0 };
                 assert!((g - want).abs() < 2e-3, "<Y{i}, Y{j}> = {g}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_prepared_series_is_the_irradiance_sum() {
+        let mut p = Projector::default();
+        for (i, (d, w)) in sphere_quadrature(8).into_iter().enumerate() {
+            let l = Spectrum::rgb(1.0 + (i % 7) as f32, (i % 3) as f32, 0.5);
+            p.add(d, l, w);
+        }
+        let sh = p.finish();
+        let series = IrradianceSeries::new(&sh, 0.7);
+        for (n, _) in sphere_quadrature(6) {
+            let want = irradiance(&sh, n) * 0.7;
+            let got = series.eval(n);
+            for c in 0..3 {
+                assert!(
+                    (got[c] - want[c]).abs() <= 1e-5 * want[c].abs().max(1.0),
+                    "{n}: {got:?} vs {want:?}"
+                );
             }
         }
     }
