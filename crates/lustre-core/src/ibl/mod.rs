@@ -40,6 +40,7 @@
 //! (the editor's drag) and re-rendering does not filter the map again.
 
 pub mod equirect;
+pub mod octahedral;
 pub mod prefilter;
 pub mod sh;
 pub mod split_sum;
@@ -50,7 +51,8 @@ use crate::material::Material;
 use crate::math::{Frame, Mat3, Vec3};
 use crate::spectrum::{ColorMode, Spectrum};
 use crate::texture::TexPoint;
-use prefilter::{Level, Pyramid, RgbImage};
+use octahedral::OctLevel;
+use prefilter::{Pyramid, RgbImage};
 use sh::{IrradianceSeries, ShCoeffs};
 use split_sum::{BinWeight, GlossyPart, Quadrature, Response};
 use std::f32::consts::PI;
@@ -177,7 +179,7 @@ pub struct EnvShading<'a> {
     /// Per material, per glossy part: the prefiltered environment at the part's one
     /// roughness ([`fixed_roughness`]), baked once so that a lit pixel reads one level;
     /// None for a part whose roughness changes too much with the view angle.
-    glossy_levels: Vec<Vec<Option<Level>>>,
+    glossy_levels: Vec<Vec<Option<OctLevel>>>,
     /// Per group, the SH irradiance with the environment's scale, the convention's and the
     /// diffuse term's 1/pi folded into its coefficients.
     irradiance: Vec<IrradianceSeries>,
@@ -250,7 +252,7 @@ impl<'a> EnvShading<'a> {
             .map(|r| {
                 r.glossy
                     .iter()
-                    .map(|part| fixed_roughness(part).map(|a| tables.pyramid.baked(a)))
+                    .map(|part| fixed_roughness(part).map(|a| OctLevel::bake(&tables.pyramid, a)))
                     .collect()
             })
             .collect();
@@ -391,7 +393,7 @@ impl<'a> EnvShading<'a> {
 
 /// How far, in levels of the pyramid, a glossy part's roughness may stray from its mean
 /// over the view angles and still be lit at that mean: [`fixed_roughness`].
-pub const FIXED_ROUGHNESS_SPREAD: f32 = 0.5;
+pub const FIXED_ROUGHNESS_SPREAD: f32 = 0.75;
 
 /// The one roughness at which a glossy part is lit, when its equivalent roughness hardly
 /// changes with the view angle: the mean of the bins' level coordinates sqrt(alpha) (the

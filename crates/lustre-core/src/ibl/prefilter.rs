@@ -293,54 +293,7 @@ impl Pyramid {
     }
 }
 
-impl Pyramid {
-    /// The kernel mean at one fixed roughness `alpha` as a level of its own: the finer of the
-    /// two levels around `alpha`, each texel blended with the coarser level read bilinearly
-    /// at its centre, as [`Pyramid::lookup`] blends them. A bilinear read of it is then one
-    /// read where `lookup` makes two, and equals `lookup` at the texel centres (between
-    /// them, the coarser level is interpolated twice: once here, once in the read).
-    pub fn baked(&self, alpha: f32) -> Level {
-        let last = self.levels.len() - 1;
-        let r = alpha.clamp(0.0, 1.0).sqrt() * last as f32;
-        let k0 = (r as usize).min(last);
-        let k1 = (k0 + 1).min(last);
-        let t = r - k0 as f32;
-        let fine = &self.levels[k0];
-        if t <= 0.0 || k1 == k0 {
-            return Level {
-                alpha,
-                ..fine.clone()
-            };
-        }
-        let coarse = &self.levels[k1];
-        let (w, h) = (fine.width, fine.height);
-        let count = (w * h) as usize;
-        let mut texels = Vec::with_capacity(fine.texels.len());
-        for g in 0..self.groups {
-            for y in 0..h {
-                for x in 0..w {
-                    let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
-                    let i = g * count + (y * w + x) as usize;
-                    texels.push(fine.texels[i] * (1.0 - t) + coarse.bilinear(g, uv) * t);
-                }
-            }
-        }
-        Level {
-            width: w,
-            height: h,
-            alpha,
-            texels,
-        }
-    }
-}
-
 impl Level {
-    /// The level's bilinear read along map direction `d`, in group `group`'s lanes.
-    #[inline]
-    pub fn lookup(&self, group: usize, d: Vec3) -> Spectrum {
-        self.bilinear(group, crate::environment::uv_of_direction(d))
-    }
-
     #[inline]
     fn bilinear(&self, group: usize, uv: Vec2) -> Spectrum {
         let (taps, weights) = bilinear_taps_uv(self.width, self.height, uv);
@@ -434,46 +387,6 @@ mod tests {
                 let v = p.lookup(0, d, alpha);
                 for (c, want) in [0.5, 1.0, 2.0].into_iter().enumerate() {
                     assert!((v[c] - want).abs() < 1e-4 * want, "{alpha} {d}: {v:?}");
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn a_baked_level_reads_as_the_lookup_at_its_texel_centres() {
-        // A map with detail at every scale: the baked level at alpha equals the two-level
-        // lookup at each of its texel centres, and stays near it between them.
-        let (w, h) = (64, 32);
-        let texels = (0..w * h)
-            .map(|i| {
-                let (x, y) = ((i % w) as f32, (i / w) as f32);
-                [
-                    1.0 + (0.3 * x).sin() * (0.2 * y).cos(),
-                    0.5,
-                    ((x + y) as u32 % 5) as f32,
-                ]
-            })
-            .collect();
-        let base = RgbImage {
-            width: w as u32,
-            height: h as u32,
-            texels,
-        };
-        let p = Pyramid::build(&base, 1, |t, out| out[0] = Spectrum::rgb(t[0], t[1], t[2]));
-        for alpha in [0.0, 0.02, 0.2, 0.45, 1.0] {
-            let level = p.baked(alpha);
-            for (x, y) in [(0, 0), (3, 5), (17, 9), (level.width - 1, level.height - 1)] {
-                let uv = Vec2::new(
-                    (x as f32 + 0.5) / level.width as f32,
-                    (y as f32 + 0.5) / level.height as f32,
-                );
-                let d = crate::environment::direction_of_uv(uv);
-                let (got, want) = (level.lookup(0, d), p.lookup(0, d, alpha));
-                for c in 0..3 {
-                    assert!(
-                        (got[c] - want[c]).abs() < 2e-3 * want[c].abs().max(1.0),
-                        "{alpha} ({x}, {y}): {got:?} vs {want:?}"
-                    );
                 }
             }
         }

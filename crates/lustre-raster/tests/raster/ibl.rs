@@ -155,6 +155,34 @@ fn a_ggx_models_equivalent_roughness_is_about_its_own_alpha() {
 }
 
 #[test]
+fn a_lobe_of_one_roughness_is_lit_from_one_level() {
+    // The sphere grid's Phong (n 32) and rough copper keep about one equivalent roughness
+    // over the view angles, so each is lit at one baked level, not between two per pixel.
+    let phong = model(
+        "phong",
+        &[
+            ("color", ParamValue::Color([0.8, 0.3, 0.2])),
+            ("ka", ParamValue::Float(0.1)),
+            ("kd", ParamValue::Float(0.6)),
+            ("ks", ParamValue::Float(0.3)),
+            ("n", ParamValue::Float(32.0)),
+        ],
+    );
+    for (name, brdf) in [("phong 32", phong), ("copper 0.3", copper(0.3))] {
+        let r = Response::of_brdf(brdf.as_ref(), &[EvalContext::RGB]);
+        let part = &r.glossy[0];
+        let fixed = lustre_core::ibl::fixed_roughness(part);
+        eprintln!("{name}: alpha per bin {:?}, fixed {fixed:?}", part.alpha);
+        let a = fixed.unwrap_or_else(|| panic!("{name} is read between two levels"));
+        let (lo, hi) = part
+            .alpha
+            .iter()
+            .fold((1f32, 0f32), |(l, h), a| (l.min(*a), h.max(*a)));
+        assert!(lo <= a && a <= hi, "{name}: {a} outside [{lo}, {hi}]");
+    }
+}
+
+#[test]
 fn a_plastic_splits_into_a_diffuse_and_a_glossy_part() {
     let brdf = model("plastic", &[]);
     let r = Response::of_brdf(brdf.as_ref(), &[EvalContext::RGB]);
