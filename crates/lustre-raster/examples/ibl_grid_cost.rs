@@ -8,7 +8,8 @@
 //! loaded by other work inflates it far less), then the medians. The first render with the
 //! studio also builds its tables (once per map, kept for later frames); it is reported
 //! apart. With `plain` or `studio` only that frame is rendered, `runs` times (for a
-//! profiler).
+//! profiler). An argument ending in `.png` writes the first studio frame there (clamped,
+//! the picture of docs/raster.md's speed figures).
 
 #[path = "../benches/grid_scene.rs"]
 mod grid_scene;
@@ -28,16 +29,21 @@ fn cpu_ns() -> Option<u64> {
 
 /// One frame's wall and CPU time, in ms.
 fn frame(scene: &Scene) -> (f64, f64) {
+    frame_film(scene).0
+}
+
+/// As [`frame`], with the film.
+fn frame_film(scene: &Scene) -> ((f64, f64), lustre_core::film::Film) {
     let c = cpu_ns();
     let t = Instant::now();
     let film = lustre_raster::render(scene, &Default::default());
-    std::hint::black_box(film);
+    let film = std::hint::black_box(film);
     let wall = t.elapsed().as_secs_f64() * 1e3;
     let cpu = match (c, cpu_ns()) {
         (Some(a), Some(b)) => (b - a) as f64 * 1e-6,
         _ => f64::NAN,
     };
-    (wall, cpu)
+    ((wall, cpu), film)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -51,7 +57,14 @@ fn main() {
     let plain = grid_scene::sphere_grid(10, ShadingMode::Phong);
     let mut lit = plain.clone();
     lit.environment = lustre_core::environment::named("studio");
-    let first = frame(&lit);
+    let (first, film) = frame_film(&lit);
+    if let Some(path) = args.iter().find(|a| a.ends_with(".png")) {
+        let tonemap = lustre_core::scene::ToneMap::Clamp;
+        if let Err(e) = film.write(std::path::Path::new(path), 0.0, tonemap) {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
+    }
     println!(
         "first studio frame (tables built): {:.1} ms wall, {:.1} ms CPU",
         first.0, first.1

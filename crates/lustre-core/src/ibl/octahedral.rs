@@ -34,8 +34,10 @@ use crate::spectrum::{Spectrum, LANES};
 
 /// The largest side of a baked map (a mirror's: 512 / (2 sqrt(2)), rounded up to even).
 const MAX_SIDE: u32 = 182;
-/// The smallest side.
-const MIN_SIDE: u32 = 16;
+/// The smallest side: the map is linear within each octant, so its bilinear interpolant
+/// bends along the octants' edges (the planes x = 0, y = 0 and z = 0); below about 32 texels
+/// that crease shows as a faint line across a rough sphere.
+const MIN_SIDE: u32 = 32;
 /// The largest value stored as it is; a map brighter than this is scaled down to it.
 const HALF_RANGE: f32 = 60_000.0;
 
@@ -263,8 +265,7 @@ mod tests {
     #[test]
     fn a_baked_map_reads_as_the_two_level_lookup() {
         // A smooth map with structure everywhere: the bake stays within 2.5 % of the value
-        // of the lookup it replaces, across the folds and at the poles (measured: 1.7 % at
-        // worst, at alpha 0.3, whose side of 22 texels is the coarsest here).
+        // of the lookup it replaces, across the folds and at the poles.
         let w = 128u32;
         let texels = (0..w * w / 2)
             .map(|i| {
