@@ -11,7 +11,11 @@
 //!    `A_g(n . v) * P(m, alpha(n . v))`, with P the environment prefiltered by a GGX
 //!    kernel of the part's equivalent roughness ([`prefilter`]), read along the part's mean
 //!    direction m, and A_g its directional albedo ([`split_sum`]: both tabulated from the
-//!    material's own sampler and `eval`, once per scene);
+//!    material's own sampler and `eval`, once per scene). A part whose equivalent roughness
+//!    hardly changes with the view angle ([`fixed_roughness`]) is read at one roughness
+//!    from a level baked for it once per render ([`octahedral`]: one read per lit pixel,
+//!    small enough to stay in cache), any other part between the two levels around its
+//!    roughness at the pixel's view angle;
 //! 3. **Sun**: a sky's sun disc is far too small for either approximation; it is lit
 //!    exactly as a directional light of irradiance `L_sun * solid_angle` along its direction,
 //!    with the model's own f (and no shadow).

@@ -216,7 +216,10 @@ mod tests {
                 decode(edge + along * (0.5 * h)),
             );
             let (inside_step, across) = ((near - inner).length(), (outside - near).length());
-            assert!(across < 1.5 * inside_step, "{edge}: {across} against {inside_step}");
+            assert!(
+                across < 1.5 * inside_step,
+                "{edge}: {across} against {inside_step}"
+            );
         }
     }
 

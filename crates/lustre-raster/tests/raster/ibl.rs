@@ -264,13 +264,13 @@ fn ibl_against_monte_carlo_of_the_same_model_under_the_studio() {
     let (mean_d, median_d) = sphere_errors(&env, diffuse);
     let (mean_c, median_c) = sphere_errors(&env, copper(0.3));
     eprintln!("diffuse: mean {mean_d:.4} median {median_d:.4}; copper 0.3: mean {mean_c:.4} median {median_c:.4}");
-    // Measured: diffuse 1.5 % mean, 0.9 % median; copper 14.5 % mean, 12.1 % median.
+    // Measured: diffuse 1.5 % mean, 0.9 % median; copper 14.0 % mean, 11.3 % median.
     assert!(
         mean_d <= 0.02 && median_d <= 0.012,
         "diffuse {mean_d} {median_d}"
     );
     assert!(
-        mean_c <= 0.16 && median_c <= 0.13,
+        mean_c <= 0.15 && median_c <= 0.12,
         "copper {mean_c} {median_c}"
     );
 }
