@@ -161,8 +161,9 @@ impl Brdf for CookTorrance {
     fn set_slot(&mut self, slot: u32, value: &ParamValue) -> bool {
         match (slot, value) {
             (SLOT_COLOR, ParamValue::Color(c)) => {
-                self.color = Color::Rgb(Rgb(c.map(|x| x as f32)));
+                self.color = Color::from(Rgb(c.map(|x| x as f32)));
             }
+            (SLOT_COLOR, ParamValue::Fitted(f)) => self.color = Color::Rgb(*f),
             (SLOT_COLOR, ParamValue::Texel(t)) => self.color = Color::Texel(t.clone()),
             (SLOT_KD, ParamValue::Float(v)) => self.kd = *v as f32,
             (SLOT_KS, ParamValue::Float(v)) => self.ks = *v as f32,
@@ -374,9 +375,13 @@ mod tests {
             // A textured colour in spectral mode: the texel's spectrum travels with it.
             (
                 "color",
-                ParamValue::Texel(std::sync::Arc::new(
-                    lustre_core::color::texel::TexelColor::from_rgb([0.3, 0.6, 0.2]),
-                )),
+                ParamValue::Texel(std::sync::Arc::new(lustre_core::color::texel::TexelColor {
+                    rgb: [0.3, 0.6, 0.2],
+                    spectrum: lustre_core::color::texel::SpectralBlend::single(
+                        lustre_core::color::texel::TexelCoeffs::of_rgb([0.3, 0.6, 0.2]),
+                    )
+                    .into(),
+                })),
             ),
         ];
         let ctx = EvalContext::RGB;

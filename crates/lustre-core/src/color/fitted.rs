@@ -29,6 +29,9 @@ pub struct FittedRgb {
     /// g as g times the constant 1, black (or a colour with no positive channel) as zero.
     light_scale: f32,
     light: TexelCoeffs,
+    /// The spectra above were fitted. A colour made for an RGB-mode shading point
+    /// ([`FittedRgb::rgb_mode`]) skips the fit; its spectral readings look the table up.
+    fitted: bool,
 }
 
 impl PartialEq for FittedRgb {
@@ -52,6 +55,7 @@ impl FittedRgb {
         reflectance: TexelCoeffs::Flat(0.0),
         light_scale: 0.0,
         light: TexelCoeffs::Flat(0.0),
+        fitted: true,
     };
 
     /// A grey in (0, 1]: what [`FittedRgb::new`] makes of it, without the table.
@@ -61,6 +65,21 @@ impl FittedRgb {
             reflectance: TexelCoeffs::Flat(v),
             light_scale: v,
             light: TexelCoeffs::Flat(1.0),
+            fitted: true,
+        }
+    }
+
+    /// The colour without its spectra, for a value that RGB mode alone reads: a textured
+    /// colour at an RGB-mode shading point, where a fit would cost two table lookups at
+    /// every point whose texel changes and nothing would ever read it. Read in spectral
+    /// mode it stays correct by looking the table up at each reading.
+    pub fn rgb_mode(c: Rgb) -> FittedRgb {
+        FittedRgb {
+            rgb: c,
+            reflectance: TexelCoeffs::Flat(0.0),
+            light_scale: 0.0,
+            light: TexelCoeffs::Flat(0.0),
+            fitted: false,
         }
     }
 
@@ -81,6 +100,7 @@ impl FittedRgb {
             reflectance: reflectance_spectrum(c.0).into(),
             light_scale,
             light: light.into(),
+            fitted: true,
         }
     }
 
@@ -92,12 +112,19 @@ impl FittedRgb {
 
     /// The reflectance spectrum's coefficients (a texture constant's or texel's spectrum).
     pub fn reflectance_coeffs(&self) -> TexelCoeffs {
-        self.reflectance
+        if self.fitted {
+            self.reflectance
+        } else {
+            TexelCoeffs::of_rgb(self.rgb.0)
+        }
     }
 
     /// The reflectance at four wavelengths: [`super::upsample::reflectance`] of the triple.
     #[inline]
     pub fn reflectance_at(&self, lambdas: &Wavelengths) -> Spectrum {
+        if !self.fitted {
+            return super::upsample::reflectance(self.rgb, lambdas);
+        }
         Spectrum(lambdas.0.map(|l| self.reflectance.at(l)))
     }
 
@@ -105,6 +132,9 @@ impl FittedRgb {
     /// the triple (exactly 1 in every lane for white).
     #[inline]
     pub fn illuminant_over_d65_at(&self, lambdas: &Wavelengths) -> Spectrum {
+        if !self.fitted {
+            return super::upsample::illuminant_over_d65(self.rgb, lambdas);
+        }
         let mut out = [0f32; LANES];
         for (o, &l) in out.iter_mut().zip(lambdas.0.iter()) {
             *o = self.light_scale * self.light.at(l);
@@ -173,6 +203,27 @@ mod tests {
             assert_eq!(constant.light, made.light);
             assert_eq!(constant.light_scale.to_bits(), made.light_scale.to_bits());
         }
+    }
+
+    /// A colour made for RGB mode reads the triple without a fit, and its spectral readings
+    /// are still the fitted colour's, bit for bit.
+    #[test]
+    fn an_rgb_mode_colour_skips_the_fit_and_reads_the_same_spectra() {
+        let c = Rgb([0.7, 0.3, 0.2]);
+        let before = crate::color::rgb_table::lookups_on_this_thread();
+        let quick = FittedRgb::rgb_mode(c);
+        assert_eq!(crate::color::rgb_table::lookups_on_this_thread(), before);
+        assert_eq!(quick.rgb(), c);
+        let full = FittedRgb::new(c);
+        assert_eq!(quick, full);
+        let w = Wavelengths([400.0, 500.0, 600.0, 700.0]);
+        let bits = |s: Spectrum| s.0.map(f32::to_bits);
+        assert_eq!(
+            bits(quick.reflectance_at(&w)),
+            bits(full.reflectance_at(&w))
+        );
+        assert_eq!(bits(quick.illuminant_at(&w)), bits(full.illuminant_at(&w)));
+        assert_eq!(quick.reflectance_coeffs(), full.reflectance_coeffs());
     }
 
     /// Reading a fitted colour does not read the table; making one does (for a colour).

@@ -17,7 +17,7 @@ use super::{TexPoint, Texture};
 use crate::brdf::{Built, ParamError, ParamKind, ParamSet, ParamValue};
 use crate::color::texel::TexelSpectrum;
 use crate::material::{Lobe, Material};
-use crate::spectrum::ColorMode;
+use crate::spectrum::{ColorMode, FittedRgb, Rgb};
 use std::sync::{Arc, Weak};
 
 /// One parameter driven by a texture.
@@ -118,7 +118,10 @@ impl MaterialTextures {
                             None => {
                                 param.last_spectrum = None;
                                 if colour {
-                                    ParamValue::Color(v)
+                                    // Only RGB mode gets here (spectral colours are
+                                    // texels): no spectra to fit.
+                                    let rgb = Rgb(v.map(|x| x as f32));
+                                    ParamValue::Fitted(FittedRgb::rgb_mode(rgb))
                                 } else {
                                     ParamValue::Float(v[0])
                                 }
