@@ -24,6 +24,7 @@ use crate::bvh::lanes::{Avx2Build, Avx512Build};
 use crate::bvh::lanes::{BaselineBuild, Build};
 use crate::bvh::wide::{self, Node4, PackHit, RayBox4, TriPack, WoopRayPack, PACK_LANES};
 use crate::bvh::{self, gamma, PrimRef};
+use crate::light_shape::LightShape;
 use glam::{Affine3A, Mat3, Vec3};
 use lustre_core::brdf::{Brdf, LobeFlags};
 use lustre_core::light::AreaShape;
@@ -469,34 +470,37 @@ impl Accel {
             }
         }
         for (i, l) in scene.area_lights.iter().enumerate() {
-            let shape = match l.shape {
-                AreaShape::Quad {
+            // A degenerate light is no surface either (the sampler never chooses it).
+            let shape = match LightShape::of(&l.shape) {
+                Some(LightShape::Quad {
                     corner,
-                    edge_u,
-                    edge_v,
-                } => {
-                    let n = edge_u.cross(edge_v);
+                    eu,
+                    ev,
+                    cross: n,
+                    ..
+                }) => {
                     let nn = n.length_squared();
                     Shape::Quad {
                         corner,
-                        eu: edge_u,
-                        ev: edge_v,
+                        eu,
+                        ev,
                         n,
-                        du: edge_v.cross(n) / nn,
-                        dv: n.cross(edge_u) / nn,
+                        du: ev.cross(n) / nn,
+                        dv: n.cross(eu) / nn,
                     }
                 }
-                AreaShape::Disc {
+                Some(LightShape::Disc {
                     center,
                     normal,
                     radius,
-                } => Shape::Disc {
+                    ..
+                }) => Shape::Disc {
                     center,
-                    normal: normal.normalize_or_zero(),
+                    normal,
                     radius,
                 },
-                AreaShape::Sphere { center, radius } => Shape::Sphere { center, radius },
-                AreaShape::Mesh { .. } => continue,
+                Some(LightShape::Sphere { center, radius }) => Shape::Sphere { center, radius },
+                Some(LightShape::Mesh { .. }) | None => continue,
             };
             instances.push(Instance {
                 shape,

@@ -14,10 +14,10 @@
 //! same for every wavelength.
 
 use crate::accel::Accel;
+use crate::light_shape::LightShape;
 use glam::{Vec2, Vec3};
 use lustre_core::brdf::EvalContext;
 use lustre_core::color::DenseSpectrum;
-use lustre_core::light::AreaShape;
 use lustre_core::math::Frame;
 use lustre_core::sampling::{concentric_disk, uniform_sphere};
 use lustre_core::scene::Scene;
@@ -160,51 +160,34 @@ impl Emitters {
                     }
                 })
             });
-            let shape = match l.shape {
-                AreaShape::Quad {
+            let shape = match LightShape::of(&l.shape) {
+                None => EmShape::Nothing,
+                Some(LightShape::Quad {
                     corner,
-                    edge_u,
-                    edge_v,
-                } => {
-                    let c = edge_u.cross(edge_v);
-                    let area = c.length();
-                    if area > 0.0 && area.is_finite() && corner.is_finite() {
-                        EmShape::Quad {
-                            corner,
-                            eu: edge_u,
-                            ev: edge_v,
-                            n: c / area,
-                            area,
-                        }
-                    } else {
-                        EmShape::Nothing
-                    }
-                }
-                AreaShape::Disc {
+                    eu,
+                    ev,
+                    cross,
+                    area,
+                }) => EmShape::Quad {
+                    corner,
+                    eu,
+                    ev,
+                    n: cross / area,
+                    area,
+                },
+                Some(LightShape::Disc {
                     center,
                     normal,
                     radius,
-                } => {
-                    let n = normal.normalize_or_zero();
-                    if radius > 0.0 && radius.is_finite() && n != Vec3::ZERO && center.is_finite() {
-                        EmShape::Disc {
-                            center,
-                            frame: Frame::from_normal(n),
-                            radius,
-                            area: PI * radius * radius,
-                        }
-                    } else {
-                        EmShape::Nothing
-                    }
-                }
-                AreaShape::Sphere { center, radius } => {
-                    if radius > 0.0 && radius.is_finite() && center.is_finite() {
-                        EmShape::Sphere { center, radius }
-                    } else {
-                        EmShape::Nothing
-                    }
-                }
-                AreaShape::Mesh { object } => {
+                    area,
+                }) => EmShape::Disc {
+                    center,
+                    frame: Frame::from_normal(normal),
+                    radius,
+                    area,
+                },
+                Some(LightShape::Sphere { center, radius }) => EmShape::Sphere { center, radius },
+                Some(LightShape::Mesh { object }) => {
                     let mut prims = Vec::new();
                     let mut cdf = Vec::new();
                     let mut tris = Vec::new();

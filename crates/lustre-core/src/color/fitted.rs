@@ -18,8 +18,8 @@ use crate::spectrum::{Rgb, Spectrum, Wavelengths, LANES};
 
 /// A linear sRGB colour with its reflectance and illuminant spectra.
 ///
-/// Equality compares the triple only: the spectra are functions of it.
-#[derive(Clone, Copy, Debug)]
+/// Equality and `Debug` see the triple only: the spectra are functions of it.
+#[derive(Clone, Copy)]
 pub struct FittedRgb {
     rgb: Rgb,
     /// The reflectance spectrum (channels clamped to [0, 1]).
@@ -32,6 +32,12 @@ pub struct FittedRgb {
     /// The spectra above were fitted. A colour made for an RGB-mode shading point
     /// ([`FittedRgb::rgb_mode`]) skips the fit; its spectral readings look the table up.
     fitted: bool,
+}
+
+impl std::fmt::Debug for FittedRgb {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_tuple("FittedRgb").field(&self.rgb.0).finish()
+    }
 }
 
 impl PartialEq for FittedRgb {

@@ -3,7 +3,7 @@
 
 use super::*;
 use glam::{Mat4, Quat};
-use lustre_core::light::AreaLight;
+use lustre_core::light::{AreaLight, AreaShape};
 use lustre_core::mesh::{Object, TriangleMesh};
 use lustre_core::sampling::Rng;
 use lustre_core::spectrum::Rgb;
