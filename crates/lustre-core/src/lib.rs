@@ -25,6 +25,7 @@ pub mod film;
 pub mod ibl;
 pub mod io;
 pub mod light;
+pub mod light_shape;
 pub mod material;
 pub mod math;
 pub mod mesh;

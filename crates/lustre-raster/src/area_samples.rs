@@ -17,6 +17,7 @@
 //! measured error against the tracer's direct integrator.
 
 use lustre_core::light::{AreaLight, AreaShape, Falloff, Light, LightKind, SpotProfile};
+use lustre_core::light_shape::LightShape;
 use lustre_core::math::Vec3;
 use lustre_core::scene::Scene;
 use std::borrow::Cow;
@@ -116,16 +117,21 @@ fn grid() -> impl Iterator<Item = (f32, f32)> {
     })
 }
 
+/// A light's cells; none for a degenerate light (it emits nothing in the tracer either).
 fn cells(scene: &Scene, area: &AreaLight) -> Vec<Cell> {
     let n = SAMPLES as f32;
-    match area.shape {
-        AreaShape::Quad {
+    let Some(shape) = LightShape::of(&area.shape) else {
+        return Vec::new();
+    };
+    match shape {
+        LightShape::Quad {
             corner,
-            edge_u,
-            edge_v,
+            eu: edge_u,
+            ev: edge_v,
+            cross,
+            area,
         } => {
-            let cross = edge_u.cross(edge_v);
-            let (normal, a) = (cross.normalize_or_zero(), cross.length() / n);
+            let (normal, a) = (cross.normalize_or_zero(), area / n);
             grid()
                 .map(|(s, t)| Cell {
                     p: corner + edge_u * s + edge_v * t,
@@ -134,14 +140,14 @@ fn cells(scene: &Scene, area: &AreaLight) -> Vec<Cell> {
                 })
                 .collect()
         }
-        AreaShape::Disc {
+        LightShape::Disc {
             center,
             normal,
             radius,
+            area,
         } => {
-            let normal = normal.normalize_or_zero();
             let frame = lustre_core::math::Frame::from_normal(normal);
-            let a = PI * radius * radius / n;
+            let a = area / n;
             // Equal-area cells: r^2 and phi stratified.
             grid()
                 .map(|(s, t)| {
@@ -154,7 +160,7 @@ fn cells(scene: &Scene, area: &AreaLight) -> Vec<Cell> {
                 })
                 .collect()
         }
-        AreaShape::Sphere { center, radius } => {
+        LightShape::Sphere { center, radius } => {
             let a = 4.0 * PI * radius * radius / n;
             // Archimedes: z and phi stratified give cells of equal area.
             grid()
@@ -171,7 +177,7 @@ fn cells(scene: &Scene, area: &AreaLight) -> Vec<Cell> {
                 })
                 .collect()
         }
-        AreaShape::Mesh { object } => mesh_cells(scene, object),
+        LightShape::Mesh { object } => mesh_cells(scene, object),
     }
 }
 

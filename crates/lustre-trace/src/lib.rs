@@ -38,7 +38,6 @@ pub mod bssrdf;
 pub mod bvh;
 pub mod environment;
 pub mod integrator;
-mod light_shape;
 pub mod lights;
 pub mod motion;
 mod pixels;

@@ -14,10 +14,10 @@
 //! same for every wavelength.
 
 use crate::accel::Accel;
-use crate::light_shape::LightShape;
 use glam::{Vec2, Vec3};
 use lustre_core::brdf::EvalContext;
 use lustre_core::color::DenseSpectrum;
+use lustre_core::light_shape::LightShape;
 use lustre_core::math::Frame;
 use lustre_core::sampling::{concentric_disk, uniform_sphere};
 use lustre_core::scene::Scene;

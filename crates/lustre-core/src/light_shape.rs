@@ -1,18 +1,18 @@
 //! An area light's shape, checked and prepared once: the one conversion of
-//! `lustre_core::light::AreaShape` that the intersection structure ([`crate::accel`]) and the
-//! light sampler ([`crate::lights`]) both build on, so a light the sampler never chooses is
-//! never hit either.
+//! [`crate::light::AreaShape`] that every renderer builds on (the tracer's intersection
+//! structure and light sampler, the raster's area-light cells), so a light one part never
+//! chooses is never hit or lit from by another.
 //!
 //! A shape with no area or a non-finite coordinate (a scene built in code can hold one; the
 //! scene loader refuses them) is `None`: it neither emits nor blocks light.
 
+use crate::light::AreaShape;
 use glam::Vec3;
-use lustre_core::light::AreaShape;
 use std::f32::consts::PI;
 
 /// A light's surface with what both users derive from it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum LightShape {
+pub enum LightShape {
     /// The parallelogram `corner + s eu + t ev`, s, t in [0, 1].
     Quad {
         corner: Vec3,
@@ -43,7 +43,7 @@ pub(crate) enum LightShape {
 
 impl LightShape {
     /// The shape prepared, or `None` when it is degenerate.
-    pub(crate) fn of(shape: &AreaShape) -> Option<LightShape> {
+    pub fn of(shape: &AreaShape) -> Option<LightShape> {
         match *shape {
             AreaShape::Quad {
                 corner,
