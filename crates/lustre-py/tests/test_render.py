@@ -135,14 +135,21 @@ def test_an_exception_in_the_callback_stops_the_render():
 
 def test_keyboard_interrupt_cancels_the_render():
     import _thread
+    import signal
 
     # Ctrl-C is SIGINT to the main thread; interrupt_main raises it the same way, and
-    # the render must notice it between polls and stop.
+    # the render must notice it between polls and stop. A process started in the
+    # background of a non-interactive shell inherits SIGINT ignored, and then Python
+    # installs no handler and interrupt_main does nothing: the test sets Python's own.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.3, _thread.interrupt_main)
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        lustre.render(CORNELL, renderer="path", spp=4096, width=256)
-    timer.cancel()
+    try:
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            lustre.render(CORNELL, renderer="path", spp=4096, width=256)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
 
 
 def test_two_threads_render_at_once_and_agree():
