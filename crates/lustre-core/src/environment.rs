@@ -7,7 +7,7 @@
 //! the camera. This is pbrt-v4's `ImageInfiniteLight` / `UniformInfiniteLight` and
 //! Mitsuba 3's `envmap` / `constant` emitters.
 //!
-//! **Conventions** (written once here; ENV_API.md at the repository root repeats them).
+//! **Conventions** (written once here; docs/environment.md repeats them).
 //!
 //! - Directions point *from the scene toward the environment* (the direction a ray travels
 //!   when it escapes), in world space, unit length.

@@ -22,7 +22,7 @@
 //!
 //! **Conventions.** Radiometric: the sum above is radiance. Classic: it is multiplied by pi,
 //! as the classic convention does for every light ("the classic convention's pi applies to
-//! environment light", ENV_API.md). **Ambient**: with an environment the scene's ambient
+//! environment light", docs/environment.md). **Ambient**: with an environment the scene's ambient
 //! colour is not used; the environment *is* the ambient light, and the classic ka term
 //! reads it as a diffuse reflectance would: `ambient_reflectance * E(n) / pi * (pi in the
 //! classic convention)`, i.e. ka C E(n) for the lecture's models.
