@@ -9,7 +9,7 @@ use crate::light::{AreaLight, Light};
 use crate::material::Material;
 use crate::mesh::Object;
 use crate::shading::Convention;
-use crate::spectrum::{ColorMode, Rgb};
+use crate::spectrum::{ColorMode, FittedRgb, Rgb};
 
 /// Where the lighting is evaluated (independent of *which* reflection model is evaluated).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -168,8 +168,10 @@ pub struct Scene {
     /// Light from infinitely far away (a map, a constant, a sky with its sun), seen by
     /// rays that leave the scene and, unless hidden, by camera rays as the background.
     pub environment: Option<Environment>,
-    /// Ambient light for the classic convention's ka term.
-    pub ambient: Rgb,
+    /// Ambient light for the classic convention's ka term, with its light spectrum fitted
+    /// when the scene is made (a render reads it in either mode without the coefficient
+    /// table).
+    pub ambient: FittedRgb,
     pub convention: Convention,
     pub settings: RenderSettings,
 }

@@ -233,6 +233,17 @@ impl Param<Colour> {
         }
     }
 
+    /// The colour as RGB with its spectra fitted ([`Param::fitted`]), or a textured value with
+    /// its texels' spectra, for a model that reads a plain triple in RGB mode and the
+    /// colour's spectrum in spectral mode: a textured colour's shading-point build reads no
+    /// coefficient table.
+    pub fn fitted_or_texel(&self, set: &ParamSet) -> Color {
+        match self.given(set) {
+            Some(ParamValue::Texel(t)) => Color::Texel(t.clone()),
+            _ => Color::Rgb(self.fitted(set)),
+        }
+    }
+
     /// The colour as RGB; a spectrum gives its reflectance projection, and `instantiate`
     /// warns that the model reads it as RGB only.
     pub fn rgb(&self, set: &ParamSet) -> Rgb {

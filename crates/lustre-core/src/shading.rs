@@ -25,7 +25,7 @@
 use crate::brdf::{Brdf, EvalContext};
 use crate::light::{Incidence, Light};
 use crate::math::{Frame, Vec3};
-use crate::spectrum::Spectrum;
+use crate::spectrum::{FittedRgb, Spectrum};
 use std::f32::consts::PI;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -59,14 +59,14 @@ pub struct LightSet<'a> {
 impl<'a> LightSet<'a> {
     pub fn new(
         lights: &'a [Light],
-        ambient: crate::spectrum::Rgb,
+        ambient: FittedRgb,
         convention: Convention,
         ctx: EvalContext,
     ) -> LightSet<'a> {
         LightSet {
             lights,
             colors: lights.iter().map(|l| light_color(l, &ctx)).collect(),
-            ambient: light_rgb(&ambient.into(), &ctx),
+            ambient: light_rgb(&ambient, &ctx),
             convention,
             ctx,
         }
@@ -82,7 +82,7 @@ impl<'a> LightSet<'a> {
     /// over D65.
     pub fn relative_to_white(
         lights: &'a [Light],
-        ambient: crate::spectrum::Rgb,
+        ambient: FittedRgb,
         convention: Convention,
         lambdas: crate::spectrum::Wavelengths,
     ) -> LightSet<'a> {
@@ -98,7 +98,7 @@ impl<'a> LightSet<'a> {
         LightSet {
             lights,
             colors: lights.iter().map(|l| relative(&l.color)).collect(),
-            ambient: relative(&ambient.into()),
+            ambient: ambient.illuminant_over_d65_at(&lambdas),
             convention,
             ctx,
         }
@@ -112,7 +112,7 @@ fn light_color(l: &Light, ctx: &EvalContext) -> Spectrum {
     ctx.light(&l.color)
 }
 
-fn light_rgb(c: &crate::spectrum::FittedRgb, ctx: &EvalContext) -> Spectrum {
+fn light_rgb(c: &FittedRgb, ctx: &EvalContext) -> Spectrum {
     ctx.illuminant(c)
 }
 
@@ -128,13 +128,12 @@ pub struct LightSpectra {
 }
 
 impl LightSpectra {
-    pub fn new(lights: &[Light], ambient: crate::spectrum::Rgb) -> LightSpectra {
+    pub fn new(lights: &[Light], ambient: FittedRgb) -> LightSpectra {
         let at = |f: &dyn Fn(&EvalContext) -> Spectrum| {
             crate::color::DenseSpectrum::from_fn(|l| {
                 f(&EvalContext::spectral(crate::spectrum::Wavelengths([l; 4])))[0]
             })
         };
-        let ambient = ambient.into();
         LightSpectra {
             lights: lights
                 .iter()
@@ -244,7 +243,7 @@ pub fn raster_wavelengths() -> std::sync::Arc<crate::color::FixedWavelengths> {
 impl<'a> Shader<'a> {
     pub fn new(
         lights: &'a [Light],
-        ambient: crate::spectrum::Rgb,
+        ambient: FittedRgb,
         convention: Convention,
         mode: crate::spectrum::ColorMode,
     ) -> Shader<'a> {
@@ -439,7 +438,7 @@ mod tests {
 
     fn shade(brdf: &dyn Brdf, light: Color, mode: ColorMode) -> Spectrum {
         let ls = lights(light);
-        let shader = Shader::new(&ls, Rgb::BLACK, Convention::Radiometric, mode);
+        let shader = Shader::new(&ls, FittedRgb::BLACK, Convention::Radiometric, mode);
         shader.shade(
             brdf,
             Vec3::ZERO,
@@ -466,10 +465,15 @@ mod tests {
         .enumerate()
         {
             let ls = lights(light);
-            let rgb = Shader::new(&ls, Rgb::BLACK, Convention::Radiometric, ColorMode::Rgb);
+            let rgb = Shader::new(
+                &ls,
+                FittedRgb::BLACK,
+                Convention::Radiometric,
+                ColorMode::Rgb,
+            );
             let spec = Shader::new(
                 &ls,
-                Rgb::BLACK,
+                FittedRgb::BLACK,
                 Convention::Radiometric,
                 ColorMode::Spectral,
             );
@@ -538,7 +542,7 @@ mod tests {
     /// [`LightSpectra`], [`color::SpectralSum`] with the uniform density — averaged over
     /// `n` stratified offsets (4n wavelengths, so converged far below 1e-3).
     fn traced_converged(brdf: &dyn Brdf, ls: &[Light], n: usize) -> [f64; 3] {
-        let spectra = LightSpectra::new(ls, Rgb::BLACK);
+        let spectra = LightSpectra::new(ls, FittedRgb::BLACK);
         let mut mean = [0f64; 3];
         for s in 0..n {
             let u = (s as f32 + 0.5) / (4 * n) as f32;
@@ -575,7 +579,7 @@ mod tests {
         let ls = lights(Color::WHITE);
         let raster = Shader::new(
             &ls,
-            Rgb::BLACK,
+            FittedRgb::BLACK,
             Convention::Radiometric,
             ColorMode::Spectral,
         );
@@ -616,7 +620,13 @@ mod tests {
         // its estimator converges to the continuous integral of D65 x CMF, which the 1 nm
         // normalisation matches to that accuracy.
         let grey = Grey(0.5);
-        let rgb = Shader::new(&ls, Rgb::BLACK, Convention::Radiometric, ColorMode::Rgb).shade(
+        let rgb = Shader::new(
+            &ls,
+            FittedRgb::BLACK,
+            Convention::Radiometric,
+            ColorMode::Rgb,
+        )
+        .shade(
             &grey,
             Vec3::ZERO,
             &Frame::from_normal(Vec3::Z),
@@ -703,11 +713,16 @@ mod tests {
             lights(bb).remove(0),
             lights(Rgb([0.2, 0.5, 0.9]).into()).remove(0),
         ];
-        let spectra = LightSpectra::new(&ls, Rgb([0.1, 0.1, 0.3]));
+        let spectra = LightSpectra::new(&ls, Rgb([0.1, 0.1, 0.3]).into());
         let w = Wavelengths([401.3, 517.9, 612.25, 790.5]);
         let ctx = EvalContext::spectral(w);
         let set = spectra.light_set(&ls, Convention::Radiometric, ctx);
-        let direct = LightSet::new(&ls, Rgb([0.1, 0.1, 0.3]), Convention::Radiometric, ctx);
+        let direct = LightSet::new(
+            &ls,
+            Rgb([0.1, 0.1, 0.3]).into(),
+            Convention::Radiometric,
+            ctx,
+        );
         for (a, b) in set
             .colors
             .iter()

@@ -459,7 +459,7 @@ pub fn scene(stage: &Stage, material: Material) -> Scene {
         area_lights: Vec::new(),
         background: Rgb(UNCOVERED),
         environment,
-        ambient,
+        ambient: ambient.into(),
         convention: stage.convention,
         settings: RenderSettings {
             shading: stage.shading,

@@ -41,7 +41,7 @@
 
 use crate::special::Complex;
 use lustre_core::brdf::EvalContext;
-use lustre_core::spectrum::{FittedRgb, Rgb, Spectrum, LANES};
+use lustre_core::spectrum::{Color, Rgb, Spectrum, LANES};
 
 /// Eq. (1): unpolarised reflectance of a dielectric interface. `cos_i` is the cosine of the
 /// incident angle on the side the light comes from (negative: from inside, eta is inverted);
@@ -201,20 +201,24 @@ pub fn index_lanes(c: Rgb, ctx: &EvalContext) -> Spectrum {
 }
 
 /// A Fresnel term chosen at load time. One small `match`, in one place.
-#[derive(Clone, Copy, Debug, PartialEq)]
+///
+/// An F0 colour is an RGB triple with its spectrum fitted when the model is built, or, at a
+/// shading point of a textured F0 in spectral mode, the texels' spectra
+/// ([`lustre_core::color::texel`]): in neither case is the coefficient table read here.
+#[derive(Clone, Debug, PartialEq)]
 pub enum Fresnel {
     /// F = 1 (a perfect mirror facet).
     One,
-    /// Eq. (5) with a colour F0 (its spectrum fitted when the model is built).
-    Schlick { f0: FittedRgb },
+    /// Eq. (5) with a colour F0.
+    Schlick { f0: Color },
     /// Eq. (1) with one real index for every lane (the highlight keeps the light's colour).
     Dielectric { eta: f64 },
     /// Eq. (2) with n and k per lane.
     Conductor { eta: Rgb, k: Rgb },
     /// Eq. (3) per lane: n from each lane's F0, then the dielectric formula.
-    Cook { f0: FittedRgb },
+    Cook { f0: Color },
     /// Eq. (3) + (4): the curve of the average index shifts the F0 colour toward the light's.
-    CookShift { f0: FittedRgb },
+    CookShift { f0: Color },
 }
 
 /// The names scene files use for [`Fresnel`], in the order of the `fresnel` choice.
@@ -231,34 +235,34 @@ impl Fresnel {
     /// Reflectance per lane at the cosine between the incident direction and the facet normal.
     pub fn eval(&self, cos: f64, ctx: &EvalContext) -> Spectrum {
         let mut out = [0f32; LANES];
-        match *self {
+        match self {
             Fresnel::One => return Spectrum::ONE,
-            Fresnel::Dielectric { eta } => return Spectrum::splat(dielectric(cos, eta) as f32),
+            Fresnel::Dielectric { eta } => return Spectrum::splat(dielectric(cos, *eta) as f32),
             Fresnel::Schlick { f0 } => {
-                let f0 = ctx.color(&f0);
+                let f0 = ctx.reflectance(f0);
                 for (o, &a) in out.iter_mut().zip(f0.0.iter()) {
                     *o = schlick(cos, a as f64) as f32;
                 }
             }
             Fresnel::Conductor { eta, k } => {
-                let (n, k) = (index_lanes(eta, ctx), index_lanes(k, ctx));
+                let (n, k) = (index_lanes(*eta, ctx), index_lanes(*k, ctx));
                 for (i, o) in out.iter_mut().enumerate() {
                     *o = conductor(cos, n[i] as f64, k[i] as f64) as f32;
                 }
             }
             Fresnel::Cook { f0 } => {
-                let f0 = ctx.color(&f0);
+                let f0 = ctx.reflectance(f0);
                 for (o, &a) in out.iter_mut().zip(f0.0.iter()) {
                     *o = cook(cos, cook_ior_from_f0(a as f64)) as f32;
                 }
             }
             Fresnel::CookShift { f0 } => {
-                let rgb = f0.rgb().0;
+                let rgb = f0.reflectance_rgb().0;
                 let avg = (rgb[0] + rgb[1] + rgb[2]) as f64 / 3.0;
                 let n_avg = cook_ior_from_f0(avg);
                 let f_avg0 = cook(1.0, n_avg);
                 let t = (cook(cos, n_avg) - f_avg0) / (1.0 - f_avg0).max(1e-9); // Eq. (4)
-                let f0 = ctx.color(&f0);
+                let f0 = ctx.reflectance(f0);
                 for (o, &a) in out.iter_mut().zip(f0.0.iter()) {
                     *o = shift(a as f64, t) as f32; // Eq. (4)
                 }
@@ -414,9 +418,7 @@ mod tests {
             Fresnel::Cook {
                 f0: Rgb([1.0, 0.0, 0.5]).into(),
             },
-            Fresnel::Schlick {
-                f0: FittedRgb::WHITE,
-            },
+            Fresnel::Schlick { f0: Color::WHITE },
         ] {
             for i in 0..=10 {
                 let s = f.eval(i as f64 / 10.0, &ctx);

@@ -163,10 +163,10 @@ impl FresnelChoice {
     pub fn read(&self, p: &ParamSet) -> Fresnel {
         match self.fresnel.read(p) {
             "schlick" => Fresnel::Schlick {
-                f0: self.f0.fitted(p),
+                f0: self.f0.fitted_or_texel(p),
             },
             "cook_shift" => Fresnel::CookShift {
-                f0: self.f0.fitted(p),
+                f0: self.f0.fitted_or_texel(p),
             },
             "dielectric" => Fresnel::Dielectric {
                 eta: self.ior.read(p),
@@ -177,7 +177,7 @@ impl FresnelChoice {
             },
             "none" => Fresnel::One,
             _ => Fresnel::Cook {
-                f0: self.f0.fitted(p),
+                f0: self.f0.fitted_or_texel(p),
             },
         }
     }

@@ -127,8 +127,9 @@ pub struct Interface {
     /// The exterior's constant index.
     pub exterior: f64,
     /// The interior's Beer-Lambert colour (in [0, 1]) after `absorption_distance`; None for a
-    /// clear interior.
-    pub absorption: Option<(lustre_core::spectrum::FittedRgb, f64)>,
+    /// clear interior. An RGB triple with its spectrum fitted when the model is built, or a
+    /// textured colour's texel spectra.
+    pub absorption: Option<(lustre_core::spectrum::Color, f64)>,
 }
 
 impl Interface {
@@ -170,10 +171,10 @@ impl Interface {
 
     /// The interior's absorption coefficient per scene unit, Eq. (R3).
     pub fn sigma_a(&self, ctx: &EvalContext) -> Option<Spectrum> {
-        let (c, d) = self.absorption?;
+        let (c, d) = self.absorption.as_ref()?;
         Some(lustre_core::bsdf::absorption_from_transmittance(
-            ctx.color(&c),
-            d as f32,
+            ctx.reflectance(c),
+            *d as f32,
         ))
     }
 }
@@ -277,7 +278,8 @@ impl InterfaceParams {
         let mut interface = self.read_index(p)?;
         let c = self.absorption_color.rgb(p);
         let d = self.absorption_distance.read(p);
-        interface.absorption = (c.0 != [1.0; 3]).then(|| (self.absorption_color.fitted(p), d));
+        interface.absorption =
+            (c.0 != [1.0; 3]).then(|| (self.absorption_color.fitted_or_texel(p), d));
         Ok(interface)
     }
 
@@ -367,6 +369,76 @@ impl InterfaceParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A textured Fresnel F0 and a textured absorption colour (what a shading point in
+    /// spectral mode hands the model: the value with its texels' spectra) are read as those
+    /// spectra: building the models and evaluating them reads no coefficient table.
+    #[test]
+    fn textured_f0_and_absorption_read_their_texel_spectra_without_the_table() {
+        use lustre_core::brdf::ParamValue;
+        use lustre_core::color::rgb_table::lookups_on_this_thread;
+        use lustre_core::color::texel::{SpectralBlend, TexelCoeffs, TexelColor, TexelSpectrum};
+        use lustre_core::math::Vec3;
+        use lustre_core::spectrum::Wavelengths;
+        let (a, b) = ([0.9, 0.3, 0.1], [0.2, 0.5, 0.8]);
+        let blend = SpectralBlend::lerp(
+            &SpectralBlend::single(TexelCoeffs::of_rgb(a)),
+            &SpectralBlend::single(TexelCoeffs::of_rgb(b)),
+            0.25,
+        )
+        .unwrap();
+        let texel = TexelColor {
+            rgb: [0, 1, 2].map(|c| (a[c] + 0.25 * (b[c] - a[c])) as f64),
+            spectrum: TexelSpectrum::from(blend),
+        };
+        let value = ParamValue::Texel(std::sync::Arc::new(texel.clone()));
+        let lambdas = Wavelengths([400.0, 480.0, 560.0, 650.0]);
+        let ctx = EvalContext::spectral(lambdas);
+        let expect = texel.spectrum.at(&lambdas);
+        let before = lookups_on_this_thread();
+        // A shading point builds the model directly (a texel value is no scene value).
+        let build = |key: &str, set: ParamSet| (crate::find(key).unwrap().build)(&set).unwrap();
+        let cook = build(
+            "cook_torrance",
+            ParamSet::new()
+                .with("fresnel", ParamValue::Text("schlick".into()))
+                .with("f0", value.clone()),
+        );
+        let glass = build(
+            "dielectric",
+            ParamSet::new()
+                .with("absorption_color", value)
+                .with("absorption_distance", ParamValue::Float(2.0)),
+        );
+        let f0 = crate::params::FRESNEL.read(
+            &ParamSet::new()
+                .with("fresnel", ParamValue::Text("schlick".into()))
+                .with("f0", ParamValue::Texel(std::sync::Arc::new(texel.clone()))),
+        );
+        let head_on = f0.eval(1.0, &ctx);
+        let sigma = glass.brdf.interior(&ctx).unwrap();
+        let w = Vec3::new(0.3, 0.1, 0.9).normalize();
+        let _ = cook
+            .brdf
+            .eval(w, Vec3::new(-0.2, 0.1, 0.95).normalize(), &ctx);
+        assert_eq!(
+            lookups_on_this_thread(),
+            before,
+            "a build or evaluation read the table"
+        );
+        // Schlick at normal incidence is F0 itself; the absorption is -ln(T) / d per lane.
+        assert_eq!(head_on.0.map(f32::to_bits), expect.0.map(f32::to_bits));
+        for l in 0..4 {
+            let t = expect[l].clamp(1e-6, 1.0);
+            assert_eq!(sigma[l].to_bits(), (-t.ln() / 2.0).to_bits(), "lane {l}");
+        }
+        // The blend of the texels' spectra, not the spectrum of the blended triple.
+        let of_triple = lustre_core::color::upsample::reflectance(
+            lustre_core::spectrum::Rgb(texel.rgb.map(|v| v as f32)),
+            &lambdas,
+        );
+        assert!((0..4).any(|l| expect[l] != of_triple[l]));
+    }
 
     #[test]
     fn sellmeier_with_schotts_bk7_coefficients_gives_the_shipped_table() {

@@ -67,7 +67,7 @@ pub fn sphere_grid(side: u32, shading: ShadingMode) -> Scene {
         area_lights: Vec::new(),
         background: Rgb([0.0; 3]),
         environment: None,
-        ambient: Rgb::WHITE,
+        ambient: lustre_core::spectrum::FittedRgb::WHITE,
         convention: Convention::Classic,
         settings: RenderSettings {
             shading,

@@ -85,7 +85,7 @@ fn main() {
         area_lights: Vec::new(),
         background: Rgb([0.05; 3]),
         environment: lustre_core::environment::named(env_name),
-        ambient: Rgb::BLACK,
+        ambient: lustre_core::spectrum::FittedRgb::BLACK,
         convention: Convention::Radiometric,
         settings: RenderSettings {
             color_mode: if spectral {

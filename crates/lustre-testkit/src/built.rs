@@ -93,7 +93,7 @@ pub fn scene(camera: Camera, objects: Vec<Object>, materials: Vec<Material>) -> 
         area_lights: Vec::new(),
         background: Rgb::BLACK,
         environment: None,
-        ambient: Rgb::BLACK,
+        ambient: lustre_core::spectrum::FittedRgb::BLACK,
         convention: Convention::Radiometric,
         settings: RenderSettings::default(),
     }

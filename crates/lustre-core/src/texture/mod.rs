@@ -17,9 +17,11 @@
 //! [`crate::color::texel::TexelSpectrum`]): no lookup reads the coefficient table.
 //!
 //! Textures are model-agnostic: [`material::MaterialTextures`] names the parameters of a
-//! material's lobes that a texture drives, and builds the lobe's model at a shading point
-//! from its base parameters with the looked-up values in their place. No model knows that
-//! it is textured. See docs/textures.md for the scene syntax and the filtering rules.
+//! material's lobes that a texture drives and, at a shading point whose looked-up values
+//! changed, gives the lobe's model the new values: in place through the model's typed
+//! slots ([`crate::brdf::Brdf::set_slot`]), or, for a parameter without a slot, by building
+//! the model again from its base parameters with the values in their place. No model knows
+//! that it is textured. See docs/textures.md for the scene syntax and the filtering rules.
 
 pub mod footprint;
 pub mod image_file;

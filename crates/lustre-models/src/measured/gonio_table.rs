@@ -1,7 +1,10 @@
 //! A gonioreflectometer CSV binned into an isotropic (theta_i, theta_o, delta_phi) grid that
 //! renders like any model.
 
+use super::merl::{rgb_of, spectrum_of};
+use super::spectra::{BinSpectrum, Bins, SpectralBins, SpectralSum};
 use super::*;
+use lustre_core::spectrum::{ColorMode, Wavelengths, LANES};
 
 /// Degrees rounded to 1e-6, the key that decides which rows share a grid line.
 pub(super) fn grid_key(deg: f64) -> i64 {
@@ -18,8 +21,11 @@ pub struct GonioTable {
     pub theta_o: Vec<f64>,
     /// |phi_o - phi_i| folded into [0, pi], radians, ascending.
     pub delta_phi: Vec<f64>,
-    /// f_r per channel at cell (a, b, c), index `c + n_dphi (b + n_theta_o a)`.
+    /// f_r per channel at cell (a, b, c), index `c + n_dphi (b + n_theta_o a)`. Fixed once
+    /// the table is evaluated in spectral mode: the cells' spectra are fitted from it then.
     pub values: Vec<[f64; 3]>,
+    /// The cells' spectra, fitted on the first spectral evaluation ([`super::spectra`]).
+    pub(super) spectra: SpectralBins,
 }
 
 impl GonioTable {
@@ -93,6 +99,7 @@ impl GonioTable {
             theta_o: to.into_values().collect(),
             delta_phi: dp.into_values().collect(),
             values,
+            spectra: SpectralBins::default(),
         })
     }
 
@@ -101,8 +108,9 @@ impl GonioTable {
         GonioTable::from_measurements(&Measurements::read_csv(path)?, path)
     }
 
-    /// Trilinear reading of the grid with the light at `theta_i` as the source.
-    pub(super) fn read(&self, theta_i: f64, theta_o: f64, delta_phi: f64) -> [f64; 3] {
+    /// The cells a reading with the light at `theta_i` as the source interpolates, with
+    /// their trilinear weights, in the order the reading sums them (weights of zero left out).
+    fn taps(&self, theta_i: f64, theta_o: f64, delta_phi: f64) -> ([(usize, f64); 8], usize) {
         // Bracketing nodes and weight on an ascending axis; constant beyond its ends.
         fn bracket(axis: &[f64], x: f64) -> (usize, usize, f64) {
             let n = axis.len();
@@ -120,7 +128,8 @@ impl GonioTable {
         let (b0, b1, tb) = bracket(&self.theta_o, theta_o);
         let (c0, c1, tc) = bracket(&self.delta_phi, delta_phi);
         let (nb, nc) = (self.theta_o.len(), self.delta_phi.len());
-        let mut out = [0.0; 3];
+        let mut taps = [(0, 0.0); 8];
+        let mut len = 0;
         for (a, wa) in [(a0, 1.0 - ta), (a1, ta)] {
             for (b, wb) in [(b0, 1.0 - tb), (b1, tb)] {
                 for (c, wc) in [(c0, 1.0 - tc), (c1, tc)] {
@@ -128,14 +137,85 @@ impl GonioTable {
                     if w == 0.0 {
                         continue;
                     }
-                    let v = self.values[c + nc * (b + nb * a)];
-                    for (o, x) in out.iter_mut().zip(v) {
-                        *o += w * x;
-                    }
+                    taps[len] = (c + nc * (b + nb * a), w);
+                    len += 1;
                 }
             }
         }
+        (taps, len)
+    }
+
+    /// Trilinear reading of the grid with the light at `theta_i` as the source.
+    pub(super) fn read(&self, theta_i: f64, theta_o: f64, delta_phi: f64) -> [f64; 3] {
+        let (taps, len) = self.taps(theta_i, theta_o, delta_phi);
+        let mut out = [0.0; 3];
+        for &(idx, w) in &taps[..len] {
+            for (o, x) in out.iter_mut().zip(self.values[idx]) {
+                *o += w * x;
+            }
+        }
         out
+    }
+
+    /// [`GonioTable::read`] of the cells' spectra from `bins`.
+    fn read_spectral(
+        &self,
+        theta_i: f64,
+        theta_o: f64,
+        delta_phi: f64,
+        lambdas: &Wavelengths,
+        bins: Bins,
+    ) -> [f64; LANES] {
+        let (taps, len) = self.taps(theta_i, theta_o, delta_phi);
+        let mut out = SpectralSum::default();
+        for &(idx, w) in &taps[..len] {
+            let s = match bins {
+                Bins::Stored(b) => b[idx].at(lambdas),
+                Bins::Fresh => BinSpectrum::fresh(self.values[idx], lambdas),
+            };
+            out.add(w, s);
+        }
+        out.0
+    }
+
+    /// The spectra of every cell, fitted on the first call (see [`super::spectra`]).
+    pub fn bin_spectra(&self) -> &[BinSpectrum] {
+        self.spectra
+            .get_or_fit(self.values.len(), |i| Some(self.values[i]))
+    }
+
+    /// f_r at four wavelengths for a direction pair: [`GonioTable::eval_dirs`] with the
+    /// cells' spectra from `bins` in place of their triples.
+    pub fn eval_spectral_with(
+        &self,
+        wi: [f64; 3],
+        wo: [f64; 3],
+        lambdas: &Wavelengths,
+        bins: Bins,
+    ) -> Spectrum {
+        if wi[2] <= 0.0 || wo[2] <= 0.0 {
+            return Spectrum::ZERO;
+        }
+        let (ti, to, dphi) = Self::grid_angles(wi, wo);
+        let (wa, wb) = (self.source_weight(ti), self.source_weight(to));
+        let a = self.read_spectral(ti, to, dphi, lambdas, bins);
+        let b = self.read_spectral(to, ti, dphi, lambdas, bins);
+        Spectrum(std::array::from_fn(|l| {
+            ((wa * a[l] + wb * b[l]) / (wa + wb)) as f32
+        }))
+    }
+
+    /// [`GonioTable::eval_spectral_with`] the stored spectra (fitted on the first call).
+    pub fn eval_spectral(&self, wi: [f64; 3], wo: [f64; 3], lambdas: &Wavelengths) -> Spectrum {
+        self.eval_spectral_with(wi, wo, lambdas, Bins::Stored(self.bin_spectra()))
+    }
+
+    /// (theta_i, theta_o, |phi_o - phi_i| folded into [0, pi]) of a direction pair.
+    fn grid_angles(wi: [f64; 3], wo: [f64; 3]) -> (f64, f64, f64) {
+        let (ti, pi_) = angles(wi);
+        let (to, po) = angles(wo);
+        let d = (po - pi_).rem_euclid(2.0 * PI);
+        (ti, to, if d > PI { 2.0 * PI - d } else { d })
     }
 
     /// How much a reading with the source at `theta` is trusted: 1 inside the measured source
@@ -151,10 +231,7 @@ impl GonioTable {
         if wi[2] <= 0.0 || wo[2] <= 0.0 {
             return [0.0; 3];
         }
-        let (ti, pi_) = angles(wi);
-        let (to, po) = angles(wo);
-        let d = (po - pi_).rem_euclid(2.0 * PI);
-        let dphi = if d > PI { 2.0 * PI - d } else { d };
+        let (ti, to, dphi) = Self::grid_angles(wi, wo);
         let (wa, wb) = (self.source_weight(ti), self.source_weight(to));
         let a = self.read(ti, to, dphi);
         let b = self.read(to, ti, dphi);
@@ -167,7 +244,10 @@ impl Brdf for GonioTable {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
-        spectrum_of(ctx, rgb_of(self.eval_dirs(to_f64(wi), to_f64(wo))))
+        match ctx.mode {
+            ColorMode::Rgb => spectrum_of(ctx, rgb_of(self.eval_dirs(to_f64(wi), to_f64(wo)))),
+            ColorMode::Spectral => self.eval_spectral(to_f64(wi), to_f64(wo), &ctx.lambdas),
+        }
     }
 
     fn lobes(&self) -> LobeFlags {

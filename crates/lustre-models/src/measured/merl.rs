@@ -1,7 +1,9 @@
 //! The MERL binary table (Matusik et al. 2003): reading, writing, trilinear lookup in the
 //! half / difference angles, and thinning into a fitting data set.
 
+use super::spectra::{BinSpectrum, Bins, SpectralBins, SpectralSum};
 use super::*;
+use lustre_core::spectrum::{ColorMode, Wavelengths};
 
 /// How to thin a MERL table into a fitting data set: keep every `step`-th cell on each axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,10 +31,28 @@ pub struct MeasuredBrdf {
     /// Resolution (theta_h, theta_d, phi_d).
     pub dims: [usize; 3],
     /// f_r in 1/sr (already scaled), channel-major like the file; negative = not measured.
+    /// Fixed once the table is evaluated in spectral mode: the bins' spectra are fitted from
+    /// it then.
     pub values: Vec<f64>,
+    /// The bins' spectra, fitted on the first spectral evaluation ([`super::spectra`]).
+    spectra: SpectralBins,
 }
 
 impl MeasuredBrdf {
+    /// A table of `values` (channel-major, 3 x the cells of `dims`; negative = not measured).
+    pub fn new(dims: [usize; 3], values: Vec<f64>) -> MeasuredBrdf {
+        assert_eq!(
+            values.len(),
+            3 * dims.iter().product::<usize>(),
+            "3 values a cell"
+        );
+        MeasuredBrdf {
+            dims,
+            values,
+            spectra: SpectralBins::default(),
+        }
+    }
+
     pub(super) fn cells(&self) -> usize {
         self.dims[0] * self.dims[1] * self.dims[2]
     }
@@ -55,10 +75,7 @@ impl MeasuredBrdf {
     pub fn from_brdf(brdf: &dyn Brdf, dims: [usize; 3]) -> MeasuredBrdf {
         use rayon::prelude::*;
         let n = dims[0] * dims[1] * dims[2];
-        let mut m = MeasuredBrdf {
-            dims,
-            values: vec![-1.0; 3 * n],
-        };
+        let mut m = MeasuredBrdf::new(dims, vec![-1.0; 3 * n]);
         let ctx = EvalContext::RGB;
         let rows: Vec<Vec<(usize, [f64; 3])>> = (0..dims[0])
             .into_par_iter()
@@ -141,7 +158,7 @@ impl MeasuredBrdf {
                 -1.0
             });
         }
-        Ok(MeasuredBrdf { dims, values })
+        Ok(MeasuredBrdf::new(dims, values))
     }
 
     /// The MERL file bytes (values divided by the channel scales; unmeasured cells -1).
@@ -176,9 +193,10 @@ impl MeasuredBrdf {
         (uh, ud, up)
     }
 
-    /// f_r per channel at a half / difference triple, trilinear in the index coordinates
-    /// (periodic in phi_d), skipping unmeasured cells. Zero when no neighbour was measured.
-    pub fn lookup(&self, theta_h: f64, theta_d: f64, phi_d: f64) -> [f64; 3] {
+    /// The measured cells a lookup at a half / difference triple interpolates, with their
+    /// trilinear weights in the index coordinates (periodic in phi_d), in the order the
+    /// lookup sums them: unmeasured cells and weights of zero are left out.
+    fn taps(&self, theta_h: f64, theta_d: f64, phi_d: f64) -> ([(usize, f64); 8], usize) {
         let (uh, ud, up) = self.coords(theta_h, theta_d, phi_d);
         let axis = |u: f64, n: usize| -> (usize, usize, f64) {
             let i0 = (u.floor().max(0.0) as usize).min(n - 1);
@@ -192,9 +210,8 @@ impl MeasuredBrdf {
         let k0 = (up.floor() as usize) % np;
         let k1 = (k0 + 1) % np;
         let tk = (up - up.floor()).clamp(0.0, 1.0);
-        let n = self.cells();
-        let mut acc = [0.0; 3];
-        let mut wsum = 0.0;
+        let mut taps = [(0, 0.0); 8];
+        let mut len = 0;
         for (i, wi) in [(i0, 1.0 - ti), (i1, ti)] {
             for (j, wj) in [(j0, 1.0 - tj), (j1, tj)] {
                 for (k, wk) in [(k0, 1.0 - tk), (k1, tk)] {
@@ -206,17 +223,83 @@ impl MeasuredBrdf {
                     if self.values[idx] < 0.0 {
                         continue;
                     }
-                    for (c, a) in acc.iter_mut().enumerate() {
-                        *a += w * self.values[c * n + idx];
-                    }
-                    wsum += w;
+                    taps[len] = (idx, w);
+                    len += 1;
                 }
             }
+        }
+        (taps, len)
+    }
+
+    /// f_r per channel at a half / difference triple, trilinear in the index coordinates
+    /// (periodic in phi_d), skipping unmeasured cells. Zero when no neighbour was measured.
+    pub fn lookup(&self, theta_h: f64, theta_d: f64, phi_d: f64) -> [f64; 3] {
+        let (taps, len) = self.taps(theta_h, theta_d, phi_d);
+        let n = self.cells();
+        let mut acc = [0.0; 3];
+        let mut wsum = 0.0;
+        for &(idx, w) in &taps[..len] {
+            for (c, a) in acc.iter_mut().enumerate() {
+                *a += w * self.values[c * n + idx];
+            }
+            wsum += w;
         }
         if wsum <= 0.0 {
             return [0.0; 3];
         }
         acc.map(|a| a / wsum)
+    }
+
+    /// The triple of cell `idx`, None where it was not measured.
+    fn cell_rgb(&self, idx: usize) -> Option<[f64; 3]> {
+        let n = self.cells();
+        (self.values[idx] >= 0.0).then(|| [0, 1, 2].map(|c| self.values[c * n + idx]))
+    }
+
+    /// The spectra of every cell, fitted on the first call (see [`super::spectra`]).
+    pub fn bin_spectra(&self) -> &[BinSpectrum] {
+        self.spectra.get_or_fit(self.cells(), |i| self.cell_rgb(i))
+    }
+
+    /// Whether [`MeasuredBrdf::bin_spectra`] has been fitted.
+    pub fn spectra_fitted(&self) -> bool {
+        self.spectra.is_fitted()
+    }
+
+    /// f_r at four wavelengths for a direction pair (local frame, away from the surface):
+    /// the spectra of the cells [`MeasuredBrdf::lookup`] interpolates, blended with its
+    /// weights, read from `bins`.
+    pub fn eval_spectral_with(
+        &self,
+        wi: [f64; 3],
+        wo: [f64; 3],
+        lambdas: &Wavelengths,
+        bins: Bins,
+    ) -> Spectrum {
+        if wi[2] <= 0.0 || wo[2] <= 0.0 {
+            return Spectrum::ZERO;
+        }
+        let (th, _, td, pd) = half_diff(wi, wo);
+        let (taps, len) = self.taps(th, td, pd);
+        let mut acc = SpectralSum::default();
+        let mut wsum = 0.0;
+        for &(idx, w) in &taps[..len] {
+            let s = match bins {
+                Bins::Stored(b) => b[idx].at(lambdas),
+                Bins::Fresh => BinSpectrum::fresh(self.cell_rgb(idx).unwrap_or([0.0; 3]), lambdas),
+            };
+            acc.add(w, s);
+            wsum += w;
+        }
+        if wsum <= 0.0 {
+            return Spectrum::ZERO;
+        }
+        Spectrum(acc.0.map(|a| (a / wsum) as f32))
+    }
+
+    /// [`MeasuredBrdf::eval_spectral_with`] the stored spectra (fitted on the first call).
+    pub fn eval_spectral(&self, wi: [f64; 3], wo: [f64; 3], lambdas: &Wavelengths) -> Spectrum {
+        self.eval_spectral_with(wi, wo, lambdas, Bins::Stored(self.bin_spectra()))
     }
 
     /// The MERL reference code's lookup: truncate each index coordinate to its cell.
@@ -283,8 +366,10 @@ impl Brdf for MeasuredBrdf {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
-        let v = self.eval_dirs(to_f64(wi), to_f64(wo));
-        spectrum_of(ctx, rgb_of(v))
+        match ctx.mode {
+            ColorMode::Rgb => spectrum_of(ctx, rgb_of(self.eval_dirs(to_f64(wi), to_f64(wo)))),
+            ColorMode::Spectral => self.eval_spectral(to_f64(wi), to_f64(wo), &ctx.lambdas),
+        }
     }
 
     fn lobes(&self) -> LobeFlags {
@@ -295,15 +380,15 @@ impl Brdf for MeasuredBrdf {
 /// A measured RGB triple of f_r in the context's mode. In spectral mode the reflectance
 /// upsampler works on colours in [0, 1] (it would clip a glossy peak of 5 sr^-1 to 1), so
 /// the triple is divided by its largest channel, upsampled, and scaled back: the hue is
-/// upsampled, the magnitude kept.
+/// upsampled, the magnitude kept. A table's evaluation reads this for RGB mode; in
+/// spectral mode it blends its bins' stored spectra ([`super::spectra`]), which are this
+/// function of each bin's triple.
 pub(super) fn spectrum_of(ctx: &EvalContext, c: Rgb) -> Spectrum {
     let peak = c.0.iter().copied().fold(0.0f32, f32::max);
     if !(peak > 0.0) {
         return Spectrum::ZERO;
     }
     let hue = Rgb(c.0.map(|v| v / peak));
-    // The triple is a function of the direction pair, not a colour known at load: its
-    // spectrum is the table's at every evaluation.
     match ctx.mode {
         lustre_core::spectrum::ColorMode::Rgb => hue.to_spectrum() * peak,
         lustre_core::spectrum::ColorMode::Spectral => {

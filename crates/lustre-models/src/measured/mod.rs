@@ -81,8 +81,11 @@
 //! `lustre models measured` and docs/models.md list them with their defaults, ranges and
 //! the choices they depend on.
 //!
-//! **Deviations.** Colours are linear sRGB triples; in spectral mode they are upsampled like
-//! any reflectance colour (`ctx.color`), so a measured table is not a spectral measurement.
+//! **Deviations.** Colours are linear sRGB triples, so a measured table is not a spectral
+//! measurement. In spectral mode every bin's triple is upsampled once, on the table's first
+//! spectral evaluation (its hue, the triple over its largest channel, as a reflectance
+//! spectrum, times that channel), and an evaluation blends the spectra of the bins it
+//! interpolates with the same weights as the RGB lookup (measured/spectra.rs).
 //!
 //! ```toml
 //! [[material]]
@@ -171,6 +174,7 @@ mod directions;
 mod gonio_table;
 mod measurements;
 mod merl;
+mod spectra;
 #[cfg(test)]
 mod tests;
 
@@ -178,8 +182,7 @@ pub use directions::{angles, from_half_diff, half_diff, sph, to_f64, to_vec3};
 pub use gonio_table::GonioTable;
 pub use measurements::{write_file, Measurements, Sample};
 pub use merl::{MeasuredBrdf, Subsample};
-
-use merl::{rgb_of, spectrum_of};
+pub use spectra::{BinSpectrum, Bins};
 
 /// Which table a measured material holds.
 #[derive(Clone, Debug)]
@@ -271,7 +274,10 @@ impl Brdf for Measured {
         if !(wo.z > 0.0) || !(wi.z > 0.0) {
             return Spectrum::ZERO;
         }
-        spectrum_of(ctx, rgb_of(self.eval_rgb(to_f64(wi), to_f64(wo))))
+        match &self.data {
+            MeasuredData::Merl(t) => t.eval(wo, wi, ctx),
+            MeasuredData::Gonio(t) => t.eval(wo, wi, ctx),
+        }
     }
 
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {

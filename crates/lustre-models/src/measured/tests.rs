@@ -1,3 +1,4 @@
+use super::merl::{rgb_of, spectrum_of};
 use super::*;
 use crate::conformance::{self, Expect};
 use lustre_core::brdf::ParamValue;
@@ -216,4 +217,162 @@ fn a_lambertian_table_samples_the_cosine() {
     let f = m.eval(wo, wi, &EvalContext::RGB)[0];
     assert!((f - 0.8 / std::f32::consts::PI).abs() < 1e-5, "{f}");
     conformance::check(&m, &Expect::reciprocal_conserving());
+}
+
+/// A Cook-Torrance model with a coloured F0 over a coloured body: bins of many hues.
+fn coloured_cook() -> std::sync::Arc<dyn Brdf> {
+    crate::find("cook_torrance")
+        .unwrap()
+        .instantiate(
+            &ParamSet::new()
+                .with("fresnel", ParamValue::Text("schlick".into()))
+                .with("f0", ParamValue::Color([0.95, 0.64, 0.3]))
+                .with("color", ParamValue::Color([0.2, 0.5, 0.7]))
+                .with("alpha", ParamValue::Float(0.3)),
+        )
+        .unwrap()
+        .brdf
+}
+
+/// Direction pairs over the hemisphere (between cells and at grazing angles).
+fn direction_pairs() -> Vec<([f64; 3], [f64; 3])> {
+    let mut out = Vec::new();
+    for ti in [0.0f64, 7.0, 23.0, 41.0, 66.0, 84.0] {
+        for to in [3.0f64, 19.0, 37.0, 58.0, 79.0] {
+            for po in [0.0f64, 33.0, 95.0, 170.0, 181.0, 300.0] {
+                out.push((
+                    sph(ti.to_radians(), 0.4),
+                    sph(to.to_radians(), 0.4 + po.to_radians()),
+                ));
+            }
+        }
+    }
+    out
+}
+
+fn wavelength_sets() -> [lustre_core::spectrum::Wavelengths; 3] {
+    use lustre_core::spectrum::Wavelengths;
+    [
+        Wavelengths([380.0, 455.5, 560.25, 700.0]),
+        Wavelengths([361.0, 512.0, 640.0, 829.0]),
+        Wavelengths([430.0, 480.0, 590.0, 610.0]),
+    ]
+}
+
+/// Spectral mode blends the spectra of the bins a lookup interpolates; the stored spectra,
+/// fitted on the first spectral evaluation, give exactly what fitting each bin's triple at
+/// every evaluation gives, for both table layouts. Fitting reads the coefficient table (once
+/// a bin, none for grey or unmeasured bins); evaluating afterwards reads none.
+#[test]
+fn stored_bin_spectra_are_the_per_evaluation_fits_exactly() {
+    use lustre_core::color::rgb_table::lookups_on_this_thread;
+    let merl = MeasuredBrdf::from_brdf(coloured_cook().as_ref(), [20, 20, 40]);
+    let gonio = GonioTable::from_measurements(
+        &gonio_grid(coloured_cook().as_ref(), 15.0),
+        Path::new("t.csv"),
+    )
+    .unwrap();
+    assert!(!merl.spectra_fitted());
+    let before = lookups_on_this_thread();
+    let stored = merl.bin_spectra();
+    let fit = lookups_on_this_thread() - before;
+    assert!(merl.spectra_fitted());
+    assert!(
+        fit > 0 && fit as usize <= merl.cells(),
+        "{fit} reads for {} cells",
+        merl.cells()
+    );
+    let _ = gonio.bin_spectra();
+    let bits = |s: Spectrum| s.0.map(f32::to_bits);
+    let mut nonzero = 0;
+    for (wi, wo) in direction_pairs() {
+        for w in &wavelength_sets() {
+            let a = merl.eval_spectral(wi, wo, w);
+            assert_eq!(
+                bits(a),
+                bits(merl.eval_spectral_with(wi, wo, w, Bins::Stored(stored)))
+            );
+            let b = gonio.eval_spectral(wi, wo, w);
+            // The reference: every bin fitted again at this evaluation.
+            let (fa, fb) = (
+                merl.eval_spectral_with(wi, wo, w, Bins::Fresh),
+                gonio.eval_spectral_with(wi, wo, w, Bins::Fresh),
+            );
+            assert_eq!(bits(a), bits(fa), "MERL {wi:?} {wo:?} {w:?}");
+            assert_eq!(bits(b), bits(fb), "gonio {wi:?} {wo:?} {w:?}");
+            assert!(a.is_finite() && b.is_finite());
+            nonzero += (a.max_value() > 0.0) as usize;
+        }
+    }
+    assert!(nonzero > 100, "{nonzero} evaluations reflect");
+    // Evaluations through the model read no table (the reference fits above did).
+    let m = Measured::new(MeasuredData::Merl(merl.clone()));
+    let ctx = EvalContext::spectral(wavelength_sets()[0]);
+    let _ = m.eval(Vec3::Z, Vec3::Z, &ctx);
+    let start = lookups_on_this_thread();
+    for (wi, wo) in direction_pairs() {
+        let _ = m.eval(to_vec3(wo), to_vec3(wi), &ctx);
+    }
+    assert_eq!(
+        lookups_on_this_thread(),
+        start,
+        "a fitted table's evaluation read the table"
+    );
+}
+
+/// At a cell's own direction pair the blend is that cell's spectrum, which is the
+/// per-evaluation upsampling of its triple; between cells the blend of spectra departs from
+/// the spectrum of the blended triple by a small fraction, bounded here.
+#[test]
+fn a_cell_reads_its_own_spectrum_and_blends_stay_near_the_blended_triples() {
+    let merl = MeasuredBrdf::from_brdf(coloured_cook().as_ref(), [20, 20, 40]);
+    let w = wavelength_sets()[0];
+    let ctx = EvalContext::spectral(w);
+    let old = |wi, wo| spectrum_of(&ctx, rgb_of(merl.eval_dirs(wi, wo)));
+    let mut cells = 0;
+    for (i, j, k) in [
+        (3, 4, 10),
+        (7, 2, 25),
+        (10, 11, 3),
+        (14, 6, 33),
+        (5, 15, 20),
+    ] {
+        let (th, td, pd) = merl.cell_angles(i, j, k);
+        let (wi, wo) = from_half_diff(th, 0.0, td, pd);
+        if wi[2] <= 1e-6 || wo[2] <= 1e-6 {
+            continue;
+        }
+        let (a, b) = (merl.eval_spectral(wi, wo, &w), old(wi, wo));
+        for l in 0..4 {
+            assert!(
+                (a[l] - b[l]).abs() <= 1e-4 * b[l].abs().max(1e-3),
+                "cell {i} {j} {k}: {a:?} vs {b:?}"
+            );
+        }
+        cells += 1;
+    }
+    assert!(cells >= 4);
+    let mut worst = 0.0f32;
+    for (wi, wo) in direction_pairs() {
+        let (a, b) = (merl.eval_spectral(wi, wo, &w), old(wi, wo));
+        for l in 0..4 {
+            worst = worst.max((a[l] - b[l]).abs() / b[l].abs().max(0.05));
+        }
+    }
+    eprintln!("MERL 20 x 20 x 40: blend of spectra vs spectrum of the blend: worst {worst:.2e}");
+    assert!(worst < 0.05, "worst relative departure {worst}");
+}
+
+/// A grey bin is its value at every wavelength, a black or negative one zero.
+#[test]
+fn grey_and_black_bins_are_exact() {
+    let w = wavelength_sets()[1];
+    for v in [0.3, 1.0, 7.5] {
+        let s = BinSpectrum::of([v; 3]).at(&w);
+        assert_eq!(s.0, [v as f32; 4]);
+        assert_eq!(s.0, BinSpectrum::fresh([v; 3], &w).0);
+    }
+    for v in [[0.0; 3], [-1.0, -2.0, -0.5], [f64::NAN; 3]] {
+        assert_eq!(BinSpectrum::of(v).at(&w), Spectrum::ZERO);
+    }
 }

@@ -10,7 +10,7 @@ use lustre_scene::shapes::uv_sphere;
 fn busy_scene(mode: ShadingMode) -> Scene {
     let cam = camera(Vec3::new(0.3, 0.4, 3.0), Vec3::ZERO, 60.0, 240, 170);
     let mut s = with_shading(scene(cam), mode);
-    s.ambient = lustre_core::spectrum::Rgb([0.2; 3]);
+    s.ambient = lustre_core::spectrum::Rgb([0.2; 3]).into();
     s.materials
         .push(phong([0.8, 0.3, 0.2], 0.1, 0.6, 0.3, 32.0));
     s.lights.push(point_light(Vec3::new(2.0, 3.0, 4.0)));

@@ -122,7 +122,7 @@ fn phong_shading_of_a_flat_quad_matches_the_model_per_pixel() {
         H,
     );
     let mut s = with_shading(scene(cam), ShadingMode::Phong);
-    s.ambient = lustre_core::spectrum::Rgb([1.0; 3]);
+    s.ambient = lustre_core::spectrum::Rgb([1.0; 3]).into();
     s.materials.push(phong(color, ka, kd, ks, n));
     s.lights.push(point_light(light));
     let half = 3.0;

@@ -32,7 +32,7 @@ use lustre_core::scene::{
     TraceSchedule,
 };
 use lustre_core::shading::Convention;
-use lustre_core::spectrum::{ColorMode, Rgb};
+use lustre_core::spectrum::{ColorMode, FittedRgb, Rgb};
 use std::collections::HashMap;
 use std::ops::Range;
 use std::path::Path;
@@ -383,8 +383,8 @@ impl Resolver<'_> {
             None => Rgb::BLACK,
         };
         let ambient = match &raw.ambient {
-            Some(v) => self.color(&top, "ambient", v)?,
-            None => Rgb::BLACK,
+            Some(v) => self.color(&top, "ambient", v)?.into(),
+            None => FittedRgb::BLACK,
         };
         for m in &raw.material {
             self.material(m)?;
