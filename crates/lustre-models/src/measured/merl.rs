@@ -195,8 +195,14 @@ impl MeasuredBrdf {
 
     /// The measured cells a lookup at a half / difference triple interpolates, with their
     /// trilinear weights in the index coordinates (periodic in phi_d), in the order the
-    /// lookup sums them: unmeasured cells and weights of zero are left out.
-    fn taps(&self, theta_h: f64, theta_d: f64, phi_d: f64) -> ([(usize, f64); 8], usize) {
+    /// lookup sums them: cells that `measured` refuses and weights of zero are left out.
+    fn taps(
+        &self,
+        theta_h: f64,
+        theta_d: f64,
+        phi_d: f64,
+        measured: impl Fn(usize) -> bool,
+    ) -> ([(usize, f64); 8], usize) {
         let (uh, ud, up) = self.coords(theta_h, theta_d, phi_d);
         let axis = |u: f64, n: usize| -> (usize, usize, f64) {
             let i0 = (u.floor().max(0.0) as usize).min(n - 1);
@@ -220,7 +226,7 @@ impl MeasuredBrdf {
                         continue;
                     }
                     let idx = self.index(i, j, k);
-                    if self.values[idx] < 0.0 {
+                    if !measured(idx) {
                         continue;
                     }
                     taps[len] = (idx, w);
@@ -234,7 +240,7 @@ impl MeasuredBrdf {
     /// f_r per channel at a half / difference triple, trilinear in the index coordinates
     /// (periodic in phi_d), skipping unmeasured cells. Zero when no neighbour was measured.
     pub fn lookup(&self, theta_h: f64, theta_d: f64, phi_d: f64) -> [f64; 3] {
-        let (taps, len) = self.taps(theta_h, theta_d, phi_d);
+        let (taps, len) = self.taps(theta_h, theta_d, phi_d, |idx| !(self.values[idx] < 0.0));
         let n = self.cells();
         let mut acc = [0.0; 3];
         let mut wsum = 0.0;
@@ -253,7 +259,7 @@ impl MeasuredBrdf {
     /// The triple of cell `idx`, None where it was not measured.
     fn cell_rgb(&self, idx: usize) -> Option<[f64; 3]> {
         let n = self.cells();
-        (self.values[idx] >= 0.0).then(|| [0, 1, 2].map(|c| self.values[c * n + idx]))
+        (!(self.values[idx] < 0.0)).then(|| [0, 1, 2].map(|c| self.values[c * n + idx]))
     }
 
     /// The spectra of every cell, fitted on the first call (see [`super::spectra`]).
@@ -280,7 +286,11 @@ impl MeasuredBrdf {
             return Spectrum::ZERO;
         }
         let (th, _, td, pd) = half_diff(wi, wo);
-        let (taps, len) = self.taps(th, td, pd);
+        // The stored spectra mark the unmeasured cells themselves: one array read a tap.
+        let (taps, len) = match bins {
+            Bins::Stored(b) => self.taps(th, td, pd, |idx| b[idx].is_measured()),
+            Bins::Fresh => self.taps(th, td, pd, |idx| !(self.values[idx] < 0.0)),
+        };
         let mut acc = SpectralSum::default();
         let mut wsum = 0.0;
         for &(idx, w) in &taps[..len] {

@@ -13,7 +13,7 @@
 //! The fit runs on the evaluating thread, serially: a parallel fit from inside a render's
 //! worker could take on another of the render's tasks while it waits, and that task would
 //! evaluate the same table and wait on the fit it is part of. A 90 x 90 x 180 MERL table
-//! fits in about a tenth of a second (docs/models.md) and stores 16 bytes a bin.
+//! fits in about 0.1 s and stores 16 bytes a bin, 23 MB (docs/models.md).
 
 use super::merl::{rgb_of, spectrum_of};
 use lustre_core::brdf::EvalContext;
@@ -23,7 +23,8 @@ use std::sync::{Arc, OnceLock};
 
 /// One bin's spectrum: `peak` times the sigmoid polynomial `hue` (coefficients as the
 /// coefficient table stores them, f32). A grey bin's hue is the constant 1, stored as the
-/// coefficients (0, 0, +inf), whose sigmoid is exactly 1 at every wavelength.
+/// coefficients (0, 0, +inf), whose sigmoid is exactly 1 at every wavelength; an unmeasured
+/// bin has a negative peak (a lookup leaves it out).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BinSpectrum {
     peak: f32,
@@ -34,11 +35,22 @@ pub struct BinSpectrum {
 const CONSTANT_ONE: [f32; 3] = [0.0, 0.0, f32::INFINITY];
 
 impl BinSpectrum {
-    /// No reflection (an unmeasured bin, or a triple with no positive channel).
+    /// No reflection (a triple with no positive channel).
     pub const ZERO: BinSpectrum = BinSpectrum {
         peak: 0.0,
         hue: CONSTANT_ONE,
     };
+    /// A bin that was not measured.
+    pub const UNMEASURED: BinSpectrum = BinSpectrum {
+        peak: -1.0,
+        hue: CONSTANT_ONE,
+    };
+
+    /// False for [`BinSpectrum::UNMEASURED`].
+    #[inline]
+    pub fn is_measured(&self) -> bool {
+        self.peak >= 0.0
+    }
 
     /// The spectrum of a bin's triple of f_r: one lookup of the coefficient table (none for
     /// a grey or a black bin).
@@ -107,7 +119,7 @@ impl SpectralBins {
     pub fn get_or_fit(&self, n: usize, rgb: impl Fn(usize) -> Option<[f64; 3]>) -> &[BinSpectrum] {
         self.0.get_or_init(|| {
             (0..n)
-                .map(|i| rgb(i).map_or(BinSpectrum::ZERO, BinSpectrum::of))
+                .map(|i| rgb(i).map_or(BinSpectrum::UNMEASURED, BinSpectrum::of))
                 .collect()
         })
     }
