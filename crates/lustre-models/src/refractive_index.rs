@@ -432,12 +432,18 @@ mod tests {
             let t = expect[l].clamp(1e-6, 1.0);
             assert_eq!(sigma[l].to_bits(), (-t.ln() / 2.0).to_bits(), "lane {l}");
         }
-        // The blend of the texels' spectra, not the spectrum of the blended triple.
+        // The blend of the texels' spectra, not the spectrum of the blended triple: two
+        // spectra of about the same colour that differ per wavelength (here by 0.15 of the
+        // value at some lane, for two unlike texels blended at 1/4).
         let of_triple = lustre_core::color::upsample::reflectance(
             lustre_core::spectrum::Rgb(texel.rgb.map(|v| v as f32)),
             &lambdas,
         );
-        assert!((0..4).any(|l| expect[l] != of_triple[l]));
+        let departure = (0..4)
+            .map(|l| (expect[l] - of_triple[l]).abs() / of_triple[l].max(0.05))
+            .fold(0.0f32, f32::max);
+        eprintln!("texel blend vs spectrum of the blended triple: {departure:.2e}");
+        assert!(departure > 0.0 && departure < 0.3, "{departure}");
     }
 
     #[test]
