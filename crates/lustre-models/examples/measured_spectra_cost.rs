@@ -26,6 +26,9 @@ fn cpu_ns() -> u64 {
         .expect("/proc/thread-self/schedstat")
 }
 
+/// One evaluation variant: f_r at four wavelengths for a direction pair (wi, wo).
+type Eval<'a> = &'a dyn Fn([f64; 3], [f64; 3], &Wavelengths) -> Spectrum;
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -41,8 +44,9 @@ fn upsampled_triple(v: [f64; 3], lambdas: &Wavelengths) -> Spectrum {
             0.0
         }
     }));
+    // f32::max passes over NaN, so the peak is a number >= 0.
     let peak = c.0.iter().copied().fold(0.0f32, f32::max);
-    if !(peak > 0.0) {
+    if peak <= 0.0 {
         return Spectrum::ZERO;
     }
     upsample::reflectance(Rgb(c.0.map(|x| x / peak)), lambdas) * peak
@@ -106,7 +110,7 @@ fn main() {
         .collect();
     let stored = table.bin_spectra();
     let evals = (pairs.len() * lambdas.len()) as f64;
-    let time = |f: &dyn Fn([f64; 3], [f64; 3], &Wavelengths) -> Spectrum| {
+    let time = |f: Eval| {
         let c0 = cpu_ns();
         let mut acc = Spectrum::ZERO;
         for w in &lambdas {
@@ -123,7 +127,7 @@ fn main() {
         "spectral, the stored bin spectra blended",
         "spectral, each bin fitted at each evaluation (reference)",
     ];
-    let variants: [&dyn Fn([f64; 3], [f64; 3], &Wavelengths) -> Spectrum; 4] = [
+    let variants: [Eval; 4] = [
         &|wi, wo, _| {
             let v = table.eval_dirs(wi, wo);
             Spectrum::rgb(v[0] as f32, v[1] as f32, v[2] as f32)
