@@ -13,7 +13,7 @@
 //! The fit runs on the evaluating thread, serially: a parallel fit from inside a render's
 //! worker could take on another of the render's tasks while it waits, and that task would
 //! evaluate the same table and wait on the fit it is part of. A 90 x 90 x 180 MERL table
-//! fits in about 0.1 s and stores 16 bytes a bin, 23 MB (docs/models.md).
+//! fits in about 60 ms of one thread and stores 16 bytes a bin, 23 MB (docs/models.md).
 
 use super::merl::{rgb_of, spectrum_of};
 use lustre_core::brdf::EvalContext;
