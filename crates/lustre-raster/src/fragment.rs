@@ -8,6 +8,7 @@
 //!   at the interpolated world position.
 
 use crate::fast_phong::{self, SeriesCache, SpanWalk};
+use crate::phong_lanes::Batch;
 use crate::scan::PixelRect;
 use crate::tile::{Visibility, NO_TRIANGLE};
 use crate::vertex::{shading_frame, Vertices};
@@ -358,6 +359,9 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
             .as_ref()
             .map_or(ctx.background.colour(), |b| b[k])
     };
+    // Per-pixel Phong's common case queues pixels for the eight-lane kernel; a queued
+    // pixel's place in `out` is filled when its batch is shaded.
+    let mut lanes = (samples == 1 && ctx.lanes.is_some()).then(Batch::new);
     for (ids, attrs) in vis.id.chunks(batch).zip(vis.attrs.chunks(batch)) {
         if ctx.cancelled() {
             return None;
@@ -368,6 +372,12 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
             out.push(if samples == 1 {
                 match ids[0] {
                     NO_TRIANGLE => background_at(k),
+                    gid if lanes
+                        .as_mut()
+                        .is_some_and(|q| shader.queue(q, gid, attrs[0], k)) =>
+                    {
+                        [0.0; 3]
+                    }
                     gid => shader.pixel(gid, attrs[0], pixel),
                 }
             } else {
@@ -379,7 +389,13 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
                 };
                 shader.resolve(ids, attrs, pixel, background)
             });
+            if let Some(queue) = lanes.as_mut().filter(|q| q.is_full()) {
+                shader.shade_queued(queue, &mut out);
+            }
         }
+    }
+    if let Some(queue) = &mut lanes {
+        shader.shade_queued(queue, &mut out);
     }
     Some(out)
 }
@@ -440,6 +456,38 @@ impl<'g> PixelShader<'_, 'g> {
         }
         .sanitized();
         self.with_emission(&tri, [c[0], c[1], c[2]])
+    }
+
+    /// Queue pixel `slot` (triangle `gid`, attributes `a`) for the lane kernel; false (nothing queued) where its material is not the
+    /// kernel's case.
+    fn queue(&mut self, queue: &mut Batch<'g>, gid: u32, a: Vec4, slot: usize) -> bool {
+        let Some(lanes) = &self.ctx.lanes else {
+            return false;
+        };
+        let tri = self.triangle(gid);
+        let obj = &self.geo.objects[tri.object];
+        if obj.use_tangents || !lanes.accepts(obj.material) {
+            return false;
+        }
+        let ng = queue
+            .last_normal(gid)
+            .unwrap_or_else(|| face_normal(&tri, obj.mirrors));
+        queue.push(slot, gid, tri, obj.material, ng, a);
+        true
+    }
+
+    /// Shade the queued pixels into their places in `out` and empty the queue.
+    fn shade_queued(&mut self, queue: &mut Batch<'g>, out: &mut Vec<[f32; 3]>) {
+        let Some(lanes) = &self.ctx.lanes else {
+            return;
+        };
+        let lit = lanes.shade(queue, &self.ctx.scene.materials);
+        for (l, c) in lit.iter().enumerate().take(queue.len) {
+            let c = [c[0], c[1], c[2]];
+            let tri = queue.tri[l].expect("a queued lane has its triangle");
+            out[queue.slot[l]] = self.with_emission(&tri, c);
+        }
+        queue.len = 0;
     }
 
     /// Add what an emissive mesh sends to the viewer from the side it sees.

@@ -37,6 +37,7 @@ mod background;
 mod clip;
 mod fast_phong;
 mod fragment;
+mod phong_lanes;
 mod relief;
 mod samples;
 mod scan;
@@ -70,6 +71,10 @@ pub struct RasterOptions<'a> {
     /// How finely the environment's split-sum responses are fitted (`Preview`: a quarter of
     /// the samples, for a quick first image; see `lustre_core::ibl::split_sum`).
     pub environment_fit: lustre_core::ibl::split_sum::Quadrature,
+    /// Shade every pixel one at a time. Off (the default), per-pixel Phong's common case
+    /// shades eight pixels at a time (see the `phong_lanes` module), with the same bytes;
+    /// on, every pixel takes the scalar path the lanes are tested against.
+    pub scalar_shading: bool,
 }
 
 /// Render the scene with the raster pipeline. Settings come from `scene.settings` (shading
@@ -248,6 +253,8 @@ pub(crate) struct Context<'a> {
     pub background: background::Background<'a>,
     /// The camera's pixel footprint, for texture lookups.
     pub footprint: lustre_core::texture::footprint::PixelFootprint,
+    /// Per-pixel Phong's eight-pixel path, where the render is its case.
+    pub lanes: Option<phong_lanes::LaneLighting<'a>>,
 }
 
 impl<'a> Context<'a> {
@@ -282,7 +289,16 @@ impl<'a> Context<'a> {
             emission: area_samples::emission_by_object(scene),
             background: background::Background::new(scene),
             footprint: lustre_core::texture::footprint::PixelFootprint::new(cam),
+            lanes: None,
         };
+        if !opts.scalar_shading {
+            ctx.lanes = phong_lanes::LaneLighting::new(
+                scene,
+                lights,
+                ctx.shading,
+                opts.visibility.is_some(),
+            );
+        }
         ctx.sample_reach = samples::reach(&ctx.samples);
         // Flat shading lights the face normal alone; the other modes may need tangents.
         ctx.needs_tangents = ctx.shading != ShadingMode::Flat

@@ -15,6 +15,7 @@ mod fast_phong;
 mod fill_rule;
 mod fitted_colours;
 mod ibl;
+mod lane_shading;
 mod measured_metals;
 mod orthographic;
 mod relief;

@@ -1,0 +1,529 @@
+//! Phong shading eight pixels at a time: the fragment stage's common case (per-pixel Phong,
+//! one sample per pixel, RGB, point and directional lights, uniform materials without
+//! normal maps, no shadow test, no environment) with the geometry of lighting evaluated in
+//! lanes.
+//!
+//! A tile's visible pixels are queued into a [`Batch`]: per lane, its triangle's corner
+//! positions and normals, its geometric normal and the pixel's interpolated weights,
+//! structure of arrays. The lanes then compute, for all eight pixels together, what
+//! `fragment::phong_at` and `lustre_core::shading::direct_lighting` compute for one: the
+//! perspective-correct weights, the interpolated position and renormalised normal, the
+//! direction to the viewer, the two-sided orientation of `lustre_core::two_sided`, the
+//! shading frame (`Frame::from_normal`), and per light the incidence and both directions in
+//! the local frame. Only the reflection model itself (`Brdf::eval`, any model) and the sum
+//! over lights run per lane, through the same functions as the scalar path.
+//!
+//! The lane code performs the scalar path's IEEE-754 single-precision operations in the
+//! same order (glam's `dot` is `(x x' + y y') + z z'`, its `normalize_or_zero` a multiply by
+//! `1 / length`), with no fused multiply-add and no approximate reciprocal or square root,
+//! so every pixel has the scalar path's bytes; the `lane_shading` tests compare the two on
+//! scenes built to reach every branch (back faces, rim tilts, lights behind, orthographic
+//! views). Lanes are plain `[f32; 8]` arrays whose loops the compiler vectorises; on x86-64
+//! with AVX2 (detected at run time) the same code is compiled for AVX2's eight-wide
+//! registers, elsewhere for the baseline (SSE2: two registers per lane array).
+
+use crate::fragment::TriangleRef;
+use lustre_core::brdf::{Brdf, EvalContext};
+use lustre_core::light::{Light, LightKind};
+use lustre_core::material::Material;
+use lustre_core::math::{Vec3, Vec4};
+use lustre_core::scene::{Scene, ShadingMode};
+use lustre_core::shading::LightSet;
+use lustre_core::spectrum::{ColorMode, Spectrum};
+use lustre_core::two_sided::MIN_VIEW_COSINE;
+
+/// Pixels shaded together.
+pub(crate) const LANES: usize = 8;
+
+type Lane = [f32; LANES];
+type Mask = [bool; LANES];
+
+/// What the lane path reads about a render, made once; None where the render is not the
+/// lane path's case.
+pub(crate) struct LaneLighting<'a> {
+    /// The lights as `lustre_core::shading::Shader` reads them in RGB mode.
+    set: LightSet<'a>,
+    /// Per scene material: its ambient term (`brdf.ambient() * ambient light`), or None for
+    /// a material the lanes do not shade (textured, or with a normal or bump map).
+    ambient: Vec<Option<Spectrum>>,
+    /// Where the viewer is.
+    view: View,
+    /// Run the AVX2 build of the kernel.
+    avx2: bool,
+}
+
+#[derive(Clone, Copy)]
+enum View {
+    /// Perspective: the direction to the viewer is toward this eye point.
+    Eye(Vec3),
+    /// Orthographic: one direction to the viewer for every point.
+    Direction(Vec3),
+}
+
+impl<'a> LaneLighting<'a> {
+    /// The lane path's setup for `scene` lit by `lights` (with the area lights' point
+    /// emitters), when the render is its case: Phong shading, RGB, no environment, no
+    /// visibility test, point and directional lights only.
+    pub(crate) fn new(
+        scene: &'a Scene,
+        lights: &'a [Light],
+        shading: ShadingMode,
+        has_visibility: bool,
+    ) -> Option<LaneLighting<'a>> {
+        let s = &scene.settings;
+        let lights_fit = lights.iter().all(|l| {
+            matches!(
+                l.kind,
+                LightKind::Point { .. } | LightKind::Directional { .. }
+            )
+        });
+        if shading != ShadingMode::Phong
+            || s.color_mode != ColorMode::Rgb
+            || scene.environment.is_some()
+            || has_visibility
+            || !lights_fit
+        {
+            return None;
+        }
+        let set = LightSet::new(lights, scene.ambient, scene.convention, EvalContext::RGB);
+        // `direct_lighting` returns zero at once here; nothing to gain in lanes.
+        if set.lights.is_empty() && set.ambient.is_black() {
+            return None;
+        }
+        let ambient = scene
+            .materials
+            .iter()
+            .map(|m| {
+                (m.textures.is_none() && m.relief.is_none())
+                    .then(|| (m as &dyn Brdf).ambient(&set.ctx) * set.ambient)
+            })
+            .collect();
+        let cam = &scene.camera;
+        let view = match cam.projection {
+            lustre_core::camera::Projection::Perspective => View::Eye(cam.eye),
+            lustre_core::camera::Projection::Orthographic { .. } => {
+                View::Direction(cam.toward_camera(Vec3::ZERO))
+            }
+        };
+        Some(LaneLighting {
+            set,
+            ambient,
+            view,
+            avx2: avx2_detected(),
+        })
+    }
+
+    /// Does the lane path shade pixels of scene material `material`?
+    #[inline]
+    pub(crate) fn accepts(&self, material: usize) -> bool {
+        matches!(self.ambient.get(material), Some(Some(_)))
+    }
+
+    /// The lit colour of each queued pixel of `batch` (lanes 0..len), as
+    /// `fragment::phong_at` gives it, sanitised.
+    pub(crate) fn shade(&self, batch: &Batch, materials: &[Material]) -> [Spectrum; LANES] {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `avx2` is set only where the CPU reports AVX2.
+            return unsafe { shade_avx2(self, batch, materials) };
+        }
+        shade_lanes(self, batch, materials)
+    }
+}
+
+fn avx2_detected() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Up to eight visible pixels waiting to be shaded, structure of arrays.
+pub(crate) struct Batch<'g> {
+    pub len: usize,
+    /// Each lane's pixel: its index in the tile's output, and its triangle.
+    pub slot: [usize; LANES],
+    pub tri: [Option<TriangleRef<'g>>; LANES],
+    gid: [u32; LANES],
+    material: [usize; LANES],
+    /// The pixel's interpolated q, q b1, q b2 (see `tile::Visibility::attrs`).
+    q: Lane,
+    qb1: Lane,
+    qb2: Lane,
+    /// The triangle's corner positions and normals (world space): `corner[k]` is corner k.
+    corner: [V; 3],
+    normal: [V; 3],
+    /// The triangle's unit geometric normal (`fragment::face_normal`).
+    ng: V,
+}
+
+impl<'g> Batch<'g> {
+    pub(crate) fn new() -> Batch<'g> {
+        let zero = V::splat(Vec3::ZERO);
+        Batch {
+            len: 0,
+            slot: [0; LANES],
+            tri: [None; LANES],
+            gid: [u32::MAX; LANES],
+            material: [0; LANES],
+            q: [1.0; LANES],
+            qb1: [0.0; LANES],
+            qb2: [0.0; LANES],
+            corner: [zero; 3],
+            normal: [zero; 3],
+            ng: zero,
+        }
+    }
+
+    #[inline]
+    pub(crate) fn is_full(&self) -> bool {
+        self.len == LANES
+    }
+
+    /// The triangle of the last queued pixel, if it is `gid` (its geometric normal can be
+    /// reused).
+    #[inline]
+    pub(crate) fn last_normal(&self, gid: u32) -> Option<Vec3> {
+        let l = self.len.checked_sub(1)?;
+        (self.gid[l] == gid).then(|| self.ng.get(l))
+    }
+
+    /// Queue the pixel `slot` showing triangle `gid` (`tri`, of scene material `material`,
+    /// geometric normal `ng`) with interpolated attributes `a`.
+    #[inline]
+    pub(crate) fn push(
+        &mut self,
+        slot: usize,
+        gid: u32,
+        tri: TriangleRef<'g>,
+        material: usize,
+        ng: Vec3,
+        a: Vec4,
+    ) {
+        let l = self.len;
+        self.slot[l] = slot;
+        self.tri[l] = Some(tri);
+        self.gid[l] = gid;
+        self.material[l] = material;
+        (self.q[l], self.qb1[l], self.qb2[l]) = (a.y, a.z, a.w);
+        for k in 0..3 {
+            self.corner[k].set(l, tri.verts.world[tri.v[k]]);
+            self.normal[k].set(l, tri.verts.normal[tri.v[k]]);
+        }
+        self.ng.set(l, ng);
+        self.len += 1;
+    }
+}
+
+/// Three lanes of vectors.
+#[derive(Clone, Copy)]
+struct V {
+    x: Lane,
+    y: Lane,
+    z: Lane,
+}
+
+#[inline(always)]
+fn zip(a: Lane, b: Lane, f: impl Fn(f32, f32) -> f32) -> Lane {
+    std::array::from_fn(|i| f(a[i], b[i]))
+}
+
+#[inline(always)]
+fn map(a: Lane, f: impl Fn(f32) -> f32) -> Lane {
+    std::array::from_fn(|i| f(a[i]))
+}
+
+#[inline(always)]
+fn add(a: Lane, b: Lane) -> Lane {
+    zip(a, b, |a, b| a + b)
+}
+
+#[inline(always)]
+fn sub(a: Lane, b: Lane) -> Lane {
+    zip(a, b, |a, b| a - b)
+}
+
+#[inline(always)]
+fn mul(a: Lane, b: Lane) -> Lane {
+    zip(a, b, |a, b| a * b)
+}
+
+#[inline(always)]
+fn test(a: Lane, b: Lane, f: impl Fn(f32, f32) -> bool) -> Mask {
+    std::array::from_fn(|i| f(a[i], b[i]))
+}
+
+#[inline(always)]
+fn pick(m: Mask, a: Lane, b: Lane) -> Lane {
+    std::array::from_fn(|i| if m[i] { a[i] } else { b[i] })
+}
+
+impl V {
+    #[inline(always)]
+    fn splat(v: Vec3) -> V {
+        V {
+            x: [v.x; LANES],
+            y: [v.y; LANES],
+            z: [v.z; LANES],
+        }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, l: usize, v: Vec3) {
+        (self.x[l], self.y[l], self.z[l]) = (v.x, v.y, v.z);
+    }
+
+    #[inline(always)]
+    fn get(&self, l: usize) -> Vec3 {
+        Vec3::new(self.x[l], self.y[l], self.z[l])
+    }
+
+    #[inline(always)]
+    fn add(self, o: V) -> V {
+        V {
+            x: add(self.x, o.x),
+            y: add(self.y, o.y),
+            z: add(self.z, o.z),
+        }
+    }
+
+    #[inline(always)]
+    fn sub(self, o: V) -> V {
+        V {
+            x: sub(self.x, o.x),
+            y: sub(self.y, o.y),
+            z: sub(self.z, o.z),
+        }
+    }
+
+    /// Each lane's vector times its lane of `k` (glam's `Vec3 * f32`).
+    #[inline(always)]
+    fn scale(self, k: Lane) -> V {
+        V {
+            x: mul(self.x, k),
+            y: mul(self.y, k),
+            z: mul(self.z, k),
+        }
+    }
+
+    #[inline(always)]
+    fn neg(self) -> V {
+        V {
+            x: map(self.x, |v| -v),
+            y: map(self.y, |v| -v),
+            z: map(self.z, |v| -v),
+        }
+    }
+
+    /// glam's `dot`: `(x x' + y y') + z z'`.
+    #[inline(always)]
+    fn dot(self, o: V) -> Lane {
+        add(add(mul(self.x, o.x), mul(self.y, o.y)), mul(self.z, o.z))
+    }
+
+    #[inline(always)]
+    fn pick(m: Mask, a: V, b: V) -> V {
+        V {
+            x: pick(m, a.x, b.x),
+            y: pick(m, a.y, b.y),
+            z: pick(m, a.z, b.z),
+        }
+    }
+
+    /// Lanes whose vector compares equal to zero (glam's `== Vec3::ZERO`).
+    #[inline(always)]
+    fn is_zero(self) -> Mask {
+        std::array::from_fn(|i| self.x[i] == 0.0 && self.y[i] == 0.0 && self.z[i] == 0.0)
+    }
+
+    /// glam's `normalize_or_zero`: times `1 / length` where that is finite and positive.
+    #[inline(always)]
+    fn normalize_or_zero(self) -> V {
+        let rcp = map(self.dot(self), |d| 1.0 / d.sqrt());
+        let ok = std::array::from_fn(|i| rcp[i].is_finite() && rcp[i] > 0.0);
+        V::pick(ok, self.scale(rcp), V::splat(Vec3::ZERO))
+    }
+
+    /// `b0 c0 + b1 c1 + b2 c2`, summed left to right as glam's operators do.
+    #[inline(always)]
+    fn interpolate(c: &[V; 3], b: [Lane; 3]) -> V {
+        c[0].scale(b[0]).add(c[1].scale(b[1])).add(c[2].scale(b[2]))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn shade_avx2(
+    lighting: &LaneLighting,
+    batch: &Batch,
+    materials: &[Material],
+) -> [Spectrum; LANES] {
+    shade_lanes(lighting, batch, materials)
+}
+
+/// The kernel: `fragment::phong_at` and `direct_lighting` over the lanes.
+#[inline(always)]
+fn shade_lanes(lighting: &LaneLighting, b: &Batch, materials: &[Material]) -> [Spectrum; LANES] {
+    // Perspective-correct weights, as `PixelShader::at` takes them.
+    let inv_q = map(b.q, |q| 1.0 / q);
+    let b1 = mul(b.qb1, inv_q);
+    let b2 = mul(b.qb2, inv_q);
+    let b0 = sub(sub([1.0; LANES], b1), b2);
+    let weights = [b0, b1, b2];
+    let p = V::interpolate(&b.corner, weights);
+    // Renormalise; a mesh without usable normals falls back to the face normal.
+    let n = V::interpolate(&b.normal, weights).normalize_or_zero();
+    let n = V::pick(n.is_zero(), b.ng, n);
+    let wo = match lighting.view {
+        View::Eye(eye) => V::splat(eye).sub(p).normalize_or_zero(),
+        View::Direction(d) => V::splat(d),
+    };
+    // `two_sided::facing_viewer`.
+    let ng = V::pick(
+        test(b.ng.dot(wo), [0.0; LANES], |a, b| a < b),
+        b.ng.neg(),
+        b.ng,
+    );
+    let n = V::pick(test(n.dot(ng), [0.0; LANES], |a, b| a < b), n.neg(), n);
+    let cos = n.dot(wo);
+    let facing = test(cos, [MIN_VIEW_COSINE; LANES], |a, b| a >= b);
+    let tilted = n
+        .add(wo.scale(map(cos, |c| MIN_VIEW_COSINE - c)))
+        .normalize_or_zero();
+    let tilted = V::pick(tilted.is_zero(), ng, tilted);
+    let n = V::pick(facing, n, tilted);
+    // `Frame::from_normal` (Duff et al. 2017).
+    let sign = map(n.z, |z| 1.0f32.copysign(z));
+    let a = zip(sign, n.z, |s, z| -1.0 / (s + z));
+    let bxy = mul(mul(n.x, n.y), a);
+    let s = V {
+        x: add([1.0; LANES], mul(mul(mul(sign, n.x), n.x), a)),
+        y: mul(sign, bxy),
+        z: mul(map(sign, |s| -s), n.x),
+    };
+    let mut t = V {
+        x: bxy,
+        y: add(sign, mul(mul(n.y, n.y), a)),
+        z: map(n.y, |y| -y),
+    };
+    let mut n = n;
+    // `two_sided::frame_facing`, as `direct_lighting` applies it.
+    let away = test(wo.dot(n), [0.0; LANES], |a, b| a < b);
+    t = V::pick(away, t.neg(), t);
+    n = V::pick(away, n.neg(), n);
+    let to_local = |v: V| V {
+        x: v.dot(s),
+        y: v.dot(t),
+        z: v.dot(n),
+    };
+    let wo_local = to_local(wo);
+
+    let set = &lighting.set;
+    let scale = set.convention.scale();
+    let mut out: [Spectrum; LANES] = std::array::from_fn(|l| {
+        lighting
+            .ambient
+            .get(b.material[l])
+            .copied()
+            .flatten()
+            .unwrap_or(Spectrum::ZERO)
+    });
+    for (light, color) in set.lights.iter().zip(&set.colors) {
+        let base = *color * light.intensity;
+        // The incidence of `Light::incidence`: direction, distance, and whether there is one.
+        let (wi, dist, valid) = match light.kind {
+            LightKind::Directional { direction } => {
+                (V::splat(-direction), [f32::INFINITY; LANES], [true; LANES])
+            }
+            LightKind::Point { position } => {
+                let d = V::splat(position).sub(p);
+                let dist = map(d.dot(d), f32::sqrt);
+                let wi = V {
+                    x: zip(d.x, dist, |a, b| a / b),
+                    y: zip(d.y, dist, |a, b| a / b),
+                    z: zip(d.z, dist, |a, b| a / b),
+                };
+                (wi, dist, dist.map(|d| d > 0.0))
+            }
+            // Not accepted by `LaneLighting::new`.
+            LightKind::Spot { .. } => continue,
+        };
+        let wi_local = to_local(wi);
+        let point = matches!(light.kind, LightKind::Point { .. });
+        for l in 0..b.len {
+            let cos_i = wi_local.z[l];
+            if !valid[l] || cos_i <= 0.0 {
+                continue;
+            }
+            let brdf: &dyn Brdf = &materials[b.material[l]];
+            let inc_scale = if point {
+                base * light.falloff.factor(dist[l])
+            } else {
+                base
+            };
+            let f = brdf.eval(wo_local.get(l), wi_local.get(l), &set.ctx);
+            out[l] += f * inc_scale * (cos_i * scale);
+        }
+    }
+    out.map(Spectrum::sanitized)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lustre_core::light::Falloff;
+    use lustre_core::spectrum::Rgb;
+    use lustre_testkit::built;
+
+    fn lit_scene(kind: LightKind) -> Scene {
+        let cam = built::perspective(Vec3::Z * 3.0, Vec3::ZERO, 1.0, 32, 32);
+        let mut s = built::scene(cam, Vec::new(), vec![built::lambert("grey", [0.5; 3])]);
+        s.lights.push(Light {
+            name: "key".into(),
+            kind,
+            color: Rgb::WHITE.into(),
+            intensity: 1.0,
+            falloff: Falloff::None,
+        });
+        s
+    }
+
+    /// The integration tests compare the two paths on scenes of the lane path's case: they
+    /// are that case (the lanes run), and the others are not.
+    #[test]
+    fn the_lane_path_takes_phong_with_point_and_directional_lights_only() {
+        let point = lit_scene(LightKind::Point {
+            position: Vec3::ONE,
+        });
+        let sun = lit_scene(LightKind::Directional {
+            direction: -Vec3::Z,
+        });
+        let spot = lit_scene(LightKind::Spot {
+            position: Vec3::ONE,
+            direction: -Vec3::ONE.normalize(),
+            cutoff: 0.5,
+            profile: lustre_core::light::SpotProfile::OpenGl { exponent: 1.0 },
+        });
+        let takes = |s: &Scene, mode, shadows| {
+            LaneLighting::new(s, &s.lights, mode, shadows).is_some_and(|l| l.accepts(0))
+        };
+        assert!(takes(&point, ShadingMode::Phong, false));
+        assert!(takes(&sun, ShadingMode::Phong, false));
+        assert!(!takes(&spot, ShadingMode::Phong, false));
+        assert!(!takes(&point, ShadingMode::Phong, true));
+        for mode in [
+            ShadingMode::Gouraud,
+            ShadingMode::Flat,
+            ShadingMode::FastPhong,
+        ] {
+            assert!(!takes(&point, mode, false));
+        }
+        let mut spectral = point.clone();
+        spectral.settings.color_mode = ColorMode::Spectral;
+        assert!(!takes(&spectral, ShadingMode::Phong, false));
+    }
+}
