@@ -469,10 +469,7 @@ impl<'g> PixelShader<'_, 'g> {
         if obj.use_tangents || !lanes.accepts(obj.material) {
             return false;
         }
-        let ng = queue
-            .last_normal(gid)
-            .unwrap_or_else(|| face_normal(&tri, obj.mirrors));
-        queue.push(slot, gid, tri, obj.material, ng, a);
+        queue.push(slot, tri, obj.material, obj.mirrors, a);
         true
     }
 

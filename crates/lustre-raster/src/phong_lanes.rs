@@ -148,7 +148,6 @@ pub(crate) struct Batch<'g> {
     /// Each lane's pixel: its index in the tile's output, and its triangle.
     pub slot: [usize; LANES],
     pub tri: [Option<TriangleRef<'g>>; LANES],
-    gid: [u32; LANES],
     material: [usize; LANES],
     /// The pixel's interpolated q, q b1, q b2 (see `tile::Visibility::attrs`).
     q: Lane,
@@ -157,8 +156,8 @@ pub(crate) struct Batch<'g> {
     /// The triangle's corner positions and normals (world space): `corner[k]` is corner k.
     corner: [V; 3],
     normal: [V; 3],
-    /// The triangle's unit geometric normal (`fragment::face_normal`).
-    ng: V,
+    /// The triangle's transform mirrors space (its face normal is reversed).
+    mirrors: Mask,
 }
 
 impl<'g> Batch<'g> {
@@ -168,14 +167,13 @@ impl<'g> Batch<'g> {
             len: 0,
             slot: [0; LANES],
             tri: [None; LANES],
-            gid: [u32::MAX; LANES],
             material: [0; LANES],
             q: [1.0; LANES],
             qb1: [0.0; LANES],
             qb2: [0.0; LANES],
             corner: [zero; 3],
             normal: [zero; 3],
-            ng: zero,
+            mirrors: [false; LANES],
         }
     }
 
@@ -184,37 +182,27 @@ impl<'g> Batch<'g> {
         self.len == LANES
     }
 
-    /// The triangle of the last queued pixel, if it is `gid` (its geometric normal can be
-    /// reused).
-    #[inline]
-    pub(crate) fn last_normal(&self, gid: u32) -> Option<Vec3> {
-        let l = self.len.checked_sub(1)?;
-        (self.gid[l] == gid).then(|| self.ng.get(l))
-    }
-
-    /// Queue the pixel `slot` showing triangle `gid` (`tri`, of scene material `material`,
-    /// geometric normal `ng`) with interpolated attributes `a`.
+    /// Queue the pixel `slot` showing triangle `tri`, of scene material `material`, its
+    /// transform mirroring space or not, with interpolated attributes `a`.
     #[inline]
     pub(crate) fn push(
         &mut self,
         slot: usize,
-        gid: u32,
         tri: TriangleRef<'g>,
         material: usize,
-        ng: Vec3,
+        mirrors: bool,
         a: Vec4,
     ) {
         let l = self.len;
         self.slot[l] = slot;
         self.tri[l] = Some(tri);
-        self.gid[l] = gid;
         self.material[l] = material;
         (self.q[l], self.qb1[l], self.qb2[l]) = (a.y, a.z, a.w);
         for k in 0..3 {
             self.corner[k].set(l, tri.verts.world[tri.v[k]]);
             self.normal[k].set(l, tri.verts.normal[tri.v[k]]);
         }
-        self.ng.set(l, ng);
+        self.mirrors[l] = mirrors;
         self.len += 1;
     }
 }
@@ -337,15 +325,26 @@ impl V {
     /// Lanes whose vector compares equal to zero (glam's `== Vec3::ZERO`).
     #[inline(always)]
     fn is_zero(self) -> Mask {
-        std::array::from_fn(|i| self.x[i] == 0.0 && self.y[i] == 0.0 && self.z[i] == 0.0)
+        // `&`, not `&&`: no branch, so the lanes stay vectorised.
+        std::array::from_fn(|i| (self.x[i] == 0.0) & (self.y[i] == 0.0) & (self.z[i] == 0.0))
     }
 
     /// glam's `normalize_or_zero`: times `1 / length` where that is finite and positive.
     #[inline(always)]
     fn normalize_or_zero(self) -> V {
         let rcp = map(self.dot(self), |d| 1.0 / d.sqrt());
-        let ok = std::array::from_fn(|i| rcp[i].is_finite() && rcp[i] > 0.0);
+        let ok = std::array::from_fn(|i| rcp[i].is_finite() & (rcp[i] > 0.0));
         V::pick(ok, self.scale(rcp), V::splat(Vec3::ZERO))
+    }
+
+    /// `Frame::to_local` of the frame (s, t, n).
+    #[inline(always)]
+    fn to_local(self, s: &V, t: &V, n: &V) -> V {
+        V {
+            x: self.dot(*s),
+            y: self.dot(*t),
+            z: self.dot(*n),
+        }
     }
 
     /// `b0 c0 + b1 c1 + b2 c2`, summed left to right as glam's operators do.
@@ -376,18 +375,23 @@ fn shade_lanes(lighting: &LaneLighting, b: &Batch, materials: &[Material]) -> [S
     let weights = [b0, b1, b2];
     let p = V::interpolate(&b.corner, weights);
     // Renormalise; a mesh without usable normals falls back to the face normal.
+    // `fragment::face_normal`: the unit normal of the corners' winding.
+    let (e1, e2) = (b.corner[1].sub(b.corner[0]), b.corner[2].sub(b.corner[0]));
+    let face = V {
+        x: sub(mul(e1.y, e2.z), mul(e2.y, e1.z)),
+        y: sub(mul(e1.z, e2.x), mul(e2.z, e1.x)),
+        z: sub(mul(e1.x, e2.y), mul(e2.x, e1.y)),
+    }
+    .normalize_or_zero();
+    let ng = V::pick(b.mirrors, face.neg(), face);
     let n = V::interpolate(&b.normal, weights).normalize_or_zero();
-    let n = V::pick(n.is_zero(), b.ng, n);
+    let n = V::pick(n.is_zero(), ng, n);
     let wo = match lighting.view {
         View::Eye(eye) => V::splat(eye).sub(p).normalize_or_zero(),
         View::Direction(d) => V::splat(d),
     };
     // `two_sided::facing_viewer`.
-    let ng = V::pick(
-        test(b.ng.dot(wo), [0.0; LANES], |a, b| a < b),
-        b.ng.neg(),
-        b.ng,
-    );
+    let ng = V::pick(test(ng.dot(wo), [0.0; LANES], |a, b| a < b), ng.neg(), ng);
     let n = V::pick(test(n.dot(ng), [0.0; LANES], |a, b| a < b), n.neg(), n);
     let cos = n.dot(wo);
     let facing = test(cos, [MIN_VIEW_COSINE; LANES], |a, b| a >= b);
@@ -415,23 +419,14 @@ fn shade_lanes(lighting: &LaneLighting, b: &Batch, materials: &[Material]) -> [S
     let away = test(wo.dot(n), [0.0; LANES], |a, b| a < b);
     t = V::pick(away, t.neg(), t);
     n = V::pick(away, n.neg(), n);
-    let to_local = |v: V| V {
-        x: v.dot(s),
-        y: v.dot(t),
-        z: v.dot(n),
-    };
-    let wo_local = to_local(wo);
+    let wo_local = wo.to_local(&s, &t, &n);
 
     let set = &lighting.set;
     let scale = set.convention.scale();
-    let mut out: [Spectrum; LANES] = std::array::from_fn(|l| {
-        lighting
-            .ambient
-            .get(b.material[l])
-            .copied()
-            .flatten()
-            .unwrap_or(Spectrum::ZERO)
-    });
+    let mut out = [Spectrum::ZERO; LANES];
+    for (o, &m) in out.iter_mut().zip(&b.material).take(b.len) {
+        *o = lighting.ambient[m].unwrap_or(Spectrum::ZERO);
+    }
     for (light, color) in set.lights.iter().zip(&set.colors) {
         let base = *color * light.intensity;
         // The incidence of `Light::incidence`: direction, distance, and whether there is one.
@@ -452,7 +447,7 @@ fn shade_lanes(lighting: &LaneLighting, b: &Batch, materials: &[Material]) -> [S
             // Not accepted by `LaneLighting::new`.
             LightKind::Spot { .. } => continue,
         };
-        let wi_local = to_local(wi);
+        let wi_local = wi.to_local(&s, &t, &n);
         let point = matches!(light.kind, LightKind::Point { .. });
         for l in 0..b.len {
             let cos_i = wi_local.z[l];
@@ -469,7 +464,15 @@ fn shade_lanes(lighting: &LaneLighting, b: &Batch, materials: &[Material]) -> [S
             out[l] += f * inc_scale * (cos_i * scale);
         }
     }
-    out.map(Spectrum::sanitized)
+    // `Spectrum::sanitized`, written out: the array map it is made of is not inlined here.
+    for o in &mut out {
+        for v in &mut o.0 {
+            if !(v.is_finite() && *v > 0.0) {
+                *v = 0.0;
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
