@@ -5,7 +5,8 @@
 //! - Flat: the face normal, lighting evaluated once per triangle at its centroid.
 //! - Gouraud: the vertex intensities of the vertex stage, interpolated.
 //! - Phong: the normal interpolated and renormalised per pixel, lighting evaluated per pixel
-//!   at the interpolated world position.
+//!   at the interpolated world position; its common case eight pixels at a time, with the
+//!   same bytes (the `phong_lanes` module).
 
 use crate::fast_phong::{self, SeriesCache, SpanWalk};
 use crate::phong_lanes::Batch;

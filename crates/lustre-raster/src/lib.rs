@@ -10,7 +10,7 @@
 //! | 2. clipping (near, far, guard band) | `clip` |
 //! | 3. divide, viewport, culling, binning into tiles | `setup` |
 //! | 4. scan conversion and z-buffer, per tile | `scan`, `tile` |
-//! | 5. fragment stage (shading modes) | `fragment` |
+//! | 5. fragment stage (shading modes) | `fragment`, `phong_lanes` |
 //!
 //! Key design decision: **sort-middle tiles with deferred shading and exact coverage.**
 //! Triangles are binned to 64 x 64 pixel tiles in submission order; tiles are rasterised in
@@ -25,8 +25,10 @@
 //! so a render stops within about one row of work per thread; the outcome is then
 //! [`Cancelled`], never a partly drawn film.
 //!
-//! Lighting is never computed here: every mode calls
-//! [`lustre_core::shading::direct_lighting`] with the material's BRDF.
+//! Lighting is the core's: every mode calls [`lustre_core::shading::direct_lighting`] with
+//! the material's BRDF, except per-pixel Phong's common case (`phong_lanes`), which
+//! evaluates the same arithmetic for eight pixels at a time, to the same bytes, and calls
+//! the material's BRDF per pixel.
 //!
 //! Colour mode: in `ColorMode::Spectral` the core's `Shader` lights every point at the same
 //! 32 stratified wavelengths and integrates them to linear sRGB, so a spectral raster image
