@@ -480,10 +480,13 @@ impl<'g> PixelShader<'_, 'g> {
             return;
         };
         let lit = lanes.shade(queue, &self.ctx.scene.materials);
+        let emitters = !self.ctx.emission.is_empty();
         for (l, c) in lit.iter().enumerate().take(queue.len) {
             let c = [c[0], c[1], c[2]];
-            let tri = queue.tri[l].expect("a queued lane has its triangle");
-            out[queue.slot[l]] = self.with_emission(&tri, c);
+            out[queue.slot[l]] = match queue.tri[l] {
+                Some(tri) if emitters => self.with_emission(&tri, c),
+                _ => c,
+            };
         }
         queue.len = 0;
     }

@@ -36,7 +36,11 @@ use lustre_core::two_sided::MIN_VIEW_COSINE;
 pub(crate) const LANES: usize = 8;
 
 type Lane = [f32; LANES];
-type Mask = [bool; LANES];
+/// Lane masks: all bits set where a comparison held, none where it failed (a vector
+/// compare's result, so that selections are bit operations).
+type Mask = [u32; LANES];
+
+const ALL: u32 = u32::MAX;
 
 /// What the lane path reads about a render, made once; None where the render is not the
 /// lane path's case.
@@ -173,7 +177,7 @@ impl<'g> Batch<'g> {
             qb2: [0.0; LANES],
             corner: [zero; 3],
             normal: [zero; 3],
-            mirrors: [false; LANES],
+            mirrors: [0; LANES],
         }
     }
 
@@ -202,7 +206,7 @@ impl<'g> Batch<'g> {
             self.corner[k].set(l, tri.verts.world[tri.v[k]]);
             self.normal[k].set(l, tri.verts.normal[tri.v[k]]);
         }
-        self.mirrors[l] = mirrors;
+        self.mirrors[l] = if mirrors { ALL } else { 0 };
         self.len += 1;
     }
 }
@@ -242,12 +246,18 @@ fn mul(a: Lane, b: Lane) -> Lane {
 
 #[inline(always)]
 fn test(a: Lane, b: Lane, f: impl Fn(f32, f32) -> bool) -> Mask {
-    std::array::from_fn(|i| f(a[i], b[i]))
+    std::array::from_fn(|i| if f(a[i], b[i]) { ALL } else { 0 })
 }
 
 #[inline(always)]
+fn both(a: Mask, b: Mask) -> Mask {
+    std::array::from_fn(|i| a[i] & b[i])
+}
+
+/// `a` where the mask is set, else `b`, lane by lane.
+#[inline(always)]
 fn pick(m: Mask, a: Lane, b: Lane) -> Lane {
-    std::array::from_fn(|i| if m[i] { a[i] } else { b[i] })
+    std::array::from_fn(|i| f32::from_bits((a[i].to_bits() & m[i]) | (b[i].to_bits() & !m[i])))
 }
 
 impl V {
@@ -325,15 +335,18 @@ impl V {
     /// Lanes whose vector compares equal to zero (glam's `== Vec3::ZERO`).
     #[inline(always)]
     fn is_zero(self) -> Mask {
-        // `&`, not `&&`: no branch, so the lanes stay vectorised.
-        std::array::from_fn(|i| (self.x[i] == 0.0) & (self.y[i] == 0.0) & (self.z[i] == 0.0))
+        let zero = [0.0; LANES];
+        let eq = |a: Lane| test(a, zero, |a, b| a == b);
+        both(both(eq(self.x), eq(self.y)), eq(self.z))
     }
 
     /// glam's `normalize_or_zero`: times `1 / length` where that is finite and positive.
     #[inline(always)]
     fn normalize_or_zero(self) -> V {
         let rcp = map(self.dot(self), |d| 1.0 / d.sqrt());
-        let ok = std::array::from_fn(|i| rcp[i].is_finite() & (rcp[i] > 0.0));
+        // `is_finite() && > 0`, as two compares.
+        let finite = test(map(rcp, f32::abs), [f32::INFINITY; LANES], |a, b| a < b);
+        let ok = both(finite, test(rcp, [0.0; LANES], |a, b| a > b));
         V::pick(ok, self.scale(rcp), V::splat(Vec3::ZERO))
     }
 
@@ -432,7 +445,7 @@ fn shade_lanes(lighting: &LaneLighting, b: &Batch, materials: &[Material]) -> [S
         // The incidence of `Light::incidence`: direction, distance, and whether there is one.
         let (wi, dist, valid) = match light.kind {
             LightKind::Directional { direction } => {
-                (V::splat(-direction), [f32::INFINITY; LANES], [true; LANES])
+                (V::splat(-direction), [f32::INFINITY; LANES], [ALL; LANES])
             }
             LightKind::Point { position } => {
                 let d = V::splat(position).sub(p);
@@ -442,7 +455,7 @@ fn shade_lanes(lighting: &LaneLighting, b: &Batch, materials: &[Material]) -> [S
                     y: zip(d.y, dist, |a, b| a / b),
                     z: zip(d.z, dist, |a, b| a / b),
                 };
-                (wi, dist, dist.map(|d| d > 0.0))
+                (wi, dist, test(dist, [0.0; LANES], |a, b| a > b))
             }
             // Not accepted by `LaneLighting::new`.
             LightKind::Spot { .. } => continue,
@@ -451,7 +464,7 @@ fn shade_lanes(lighting: &LaneLighting, b: &Batch, materials: &[Material]) -> [S
         let point = matches!(light.kind, LightKind::Point { .. });
         for l in 0..b.len {
             let cos_i = wi_local.z[l];
-            if !valid[l] || cos_i <= 0.0 {
+            if valid[l] == 0 || cos_i <= 0.0 {
                 continue;
             }
             let brdf: &dyn Brdf = &materials[b.material[l]];
