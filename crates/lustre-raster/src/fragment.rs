@@ -475,7 +475,7 @@ impl<'g> PixelShader<'_, 'g> {
     }
 
     /// Shade the queued pixels into their places in `out` and empty the queue.
-    fn shade_queued(&mut self, queue: &mut Batch<'g>, out: &mut Vec<[f32; 3]>) {
+    fn shade_queued(&mut self, queue: &mut Batch<'g>, out: &mut [[f32; 3]]) {
         let Some(lanes) = &self.ctx.lanes else {
             return;
         };

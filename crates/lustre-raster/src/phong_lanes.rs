@@ -542,4 +542,59 @@ mod tests {
         spectral.settings.color_mode = ColorMode::Spectral;
         assert!(!takes(&spectral, ShadingMode::Phong, false));
     }
+
+    /// The AVX2 build and the baseline build of the kernel give the same bits, on random
+    /// batches (degenerate ones included: zero normals, corners on the light).
+    #[test]
+    fn the_avx2_and_baseline_builds_agree_to_the_bit() {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let mut s = lit_scene(LightKind::Point {
+                position: Vec3::new(0.3, 0.2, 1.0),
+            });
+            s.lights.push(Light {
+                kind: LightKind::Directional {
+                    direction: Vec3::new(0.2, -0.5, -1.0).normalize(),
+                },
+                falloff: Falloff::InverseSquare,
+                ..s.lights[0].clone()
+            });
+            let lighting = LaneLighting::new(&s, &s.lights, ShadingMode::Phong, false).unwrap();
+            let mut state = 0x2545_f491_u32;
+            let mut next = move || {
+                state ^= state << 13;
+                state ^= state >> 17;
+                state ^= state << 5;
+                (state as f32 / u32::MAX as f32) * 2.0 - 1.0
+            };
+            for round in 0..200 {
+                let mut b = Batch::new();
+                b.len = LANES;
+                for l in 0..LANES {
+                    for k in 0..3 {
+                        b.corner[k].set(l, Vec3::new(next(), next(), next()));
+                        let n = Vec3::new(next(), next(), next());
+                        b.normal[k].set(l, if round % 7 == 0 { Vec3::ZERO } else { n });
+                    }
+                    if round % 11 == 0 {
+                        b.corner[0].set(l, Vec3::new(0.3, 0.2, 1.0));
+                    }
+                    b.q[l] = 0.5 + next().abs();
+                    b.qb1[l] = next().abs() * 0.5;
+                    b.qb2[l] = next().abs() * 0.5;
+                    b.mirrors[l] = if next() > 0.0 { ALL } else { 0 };
+                }
+                let portable = shade_lanes(&lighting, &b, &s.materials);
+                // SAFETY: AVX2 was detected above.
+                let avx2 = unsafe { shade_avx2(&lighting, &b, &s.materials) };
+                for (p, a) in portable.iter().zip(&avx2) {
+                    assert_eq!(
+                        p.0.map(f32::to_bits),
+                        a.0.map(f32::to_bits),
+                        "round {round}"
+                    );
+                }
+            }
+        }
+    }
 }
