@@ -17,7 +17,7 @@
 //! same order (glam's `dot` is `(x x' + y y') + z z'`, its `normalize_or_zero` a multiply by
 //! `1 / length`), with no fused multiply-add and no approximate reciprocal or square root,
 //! so every pixel has the scalar path's bytes; the `lane_shading` tests compare the two on
-//! scenes built to reach every branch (back faces, rim tilts, lights behind, orthographic
+//! scenes built to reach its branches (back faces, rim tilts, lights behind, orthographic
 //! views). Lanes are plain `[f32; 8]` arrays whose loops the compiler vectorises; on x86-64
 //! with AVX2 (detected at run time) the same code is compiled for AVX2's eight-wide
 //! registers, elsewhere for the baseline (SSE2: two registers per lane array).

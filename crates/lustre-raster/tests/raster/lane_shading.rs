@@ -1,6 +1,6 @@
 //! Per-pixel Phong shades eight pixels at a time where it can (the crate's `phong_lanes`
 //! module): the image bytes equal those of the one-pixel-at-a-time path
-//! (`RasterOptions::scalar_shading`) on scenes that reach every branch of the lane code.
+//! (`RasterOptions::scalar_shading`) on scenes built to reach the lane code's branches.
 
 use crate::common::*;
 use lustre_core::film::Film;
