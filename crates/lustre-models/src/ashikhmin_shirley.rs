@@ -127,12 +127,8 @@ impl Brdf for AshikhminShirley {
     }
 
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
         let p = self.specular_probability();
-        let wi = common::sample_half_vector_or_cosine(wo, u, p, |u| self.sample_h(u));
-        BrdfSample::at(self, wo, wi, ctx)
+        common::sample_half_vector_or_cosine(self, wo, u, p, |u| self.sample_h(u), ctx)
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> f32 {
@@ -210,11 +206,8 @@ mod tests {
                     nv,
                 };
                 // Measured below 1 everywhere (docs/models.md), so the bound is asserted.
-                let r = conformance::check_report(&m, &Expect::reciprocal_conserving());
-                eprintln!(
-                    "ashikhmin_shirley nu {nu} nv {nv} rs {rs}: max albedo {:.4}",
-                    r.max_albedo
-                );
+                let label = format!("ashikhmin_shirley nu {nu} nv {nv} rs {rs}");
+                conformance::check_printing(&m, &Expect::reciprocal_conserving(), label);
             }
         }
     }

@@ -31,27 +31,17 @@
 //! n = 128
 //! ```
 
-use crate::common::pick;
-use crate::phong::{
-    build_from_phong_params, lobe_flags, sample_cos_power, specular_weight, Phong, PARAMS,
-};
+use crate::phong::{build_from_phong_params, sample_cos_power, Phong, PARAMS};
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamSet,
 };
 use lustre_core::math::{reflect, Vec2, Vec3};
-use lustre_core::sampling;
-use lustre_core::spectrum::{Color, Spectrum};
-use std::f32::consts::{FRAC_1_PI, PI};
+use lustre_core::spectrum::Spectrum;
+use std::f32::consts::PI;
 
+/// Phong's coefficients, with the highlight measured about the half vector instead.
 #[derive(Clone, Debug)]
-pub struct BlinnPhong {
-    pub color: Color,
-    pub ka: f32,
-    pub kd: f32,
-    pub ks: f32,
-    pub n: f32,
-    pub normalized: bool,
-}
+pub struct BlinnPhong(pub Phong);
 
 impl Brdf for BlinnPhong {
     fn eval(&self, wo: Vec3, wi: Vec3, ctx: &EvalContext) -> Spectrum {
@@ -59,73 +49,36 @@ impl Brdf for BlinnPhong {
             return Spectrum::ZERO;
         }
         let h = (wo + wi).normalize();
-        let lobe = h.z.max(0.0).powf(self.n);
-        let specular = if self.normalized {
-            self.ks * (self.n + 8.0) / (8.0 * PI) * lobe
-        } else {
-            self.ks * lobe / (PI * wi.z)
-        };
-        ctx.reflectance(&self.color) * (self.kd * FRAC_1_PI) + Spectrum::splat(specular)
+        self.0.f(h.z.max(0.0).powf(self.0.n), wi, 8.0, ctx)
     }
 
     /// Mixture of cosine-weighted diffuse and a cos^n distribution of half vectors.
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
-        let (specular, u) = pick(u, specular_weight(self.kd, self.ks));
-        let wi = if specular {
-            reflect(wo, sample_cos_power(u, self.n))
-        } else {
-            sampling::cosine_hemisphere(u)
-        };
-        BrdfSample::at(self, wo, wi, ctx)
+        let n = self.0.n;
+        self.0
+            .sample_mixture(self, wo, u, ctx, |u| reflect(wo, sample_cos_power(u, n)))
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> f32 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
-        }
-        let ps = specular_weight(self.kd, self.ks);
-        let h = (wo + wi).normalize();
-        let pdf_h = (self.n + 1.0) / (2.0 * PI) * h.z.max(0.0).powf(self.n);
-        let spec = pdf_h / (4.0 * wo.dot(h)).max(1e-12);
-        ps * spec + (1.0 - ps) * sampling::cosine_hemisphere_pdf(wi.z)
+        let n = self.0.n;
+        self.0.mixture_pdf(wo, wi, |wo, wi| {
+            let h = (wo + wi).normalize();
+            let pdf_h = (n + 1.0) / (2.0 * PI) * h.z.max(0.0).powf(n);
+            pdf_h / (4.0 * wo.dot(h)).max(1e-12)
+        })
     }
 
     fn lobes(&self) -> LobeFlags {
-        lobe_flags(self.normalized)
+        self.0.lobes()
     }
 
     fn ambient(&self, ctx: &EvalContext) -> Spectrum {
-        ctx.reflectance(&self.color) * self.ka
-    }
-}
-
-/// Phong's coefficients, with the highlight measured about the half vector instead.
-impl From<Phong> for BlinnPhong {
-    fn from(m: Phong) -> BlinnPhong {
-        let Phong {
-            color,
-            ka,
-            kd,
-            ks,
-            n,
-            normalized,
-        } = m;
-        BlinnPhong {
-            color,
-            ka,
-            kd,
-            ks,
-            n,
-            normalized,
-        }
+        self.0.ambient(ctx)
     }
 }
 
 fn build(p: &ParamSet) -> Result<Built, ParamError> {
-    build_from_phong_params(p, BlinnPhong::from)
+    build_from_phong_params(p, BlinnPhong)
 }
 
 pub static INFO: ModelInfo = ModelInfo {
@@ -145,14 +98,14 @@ mod tests {
     use lustre_core::spectrum::Rgb;
 
     fn model(normalized: bool, n: f32) -> BlinnPhong {
-        BlinnPhong {
+        BlinnPhong(Phong {
             color: Rgb([0.2, 0.4, 0.8]).into(),
             ka: 0.1,
             kd: 0.5,
             ks: 0.4,
             n,
             normalized,
-        }
+        })
     }
 
     #[test]

@@ -2,7 +2,7 @@
 
 use crate::microfacet::{d3, MicrofacetLobe};
 use glam::DVec3;
-use lustre_core::brdf::BrdfSample;
+use lustre_core::brdf::{Brdf, BrdfSample, EvalContext};
 use lustre_core::bsdf::BsdfSample;
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
@@ -64,23 +64,30 @@ pub fn sample_beckmann_reflection(m: f64, wo: Vec3, u1: f64, u2: f64) -> Option<
     (c > 0.0).then(|| (2.0 * c * h - wo).normalize())
 }
 
-/// A direction from the mixture whose density is [`half_vector_or_cosine_pdf`]: with
+/// A sample of `model` from the mixture whose density is [`half_vector_or_cosine_pdf`]: with
 /// probability `p_glossy`, wo reflected about the half vector that `sample_h` draws from the
 /// stretched uniform sample (given as cos theta_h and (sin phi_h, cos phi_h)); otherwise the
-/// cosine-weighted hemisphere. The sampler of Ward and Ashikhmin-Shirley.
+/// cosine-weighted hemisphere. The sampler of Ward and Ashikhmin-Shirley; None from below
+/// the surface.
 pub fn sample_half_vector_or_cosine(
+    model: &impl Brdf,
     wo: Vec3,
     u: Vec2,
     p_glossy: f32,
     sample_h: impl FnOnce(Vec2) -> (f64, (f64, f64)),
-) -> Vec3 {
+    ctx: &EvalContext,
+) -> Option<BrdfSample> {
+    if wo.z <= 0.0 {
+        return None;
+    }
     let (glossy, u) = pick(u, p_glossy);
-    if glossy {
+    let wi = if glossy {
         let (cos_theta_h, phi_h) = sample_h(u);
         reflect_about_half_vector(wo, cos_theta_h, phi_h)
     } else {
         sampling::cosine_hemisphere(u)
-    }
+    };
+    BrdfSample::at(model, wo, wi, ctx)
 }
 
 /// `wo` reflected about the half vector at polar angle theta_h (given by its cosine) and
@@ -124,21 +131,27 @@ pub fn splat(v: f64) -> Spectrum {
     Spectrum::splat(v as f32)
 }
 
-/// A direction from the mixture of a microfacet lobe, chosen with probability `p_lobe`, and
-/// the cosine-weighted hemisphere (the sampler of the glossy-plus-diffuse models); None when
-/// the lobe's sample falls below the surface.
+/// A sample of `model` from the mixture of its microfacet lobe, chosen with probability
+/// `p_lobe`, and the cosine-weighted hemisphere (the sampler of the glossy-plus-diffuse
+/// models); None from below the surface or when the lobe's sample falls below it.
 pub fn sample_lobe_or_cosine(
+    model: &impl Brdf,
     lobe: &MicrofacetLobe,
     wo: Vec3,
     u: Vec2,
     p_lobe: f32,
-) -> Option<Vec3> {
-    let (from_lobe, u) = pick(u, p_lobe);
-    if from_lobe {
-        Some(lobe.sample(d3(wo), u.as_dvec2())?.0.as_vec3())
-    } else {
-        Some(sampling::cosine_hemisphere(u))
+    ctx: &EvalContext,
+) -> Option<BrdfSample> {
+    if wo.z <= 0.0 {
+        return None;
     }
+    let (from_lobe, u) = pick(u, p_lobe);
+    let wi = if from_lobe {
+        lobe.sample(d3(wo), u.as_dvec2())?.0.as_vec3()
+    } else {
+        sampling::cosine_hemisphere(u)
+    };
+    BrdfSample::at(model, wo, wi, ctx)
 }
 
 /// The density of [`sample_lobe_or_cosine`] per unit solid angle (0 below the surface).

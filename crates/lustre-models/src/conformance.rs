@@ -260,6 +260,13 @@ pub fn check(m: &dyn Brdf, expect: &Expect) {
     }
 }
 
+/// [`check_report`], printing the largest directional albedo it measured under `label`
+/// (the figure docs/models.md quotes for a model whose bound is measured, not assumed).
+pub fn check_printing(m: &dyn Brdf, expect: &Expect, label: impl std::fmt::Display) {
+    let r = check_report(m, expect);
+    eprintln!("{label}: max albedo {:.4}", r.max_albedo);
+}
+
 pub fn check_report(m: &dyn Brdf, expect: &Expect) -> Report {
     let ctx = EvalContext::RGB;
     let dirs = test_directions();

@@ -134,11 +134,8 @@ impl Brdf for CookTorrance {
     }
 
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
-        let wi = common::sample_lobe_or_cosine(&self.lobe, wo, u, self.specular_probability())?;
-        BrdfSample::at(self, wo, wi, ctx)
+        let p = self.specular_probability();
+        common::sample_lobe_or_cosine(self, &self.lobe, wo, u, p, ctx)
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> f32 {
@@ -350,11 +347,8 @@ mod tests {
         for c in 0..3 {
             assert!((sb[c] / sa[c] - 4.0 / std::f32::consts::PI).abs() < 1e-4);
         }
-        let r = conformance::check_report(b.brdf.as_ref(), &Expect::reciprocal_unbounded());
-        eprintln!(
-            "cook_torrance paper_normalization: max albedo {:.4}",
-            r.max_albedo
-        );
+        let label = "cook_torrance paper_normalization";
+        conformance::check_printing(b.brdf.as_ref(), &Expect::reciprocal_unbounded(), label);
     }
 
     #[test]

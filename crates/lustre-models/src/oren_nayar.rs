@@ -195,11 +195,8 @@ mod tests {
         for form in [Form::Full, Form::Qualitative] {
             for sigma in [0.0, 0.2, 0.5, 1.0] {
                 let m = on(sigma, form, [1.0, 0.5, 0.2]);
-                let r = conformance::check_report(&m, &Expect::reciprocal_unbounded());
-                eprintln!(
-                    "oren_nayar {form:?} sigma {sigma}: max albedo {:.4}",
-                    r.max_albedo
-                );
+                let label = format!("oren_nayar {form:?} sigma {sigma}");
+                conformance::check_printing(&m, &Expect::reciprocal_unbounded(), label);
             }
         }
     }

@@ -71,6 +71,59 @@ impl Phong {
             cos_alpha.powf(self.n)
         }
     }
+
+    /// f_r for a highlight whose cosine power is `lobe` (about the mirror direction for
+    /// Phong, the half vector for Blinn-Phong): kd C / pi plus ks times the lobe, scaled by
+    /// the normalisation (n + k)/(k pi) (k = 2 for Phong, 8 for Blinn-Phong) or, classic, by
+    /// 1/(pi cos theta_i).
+    #[inline]
+    pub(crate) fn f(&self, lobe: f32, wi: Vec3, k: f32, ctx: &EvalContext) -> Spectrum {
+        let diffuse = ctx.reflectance(&self.color) * (self.kd * FRAC_1_PI);
+        let specular = if self.normalized {
+            self.ks * (self.n + k) / (k * PI) * lobe
+        } else {
+            self.ks * lobe / (PI * wi.z)
+        };
+        diffuse + Spectrum::splat(specular)
+    }
+
+    /// A sample of `model` from the mixture of cosine-weighted diffuse and the highlight
+    /// direction that `highlight` makes from the stretched uniform sample, chosen with the
+    /// highlight's share of kd + ks. None from below the surface.
+    pub(crate) fn sample_mixture(
+        &self,
+        model: &impl Brdf,
+        wo: Vec3,
+        u: Vec2,
+        ctx: &EvalContext,
+        highlight: impl FnOnce(Vec2) -> Vec3,
+    ) -> Option<BrdfSample> {
+        if wo.z <= 0.0 {
+            return None;
+        }
+        let (specular, u) = pick(u, specular_weight(self.kd, self.ks));
+        let wi = if specular {
+            highlight(u)
+        } else {
+            sampling::cosine_hemisphere(u)
+        };
+        BrdfSample::at(model, wo, wi, ctx)
+    }
+
+    /// The density of [`Self::sample_mixture`] whose highlight directions have density
+    /// `highlight_pdf(wo, wi)` (0 below the surface).
+    pub(crate) fn mixture_pdf(
+        &self,
+        wo: Vec3,
+        wi: Vec3,
+        highlight_pdf: impl FnOnce(Vec3, Vec3) -> f32,
+    ) -> f32 {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return 0.0;
+        }
+        let ps = specular_weight(self.kd, self.ks);
+        ps * highlight_pdf(wo, wi) + (1.0 - ps) * sampling::cosine_hemisphere_pdf(wi.z)
+    }
 }
 
 impl Brdf for Phong {
@@ -78,40 +131,23 @@ impl Brdf for Phong {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
-        let diffuse = ctx.reflectance(&self.color) * (self.kd * FRAC_1_PI);
-        let lobe = self.lobe(wo, wi);
-        let specular = if self.normalized {
-            self.ks * (self.n + 2.0) / (2.0 * PI) * lobe
-        } else {
-            self.ks * lobe / (PI * wi.z)
-        };
-        diffuse + Spectrum::splat(specular)
+        self.f(self.lobe(wo, wi), wi, 2.0, ctx)
     }
 
     /// Mixture of cosine-weighted diffuse and the cos^n lobe about the mirror direction.
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
-        let (specular, u) = pick(u, specular_weight(self.kd, self.ks));
-        let wi = if specular {
+        self.sample_mixture(self, wo, u, ctx, |u| {
             let lobe_dir = sample_cos_power(u, self.n);
             Frame::from_normal(reflect(wo, Vec3::Z)).to_world(lobe_dir)
-        } else {
-            sampling::cosine_hemisphere(u)
-        };
-        BrdfSample::at(self, wo, wi, ctx)
+        })
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> f32 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
-        }
-        let ps = specular_weight(self.kd, self.ks);
-        let r = reflect(wo, Vec3::Z);
-        let cos_alpha = r.dot(wi).max(0.0);
-        let spec = (self.n + 1.0) / (2.0 * PI) * cos_alpha.powf(self.n);
-        ps * spec + (1.0 - ps) * sampling::cosine_hemisphere_pdf(wi.z)
+        self.mixture_pdf(wo, wi, |wo, wi| {
+            let r = reflect(wo, Vec3::Z);
+            let cos_alpha = r.dot(wi).max(0.0);
+            (self.n + 1.0) / (2.0 * PI) * cos_alpha.powf(self.n)
+        })
     }
 
     fn lobes(&self) -> LobeFlags {
@@ -125,7 +161,7 @@ impl Brdf for Phong {
 
 /// The probability of sampling the highlight rather than the diffuse term: the highlight's
 /// share of kd + ks (Phong and Blinn-Phong).
-pub(crate) fn specular_weight(kd: f32, ks: f32) -> f32 {
+fn specular_weight(kd: f32, ks: f32) -> f32 {
     let total = kd + ks;
     if total > 0.0 {
         ks / total
@@ -136,7 +172,7 @@ pub(crate) fn specular_weight(kd: f32, ks: f32) -> f32 {
 
 /// The lobes of both forms of Phong and Blinn-Phong: the classic form's 1/cos theta_i makes
 /// it neither reciprocal nor energy conserving.
-pub(crate) fn lobe_flags(normalized: bool) -> LobeFlags {
+fn lobe_flags(normalized: bool) -> LobeFlags {
     let f = LobeFlags::DIFFUSE | LobeFlags::GLOSSY;
     if normalized {
         f

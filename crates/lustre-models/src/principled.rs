@@ -354,12 +354,8 @@ mod tests {
             Principled::new(c, 0.3, 1.0, 1.0, 1.0, 0.9, 0.0, 1.0, 1.0, 1.0, 0.5),
             Principled::new(c, 0.0, 0.0, 0.5, 0.0, 0.1, 0.0, 0.0, 0.5, 1.0, 0.0),
         ] {
-            let r = conformance::check_report(&m, &Expect::reciprocal_unbounded());
-            eprintln!(
-                "principled {:?}: max albedo {:.4}",
-                (m.metallic, m.roughness),
-                r.max_albedo
-            );
+            let label = format!("principled {:?}", (m.metallic, m.roughness));
+            conformance::check_printing(&m, &Expect::reciprocal_unbounded(), label);
         }
     }
 

@@ -109,11 +109,8 @@ impl Brdf for TorranceSparrow {
     }
 
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
-        let wi = common::sample_lobe_or_cosine(&self.lobe, wo, u, self.specular_probability())?;
-        BrdfSample::at(self, wo, wi, ctx)
+        let p = self.specular_probability();
+        common::sample_lobe_or_cosine(self, &self.lobe, wo, u, p, ctx)
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> f32 {

@@ -136,12 +136,8 @@ impl Brdf for Ward {
     }
 
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
         let p = self.specular_probability();
-        let wi = common::sample_half_vector_or_cosine(wo, u, p, |u| self.sample_h(u));
-        BrdfSample::at(self, wo, wi, ctx)
+        common::sample_half_vector_or_cosine(self, wo, u, p, |u| self.sample_h(u), ctx)
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> f32 {
@@ -254,8 +250,8 @@ mod tests {
     fn conformance_original() {
         for (ax, ay) in [(0.05, 0.25), (0.5, 0.5)] {
             let m = ward(ax, ay, WardForm::Original, 0.0, 1.0);
-            let r = conformance::check_report(&m, &Expect::reciprocal_unbounded());
-            eprintln!("ward original {ax} {ay}: max albedo {:.4}", r.max_albedo);
+            let label = format!("ward original {ax} {ay}");
+            conformance::check_printing(&m, &Expect::reciprocal_unbounded(), label);
         }
     }
 
