@@ -120,23 +120,12 @@ impl EnvMap {
     pub fn from_fn(width: u32, height: u32, ss: u32, f: impl Fn(Vec3) -> [f32; 3]) -> EnvMap {
         let ss = ss.max(1);
         let inv = 1.0 / (ss * ss) as f32;
-        let mut texels = Vec::with_capacity(width as usize * height as usize);
-        for y in 0..height {
-            for x in 0..width {
-                let mut sum = [0.0f32; 3];
-                for j in 0..ss {
-                    for i in 0..ss {
-                        let u = (x as f32 + (i as f32 + 0.5) / ss as f32) / width as f32;
-                        let v = (y as f32 + (j as f32 + 0.5) / ss as f32) / height as f32;
-                        let c = f(direction_of_uv(Vec2::new(u, v)));
-                        for k in 0..3 {
-                            sum[k] += c[k] * inv;
-                        }
-                    }
-                }
-                texels.push(sum);
+        let texels = stratified_sums(width, height, ss, |sum, uv| {
+            let c = f(direction_of_uv(uv));
+            for k in 0..3 {
+                sum[k] += c[k] * inv;
             }
-        }
+        });
         EnvMap::new(width, height, texels)
     }
 
@@ -488,6 +477,32 @@ pub fn named(name: &str) -> Option<Environment> {
 /// The largest difference, in radians, between an angle of [`uv_of_direction`] and the exact
 /// angle of the same f32 direction (tested below on a dense set of directions).
 pub const MAX_ANGLE_ERROR: f32 = 1e-6;
+
+/// A `width` x `height` map's texels, row by row, each the sum that `add` accumulates over
+/// the centres of the texel's `ss` x `ss` strata, given as (u, v) in [0, 1]^2: the box
+/// filter of [`EnvMap::from_fn`] and of the image-based lighting's resampling.
+pub(crate) fn stratified_sums(
+    width: u32,
+    height: u32,
+    ss: u32,
+    mut add: impl FnMut(&mut [f32; 3], Vec2),
+) -> Vec<[f32; 3]> {
+    let mut texels = Vec::with_capacity(width as usize * height as usize);
+    for y in 0..height {
+        for x in 0..width {
+            let mut sum = [0.0f32; 3];
+            for j in 0..ss {
+                for i in 0..ss {
+                    let u = (x as f32 + (i as f32 + 0.5) / ss as f32) / width as f32;
+                    let v = (y as f32 + (j as f32 + 0.5) / ss as f32) / height as f32;
+                    add(&mut sum, Vec2::new(u, v));
+                }
+            }
+            texels.push(sum);
+        }
+    }
+    texels
+}
 
 /// (u, v) of a map-frame direction (not necessarily unit), in [0, 1) x [0, 1]: the inverse of
 /// [`direction_of_uv`], with both angles within [`MAX_ANGLE_ERROR`] of the exact ones.

@@ -387,16 +387,16 @@ impl<'a> Shader<'a> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::brdf::LobeFlags;
     use crate::color::{self, Tabulated};
     use crate::light::{Falloff, LightKind};
     use crate::spectrum::{Color, ColorMode, Rgb, SpectralColor, Wavelengths};
 
-    /// A grey diffuse reflector: spectrally flat.
+    /// A grey diffuse reflector: spectrally flat (the image-based lighting tests use it too).
     #[derive(Debug)]
-    struct Grey(f32);
+    pub(crate) struct Grey(pub(crate) f32);
     impl Brdf for Grey {
         fn eval(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> Spectrum {
             if wo.z > 0.0 && wi.z > 0.0 {

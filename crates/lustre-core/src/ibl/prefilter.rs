@@ -28,6 +28,7 @@
 //! at most `BASE_WIDTH` wide (a larger map is box-filtered down), so a mirror's reflection
 //! is as sharp as a 512 x 256 panorama (0.7 degrees per texel), not the full map.
 
+use crate::environment::stratified_sums;
 use crate::math::{Frame, Vec2, Vec3};
 use crate::spectrum::Spectrum;
 use std::f32::consts::PI;
@@ -63,26 +64,16 @@ impl RgbImage {
             return src.clone();
         }
         let ss = (src.width as f32 / width as f32).ceil().max(1.0) as u32;
-        let mut texels = Vec::with_capacity((width * height) as usize);
-        for y in 0..height {
-            for x in 0..width {
-                let mut sum = [0.0f32; 3];
-                for j in 0..ss {
-                    for i in 0..ss {
-                        let u = (x as f32 + (i as f32 + 0.5) / ss as f32) / width as f32;
-                        let v = (y as f32 + (j as f32 + 0.5) / ss as f32) / height as f32;
-                        let sx = ((u * src.width as f32) as u32).min(src.width - 1);
-                        let sy = ((v * src.height as f32) as u32).min(src.height - 1);
-                        let t = src.texels[(sy * src.width + sx) as usize];
-                        for c in 0..3 {
-                            sum[c] += t[c];
-                        }
-                    }
-                }
-                let inv = 1.0 / (ss * ss) as f32;
-                texels.push(sum.map(|s| s * inv));
+        let inv = 1.0 / (ss * ss) as f32;
+        let sums = stratified_sums(width, height, ss, |sum, uv| {
+            let sx = ((uv.x * src.width as f32) as u32).min(src.width - 1);
+            let sy = ((uv.y * src.height as f32) as u32).min(src.height - 1);
+            let t = src.texels[(sy * src.width + sx) as usize];
+            for c in 0..3 {
+                sum[c] += t[c];
             }
-        }
+        });
+        let texels = sums.into_iter().map(|s| s.map(|s| s * inv)).collect();
         RgbImage {
             width,
             height,

@@ -3,6 +3,7 @@
 use super::*;
 use crate::environment::{direction_of_uv, EnvMap, EnvSource};
 use crate::math::Vec2;
+use crate::shading::tests::Grey;
 use crate::spectrum::Rgb;
 
 /// Unit normals spread over the sphere (a Fibonacci lattice).
@@ -176,19 +177,4 @@ fn a_white_lambertian_in_a_constant_environment_reflects_it_exactly() {
     assert!(shading
         .shade(0, &other, &Frame::from_normal(Vec3::Y), Vec3::Y)
         .is_black());
-}
-
-#[derive(Debug)]
-struct Grey(f32);
-impl Brdf for Grey {
-    fn eval(&self, wo: Vec3, wi: Vec3, _ctx: &EvalContext) -> Spectrum {
-        if wo.z > 0.0 && wi.z > 0.0 {
-            Spectrum::splat(self.0 / PI)
-        } else {
-            Spectrum::ZERO
-        }
-    }
-    fn lobes(&self) -> crate::brdf::LobeFlags {
-        crate::brdf::LobeFlags::DIFFUSE
-    }
 }
