@@ -13,7 +13,7 @@ use criterion::{black_box, BenchmarkId, Criterion, Throughput};
 use lustre_core::math::Vec2;
 use lustre_core::scene::Scene;
 use lustre_trace::accel::{Accel, Ray};
-use lustre_trace::{render, Integrator, TraceOptions};
+use lustre_trace::{render, Integrator};
 use std::time::{Duration, Instant};
 
 /// Camera rays through every `step`-th pixel centre.
@@ -122,14 +122,7 @@ fn frame_times() {
         rayon::current_num_threads()
     );
     for integrator in [Integrator::Direct, Integrator::Path] {
-        let opts = TraceOptions {
-            integrator,
-            spp: 64,
-            seed: 0,
-            max_depth: 8,
-            crop: None,
-            progress: None,
-        };
+        let opts = scenes::cornell_options(integrator, 64, 0);
         let t = Instant::now();
         let film = render(&scene, &opts);
         let secs = t.elapsed().as_secs_f64();

@@ -7,7 +7,7 @@
 #[path = "../benches/common/scenes.rs"]
 mod scenes;
 
-use lustre_trace::{render, Integrator, TraceOptions};
+use lustre_trace::{render, Integrator};
 use std::time::Instant;
 
 fn main() {
@@ -19,14 +19,7 @@ fn main() {
     let spp: u32 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(64);
     let size: u32 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(512);
     let scene = scenes::cornell_area(size, size);
-    let opts = TraceOptions {
-        integrator,
-        spp,
-        seed: 0,
-        max_depth: 8,
-        crop: None,
-        progress: None,
-    };
+    let opts = scenes::cornell_options(integrator, spp, 0);
     let t = Instant::now();
     let film = render(&scene, &opts);
     let secs = t.elapsed().as_secs_f64();

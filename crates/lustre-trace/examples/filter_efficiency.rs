@@ -15,7 +15,7 @@ mod scenes;
 
 use lustre_core::film::Film;
 use lustre_core::scene::{PixelFilter, SamplerKind, Scene, ToneMap};
-use lustre_trace::{render, Integrator, TraceOptions};
+use lustre_trace::{render, Integrator};
 use std::time::Instant;
 
 fn main() {
@@ -34,14 +34,7 @@ fn main() {
         s.settings.pixel_filter = filter;
         s
     };
-    let opts = |spp, seed| TraceOptions {
-        integrator,
-        spp,
-        seed,
-        max_depth: 8,
-        crop: None,
-        progress: None,
-    };
+    let opts = |spp, seed| scenes::cornell_options(integrator, spp, seed);
     let t = Instant::now();
     let reference = render(
         &with(SamplerKind::Sobol, PixelFilter::Importance),

@@ -119,6 +119,28 @@ fn pick(cdf: &[f32], u: f32) -> usize {
         .min(cdf.len().saturating_sub(1))
 }
 
+/// The triangle of a mesh light that `u.x` picks by area from the cumulative areas `cdf`
+/// (whose last is `area`), with `u.x` stretched back to [0, 1) within that triangle's share.
+fn pick_triangle(cdf: &[f32], area: f32, u: Vec2) -> (usize, Vec2) {
+    let k = pick(cdf, u.x);
+    let lo = if k == 0 { 0.0 } else { cdf[k - 1] };
+    let width = cdf[k] - lo;
+    let ux = if width > 0.0 {
+        ((u.x * area - lo) / width).clamp(0.0, 0.999_999_94)
+    } else {
+        0.5
+    };
+    (k, Vec2::new(ux, u.y))
+}
+
+/// The point of triangle `t` that the uniform sample `u` maps to with the area-preserving
+/// warp of pbrt-v3 eq. 13.14, with its barycentric coordinates b1 and b2.
+fn point_on_triangle(t: [Vec3; 3], u: Vec2) -> (Vec3, f32, f32) {
+    let su = u.x.sqrt();
+    let (b1, b2) = (1.0 - su, u.y * su);
+    (t[0] * (1.0 - b1 - b2) + t[1] * b1 + t[2] * b2, b1, b2)
+}
+
 /// From `x` to the point `p` of a light whose normal there is `n`: the unit direction, the
 /// squared distance and the light's |cos| toward `x`, with which an area density becomes a
 /// solid-angle one. None when `p` is `x` or the light is seen edge-on.
@@ -343,20 +365,9 @@ impl Emitters {
                 area,
                 tris,
             } => {
-                let k = pick(cdf, u.x);
-                let lo = if k == 0 { 0.0 } else { cdf[k - 1] };
-                let width = cdf[k] - lo;
-                let ux = if width > 0.0 {
-                    ((u.x * area - lo) / width).clamp(0.0, 0.999_999_94)
-                } else {
-                    0.5
-                };
+                let (k, u) = pick_triangle(cdf, *area, u);
                 let tri = &tris[k];
-                let t = tri.p;
-                // Uniform point on the triangle (pbrt-v3 eq. 13.14 warp).
-                let su = ux.sqrt();
-                let (b1, b2) = (1.0 - su, u.y * su);
-                let p = t[0] * (1.0 - b1 - b2) + t[1] * b1 + t[2] * b2;
+                let (p, b1, b2) = point_on_triangle(tri.p, u);
                 let ng = match tri.ng {
                     Some(ng) => ng,
                     None => {

@@ -9,6 +9,7 @@ use lustre_core::mesh::Object;
 use lustre_core::scene::Scene;
 use lustre_core::shading::Convention;
 use lustre_core::spectrum::Rgb;
+use lustre_trace::{Integrator, TraceOptions};
 use std::sync::Arc;
 
 /// The light patch of the Cornell data, lowered 0.1 mm under the ceiling (y = 548.8) so the
@@ -46,6 +47,20 @@ pub fn cornell_area(width: u32, height: u32) -> Scene {
         two_sided: false,
     });
     s
+}
+
+/// The options the Cornell figures and the Mitsuba comparison render with: `spp` samples
+/// per pixel from seed `seed`, paths of at most 8 bounces (Mitsuba's max_depth 9), the
+/// whole frame, no progress line.
+pub fn cornell_options(integrator: Integrator, spp: u32, seed: u64) -> TraceOptions<'static> {
+    TraceOptions {
+        integrator,
+        spp,
+        seed,
+        max_depth: 8,
+        crop: None,
+        progress: None,
+    }
 }
 
 /// The sphere grid of the rendering-framework issue: 10 x 10 `uv_sphere(0.45, 140, 70)`

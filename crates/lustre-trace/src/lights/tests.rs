@@ -83,29 +83,11 @@ fn sample_rebuilt(
     else {
         unreachable!("every light of these scenes is a mesh")
     };
-    let k = pick(cdf, u.x);
-    let lo = if k == 0 { 0.0 } else { cdf[k - 1] };
-    let width = cdf[k] - lo;
-    let ux = if width > 0.0 {
-        ((u.x * area - lo) / width).clamp(0.0, 0.999_999_94)
-    } else {
-        0.5
-    };
+    let (k, u) = pick_triangle(cdf, *area, u);
     let (t, n_world) = accel.world_triangle(*object, prims[k] as usize)?;
-    let su = ux.sqrt();
-    let (b1, b2) = (1.0 - su, u.y * su);
-    let p = t[0] * (1.0 - b1 - b2) + t[1] * b1 + t[2] * b2;
+    let (p, b1, b2) = point_on_triangle(t, u);
     let (n, _, _) = accel.shading(*object, prims[k] as usize, b1, b2, n_world);
-    let d = p - x;
-    let dist2 = d.length_squared();
-    if !(dist2 > 0.0) {
-        return None;
-    }
-    let wi = d / dist2.sqrt();
-    let cos_l = n.dot(-wi).abs();
-    if !(cos_l > 0.0) {
-        return None;
-    }
+    let (wi, dist2, cos_l) = toward(x, p, n)?;
     Some(LightSample {
         wi,
         p,
