@@ -265,15 +265,7 @@ fn heightfield(dir: &Path) -> Result<()> {
         seed: 1,
         output: csv.clone(),
     })?;
-    let mut o = FitOptions::new("cook_torrance");
-    o.free = Some(vec!["alpha".into()]);
-    o.fixed = ParamSet::new()
-        .with("kd", ParamValue::Float(0.0))
-        .with("ks", ParamValue::Float(1.0))
-        .with("fresnel", ParamValue::Text("none".into()))
-        .with("distribution", ParamValue::Text("beckmann".into()))
-        .with("shadowing", ParamValue::Text("smith".into()));
-    o.metric = fit::ErrorMetric::Cosine;
+    let o = lustre_analysis::heightfield::slope_fit_options();
     let r = fit::run(&fit::FitCommand {
         data: DataSource::Csv(csv.clone()),
         options: o,

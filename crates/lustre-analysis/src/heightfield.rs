@@ -23,8 +23,10 @@
 //! The surface is periodic, so a beam over one tile is a beam over an infinite surface. The
 //! random stream is a function of the seed only.
 
+use crate::fit::{ErrorMetric, FitOptions};
 use crate::gonio::{gaussian, GonioGrid};
 use crate::measured::{sph, Measurements, Sample};
+use lustre_core::brdf::{ParamSet, ParamValue};
 use lustre_core::sampling::Rng;
 use std::f64::consts::PI;
 
@@ -195,6 +197,24 @@ impl HeightField {
         }
         None
     }
+}
+
+/// The fit whose answer a measured height field of mirror facets is checked against:
+/// Cook-Torrance with Beckmann facets and Smith shadowing, no diffuse term and no Fresnel
+/// (F = 1, as the facets are perfect mirrors), only alpha free, under the cosine metric.
+/// Beckmann's m is the facets' RMS slope over both axes, so the fit should give sqrt(2)
+/// times [`HeightFieldOptions::rms_slope`].
+pub fn slope_fit_options() -> FitOptions {
+    let mut o = FitOptions::new("cook_torrance");
+    o.free = Some(vec!["alpha".into()]);
+    o.fixed = ParamSet::new()
+        .with("kd", ParamValue::Float(0.0))
+        .with("ks", ParamValue::Float(1.0))
+        .with("fresnel", ParamValue::Text("none".into()))
+        .with("distribution", ParamValue::Text("beckmann".into()))
+        .with("shadowing", ParamValue::Text("smith".into()));
+    o.metric = ErrorMetric::Cosine;
+    o
 }
 
 /// Measure the height field on `grid`: one bounce, mirror facets with Schlick's Fresnel.

@@ -350,34 +350,18 @@ pub fn fit(data: &Measurements, opts: &FitOptions) -> Result<FitReport> {
             f.sensitive &= best.sensitive[i];
             continue;
         }
-        fitted.push(FittedParam {
-            name: var.name.to_string(),
-            value: params
-                .get(var.name)
-                .cloned()
-                .unwrap_or(ParamValue::Float(0.0)),
-            min: var.lo,
-            max: var.hi,
-            at_bound,
-            sensitive: best.sensitive[i],
-        });
+        let value = params.get(var.name).cloned();
+        fitted.push(fitted_param(var, value, at_bound, best.sensitive[i]));
     }
     for var in &dropped {
         if fitted.iter().any(|f| f.name == var.name) {
             continue;
         }
-        fitted.push(FittedParam {
-            name: var.name.to_string(),
-            value: params
-                .get(var.name)
-                .cloned()
-                .or_else(|| info.param(var.name).map(|p| default_value(p.default)))
-                .unwrap_or(ParamValue::Float(0.0)),
-            min: var.lo,
-            max: var.hi,
-            at_bound: false,
-            sensitive: false,
-        });
+        let value = params
+            .get(var.name)
+            .cloned()
+            .or_else(|| info.param(var.name).map(|p| default_value(p.default)));
+        fitted.push(fitted_param(var, value, false, false));
     }
     let r = residuals_of(brdf.as_ref(), &problem.data, opts.metric);
     let errors = MetricErrors {
@@ -410,6 +394,24 @@ pub fn fit(data: &Measurements, opts: &FitOptions) -> Result<FitReport> {
             .load(std::sync::atomic::Ordering::Relaxed),
         descents,
     })
+}
+
+/// A fitted or dropped unknown as the report lists it: its box, and `value` (0 where the
+/// model has none to give).
+fn fitted_param(
+    var: &Var,
+    value: Option<ParamValue>,
+    at_bound: bool,
+    sensitive: bool,
+) -> FittedParam {
+    FittedParam {
+        name: var.name.to_string(),
+        value: value.unwrap_or(ParamValue::Float(0.0)),
+        min: var.lo,
+        max: var.hi,
+        at_bound,
+        sensitive,
+    }
 }
 
 /// The options of one model of a comparison: `model` is a key or a spec

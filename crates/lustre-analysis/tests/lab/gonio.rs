@@ -2,10 +2,10 @@
 //! documented one, and the rendered microfacet surface conserves energy and fits its slope.
 
 use crate::{float_of, grid, spec, subject, tmp};
-use lustre_analysis::fit::{self, FitOptions};
+use lustre_analysis::fit;
 use lustre_analysis::gonio::{self, GonioGrid, GonioOptions};
 use lustre_analysis::measured::Measurements;
-use lustre_core::brdf::{EvalContext, ParamSet, ParamValue};
+use lustre_core::brdf::EvalContext;
 use lustre_core::Vec3;
 
 #[test]
@@ -98,15 +98,7 @@ fn heightfield_gonio_conserves_energy_and_fits_its_slope() {
             r[0]
         );
     }
-    let mut o = FitOptions::new("cook_torrance");
-    o.free = Some(vec!["alpha".into()]);
-    o.fixed = ParamSet::new()
-        .with("kd", ParamValue::Float(0.0))
-        .with("ks", ParamValue::Float(1.0))
-        .with("fresnel", ParamValue::Text("none".into()))
-        .with("distribution", ParamValue::Text("beckmann".into()))
-        .with("shadowing", ParamValue::Text("smith".into()));
-    o.metric = fit::ErrorMetric::Cosine;
+    let o = lustre_analysis::heightfield::slope_fit_options();
     let r = fit::fit(&data, &o).unwrap();
     // Beckmann's m is the RMS slope of the facets over both axes: sqrt(2) sigma.
     let want = 0.15 * 2f64.sqrt();
