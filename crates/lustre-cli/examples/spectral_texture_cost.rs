@@ -19,9 +19,9 @@ use lustre_core::math::Vec3;
 use lustre_core::scene::Scene;
 use lustre_core::spectrum::{ColorMode, Spectrum, LANES};
 use lustre_core::texture::mip::MipMap;
+use lustre_testkit::timing::time;
 use std::cell::RefCell;
 use std::sync::Arc;
-use std::time::Instant;
 
 fn scene(dir: &std::path::Path, renderer: &str, mode: &str) -> Scene {
     let (w, h, spp) = if renderer == "raster" {
@@ -153,43 +153,6 @@ fn fitting_per_point(mut s: Scene) -> Scene {
         }
     }
     s
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-/// The CPU time of every thread of this process so far, in ns (Linux's schedstat), or None.
-fn cpu_ns() -> Option<u64> {
-    let mut sum = 0;
-    for task in std::fs::read_dir("/proc/self/task").ok()? {
-        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
-        sum += stat.split_whitespace().next()?.parse::<u64>().ok()?;
-    }
-    Some(sum)
-}
-
-/// The median wall time and median CPU time (all threads) of `runs` calls, in ms, after
-/// one untimed call when `warm_up`.
-fn time(runs: usize, warm_up: bool, mut f: impl FnMut()) -> (f64, f64) {
-    if warm_up {
-        f();
-    }
-    let (wall, cpu): (Vec<f64>, Vec<f64>) = (0..runs)
-        .map(|_| {
-            let c = cpu_ns();
-            let t = Instant::now();
-            f();
-            let wall = t.elapsed().as_secs_f64() * 1e3;
-            let cpu = match (c, cpu_ns()) {
-                (Some(a), Some(b)) => (b - a) as f64 * 1e-6,
-                _ => f64::NAN,
-            };
-            (wall, cpu)
-        })
-        .unzip();
-    (median(wall), median(cpu))
 }
 
 fn main() {

@@ -12,7 +12,7 @@
 
 use lustre_core::scene::Scene;
 use lustre_core::texture::mip::MipMap;
-use std::time::Instant;
+use lustre_testkit::timing::time;
 
 fn scene(dir: &std::path::Path, params: &str, renderer: &str) -> Scene {
     // `studio`: the raster, with the studio environment added to the point light.
@@ -53,41 +53,6 @@ material = "teapot"
     lustre_scene::load_str(&text, "texture_cost.toml", dir)
         .unwrap_or_else(|e| panic!("{e}"))
         .scene
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-/// The CPU time of every thread of this process so far, in ns (Linux's schedstat: the time
-/// each thread ran, not the time it waited for a core), or None elsewhere.
-fn cpu_ns() -> Option<u64> {
-    let mut sum = 0;
-    for task in std::fs::read_dir("/proc/self/task").ok()? {
-        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
-        sum += stat.split_whitespace().next()?.parse::<u64>().ok()?;
-    }
-    Some(sum)
-}
-
-/// The median wall time and the median CPU time (all threads) of `runs` calls, in ms.
-fn time(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
-    f(); // warm-up
-    let (wall, cpu): (Vec<f64>, Vec<f64>) = (0..runs)
-        .map(|_| {
-            let c = cpu_ns();
-            let t = Instant::now();
-            f();
-            let wall = t.elapsed().as_secs_f64() * 1e3;
-            let cpu = match (c, cpu_ns()) {
-                (Some(a), Some(b)) => (b - a) as f64 * 1e-6,
-                _ => f64::NAN,
-            };
-            (wall, cpu)
-        })
-        .unzip();
-    (median(wall), median(cpu))
 }
 
 fn main() {
@@ -133,9 +98,9 @@ kd = 0.5"#;
             }
         };
         let (ta, tb, tc) = (
-            time(runs, || frame(&a)),
-            time(runs, || frame(&b)),
-            time(runs, || frame(&c)),
+            time(runs, true, || frame(&a)),
+            time(runs, true, || frame(&b)),
+            time(runs, true, || frame(&c)),
         );
         println!(
             "{renderer}: wall: constant {:.1} ms, textured {:.1} ms (ratio {:.2}), varying \
@@ -157,7 +122,7 @@ kd = 0.5"#;
         return;
     }
     let n = 4096;
-    let (t, c) = time(3, || {
+    let (t, c) = time(3, true, || {
         let _ = MipMap::build(n, n, vec![[0.5, 0.25, 0.125]; n * n]);
     });
     println!(

@@ -15,17 +15,7 @@
 mod grid_scene;
 
 use lustre_core::scene::{Scene, ShadingMode};
-use std::time::Instant;
-
-/// The CPU time of every thread of this process so far, in ns, or None off Linux.
-fn cpu_ns() -> Option<u64> {
-    let mut sum = 0;
-    for task in std::fs::read_dir("/proc/self/task").ok()? {
-        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
-        sum += stat.split_whitespace().next()?.parse::<u64>().ok()?;
-    }
-    Some(sum)
-}
+use lustre_testkit::timing::{measure, median};
 
 /// One frame's wall and CPU time, in ms.
 fn frame(scene: &Scene) -> (f64, f64) {
@@ -34,21 +24,7 @@ fn frame(scene: &Scene) -> (f64, f64) {
 
 /// As [`frame`], with the film.
 fn frame_film(scene: &Scene) -> ((f64, f64), lustre_core::film::Film) {
-    let c = cpu_ns();
-    let t = Instant::now();
-    let film = lustre_raster::render(scene, &Default::default());
-    let film = std::hint::black_box(film);
-    let wall = t.elapsed().as_secs_f64() * 1e3;
-    let cpu = match (c, cpu_ns()) {
-        (Some(a), Some(b)) => (b - a) as f64 * 1e-6,
-        _ => f64::NAN,
-    };
-    ((wall, cpu), film)
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    measure(|| lustre_raster::render(scene, &Default::default()))
 }
 
 fn main() {

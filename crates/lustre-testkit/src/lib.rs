@@ -1,7 +1,8 @@
 //! Set-up that the renderers' and the command line's tests share: the scenes both renderers
 //! are checked on, written once as scene text, the scene-text tables most scenes write alike
 //! (`text`), the meshes, cameras and scenes built in code (`built`), the loading of scene
-//! text, scratch folders, and the analytic answers of the lit plane. A dev-dependency only; it stands above the scene crate
+//! text, scratch folders, the analytic answers of the lit plane, and the timing of the cost
+//! examples (`timing`). A dev-dependency only; it stands above the scene crate
 //! (floor 2) and below nothing, so any renderer's tests can use it.
 
 pub mod built;
@@ -9,6 +10,7 @@ pub mod colours;
 pub mod plane;
 pub mod scenes;
 pub mod text;
+pub mod timing;
 
 use lustre_core::film::Film;
 use lustre_core::scene::Scene;
