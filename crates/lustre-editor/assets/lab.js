@@ -45,10 +45,16 @@ function lobeGeometry(d) {
   return { cx, cy, R, peak, radius, rings, log };
 }
 
+// The 2D context of the lab's view canvas `id`, cleared for a new drawing.
+function clearedView(id) {
+  const g = $(id).getContext('2d');
+  g.clearRect(0, 0, VIEW_W, VIEW_H);
+  return g;
+}
+
 function drawLobe(d) {
   LAB.lobe = d;
-  const g = $('lobe').getContext('2d');
-  g.clearRect(0, 0, VIEW_W, VIEW_H);
+  const g = clearedView('lobe');
   const { cx, cy, R, peak, radius, rings, log } = lobeGeometry(d);
   LAB.lobeTicks = rings.map((r) => r.label);
   g.font = '10px sans-serif';
@@ -134,8 +140,7 @@ function albedoFrame(d) {
 
 function drawAlbedoView(d) {
   LAB.albedo = d;
-  const g = $('albedo-view').getContext('2d');
-  g.clearRect(0, 0, VIEW_W, VIEW_H);
+  const g = clearedView('albedo-view');
   const f = albedoFrame(d);
   g.font = '10px sans-serif';
   g.strokeStyle = '#2c3036';
@@ -209,8 +214,7 @@ function colormap(t) {
 
 function drawSlice(d) {
   LAB.slice = d;
-  const g = $('slice-view').getContext('2d');
-  g.clearRect(0, 0, VIEW_W, VIEW_H);
+  const g = clearedView('slice-view');
   const s = sliceCells(d);
   for (let j = 0; j < s.n; j++) {
     for (let i = 0; i < s.n; i++) {
@@ -288,8 +292,7 @@ function lobe3dQuads(d) {
 
 function drawLobe3d(d) {
   LAB.lobe3d = d;
-  const g = $('lobe3d-view').getContext('2d');
-  g.clearRect(0, 0, VIEW_W, VIEW_H);
+  const g = clearedView('lobe3d-view');
   const m = lobe3dQuads(d);
   g.strokeStyle = '#555b63';
   g.beginPath();
