@@ -186,15 +186,28 @@ impl Background<'_> {
                     let left = corners[0] + (corners[2] - corners[0]) * fy;
                     let right = corners[1] + (corners[3] - corners[1]) * fy;
                     let step = (right - left) * (1.0 / BLOCK as f32);
-                    for x in xs.clone() {
-                        let uv = left + step * (x - bx) as f32;
-                        let t = map.texels[map.texel_index_uv(uv)];
-                        let c = t.map(|v| v * env.scale);
-                        out[row + (x - rect.x0) as usize] = if c.iter().all(|v| v.is_finite()) {
+                    let texel = |x: i64| map.texel_index_uv(left + step * (x - bx) as f32);
+                    let colour = |i: usize| {
+                        let c = map.texels[i].map(|v| v * env.scale);
+                        if c.iter().all(|v| v.is_finite()) {
                             c
                         } else {
                             self.colour
-                        };
+                        }
+                    };
+                    let span =
+                        row + (xs.start - rect.x0) as usize..row + (xs.end - rect.x0) as usize;
+                    // The interpolated (u, v) is monotonic along the row (a product by an
+                    // increasing integer, then a sum, each rounded once), and so is the
+                    // texel index of each axis: when the row's two ends read one texel,
+                    // every pixel between them reads it too (a texel spans many pixels).
+                    let first = texel(xs.start);
+                    if first == texel(xs.end - 1) {
+                        out[span].fill(colour(first));
+                    } else {
+                        for (x, o) in xs.clone().zip(&mut out[span]) {
+                            *o = colour(texel(x));
+                        }
                     }
                 }
             }

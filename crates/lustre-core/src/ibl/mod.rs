@@ -184,6 +184,9 @@ pub struct EnvShading<'a> {
     /// roughness ([`fixed_roughness`]), baked once so that a lit pixel reads one level;
     /// None for a part whose roughness changes too much with the view angle.
     glossy_levels: Vec<Vec<Option<OctLevel>>>,
+    /// Per material: its bins packed for one read per pixel ([`PackedBins`]), where the
+    /// material is untextured and has at most one glossy part, read from a baked level.
+    packed: Vec<Option<PackedBins>>,
     /// Per group, the SH irradiance with the environment's scale, the convention's and the
     /// diffuse term's 1/pi folded into its coefficients.
     irradiance: Vec<IrradianceSeries>,
@@ -234,7 +237,7 @@ impl<'a> EnvShading<'a> {
                     .map(|_| m.at_point(&TexPoint::whole()).into_owned())
             })
             .collect();
-        let means = mean_materials
+        let means: Vec<Option<Vec<Spectrum>>> = mean_materials
             .iter()
             .map(|mean| {
                 mean.as_ref()
@@ -251,7 +254,7 @@ impl<'a> EnvShading<'a> {
                 Response::of_material_with(mean.as_ref().unwrap_or(m), contexts, quadrature)
             })
             .collect();
-        let glossy_levels = responses
+        let glossy_levels: Vec<Vec<Option<OctLevel>>> = responses
             .iter()
             .map(|r| {
                 r.glossy
@@ -265,6 +268,13 @@ impl<'a> EnvShading<'a> {
             .iter()
             .map(|c| IrradianceSeries::new(c, env.scale * convention_scale / PI))
             .collect();
+        let glossy_scale = env.scale * convention_scale;
+        let packed = responses
+            .iter()
+            .zip(&glossy_levels)
+            .zip(&means)
+            .map(|((r, levels), mean)| PackedBins::of(r, levels, mean.is_some(), glossy_scale))
+            .collect();
         let to_map = env.orientation.transpose();
         EnvShading {
             contexts: contexts.to_vec(),
@@ -273,8 +283,9 @@ impl<'a> EnvShading<'a> {
             responses,
             means,
             glossy_levels,
+            packed,
             irradiance,
-            glossy_scale: env.scale * convention_scale,
+            glossy_scale,
             to_map: (to_map != Mat3::IDENTITY).then_some(to_map),
             sun,
         }
@@ -347,9 +358,76 @@ impl<'a> EnvShading<'a> {
         let n = frame.n;
         let cos_o = wo.dot(n).clamp(0.0, 1.0);
         let bins = BinWeight::at(cos_o);
+        let mut out = match &self.packed[index] {
+            Some(packed) => self.packed_terms(packed, group, &bins, n, wo, cos_o),
+            None => self.general_terms(resp, index, group, &bins, brdf, n, wo, cos_o),
+        };
+        if let Some((dir, e_sun)) = self.sun.as_ref().filter(|_| sun_visible) {
+            let wi = frame.to_local(*dir);
+            if wi.z > 0.0 {
+                let f = brdf.eval(frame.to_local(wo), wi, &self.contexts[group]);
+                out += f * e_sun[group] * wi.z;
+            }
+        }
+        out.sanitized()
+    }
+
+    #[inline]
+    fn to_map(&self, v: Vec3) -> Vec3 {
+        self.to_map.map_or(v, |m| m * v)
+    }
+
+    /// The diffuse and glossy terms of a material with [`PackedBins`]: the same sums as
+    /// [`EnvShading::general_terms`], with the ambient reflectance and the glossy scale
+    /// already in the bins.
+    #[inline]
+    fn packed_terms(
+        &self,
+        packed: &PackedBins,
+        group: usize,
+        bins: &BinWeight,
+        n: Vec3,
+        wo: Vec3,
+        cos_o: f32,
+    ) -> Spectrum {
+        let k = split_sum::COS_BINS;
+        let table = &packed.bins[group * k..(group + 1) * k];
+        let (lo, hi) = (&table[bins.lo], &table[bins.hi]);
+        let (s, t) = (1.0 - bins.t, bins.t);
+        let e = self.irradiance[group].eval(self.to_map(n));
+        let mut out = e * (lo.diffuse * s + hi.diffuse * t);
+        if let Some(level) = &packed.level {
+            // m = n mn + tangent mt, with the tangent (toward the mirror side, in the plane
+            // of n and wo) left unnormalised: both terms are scaled by its length, which
+            // changes m's length only, and the map's (u, v) does not depend on it.
+            let v = n * cos_o - wo;
+            let (mt, mn) = (
+                lo.direction.0 * s + hi.direction.0 * t,
+                lo.direction.1 * s + hi.direction.1 * t,
+            );
+            let m = n * (mn * v.length()) + v * mt;
+            let m = self.to_map(if m.length_squared() > 0.0 { m } else { n });
+            out += (lo.glossy * s + hi.glossy * t) * level.lookup(group, m);
+        }
+        out
+    }
+
+    /// The diffuse and glossy terms of any material (see [`EnvShading::shade_material`]).
+    #[allow(clippy::too_many_arguments)]
+    fn general_terms(
+        &self,
+        resp: &Response,
+        index: usize,
+        group: usize,
+        bins: &BinWeight,
+        brdf: &dyn Brdf,
+        n: Vec3,
+        wo: Vec3,
+        cos_o: f32,
+    ) -> Spectrum {
         let k = split_sum::COS_BINS;
         let block = group * k..(group + 1) * k;
-        let to_map = |v: Vec3| self.to_map.map_or(v, |m| m * v);
+        let to_map = |v: Vec3| self.to_map(v);
         // E(n) with the scale, the convention's and 1/pi already in the coefficients.
         let e = self.irradiance[group].eval(to_map(n));
         let mut diffuse = bins.spectrum(&resp.diffuse[block.clone()]) + resp.ambient[group];
@@ -384,14 +462,54 @@ impl<'a> EnvShading<'a> {
                 out += albedo * l * self.glossy_scale;
             }
         }
-        if let Some((dir, e_sun)) = self.sun.as_ref().filter(|_| sun_visible) {
-            let wi = frame.to_local(*dir);
-            if wi.z > 0.0 {
-                let f = brdf.eval(frame.to_local(wo), wi, &self.contexts[group]);
-                out += f * e_sun[group] * wi.z;
-            }
+        out
+    }
+}
+
+/// One view-angle bin of a material's response, everything a lit pixel reads of it in one
+/// place.
+#[derive(Clone, Copy, Debug)]
+struct PackedBin {
+    /// The diffuse albedo plus the ambient reflectance (both multiply E(n)).
+    diffuse: Spectrum,
+    /// The glossy part's albedo times the environment's scale (zero without one).
+    glossy: Spectrum,
+    /// The glossy part's mean direction (toward the mirror side, along the normal).
+    direction: (f32, f32),
+}
+
+/// A material's response packed per bin, for an untextured material with at most one
+/// glossy part, that part read from a baked level.
+#[derive(Clone, Debug)]
+struct PackedBins {
+    /// `groups` blocks of `COS_BINS` bins.
+    bins: Vec<PackedBin>,
+    level: Option<OctLevel>,
+}
+
+impl PackedBins {
+    fn of(
+        r: &Response,
+        levels: &[Option<OctLevel>],
+        textured: bool,
+        glossy_scale: f32,
+    ) -> Option<PackedBins> {
+        if textured || r.glossy.len() > 1 || levels.iter().any(Option::is_none) {
+            return None;
         }
-        out.sanitized()
+        let k = split_sum::COS_BINS;
+        let part = r.glossy.first();
+        let bins = (0..r.groups * k)
+            .map(|i| PackedBin {
+                diffuse: r.diffuse[i] + r.ambient[i / k],
+                glossy: part.map_or(Spectrum::ZERO, |p| p.albedo[i] * glossy_scale),
+                direction: part.map_or((0.0, 1.0), |p| p.direction[i % k]),
+            })
+            .collect();
+        Some(PackedBins {
+            bins,
+            level: levels.first().cloned().flatten(),
+        })
     }
 }
 

@@ -56,7 +56,7 @@ pub struct OctLevel {
 }
 
 /// The unit-square position of a direction (not necessarily unit, not zero).
-#[inline]
+#[inline(always)]
 pub fn encode(d: Vec3) -> Vec2 {
     let s = 1.0 / (d.x.abs() + d.y.abs() + d.z.abs());
     let (mut px, mut pz) = (d.x * s, d.z * s);
@@ -105,10 +105,12 @@ fn to_half(v: f32) -> u16 {
 /// A half float's value (one written by [`to_half`]: zero or normal).
 #[inline]
 fn from_half(h: u16) -> f32 {
-    // The half's exponent and mantissa in an f32's place, the exponent's bias moved from
-    // 15 to 127.
-    let b = (h as u32) << 13;
-    f32::from_bits(if b == 0 { 0 } else { b + ((127 - 15) << 23) })
+    // The half's exponent and mantissa in an f32's place read as an f32 are the value
+    // times 2^-112 (the exponents' biases, 15 and 127, differ by 112), a normal f32 for a
+    // normal half and 0 for 0; the exact product by 2^112 undoes it without a branch, so
+    // the four texels of a lookup convert as one vector.
+    const UNBIAS: f32 = f32::from_bits((127 + 112) << 23);
+    f32::from_bits((h as u32) << 13) * UNBIAS
 }
 
 impl OctLevel {
@@ -155,8 +157,9 @@ impl OctLevel {
     }
 
     /// The bilinear read along map direction `d` (any length, not zero), in group
-    /// `group`'s lanes.
-    #[inline]
+    /// `group`'s lanes. Inlined into the raster's per-pixel caller, whose registers it
+    /// would otherwise spill.
+    #[inline(always)]
     pub fn lookup(&self, group: usize, d: Vec3) -> Spectrum {
         let uv = encode(d);
         let side = self.side as f32;

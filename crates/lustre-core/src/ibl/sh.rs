@@ -51,7 +51,7 @@ const BASIS_SCALE: [f32; SH_COUNT] = [
 ];
 
 /// The polynomial part of each entry of [`basis`] (the entry without its constant).
-#[inline]
+#[inline(always)]
 fn polynomials(d: Vec3) -> [f32; SH_COUNT] {
     let (x, y, z) = (d.x, d.y, d.z);
     let (x2, y2, z2) = (x * x, y * y, z * z);
@@ -155,8 +155,9 @@ impl IrradianceSeries {
         }
     }
 
-    /// `scale` E(n) at unit normal `n`, clamped at zero as [`irradiance`] is.
-    #[inline]
+    /// `scale` E(n) at unit normal `n`, clamped at zero as [`irradiance`] is. Inlined
+    /// into the raster's per-pixel caller, whose registers it would otherwise spill.
+    #[inline(always)]
     pub fn eval(&self, n: Vec3) -> Spectrum {
         let p = polynomials(n);
         let mut e = self.terms[0];
