@@ -147,6 +147,17 @@ pub(crate) const UV_TOLERANCE_TEXELS: f32 = 1.0 / 256.0;
 impl Background<'_> {
     /// The background of every pixel of `rect`, row-major.
     pub(crate) fn tile(&self, rect: crate::scan::PixelRect) -> Vec<[f32; 3]> {
+        self.tile_where(rect, |_| true)
+    }
+
+    /// As [`Background::tile`], a map's blocks (the part of each inside `rect`) looked up
+    /// only where `shown` says some pixel of the block shows the background; the others
+    /// hold the background colour (they are covered, so never read).
+    pub(crate) fn tile_where(
+        &self,
+        rect: crate::scan::PixelRect,
+        shown: impl Fn(crate::scan::PixelRect) -> bool,
+    ) -> Vec<[f32; 3]> {
         let Some((env, rays, to_map)) = &self.env else {
             return vec![self.colour; rect.width() * rect.height()];
         };
@@ -167,6 +178,15 @@ impl Background<'_> {
                     by.max(rect.y0)..(by + BLOCK).min(rect.y1),
                     bx.max(rect.x0)..(bx + BLOCK).min(rect.x1),
                 );
+                let part = crate::scan::PixelRect {
+                    x0: xs.start,
+                    y0: ys.start,
+                    x1: xs.end,
+                    y1: ys.end,
+                };
+                if !shown(part) {
+                    continue;
+                }
                 let corners = [
                     uv(bx, by),
                     uv(bx + BLOCK, by),

@@ -350,9 +350,20 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
     let batch = crate::tile::TILE as usize * samples;
     let mut out = Vec::with_capacity(vis.id.len() / samples);
     // The tile's background, made once for the whole tile (interpolated over pixel blocks,
-    // see the background module) where some sample shows it.
+    // see the background module) where some sample shows it, in the blocks with such a
+    // sample.
+    let shown = |part: PixelRect| {
+        (part.y0..part.y1).any(|y| {
+            let row = (y - rect.y0) as usize * w;
+            let (a, b) = (
+                row + (part.x0 - rect.x0) as usize,
+                row + (part.x1 - rect.x0) as usize,
+            );
+            vis.id[a * samples..b * samples].contains(&NO_TRIANGLE)
+        })
+    };
     let background = (!ctx.background.is_uniform() && vis.id.contains(&NO_TRIANGLE))
-        .then(|| ctx.background.tile(rect));
+        .then(|| ctx.background.tile_where(rect, shown));
     let background_at = |k: usize| {
         background
             .as_ref()
