@@ -20,7 +20,7 @@
 //! stored as IEEE half floats (11 significant bits, relative error below 2^-11), scaled
 //! per map so the largest fits, 8 bytes for four lanes: the level for the sphere grid's
 //! Phong lobe (exponent 32, equivalent GGX alpha 0.064) is 66 x 66 texels, 35 KB, against
-//! 512 KB for the equirectangular level it replaces, so it stays in the first-level cache.
+//! 512 KB for the equirectangular level it replaces, about the size of a first-level cache.
 //!
 //! What it costs: a lookup reads the bake's bilinear interpolation of the two-level
 //! lookup, so between texel centres the pyramid's levels are interpolated twice (a slight
