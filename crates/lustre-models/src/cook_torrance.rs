@@ -175,8 +175,14 @@ impl Brdf for CookTorrance {
                     _ => r.alpha_y = *v,
                 }
                 let (ax, ay) = r.alphas();
-                let ndf = microfacet::distribution(r.distribution, ax, ay);
-                self.lobe = MicrofacetLobe::new(ndf, self.lobe.shadowing);
+                // The distribution is of the model's kind: set in place where this model
+                // alone holds it, else made anew.
+                let in_place = std::sync::Arc::get_mut(&mut self.lobe.ndf)
+                    .is_some_and(|n| n.set_alphas(ax, ay));
+                if !in_place {
+                    let ndf = microfacet::distribution(r.distribution, ax, ay);
+                    self.lobe = MicrofacetLobe::new(ndf, self.lobe.shadowing);
+                }
             }
             _ => return false,
         }

@@ -13,11 +13,12 @@ use crate::tile::{Visibility, NO_TRIANGLE};
 use crate::vertex::{shading_frame, Vertices};
 use crate::{Context, Geometry};
 use lustre_core::brdf::Brdf;
+use lustre_core::material::Material;
 use lustre_core::math::{Frame, Vec3, Vec4};
 use lustre_core::scene::ShadingMode;
 use lustre_core::spectrum::Spectrum;
-use lustre_core::texture::footprint::UvTriangle;
-use lustre_core::texture::material::PointMaterial;
+use lustre_core::texture::footprint::{FootprintPlane, UvTriangle};
+use lustre_core::texture::material::{PointMaterial, PointMaterials};
 use lustre_core::texture::TexPoint;
 
 /// One triangle as the fragment stage sees it.
@@ -89,19 +90,12 @@ fn face_normal(tri: &TriangleRef, mirrors: bool) -> Vec3 {
     }
 }
 
-/// Flat shading's one intensity per triangle: lighting at the centroid of the original
-/// triangle with its face normal (so the pieces of a clipped triangle agree).
-/// The texture-space point at world point `p` of a triangle: UV from the original (unclipped)
-/// triangle's vertices, the footprint from the camera (`lustre_core::texture::footprint`).
-fn texture_point(ctx: &Context, geo: &Geometry, tri: &TriangleRef, p: Vec3) -> TexPoint {
+/// The original (unclipped) triangle of `tri` with its UVs, or None when its mesh has none.
+fn uv_triangle(ctx: &Context, geo: &Geometry, tri: &TriangleRef) -> Option<UvTriangle> {
     let o = &geo.objects[tri.object];
     let mesh = &ctx.scene.objects[o.index].mesh;
-    let Some(uvs) = &mesh.uvs else {
-        return TexPoint::default();
-    };
-    let Some(idx) = mesh.indices.get((tri.original - o.tri_base) as usize) else {
-        return TexPoint::default();
-    };
+    let uvs = mesh.uvs.as_ref()?;
+    let idx = mesh.indices.get((tri.original - o.tri_base) as usize)?;
     let world = idx.map(|i| {
         geo.vertices
             .world
@@ -110,14 +104,90 @@ fn texture_point(ctx: &Context, geo: &Geometry, tri: &TriangleRef, p: Vec3) -> T
     });
     let uv = idx.map(|i| uvs.get(i as usize).copied());
     match (world, uv) {
-        ([Some(a), Some(b), Some(c)], [Some(x), Some(y), Some(z)]) => ctx.footprint.at(
-            &UvTriangle {
-                p: [a, b, c],
-                uv: [x, y, z],
-            },
-            p,
-        ),
-        _ => TexPoint::default(),
+        ([Some(a), Some(b), Some(c)], [Some(x), Some(y), Some(z)]) => Some(UvTriangle {
+            p: [a, b, c],
+            uv: [x, y, z],
+        }),
+        _ => None,
+    }
+}
+
+/// The texture-space point at world point `p` of a triangle: UV from the original (unclipped)
+/// triangle's vertices, the footprint from the camera (`lustre_core::texture::footprint`).
+fn texture_point(ctx: &Context, geo: &Geometry, tri: &TriangleRef, p: Vec3) -> TexPoint {
+    match uv_triangle(ctx, geo, tri) {
+        Some(t) => ctx.footprint.at(&t, p),
+        None => TexPoint::default(),
+    }
+}
+
+/// What the texture points of one original triangle share.
+#[derive(Clone, Copy)]
+enum TrianglePlane {
+    /// The mesh has no UVs: every point reads UV (0, 0) with no footprint.
+    NoUvs,
+    /// A degenerate triangle: its first corner's UV, no footprint.
+    Degenerate(lustre_core::math::Vec2),
+    Plane(FootprintPlane),
+}
+
+/// A tile's state for textured Phong shading: the last original triangle's footprint
+/// constants, and the point materials (see [`PointMaterials`]).
+pub(crate) struct TextureState {
+    plane: Option<(u32, TrianglePlane)>,
+    points: PointMaterials,
+}
+
+impl TextureState {
+    pub(crate) fn new() -> TextureState {
+        TextureState {
+            plane: None,
+            points: PointMaterials::new(),
+        }
+    }
+
+    /// [`texture_point`], with the triangle's constants made once per original triangle.
+    #[inline]
+    fn point(&mut self, ctx: &Context, geo: &Geometry, tri: &TriangleRef, p: Vec3) -> TexPoint {
+        let plane = match self.plane {
+            Some((original, plane)) if original == tri.original => plane,
+            _ => {
+                let plane = match uv_triangle(ctx, geo, tri) {
+                    None => TrianglePlane::NoUvs,
+                    Some(t) => match ctx.footprint.plane(&t) {
+                        Some(plane) => TrianglePlane::Plane(plane),
+                        None => TrianglePlane::Degenerate(t.uv[0]),
+                    },
+                };
+                self.plane = Some((tri.original, plane));
+                plane
+            }
+        };
+        match plane {
+            TrianglePlane::Plane(plane) => plane.at(&p),
+            TrianglePlane::Degenerate(uv) => TexPoint::at(uv),
+            TrianglePlane::NoUvs => TexPoint::default(),
+        }
+    }
+
+    /// The material of a triangle at world point `p`, as [`material_at`] gives it.
+    #[inline]
+    fn material<'s>(
+        &'s mut self,
+        ctx: &'s Context,
+        geo: &Geometry,
+        tri: &TriangleRef,
+        material: usize,
+        p: Vec3,
+    ) -> &'s Material {
+        let m = &ctx.scene.materials[material];
+        match &m.textures {
+            None => m,
+            Some(t) => {
+                let tp = self.point(ctx, geo, tri, p);
+                self.points.at(t, m, &tp, ctx.scene.settings.color_mode)
+            }
+        }
     }
 }
 
@@ -140,6 +210,8 @@ fn material_at<'m>(
     }
 }
 
+/// Flat shading's one intensity per triangle: lighting at the centroid of the original
+/// triangle with its face normal (so the pieces of a clipped triangle agree).
 fn flat_intensity(ctx: &Context, geo: &Geometry, original: u32) -> Spectrum {
     let tri = geo.triangle(ctx, original);
     let obj = &geo.objects[tri.object];
@@ -273,6 +345,7 @@ fn shade(
     b1: f32,
     b2: f32,
     flat: &mut FlatCache,
+    tex: &mut TextureState,
 ) -> Spectrum {
     let b0 = 1.0 - b1 - b2;
     let [i0, i1, i2] = tri.v;
@@ -286,7 +359,7 @@ fn shade(
             }
             verts.intensity[i0] * b0 + verts.intensity[i1] * b1 + verts.intensity[i2] * b2
         }
-        ShadingMode::Phong => phong_at(ctx, geo, tri, b1, b2),
+        ShadingMode::Phong => phong_at_in(ctx, geo, tri, b1, b2, tex),
         // The span walk of `shade_tile` or the series at a sample position: not reached.
         ShadingMode::FastPhong => phong_at(ctx, geo, tri, b1, b2),
     }
@@ -301,13 +374,50 @@ pub(crate) fn phong_at(
     b1: f32,
     b2: f32,
 ) -> Spectrum {
+    let p = interpolated_point(tri, b1, b2);
+    let material = material_at(ctx, geo, tri, geo.objects[tri.object].material, p);
+    phong_lit(ctx, geo, tri, b1, b2, p, material.as_ref())
+}
+
+/// [`phong_at`] with a tile's texture state.
+fn phong_at_in(
+    ctx: &Context,
+    geo: &Geometry,
+    tri: &TriangleRef,
+    b1: f32,
+    b2: f32,
+    tex: &mut TextureState,
+) -> Spectrum {
+    let p = interpolated_point(tri, b1, b2);
+    let material = tex.material(ctx, geo, tri, geo.objects[tri.object].material, p);
+    phong_lit(ctx, geo, tri, b1, b2, p, material)
+}
+
+/// The world point of a triangle with weights (b1, b2).
+#[inline]
+fn interpolated_point(tri: &TriangleRef, b1: f32, b2: f32) -> Vec3 {
+    let b0 = 1.0 - b1 - b2;
+    let [i0, i1, i2] = tri.v;
+    let world = &tri.verts.world;
+    world[i0] * b0 + world[i1] * b1 + world[i2] * b2
+}
+
+/// Phong shading's lighting at the point `p` of weights (b1, b2) with its material.
+#[inline]
+fn phong_lit(
+    ctx: &Context,
+    geo: &Geometry,
+    tri: &TriangleRef,
+    b1: f32,
+    b2: f32,
+    p: Vec3,
+    material: &Material,
+) -> Spectrum {
     let b0 = 1.0 - b1 - b2;
     let [i0, i1, i2] = tri.v;
     let verts = tri.verts;
     let obj = &geo.objects[tri.object];
-    let p = verts.world[i0] * b0 + verts.world[i1] * b1 + verts.world[i2] * b2;
-    let material = material_at(ctx, geo, tri, obj.material, p);
-    let brdf: &dyn Brdf = material.as_ref();
+    let brdf: &dyn Brdf = material;
     let interpolated = verts.normal[i0] * b0 + verts.normal[i1] * b1 + verts.normal[i2] * b2;
     // Renormalise; a mesh without usable normals falls back to the face normal.
     let ng = face_normal(tri, obj.mirrors);
@@ -338,6 +448,7 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
         ctx,
         geo,
         flat: FlatCache::new(),
+        tex: TextureState::new(),
         series: SeriesCache::new(),
         rect: vis.rect,
         walk: None,
@@ -389,6 +500,7 @@ struct PixelShader<'c, 'g> {
     ctx: &'c Context<'c>,
     geo: &'g Geometry,
     flat: FlatCache,
+    tex: TextureState,
     series: SeriesCache,
     /// The tile being shaded.
     rect: PixelRect,
@@ -436,6 +548,7 @@ impl<'g> PixelShader<'_, 'g> {
                 a.z * inv_q,
                 a.w * inv_q,
                 &mut self.flat,
+                &mut self.tex,
             )
         }
         .sanitized();

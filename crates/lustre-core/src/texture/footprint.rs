@@ -180,6 +180,125 @@ impl PixelFootprint {
     }
 }
 
+/// What every footprint on one triangle shares, made once per triangle
+/// ([`PixelFootprint::plane`]): the plane's UV gradients and their products with the
+/// camera's pixel steps, so that a pixel's UV and footprint ([`FootprintPlane::at`]) cost a
+/// few dot products and two divisions. The same intersections as [`PixelFootprint::at`],
+/// with the barycentric solve folded into the gradients (equal to within rounding).
+#[derive(Clone, Copy, Debug)]
+pub struct FootprintPlane {
+    p0: Vec3,
+    uv0: Vec2,
+    /// The gradients of u and of v along the plane: `uv(q) = uv0 + (grad_u . (q - p0),
+    /// grad_v . (q - p0))` for q in the plane.
+    grad_u: Vec3,
+    grad_v: Vec3,
+    /// The plane's normal (any scale).
+    n: Vec3,
+    eye: Vec3,
+    forward: Vec3,
+    /// `step . n` for the steps right and down.
+    step_n: [f32; 2],
+    /// The UV change along each pixel step (perspective: at unit depth), and along the
+    /// viewing direction (orthographic).
+    step_uv: [Vec2; 2],
+    forward_uv: Vec2,
+    forward_n: f32,
+    orthographic: bool,
+}
+
+impl PixelFootprint {
+    /// The per-triangle constants of the footprints on `tri`, or None when it is
+    /// degenerate (a point there reads `tri.uv[0]` with no footprint, as in
+    /// [`PixelFootprint::at`]).
+    pub fn plane(&self, tri: &UvTriangle) -> Option<FootprintPlane> {
+        let b = tri.basis()?;
+        // The barycentrics b1, b2 of an offset d are linear in d: b1 = g1 . d, b2 = g2 . d.
+        let g1 = (b.v0 * b.d11 - b.v1 * b.d01) / b.det;
+        let g2 = (b.v1 * b.d00 - b.v0 * b.d01) / b.det;
+        let (e1, e2) = (tri.uv[1] - tri.uv[0], tri.uv[2] - tri.uv[0]);
+        let grad_u = g1 * e1.x + g2 * e2.x;
+        let grad_v = g1 * e1.y + g2 * e2.y;
+        if !(grad_u.is_finite() && grad_v.is_finite()) {
+            return None;
+        }
+        let n = b.v0.cross(b.v1);
+        let uv_of = |d: Vec3| Vec2::new(grad_u.dot(d), grad_v.dot(d));
+        Some(FootprintPlane {
+            p0: tri.p[0],
+            uv0: tri.uv[0],
+            grad_u,
+            grad_v,
+            n,
+            eye: self.eye,
+            forward: self.forward,
+            step_n: [self.step_x.dot(n), self.step_y.dot(n)],
+            step_uv: [uv_of(self.step_x), uv_of(self.step_y)],
+            forward_uv: uv_of(self.forward),
+            forward_n: self.forward.dot(n),
+            orthographic: self.orthographic,
+        })
+    }
+}
+
+impl FootprintPlane {
+    /// The texture-space point at world point `p` of the plane: [`PixelFootprint::at`]'s
+    /// UV and derivatives. Perspective: with a = p - eye, depth = a . forward, the ray one
+    /// step s over meets the plane at offset `a (t / depth - 1) + s t` from p, t = depth
+    /// (a . n) / (a . n + depth (s . n)), so its UV change is `G a (t / depth - 1) + G s t`
+    /// (G the gradients). Orthographic: the offset is `s - forward (s . n) / (forward . n)`,
+    /// the same on the whole plane.
+    #[inline]
+    pub fn at(&self, p: &Vec3) -> TexPoint {
+        let p = *p;
+        let q = p - self.p0;
+        let uv = self.uv0 + Vec2::new(self.grad_u.dot(q), self.grad_v.dot(q));
+        if !uv.is_finite() {
+            return TexPoint::at(self.uv0);
+        }
+        let a = p - self.eye;
+        let depth = a.dot(self.forward);
+        let duv = |k: usize| -> Option<Vec2> {
+            let sn = self.step_n[k];
+            let d = if self.orthographic {
+                let r = sn / self.forward_n;
+                let t = depth - r;
+                if !(t > 0.0 && t.is_finite()) {
+                    return None;
+                }
+                self.step_uv[k] - self.forward_uv * r
+            } else {
+                if !(depth > 0.0) {
+                    return None;
+                }
+                // One division: t = depth an r and t / depth - 1 = -depth sn r, with
+                // r = 1 / (an + depth sn).
+                let an = a.dot(self.n);
+                let r = 1.0 / (an + depth * sn);
+                let t = depth * an * r;
+                if !(t > 0.0) || !t.is_finite() {
+                    return None;
+                }
+                let ga = Vec2::new(self.grad_u.dot(a), self.grad_v.dot(a));
+                ga * (-depth * sn * r) + self.step_uv[k] * t
+            };
+            d.is_finite().then_some(d)
+        };
+        match (duv(0), duv(1)) {
+            (Some(dx), Some(dy)) => TexPoint {
+                uv,
+                duv_dx: dx,
+                duv_dy: dy,
+            },
+            _ => TexPoint {
+                uv,
+                duv_dx: Vec2::splat(HUGE),
+                duv_dy: Vec2::splat(HUGE),
+            },
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -241,5 +360,61 @@ mod tests {
             (t.duv_dx - Vec2::new(0.02 / c, 0.0)).length() < 1e-4,
             "{t:?}"
         );
+    }
+
+    #[test]
+    fn the_per_triangle_plane_gives_the_footprint_of_the_direct_intersections() {
+        // Triangles at various tilts and distances, seen by a perspective and an
+        // orthographic camera: the plane's UV and derivatives match `at` to rounding.
+        let base = Camera {
+            eye: Vec3::new(0.3, -4.0, 1.5),
+            look_at: Vec3::new(0.0, 0.0, 0.5),
+            up: Vec3::Z,
+            fov_y: 40f32.to_radians(),
+            width: 640,
+            height: 480,
+            near: 0.1,
+            far: 100.0,
+            projection: crate::camera::Projection::Perspective,
+        };
+        let ortho = Camera {
+            projection: crate::camera::Projection::Orthographic { height: 3.0 },
+            ..base
+        };
+        let mut seed = 12345u32;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32
+        };
+        for cam in [base, ortho] {
+            let fp = PixelFootprint::new(&cam);
+            for _ in 0..200 {
+                let mut v = || Vec3::new(rnd() * 2.0 - 1.0, rnd() * 2.0 - 1.0, rnd() * 2.0);
+                let p = [v(), v(), v()];
+                let uv = [
+                    Vec2::new(rnd() * 4.0, rnd() * 4.0),
+                    Vec2::new(rnd() * 4.0, rnd() * 4.0),
+                    Vec2::new(rnd() * 4.0, rnd() * 4.0),
+                ];
+                let tri = UvTriangle { p, uv };
+                let (b1, b2) = (rnd() * 0.5, rnd() * 0.5);
+                let q = p[0] * (1.0 - b1 - b2) + p[1] * b1 + p[2] * b2;
+                let want = fp.at(&tri, q);
+                let Some(plane) = fp.plane(&tri) else {
+                    continue;
+                };
+                let got = plane.at(&q);
+                let close = |a: Vec2, b: Vec2| {
+                    (a - b).length() <= 1e-3 * (1.0 + a.length().max(b.length()))
+                };
+                assert!(close(got.uv, want.uv), "{got:?} {want:?}");
+                // An edge-on triangle's footprint is ill-conditioned: compare where it is
+                // a few texels at most.
+                if want.duv_dx.length() < 10.0 && want.duv_dy.length() < 10.0 {
+                    assert!(close(got.duv_dx, want.duv_dx), "{got:?} {want:?}");
+                    assert!(close(got.duv_dy, want.duv_dy), "{got:?} {want:?}");
+                }
+            }
+        }
     }
 }

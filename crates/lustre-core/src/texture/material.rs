@@ -84,93 +84,142 @@ impl MaterialTextures {
         p: &TexPoint,
         mode: ColorMode,
     ) -> Arc<Material> {
-        let spectral = mode == ColorMode::Spectral;
         with_working(textures, material, |w| {
-            let fresh = w.material.is_none();
-            let mut changed = fresh;
-            for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
-                for (i, tp) in tl.params.iter().enumerate() {
-                    let colour = matches!(tp.kind, ParamKind::Color { .. });
-                    let texel = (colour && spectral).then(|| tp.texture.eval_spectral(p));
-                    let v = match &texel {
-                        Some(t) => t.rgb,
-                        None => tp.texture.eval(p),
-                    };
-                    let bits = if colour {
-                        v.map(f64::to_bits)
-                    } else {
-                        [v[0].to_bits(), 0, 0]
-                    };
-                    let param = &mut wl.params[i];
-                    // The spectral blend is large: it is compared and kept only where there
-                    // is one (a textured colour in spectral mode).
-                    let same_spectrum = match &texel {
-                        Some(t) => param.last_spectrum.as_ref() == Some(&t.spectrum),
-                        None => param.last_spectrum.is_none(),
-                    };
-                    if fresh || bits != param.last || !same_spectrum {
-                        param.last = bits;
-                        let value = match texel {
-                            Some(t) => {
-                                param.last_spectrum = Some(t.spectrum.clone());
-                                ParamValue::Texel(Arc::new(t))
-                            }
-                            None => {
-                                param.last_spectrum = None;
-                                if colour {
-                                    // Only RGB mode gets here (spectral colours are
-                                    // texels): no spectra to fit.
-                                    let rgb = Rgb(v.map(|x| x as f32));
-                                    ParamValue::Fitted(FittedRgb::rgb_mode(rgb))
-                                } else {
-                                    ParamValue::Float(v[0])
-                                }
-                            }
-                        };
-                        wl.set.values[param.index].1 = value;
-                        param.changed = true;
-                        wl.dirty = true;
-                        changed = true;
-                    }
-                }
-            }
-            if let (false, Some(m)) = (changed, &w.material) {
-                return m.clone();
-            }
-            // The previous point's material, changed in place where no one holds it any
-            // more (the usual case: a renderer drops a point's material before the next).
-            if let Some(at) = w.material.as_mut() {
-                if let Some(only) = Arc::get_mut(at) {
-                    update_lobes(textures, &mut w.lobes, &mut only.lobes, material);
-                    return at.clone();
-                }
-            }
-            // A new point material: the lobes of the previous one (or of the material),
-            // the changed ones rebuilt. The model names are for messages only: a point's
-            // material leaves them empty, so that assembling it allocates nothing but the
-            // lobe list.
-            let from = w.material.as_deref().unwrap_or(material);
-            let mut lobes: Vec<Lobe> = from
-                .lobes
-                .iter()
-                .map(|l| Lobe {
-                    weight: l.weight,
-                    brdf: l.brdf.clone(),
-                    model: String::new(),
-                })
-                .collect();
-            update_lobes(textures, &mut w.lobes, &mut lobes, material);
-            let at = Arc::new(Material {
-                name: String::new(),
-                lobes,
-                subsurface: material.subsurface.clone(),
-                textures: None,
-                relief: material.relief.clone(),
-            });
-            w.material = Some(at.clone());
-            at
+            refresh(w, textures, material, p, mode);
+            w.material
+                .clone()
+                .unwrap_or_else(|| Arc::new(material.clone()))
         })
     }
+}
+
+/// A renderer's own store of point materials, for a loop over many points of one thread
+/// (a tile): [`MaterialTextures::shared_in`]'s state and rules, without the thread-local
+/// look-up, and with the point's material lent rather than shared, so that its models
+/// always take changed values in place (no reference count, no new point material).
+#[derive(Default)]
+pub struct PointMaterials {
+    states: Vec<Slot>,
+}
+
+impl PointMaterials {
+    pub fn new() -> PointMaterials {
+        PointMaterials::default()
+    }
+
+    /// The material at one shading point (the one [`MaterialTextures::shared_in`] gives).
+    #[inline]
+    pub fn at<'s>(
+        &'s mut self,
+        textures: &Arc<MaterialTextures>,
+        material: &'s Material,
+        p: &TexPoint,
+        mode: ColorMode,
+    ) -> &'s Material {
+        let i = find_working(&mut self.states, textures, material);
+        let w = &mut self.states[i].1;
+        refresh(w, textures, material, p, mode);
+        match &w.material {
+            Some(m) => m,
+            None => material,
+        }
+    }
+}
+
+/// Bring `w.material` up to the values of `textures` at `p`: kept when every value equals
+/// the last point's bit for bit, the changed lobes' models updated in place when no one
+/// else holds the point material, else a new point material with them rebuilt.
+#[inline]
+fn refresh(
+    w: &mut Working,
+    textures: &MaterialTextures,
+    material: &Material,
+    p: &TexPoint,
+    mode: ColorMode,
+) {
+    let spectral = mode == ColorMode::Spectral;
+    let fresh = w.material.is_none();
+    let mut changed = fresh;
+    for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
+        for (i, tp) in tl.params.iter().enumerate() {
+            let colour = matches!(tp.kind, ParamKind::Color { .. });
+            let texel = (colour && spectral).then(|| tp.texture.eval_spectral(p));
+            let v = match &texel {
+                Some(t) => t.rgb,
+                None => tp.texture.eval(p),
+            };
+            let bits = if colour {
+                v.map(f64::to_bits)
+            } else {
+                [v[0].to_bits(), 0, 0]
+            };
+            let param = &mut wl.params[i];
+            // The spectral blend is large: it is compared and kept only where there
+            // is one (a textured colour in spectral mode).
+            let same_spectrum = match &texel {
+                Some(t) => param.last_spectrum.as_ref() == Some(&t.spectrum),
+                None => param.last_spectrum.is_none(),
+            };
+            if fresh || bits != param.last || !same_spectrum {
+                param.last = bits;
+                let value = match texel {
+                    Some(t) => {
+                        param.last_spectrum = Some(t.spectrum.clone());
+                        ParamValue::Texel(Arc::new(t))
+                    }
+                    None => {
+                        param.last_spectrum = None;
+                        if colour {
+                            // Only RGB mode gets here (spectral colours are
+                            // texels): no spectra to fit.
+                            let rgb = Rgb(v.map(|x| x as f32));
+                            ParamValue::Fitted(FittedRgb::rgb_mode(rgb))
+                        } else {
+                            ParamValue::Float(v[0])
+                        }
+                    }
+                };
+                wl.set.values[param.index].1 = value;
+                param.changed = true;
+                wl.dirty = true;
+                changed = true;
+            }
+        }
+    }
+    if let (false, Some(_)) = (changed, &w.material) {
+        return;
+    }
+    // The previous point's material, changed in place where no one holds it any
+    // more (the usual case: a renderer drops a point's material before the next).
+    if let Some(at) = w.material.as_mut() {
+        if let Some(only) = Arc::get_mut(at) {
+            update_lobes(textures, &mut w.lobes, &mut only.lobes, material);
+            return;
+        }
+    }
+    // A new point material: the lobes of the previous one (or of the material),
+    // the changed ones rebuilt. The model names are for messages only: a point's
+    // material leaves them empty, so that assembling it allocates nothing but the
+    // lobe list.
+    let from = w.material.as_deref().unwrap_or(material);
+    let mut lobes: Vec<Lobe> = from
+        .lobes
+        .iter()
+        .map(|l| Lobe {
+            weight: l.weight,
+            brdf: l.brdf.clone(),
+            model: String::new(),
+        })
+        .collect();
+    update_lobes(textures, &mut w.lobes, &mut lobes, material);
+    let at = Arc::new(Material {
+        name: String::new(),
+        lobes,
+        subsurface: material.subsurface.clone(),
+        textures: None,
+        relief: material.relief.clone(),
+    });
+    w.material = Some(at);
 }
 
 /// Bring the changed lobes' models up to their working values: each changed value set in
@@ -257,70 +306,84 @@ fn with_working<R>(
     f: impl FnOnce(&mut Working) -> R,
 ) -> R {
     use std::cell::RefCell;
-    type Slot = (Weak<MaterialTextures>, Working);
     thread_local! {
         static WORKING: RefCell<Vec<Slot>> = const { RefCell::new(Vec::new()) };
     }
     WORKING.with(|w| {
         let mut w = w.borrow_mut();
-        let me = Arc::as_ptr(textures);
-        let i = match w
-            .iter()
-            .rposition(|(owner, _)| std::ptr::eq(owner.as_ptr(), me))
-        {
-            Some(i) => i,
-            None => {
-                if w.len() >= 64 {
-                    w.clear();
-                }
-                let lobes = textures
-                    .lobes
-                    .iter()
-                    .map(|tl| {
-                        // Every textured parameter gets its entry now (the first point
-                        // writes them all before the first build), found by index after.
-                        let mut set = tl.base.clone();
-                        let model = material.lobes.get(tl.lobe).map(|l| &l.brdf);
-                        let params = tl
-                            .params
-                            .iter()
-                            .map(|tp| {
-                                if set.get(&tp.name).is_none() {
-                                    set.set(&tp.name, ParamValue::Float(0.0));
-                                }
-                                let index = set
-                                    .values
-                                    .iter()
-                                    .position(|(n, _)| *n == tp.name)
-                                    .unwrap_or(0);
-                                WorkingParam {
-                                    index,
-                                    slot: model.and_then(|m| m.param_slot(&tp.name)),
-                                    last: [0; 3],
-                                    last_spectrum: None,
-                                    changed: false,
-                                }
-                            })
-                            .collect();
-                        WorkingLobe {
-                            set,
-                            params,
-                            dirty: true,
-                        }
-                    })
-                    .collect();
-                w.push((
-                    Arc::downgrade(textures),
-                    Working {
-                        lobes,
-                        material: None,
-                    },
-                ));
-                w.len() - 1
-            }
-        };
+        let i = find_working(&mut w, textures, material);
         f(&mut w[i].1)
     })
+}
+
+/// A material's working state and the textures it belongs to.
+type Slot = (Weak<MaterialTextures>, Working);
+
+/// The index of the working state of a material's textures in `states`, made on first
+/// use (the last one made or found is tried first).
+#[inline]
+fn find_working(
+    states: &mut Vec<Slot>,
+    textures: &Arc<MaterialTextures>,
+    material: &Material,
+) -> usize {
+    let me = Arc::as_ptr(textures);
+    if let Some(i) = states
+        .iter()
+        .rposition(|(owner, _)| std::ptr::eq(owner.as_ptr(), me))
+    {
+        return i;
+    }
+    if states.len() >= 64 {
+        states.clear();
+    }
+    states.push((Arc::downgrade(textures), new_working(textures, material)));
+    states.len() - 1
+}
+
+/// A material's working state before its first point: every textured parameter has its
+/// entry in the lobe's set (the first point writes them all before the first build),
+/// found by index after.
+#[cold]
+fn new_working(textures: &MaterialTextures, material: &Material) -> Working {
+    let lobes = textures
+        .lobes
+        .iter()
+        .map(|tl| {
+            let mut set = tl.base.clone();
+            let model = material.lobes.get(tl.lobe).map(|l| &l.brdf);
+            let params = tl
+                .params
+                .iter()
+                .map(|tp| {
+                    if set.get(&tp.name).is_none() {
+                        set.set(&tp.name, ParamValue::Float(0.0));
+                    }
+                    let index = set
+                        .values
+                        .iter()
+                        .position(|(n, _)| *n == tp.name)
+                        .unwrap_or(0);
+                    WorkingParam {
+                        index,
+                        slot: model.and_then(|m| m.param_slot(&tp.name)),
+                        last: [0; 3],
+                        last_spectrum: None,
+                        changed: false,
+                    }
+                })
+                .collect();
+            WorkingLobe {
+                set,
+                params,
+                dirty: true,
+            }
+        })
+        .collect();
+    Working {
+        lobes,
+        material: None,
+    }
 }
 
 /// A material at one shading point: the material itself where it has no textures, else

@@ -64,6 +64,9 @@ impl Level {
     }
 
     /// Bilinear lookup at (u, v) in [0, 1]^2 (texel centres at (i + 0.5) / width).
+    /// Inlined, so that a trilinear lookup's two reads overlap and the caller keeps its
+    /// values in registers.
+    #[inline(always)]
     pub fn bilinear(&self, u: f32, v: f32, wrap: Wrap) -> [f64; 3] {
         let x = finite_or_zero(u) as f64 * self.width as f64 - 0.5;
         let y = finite_or_zero(v) as f64 * self.height as f64 - 0.5;
@@ -246,6 +249,7 @@ impl MipMap {
     /// Trilinear lookup: the footprint's larger side `(du, dv)` vectors, in UV units, picks
     /// the level of detail log2(width in texels); the two nearest levels are read
     /// bilinearly and blended. A footprint under one texel reads level 0 bilinearly.
+    #[inline]
     pub fn trilinear(
         &self,
         u: f32,

@@ -442,15 +442,25 @@ impl Texture {
     }
 }
 
-#[inline]
+#[inline(always)]
 fn blend(a: &Texture, b: &Texture, w: f64, p: &TexPoint) -> [f64; 3] {
     if w <= 0.0 {
-        a.eval(p)
+        input(a, p)
     } else if w >= 1.0 {
-        b.eval(p)
+        input(b, p)
     } else {
-        let (x, y) = (a.eval(p), b.eval(p));
+        let (x, y) = (input(a, p), input(b, p));
         std::array::from_fn(|k| mip::lerp(x[k], y[k], w))
+    }
+}
+
+/// An input's value: a constant's read here (a pattern's inputs mostly are), any other
+/// node by [`Texture::eval`].
+#[inline(always)]
+fn input(t: &Texture, p: &TexPoint) -> [f64; 3] {
+    match t {
+        Texture::Constant(c) => c.rgb,
+        other => other.eval(p),
     }
 }
 

@@ -45,6 +45,7 @@ fn odd(x: f64) -> bool {
 }
 
 /// The weight of the checker's `b` (1 on odd cells, 0 on even ones, a fraction filtered).
+#[inline]
 pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
     let (u, v) = (coord(p.uv.x), coord(p.uv.y));
     let point = || (odd(floor(u)) != odd(floor(v))) as u8 as f64;
@@ -75,6 +76,7 @@ pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
 
 /// The weight of the grid's line colour: lines of full width `width` centred on integer u
 /// and on integer v.
+#[inline]
 pub fn grid_line_weight(p: &TexPoint, width: f64, filter: Filter) -> f64 {
     let (u, v) = (coord(p.uv.x), coord(p.uv.y));
     let w = width.clamp(0.0, 1.0);
@@ -82,18 +84,23 @@ pub fn grid_line_weight(p: &TexPoint, width: f64, filter: Filter) -> f64 {
         let y = x + w / 2.0;
         (y - floor(y) < w) as u8 as f64
     };
-    // Integral from 0 to x of the line indicator (1 on [k - w/2, k + w/2)).
-    let integral = |x: f64| {
-        let y = x + w / 2.0;
-        floor(y) * w + (y - floor(y)).min(w)
-    };
+    // Integral from 0 to x of the line indicator (1 on [k - w/2, k + w/2)), from
+    // y = x + w/2 and its floor.
+    let integral = |y: f64, floor_y: f64| floor_y * w + (y - floor_y).min(w);
     let fraction = |c: f64, d: f64| {
         if filter == Filter::Bilinear || d == 0.0 {
             on_line(c)
         } else if d >= 1.0 {
             w
         } else {
-            ((integral(c + d) - integral(c - d)) / (2.0 * d)).clamp(0.0, 1.0)
+            let (lo, hi) = (c - d + w / 2.0, c + d + w / 2.0);
+            let (floor_lo, floor_hi) = (floor(lo), floor(hi));
+            if floor_lo == floor_hi && lo - floor_lo >= w {
+                // The box lies in one cell's fill: the two integrals are equal (both
+                // floor * w + w), so the fraction is 0 exactly.
+                return 0.0;
+            }
+            ((integral(hi, floor_hi) - integral(lo, floor_lo)) / (2.0 * d)).clamp(0.0, 1.0)
         }
     };
     let (du, dv) = half_widths(p);
@@ -161,5 +168,42 @@ mod tests {
         };
         let w = grid_line_weight(&p, 0.1, Filter::Trilinear);
         assert!((w - 0.1).abs() < 1e-9, "{w}");
+    }
+
+    #[test]
+    fn the_grid_s_fill_shortcut_gives_the_integral_s_bits() {
+        // The box filter from the integrals alone, against the shipped weight (which
+        // skips them for a box in one cell's fill): equal bit for bit.
+        let reference = |p: &TexPoint, w: f64| {
+            let integral = |x: f64| {
+                let y = x + w / 2.0;
+                floor(y) * w + (y - floor(y)).min(w)
+            };
+            let fraction = |c: f64, d: f64| {
+                if d == 0.0 {
+                    let y = c + w / 2.0;
+                    (y - floor(y) < w) as u8 as f64
+                } else if d >= 1.0 {
+                    w
+                } else {
+                    ((integral(c + d) - integral(c - d)) / (2.0 * d)).clamp(0.0, 1.0)
+                }
+            };
+            let (du, dv) = half_widths(p);
+            let (lu, lv) = (fraction(p.uv.x as f64, du), fraction(p.uv.y as f64, dv));
+            lu + lv - lu * lv
+        };
+        let mut fills = 0;
+        for i in 0..4000 {
+            let (u, v) = (i as f32 * 0.0173 - 20.0, i as f32 * 0.0291 - 31.0);
+            let d = (i % 17) as f32 * 0.013;
+            let p = at(u, v, d);
+            for w in [0.05, 0.2, 0.5] {
+                let got = grid_line_weight(&p, w, Filter::Trilinear);
+                assert_eq!(got.to_bits(), reference(&p, w).to_bits(), "{p:?} {w}");
+                fills += (got == 0.0) as u32;
+            }
+        }
+        assert!(fills > 1000, "{fills}");
     }
 }

@@ -87,6 +87,10 @@ fn sample_slopes_unit(cos_theta: f64, u: DVec2) -> (f64, f64) {
 }
 
 impl Ndf for Beckmann {
+    fn set_alphas(&mut self, alpha_x: f64, alpha_y: f64) -> bool {
+        *self = Beckmann::new(alpha_x, alpha_y);
+        true
+    }
     fn d(&self, m: DVec3) -> f64 {
         if m.z <= 0.0 {
             return 0.0;

@@ -259,6 +259,10 @@ impl Gaussian {
 }
 
 impl Ndf for Gaussian {
+    fn set_alphas(&mut self, alpha_x: f64, alpha_y: f64) -> bool {
+        *self = Gaussian::new(alpha_x, alpha_y);
+        true
+    }
     fn d(&self, m: DVec3) -> f64 {
         if m.z <= 0.0 {
             return 0.0;

@@ -34,6 +34,10 @@ impl Ggx {
 }
 
 impl Ndf for Ggx {
+    fn set_alphas(&mut self, alpha_x: f64, alpha_y: f64) -> bool {
+        *self = Ggx::new(alpha_x, alpha_y);
+        true
+    }
     fn d(&self, m: DVec3) -> f64 {
         if m.z <= 0.0 {
             return 0.0;

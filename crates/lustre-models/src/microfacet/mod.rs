@@ -64,6 +64,12 @@ pub trait Ndf: Send + Sync + Debug {
     fn pdf_wm(&self, wo: DVec3, wm: DVec3) -> f64;
     /// (alpha_x, alpha_y).
     fn alpha(&self) -> (f64, f64);
+    /// Become the distribution of this kind with these roughnesses, exactly as
+    /// [`distribution`] makes it, in place; false when the kind cannot (the caller then
+    /// makes a new one).
+    fn set_alphas(&mut self, _alpha_x: f64, _alpha_y: f64) -> bool {
+        false
+    }
     /// The lobe flags of a reflection or transmission lobe drawn from this distribution:
     /// glossy, and anisotropic when alpha_x and alpha_y differ.
     fn glossy_flags(&self) -> LobeFlags {
