@@ -140,7 +140,11 @@ fn refresh(
     let spectral = mode == ColorMode::Spectral;
     let fresh = w.material.is_none();
     let mut changed = fresh;
-    for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
+    if !spectral {
+        changed |= refresh_rgb(w, textures, p, fresh);
+    }
+    let lobes = if spectral { &textures.lobes[..] } else { &[] };
+    for (tl, wl) in lobes.iter().zip(w.lobes.iter_mut()) {
         for (i, tp) in tl.params.iter().enumerate() {
             let colour = matches!(tp.kind, ParamKind::Color { .. });
             let texel = (colour && spectral).then(|| tp.texture.eval_spectral(p));
@@ -220,6 +224,40 @@ fn refresh(
         relief: material.relief.clone(),
     });
     w.material = Some(at);
+}
+
+/// [`refresh`]'s comparison of the values with the last point's in RGB mode (no texel
+/// spectra to make, compare or keep): true when some value changed.
+#[inline]
+fn refresh_rgb(w: &mut Working, textures: &MaterialTextures, p: &TexPoint, fresh: bool) -> bool {
+    let mut changed = false;
+    for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
+        for (tp, param) in tl.params.iter().zip(wl.params.iter_mut()) {
+            let colour = matches!(tp.kind, ParamKind::Color { .. });
+            let v = tp.texture.eval(p);
+            let bits = if colour {
+                v.map(f64::to_bits)
+            } else {
+                [v[0].to_bits(), 0, 0]
+            };
+            if fresh || bits != param.last || param.last_spectrum.is_some() {
+                param.last = bits;
+                param.last_spectrum = None;
+                let value = if colour {
+                    ParamValue::Fitted(FittedRgb::rgb_mode(Rgb(v.map(|x| x as f32))))
+                } else {
+                    ParamValue::Float(v[0])
+                };
+                if let Some(slot) = wl.set.values.get_mut(param.index) {
+                    slot.1 = value;
+                }
+                param.changed = true;
+                wl.dirty = true;
+                changed = true;
+            }
+        }
+    }
+    changed
 }
 
 /// Bring the changed lobes' models up to their working values: each changed value set in
