@@ -404,15 +404,17 @@ mod tests {
                     continue;
                 };
                 let got = plane.at(&q);
-                let close = |a: Vec2, b: Vec2| {
-                    (a - b).length() <= 1e-3 * (1.0 + a.length().max(b.length()))
+                // Relative differences: up to 5e-6 on the UV and 3e-4 on the derivatives
+                // (thin triangles) in this set.
+                let close = |a: Vec2, b: Vec2, tolerance: f32| {
+                    (a - b).length() <= tolerance * a.length().max(b.length()).max(1e-6)
                 };
-                assert!(close(got.uv, want.uv), "{got:?} {want:?}");
+                assert!(close(got.uv, want.uv, 2e-5), "{got:?} {want:?}");
                 // An edge-on triangle's footprint is ill-conditioned: compare where it is
                 // a few texels at most.
                 if want.duv_dx.length() < 10.0 && want.duv_dy.length() < 10.0 {
-                    assert!(close(got.duv_dx, want.duv_dx), "{got:?} {want:?}");
-                    assert!(close(got.duv_dy, want.duv_dy), "{got:?} {want:?}");
+                    assert!(close(got.duv_dx, want.duv_dx, 1e-3), "{got:?} {want:?}");
+                    assert!(close(got.duv_dy, want.duv_dy, 1e-3), "{got:?} {want:?}");
                 }
             }
         }
