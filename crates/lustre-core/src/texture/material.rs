@@ -644,4 +644,53 @@ mod tests {
         assert!((albedo(&held) - 0.2).abs() < 1e-6 && (albedo(&next) - 0.7).abs() < 1e-6);
         assert_eq!(builds() - before, 2);
     }
+
+    /// [`build_slot_grey`] with its own count (tests run in parallel).
+    static STORE_BUILDS: AtomicUsize = AtomicUsize::new(0);
+
+    fn build_store_grey(p: &ParamSet) -> Result<Built, ParamError> {
+        STORE_BUILDS.fetch_add(1, Ordering::SeqCst);
+        match p.get("a") {
+            Some(ParamValue::Float(a)) => Ok(Built::new(SlotGrey(*a))),
+            _ => Ok(Built::new(SlotGrey(0.5))),
+        }
+    }
+
+    #[test]
+    fn a_tile_s_own_store_gives_the_shared_materials_and_builds_once() {
+        // Along a checker of 0.2 and 0.7, the store's material at each point has the
+        // albedo the thread-local path gives, and only the first point builds (later cells
+        // set the slot in place).
+        let mut m = Material::single("m", "slot_grey", Arc::new(SlotGrey(0.5)));
+        m.textures = Some(Arc::new(MaterialTextures {
+            lobes: vec![TexturedLobe {
+                lobe: 0,
+                build: build_store_grey,
+                base: ParamSet::new(),
+                params: vec![TexturedParam {
+                    name: "a".into(),
+                    kind: ParamKind::Float { min: 0.0, max: 1.0 },
+                    texture: Texture::Checker {
+                        a: Box::new(Texture::constant([0.2; 3])),
+                        b: Box::new(Texture::constant([0.7; 3])),
+                        transform: UvTransform::default(),
+                        filter: Filter::Bilinear,
+                    },
+                }],
+            }],
+        }));
+        let textures = m.textures.clone().unwrap();
+        let mut store = PointMaterials::new();
+        let builds = || STORE_BUILDS.load(Ordering::SeqCst);
+        let before = builds();
+        for i in 0..40 {
+            let p = TexPoint::at(Vec2::new(i as f32 * 0.37, 0.5));
+            let shared = albedo(&m.at_point(&p));
+            let own = albedo(store.at(&textures, &m, &p, ColorMode::Rgb));
+            assert_eq!(own.to_bits(), shared.to_bits(), "{i}");
+        }
+        // One build for the store, one for the thread-local state (the test's shared
+        // points are dropped before the next, so they too set the slot in place).
+        assert_eq!(builds() - before, 2);
+    }
 }
