@@ -84,93 +84,180 @@ impl MaterialTextures {
         p: &TexPoint,
         mode: ColorMode,
     ) -> Arc<Material> {
-        let spectral = mode == ColorMode::Spectral;
         with_working(textures, material, |w| {
-            let fresh = w.material.is_none();
-            let mut changed = fresh;
-            for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
-                for (i, tp) in tl.params.iter().enumerate() {
-                    let colour = matches!(tp.kind, ParamKind::Color { .. });
-                    let texel = (colour && spectral).then(|| tp.texture.eval_spectral(p));
-                    let v = match &texel {
-                        Some(t) => t.rgb,
-                        None => tp.texture.eval(p),
-                    };
-                    let bits = if colour {
-                        v.map(f64::to_bits)
-                    } else {
-                        [v[0].to_bits(), 0, 0]
-                    };
-                    let param = &mut wl.params[i];
-                    // The spectral blend is large: it is compared and kept only where there
-                    // is one (a textured colour in spectral mode).
-                    let same_spectrum = match &texel {
-                        Some(t) => param.last_spectrum.as_ref() == Some(&t.spectrum),
-                        None => param.last_spectrum.is_none(),
-                    };
-                    if fresh || bits != param.last || !same_spectrum {
-                        param.last = bits;
-                        let value = match texel {
-                            Some(t) => {
-                                param.last_spectrum = Some(t.spectrum.clone());
-                                ParamValue::Texel(Arc::new(t))
-                            }
-                            None => {
-                                param.last_spectrum = None;
-                                if colour {
-                                    // Only RGB mode gets here (spectral colours are
-                                    // texels): no spectra to fit.
-                                    let rgb = Rgb(v.map(|x| x as f32));
-                                    ParamValue::Fitted(FittedRgb::rgb_mode(rgb))
-                                } else {
-                                    ParamValue::Float(v[0])
-                                }
-                            }
-                        };
-                        wl.set.values[param.index].1 = value;
-                        param.changed = true;
-                        wl.dirty = true;
-                        changed = true;
-                    }
-                }
-            }
-            if let (false, Some(m)) = (changed, &w.material) {
-                return m.clone();
-            }
-            // The previous point's material, changed in place where no one holds it any
-            // more (the usual case: a renderer drops a point's material before the next).
-            if let Some(at) = w.material.as_mut() {
-                if let Some(only) = Arc::get_mut(at) {
-                    update_lobes(textures, &mut w.lobes, &mut only.lobes, material);
-                    return at.clone();
-                }
-            }
-            // A new point material: the lobes of the previous one (or of the material),
-            // the changed ones rebuilt. The model names are for messages only: a point's
-            // material leaves them empty, so that assembling it allocates nothing but the
-            // lobe list.
-            let from = w.material.as_deref().unwrap_or(material);
-            let mut lobes: Vec<Lobe> = from
-                .lobes
-                .iter()
-                .map(|l| Lobe {
-                    weight: l.weight,
-                    brdf: l.brdf.clone(),
-                    model: String::new(),
-                })
-                .collect();
-            update_lobes(textures, &mut w.lobes, &mut lobes, material);
-            let at = Arc::new(Material {
-                name: String::new(),
-                lobes,
-                subsurface: material.subsurface.clone(),
-                textures: None,
-                relief: material.relief.clone(),
-            });
-            w.material = Some(at.clone());
-            at
+            refresh(w, textures, material, p, mode);
+            w.material
+                .clone()
+                .unwrap_or_else(|| Arc::new(material.clone()))
         })
     }
+}
+
+/// A renderer's own store of point materials, for a loop over many points of one thread
+/// (a tile): [`MaterialTextures::shared_in`]'s state and rules, without the thread-local
+/// look-up, and with the point's material lent rather than shared, so that its models
+/// always take changed values in place (no reference count, no new point material).
+#[derive(Default)]
+pub struct PointMaterials {
+    states: Vec<Slot>,
+}
+
+impl PointMaterials {
+    pub fn new() -> PointMaterials {
+        PointMaterials::default()
+    }
+
+    /// The material at one shading point (the one [`MaterialTextures::shared_in`] gives).
+    #[inline]
+    pub fn at<'s>(
+        &'s mut self,
+        textures: &Arc<MaterialTextures>,
+        material: &'s Material,
+        p: &TexPoint,
+        mode: ColorMode,
+    ) -> &'s Material {
+        let i = find_working(&mut self.states, textures, material);
+        let w = &mut self.states[i].1;
+        refresh(w, textures, material, p, mode);
+        match &w.material {
+            Some(m) => m,
+            None => material,
+        }
+    }
+}
+
+/// Bring `w.material` up to the values of `textures` at `p`: kept when every value equals
+/// the last point's bit for bit, the changed lobes' models updated in place when no one
+/// else holds the point material, else a new point material with them rebuilt.
+#[inline]
+fn refresh(
+    w: &mut Working,
+    textures: &MaterialTextures,
+    material: &Material,
+    p: &TexPoint,
+    mode: ColorMode,
+) {
+    let spectral = mode == ColorMode::Spectral;
+    let fresh = w.material.is_none();
+    let mut changed = fresh;
+    if !spectral {
+        changed |= refresh_rgb(w, textures, p, fresh);
+    }
+    let lobes = if spectral { &textures.lobes[..] } else { &[] };
+    for (tl, wl) in lobes.iter().zip(w.lobes.iter_mut()) {
+        for (i, tp) in tl.params.iter().enumerate() {
+            let colour = matches!(tp.kind, ParamKind::Color { .. });
+            let texel = (colour && spectral).then(|| tp.texture.eval_spectral(p));
+            let v = match &texel {
+                Some(t) => t.rgb,
+                None => tp.texture.eval(p),
+            };
+            let bits = if colour {
+                v.map(f64::to_bits)
+            } else {
+                [v[0].to_bits(), 0, 0]
+            };
+            let param = &mut wl.params[i];
+            // The spectral blend is large: it is compared and kept only where there
+            // is one (a textured colour in spectral mode).
+            let same_spectrum = match &texel {
+                Some(t) => param.last_spectrum.as_ref() == Some(&t.spectrum),
+                None => param.last_spectrum.is_none(),
+            };
+            if fresh || bits != param.last || !same_spectrum {
+                param.last = bits;
+                let value = match texel {
+                    Some(t) => {
+                        param.last_spectrum = Some(t.spectrum.clone());
+                        ParamValue::Texel(Arc::new(t))
+                    }
+                    None => {
+                        param.last_spectrum = None;
+                        if colour {
+                            // Only RGB mode gets here (spectral colours are
+                            // texels): no spectra to fit.
+                            let rgb = Rgb(v.map(|x| x as f32));
+                            ParamValue::Fitted(FittedRgb::rgb_mode(rgb))
+                        } else {
+                            ParamValue::Float(v[0])
+                        }
+                    }
+                };
+                wl.set.values[param.index].1 = value;
+                param.changed = true;
+                wl.dirty = true;
+                changed = true;
+            }
+        }
+    }
+    if let (false, Some(_)) = (changed, &w.material) {
+        return;
+    }
+    // The previous point's material, changed in place where no one holds it any
+    // more (the usual case: a renderer drops a point's material before the next).
+    if let Some(at) = w.material.as_mut() {
+        if let Some(only) = Arc::get_mut(at) {
+            update_lobes(textures, &mut w.lobes, &mut only.lobes, material);
+            return;
+        }
+    }
+    // A new point material: the lobes of the previous one (or of the material),
+    // the changed ones rebuilt. The model names are for messages only: a point's
+    // material leaves them empty, so that assembling it allocates nothing but the
+    // lobe list.
+    let from = w.material.as_deref().unwrap_or(material);
+    let mut lobes: Vec<Lobe> = from
+        .lobes
+        .iter()
+        .map(|l| Lobe {
+            weight: l.weight,
+            brdf: l.brdf.clone(),
+            model: String::new(),
+        })
+        .collect();
+    update_lobes(textures, &mut w.lobes, &mut lobes, material);
+    let at = Arc::new(Material {
+        name: String::new(),
+        lobes,
+        subsurface: material.subsurface.clone(),
+        textures: None,
+        relief: material.relief.clone(),
+    });
+    w.material = Some(at);
+}
+
+/// [`refresh`]'s comparison of the values with the last point's in RGB mode (no texel
+/// spectra to make, compare or keep): true when some value changed.
+#[inline]
+fn refresh_rgb(w: &mut Working, textures: &MaterialTextures, p: &TexPoint, fresh: bool) -> bool {
+    let mut changed = false;
+    for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
+        for (tp, param) in tl.params.iter().zip(wl.params.iter_mut()) {
+            let colour = matches!(tp.kind, ParamKind::Color { .. });
+            let v = tp.texture.eval(p);
+            let bits = if colour {
+                v.map(f64::to_bits)
+            } else {
+                [v[0].to_bits(), 0, 0]
+            };
+            if fresh || bits != param.last || param.last_spectrum.is_some() {
+                param.last = bits;
+                param.last_spectrum = None;
+                let value = if colour {
+                    ParamValue::Fitted(FittedRgb::rgb_mode(Rgb(v.map(|x| x as f32))))
+                } else {
+                    ParamValue::Float(v[0])
+                };
+                if let Some(slot) = wl.set.values.get_mut(param.index) {
+                    slot.1 = value;
+                }
+                param.changed = true;
+                wl.dirty = true;
+                changed = true;
+            }
+        }
+    }
+    changed
 }
 
 /// Bring the changed lobes' models up to their working values: each changed value set in
@@ -257,70 +344,84 @@ fn with_working<R>(
     f: impl FnOnce(&mut Working) -> R,
 ) -> R {
     use std::cell::RefCell;
-    type Slot = (Weak<MaterialTextures>, Working);
     thread_local! {
         static WORKING: RefCell<Vec<Slot>> = const { RefCell::new(Vec::new()) };
     }
     WORKING.with(|w| {
         let mut w = w.borrow_mut();
-        let me = Arc::as_ptr(textures);
-        let i = match w
-            .iter()
-            .rposition(|(owner, _)| std::ptr::eq(owner.as_ptr(), me))
-        {
-            Some(i) => i,
-            None => {
-                if w.len() >= 64 {
-                    w.clear();
-                }
-                let lobes = textures
-                    .lobes
-                    .iter()
-                    .map(|tl| {
-                        // Every textured parameter gets its entry now (the first point
-                        // writes them all before the first build), found by index after.
-                        let mut set = tl.base.clone();
-                        let model = material.lobes.get(tl.lobe).map(|l| &l.brdf);
-                        let params = tl
-                            .params
-                            .iter()
-                            .map(|tp| {
-                                if set.get(&tp.name).is_none() {
-                                    set.set(&tp.name, ParamValue::Float(0.0));
-                                }
-                                let index = set
-                                    .values
-                                    .iter()
-                                    .position(|(n, _)| *n == tp.name)
-                                    .unwrap_or(0);
-                                WorkingParam {
-                                    index,
-                                    slot: model.and_then(|m| m.param_slot(&tp.name)),
-                                    last: [0; 3],
-                                    last_spectrum: None,
-                                    changed: false,
-                                }
-                            })
-                            .collect();
-                        WorkingLobe {
-                            set,
-                            params,
-                            dirty: true,
-                        }
-                    })
-                    .collect();
-                w.push((
-                    Arc::downgrade(textures),
-                    Working {
-                        lobes,
-                        material: None,
-                    },
-                ));
-                w.len() - 1
-            }
-        };
+        let i = find_working(&mut w, textures, material);
         f(&mut w[i].1)
     })
+}
+
+/// A material's working state and the textures it belongs to.
+type Slot = (Weak<MaterialTextures>, Working);
+
+/// The index of the working state of a material's textures in `states`, made on first
+/// use (the last one made or found is tried first).
+#[inline]
+fn find_working(
+    states: &mut Vec<Slot>,
+    textures: &Arc<MaterialTextures>,
+    material: &Material,
+) -> usize {
+    let me = Arc::as_ptr(textures);
+    if let Some(i) = states
+        .iter()
+        .rposition(|(owner, _)| std::ptr::eq(owner.as_ptr(), me))
+    {
+        return i;
+    }
+    if states.len() >= 64 {
+        states.clear();
+    }
+    states.push((Arc::downgrade(textures), new_working(textures, material)));
+    states.len() - 1
+}
+
+/// A material's working state before its first point: every textured parameter has its
+/// entry in the lobe's set (the first point writes them all before the first build),
+/// found by index after.
+#[cold]
+fn new_working(textures: &MaterialTextures, material: &Material) -> Working {
+    let lobes = textures
+        .lobes
+        .iter()
+        .map(|tl| {
+            let mut set = tl.base.clone();
+            let model = material.lobes.get(tl.lobe).map(|l| &l.brdf);
+            let params = tl
+                .params
+                .iter()
+                .map(|tp| {
+                    if set.get(&tp.name).is_none() {
+                        set.set(&tp.name, ParamValue::Float(0.0));
+                    }
+                    let index = set
+                        .values
+                        .iter()
+                        .position(|(n, _)| *n == tp.name)
+                        .unwrap_or(0);
+                    WorkingParam {
+                        index,
+                        slot: model.and_then(|m| m.param_slot(&tp.name)),
+                        last: [0; 3],
+                        last_spectrum: None,
+                        changed: false,
+                    }
+                })
+                .collect();
+            WorkingLobe {
+                set,
+                params,
+                dirty: true,
+            }
+        })
+        .collect();
+    Working {
+        lobes,
+        material: None,
+    }
 }
 
 /// A material at one shading point: the material itself where it has no textures, else
@@ -541,6 +642,55 @@ mod tests {
         let next = at(5.5);
         assert!(!Arc::ptr_eq(&held, &next));
         assert!((albedo(&held) - 0.2).abs() < 1e-6 && (albedo(&next) - 0.7).abs() < 1e-6);
+        assert_eq!(builds() - before, 2);
+    }
+
+    /// [`build_slot_grey`] with its own count (tests run in parallel).
+    static STORE_BUILDS: AtomicUsize = AtomicUsize::new(0);
+
+    fn build_store_grey(p: &ParamSet) -> Result<Built, ParamError> {
+        STORE_BUILDS.fetch_add(1, Ordering::SeqCst);
+        match p.get("a") {
+            Some(ParamValue::Float(a)) => Ok(Built::new(SlotGrey(*a))),
+            _ => Ok(Built::new(SlotGrey(0.5))),
+        }
+    }
+
+    #[test]
+    fn a_tile_s_own_store_gives_the_shared_materials_and_builds_once() {
+        // Along a checker of 0.2 and 0.7, the store's material at each point has the
+        // albedo the thread-local path gives, and only the first point builds (later cells
+        // set the slot in place).
+        let mut m = Material::single("m", "slot_grey", Arc::new(SlotGrey(0.5)));
+        m.textures = Some(Arc::new(MaterialTextures {
+            lobes: vec![TexturedLobe {
+                lobe: 0,
+                build: build_store_grey,
+                base: ParamSet::new(),
+                params: vec![TexturedParam {
+                    name: "a".into(),
+                    kind: ParamKind::Float { min: 0.0, max: 1.0 },
+                    texture: Texture::Checker {
+                        a: Box::new(Texture::constant([0.2; 3])),
+                        b: Box::new(Texture::constant([0.7; 3])),
+                        transform: UvTransform::default(),
+                        filter: Filter::Bilinear,
+                    },
+                }],
+            }],
+        }));
+        let textures = m.textures.clone().unwrap();
+        let mut store = PointMaterials::new();
+        let builds = || STORE_BUILDS.load(Ordering::SeqCst);
+        let before = builds();
+        for i in 0..40 {
+            let p = TexPoint::at(Vec2::new(i as f32 * 0.37, 0.5));
+            let shared = albedo(&m.at_point(&p));
+            let own = albedo(store.at(&textures, &m, &p, ColorMode::Rgb));
+            assert_eq!(own.to_bits(), shared.to_bits(), "{i}");
+        }
+        // One build for the store, one for the thread-local state (the test's shared
+        // points are dropped before the next, so they too set the slot in place).
         assert_eq!(builds() - before, 2);
     }
 }
