@@ -66,6 +66,11 @@ impl EvalContext {
     /// [`EvalContext::illuminant`]; a spectrum normalised to unit luminance (times its
     /// scale) at the context's wavelengths in spectral mode, its cached projection in RGB
     /// mode, where D65 is (1, 1, 1). See [`Color`].
+    ///
+    /// No renderer hands this a textured colour: light and emitter colours are scene values
+    /// (a triple, a grey number or a spectrum table, resolved once at load), and textures
+    /// feed only reflection models' parameters. Should one arrive, it is read as an
+    /// illuminant from its RGB value, fitted on every call (a coefficient-table read each).
     #[inline]
     pub fn light(&self, c: &Color) -> Spectrum {
         match c {
@@ -74,8 +79,6 @@ impl EvalContext {
                 ColorMode::Rgb => s.light_rgb().to_spectrum(),
                 ColorMode::Spectral => s.light_at(&self.lambdas),
             },
-            // A textured light colour (no renderer makes one: lights carry scene colours)
-            // is upsampled as an illuminant from its RGB value.
             Color::Texel(_) => match self.mode {
                 ColorMode::Rgb => c.light_rgb().to_spectrum(),
                 ColorMode::Spectral => FittedRgb::new(c.light_rgb()).illuminant_at(&self.lambdas),

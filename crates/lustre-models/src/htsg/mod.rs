@@ -152,7 +152,7 @@ use lustre_core::color::ior::{self, ComplexIor};
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::sampling;
 use lustre_core::schema::{Colour, Float, Param, Text};
-use lustre_core::spectrum::{ColorMode, FittedRgb, Rgb, Spectrum, Wavelengths, LANES};
+use lustre_core::spectrum::{Color, ColorMode, Rgb, Spectrum, Wavelengths, LANES};
 use std::f64::consts::PI;
 
 /// Truncation bound of the series of Eq. (78): the terms left out sum to less than this
@@ -268,8 +268,10 @@ pub struct Htsg {
     /// Autocorrelation length tau (um).
     pub tau: f64,
     pub index: Index,
-    /// a(lambda), the uniform-diffuse BRDF value (1/sr).
-    pub uniform_diffuse: FittedRgb,
+    /// a(lambda), the uniform-diffuse BRDF value (1/sr): an RGB triple with its spectra
+    /// fitted at build, or a textured value with its texels' spectra, so that no evaluation
+    /// and no shading point's build reads the coefficient table.
+    pub uniform_diffuse: Color,
 }
 
 /// Everything of one (wo, wi) pair that does not depend on the wavelength.
@@ -293,8 +295,17 @@ impl Htsg {
             sigma0: 0.28,
             tau: 1.77,
             index: Index::Measured(ior::named("Al").expect("Al is embedded")),
-            uniform_diffuse: FittedRgb::BLACK,
+            uniform_diffuse: Color::BLACK,
         }
+    }
+
+    /// Whether a(lambda) is anywhere non-zero (judged on its RGB value).
+    fn has_uniform_diffuse(&self) -> bool {
+        self.uniform_diffuse
+            .reflectance_rgb()
+            .0
+            .iter()
+            .any(|&v| v > 0.0)
     }
 
     fn lanes(ctx: &EvalContext) -> usize {
@@ -395,7 +406,7 @@ impl Htsg {
         if !(mean > 0.0) {
             return (0.0, w);
         }
-        let continuous = self.sigma0 > 0.0 || self.uniform_diffuse.rgb().0.iter().any(|&v| v > 0.0);
+        let continuous = self.sigma0 > 0.0 || self.has_uniform_diffuse();
         let p = if continuous {
             mean.min(P_SPECULAR_MAX)
         } else {
@@ -421,10 +432,7 @@ impl Brdf for Htsg {
         if !(wo.z > 0.0) || !(wi.z > 0.0) {
             return Spectrum::ZERO;
         }
-        let ud = match ctx.mode {
-            ColorMode::Rgb => self.uniform_diffuse.rgb().to_spectrum(),
-            ColorMode::Spectral => ctx.color(&self.uniform_diffuse),
-        };
+        let ud = ctx.reflectance(&self.uniform_diffuse);
         if !(self.sigma0 > 0.0) {
             return ud;
         }
@@ -490,7 +498,7 @@ impl Brdf for Htsg {
     /// pi a + |F|^2 can exceed 1 (measured: 1.27 for a smooth Al surface with a = 0.1).
     fn lobes(&self) -> LobeFlags {
         let f = LobeFlags::GLOSSY | LobeFlags::DIFFUSE | LobeFlags::SPECULAR;
-        if self.uniform_diffuse.rgb().0.iter().any(|&v| v > 0.0) {
+        if self.has_uniform_diffuse() {
             f | LobeFlags::NOT_ENERGY_CONSERVING
         } else {
             f
@@ -585,7 +593,7 @@ fn build(p: &ParamSet) -> Result<Built, ParamError> {
         sigma0: SIGMA0.read(p),
         tau: TAU.read(p),
         index,
-        uniform_diffuse: UNIFORM_DIFFUSE.fitted(p),
+        uniform_diffuse: UNIFORM_DIFFUSE.fitted_or_texel(p),
     };
     let slope = 2.0 * m.sigma0 / m.tau;
     let mut built = Built::new(m);

@@ -498,3 +498,57 @@ fn htsg_aluminium_table_matches_docs_and_paper() {
         );
     }
 }
+
+/// A textured a(lambda) (what a shading point in spectral mode hands the model: the value
+/// with its texels' spectra) is read as those spectra: building the model and evaluating it
+/// reads no coefficient table, and a smooth surface's continuous part is the blend itself.
+#[test]
+fn textured_uniform_diffuse_reads_its_texel_spectra_without_the_table() {
+    use lustre_core::color::rgb_table::lookups_on_this_thread;
+    use lustre_core::color::texel::{SpectralBlend, TexelCoeffs, TexelColor, TexelSpectrum};
+    use std::sync::Arc;
+    let (a, b) = ([0.25, 0.1, 0.02], [0.05, 0.2, 0.3]);
+    let blend = SpectralBlend::lerp(
+        &SpectralBlend::single(TexelCoeffs::of_rgb(a)),
+        &SpectralBlend::single(TexelCoeffs::of_rgb(b)),
+        0.25,
+    )
+    .unwrap();
+    let texel = TexelColor {
+        rgb: [0, 1, 2].map(|c| (a[c] + 0.25 * (b[c] - a[c])) as f64),
+        spectrum: TexelSpectrum::from(blend),
+    };
+    let ctx = spectral();
+    let expect = texel.spectrum.at(&ctx.lambdas);
+    let (wo, wi) = (dir(30.0, 0.0), dir(50.0, 140.0));
+    let before = lookups_on_this_thread();
+    let build = |sigma0: f64| {
+        let set = ParamSet::new()
+            .with("sigma0", ParamValue::Float(sigma0))
+            .with(
+                "uniform_diffuse",
+                ParamValue::Texel(Arc::new(texel.clone())),
+            );
+        (INFO.build)(&set).unwrap().brdf
+    };
+    let (smooth, rough) = (build(0.0), build(0.28));
+    let f_smooth = smooth.eval(wo, wi, &ctx);
+    let f_rough = rough.eval(wo, wi, &ctx);
+    let _ = rough.sample(wo, Vec2::new(0.7, 0.3), &ctx);
+    assert_eq!(
+        lookups_on_this_thread(),
+        before,
+        "a build or evaluation read the table"
+    );
+    assert_eq!(f_smooth.0.map(f32::to_bits), expect.0.map(f32::to_bits));
+    // The rough surface adds its directional diffuse, which is positive at every lane.
+    for l in 0..LANES {
+        assert!(
+            f_rough[l] > expect[l],
+            "lane {l}: {} vs {}",
+            f_rough[l],
+            expect[l]
+        );
+    }
+    assert!(rough.lobes().contains(LobeFlags::NOT_ENERGY_CONSERVING));
+}
