@@ -2,8 +2,8 @@
 //! plastic, Cook-Torrance with a coloured Schlick F0, Phong), coloured point and area
 //! lights, a coloured background and ambient light, an image times a coloured factor, a mix
 //! of two images (more texel spectra than one blend holds), a textured roughness beside a
-//! constant colour, a textured Fresnel F0, a textured glass absorption colour, and a
-//! measured (MERL) table of a coloured highlight. Both renderers' tests render it and count
+//! constant colour, a textured Fresnel F0, a textured glass absorption colour, a textured
+//! HTSG uniform-diffuse colour, and a measured (MERL) table of a coloured highlight. Both renderers' tests render it and count
 //! the coefficient-table reads.
 
 use lustre_core::film::Film;
@@ -53,6 +53,7 @@ pub fn scene(render: &str) -> String {
         "model = \"lambert\"\ncolor = { texture = \"mix\", a = { image = \"a.exr\", encoding = \"linear\" }, b = { image = \"b.exr\", encoding = \"linear\" }, amount = 0.375 }",
         "model = \"cook_torrance\"\nfresnel = \"schlick\"\nf0 = { image = \"a.exr\", encoding = \"linear\" }\ncolor = [0.3, 0.2, 0.1]",
         "model = \"dielectric\"\nabsorption_color = { image = \"a.exr\", encoding = \"linear\" }\nabsorption_distance = 0.5",
+        "model = \"htsg\"\nuniform_diffuse = { texture = \"scale\", input = { image = \"b.exr\", encoding = \"linear\" }, by = [0.3, 0.3, 0.3] }",
         "model = \"measured\"\nfile = \"measured.binary\"",
     ];
     let mut text = format!(
@@ -139,8 +140,8 @@ pub fn check_frames_read_no_table(
     let (_, first) = table_reads(|| run(&s));
     let (film, reads) = table_reads(|| run(&s));
     // The two images' texels on all their levels (at most 60 an image), for each of their
-    // five colour uses, and the measured table's cells.
-    let bound = 5 * 60 + MEASURED_CELLS as u64;
+    // six colour uses, and the measured table's cells.
+    let bound = 6 * 60 + MEASURED_CELLS as u64;
     assert!(
         first <= bound,
         "{what}: {first} reads: more than once per texel and measured cell ({bound})"
