@@ -3,8 +3,8 @@
 //! lights, a coloured background and ambient light, an image times a coloured factor, a mix
 //! of two images (more texel spectra than one blend holds), a textured roughness beside a
 //! constant colour, a textured Fresnel F0, a textured glass absorption colour, a textured
-//! HTSG uniform-diffuse colour, and a measured (MERL) table of a coloured highlight. Both renderers' tests render it and count
-//! the coefficient-table reads.
+//! HTSG uniform-diffuse colour, and a measured (MERL) table of a coloured highlight. Both
+//! renderers' tests render it and count the coefficient-table reads.
 
 use lustre_core::film::Film;
 use lustre_core::scene::Scene;

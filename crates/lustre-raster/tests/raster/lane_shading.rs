@@ -52,7 +52,7 @@ fn busy(perspective: bool) -> Scene {
         cam.projection = lustre_core::camera::Projection::Orthographic { height: 4.0 };
     }
     let mut s = with_shading(scene(cam), ShadingMode::Phong);
-    s.ambient = Rgb([0.15, 0.2, 0.25]);
+    s.ambient = Rgb([0.15, 0.2, 0.25]).into();
     s.materials
         .push(phong([0.8, 0.3, 0.2], 0.1, 0.6, 0.3, 32.0));
     s.materials.push(lambert([0.2, 0.7, 0.4]));
@@ -105,7 +105,7 @@ fn lanes_give_the_scalar_bytes_in_an_orthographic_view() {
 fn lanes_give_the_scalar_bytes_in_the_radiometric_convention() {
     let mut s = busy(true);
     s.convention = Convention::Radiometric;
-    s.ambient = Rgb([0.0; 3]);
+    s.ambient = Rgb([0.0; 3]).into();
     assert!(same_bytes(&s) > 10_000);
 }
 
