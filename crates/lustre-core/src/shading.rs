@@ -326,6 +326,27 @@ impl<'a> Shader<'a> {
         self.shade_material(None, brdf, p, frame, wo, visible)
     }
 
+    /// Does the shader light with an environment?
+    pub fn has_environment(&self) -> bool {
+        self.env.is_some()
+    }
+
+    /// The environment's term alone at a point lit in RGB mode with nothing in the way
+    /// (the sun visible), as [`Shader::shade_material`] adds it to the lights' sum: a
+    /// renderer that computes that sum itself adds this to it. Zero without an environment.
+    pub fn environment_rgb(
+        &self,
+        material: Option<usize>,
+        brdf: &dyn Brdf,
+        frame: &Frame,
+        wo: Vec3,
+    ) -> Spectrum {
+        match &self.env {
+            Some(env) => env.shade_material(0, material, brdf, frame, wo, true),
+            None => Spectrum::ZERO,
+        }
+    }
+
     /// As [`Shader::shade`], for `brdf` standing for the environment's material number
     /// `material` at this point (a textured material rebuilt at its texture lookups): the
     /// environment reads that material's response, the lights and the sun `brdf` itself.

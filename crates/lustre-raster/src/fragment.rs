@@ -603,7 +603,7 @@ impl<'g> PixelShader<'_, 'g> {
         let Some(lanes) = &self.ctx.lanes else {
             return;
         };
-        let lit = lanes.shade(queue, &self.ctx.scene.materials);
+        let lit = lanes.shade(queue, &self.ctx.scene.materials, &self.ctx.shader);
         let emitters = !self.ctx.emission.is_empty();
         for (l, c) in lit.iter().enumerate().take(queue.len) {
             let c = [c[0], c[1], c[2]];

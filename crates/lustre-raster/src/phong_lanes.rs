@@ -1,7 +1,7 @@
 //! Phong shading eight pixels at a time: the fragment stage's common case (per-pixel Phong,
-//! one sample per pixel, RGB, point and directional lights, uniform materials without
-//! normal maps, no shadow test, no environment) with the geometry of lighting evaluated in
-//! lanes.
+//! one sample per pixel, RGB, point and directional lights, with or without an
+//! environment, uniform materials without normal maps, no shadow test) with the geometry of
+//! lighting evaluated in lanes.
 //!
 //! A tile's visible pixels are queued into a [`Batch`]: per lane, its triangle's corner
 //! positions and normals, its geometric normal and the pixel's interpolated weights,
@@ -10,8 +10,9 @@
 //! perspective-correct weights, the interpolated position and renormalised normal, the
 //! direction to the viewer, the two-sided orientation of `lustre_core::two_sided`, the
 //! shading frame (`Frame::from_normal`), and per light the incidence and both directions in
-//! the local frame. Only the reflection model itself (`Brdf::eval`, any model) and the sum
-//! over lights run per lane, through the same functions as the scalar path.
+//! the local frame. Only the reflection model itself (`Brdf::eval`, any model), the sum
+//! over lights and the environment's term (`Shader::environment_rgb`, given each lane's
+//! frame) run per lane, through the same functions as the scalar path.
 //!
 //! The lane code performs the scalar path's IEEE-754 single-precision operations in the
 //! same order (glam's `dot` is `(x x' + y y') + z z'`, its `normalize_or_zero` a multiply by
@@ -26,9 +27,10 @@ use crate::fragment::TriangleRef;
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::light::{Light, LightKind};
 use lustre_core::material::Material;
+use lustre_core::math::Frame;
 use lustre_core::math::{Vec3, Vec4};
 use lustre_core::scene::{Scene, ShadingMode};
-use lustre_core::shading::LightSet;
+use lustre_core::shading::{LightSet, Shader};
 use lustre_core::spectrum::{ColorMode, Spectrum};
 use lustre_core::two_sided::MIN_VIEW_COSINE;
 
@@ -52,6 +54,9 @@ pub(crate) struct LaneLighting<'a> {
     ambient: Vec<Option<Spectrum>>,
     /// Where the viewer is.
     view: View,
+    /// The scene has an environment: its term (`Shader::environment_rgb`) is added to each
+    /// pixel's sum of lights.
+    environment: bool,
     /// Run the AVX2 build of the kernel.
     avx2: bool,
 }
@@ -66,8 +71,8 @@ enum View {
 
 impl<'a> LaneLighting<'a> {
     /// The lane path's setup for `scene` lit by `lights` (with the area lights' point
-    /// emitters), when the render is its case: Phong shading, RGB, no environment, no
-    /// visibility test, point and directional lights only.
+    /// emitters), when the render is its case: Phong shading, RGB, no visibility test,
+    /// point and directional lights only (an environment may light the scene too).
     pub(crate) fn new(
         scene: &'a Scene,
         lights: &'a [Light],
@@ -83,15 +88,18 @@ impl<'a> LaneLighting<'a> {
         });
         if shading != ShadingMode::Phong
             || s.color_mode != ColorMode::Rgb
-            || scene.environment.is_some()
             || has_visibility
             || !lights_fit
         {
             return None;
         }
-        let set = LightSet::new(lights, scene.ambient, scene.convention, EvalContext::RGB);
-        // `direct_lighting` returns zero at once here; nothing to gain in lanes.
-        if set.lights.is_empty() && set.ambient.is_black() {
+        let mut set = LightSet::new(lights, scene.ambient, scene.convention, EvalContext::RGB);
+        let environment = scene.environment.is_some();
+        if environment {
+            // The environment replaces the ambient light, as in `Shader::with_environment`.
+            set.ambient = Spectrum::ZERO;
+        } else if set.lights.is_empty() && set.ambient.is_black() {
+            // `direct_lighting` returns zero at once here; nothing to gain in lanes.
             return None;
         }
         let ambient = scene
@@ -113,6 +121,7 @@ impl<'a> LaneLighting<'a> {
             set,
             ambient,
             view,
+            environment,
             avx2: avx2_detected(),
         })
     }
@@ -125,13 +134,19 @@ impl<'a> LaneLighting<'a> {
 
     /// The lit colour of each queued pixel of `batch` (lanes 0..len), as
     /// `fragment::phong_at` gives it, sanitised.
-    pub(crate) fn shade(&self, batch: &Batch, materials: &[Material]) -> [Spectrum; LANES] {
+    /// `shader` is the render's: it adds the environment's term.
+    pub(crate) fn shade(
+        &self,
+        batch: &Batch,
+        materials: &[Material],
+        shader: &Shader,
+    ) -> [Spectrum; LANES] {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is set only where the CPU reports AVX2.
-            return unsafe { shade_avx2(self, batch, materials) };
+            return unsafe { shade_avx2(self, batch, materials, shader) };
         }
-        shade_lanes(self, batch, materials)
+        shade_lanes(self, batch, materials, shader)
     }
 }
 
@@ -373,13 +388,19 @@ unsafe fn shade_avx2(
     lighting: &LaneLighting,
     batch: &Batch,
     materials: &[Material],
+    shader: &Shader,
 ) -> [Spectrum; LANES] {
-    shade_lanes(lighting, batch, materials)
+    shade_lanes(lighting, batch, materials, shader)
 }
 
 /// The kernel: `fragment::phong_at` and `direct_lighting` over the lanes.
 #[inline(always)]
-fn shade_lanes(lighting: &LaneLighting, b: &Batch, materials: &[Material]) -> [Spectrum; LANES] {
+fn shade_lanes(
+    lighting: &LaneLighting,
+    b: &Batch,
+    materials: &[Material],
+    shader: &Shader,
+) -> [Spectrum; LANES] {
     // Perspective-correct weights, as `PixelShader::at` takes them.
     let inv_q = map(b.q, |q| 1.0 / q);
     let b1 = mul(b.qb1, inv_q);
@@ -427,6 +448,8 @@ fn shade_lanes(lighting: &LaneLighting, b: &Batch, materials: &[Material]) -> [S
         y: add(sign, mul(mul(n.y, n.y), a)),
         z: map(n.y, |y| -y),
     };
+    // The frame before `frame_facing`: the environment's term takes it.
+    let (s_env, t_env, n_env) = (s, t, n);
     let mut n = n;
     // `two_sided::frame_facing`, as `direct_lighting` applies it.
     let away = test(wo.dot(n), [0.0; LANES], |a, b| a < b);
@@ -478,14 +501,34 @@ fn shade_lanes(lighting: &LaneLighting, b: &Batch, materials: &[Material]) -> [S
         }
     }
     // `Spectrum::sanitized`, written out: the array map it is made of is not inlined here.
-    for o in &mut out {
+    sanitize(&mut out);
+    if lighting.environment {
+        // `Shader::shade_material`: the lights' sanitised sum plus the environment's term,
+        // sanitised again where `PixelShader::at` does.
+        for (l, o) in out.iter_mut().enumerate().take(b.len) {
+            let frame = Frame {
+                s: s_env.get(l),
+                t: t_env.get(l),
+                n: n_env.get(l),
+            };
+            let m = b.material[l];
+            *o += shader.environment_rgb(Some(m), &materials[m], &frame, wo.get(l));
+        }
+        sanitize(&mut out);
+    }
+    out
+}
+
+/// `Spectrum::sanitized` of every lane: non-finite and negative values become zero.
+#[inline(always)]
+fn sanitize(out: &mut [Spectrum; LANES]) {
+    for o in out {
         for v in &mut o.0 {
             if !(v.is_finite() && *v > 0.0) {
                 *v = 0.0;
             }
         }
     }
-    out
 }
 
 #[cfg(test)]
@@ -541,6 +584,12 @@ mod tests {
         let mut spectral = point.clone();
         spectral.settings.color_mode = ColorMode::Spectral;
         assert!(!takes(&spectral, ShadingMode::Phong, false));
+        let mut studio = point.clone();
+        studio.environment = lustre_core::environment::named("studio");
+        assert!(takes(&studio, ShadingMode::Phong, false));
+        studio.lights.clear();
+        assert!(takes(&studio, ShadingMode::Phong, false));
+        assert!(!takes(&studio, ShadingMode::Phong, true));
     }
 
     /// The AVX2 build and the baseline build of the kernel give the same bits, on random
@@ -559,7 +608,10 @@ mod tests {
                 falloff: Falloff::InverseSquare,
                 ..s.lights[0].clone()
             });
+            s.environment = lustre_core::environment::named("sky");
             let lighting = LaneLighting::new(&s, &s.lights, ShadingMode::Phong, false).unwrap();
+            let shader = Shader::new(&s.lights, s.ambient, s.convention, ColorMode::Rgb)
+                .with_environment(s.environment.as_ref(), &s.materials);
             let mut state = 0x2545_f491_u32;
             let mut next = move || {
                 state ^= state << 13;
@@ -584,9 +636,9 @@ mod tests {
                     b.qb2[l] = next().abs() * 0.5;
                     b.mirrors[l] = if next() > 0.0 { ALL } else { 0 };
                 }
-                let portable = shade_lanes(&lighting, &b, &s.materials);
+                let portable = shade_lanes(&lighting, &b, &s.materials, &shader);
                 // SAFETY: AVX2 was detected above.
-                let avx2 = unsafe { shade_avx2(&lighting, &b, &s.materials) };
+                let avx2 = unsafe { shade_avx2(&lighting, &b, &s.materials, &shader) };
                 for (p, a) in portable.iter().zip(&avx2) {
                     assert_eq!(
                         p.0.map(f32::to_bits),

@@ -147,3 +147,20 @@ fn lanes_give_the_scalar_bytes_with_lights_behind_and_on_the_surface() {
     s.lights.push(point_light(Vec3::new(-1.0, -0.5, 0.42)));
     same_bytes(&s);
 }
+
+/// With an environment the lanes add its term (`Shader::environment_rgb`) per pixel to the
+/// lights' sum: the studio (maps only), the sky (its sun a directional term), and the
+/// studio alone with no lights.
+#[test]
+fn lanes_give_the_scalar_bytes_under_an_environment() {
+    for name in ["studio", "sky"] {
+        let mut s = busy(true);
+        s.environment = lustre_core::environment::named(name);
+        assert!(s.environment.is_some(), "{name}");
+        assert!(same_bytes(&s) > 10_000, "{name}");
+    }
+    let mut s = busy(false);
+    s.environment = lustre_core::environment::named("studio");
+    s.lights.clear();
+    assert!(same_bytes(&s) > 10_000);
+}
