@@ -588,23 +588,13 @@ mod tests {
         }
     }
 
-    static SLOT_BUILDS: AtomicUsize = AtomicUsize::new(0);
-
-    fn build_slot_grey(p: &ParamSet) -> Result<Built, ParamError> {
-        SLOT_BUILDS.fetch_add(1, Ordering::SeqCst);
-        match p.get("a") {
-            Some(ParamValue::Float(a)) => Ok(Built::new(SlotGrey(*a))),
-            _ => Ok(Built::new(SlotGrey(0.5))),
-        }
-    }
-
-    #[test]
-    fn a_model_with_slots_takes_new_values_in_place_once_the_previous_point_is_dropped() {
+    /// A `slot_grey` material whose albedo `a` is a checker of 0.2 and 0.7, built by `build`.
+    fn checker_of_greys(build: fn(&ParamSet) -> Result<Built, ParamError>) -> Material {
         let mut m = Material::single("m", "slot_grey", Arc::new(SlotGrey(0.5)));
         m.textures = Some(Arc::new(MaterialTextures {
             lobes: vec![TexturedLobe {
                 lobe: 0,
-                build: build_slot_grey,
+                build,
                 base: ParamSet::new(),
                 params: vec![TexturedParam {
                     name: "a".into(),
@@ -618,6 +608,22 @@ mod tests {
                 }],
             }],
         }));
+        m
+    }
+
+    static SLOT_BUILDS: AtomicUsize = AtomicUsize::new(0);
+
+    fn build_slot_grey(p: &ParamSet) -> Result<Built, ParamError> {
+        SLOT_BUILDS.fetch_add(1, Ordering::SeqCst);
+        match p.get("a") {
+            Some(ParamValue::Float(a)) => Ok(Built::new(SlotGrey(*a))),
+            _ => Ok(Built::new(SlotGrey(0.5))),
+        }
+    }
+
+    #[test]
+    fn a_model_with_slots_takes_new_values_in_place_once_the_previous_point_is_dropped() {
+        let m = checker_of_greys(build_slot_grey);
         let at = |u: f32| match m.at_point(&TexPoint::at(Vec2::new(u, 0.5))) {
             PointMaterial::Textured(a) => a,
             PointMaterial::Uniform(_) => panic!("a textured material read as uniform"),
@@ -661,24 +667,7 @@ mod tests {
         // Along a checker of 0.2 and 0.7, the store's material at each point has the
         // albedo the thread-local path gives, and only the first point builds (later cells
         // set the slot in place).
-        let mut m = Material::single("m", "slot_grey", Arc::new(SlotGrey(0.5)));
-        m.textures = Some(Arc::new(MaterialTextures {
-            lobes: vec![TexturedLobe {
-                lobe: 0,
-                build: build_store_grey,
-                base: ParamSet::new(),
-                params: vec![TexturedParam {
-                    name: "a".into(),
-                    kind: ParamKind::Float { min: 0.0, max: 1.0 },
-                    texture: Texture::Checker {
-                        a: Box::new(Texture::constant([0.2; 3])),
-                        b: Box::new(Texture::constant([0.7; 3])),
-                        transform: UvTransform::default(),
-                        filter: Filter::Bilinear,
-                    },
-                }],
-            }],
-        }));
+        let m = checker_of_greys(build_store_grey);
         let textures = m.textures.clone().unwrap();
         let mut store = PointMaterials::new();
         let builds = || STORE_BUILDS.load(Ordering::SeqCst);
