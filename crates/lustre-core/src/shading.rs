@@ -326,6 +326,12 @@ impl<'a> Shader<'a> {
         self.shade_material(None, brdf, p, frame, wo, visible)
     }
 
+    /// The lights as an RGB-mode render reads them (the ambient already dropped where an
+    /// environment replaces it); None in spectral mode, which reads several sets.
+    pub fn rgb_set(&self) -> Option<&LightSet<'a>> {
+        (self.mode == crate::spectrum::ColorMode::Rgb).then(|| &self.sets[0])
+    }
+
     /// Does the shader light with an environment?
     pub fn has_environment(&self) -> bool {
         self.env.is_some()

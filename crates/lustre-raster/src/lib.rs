@@ -296,7 +296,7 @@ impl<'a> Context<'a> {
         if !opts.scalar_shading {
             ctx.lanes = phong_lanes::LaneLighting::new(
                 scene,
-                lights,
+                &ctx.shader,
                 ctx.shading,
                 opts.visibility.is_some(),
             );

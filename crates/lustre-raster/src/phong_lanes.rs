@@ -24,14 +24,14 @@
 //! registers, elsewhere for the baseline (SSE2: two registers per lane array).
 
 use crate::fragment::TriangleRef;
-use lustre_core::brdf::{Brdf, EvalContext};
-use lustre_core::light::{Light, LightKind};
+use lustre_core::brdf::Brdf;
+use lustre_core::light::LightKind;
 use lustre_core::material::Material;
 use lustre_core::math::Frame;
 use lustre_core::math::{Vec3, Vec4};
 use lustre_core::scene::{Scene, ShadingMode};
 use lustre_core::shading::{LightSet, Shader};
-use lustre_core::spectrum::{ColorMode, Spectrum};
+use lustre_core::spectrum::Spectrum;
 use lustre_core::two_sided::MIN_VIEW_COSINE;
 
 /// Pixels shaded together.
@@ -70,35 +70,28 @@ enum View {
 }
 
 impl<'a> LaneLighting<'a> {
-    /// The lane path's setup for `scene` lit by `lights` (with the area lights' point
-    /// emitters), when the render is its case: Phong shading, RGB, no visibility test,
-    /// point and directional lights only (an environment may light the scene too).
+    /// The lane path's setup for `scene` lit by `shader` (the render's: its lights include
+    /// the area lights' point emitters), when the render is its case: Phong shading, RGB,
+    /// no visibility test, point and directional lights only (an environment may light the
+    /// scene too).
     pub(crate) fn new(
         scene: &'a Scene,
-        lights: &'a [Light],
+        shader: &Shader<'a>,
         shading: ShadingMode,
         has_visibility: bool,
     ) -> Option<LaneLighting<'a>> {
-        let s = &scene.settings;
-        let lights_fit = lights.iter().all(|l| {
+        let set = shader.rgb_set()?.clone();
+        let lights_fit = set.lights.iter().all(|l| {
             matches!(
                 l.kind,
                 LightKind::Point { .. } | LightKind::Directional { .. }
             )
         });
-        if shading != ShadingMode::Phong
-            || s.color_mode != ColorMode::Rgb
-            || has_visibility
-            || !lights_fit
-        {
+        if shading != ShadingMode::Phong || has_visibility || !lights_fit {
             return None;
         }
-        let mut set = LightSet::new(lights, scene.ambient, scene.convention, EvalContext::RGB);
-        let environment = scene.environment.is_some();
-        if environment {
-            // The environment replaces the ambient light, as in `Shader::with_environment`.
-            set.ambient = Spectrum::ZERO;
-        } else if set.lights.is_empty() && set.ambient.is_black() {
+        let environment = shader.has_environment();
+        if !environment && set.lights.is_empty() && set.ambient.is_black() {
             // `direct_lighting` returns zero at once here; nothing to gain in lanes.
             return None;
         }
@@ -534,7 +527,8 @@ fn sanitize(out: &mut [Spectrum; LANES]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lustre_core::light::Falloff;
+    use lustre_core::light::{Falloff, Light};
+    use lustre_core::spectrum::ColorMode;
     use lustre_core::spectrum::Rgb;
     use lustre_testkit::built;
 
@@ -568,7 +562,7 @@ mod tests {
             profile: lustre_core::light::SpotProfile::OpenGl { exponent: 1.0 },
         });
         let takes = |s: &Scene, mode, shadows| {
-            LaneLighting::new(s, &s.lights, mode, shadows).is_some_and(|l| l.accepts(0))
+            LaneLighting::new(s, &shader_of(s), mode, shadows).is_some_and(|l| l.accepts(0))
         };
         assert!(takes(&point, ShadingMode::Phong, false));
         assert!(takes(&sun, ShadingMode::Phong, false));
@@ -592,6 +586,12 @@ mod tests {
         assert!(!takes(&studio, ShadingMode::Phong, true));
     }
 
+    /// The shader a render of `s` lights with, as `Context::new` makes it.
+    fn shader_of(s: &Scene) -> Shader<'_> {
+        Shader::new(&s.lights, s.ambient, s.convention, s.settings.color_mode)
+            .with_environment(s.environment.as_ref(), &s.materials)
+    }
+
     /// The AVX2 build and the baseline build of the kernel give the same bits, on random
     /// batches (degenerate ones included: zero normals, corners on the light).
     #[test]
@@ -609,9 +609,8 @@ mod tests {
                 ..s.lights[0].clone()
             });
             s.environment = lustre_core::environment::named("sky");
-            let lighting = LaneLighting::new(&s, &s.lights, ShadingMode::Phong, false).unwrap();
-            let shader = Shader::new(&s.lights, s.ambient, s.convention, ColorMode::Rgb)
-                .with_environment(s.environment.as_ref(), &s.materials);
+            let shader = shader_of(&s);
+            let lighting = LaneLighting::new(&s, &shader, ShadingMode::Phong, false).unwrap();
             let mut state = 0x2545_f491_u32;
             let mut next = move || {
                 state ^= state << 13;
