@@ -19,9 +19,11 @@
 
 use lustre_core::math::Vec4;
 
+pub(crate) mod small;
+
 /// Sub-pixel steps per pixel (8 bits of sub-pixel precision).
 pub(crate) const SUBPIXEL: i64 = 256;
-const HALF_PIXEL: i64 = SUBPIXEL / 2;
+pub(crate) const HALF_PIXEL: i64 = SUBPIXEL / 2;
 /// Fixed-point coordinates are clamped to this magnitude so that every product in the
 /// edge arithmetic fits an i64 (the guard band keeps real coordinates far inside it).
 const FIXED_LIMIT: f32 = (1u32 << 28) as f32;
@@ -90,7 +92,7 @@ pub(crate) fn signed_area2(v: &[RasterVertex; 3]) -> i64 {
 /// The index of the first pixel (column or row) whose centre is at or after the fixed-point
 /// coordinate `c`: the smallest i with i * 256 + 128 >= c.
 #[inline]
-fn first_centre_at_or_after(c: i64) -> i64 {
+pub(crate) fn first_centre_at_or_after(c: i64) -> i64 {
     (c - HALF_PIXEL + SUBPIXEL - 1) >> 8
 }
 
@@ -149,9 +151,94 @@ fn edge_column(a: &RasterVertex, b: &RasterVertex, yc: i64) -> i64 {
 /// `emit(x, y, attrs)` for every covered pixel, in scan-line order. `attrs` is
 /// (depth, q, q*b1, q*b2): depth and q = 1/w (or 1) interpolated, and the weights b1, b2 of
 /// vertices 1 and 2 multiplied by q, so that b = attrs.z / attrs.y at every pixel.
-/// The caller has skipped zero-area triangles.
+///
+/// A triangle whose bounding box holds at most `small::MAX_SIDE` pixel centres on either
+/// axis takes the small-triangle path (`small::scan`), which finds the same pixels by
+/// testing each candidate centre against three edge functions and gives them the same
+/// attribute bits; the rest take the scan-line walk.
 #[inline]
 pub(crate) fn scan_triangle(
+    v: &[RasterVertex; 3],
+    rect: PixelRect,
+    emit: impl FnMut(i64, i64, Vec4),
+) {
+    let min_x = v[0].x.min(v[1].x).min(v[2].x) as i64;
+    let max_x = v[0].x.max(v[1].x).max(v[2].x) as i64;
+    let min_y = v[0].y.min(v[1].y).min(v[2].y) as i64;
+    let max_y = v[0].y.max(v[1].y).max(v[2].y) as i64;
+    let (col_begin, col_end) = (
+        first_centre_at_or_after(min_x),
+        first_centre_at_or_after(max_x),
+    );
+    let (row_begin, row_end) = (
+        first_centre_at_or_after(min_y),
+        first_centre_at_or_after(max_y),
+    );
+    if col_end - col_begin <= small::MAX_SIDE && row_end - row_begin <= small::MAX_SIDE {
+        let box_ = PixelRect {
+            x0: col_begin.max(rect.x0),
+            x1: col_end.min(rect.x1),
+            y0: row_begin.max(rect.y0),
+            y1: row_end.min(rect.y1),
+        };
+        if box_.x0 < box_.x1 && box_.y0 < box_.y1 {
+            small::scan(v, box_, emit);
+        }
+    } else {
+        scan_walk(v, rect, emit);
+    }
+}
+
+/// The attributes' screen-space gradients (d/dx, d/dy) over a triangle of twice the signed
+/// area `area2` (fixed-point units, not zero), and their value at vertex 0.
+#[inline]
+pub(crate) fn attribute_plane(v: &[RasterVertex; 3], area2: i64) -> (Vec4, Vec4, Vec4) {
+    let to_px = 1.0 / SUBPIXEL as f32;
+    let (x0, y0) = (v[0].x as i64, v[0].y as i64);
+    let a0 = Vec4::new(v[0].z, v[0].q, 0.0, 0.0);
+    let a1 = Vec4::new(v[1].z, v[1].q, v[1].q, 0.0);
+    let a2 = Vec4::new(v[2].z, v[2].q, 0.0, v[2].q);
+    let dx1 = (v[1].x as i64 - x0) as f32 * to_px;
+    let dy1 = (v[1].y as i64 - y0) as f32 * to_px;
+    let dx2 = (v[2].x as i64 - x0) as f32 * to_px;
+    let dy2 = (v[2].y as i64 - y0) as f32 * to_px;
+    let inv_area = (((SUBPIXEL * SUBPIXEL) as f64) / area2 as f64) as f32;
+    let (d1, d2) = (a1 - a0, a2 - a0);
+    (
+        a0,
+        (d1 * dy2 - d2 * dy1) * inv_area,
+        (d2 * dx1 - d1 * dx2) * inv_area,
+    )
+}
+
+/// The attributes where a span starts. The first span of a run of covered scan lines
+/// starts from the triangle's plane at its first pixel centre; each later one from the
+/// span above it, one row down plus the (whole-pixel) step in x between the two starts.
+/// Both scan paths call this, so they give the same bits.
+#[inline]
+pub(crate) fn span_start(
+    v: &[RasterVertex; 3],
+    plane: (Vec4, Vec4, Vec4),
+    above: Option<(i64, Vec4)>,
+    x_begin: i64,
+    yc: i64,
+) -> Vec4 {
+    let (a0, ddx, ddy) = plane;
+    match above {
+        Some((prev_x, prev)) => prev + ddy + ddx * (x_begin - prev_x) as f32,
+        None => {
+            let to_px = 1.0 / SUBPIXEL as f32;
+            let fx = (x_begin * SUBPIXEL + HALF_PIXEL - v[0].x as i64) as f32 * to_px;
+            let fy = (yc - v[0].y as i64) as f32 * to_px;
+            a0 + ddx * fx + ddy * fy
+        }
+    }
+}
+
+/// The scan-line walk (see the module's notes), for triangles of any size. The caller has
+/// skipped zero-area triangles.
+#[inline]
+pub(crate) fn scan_walk(
     v: &[RasterVertex; 3],
     rect: PixelRect,
     mut emit: impl FnMut(i64, i64, Vec4),
@@ -185,27 +272,9 @@ pub(crate) fn scan_triangle(
     if area2 == 0 {
         return;
     }
-    let to_px = 1.0 / SUBPIXEL as f32;
-    let (x0, y0) = (v[0].x as i64, v[0].y as i64);
-    // Per-vertex attributes: depth, q, and the two weights premultiplied by q.
-    let a0 = Vec4::new(v[0].z, v[0].q, 0.0, 0.0);
-    // Screen-space gradients of the attributes (constant over the triangle), computed at the
-    // first span that covers a pixel: many tiny triangles cover none.
-    let gradients = || {
-        let a1 = Vec4::new(v[1].z, v[1].q, v[1].q, 0.0);
-        let a2 = Vec4::new(v[2].z, v[2].q, 0.0, v[2].q);
-        let dx1 = (v[1].x as i64 - x0) as f32 * to_px;
-        let dy1 = (v[1].y as i64 - y0) as f32 * to_px;
-        let dx2 = (v[2].x as i64 - x0) as f32 * to_px;
-        let dy2 = (v[2].y as i64 - y0) as f32 * to_px;
-        let inv_area = (((SUBPIXEL * SUBPIXEL) as f64) / area2 as f64) as f32;
-        let (d1, d2) = (a1 - a0, a2 - a0);
-        (
-            (d1 * dy2 - d2 * dy1) * inv_area,
-            (d2 * dx1 - d1 * dx2) * inv_area,
-        )
-    };
-    let mut grads: Option<(Vec4, Vec4)> = None;
+    // The attribute plane is computed at the first span that covers a pixel: many tiny
+    // triangles cover none.
+    let mut plane: Option<(Vec4, Vec4, Vec4)> = None;
 
     let mut edge_walk: Option<(i64, Vec4)> = None;
     for row in row_begin..row_end {
@@ -228,24 +297,14 @@ pub(crate) fn scan_triangle(
             edge_walk = None;
             continue;
         }
-        let (ddx, ddy) = *grads.get_or_insert_with(gradients);
-        // The attributes where the span starts, interpolated down the left edge: one row
-        // down plus the edge's (integer) step in x. The first span starts from the
-        // triangle's plane.
-        let start = match edge_walk {
-            Some((prev_x, prev)) => prev + ddy + ddx * (x_begin - prev_x) as f32,
-            None => {
-                let fx = (x_begin * SUBPIXEL + HALF_PIXEL - x0) as f32 * to_px;
-                let fy = (yc - y0) as f32 * to_px;
-                a0 + ddx * fx + ddy * fy
-            }
-        };
+        let plane = *plane.get_or_insert_with(|| attribute_plane(v, area2));
+        let start = span_start(v, plane, edge_walk, x_begin, yc);
         edge_walk = Some((x_begin, start));
         // Across the span: a constant increment per pixel.
         let mut attrs = start;
         for x in x_begin..x_end {
             emit(x, row, attrs);
-            attrs += ddx;
+            attrs += plane.1;
         }
     }
 }

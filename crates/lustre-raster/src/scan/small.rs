@@ -1,0 +1,246 @@
+//! Scan conversion of small triangles: those whose bounding box holds at most
+//! [`MAX_SIDE`] pixel centres on either axis, which are most of a dense mesh's triangles.
+//!
+//! Each candidate centre is tested against the triangle's three edge functions in exact
+//! integer arithmetic, four centres of a row at a time, instead of the walk's two exact
+//! divisions per scan line after sorting the corners. The rule is the walk's: a centre
+//! exactly on an edge is inside when the edge is a left edge, or a horizontal top edge, and
+//! outside on a right or a horizontal bottom edge. With each edge function G positive inside
+//! and written G(x, y) = a x + b y + c, a left edge is one where a > 0 (the inside lies
+//! towards +x) and a horizontal top edge one where a = 0 and b > 0 (the inside lies below):
+//! the top-left rule. The half-open rows of the walk (a scan line through the top vertex in,
+//! through the bottom vertex out) follow from it, since a centre on no horizontal edge that
+//! passes all three tests lies strictly between the triangle's top and bottom.
+//!
+//! The attributes of each row's span come from the walk's own functions
+//! ([`attribute_plane`], [`span_start`]) with the same arguments, so every pixel gets the
+//! walk's bits; the tests below check that on random triangles whose edges pass through
+//! pixel centres.
+
+use super::{
+    attribute_plane, signed_area2, span_start, PixelRect, RasterVertex, HALF_PIXEL, SUBPIXEL,
+};
+use lustre_core::math::Vec4;
+
+/// The most pixel centres of a triangle's bounding box, on either axis, that this path
+/// takes. It bounds the edge functions' values at the candidate centres to a few million
+/// fixed-point units squared, so they fit an i32.
+pub(crate) const MAX_SIDE: i64 = 4;
+
+/// Scan-convert a triangle whose bounding box holds at most `MAX_SIDE` centres on either
+/// axis. `cells` is that box of candidate pixels cut to the tile (not empty); `emit` is
+/// called as by [`super::scan_triangle`], in the same order and with the same values.
+#[inline]
+pub(crate) fn scan(v: &[RasterVertex; 3], cells: PixelRect, mut emit: impl FnMut(i64, i64, Vec4)) {
+    let area2 = signed_area2(v);
+    if area2 == 0 {
+        return;
+    }
+    let (x_first, y_first) = (
+        cells.x0 * SUBPIXEL + HALF_PIXEL,
+        cells.y0 * SUBPIXEL + HALF_PIXEL,
+    );
+    // Edge k runs from corner k to corner k + 1. Its function (b - a) x (p - a) has the
+    // sign of area2 inside the triangle; flipped where area2 < 0, it is positive inside.
+    let mut at_first = [0i32; 3];
+    let mut step_x = [0i32; 3];
+    let mut step_y = [0i32; 3];
+    for k in 0..3 {
+        let (p, q) = (v[k], v[(k + 1) % 3]);
+        let (mut a, mut b) = (p.y as i64 - q.y as i64, q.x as i64 - p.x as i64);
+        if area2 < 0 {
+            (a, b) = (-a, -b);
+        }
+        let g = a * (x_first - p.x as i64) + b * (y_first - p.y as i64);
+        // On the edge itself: inside for a left or a horizontal top edge, else outside.
+        let outside_on_edge = !(a > 0 || (a == 0 && b > 0));
+        debug_assert!(g.abs() < 1 << 26 && a.abs() < 1 << 12 && b.abs() < 1 << 12);
+        at_first[k] = (g - outside_on_edge as i64) as i32;
+        step_x[k] = (a * SUBPIXEL) as i32;
+        step_y[k] = (b * SUBPIXEL) as i32;
+    }
+    let columns = (cells.x1 - cells.x0) as u32;
+    let column_mask = (1u32 << columns) - 1;
+    let mut plane: Option<(Vec4, Vec4, Vec4)> = None;
+    let mut above: Option<(i64, Vec4)> = None;
+    let mut row_g = at_first;
+    for row in cells.y0..cells.y1 {
+        let covered = row_coverage(row_g, step_x) & column_mask;
+        for k in 0..3 {
+            row_g[k] += step_y[k];
+        }
+        if covered == 0 {
+            above = None;
+            continue;
+        }
+        // A row of a convex shape covers one run of centres.
+        let x_begin = cells.x0 + covered.trailing_zeros() as i64;
+        let x_end = x_begin + covered.count_ones() as i64;
+        let yc = row * SUBPIXEL + HALF_PIXEL;
+        let plane = *plane.get_or_insert_with(|| attribute_plane(v, area2));
+        let start = span_start(v, plane, above, x_begin, yc);
+        above = Some((x_begin, start));
+        let mut attrs = start;
+        for x in x_begin..x_end {
+            emit(x, row, attrs);
+            attrs += plane.1;
+        }
+    }
+}
+
+/// Bit k set when the row's k-th candidate centre (k < 4) passes all three edge tests:
+/// `g` holds the biased edge functions at the row's first centre, `step` their change per
+/// pixel to the right. A value is non-negative exactly when the centre is inside that edge,
+/// so the OR of the three is non-negative exactly when it is inside all of them.
+#[inline]
+fn row_coverage(g: [i32; 3], step: [i32; 3]) -> u32 {
+    let lanes: [i32; 4] = std::array::from_fn(|k| {
+        let k = k as i32;
+        (g[0] + k * step[0]) | (g[1] + k * step[1]) | (g[2] + k * step[2])
+    });
+    lanes
+        .iter()
+        .enumerate()
+        .fold(0, |mask, (k, &l)| mask | (((l >= 0) as u32) << k))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{scan_triangle, scan_walk};
+    use super::*;
+
+    /// Every emitted (x, y, attribute bits), in order.
+    type Emitted = Vec<(i64, i64, [u32; 4])>;
+
+    fn record(f: impl FnOnce(&mut dyn FnMut(i64, i64, Vec4))) -> Emitted {
+        let mut out = Vec::new();
+        f(&mut |x, y, a: Vec4| out.push((x, y, [a.x, a.y, a.z, a.w].map(f32::to_bits))));
+        out
+    }
+
+    fn walk(v: &[RasterVertex; 3], rect: PixelRect) -> Emitted {
+        record(|e| {
+            if signed_area2(v) != 0 {
+                scan_walk(v, rect, e)
+            }
+        })
+    }
+
+    fn dispatched(v: &[RasterVertex; 3], rect: PixelRect) -> Emitted {
+        record(|e| scan_triangle(v, rect, e))
+    }
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> u64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            self.0 >> 33
+        }
+        /// Uniform in lo..hi.
+        fn range(&mut self, lo: i64, hi: i64) -> i64 {
+            lo + (self.next() % (hi - lo) as u64) as i64
+        }
+    }
+
+    /// A corner within `extent` fixed-point units of (cx, cy), on a grid of `grid` units
+    /// (a grid of 128 or 64 puts corners, and so many edges, exactly on pixel centres).
+    fn corner(rng: &mut Lcg, cx: i64, cy: i64, extent: i64, grid: i64) -> RasterVertex {
+        let snap = |c: i64| c.div_euclid(grid) * grid;
+        RasterVertex {
+            x: snap(cx + rng.range(-extent, extent + 1)) as i32,
+            y: snap(cy + rng.range(-extent, extent + 1)) as i32,
+            z: rng.range(0, 1 << 20) as f32 / (1 << 20) as f32,
+            q: 0.25 + rng.range(0, 1 << 20) as f32 / (1 << 20) as f32,
+        }
+    }
+
+    #[test]
+    fn small_triangles_cover_the_walks_pixels_with_its_attribute_bits() {
+        let mut rng = Lcg(7);
+        let tile = |x0: i64, y0: i64| PixelRect {
+            x0,
+            y0,
+            x1: x0 + 8,
+            y1: y0 + 8,
+        };
+        let (mut small_taken, mut pixels, mut on_edges) = (0, 0, 0);
+        for i in 0..200_000 {
+            let grid = [1, 16, 64, 128, 256][i % 5];
+            let extent = [96, 200, 384, 640][(i / 5) % 4];
+            // Centred near a tile corner, so that many triangles are cut by the tile.
+            let (cx, cy) = (
+                8 * 256 + rng.range(-600, 600),
+                8 * 256 + rng.range(-600, 600),
+            );
+            let mut v = [0; 3].map(|_| corner(&mut rng, cx, cy, extent, grid));
+            if i % 50 == 0 {
+                // Degenerate: three corners on one line (or two equal).
+                let (dx, dy) = (rng.range(-3, 4) * 64, rng.range(-3, 4) * 64);
+                v[1] = RasterVertex {
+                    x: v[0].x + dx as i32,
+                    y: v[0].y + dy as i32,
+                    ..v[1]
+                };
+                v[2] = RasterVertex {
+                    x: v[0].x + 2 * dx as i32,
+                    y: v[0].y + 2 * dy as i32,
+                    ..v[2]
+                };
+            }
+            for rect in [tile(0, 0), tile(8, 0), tile(0, 8), tile(8, 8), tile(4, 4)] {
+                let expected = walk(&v, rect);
+                let got = dispatched(&v, rect);
+                assert_eq!(got, expected, "triangle {v:?} in {rect:?}");
+                pixels += expected.len();
+            }
+            let xs = v.map(|c| c.x as i64);
+            let ys = v.map(|c| c.y as i64);
+            let side = |c: [i64; 3]| {
+                super::super::first_centre_at_or_after(*c.iter().max().unwrap())
+                    - super::super::first_centre_at_or_after(*c.iter().min().unwrap())
+            };
+            if side(xs) <= MAX_SIDE && side(ys) <= MAX_SIDE {
+                small_taken += 1;
+            }
+            if v.iter().any(|c| (c.x - HALF_PIXEL as i32) % 256 == 0) {
+                on_edges += 1;
+            }
+        }
+        // The test means something: most triangles take the small path, many have corners
+        // on pixel centres, and they cover pixels.
+        assert!(small_taken > 100_000, "{small_taken}");
+        assert!(on_edges > 30_000, "{on_edges}");
+        assert!(pixels > 200_000, "{pixels}");
+    }
+
+    #[test]
+    fn shared_edges_through_centres_are_drawn_once() {
+        // Two triangles of a 2 x 2 pixel square split along its diagonal, which passes
+        // through the centres (0.5, 0.5) and (1.5, 1.5); the square's corners are centres
+        // too. Each of its pixel centres inside the half-open square is drawn exactly once.
+        let c = |x: i64, y: i64| RasterVertex {
+            x: (x * 256 + 128) as i32,
+            y: (y * 256 + 128) as i32,
+            z: 0.5,
+            q: 1.0,
+        };
+        let rect = PixelRect {
+            x0: 0,
+            y0: 0,
+            x1: 8,
+            y1: 8,
+        };
+        let (a, b) = ([c(0, 0), c(2, 0), c(2, 2)], [c(0, 0), c(2, 2), c(0, 2)]);
+        let mut counts = [[0; 4]; 4];
+        for t in [a, b] {
+            for (x, y, _) in dispatched(&t, rect) {
+                counts[y as usize][x as usize] += 1;
+            }
+            assert_eq!(dispatched(&t, rect), walk(&t, rect));
+        }
+        assert_eq!(counts, [[1, 1, 0, 0], [1, 1, 0, 0], [0; 4], [0; 4]]);
+    }
+}
