@@ -127,7 +127,14 @@ fn render_with(
     cancel: Option<&AtomicBool>,
 ) -> Result<Film, Cancelled> {
     let cam = &scene.camera;
-    let mut film = Film::new(cam.width, cam.height, scene.background.0);
+    // The film's pixels are written in parallel: a serial fill of the 25 MB of a 1080p film
+    // (which `Film::new` does where the allocation is not fresh zero pages) takes about as
+    // long as a small scene's whole raster.
+    let mut film = Film {
+        width: cam.width,
+        height: cam.height,
+        pixels: vertex::filled(cam.width as usize * cam.height as usize, scene.background.0),
+    };
     let lights = area_samples::with_area_lights(scene);
     let mut ctx = Context::new(scene, &lights, opts);
     ctx.cancel = cancel;

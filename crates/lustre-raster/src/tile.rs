@@ -153,8 +153,28 @@ pub(crate) fn resolve_visibility(ctx: &Context, geo: &Geometry, tile: usize) -> 
         id: vec![NO_TRIANGLE; n],
         attrs: vec![Vec4::ZERO; n],
     };
-    let (depth, id, attrs) = (&mut vis.depth, &mut vis.id, &mut vis.attrs);
+    let (depth, id, attrs) = (&mut vis.depth[..], &mut vis.id[..], &mut vis.attrs[..]);
     let (mut scanned, mut stopped) = (0u32, false);
+    if ctx.samples == [[0, 0]] {
+        // One sample at each pixel centre: the common case, without the loop over samples.
+        for_each_binned(ctx, geo, tile, |gid, v| {
+            scanned += 1;
+            if stopped || (scanned % CANCEL_CHECK_TRIANGLES == 0 && ctx.cancelled()) {
+                stopped = true;
+                return;
+            }
+            scan::scan_triangle(v, rect, |x, y, a| {
+                let i = (y - rect.y0) as usize * w + (x - rect.x0) as usize;
+                // Strictly nearer wins, so on a tie the triangle submitted first stays.
+                if a.x < depth[i] {
+                    depth[i] = a.x;
+                    id[i] = gid;
+                    attrs[i] = a;
+                }
+            });
+        });
+        return (!stopped).then_some(vis);
+    }
     for_each_binned(ctx, geo, tile, |gid, v| {
         scanned += 1;
         if stopped || (scanned % CANCEL_CHECK_TRIANGLES == 0 && ctx.cancelled()) {

@@ -145,7 +145,7 @@ const VERTEX_CHUNK: usize = 4096;
 
 /// A vector of `n` copies of `value`, written in parallel (tens of megabytes for a big
 /// scene: a serial fill would be a noticeable serial part of the frame).
-fn filled<T: Copy + Send + Sync>(n: usize, value: T) -> Vec<T> {
+pub(crate) fn filled<T: Copy + Send + Sync>(n: usize, value: T) -> Vec<T> {
     (0..n).into_par_iter().map(|_| value).collect()
 }
 

@@ -36,28 +36,33 @@ pub(crate) fn scan(v: &[RasterVertex; 3], cells: PixelRect, mut emit: impl FnMut
     if area2 == 0 {
         return;
     }
-    let (x_first, y_first) = (
-        cells.x0 * SUBPIXEL + HALF_PIXEL,
-        cells.y0 * SUBPIXEL + HALF_PIXEL,
+    // The corners in an order of positive area, so that every edge function is positive
+    // inside (the attributes keep the original order).
+    let (p1, p2) = if area2 > 0 {
+        (v[1], v[2])
+    } else {
+        (v[2], v[1])
+    };
+    let corners = [(v[0].x, v[0].y), (p1.x, p1.y), (p2.x, p2.y)];
+    // The first candidate centre. Every corner lies within MAX_SIDE + 1 pixels of it on
+    // each axis, so the edge functions below stay far inside an i32.
+    let first = (
+        (cells.x0 * SUBPIXEL + HALF_PIXEL) as i32,
+        (cells.y0 * SUBPIXEL + HALF_PIXEL) as i32,
     );
-    // Edge k runs from corner k to corner k + 1. Its function (b - a) x (p - a) has the
-    // sign of area2 inside the triangle; flipped where area2 < 0, it is positive inside.
     let mut at_first = [0i32; 3];
     let mut step_x = [0i32; 3];
     let mut step_y = [0i32; 3];
     for k in 0..3 {
-        let (p, q) = (v[k], v[(k + 1) % 3]);
-        let (mut a, mut b) = (p.y as i64 - q.y as i64, q.x as i64 - p.x as i64);
-        if area2 < 0 {
-            (a, b) = (-a, -b);
-        }
-        let g = a * (x_first - p.x as i64) + b * (y_first - p.y as i64);
+        let (p, q) = (corners[k], corners[(k + 1) % 3]);
+        // Edge k runs from corner k to corner k + 1: G(c) = (q - p) x (c - p).
+        let (a, b) = (p.1 - q.1, q.0 - p.0);
+        let g = a * (first.0 - p.0) + b * (first.1 - p.1);
         // On the edge itself: inside for a left or a horizontal top edge, else outside.
-        let outside_on_edge = !(a > 0 || (a == 0 && b > 0));
-        debug_assert!(g.abs() < 1 << 26 && a.abs() < 1 << 12 && b.abs() < 1 << 12);
-        at_first[k] = (g - outside_on_edge as i64) as i32;
-        step_x[k] = (a * SUBPIXEL) as i32;
-        step_y[k] = (b * SUBPIXEL) as i32;
+        let outside_on_edge = (a < 0) | ((a == 0) & (b <= 0));
+        at_first[k] = g - outside_on_edge as i32;
+        step_x[k] = a * SUBPIXEL as i32;
+        step_y[k] = b * SUBPIXEL as i32;
     }
     let columns = (cells.x1 - cells.x0) as u32;
     let column_mask = (1u32 << columns) - 1;
