@@ -12,6 +12,10 @@
 //! inside, through the bottom vertex outside. A pixel on an edge shared by two triangles is
 //! therefore drawn exactly once.
 //!
+//! Triangles whose bounding box holds at most 4 x 4 pixel centres (most triangles of a dense
+//! mesh) take a second, cheaper path (`small`) that tests each candidate centre against
+//! three exact edge functions with the same rule, and so covers the same pixels.
+//!
 //! Attributes (depth, 1/w and the two weights that locate the pixel in the triangle) are
 //! linear in screen space, with constant gradients per triangle. They are interpolated down
 //! the left edge from one scan line to the next (one row in y plus the edge's whole-pixel step

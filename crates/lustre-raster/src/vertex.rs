@@ -143,10 +143,20 @@ pub(crate) fn object_table(ctx: &Context) -> Vec<ObjectInfo> {
 /// Vertices per parallel work item of the vertex stage.
 const VERTEX_CHUNK: usize = 4096;
 
+/// Elements per parallel piece of [`filled`].
+const FILL_CHUNK: usize = 1 << 16;
+
 /// A vector of `n` copies of `value`, written in parallel (tens of megabytes for a big
-/// scene: a serial fill would be a noticeable serial part of the frame).
+/// scene or a 1080p film: a serial fill would be a noticeable serial part of the frame),
+/// each element written once, by plain stores.
 pub(crate) fn filled<T: Copy + Send + Sync>(n: usize, value: T) -> Vec<T> {
-    (0..n).into_par_iter().map(|_| value).collect()
+    let mut v = Vec::with_capacity(n);
+    v.spare_capacity_mut()[..n]
+        .par_chunks_mut(FILL_CHUNK)
+        .for_each(|piece| piece.fill(std::mem::MaybeUninit::new(value)));
+    // SAFETY: the capacity is at least n, and the loop above initialised elements 0..n.
+    unsafe { v.set_len(n) };
+    v
 }
 
 /// Cut an output array into VERTEX_CHUNK pieces; an unused (empty) array gives `count`
@@ -251,5 +261,19 @@ pub(crate) fn shading_frame(n: Vec3, tangent: Option<Vec3>, use_tangent: bool) -
     match tangent {
         Some(t) if use_tangent => Frame::from_normal_tangent(n, t),
         _ => Frame::from_normal(n),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn filled_writes_every_element() {
+        for n in [0, 1, FILL_CHUNK - 1, FILL_CHUNK, 3 * FILL_CHUNK + 7] {
+            let v = filled(n, [1.5f32, -2.0, 0.25]);
+            assert_eq!(v.len(), n);
+            assert!(v.iter().all(|&p| p == [1.5, -2.0, 0.25]));
+        }
     }
 }
