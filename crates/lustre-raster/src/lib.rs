@@ -128,12 +128,13 @@ fn render_with(
 ) -> Result<Film, Cancelled> {
     let cam = &scene.camera;
     // The film's pixels are written in parallel: a serial fill of the 25 MB of a 1080p film
-    // (which `Film::new` does where the allocation is not fresh zero pages) takes about as
-    // long as a small scene's whole raster.
+    // (which `Film::new` does where the allocation is not fresh zero pages) costs about half
+    // of what rasterising and shading a 19 k-triangle sphere does.
+    let pixel_count = cam.width as usize * cam.height as usize;
     let mut film = Film {
         width: cam.width,
         height: cam.height,
-        pixels: vertex::filled(cam.width as usize * cam.height as usize, scene.background.0),
+        pixels: vertex::filled_pixels(pixel_count, scene.background.0),
     };
     let lights = area_samples::with_area_lights(scene);
     let mut ctx = Context::new(scene, &lights, opts);
