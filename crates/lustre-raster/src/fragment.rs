@@ -125,12 +125,24 @@ fn texture_point(ctx: &Context, geo: &Geometry, tri: &TriangleRef, p: Vec3) -> T
 
 /// What the texture points of one original triangle share.
 #[derive(Clone, Copy)]
-enum TrianglePlane {
+pub(crate) enum TrianglePlane {
     /// The mesh has no UVs: every point reads UV (0, 0) with no footprint.
     NoUvs,
     /// A degenerate triangle: its first corner's UV, no footprint.
     Degenerate(lustre_core::math::Vec2),
     Plane(FootprintPlane),
+}
+
+impl TrianglePlane {
+    /// The texture-space point at world point `p` of the triangle.
+    #[inline]
+    pub(crate) fn at(&self, p: &Vec3) -> TexPoint {
+        match self {
+            TrianglePlane::Plane(plane) => plane.at(p),
+            TrianglePlane::Degenerate(uv) => TexPoint::at(*uv),
+            TrianglePlane::NoUvs => TexPoint::default(),
+        }
+    }
 }
 
 /// A tile's state for textured Phong shading: the last original triangle's footprint
@@ -148,10 +160,16 @@ impl TextureState {
         }
     }
 
-    /// [`texture_point`], with the triangle's constants made once per original triangle.
+    /// The footprint constants of a triangle's original triangle, made once per original
+    /// triangle.
     #[inline]
-    fn point(&mut self, ctx: &Context, geo: &Geometry, tri: &TriangleRef, p: Vec3) -> TexPoint {
-        let plane = match self.plane {
+    pub(crate) fn plane(
+        &mut self,
+        ctx: &Context,
+        geo: &Geometry,
+        tri: &TriangleRef,
+    ) -> TrianglePlane {
+        match self.plane {
             Some((original, plane)) if original == tri.original => plane,
             _ => {
                 let plane = match uv_triangle(ctx, geo, tri) {
@@ -164,12 +182,13 @@ impl TextureState {
                 self.plane = Some((tri.original, plane));
                 plane
             }
-        };
-        match plane {
-            TrianglePlane::Plane(plane) => plane.at(&p),
-            TrianglePlane::Degenerate(uv) => TexPoint::at(uv),
-            TrianglePlane::NoUvs => TexPoint::default(),
         }
+    }
+
+    /// [`texture_point`], with the triangle's constants made once per original triangle.
+    #[inline]
+    fn point(&mut self, ctx: &Context, geo: &Geometry, tri: &TriangleRef, p: Vec3) -> TexPoint {
+        self.plane(ctx, geo, tri).at(&p)
     }
 
     /// The material of a triangle at world point `p`, as [`material_at`] gives it.
@@ -595,6 +614,10 @@ impl<'g> PixelShader<'_, 'g> {
             return false;
         }
         queue.push(slot, tri, obj.material, obj.mirrors, a);
+        if self.ctx.scene.materials[obj.material].textures.is_some() {
+            let plane = self.tex.plane(self.ctx, self.geo, &tri);
+            queue.set_texture_plane(plane);
+        }
         true
     }
 

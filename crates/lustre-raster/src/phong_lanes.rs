@@ -1,7 +1,8 @@
 //! Phong shading eight pixels at a time: the fragment stage's common case (per-pixel Phong,
 //! one sample per pixel, RGB, point and directional lights, with or without an
-//! environment, uniform materials without normal maps, no shadow test) with the geometry of
-//! lighting evaluated in lanes.
+//! environment, uniform or textured materials without normal or bump maps, no shadow test)
+//! with the geometry of lighting evaluated in lanes (a textured lane's material at its
+//! point: the `lane_textures` module).
 //!
 //! A tile's visible pixels are queued into a [`Batch`]: per lane, its triangle's corner
 //! positions and normals, its geometric normal and the pixel's interpolated weights,
@@ -34,6 +35,9 @@ use lustre_core::shading::{LightSet, Shader};
 use lustre_core::spectrum::Spectrum;
 use lustre_core::two_sided::MIN_VIEW_COSINE;
 
+mod lane_textures;
+pub(crate) use lane_textures::LaneTextures;
+
 /// Pixels shaded together.
 pub(crate) const LANES: usize = 8;
 
@@ -50,8 +54,11 @@ pub(crate) struct LaneLighting<'a> {
     /// The lights as `lustre_core::shading::Shader` reads them in RGB mode.
     set: LightSet<'a>,
     /// Per scene material: its ambient term (`brdf.ambient() * ambient light`), or None for
-    /// a material the lanes do not shade (textured, or with a normal or bump map).
+    /// a textured material (its term is the point material's) or one with a normal or bump
+    /// map.
     ambient: Vec<Option<Spectrum>>,
+    /// Per scene material: the lanes shade it (no normal or bump map).
+    shaded: Vec<bool>,
     /// Where the viewer is.
     view: View,
     /// The scene has an environment: its term (`Shader::environment_rgb`) is added to each
@@ -103,6 +110,7 @@ impl<'a> LaneLighting<'a> {
                     .then(|| (m as &dyn Brdf).ambient(&set.ctx) * set.ambient)
             })
             .collect();
+        let shaded = scene.materials.iter().map(|m| m.relief.is_none()).collect();
         let cam = &scene.camera;
         let view = match cam.projection {
             lustre_core::camera::Projection::Perspective => View::Eye(cam.eye),
@@ -113,6 +121,7 @@ impl<'a> LaneLighting<'a> {
         Some(LaneLighting {
             set,
             ambient,
+            shaded,
             view,
             environment,
             avx2: avx2_detected(),
@@ -122,7 +131,7 @@ impl<'a> LaneLighting<'a> {
     /// Does the lane path shade pixels of scene material `material`?
     #[inline]
     pub(crate) fn accepts(&self, material: usize) -> bool {
-        matches!(self.ambient.get(material), Some(Some(_)))
+        self.shaded.get(material) == Some(&true)
     }
 
     /// The lit colour of each queued pixel of `batch` (lanes 0..len), as
@@ -130,7 +139,7 @@ impl<'a> LaneLighting<'a> {
     /// `shader` is the render's: it adds the environment's term.
     pub(crate) fn shade(
         &self,
-        batch: &Batch,
+        batch: &mut Batch,
         materials: &[Material],
         shader: &Shader,
     ) -> [Spectrum; LANES] {
@@ -170,6 +179,7 @@ pub(crate) struct Batch<'g> {
     normal: [V; 3],
     /// The triangle's transform mirrors space (its face normal is reversed).
     mirrors: Mask,
+    texture: LaneTextures,
 }
 
 impl<'g> Batch<'g> {
@@ -186,6 +196,7 @@ impl<'g> Batch<'g> {
             corner: [zero; 3],
             normal: [zero; 3],
             mirrors: [0; LANES],
+            texture: LaneTextures::new(),
         }
     }
 
@@ -379,7 +390,7 @@ impl V {
 #[target_feature(enable = "avx2")]
 unsafe fn shade_avx2(
     lighting: &LaneLighting,
-    batch: &Batch,
+    batch: &mut Batch,
     materials: &[Material],
     shader: &Shader,
 ) -> [Spectrum; LANES] {
@@ -390,7 +401,7 @@ unsafe fn shade_avx2(
 #[inline(always)]
 fn shade_lanes(
     lighting: &LaneLighting,
-    b: &Batch,
+    b: &mut Batch,
     materials: &[Material],
     shader: &Shader,
 ) -> [Spectrum; LANES] {
@@ -452,10 +463,16 @@ fn shade_lanes(
 
     let set = &lighting.set;
     let scale = set.convention.scale();
-    let mut out = [Spectrum::ZERO; LANES];
-    for (o, &m) in out.iter_mut().zip(&b.material).take(b.len) {
-        *o = lighting.ambient[m].unwrap_or(Spectrum::ZERO);
-    }
+    // Each lane's material at its point, and its ambient term to start the sum from.
+    let (material_at, mut out) = lane_textures::lane_materials(
+        lighting,
+        &b.material,
+        b.len,
+        &mut b.texture,
+        materials,
+        &p,
+        &set.ctx,
+    );
     for (light, color) in set.lights.iter().zip(&set.colors) {
         let base = *color * light.intensity;
         // The incidence of `Light::incidence`: direction, distance, and whether there is one.
@@ -483,7 +500,7 @@ fn shade_lanes(
             if valid[l] == 0 || cos_i <= 0.0 {
                 continue;
             }
-            let brdf: &dyn Brdf = &materials[b.material[l]];
+            let brdf: &dyn Brdf = material_at[l];
             let inc_scale = if point {
                 base * light.falloff.factor(dist[l])
             } else {
@@ -505,7 +522,7 @@ fn shade_lanes(
                 n: n_env.get(l),
             };
             let m = b.material[l];
-            *o += shader.environment_rgb(Some(m), &materials[m], &frame, wo.get(l));
+            *o += shader.environment_rgb(Some(m), material_at[l], &frame, wo.get(l));
         }
         sanitize(&mut out);
     }
@@ -635,9 +652,9 @@ mod tests {
                     b.qb2[l] = next().abs() * 0.5;
                     b.mirrors[l] = if next() > 0.0 { ALL } else { 0 };
                 }
-                let portable = shade_lanes(&lighting, &b, &s.materials, &shader);
+                let portable = shade_lanes(&lighting, &mut b, &s.materials, &shader);
                 // SAFETY: AVX2 was detected above.
-                let avx2 = unsafe { shade_avx2(&lighting, &b, &s.materials, &shader) };
+                let avx2 = unsafe { shade_avx2(&lighting, &mut b, &s.materials, &shader) };
                 for (p, a) in portable.iter().zip(&avx2) {
                     assert_eq!(
                         p.0.map(f32::to_bits),
