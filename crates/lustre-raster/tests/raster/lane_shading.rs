@@ -164,3 +164,105 @@ fn lanes_give_the_scalar_bytes_under_an_environment() {
     s.lights.clear();
     assert!(same_bytes(&s) > 10_000);
 }
+
+/// Textured materials, loaded from scene text: an image (13 x 7, not a power of two; 16 x 16)
+/// on colour and scalar parameters in each wrap mode, trilinear and bilinear, minified
+/// (a large UV scale: the coarser mip levels and the blends between them) and magnified (a
+/// UV scale under one: many pixels per texel), a checker and a grid (filtered and point
+/// sampled), a mix and a scale, on Phong, Lambert and Cook-Torrance lobes.
+fn textured_materials(dir: &std::path::Path) -> Vec<lustre_core::material::Material> {
+    let ramp = image::RgbImage::from_fn(13, 7, |x, y| {
+        image::Rgb([
+            (30 + 15 * x) as u8,
+            (40 + 25 * y) as u8,
+            (60 + ((x * 7 + y * 13) % 11) * 15) as u8,
+        ])
+    });
+    ramp.save(dir.join("ramp.png")).unwrap();
+    let tile = image::RgbImage::from_fn(16, 16, |x, y| {
+        let v = (40 + ((x * 5 + y * 3) % 16) * 12) as u8;
+        image::Rgb([v, v, v])
+    });
+    tile.save(dir.join("tile.png")).unwrap();
+    let text = r#"
+[camera]
+eye = [0.0, 0.0, 4.0]
+look_at = [0.0, 0.0, 0.0]
+[[material]]
+name = "phong image"
+model = "phong"
+color = { image = "ramp.png", scale = 3, rotation_deg = 20 }
+ks = { texture = "checker", a = 0.1, b = 0.6, scale = 6 }
+n = { texture = "grid", line = 4, fill = 40, width = 0.2, scale = 5 }
+[[material]]
+name = "lambert magnified"
+model = "lambert"
+color = { image = "ramp.png", wrap = "clamp", scale = 0.4, offset = [-0.1, 0.3] }
+[[material]]
+name = "cook torrance minified"
+model = "cook_torrance"
+color = { texture = "checker", a = [0.8, 0.4, 0.2], b = [0.2, 0.4, 0.8], scale = 40 }
+alpha = { image = "tile.png", wrap = "mirror", scale = 25 }
+ks = { texture = "grid", line = 0.2, fill = 0.6, scale = 12 }
+kd = 0.5
+[[material]]
+name = "phong bilinear"
+model = "phong"
+color = { texture = "mix", a = [0.9, 0.2, 0.1], b = { image = "ramp.png", filter = "bilinear", wrap = "mirror", scale = 9 }, amount = { texture = "checker", a = 0.2, b = 0.9, scale = 3, filter = "bilinear" } }
+ks = { texture = "scale", input = { image = "tile.png", filter = "bilinear", scale = 0.7 }, by = 0.8 }
+n = { texture = "grid", line = 8, fill = 30, scale = 7, filter = "bilinear" }
+"#;
+    let materials = lustre_testkit::load(text, dir).materials;
+    assert!(materials.iter().all(|m| m.textures.is_some()));
+    materials
+}
+
+/// The busy scene with the textured materials, one per sphere in turn, and a plane at a
+/// grazing angle with UVs (its far end minified past the coarsest levels).
+fn textured(perspective: bool, dir: &std::path::Path) -> Scene {
+    let mut s = busy(perspective);
+    s.materials = textured_materials(dir);
+    for (i, o) in s.objects.iter_mut().enumerate() {
+        o.material = i % s.materials.len();
+    }
+    let mut floor = quad(
+        Vec3::new(-4.0, -1.6, 1.5),
+        Vec3::new(4.0, -1.6, 1.5),
+        Vec3::new(4.0, -1.2, -30.0),
+        Vec3::new(-4.0, -1.2, -30.0),
+    );
+    floor.uvs = Some(
+        [[0.0, 0.0], [2.0, 0.0], [2.0, 16.0], [0.0, 16.0]]
+            .map(|[u, v]| lustre_core::math::Vec2::new(u, v))
+            .to_vec(),
+    );
+    for material in 0..s.materials.len() {
+        let shift = Mat4::from_translation(Vec3::new(0.0, -0.05 * material as f32, 0.0));
+        let mut piece = floor.clone();
+        piece.positions = piece
+            .positions
+            .iter()
+            .map(|p| Vec3::new(p.x / 4.0 + 2.0 * material as f32 - 3.0, p.y, p.z))
+            .collect();
+        add_transformed(&mut s, piece, material, shift);
+    }
+    s
+}
+
+#[test]
+fn lanes_give_the_scalar_bytes_on_textured_materials() {
+    let d = lustre_testkit::scratch_dir("lanes-textured");
+    assert!(same_bytes(&textured(true, &d)) > 10_000);
+    assert!(same_bytes(&textured(false, &d)) > 10_000);
+}
+
+#[test]
+fn lanes_give_the_scalar_bytes_on_textured_materials_under_an_environment() {
+    let d = lustre_testkit::scratch_dir("lanes-textured-env");
+    let mut s = textured(true, &d);
+    s.environment = lustre_core::environment::named("studio");
+    assert!(same_bytes(&s) > 10_000);
+    s.environment = lustre_core::environment::named("sky");
+    s.convention = Convention::Radiometric;
+    assert!(same_bytes(&s) > 10_000);
+}
