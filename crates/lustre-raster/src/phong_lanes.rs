@@ -467,6 +467,7 @@ fn shade_lanes(
     let (material_at, mut out) = lane_textures::lane_materials(
         lighting,
         &b.material,
+        &b.tri,
         b.len,
         &mut b.texture,
         materials,

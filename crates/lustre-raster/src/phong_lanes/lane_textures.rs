@@ -3,18 +3,20 @@
 //! A textured lane's material is the material at its point, as the one-pixel path builds
 //! it: the texture point from the original triangle's footprint constants
 //! ([`TrianglePlane`], made once per triangle by the fragment stage's texture state) at the
-//! lane's interpolated world position, and the point material from a store of the lane's
-//! own ([`PointMaterials`]; one store per lane, so that eight point materials of one scene
+//! lane's interpolated world position, computed for all the lanes of one triangle together
+//! (`FootprintPlane::at_lanes`, the one-point function's bits), and the point material
+//! from a store of the lane's own ([`PointMaterials`]; one store per lane, so that eight point materials of one scene
 //! material are held at once). A point material is the one a rebuild from the looked-up
 //! values gives whatever point the store saw before, so the lanes' bytes are the one-pixel
 //! path's.
 
 use super::{Batch, LaneLighting, LANES, V};
-use crate::fragment::TrianglePlane;
+use crate::fragment::{TrianglePlane, TriangleRef};
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::material::Material;
 use lustre_core::spectrum::{ColorMode, Spectrum};
 use lustre_core::texture::material::PointMaterials;
+use lustre_core::texture::TexPoint;
 
 /// A batch's texture state: per lane, its triangle's footprint constants (read where the
 /// lane's material is textured) and its store of point materials.
@@ -48,12 +50,14 @@ impl Batch<'_> {
 pub(super) fn lane_materials<'m>(
     lighting: &LaneLighting,
     material: &[usize; LANES],
+    tri: &[Option<TriangleRef>; LANES],
     len: usize,
     texture: &'m mut LaneTextures,
     materials: &'m [Material],
     p: &V,
     ctx: &EvalContext,
 ) -> ([&'m Material; LANES], [Spectrum; LANES]) {
+    let tp = texture_points(material, tri, len, &texture.plane, materials, p);
     let fallback = &materials[material[0]];
     let mut out = [fallback; LANES];
     let mut ambient = [Spectrum::ZERO; LANES];
@@ -62,8 +66,7 @@ pub(super) fn lane_materials<'m>(
         let m = &materials[material[l]];
         match (&m.textures, lighting.ambient[material[l]]) {
             (Some(t), _) => {
-                let tp = texture.plane[l].at(&p.get(l));
-                let at = store.at(t, m, &tp, ColorMode::Rgb);
+                let at = store.at(t, m, &tp[l], ColorMode::Rgb);
                 ambient[l] = (at as &dyn Brdf).ambient(ctx) * lighting.set.ambient;
                 out[l] = at;
             }
@@ -74,4 +77,42 @@ pub(super) fn lane_materials<'m>(
         }
     }
     (out, ambient)
+}
+
+/// The texture point of each textured lane (the others read the default): the lanes of
+/// one original triangle together, from its footprint plane.
+#[inline(always)]
+fn texture_points(
+    material: &[usize; LANES],
+    tri: &[Option<TriangleRef>; LANES],
+    len: usize,
+    plane: &[TrianglePlane; LANES],
+    materials: &[Material],
+    p: &V,
+) -> [TexPoint; LANES] {
+    let mut tp = [TexPoint::default(); LANES];
+    let mut pending: [bool; LANES] =
+        std::array::from_fn(|l| l < len && materials[material[l]].textures.is_some());
+    let original = |l: usize| tri[l].map(|t| t.original);
+    for l in 0..len {
+        if !pending[l] {
+            continue;
+        }
+        match &plane[l] {
+            TrianglePlane::Plane(fp) => {
+                let all = fp.at_lanes(&p.x, &p.y, &p.z);
+                for k in l..len {
+                    if pending[k] && original(k) == original(l) {
+                        tp[k] = all[k];
+                        pending[k] = false;
+                    }
+                }
+            }
+            other => {
+                tp[l] = other.at(&p.get(l));
+                pending[l] = false;
+            }
+        }
+    }
+    tp
 }
