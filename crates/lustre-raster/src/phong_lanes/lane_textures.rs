@@ -4,8 +4,10 @@
 //! it: the texture point from the original triangle's footprint constants
 //! ([`TrianglePlane`], made once per triangle by the fragment stage's texture state) at the
 //! lane's interpolated world position, computed for all the lanes of one triangle together
-//! (`FootprintPlane::at_lanes`, the one-point function's bits), and the point material
-//! from a store of the lane's own ([`PointMaterials`]; one store per lane, so that eight point materials of one scene
+//! (`FootprintPlane::at_lanes`, the one-point function's bits), the textures looked up for
+//! all the lanes of one material together (`Texture::eval_lanes`: a trilinear image's
+//! arithmetic in lanes, the one-point lookup's bits), and the point material from those
+//! values in a store of the lane's own ([`PointMaterials`]; one store per lane, so that eight point materials of one scene
 //! material are held at once). A point material is the one a rebuild from the looked-up
 //! values gives whatever point the store saw before, so the lanes' bytes are the one-pixel
 //! path's.
@@ -14,7 +16,7 @@ use super::{Batch, LaneLighting, LANES, V};
 use crate::fragment::{TrianglePlane, TriangleRef};
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::material::Material;
-use lustre_core::spectrum::{ColorMode, Spectrum};
+use lustre_core::spectrum::Spectrum;
 use lustre_core::texture::material::PointMaterials;
 use lustre_core::texture::TexPoint;
 
@@ -58,6 +60,7 @@ pub(super) fn lane_materials<'m>(
     ctx: &EvalContext,
 ) -> ([&'m Material; LANES], [Spectrum; LANES]) {
     let tp = texture_points(material, tri, len, &texture.plane, materials, p);
+    let values = texture_values(material, len, materials, &tp);
     let fallback = &materials[material[0]];
     let mut out = [fallback; LANES];
     let mut ambient = [Spectrum::ZERO; LANES];
@@ -66,7 +69,10 @@ pub(super) fn lane_materials<'m>(
         let m = &materials[material[l]];
         match (&m.textures, lighting.ambient[material[l]]) {
             (Some(t), _) => {
-                let at = store.at(t, m, &tp[l], ColorMode::Rgb);
+                let at = store.at_values(t, m, |j, texture| match values[l].get(j) {
+                    Some(v) => *v,
+                    None => texture.eval(&tp[l]),
+                });
                 ambient[l] = (at as &dyn Brdf).ambient(ctx) * lighting.set.ambient;
                 out[l] = at;
             }
@@ -115,4 +121,43 @@ fn texture_points(
         }
     }
     tp
+}
+
+/// The textured parameters whose values [`texture_values`] looks up in lanes, per
+/// material; a further parameter is looked up point by point.
+const LANE_PARAMS: usize = 8;
+
+/// Each textured lane's values of its material's textured parameters (in lobe order, then
+/// parameter order), looked up for the lanes of one material together.
+#[inline(always)]
+fn texture_values(
+    material: &[usize; LANES],
+    len: usize,
+    materials: &[Material],
+    tp: &[TexPoint; LANES],
+) -> [[[f64; 3]; LANE_PARAMS]; LANES] {
+    let mut values = [[[0.0; 3]; LANE_PARAMS]; LANES];
+    let mut pending: [bool; LANES] =
+        std::array::from_fn(|l| l < len && materials[material[l]].textures.is_some());
+    for l in 0..len {
+        let Some(textures) = materials[material[l]]
+            .textures
+            .as_ref()
+            .filter(|_| pending[l])
+        else {
+            continue;
+        };
+        let same: [bool; LANES] = std::array::from_fn(|k| pending[k] && material[k] == material[l]);
+        let params = textures.lobes.iter().flat_map(|lobe| &lobe.params);
+        for (j, param) in params.take(LANE_PARAMS).enumerate() {
+            let v = param.texture.eval_lanes(tp, &same);
+            for k in (0..LANES).filter(|&k| same[k]) {
+                values[k][j] = v[k];
+            }
+        }
+        for k in (0..LANES).filter(|&k| same[k]) {
+            pending[k] = false;
+        }
+    }
+    values
 }
