@@ -472,7 +472,6 @@ fn shade_lanes(
         &mut b.texture,
         materials,
         &p,
-        &set.ctx,
     );
     for (light, color) in set.lights.iter().zip(&set.colors) {
         let base = *color * light.intensity;

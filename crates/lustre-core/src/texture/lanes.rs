@@ -9,9 +9,16 @@ use super::{Filter, TexPoint, Texture};
 pub const LANES: usize = 8;
 
 impl Texture {
+    /// Whether [`Texture::eval_lanes`] computes in lanes (a trilinear image); elsewhere it
+    /// looks each point up in turn.
+    #[inline]
+    pub fn looks_up_in_lanes(&self) -> bool {
+        matches!(self, Texture::Image(img) if img.filter == Filter::Trilinear)
+    }
+
     /// [`Texture::eval`] at the points of the lanes where `active` is set (the others
     /// read zero).
-    #[inline]
+    #[inline(always)]
     pub fn eval_lanes(&self, p: &[TexPoint; LANES], active: &[bool; LANES]) -> [[f64; 3]; LANES] {
         match self {
             Texture::Image(img) if img.filter == Filter::Trilinear => {

@@ -14,7 +14,7 @@
 
 use super::{Batch, LaneLighting, LANES, V};
 use crate::fragment::{TrianglePlane, TriangleRef};
-use lustre_core::brdf::{Brdf, EvalContext};
+use lustre_core::brdf::Brdf;
 use lustre_core::material::Material;
 use lustre_core::spectrum::Spectrum;
 use lustre_core::texture::material::PointMaterials;
@@ -57,7 +57,6 @@ pub(super) fn lane_materials<'m>(
     texture: &'m mut LaneTextures,
     materials: &'m [Material],
     p: &V,
-    ctx: &EvalContext,
 ) -> ([&'m Material; LANES], [Spectrum; LANES]) {
     let tp = texture_points(material, tri, len, &texture.plane, materials, p);
     let values = texture_values(material, len, materials, &tp);
@@ -70,10 +69,10 @@ pub(super) fn lane_materials<'m>(
         match (&m.textures, lighting.ambient[material[l]]) {
             (Some(t), _) => {
                 let at = store.at_values(t, m, |j, texture| match values[l].get(j) {
-                    Some(v) => *v,
-                    None => texture.eval(&tp[l]),
+                    Some(v) if texture.looks_up_in_lanes() => *v,
+                    _ => texture.eval(&tp[l]),
                 });
-                ambient[l] = (at as &dyn Brdf).ambient(ctx) * lighting.set.ambient;
+                ambient[l] = (at as &dyn Brdf).ambient(&lighting.set.ctx) * lighting.set.ambient;
                 out[l] = at;
             }
             (None, a) => {
@@ -84,6 +83,9 @@ pub(super) fn lane_materials<'m>(
     }
     (out, ambient)
 }
+
+/// The fewest lanes on one triangle whose texture points are computed together.
+const LANES_PER_PLANE: usize = 3;
 
 /// The texture point of each textured lane (the others read the default): the lanes of
 /// one original triangle together, from its footprint plane.
@@ -104,8 +106,10 @@ fn texture_points(
         if !pending[l] {
             continue;
         }
+        let shared = (l..len).filter(|&k| pending[k] && original(k) == original(l));
         match &plane[l] {
-            TrianglePlane::Plane(fp) => {
+            // Three or more lanes on the triangle: together (fewer cost more so).
+            TrianglePlane::Plane(fp) if shared.count() >= LANES_PER_PLANE => {
                 let all = fp.at_lanes(&p.x, &p.y, &p.z);
                 for k in l..len {
                     if pending[k] && original(k) == original(l) {
@@ -128,7 +132,8 @@ fn texture_points(
 const LANE_PARAMS: usize = 8;
 
 /// Each textured lane's values of its material's textured parameters (in lobe order, then
-/// parameter order), looked up for the lanes of one material together.
+/// parameter order) that look up in lanes (trilinear images; the others are looked up
+/// point by point as the point material is built), for the lanes of one material together.
 #[inline(always)]
 fn texture_values(
     material: &[usize; LANES],
@@ -150,6 +155,9 @@ fn texture_values(
         let same: [bool; LANES] = std::array::from_fn(|k| pending[k] && material[k] == material[l]);
         let params = textures.lobes.iter().flat_map(|lobe| &lobe.params);
         for (j, param) in params.take(LANE_PARAMS).enumerate() {
+            if !param.texture.looks_up_in_lanes() {
+                continue;
+            }
             let v = param.texture.eval_lanes(tp, &same);
             for k in (0..LANES).filter(|&k| same[k]) {
                 values[k][j] = v[k];

@@ -18,13 +18,16 @@ fn lane(f: impl Fn(usize) -> f32) -> Lane {
     std::array::from_fn(f)
 }
 
+/// glam's `dot` of a vector with each lane's: `(x x' + y y') + z z'`.
+#[inline(always)]
+fn dot(g: crate::math::Vec3, a: &Lane, b: &Lane, c: &Lane) -> Lane {
+    lane(|i| (g.x * a[i] + g.y * b[i]) + g.z * c[i])
+}
+
 impl FootprintPlane {
     /// [`FootprintPlane::at`] at the points `(x[i], y[i], z[i])`, lane by lane.
     #[inline(always)]
     pub fn at_lanes(&self, x: &Lane, y: &Lane, z: &Lane) -> [TexPoint; LANES] {
-        let dot = |g: crate::math::Vec3, a: &Lane, b: &Lane, c: &Lane| -> Lane {
-            lane(|i| (g.x * a[i] + g.y * b[i]) + g.z * c[i])
-        };
         let (qx, qy, qz) = (
             lane(|i| x[i] - self.p0.x),
             lane(|i| y[i] - self.p0.y),
@@ -40,36 +43,8 @@ impl FootprintPlane {
             lane(|i| z[i] - self.eye.z),
         );
         let depth = dot(self.forward, &ax, &ay, &az);
-        // Per step: the UV change and whether it is usable (`None` in `at`).
-        let step = |k: usize| -> ([Lane; 2], [bool; LANES]) {
-            let sn = self.step_n[k];
-            let su = self.step_uv[k];
-            if self.orthographic {
-                let r = sn / self.forward_n;
-                let d = [su.x - self.forward_uv.x * r, su.y - self.forward_uv.y * r];
-                let ok = std::array::from_fn(|i| {
-                    let t = depth[i] - r;
-                    (t > 0.0 && t.is_finite()) && (d[0].is_finite() && d[1].is_finite())
-                });
-                return ([[d[0]; LANES], [d[1]; LANES]], ok);
-            }
-            let an = dot(self.n, &ax, &ay, &az);
-            let r = lane(|i| 1.0 / (an[i] + depth[i] * sn));
-            let t = lane(|i| depth[i] * an[i] * r[i]);
-            let ga_u = dot(self.grad_u, &ax, &ay, &az);
-            let ga_v = dot(self.grad_v, &ax, &ay, &az);
-            let s = lane(|i| -depth[i] * sn * r[i]);
-            let du = lane(|i| ga_u[i] * s[i] + su.x * t[i]);
-            let dv = lane(|i| ga_v[i] * s[i] + su.y * t[i]);
-            let ok = std::array::from_fn(|i| {
-                depth[i] > 0.0
-                    && (t[i] > 0.0 && t[i].is_finite())
-                    && (du[i].is_finite() && dv[i].is_finite())
-            });
-            ([du, dv], ok)
-        };
-        let ([dx_u, dx_v], ok_x) = step(0);
-        let ([dy_u, dy_v], ok_y) = step(1);
+        let ([dx_u, dx_v], ok_x) = self.step_lanes(0, &ax, &ay, &az, &depth);
+        let ([dy_u, dy_v], ok_y) = self.step_lanes(1, &ax, &ay, &az, &depth);
         std::array::from_fn(|i| {
             let uv = Vec2::new(u[i], v[i]);
             if !uv.is_finite() {
@@ -88,6 +63,44 @@ impl FootprintPlane {
                 }
             }
         })
+    }
+
+    /// The UV change along pixel step `k` at each lane's point (`a` the offset from the
+    /// eye, `depth` its depth), and whether it is usable (`None` in `at`).
+    #[inline(always)]
+    fn step_lanes(
+        &self,
+        k: usize,
+        ax: &Lane,
+        ay: &Lane,
+        az: &Lane,
+        depth: &Lane,
+    ) -> ([Lane; 2], [bool; LANES]) {
+        let sn = self.step_n[k];
+        let su = self.step_uv[k];
+        if self.orthographic {
+            let r = sn / self.forward_n;
+            let d = [su.x - self.forward_uv.x * r, su.y - self.forward_uv.y * r];
+            let ok = std::array::from_fn(|i| {
+                let t = depth[i] - r;
+                (t > 0.0 && t.is_finite()) && (d[0].is_finite() && d[1].is_finite())
+            });
+            return ([[d[0]; LANES], [d[1]; LANES]], ok);
+        }
+        let an = dot(self.n, ax, ay, az);
+        let r = lane(|i| 1.0 / (an[i] + depth[i] * sn));
+        let t = lane(|i| depth[i] * an[i] * r[i]);
+        let ga_u = dot(self.grad_u, ax, ay, az);
+        let ga_v = dot(self.grad_v, ax, ay, az);
+        let s = lane(|i| -depth[i] * sn * r[i]);
+        let du = lane(|i| ga_u[i] * s[i] + su.x * t[i]);
+        let dv = lane(|i| ga_v[i] * s[i] + su.y * t[i]);
+        let ok = std::array::from_fn(|i| {
+            depth[i] > 0.0
+                && (t[i] > 0.0 && t[i].is_finite())
+                && (du[i].is_finite() && dv[i].is_finite())
+        });
+        ([du, dv], ok)
     }
 }
 

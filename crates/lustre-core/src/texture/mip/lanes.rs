@@ -18,7 +18,7 @@ fn lane(f: impl Fn(usize) -> f64) -> Lane {
 
 impl MipMap {
     /// [`MipMap::trilinear`] at the lanes where `active` is set (the others read zero).
-    #[inline]
+    #[inline(always)]
     pub fn trilinear_lanes(
         &self,
         u: &[f32; LANES],
