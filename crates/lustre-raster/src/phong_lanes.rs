@@ -467,11 +467,11 @@ fn shade_lanes(
     let (material_at, mut out) = lane_textures::lane_materials(
         lighting,
         &b.material,
-        &b.tri,
         b.len,
         &mut b.texture,
         materials,
         &p,
+        &set.ctx,
     );
     for (light, color) in set.lights.iter().zip(&set.colors) {
         let base = *color * light.intensity;

@@ -14,9 +14,6 @@ use super::TexPoint;
 use crate::camera::Camera;
 use crate::math::{Vec2, Vec3};
 
-mod lanes;
-pub use lanes::LANES;
-
 /// What the camera's rays share, computed once per render.
 ///
 /// A perspective camera's ray through film point (x, y) has the direction

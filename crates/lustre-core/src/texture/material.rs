@@ -124,28 +124,6 @@ impl PointMaterials {
             None => material,
         }
     }
-
-    /// [`PointMaterials::at`] in RGB mode with the textures' values looked up by the
-    /// caller: `value(j, texture)` is the j-th textured parameter's (in lobe order, then
-    /// parameter order) and must be `texture.eval` at the point, bit for bit (a renderer
-    /// that looks up several points together gives each its own).
-    #[inline]
-    pub fn at_values<'s>(
-        &'s mut self,
-        textures: &Arc<MaterialTextures>,
-        material: &'s Material,
-        value: impl FnMut(usize, &Texture) -> [f64; 3],
-    ) -> &'s Material {
-        let i = find_working(&mut self.states, textures, material);
-        let w = &mut self.states[i].1;
-        let fresh = w.material.is_none();
-        let changed = refresh_rgb(w, textures, value, fresh) || fresh;
-        bring_up(w, textures, material, changed);
-        match &w.material {
-            Some(m) => m,
-            None => material,
-        }
-    }
 }
 
 /// Bring `w.material` up to the values of `textures` at `p`: kept when every value equals
@@ -163,7 +141,7 @@ fn refresh(
     let fresh = w.material.is_none();
     let mut changed = fresh;
     if !spectral {
-        changed |= refresh_rgb(w, textures, |_, t| t.eval(p), fresh);
+        changed |= refresh_rgb(w, textures, p, fresh);
     }
     let lobes = if spectral { &textures.lobes[..] } else { &[] };
     for (tl, wl) in lobes.iter().zip(w.lobes.iter_mut()) {
@@ -212,13 +190,6 @@ fn refresh(
             }
         }
     }
-    bring_up(w, textures, material, changed);
-}
-
-/// The end of [`refresh`]: `w.material` kept where nothing `changed`, else its changed
-/// lobes' models updated in place, or a new point material with them rebuilt.
-#[inline]
-fn bring_up(w: &mut Working, textures: &MaterialTextures, material: &Material, changed: bool) {
     if let (false, Some(_)) = (changed, &w.material) {
         return;
     }
@@ -256,22 +227,14 @@ fn bring_up(w: &mut Working, textures: &MaterialTextures, material: &Material, c
 }
 
 /// [`refresh`]'s comparison of the values with the last point's in RGB mode (no texel
-/// spectra to make, compare or keep): true when some value changed. `value(j, texture)`
-/// is the j-th textured parameter's value at the point.
+/// spectra to make, compare or keep): true when some value changed.
 #[inline]
-fn refresh_rgb(
-    w: &mut Working,
-    textures: &MaterialTextures,
-    mut value: impl FnMut(usize, &Texture) -> [f64; 3],
-    fresh: bool,
-) -> bool {
+fn refresh_rgb(w: &mut Working, textures: &MaterialTextures, p: &TexPoint, fresh: bool) -> bool {
     let mut changed = false;
-    let mut j = 0;
     for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
         for (tp, param) in tl.params.iter().zip(wl.params.iter_mut()) {
             let colour = matches!(tp.kind, ParamKind::Color { .. });
-            let v = value(j, &tp.texture);
-            j += 1;
+            let v = tp.texture.eval(p);
             let bits = if colour {
                 v.map(f64::to_bits)
             } else {

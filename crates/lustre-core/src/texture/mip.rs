@@ -23,8 +23,6 @@ use super::Wrap;
 use crate::color::texel::{SpectralBlend, TexelCoeffs};
 use std::sync::OnceLock;
 
-mod lanes;
-
 /// One level of the pyramid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Level {

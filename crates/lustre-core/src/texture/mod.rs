@@ -25,7 +25,6 @@
 
 pub mod footprint;
 pub mod image_file;
-pub mod lanes;
 pub mod material;
 pub mod mip;
 pub mod procedural;
