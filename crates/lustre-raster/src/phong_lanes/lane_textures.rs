@@ -75,3 +75,45 @@ pub(super) fn lane_materials<'m>(
     }
     (out, ambient)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lustre_core::light::{Falloff, Light, LightKind};
+    use lustre_core::math::Vec3;
+    use lustre_core::scene::ShadingMode;
+    use lustre_core::shading::Shader;
+    use lustre_core::spectrum::Rgb;
+    use lustre_testkit::built;
+
+    /// The lanes shade textured materials (the `lane_shading` integration tests compare
+    /// their bytes with the one-pixel path's), not those with a normal or bump map.
+    #[test]
+    fn the_lane_path_takes_textured_materials() {
+        let cam = built::perspective(Vec3::Z * 3.0, Vec3::ZERO, 1.0, 32, 32);
+        let mut textured = built::lambert("textured", [0.5; 3]);
+        textured.textures = Some(Default::default());
+        let plain = built::lambert("plain", [0.5; 3]);
+        let mut bumped = textured.clone();
+        bumped.relief = Some(std::sync::Arc::new(
+            lustre_core::texture::relief::Relief::Bump {
+                texture: lustre_core::texture::Texture::constant([0.5; 3]),
+                height: 0.1,
+            },
+        ));
+        let mut s = built::scene(cam, Vec::new(), vec![plain, textured, bumped]);
+        s.lights.push(Light {
+            name: "key".into(),
+            kind: LightKind::Point {
+                position: Vec3::ONE,
+            },
+            color: Rgb::WHITE.into(),
+            intensity: 1.0,
+            falloff: Falloff::None,
+        });
+        let shader = Shader::new(&s.lights, s.ambient, s.convention, s.settings.color_mode);
+        let lanes = LaneLighting::new(&s, &shader, ShadingMode::Phong, false).unwrap();
+        assert!(lanes.accepts(0) && lanes.accepts(1));
+        assert!(!lanes.accepts(2) && !lanes.accepts(3));
+    }
+}
