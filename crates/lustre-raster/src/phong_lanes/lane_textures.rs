@@ -1,0 +1,119 @@
+//! Textured materials on the eight-lane Phong path.
+//!
+//! A textured lane's material is the material at its point, as the one-pixel path builds
+//! it: the texture point from the original triangle's footprint constants
+//! ([`TrianglePlane`], made once per triangle by the fragment stage's texture state) at the
+//! lane's interpolated world position, and the point material from a store of the lane's
+//! own ([`PointMaterials`]; one store per lane, so that eight point materials of one scene
+//! material are held at once). A point material is the one a rebuild from the looked-up
+//! values gives whatever point the store saw before, so the lanes' bytes are the one-pixel
+//! path's.
+
+use super::{Batch, LaneLighting, LANES, V};
+use crate::fragment::TrianglePlane;
+use lustre_core::brdf::{Brdf, EvalContext};
+use lustre_core::material::Material;
+use lustre_core::spectrum::{ColorMode, Spectrum};
+use lustre_core::texture::material::PointMaterials;
+
+/// A batch's texture state: per lane, its triangle's footprint constants (read where the
+/// lane's material is textured) and its store of point materials.
+pub(crate) struct LaneTextures {
+    plane: [TrianglePlane; LANES],
+    points: [PointMaterials; LANES],
+}
+
+impl LaneTextures {
+    pub(crate) fn new() -> LaneTextures {
+        LaneTextures {
+            plane: [TrianglePlane::NoUvs; LANES],
+            points: std::array::from_fn(|_| PointMaterials::new()),
+        }
+    }
+}
+
+impl Batch<'_> {
+    /// The footprint constants of the last queued pixel's triangle (its material is
+    /// textured).
+    #[inline]
+    pub(crate) fn set_texture_plane(&mut self, plane: TrianglePlane) {
+        self.texture.plane[self.len - 1] = plane;
+    }
+}
+
+/// Each queued lane's material at its point `p` and its ambient term: the scene material
+/// and its precomputed ambient where it is uniform, else the point material and its
+/// `brdf.ambient() * ambient light` (as `direct_lighting` starts its sum).
+#[inline(always)]
+pub(super) fn lane_materials<'m>(
+    lighting: &LaneLighting,
+    material: &[usize; LANES],
+    len: usize,
+    texture: &'m mut LaneTextures,
+    materials: &'m [Material],
+    p: &V,
+    ctx: &EvalContext,
+) -> ([&'m Material; LANES], [Spectrum; LANES]) {
+    let fallback = &materials[material[0]];
+    let mut out = [fallback; LANES];
+    let mut ambient = [Spectrum::ZERO; LANES];
+    let stores = texture.points.iter_mut();
+    for (l, store) in stores.enumerate().take(len) {
+        let m = &materials[material[l]];
+        match (&m.textures, lighting.ambient[material[l]]) {
+            (Some(t), _) => {
+                let tp = texture.plane[l].at(&p.get(l));
+                let at = store.at(t, m, &tp, ColorMode::Rgb);
+                ambient[l] = (at as &dyn Brdf).ambient(ctx) * lighting.set.ambient;
+                out[l] = at;
+            }
+            (None, a) => {
+                ambient[l] = a.unwrap_or(Spectrum::ZERO);
+                out[l] = m;
+            }
+        }
+    }
+    (out, ambient)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lustre_core::light::{Falloff, Light, LightKind};
+    use lustre_core::math::Vec3;
+    use lustre_core::scene::ShadingMode;
+    use lustre_core::shading::Shader;
+    use lustre_core::spectrum::Rgb;
+    use lustre_testkit::built;
+
+    /// The lanes shade textured materials (the `lane_shading` integration tests compare
+    /// their bytes with the one-pixel path's), not those with a normal or bump map.
+    #[test]
+    fn the_lane_path_takes_textured_materials() {
+        let cam = built::perspective(Vec3::Z * 3.0, Vec3::ZERO, 1.0, 32, 32);
+        let mut textured = built::lambert("textured", [0.5; 3]);
+        textured.textures = Some(Default::default());
+        let plain = built::lambert("plain", [0.5; 3]);
+        let mut bumped = textured.clone();
+        bumped.relief = Some(std::sync::Arc::new(
+            lustre_core::texture::relief::Relief::Bump {
+                texture: lustre_core::texture::Texture::constant([0.5; 3]),
+                height: 0.1,
+            },
+        ));
+        let mut s = built::scene(cam, Vec::new(), vec![plain, textured, bumped]);
+        s.lights.push(Light {
+            name: "key".into(),
+            kind: LightKind::Point {
+                position: Vec3::ONE,
+            },
+            color: Rgb::WHITE.into(),
+            intensity: 1.0,
+            falloff: Falloff::None,
+        });
+        let shader = Shader::new(&s.lights, s.ambient, s.convention, s.settings.color_mode);
+        let lanes = LaneLighting::new(&s, &shader, ShadingMode::Phong, false).unwrap();
+        assert!(lanes.accepts(0) && lanes.accepts(1));
+        assert!(!lanes.accepts(2) && !lanes.accepts(3));
+    }
+}
