@@ -32,6 +32,7 @@ use lustre_core::scene::Scene;
 use std::collections::HashMap;
 use std::sync::Arc;
 
+mod emitter_packs;
 mod hit_object;
 mod primitive;
 mod query;
@@ -208,6 +209,9 @@ pub struct Accel {
     meshes: Vec<Arc<lustre_core::mesh::TriangleMesh>>,
     /// Largest absolute world coordinate of the scene's bounds (for offsets).
     extent: f32,
+    /// The least offset scale before [`OFFSET_REL`]: `(extent * 1e-3).max(1e-6)`, made once
+    /// here rather than at every spawned ray.
+    offset_floor: f32,
     triangles: usize,
     /// The build of the ray queries that runs (the same results, see [`Accel::intersect`]).
     simd: SimdLevel,
@@ -217,8 +221,11 @@ pub struct Accel {
     linear_top: bool,
     /// Top-level indices of the analytic shapes (area lights' quads, discs, spheres).
     analytic: Vec<u32>,
-    /// No object emits (every area light is an analytic shape).
-    emitters_analytic: bool,
+    /// Every emitter can be tested on its own: an analytic shape, or a mesh whose
+    /// triangles are in `emitter_packs` ([`Accel::visible_emitter`]).
+    emitters_alone: bool,
+    /// The emissive meshes' triangles (when every emissive mesh is flattened).
+    emitter_packs: emitter_packs::EmitterPacks,
 }
 
 /// Largest number of top-level items tested in a loop rather than through the top tree.
@@ -519,11 +526,13 @@ impl Accel {
             object_light,
             meshes,
             extent: 0.0,
+            offset_floor: 1e-6,
             triangles: 0,
             simd: SimdLevel::detect(),
             linear_top: false,
             analytic: Vec::new(),
-            emitters_analytic: false,
+            emitters_alone: false,
+            emitter_packs: Default::default(),
         };
         let refs: Vec<PrimRef> = instances
             .iter()
@@ -540,11 +549,17 @@ impl Accel {
         accel.analytic = (0..accel.instances.len() as u32)
             .filter(|&i| !matches!(accel.instances[i as usize].shape, Shape::Mesh { .. }))
             .collect();
-        accel.emitters_analytic = accel.object_light.iter().all(Option::is_none);
+        if accel.object_light.iter().all(Option::is_none) {
+            accel.emitters_alone = true;
+        } else if let Some(packs) = emitter_packs::EmitterPacks::new(&accel) {
+            accel.emitter_packs = packs;
+            accel.emitters_alone = true;
+        }
         if let Some(root) = tree.nodes.first() {
             accel.extent =
                 max_abs(Vec3::from_array(root.min)).max(max_abs(Vec3::from_array(root.max)));
         }
+        accel.offset_floor = (accel.extent * 1e-3).max(1e-6);
         accel.triangles = accel
             .instances
             .iter()
@@ -674,17 +689,36 @@ impl Accel {
         }
     }
 
-    /// Distance a spawned ray's origin is moved off the surface at `p`.
-    #[inline]
+    /// Distance a spawned ray's origin is moved off the surface at `p`:
+    /// `OFFSET_REL * max(|p|_inf, extent * 1e-3, 1e-6)`.
+    ///
+    /// The largest component is taken with plain comparisons, not `f32::max`, whose NaN
+    /// rule costs a compare and three masks per step; the two agree wherever `p` is finite,
+    /// and where it is not the spawned origin is not finite either way.
+    #[inline(always)]
     pub fn offset_scale(&self, p: Vec3) -> f32 {
-        OFFSET_REL * max_abs(p).max(self.extent * 1e-3).max(1e-6)
+        let a = p.abs();
+        let m = if a.x > a.y { a.x } else { a.y };
+        let m = if m > a.z { m } else { a.z };
+        OFFSET_REL
+            * if m > self.offset_floor {
+                m
+            } else {
+                self.offset_floor
+            }
     }
 
     /// A ray origin just off the surface at `p` (geometric normal `ng`) on the side that
     /// the direction `w` leaves toward.
     #[inline]
     pub fn offset(&self, p: Vec3, ng: Vec3, w: Vec3) -> Vec3 {
-        let e = self.offset_scale(p);
+        Self::offset_by(p, ng, w, self.offset_scale(p))
+    }
+
+    /// [`Accel::offset`] with the point's offset scale `e` ([`Accel::offset_scale`]) given,
+    /// for a vertex that spawns several rays from one point.
+    #[inline(always)]
+    pub fn offset_by(p: Vec3, ng: Vec3, w: Vec3, e: f32) -> Vec3 {
         if w.dot(ng) >= 0.0 {
             p + ng * e
         } else {

@@ -484,6 +484,9 @@ impl<'a> Tracer<'a> {
         };
         let wo_l = frame.to_local(wo);
         let beta = p.beta;
+        // The offset of the rays this vertex spawns (the light sample's shadow ray, the
+        // next ray): one scale for both.
+        let offset_e = accel.offset_scale(s.p);
 
         // Lecture lights: the one lighting function, with a shadow ray as visibility.
         let set = if p.bounce == 0 {
@@ -558,7 +561,7 @@ impl<'a> Tracer<'a> {
                 if usable(wi_l, ls.wi) && !ls.le.is_black() {
                     let f = material.eval(wo_l, wi_l, ctx);
                     if !f.is_black() {
-                        let o = accel.offset(s.p, ng, ls.wi);
+                        let o = Accel::offset_by(s.p, ng, ls.wi, offset_e);
                         let target = accel.offset(ls.p, ls.n, o - ls.p);
                         let shadow = Ray::new(o, target - o, 1.0 - SHADOW_SHORTEN);
                         let pb = material.pdf(wo_l, wi_l, ctx);
@@ -620,7 +623,7 @@ impl<'a> Tracer<'a> {
                 p.beta *= 1.0 / (1.0 - q);
             }
         }
-        p.ray = Ray::new(accel.offset(s.p, ng, wi), wi, f32::INFINITY);
+        p.ray = Ray::new(Accel::offset_by(s.p, ng, wi, offset_e), wi, f32::INFINITY);
         p.done = false;
     }
 }

@@ -332,7 +332,12 @@ impl Emitters {
         if self.is_empty() {
             return None;
         }
-        let i = pick(&self.cdf, u_sel);
+        // One light is the usual case (and what `pick` returns for it).
+        let i = if self.list.len() == 1 {
+            0
+        } else {
+            pick(&self.cdf, u_sel)
+        };
         let sel = self.pmf[i];
         if !(sel > 0.0) {
             return None;

@@ -130,10 +130,13 @@ impl SobolSampler {
         let x0 = laine_karras(self.index_reversed, h as u32);
         let i = x0.reverse_bits();
         let h2 = mix64(h);
-        Vec2::new(
-            to_unit(laine_karras(i, (h >> 32) as u32).reverse_bits()),
-            to_unit(laine_karras(pascal_superset_sum(i), h2 as u32).reverse_bits()),
-        )
+        let a = laine_karras(i, (h >> 32) as u32);
+        let b = laine_karras(pascal_superset_sum(i), h2 as u32);
+        // Both coordinates' final reversals as one 64-bit reversal (x86 has no bit-reverse
+        // instruction, so each is a byte swap and three shift-mask steps): reversing
+        // `b << 32 | a` puts a reversed in the high half and b reversed in the low one.
+        let both = ((b as u64) << 32 | a as u64).reverse_bits();
+        Vec2::new(to_unit((both >> 32) as u32), to_unit(both as u32))
     }
 }
 

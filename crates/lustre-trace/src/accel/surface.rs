@@ -5,24 +5,26 @@ use super::primitive::analytic_hit;
 use super::*;
 
 impl Accel {
-    /// Whether every emitter of the scene is an analytic shape (no emissive meshes), so that
-    /// [`Accel::visible_emitter`] can find what a ray sees of the emitters.
-    pub fn emitters_are_analytic(&self) -> bool {
-        self.emitters_analytic
+    /// Whether every emitter of the scene can be tested on its own, so that
+    /// [`Accel::visible_emitter`] can find what a ray sees of the emitters: analytic shapes,
+    /// and emissive meshes flattened into the world tree (not instanced ones).
+    pub fn emitters_testable_alone(&self) -> bool {
+        self.emitters_alone
     }
 
-    /// The nearest analytic emitter along the ray if nothing blocks it: the hit
-    /// [`Accel::intersect`] returns when that is an analytic emitter (tested equal), found
-    /// by one test per emitter and, only when one is met, an any-hit query up to 5e-7 short
-    /// of it (a blocker closer to the light than that is not seen). A path that ends at
-    /// its next vertex needs nothing else (what it sees counts only if it emits), and most
-    /// such rays miss every light, so this replaces their closest-hit query.
+    /// The nearest emitter along the ray if nothing blocks it: the hit [`Accel::intersect`]
+    /// returns when that is an emitter (tested equal), found by one test per analytic
+    /// emitter and one packet test per eight emissive mesh triangles and, only when one is
+    /// met, an any-hit query up to 5e-7 short of it (a blocker closer to the light than
+    /// that is not seen). A path that ends at its next vertex needs nothing else (what it
+    /// sees counts only if it emits), and most such rays miss every light, so this replaces
+    /// their closest-hit query.
     pub fn visible_emitter(&self, ray: &Ray) -> Option<Hit> {
         if !ray.o.is_finite() || !ray.d.is_finite() {
             return None;
         }
-        let mut best: Option<Hit> = None;
-        let mut tmax = ray.tmax;
+        let mut best = self.closest_emitter_triangle(ray, ray.tmax);
+        let mut tmax = best.map_or(ray.tmax, |h| h.t);
         for &i in &self.analytic {
             if let Some(t) = analytic_hit(&self.instances[i as usize].shape, ray.o, ray.d, tmax) {
                 tmax = t;

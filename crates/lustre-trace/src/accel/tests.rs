@@ -241,13 +241,48 @@ fn every_simd_level_and_linear_top_level_give_the_same_hits() {
     assert!(linear > 0, "no test scene has a linear top level");
 }
 
+/// The test's scenes, and the flattened one with an emissive soup of 40 triangles (a
+/// single-use mesh: flattened, its triangles tested alone) or two instances of it, one
+/// emissive (instanced: not tested alone).
+fn scenes_with_mesh_emitter(rng: &mut Rng) -> Vec<(&'static str, Scene, Arc<TriangleMesh>)> {
+    let mut out = scenes(rng);
+    let lamp = Arc::new(soup(40, rng));
+    let (_, flat, field) = out[0].clone();
+    for (name, copies) in [("flattened, mesh light", 1), ("instanced, mesh light", 2)] {
+        let mut scene = flat.clone();
+        let lamp_object = scene.objects.len();
+        for k in 0..copies {
+            let xf = Mat4::from_translation(Vec3::new(0.0, 0.4 * k as f32, 0.0));
+            scene.objects.push(object(lamp.clone(), xf));
+        }
+        scene.area_lights.push(AreaLight {
+            name: "m".into(),
+            shape: AreaShape::Mesh {
+                object: lamp_object,
+            },
+            color: Rgb::WHITE.into(),
+            radiance: 1.0,
+            two_sided: false,
+        });
+        out.push((name, scene, field.clone()));
+    }
+    out
+}
+
 #[test]
 fn visible_emitter_is_the_closest_hit_when_that_is_an_emitter() {
     let mut rng = Rng::new(13, 0);
     let mut seen = 0;
-    for (name, scene, field) in scenes(&mut rng) {
+    let mut seen_mesh = 0;
+    for (name, scene, field) in scenes_with_mesh_emitter(&mut rng) {
         let accel = Accel::new(&scene);
-        if accel.analytic.is_empty() {
+        // An instanced emissive mesh is not tested alone: its rays take the closest hit.
+        assert_eq!(
+            accel.emitters_testable_alone(),
+            name != "instanced, mesh light",
+            "{name}"
+        );
+        if !accel.emitters_testable_alone() {
             continue;
         }
         // Rays aimed at the lights as well as the test's own rays.
@@ -260,7 +295,13 @@ fn visible_emitter_is_the_closest_hit_when_that_is_an_emitter() {
                     edge_v,
                 } => corner + edge_u * rng.uniform() + edge_v * rng.uniform(),
                 AreaShape::Disc { center, .. } | AreaShape::Sphere { center, .. } => center,
-                AreaShape::Mesh { .. } => continue,
+                // A point inside one of the mesh's triangles (its lamp is not moved).
+                AreaShape::Mesh { object } => {
+                    let mesh = &scene.objects[object].mesh;
+                    let t = mesh.indices[rng.next_u32() as usize % mesh.indices.len()];
+                    let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+                    (a + b + c) / 3.0
+                }
             };
             for _ in 0..500 {
                 let o = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 8.0 - 4.0;
@@ -270,12 +311,14 @@ fn visible_emitter_is_the_closest_hit_when_that_is_an_emitter() {
         for ray in rays {
             let want = accel
                 .intersect(&ray)
-                .filter(|h| accel.analytic.contains(&h.inst));
+                .filter(|h| accel.hit_light(h).is_some());
             assert_eq!(accel.visible_emitter(&ray), want, "{name}: {ray:?}");
             seen += want.is_some() as usize;
+            seen_mesh += want.is_some_and(|h| !accel.analytic.contains(&h.inst)) as usize;
         }
     }
     assert!(seen > 100, "only {seen} rays saw an emitter");
+    assert!(seen_mesh > 100, "only {seen_mesh} rays saw the mesh emitter");
 }
 
 #[test]
@@ -388,6 +431,46 @@ fn face_shading_matches_interpolation_and_tangents_follow_anisotropy() {
             "teapot_phong" => assert!(smooth > hits / 4, "{name}: {smooth} smooth"),
             "brushed_steel_teapot" => assert!(tangents > hits / 4, "{tangents} tangents"),
             _ => {}
+        }
+    }
+}
+
+/// The offset scale's plain comparisons give `OFFSET_REL * max(|p|_inf, extent * 1e-3,
+/// 1e-6)` with `f32::max`, bit for bit, on points from the origin to far outside the scene,
+/// with ties between components and against the floor, for a small, a unit and a huge
+/// scene (whose floors are 1e-6 and extent * 1e-3).
+#[test]
+fn the_offset_scale_is_the_largest_component_or_the_floor() {
+    let mut rng = Rng::new(0x0ff5e7, 2);
+    for size in [1e-5f32, 1.0, 3e4] {
+        let mesh = Arc::new(soup(4, &mut rng));
+        let s = scene(
+            vec![object(mesh, Mat4::from_scale(Vec3::splat(size)))],
+            Vec::new(),
+        );
+        let accel = Accel::new(&s);
+        let floor = (accel.extent * 1e-3).max(1e-6);
+        let reference = |p: Vec3| OFFSET_REL * max_abs(p).max(accel.extent * 1e-3).max(1e-6);
+        let mut points = vec![
+            Vec3::ZERO,
+            Vec3::splat(floor),
+            Vec3::new(-floor, floor, 0.0),
+        ];
+        for _ in 0..20_000 {
+            let scale = 10f32.powf(rng.uniform() * 16.0 - 8.0) * size;
+            let mut p =
+                (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0) * scale;
+            if rng.uniform() < 0.2 {
+                p.y = -p.x; // a tie between two components
+            }
+            points.push(p);
+        }
+        for p in points {
+            assert_eq!(
+                accel.offset_scale(p).to_bits(),
+                reference(p).to_bits(),
+                "p {p:?}, scene size {size}"
+            );
         }
     }
 }

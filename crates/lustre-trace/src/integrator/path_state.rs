@@ -148,7 +148,7 @@ impl PathState {
     }
 
     /// The hit of the path's ray: only what it sees of the emitters if the path ends at
-    /// that vertex and every emitter is analytic (see [`Accel::visible_emitter`]).
+    /// that vertex and every emitter can be tested alone (see [`Accel::visible_emitter`]).
     /// `emitters_only_allowed` is false when a miss means something (an environment): then
     /// every ray needs its true closest hit.
     pub(crate) fn find_hit(
@@ -162,7 +162,7 @@ impl PathState {
         self.hit = if self.bounce > 0
             && !may_scatter
             && emitters_only_allowed
-            && accel.emitters_are_analytic()
+            && accel.emitters_testable_alone()
         {
             accel.visible_emitter(&self.ray)
         } else {
