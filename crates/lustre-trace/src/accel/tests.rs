@@ -318,7 +318,10 @@ fn visible_emitter_is_the_closest_hit_when_that_is_an_emitter() {
         }
     }
     assert!(seen > 100, "only {seen} rays saw an emitter");
-    assert!(seen_mesh > 100, "only {seen_mesh} rays saw the mesh emitter");
+    assert!(
+        seen_mesh > 100,
+        "only {seen_mesh} rays saw the mesh emitter"
+    );
 }
 
 #[test]
