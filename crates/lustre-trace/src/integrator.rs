@@ -94,6 +94,26 @@ pub struct Tracer<'a> {
     footprint: lustre_core::texture::footprint::PixelFootprint,
     /// The largest RGB component a finished sample may carry (the scene's `sample_clamp`).
     sample_clamp: Option<f32>,
+    /// Per scene material: whether it transmits and whether it is purely specular, asked
+    /// once here instead of through its lobes' models at every vertex (a textured material
+    /// is built anew at each hit and asked there).
+    material_kinds: Vec<MaterialKind>,
+}
+
+/// What the path loop asks of a material at every vertex.
+#[derive(Clone, Copy)]
+struct MaterialKind {
+    transmits: bool,
+    purely_specular: bool,
+}
+
+impl MaterialKind {
+    fn of(m: &lustre_core::material::Material) -> MaterialKind {
+        MaterialKind {
+            transmits: m.transmits(),
+            purely_specular: m.is_purely_specular(),
+        }
+    }
 }
 
 /// What one camera sample is evaluated in: its colour context (the render's RGB one, or the
@@ -155,6 +175,7 @@ impl<'a> Tracer<'a> {
             subsurface: SubsurfaceLight::build(scene, accel),
             footprint: lustre_core::texture::footprint::PixelFootprint::new(&scene.camera),
             sample_clamp: scene.settings.sample_clamp,
+            material_kinds: scene.materials.iter().map(MaterialKind::of).collect(),
         }
     }
 
@@ -427,10 +448,13 @@ impl<'a> Tracer<'a> {
             p.done = true;
             return;
         }
-        let Some(material) = s
-            .object
-            .and_then(|o| self.scene.objects.get(o))
-            .and_then(|o| self.scene.materials.get(o.material))
+        let Some((material, kind)) =
+            s.object
+                .and_then(|o| self.scene.objects.get(o))
+                .and_then(|o| {
+                    let m = self.scene.materials.get(o.material)?;
+                    Some((m, self.material_kinds[o.material]))
+                })
         else {
             p.done = true; // a pure emitter (Accel leaves out objects without a material)
             return;
@@ -438,19 +462,19 @@ impl<'a> Tracer<'a> {
         // A textured material is built at the hit's UV, with the camera's pixel footprint
         // there; a hit without UVs reads the textures at UV (0, 0).
         let at_hit;
-        let material = match &material.textures {
-            None => material,
+        let (material, kind) = match &material.textures {
+            None => (material, kind),
             Some(_) => {
                 let tp = match accel.uv_triangle(&hit) {
                     Some(tri) => self.footprint.at(&tri, s.p),
                     None => lustre_core::texture::TexPoint::default(),
                 };
                 at_hit = material.at_point_in(&tp, ctx.mode).into_owned();
-                &at_hit
+                (&at_hit, MaterialKind::of(&at_hit))
             }
         };
 
-        let transmissive = material.transmits();
+        let transmissive = kind.transmits;
         let (base, frame) = self.shading_frames(material, &hit, &s, wo, transmissive);
         let hero_wave;
         let (wave, ctx) = if transmissive && p.hero.is_none() && material.dispersive(ctx) {
@@ -532,7 +556,7 @@ impl<'a> Tracer<'a> {
         let u_light = rng.uniform2();
         let to_env = u_sel < self.p_env;
         if let (true, Some(env)) = (to_env, &self.env) {
-            if !material.is_purely_specular() {
+            if !kind.purely_specular {
                 self.sample_environment(
                     env,
                     p,
@@ -547,7 +571,7 @@ impl<'a> Tracer<'a> {
                     ctx,
                 );
             }
-        } else if !self.emitters.is_empty() && !material.is_purely_specular() {
+        } else if !self.emitters.is_empty() && !kind.purely_specular {
             // The selection number rescaled to [0, 1) for the area lights' own choice (the
             // same number as before when there is no environment: p_env = 0).
             let u_sel = if self.p_env > 0.0 {
