@@ -353,6 +353,24 @@ impl<'a> Shader<'a> {
         }
     }
 
+    /// [`Shader::environment_rgb`] at eight points at once ([`crate::ibl::lanes`]): lane l
+    /// (of `0..len`) is the point with frame and view `frame`'s and `wo`'s lane l, of scene
+    /// material `material[l]` with model `brdf(l)`; each lane has `environment_rgb`'s bits.
+    #[inline(always)]
+    pub fn environment_rgb_lanes<'b>(
+        &self,
+        len: usize,
+        material: &[usize; crate::ibl::lanes::LANES],
+        brdf: impl Fn(usize) -> &'b dyn Brdf,
+        frame: &crate::ibl::lanes::FrameLanes,
+        wo: &crate::ibl::lanes::V8,
+    ) -> [Spectrum; crate::ibl::lanes::LANES] {
+        match &self.env {
+            Some(env) => env.shade_rgb_lanes(len, material, brdf, frame, wo),
+            None => [Spectrum::ZERO; crate::ibl::lanes::LANES],
+        }
+    }
+
     /// As [`Shader::shade`], for `brdf` standing for the environment's material number
     /// `material` at this point (a textured material rebuilt at its texture lookups): the
     /// environment reads that material's response, the lights and the sun `brdf` itself.

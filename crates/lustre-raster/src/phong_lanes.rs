@@ -11,8 +11,9 @@
 //! direction to the viewer, the two-sided orientation of `lustre_core::two_sided`, the
 //! shading frame (`Frame::from_normal`), and per light the incidence and both directions in
 //! the local frame. Only the reflection model itself (`Brdf::eval`, any model), the sum
-//! over lights and the environment's term (`Shader::environment_rgb`, given each lane's
-//! frame) run per lane, through the same functions as the scalar path.
+//! over lights run per lane, through the same functions as the scalar path; the
+//! environment's term is `Shader::environment_rgb_lanes` (`lustre_core::ibl::lanes`), given
+//! the lanes' frames.
 //!
 //! The lane code performs the scalar path's IEEE-754 single-precision operations in the
 //! same order (glam's `dot` is `(x x' + y y') + z z'`, its `normalize_or_zero` a multiply by
@@ -25,9 +26,9 @@
 
 use crate::fragment::TriangleRef;
 use lustre_core::brdf::Brdf;
+use lustre_core::ibl::lanes::{FrameLanes, F8, V8};
 use lustre_core::light::LightKind;
 use lustre_core::material::Material;
-use lustre_core::math::Frame;
 use lustre_core::math::{Vec3, Vec4};
 use lustre_core::scene::{Scene, ShadingMode};
 use lustre_core::shading::{LightSet, Shader};
@@ -54,7 +55,7 @@ pub(crate) struct LaneLighting<'a> {
     ambient: Vec<Option<Spectrum>>,
     /// Where the viewer is.
     view: View,
-    /// The scene has an environment: its term (`Shader::environment_rgb`) is added to each
+    /// The scene has an environment: its term (`Shader::environment_rgb_lanes`) is added to each
     /// pixel's sum of lights.
     environment: bool,
     /// Run the AVX2 build of the kernel.
@@ -368,6 +369,16 @@ impl V {
         }
     }
 
+    /// The same lanes in `lustre_core::ibl::lanes`' type.
+    #[inline(always)]
+    fn lanes(self) -> V8 {
+        V8 {
+            x: F8(self.x),
+            y: F8(self.y),
+            z: F8(self.z),
+        }
+    }
+
     /// `b0 c0 + b1 c1 + b2 c2`, summed left to right as glam's operators do.
     #[inline(always)]
     fn interpolate(c: &[V; 3], b: [Lane; 3]) -> V {
@@ -498,14 +509,20 @@ fn shade_lanes(
     if lighting.environment {
         // `Shader::shade_material`: the lights' sanitised sum plus the environment's term,
         // sanitised again where `PixelShader::at` does.
-        for (l, o) in out.iter_mut().enumerate().take(b.len) {
-            let frame = Frame {
-                s: s_env.get(l),
-                t: t_env.get(l),
-                n: n_env.get(l),
-            };
-            let m = b.material[l];
-            *o += shader.environment_rgb(Some(m), &materials[m], &frame, wo.get(l));
+        let frame = FrameLanes {
+            s: s_env.lanes(),
+            t: t_env.lanes(),
+            n: n_env.lanes(),
+        };
+        let env = shader.environment_rgb_lanes(
+            b.len,
+            &b.material,
+            |l| &materials[b.material[l]],
+            &frame,
+            &wo.lanes(),
+        );
+        for (o, e) in out.iter_mut().zip(env).take(b.len) {
+            *o += e;
         }
         sanitize(&mut out);
     }

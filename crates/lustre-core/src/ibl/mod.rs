@@ -44,6 +44,7 @@
 //! (the editor's drag) and re-rendering does not filter the map again.
 
 pub mod equirect;
+pub mod lanes;
 pub mod octahedral;
 pub mod prefilter;
 pub mod sh;

@@ -28,6 +28,7 @@
 //! floats lose less than 0.05 % of each value and flush values below 6.1e-5 (relative to
 //! the map's brightest texel, if that is above 60000) to zero.
 
+use super::lanes::{F8, V8};
 use super::prefilter::{Pyramid, BASE_WIDTH, LEVELS};
 use crate::math::{Vec2, Vec3};
 use crate::spectrum::{Spectrum, LANES};
@@ -66,6 +67,20 @@ pub fn encode(d: Vec3) -> Vec2 {
         pz = (1.0 - ax).copysign(pz);
     }
     Vec2::new(0.5 * px + 0.5, 0.5 * pz + 0.5)
+}
+
+/// [`encode`] of each lane's direction: the lanes' u and v, each with `encode`'s bits.
+#[inline(always)]
+pub fn encode_lanes(d: &V8) -> (F8, F8) {
+    let s = (d.x.map(f32::abs) + d.y.map(f32::abs) + d.z.map(f32::abs)).map(|a| 1.0 / a);
+    let (px, pz) = (d.x * s, d.z * s);
+    let below = d.y.test(F8::splat(0.0), |a, b| a < b);
+    let (ax, az) = (px.map(f32::abs), pz.map(f32::abs));
+    let folded_x = az.zip(px, |a, p| (1.0 - a).copysign(p));
+    let folded_z = ax.zip(pz, |a, p| (1.0 - a).copysign(p));
+    let (px, pz) = (F8::pick(below, folded_x, px), F8::pick(below, folded_z, pz));
+    let half = F8::splat(0.5);
+    (half * px + half, half * pz + half)
 }
 
 /// The unit direction at unit-square position `uv` (any real `uv`: a point outside the
@@ -161,7 +176,13 @@ impl OctLevel {
     /// would otherwise spill.
     #[inline(always)]
     pub fn lookup(&self, group: usize, d: Vec3) -> Spectrum {
-        let uv = encode(d);
+        self.read(group, encode(d))
+    }
+
+    /// The bilinear read at unit-square position `uv` ([`encode`]'s), in group `group`'s
+    /// lanes.
+    #[inline(always)]
+    pub fn read(&self, group: usize, uv: Vec2) -> Spectrum {
         let side = self.side as f32;
         let stride = self.side as usize + 2;
         // Border-relative coordinates: in [0.5, side + 0.5], so truncation is the floor.

@@ -22,8 +22,9 @@
 //! Reference: R. Ramamoorthi and P. Hanrahan, "An Efficient Representation for Irradiance
 //! Environment Maps", SIGGRAPH 2001, pp. 497-500.
 
+use super::lanes::{Arith, F8, V8};
 use crate::math::Vec3;
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, LANES};
 use std::f32::consts::PI;
 
 /// Number of coefficients kept: bands 0, 1, 2 (nine) and band 4 (nine).
@@ -39,7 +40,7 @@ pub type ShCoeffs = [Spectrum; SH_COUNT];
 /// The map frame's +Y is up; the irradiance is a sum over whole bands, which is invariant
 /// under rotation, so any fixed choice of axes gives the same E(n).
 pub fn basis(d: Vec3) -> [f32; SH_COUNT] {
-    let p = polynomials(d);
+    let p = polynomials(d.x, d.y, d.z);
     std::array::from_fn(|i| BASIS_SCALE[i] * p[i])
 }
 
@@ -50,32 +51,34 @@ const BASIS_SCALE: [f32; SH_COUNT] = [
     1.770_131, 0.625_836,
 ];
 
-/// The polynomial part of each entry of [`basis`] (the entry without its constant).
+/// The polynomial part of each entry of [`basis`] (the entry without its constant), for
+/// one direction (`T = f32`) or a lane of directions ([`F8`]): the same operations either
+/// way.
 #[inline(always)]
-fn polynomials(d: Vec3) -> [f32; SH_COUNT] {
-    let (x, y, z) = (d.x, d.y, d.z);
+fn polynomials<T: Arith>(x: T, y: T, z: T) -> [T; SH_COUNT] {
+    let c = T::constant;
     let (x2, y2, z2) = (x * x, y * y, z * z);
     let (xy, yz, xz) = (x * y, y * z, x * z);
     let x2_y2 = x2 - y2;
     [
-        1.0,
+        c(1.0),
         y,
         z,
         x,
         xy,
         yz,
-        3.0 * z2 - 1.0,
+        c(3.0) * z2 - c(1.0),
         xz,
         x2_y2,
         xy * x2_y2,
-        (3.0 * x2 - y2) * yz,
-        xy * (7.0 * z2 - 1.0),
-        yz * (7.0 * z2 - 3.0),
-        35.0 * z2 * z2 - 30.0 * z2 + 3.0,
-        xz * (7.0 * z2 - 3.0),
-        x2_y2 * (7.0 * z2 - 1.0),
-        (x2 - 3.0 * y2) * xz,
-        x2 * x2 - 6.0 * x2 * y2 + y2 * y2,
+        (c(3.0) * x2 - y2) * yz,
+        xy * (c(7.0) * z2 - c(1.0)),
+        yz * (c(7.0) * z2 - c(3.0)),
+        c(35.0) * z2 * z2 - c(30.0) * z2 + c(3.0),
+        xz * (c(7.0) * z2 - c(3.0)),
+        x2_y2 * (c(7.0) * z2 - c(1.0)),
+        (x2 - c(3.0) * y2) * xz,
+        x2 * x2 - c(6.0) * x2 * y2 + y2 * y2,
     ]
 }
 
@@ -159,12 +162,26 @@ impl IrradianceSeries {
     /// into the raster's per-pixel caller, whose registers it would otherwise spill.
     #[inline(always)]
     pub fn eval(&self, n: Vec3) -> Spectrum {
-        let p = polynomials(n);
+        let p = polynomials(n.x, n.y, n.z);
         let mut e = self.terms[0];
         for i in 1..SH_COUNT {
             e += self.terms[i] * p[i];
         }
         e.map(|v| v.max(0.0))
+    }
+
+    /// [`IrradianceSeries::eval`] at each lane's normal, colour lane by colour lane: entry
+    /// c holds colour lane c of every point, with each point's bits of `eval`.
+    #[inline(always)]
+    pub fn eval_lanes(&self, n: &V8) -> [F8; LANES] {
+        let p = polynomials(n.x, n.y, n.z);
+        std::array::from_fn(|c| {
+            let mut e = F8::splat(self.terms[0][c]);
+            for i in 1..SH_COUNT {
+                e = e + F8::splat(self.terms[i][c]) * p[i];
+            }
+            e.map(|v| v.max(0.0))
+        })
     }
 }
 

@@ -164,3 +164,108 @@ fn lanes_give_the_scalar_bytes_under_an_environment() {
     s.lights.clear();
     assert!(same_bytes(&s) > 10_000);
 }
+
+/// Random unit vectors, frames and materials through `EnvShading::shade_rgb_lanes` and
+/// through `EnvShading::shade_material` one point at a time: the same bits in every lane
+/// (all four colour lanes), under the studio, the sky (its sun evaluated per lane) and a
+/// rotated studio (the map frame's transform), for packed materials (Phong, Lambert,
+/// microfacet models, plastic, Ward) and for those the one-point code shades lane by lane (two glossy
+/// lobes, a textured material), views from behind the surface included.
+#[test]
+fn the_lane_environment_term_has_the_one_point_bits() {
+    use lustre_core::brdf::{Brdf, EvalContext};
+    use lustre_core::ibl::lanes::{FrameLanes, F8, LANES, V8};
+    use lustre_core::ibl::EnvShading;
+    use lustre_core::math::{Frame, Mat3};
+
+    let d = lustre_testkit::scratch_dir("raster-env-lanes");
+    let textured = lustre_testkit::load(
+        &lustre_testkit::scenes::BallOnFloor {
+            ball: "model = \"phong\"\ncolor = { texture = \"checker\", a = [0.9, 0.2, 0.1], b = [0.1, 0.1, 0.8], scale = 4 }",
+            ..Default::default()
+        }
+        .text(),
+        &d,
+    )
+    .materials;
+    let mut two_lobes = phong([0.8, 0.3, 0.2], 0.1, 0.6, 0.3, 32.0);
+    two_lobes.lobes.extend(model("cook_torrance").lobes);
+    let mut mats = vec![
+        phong([0.8, 0.3, 0.2], 0.1, 0.6, 0.3, 32.0),
+        lambert([0.2, 0.7, 0.4]),
+        model("cook_torrance"),
+        model("conductor"),
+        model("plastic"),
+        model("ward"),
+        two_lobes,
+    ];
+    mats.extend(textured.into_iter().filter(|m| m.textures.is_some()));
+    assert_eq!(mats.len(), 8, "the textured material");
+    let mut rotated = lustre_core::environment::named("studio").unwrap();
+    rotated.orientation = Mat3::from_rotation_y(0.7) * Mat3::from_rotation_x(0.3);
+    let envs = [
+        ("studio", lustre_core::environment::named("studio").unwrap()),
+        ("sky", lustre_core::environment::named("sky").unwrap()),
+        ("rotated studio", rotated),
+    ];
+    let mut state = 0x9e37_79b9_u32;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 17;
+        state ^= state << 5;
+        (state as f32 / u32::MAX as f32) * 2.0 - 1.0
+    };
+    let mut unit = move || loop {
+        let v = Vec3::new(next(), next(), next());
+        if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
+            break v.normalize();
+        }
+    };
+    for (name, env) in &envs {
+        let shading = EnvShading::new(env, &mats, &[EvalContext::RGB], std::f32::consts::PI);
+        let (mut lit, mut compared) = (0, 0);
+        for round in 0..400 {
+            let len = 1 + round % LANES;
+            let mut frames = [Frame::from_normal(Vec3::Z); LANES];
+            let mut wos = [Vec3::Z; LANES];
+            let mut material = [0usize; LANES];
+            for l in 0..LANES {
+                frames[l] = Frame::from_normal(unit());
+                wos[l] = unit();
+                // One index past the materials: no environment light.
+                material[l] = (next().abs() * (mats.len() + 1) as f32) as usize % (mats.len() + 1);
+            }
+            let lanes = |f: &dyn Fn(usize) -> Vec3| V8 {
+                x: F8(std::array::from_fn(|l| f(l).x)),
+                y: F8(std::array::from_fn(|l| f(l).y)),
+                z: F8(std::array::from_fn(|l| f(l).z)),
+            };
+            let frame = FrameLanes {
+                s: lanes(&|l| frames[l].s),
+                t: lanes(&|l| frames[l].t),
+                n: lanes(&|l| frames[l].n),
+            };
+            let brdf = |l: usize| -> &dyn Brdf { mats.get(material[l]).unwrap_or(&mats[0]) };
+            let got = shading.shade_rgb_lanes(len, &material, brdf, &frame, &lanes(&|l| wos[l]));
+            for l in 0..LANES {
+                let want = if l < len {
+                    shading.shade_material(0, Some(material[l]), brdf(l), &frames[l], wos[l], true)
+                } else {
+                    lustre_core::spectrum::Spectrum::ZERO
+                };
+                assert_eq!(
+                    got[l].0.map(f32::to_bits),
+                    want.0.map(f32::to_bits),
+                    "{name}, round {round}, lane {l} (material {}): {:?} against {:?}",
+                    material[l],
+                    got[l],
+                    want
+                );
+                compared += 1;
+                lit += usize::from(!want.is_black());
+            }
+        }
+        // Most points face the viewer's side of their frame and are lit.
+        assert!(lit > compared / 3, "{name}: {lit} of {compared} lit");
+    }
+}

@@ -1,0 +1,342 @@
+//! The environment's term for eight points at once: [`EnvShading::shade_material`] in RGB
+//! mode (group 0, the sun visible) over lanes, for a renderer that shades eight pixels
+//! together (the raster's per-pixel Phong path).
+//!
+//! What depends on the point only — the orientation toward the viewer, the view-angle bins,
+//! the SH irradiance series, the mirror-side direction m and its octahedral (u, v) — is
+//! computed for the eight points together, structure of arrays ([`F8`], [`V8`]: plain
+//! `[f32; 8]` loops that the compiler turns into vector instructions); what reads a
+//! material's records or a level's texels (the two bins' records, the four half-float
+//! texels, their bilinear blend, the sun's model evaluation) stays one point at a time in
+//! the four colour lanes of a [`Spectrum`], as the one-point code does it. A material
+//! without packed bins ([`PackedBins`]: textured, or with several or varying glossy parts)
+//! is shaded by the one-point code, lane by lane.
+//!
+//! Every lane performs the one-point code's IEEE-754 single-precision operations in the
+//! same order — the SH polynomials are one generic function for both ([`Arith`]), the
+//! other steps are written out beside their scalar originals — with no fused multiply-add
+//! and no approximate reciprocal or square root, so each lane's result has the one-point
+//! result's bits (tested below on random frames, views and materials under the studio,
+//! the sky and a rotated studio, and in the raster's `lane_shading` tests on whole images).
+
+use super::{EnvShading, PackedBins};
+use crate::brdf::Brdf;
+use crate::math::{Frame, Vec2, Vec3};
+use crate::spectrum::Spectrum;
+use std::ops::{Add, Mul, Neg, Sub};
+
+/// Points shaded together.
+pub const LANES: usize = 8;
+
+/// One f32 per lane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct F8(pub [f32; LANES]);
+
+/// A three-vector per lane, structure of arrays.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct V8 {
+    pub x: F8,
+    pub y: F8,
+    pub z: F8,
+}
+
+/// A shading frame per lane (the frame `direct_lighting` takes, before it is turned to the
+/// viewer's side).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameLanes {
+    pub s: V8,
+    pub t: V8,
+    pub n: V8,
+}
+
+/// Arithmetic shared by one value and a lane of values, so that a formula written once
+/// (the SH polynomials) performs the same operations in both.
+pub trait Arith: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
+    fn constant(v: f32) -> Self;
+}
+
+impl Arith for f32 {
+    #[inline(always)]
+    fn constant(v: f32) -> f32 {
+        v
+    }
+}
+
+impl Arith for F8 {
+    #[inline(always)]
+    fn constant(v: f32) -> F8 {
+        F8::splat(v)
+    }
+}
+
+/// Lane masks: all bits set where a comparison held, none where it failed (a vector
+/// compare's result, so that a selection is bit operations).
+#[derive(Clone, Copy, Debug)]
+pub struct M8([u32; LANES]);
+
+impl M8 {
+    #[inline(always)]
+    pub fn get(self, l: usize) -> bool {
+        self.0[l] != 0
+    }
+}
+
+impl F8 {
+    #[inline(always)]
+    pub fn splat(v: f32) -> F8 {
+        F8([v; LANES])
+    }
+
+    #[inline(always)]
+    pub fn map(self, f: impl Fn(f32) -> f32) -> F8 {
+        F8(std::array::from_fn(|i| f(self.0[i])))
+    }
+
+    #[inline(always)]
+    pub fn zip(self, o: F8, f: impl Fn(f32, f32) -> f32) -> F8 {
+        F8(std::array::from_fn(|i| f(self.0[i], o.0[i])))
+    }
+
+    /// Lanes where `f(self, o)` holds.
+    #[inline(always)]
+    pub fn test(self, o: F8, f: impl Fn(f32, f32) -> bool) -> M8 {
+        M8(std::array::from_fn(|i| {
+            if f(self.0[i], o.0[i]) {
+                u32::MAX
+            } else {
+                0
+            }
+        }))
+    }
+
+    /// `a` where the mask is set, else `b`, lane by lane.
+    #[inline(always)]
+    pub fn pick(m: M8, a: F8, b: F8) -> F8 {
+        F8(std::array::from_fn(|i| {
+            f32::from_bits((a.0[i].to_bits() & m.0[i]) | (b.0[i].to_bits() & !m.0[i]))
+        }))
+    }
+}
+
+macro_rules! lanewise {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F8 {
+            type Output = F8;
+            #[inline(always)]
+            fn $f(self, o: F8) -> F8 {
+                self.zip(o, |a, b| a $op b)
+            }
+        }
+    };
+}
+lanewise!(Add, add, +);
+lanewise!(Sub, sub, -);
+lanewise!(Mul, mul, *);
+
+impl Neg for F8 {
+    type Output = F8;
+    #[inline(always)]
+    fn neg(self) -> F8 {
+        self.map(|v| -v)
+    }
+}
+
+impl V8 {
+    #[inline(always)]
+    pub fn get(&self, l: usize) -> Vec3 {
+        Vec3::new(self.x.0[l], self.y.0[l], self.z.0[l])
+    }
+
+    /// glam's `dot`: `(x x' + y y') + z z'`.
+    #[inline(always)]
+    pub fn dot(&self, o: &V8) -> F8 {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    /// Each lane's vector times its lane of `k` (glam's `Vec3 * f32`).
+    #[inline(always)]
+    pub fn scale(&self, k: F8) -> V8 {
+        V8 {
+            x: self.x * k,
+            y: self.y * k,
+            z: self.z * k,
+        }
+    }
+
+    #[inline(always)]
+    pub fn add(&self, o: &V8) -> V8 {
+        V8 {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+
+    #[inline(always)]
+    pub fn sub(&self, o: &V8) -> V8 {
+        V8 {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+
+    #[inline(always)]
+    pub fn neg(&self) -> V8 {
+        V8 {
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
+    }
+
+    #[inline(always)]
+    pub fn pick(m: M8, a: &V8, b: &V8) -> V8 {
+        V8 {
+            x: F8::pick(m, a.x, b.x),
+            y: F8::pick(m, a.y, b.y),
+            z: F8::pick(m, a.z, b.z),
+        }
+    }
+}
+
+impl EnvShading<'_> {
+    /// [`EnvShading::shade_material`] in group 0 with the sun visible (what
+    /// `Shader::environment_rgb` adds in RGB mode) for lanes `0..len`: lane l is the point
+    /// with shading frame `frame`'s lane l, direction to the viewer `wo`'s lane l, scene
+    /// material `material[l]`, and model `brdf(l)` (the material itself where it is
+    /// untextured). Each lane has the one-point result's bits; lanes from `len` on are zero.
+    #[inline(always)]
+    pub fn shade_rgb_lanes<'b>(
+        &self,
+        len: usize,
+        material: &[usize; LANES],
+        brdf: impl Fn(usize) -> &'b dyn Brdf,
+        frame: &FrameLanes,
+        wo: &V8,
+    ) -> [Spectrum; LANES] {
+        let mut out = [Spectrum::ZERO; LANES];
+        let mut packed: [Option<&PackedBins>; LANES] = [None; LANES];
+        for l in 0..len.min(LANES) {
+            let m = material[l];
+            match self.packed.get(m) {
+                Some(Some(p)) => packed[l] = Some(p),
+                Some(None) => {
+                    out[l] = self.shade_material(
+                        0,
+                        Some(m),
+                        brdf(l),
+                        &frame_at(frame, l),
+                        wo.get(l),
+                        true,
+                    )
+                }
+                // Not one of the materials: no environment light, as `shade_material`.
+                None => {}
+            }
+        }
+        if packed.iter().any(Option::is_some) {
+            self.packed_lanes(&packed, &brdf, frame, wo, &mut out);
+        }
+        out
+    }
+
+    /// The lanes with packed bins (`packed[l]`), written to `out[l]`: the one-point path of
+    /// [`EnvShading::shade_material`] with [`EnvShading::packed_terms`], over lanes.
+    #[inline(always)]
+    fn packed_lanes<'b>(
+        &self,
+        packed: &[Option<&PackedBins>; LANES],
+        brdf: &impl Fn(usize) -> &'b dyn Brdf,
+        frame: &FrameLanes,
+        wo: &V8,
+        out: &mut [Spectrum; LANES],
+    ) {
+        // `two_sided::frame_facing`.
+        let away = wo.dot(&frame.n).test(F8::splat(0.0), |a, b| a < b);
+        let n = V8::pick(away, &frame.n.neg(), &frame.n);
+        let cos_o = wo.dot(&n).map(|c| c.clamp(0.0, 1.0));
+        // `BinWeight::at`.
+        let k = super::split_sum::COS_BINS;
+        let p = cos_o.map(|c| (c * k as f32 - 0.5).clamp(0.0, (k - 1) as f32));
+        // p >= 0 or NaN: the i32 conversion truncates as `as usize` does (NaN to 0).
+        let lo: [usize; LANES] = std::array::from_fn(|i| p.0[i] as i32 as usize);
+        let t = F8(std::array::from_fn(|i| p.0[i] - lo[i] as f32));
+        let s = F8::splat(1.0) - t;
+        // `packed_terms`.
+        let e = self.irradiance[0].eval_lanes(&self.to_map_lanes(&n));
+        let v = n.scale(cos_o).sub(wo);
+        let v_len = v.dot(&v).map(f32::sqrt);
+        let mut mt = F8::splat(0.0);
+        let mut mn = F8::splat(0.0);
+        let mut bins = [None; LANES];
+        for (l, p) in packed.iter().enumerate() {
+            if let Some(p) = p {
+                // Group 0's block is the first `k` bins.
+                let (lo, hi) = (&p.bins[lo[l]], &p.bins[(lo[l] + 1).min(k - 1)]);
+                let (s, t) = (s.0[l], t.0[l]);
+                mt.0[l] = lo.direction.0 * s + hi.direction.0 * t;
+                mn.0[l] = lo.direction.1 * s + hi.direction.1 * t;
+                bins[l] = Some((lo, hi));
+            }
+        }
+        let m = n.scale(mn * v_len).add(&v.scale(mt));
+        let m = V8::pick(m.dot(&m).test(F8::splat(0.0), |a, b| a > b), &m, &n);
+        let (u, w) = super::octahedral::encode_lanes(&self.to_map_lanes(&m));
+        let sun = self.sun.as_ref();
+        let t_facing = sun.map(|_| V8::pick(away, &frame.t.neg(), &frame.t));
+        for (l, bins) in bins.iter().enumerate() {
+            let (Some((lo, hi)), Some(p)) = (bins, packed[l]) else {
+                continue;
+            };
+            let (s, t) = (s.0[l], t.0[l]);
+            let e = Spectrum([e[0].0[l], e[1].0[l], e[2].0[l], e[3].0[l]]);
+            let mut o = e * (lo.diffuse * s + hi.diffuse * t);
+            if let Some(level) = &p.level {
+                o += (lo.glossy * s + hi.glossy * t) * level.read(0, Vec2::new(u.0[l], w.0[l]));
+            }
+            if let (Some((dir, e_sun)), Some(t_facing)) = (sun, &t_facing) {
+                let frame = Frame {
+                    s: frame.s.get(l),
+                    t: t_facing.get(l),
+                    n: n.get(l),
+                };
+                let wi = frame.to_local(*dir);
+                if wi.z > 0.0 {
+                    let f = brdf(l).eval(frame.to_local(wo.get(l)), wi, &self.contexts[0]);
+                    o += f * e_sun[0] * wi.z;
+                }
+            }
+            out[l] = o.sanitized();
+        }
+    }
+
+    /// [`EnvShading::to_map`] of each lane (glam's `Mat3 * Vec3`: `(x_axis v.x + y_axis
+    /// v.y) + z_axis v.z`).
+    #[inline(always)]
+    fn to_map_lanes(&self, v: &V8) -> V8 {
+        let Some(m) = &self.to_map else {
+            return *v;
+        };
+        let row = |c: fn(Vec3) -> f32| {
+            F8::splat(c(m.x_axis)) * v.x
+                + F8::splat(c(m.y_axis)) * v.y
+                + F8::splat(c(m.z_axis)) * v.z
+        };
+        V8 {
+            x: row(|a| a.x),
+            y: row(|a| a.y),
+            z: row(|a| a.z),
+        }
+    }
+}
+
+/// Lane `l` of `frame`.
+#[inline(always)]
+fn frame_at(frame: &FrameLanes, l: usize) -> Frame {
+    Frame {
+        s: frame.s.get(l),
+        t: frame.t.get(l),
+        n: frame.n.get(l),
+    }
+}
