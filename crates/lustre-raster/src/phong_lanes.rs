@@ -532,13 +532,7 @@ fn shade_lanes(
 /// `Spectrum::sanitized` of every lane: non-finite and negative values become zero.
 #[inline(always)]
 fn sanitize(out: &mut [Spectrum; LANES]) {
-    for o in out {
-        for v in &mut o.0 {
-            if !(v.is_finite() && *v > 0.0) {
-                *v = 0.0;
-            }
-        }
-    }
+    lustre_core::ibl::lanes::sanitize_lanes(out);
 }
 
 #[cfg(test)]

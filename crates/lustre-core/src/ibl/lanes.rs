@@ -283,6 +283,13 @@ impl EnvShading<'_> {
         let m = n.scale(mn * v_len).add(&v.scale(mt));
         let m = V8::pick(m.dot(&m).test(F8::splat(0.0), |a, b| a > b), &m, &n);
         let (u, w) = super::octahedral::encode_lanes(&self.to_map_lanes(&m));
+        // Where every lane's level is one level (one material, the common case), the
+        // texel positions are found for the lanes together.
+        let mut levels = packed.iter().flatten().filter_map(|p| p.level.as_ref());
+        let first = levels.next();
+        let shared = first
+            .filter(|f| levels.all(|l| std::ptr::eq(l, *f)))
+            .map(|f| (f, f.positions_lanes(u, w)));
         let sun = self.sun.as_ref();
         let t_facing = sun.map(|_| V8::pick(away, &frame.t.neg(), &frame.t));
         for (l, bins) in bins.iter().enumerate() {
@@ -293,7 +300,11 @@ impl EnvShading<'_> {
             let e = Spectrum([e[0].0[l], e[1].0[l], e[2].0[l], e[3].0[l]]);
             let mut o = e * (lo.diffuse * s + hi.diffuse * t);
             if let Some(level) = &p.level {
-                o += (lo.glossy * s + hi.glossy * t) * level.read(0, Vec2::new(u.0[l], w.0[l]));
+                let l_env = match shared {
+                    Some((_, (base, fx, fy))) => level.blend(base[l], fx.0[l], fy.0[l]),
+                    None => level.read(0, Vec2::new(u.0[l], w.0[l])),
+                };
+                o += (lo.glossy * s + hi.glossy * t) * l_env;
             }
             if let (Some((dir, e_sun)), Some(t_facing)) = (sun, &t_facing) {
                 let frame = Frame {
@@ -307,8 +318,11 @@ impl EnvShading<'_> {
                     o += f * e_sun[0] * wi.z;
                 }
             }
-            out[l] = o.sanitized();
+            out[l] = o;
         }
+        // `Spectrum::sanitized` of the packed lanes (the others are already sanitised or
+        // zero, which it leaves as they are).
+        sanitize_lanes(out);
     }
 
     /// [`EnvShading::to_map`] of each lane (glam's `Mat3 * Vec3`: `(x_axis v.x + y_axis
@@ -327,6 +341,21 @@ impl EnvShading<'_> {
             x: row(|a| a.x),
             y: row(|a| a.y),
             z: row(|a| a.z),
+        }
+    }
+}
+
+/// `Spectrum::sanitized` of every lane, as selections the compiler vectorises: `is_finite()
+/// && v > 0` is `0 < v < infinity`.
+#[inline(always)]
+pub fn sanitize_lanes(out: &mut [Spectrum; LANES]) {
+    for o in out {
+        for v in &mut o.0 {
+            *v = if *v > 0.0 && *v < f32::INFINITY {
+                *v
+            } else {
+                0.0
+            };
         }
     }
 }

@@ -192,11 +192,43 @@ impl OctLevel {
             (sy as usize).min(self.side as usize),
         );
         let (fx, fy) = (sx - x0 as f32, sy - y0 as f32);
-        let base = group * stride * stride + y0 * stride + x0;
-        let t = &self.texels[base..base + stride + 2];
-        let texel = |k: usize| Spectrum(t[k].map(from_half));
-        let top = texel(0) * (1.0 - fx) + texel(1) * fx;
-        let bottom = texel(stride) * (1.0 - fx) + texel(stride + 1) * fx;
+        self.blend(group * stride * stride + y0 * stride + x0, fx, fy)
+    }
+
+    /// [`OctLevel::read`]'s texel positions in group 0 for each lane's (u, v): the top left
+    /// texel's index and the two bilinear weights, each lane with `read`'s values.
+    #[inline(always)]
+    pub fn positions_lanes(&self, u: F8, v: F8) -> ([usize; 8], F8, F8) {
+        let side = F8::splat(self.side as f32);
+        let half = F8::splat(0.5);
+        let (sx, sy) = (u * side + half, v * side + half);
+        // `(s as usize).min(side)` for every f32 s, NaN and negatives included (both give
+        // 0 there), as a conversion the compiler vectorises.
+        let floor = |s: F8| -> [i32; 8] {
+            std::array::from_fn(|i| (s.0[i] as i32).clamp(0, self.side as i32))
+        };
+        let (x0, y0) = (floor(sx), floor(sy));
+        let fx = F8(std::array::from_fn(|i| sx.0[i] - x0[i] as f32));
+        let fy = F8(std::array::from_fn(|i| sy.0[i] - y0[i] as f32));
+        let stride = self.side as i32 + 2;
+        let base = std::array::from_fn(|i| (y0[i] * stride + x0[i]) as usize);
+        (base, fx, fy)
+    }
+
+    /// The bilinear blend of the texels `base` (top left), `base + 1` and the two below
+    /// them with weights `fx`, `fy`: the end of [`OctLevel::read`].
+    #[inline(always)]
+    pub fn blend(&self, base: usize, fx: f32, fy: f32) -> Spectrum {
+        let stride = self.side as usize + 2;
+        // Two texels side by side are eight halves in a row, decoded as one vector.
+        let halves = self.texels.as_flattened();
+        let lerp = |k: usize| {
+            let pair: &[u16; 8] = halves[4 * k..4 * k + 8].try_into().expect("eight halves");
+            let p = pair.map(from_half);
+            Spectrum([p[0], p[1], p[2], p[3]]) * (1.0 - fx)
+                + Spectrum([p[4], p[5], p[6], p[7]]) * fx
+        };
+        let (top, bottom) = (lerp(base), lerp(base + stride));
         (top * (1.0 - fy) + bottom * fy) * self.unit
     }
 }
