@@ -168,9 +168,10 @@ fn lanes_give_the_scalar_bytes_under_an_environment() {
 /// Random unit vectors, frames and materials through `EnvShading::shade_rgb_lanes` and
 /// through `EnvShading::shade_material` one point at a time: the same bits in every lane
 /// (all four colour lanes), under the studio, the sky (its sun evaluated per lane) and a
-/// rotated studio (the map frame's transform), for packed materials (Phong, Lambert,
-/// microfacet models, plastic, Ward) and for those the one-point code shades lane by lane (two glossy
-/// lobes, a textured material), views from behind the surface included.
+/// rotated studio (the map frame's transform), for materials the lanes read from packed
+/// bins (the grid's Phong, a Lambertian), for those the one-point code shades lane by lane
+/// (two glossy lobes, a textured material) and for microfacet models, plastic and Ward,
+/// views from behind the surface included.
 #[test]
 fn the_lane_environment_term_has_the_one_point_bits() {
     use lustre_core::brdf::{Brdf, EvalContext};
