@@ -10,7 +10,7 @@
 //! perspective-correct weights, the interpolated position and renormalised normal, the
 //! direction to the viewer, the two-sided orientation of `lustre_core::two_sided`, the
 //! shading frame (`Frame::from_normal`), and per light the incidence and both directions in
-//! the local frame. Only the reflection model itself (`Brdf::eval`, any model), the sum
+//! the local frame. Only the reflection model itself (`Brdf::eval`, any model) and the sum
 //! over lights run per lane, through the same functions as the scalar path; the
 //! environment's term is `Shader::environment_rgb_lanes` (`lustre_core::ibl::lanes`), given
 //! the lanes' frames.
@@ -55,8 +55,8 @@ pub(crate) struct LaneLighting<'a> {
     ambient: Vec<Option<Spectrum>>,
     /// Where the viewer is.
     view: View,
-    /// The scene has an environment: its term (`Shader::environment_rgb_lanes`) is added to each
-    /// pixel's sum of lights.
+    /// The scene has an environment: its term (`Shader::environment_rgb_lanes`) is added to
+    /// each pixel's sum of lights.
     environment: bool,
     /// Run the AVX2 build of the kernel.
     avx2: bool,

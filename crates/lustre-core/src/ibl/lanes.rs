@@ -74,13 +74,6 @@ impl Arith for F8 {
 #[derive(Clone, Copy, Debug)]
 pub struct M8([u32; LANES]);
 
-impl M8 {
-    #[inline(always)]
-    pub fn get(self, l: usize) -> bool {
-        self.0[l] != 0
-    }
-}
-
 impl F8 {
     #[inline(always)]
     pub fn splat(v: f32) -> F8 {
@@ -260,8 +253,8 @@ impl EnvShading<'_> {
         let k = super::split_sum::COS_BINS;
         let p = cos_o.map(|c| (c * k as f32 - 0.5).clamp(0.0, (k - 1) as f32));
         // p >= 0 or NaN: the i32 conversion truncates as `as usize` does (NaN to 0).
-        let lo: [usize; LANES] = std::array::from_fn(|i| p.0[i] as i32 as usize);
-        let t = F8(std::array::from_fn(|i| p.0[i] - lo[i] as f32));
+        let lo_bin: [usize; LANES] = std::array::from_fn(|i| p.0[i] as i32 as usize);
+        let t = F8(std::array::from_fn(|i| p.0[i] - lo_bin[i] as f32));
         let s = F8::splat(1.0) - t;
         // `packed_terms`.
         let e = self.irradiance[0].eval_lanes(&self.to_map_lanes(&n));
@@ -273,7 +266,7 @@ impl EnvShading<'_> {
         for (l, p) in packed.iter().enumerate() {
             if let Some(p) = p {
                 // Group 0's block is the first `k` bins.
-                let (lo, hi) = (&p.bins[lo[l]], &p.bins[(lo[l] + 1).min(k - 1)]);
+                let (lo, hi) = (&p.bins[lo_bin[l]], &p.bins[(lo_bin[l] + 1).min(k - 1)]);
                 let (s, t) = (s.0[l], t.0[l]);
                 mt.0[l] = lo.direction.0 * s + hi.direction.0 * t;
                 mn.0[l] = lo.direction.1 * s + hi.direction.1 * t;
@@ -289,7 +282,7 @@ impl EnvShading<'_> {
         let first = levels.next();
         let shared = first
             .filter(|f| levels.all(|l| std::ptr::eq(l, *f)))
-            .map(|f| (f, f.positions_lanes(u, w)));
+            .map(|f| f.positions_lanes(u, w));
         let sun = self.sun.as_ref();
         let t_facing = sun.map(|_| V8::pick(away, &frame.t.neg(), &frame.t));
         for (l, bins) in bins.iter().enumerate() {
@@ -301,7 +294,7 @@ impl EnvShading<'_> {
             let mut o = e * (lo.diffuse * s + hi.diffuse * t);
             if let Some(level) = &p.level {
                 let l_env = match shared {
-                    Some((_, (base, fx, fy))) => level.blend(base[l], fx.0[l], fy.0[l]),
+                    Some((base, fx, fy)) => level.blend(base[l], fx.0[l], fy.0[l]),
                     None => level.read(0, Vec2::new(u.0[l], w.0[l])),
                 };
                 o += (lo.glossy * s + hi.glossy * t) * l_env;

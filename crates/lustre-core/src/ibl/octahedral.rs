@@ -28,7 +28,7 @@
 //! floats lose less than 0.05 % of each value and flush values below 6.1e-5 (relative to
 //! the map's brightest texel, if that is above 60000) to zero.
 
-use super::lanes::{F8, V8};
+use super::lanes::{F8, LANES as POINTS, V8};
 use super::prefilter::{Pyramid, BASE_WIDTH, LEVELS};
 use crate::math::{Vec2, Vec3};
 use crate::spectrum::{Spectrum, LANES};
@@ -198,13 +198,13 @@ impl OctLevel {
     /// [`OctLevel::read`]'s texel positions in group 0 for each lane's (u, v): the top left
     /// texel's index and the two bilinear weights, each lane with `read`'s values.
     #[inline(always)]
-    pub fn positions_lanes(&self, u: F8, v: F8) -> ([usize; 8], F8, F8) {
+    pub fn positions_lanes(&self, u: F8, v: F8) -> ([usize; POINTS], F8, F8) {
         let side = F8::splat(self.side as f32);
         let half = F8::splat(0.5);
         let (sx, sy) = (u * side + half, v * side + half);
         // `(s as usize).min(side)` for every f32 s, NaN and negatives included (both give
         // 0 there), as a conversion the compiler vectorises.
-        let floor = |s: F8| -> [i32; 8] {
+        let floor = |s: F8| -> [i32; POINTS] {
             std::array::from_fn(|i| (s.0[i] as i32).clamp(0, self.side as i32))
         };
         let (x0, y0) = (floor(sx), floor(sy));
