@@ -150,7 +150,8 @@ fn refresh(
             let texel = (colour && spectral).then(|| tp.texture.eval_spectral(p));
             let v = match &texel {
                 Some(t) => t.rgb,
-                None => tp.texture.eval(p),
+                None if colour => tp.texture.eval(p),
+                None => [tp.texture.eval_scalar(p), 0.0, 0.0],
             };
             let bits = if colour {
                 v.map(f64::to_bits)
@@ -234,7 +235,12 @@ fn refresh_rgb(w: &mut Working, textures: &MaterialTextures, p: &TexPoint, fresh
     for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
         for (tp, param) in tl.params.iter().zip(wl.params.iter_mut()) {
             let colour = matches!(tp.kind, ParamKind::Color { .. });
-            let v = tp.texture.eval(p);
+            // A scalar reads channel 0 alone (the same bits as `eval`'s channel 0).
+            let v = if colour {
+                tp.texture.eval(p)
+            } else {
+                [tp.texture.eval_scalar(p), 0.0, 0.0]
+            };
             let bits = if colour {
                 v.map(f64::to_bits)
             } else {

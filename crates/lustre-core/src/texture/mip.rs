@@ -68,6 +68,13 @@ impl Level {
     /// values in registers.
     #[inline(always)]
     pub fn bilinear(&self, u: f32, v: f32, wrap: Wrap) -> [f64; 3] {
+        self.bilinear_channels(u, v, wrap)
+    }
+
+    /// [`Level::bilinear`]'s first `N` channels (`N` <= 3), each with the same operations
+    /// and so the same bits: a scalar lookup (`N` = 1) blends one channel, not three.
+    #[inline(always)]
+    pub fn bilinear_channels<const N: usize>(&self, u: f32, v: f32, wrap: Wrap) -> [f64; N] {
         let x = finite_or_zero(u) as f64 * self.width as f64 - 0.5;
         let y = finite_or_zero(v) as f64 * self.height as f64 - 0.5;
         // Far outside [0, 1] the texel index would overflow; the wrap makes the exact
@@ -258,12 +265,25 @@ impl MipMap {
         duv_dy: [f32; 2],
         wrap: Wrap,
     ) -> [f64; 3] {
+        self.trilinear_channels(u, v, duv_dx, duv_dy, wrap)
+    }
+
+    /// [`MipMap::trilinear`]'s first `N` channels (`N` <= 3), bit for bit.
+    #[inline]
+    pub fn trilinear_channels<const N: usize>(
+        &self,
+        u: f32,
+        v: f32,
+        duv_dx: [f32; 2],
+        duv_dy: [f32; 2],
+        wrap: Wrap,
+    ) -> [f64; N] {
         let (l0, t) = self.level_of_detail(duv_dx, duv_dy);
-        let a = self.levels[l0].bilinear(u, v, wrap);
+        let a = self.levels[l0].bilinear_channels::<N>(u, v, wrap);
         if t == 0.0 || l0 + 1 >= self.levels.len() {
             return a;
         }
-        let b = self.levels[l0 + 1].bilinear(u, v, wrap);
+        let b = self.levels[l0 + 1].bilinear_channels::<N>(u, v, wrap);
         std::array::from_fn(|k| lerp(a[k], b[k], t))
     }
 

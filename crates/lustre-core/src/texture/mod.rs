@@ -384,6 +384,59 @@ impl Texture {
         }
     }
 
+    /// Channel 0 of [`Texture::eval`] bit for bit (a scalar parameter's value), with only
+    /// that channel computed: an image blends one channel of its taps, a pattern, scale or
+    /// mix reads one channel of its inputs.
+    pub fn eval_scalar(&self, p: &TexPoint) -> f64 {
+        match self {
+            Texture::Constant(c) => c.rgb[0],
+            Texture::Image(img) => {
+                let mut q = img.transform.apply(p);
+                q.uv.y = 1.0 - q.uv.y;
+                let [v] = match img.filter {
+                    Filter::Bilinear => {
+                        img.map.levels[0].bilinear_channels::<1>(q.uv.x, q.uv.y, img.wrap)
+                    }
+                    Filter::Trilinear => img.map.trilinear_channels::<1>(
+                        q.uv.x,
+                        q.uv.y,
+                        q.duv_dx.to_array(),
+                        q.duv_dy.to_array(),
+                        img.wrap,
+                    ),
+                };
+                v
+            }
+            Texture::Checker {
+                a,
+                b,
+                transform,
+                filter,
+            } => {
+                let q = transform.apply(p);
+                let w = procedural::checker_weight(&q, *filter);
+                blend_scalar(a, b, w, p)
+            }
+            Texture::Grid {
+                line,
+                fill,
+                width,
+                transform,
+                filter,
+            } => {
+                let q = transform.apply(p);
+                let w = procedural::grid_line_weight(&q, *width, *filter);
+                blend_scalar(fill, line, w, p)
+            }
+            Texture::Scale { a, b } => a.eval_scalar(p) * b.eval_scalar(p),
+            Texture::Mix { a, b, amount } => {
+                let t = amount.eval_scalar(p);
+                mip::lerp(a.eval_scalar(p), b.eval_scalar(p), t)
+            }
+            Texture::Clamp { input, min, max } => input.eval_scalar(p).max(*min).min(*max),
+        }
+    }
+
     /// Bounds of every value the texture can return, per channel (for the range check at
     /// load time).
     pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
@@ -453,6 +506,22 @@ fn blend(a: &Texture, b: &Texture, w: f64, p: &TexPoint) -> [f64; 3] {
     } else {
         let (x, y) = (input(a, p), input(b, p));
         std::array::from_fn(|k| mip::lerp(x[k], y[k], w))
+    }
+}
+
+/// [`blend`]'s channel 0.
+#[inline(always)]
+fn blend_scalar(a: &Texture, b: &Texture, w: f64, p: &TexPoint) -> f64 {
+    let input = |t: &Texture| match t {
+        Texture::Constant(c) => c.rgb[0],
+        other => other.eval_scalar(p),
+    };
+    if w <= 0.0 {
+        input(a)
+    } else if w >= 1.0 {
+        input(b)
+    } else {
+        mip::lerp(input(a), input(b), w)
     }
 }
 
@@ -559,6 +628,80 @@ mod tests {
                 assert_eq!(t.eval(&p), c, "{t:?}");
             }
             assert_eq!(t.bounds(), (c, c));
+        }
+    }
+
+    #[test]
+    fn a_scalar_lookup_is_channel_0_of_the_colour_lookup_bit_for_bit() {
+        // A 13 x 6 image whose channels differ at every texel, in each wrap mode and
+        // filter, alone and under a checker, a grid, a scale, a mix and a clamp.
+        let texels = (0..78)
+            .map(|i| {
+                let x = (i * 37 % 78) as f32 / 77.0;
+                [x, 1.0 - x * x, 0.25 + 0.5 * x]
+            })
+            .collect();
+        let map = Arc::new(MipMap::build(13, 6, texels));
+        let image = |wrap, filter| {
+            Box::new(Texture::Image(ImageTexture {
+                map: map.clone(),
+                wrap,
+                filter,
+                transform: UvTransform {
+                    scale: Vec2::new(1.7, 2.3),
+                    offset: Vec2::new(0.1, -0.2),
+                    rotation: 0.3,
+                },
+                source: String::new(),
+            }))
+        };
+        let k = |v: f64| Box::new(Texture::constant([v, 0.9 - v, 0.5]));
+        let mut trees = Vec::new();
+        for wrap in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror] {
+            for filter in [Filter::Bilinear, Filter::Trilinear] {
+                trees.push(*image(wrap, filter));
+                trees.push(Texture::Checker {
+                    a: image(wrap, filter),
+                    b: k(0.3),
+                    transform: UvTransform::default(),
+                    filter,
+                });
+                trees.push(Texture::Grid {
+                    line: k(0.7),
+                    fill: image(wrap, filter),
+                    width: 0.2,
+                    transform: UvTransform::default(),
+                    filter,
+                });
+                trees.push(Texture::Scale {
+                    a: image(wrap, filter),
+                    b: k(0.6),
+                });
+                trees.push(Texture::Mix {
+                    a: k(0.1),
+                    b: image(wrap, filter),
+                    amount: image(wrap, filter),
+                });
+                trees.push(Texture::Clamp {
+                    input: image(wrap, filter),
+                    min: 0.2,
+                    max: 0.6,
+                });
+            }
+        }
+        for t in &trees {
+            for i in 0..400 {
+                let p = TexPoint {
+                    uv: Vec2::new(i as f32 * 0.0137 - 2.0, i as f32 * 0.0291 - 3.0),
+                    duv_dx: Vec2::new(0.001 * (i % 23) as f32, 0.0003 * (i % 5) as f32),
+                    duv_dy: Vec2::new(0.0, 0.002 * (i % 31) as f32),
+                };
+                assert_eq!(
+                    t.eval_scalar(&p).to_bits(),
+                    t.eval(&p)[0].to_bits(),
+                    "{i} {t:?}"
+                );
+            }
         }
     }
 
