@@ -235,27 +235,32 @@ fn refresh_rgb(w: &mut Working, textures: &MaterialTextures, p: &TexPoint, fresh
     for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
         for (tp, param) in tl.params.iter().zip(wl.params.iter_mut()) {
             let colour = matches!(tp.kind, ParamKind::Color { .. });
-            // A scalar reads channel 0 alone (the same bits as `eval`'s channel 0).
+            // A scalar reads channel 0 alone (the same bits as `eval`'s channel 0); its
+            // other two bit patterns stay 0, as in `refresh`.
             let v = if colour {
                 tp.texture.eval(p)
             } else {
                 [tp.texture.eval_scalar(p), 0.0, 0.0]
             };
-            let bits = if colour {
-                v.map(f64::to_bits)
-            } else {
-                [v[0].to_bits(), 0, 0]
-            };
-            if fresh || bits != param.last || param.last_spectrum.is_some() {
+            let bits = v.map(f64::to_bits);
+            // Compared word by word in registers: an array comparison loads the words
+            // just stored as one wider word, which the CPU cannot forward from the stores.
+            let differs =
+                (bits[0] ^ param.last[0]) | (bits[1] ^ param.last[1]) | (bits[2] ^ param.last[2]);
+            if fresh || differs != 0 || param.last_spectrum.is_some() {
                 param.last = bits;
                 param.last_spectrum = None;
-                let value = if colour {
-                    ParamValue::Fitted(FittedRgb::rgb_mode(Rgb(v.map(|x| x as f32))))
-                } else {
-                    ParamValue::Float(v[0])
-                };
                 if let Some(slot) = wl.set.values.get_mut(param.index) {
-                    slot.1 = value;
+                    match (&mut slot.1, colour) {
+                        // A scalar's value is a float already after the first point: set
+                        // in place (no enum dropped and written whole).
+                        (ParamValue::Float(x), false) => *x = v[0],
+                        (value, false) => *value = ParamValue::Float(v[0]),
+                        (value, true) => {
+                            *value =
+                                ParamValue::Fitted(FittedRgb::rgb_mode(Rgb(v.map(|x| x as f32))))
+                        }
+                    }
                 }
                 param.changed = true;
                 wl.dirty = true;
