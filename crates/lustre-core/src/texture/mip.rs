@@ -31,6 +31,9 @@ pub struct Level {
     /// Row-major, top row first; a level's own lookups take v = 0 at the top row (the
     /// texture node above flips v so that scenes see v = 0 at the bottom).
     pub texels: Vec<[f32; 3]>,
+    /// `[width, height]` as f64, made with the level (a lookup scales by them; a usize's
+    /// conversion is several instructions on x86-64's baseline).
+    size: [f64; 2],
 }
 
 /// [`Wrap::index`], with a power-of-two side repeated by a mask instead of a division (for
@@ -47,6 +50,16 @@ fn wrapped(wrap: Wrap, i: i64, n: usize) -> usize {
 }
 
 impl Level {
+    /// A level of `width` x `height` texels, row-major, top row first.
+    pub fn new(width: usize, height: usize, texels: Vec<[f32; 3]>) -> Level {
+        Level {
+            width,
+            height,
+            texels,
+            size: [width as f64, height as f64],
+        }
+    }
+
     /// The columns and rows of a bilinear lookup's taps at (x0, y0) and (x0 + 1, y0 + 1),
     /// each wrapped once.
     #[inline]
@@ -75,8 +88,8 @@ impl Level {
     /// and so the same bits: a scalar lookup (`N` = 1) blends one channel, not three.
     #[inline(always)]
     pub fn bilinear_channels<const N: usize>(&self, u: f32, v: f32, wrap: Wrap) -> [f64; N] {
-        let x = finite_or_zero(u) as f64 * self.width as f64 - 0.5;
-        let y = finite_or_zero(v) as f64 * self.height as f64 - 0.5;
+        let x = finite_or_zero(u) as f64 * self.size[0] - 0.5;
+        let y = finite_or_zero(v) as f64 * self.size[1] - 0.5;
         // Far outside [0, 1] the texel index would overflow; the wrap makes the exact
         // position meaningless there anyway.
         let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
@@ -121,8 +134,8 @@ impl Level {
     /// reads them.
     #[inline]
     fn taps(&self, u: f32, v: f32, wrap: Wrap) -> ([usize; 4], f64, f64) {
-        let x = finite_or_zero(u) as f64 * self.width as f64 - 0.5;
-        let y = finite_or_zero(v) as f64 * self.height as f64 - 0.5;
+        let x = finite_or_zero(u) as f64 * self.size[0] - 0.5;
+        let y = finite_or_zero(v) as f64 * self.size[1] - 0.5;
         let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
         let (x0, y0) = (floor_i64(x), floor_i64(y));
         let (tx, ty) = (x - x0 as f64, y - y0 as f64);
@@ -216,11 +229,7 @@ impl MipMap {
     /// width x height; the caller checks).
     pub fn build(width: usize, height: usize, texels: Vec<[f32; 3]>) -> MipMap {
         debug_assert_eq!(texels.len(), width * height);
-        let mut levels = vec![Level {
-            width,
-            height,
-            texels,
-        }];
+        let mut levels = vec![Level::new(width, height, texels)];
         while let Some(last) = levels.last() {
             if last.width == 1 && last.height == 1 {
                 break;
@@ -237,11 +246,7 @@ impl MipMap {
     /// A pyramid of only the image itself (bilinear lookups, no mip-mapping).
     pub fn single(width: usize, height: usize, texels: Vec<[f32; 3]>) -> MipMap {
         MipMap {
-            levels: vec![Level {
-                width,
-                height,
-                texels,
-            }],
+            levels: vec![Level::new(width, height, texels)],
             spectral: OnceLock::new(),
         }
     }
@@ -291,7 +296,7 @@ impl MipMap {
     /// log2 of the footprint's larger side in texels of level 0.
     #[inline]
     fn level_of_detail(&self, duv_dx: [f32; 2], duv_dy: [f32; 2]) -> (usize, f64) {
-        let (w, h) = (self.width() as f64, self.height() as f64);
+        let [w, h] = self.levels[0].size;
         let len2 = |d: [f32; 2]| {
             let (a, b) = (d[0] as f64 * w, d[1] as f64 * h);
             a * a + b * b
@@ -385,11 +390,7 @@ fn downsample(src: &Level) -> Level {
             texels.push(std::array::from_fn(|k| (a[k] + b[k] + c[k] + d[k]) * 0.25));
         }
     }
-    Level {
-        width,
-        height,
-        texels,
-    }
+    Level::new(width, height, texels)
 }
 
 #[cfg(test)]
