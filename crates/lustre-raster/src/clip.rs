@@ -65,7 +65,10 @@ const ALL_PLANES: [u16; 10] = [
     VIEW_TOP,
 ];
 
-/// Which planes the clip-space point is outside of (the same tests as `plane`, written out).
+/// Which planes the clip-space point is outside of (the same tests as `plane`). The planes
+/// come in pairs, bit 2k for `a + b < 0` and bit 2k + 1 for `b - a < 0`, with (a, b) =
+/// (z, w), (x, Gw), (y, Gw), (x, w), (y, w); the first four pairs are tested as lanes of
+/// two 4-vectors, which takes about a third of the instructions of ten scalar tests.
 #[inline]
 pub(crate) fn outcode(c: Vec4, guard: f32) -> u16 {
     if !c.is_finite() {
@@ -73,18 +76,27 @@ pub(crate) fn outcode(c: Vec4, guard: f32) -> u16 {
     }
     let (x, y, z, w) = (c.x, c.y, c.z, c.w);
     let gw = guard * w;
+    let a = Vec4::new(z, x, y, x);
+    let b = Vec4::new(w, gw, gw, w);
+    let plus = (a + b).cmplt(Vec4::ZERO).bitmask() as usize;
+    let minus = (b - a).cmplt(Vec4::ZERO).bitmask() as usize;
     let bit = |outside: bool, b: u16| if outside { b } else { 0 };
-    bit(z + w < 0.0, NEAR)
-        | bit(w - z < 0.0, FAR)
-        | bit(x + gw < 0.0, GUARD_LEFT)
-        | bit(gw - x < 0.0, GUARD_RIGHT)
-        | bit(y + gw < 0.0, GUARD_BOTTOM)
-        | bit(gw - y < 0.0, GUARD_TOP)
-        | bit(x + w < 0.0, VIEW_LEFT)
-        | bit(w - x < 0.0, VIEW_RIGHT)
+    EVEN_BITS[plus]
+        | (EVEN_BITS[minus] << 1)
         | bit(y + w < 0.0, VIEW_BOTTOM)
         | bit(w - y < 0.0, VIEW_TOP)
 }
+
+/// Bits 0..3 of the index spread to bits 0, 2, 4, 6.
+const EVEN_BITS: [u16; 16] = {
+    let mut t = [0u16; 16];
+    let mut i = 0;
+    while i < 16 {
+        t[i] = ((i & 1) | (i & 2) << 1 | (i & 4) << 2 | (i & 8) << 3) as u16;
+        i += 1;
+    }
+    t
+};
 
 /// What the triangle with these outcodes needs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -239,6 +251,61 @@ mod tests {
             // The world attribute followed the clip position linearly.
             assert!((v.world - v.clip.truncate()).length() < 1e-6);
         }
+    }
+
+    /// The ten plane tests one by one, as the lanes in `outcode` must give them.
+    fn outcode_one_by_one(c: Vec4, guard: f32) -> u16 {
+        if !c.is_finite() {
+            return INVALID;
+        }
+        let (x, y, z, w) = (c.x, c.y, c.z, c.w);
+        let gw = guard * w;
+        let bit = |outside: bool, b: u16| if outside { b } else { 0 };
+        bit(z + w < 0.0, NEAR)
+            | bit(w - z < 0.0, FAR)
+            | bit(x + gw < 0.0, GUARD_LEFT)
+            | bit(gw - x < 0.0, GUARD_RIGHT)
+            | bit(y + gw < 0.0, GUARD_BOTTOM)
+            | bit(gw - y < 0.0, GUARD_TOP)
+            | bit(x + w < 0.0, VIEW_LEFT)
+            | bit(w - x < 0.0, VIEW_RIGHT)
+            | bit(y + w < 0.0, VIEW_BOTTOM)
+            | bit(w - y < 0.0, VIEW_TOP)
+    }
+
+    #[test]
+    fn outcode_lanes_equal_the_plane_tests_one_by_one() {
+        // A small deterministic generator: values around the planes, their edges (zeros of
+        // both signs, exact ties x = -w), huge values whose sums overflow, and non-finite.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let specials = [0.0, -0.0, 1.0, -1.0, 10.0, -10.0, 3.0e38, -3.0e38, f32::INFINITY];
+        let mut seen = 0u16;
+        for _ in 0..200_000 {
+            let mut pick = || {
+                let r = next();
+                if r % 5 == 0 {
+                    specials[(r >> 8) as usize % specials.len()]
+                } else {
+                    ((r >> 11) as f64 / (1u64 << 53) as f64 * 40.0 - 20.0) as f32
+                }
+            };
+            let (x, y, z, w) = (pick(), pick(), pick(), pick());
+            for c in [Vec4::new(x, y, z, w), Vec4::new(-w, w, -w, w), Vec4::new(x, -w, w, w)] {
+                for guard in [10.0, 1.0, 1.0e30] {
+                    let code = outcode(c, guard);
+                    assert_eq!(code, outcode_one_by_one(c, guard), "{c:?}, guard {guard}");
+                    seen |= code;
+                }
+            }
+        }
+        // Every plane was seen crossed, and non-finite input.
+        assert_eq!(seen, MUST_CLIP | REJECT_ONLY | INVALID);
     }
 
     #[test]

@@ -56,7 +56,11 @@ impl RasterVertex {
         // one instruction where round() may be a library call.
         let snap = |v: f32| {
             let f = (v * SUBPIXEL as f32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
-            (f + 0.5f32.copysign(f)) as i32
+            let rounded = f + 0.5f32.copysign(f);
+            // SAFETY: `s` is finite, so `f` is a number within +-2^28 and `rounded` within
+            // +-(2^28 + 1): finite and inside i32, where the unchecked conversion is the
+            // same truncation as `as` without its tests for NaN and saturation.
+            unsafe { rounded.to_int_unchecked::<i32>() }
         };
         Some(RasterVertex {
             x: snap(s.x),

@@ -216,63 +216,105 @@ pub(crate) fn run(ctx: &Context, objects: &[ObjectInfo]) -> Vertices {
         .enumerate()
         .for_each(|(c, (raster, code, world, normal, tangent, intensity))| {
             let start = c * VERTEX_CHUNK;
-            let mut obj_index = objects
+            let end = start + raster.len();
+            let first = objects
                 .partition_point(|o| o.vertex_base as usize <= start)
                 .saturating_sub(1);
-            for k in 0..raster.len() {
-                let g = start + k;
-                while g
-                    >= (objects[obj_index].vertex_base + objects[obj_index].vertex_count) as usize
-                {
-                    obj_index += 1;
+            // The chunk as runs of consecutive vertices of one object, each transformed by
+            // a loop over slices that knows its object, mesh and bounds once.
+            for obj in objects[first..]
+                .iter()
+                .take_while(|o| (o.vertex_base as usize) < end)
+            {
+                let base = obj.vertex_base as usize;
+                let (lo, hi) = (start.max(base), end.min(base + obj.vertex_count as usize));
+                if lo >= hi || !obj.drawable {
+                    continue; // a vertex of an object without a material keeps its defaults
                 }
-                let obj = &objects[obj_index];
-                if !obj.drawable {
-                    continue;
-                }
-                let mesh = &ctx.scene.objects[obj.index].mesh;
-                let i = g - obj.vertex_base as usize;
-                let p = mesh.positions[i];
-                // Model -> clip in one matrix; model -> world for lighting.
-                let clip = clip_position(&obj.mvp, p);
-                world[k] = obj.model.transform_point3(p);
-                // Normals are covectors: the inverse transpose carries them.
-                let n_object = mesh.normals.get(i).copied().unwrap_or(Vec3::ZERO);
-                normal[k] = (obj.normal_matrix * n_object).normalize_or_zero();
-                if let (Some(t), true) = (tangent.get_mut(k), obj.use_tangents) {
-                    let t_object = mesh.tangents.as_ref().map_or(Vec3::ZERO, |ts| ts[i]);
-                    *t = obj.model.transform_vector3(t_object).normalize_or_zero();
-                }
-                // Classify against the clip planes; divide and map to the viewport only
-                // vertices that no triangle will need to clip.
-                let mut oc = clip::outcode(clip, ctx.guard);
-                if oc & (MUST_CLIP | INVALID) == 0 {
-                    match RasterVertex::from_screen(
-                        ctx.scene.camera.clip_to_screen(clip),
-                        ctx.perspective,
-                    ) {
-                        Some(r) => raster[k] = r,
-                        None => oc |= INVALID,
-                    }
-                }
-                code[k] = oc;
-                // Gouraud: the reflection model evaluated at the vertex.
-                if let Some(out) = intensity.get_mut(k) {
-                    // A textured material is read at the vertex's UV, finest level.
-                    let uv = mesh.uvs.as_ref().and_then(|u| u.get(i)).copied();
-                    let material = ctx.scene.materials[obj.material].at_point_in(
-                        &lustre_core::texture::TexPoint::at(uv.unwrap_or_default()),
-                        ctx.scene.settings.color_mode,
-                    );
-                    let brdf: &dyn Brdf = material.as_ref();
-                    let frame = shading_frame(normal[k], tangent.get(k).copied(), obj.use_tangents);
-                    let wo = ctx.scene.camera.toward_camera(world[k]);
-                    // A vertex has no face: its normal stands in for the geometric one.
-                    *out = ctx.light(obj.material, brdf, world[k], normal[k], &frame, wo);
-                }
+                let (k, i) = (lo - start..hi - start, lo - base..hi - base);
+                let out = VertexRun {
+                    raster: &mut raster[k.clone()],
+                    code: &mut code[k.clone()],
+                    world: &mut world[k.clone()],
+                    normal: &mut normal[k.clone()],
+                    tangent: tangent.get_mut(k.clone()),
+                    intensity: intensity.get_mut(k),
+                };
+                transform_run(ctx, obj, i, out);
             }
         });
     v
+}
+
+/// The outputs of one run of vertices (the tangent and intensity outputs when kept).
+struct VertexRun<'a> {
+    raster: &'a mut [RasterVertex],
+    code: &'a mut [u16],
+    world: &'a mut [Vec3],
+    normal: &'a mut [Vec3],
+    tangent: Option<&'a mut [Vec3]>,
+    intensity: Option<&'a mut [Spectrum]>,
+}
+
+/// Transform, classify and (for Gouraud) light the object's vertices `range` (indices into
+/// its mesh) into `out`, whose slices are as long as the range.
+fn transform_run(ctx: &Context, obj: &ObjectInfo, range: std::ops::Range<usize>, out: VertexRun) {
+    let mesh = &ctx.scene.objects[obj.index].mesh;
+    let camera = &ctx.scene.camera;
+    let positions = &mesh.positions[range.clone()];
+    let n = positions.len();
+    let (raster, code) = (&mut out.raster[..n], &mut out.code[..n]);
+    let (world, normal) = (&mut out.world[..n], &mut out.normal[..n]);
+    // A mesh with fewer normals than positions gives the rest the zero normal.
+    let normals = mesh.normals.get(range.clone()).unwrap_or(&[]);
+    for j in 0..n {
+        let p = positions[j];
+        // Model -> clip in one matrix; model -> world for lighting.
+        let clip = clip_position(&obj.mvp, p);
+        world[j] = obj.model.transform_point3(p);
+        // Normals are covectors: the inverse transpose carries them.
+        let n_object = match normals.get(j) {
+            Some(&n) => n,
+            None => mesh.normals.get(range.start + j).copied().unwrap_or(Vec3::ZERO),
+        };
+        normal[j] = (obj.normal_matrix * n_object).normalize_or_zero();
+        // Classify against the clip planes; divide and map to the viewport only vertices
+        // that no triangle will need to clip.
+        let mut oc = clip::outcode(clip, ctx.guard);
+        if oc & (MUST_CLIP | INVALID) == 0 {
+            match RasterVertex::from_screen(camera.clip_to_screen(clip), ctx.perspective) {
+                Some(r) => raster[j] = r,
+                None => oc |= INVALID,
+            }
+        }
+        code[j] = oc;
+    }
+    let mut tangent = out.tangent;
+    if let (Some(tangent), true) = (tangent.as_deref_mut(), obj.use_tangents) {
+        for (j, t) in tangent[..n].iter_mut().enumerate() {
+            let t_object = mesh.tangents.as_ref().map_or(Vec3::ZERO, |ts| ts[range.start + j]);
+            *t = obj.model.transform_vector3(t_object).normalize_or_zero();
+        }
+    }
+    let Some(intensity) = out.intensity else {
+        return;
+    };
+    for (j, out) in intensity[..n].iter_mut().enumerate() {
+        let i = range.start + j;
+        // Gouraud: the reflection model evaluated at the vertex. A textured material is
+        // read at the vertex's UV, finest level.
+        let uv = mesh.uvs.as_ref().and_then(|u| u.get(i)).copied();
+        let material = ctx.scene.materials[obj.material].at_point_in(
+            &lustre_core::texture::TexPoint::at(uv.unwrap_or_default()),
+            ctx.scene.settings.color_mode,
+        );
+        let brdf: &dyn Brdf = material.as_ref();
+        let t = tangent.as_deref().map(|t| t[j]);
+        let frame = shading_frame(normal[j], t, obj.use_tangents);
+        let wo = camera.toward_camera(world[j]);
+        // A vertex has no face: its normal stands in for the geometric one.
+        *out = ctx.light(obj.material, brdf, world[j], normal[j], &frame, wo);
+    }
 }
 
 /// The shading frame from a unit normal and, for anisotropic models, a tangent.
