@@ -284,7 +284,17 @@ mod tests {
             state ^= state << 17;
             state
         };
-        let specials = [0.0, -0.0, 1.0, -1.0, 10.0, -10.0, 3.0e38, -3.0e38, f32::INFINITY];
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            10.0,
+            -10.0,
+            3.0e38,
+            -3.0e38,
+            f32::INFINITY,
+        ];
         let mut seen = 0u16;
         for _ in 0..200_000 {
             let mut pick = || {
@@ -296,7 +306,11 @@ mod tests {
                 }
             };
             let (x, y, z, w) = (pick(), pick(), pick(), pick());
-            for c in [Vec4::new(x, y, z, w), Vec4::new(-w, w, -w, w), Vec4::new(x, -w, w, w)] {
+            for c in [
+                Vec4::new(x, y, z, w),
+                Vec4::new(-w, w, -w, w),
+                Vec4::new(x, -w, w, w),
+            ] {
                 for guard in [10.0, 1.0, 1.0e30] {
                     let code = outcode(c, guard);
                     assert_eq!(code, outcode_one_by_one(c, guard), "{c:?}, guard {guard}");

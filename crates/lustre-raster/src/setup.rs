@@ -68,78 +68,84 @@ fn setup_chunk(
     let mut chunk = Chunk::default();
     // (tile, entry) in submission order.
     let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(CHUNK_TRIANGLES + CHUNK_TRIANGLES / 4);
-    let mut obj_index = objects
+    let first = objects
         .partition_point(|o| o.tri_base <= start)
         .saturating_sub(1);
 
-    for t in start..end {
-        while t >= objects[obj_index].tri_base + objects[obj_index].tri_count {
-            obj_index += 1;
+    // The chunk as runs of consecutive triangles of one object, each read through slices of
+    // its indices and its vertices' outcodes and raster positions.
+    for (obj_index, obj) in objects.iter().enumerate().skip(first) {
+        if obj.tri_base >= end {
+            break;
         }
-        let obj = &objects[obj_index];
-        if !obj.drawable {
+        let (lo, hi) = (
+            start.max(obj.tri_base),
+            end.min(obj.tri_base + obj.tri_count),
+        );
+        if lo >= hi || !obj.drawable {
             continue;
         }
         let mesh = &scene.objects[obj.index].mesh;
-        let [i0, i1, i2] = mesh.indices[(t - obj.tri_base) as usize];
-        if i0.max(i1).max(i2) >= obj.vertex_count {
-            continue; // an index past the mesh's vertices: skip the triangle
-        }
-        let g = [
-            (obj.vertex_base + i0) as usize,
-            (obj.vertex_base + i1) as usize,
-            (obj.vertex_base + i2) as usize,
-        ];
-        let codes = [
-            verts.outcode[g[0]],
-            verts.outcode[g[1]],
-            verts.outcode[g[2]],
-        ];
-        match clip::classify(codes) {
-            Classification::Rejected => {}
-            Classification::Inside => {
-                let v = [verts.raster[g[0]], verts.raster[g[1]], verts.raster[g[2]]];
-                bin(ctx, &v, obj.mirrors, t, &mut pairs);
+        let vertices = obj.vertex_base as usize..(obj.vertex_base + obj.vertex_count) as usize;
+        let (outcodes, rasters) = (&verts.outcode[vertices.clone()], &verts.raster[vertices]);
+        let triangles = &mesh.indices[(lo - obj.tri_base) as usize..(hi - obj.tri_base) as usize];
+        for (t, &[i0, i1, i2]) in (lo..hi).zip(triangles) {
+            if i0.max(i1).max(i2) >= obj.vertex_count {
+                continue; // an index past the mesh's vertices: skip the triangle
             }
-            Classification::Clip(planes) => {
-                // Rebuild the clip-space corners exactly as the vertex stage computed them.
-                let corner = |k: usize, i: u32| {
-                    let clip = clip_position(&obj.mvp, mesh.positions[i as usize]);
-                    verts.clip_vertex(g[k], clip)
-                };
-                let mut poly = Polygon::triangle(corner(0, i0), corner(1, i1), corner(2, i2));
-                clip::clip_polygon(&mut poly, planes, ctx.guard);
-                if poly.len < 3 {
-                    continue;
+            let (l0, l1, l2) = (i0 as usize, i1 as usize, i2 as usize);
+            let codes = [outcodes[l0], outcodes[l1], outcodes[l2]];
+            match clip::classify(codes) {
+                Classification::Rejected => {}
+                Classification::Inside => {
+                    let v = [rasters[l0], rasters[l1], rasters[l2]];
+                    bin(ctx, &v, obj.mirrors, t, &mut pairs);
                 }
-                // Divide and map the polygon's corners, then cut it into a fan.
-                let mut raster = [RasterVertex::default(); clip::MAX_CORNERS];
-                let mut ok = true;
-                for (r, c) in raster.iter_mut().zip(poly.corners()) {
-                    match RasterVertex::from_screen(
-                        scene.camera.clip_to_screen(c.clip),
-                        ctx.perspective,
-                    ) {
-                        Some(v) => *r = v,
-                        None => ok = false,
+                Classification::Clip(planes) => {
+                    let g = [
+                        (obj.vertex_base + i0) as usize,
+                        (obj.vertex_base + i1) as usize,
+                        (obj.vertex_base + i2) as usize,
+                    ];
+                    // Rebuild the clip-space corners exactly as the vertex stage computed them.
+                    let corner = |k: usize, i: u32| {
+                        let clip = clip_position(&obj.mvp, mesh.positions[i as usize]);
+                        verts.clip_vertex(g[k], clip)
+                    };
+                    let mut poly = Polygon::triangle(corner(0, i0), corner(1, i1), corner(2, i2));
+                    clip::clip_polygon(&mut poly, planes, ctx.guard);
+                    if poly.len < 3 {
+                        continue;
                     }
-                }
-                if !ok {
-                    continue;
-                }
-                let base = chunk.clipped_verts.len() as u32;
-                for (r, c) in raster.iter().zip(poly.corners()) {
-                    chunk.clipped_verts.push_clipped(*r, c, ctx);
-                }
-                for k in 1..poly.len - 1 {
-                    let entry = total_tris + chunk.clipped_tris.len() as u32;
-                    let v = [raster[0], raster[k], raster[k + 1]];
-                    if bin(ctx, &v, obj.mirrors, entry, &mut pairs) {
-                        chunk.clipped_tris.push(ClippedTri {
-                            v: [base, base + k as u32, base + k as u32 + 1],
-                            object: obj_index as u32,
-                            original: t,
-                        });
+                    // Divide and map the polygon's corners, then cut it into a fan.
+                    let mut raster = [RasterVertex::default(); clip::MAX_CORNERS];
+                    let mut ok = true;
+                    for (r, c) in raster.iter_mut().zip(poly.corners()) {
+                        match RasterVertex::from_screen(
+                            scene.camera.clip_to_screen(c.clip),
+                            ctx.perspective,
+                        ) {
+                            Some(v) => *r = v,
+                            None => ok = false,
+                        }
+                    }
+                    if !ok {
+                        continue;
+                    }
+                    let base = chunk.clipped_verts.len() as u32;
+                    for (r, c) in raster.iter().zip(poly.corners()) {
+                        chunk.clipped_verts.push_clipped(*r, c, ctx);
+                    }
+                    for k in 1..poly.len - 1 {
+                        let entry = total_tris + chunk.clipped_tris.len() as u32;
+                        let v = [raster[0], raster[k], raster[k + 1]];
+                        if bin(ctx, &v, obj.mirrors, entry, &mut pairs) {
+                            chunk.clipped_tris.push(ClippedTri {
+                                v: [base, base + k as u32, base + k as u32 + 1],
+                                object: obj_index as u32,
+                                original: t,
+                            });
+                        }
                     }
                 }
             }
@@ -168,8 +174,9 @@ fn setup_chunk(
 }
 
 /// Cull, reject zero-area and sample-free triangles, and append the rest to the bins of the
-/// tiles they touch. Returns whether the triangle was binned.
-#[inline]
+/// tiles they touch. Returns whether the triangle was binned. Inlined into both callers: a
+/// call would cost a sixth of its work (saving registers, the corners copied to the stack).
+#[inline(always)]
 fn bin(
     ctx: &Context,
     v: &[RasterVertex; 3],

@@ -275,7 +275,11 @@ fn transform_run(ctx: &Context, obj: &ObjectInfo, range: std::ops::Range<usize>,
         // Normals are covectors: the inverse transpose carries them.
         let n_object = match normals.get(j) {
             Some(&n) => n,
-            None => mesh.normals.get(range.start + j).copied().unwrap_or(Vec3::ZERO),
+            None => mesh
+                .normals
+                .get(range.start + j)
+                .copied()
+                .unwrap_or(Vec3::ZERO),
         };
         normal[j] = (obj.normal_matrix * n_object).normalize_or_zero();
         // Classify against the clip planes; divide and map to the viewport only vertices
@@ -292,7 +296,10 @@ fn transform_run(ctx: &Context, obj: &ObjectInfo, range: std::ops::Range<usize>,
     let mut tangent = out.tangent;
     if let (Some(tangent), true) = (tangent.as_deref_mut(), obj.use_tangents) {
         for (j, t) in tangent[..n].iter_mut().enumerate() {
-            let t_object = mesh.tangents.as_ref().map_or(Vec3::ZERO, |ts| ts[range.start + j]);
+            let t_object = mesh
+                .tangents
+                .as_ref()
+                .map_or(Vec3::ZERO, |ts| ts[range.start + j]);
             *t = obj.model.transform_vector3(t_object).normalize_or_zero();
         }
     }
