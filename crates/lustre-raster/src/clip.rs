@@ -21,14 +21,14 @@ use lustre_core::spectrum::Spectrum;
 
 pub(crate) const NEAR: u16 = 1 << 0;
 pub(crate) const FAR: u16 = 1 << 1;
-const GUARD_LEFT: u16 = 1 << 2;
-const GUARD_RIGHT: u16 = 1 << 3;
-const GUARD_BOTTOM: u16 = 1 << 4;
-const GUARD_TOP: u16 = 1 << 5;
-const VIEW_LEFT: u16 = 1 << 6;
-const VIEW_RIGHT: u16 = 1 << 7;
-const VIEW_BOTTOM: u16 = 1 << 8;
-const VIEW_TOP: u16 = 1 << 9;
+pub(crate) const GUARD_LEFT: u16 = 1 << 2;
+pub(crate) const GUARD_RIGHT: u16 = 1 << 3;
+pub(crate) const GUARD_BOTTOM: u16 = 1 << 4;
+pub(crate) const GUARD_TOP: u16 = 1 << 5;
+pub(crate) const VIEW_LEFT: u16 = 1 << 6;
+pub(crate) const VIEW_RIGHT: u16 = 1 << 7;
+pub(crate) const VIEW_BOTTOM: u16 = 1 << 8;
+pub(crate) const VIEW_TOP: u16 = 1 << 9;
 /// A vertex with a non-finite coordinate: its triangles are skipped.
 pub(crate) const INVALID: u16 = 1 << 15;
 /// The planes a triangle is actually clipped against when it crosses them.

@@ -46,6 +46,7 @@ mod scan;
 mod setup;
 mod tile;
 mod vertex;
+mod vertex_lanes;
 
 use lustre_core::brdf::Brdf;
 use lustre_core::film::Film;

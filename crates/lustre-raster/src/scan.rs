@@ -30,7 +30,7 @@ pub(crate) const SUBPIXEL: i64 = 256;
 pub(crate) const HALF_PIXEL: i64 = SUBPIXEL / 2;
 /// Fixed-point coordinates are clamped to this magnitude so that every product in the
 /// edge arithmetic fits an i64 (the guard band keeps real coordinates far inside it).
-const FIXED_LIMIT: f32 = (1u32 << 28) as f32;
+pub(crate) const FIXED_LIMIT: f32 = (1u32 << 28) as f32;
 
 /// A vertex after the perspective divide and viewport, ready to scan.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

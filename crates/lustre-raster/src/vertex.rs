@@ -6,8 +6,9 @@
 //! vertex inside every plane that matters is taken through the perspective divide and the
 //! viewport once, so triangles that need no clipping go straight to setup.
 
-use crate::clip::{self, INVALID, MUST_CLIP};
+use crate::clip::{self, INVALID};
 use crate::scan::RasterVertex;
+use crate::vertex_lanes::{self, transform_one, VertexTransform};
 use crate::Context;
 use lustre_core::brdf::{Brdf, LobeFlags};
 use lustre_core::math::{Frame, Mat3, Mat4, Vec3, Vec4};
@@ -265,33 +266,28 @@ fn transform_run(ctx: &Context, obj: &ObjectInfo, range: std::ops::Range<usize>,
     let n = positions.len();
     let (raster, code) = (&mut out.raster[..n], &mut out.code[..n]);
     let (world, normal) = (&mut out.world[..n], &mut out.normal[..n]);
-    // A mesh with fewer normals than positions gives the rest the zero normal.
-    let normals = mesh.normals.get(range.clone()).unwrap_or(&[]);
-    for j in 0..n {
-        let p = positions[j];
-        // Model -> clip in one matrix; model -> world for lighting.
-        let clip = clip_position(&obj.mvp, p);
-        world[j] = obj.model.transform_point3(p);
-        // Normals are covectors: the inverse transpose carries them.
-        let n_object = match normals.get(j) {
-            Some(&n) => n,
-            None => mesh
-                .normals
-                .get(range.start + j)
-                .copied()
-                .unwrap_or(Vec3::ZERO),
-        };
-        normal[j] = (obj.normal_matrix * n_object).normalize_or_zero();
-        // Classify against the clip planes; divide and map to the viewport only vertices
-        // that no triangle will need to clip.
-        let mut oc = clip::outcode(clip, ctx.guard);
-        if oc & (MUST_CLIP | INVALID) == 0 {
-            match RasterVertex::from_screen(camera.clip_to_screen(clip), ctx.perspective) {
-                Some(r) => raster[j] = r,
-                None => oc |= INVALID,
+    let transform = VertexTransform {
+        mvp: &obj.mvp,
+        model: &obj.model,
+        normal_matrix: &obj.normal_matrix,
+        camera,
+        guard: ctx.guard,
+        perspective: ctx.perspective,
+    };
+    if let Some(normals) = mesh.normals.get(range.clone()) {
+        vertex_lanes::transform_all(&transform, positions, normals, raster, code, world, normal);
+    } else {
+        // A mesh with fewer normals than positions gives the rest the zero normal.
+        for (j, &p) in positions.iter().enumerate() {
+            let n_object = mesh.normals.get(range.start + j).copied();
+            let v = transform_one(&transform, p, n_object.unwrap_or(Vec3::ZERO));
+            if let Some(r) = v.raster {
+                raster[j] = r;
             }
+            code[j] = v.code;
+            world[j] = v.world;
+            normal[j] = v.normal;
         }
-        code[j] = oc;
     }
     let mut tangent = out.tangent;
     if let (Some(tangent), true) = (tangent.as_deref_mut(), obj.use_tangents) {
