@@ -328,16 +328,33 @@ impl Texture {
 
     /// The value at a shading point.
     pub fn eval(&self, p: &TexPoint) -> [f64; 3] {
+        self.eval_channels::<3>(p)
+    }
+
+    /// Channel 0 of [`Texture::eval`] bit for bit (a scalar parameter's value), with only
+    /// that channel computed: an image blends one channel of its taps, a pattern, scale or
+    /// mix reads one channel of its inputs.
+    pub fn eval_scalar(&self, p: &TexPoint) -> f64 {
+        self.eval_channels::<1>(p)[0]
+    }
+
+    /// The first `N` channels (`N` <= 3) of the value at a shading point, each channel
+    /// computed by the same operations whatever `N` is, so a scalar lookup has the bits of
+    /// the colour lookup's channel 0.
+    #[inline]
+    fn eval_channels<const N: usize>(&self, p: &TexPoint) -> [f64; N] {
         match self {
-            Texture::Constant(c) => c.rgb,
+            Texture::Constant(c) => std::array::from_fn(|k| c.rgb[k]),
             Texture::Image(img) => {
                 // v = 0 is the image's bottom row (OBJ, OpenGL and pbrt-v4 alike), and the
                 // rows are stored top first.
                 let mut q = img.transform.apply(p);
                 q.uv.y = 1.0 - q.uv.y;
                 match img.filter {
-                    Filter::Bilinear => img.map.levels[0].bilinear(q.uv.x, q.uv.y, img.wrap),
-                    Filter::Trilinear => img.map.trilinear(
+                    Filter::Bilinear => {
+                        img.map.levels[0].bilinear_channels::<N>(q.uv.x, q.uv.y, img.wrap)
+                    }
+                    Filter::Trilinear => img.map.trilinear_channels::<N>(
                         q.uv.x,
                         q.uv.y,
                         q.duv_dx.to_array(),
@@ -354,7 +371,7 @@ impl Texture {
             } => {
                 let q = transform.apply(p);
                 let w = procedural::checker_weight(&q, *filter);
-                blend(a, b, w, p)
+                blend::<N>(a, b, w, p)
             }
             Texture::Grid {
                 line,
@@ -365,75 +382,22 @@ impl Texture {
             } => {
                 let q = transform.apply(p);
                 let w = procedural::grid_line_weight(&q, *width, *filter);
-                blend(fill, line, w, p)
+                blend::<N>(fill, line, w, p)
             }
             Texture::Scale { a, b } => {
-                let (x, y) = (a.eval(p), b.eval(p));
+                let (x, y) = (a.eval_channels::<N>(p), b.eval_channels::<N>(p));
                 std::array::from_fn(|k| x[k] * y[k])
             }
             Texture::Mix { a, b, amount } => {
-                let t = amount.eval(p)[0];
-                let (x, y) = (a.eval(p), b.eval(p));
+                let t = amount.eval_scalar(p);
+                let (x, y) = (a.eval_channels::<N>(p), b.eval_channels::<N>(p));
                 std::array::from_fn(|k| mip::lerp(x[k], y[k], t))
             }
             Texture::Clamp { input, min, max } => {
-                let v = input.eval(p);
+                let v = input.eval_channels::<N>(p);
                 // `max(min)` then `min(max)` also maps a NaN to `min`.
                 v.map(|x| x.max(*min).min(*max))
             }
-        }
-    }
-
-    /// Channel 0 of [`Texture::eval`] bit for bit (a scalar parameter's value), with only
-    /// that channel computed: an image blends one channel of its taps, a pattern, scale or
-    /// mix reads one channel of its inputs.
-    pub fn eval_scalar(&self, p: &TexPoint) -> f64 {
-        match self {
-            Texture::Constant(c) => c.rgb[0],
-            Texture::Image(img) => {
-                let mut q = img.transform.apply(p);
-                q.uv.y = 1.0 - q.uv.y;
-                let [v] = match img.filter {
-                    Filter::Bilinear => {
-                        img.map.levels[0].bilinear_channels::<1>(q.uv.x, q.uv.y, img.wrap)
-                    }
-                    Filter::Trilinear => img.map.trilinear_channels::<1>(
-                        q.uv.x,
-                        q.uv.y,
-                        q.duv_dx.to_array(),
-                        q.duv_dy.to_array(),
-                        img.wrap,
-                    ),
-                };
-                v
-            }
-            Texture::Checker {
-                a,
-                b,
-                transform,
-                filter,
-            } => {
-                let q = transform.apply(p);
-                let w = procedural::checker_weight(&q, *filter);
-                blend_scalar(a, b, w, p)
-            }
-            Texture::Grid {
-                line,
-                fill,
-                width,
-                transform,
-                filter,
-            } => {
-                let q = transform.apply(p);
-                let w = procedural::grid_line_weight(&q, *width, *filter);
-                blend_scalar(fill, line, w, p)
-            }
-            Texture::Scale { a, b } => a.eval_scalar(p) * b.eval_scalar(p),
-            Texture::Mix { a, b, amount } => {
-                let t = amount.eval_scalar(p);
-                mip::lerp(a.eval_scalar(p), b.eval_scalar(p), t)
-            }
-            Texture::Clamp { input, min, max } => input.eval_scalar(p).max(*min).min(*max),
         }
     }
 
@@ -497,41 +461,22 @@ impl Texture {
     }
 }
 
+/// A pattern's blend of its two inputs by the weight `w` of `b`, first `N` channels; an
+/// input is read only where its weight is not zero, and a constant input is read here (a
+/// pattern's inputs mostly are).
 #[inline(always)]
-fn blend(a: &Texture, b: &Texture, w: f64, p: &TexPoint) -> [f64; 3] {
-    if w <= 0.0 {
-        input(a, p)
-    } else if w >= 1.0 {
-        input(b, p)
-    } else {
-        let (x, y) = (input(a, p), input(b, p));
-        std::array::from_fn(|k| mip::lerp(x[k], y[k], w))
-    }
-}
-
-/// [`blend`]'s channel 0.
-#[inline(always)]
-fn blend_scalar(a: &Texture, b: &Texture, w: f64, p: &TexPoint) -> f64 {
+fn blend<const N: usize>(a: &Texture, b: &Texture, w: f64, p: &TexPoint) -> [f64; N] {
     let input = |t: &Texture| match t {
-        Texture::Constant(c) => c.rgb[0],
-        other => other.eval_scalar(p),
+        Texture::Constant(c) => std::array::from_fn(|k| c.rgb[k]),
+        other => other.eval_channels::<N>(p),
     };
     if w <= 0.0 {
         input(a)
     } else if w >= 1.0 {
         input(b)
     } else {
-        mip::lerp(input(a), input(b), w)
-    }
-}
-
-/// An input's value: a constant's read here (a pattern's inputs mostly are), any other
-/// node by [`Texture::eval`].
-#[inline(always)]
-fn input(t: &Texture, p: &TexPoint) -> [f64; 3] {
-    match t {
-        Texture::Constant(c) => c.rgb,
-        other => other.eval(p),
+        let (x, y) = (input(a), input(b));
+        std::array::from_fn(|k| mip::lerp(x[k], y[k], w))
     }
 }
 
