@@ -76,16 +76,11 @@ impl Level {
         )
     }
 
-    /// Bilinear lookup at (u, v) in [0, 1]^2 (texel centres at (i + 0.5) / width).
-    /// Inlined, so that a trilinear lookup's two reads overlap and the caller keeps its
-    /// values in registers.
-    #[inline(always)]
-    pub fn bilinear(&self, u: f32, v: f32, wrap: Wrap) -> [f64; 3] {
-        self.bilinear_channels(u, v, wrap)
-    }
-
-    /// [`Level::bilinear`]'s first `N` channels (`N` <= 3), each with the same operations
-    /// and so the same bits: a scalar lookup (`N` = 1) blends one channel, not three.
+    /// Bilinear lookup at (u, v) in [0, 1]^2 (texel centres at (i + 0.5) / width), of the
+    /// first `N` channels (`N` <= 3), each with the same operations whatever `N` is and so
+    /// the same bits: a scalar lookup (`N` = 1) blends one channel, not three. Inlined, so
+    /// that a trilinear lookup's two reads overlap and the caller keeps its values in
+    /// registers.
     #[inline(always)]
     pub fn bilinear_channels<const N: usize>(&self, u: f32, v: f32, wrap: Wrap) -> [f64; N] {
         let x = finite_or_zero(u) as f64 * self.size[0] - 0.5;
@@ -130,7 +125,7 @@ impl Level {
 
 impl Level {
     /// The four taps of a bilinear lookup at (u, v): texel indices (top left, top right,
-    /// bottom left, bottom right) and the weights along x and y, as [`Level::bilinear`]
+    /// bottom left, bottom right) and the weights along x and y, as [`Level::bilinear_channels`]
     /// reads them.
     #[inline]
     fn taps(&self, u: f32, v: f32, wrap: Wrap) -> ([usize; 4], f64, f64) {
@@ -144,7 +139,7 @@ impl Level {
         ([top + xa, top + xb, bottom + xa, bottom + xb], tx, ty)
     }
 
-    /// The bilinear lookup of [`Level::bilinear`] with the taps' spectra (`spectra` holds
+    /// The bilinear lookup of [`Level::bilinear_channels`] with the taps' spectra (`spectra` holds
     /// this level's texel coefficients).
     fn bilinear_spectral(
         &self,
@@ -258,22 +253,10 @@ impl MipMap {
         self.levels[0].height
     }
 
-    /// Trilinear lookup: the footprint's larger side `(du, dv)` vectors, in UV units, picks
+    /// Trilinear lookup of the first `N` channels (`N` <= 3, each with the same bits
+    /// whatever `N` is): the footprint's larger side `(du, dv)` vectors, in UV units, picks
     /// the level of detail log2(width in texels); the two nearest levels are read
     /// bilinearly and blended. A footprint under one texel reads level 0 bilinearly.
-    #[inline]
-    pub fn trilinear(
-        &self,
-        u: f32,
-        v: f32,
-        duv_dx: [f32; 2],
-        duv_dy: [f32; 2],
-        wrap: Wrap,
-    ) -> [f64; 3] {
-        self.trilinear_channels(u, v, duv_dx, duv_dy, wrap)
-    }
-
-    /// [`MipMap::trilinear`]'s first `N` channels (`N` <= 3), bit for bit.
     #[inline]
     pub fn trilinear_channels<const N: usize>(
         &self,
@@ -326,7 +309,7 @@ impl MipMap {
         })
     }
 
-    /// [`Level::bilinear`] on level 0 with the taps' spectra; `None` for the blend only
+    /// [`Level::bilinear_channels`] on level 0 with the taps' spectra; `None` for the blend only
     /// where it cannot be held (see [`SpectralBlend::lerp`]).
     pub fn bilinear_spectral(
         &self,
@@ -337,7 +320,7 @@ impl MipMap {
         self.levels[0].bilinear_spectral(&self.spectral_levels()[0], u, v, wrap)
     }
 
-    /// [`MipMap::trilinear`] with the taps' spectra: the same levels, taps and weights.
+    /// [`MipMap::trilinear_channels`] with the taps' spectra: the same levels, taps and weights.
     pub fn trilinear_spectral(
         &self,
         u: f32,
@@ -424,7 +407,7 @@ mod tests {
         let m = ramp(8, 4);
         // u = (x + 0.5) / 8 maps texel centre x; between centres the value is linear.
         for &(u, v) in &[(0.3f32, 0.4f32), (0.5, 0.5), (0.0625, 0.125), (0.81, 0.6)] {
-            let got = m.levels[0].bilinear(u, v, Wrap::Clamp);
+            let got = m.levels[0].bilinear_channels::<3>(u, v, Wrap::Clamp);
             let want_x = (u as f64 * 8.0 - 0.5).clamp(0.0, 7.0);
             let want_y = (v as f64 * 4.0 - 0.5).clamp(0.0, 3.0);
             assert!((got[0] - want_x).abs() < 1e-5, "{got:?} {want_x}");
@@ -447,7 +430,7 @@ mod tests {
                 .enumerate()
             {
                 let u = 0.37 + i as f32 * 1.1;
-                let got = m.trilinear(u, -0.8, [0.2, 0.0], [0.0, 0.05], wrap);
+                let got = m.trilinear_channels::<3>(u, -0.8, [0.2, 0.0], [0.0, 0.05], wrap);
                 assert_eq!(got, [v as f64, (2.0 * v) as f64, 0.3f32 as f64]);
             }
         }
@@ -503,14 +486,14 @@ mod tests {
         let m = MipMap::build(4, 4, t);
         assert_eq!(m.levels.len(), 3);
         // A footprint of 4 texels: lod = 2, the average.
-        let far = m.trilinear(0.125, 0.125, [1.0, 0.0], [0.0, 1.0], Wrap::Repeat);
+        let far = m.trilinear_channels::<3>(0.125, 0.125, [1.0, 0.0], [0.0, 1.0], Wrap::Repeat);
         assert_eq!(far[0], 0.5);
         // A footprint under a texel at a texel centre: the texel itself.
-        let near = m.trilinear(0.125, 0.125, [0.01, 0.0], [0.0, 0.01], Wrap::Repeat);
+        let near = m.trilinear_channels::<3>(0.125, 0.125, [0.01, 0.0], [0.0, 0.01], Wrap::Repeat);
         assert_eq!(near[0], 0.0);
         // Level 1 (2 x 2) is uniform 0.5 too, so lod 1.5 also gives 0.5; lod 0.5 blends
         // level 0's bilinear value (0 at this centre) with 0.5 half and half.
-        let half = m.trilinear(
+        let half = m.trilinear_channels::<3>(
             0.125,
             0.125,
             [2f32.powf(0.5) / 4.0, 0.0],
@@ -524,9 +507,9 @@ mod tests {
     fn non_finite_coordinates_and_footprints_give_finite_values() {
         let m = ramp(4, 4);
         for got in [
-            m.trilinear(f32::NAN, 0.5, [0.0; 2], [0.0; 2], Wrap::Repeat),
-            m.trilinear(0.5, f32::INFINITY, [f32::NAN; 2], [0.0; 2], Wrap::Mirror),
-            m.trilinear(0.5, 0.5, [f32::INFINITY; 2], [0.0; 2], Wrap::Clamp),
+            m.trilinear_channels::<3>(f32::NAN, 0.5, [0.0; 2], [0.0; 2], Wrap::Repeat),
+            m.trilinear_channels::<3>(0.5, f32::INFINITY, [f32::NAN; 2], [0.0; 2], Wrap::Mirror),
+            m.trilinear_channels::<3>(0.5, 0.5, [f32::INFINITY; 2], [0.0; 2], Wrap::Clamp),
         ] {
             assert!(got.iter().all(|v| v.is_finite()), "{got:?}");
         }
