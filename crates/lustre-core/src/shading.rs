@@ -73,6 +73,15 @@ impl<'a> LightSet<'a> {
     }
 }
 
+impl LightSet<'_> {
+    /// The term a point's lighting sum starts from: the model's ambient reflectance times
+    /// the ambient light (zero under an environment, which replaces the ambient).
+    #[inline]
+    pub fn ambient_term(&self, brdf: &dyn Brdf) -> Spectrum {
+        brdf.ambient(&self.ctx) * self.ambient
+    }
+}
+
 impl<'a> LightSet<'a> {
     /// The lights at the spectral wavelengths `lambdas`, each divided by D65 there: the
     /// radiance they give is relative to the working space's white, for a quadrature with
@@ -184,7 +193,7 @@ pub fn direct_lighting(
     }
     let frame = crate::two_sided::frame_facing(frame, wo);
     let wo_local = frame.to_local(wo);
-    let mut out = brdf.ambient(&set.ctx) * set.ambient;
+    let mut out = set.ambient_term(brdf);
     let scale = set.convention.scale();
     for (light, color) in set.lights.iter().zip(&set.colors) {
         let Some(inc) = light.incidence(p, *color) else {

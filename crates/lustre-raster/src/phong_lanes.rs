@@ -106,10 +106,7 @@ impl<'a> LaneLighting<'a> {
         let ambient = scene
             .materials
             .iter()
-            .map(|m| {
-                (m.textures.is_none() && m.relief.is_none())
-                    .then(|| (m as &dyn Brdf).ambient(&set.ctx) * set.ambient)
-            })
+            .map(|m| (m.textures.is_none() && m.relief.is_none()).then(|| set.ambient_term(m)))
             .collect();
         let shaded = scene.materials.iter().map(|m| m.relief.is_none()).collect();
         let cam = &scene.camera;
@@ -475,15 +472,8 @@ fn shade_lanes(
     let set = &lighting.set;
     let scale = set.convention.scale();
     // Each lane's material at its point, and its ambient term to start the sum from.
-    let (material_at, mut out) = lane_textures::lane_materials(
-        lighting,
-        &b.material,
-        b.len,
-        &mut b.texture,
-        materials,
-        &p,
-        &set.ctx,
-    );
+    let (material_at, mut out) =
+        lane_textures::lane_materials(lighting, &b.material, b.len, &mut b.texture, materials, &p);
     for (light, color) in set.lights.iter().zip(&set.colors) {
         let base = *color * light.intensity;
         // The incidence of `Light::incidence`: direction, distance, and whether there is one.

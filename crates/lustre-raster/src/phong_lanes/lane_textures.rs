@@ -11,7 +11,6 @@
 
 use super::{Batch, LaneLighting, LANES, V};
 use crate::fragment::TrianglePlane;
-use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::material::Material;
 use lustre_core::spectrum::{ColorMode, Spectrum};
 use lustre_core::texture::material::PointMaterials;
@@ -52,7 +51,6 @@ pub(super) fn lane_materials<'m>(
     texture: &'m mut LaneTextures,
     materials: &'m [Material],
     p: &V,
-    ctx: &EvalContext,
 ) -> ([&'m Material; LANES], [Spectrum; LANES]) {
     let fallback = &materials[material[0]];
     let mut out = [fallback; LANES];
@@ -64,7 +62,7 @@ pub(super) fn lane_materials<'m>(
             (Some(t), _) => {
                 let tp = texture.plane[l].at(&p.get(l));
                 let at = store.at(t, m, &tp, ColorMode::Rgb);
-                ambient[l] = (at as &dyn Brdf).ambient(ctx) * lighting.set.ambient;
+                ambient[l] = lighting.set.ambient_term(at);
                 out[l] = at;
             }
             (None, a) => {
