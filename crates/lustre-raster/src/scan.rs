@@ -306,14 +306,48 @@ pub(crate) fn scan_walk(
             continue;
         }
         let plane = *plane.get_or_insert_with(|| attribute_plane(v, area2));
-        let start = span_start(v, plane, edge_walk, x_begin, yc);
-        edge_walk = Some((x_begin, start));
-        // Across the span: a constant increment per pixel.
-        let mut attrs = start;
-        for x in x_begin..x_end {
-            emit(x, row, attrs);
-            attrs += plane.1;
-        }
+        emit_span(v, plane, &mut edge_walk, x_begin, x_end, row, &mut emit);
+    }
+}
+
+/// Emit the span of pixels `x_begin..x_end` (not empty) on scan line `row`: its start
+/// from [`span_start`] (after the span `above`, which it then replaces), then a constant
+/// increment per pixel. Every scan path emits its spans here, so they give the same bits.
+#[inline(always)]
+pub(crate) fn emit_span(
+    v: &[RasterVertex; 3],
+    plane: (Vec4, Vec4, Vec4),
+    above: &mut Option<(i64, Vec4)>,
+    x_begin: i64,
+    x_end: i64,
+    row: i64,
+    emit: &mut impl FnMut(i64, i64, Vec4),
+) {
+    let yc = row * SUBPIXEL + HALF_PIXEL;
+    let start = span_start(v, plane, *above, x_begin, yc);
+    *above = Some((x_begin, start));
+    let mut attrs = start;
+    for x in x_begin..x_end {
+        emit(x, row, attrs);
+        attrs += plane.1;
+    }
+}
+
+/// Scan-convert one binned triangle inside the tile `rect`: `cells` is the packed record
+/// of the centres that setup found it to cover in this tile ([`small::pack_cells`]), or 0
+/// for a triangle that setup left to [`scan_triangle`]. Both give the same pixels, order
+/// and bits.
+#[inline(always)]
+pub(crate) fn scan_binned(
+    v: &[RasterVertex; 3],
+    cells: u32,
+    rect: PixelRect,
+    emit: impl FnMut(i64, i64, Vec4),
+) {
+    if cells == 0 {
+        scan_triangle(v, rect, emit);
+    } else {
+        small::scan_packed(v, cells, rect, emit);
     }
 }
 

@@ -10,8 +10,8 @@
 //! independent of scheduling.
 
 use crate::clip::{self, Classification, Polygon};
-use crate::scan::{self, RasterVertex};
-use crate::tile::TILE;
+use crate::scan::{self, small, PixelRect, RasterVertex};
+use crate::tile::{TileGrid, TILE};
 use crate::vertex::{clip_position, ObjectInfo, Vertices};
 use crate::Context;
 use rayon::prelude::*;
@@ -29,14 +29,24 @@ pub(crate) struct ClippedTri {
     pub original: u32,
 }
 
+/// One triangle in one tile's bin.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Binned {
+    /// Below the scene's triangle count, an original triangle's global number; `total + k`
+    /// is the chunk's clipped triangle k.
+    pub entry: u32,
+    /// The centres it covers in the tile, packed by `scan::small::pack_cells` for a
+    /// triangle whose box holds at most `small::MAX_SIDE` centres on either axis in a
+    /// render of one sample per pixel; 0 for a triangle that the tile scan-converts.
+    pub cells: u32,
+}
+
 /// The output of setting up one chunk of triangles.
 #[derive(Debug, Default)]
 pub(crate) struct Chunk {
     /// Bin of tile t is `entries[tile_starts[t]..tile_starts[t + 1]]`.
     pub tile_starts: Vec<u32>,
-    /// An entry below the scene's triangle count is an original triangle's global number;
-    /// `total + k` is this chunk's clipped triangle k.
-    pub entries: Vec<u32>,
+    pub entries: Vec<Binned>,
     pub clipped_tris: Vec<ClippedTri>,
     pub clipped_verts: Vertices,
 }
@@ -67,7 +77,8 @@ fn setup_chunk(
     let end = (start + CHUNK_TRIANGLES as u32).min(total_tris);
     let mut chunk = Chunk::default();
     // (tile, entry) in submission order.
-    let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(CHUNK_TRIANGLES + CHUNK_TRIANGLES / 4);
+    let mut pairs: Vec<(u32, Binned)> = Vec::with_capacity(CHUNK_TRIANGLES + CHUNK_TRIANGLES / 4);
+    let centres = ctx.samples == [[0, 0]];
     let first = objects
         .partition_point(|o| o.tri_base <= start)
         .saturating_sub(1);
@@ -99,7 +110,7 @@ fn setup_chunk(
                 Classification::Rejected => {}
                 Classification::Inside => {
                     let v = [rasters[l0], rasters[l1], rasters[l2]];
-                    bin(ctx, &v, obj.mirrors, t, &mut pairs);
+                    bin(ctx, &v, obj.mirrors, centres, t, &mut pairs);
                 }
                 Classification::Clip(planes) => {
                     let g = [
@@ -139,7 +150,7 @@ fn setup_chunk(
                     for k in 1..poly.len - 1 {
                         let entry = total_tris + chunk.clipped_tris.len() as u32;
                         let v = [raster[0], raster[k], raster[k + 1]];
-                        if bin(ctx, &v, obj.mirrors, entry, &mut pairs) {
+                        if bin(ctx, &v, obj.mirrors, centres, entry, &mut pairs) {
                             chunk.clipped_tris.push(ClippedTri {
                                 v: [base, base + k as u32, base + k as u32 + 1],
                                 object: obj_index as u32,
@@ -162,7 +173,7 @@ fn setup_chunk(
         starts[i + 1] += starts[i];
     }
     let mut cursor = starts.clone();
-    let mut entries = vec![0u32; pairs.len()];
+    let mut entries = vec![Binned::default(); pairs.len()];
     for &(tile, entry) in &pairs {
         let slot = &mut cursor[tile as usize];
         entries[*slot as usize] = entry;
@@ -176,13 +187,20 @@ fn setup_chunk(
 /// Cull, reject zero-area and sample-free triangles, and append the rest to the bins of the
 /// tiles they touch. Returns whether the triangle was binned. Inlined into both callers: a
 /// call would cost a sixth of its work (saving registers, the corners copied to the stack).
+///
+/// With one sample at each pixel centre (`centres`), a triangle whose box holds at most
+/// `small::MAX_SIDE` centres on either axis (nearly every triangle of a dense mesh) is
+/// tested here, centre by centre, and binned with the centres it covers in each tile, only
+/// to the tiles where it covers one: the tile then emits them without a test of its own,
+/// and a triangle that falls between centres costs the tiles nothing.
 #[inline(always)]
 fn bin(
     ctx: &Context,
     v: &[RasterVertex; 3],
     mirrors: bool,
+    centres: bool,
     entry: u32,
-    pairs: &mut Vec<(u32, u32)>,
+    pairs: &mut Vec<(u32, Binned)>,
 ) -> bool {
     let area = scan::signed_area2(v);
     if area == 0 {
@@ -193,15 +211,90 @@ fn bin(
     if ctx.cull_backfaces && !front {
         return false;
     }
-    let Some(px) = scan::pixel_bounds(v, ctx.grid.width, ctx.grid.height, ctx.sample_reach) else {
+    let grid = &ctx.grid;
+    if centres {
+        let min_x = v[0].x.min(v[1].x).min(v[2].x) as i64;
+        let max_x = v[0].x.max(v[1].x).max(v[2].x) as i64;
+        let min_y = v[0].y.min(v[1].y).min(v[2].y) as i64;
+        let max_y = v[0].y.max(v[1].y).max(v[2].y) as i64;
+        let (x0, x1) = (
+            scan::first_centre_at_or_after(min_x),
+            scan::first_centre_at_or_after(max_x),
+        );
+        let (y0, y1) = (
+            scan::first_centre_at_or_after(min_y),
+            scan::first_centre_at_or_after(max_y),
+        );
+        if x1 - x0 <= small::MAX_SIDE && y1 - y0 <= small::MAX_SIDE {
+            let cells = PixelRect {
+                x0: x0.max(0),
+                x1: x1.min(grid.width),
+                y0: y0.max(0),
+                y1: y1.min(grid.height),
+            };
+            if cells.x0 >= cells.x1 || cells.y0 >= cells.y1 {
+                return false;
+            }
+            let mask = small::coverage_mask(v, area, cells);
+            if mask == 0 {
+                return false;
+            }
+            bin_cells(grid, cells, mask, entry, pairs);
+            return true;
+        }
+    }
+    let Some(px) = scan::pixel_bounds(v, grid.width, grid.height, ctx.sample_reach) else {
         return false;
     };
     let (tx0, tx1) = (px.x0 / TILE, (px.x1 - 1) / TILE);
     let (ty0, ty1) = (px.y0 / TILE, (px.y1 - 1) / TILE);
     for ty in ty0..=ty1 {
         for tx in tx0..=tx1 {
-            pairs.push(((ty * ctx.grid.tiles_x + tx) as u32, entry));
+            let tile = (ty * grid.tiles_x + tx) as u32;
+            pairs.push((tile, Binned { entry, cells: 0 }));
         }
     }
     true
+}
+
+/// Bin a small triangle's covered centres `mask` (of the box `cells`, inside the image) to
+/// each tile where some of them lie, with that tile's part of the mask.
+#[inline(always)]
+fn bin_cells(
+    grid: &TileGrid,
+    cells: PixelRect,
+    mask: u32,
+    entry: u32,
+    pairs: &mut Vec<(u32, Binned)>,
+) {
+    let (tx0, tx1) = (cells.x0 / TILE, (cells.x1 - 1) / TILE);
+    let (ty0, ty1) = (cells.y0 / TILE, (cells.y1 - 1) / TILE);
+    if tx0 == tx1 && ty0 == ty1 {
+        // The common case: the whole box in one tile.
+        let cells = small::pack_cells(mask, cells.x0 - tx0 * TILE, cells.y0 - ty0 * TILE);
+        pairs.push(((ty0 * grid.tiles_x + tx0) as u32, Binned { entry, cells }));
+        return;
+    }
+    for ty in ty0..=ty1 {
+        for tx in tx0..=tx1 {
+            let (left, top) = (tx * TILE, ty * TILE);
+            let part = PixelRect {
+                x0: cells.x0.max(left),
+                x1: cells.x1.min(left + TILE),
+                y0: cells.y0.max(top),
+                y1: cells.y1.min(top + TILE),
+            };
+            let sub = small::sub_mask(
+                mask,
+                (part.x0 - cells.x0) as u32,
+                (part.x1 - cells.x0) as u32,
+                (part.y0 - cells.y0) as u32,
+                (part.y1 - cells.y0) as u32,
+            );
+            if sub != 0 {
+                let cells = small::pack_cells(sub, part.x0 - left, part.y0 - top);
+                pairs.push(((ty * grid.tiles_x + tx) as u32, Binned { entry, cells }));
+            }
+        }
+    }
 }

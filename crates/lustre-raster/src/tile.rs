@@ -9,6 +9,7 @@
 //! evaluation.
 
 use crate::scan::{self, PixelRect, RasterVertex};
+use crate::setup::Binned;
 use crate::Context;
 use crate::Geometry;
 use lustre_core::math::Vec4;
@@ -54,13 +55,13 @@ impl TileGrid {
     }
 }
 
-/// Visit every triangle binned to `tile`, in submission order, with its global number and
-/// its screen corners.
+/// Visit every triangle binned to `tile`, in submission order, with its global number, its
+/// screen corners and its binned cells (`setup::Binned::cells`).
 pub(crate) fn for_each_binned(
     ctx: &Context,
     geo: &Geometry,
     tile: usize,
-    mut visit: impl FnMut(u32, &[RasterVertex; 3]),
+    mut visit: impl FnMut(u32, &[RasterVertex; 3], u32),
 ) {
     let total = geo.total_tris;
     let raster = &geo.vertices.raster;
@@ -72,7 +73,7 @@ pub(crate) fn for_each_binned(
     let mut vertex_base = 0usize;
     for (c, chunk) in geo.chunks.iter().enumerate() {
         let bin = chunk.tile_starts[tile] as usize..chunk.tile_starts[tile + 1] as usize;
-        for &entry in &chunk.entries[bin] {
+        for &Binned { entry, cells } in &chunk.entries[bin] {
             if entry < total {
                 if entry >= obj_end {
                     while entry
@@ -92,13 +93,13 @@ pub(crate) fn for_each_binned(
                     raster[vertex_base + i1 as usize],
                     raster[vertex_base + i2 as usize],
                 ];
-                visit(entry, &v);
+                visit(entry, &v, cells);
             } else {
                 let local = (entry - total) as usize;
                 let t = &chunk.clipped_tris[local];
                 let r = &chunk.clipped_verts.raster;
                 let v = [r[t.v[0] as usize], r[t.v[1] as usize], r[t.v[2] as usize]];
-                visit(total + geo.clip_bases[c] + local as u32, &v);
+                visit(total + geo.clip_bases[c] + local as u32, &v, cells);
             }
         }
     }
@@ -157,13 +158,13 @@ pub(crate) fn resolve_visibility(ctx: &Context, geo: &Geometry, tile: usize) -> 
     let (mut scanned, mut stopped) = (0u32, false);
     if ctx.samples == [[0, 0]] {
         // One sample at each pixel centre: the common case, without the loop over samples.
-        for_each_binned(ctx, geo, tile, |gid, v| {
+        for_each_binned(ctx, geo, tile, |gid, v, cells| {
             scanned += 1;
             if stopped || (scanned % CANCEL_CHECK_TRIANGLES == 0 && ctx.cancelled()) {
                 stopped = true;
                 return;
             }
-            scan::scan_triangle(v, rect, |x, y, a| {
+            scan::scan_binned(v, cells, rect, |x, y, a| {
                 let i = (y - rect.y0) as usize * w + (x - rect.x0) as usize;
                 // Strictly nearer wins, so on a tie the triangle submitted first stays.
                 if a.x < depth[i] {
@@ -175,7 +176,9 @@ pub(crate) fn resolve_visibility(ctx: &Context, geo: &Geometry, tile: usize) -> 
         });
         return (!stopped).then_some(vis);
     }
-    for_each_binned(ctx, geo, tile, |gid, v| {
+    for_each_binned(ctx, geo, tile, |gid, v, cells| {
+        // Setup packs cells only for renders of one sample at each pixel centre.
+        debug_assert_eq!(cells, 0);
         scanned += 1;
         if stopped || (scanned % CANCEL_CHECK_TRIANGLES == 0 && ctx.cancelled()) {
             stopped = true;
@@ -208,8 +211,8 @@ pub(crate) fn coverage(ctx: &Context, geo: &Geometry, tile: usize) -> Vec<u32> {
     let rect = ctx.grid.rect(tile);
     let w = rect.width();
     let mut counts = vec![0u32; w * rect.height()];
-    for_each_binned(ctx, geo, tile, |_, v| {
-        scan::scan_triangle(v, rect, |x, y, _| {
+    for_each_binned(ctx, geo, tile, |_, v, cells| {
+        scan::scan_binned(v, cells, rect, |x, y, _| {
             counts[(y - rect.y0) as usize * w + (x - rect.x0) as usize] += 1;
         });
     });

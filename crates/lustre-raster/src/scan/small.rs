@@ -17,9 +17,7 @@
 //! walk's bits; the tests below check that on random triangles whose edges pass through
 //! pixel centres.
 
-use super::{
-    attribute_plane, signed_area2, span_start, PixelRect, RasterVertex, HALF_PIXEL, SUBPIXEL,
-};
+use super::{attribute_plane, emit_span, signed_area2, PixelRect, RasterVertex, HALF_PIXEL, SUBPIXEL};
 use lustre_core::math::Vec4;
 
 /// The most pixel centres of a triangle's bounding box, on either axis, that this path
@@ -31,11 +29,23 @@ pub(crate) const MAX_SIDE: i64 = 4;
 /// axis. `cells` is that box of candidate pixels cut to the tile (not empty); `emit` is
 /// called as by [`super::scan_triangle`], in the same order and with the same values.
 #[inline]
-pub(crate) fn scan(v: &[RasterVertex; 3], cells: PixelRect, mut emit: impl FnMut(i64, i64, Vec4)) {
+pub(crate) fn scan(v: &[RasterVertex; 3], cells: PixelRect, emit: impl FnMut(i64, i64, Vec4)) {
     let area2 = signed_area2(v);
     if area2 == 0 {
         return;
     }
+    let mask = coverage_mask(v, area2, cells);
+    if mask != 0 {
+        scan_cells(v, area2, cells.x0, cells.y0, mask, emit);
+    }
+}
+
+/// The centres of `cells` (not empty, at most `MAX_SIDE` on either axis, within
+/// `MAX_SIDE + 1` pixels of every corner) that the triangle covers, by the rule of the
+/// module's notes: bit `4 r + c` stands for the centre of column `cells.x0 + c` in row
+/// `cells.y0 + r`. `area2` is the triangle's [`signed_area2`], not zero.
+#[inline(always)]
+pub(crate) fn coverage_mask(v: &[RasterVertex; 3], area2: i64, cells: PixelRect) -> u32 {
     // The corners in an order of positive area, so that every edge function is positive
     // inside (the attributes keep the original order).
     let (p1, p2) = if area2 > 0 {
@@ -66,31 +76,78 @@ pub(crate) fn scan(v: &[RasterVertex; 3], cells: PixelRect, mut emit: impl FnMut
     }
     let columns = (cells.x1 - cells.x0) as u32;
     let column_mask = (1u32 << columns) - 1;
-    let mut plane: Option<(Vec4, Vec4, Vec4)> = None;
-    let mut above: Option<(i64, Vec4)> = None;
+    let mut mask = 0;
     let mut row_g = at_first;
-    for row in cells.y0..cells.y1 {
-        let covered = row_coverage(row_g, step_x) & column_mask;
+    for row in 0..(cells.y1 - cells.y0) as u32 {
+        mask |= (row_coverage(row_g, step_x) & column_mask) << (4 * row);
         for k in 0..3 {
             row_g[k] += step_y[k];
         }
+    }
+    mask
+}
+
+/// Emit the centres of `mask` (bits as in [`coverage_mask`], for the box whose first
+/// centre is pixel (x0, y0)) as spans, row by row, with the walk's attributes.
+#[inline(always)]
+pub(crate) fn scan_cells(
+    v: &[RasterVertex; 3],
+    area2: i64,
+    x0: i64,
+    y0: i64,
+    mask: u32,
+    mut emit: impl FnMut(i64, i64, Vec4),
+) {
+    let plane = attribute_plane(v, area2);
+    let mut above: Option<(i64, Vec4)> = None;
+    let (mut row, mut rest) = (y0, mask);
+    while rest != 0 {
+        let covered = rest & 0xf;
+        rest >>= 4;
         if covered == 0 {
             above = None;
-            continue;
+        } else {
+            // A row of a convex shape covers one run of centres.
+            let x_begin = x0 + covered.trailing_zeros() as i64;
+            let x_end = x_begin + covered.count_ones() as i64;
+            emit_span(v, plane, &mut above, x_begin, x_end, row, &mut emit);
         }
-        // A row of a convex shape covers one run of centres.
-        let x_begin = cells.x0 + covered.trailing_zeros() as i64;
-        let x_end = x_begin + covered.count_ones() as i64;
-        let yc = row * SUBPIXEL + HALF_PIXEL;
-        let plane = *plane.get_or_insert_with(|| attribute_plane(v, area2));
-        let start = span_start(v, plane, above, x_begin, yc);
-        above = Some((x_begin, start));
-        let mut attrs = start;
-        for x in x_begin..x_end {
-            emit(x, row, attrs);
-            attrs += plane.1;
-        }
+        row += 1;
     }
+}
+
+/// A small triangle's covered centres in one tile, as setup bins them: the mask (16 bits,
+/// as in [`coverage_mask`], not zero) and the position of the box's first centre in the
+/// tile (6 bits each), packed in one u32 that is never 0.
+#[inline(always)]
+pub(crate) fn pack_cells(mask: u32, x_in_tile: i64, y_in_tile: i64) -> u32 {
+    debug_assert!(mask != 0 && mask < 1 << 16);
+    debug_assert!((0..64).contains(&x_in_tile) && (0..64).contains(&y_in_tile));
+    mask | (x_in_tile as u32) << 16 | (y_in_tile as u32) << 22
+}
+
+/// Scan-convert a triangle from its packed cells (see [`pack_cells`]) in the tile `rect`.
+#[inline(always)]
+pub(crate) fn scan_packed(
+    v: &[RasterVertex; 3],
+    cells: u32,
+    rect: PixelRect,
+    emit: impl FnMut(i64, i64, Vec4),
+) {
+    let mask = cells & 0xffff;
+    let x0 = rect.x0 + ((cells >> 16) & 63) as i64;
+    let y0 = rect.y0 + ((cells >> 22) & 63) as i64;
+    scan_cells(v, signed_area2(v), x0, y0, mask, emit);
+}
+
+/// The part of `mask` (bits as in [`coverage_mask`]) in columns `c0..c1` and rows `r0..r1`
+/// of its box, as the mask of that sub-box.
+#[inline]
+pub(crate) fn sub_mask(mask: u32, c0: u32, c1: u32, r0: u32, r1: u32) -> u32 {
+    let columns = ((1u32 << (c1 - c0)) - 1) << c0;
+    (r0..r1).fold(0, |sub, r| {
+        sub | (((mask >> (4 * r)) & columns) >> c0) << (4 * (r - r0))
+    })
 }
 
 /// Bit k set when the row's k-th candidate centre (k < 4) passes all three edge tests:
