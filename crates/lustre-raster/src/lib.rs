@@ -44,6 +44,7 @@ mod relief;
 mod samples;
 mod scan;
 mod setup;
+mod setup_lanes;
 mod tile;
 mod vertex;
 mod vertex_lanes;

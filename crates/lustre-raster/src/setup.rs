@@ -11,6 +11,7 @@
 
 use crate::clip::{self, Classification, Polygon};
 use crate::scan::{self, small, PixelRect, RasterVertex};
+use crate::setup_lanes;
 use crate::tile::{TileGrid, TILE};
 use crate::vertex::{clip_position, ObjectInfo, Vertices};
 use crate::Context;
@@ -79,6 +80,8 @@ fn setup_chunk(
     // (tile, entry) in submission order.
     let mut pairs: Vec<(u32, Binned)> = Vec::with_capacity(CHUNK_TRIANGLES + CHUNK_TRIANGLES / 4);
     let centres = ctx.samples == [[0, 0]];
+    // Eight triangles at a time where the CPU can and the render samples pixel centres.
+    let lanes = centres && setup_lanes::available();
     let first = objects
         .partition_point(|o| o.tri_base <= start)
         .saturating_sub(1);
@@ -100,9 +103,10 @@ fn setup_chunk(
         let vertices = obj.vertex_base as usize..(obj.vertex_base + obj.vertex_count) as usize;
         let (outcodes, rasters) = (&verts.outcode[vertices.clone()], &verts.raster[vertices]);
         let triangles = &mesh.indices[(lo - obj.tri_base) as usize..(hi - obj.tri_base) as usize];
-        for (t, &[i0, i1, i2]) in (lo..hi).zip(triangles) {
+        // One triangle, with everything it may need (clipping included).
+        let one = |t: u32, [i0, i1, i2]: [u32; 3], chunk: &mut Chunk, pairs: &mut Vec<_>| {
             if i0.max(i1).max(i2) >= obj.vertex_count {
-                continue; // an index past the mesh's vertices: skip the triangle
+                return; // an index past the mesh's vertices: skip the triangle
             }
             let (l0, l1, l2) = (i0 as usize, i1 as usize, i2 as usize);
             let codes = [outcodes[l0], outcodes[l1], outcodes[l2]];
@@ -110,7 +114,7 @@ fn setup_chunk(
                 Classification::Rejected => {}
                 Classification::Inside => {
                     let v = [rasters[l0], rasters[l1], rasters[l2]];
-                    bin(ctx, &v, obj.mirrors, centres, t, &mut pairs);
+                    bin(ctx, &v, obj.mirrors, centres, t, pairs);
                 }
                 Classification::Clip(planes) => {
                     let g = [
@@ -126,7 +130,7 @@ fn setup_chunk(
                     let mut poly = Polygon::triangle(corner(0, i0), corner(1, i1), corner(2, i2));
                     clip::clip_polygon(&mut poly, planes, ctx.guard);
                     if poly.len < 3 {
-                        continue;
+                        return;
                     }
                     // Divide and map the polygon's corners, then cut it into a fan.
                     let mut raster = [RasterVertex::default(); clip::MAX_CORNERS];
@@ -141,7 +145,7 @@ fn setup_chunk(
                         }
                     }
                     if !ok {
-                        continue;
+                        return;
                     }
                     let base = chunk.clipped_verts.len() as u32;
                     for (r, c) in raster.iter().zip(poly.corners()) {
@@ -150,7 +154,7 @@ fn setup_chunk(
                     for k in 1..poly.len - 1 {
                         let entry = total_tris + chunk.clipped_tris.len() as u32;
                         let v = [raster[0], raster[k], raster[k + 1]];
-                        if bin(ctx, &v, obj.mirrors, centres, entry, &mut pairs) {
+                        if bin(ctx, &v, obj.mirrors, centres, entry, pairs) {
                             chunk.clipped_tris.push(ClippedTri {
                                 v: [base, base + k as u32, base + k as u32 + 1],
                                 object: obj_index as u32,
@@ -160,6 +164,34 @@ fn setup_chunk(
                     }
                 }
             }
+        };
+        let mut done = 0;
+        if lanes && rasters.len() <= 1 << 27 {
+            #[cfg(target_arch = "x86_64")]
+            {
+                let run = setup_lanes::Run {
+                    rasters,
+                    outcodes,
+                    cull: ctx.cull_backfaces,
+                    mirrors: obj.mirrors,
+                };
+                for (b, block) in triangles.chunks_exact(setup_lanes::LANES).enumerate() {
+                    let first = lo + (b * setup_lanes::LANES) as u32;
+                    // SAFETY: `lanes` says the CPU has AVX2.
+                    let found =
+                        unsafe { setup_lanes::setup_block(&ctx.grid, &run, block.try_into().unwrap()) };
+                    for (k, &tri) in block.iter().enumerate() {
+                        let t = first + k as u32;
+                        if !bin_lane(&ctx.grid, &found, k, t, &mut pairs) {
+                            one(t, tri, &mut chunk, &mut pairs);
+                        }
+                    }
+                }
+                done = triangles.len() / setup_lanes::LANES * setup_lanes::LANES;
+            }
+        }
+        for (t, &tri) in (lo + done as u32..hi).zip(&triangles[done..]) {
+            one(t, tri, &mut chunk, &mut pairs);
         }
     }
 
@@ -213,34 +245,8 @@ fn bin(
     }
     let grid = &ctx.grid;
     if centres {
-        let min_x = v[0].x.min(v[1].x).min(v[2].x) as i64;
-        let max_x = v[0].x.max(v[1].x).max(v[2].x) as i64;
-        let min_y = v[0].y.min(v[1].y).min(v[2].y) as i64;
-        let max_y = v[0].y.max(v[1].y).max(v[2].y) as i64;
-        let (x0, x1) = (
-            scan::first_centre_at_or_after(min_x),
-            scan::first_centre_at_or_after(max_x),
-        );
-        let (y0, y1) = (
-            scan::first_centre_at_or_after(min_y),
-            scan::first_centre_at_or_after(max_y),
-        );
-        if x1 - x0 <= small::MAX_SIDE && y1 - y0 <= small::MAX_SIDE {
-            let cells = PixelRect {
-                x0: x0.max(0),
-                x1: x1.min(grid.width),
-                y0: y0.max(0),
-                y1: y1.min(grid.height),
-            };
-            if cells.x0 >= cells.x1 || cells.y0 >= cells.y1 {
-                return false;
-            }
-            let mask = small::coverage_mask(v, area, cells);
-            if mask == 0 {
-                return false;
-            }
-            bin_cells(grid, cells, mask, entry, pairs);
-            return true;
+        if let Some(binned) = bin_small(grid, v, area, entry, pairs) {
+            return binned;
         }
     }
     let Some(px) = scan::pixel_bounds(v, grid.width, grid.height, ctx.sample_reach) else {
@@ -255,6 +261,81 @@ fn bin(
         }
     }
     true
+}
+
+/// Bin lane `k` of a block the lanes set up (triangle `t`); false when the lanes left it to
+/// the one-triangle path.
+#[inline(always)]
+fn bin_lane(
+    grid: &TileGrid,
+    found: &setup_lanes::Block,
+    k: usize,
+    t: u32,
+    pairs: &mut Vec<(u32, Binned)>,
+) -> bool {
+    if found.done >> k & 1 == 0 {
+        return false;
+    }
+    let mask = found.mask[k];
+    if mask == 0 {
+        return true; // between centres, off screen, culled or of zero area
+    }
+    if found.one_tile >> k & 1 != 0 {
+        let cells = found.cells[k];
+        pairs.push((found.tile[k], Binned { entry: t, cells }));
+    } else {
+        let cells = PixelRect {
+            x0: found.x0[k] as i64,
+            x1: found.x1[k] as i64,
+            y0: found.y0[k] as i64,
+            y1: found.y1[k] as i64,
+        };
+        bin_cells(grid, cells, mask, t, pairs);
+    }
+    true
+}
+
+/// For a triangle (of twice the signed area `area`, not zero) whose box holds at most
+/// `small::MAX_SIDE` centres on either axis: find the centres it covers and bin them, and
+/// say whether any was binned. None for a larger triangle, which this leaves alone.
+#[inline(always)]
+fn bin_small(
+    grid: &TileGrid,
+    v: &[RasterVertex; 3],
+    area: i64,
+    entry: u32,
+    pairs: &mut Vec<(u32, Binned)>,
+) -> Option<bool> {
+    let min_x = v[0].x.min(v[1].x).min(v[2].x) as i64;
+    let max_x = v[0].x.max(v[1].x).max(v[2].x) as i64;
+    let min_y = v[0].y.min(v[1].y).min(v[2].y) as i64;
+    let max_y = v[0].y.max(v[1].y).max(v[2].y) as i64;
+    let (x0, x1) = (
+        scan::first_centre_at_or_after(min_x),
+        scan::first_centre_at_or_after(max_x),
+    );
+    let (y0, y1) = (
+        scan::first_centre_at_or_after(min_y),
+        scan::first_centre_at_or_after(max_y),
+    );
+    if x1 - x0 > small::MAX_SIDE || y1 - y0 > small::MAX_SIDE {
+        return None;
+    }
+    let cells = PixelRect {
+        x0: x0.max(0),
+        x1: x1.min(grid.width),
+        y0: y0.max(0),
+        y1: y1.min(grid.height),
+    };
+    if cells.x0 >= cells.x1 || cells.y0 >= cells.y1 {
+        return Some(false);
+    }
+    let mask = small::coverage_mask(v, area, cells);
+    if mask == 0 {
+        return Some(false);
+    }
+    bin_cells(grid, cells, mask, entry, pairs);
+    Some(true)
 }
 
 /// Bin a small triangle's covered centres `mask` (of the box `cells`, inside the image) to
@@ -296,5 +377,84 @@ fn bin_cells(
                 pairs.push(((ty * grid.tiles_x + tx) as u32, Binned { entry, cells }));
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scan::{scan_binned, scan_triangle};
+    use lustre_core::math::Vec4;
+
+    /// Every emitted (x, y, attribute bits), in order.
+    type Emitted = Vec<(i64, i64, [u32; 4])>;
+
+    fn record(f: impl FnOnce(&mut dyn FnMut(i64, i64, Vec4))) -> Emitted {
+        let mut out = Vec::new();
+        f(&mut |x, y, a: Vec4| out.push((x, y, [a.x, a.y, a.z, a.w].map(f32::to_bits))));
+        out
+    }
+
+    #[test]
+    fn binned_cells_scan_as_the_tiles_scan_the_triangle() {
+        // A 3 x 2 tile image whose right and bottom tiles are cut by its edges.
+        let grid = TileGrid::new(150, 100);
+        let mut seed = 11u64;
+        let mut next = |n: i64| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) % n as u64) as i64
+        };
+        let (mut small_binned, mut multi_tile, mut pixels) = (0, 0, 0);
+        for i in 0..100_000 {
+            // Near a tile corner or the image's edges, on grids of 1/256 to 1 pixel so that
+            // many corners and edges pass through centres.
+            let grid_step = [1, 16, 64, 128, 256][i % 5];
+            let extent = [96, 300, 640, 1400][(i / 5) % 4];
+            let (cx, cy) = [(64, 64), (128, 64), (150, 100), (0, 0), (64, 100)][(i / 20) % 5];
+            let (cx, cy) = (cx * 256 + next(800) - 400, cy * 256 + next(800) - 400);
+            let v: [RasterVertex; 3] = std::array::from_fn(|_| {
+                let snap = |c: i64| c.div_euclid(grid_step) * grid_step;
+                RasterVertex {
+                    x: snap(cx + next(2 * extent + 1) - extent) as i32,
+                    y: snap(cy + next(2 * extent + 1) - extent) as i32,
+                    z: next(1 << 20) as f32 / (1 << 20) as f32,
+                    q: 0.25 + next(1 << 20) as f32 / (1 << 20) as f32,
+                }
+            });
+            let area = scan::signed_area2(&v);
+            if area == 0 {
+                continue;
+            }
+            let mut pairs = Vec::new();
+            let Some(binned) = bin_small(&grid, &v, area, 7, &mut pairs) else {
+                continue;
+            };
+            assert_eq!(binned, !pairs.is_empty());
+            small_binned += binned as usize;
+            multi_tile += (pairs.len() > 1) as usize;
+            for tile in 0..grid.count() {
+                let rect = grid.rect(tile);
+                let expected = record(|e| scan_triangle(&v, rect, e));
+                let mine: Vec<_> = pairs.iter().filter(|p| p.0 == tile as u32).collect();
+                assert!(mine.len() <= 1);
+                let got = record(|e| {
+                    for (_, b) in &mine {
+                        assert_eq!(b.entry, 7);
+                        assert_ne!(b.cells, 0);
+                        scan_binned(&v, b.cells, rect, &mut *e);
+                    }
+                });
+                // A tile where the triangle covers no centre gets no record.
+                assert_eq!(expected.is_empty(), mine.is_empty(), "{v:?} tile {tile}");
+                assert_eq!(got, expected, "triangle {v:?} in tile {tile}");
+                pixels += expected.len();
+            }
+        }
+        // The test means something: many triangles are binned, some across tiles.
+        assert!(small_binned > 15_000, "{small_binned}");
+        assert!(multi_tile > 2_000, "{multi_tile}");
+        assert!(pixels > 30_000, "{pixels}");
     }
 }
