@@ -31,7 +31,7 @@ pub(crate) struct ClippedTri {
 }
 
 /// One triangle in one tile's bin.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub(crate) struct Binned {
     /// Below the scene's triangle count, an original triangle's global number; `total + k`
     /// is the chunk's clipped triangle k.
@@ -178,8 +178,9 @@ fn setup_chunk(
                 for (b, block) in triangles.chunks_exact(setup_lanes::LANES).enumerate() {
                     let first = lo + (b * setup_lanes::LANES) as u32;
                     // SAFETY: `lanes` says the CPU has AVX2.
-                    let found =
-                        unsafe { setup_lanes::setup_block(&ctx.grid, &run, block.try_into().unwrap()) };
+                    let found = unsafe {
+                        setup_lanes::setup_block(&ctx.grid, &run, block.try_into().unwrap())
+                    };
                     for (k, &tri) in block.iter().enumerate() {
                         let t = first + k as u32;
                         if !bin_lane(&ctx.grid, &found, k, t, &mut pairs) {
@@ -234,22 +235,39 @@ fn bin(
     entry: u32,
     pairs: &mut Vec<(u32, Binned)>,
 ) -> bool {
+    let (grid, cull, reach) = (&ctx.grid, ctx.cull_backfaces, ctx.sample_reach);
+    bin_with(grid, cull, reach, v, mirrors, centres, entry, pairs)
+}
+
+/// [`bin`] with the context's parts it reads: the tiles, back-face culling and the samples'
+/// reach.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn bin_with(
+    grid: &TileGrid,
+    cull: bool,
+    reach: i64,
+    v: &[RasterVertex; 3],
+    mirrors: bool,
+    centres: bool,
+    entry: u32,
+    pairs: &mut Vec<(u32, Binned)>,
+) -> bool {
     let area = scan::signed_area2(v);
     if area == 0 {
         return false; // degenerate: nothing to draw
     }
     // Front faces wind clockwise on screen (y down); a mirroring transform reverses that.
     let front = (area < 0) != mirrors;
-    if ctx.cull_backfaces && !front {
+    if cull && !front {
         return false;
     }
-    let grid = &ctx.grid;
     if centres {
         if let Some(binned) = bin_small(grid, v, area, entry, pairs) {
             return binned;
         }
     }
-    let Some(px) = scan::pixel_bounds(v, grid.width, grid.height, ctx.sample_reach) else {
+    let Some(px) = scan::pixel_bounds(v, grid.width, grid.height, reach) else {
         return false;
     };
     let (tx0, tx1) = (px.x0 / TILE, (px.x1 - 1) / TILE);
@@ -265,6 +283,7 @@ fn bin(
 
 /// Bin lane `k` of a block the lanes set up (triangle `t`); false when the lanes left it to
 /// the one-triangle path.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn bin_lane(
     grid: &TileGrid,
@@ -456,5 +475,100 @@ mod tests {
         assert!(small_binned > 15_000, "{small_binned}");
         assert!(multi_tile > 2_000, "{multi_tile}");
         assert!(pixels > 30_000, "{pixels}");
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn lanes_bin_as_the_one_triangle_path() {
+        use crate::clip::{Classification, GUARD_LEFT, INVALID, NEAR, VIEW_LEFT, VIEW_TOP};
+        if !setup_lanes::available() {
+            return; // nothing to compare on this CPU
+        }
+        let grid = TileGrid::new(150, 100);
+        let mut seed = 5u64;
+        let mut next = |n: i64| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) % n as u64) as i64
+        };
+        let (mut taken, mut binned, mut compared) = (0, 0, 0);
+        for round in 0..6000 {
+            // A run of 24 vertices near a tile corner or the image's edges: mostly small
+            // triangles, some large, huge or flat ones, a few vertices outside some plane
+            // and a few indices past the run.
+            let grid_step = [1, 16, 64, 128, 256][round % 5];
+            let extent = [200, 500, 1200, 30_000, 1 << 26][(round / 5) % 5];
+            let (cx, cy) = [(64, 64), (128, 64), (150, 100), (0, 0), (64, 100)][(round / 25) % 5];
+            let (cx, cy) = (cx * 256 + next(800) - 400, cy * 256 + next(800) - 400);
+            let rasters: Vec<RasterVertex> = (0..24)
+                .map(|_| {
+                    let snap = |c: i64| c.div_euclid(grid_step) * grid_step;
+                    RasterVertex {
+                        x: snap(cx + next(2 * extent + 1) - extent) as i32,
+                        y: snap(cy + next(2 * extent + 1) - extent) as i32,
+                        z: next(1 << 20) as f32 / (1 << 20) as f32,
+                        q: 1.0,
+                    }
+                })
+                .collect();
+            let outcodes: Vec<u16> = (0..24)
+                .map(|_| match next(40) {
+                    0 => NEAR,
+                    1 => VIEW_LEFT,
+                    2 => VIEW_TOP | GUARD_LEFT,
+                    3 => INVALID,
+                    _ => 0,
+                })
+                .collect();
+            let tris: [[u32; 3]; setup_lanes::LANES] = std::array::from_fn(|_| {
+                let mut t = [0; 3].map(|_| next(25) as u32);
+                if next(20) == 0 {
+                    t[1] = t[0]; // two corners the same: zero area
+                }
+                t
+            });
+            for (cull, mirrors) in [(false, false), (true, false), (true, true)] {
+                let run = setup_lanes::Run {
+                    rasters: &rasters,
+                    outcodes: &outcodes,
+                    cull,
+                    mirrors,
+                };
+                // SAFETY: the CPU has AVX2 (checked above).
+                let found = unsafe { setup_lanes::setup_block(&grid, &run, &tris) };
+                for (k, t) in tris.iter().enumerate() {
+                    let (mut lanes, mut one) = (Vec::new(), Vec::new());
+                    let done = bin_lane(&grid, &found, k, 9, &mut lanes);
+                    let inside = t.iter().all(|&i| i < 24)
+                        && clip::classify(t.map(|i| outcodes[i as usize]))
+                            == Classification::Inside;
+                    let v = t.map(|i| rasters[(i as usize).min(23)]);
+                    let small = inside && {
+                        let mut scratch = Vec::new();
+                        let area = scan::signed_area2(&v);
+                        area == 0 || bin_small(&grid, &v, area, 9, &mut scratch).is_some()
+                    };
+                    if inside {
+                        bin_with(&grid, cull, 0, &v, mirrors, true, 9, &mut one);
+                    }
+                    if done {
+                        assert!(inside, "{t:?} {v:?}");
+                        assert_eq!(lanes, one, "lane {k}: {v:?} cull {cull} mirrors {mirrors}");
+                        taken += 1;
+                        binned += !one.is_empty() as usize;
+                    } else {
+                        // Left to the one-triangle path: only what the lanes do not take.
+                        assert!(lanes.is_empty());
+                        assert!(!small || scan::signed_area2(&v) == 0 || !inside, "{v:?}");
+                    }
+                    compared += 1;
+                }
+            }
+        }
+        // The test means something: many lanes are taken, many binned, many not.
+        assert!(taken > compared / 4, "{taken} of {compared}");
+        assert!(binned > 5_000, "{binned}");
+        assert!(compared - taken > 10_000, "{taken} of {compared}");
     }
 }

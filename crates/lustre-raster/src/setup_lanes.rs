@@ -11,6 +11,9 @@
 //! which the caller runs for them in their place in submission order. A unit test compares
 //! the lanes with that path on random triangles.
 
+// Without x86_64 only `available` is called (it says no).
+#![cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+
 use crate::clip::{self, Classification};
 use crate::scan::RasterVertex;
 use crate::tile::TileGrid;
@@ -133,10 +136,7 @@ pub(crate) unsafe fn setup_block(grid: &TileGrid, run: &Run, tris: &[[u32; 3]; L
     let (x2, y2) = corner(&idx[2]);
 
     // Twice the signed area, exact where the box is small (the only lanes kept).
-    let area = sub(
-        mul(sub(x1, x0), sub(y2, y0)),
-        mul(sub(x2, x0), sub(y1, y0)),
-    );
+    let area = sub(mul(sub(x1, x0), sub(y2, y0)), mul(sub(x2, x0), sub(y1, y0)));
     let zero = _mm256_setzero_si256();
     let positive = gt(area, zero);
     let negative = gt(zero, area);
@@ -196,10 +196,8 @@ pub(crate) unsafe fn setup_block(grid: &TileGrid, run: &Run, tris: &[[u32; 3]; L
     for r in 0..4 {
         let mut g = row;
         for c in 0..4 {
-            let inside = _mm256_srli_epi32::<31>(_mm256_xor_si256(
-                or(or(g[0], g[1]), g[2]),
-                set1(-1),
-            ));
+            let inside =
+                _mm256_srli_epi32::<31>(_mm256_xor_si256(or(or(g[0], g[1]), g[2]), set1(-1)));
             mask = or(mask, _mm256_sllv_epi32(inside, set1(4 * r + c)));
             for k in 0..3 {
                 g[k] = add(g[k], step_x[k]);

@@ -17,7 +17,9 @@
 //! walk's bits; the tests below check that on random triangles whose edges pass through
 //! pixel centres.
 
-use super::{attribute_plane, emit_span, signed_area2, PixelRect, RasterVertex, HALF_PIXEL, SUBPIXEL};
+use super::{
+    attribute_plane, emit_span, signed_area2, PixelRect, RasterVertex, HALF_PIXEL, SUBPIXEL,
+};
 use lustre_core::math::Vec4;
 
 /// The most pixel centres of a triangle's bounding box, on either axis, that this path
