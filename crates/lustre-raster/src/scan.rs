@@ -14,7 +14,10 @@
 //!
 //! Triangles whose bounding box holds at most 4 x 4 pixel centres (most triangles of a dense
 //! mesh) take a second, cheaper path (`small`) that tests each candidate centre against
-//! three exact edge functions with the same rule, and so covers the same pixels.
+//! three exact edge functions with the same rule, and so covers the same pixels. With one
+//! sample per pixel, setup already tests those centres (`small::coverage_mask`, eight
+//! triangles at a time in `setup_lanes`) and bins the covered ones with the triangle, so
+//! the tile only emits them ([`scan_binned`]).
 //!
 //! Attributes (depth, 1/w and the two weights that locate the pixel in the triangle) are
 //! linear in screen space, with constant gradients per triangle. They are interpolated down

@@ -1,7 +1,10 @@
 //! Stage 3: triangle setup and binning. Clipping (stage 2) is applied here to the triangles
 //! that need it, then the perspective divide and viewport, back-face culling and the
 //! zero-area test; each surviving triangle is appended to the bins of the screen tiles its
-//! bounding box touches.
+//! bounding box touches. With one sample per pixel a small triangle (a box of at most
+//! `small::MAX_SIDE` centres on either axis) is tested here against its candidate centres
+//! and binned, with the centres it covers, only to the tiles where it covers one; eight
+//! such triangles are set up at a time in AVX2 lanes (`setup_lanes`) where the CPU has it.
 //!
 //! Triangles are cut into fixed-size chunks (the size does not depend on the thread count)
 //! that are set up in parallel. Each chunk sorts its own (tile, triangle) pairs by tile with
