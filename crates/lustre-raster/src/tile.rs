@@ -73,27 +73,7 @@ pub(crate) fn for_each_binned(
     let mut vertex_base = 0usize;
     for (c, chunk) in geo.chunks.iter().enumerate() {
         let bin = chunk.tile_starts[tile] as usize..chunk.tile_starts[tile + 1] as usize;
-        let entries = &chunk.entries[bin];
-        for (j, &Binned { entry, cells }) in entries.iter().enumerate() {
-            // A tile reads its triangles out of the order setup wrote them in, so their
-            // indices and corners are mostly not in the cache: ask for them ahead, the
-            // indices of the triangle PREFETCH_INDICES ahead and the first corner of the
-            // one PREFETCH_CORNERS ahead (whose indices were asked for before).
-            let ahead = |k: usize| {
-                entries
-                    .get(j + k)
-                    .map(|b| b.entry.wrapping_sub(tri_base))
-                    .filter(|&e| e < obj_end.wrapping_sub(tri_base))
-                    .map(|e| e as usize)
-            };
-            if let Some(e) = ahead(PREFETCH_INDICES) {
-                prefetch(&indices[e]);
-            }
-            if let Some(e) = ahead(PREFETCH_CORNERS) {
-                if let Some(r) = raster.get(vertex_base + indices[e][0] as usize) {
-                    prefetch(r);
-                }
-            }
+        for &Binned { entry, cells } in &chunk.entries[bin] {
             if entry < total {
                 if entry >= obj_end {
                     while entry
@@ -123,24 +103,6 @@ pub(crate) fn for_each_binned(
             }
         }
     }
-}
-
-/// How many binned triangles ahead [`for_each_binned`] asks for a triangle's indices, and
-/// for its first corner.
-const PREFETCH_INDICES: usize = 8;
-const PREFETCH_CORNERS: usize = 4;
-
-/// Ask the CPU to bring `value`'s cache line in (no effect on any result).
-#[inline(always)]
-fn prefetch<T>(value: &T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch reads nothing the program sees; the pointer is a valid reference.
-    unsafe {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        _mm_prefetch::<_MM_HINT_T0>(value as *const T as *const i8);
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = value;
 }
 
 /// True when no triangle is binned to the tile (it shows only the background).
