@@ -253,50 +253,67 @@ impl FootprintPlane {
         let p = *p;
         let q = p - self.p0;
         let uv = self.uv0 + Vec2::new(self.grad_u.dot(q), self.grad_v.dot(q));
-        if !uv.is_finite() {
+        if !(finite(uv.x) && finite(uv.y)) {
             return TexPoint::at(self.uv0);
         }
+        let huge = TexPoint {
+            uv,
+            duv_dx: Vec2::splat(HUGE),
+            duv_dy: Vec2::splat(HUGE),
+        };
         let a = p - self.eye;
         let depth = a.dot(self.forward);
-        let duv = |k: usize| -> Option<Vec2> {
-            let sn = self.step_n[k];
-            let d = if self.orthographic {
-                let r = sn / self.forward_n;
-                let t = depth - r;
-                if !(t > 0.0 && t.is_finite()) {
-                    return None;
-                }
-                self.step_uv[k] - self.forward_uv * r
-            } else {
-                if !(depth > 0.0) {
-                    return None;
-                }
-                // One division: t = depth an r and t / depth - 1 = -depth sn r, with
-                // r = 1 / (an + depth sn).
-                let an = a.dot(self.n);
-                let r = 1.0 / (an + depth * sn);
-                let t = depth * an * r;
-                if !(t > 0.0) || !t.is_finite() {
-                    return None;
-                }
-                let ga = Vec2::new(self.grad_u.dot(a), self.grad_v.dot(a));
-                ga * (-depth * sn * r) + self.step_uv[k] * t
-            };
-            d.is_finite().then_some(d)
+        let [sx, sy] = self.step_n;
+        let (dx, dy) = if self.orthographic {
+            let (rx, ry) = (sx / self.forward_n, sy / self.forward_n);
+            if !(positive_finite(depth - rx) && positive_finite(depth - ry)) {
+                return huge;
+            }
+            (
+                self.step_uv[0] - self.forward_uv * rx,
+                self.step_uv[1] - self.forward_uv * ry,
+            )
+        } else {
+            if !(depth > 0.0) {
+                return huge;
+            }
+            // One division per step: t = depth an r and t / depth - 1 = -depth sn r, with
+            // r = 1 / (an + depth sn).
+            let an = a.dot(self.n);
+            let (rx, ry) = (1.0 / (an + depth * sx), 1.0 / (an + depth * sy));
+            let (tx, ty) = (depth * an * rx, depth * an * ry);
+            if !(positive_finite(tx) && positive_finite(ty)) {
+                return huge;
+            }
+            let ga = Vec2::new(self.grad_u.dot(a), self.grad_v.dot(a));
+            (
+                ga * (-depth * sx * rx) + self.step_uv[0] * tx,
+                ga * (-depth * sy * ry) + self.step_uv[1] * ty,
+            )
         };
-        match (duv(0), duv(1)) {
-            (Some(dx), Some(dy)) => TexPoint {
-                uv,
-                duv_dx: dx,
-                duv_dy: dy,
-            },
-            _ => TexPoint {
-                uv,
-                duv_dx: Vec2::splat(HUGE),
-                duv_dy: Vec2::splat(HUGE),
-            },
+        if !(finite(dx.x) && finite(dx.y) && finite(dy.x) && finite(dy.y)) {
+            return huge;
+        }
+        TexPoint {
+            uv,
+            duv_dx: dx,
+            duv_dy: dy,
         }
     }
+}
+
+/// `x.is_finite()`, as one integer comparison of the bits (the compiler's own form of the
+/// test, combined with others, classifies the float in many more instructions).
+#[inline(always)]
+fn finite(x: f32) -> bool {
+    x.to_bits() & 0x7fff_ffff < 0x7f80_0000
+}
+
+/// `x > 0.0 && x.is_finite()`: the bits of a positive finite float are 1 ..= 0x7f7f_ffff
+/// (zero, -0, negatives, infinity and NaN lie outside).
+#[inline(always)]
+fn positive_finite(x: f32) -> bool {
+    x.to_bits().wrapping_sub(1) < 0x7f7f_ffff
 }
 
 #[cfg(test)]
@@ -360,6 +377,39 @@ mod tests {
             (t.duv_dx - Vec2::new(0.02 / c, 0.0)).length() < 1e-4,
             "{t:?}"
         );
+    }
+
+    #[test]
+    fn the_bit_tests_are_the_float_tests() {
+        let mut values = vec![
+            0.0f32,
+            -0.0,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            1.0e-45,
+            -1.0e-45,
+            1.0,
+            -1.0,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            f32::from_bits(0x7f80_0001),
+            f32::from_bits(0xff80_0001),
+        ];
+        let mut bits = 0x1234_5678u32;
+        for _ in 0..100_000 {
+            bits ^= bits << 13;
+            bits ^= bits >> 17;
+            bits ^= bits << 5;
+            values.push(f32::from_bits(bits));
+        }
+        for x in values {
+            assert_eq!(finite(x), x.is_finite(), "{x:e}");
+            assert_eq!(positive_finite(x), x > 0.0 && x.is_finite(), "{x:e}");
+        }
     }
 
     #[test]

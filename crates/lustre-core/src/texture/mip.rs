@@ -206,7 +206,10 @@ pub(crate) fn lerp(a: f64, b: f64, t: f64) -> f64 {
 /// The pyramid.
 #[derive(Clone, Debug)]
 pub struct MipMap {
-    pub levels: Vec<Level>,
+    levels: Vec<Level>,
+    /// The one texel of a pyramid whose texels are all the same bits (see
+    /// [`MipMap::uniform`]).
+    uniform: Option<[f32; 3]>,
     /// Per level, per texel: the spectrum's coefficients (made on first spectral use).
     spectral: OnceLock<Vec<Vec<TexelCoeffs>>>,
 }
@@ -232,18 +235,36 @@ impl MipMap {
             let next = downsample(last);
             levels.push(next);
         }
-        MipMap {
-            levels,
-            spectral: OnceLock::new(),
-        }
+        MipMap::of_levels(levels)
     }
 
     /// A pyramid of only the image itself (bilinear lookups, no mip-mapping).
     pub fn single(width: usize, height: usize, texels: Vec<[f32; 3]>) -> MipMap {
+        MipMap::of_levels(vec![Level::new(width, height, texels)])
+    }
+
+    fn of_levels(levels: Vec<Level>) -> MipMap {
+        let uniform = uniform_texel(&levels);
         MipMap {
-            levels: vec![Level::new(width, height, texels)],
+            levels,
+            uniform,
             spectral: OnceLock::new(),
         }
+    }
+
+    /// The levels, the image first.
+    #[inline]
+    pub fn levels(&self) -> &[Level] {
+        &self.levels
+    }
+
+    /// The texel of a pyramid whose every texel on every level has the same bits, each
+    /// channel finite and not -0: then every RGB lookup, bilinear or trilinear, returns
+    /// exactly that texel (each blend is `a + t (a - a)` = `a + (+-0)` = `a`), so a lookup
+    /// can return it without reading the taps (`uniform_lookups_return_the_texel_bits`).
+    #[inline]
+    pub fn uniform(&self) -> Option<[f32; 3]> {
+        self.uniform
     }
 
     pub fn width(&self) -> usize {
@@ -358,6 +379,21 @@ impl MipMap {
     }
 }
 
+/// [`MipMap::uniform`]'s texel: the first texel where every texel of every level has its
+/// bits (the scan stops at the first that differs), its channels finite and not -0 (for
+/// -0, `-0 + (+0)` is +0, so a blend would not return its bits).
+fn uniform_texel(levels: &[Level]) -> Option<[f32; 3]> {
+    let first = *levels.first()?.texels.first()?;
+    if !first.iter().all(|c| c.is_finite() && c.to_bits() != (-0.0f32).to_bits()) {
+        return None;
+    }
+    let bits = first.map(f32::to_bits);
+    levels
+        .iter()
+        .all(|l| l.texels.iter().all(|t| t.map(f32::to_bits) == bits))
+        .then_some(first)
+}
+
 fn downsample(src: &Level) -> Level {
     let width = src.width.div_ceil(2);
     let height = src.height.div_ceil(2);
@@ -434,6 +470,46 @@ mod tests {
                 assert_eq!(got, [v as f64, (2.0 * v) as f64, 0.3f32 as f64]);
             }
         }
+    }
+
+    #[test]
+    fn uniform_lookups_return_the_texel_bits() {
+        // Every bilinear and trilinear lookup of a uniform pyramid, at any coordinates and
+        // footprint and in every wrap mode, is the texel `uniform` reports, bit for bit.
+        for v in [0.3f32, 0.0, 1.0e-40, 7.5e37, -2.5, 1.0 / 3.0] {
+            for (w, h) in [(7, 5), (16, 16), (1, 1), (3, 1), (512, 2)] {
+                let texel = [v, 0.5 * v + 0.25, 0.125];
+                for m in [
+                    MipMap::build(w, h, vec![texel; w * h]),
+                    MipMap::single(w, h, vec![texel; w * h]),
+                ] {
+                    let got = m.uniform().expect("a uniform pyramid");
+                    assert_eq!(got.map(f32::to_bits), texel.map(f32::to_bits));
+                    let want = texel.map(|c| (c as f64).to_bits());
+                    for i in 0..300 {
+                        let (u, v) = (i as f32 * 0.0731 - 7.0, i as f32 * -0.0417 + 3.0);
+                        let d = [0.001 * (i % 37) as f32, 0.0002 * (i % 11) as f32];
+                        let d2 = [0.0, 0.003 * (i % 29) as f32];
+                        for wrap in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror] {
+                            let tri = m.trilinear_channels::<3>(u, v, d, d2, wrap);
+                            let bi = m.levels[0].bilinear_channels::<3>(u, v, wrap);
+                            assert_eq!(tri.map(f64::to_bits), want, "{v} {w}x{h} {i}");
+                            assert_eq!(bi.map(f64::to_bits), want, "{v} {w}x{h} {i}");
+                        }
+                    }
+                }
+            }
+        }
+        // Not uniform: two texels differ (on level 0, or only on a coarser level, where a
+        // box of huge values overflows), a channel is -0 or not finite.
+        let mut two = vec![[0.5f32; 3]; 64];
+        two[63][1] = 0.25;
+        assert_eq!(MipMap::build(8, 8, two).uniform(), None);
+        assert_eq!(MipMap::build(2, 2, vec![[3.0e38; 3]; 4]).uniform(), None);
+        assert_eq!(MipMap::single(2, 2, vec![[3.0e38; 3]; 4]).uniform(), Some([3.0e38; 3]));
+        assert_eq!(MipMap::build(4, 4, vec![[0.5, -0.0, 0.5]; 16]).uniform(), None);
+        assert_eq!(MipMap::build(4, 4, vec![[f32::NAN; 3]; 16]).uniform(), None);
+        assert_eq!(MipMap::build(4, 4, vec![[f32::INFINITY; 3]; 16]).uniform(), None);
     }
 
     #[test]

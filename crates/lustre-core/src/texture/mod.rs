@@ -346,13 +346,17 @@ impl Texture {
         match self {
             Texture::Constant(c) => std::array::from_fn(|k| c.rgb[k]),
             Texture::Image(img) => {
+                // A uniform image's every lookup is its texel, bit for bit.
+                if let Some(t) = img.map.uniform() {
+                    return std::array::from_fn(|k| t[k] as f64);
+                }
                 // v = 0 is the image's bottom row (OBJ, OpenGL and pbrt-v4 alike), and the
                 // rows are stored top first.
                 let mut q = img.transform.apply(p);
                 q.uv.y = 1.0 - q.uv.y;
                 match img.filter {
                     Filter::Bilinear => {
-                        img.map.levels[0].bilinear_channels::<N>(q.uv.x, q.uv.y, img.wrap)
+                        img.map.levels()[0].bilinear_channels::<N>(q.uv.x, q.uv.y, img.wrap)
                     }
                     Filter::Trilinear => img.map.trilinear_channels::<N>(
                         q.uv.x,

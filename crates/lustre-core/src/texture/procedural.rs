@@ -44,6 +44,19 @@ fn odd(x: f64) -> bool {
     x.abs() < 9_007_199_254_740_992.0 && (x as i64) & 1 != 0
 }
 
+/// `floor(x)` as an integer where |x| < 4e15 (there the float floor is that integer
+/// exactly), else None; without the saturating conversion's range and NaN tests.
+#[inline(always)]
+fn cell(x: f64) -> Option<i64> {
+    if x.abs() < 4.0e15 {
+        // SAFETY: |x| < 4e15 is finite and inside i64's range.
+        let t = unsafe { x.to_int_unchecked::<i64>() };
+        Some(t - ((t as f64) > x) as i64)
+    } else {
+        None
+    }
+}
+
 /// The weight of the checker's `b` (1 on odd cells, 0 on even ones, a fraction filtered).
 #[inline]
 pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
@@ -53,6 +66,18 @@ pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
         return point();
     }
     let (du, dv) = half_widths(p);
+    // The common case, a footprint inside one cell, in integers (the same cells and
+    // parities as the floats below wherever every edge converts).
+    if let (Some(u0), Some(u1), Some(v0), Some(v1)) = (
+        cell(u - du),
+        cell(u + du),
+        cell(v - dv),
+        cell(v + dv),
+    ) {
+        if u0 == u1 && v0 == v1 {
+            return ((u0 ^ v0) & 1) as u8 as f64;
+        }
+    }
     let (u0, v0) = (floor(u - du), floor(v - dv));
     if u0 == floor(u + du) && v0 == floor(v + dv) {
         // The footprint is inside one cell, the point's own (u - du <= u <= u + du).
@@ -94,7 +119,10 @@ pub fn grid_line_weight(p: &TexPoint, width: f64, filter: Filter) -> f64 {
             w
         } else {
             let (lo, hi) = (c - d + w / 2.0, c + d + w / 2.0);
-            let (floor_lo, floor_hi) = (floor(lo), floor(hi));
+            let (floor_lo, floor_hi) = match (cell(lo), cell(hi)) {
+                (Some(a), Some(b)) => (a as f64, b as f64),
+                _ => (floor(lo), floor(hi)),
+            };
             if floor_lo == floor_hi && lo - floor_lo >= w {
                 // The box lies in one cell's fill: the two integrals are equal (both
                 // floor * w + w), so the fraction is 0 exactly.
@@ -168,6 +196,66 @@ mod tests {
         };
         let w = grid_line_weight(&p, 0.1, Filter::Trilinear);
         assert!((w - 0.1).abs() < 1e-9, "{w}");
+    }
+
+    #[test]
+    fn the_integer_cells_are_the_float_floors() {
+        let mut xs = vec![
+            0.0f64, -0.0, 0.5, -0.5, 1.0, -1.0, 3.999e15, -3.999e15, 4.0e15, -4.0e15, 1e-300,
+            -1e-300,
+        ];
+        for i in 0..20_000 {
+            let x = (i as f64 * 0.618_034).fract() * 40.0 - 20.0;
+            xs.extend([x, x * 1e9, x * 1e14, (x * 8.0).round() / 8.0]);
+        }
+        for x in xs {
+            match cell(x) {
+                Some(c) => {
+                    assert_eq!((c as f64).to_bits(), floor(x).to_bits(), "{x}");
+                    assert_eq!(c & 1 != 0, odd(floor(x)), "{x}");
+                }
+                None => assert!(x.abs() >= 4.0e15, "{x}"),
+            }
+        }
+    }
+
+    #[test]
+    fn the_checker_s_integer_cells_give_the_float_weights_bits() {
+        // The weight as the floats alone give it, against the shipped one (whose common
+        // case works in integers): equal bit for bit.
+        let reference = |p: &TexPoint| {
+            let (u, v) = (coord(p.uv.x), coord(p.uv.y));
+            let (du, dv) = half_widths(p);
+            let (u0, v0) = (floor(u - du), floor(v - dv));
+            if u0 == floor(u + du) && v0 == floor(v + dv) {
+                return (odd(u0) != odd(v0)) as u8 as f64;
+            }
+            if du >= 1.0 || dv >= 1.0 {
+                return 0.5;
+            }
+            let odd_integral =
+                |x: f64| floor(x / 2.0) + 2.0 * ((x / 2.0 - floor(x / 2.0)) - 0.5).max(0.0);
+            let fraction = |c: f64, d: f64| {
+                if d == 0.0 {
+                    odd(floor(c)) as u8 as f64
+                } else {
+                    (odd_integral(c + d) - odd_integral(c - d)) / (2.0 * d)
+                }
+            };
+            let (su, sv) = (fraction(u, du), fraction(v, dv));
+            (su + sv - 2.0 * su * sv).clamp(0.0, 1.0)
+        };
+        let mut inside = 0;
+        for i in 0..20_000 {
+            let (u, v) = (i as f32 * 0.0173 - 40.0, i as f32 * -0.0291 + 61.0);
+            let d = (i % 19) as f32 * 0.011;
+            for p in [at(u, v, d), at(u * 1e7, v, d), at(f32::NAN, v, f32::INFINITY)] {
+                let got = checker_weight(&p, Filter::Trilinear);
+                assert_eq!(got.to_bits(), reference(&p).to_bits(), "{p:?}");
+                inside += (got == 0.0 || got == 1.0) as u32;
+            }
+        }
+        assert!(inside > 10_000, "{inside}");
     }
 
     #[test]
