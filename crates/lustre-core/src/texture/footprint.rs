@@ -248,7 +248,7 @@ impl FootprintPlane {
     /// (a . n) / (a . n + depth (s . n)), so its UV change is `G a (t / depth - 1) + G s t`
     /// (G the gradients). Orthographic: the offset is `s - forward (s . n) / (forward . n)`,
     /// the same on the whole plane.
-    #[inline]
+    #[inline(always)]
     pub fn at(&self, p: &Vec3) -> TexPoint {
         let p = *p;
         let q = p - self.p0;

@@ -88,7 +88,7 @@ impl Level {
         // Far outside [0, 1] the texel index would overflow; the wrap makes the exact
         // position meaningless there anyway.
         let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
-        let (x0, y0) = (floor_i64(x), floor_i64(y));
+        let (x0, y0) = (floor_clamped(x), floor_clamped(y));
         let (tx, ty) = (x - x0 as f64, y - y0 as f64);
         // Inside the image (every mode reads the texels themselves): two rows of two. A
         // repeat moves the top-left tap into the image first, so that only the taps across
@@ -132,7 +132,7 @@ impl Level {
         let x = finite_or_zero(u) as f64 * self.size[0] - 0.5;
         let y = finite_or_zero(v) as f64 * self.size[1] - 0.5;
         let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
-        let (x0, y0) = (floor_i64(x), floor_i64(y));
+        let (x0, y0) = (floor_clamped(x), floor_clamped(y));
         let (tx, ty) = (x - x0 as f64, y - y0 as f64);
         let ([xa, xb], [ya, yb]) = self.tap_lines(x0, y0, wrap);
         let (top, bottom) = (ya * self.width, yb * self.width);
@@ -177,6 +177,16 @@ fn floor_i64(x: f64) -> i64 {
     t - ((t as f64) > x) as i64
 }
 
+/// [`floor_i64`] of a coordinate the lookups have clamped to [-1e15, 1e15] (so finite and
+/// inside i64's range), without the saturating conversion's range and NaN tests.
+#[inline(always)]
+fn floor_clamped(x: f64) -> i64 {
+    debug_assert!(x.abs() <= 1e15, "{x}");
+    // SAFETY: |x| <= 1e15 is finite and inside i64's range.
+    let t = unsafe { x.to_int_unchecked::<i64>() };
+    t - ((t as f64) > x) as i64
+}
+
 /// `x.floor()` without the library call; the same value (bar the sign of a zero).
 #[inline]
 pub(crate) fn floor(x: f64) -> f64 {
@@ -210,6 +220,8 @@ pub struct MipMap {
     /// The one texel of a pyramid whose texels are all the same bits (see
     /// [`MipMap::uniform`]).
     uniform: Option<[f32; 3]>,
+    /// The coarsest level's index as f64 (the largest level of detail).
+    top: f64,
     /// Per level, per texel: the spectrum's coefficients (made on first spectral use).
     spectral: OnceLock<Vec<Vec<TexelCoeffs>>>,
 }
@@ -246,6 +258,7 @@ impl MipMap {
     fn of_levels(levels: Vec<Level>) -> MipMap {
         let uniform = uniform_texel(&levels);
         MipMap {
+            top: (levels.len() - 1) as f64,
             levels,
             uniform,
             spectral: OnceLock::new(),
@@ -307,7 +320,7 @@ impl MipMap {
         };
         // log2 of the footprint's width in texels, from its square (no square root).
         let width2 = len2(duv_dx).max(len2(duv_dy));
-        let top = (self.levels.len() - 1) as f64;
+        let top = self.top;
         let lod = if width2.is_finite() && width2 > 1.0 {
             (0.5 * width2.log2()).min(top)
         } else if width2.is_finite() {
@@ -315,7 +328,10 @@ impl MipMap {
         } else {
             top
         };
-        let l0 = lod as usize;
+        debug_assert!((0.0..=top).contains(&lod), "{lod}");
+        // SAFETY: lod is in [0, top] (the log2 of a finite width2 > 1 is finite and
+        // positive), inside usize's range.
+        let l0 = unsafe { lod.to_int_unchecked::<usize>() };
         (l0, lod - l0 as f64)
     }
 

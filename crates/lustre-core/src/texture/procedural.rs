@@ -105,35 +105,37 @@ pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
 pub fn grid_line_weight(p: &TexPoint, width: f64, filter: Filter) -> f64 {
     let (u, v) = (coord(p.uv.x), coord(p.uv.y));
     let w = width.clamp(0.0, 1.0);
-    let on_line = |x: f64| {
-        let y = x + w / 2.0;
-        (y - floor(y) < w) as u8 as f64
-    };
-    // Integral from 0 to x of the line indicator (1 on [k - w/2, k + w/2)), from
-    // y = x + w/2 and its floor.
-    let integral = |y: f64, floor_y: f64| floor_y * w + (y - floor_y).min(w);
-    let fraction = |c: f64, d: f64| {
-        if filter == Filter::Bilinear || d == 0.0 {
-            on_line(c)
-        } else if d >= 1.0 {
-            w
-        } else {
-            let (lo, hi) = (c - d + w / 2.0, c + d + w / 2.0);
-            let (floor_lo, floor_hi) = match (cell(lo), cell(hi)) {
-                (Some(a), Some(b)) => (a as f64, b as f64),
-                _ => (floor(lo), floor(hi)),
-            };
-            if floor_lo == floor_hi && lo - floor_lo >= w {
-                // The box lies in one cell's fill: the two integrals are equal (both
-                // floor * w + w), so the fraction is 0 exactly.
-                return 0.0;
-            }
-            ((integral(hi, floor_hi) - integral(lo, floor_lo)) / (2.0 * d)).clamp(0.0, 1.0)
-        }
-    };
+    let point = filter == Filter::Bilinear;
     let (du, dv) = half_widths(p);
-    let (lu, lv) = (fraction(u, du), fraction(v, dv));
+    let (lu, lv) = (line_fraction(u, du, w, point), line_fraction(v, dv, w, point));
     lu + lv - lu * lv
+}
+
+/// The fraction of the box [c - d, c + d] on the lines of width `w` centred on the
+/// integers (the line indicator at c where `point` or d = 0).
+#[inline(always)]
+fn line_fraction(c: f64, d: f64, w: f64, point: bool) -> f64 {
+    if point || d == 0.0 {
+        let y = c + w / 2.0;
+        (y - floor(y) < w) as u8 as f64
+    } else if d >= 1.0 {
+        w
+    } else {
+        // Integral from 0 to x of the line indicator (1 on [k - w/2, k + w/2)), from
+        // y = x + w/2 and its floor.
+        let integral = |y: f64, floor_y: f64| floor_y * w + (y - floor_y).min(w);
+        let (lo, hi) = (c - d + w / 2.0, c + d + w / 2.0);
+        let (floor_lo, floor_hi) = match (cell(lo), cell(hi)) {
+            (Some(a), Some(b)) => (a as f64, b as f64),
+            _ => (floor(lo), floor(hi)),
+        };
+        if floor_lo == floor_hi && lo - floor_lo >= w {
+            // The box lies in one cell's fill: the two integrals are equal (both
+            // floor * w + w), so the fraction is 0 exactly.
+            return 0.0;
+        }
+        ((integral(hi, floor_hi) - integral(lo, floor_lo)) / (2.0 * d)).clamp(0.0, 1.0)
+    }
 }
 
 #[cfg(test)]
