@@ -8,7 +8,9 @@
 //! as the CPU time of all threads (which a machine loaded by other work inflates less).
 //!
 //! `cargo run -p lustre-cli --example texture_cost [raster|direct|studio|mip]...` (no
-//! argument: all four).
+//! argument: all four). With `TEXTURE_COST_WRITE=DIR` set, each raster scene's frame is also
+//! written to `DIR/<renderer>_<constant|textured|varying>.exr` (to compare two builds'
+//! bytes with `cmp`).
 
 use lustre_core::scene::Scene;
 use lustre_core::texture::mip::MipMap;
@@ -97,6 +99,14 @@ kd = 0.5"#;
                 let _ = lustre_trace::render(s, &lustre_trace::TraceOptions::from_scene(s));
             }
         };
+        if let (Some(out), true) = (std::env::var_os("TEXTURE_COST_WRITE"), renderer != "direct") {
+            let out = std::path::PathBuf::from(out);
+            for (s, name) in [(&a, "constant"), (&b, "textured"), (&c, "varying")] {
+                lustre_raster::render(s, &lustre_raster::RasterOptions::default())
+                    .write_exr(&out.join(format!("{renderer}_{name}.exr")))
+                    .unwrap();
+            }
+        }
         let (ta, tb, tc) = (
             time(runs, true, || frame(&a)),
             time(runs, true, || frame(&b)),

@@ -169,16 +169,10 @@ impl Level {
     }
 }
 
-/// `x.floor() as i64` for |x| < 2^52, without the library call (x86-64's baseline has no
-/// rounding instruction): the truncation, one lower for a negative non-integer.
-#[inline]
-fn floor_i64(x: f64) -> i64 {
-    let t = x as i64;
-    t - ((t as f64) > x) as i64
-}
-
-/// [`floor_i64`] of a coordinate the lookups have clamped to [-1e15, 1e15] (so finite and
-/// inside i64's range), without the saturating conversion's range and NaN tests.
+/// `x.floor() as i64` of a coordinate the lookups have clamped to [-1e15, 1e15] (so finite
+/// and inside i64's range), without the library call (x86-64's baseline has no rounding
+/// instruction) and without the saturating conversion's range and NaN tests: the
+/// truncation, one lower for a negative non-integer.
 #[inline(always)]
 fn floor_clamped(x: f64) -> i64 {
     debug_assert!(x.abs() <= 1e15, "{x}");
@@ -400,7 +394,10 @@ impl MipMap {
 /// -0, `-0 + (+0)` is +0, so a blend would not return its bits).
 fn uniform_texel(levels: &[Level]) -> Option<[f32; 3]> {
     let first = *levels.first()?.texels.first()?;
-    if !first.iter().all(|c| c.is_finite() && c.to_bits() != (-0.0f32).to_bits()) {
+    if !first
+        .iter()
+        .all(|c| c.is_finite() && c.to_bits() != (-0.0f32).to_bits())
+    {
         return None;
     }
     let bits = first.map(f32::to_bits);
@@ -522,10 +519,19 @@ mod tests {
         two[63][1] = 0.25;
         assert_eq!(MipMap::build(8, 8, two).uniform(), None);
         assert_eq!(MipMap::build(2, 2, vec![[3.0e38; 3]; 4]).uniform(), None);
-        assert_eq!(MipMap::single(2, 2, vec![[3.0e38; 3]; 4]).uniform(), Some([3.0e38; 3]));
-        assert_eq!(MipMap::build(4, 4, vec![[0.5, -0.0, 0.5]; 16]).uniform(), None);
+        assert_eq!(
+            MipMap::single(2, 2, vec![[3.0e38; 3]; 4]).uniform(),
+            Some([3.0e38; 3])
+        );
+        assert_eq!(
+            MipMap::build(4, 4, vec![[0.5, -0.0, 0.5]; 16]).uniform(),
+            None
+        );
         assert_eq!(MipMap::build(4, 4, vec![[f32::NAN; 3]; 16]).uniform(), None);
-        assert_eq!(MipMap::build(4, 4, vec![[f32::INFINITY; 3]; 16]).uniform(), None);
+        assert_eq!(
+            MipMap::build(4, 4, vec![[f32::INFINITY; 3]; 16]).uniform(),
+            None
+        );
     }
 
     #[test]
@@ -548,8 +554,8 @@ mod tests {
             -1e30,
             4.5e15 + 1.0,
         ] {
-            if x.abs() < 4.0e15 {
-                assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+            if x.abs() <= 1.0e15 {
+                assert_eq!(floor_clamped(x), x.floor() as i64, "{x}");
             }
             assert_eq!(floor(x), x.floor(), "{x}");
         }

@@ -68,12 +68,9 @@ pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
     let (du, dv) = half_widths(p);
     // The common case, a footprint inside one cell, in integers (the same cells and
     // parities as the floats below wherever every edge converts).
-    if let (Some(u0), Some(u1), Some(v0), Some(v1)) = (
-        cell(u - du),
-        cell(u + du),
-        cell(v - dv),
-        cell(v + dv),
-    ) {
+    if let (Some(u0), Some(u1), Some(v0), Some(v1)) =
+        (cell(u - du), cell(u + du), cell(v - dv), cell(v + dv))
+    {
         if u0 == u1 && v0 == v1 {
             return ((u0 ^ v0) & 1) as u8 as f64;
         }
@@ -107,7 +104,10 @@ pub fn grid_line_weight(p: &TexPoint, width: f64, filter: Filter) -> f64 {
     let w = width.clamp(0.0, 1.0);
     let point = filter == Filter::Bilinear;
     let (du, dv) = half_widths(p);
-    let (lu, lv) = (line_fraction(u, du, w, point), line_fraction(v, dv, w, point));
+    let (lu, lv) = (
+        line_fraction(u, du, w, point),
+        line_fraction(v, dv, w, point),
+    );
     lu + lv - lu * lv
 }
 
@@ -251,7 +251,11 @@ mod tests {
         for i in 0..20_000 {
             let (u, v) = (i as f32 * 0.0173 - 40.0, i as f32 * -0.0291 + 61.0);
             let d = (i % 19) as f32 * 0.011;
-            for p in [at(u, v, d), at(u * 1e7, v, d), at(f32::NAN, v, f32::INFINITY)] {
+            for p in [
+                at(u, v, d),
+                at(u * 1e7, v, d),
+                at(f32::NAN, v, f32::INFINITY),
+            ] {
                 let got = checker_weight(&p, Filter::Trilinear);
                 assert_eq!(got.to_bits(), reference(&p).to_bits(), "{p:?}");
                 inside += (got == 0.0 || got == 1.0) as u32;
