@@ -88,7 +88,7 @@ impl Level {
         // Far outside [0, 1] the texel index would overflow; the wrap makes the exact
         // position meaningless there anyway.
         let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
-        let (x0, y0) = (floor_i64(x), floor_i64(y));
+        let (x0, y0) = (floor_clamped(x), floor_clamped(y));
         let (tx, ty) = (x - x0 as f64, y - y0 as f64);
         // Inside the image (every mode reads the texels themselves): two rows of two. A
         // repeat moves the top-left tap into the image first, so that only the taps across
@@ -132,7 +132,7 @@ impl Level {
         let x = finite_or_zero(u) as f64 * self.size[0] - 0.5;
         let y = finite_or_zero(v) as f64 * self.size[1] - 0.5;
         let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
-        let (x0, y0) = (floor_i64(x), floor_i64(y));
+        let (x0, y0) = (floor_clamped(x), floor_clamped(y));
         let (tx, ty) = (x - x0 as f64, y - y0 as f64);
         let ([xa, xb], [ya, yb]) = self.tap_lines(x0, y0, wrap);
         let (top, bottom) = (ya * self.width, yb * self.width);
@@ -169,11 +169,15 @@ impl Level {
     }
 }
 
-/// `x.floor() as i64` for |x| < 2^52, without the library call (x86-64's baseline has no
-/// rounding instruction): the truncation, one lower for a negative non-integer.
-#[inline]
-fn floor_i64(x: f64) -> i64 {
-    let t = x as i64;
+/// `x.floor() as i64` of a coordinate the lookups have clamped to [-1e15, 1e15] (so finite
+/// and inside i64's range), without the library call (x86-64's baseline has no rounding
+/// instruction) and without the saturating conversion's range and NaN tests: the
+/// truncation, one lower for a negative non-integer.
+#[inline(always)]
+fn floor_clamped(x: f64) -> i64 {
+    debug_assert!(x.abs() <= 1e15, "{x}");
+    // SAFETY: |x| <= 1e15 is finite and inside i64's range.
+    let t = unsafe { x.to_int_unchecked::<i64>() };
     t - ((t as f64) > x) as i64
 }
 
@@ -206,7 +210,12 @@ pub(crate) fn lerp(a: f64, b: f64, t: f64) -> f64 {
 /// The pyramid.
 #[derive(Clone, Debug)]
 pub struct MipMap {
-    pub levels: Vec<Level>,
+    levels: Vec<Level>,
+    /// The one texel of a pyramid whose texels are all the same bits (see
+    /// [`MipMap::uniform`]).
+    uniform: Option<[f32; 3]>,
+    /// The coarsest level's index as f64 (the largest level of detail).
+    top: f64,
     /// Per level, per texel: the spectrum's coefficients (made on first spectral use).
     spectral: OnceLock<Vec<Vec<TexelCoeffs>>>,
 }
@@ -232,18 +241,37 @@ impl MipMap {
             let next = downsample(last);
             levels.push(next);
         }
-        MipMap {
-            levels,
-            spectral: OnceLock::new(),
-        }
+        MipMap::of_levels(levels)
     }
 
     /// A pyramid of only the image itself (bilinear lookups, no mip-mapping).
     pub fn single(width: usize, height: usize, texels: Vec<[f32; 3]>) -> MipMap {
+        MipMap::of_levels(vec![Level::new(width, height, texels)])
+    }
+
+    fn of_levels(levels: Vec<Level>) -> MipMap {
+        let uniform = uniform_texel(&levels);
         MipMap {
-            levels: vec![Level::new(width, height, texels)],
+            top: (levels.len() - 1) as f64,
+            levels,
+            uniform,
             spectral: OnceLock::new(),
         }
+    }
+
+    /// The levels, the image first.
+    #[inline]
+    pub fn levels(&self) -> &[Level] {
+        &self.levels
+    }
+
+    /// The texel of a pyramid whose every texel on every level has the same bits, each
+    /// channel finite and not -0: then every RGB lookup, bilinear or trilinear, returns
+    /// exactly that texel (each blend is `a + t (a - a)` = `a + (+-0)` = `a`), so a lookup
+    /// can return it without reading the taps (`uniform_lookups_return_the_texel_bits`).
+    #[inline]
+    pub fn uniform(&self) -> Option<[f32; 3]> {
+        self.uniform
     }
 
     pub fn width(&self) -> usize {
@@ -286,7 +314,7 @@ impl MipMap {
         };
         // log2 of the footprint's width in texels, from its square (no square root).
         let width2 = len2(duv_dx).max(len2(duv_dy));
-        let top = (self.levels.len() - 1) as f64;
+        let top = self.top;
         let lod = if width2.is_finite() && width2 > 1.0 {
             (0.5 * width2.log2()).min(top)
         } else if width2.is_finite() {
@@ -294,7 +322,10 @@ impl MipMap {
         } else {
             top
         };
-        let l0 = lod as usize;
+        debug_assert!((0.0..=top).contains(&lod), "{lod}");
+        // SAFETY: lod is in [0, top] (the log2 of a finite width2 > 1 is finite and
+        // positive), inside usize's range.
+        let l0 = unsafe { lod.to_int_unchecked::<usize>() };
         (l0, lod - l0 as f64)
     }
 
@@ -356,6 +387,24 @@ impl MipMap {
         }
         (lo, hi)
     }
+}
+
+/// [`MipMap::uniform`]'s texel: the first texel where every texel of every level has its
+/// bits (the scan stops at the first that differs), its channels finite and not -0 (for
+/// -0, `-0 + (+0)` is +0, so a blend would not return its bits).
+fn uniform_texel(levels: &[Level]) -> Option<[f32; 3]> {
+    let first = *levels.first()?.texels.first()?;
+    if !first
+        .iter()
+        .all(|c| c.is_finite() && c.to_bits() != (-0.0f32).to_bits())
+    {
+        return None;
+    }
+    let bits = first.map(f32::to_bits);
+    levels
+        .iter()
+        .all(|l| l.texels.iter().all(|t| t.map(f32::to_bits) == bits))
+        .then_some(first)
 }
 
 fn downsample(src: &Level) -> Level {
@@ -437,6 +486,55 @@ mod tests {
     }
 
     #[test]
+    fn uniform_lookups_return_the_texel_bits() {
+        // Every bilinear and trilinear lookup of a uniform pyramid, at any coordinates and
+        // footprint and in every wrap mode, is the texel `uniform` reports, bit for bit.
+        for v in [0.3f32, 0.0, 1.0e-40, 7.5e37, -2.5, 1.0 / 3.0] {
+            for (w, h) in [(7, 5), (16, 16), (1, 1), (3, 1), (512, 2)] {
+                let texel = [v, 0.5 * v + 0.25, 0.125];
+                for m in [
+                    MipMap::build(w, h, vec![texel; w * h]),
+                    MipMap::single(w, h, vec![texel; w * h]),
+                ] {
+                    let got = m.uniform().expect("a uniform pyramid");
+                    assert_eq!(got.map(f32::to_bits), texel.map(f32::to_bits));
+                    let want = texel.map(|c| (c as f64).to_bits());
+                    for i in 0..300 {
+                        let (u, v) = (i as f32 * 0.0731 - 7.0, i as f32 * -0.0417 + 3.0);
+                        let d = [0.001 * (i % 37) as f32, 0.0002 * (i % 11) as f32];
+                        let d2 = [0.0, 0.003 * (i % 29) as f32];
+                        for wrap in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror] {
+                            let tri = m.trilinear_channels::<3>(u, v, d, d2, wrap);
+                            let bi = m.levels[0].bilinear_channels::<3>(u, v, wrap);
+                            assert_eq!(tri.map(f64::to_bits), want, "{v} {w}x{h} {i}");
+                            assert_eq!(bi.map(f64::to_bits), want, "{v} {w}x{h} {i}");
+                        }
+                    }
+                }
+            }
+        }
+        // Not uniform: two texels differ (on level 0, or only on a coarser level, where a
+        // box of huge values overflows), a channel is -0 or not finite.
+        let mut two = vec![[0.5f32; 3]; 64];
+        two[63][1] = 0.25;
+        assert_eq!(MipMap::build(8, 8, two).uniform(), None);
+        assert_eq!(MipMap::build(2, 2, vec![[3.0e38; 3]; 4]).uniform(), None);
+        assert_eq!(
+            MipMap::single(2, 2, vec![[3.0e38; 3]; 4]).uniform(),
+            Some([3.0e38; 3])
+        );
+        assert_eq!(
+            MipMap::build(4, 4, vec![[0.5, -0.0, 0.5]; 16]).uniform(),
+            None
+        );
+        assert_eq!(MipMap::build(4, 4, vec![[f32::NAN; 3]; 16]).uniform(), None);
+        assert_eq!(
+            MipMap::build(4, 4, vec![[f32::INFINITY; 3]; 16]).uniform(),
+            None
+        );
+    }
+
+    #[test]
     fn the_fast_floor_is_floor() {
         for x in [
             0.0f64,
@@ -456,8 +554,8 @@ mod tests {
             -1e30,
             4.5e15 + 1.0,
         ] {
-            if x.abs() < 4.0e15 {
-                assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+            if x.abs() <= 1.0e15 {
+                assert_eq!(floor_clamped(x), x.floor() as i64, "{x}");
             }
             assert_eq!(floor(x), x.floor(), "{x}");
         }
