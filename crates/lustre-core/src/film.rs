@@ -52,13 +52,7 @@ impl Film {
         let mut out = Vec::with_capacity(self.pixels.len() * 3);
         for p in &self.pixels {
             for &c in p {
-                let v = c * gain;
-                let v = if v.is_finite() { v.max(0.0) } else { 0.0 };
-                let mapped = match tonemap {
-                    ToneMap::Clamp => v.min(1.0),
-                    ToneMap::Reinhard => v / (1.0 + v),
-                };
-                out.push(encode_srgb8(mapped));
+                out.push(display_srgb8(c, gain, tonemap));
             }
         }
         out
@@ -235,6 +229,25 @@ pub fn srgb_decode(v: f32) -> f32 {
         v / 12.92
     } else {
         ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// One channel of a linear value as [`Film::to_srgb8`] writes it: [`display_value`],
+/// sRGB-encoded to 8 bits.
+#[inline]
+pub fn display_srgb8(c: f32, gain: f32, tonemap: ToneMap) -> u8 {
+    encode_srgb8(display_value(c, gain, tonemap))
+}
+
+/// One channel of a linear value ready for display, in [0, 1]: scaled by `gain`
+/// (2^exposure), non-finite and negative values taken as 0, tone mapped.
+#[inline]
+pub fn display_value(c: f32, gain: f32, tonemap: ToneMap) -> f32 {
+    let v = c * gain;
+    let v = if v.is_finite() { v.max(0.0) } else { 0.0 };
+    match tonemap {
+        ToneMap::Clamp => v.min(1.0),
+        ToneMap::Reinhard => v / (1.0 + v),
     }
 }
 

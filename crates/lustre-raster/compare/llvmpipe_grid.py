@@ -13,15 +13,22 @@ llvmpipe draws the same triangles (built here exactly as `lustre_scene::shapes::
 builds them, one vertex buffer drawn once per sphere by instancing) into an RGBA8 colour
 buffer with a 24-bit depth buffer through EGL (moderngl's standalone context), with a
 fragment shader that evaluates I = (ka + kd N.L) C + ks (R.V)^n and encodes sRGB as
-Lustre's PNG writer does. Its frame is clear + draw + glFinish, the geometry uploaded once
-beforehand (Lustre's frame is the `render` call on a scene already in memory, which
-transforms every vertex again). With `--msaa N` both render N-sample antialiasing.
+Lustre's PNG writer does. Its frame is clear + draw + glFinish into a framebuffer made once
+(RGBA8 colour, 24-bit depth), the geometry uploaded once beforehand. Lustre's frame is one
+call on a scene already in memory, which transforms every vertex again and writes every
+pixel of its image; `--targets` says into what (several alternate within each round):
+`srgb8` (the default), `render_into` a RenderTarget kept across frames holding 8-bit sRGB
+RGBA, the bytes of the linear film's PNG, as llvmpipe's colour buffer holds; `linear`, a
+kept target of linear floats (12 bytes per pixel); `fresh`, `render`, which returns a new
+linear film each frame. With `--msaa N` both render N-sample antialiasing.
 
 Timing: the two renderers alternate for `--rounds` rounds (a Lustre process rendering
 1 + `--frames` frames, then llvmpipe rendering 1 + `--frames` frames; the first frame of
 each is a warm-up and not counted), so that load from other processes on a shared machine
-falls on both alike. Printed: the median and minimum of each, their ratio, and the load
-average before and after. Each renderer uses every core: Lustre's rayon pool and
+falls on both alike. Printed: the median and minimum of each frame's wall time, their
+ratio, the median CPU time of a frame (all threads of the process: Lustre's from
+/proc/self/task/*/schedstat, llvmpipe's as Python's process_time; both include threads
+spinning while they wait for work), and the load average before and after. Each renderer uses every core: Lustre's rayon pool and
 llvmpipe's rasterizer threads default to the number of CPUs (LP_NUM_THREADS and
 RAYON_NUM_THREADS change that, and the script passes them on).
 
@@ -34,6 +41,7 @@ Usage, from the repository root:
     cargo build --release -p lustre-raster --example sphere_grid
     python3 crates/lustre-raster/compare/llvmpipe_grid.py [--sides 10 1] [--rounds 5]
         [--frames 5] [--msaa 1] [--compare out/llvmpipe] [--lustre PATH [PATH ...]]
+        [--targets srgb8 linear fresh]
 
 Without moderngl the script makes a virtual environment in target/llvmpipe-venv (moderngl,
 numpy and Pillow from PyPI) and runs itself there. EGL and llvmpipe come from the system
@@ -212,12 +220,13 @@ class Llvmpipe:
         self.msaa = samples
 
     def frame(self):
-        start = time.perf_counter()
+        """(wall, CPU) seconds of one frame."""
+        start, cpu = time.perf_counter(), time.process_time()
         self.fbo.use()
         self.fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
         self.vao.render(instances=self.instances)
         self.ctx.finish()
-        return time.perf_counter() - start
+        return time.perf_counter() - start, time.process_time() - cpu
 
     def image(self):
         np = self.np
@@ -231,12 +240,24 @@ class Llvmpipe:
         return np.frombuffer(data, dtype=np.uint8).reshape(HEIGHT, WIDTH, 3)[::-1]
 
 
-def lustre_frames(binary, side, frames, msaa, png):
-    """Frame times in seconds (the warm-up frame dropped) from the sphere_grid example."""
-    args = [binary, "phong", str(side), str(frames + 1), png or "-", "-", str(msaa)]
+def lustre_frames(binary, side, frames, msaa, png, target):
+    """(wall, CPU) seconds of each frame (the warm-up frame dropped) from the sphere_grid
+    example; CPU is None where the example does not print it to 0.01 ms."""
+    args = [binary, "phong", str(side), str(frames + 1), png or "-", "-", str(msaa), target]
     out = subprocess.run(args, check=True, capture_output=True, text=True).stdout
-    times = [float(line.split(": ")[1].split(" ms wall")[0]) / 1e3 for line in out.splitlines()]
+    times = []
+    for line in out.splitlines():
+        if " ms wall" not in line:
+            continue
+        wall = float(line.split(": ")[1].split(" ms wall")[0]) / 1e3
+        cpu = line.split(" ms wall, ")[1].split(" ms CPU")[0]
+        times.append((wall, float(cpu) / 1e3 if "." in cpu else None))
     return times[1:]
+
+
+def cpu_median(times):
+    cpu = [c for _, c in times if c is not None]
+    return f"{statistics.median(cpu) * 1e3:.1f} ms" if len(cpu) == len(times) else "?"
 
 
 def load():
@@ -259,35 +280,46 @@ def main():
         default=[LUSTRE],
         help="sphere_grid binaries; several (e.g. two builds) alternate within each round",
     )
+    p.add_argument(
+        "--targets",
+        nargs="+",
+        default=["srgb8"],
+        choices=["srgb8", "linear", "fresh"],
+        help="what Lustre renders into (a binary that predates the choice renders fresh)",
+    )
     a = p.parse_args()
     for binary in a.lustre:
         if not os.path.exists(binary):
             sys.exit(f"{binary} not found: cargo build --release -p lustre-raster --example sphere_grid")
+    runs = [(binary, target) for binary in a.lustre for target in a.targets]
     print(f"load average before: {load()}; CPUs: {os.cpu_count()}")
     for side in a.sides:
         gl = Llvmpipe(side, a.msaa)
-        ours, theirs = [[] for _ in a.lustre], []
+        ours, theirs = [[] for _ in runs], []
         for r in range(a.rounds):
-            for k, binary in enumerate(a.lustre):
+            for k, (binary, target) in enumerate(runs):
                 png = None
-                if a.compare and r == a.rounds - 1 and k == len(a.lustre) - 1:
+                if a.compare and r == a.rounds - 1 and k == len(runs) - 1:
                     os.makedirs(a.compare, exist_ok=True)
                     png = os.path.join(a.compare, f"lustre_{side}.png")
-                ours[k] += lustre_frames(binary, side, a.frames, a.msaa, png)
+                ours[k] += lustre_frames(binary, side, a.frames, a.msaa, png, target)
             gl.frame()  # warm-up: the shaders are compiled at the first draw
             theirs += [gl.frame() for _ in range(a.frames)]
-        mt = statistics.median(theirs)
+        walls = [w for w, _ in theirs]
+        mt = statistics.median(walls)
         print(
             f"{side} x {side} spheres ({gl.triangles} triangles), {WIDTH} x {HEIGHT}, Phong, "
             f"msaa {a.msaa}, {a.rounds} x {a.frames} frames each:\n"
-            f"  llvmpipe: median {mt * 1e3:7.1f} ms, min {min(theirs) * 1e3:7.1f} ms ({gl.renderer})"
+            f"  llvmpipe: median {mt * 1e3:7.1f} ms, min {min(walls) * 1e3:7.1f} ms, "
+            f"CPU {cpu_median(theirs)} ({gl.renderer})"
         )
-        for binary, times in zip(a.lustre, ours):
-            mo = statistics.median(times)
+        for (binary, target), times in zip(runs, ours):
+            ws = [w for w, _ in times]
+            mo = statistics.median(ws)
             print(
-                f"  Lustre {binary}:\n"
-                f"    median {mo * 1e3:7.1f} ms, min {min(times) * 1e3:7.1f} ms; "
-                f"llvmpipe / Lustre: {mt / mo:.2f}x (medians), {min(theirs) / min(times):.2f}x (minima)"
+                f"  Lustre {binary}, target {target}:\n"
+                f"    median {mo * 1e3:7.1f} ms, min {min(ws) * 1e3:7.1f} ms, CPU {cpu_median(times)}; "
+                f"llvmpipe / Lustre: {mt / mo:.2f}x (medians), {min(walls) / min(ws):.2f}x (minima)"
             )
         if a.compare:
             from PIL import Image

@@ -3,17 +3,22 @@
 //!
 //! ```text
 //! cargo run --release -p lustre-raster --example sphere_grid -- \
-//!     [phong|gouraud|flat|fast-phong] [side] [runs] [out.png|-] [MODEL|-] [MSAA]
+//!     [phong|gouraud|flat|fast-phong] [side] [runs] [out.png|-] [MODEL|-] [MSAA] [TARGET]
 //! ```
 //!
 //! MODEL (a registry key, e.g. `cook_torrance`) replaces the Phong material by that model
 //! with its default parameters and the radiometric convention (issue 3's frame benchmark).
+//!
+//! TARGET says what each timed frame renders into: `fresh` (the default) calls `render`,
+//! which returns a new linear film each frame; `linear` and `srgb8` keep one
+//! `RenderTarget` across the frames, of linear floats or of 8-bit sRGB RGBA (the bytes of
+//! the linear film's PNG), and call `render_into`. Every frame writes every pixel.
 
 #[path = "../benches/grid_scene.rs"]
 mod grid_scene;
 
 use lustre_core::scene::ShadingMode;
-use lustre_raster::{render, RasterOptions};
+use lustre_raster::{render, render_into, RasterOptions, RenderTarget, TargetFormat};
 use std::time::Instant;
 
 fn main() {
@@ -45,26 +50,64 @@ fn main() {
         scene.lights[0].intensity = 120.0;
         scene.lights[0].falloff = lustre_core::light::Falloff::InverseSquare;
     }
-    for _ in 0..runs {
+    let target_kind = args.get(7).map_or("fresh", String::as_str);
+    let mut target = match target_kind {
+        "fresh" => None,
+        "linear" => Some(RenderTarget::new(TargetFormat::Linear)),
+        "srgb8" => Some(RenderTarget::new(TargetFormat::Srgb8 {
+            exposure: 0.0,
+            tonemap: lustre_core::scene::ToneMap::Clamp,
+        })),
+        other => {
+            eprintln!("unknown target {other} (fresh, linear or srgb8)");
+            std::process::exit(1);
+        }
+    };
+    for run in 0..runs {
         let start = Instant::now();
         let cpu_start = process_cpu_ms();
-        let film = render(&scene, &RasterOptions::default());
+        let fresh = match &mut target {
+            None => Some(render(&scene, &RasterOptions::default())),
+            Some(target) => {
+                render_into(&scene, &RasterOptions::default(), target);
+                None
+            }
+        };
         let wall = start.elapsed().as_secs_f64() * 1e3;
         let cpu = process_cpu_ms().zip(cpu_start).map(|(b, a)| b - a);
-        let lit = film.pixels.iter().filter(|p| p[0] > 0.0).count();
+        let film = fresh.as_ref().or_else(|| target.as_ref()?.film());
+        // Counted after the last frame only: reading the image between frames would bring
+        // it into the cache for the next frame's writes.
+        let lit = match (film, target.as_ref().and_then(|t| t.rgba8())) {
+            _ if run + 1 < runs => "-".to_string(),
+            (Some(film), _) => film
+                .pixels
+                .iter()
+                .filter(|p| p[0] > 0.0)
+                .count()
+                .to_string(),
+            (None, Some(rgba)) => rgba.iter().filter(|p| p[0] > 0).count().to_string(),
+            (None, None) => "-".to_string(),
+        };
         println!(
             "{} x {} spheres, {}: {:.1} ms wall, {} CPU ({} triangles, {} covered pixels)",
             side,
             side,
             mode.name(),
             wall,
-            cpu.map_or("?".to_string(), |c| format!("{c:.0} ms")),
+            cpu.map_or("?".to_string(), |c| format!("{c:.2} ms")),
             scene.triangle_count(),
             lit
         );
-        if let Some(path) = output {
+        if let Some(path) = output.filter(|_| run + 1 == runs) {
             let tonemap = lustre_core::scene::ToneMap::Clamp;
-            if let Err(e) = film.write(std::path::Path::new(path), 0.0, tonemap) {
+            let written = match film {
+                Some(film) => film
+                    .write(std::path::Path::new(path), 0.0, tonemap)
+                    .map_err(|e| e.to_string()),
+                None => write_rgba8_png(target.as_ref().expect("a target"), path),
+            };
+            if let Err(e) = written {
                 eprintln!("{e}");
                 std::process::exit(1);
             }
@@ -72,14 +115,34 @@ fn main() {
     }
 }
 
-/// User + system CPU time of the whole process (all threads), from /proc on Linux, in ms
-/// (10 ms resolution). On a shared machine this says more than the wall time.
+/// Write a display target's RGBA bytes as an RGB PNG (the bytes `Film::write_png` writes
+/// for the linear image).
+fn write_rgba8_png(target: &RenderTarget, path: &str) -> Result<(), String> {
+    let rgb: Vec<u8> = target
+        .rgba8()
+        .expect("a display target")
+        .iter()
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect();
+    image::save_buffer(
+        path,
+        &rgb,
+        target.width(),
+        target.height(),
+        image::ExtendedColorType::Rgb8,
+    )
+    .map_err(|e| format!("cannot write {path}: {e}"))
+}
+
+/// CPU time of the whole process (all its threads) in ms: the sum of each thread's time on
+/// a CPU from /proc/self/task/*/schedstat (nanoseconds; Linux). On a shared machine this
+/// says more than the wall time. The rayon pool's threads live as long as the process, so
+/// no thread's time is lost between two readings.
 fn process_cpu_ms() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
-    let rest = &stat[stat.rfind(')')? + 2..];
-    let fields: Vec<&str> = rest.split_whitespace().collect();
-    let utime: f64 = fields.get(11)?.parse().ok()?;
-    let stime: f64 = fields.get(12)?.parse().ok()?;
-    Some((utime + stime) * 10.0)
+    let mut ns = 0u64;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        ns += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(ns as f64 * 1e-6)
 }

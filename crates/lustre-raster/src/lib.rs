@@ -44,6 +44,8 @@ mod relief;
 mod samples;
 mod scan;
 mod setup;
+mod srgb8_table;
+mod target;
 mod tile;
 mod vertex;
 mod vertex_lanes;
@@ -56,6 +58,8 @@ use lustre_core::scene::{Interpolation, Scene, ShadingMode};
 use lustre_core::shading::Shader;
 use lustre_core::spectrum::Spectrum;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use target::TileContent;
+pub use target::{RenderTarget, TargetFormat};
 
 /// Does light reach a point? Called with the world position being lit, its geometric normal
 /// (to offset a shadow ray off the surface) and the light's incidence.
@@ -81,11 +85,20 @@ pub struct RasterOptions<'a> {
 }
 
 /// Render the scene with the raster pipeline. Settings come from `scene.settings` (shading
-/// mode, interpolation, back-face culling); runs on the current rayon pool.
+/// mode, interpolation, back-face culling); runs on the current rayon pool. A fresh
+/// [`RenderTarget`] each call: a caller rendering frame after frame keeps one and calls
+/// [`render_into`] instead.
 pub fn render(scene: &Scene, opts: &RasterOptions) -> Film {
-    match render_with(scene, opts, None) {
-        Ok(film) => film,
-        Err(_) => unreachable!("a render without a cancel flag is never cancelled"),
+    let mut target = RenderTarget::new(TargetFormat::Linear);
+    render_into(scene, opts, &mut target);
+    target.into_film().expect("a linear target holds a film")
+}
+
+/// Render into a target the caller keeps across frames (see the `target` module): the same
+/// image as [`render`], in the target's format, without allocating it again.
+pub fn render_into(scene: &Scene, opts: &RasterOptions, target: &mut RenderTarget) {
+    if render_with(scene, opts, None, target).is_err() {
+        unreachable!("a render without a cancel flag is never cancelled")
     }
 }
 
@@ -119,68 +132,109 @@ pub fn render_cancellable(
     opts: &RasterOptions,
     cancel: &AtomicBool,
 ) -> Result<Film, Cancelled> {
-    render_with(scene, opts, Some(cancel))
+    let mut target = RenderTarget::new(TargetFormat::Linear);
+    render_with(scene, opts, Some(cancel), &mut target)?;
+    Ok(target.into_film().expect("a linear target holds a film"))
+}
+
+/// As [`render_into`], stopping early as [`render_cancellable`] does; a cancelled render
+/// leaves the target holding no image (0 x 0).
+pub fn render_into_cancellable(
+    scene: &Scene,
+    opts: &RasterOptions,
+    target: &mut RenderTarget,
+    cancel: &AtomicBool,
+) -> Result<(), Cancelled> {
+    render_with(scene, opts, Some(cancel), target)
 }
 
 fn render_with(
     scene: &Scene,
     opts: &RasterOptions,
     cancel: Option<&AtomicBool>,
-) -> Result<Film, Cancelled> {
+    target: &mut RenderTarget,
+) -> Result<(), Cancelled> {
     let cam = &scene.camera;
-    // The film's pixels are written in parallel: a serial fill of the 25 MB of a 1080p film
-    // (which `Film::new` does where the allocation is not fresh zero pages) costs about half
-    // of what rasterising and shading a 19 k-triangle sphere does.
-    let pixel_count = cam.width as usize * cam.height as usize;
-    let mut film = Film {
-        width: cam.width,
-        height: cam.height,
-        pixels: vertex::filled_pixels(pixel_count, scene.background.0),
-    };
     let lights = area_samples::with_area_lights(scene);
     let mut ctx = Context::new(scene, &lights, opts);
     ctx.cancel = cancel;
     let tiles = ctx.grid.count().max(1);
     let stopped = |tiles_done| Cancelled { tiles_done, tiles };
     if ctx.cancelled() {
+        target.forget();
         return Err(stopped(0));
     }
-    if film.pixels.is_empty() {
+    if cam.width == 0 || cam.height == 0 {
+        target.write(cam.width, cam.height, &NoPixels);
         report(opts, 1.0);
-        return Ok(film);
+        return Ok(());
     }
-    let geo = Geometry::build(&ctx, opts).ok_or(stopped(0))?;
-    let bands_done = AtomicUsize::new(0);
-    let tiles_done = AtomicUsize::new(0);
-    tile::assemble(
-        &ctx.grid,
-        &mut film.pixels,
-        |t| {
-            if ctx.cancelled() {
-                return None;
-            }
-            // An empty tile keeps the background colour the film was filled with, or shows
-            // the environment, looked up here so that the tiles share that work.
-            if tile::is_empty(&geo, t) {
-                tiles_done.fetch_add(1, Ordering::Relaxed);
-                return (!ctx.background.is_uniform())
-                    .then(|| ctx.background.tile(ctx.grid.rect(t)));
-            }
-            let visible = tile::resolve_visibility(&ctx, &geo, t)?;
-            let shaded = fragment::shade_tile(&ctx, &geo, &visible)?;
-            tiles_done.fetch_add(1, Ordering::Relaxed);
-            Some(shaded)
-        },
-        |n| {
-            let done = bands_done.fetch_add(n, Ordering::Relaxed) + n;
-            report(opts, 0.4 + 0.6 * done as f32 / tiles as f32);
-        },
-    );
-    // Tiles skipped for the flag left background pixels: never hand such a film out.
-    if ctx.cancelled() {
-        return Err(stopped(tiles_done.into_inner()));
+    let Some(geo) = Geometry::build(&ctx, opts) else {
+        target.forget();
+        return Err(stopped(0));
+    };
+    let frame = TileFrame {
+        ctx: &ctx,
+        geo: &geo,
+        opts,
+        tiles_done: AtomicUsize::new(0),
+    };
+    let tiles_done = &frame.tiles_done;
+    // Tiles skipped for the flag leave the image unwritten: never hand such a target out.
+    if !target.write(cam.width, cam.height, &frame) || ctx.cancelled() {
+        target.forget();
+        return Err(stopped(tiles_done.load(Ordering::Relaxed)));
     }
-    Ok(film)
+    Ok(())
+}
+
+/// The frame of an image with no pixels.
+struct NoPixels;
+
+impl target::WriteFrame for NoPixels {
+    fn write<E: target::Encoder>(&self, _: target::TargetImage<'_, E>) -> bool {
+        true
+    }
+}
+
+/// The tiles of a frame, each rasterised, shaded and written into the target.
+struct TileFrame<'a> {
+    ctx: &'a Context<'a>,
+    geo: &'a Geometry,
+    opts: &'a RasterOptions<'a>,
+    tiles_done: AtomicUsize,
+}
+
+impl target::WriteFrame for TileFrame<'_> {
+    fn write<E: target::Encoder>(&self, image: target::TargetImage<'_, E>) -> bool {
+        let (ctx, geo) = (self.ctx, self.geo);
+        let tiles = ctx.grid.count().max(1);
+        let bands_done = AtomicUsize::new(0);
+        image.write_tiles(
+            &ctx.grid,
+            ctx.background.colour(),
+            |t| {
+                if ctx.cancelled() {
+                    return None;
+                }
+                let content = if !tile::is_empty(geo, t) {
+                    let visible = tile::resolve_visibility(ctx, geo, t)?;
+                    TileContent::Pixels(fragment::shade_tile(ctx, geo, &visible)?)
+                } else if ctx.background.is_uniform() {
+                    TileContent::Background
+                } else {
+                    // The environment in view, looked up here so that the tiles share it.
+                    TileContent::Pixels(ctx.background.tile(ctx.grid.rect(t)))
+                };
+                self.tiles_done.fetch_add(1, Ordering::Relaxed);
+                Some(content)
+            },
+            |n| {
+                let done = bands_done.fetch_add(n, Ordering::Relaxed) + n;
+                report(self.opts, 0.4 + 0.6 * done as f32 / tiles as f32);
+            },
+        )
+    }
 }
 
 /// The z-buffer of a render: depth in [0, 1] per pixel (row-major), +infinity where no

@@ -160,26 +160,6 @@ pub(crate) fn filled<T: Copy + Send + Sync>(n: usize, value: T) -> Vec<T> {
     v
 }
 
-/// As [`filled`], for a film's pixels. A black background (every bit zero, the common case)
-/// is written by `memset` in each piece, which is several times faster than storing
-/// 12-byte pixels one by one.
-pub(crate) fn filled_pixels(n: usize, value: [f32; 3]) -> Vec<[f32; 3]> {
-    if value.iter().any(|c| c.to_bits() != 0) {
-        return filled(n, value);
-    }
-    let mut v: Vec<[f32; 3]> = Vec::with_capacity(n);
-    v.spare_capacity_mut()[..n]
-        .par_chunks_mut(FILL_CHUNK)
-        .for_each(|piece| {
-            // SAFETY: the piece is `piece.len()` elements of writable memory.
-            unsafe { std::ptr::write_bytes(piece.as_mut_ptr(), 0, piece.len()) }
-        });
-    // SAFETY: the capacity is at least n, and the loop above set elements 0..n to all-zero
-    // bits, which are the pixel [0.0, 0.0, 0.0].
-    unsafe { v.set_len(n) };
-    v
-}
-
 /// Cut an output array into VERTEX_CHUNK pieces; an unused (empty) array gives `count`
 /// empty pieces so that it can be zipped with the others.
 fn pieces<T>(v: &mut [T], count: usize) -> Vec<&mut [T]> {
@@ -339,12 +319,6 @@ mod tests {
             let v = filled(n, [1.5f32, -2.0, 0.25]);
             assert_eq!(v.len(), n);
             assert!(v.iter().all(|&p| p == [1.5, -2.0, 0.25]));
-            let black = filled_pixels(n, [0.0; 3]);
-            assert_eq!(black.len(), n);
-            assert!(black.iter().all(|p| p.map(f32::to_bits) == [0; 3]));
-            // Minus zero is not all-zero bits: it takes the element-by-element fill.
-            let minus = filled_pixels(n, [-0.0, 0.0, 0.0]);
-            assert!(minus.iter().all(|p| p.map(f32::to_bits) == [1 << 31, 0, 0]));
         }
     }
 }

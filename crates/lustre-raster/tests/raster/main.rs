@@ -19,6 +19,7 @@ mod lane_shading;
 mod measured_metals;
 mod orthographic;
 mod relief;
+mod render_target;
 mod robustness;
 mod shading_modes;
 mod silhouettes;

@@ -1,0 +1,182 @@
+//! A render target kept across frames gives, frame after frame, the bytes of a fresh render
+//! of each frame's scene, whatever it held before, whatever the sizes and the thread count;
+//! an 8-bit target holds the bytes of the linear film's PNG.
+
+use crate::common::*;
+use lustre_core::math::{Mat4, Vec3};
+use lustre_core::scene::{Scene, ShadingMode, ToneMap};
+use lustre_core::spectrum::Rgb;
+use lustre_raster::{
+    render, render_cancellable, render_into, render_into_cancellable, RasterOptions, RenderTarget,
+    TargetFormat,
+};
+use lustre_scene::shapes::uv_sphere;
+use std::sync::atomic::AtomicBool;
+
+/// Spheres in front of a quad at `width` x `height`; `bright` lights them far above 1 (so
+/// that the 8-bit encodings clamp and tone map).
+fn spheres(width: u32, height: u32, mode: ShadingMode, bright: bool) -> Scene {
+    let cam = camera(Vec3::new(0.2, 0.3, 3.0), Vec3::ZERO, 55.0, width, height);
+    let mut s = with_shading(scene(cam), mode);
+    s.ambient = Rgb([0.15; 3]).into();
+    s.materials
+        .push(phong([0.8, 0.3, 0.2], 0.1, 0.6, 0.3, 32.0));
+    let mut light = point_light(Vec3::new(2.0, 3.0, 4.0));
+    if bright {
+        light.intensity = 6.0;
+    }
+    s.lights.push(light);
+    for i in 0..5 {
+        let x = i as f32 * 0.5 - 1.0;
+        add_transformed(
+            &mut s,
+            uv_sphere(0.3, 30, 15),
+            0,
+            Mat4::from_translation(Vec3::new(x, 0.2 * i as f32 - 0.4, -0.3 * i as f32)),
+        );
+    }
+    add(
+        &mut s,
+        quad(
+            Vec3::new(-1.5, -1.5, -1.5),
+            Vec3::new(1.5, -1.5, -1.5),
+            Vec3::new(1.5, 0.5, -1.5),
+            Vec3::new(-1.5, 0.5, -1.5),
+        ),
+        0,
+    );
+    s
+}
+
+/// Frames of different scenes and sizes (not multiples of the tile size; one with no
+/// pixels), backgrounds (a colour, black, the sky) and sample counts.
+fn frames() -> Vec<Scene> {
+    let mut black = spheres(200, 70, ShadingMode::Gouraud, false);
+    black.background = Rgb([0.0; 3]);
+    let mut sky = spheres(97, 61, ShadingMode::Phong, false);
+    sky.environment = lustre_core::environment::named("sky");
+    sky.settings.msaa = 4;
+    let mut empty = spheres(0, 40, ShadingMode::Phong, false);
+    empty.objects.clear();
+    vec![
+        spheres(150, 100, ShadingMode::Phong, false),
+        black,
+        sky,
+        empty,
+        spheres(150, 100, ShadingMode::Phong, true),
+        spheres(33, 150, ShadingMode::Flat, true),
+        spheres(150, 100, ShadingMode::FastPhong, false),
+    ]
+}
+
+fn bits(pixels: &[[f32; 3]]) -> Vec<[u32; 3]> {
+    pixels.iter().map(|p| p.map(f32::to_bits)).collect()
+}
+
+fn in_pool<T: Send>(threads: usize, work: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(work)
+}
+
+#[test]
+fn a_kept_linear_target_gives_a_fresh_render_s_bytes_frame_after_frame() {
+    let mut target = RenderTarget::new(TargetFormat::Linear);
+    assert_eq!((target.width(), target.height()), (0, 0));
+    for (i, s) in frames().iter().enumerate() {
+        render_into(s, &RasterOptions::default(), &mut target);
+        let fresh = render(s, &RasterOptions::default());
+        let film = target.film().expect("a linear target holds a film");
+        assert_eq!((film.width, film.height), (s.camera.width, s.camera.height));
+        assert_eq!((target.width(), target.height()), (film.width, film.height));
+        assert_eq!(bits(&film.pixels), bits(&fresh.pixels), "frame {i}");
+        assert!(target.rgba8().is_none());
+    }
+}
+
+#[test]
+fn an_srgb8_target_holds_the_bytes_of_the_linear_film_s_png() {
+    for (exposure, tonemap) in [
+        (0.0, ToneMap::Clamp),
+        (1.5, ToneMap::Clamp),
+        (-0.5, ToneMap::Reinhard),
+    ] {
+        let mut target = RenderTarget::new(TargetFormat::Srgb8 { exposure, tonemap });
+        for (i, s) in frames().iter().enumerate() {
+            render_into(s, &RasterOptions::default(), &mut target);
+            let want = render(s, &RasterOptions::default()).to_srgb8(exposure, tonemap);
+            let rgba = target.rgba8().expect("an 8-bit target holds bytes");
+            let label = format!("frame {i}, exposure {exposure}, {tonemap:?}");
+            assert_eq!(rgba.len() * 3, want.len(), "{label}");
+            assert!(rgba.iter().all(|p| p[3] == 255), "{label}");
+            let rgb: Vec<u8> = rgba.iter().flat_map(|p| [p[0], p[1], p[2]]).collect();
+            assert!(rgb == want, "{label}");
+            assert!(target.film().is_none());
+            assert_eq!(target.width(), s.camera.width);
+        }
+    }
+}
+
+#[test]
+fn kept_targets_give_the_same_bytes_for_any_thread_count() {
+    let run = |threads: usize| {
+        in_pool(threads, || {
+            let mut linear = RenderTarget::new(TargetFormat::Linear);
+            let mut display = RenderTarget::new(TargetFormat::Srgb8 {
+                exposure: 0.0,
+                tonemap: ToneMap::Clamp,
+            });
+            frames()
+                .iter()
+                .map(|s| {
+                    render_into(s, &RasterOptions::default(), &mut linear);
+                    render_into(s, &RasterOptions::default(), &mut display);
+                    (
+                        bits(&linear.film().unwrap().pixels),
+                        display.rgba8().unwrap().to_vec(),
+                    )
+                })
+                .collect::<Vec<_>>()
+        })
+    };
+    let one = run(1);
+    assert!(one == run(2));
+    assert!(one == run(3));
+}
+
+#[test]
+fn a_cancelled_render_leaves_its_target_without_an_image() {
+    let s = spheres(150, 100, ShadingMode::Phong, false);
+    let raised = AtomicBool::new(true);
+    for format in [
+        TargetFormat::Linear,
+        TargetFormat::Srgb8 {
+            exposure: 0.0,
+            tonemap: ToneMap::Clamp,
+        },
+    ] {
+        let mut target = RenderTarget::new(format);
+        render_into(&s, &RasterOptions::default(), &mut target);
+        let first = (
+            target.film().map(|f| bits(&f.pixels)),
+            target.rgba8().map(<[_]>::to_vec),
+        );
+        let result = render_into_cancellable(&s, &RasterOptions::default(), &mut target, &raised);
+        assert!(result.is_err());
+        assert_eq!((target.width(), target.height()), (0, 0));
+        assert!(target.film().is_none_or(|f| f.pixels.is_empty()));
+        assert!(target.rgba8().is_none_or(<[_]>::is_empty));
+        // The next frame is whole again.
+        let lowered = AtomicBool::new(false);
+        render_into_cancellable(&s, &RasterOptions::default(), &mut target, &lowered)
+            .expect("an unraised flag never cancels");
+        let again = (
+            target.film().map(|f| bits(&f.pixels)),
+            target.rgba8().map(<[_]>::to_vec),
+        );
+        assert!(first == again, "{format:?}");
+    }
+    assert!(render_cancellable(&s, &RasterOptions::default(), &raised).is_err());
+}
