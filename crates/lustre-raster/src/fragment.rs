@@ -510,6 +510,12 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
         }
         for (ids, attrs) in ids.chunks_exact(samples).zip(attrs.chunks_exact(samples)) {
             let k = out.len();
+            // An uncovered pixel (most of a tile at the edge of an object) needs nothing else;
+            // the queue is unchanged, so it cannot have filled.
+            if samples == 1 && ids[0] == NO_TRIANGLE {
+                out.push(background_at(k));
+                continue;
+            }
             let pixel = [rect.x0 + (k % w) as i64, rect.y0 + (k / w) as i64];
             out.push(if samples == 1 {
                 match ids[0] {

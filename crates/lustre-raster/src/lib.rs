@@ -180,8 +180,9 @@ fn render_with(
         tiles_done: AtomicUsize::new(0),
     };
     let tiles_done = &frame.tiles_done;
+    let written = target.write(cam.width, cam.height, &frame);
     // Tiles skipped for the flag leave the image unwritten: never hand such a target out.
-    if !target.write(cam.width, cam.height, &frame) || ctx.cancelled() {
+    if !written || ctx.cancelled() {
         target.forget();
         return Err(stopped(tiles_done.load(Ordering::Relaxed)));
     }

@@ -6,8 +6,8 @@
 //! found once by bisection over the f32 bit patterns with `encode_srgb8` itself, and, per
 //! bucket of 2^17 consecutive bit patterns (a 1/64 octave), the code of the bucket's first
 //! value; a value's code is its bucket's, stepped past the thresholds that lie in the bucket
-//! at or below the value (at most two: the steepest part of the curve, near 1, has fewer than
-//! two codes per bucket). That it gives `encode_srgb8`'s bytes for every f32 rests on
+//! at or below the value (at most two, checked when the table is made: the steepest part of
+//! the curve, near 1, has about 1.8 codes per bucket). That it gives `encode_srgb8`'s bytes for every f32 rests on
 //! `encode_srgb8` being monotone, which the tests check around every threshold and over a
 //! sweep of the whole range, and an ignored test checks for every f32 in [0, 1].
 
@@ -21,8 +21,9 @@ const ONE_BITS: u32 = 0x3F80_0000;
 
 pub(crate) struct Srgb8Table {
     /// `thresholds[k]`: the smallest f32 whose code is k or more (k = 1 ..= 255);
-    /// `thresholds[0]` is 0 and `thresholds[256]` +infinity (no code above 255).
-    thresholds: [f32; 257],
+    /// `thresholds[0]` is 0, `thresholds[256]` and `thresholds[257]` +infinity (no code
+    /// above 255; two so that two steps from any code stay inside the array).
+    thresholds: [f32; 258],
     /// Per bucket of bit patterns below 1.0: the code of its first value.
     buckets: Vec<u8>,
 }
@@ -36,8 +37,9 @@ impl Srgb8Table {
 
     fn new() -> Srgb8Table {
         let code = |bits: u32| encode_srgb8(f32::from_bits(bits));
-        let mut thresholds = [0.0f32; 257];
+        let mut thresholds = [0.0f32; 258];
         thresholds[256] = f32::INFINITY;
+        thresholds[257] = f32::INFINITY;
         for (k, t) in thresholds.iter_mut().enumerate().take(256).skip(1) {
             // code(lo) < k <= code(hi) throughout.
             let (mut lo, mut hi) = (0u32, ONE_BITS);
@@ -51,9 +53,18 @@ impl Srgb8Table {
             }
             *t = f32::from_bits(hi);
         }
-        let buckets = (0..ONE_BITS >> BUCKET_SHIFT)
+        let buckets: Vec<u8> = (0..ONE_BITS >> BUCKET_SHIFT)
             .map(|b| code(b << BUCKET_SHIFT))
             .collect();
+        // `encode` takes two steps at most: no bucket holds more than two thresholds.
+        let mut per_bucket = vec![0u8; buckets.len()];
+        for t in &thresholds[1..256] {
+            per_bucket[(t.to_bits() >> BUCKET_SHIFT) as usize] += 1;
+        }
+        assert!(
+            per_bucket.iter().all(|&n| n <= 2),
+            "sRGB table buckets too coarse"
+        );
         Srgb8Table {
             thresholds,
             buckets,
@@ -70,10 +81,10 @@ impl Srgb8Table {
         if x >= 1.0 {
             return 255;
         }
-        let mut code = self.buckets[(x.to_bits() >> BUCKET_SHIFT) as usize] as usize;
-        while x >= self.thresholds[code + 1] {
-            code += 1;
-        }
+        let code = self.buckets[(x.to_bits() >> BUCKET_SHIFT) as usize] as usize;
+        // At most two thresholds in a bucket (see `new`): two steps, without branches.
+        let code = code + (x >= self.thresholds[code + 1]) as usize;
+        let code = code + (x >= self.thresholds[code + 1]) as usize;
         code as u8
     }
 }
@@ -121,12 +132,6 @@ mod tests {
         ] {
             assert_eq!(table.encode(x), encode_srgb8(x), "{x:e}");
         }
-        // Two steps at most within a bucket.
-        let mut per_bucket = vec![0; table.buckets.len()];
-        for t in &table.thresholds[1..256] {
-            per_bucket[(t.to_bits() >> BUCKET_SHIFT) as usize] += 1;
-        }
-        assert!(per_bucket.iter().all(|&n| n <= 2));
     }
 
     /// Every f32 in [0, 1] (about 1.07e9 of them; some seconds in a release build:

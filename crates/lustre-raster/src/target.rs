@@ -214,9 +214,13 @@ impl Encoder for Srgb8Encoder {
     type Pixel = [u8; 4];
     #[inline]
     fn encode(&self, linear: [f32; 3]) -> [u8; 4] {
-        let [r, g, b] =
-            linear.map(|c| self.table.encode(display_value(c, self.gain, self.tonemap)));
-        [r, g, b, 255]
+        let channel = |c: f32| self.table.encode(display_value(c, self.gain, self.tonemap));
+        [
+            channel(linear[0]),
+            channel(linear[1]),
+            channel(linear[2]),
+            255,
+        ]
     }
 
     /// A loop of 4-byte stores, which the compiler vectorises.
