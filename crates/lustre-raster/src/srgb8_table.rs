@@ -75,7 +75,7 @@ impl Srgb8Table {
     #[inline]
     pub(crate) fn encode(&self, x: f32) -> u8 {
         // Not above 0 (NaN included): code 0, as encode_srgb8 gives.
-        if !(x > 0.0) {
+        if x.is_nan() || x <= 0.0 {
             return 0;
         }
         if x >= 1.0 {
