@@ -1,12 +1,16 @@
 //! The film: a linear RGB image, and its encodings.
 //!
 //! Renderers write linear values. PNG output applies exposure, the tone map and the sRGB
-//! transfer function and quantises to 8 bits; OpenEXR output keeps the linear floats
-//! untouched (exposure and tone mapping are display choices, not data).
+//! transfer function and quantises to 8 bits (the transfer function read from
+//! [`Srgb8Table`], with the bytes of [`encode_srgb8`]); OpenEXR output keeps the linear
+//! floats untouched (exposure and tone mapping are display choices, not data).
 
 use crate::io;
 use crate::scene::ToneMap;
 use std::path::Path;
+
+mod srgb8_table;
+pub use srgb8_table::Srgb8Table;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
@@ -50,9 +54,10 @@ impl Film {
     pub fn to_srgb8(&self, exposure: f32, tonemap: ToneMap) -> Vec<u8> {
         let gain = 2f32.powf(exposure);
         let mut out = Vec::with_capacity(self.pixels.len() * 3);
+        let table = Srgb8Table::get();
         for p in &self.pixels {
             for &c in p {
-                out.push(display_srgb8(c, gain, tonemap));
+                out.push(table.encode(display_value(c, gain, tonemap)));
             }
         }
         out
@@ -232,14 +237,8 @@ pub fn srgb_decode(v: f32) -> f32 {
     }
 }
 
-/// One channel of a linear value as [`Film::to_srgb8`] writes it: [`display_value`],
-/// sRGB-encoded to 8 bits.
-#[inline]
-pub fn display_srgb8(c: f32, gain: f32, tonemap: ToneMap) -> u8 {
-    encode_srgb8(display_value(c, gain, tonemap))
-}
-
-/// One channel of a linear value ready for display, in [0, 1]: scaled by `gain`
+/// One channel of a linear value ready for display, in [0, 1], as [`Film::to_srgb8`] makes
+/// it before the sRGB encoding: scaled by `gain`
 /// (2^exposure), non-finite and negative values taken as 0, tone mapped.
 #[inline]
 pub fn display_value(c: f32, gain: f32, tonemap: ToneMap) -> f32 {

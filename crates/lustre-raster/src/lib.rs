@@ -11,7 +11,7 @@
 //! | 3. divide, viewport, culling, binning into tiles | `setup` |
 //! | 4. scan conversion and z-buffer, per tile | `scan`, `tile` |
 //! | 5. fragment stage (shading modes) | `fragment`, `phong_lanes` |
-//! | 6. the image: each tile written into the render target | `target`, `srgb8_table` |
+//! | 6. the image: each tile written into the render target | `target` |
 //!
 //! Key design decision: **sort-middle tiles with deferred shading and exact coverage.**
 //! Triangles are binned to 64 x 64 pixel tiles in submission order; tiles are rasterised in
@@ -45,7 +45,6 @@ mod relief;
 mod samples;
 mod scan;
 mod setup;
-mod srgb8_table;
 mod target;
 mod tile;
 mod vertex;

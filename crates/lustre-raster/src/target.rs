@@ -18,9 +18,8 @@
 //!   (the bytes a PNG of the linear image holds), encoded as each tile is finished: the
 //!   format of a GPU's usual framebuffer (RGBA8), a third of the linear image's bytes.
 
-use crate::srgb8_table::Srgb8Table;
 use crate::tile::{TileGrid, TILE};
-use lustre_core::film::{display_value, Film};
+use lustre_core::film::{display_value, Film, Srgb8Table};
 use lustre_core::scene::ToneMap;
 use rayon::prelude::*;
 use std::mem::MaybeUninit;
@@ -201,7 +200,7 @@ impl Encoder for LinearEncoder {
 }
 
 /// 8-bit sRGB, as [`Film::to_srgb8`] encodes each channel (its sRGB curve by table, with
-/// the same bytes: see the `srgb8_table` module).
+/// the same bytes: see `lustre_core::film::Srgb8Table`).
 #[derive(Clone, Copy)]
 pub(crate) struct Srgb8Encoder {
     /// 2^exposure, computed as `to_srgb8` computes it.

@@ -1,17 +1,18 @@
 //! The 8-bit sRGB encoding of a display value in [0, 1] by table lookup, with the bytes of
-//! [`lustre_core::film::encode_srgb8`], whose `powf` is most of what encoding a pixel costs.
+//! [`encode_srgb8`], whose `powf` is most of what encoding a pixel costs.
 //!
 //! `encode_srgb8` never decreases as its argument grows, so it is a step function of 255
 //! steps: code k for x in [t_k, t_(k+1)). The table holds the thresholds t_1 .. t_255, each
 //! found once by bisection over the f32 bit patterns with `encode_srgb8` itself, and, per
 //! bucket of 2^17 consecutive bit patterns (a 1/64 octave), the code of the bucket's first
 //! value; a value's code is its bucket's, stepped past the thresholds that lie in the bucket
-//! at or below the value (at most two, checked when the table is made: the steepest part of
-//! the curve, near 1, has about 1.8 codes per bucket). That it gives `encode_srgb8`'s bytes for every f32 rests on
-//! `encode_srgb8` being monotone, which the tests check around every threshold and over a
-//! sweep of the whole range, and an ignored test checks for every f32 in [0, 1].
+//! at or below the value (at most two, checked when the table is made: the curve gains at
+//! most about 1.3 codes over a bucket, the one starting at 0.5). That it gives
+//! `encode_srgb8`'s bytes for every f32 rests on `encode_srgb8` being monotone, which the
+//! tests check around every threshold and over a sweep of the whole range, and an ignored
+//! test checks for every f32 in [0, 1].
 
-use lustre_core::film::encode_srgb8;
+use super::encode_srgb8;
 use std::sync::OnceLock;
 
 /// Bit patterns per bucket, as a shift.
@@ -19,7 +20,7 @@ const BUCKET_SHIFT: u32 = 17;
 /// The bit pattern of 1.0.
 const ONE_BITS: u32 = 0x3F80_0000;
 
-pub(crate) struct Srgb8Table {
+pub struct Srgb8Table {
     /// `thresholds[k]`: the smallest f32 whose code is k or more (k = 1 ..= 255);
     /// `thresholds[0]` is 0, `thresholds[256]` and `thresholds[257]` +infinity (no code
     /// above 255; two so that two steps from any code stay inside the array).
@@ -30,7 +31,7 @@ pub(crate) struct Srgb8Table {
 
 impl Srgb8Table {
     /// The table, made on first use (about 8,000 encodings).
-    pub(crate) fn get() -> &'static Srgb8Table {
+    pub fn get() -> &'static Srgb8Table {
         static TABLE: OnceLock<Srgb8Table> = OnceLock::new();
         TABLE.get_or_init(Srgb8Table::new)
     }
@@ -73,7 +74,7 @@ impl Srgb8Table {
 
     /// `encode_srgb8(x)` for any f32 `x` (it clamps to [0, 1]; NaN gives 0).
     #[inline]
-    pub(crate) fn encode(&self, x: f32) -> u8 {
+    pub fn encode(&self, x: f32) -> u8 {
         // Not above 0 (NaN included): code 0, as encode_srgb8 gives.
         if x.is_nan() || x <= 0.0 {
             return 0;
@@ -135,22 +136,28 @@ mod tests {
     }
 
     /// Every f32 in [0, 1] (about 1.07e9 of them; some seconds in a release build:
-    /// `cargo test --release -p lustre-raster --lib srgb8_table -- --ignored`).
+    /// `cargo test --release -p lustre-core --lib srgb8_table -- --ignored`).
     #[test]
     #[ignore]
     fn the_table_gives_encode_srgb8_for_every_f32_in_the_unit_interval() {
-        use rayon::prelude::*;
         let table = Srgb8Table::get();
-        let wrong = (0..=ONE_BITS >> 16)
-            .into_par_iter()
-            .map(|hi| {
-                (0..1u32 << 16)
-                    .map(|lo| (hi << 16) | lo)
-                    .filter(|&b| b <= ONE_BITS)
-                    .filter(|&b| table.encode(f32::from_bits(b)) != encode_srgb8(f32::from_bits(b)))
-                    .count()
-            })
-            .sum::<usize>();
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get()) as u32;
+        let wrong: usize = std::thread::scope(|scope| {
+            let workers: Vec<_> = (0..threads)
+                .map(|t| {
+                    scope.spawn(move || {
+                        (t..=ONE_BITS)
+                            .step_by(threads as usize)
+                            .filter(|&b| {
+                                let x = f32::from_bits(b);
+                                table.encode(x) != encode_srgb8(x)
+                            })
+                            .count()
+                    })
+                })
+                .collect();
+            workers.into_iter().map(|w| w.join().unwrap()).sum()
+        });
         assert_eq!(wrong, 0);
     }
 }
