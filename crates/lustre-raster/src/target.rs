@@ -296,6 +296,9 @@ impl<E: Encoder> TargetImage<'_, E> {
         done: impl Fn(usize) + Sync,
     ) -> bool {
         let width = grid.width as usize;
+        // The bands and tiles cut from the grid cover the image exactly (the count of
+        // written pixels that `write_all` checks rests on it).
+        assert_eq!(self.slots.len(), width * grid.height as usize);
         if width == 0 || grid.height == 0 {
             return true;
         }
