@@ -374,3 +374,45 @@ fn write_row<E: Encoder>(
         E::fill(&mut row[start..], background);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Writes nothing and claims to have written everything.
+    struct Lazy;
+
+    impl WriteFrame for Lazy {
+        fn write<E: Encoder>(&self, _: TargetImage<'_, E>) -> bool {
+            true
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "left pixels of its target unwritten")]
+    fn a_writer_that_skips_pixels_is_caught_before_they_are_read() {
+        RenderTarget::new(TargetFormat::Linear).write(4, 3, &Lazy);
+    }
+
+    #[test]
+    fn a_writer_that_stops_leaves_no_image() {
+        struct Stops;
+        impl WriteFrame for Stops {
+            fn write<E: Encoder>(&self, image: TargetImage<'_, E>) -> bool {
+                image.write_tiles(
+                    &TileGrid::new(130, 70),
+                    [0.5; 3],
+                    |t| (t < 2).then_some(TileContent::Background),
+                    |_| {},
+                )
+            }
+        }
+        let mut target = RenderTarget::new(TargetFormat::Srgb8 {
+            exposure: 0.0,
+            tonemap: ToneMap::Clamp,
+        });
+        assert!(!target.write(130, 70, &Stops));
+        assert_eq!((target.width(), target.height()), (0, 0));
+        assert!(target.rgba8().is_some_and(|p| p.is_empty()));
+    }
+}
