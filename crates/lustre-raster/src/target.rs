@@ -148,18 +148,21 @@ pub(crate) trait Encoder: Copy + Send + Sync {
     /// Write `value` to every element of `dst`.
     fn fill(dst: &mut [MaybeUninit<Self::Pixel>], value: Self::Pixel);
 
-    /// Encode a row. Pixels equal to `common` (bit for bit: the background, most of a
-    /// tile's pixels) take its encoding, made once.
-    fn encode_row(&self, src: &[[f32; 3]], common: [f32; 3], dst: &mut [Self::Pixel]) {
+    /// Encode a tile's pixels. Pixels equal to `common` (bit for bit: the background, most
+    /// of a tile's pixels) take its encoding, made once.
+    fn encode_tile(&self, linear: Vec<[f32; 3]>, common: [f32; 3]) -> Vec<Self::Pixel> {
         let common_bits = common.map(f32::to_bits);
         let common_value = self.encode(common);
-        for (p, &c) in dst.iter_mut().zip(src) {
-            *p = if c.map(f32::to_bits) == common_bits {
-                common_value
-            } else {
-                self.encode(c)
-            };
-        }
+        linear
+            .iter()
+            .map(|&c| {
+                if c.map(f32::to_bits) == common_bits {
+                    common_value
+                } else {
+                    self.encode(c)
+                }
+            })
+            .collect()
     }
 }
 
@@ -194,8 +197,8 @@ impl Encoder for LinearEncoder {
         }
     }
 
-    fn encode_row(&self, src: &[[f32; 3]], _: [f32; 3], dst: &mut [[f32; 3]]) {
-        dst.copy_from_slice(src);
+    fn encode_tile(&self, linear: Vec<[f32; 3]>, _: [f32; 3]) -> Vec<[f32; 3]> {
+        linear
     }
 }
 
@@ -317,12 +320,7 @@ impl<E: Encoder> TargetImage<'_, E> {
                         Some(match per_tile(tile)? {
                             TileContent::Background => Encoded::Background,
                             TileContent::Pixels(linear) => {
-                                let w = grid.rect(tile).width();
-                                let mut out = vec![background_pixel; linear.len()];
-                                for (dst, src) in out.chunks_mut(w).zip(linear.chunks(w)) {
-                                    encoder.encode_row(src, background, dst);
-                                }
-                                Encoded::Pixels(out)
+                                Encoded::Pixels(encoder.encode_tile(linear, background))
                             }
                         })
                     })
