@@ -1,13 +1,14 @@
 //! Render targets: the image a render writes, which the caller may keep from frame to frame
 //! as an OpenGL program keeps its framebuffer.
 //!
-//! Every render writes each pixel of its target exactly once, tile by tile in parallel: a
-//! tile that holds triangles gets its shaded pixels, a tile that holds none its background
-//! (the background colour, or the environment in view), straight into the target. No pass
-//! clears the image first, and nothing of what the target held before the render is read or
-//! kept, so a kept target gives the same bytes as a fresh one. Keeping a target keeps its
-//! allocation: a 1080p frame's 25 MB of linear pixels are not allocated, zeroed by the kernel
-//! and page-faulted again each frame.
+//! Every render writes each pixel of its target exactly once, band of tiles by band (the
+//! bands and each band's tiles in parallel): a tile that holds triangles gets its shaded
+//! pixels, a tile that holds none its background (the background colour, or the
+//! environment in view). No pass clears the image first, and nothing of what the target
+//! held before the render is read or kept, so a kept target gives the same bytes as a fresh
+//! one. Keeping a target keeps its allocation: its pixels are not allocated again each frame,
+//! nor, where the allocator would hand a fresh image's memory back to the kernel (glibc does
+//! above 32 MB), zeroed and page-faulted in again by the kernel.
 //!
 //! Two formats:
 //!
