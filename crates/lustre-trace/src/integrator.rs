@@ -29,12 +29,12 @@ mod path_state;
 mod shading_frame;
 
 pub use path_state::CameraSample;
-pub(crate) use path_state::PathState;
+pub(crate) use path_state::{prefill_vertex_draws, PathState};
 
 use crate::accel::{Accel, Ray};
 use crate::environment::EnvLight;
 use crate::lights::Emitters;
-use crate::sampler::PathSampler;
+use crate::sampler::{PathSampler, VertexDraws};
 use crate::subsurface::SubsurfaceLight;
 use crate::transmission::{keep_lane, sides_agree};
 use crate::Integrator;
@@ -259,13 +259,24 @@ impl<'a> Tracer<'a> {
         max_depth: u32,
     ) {
         let mut live = paths.len();
+        let mut draws = VertexDraws::<BATCH>::new();
         while live > 0 {
             // Hits of every live path's ray.
             for p in paths.iter_mut().filter(|p| !p.done) {
                 p.find_hit(self.accel, max_depth, path, self.env.is_none());
             }
-            // Shading at the hits: emission, lecture lights, the light sample (its shadow
-            // ray left pending) and the next ray.
+            // The Sobol' draws of the vertex for every live path at once, over lanes; then
+            // the shading at the hits: emission, lecture lights, the light sample (its
+            // shadow ray left pending) and the next ray.
+            prefill_vertex_draws(
+                &mut draws,
+                (0..paths.len()).filter(|&i| !paths[i].done),
+                paths,
+                chunk,
+                self.accel.simd_level(),
+                max_depth,
+                path,
+            );
             for (i, p) in paths.iter_mut().enumerate() {
                 if !p.done {
                     self.shade(wave_of(i), p, &mut chunk[i].rng, max_depth, path);

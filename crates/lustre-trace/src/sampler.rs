@@ -30,9 +30,18 @@
 //! `independent`: the per-sample PCG stream of `Rng::for_pixel_sample`; slots are ignored
 //! and the draws are exactly those the tracer made before it had a choice.
 
+mod lanes;
+
+pub use lanes::VertexDraws;
+
 use glam::Vec2;
 use lustre_core::sampling::{mix64, Rng};
 use lustre_core::scene::SamplerKind;
+
+/// Slots of one vertex that [`VertexDraws`] computes ahead, over lanes of many paths: the
+/// draws a Lambert or microfacet vertex makes (the light choice, the light point, the BSDF
+/// sample, Russian roulette). Later slots are drawn one at a time.
+pub const PREFILLED_SLOTS: usize = 4;
 
 /// The random numbers of one camera sample's path.
 #[derive(Clone, Debug)]
@@ -80,6 +89,18 @@ impl PathSampler {
             s.draw = 0;
         }
     }
+
+    /// Hand the sampler the values of the first [`PREFILLED_SLOTS`] slots of path vertex
+    /// `bounce`, computed ahead by [`VertexDraws`]; its draws there return them instead of
+    /// computing them. They are the values it would compute, bit for bit (tested), so the
+    /// path is the same either way.
+    #[inline]
+    pub(crate) fn set_prefilled(&mut self, bounce: u32, draws: &[Vec2; PREFILLED_SLOTS]) {
+        if let PathSampler::Sobol(s) = self {
+            s.prefilled_vertex = bounce + 1;
+            s.prefilled = *draws;
+        }
+    }
 }
 
 /// Padded Owen-scrambled Sobol' draws of one sample of one pixel (see the module page).
@@ -92,6 +113,9 @@ pub struct SobolSampler {
     vertex: u32,
     /// Draws made so far at this vertex.
     draw: u32,
+    /// The vertex whose first slots `prefilled` holds (`u32::MAX`: none).
+    prefilled_vertex: u32,
+    prefilled: [Vec2; PREFILLED_SLOTS],
 }
 
 impl SobolSampler {
@@ -101,15 +125,29 @@ impl SobolSampler {
             index_reversed: index.reverse_bits(),
             vertex: 0,
             draw: 0,
+            prefilled_vertex: u32::MAX,
+            prefilled: [Vec2::ZERO; PREFILLED_SLOTS],
         }
     }
 
     /// The hash of the current slot, then the next slot.
     #[inline]
     fn next_slot(&mut self) -> u64 {
-        let slot = (self.vertex as u64) << 32 | self.draw as u64;
+        let h = slot_hash(self.key, self.vertex, self.draw);
         self.draw += 1;
-        mix64(self.key ^ mix64(slot ^ 0x5be0_cd19_137e_2179))
+        h
+    }
+
+    /// The current slot's value if it was computed ahead, then the next slot.
+    #[inline]
+    fn take_prefilled(&mut self) -> Option<Vec2> {
+        if self.vertex == self.prefilled_vertex && (self.draw as usize) < PREFILLED_SLOTS {
+            let v = self.prefilled[self.draw as usize];
+            self.draw += 1;
+            Some(v)
+        } else {
+            None
+        }
     }
 
     // The draws below are `owen_scramble(sobol_dimN(owen_scramble(index, ..)), ..)` with the
@@ -118,6 +156,10 @@ impl SobolSampler {
 
     #[inline]
     pub fn uniform(&mut self) -> f32 {
+        // A 1D slot is the first coordinate of the 2D slot's pair.
+        if let Some(v) = self.take_prefilled() {
+            return v.x;
+        }
         let h = self.next_slot();
         // sobol_dim0 of the shuffled index, i.e. the shuffled index reversed.
         let x0 = laine_karras(self.index_reversed, h as u32);
@@ -126,6 +168,9 @@ impl SobolSampler {
 
     #[inline]
     pub fn uniform2(&mut self) -> Vec2 {
+        if let Some(v) = self.take_prefilled() {
+            return v;
+        }
         let h = self.next_slot();
         let x0 = laine_karras(self.index_reversed, h as u32);
         let i = x0.reverse_bits();
@@ -138,6 +183,14 @@ impl SobolSampler {
         let both = ((b as u64) << 32 | a as u64).reverse_bits();
         Vec2::new(to_unit((both >> 32) as u32), to_unit(both as u32))
     }
+}
+
+/// The hash of slot `draw` of vertex `vertex` (0: the camera) of the pixel whose key is
+/// `key`: the scramble and shuffle seeds of that slot, the same for all the pixel's samples.
+#[inline]
+fn slot_hash(key: u64, vertex: u32, draw: u32) -> u64 {
+    let slot = (vertex as u64) << 32 | draw as u64;
+    mix64(key ^ mix64(slot ^ 0x5be0_cd19_137e_2179))
 }
 
 /// 24 high bits to a float: exactly representable, strictly below 1.

@@ -1,8 +1,8 @@
 //! The state of one path in flight, shared by the batch and wavefront schedules: its ray,
 //! throughput, sums and MIS state, and the shadow ray of its last light sample.
 
-use crate::accel::{Accel, Hit, Ray};
-use crate::sampler::PathSampler;
+use crate::accel::{Accel, Hit, Ray, SimdLevel};
+use crate::sampler::{PathSampler, VertexDraws};
 use glam::Vec3;
 use lustre_core::spectrum::Spectrum;
 
@@ -40,7 +40,7 @@ pub(crate) struct PathState {
     pub(super) emission_direct: bool,
     pub(super) prev_pdf: f32,
     pub(super) prev_p: Vec3,
-    pub(super) bounce: u32,
+    pub(crate) bounce: u32,
     /// The camera ray left the scene.
     pub(super) escaped: bool,
     pub(crate) done: bool,
@@ -147,6 +147,14 @@ impl PathState {
         }
     }
 
+    /// Whether the path may scatter at its next vertex (else only that vertex's emission
+    /// counts): below `max_depth`, and for the `direct` integrator (`path` false) only after
+    /// delta lobes.
+    #[inline]
+    pub(crate) fn may_scatter(&self, max_depth: u32, path: bool) -> bool {
+        self.bounce < max_depth && (path || self.only_delta)
+    }
+
     /// The hit of the path's ray: only what it sees of the emitters if the path ends at
     /// that vertex and every emitter can be tested alone (see [`Accel::visible_emitter`]).
     /// `emitters_only_allowed` is false when a miss means something (an environment): then
@@ -158,9 +166,8 @@ impl PathState {
         path: bool,
         emitters_only_allowed: bool,
     ) {
-        let may_scatter = self.bounce < max_depth && (path || self.only_delta);
         self.hit = if self.bounce > 0
-            && !may_scatter
+            && !self.may_scatter(max_depth, path)
             && emitters_only_allowed
             && accel.emitters_testable_alone()
         {
@@ -168,5 +175,54 @@ impl PathState {
         } else {
             accel.intersect(&self.ray)
         };
+    }
+}
+
+/// Hand every path of `order` that may scatter at its hit the first Sobol' slots of that
+/// vertex, computed ahead over lanes of paths ([`VertexDraws`]) in runs of `N`; the vertex
+/// kernel's draws there then return them (the same bits as drawing them one at a time).
+/// `order` should keep a pixel's samples together: they share their slots' hashes.
+/// Independent samplers are left alone.
+pub(crate) fn prefill_vertex_draws<const N: usize>(
+    draws: &mut VertexDraws<N>,
+    order: impl Iterator<Item = usize>,
+    paths: &[PathState],
+    samples: &mut [CameraSample],
+    simd: SimdLevel,
+    max_depth: u32,
+    path: bool,
+) {
+    fn flush<const N: usize>(
+        draws: &mut VertexDraws<N>,
+        queued: &[u32; N],
+        paths: &[PathState],
+        samples: &mut [CameraSample],
+        simd: SimdLevel,
+    ) {
+        draws.compute(simd);
+        for (k, &i) in queued[..draws.len()].iter().enumerate() {
+            let i = i as usize;
+            samples[i]
+                .rng
+                .set_prefilled(paths[i].bounce, &draws.draws(k));
+        }
+        draws.clear();
+    }
+    let mut queued = [0u32; N];
+    draws.clear();
+    for i in order {
+        let p = &paths[i];
+        if p.hit.is_some()
+            && p.may_scatter(max_depth, path)
+            && draws.push(&samples[i].rng, p.bounce)
+        {
+            queued[draws.len() - 1] = i as u32;
+            if draws.is_full() {
+                flush(draws, &queued, paths, samples, simd);
+            }
+        }
+    }
+    if !draws.is_empty() {
+        flush(draws, &queued, paths, samples, simd);
     }
 }

@@ -26,7 +26,8 @@ mod bins;
 #[cfg(test)]
 mod tests;
 
-use crate::integrator::{CameraSample, PathState, Tracer, BATCH};
+use crate::integrator::{prefill_vertex_draws, CameraSample, PathState, Tracer, BATCH};
+use crate::sampler::VertexDraws;
 use crate::Integrator;
 use bins::MaterialBins;
 use lustre_core::scene::TraceSchedule;
@@ -36,6 +37,10 @@ use lustre_core::spectrum::Spectrum;
 /// and one material's bin holds many points, few enough that the wave's path states (about
 /// 200 bytes each) stay in the second-level cache.
 pub const WAVE: usize = 1024;
+
+/// Paths whose Sobol' draws are computed together: eight lanes' worth of runs, few enough
+/// that their arrays stay in the first-level cache.
+const DRAW_QUEUE: usize = 64;
 
 /// How the renderer groups its camera samples' paths.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -109,6 +114,8 @@ pub(crate) fn radiance_wave(
     let mut live: Vec<u32> = (0..n as u32).collect();
     let mut bins = MaterialBins::new(tracer.scene().materials.len());
     let mut shadows: Vec<u32> = Vec::with_capacity(n);
+    let simd = accel.simd_level();
+    let mut draws = VertexDraws::<DRAW_QUEUE>::new();
     while !live.is_empty() {
         // 1. Intersect the live rays, in path order.
         for &i in &live {
@@ -124,7 +131,19 @@ pub(crate) fn radiance_wave(
                     .map(|o| o.material)
             })
         });
-        // 3. Shade bin by bin; the light samples' shadow rays are queued.
+        // 3. The Sobol' draws of this vertex's first slots for every path that may scatter
+        // at its hit, over lanes of paths in path order (a pixel's samples are neighbours
+        // and share their slots' hashes); then shade bin by bin, the light samples' shadow
+        // rays queued.
+        prefill_vertex_draws(
+            &mut draws,
+            live.iter().map(|&i| i as usize),
+            &paths,
+            samples,
+            simd,
+            max_depth,
+            path,
+        );
         shadows.clear();
         for &i in order {
             let i = i as usize;
