@@ -60,7 +60,7 @@ pub struct VertexDraws<const N: usize> {
 
 impl<const N: usize> VertexDraws<N> {
     pub fn new() -> VertexDraws<N> {
-        assert!(N % LANES == 0, "a queue is whole lanes of eight");
+        const { assert!(N.is_multiple_of(LANES), "a queue is whole lanes of eight") };
         VertexDraws {
             len: 0,
             index_reversed: [0; N],
@@ -226,8 +226,8 @@ mod avx2 {
         );
         // rev4[n] is n's four bits reversed; as the high nibble, shifted up by four.
         let rev4_low = _mm256_setr_epi8(
-            0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15, 0, 8, 4, 12, 2, 10, 6, 14, 1,
-            9, 5, 13, 3, 11, 7, 15,
+            0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15, 0, 8, 4, 12, 2, 10, 6, 14, 1, 9,
+            5, 13, 3, 11, 7, 15,
         );
         let rev4_high = _mm256_slli_epi16(rev4_low, 4);
         let nibble = _mm256_set1_epi8(0x0f);
@@ -282,10 +282,7 @@ mod avx2 {
         };
         let i = reverse_bits(laine_karras(load(index_reversed), load(shuffle)));
         let x = to_unit(reverse_bits(laine_karras(i, load(sx))));
-        let y = to_unit(reverse_bits(laine_karras(
-            pascal_superset_sum(i),
-            load(sy),
-        )));
+        let y = to_unit(reverse_bits(laine_karras(pascal_superset_sum(i), load(sy))));
         let mut out = ([0.0; LANES], [0.0; LANES]);
         _mm256_storeu_ps(out.0.as_mut_ptr(), x);
         _mm256_storeu_ps(out.1.as_mut_ptr(), y);
@@ -324,7 +321,7 @@ mod tests {
                 let bounce = rng.next_u32() % 12;
                 for k in 0..n {
                     // Runs of one pixel, as in a wave; some entries at another vertex.
-                    if rng.next_u32() % 5 == 0 {
+                    if rng.next_u32().is_multiple_of(5) {
                         key = Rng::pixel_key(rng.next_u32(), rng.next_u32(), round);
                     }
                     let index = match k % 3 {
@@ -332,7 +329,7 @@ mod tests {
                         1 => rng.next_u32() >> (rng.next_u32() % 32),
                         _ => rng.next_u32(),
                     };
-                    let b = if rng.next_u32() % 7 == 0 {
+                    let b = if rng.next_u32().is_multiple_of(7) {
                         rng.next_u32() % 1000
                     } else {
                         bounce
@@ -369,7 +366,7 @@ mod tests {
                     let mut plain = s.clone();
                     plain.start_vertex(b);
                     for d in 0..PREFILLED_SLOTS + 3 {
-                        if d % 2 == 0 {
+                        if d.is_multiple_of(2) {
                             assert_eq!(pre.uniform().to_bits(), plain.uniform().to_bits());
                         } else {
                             assert_eq!(pre.uniform2(), plain.uniform2());
