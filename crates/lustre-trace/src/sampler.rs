@@ -27,6 +27,10 @@
 //! bounce (a dispersive choice, a transmission lobe) does not shift the slots of the next
 //! one, so the samples of a pixel stay aligned where they matter most.
 //!
+//! The first [`PREFILLED_SLOTS`] slots of a vertex can be computed ahead for many paths at
+//! once, over SIMD lanes ([`VertexDraws`], `sampler/lanes.rs`), and handed to each path's
+//! sampler, which returns them as the draws it would have made, bit for bit.
+//!
 //! `independent`: the per-sample PCG stream of `Rng::for_pixel_sample`; slots are ignored
 //! and the draws are exactly those the tracer made before it had a choice.
 
