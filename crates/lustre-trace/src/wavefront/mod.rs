@@ -10,9 +10,9 @@
 //! 2. **Bin**: the live paths are sorted by what they hit ([`bins::MaterialBins`]: misses
 //!    first, then by material, then emitters without one), a stable counting sort.
 //! 3. **Shade**: first the Sobol' draws of the vertex's first slots for every live path, over
-//!    lanes of eight paths in path order (`integrator::prefill_vertex_draws`); then each bin's paths in
-//!    turn run the vertex kernel
-//!    ([`Tracer::shade`], the scalar integrator's own): emission, the lecture lights, one
+//!    lanes of eight paths in path order (`integrator::prefill_vertex_draws`); then each
+//!    bin's paths in turn run the vertex kernel ([`Tracer::shade`], the scalar integrator's
+//!    own): emission, the lecture lights, one
 //!    area-light or environment sample (its shadow ray queued), one BSDF sample and
 //!    Russian roulette. One model's points are evaluated one after another, so its code and
 //!    its tables stay hot.
