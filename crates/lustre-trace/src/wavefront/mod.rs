@@ -12,10 +12,9 @@
 //! 3. **Shade**: first the Sobol' draws of the vertex's first slots for every live path, over
 //!    lanes of eight paths in path order (`integrator::prefill_vertex_draws`); then each
 //!    bin's paths in turn run the vertex kernel ([`Tracer::shade`], the scalar integrator's
-//!    own): emission, the lecture lights, one
-//!    area-light or environment sample (its shadow ray queued), one BSDF sample and
-//!    Russian roulette. One model's points are evaluated one after another, so its code and
-//!    its tables stay hot.
+//!    own): emission, the lecture lights, one area-light or environment sample (its shadow
+//!    ray queued), one BSDF sample and Russian roulette. One model's points are evaluated
+//!    one after another, so its code and its tables stay hot.
 //! 4. **Shadow**: the queued shadow rays as one stream of occlusion queries; each unblocked
 //!    one adds its contribution. Then the finished paths leave the live queue
 //!    (compaction, keeping path order).
