@@ -19,10 +19,10 @@ use std::time::{Duration, Instant};
 #[derive(Args, Default)]
 pub(crate) struct SequenceArgs {
     /// Render the frames FIRST..END (END excluded; `0..` for all) of the scene's
-    /// [animation]; -o is then a pattern like out/frame_%04d.png.
+    /// `[animation]`; -o is then a pattern like out/frame_%04d.png.
     #[arg(long, value_parser = parse_range, conflicts_with = "frame")]
     pub(crate) frames: Option<(u64, Option<u64>)>,
-    /// Render frame N of the scene's [animation] (default 0).
+    /// Render frame N of the scene's `[animation]` (default 0).
     #[arg(long)]
     pub(crate) frame: Option<u64>,
     /// Render frames whose output file already exists (they are skipped otherwise).
@@ -46,11 +46,11 @@ pub(crate) struct SequenceArgs {
     #[arg(long, value_delimiter = ',', value_name = "MODES")]
     pub(crate) compare_shading: Vec<String>,
     /// The shutter's opening and closing, in frames after each frame's instant
-    /// (0 <= OPEN <= CLOSE <= 1), instead of the [animation] table's.
+    /// (0 <= OPEN <= CLOSE <= 1), instead of the `[animation]` table's.
     #[arg(long, value_parser = parse_shutter, value_name = "OPEN,CLOSE")]
     pub(crate) shutter: Option<[f64; 2]>,
     /// Instants the shutter is split into for the ray tracers' motion blur (1 to 256; 1 turns
-    /// it off), instead of the [animation] table's.
+    /// it off), instead of the `[animation]` table's.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
     pub(crate) time_samples: Option<u32>,
 }

@@ -1,7 +1,7 @@
 //! # lustre-core
 //!
 //! The vocabulary every other Lustre crate speaks: vectors and shading frames, spectra,
-//! deterministic sampling, the [`Brdf`](brdf::Brdf) interface with its parameter lists, lights,
+//! deterministic sampling, the [`Brdf`] interface with its parameter lists, lights,
 //! the perspective camera, the built runtime [`Scene`](scene::Scene) and the [`Film`](film::Film).
 //!
 //! Key design decision: *lighting is evaluated in one place* ([`shading`]). The rasterizer

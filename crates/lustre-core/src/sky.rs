@@ -21,7 +21,7 @@
 //! blackbody seen through the atmosphere's Rayleigh and aerosol (Angstrom) transmittance,
 //! tau_R = exp(-0.008735 lambda^-4.08 m) and tau_a = exp(-beta lambda^-1.3 m) with
 //! beta = 0.04608 T - 0.04586 (lambda in micrometres; Preetham's Appendix A.1 after
-//! Iqbal 1983), m = 1 / (cos theta_s + 0.15 (93.885 - theta_s[deg])^-1.253) the relative
+//! Iqbal 1983), m = 1 / (cos theta_s + 0.15 (93.885 - theta_s\[deg\])^-1.253) the relative
 //! air mass (Kasten 1966). Outside the atmosphere the sun gives 128 klx.
 //!
 //! **Deviations.** Ozone and water-vapour absorption of the sunlight are left out (they

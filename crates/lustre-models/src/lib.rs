@@ -3,7 +3,7 @@
 //! The reflection models, one per file; the file name is the scene key. Each file opens with
 //! the model's manual page (intuition, reference with equation numbers, parameter table,
 //! deviations, a TOML snippet) and ends with its tests: the shared conformance suite of
-//! [`conformance`] plus values from its paper.
+//! `conformance` plus values from its paper.
 //!
 //! Key design decision: a model is a plain struct implementing [`lustre_core::Brdf`] plus a
 //! static [`ModelInfo`]; the [`REGISTRY`] is the one list the scene loader, `lustre models`,

@@ -3,9 +3,9 @@
 //! The scene file format (TOML) and the geometry it can name. Only this crate knows file
 //! syntax; everything downstream reads the built [`lustre_core::scene::Scene`].
 //!
-//! Key design decision: *parse raw with spans, then resolve*. The first stage ([`raw`])
+//! Key design decision: *parse raw with spans, then resolve*. The first stage (`raw`)
 //! deserialises the file into structures that keep the byte span of every value and reject
-//! unknown fields; the second ([`resolve`]) checks meaning (ranges, NaN, references, model
+//! unknown fields; the second (`resolve`) checks meaning (ranges, NaN, references, model
 //! parameters against each model's published list) and builds meshes, materials and lights.
 //! Because every value still carries its span, every error reads
 //! `scene.toml:12:9: material "red" field "ks": 1.5 is out of range [0, 1]`.

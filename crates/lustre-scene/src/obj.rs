@@ -1,5 +1,5 @@
 //! Wavefront OBJ meshes and their MTL materials (through `tobj`, after the line checks of
-//! [`crate::obj_lines`]).
+//! `crate::obj_lines`).
 //!
 //! Polygons are triangulated and each OBJ object/material group becomes one part. An MTL
 //! material is the Phong model of the lecture, so it maps onto the `phong` model directly:

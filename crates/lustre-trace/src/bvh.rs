@@ -3,7 +3,7 @@
 //! The same builder makes the per-mesh bottom level (triangles) and the top level (instances
 //! and analytic shapes). Nodes are stored depth first: an interior node's left child follows
 //! it, its right child index is stored. The build is multi-threaded (`rayon::join` on nodes
-//! above [`PAR_THRESHOLD`] primitives) and deterministic: the partition of each node depends
+//! above `PAR_THRESHOLD` primitives) and deterministic: the partition of each node depends
 //! only on the primitives, so the tree is the same bytes for any thread count.
 //!
 //! Rays do not traverse this binary tree: [`wide::collapse`] turns it into the 4-wide tree

@@ -217,7 +217,7 @@ impl<'a> Tracer<'a> {
     /// Why batches: one path is a long chain of dependent steps (hit, surface, frame, light
     /// sample, shadow ray, BRDF sample, next ray), so a processor working on one path at a
     /// time mostly waits on latencies. The samples are traced [`BATCH`] at a time, and each
-    /// step runs for all of a group's live paths in turn ([`PathState`]), so independent
+    /// step runs for all of a group's live paths in turn (`PathState`), so independent
     /// paths overlap in the processor's pipeline. `out` must be as long as `samples`.
     pub fn radiance_batch(
         &self,

@@ -123,7 +123,7 @@ impl super::SpectralSum {
         }
     }
 
-    /// Linear sRGB of a sum of weighted spectra ([`SpectralSum::add_weighted`]): the weights
+    /// Linear sRGB of a sum of weighted spectra ([`SpectralSum::add_weighted`](Self::add_weighted)): the weights
     /// already integrate, so there is no count to divide by.
     pub fn to_rgb_weighted(&self) -> [f32; 3] {
         let n = super::matrices().d65_y_norm;

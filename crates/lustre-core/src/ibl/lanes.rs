@@ -9,7 +9,7 @@
 //! material's records or a level's texels (the two bins' records, the four half-float
 //! texels, their bilinear blend, the sun's model evaluation) stays one point at a time in
 //! the four colour lanes of a [`Spectrum`], as the one-point code does it. A material
-//! without packed bins ([`PackedBins`]: textured, or with several or varying glossy parts)
+//! without packed bins (`PackedBins`: textured, or with several or varying glossy parts)
 //! is shaded by the one-point code, lane by lane.
 //!
 //! Every lane performs the one-point code's IEEE-754 single-precision operations in the

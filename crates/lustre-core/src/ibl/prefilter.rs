@@ -181,7 +181,7 @@ pub fn ggx_d(alpha: f32, cos_h: f32) -> f32 {
     a2 / (PI * t * t)
 }
 
-/// The mean resultant length |E[l]| = E[l . r] of the GGX reflection lobe of roughness
+/// The mean resultant length |E\[l\]| = E\[l . r\] of the GGX reflection lobe of roughness
 /// alpha seen at normal incidence: l = reflect(r, h) with h drawn from D(h) cos(theta_h),
 /// whose density is D(h) / 4, the shape of a microfacet model's f cos(theta_i) =
 /// F D G / (4 cos(theta_o)) with F and G constant. 1 for a mirror, 2/3 for a cosine lobe.

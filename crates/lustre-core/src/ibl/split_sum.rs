@@ -5,7 +5,7 @@
 //! `A(v) = integral f(v, l) cos(theta_l) dl`, tabulated against (roughness, n . v) for the
 //! GGX model with Schlick's Fresnel as a scale and a bias on F0. Lustre's materials are any
 //! weighted sum of any models (the renderer sees them only through
-//! [`Brdf`](crate::brdf::Brdf)), so instead of one table for one model this module
+//! [`Brdf`]), so instead of one table for one model this module
 //! pre-integrates each material's own lobes, once per scene:
 //!
 //! For each lobe and each of [`COS_BINS`] view angles (cos(theta_o) at bin centres) the

@@ -178,7 +178,7 @@ impl GonioTable {
         out.0
     }
 
-    /// The spectra of every cell, fitted on the first call (see [`super::spectra`]).
+    /// The spectra of every cell, fitted on the first call (see `super::spectra`).
     pub fn bin_spectra(&self) -> &[BinSpectrum] {
         self.spectra
             .get_or_fit(self.values.len(), |i| Some(self.values[i]))

@@ -262,7 +262,7 @@ impl MeasuredBrdf {
         (!(self.values[idx] < 0.0)).then(|| [0, 1, 2].map(|c| self.values[c * n + idx]))
     }
 
-    /// The spectra of every cell, fitted on the first call (see [`super::spectra`]).
+    /// The spectra of every cell, fitted on the first call (see `super::spectra`).
     pub fn bin_spectra(&self) -> &[BinSpectrum] {
         self.spectra.get_or_fit(self.cells(), |i| self.cell_rgb(i))
     }

@@ -75,7 +75,7 @@ impl BinSpectrum {
         }
     }
 
-    /// The spectrum at four wavelengths: exactly [`spectrum_of`] of the bin's triple.
+    /// The spectrum at four wavelengths: exactly `spectrum_of` of the bin's triple.
     #[inline]
     pub fn at(&self, lambdas: &Wavelengths) -> Spectrum {
         if !(self.peak > 0.0) {

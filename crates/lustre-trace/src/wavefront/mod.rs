@@ -7,11 +7,11 @@
 //! 1. **Intersect**: the live paths' rays, as one stream in path order. Camera rays of a
 //!    wave are those of neighbouring pixels' samples, so consecutive queries walk the same
 //!    tree nodes and triangles while they are in cache.
-//! 2. **Bin**: the live paths are sorted by what they hit ([`bins::MaterialBins`]: misses
+//! 2. **Bin**: the live paths are sorted by what they hit (`bins::MaterialBins`: misses
 //!    first, then by material, then emitters without one), a stable counting sort.
 //! 3. **Shade**: first the Sobol' draws of the vertex's first slots for every live path, over
 //!    lanes of eight paths in path order (`integrator::prefill_vertex_draws`); then each
-//!    bin's paths in turn run the vertex kernel ([`Tracer::shade`], the scalar integrator's
+//!    bin's paths in turn run the vertex kernel (`Tracer::shade`, the scalar integrator's
 //!    own): emission, the lecture lights, one area-light or environment sample (its shadow
 //!    ray queued), one BSDF sample and Russian roulette. One model's points are evaluated
 //!    one after another, so its code and its tables stay hot.
@@ -48,7 +48,7 @@ const DRAW_QUEUE: usize = 64;
 pub enum Schedule {
     /// [`Tracer::radiance_batch`]: [`BATCH`] paths at a time, in sample order.
     Batch,
-    /// [`radiance_wave`]: waves of `wave` paths, stage by stage, shaded by material.
+    /// `radiance_wave`: waves of `wave` paths, stage by stage, shaded by material.
     Wavefront { wave: usize },
 }
 
