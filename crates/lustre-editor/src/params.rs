@@ -1,6 +1,6 @@
 //! Model parameters between JSON (the page), [`ParamSet`] (the models) and TOML (the library
-//! and scene files). The model's own [`ParamInfo`] list is the only source of names, kinds,
-//! ranges, units and docs.
+//! and scene files). The model's own [`ParamInfo`](lustre_core::brdf::ParamInfo) list is the
+//! only source of names, kinds, ranges, units and docs.
 
 use lustre_core::brdf::{
     Built, ModelInfo, ParamDefault, ParamError, ParamKind, ParamSet, ParamValue,

@@ -24,7 +24,8 @@ pub struct Job<'a> {
     pub crop: Option<[u32; 4]>,
     /// Called with the fraction done, 0..1, from worker threads.
     pub progress: Option<&'a (dyn Fn(f32) + Sync)>,
-    /// Raised from any thread to stop the render; the call then returns [`Cancelled`].
+    /// Raised from any thread to stop the render; the call then returns
+    /// [`RenderError::Cancelled`].
     pub cancel: Option<&'a AtomicBool>,
 }
 

@@ -3,7 +3,7 @@
 
 use super::*;
 
-/// Options of [`slice`]: the image of f_r over (theta_h, theta_d) at a fixed phi_d, as in
+/// Options of [`slice()`]: the image of f_r over (theta_h, theta_d) at a fixed phi_d, as in
 /// B. Burley, "Physically-Based Shading at Disney", SIGGRAPH 2012 course notes, Sec. 3
 /// (which uses phi_d = 90 degrees).
 #[derive(Clone, Debug)]
@@ -40,7 +40,7 @@ impl SliceOptions {
 pub struct SliceData {
     pub theta_h_deg: Vec<f64>,
     pub theta_d_deg: Vec<f64>,
-    /// Row-major: `value[j * theta_h_deg.len() + i]` at (theta_h_deg[i], theta_d_deg[j]).
+    /// Row-major: `value[j * theta_h_deg.len() + i]` at (theta_h_deg\[i\], theta_d_deg\[j\]).
     pub value: Vec<f64>,
     /// Range of the defined values.
     pub min: f64,

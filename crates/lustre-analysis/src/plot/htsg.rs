@@ -1,7 +1,7 @@
 //! The aluminium experiment of He, Torrance, Sillion and Greenberg (1991): how much of the
 //! reflection is the mirror (specular) term e^(-g) against the angle of incidence, and the
 //! diagnostics a researcher wants: g itself and the number of series terms the
-//! directional-diffuse sum needed, at several wavelengths ([`htsg`]).
+//! directional-diffuse sum needed, at several wavelengths ([`htsg()`]).
 //!
 //! [`experiment`] is the whole experiment in one call (`lustre plot htsg --experiment
 //! aluminium -o DIR`): the in-plane polar plots of HTSG beside Cook-Torrance with the

@@ -52,7 +52,7 @@ pub const LOBE_MAX_THETA_DEG: f64 = 87.0;
 pub struct LobeData {
     pub theta_o_deg: Vec<f64>,
     pub phi_o_deg: Vec<f64>,
-    /// `value[a][b]` at (theta_o_deg[a], phi_o_deg[b]).
+    /// `value[a][b]` at (theta_o_deg\[a\], phi_o_deg\[b\]).
     pub value: Vec<Vec<f64>>,
     pub max: f64,
 }

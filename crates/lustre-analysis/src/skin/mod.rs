@@ -24,10 +24,10 @@
 //! - Dermis: mu_a,derm = f_blood [S mu_a,oxy + (1 - S) mu_a,deoxy] + (1 - f_blood) mu_a,base;
 //!   reduced scattering mu_s' = 46.0 (lambda / 500 nm)^-1.421 cm^-1 (Jacques 2013, skin).
 //! - Dermis reflectance: the closed-form total diffuse reflectance of Jensen et al.'s dipole
-//!   with eta = 1.4 ([`Dipole::total_rd`]); epidermis transmission
-//!   T_e = e^{-mu_a,epi d_e} in (collimated) times e^{-2 mu_a,epi d_e} out (diffuse light's
-//!   mean path is twice the thickness); plus the surface's Fresnel reflection at normal
-//!   incidence.
+//!   with eta = 1.4 ([`Dipole::total_rd`](lustre_models::bssrdf::dipole::Dipole::total_rd));
+//!   epidermis transmission T_e = e^{-mu_a,epi d_e} in (collimated) times e^{-2 mu_a,epi d_e}
+//!   out (diffuse light's mean path is twice the thickness); plus the surface's Fresnel
+//!   reflection at normal incidence.
 //!
 //! | parameter | range | meaning |
 //! |---|---|---|

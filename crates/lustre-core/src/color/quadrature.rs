@@ -123,8 +123,9 @@ impl super::SpectralSum {
         }
     }
 
-    /// Linear sRGB of a sum of weighted spectra ([`SpectralSum::add_weighted`](Self::add_weighted)): the weights
-    /// already integrate, so there is no count to divide by.
+    /// Linear sRGB of a sum of weighted spectra
+    /// ([`SpectralSum::add_weighted`](Self::add_weighted)): the weights already integrate, so
+    /// there is no count to divide by.
     pub fn to_rgb_weighted(&self) -> [f32; 3] {
         let n = super::matrices().d65_y_norm;
         super::xyz_to_linear_srgb(self.xyz.map(|v| v * n)).map(|v| v as f32)

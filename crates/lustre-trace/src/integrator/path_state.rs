@@ -13,7 +13,8 @@ pub struct CameraSample {
     pub origin: Vec3,
     pub dir: Vec3,
     pub rng: PathSampler,
-    /// Spectral renders: the wavelength offset (see [`Tracer::radiance_batch`](super::Tracer::radiance_batch)).
+    /// Spectral renders: the wavelength offset (see
+    /// [`Tracer::radiance_batch`](super::Tracer::radiance_batch)).
     pub u_lambda: f32,
 }
 
