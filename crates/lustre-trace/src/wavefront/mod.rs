@@ -7,13 +7,14 @@
 //! 1. **Intersect**: the live paths' rays, as one stream in path order. Camera rays of a
 //!    wave are those of neighbouring pixels' samples, so consecutive queries walk the same
 //!    tree nodes and triangles while they are in cache.
-//! 2. **Bin**: the live paths are sorted by what they hit ([`bins::MaterialBins`]: misses
+//! 2. **Bin**: the live paths are sorted by what they hit (`bins::MaterialBins`: misses
 //!    first, then by material, then emitters without one), a stable counting sort.
-//! 3. **Shade**: each bin's paths in turn run the vertex kernel
-//!    ([`Tracer::shade`], the scalar integrator's own): emission, the lecture lights, one
-//!    area-light or environment sample (its shadow ray queued), one BSDF sample and
-//!    Russian roulette. One model's points are evaluated one after another, so its code and
-//!    its tables stay hot.
+//! 3. **Shade**: first the Sobol' draws of the vertex's first slots for every live path, over
+//!    lanes of eight paths in path order (`integrator::prefill_vertex_draws`); then each
+//!    bin's paths in turn run the vertex kernel (`Tracer::shade`, the scalar integrator's
+//!    own): emission, the lecture lights, one area-light or environment sample (its shadow
+//!    ray queued), one BSDF sample and Russian roulette. One model's points are evaluated
+//!    one after another, so its code and its tables stay hot.
 //! 4. **Shadow**: the queued shadow rays as one stream of occlusion queries; each unblocked
 //!    one adds its contribution. Then the finished paths leave the live queue
 //!    (compaction, keeping path order).
@@ -26,7 +27,8 @@ mod bins;
 #[cfg(test)]
 mod tests;
 
-use crate::integrator::{CameraSample, PathState, Tracer, BATCH};
+use crate::integrator::{prefill_vertex_draws, CameraSample, PathState, Tracer, BATCH};
+use crate::sampler::VertexDraws;
 use crate::Integrator;
 use bins::MaterialBins;
 use lustre_core::scene::TraceSchedule;
@@ -37,12 +39,16 @@ use lustre_core::spectrum::Spectrum;
 /// 200 bytes each) stay in the second-level cache.
 pub const WAVE: usize = 1024;
 
+/// Paths whose Sobol' draws are computed together: eight lanes' worth of runs, few enough
+/// that their arrays stay in the first-level cache.
+const DRAW_QUEUE: usize = 64;
+
 /// How the renderer groups its camera samples' paths.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Schedule {
     /// [`Tracer::radiance_batch`]: [`BATCH`] paths at a time, in sample order.
     Batch,
-    /// [`radiance_wave`]: waves of `wave` paths, stage by stage, shaded by material.
+    /// `radiance_wave`: waves of `wave` paths, stage by stage, shaded by material.
     Wavefront { wave: usize },
 }
 
@@ -109,6 +115,8 @@ pub(crate) fn radiance_wave(
     let mut live: Vec<u32> = (0..n as u32).collect();
     let mut bins = MaterialBins::new(tracer.scene().materials.len());
     let mut shadows: Vec<u32> = Vec::with_capacity(n);
+    let simd = accel.simd_level();
+    let mut draws = VertexDraws::<DRAW_QUEUE>::new();
     while !live.is_empty() {
         // 1. Intersect the live rays, in path order.
         for &i in &live {
@@ -124,7 +132,19 @@ pub(crate) fn radiance_wave(
                     .map(|o| o.material)
             })
         });
-        // 3. Shade bin by bin; the light samples' shadow rays are queued.
+        // 3. The Sobol' draws of this vertex's first slots for every path that may scatter
+        // at its hit, over lanes of paths in path order (a pixel's samples are neighbours
+        // and share their slots' hashes); then shade bin by bin, the light samples' shadow
+        // rays queued.
+        prefill_vertex_draws(
+            &mut draws,
+            live.iter().map(|&i| i as usize),
+            &paths,
+            samples,
+            simd,
+            max_depth,
+            path,
+        );
         shadows.clear();
         for &i in order {
             let i = i as usize;
