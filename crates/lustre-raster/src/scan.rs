@@ -354,6 +354,18 @@ pub(crate) fn scan_binned(
     }
 }
 
+/// Every emitted (x, y, attribute bits), in order: what the scan paths' tests compare.
+#[cfg(test)]
+pub(crate) type Emitted = Vec<(i64, i64, [u32; 4])>;
+
+/// The pixels and attribute bits a scan emits, recorded in order.
+#[cfg(test)]
+pub(crate) fn record(f: impl FnOnce(&mut dyn FnMut(i64, i64, Vec4))) -> Emitted {
+    let mut out = Vec::new();
+    f(&mut |x, y, a: Vec4| out.push((x, y, [a.x, a.y, a.z, a.w].map(f32::to_bits))));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

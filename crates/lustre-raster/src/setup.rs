@@ -405,17 +405,7 @@ fn bin_cells(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scan::{scan_binned, scan_triangle};
-    use lustre_core::math::Vec4;
-
-    /// Every emitted (x, y, attribute bits), in order.
-    type Emitted = Vec<(i64, i64, [u32; 4])>;
-
-    fn record(f: impl FnOnce(&mut dyn FnMut(i64, i64, Vec4))) -> Emitted {
-        let mut out = Vec::new();
-        f(&mut |x, y, a: Vec4| out.push((x, y, [a.x, a.y, a.z, a.w].map(f32::to_bits))));
-        out
-    }
+    use crate::scan::{record, scan_binned, scan_triangle};
 
     #[test]
     fn binned_cells_scan_as_the_tiles_scan_the_triangle() {

@@ -75,6 +75,13 @@ pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
             return ((u0 ^ v0) & 1) as u8 as f64;
         }
     }
+    box_filtered_checker(u, v, du, dv)
+}
+
+/// The checker's `b` weight box-filtered over the footprint `u ± du`, `v ± dv`, in floats
+/// alone (every coordinate, however large).
+#[inline]
+fn box_filtered_checker(u: f64, v: f64, du: f64, dv: f64) -> f64 {
     let (u0, v0) = (floor(u - du), floor(v - dv));
     if u0 == floor(u + du) && v0 == floor(v + dv) {
         // The footprint is inside one cell, the point's own (u - du <= u <= u + du).
@@ -228,24 +235,7 @@ mod tests {
         let reference = |p: &TexPoint| {
             let (u, v) = (coord(p.uv.x), coord(p.uv.y));
             let (du, dv) = half_widths(p);
-            let (u0, v0) = (floor(u - du), floor(v - dv));
-            if u0 == floor(u + du) && v0 == floor(v + dv) {
-                return (odd(u0) != odd(v0)) as u8 as f64;
-            }
-            if du >= 1.0 || dv >= 1.0 {
-                return 0.5;
-            }
-            let odd_integral =
-                |x: f64| floor(x / 2.0) + 2.0 * ((x / 2.0 - floor(x / 2.0)) - 0.5).max(0.0);
-            let fraction = |c: f64, d: f64| {
-                if d == 0.0 {
-                    odd(floor(c)) as u8 as f64
-                } else {
-                    (odd_integral(c + d) - odd_integral(c - d)) / (2.0 * d)
-                }
-            };
-            let (su, sv) = (fraction(u, du), fraction(v, dv));
-            (su + sv - 2.0 * su * sv).clamp(0.0, 1.0)
+            box_filtered_checker(u, v, du, dv)
         };
         let mut inside = 0;
         for i in 0..20_000 {

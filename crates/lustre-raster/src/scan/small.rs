@@ -170,17 +170,8 @@ fn row_coverage(g: [i32; 3], step: [i32; 3]) -> u32 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{scan_triangle, scan_walk};
+    use super::super::{record, scan_triangle, scan_walk, Emitted};
     use super::*;
-
-    /// Every emitted (x, y, attribute bits), in order.
-    type Emitted = Vec<(i64, i64, [u32; 4])>;
-
-    fn record(f: impl FnOnce(&mut dyn FnMut(i64, i64, Vec4))) -> Emitted {
-        let mut out = Vec::new();
-        f(&mut |x, y, a: Vec4| out.push((x, y, [a.x, a.y, a.z, a.w].map(f32::to_bits))));
-        out
-    }
 
     fn walk(v: &[RasterVertex; 3], rect: PixelRect) -> Emitted {
         record(|e| {
