@@ -170,9 +170,15 @@ fn render_with(
         report(opts, 1.0);
         return Ok(());
     }
-    let Some(geo) = Geometry::build(&ctx, opts) else {
-        target.forget();
-        return Err(stopped(0));
+    // The frame's working arrays, in the memory the target kept from its last frame.
+    let buffers = std::mem::take(&mut target.buffers);
+    let geo = match Geometry::build(&ctx, opts, buffers) {
+        Ok(geo) => geo,
+        Err(buffers) => {
+            target.buffers = buffers;
+            target.forget();
+            return Err(stopped(0));
+        }
     };
     let frame = TileFrame {
         ctx: &ctx,
@@ -180,12 +186,13 @@ fn render_with(
         opts,
         tiles_done: AtomicUsize::new(0),
     };
-    let tiles_done = &frame.tiles_done;
     let written = target.write(cam.width, cam.height, &frame);
+    let tiles_done = frame.tiles_done.into_inner();
+    target.buffers = geo.into_buffers();
     // Tiles skipped for the flag leave the image unwritten: never hand such a target out.
     if !written || ctx.cancelled() {
         target.forget();
-        return Err(stopped(tiles_done.load(Ordering::Relaxed)));
+        return Err(stopped(tiles_done));
     }
     Ok(())
 }
@@ -249,7 +256,8 @@ pub fn depth_buffer(scene: &Scene) -> Vec<f32> {
         return depth;
     }
     let ctx = Context::new(scene, &scene.lights, &RasterOptions::default()).at_pixel_centres();
-    let geo = Geometry::build(&ctx, &RasterOptions::default()).expect("never cancelled");
+    let geo = Geometry::build(&ctx, &RasterOptions::default(), FrameBuffers::default())
+        .unwrap_or_else(|_| unreachable!("never cancelled"));
     tile::assemble(
         &ctx.grid,
         &mut depth,
@@ -270,7 +278,8 @@ pub fn coverage_counts(scene: &Scene) -> Vec<u32> {
         return counts;
     }
     let ctx = Context::new(scene, &scene.lights, &RasterOptions::default()).at_pixel_centres();
-    let geo = Geometry::build(&ctx, &RasterOptions::default()).expect("never cancelled");
+    let geo = Geometry::build(&ctx, &RasterOptions::default(), FrameBuffers::default())
+        .unwrap_or_else(|_| unreachable!("never cancelled"));
     tile::assemble(
         &ctx.grid,
         &mut counts,
@@ -426,39 +435,88 @@ pub(crate) struct Geometry {
     pub chunks: Vec<setup::Chunk>,
     /// Global number of each chunk's first clipped triangle, minus `total_tris`.
     pub clip_bases: Vec<u32>,
+    /// Setup chunks the frame does not need, kept for their memory.
+    spare_chunks: Vec<setup::Chunk>,
+}
+
+/// The working arrays of a frame's vertex stage and setup (megabytes for a big scene: 42 B a
+/// vertex, about 20 B per binned triangle), kept by a [`RenderTarget`] from frame to frame
+/// so that a kept target's frames make them in the memory of the frame before, at the
+/// largest size any of its frames needed. Each frame writes every element it reads.
+#[derive(Default)]
+pub(crate) struct FrameBuffers {
+    vertices: vertex::Vertices,
+    chunks: Vec<setup::Chunk>,
+    spare_chunks: Vec<setup::Chunk>,
+    clip_bases: Vec<u32>,
 }
 
 impl Geometry {
-    /// None when the render was cancelled between stages.
-    fn build(ctx: &Context, opts: &RasterOptions) -> Option<Geometry> {
+    /// Run the vertex stage and setup in `buffers`' memory; they come back as the error
+    /// when the render was cancelled between stages.
+    fn build(
+        ctx: &Context,
+        opts: &RasterOptions,
+        buffers: FrameBuffers,
+    ) -> Result<Geometry, FrameBuffers> {
         let mut objects = vertex::object_table(ctx);
         if !ctx.needs_tangents {
             objects.iter_mut().for_each(|o| o.use_tangents = false);
         }
         let total_tris = objects.last().map_or(0, |o| o.tri_base + o.tri_count);
-        let vertices = vertex::run(ctx, &objects);
+        let FrameBuffers {
+            mut vertices,
+            mut chunks,
+            mut spare_chunks,
+            mut clip_bases,
+        } = buffers;
+        vertex::run(ctx, &objects, &mut vertices);
         report(opts, 0.15);
         if ctx.cancelled() {
-            return None;
+            return Err(FrameBuffers {
+                vertices,
+                chunks,
+                spare_chunks,
+                clip_bases,
+            });
         }
-        let chunks = setup::run(ctx, &objects, &vertices, total_tris);
-        let mut clip_bases = Vec::with_capacity(chunks.len());
+        setup::run(
+            ctx,
+            &objects,
+            &vertices,
+            total_tris,
+            &mut chunks,
+            &mut spare_chunks,
+        );
+        clip_bases.clear();
         let mut acc = 0u32;
         for c in &chunks {
             clip_bases.push(acc);
             acc += c.clipped_tris.len() as u32;
         }
         report(opts, 0.4);
-        if ctx.cancelled() {
-            return None;
-        }
-        Some(Geometry {
+        let geo = Geometry {
             objects,
             total_tris,
             vertices,
             chunks,
             clip_bases,
-        })
+            spare_chunks,
+        };
+        if ctx.cancelled() {
+            return Err(geo.into_buffers());
+        }
+        Ok(geo)
+    }
+
+    /// The frame's arrays, for the next frame to reuse.
+    fn into_buffers(self) -> FrameBuffers {
+        FrameBuffers {
+            vertices: self.vertices,
+            chunks: self.chunks,
+            spare_chunks: self.spare_chunks,
+            clip_bases: self.clip_bases,
+        }
     }
 }
 

@@ -45,7 +45,8 @@ pub(crate) struct Binned {
     pub cells: u32,
 }
 
-/// The output of setting up one chunk of triangles.
+/// The output of setting up one chunk of triangles. A chunk kept from frame to frame keeps
+/// its arrays' memory; setting it up again clears every one of them first.
 #[derive(Debug, Default)]
 pub(crate) struct Chunk {
     /// Bin of tile t is `entries[tile_starts[t]..tile_starts[t + 1]]`.
@@ -53,20 +54,34 @@ pub(crate) struct Chunk {
     pub entries: Vec<Binned>,
     pub clipped_tris: Vec<ClippedTri>,
     pub clipped_verts: Vertices,
+    /// (tile, entry) in submission order, before the sort by tile: the setup's working
+    /// array, kept for its memory.
+    pairs: Vec<(u32, Binned)>,
 }
 
-/// Set up and bin every triangle of the scene.
+/// Set up and bin every triangle of the scene into `chunks`, one per CHUNK_TRIANGLES
+/// triangles; chunks beyond those the scene needs go to `spare`, and are taken from it
+/// first when it needs more, so that a kept frame's chunks are set up in the memory of the
+/// frame before.
 pub(crate) fn run(
     ctx: &Context,
     objects: &[ObjectInfo],
     verts: &Vertices,
     total_tris: u32,
-) -> Vec<Chunk> {
+    chunks: &mut Vec<Chunk>,
+    spare: &mut Vec<Chunk>,
+) {
     let n_chunks = (total_tris as usize).div_ceil(CHUNK_TRIANGLES);
-    (0..n_chunks)
-        .into_par_iter()
-        .map(|c| setup_chunk(ctx, objects, verts, total_tris, c))
-        .collect()
+    while chunks.len() > n_chunks {
+        spare.extend(chunks.pop());
+    }
+    while chunks.len() < n_chunks {
+        chunks.push(spare.pop().unwrap_or_default());
+    }
+    chunks
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(c, chunk)| setup_chunk(ctx, objects, verts, total_tris, c, chunk));
 }
 
 fn setup_chunk(
@@ -75,13 +90,16 @@ fn setup_chunk(
     verts: &Vertices,
     total_tris: u32,
     chunk_index: usize,
-) -> Chunk {
+    chunk: &mut Chunk,
+) {
     let scene = ctx.scene;
     let start = (chunk_index * CHUNK_TRIANGLES) as u32;
     let end = (start + CHUNK_TRIANGLES as u32).min(total_tris);
-    let mut chunk = Chunk::default();
-    // (tile, entry) in submission order.
-    let mut pairs: Vec<(u32, Binned)> = Vec::with_capacity(CHUNK_TRIANGLES + CHUNK_TRIANGLES / 4);
+    let mut pairs = std::mem::take(&mut chunk.pairs);
+    pairs.clear();
+    pairs.reserve(CHUNK_TRIANGLES + CHUNK_TRIANGLES / 4);
+    chunk.clipped_tris.clear();
+    chunk.clipped_verts.clear();
     let centres = ctx.samples == [[0, 0]];
     // Eight triangles at a time where the CPU can and the render samples pixel centres.
     let lanes = centres && setup_lanes::available();
@@ -187,7 +205,7 @@ fn setup_chunk(
                     for (k, &tri) in block.iter().enumerate() {
                         let t = first + k as u32;
                         if !bin_lane(&ctx.grid, &found, k, t, &mut pairs) {
-                            one(t, tri, &mut chunk, &mut pairs);
+                            one(t, tri, chunk, &mut pairs);
                         }
                     }
                 }
@@ -195,29 +213,34 @@ fn setup_chunk(
             }
         }
         for (t, &tri) in (lo + done as u32..hi).zip(&triangles[done..]) {
-            one(t, tri, &mut chunk, &mut pairs);
+            one(t, tri, chunk, &mut pairs);
         }
     }
 
-    // Stable counting sort by tile: each bin keeps submission order.
+    // Stable counting sort by tile: each bin keeps submission order. Tile t's count goes to
+    // starts[t + 1]; after the prefix sum, starts[t] serves as tile t's cursor, which ends
+    // at tile t + 1's start, so the array is then shifted up by one place.
     let n_tiles = ctx.grid.count();
-    let mut starts = vec![0u32; n_tiles + 1];
+    let starts = &mut chunk.tile_starts;
+    starts.clear();
+    starts.resize(n_tiles + 1, 0);
     for &(tile, _) in &pairs {
         starts[tile as usize + 1] += 1;
     }
     for i in 0..n_tiles {
         starts[i + 1] += starts[i];
     }
-    let mut cursor = starts.clone();
-    let mut entries = vec![Binned::default(); pairs.len()];
+    let entries = &mut chunk.entries;
+    entries.clear();
+    entries.resize(pairs.len(), Binned::default());
     for &(tile, entry) in &pairs {
-        let slot = &mut cursor[tile as usize];
+        let slot = &mut starts[tile as usize];
         entries[*slot as usize] = entry;
         *slot += 1;
     }
-    chunk.tile_starts = starts;
-    chunk.entries = entries;
-    chunk
+    starts.copy_within(0..n_tiles, 1);
+    starts[0] = 0;
+    chunk.pairs = pairs;
 }
 
 /// Cull, reject zero-area and sample-free triangles, and append the rest to the bins of the

@@ -45,6 +45,8 @@ pub struct RenderTarget {
     film: Film,
     /// The display image (`Srgb8`), row-major; empty for the other format.
     rgba: Vec<[u8; 4]>,
+    /// The working arrays of the vertex stage and setup, kept for the next frame.
+    pub(crate) buffers: crate::FrameBuffers,
 }
 
 impl RenderTarget {
@@ -58,6 +60,7 @@ impl RenderTarget {
                 pixels: Vec::new(),
             },
             rgba: Vec::new(),
+            buffers: crate::FrameBuffers::default(),
         }
     }
 

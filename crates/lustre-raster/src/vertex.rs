@@ -57,6 +57,16 @@ impl Vertices {
         self.raster.len()
     }
 
+    /// No vertices, keeping the arrays' memory.
+    pub fn clear(&mut self) {
+        self.raster.clear();
+        self.outcode.clear();
+        self.world.clear();
+        self.normal.clear();
+        self.tangent.clear();
+        self.intensity.clear();
+    }
+
     /// Append a vertex made by the clipper.
     pub fn push_clipped(&mut self, raster: RasterVertex, v: &clip::ClipVertex, ctx: &Context) {
         self.raster.push(raster);
@@ -144,20 +154,21 @@ pub(crate) fn object_table(ctx: &Context) -> Vec<ObjectInfo> {
 /// Vertices per parallel work item of the vertex stage.
 const VERTEX_CHUNK: usize = 4096;
 
-/// Elements per parallel piece of [`filled`].
+/// Elements per parallel piece of [`fill`].
 const FILL_CHUNK: usize = 1 << 16;
 
-/// A vector of `n` copies of `value`, written in parallel (tens of megabytes for a big
-/// scene or a 1080p film: a serial fill would be a noticeable serial part of the frame),
-/// each element written once, by plain stores.
-pub(crate) fn filled<T: Copy + Send + Sync>(n: usize, value: T) -> Vec<T> {
-    let mut v = Vec::with_capacity(n);
+/// Make `v` hold `n` copies of `value`, written in parallel (tens of megabytes for a big
+/// scene: a serial fill would be a noticeable serial part of the frame), each element once,
+/// by plain stores, in the memory `v` already has where it is large enough (a kept frame's
+/// arrays: no new pages for the kernel to zero and fault in).
+pub(crate) fn fill<T: Copy + Send + Sync>(v: &mut Vec<T>, n: usize, value: T) {
+    v.clear();
+    v.reserve(n);
     v.spare_capacity_mut()[..n]
         .par_chunks_mut(FILL_CHUNK)
         .for_each(|piece| piece.fill(std::mem::MaybeUninit::new(value)));
     // SAFETY: the capacity is at least n, and the loop above initialised elements 0..n.
     unsafe { v.set_len(n) };
-    v
 }
 
 /// Cut an output array into VERTEX_CHUNK pieces; an unused (empty) array gives `count`
@@ -171,19 +182,20 @@ fn pieces<T>(v: &mut [T], count: usize) -> Vec<&mut [T]> {
 }
 
 /// Transform, classify and (for Gouraud) light every vertex: one parallel pass over
-/// fixed-size chunks of the global vertex numbering.
-pub(crate) fn run(ctx: &Context, objects: &[ObjectInfo]) -> Vertices {
+/// fixed-size chunks of the global vertex numbering, into `v` (every element of every
+/// array it keeps is written: nothing of a previous frame's vertices is left).
+pub(crate) fn run(ctx: &Context, objects: &[ObjectInfo], v: &mut Vertices) {
     let n = objects
         .last()
         .map_or(0, |o| (o.vertex_base + o.vertex_count) as usize);
-    let mut v = Vertices {
-        raster: filled(n, RasterVertex::default()),
-        outcode: filled(n, INVALID),
-        world: filled(n, Vec3::ZERO),
-        normal: filled(n, Vec3::ZERO),
-        tangent: filled(if ctx.needs_tangents { n } else { 0 }, Vec3::ZERO),
-        intensity: filled(if ctx.gouraud() { n } else { 0 }, Spectrum::ZERO),
-    };
+    fill(&mut v.raster, n, RasterVertex::default());
+    fill(&mut v.outcode, n, INVALID);
+    fill(&mut v.world, n, Vec3::ZERO);
+    fill(&mut v.normal, n, Vec3::ZERO);
+    let tangents = if ctx.needs_tangents { n } else { 0 };
+    fill(&mut v.tangent, tangents, Vec3::ZERO);
+    let intensities = if ctx.gouraud() { n } else { 0 };
+    fill(&mut v.intensity, intensities, Spectrum::ZERO);
     let count = n.div_ceil(VERTEX_CHUNK);
     (
         pieces(&mut v.raster, count),
@@ -224,7 +236,6 @@ pub(crate) fn run(ctx: &Context, objects: &[ObjectInfo]) -> Vertices {
                 transform_run(ctx, obj, i, out);
             }
         });
-    v
 }
 
 /// The outputs of one run of vertices (the tangent and intensity outputs when kept).
@@ -316,9 +327,14 @@ mod tests {
     #[test]
     fn filled_writes_every_element() {
         for n in [0, 1, FILL_CHUNK - 1, FILL_CHUNK, 3 * FILL_CHUNK + 7] {
-            let v = filled(n, [1.5f32, -2.0, 0.25]);
+            let mut v = Vec::new();
+            fill(&mut v, n, [1.5f32, -2.0, 0.25]);
             assert_eq!(v.len(), n);
             assert!(v.iter().all(|&p| p == [1.5, -2.0, 0.25]));
+            // Into memory that held other values, longer or shorter.
+            let mut kept = vec![[9.0f32; 3]; 2 * FILL_CHUNK + 3];
+            fill(&mut kept, n, [1.5f32, -2.0, 0.25]);
+            assert!(kept == v);
         }
     }
 }
