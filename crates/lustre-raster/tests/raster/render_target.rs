@@ -16,6 +16,11 @@ use std::sync::atomic::AtomicBool;
 /// Spheres in front of a quad at `width` x `height`; `bright` lights them far above 1 (so
 /// that the 8-bit encodings clamp and tone map).
 fn spheres(width: u32, height: u32, mode: ShadingMode, bright: bool) -> Scene {
+    spheres_of(width, height, mode, bright, 30)
+}
+
+/// As [`spheres`], each sphere of `segments` x `segments / 2` quads.
+fn spheres_of(width: u32, height: u32, mode: ShadingMode, bright: bool, segments: u32) -> Scene {
     let cam = camera(Vec3::new(0.2, 0.3, 3.0), Vec3::ZERO, 55.0, width, height);
     let mut s = with_shading(scene(cam), mode);
     s.ambient = Rgb([0.15; 3]).into();
@@ -30,7 +35,7 @@ fn spheres(width: u32, height: u32, mode: ShadingMode, bright: bool) -> Scene {
         let x = i as f32 * 0.5 - 1.0;
         add_transformed(
             &mut s,
-            uv_sphere(0.3, 30, 15),
+            uv_sphere(0.3, segments, segments / 2),
             0,
             Mat4::from_translation(Vec3::new(x, 0.2 * i as f32 - 0.4, -0.3 * i as f32)),
         );
@@ -93,6 +98,60 @@ fn a_kept_linear_target_gives_a_fresh_render_s_bytes_frame_after_frame() {
         assert_eq!((target.width(), target.height()), (film.width, film.height));
         assert_eq!(bits(&film.pixels), bits(&fresh.pixels), "frame {i}");
         assert!(target.rgba8().is_none());
+    }
+}
+
+/// Frames whose working arrays differ in size and kind: many setup chunks then few and
+/// back, vertex intensities (Gouraud) kept or not, triangles cut by the near plane (the
+/// setup's clipped vertices) in some frames only, one sample per pixel or four.
+fn frames_of_every_size() -> Vec<Scene> {
+    let mut inside = spheres_of(120, 90, ShadingMode::Phong, false, 60);
+    // The eye inside the first sphere: its triangles cross the near plane.
+    inside.camera = camera(Vec3::new(-1.0, -0.4, 0.05), Vec3::ZERO, 70.0, 120, 90);
+    let mut dense_msaa = spheres_of(160, 96, ShadingMode::Phong, false, 120);
+    dense_msaa.settings.msaa = 4;
+    let mut empty = spheres(64, 64, ShadingMode::Phong, false);
+    empty.objects.clear();
+    vec![
+        spheres_of(160, 96, ShadingMode::Phong, false, 120),
+        spheres_of(40, 30, ShadingMode::Gouraud, false, 8),
+        inside,
+        spheres_of(160, 96, ShadingMode::Gouraud, false, 120),
+        empty,
+        spheres_of(90, 200, ShadingMode::Flat, true, 16),
+        dense_msaa,
+        spheres_of(160, 96, ShadingMode::Phong, false, 120),
+        spheres_of(40, 30, ShadingMode::Phong, false, 8),
+    ]
+}
+
+#[test]
+fn a_kept_target_gives_fresh_bytes_after_larger_and_smaller_frames() {
+    let formats = [
+        TargetFormat::Linear,
+        TargetFormat::Srgb8 {
+            exposure: 0.0,
+            tonemap: ToneMap::Clamp,
+        },
+    ];
+    let frames = frames_of_every_size();
+    for format in formats {
+        let mut target = RenderTarget::new(format);
+        // Twice through: the second pass starts from the arrays the last frame left.
+        for (i, s) in frames.iter().chain(&frames).enumerate() {
+            render_into(s, &RasterOptions::default(), &mut target);
+            let fresh = render(s, &RasterOptions::default());
+            let label = format!("frame {i}, {format:?}");
+            match target.film() {
+                Some(film) => assert_eq!(bits(&film.pixels), bits(&fresh.pixels), "{label}"),
+                None => {
+                    let want = fresh.to_srgb8(0.0, ToneMap::Clamp);
+                    let rgba = target.rgba8().expect("an 8-bit target holds bytes");
+                    let rgb: Vec<u8> = rgba.iter().flat_map(|p| [p[0], p[1], p[2]]).collect();
+                    assert!(rgb == want, "{label}");
+                }
+            }
+        }
     }
 }
 
