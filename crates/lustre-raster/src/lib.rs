@@ -437,6 +437,7 @@ pub(crate) struct Geometry {
     pub clip_bases: Vec<u32>,
     /// Setup chunks the frame does not need, kept for their memory.
     spare_chunks: Vec<setup::Chunk>,
+    pair_arrays: setup::PairArrays,
 }
 
 /// The working arrays of a frame's vertex stage and setup (megabytes for a big scene: 42 B a
@@ -449,6 +450,7 @@ pub(crate) struct FrameBuffers {
     chunks: Vec<setup::Chunk>,
     spare_chunks: Vec<setup::Chunk>,
     clip_bases: Vec<u32>,
+    pair_arrays: setup::PairArrays,
 }
 
 impl Geometry {
@@ -469,6 +471,7 @@ impl Geometry {
             mut chunks,
             mut spare_chunks,
             mut clip_bases,
+            pair_arrays,
         } = buffers;
         vertex::run(ctx, &objects, &mut vertices);
         report(opts, 0.15);
@@ -478,6 +481,7 @@ impl Geometry {
                 chunks,
                 spare_chunks,
                 clip_bases,
+                pair_arrays,
             });
         }
         setup::run(
@@ -487,6 +491,7 @@ impl Geometry {
             total_tris,
             &mut chunks,
             &mut spare_chunks,
+            &pair_arrays,
         );
         clip_bases.clear();
         let mut acc = 0u32;
@@ -502,6 +507,7 @@ impl Geometry {
             chunks,
             clip_bases,
             spare_chunks,
+            pair_arrays,
         };
         if ctx.cancelled() {
             return Err(geo.into_buffers());
@@ -516,6 +522,7 @@ impl Geometry {
             chunks: self.chunks,
             spare_chunks: self.spare_chunks,
             clip_bases: self.clip_bases,
+            pair_arrays: self.pair_arrays,
         }
     }
 }

@@ -54,9 +54,25 @@ pub(crate) struct Chunk {
     pub entries: Vec<Binned>,
     pub clipped_tris: Vec<ClippedTri>,
     pub clipped_verts: Vertices,
-    /// (tile, entry) in submission order, before the sort by tile: the setup's working
-    /// array, kept for its memory.
-    pairs: Vec<(u32, Binned)>,
+}
+
+/// The (tile, entry) arrays the chunks are binned into before their sort by tile: one per
+/// chunk being set up at a time (about one per thread), taken and given back by each chunk
+/// and kept from frame to frame for their memory.
+#[derive(Debug, Default)]
+pub(crate) struct PairArrays(std::sync::Mutex<Vec<Vec<(u32, Binned)>>>);
+
+impl PairArrays {
+    fn take(&self) -> Vec<(u32, Binned)> {
+        let mut free = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        let mut pairs = free.pop().unwrap_or_default();
+        pairs.clear();
+        pairs
+    }
+
+    fn give_back(&self, pairs: Vec<(u32, Binned)>) {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).push(pairs);
+    }
 }
 
 /// Set up and bin every triangle of the scene into `chunks`, one per CHUNK_TRIANGLES
@@ -70,6 +86,7 @@ pub(crate) fn run(
     total_tris: u32,
     chunks: &mut Vec<Chunk>,
     spare: &mut Vec<Chunk>,
+    pair_arrays: &PairArrays,
 ) {
     let n_chunks = (total_tris as usize).div_ceil(CHUNK_TRIANGLES);
     while chunks.len() > n_chunks {
@@ -81,7 +98,11 @@ pub(crate) fn run(
     chunks
         .par_iter_mut()
         .enumerate()
-        .for_each(|(c, chunk)| setup_chunk(ctx, objects, verts, total_tris, c, chunk));
+        .for_each(|(c, chunk)| {
+            let mut pairs = pair_arrays.take();
+            setup_chunk(ctx, objects, verts, total_tris, c, chunk, &mut pairs);
+            pair_arrays.give_back(pairs);
+        });
 }
 
 fn setup_chunk(
@@ -91,11 +112,11 @@ fn setup_chunk(
     total_tris: u32,
     chunk_index: usize,
     chunk: &mut Chunk,
+    pairs: &mut Vec<(u32, Binned)>,
 ) {
     let scene = ctx.scene;
     let start = (chunk_index * CHUNK_TRIANGLES) as u32;
     let end = (start + CHUNK_TRIANGLES as u32).min(total_tris);
-    let mut pairs = std::mem::take(&mut chunk.pairs);
     pairs.clear();
     pairs.reserve(CHUNK_TRIANGLES + CHUNK_TRIANGLES / 4);
     chunk.clipped_tris.clear();
@@ -204,8 +225,8 @@ fn setup_chunk(
                     };
                     for (k, &tri) in block.iter().enumerate() {
                         let t = first + k as u32;
-                        if !bin_lane(&ctx.grid, &found, k, t, &mut pairs) {
-                            one(t, tri, chunk, &mut pairs);
+                        if !bin_lane(&ctx.grid, &found, k, t, pairs) {
+                            one(t, tri, chunk, pairs);
                         }
                     }
                 }
@@ -213,7 +234,7 @@ fn setup_chunk(
             }
         }
         for (t, &tri) in (lo + done as u32..hi).zip(&triangles[done..]) {
-            one(t, tri, chunk, &mut pairs);
+            one(t, tri, chunk, pairs);
         }
     }
 
@@ -224,7 +245,7 @@ fn setup_chunk(
     let starts = &mut chunk.tile_starts;
     starts.clear();
     starts.resize(n_tiles + 1, 0);
-    for &(tile, _) in &pairs {
+    for &(tile, _) in pairs.iter() {
         starts[tile as usize + 1] += 1;
     }
     for i in 0..n_tiles {
@@ -233,14 +254,13 @@ fn setup_chunk(
     let entries = &mut chunk.entries;
     entries.clear();
     entries.resize(pairs.len(), Binned::default());
-    for &(tile, entry) in &pairs {
+    for &(tile, entry) in pairs.iter() {
         let slot = &mut starts[tile as usize];
         entries[*slot as usize] = entry;
         *slot += 1;
     }
     starts.copy_within(0..n_tiles, 1);
     starts[0] = 0;
-    chunk.pairs = pairs;
 }
 
 /// Cull, reject zero-area and sample-free triangles, and append the rest to the bins of the
