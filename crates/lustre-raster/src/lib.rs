@@ -171,14 +171,9 @@ fn render_with(
         return Ok(());
     }
     // The frame's working arrays, in the memory the target kept from its last frame.
-    let buffers = std::mem::take(&mut target.buffers);
-    let geo = match Geometry::build(&ctx, opts, buffers) {
-        Ok(geo) => geo,
-        Err(buffers) => {
-            target.buffers = buffers;
-            target.forget();
-            return Err(stopped(0));
-        }
+    let Some(geo) = Geometry::build(&ctx, opts, &mut target.buffers) else {
+        target.forget();
+        return Err(stopped(0));
     };
     let frame = TileFrame {
         ctx: &ctx,
@@ -256,8 +251,9 @@ pub fn depth_buffer(scene: &Scene) -> Vec<f32> {
         return depth;
     }
     let ctx = Context::new(scene, &scene.lights, &RasterOptions::default()).at_pixel_centres();
-    let geo = Geometry::build(&ctx, &RasterOptions::default(), FrameBuffers::default())
-        .unwrap_or_else(|_| unreachable!("never cancelled"));
+    let mut buffers = FrameBuffers::default();
+    let geo =
+        Geometry::build(&ctx, &RasterOptions::default(), &mut buffers).expect("never cancelled");
     tile::assemble(
         &ctx.grid,
         &mut depth,
@@ -278,8 +274,9 @@ pub fn coverage_counts(scene: &Scene) -> Vec<u32> {
         return counts;
     }
     let ctx = Context::new(scene, &scene.lights, &RasterOptions::default()).at_pixel_centres();
-    let geo = Geometry::build(&ctx, &RasterOptions::default(), FrameBuffers::default())
-        .unwrap_or_else(|_| unreachable!("never cancelled"));
+    let mut buffers = FrameBuffers::default();
+    let geo =
+        Geometry::build(&ctx, &RasterOptions::default(), &mut buffers).expect("never cancelled");
     tile::assemble(
         &ctx.grid,
         &mut counts,
@@ -454,13 +451,10 @@ pub(crate) struct FrameBuffers {
 }
 
 impl Geometry {
-    /// Run the vertex stage and setup in `buffers`' memory; they come back as the error
-    /// when the render was cancelled between stages.
-    fn build(
-        ctx: &Context,
-        opts: &RasterOptions,
-        buffers: FrameBuffers,
-    ) -> Result<Geometry, FrameBuffers> {
+    /// Run the vertex stage and setup in `buffers`' memory, which the geometry takes (and
+    /// [`Geometry::into_buffers`] gives back); None, with `buffers` left as they were, when
+    /// the render was cancelled between stages.
+    fn build(ctx: &Context, opts: &RasterOptions, buffers: &mut FrameBuffers) -> Option<Geometry> {
         let mut objects = vertex::object_table(ctx);
         if !ctx.needs_tangents {
             objects.iter_mut().for_each(|o| o.use_tangents = false);
@@ -472,17 +466,18 @@ impl Geometry {
             mut spare_chunks,
             mut clip_bases,
             pair_arrays,
-        } = buffers;
+        } = std::mem::take(buffers);
         vertex::run(ctx, &objects, &mut vertices);
         report(opts, 0.15);
         if ctx.cancelled() {
-            return Err(FrameBuffers {
+            *buffers = FrameBuffers {
                 vertices,
                 chunks,
                 spare_chunks,
                 clip_bases,
                 pair_arrays,
-            });
+            };
+            return None;
         }
         setup::run(
             ctx,
@@ -510,9 +505,10 @@ impl Geometry {
             pair_arrays,
         };
         if ctx.cancelled() {
-            return Err(geo.into_buffers());
+            *buffers = geo.into_buffers();
+            return None;
         }
-        Ok(geo)
+        Some(geo)
     }
 
     /// The frame's arrays, for the next frame to reuse.

@@ -95,14 +95,11 @@ pub(crate) fn run(
     while chunks.len() < n_chunks {
         chunks.push(spare.pop().unwrap_or_default());
     }
-    chunks
-        .par_iter_mut()
-        .enumerate()
-        .for_each(|(c, chunk)| {
-            let mut pairs = pair_arrays.take();
-            setup_chunk(ctx, objects, verts, total_tris, c, chunk, &mut pairs);
-            pair_arrays.give_back(pairs);
-        });
+    chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
+        let mut pairs = pair_arrays.take();
+        setup_chunk(ctx, objects, verts, total_tris, c, chunk, &mut pairs);
+        pair_arrays.give_back(pairs);
+    });
 }
 
 fn setup_chunk(
