@@ -9,6 +9,10 @@
 //! one. Keeping a target keeps its allocation: its pixels are not allocated again each frame,
 //! nor, where the allocator would hand a fresh image's memory back to the kernel (glibc does
 //! above 32 MB), zeroed and page-faulted in again by the kernel.
+//! The target keeps the frame's working arrays too (the vertex stage's and the setup's: see
+//! `crate::FrameBuffers`), which every frame clears and rewrites in place, so that a kept
+//! target's frames make no large allocations; it holds the largest of them any of its frames
+//! needed until it is dropped.
 //!
 //! Two formats:
 //!
