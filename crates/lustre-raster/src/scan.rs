@@ -366,6 +366,24 @@ pub(crate) fn record(f: impl FnOnce(&mut dyn FnMut(i64, i64, Vec4))) -> Emitted 
     out
 }
 
+/// The scan and setup tests' random numbers (a 64-bit LCG, the high bits drawn).
+#[cfg(test)]
+pub(crate) struct Lcg(pub(crate) u64);
+#[cfg(test)]
+impl Lcg {
+    pub(crate) fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+    /// Uniform in lo..hi.
+    pub(crate) fn range(&mut self, lo: i64, hi: i64) -> i64 {
+        lo + (self.next() % (hi - lo) as u64) as i64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -445,19 +445,14 @@ fn bin_cells(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scan::{record, scan_binned, scan_triangle};
+    use crate::scan::{record, scan_binned, scan_triangle, Lcg};
 
     #[test]
     fn binned_cells_scan_as_the_tiles_scan_the_triangle() {
         // A 3 x 2 tile image whose right and bottom tiles are cut by its edges.
         let grid = TileGrid::new(150, 100);
-        let mut seed = 11u64;
-        let mut next = |n: i64| {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 33) % n as u64) as i64
-        };
+        let mut rng = Lcg(11);
+        let mut next = |n: i64| rng.range(0, n);
         let (mut small_binned, mut multi_tile, mut pixels) = (0, 0, 0);
         for i in 0..100_000 {
             // Near a tile corner or the image's edges, on grids of 1/256 to 1 pixel so that
@@ -518,13 +513,8 @@ mod tests {
             return; // nothing to compare on this CPU
         }
         let grid = TileGrid::new(150, 100);
-        let mut seed = 5u64;
-        let mut next = |n: i64| {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 33) % n as u64) as i64
-        };
+        let mut rng = Lcg(5);
+        let mut next = |n: i64| rng.range(0, n);
         let (mut taken, mut binned, mut compared) = (0, 0, 0);
         for round in 0..6000 {
             // A run of 24 vertices near a tile corner or the image's edges: mostly small

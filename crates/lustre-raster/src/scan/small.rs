@@ -170,7 +170,7 @@ fn row_coverage(g: [i32; 3], step: [i32; 3]) -> u32 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{record, scan_triangle, scan_walk, Emitted};
+    use super::super::{record, scan_triangle, scan_walk, Emitted, Lcg};
     use super::*;
 
     fn walk(v: &[RasterVertex; 3], rect: PixelRect) -> Emitted {
@@ -183,21 +183,6 @@ mod tests {
 
     fn dispatched(v: &[RasterVertex; 3], rect: PixelRect) -> Emitted {
         record(|e| scan_triangle(v, rect, e))
-    }
-
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> u64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            self.0 >> 33
-        }
-        /// Uniform in lo..hi.
-        fn range(&mut self, lo: i64, hi: i64) -> i64 {
-            lo + (self.next() % (hi - lo) as u64) as i64
-        }
     }
 
     /// A corner within `extent` fixed-point units of (cx, cy), on a grid of `grid` units
