@@ -4,7 +4,9 @@
 //! the cases alternating: prints the median and the minimum of each, the split-sum response
 //! fit of the material alone (full and quick), and how far the quick first image is from
 //! the same image with the full fit (8-bit sRGB levels over the sphere's pixels, each of
-//! the 15 values of alpha).
+//! the 15 values of alpha). Then the table of docs/editor.md ("On the server"): each sample
+//! shape and size under the studio and under the lights, 15 renders each with a new `alpha`
+//! (or Phong `n`), the cases alternating.
 //!
 //!   cargo run -p lustre-editor --example preview_cost
 
@@ -103,5 +105,77 @@ fn main() -> anyhow::Result<()> {
         "quick against full fit, 96 px: mean {:.3} levels, largest {diff_max} levels (8-bit sRGB)",
         diff_sum / diff_count.max(1) as f64
     );
+    shape_table(&scenes, &draw)
+}
+
+/// The render time of each sample shape and size, under the studio and under the lights.
+fn shape_table(
+    scenes: &lustre_editor::scenes::Scenes,
+    draw: &dyn Fn(
+        (Stage, lustre_core::material::Material),
+    ) -> anyhow::Result<lustre_core::film::Film>,
+) -> anyhow::Result<()> {
+    let goblet = json!({"scene": "goblet", "object": "goblet"});
+    let cases = [
+        ("Cook-Torrance sphere", "cook_torrance", json!("sphere"), 96),
+        (
+            "Cook-Torrance sphere",
+            "cook_torrance",
+            json!("sphere"),
+            320,
+        ),
+        (
+            "Cook-Torrance sphere",
+            "cook_torrance",
+            json!("sphere"),
+            512,
+        ),
+        ("Phong sphere", "phong", json!("sphere"), 96),
+        ("Phong sphere", "phong", json!("sphere"), 320),
+        ("Cook-Torrance teapot", "cook_torrance", json!("teapot"), 96),
+        (
+            "Cook-Torrance teapot",
+            "cook_torrance",
+            json!("teapot"),
+            320,
+        ),
+        (
+            "Cook-Torrance goblet (scene mesh)",
+            "cook_torrance",
+            goblet,
+            96,
+        ),
+    ];
+    let environments = ["studio", "lights"];
+    let request = |model: &str, shape: &serde_json::Value, size: u32, env: &str, i: usize| {
+        let params = if model == "phong" {
+            json!({"n": 10.0 + 4.0 * i as f64})
+        } else {
+            json!({"alpha": 0.1 + 0.02 * i as f64, "kd": 0, "ks": 1, "f0": [1.0, 0.76, 0.33]})
+        };
+        let v = json!({
+            "model": model, "params": params, "shape": shape, "size": size, "environment": env,
+        });
+        let req: PreviewRequest = serde_json::from_value(v)?;
+        req.resolve(scenes)
+            .map_err(|e| anyhow::anyhow!("{}", e.message))
+    };
+    let mut times = vec![vec![Vec::new(); environments.len()]; cases.len()];
+    for i in 0..15 {
+        for (k, (_, model, shape, size)) in cases.iter().enumerate() {
+            for (e, env) in environments.iter().enumerate() {
+                let job = request(model, shape, *size, env, i)?;
+                let t = Instant::now();
+                std::hint::black_box(draw(job)?);
+                times[k][e].push(t.elapsed().as_secs_f64() * 1e3);
+            }
+        }
+    }
+    println!("| preview | under the studio | under the lights |");
+    println!("|---|---|---|");
+    for ((name, _, _, size), t) in cases.iter().zip(times) {
+        let [studio, lights] = [0, 1].map(|e| stats(t[e].clone()));
+        println!("| {name}, {size} px | {studio} | {lights} |");
+    }
     Ok(())
 }
