@@ -59,7 +59,6 @@ use lustre_core::scene::{Interpolation, Scene, ShadingMode};
 use lustre_core::shading::Shader;
 use lustre_core::spectrum::Spectrum;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use target::TileContent;
 pub use target::{RenderTarget, TargetFormat};
 
 /// Does light reach a point? Called with the world position being lit, its geometric normal
@@ -214,26 +213,32 @@ impl target::WriteFrame for TileFrame<'_> {
         let (ctx, geo) = (self.ctx, self.geo);
         let tiles = ctx.grid.count().max(1);
         let bands_done = AtomicUsize::new(0);
+        // The tiles no triangle reaches show the background colour, unless the environment
+        // is in view.
+        let mut background_tiles = tile::empty_tiles(geo, ctx.grid.count());
+        if !ctx.background.is_uniform() {
+            background_tiles.fill(false);
+        }
         image.write_tiles(
             &ctx.grid,
             ctx.background.colour(),
+            &background_tiles,
             |t| {
                 if ctx.cancelled() {
                     return None;
                 }
-                let content = if !tile::is_empty(geo, t) {
+                let pixels = if !tile::is_empty(geo, t) {
                     let visible = tile::resolve_visibility(ctx, geo, t)?;
-                    TileContent::Pixels(fragment::shade_tile(ctx, geo, &visible)?)
-                } else if ctx.background.is_uniform() {
-                    TileContent::Background
+                    fragment::shade_tile(ctx, geo, &visible)?
                 } else {
                     // The environment in view, looked up here so that the tiles share it.
-                    TileContent::Pixels(ctx.background.tile(ctx.grid.rect(t)))
+                    ctx.background.tile(ctx.grid.rect(t))
                 };
                 self.tiles_done.fetch_add(1, Ordering::Relaxed);
-                Some(content)
+                Some(pixels)
             },
-            |n| {
+            |n, background| {
+                self.tiles_done.fetch_add(background, Ordering::Relaxed);
                 let done = bands_done.fetch_add(n, Ordering::Relaxed) + n;
                 report(self.opts, 0.4 + 0.6 * done as f32 / tiles as f32);
             },

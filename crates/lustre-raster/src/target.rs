@@ -1,12 +1,21 @@
 //! Render targets: the image a render writes, which the caller may keep from frame to frame
 //! as an OpenGL program keeps its framebuffer.
 //!
-//! Every render writes each pixel of its target exactly once, band of tiles by band (the
-//! bands and each band's tiles in parallel): a tile that holds triangles gets its shaded
-//! pixels, a tile that holds none its background (the background colour, or the
-//! environment in view). No pass clears the image first, and nothing of what the target
-//! held before the render is read or kept, so a kept target gives the same bytes as a fresh
-//! one. Keeping a target keeps its allocation: its pixels are not allocated again each frame,
+//! Every render leaves each pixel of its target holding the frame's value, band of tiles by
+//! band (the bands and each band's tiles in parallel): a tile that holds triangles gets its
+//! shaded pixels, a tile that holds none its background (the background colour, or the
+//! environment in view). No pass clears the image first. A kept target skips writing what it
+//! already holds: it records which of its tiles hold nothing but the background colour's
+//! encoded value, written by a frame (`HeldTiles`), and a frame of the same size that leaves
+//! such a tile empty with the same encoded background bits leaves the tile as it is (as a
+//! GPU's fast clear or ARM Mali's transaction elimination skips unchanged tiles). Every other
+//! pixel is written each frame, and nothing else of what the target held is read, so a kept
+//! target gives the same bytes as a fresh one. Whatever may change the pixels otherwise
+//! drops the record: a resize, a cancelled frame, and the mutable views
+//! ([`RenderTarget::film_pixels_mut`], [`RenderTarget::rgba8_mut`]); a target's format
+//! never changes, and a change of background colour (or of exposure, through the encoded
+//! value) fails the comparison of bits.
+//! Keeping a target keeps its allocation: its pixels are not allocated again each frame,
 //! nor, where the allocator would hand a fresh image's memory back to the kernel (glibc does
 //! above 32 MB), zeroed and page-faulted in again by the kernel.
 //! The target keeps the frame's working arrays too (the vertex stage's and the setup's: see
@@ -49,8 +58,29 @@ pub struct RenderTarget {
     film: Film,
     /// The display image (`Srgb8`), row-major; empty for the other format.
     rgba: Vec<[u8; 4]>,
+    /// Which tiles hold only the background, for the next frame to skip.
+    held: HeldTiles,
     /// The working arrays of the vertex stage and setup, kept for the next frame.
     pub(crate) buffers: crate::FrameBuffers,
+}
+
+/// The record of which tiles of a target's image hold nothing but one background value, as
+/// a frame wrote them: a later frame that leaves such a tile empty, with the same encoded
+/// background bit for bit, would write the bytes the tile already holds, and skips it.
+/// Empty whenever the image is not the last frame's as written (see the module page).
+#[derive(Default)]
+struct HeldTiles {
+    /// The encoded background of the marked tiles, as bits ([`Encoder::bits`]).
+    value: Option<[u32; 3]>,
+    /// Per tile of the image's grid: every pixel holds `value`.
+    tiles: Vec<bool>,
+}
+
+impl HeldTiles {
+    fn clear(&mut self) {
+        self.value = None;
+        self.tiles.clear();
+    }
 }
 
 impl RenderTarget {
@@ -64,6 +94,7 @@ impl RenderTarget {
                 pixels: Vec::new(),
             },
             rgba: Vec::new(),
+            held: HeldTiles::default(),
             buffers: crate::FrameBuffers::default(),
         }
     }
@@ -98,25 +129,46 @@ impl RenderTarget {
         matches!(self.format, TargetFormat::Srgb8 { .. }).then_some(&self.rgba[..])
     }
 
+    /// The pixels of a `Linear` target, to change in place (e.g. to draw over the frame);
+    /// None for an `Srgb8` target. The next render writes every pixel again.
+    pub fn film_pixels_mut(&mut self) -> Option<&mut [[f32; 3]]> {
+        self.held.clear();
+        (self.format == TargetFormat::Linear).then_some(&mut self.film.pixels[..])
+    }
+
+    /// The pixels of an `Srgb8` target, to change in place; None for a `Linear` target. The
+    /// next render writes every pixel again.
+    pub fn rgba8_mut(&mut self) -> Option<&mut [[u8; 4]]> {
+        self.held.clear();
+        matches!(self.format, TargetFormat::Srgb8 { .. }).then_some(&mut self.rgba[..])
+    }
+
     /// Forget the image (0 x 0), keeping the memory for the next render.
     pub(crate) fn forget(&mut self) {
         self.film.width = 0;
         self.film.height = 0;
         self.film.pixels.clear();
         self.rgba.clear();
+        self.held.clear();
     }
 
-    /// Size the target for `width` x `height` and have `frame` write every pixel; when it
-    /// stops early (returns false) the target holds no image.
+    /// Size the target for `width` x `height` and have `frame` write every pixel that does
+    /// not already hold its value (the image kept at the same size: see `HeldTiles`); when
+    /// it stops early (returns false) the target holds no image.
     pub(crate) fn write(&mut self, width: u32, height: u32, frame: &impl WriteFrame) -> bool {
-        self.forget();
+        // The pixels are the last frame's only at the same size (the same tiles).
+        if (self.film.width, self.film.height) != (width, height) {
+            self.forget();
+        }
         let n = width as usize * height as usize;
+        let held = &mut self.held;
         let written = match self.format {
             TargetFormat::Linear => write_all(&mut self.film.pixels, n, |image| {
                 frame.write(TargetImage {
                     slots: image.0,
                     written: image.1,
                     encoder: LinearEncoder,
+                    held,
                 })
             }),
             TargetFormat::Srgb8 { exposure, tonemap } => {
@@ -130,6 +182,7 @@ impl RenderTarget {
                         slots: image.0,
                         written: image.1,
                         encoder,
+                        held,
                     })
                 })
             }
@@ -137,6 +190,8 @@ impl RenderTarget {
         if written {
             self.film.width = width;
             self.film.height = height;
+        } else {
+            self.forget();
         }
         written
     }
@@ -152,6 +207,9 @@ pub(crate) trait WriteFrame {
 pub(crate) trait Encoder: Copy + Send + Sync {
     type Pixel: Copy + Send + Sync;
     fn encode(&self, linear: [f32; 3]) -> Self::Pixel;
+
+    /// The pixel's bits: equal exactly when the stored bytes are.
+    fn bits(pixel: Self::Pixel) -> [u32; 3];
 
     /// Write `value` to every element of `dst`.
     fn fill(dst: &mut [MaybeUninit<Self::Pixel>], value: Self::Pixel);
@@ -183,6 +241,10 @@ impl Encoder for LinearEncoder {
     #[inline]
     fn encode(&self, linear: [f32; 3]) -> [f32; 3] {
         linear
+    }
+
+    fn bits(pixel: [f32; 3]) -> [u32; 3] {
+        pixel.map(f32::to_bits)
     }
 
     /// By `memset` when the value's bytes are all one (black: all zero), else by copies of
@@ -233,6 +295,10 @@ impl Encoder for Srgb8Encoder {
         ]
     }
 
+    fn bits(pixel: [u8; 4]) -> [u32; 3] {
+        [u32::from_ne_bytes(pixel), 0, 0]
+    }
+
     /// A loop of 4-byte stores, which the compiler vectorises.
     fn fill(dst: &mut [MaybeUninit<[u8; 4]>], value: [u8; 4]) {
         for p in dst {
@@ -241,18 +307,32 @@ impl Encoder for Srgb8Encoder {
     }
 }
 
-/// Make `v` hold `n` elements, all written by `write`, which receives the n uninitialised
-/// elements and a count of the elements it has written, and returns whether it wrote them
-/// all; on false `v` stays empty.
+/// Make `v` hold `n` elements, all written by `write` except those it finds already
+/// holding their value. `write` receives the n elements and a count of the elements it has
+/// written or found holding their value, and returns whether it reached them all; on false
+/// `v` is left empty. `v` holds either n elements (the image kept from the last frame, each
+/// element as that frame wrote it) or none (every element to be written).
 fn write_all<T>(
     v: &mut Vec<T>,
     n: usize,
     write: impl FnOnce((&mut [MaybeUninit<T>], &AtomicUsize)) -> bool,
 ) -> bool {
-    v.clear();
-    v.reserve(n);
+    let kept = v.len() == n;
+    if !kept {
+        v.clear();
+        v.reserve(n);
+    }
+    let slots: &mut [MaybeUninit<T>] = if kept {
+        // SAFETY: `MaybeUninit<T>` has the layout of `T`, and the writers store only
+        // initialised values (`MaybeUninit::write`, copies of encoded pixels), so every
+        // element stays initialised, whether it is written or skipped.
+        unsafe { &mut *(v.as_mut_slice() as *mut [T] as *mut [MaybeUninit<T>]) }
+    } else {
+        &mut v.spare_capacity_mut()[..n]
+    };
     let written = AtomicUsize::new(0);
-    if !write((&mut v.spare_capacity_mut()[..n], &written)) {
+    if !write((slots, &written)) {
+        v.clear();
         return false;
     }
     assert_eq!(
@@ -260,98 +340,138 @@ fn write_all<T>(
         n,
         "a render left pixels of its target unwritten"
     );
-    // SAFETY: the capacity is at least n and every element 0..n was written: the elements
-    // are written only by `TargetImage::write_tiles`, which cuts them into disjoint bands
-    // and adds a band's length to `written` after writing the whole band, so a count of n
-    // means every band was written.
-    unsafe { v.set_len(n) };
+    if !kept {
+        // SAFETY: the capacity is at least n and every element 0..n was written: the
+        // elements are written only by `TargetImage::write_tiles`, which cuts them into
+        // disjoint bands and adds a band's length to `written` after writing the whole band,
+        // and skips no element of an image that is not kept (its `HeldTiles` are empty), so
+        // a count of n means every band was written.
+        unsafe { v.set_len(n) };
+    }
     true
 }
 
-/// A target's image while a render writes it: uninitialised pixels and how to encode them.
+/// A target's image while a render writes it: its pixels (uninitialised, or the last
+/// frame's where the image is kept), how to encode them, and which tiles already hold the
+/// background.
 pub(crate) struct TargetImage<'a, E: Encoder> {
     slots: &'a mut [MaybeUninit<E::Pixel>],
     written: &'a AtomicUsize,
     encoder: E,
-}
-
-/// What `per_tile` gives [`TargetImage::write_tiles`] for a tile.
-pub(crate) enum TileContent {
-    /// Every pixel shows the background colour.
-    Background,
-    /// The tile's linear pixels, row-major.
-    Pixels(Vec<[f32; 3]>),
+    held: &'a mut HeldTiles,
 }
 
 /// A tile's pixels in the target's format.
 enum Encoded<P> {
+    /// To be filled with the background.
     Background,
+    /// Holding the background already: left as it is.
+    Held,
     Pixels(Vec<P>),
 }
 
 impl<E: Encoder> TargetImage<'_, E> {
-    /// Write every tile of the grid: `per_tile(tile)` says what the tile shows (None stops
-    /// the render: the tiles not yet written are then skipped), called in parallel; the
-    /// background colour is `background`. `done(n)` is told after each band of `n` tiles.
-    /// Returns whether every tile was written.
+    /// Write every tile of the grid: the tiles that `background_tiles` marks show the
+    /// background colour `background` in every pixel; any other tile's linear pixels
+    /// (row-major) are `per_tile(tile)`, called in parallel, whose None stops the render
+    /// (the tiles not yet written are then skipped). `done(n, b)` is told after each band
+    /// of `n` tiles, `b` of them background tiles. Returns whether every tile was written.
     ///
     /// The image is written band by band (a row of tiles): each band's tiles are made in
     /// parallel, then its rows are written with each run of background tiles filled in one
     /// piece (the whole band at once where it is all background), since long fills run at
-    /// several times the speed of a tile's short rows.
+    /// several times the speed of a tile's short rows. A background tile that the image
+    /// holds already (its `HeldTiles`, with the same encoded background) is not written,
+    /// and a band of such tiles alone costs no work.
     pub(crate) fn write_tiles(
         self,
         grid: &TileGrid,
         background: [f32; 3],
-        per_tile: impl Fn(usize) -> Option<TileContent> + Sync,
-        done: impl Fn(usize) + Sync,
+        background_tiles: &[bool],
+        per_tile: impl Fn(usize) -> Option<Vec<[f32; 3]>> + Sync,
+        done: impl Fn(usize, usize) + Sync,
     ) -> bool {
         let width = grid.width as usize;
         // The bands and tiles cut from the grid cover the image exactly (the count of
         // written pixels that `write_all` checks rests on it).
         assert_eq!(self.slots.len(), width * grid.height as usize);
+        assert_eq!(background_tiles.len(), grid.count());
+        let TargetImage {
+            slots,
+            written,
+            encoder,
+            held,
+        } = self;
         if width == 0 || grid.height == 0 {
+            held.clear();
             return true;
         }
         let tiles_x = grid.tiles_x as usize;
         let band_len = width * TILE as usize;
-        let (encoder, written) = (self.encoder, self.written);
         let background_pixel = encoder.encode(background);
-        self.slots
+        let value = E::bits(background_pixel);
+        // The tiles holding this frame's background already (none unless the record is
+        // of this grid and this value).
+        let holding: &[bool] = if held.value == Some(value) && held.tiles.len() == grid.count()
+        {
+            &held.tiles
+        } else {
+            &[]
+        };
+        let holds = |tile: usize| holding.get(tile).copied().unwrap_or(false);
+        let complete = slots
             .par_chunks_mut(band_len)
             .enumerate()
             .map(|(ty, band)| {
-                let tiles: Option<Vec<Encoded<E::Pixel>>> = (0..tiles_x)
-                    .into_par_iter()
-                    .map(|tx| {
-                        let tile = ty * tiles_x + tx;
-                        Some(match per_tile(tile)? {
-                            TileContent::Background => Encoded::Background,
-                            TileContent::Pixels(linear) => {
-                                Encoded::Pixels(encoder.encode_tile(linear, background))
-                            }
-                        })
-                    })
-                    .collect();
-                let Some(tiles) = tiles else {
-                    return false;
-                };
-                if tiles.iter().all(|t| matches!(t, Encoded::Background)) {
-                    E::fill(band, background_pixel);
-                } else {
-                    for (y, row) in band.chunks_mut(width).enumerate() {
-                        write_row::<E>(row, y, &tiles, background_pixel);
+                let first = ty * tiles_x;
+                let band_tiles = first..first + tiles_x;
+                let empty = background_tiles[band_tiles.clone()]
+                    .iter()
+                    .filter(|&&b| b)
+                    .count();
+                let all_held = empty == tiles_x && band_tiles.clone().all(holds);
+                if !all_held {
+                    let kind = |tile: usize| match (background_tiles[tile], holds(tile)) {
+                        (true, true) => Some(Encoded::Held),
+                        (true, false) => Some(Encoded::Background),
+                        (false, _) => {
+                            let linear = per_tile(tile)?;
+                            Some(Encoded::Pixels(encoder.encode_tile(linear, background)))
+                        }
+                    };
+                    let tiles: Option<Vec<Encoded<E::Pixel>>> = if empty == tiles_x {
+                        band_tiles.map(kind).collect()
+                    } else {
+                        band_tiles.into_par_iter().map(kind).collect()
+                    };
+                    let Some(tiles) = tiles else {
+                        return false;
+                    };
+                    if tiles.iter().all(|t| matches!(t, Encoded::Background)) {
+                        E::fill(band, background_pixel);
+                    } else {
+                        for (y, row) in band.chunks_mut(width).enumerate() {
+                            write_row::<E>(row, y, &tiles, background_pixel);
+                        }
                     }
                 }
                 written.fetch_add(band.len(), Ordering::Relaxed);
-                done(tiles_x);
+                done(tiles_x, empty);
                 true
             })
-            .reduce(|| true, |a, b| a && b)
+            .reduce(|| true, |a, b| a && b);
+        // What the image holds now: the background in this frame's background tiles.
+        held.clear();
+        if complete {
+            held.value = Some(value);
+            held.tiles.extend_from_slice(background_tiles);
+        }
+        complete
     }
 }
 
-/// Row `y` (within its band) of a band of tiles: each run of background tiles in one fill.
+/// Row `y` (within its band) of a band of tiles: each run of background tiles to write in
+/// one fill, the tiles that hold it already left as they are.
 fn write_row<E: Encoder>(
     row: &mut [MaybeUninit<E::Pixel>],
     y: usize,
@@ -366,6 +486,11 @@ fn write_row<E: Encoder>(
         match t {
             Encoded::Background => {
                 run_start.get_or_insert(x0);
+            }
+            Encoded::Held => {
+                if let Some(start) = run_start.take() {
+                    E::fill(&mut row[start..x0], background);
+                }
             }
             Encoded::Pixels(pixels) => {
                 if let Some(start) = run_start.take() {
@@ -405,11 +530,13 @@ mod tests {
         struct Stops;
         impl WriteFrame for Stops {
             fn write<E: Encoder>(&self, image: TargetImage<'_, E>) -> bool {
+                let grid = TileGrid::new(130, 70);
                 image.write_tiles(
-                    &TileGrid::new(130, 70),
+                    &grid,
                     [0.5; 3],
-                    |t| (t < 2).then_some(TileContent::Background),
-                    |_| {},
+                    &vec![false; grid.count()],
+                    |t| (t < 2).then(|| vec![[0.5; 3]; grid.rect(t).width() * grid.rect(t).height()]),
+                    |_, _| {},
                 )
             }
         }
@@ -420,5 +547,95 @@ mod tests {
         assert!(!target.write(130, 70, &Stops));
         assert_eq!((target.width(), target.height()), (0, 0));
         assert!(target.rgba8().is_some_and(|p| p.is_empty()));
+    }
+
+    /// A frame of uniform background `background` whose tiles marked in `shaded` show
+    /// `colour` instead.
+    struct Tiles {
+        width: u32,
+        height: u32,
+        shaded: Vec<bool>,
+        colour: [f32; 3],
+        background: [f32; 3],
+    }
+
+    impl WriteFrame for Tiles {
+        fn write<E: Encoder>(&self, image: TargetImage<'_, E>) -> bool {
+            let grid = TileGrid::new(self.width, self.height);
+            let empty: Vec<bool> = self.shaded.iter().map(|s| !s).collect();
+            image.write_tiles(
+                &grid,
+                self.background,
+                &empty,
+                |t| {
+                    assert!(self.shaded[t], "asked for the pixels of an empty tile");
+                    let r = grid.rect(t);
+                    Some(vec![self.colour; r.width() * r.height()])
+                },
+                |_, _| {},
+            )
+        }
+    }
+
+    #[test]
+    fn a_kept_target_leaves_the_background_tiles_it_holds_and_writes_the_rest() {
+        // 130 x 70: tiles 0-2 in the first band, 3-5 in the second.
+        let frame = |shaded: &[usize], background: f32, (width, height): (u32, u32)| {
+            let grid = TileGrid::new(width, height);
+            Tiles {
+                width,
+                height,
+                shaded: (0..grid.count()).map(|t| shaded.contains(&t)).collect(),
+                colour: [0.9, 0.1, 0.1],
+                background: [background; 3],
+            }
+        };
+        let at = |x: usize, y: usize| y * 130 + x;
+        let marker = [-3.0; 3];
+        let mut target = RenderTarget::new(TargetFormat::Linear);
+        assert!(target.write(130, 70, &frame(&[0], 0.5, (130, 70))));
+        // Pixels no render wrote, changed behind the target's back: in tile 1 (held
+        // background), tile 0 (shaded) and tile 4 (held background, second band).
+        let poke = |target: &mut RenderTarget| {
+            for p in [at(70, 3), at(5, 5), at(80, 66)] {
+                target.film.pixels[p] = marker;
+            }
+        };
+        poke(&mut target);
+        assert!(target.write(130, 70, &frame(&[], 0.5, (130, 70))));
+        let px = |target: &RenderTarget, x, y| target.film.pixels[at(x, y)];
+        // The held tiles were skipped: the change behind the target's back stays.
+        assert_eq!(px(&target, 70, 3), marker);
+        assert_eq!(px(&target, 80, 66), marker);
+        // Tile 0 held shaded pixels: written with the background.
+        assert_eq!(px(&target, 5, 5), [0.5; 3]);
+        assert_eq!(px(&target, 6, 5), [0.5; 3]);
+        // Another background value: every tile written.
+        poke(&mut target);
+        assert!(target.write(130, 70, &frame(&[2], 0.25, (130, 70))));
+        assert_eq!(px(&target, 70, 3), [0.25; 3]);
+        assert_eq!(px(&target, 80, 66), [0.25; 3]);
+        assert_eq!(px(&target, 5, 5), [0.25; 3]);
+        assert_eq!(px(&target, 129, 0), [0.9, 0.1, 0.1]);
+        // A mutable view drops the record.
+        poke(&mut target);
+        target.film_pixels_mut();
+        assert!(target.write(130, 70, &frame(&[2], 0.25, (130, 70))));
+        assert_eq!(px(&target, 70, 3), [0.25; 3]);
+        assert_eq!(px(&target, 80, 66), [0.25; 3]);
+        // So does a resize, to the same number of pixels in another shape.
+        assert!(target.write(70, 130, &frame(&[], 0.25, (70, 130))));
+        target.film.pixels[0] = marker;
+        assert!(target.write(130, 70, &frame(&[], 0.25, (130, 70))));
+        assert_eq!(px(&target, 0, 0), [0.25; 3]);
+        // And a frame that stops early.
+        struct Stops;
+        impl WriteFrame for Stops {
+            fn write<E: Encoder>(&self, _: TargetImage<'_, E>) -> bool {
+                false
+            }
+        }
+        assert!(!target.write(130, 70, &Stops));
+        assert!(target.held.value.is_none() && target.held.tiles.is_empty());
     }
 }

@@ -112,6 +112,18 @@ pub(crate) fn is_empty(geo: &Geometry, tile: usize) -> bool {
         .all(|c| c.tile_starts[tile] == c.tile_starts[tile + 1])
 }
 
+/// Per tile of a grid of `count` tiles: no triangle is binned to it ([`is_empty`] of every
+/// tile, read chunk by chunk).
+pub(crate) fn empty_tiles(geo: &Geometry, count: usize) -> Vec<bool> {
+    let mut empty = vec![true; count];
+    for chunk in &geo.chunks {
+        for (e, starts) in empty.iter_mut().zip(chunk.tile_starts.windows(2)) {
+            *e &= starts[0] == starts[1];
+        }
+    }
+    empty
+}
+
 /// The result of the visibility pass over one tile: per sample (pixel-major, then the
 /// sample's number within the pixel; one sample per pixel without antialiasing).
 pub(crate) struct Visibility {

@@ -239,3 +239,138 @@ fn a_cancelled_render_leaves_its_target_without_an_image() {
     }
     assert!(render_cancellable(&s, &RasterOptions::default(), &raised).is_err());
 }
+
+/// One small sphere at `x` (in view: -1.2 to 1.2) over an empty background, `width` x
+/// `height`: most tiles hold no triangle, and which ones depends on `x`.
+fn sphere_at(x: f32, width: u32, height: u32, background: [f32; 3]) -> Scene {
+    let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 55.0, width, height);
+    let mut s = with_shading(scene(cam), ShadingMode::Phong);
+    s.background = Rgb(background);
+    s.ambient = Rgb([0.15; 3]).into();
+    s.materials
+        .push(phong([0.8, 0.3, 0.2], 0.1, 0.6, 0.3, 32.0));
+    s.lights.push(point_light(Vec3::new(2.0, 3.0, 4.0)));
+    add_transformed(
+        &mut s,
+        uv_sphere(0.25, 24, 12),
+        0,
+        Mat4::from_translation(Vec3::new(x, 0.1, 0.0)),
+    );
+    s
+}
+
+/// Frames that a kept target's record of background tiles must follow: the sphere moving
+/// over tiles that were empty and back, the background colour changing (to a value of the
+/// same 8-bit encoding, and back), the image resized (to the same pixel count in another
+/// shape too), MSAA, the environment in view and gone, an empty scene, a frame of no
+/// pixels.
+fn moving_frames() -> Vec<Scene> {
+    let grey = [0.2, 0.3, 0.4];
+    let mut msaa = sphere_at(-0.3, 300, 200, grey);
+    msaa.settings.msaa = 4;
+    let mut sky = sphere_at(0.5, 300, 200, grey);
+    sky.environment = lustre_core::environment::named("sky");
+    let mut empty = sphere_at(0.0, 300, 200, grey);
+    empty.objects.clear();
+    let mut negative_zero = sphere_at(0.0, 300, 200, [-0.0, 0.0, 0.0]);
+    negative_zero.objects.clear();
+    vec![
+        sphere_at(-1.0, 300, 200, grey),
+        sphere_at(1.0, 300, 200, grey),
+        sphere_at(-1.0, 300, 200, grey),
+        sphere_at(-1.0, 300, 200, grey),
+        sphere_at(0.0, 300, 200, [0.2, 0.3, 0.6]),
+        // The same 8-bit bytes as 0.6, other linear bits.
+        sphere_at(0.0, 300, 200, [0.2, 0.3, 0.6001]),
+        sphere_at(0.0, 300, 200, grey),
+        msaa,
+        sphere_at(-0.3, 300, 200, grey),
+        sky,
+        sphere_at(0.5, 300, 200, grey),
+        empty,
+        sphere_at(1.1, 300, 200, grey),
+        negative_zero,
+        sphere_at(0.0, 300, 200, [0.0; 3]),
+        sphere_at(0.0, 200, 300, [0.0; 3]),
+        sphere_at(0.0, 130, 70, [0.0; 3]),
+        sphere_at(0.0, 0, 70, [0.0; 3]),
+        sphere_at(0.0, 130, 70, [0.0; 3]),
+        sphere_at(-1.0, 300, 200, grey),
+    ]
+}
+
+/// Each frame of `frames` rendered in turn into one kept target of each format on a pool of
+/// `threads` threads, checked against a fresh render of the frame.
+fn check_kept_against_fresh(frames: &[Scene], threads: usize) {
+    in_pool(threads, || {
+        for format in [
+            TargetFormat::Linear,
+            TargetFormat::Srgb8 {
+                exposure: 0.0,
+                tonemap: ToneMap::Clamp,
+            },
+        ] {
+            let mut target = RenderTarget::new(format);
+            for (i, s) in frames.iter().enumerate() {
+                render_into(s, &RasterOptions::default(), &mut target);
+                let fresh = render(s, &RasterOptions::default());
+                let label = format!("frame {i}, {format:?}, {threads} threads");
+                assert_eq!((target.width(), target.height()), (fresh.width, fresh.height));
+                match target.film() {
+                    Some(film) => assert_eq!(bits(&film.pixels), bits(&fresh.pixels), "{label}"),
+                    None => {
+                        let want = fresh.to_srgb8(0.0, ToneMap::Clamp);
+                        let rgba = target.rgba8().expect("an 8-bit target holds bytes");
+                        let rgb: Vec<u8> = rgba.iter().flat_map(|p| [p[0], p[1], p[2]]).collect();
+                        assert!(rgb == want, "{label}");
+                    }
+                }
+            }
+        }
+    });
+}
+
+#[test]
+fn a_kept_target_skipping_its_background_tiles_gives_fresh_bytes_as_geometry_moves() {
+    let frames = moving_frames();
+    for threads in 1..=3 {
+        check_kept_against_fresh(&frames, threads);
+    }
+}
+
+#[test]
+fn pixels_changed_through_the_mutable_views_are_all_written_again() {
+    let frames = [
+        sphere_at(-1.0, 300, 200, [0.2, 0.3, 0.4]),
+        sphere_at(1.0, 300, 200, [0.2, 0.3, 0.4]),
+    ];
+    let mut linear = RenderTarget::new(TargetFormat::Linear);
+    let mut display = RenderTarget::new(TargetFormat::Srgb8 {
+        exposure: 0.0,
+        tonemap: ToneMap::Clamp,
+    });
+    assert!(linear.rgba8_mut().is_none() && display.film_pixels_mut().is_none());
+    for round in 0..3 {
+        for s in &frames {
+            render_into(s, &RasterOptions::default(), &mut linear);
+            render_into(s, &RasterOptions::default(), &mut display);
+            // Draw over every pixel, as a caller's overlay would.
+            linear.film_pixels_mut().unwrap().fill([7.0, -1.0, 0.5]);
+            display.rgba8_mut().unwrap().fill([1, 2, 3, 4]);
+        }
+        for s in &frames {
+            render_into(s, &RasterOptions::default(), &mut linear);
+            render_into(s, &RasterOptions::default(), &mut display);
+            let fresh = render(s, &RasterOptions::default());
+            let film = linear.film().unwrap();
+            assert_eq!(bits(&film.pixels), bits(&fresh.pixels), "round {round}");
+            let rgb: Vec<u8> = display
+                .rgba8()
+                .unwrap()
+                .iter()
+                .flat_map(|p| [p[0], p[1], p[2]])
+                .collect();
+            assert!(rgb == fresh.to_srgb8(0.0, ToneMap::Clamp), "round {round}");
+        }
+    }
+}
