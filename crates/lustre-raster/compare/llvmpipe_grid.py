@@ -18,7 +18,10 @@ Lustre's PNG writer does. Its frame is clear + draw + glFinish into a framebuffe
 call on a scene already in memory, which transforms every vertex again and writes every
 pixel of its image; `--targets` says into what (several alternate within each round):
 `srgb8` (the default), `render_into` a RenderTarget kept across frames holding 8-bit sRGB
-RGBA, the bytes of the linear film's PNG, as llvmpipe's colour buffer holds; `linear`, a
+RGBA, the bytes of the linear film's PNG, as llvmpipe's colour buffer holds, which skips
+rewriting the background tiles it already holds (llvmpipe clears its whole framebuffer each
+frame); `srgb8-rewrite`, the same target made to write every pixel of every frame (its
+pixels borrowed mutably before each frame); `linear`, a
 kept target of linear floats (12 bytes per pixel); `fresh`, `render`, which returns a new
 linear film each frame. With `--msaa N` both render N-sample antialiasing.
 
@@ -41,7 +44,7 @@ Usage, from the repository root:
     cargo build --release -p lustre-raster --example sphere_grid
     python3 crates/lustre-raster/compare/llvmpipe_grid.py [--sides 10 1] [--rounds 5]
         [--frames 5] [--msaa 1] [--compare out/llvmpipe] [--lustre PATH [PATH ...]]
-        [--targets srgb8 linear fresh]
+        [--targets srgb8 srgb8-rewrite linear fresh]
 
 Without moderngl the script makes a virtual environment in target/llvmpipe-venv (moderngl,
 numpy and Pillow from PyPI) and runs itself there. EGL and llvmpipe come from the system
@@ -284,7 +287,7 @@ def main():
         "--targets",
         nargs="+",
         default=["srgb8"],
-        choices=["srgb8", "linear", "fresh"],
+        choices=["srgb8", "srgb8-rewrite", "linear", "fresh"],
         help="what Lustre renders into (a binary that predates the choice renders fresh)",
     )
     a = p.parse_args()

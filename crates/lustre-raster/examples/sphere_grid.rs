@@ -12,7 +12,10 @@
 //! TARGET says what each timed frame renders into: `fresh` (the default) calls `render`,
 //! which returns a new linear film each frame; `linear` and `srgb8` keep one
 //! `RenderTarget` across the frames, of linear floats or of 8-bit sRGB RGBA (the bytes of
-//! the linear film's PNG), and call `render_into`. Every frame writes every pixel.
+//! the linear film's PNG), and call `render_into`, whose frames skip the background tiles
+//! the target already holds; `srgb8-rewrite` is `srgb8` with the target's pixels borrowed
+//! mutably before each frame (`RenderTarget::rgba8_mut`, as a caller drawing over the image
+//! would), so that every frame writes every pixel.
 
 #[path = "../benches/grid_scene.rs"]
 mod grid_scene;
@@ -54,16 +57,20 @@ fn main() {
     let mut target = match target_kind {
         "fresh" => None,
         "linear" => Some(RenderTarget::new(TargetFormat::Linear)),
-        "srgb8" => Some(RenderTarget::new(TargetFormat::Srgb8 {
+        "srgb8" | "srgb8-rewrite" => Some(RenderTarget::new(TargetFormat::Srgb8 {
             exposure: 0.0,
             tonemap: lustre_core::scene::ToneMap::Clamp,
         })),
         other => {
-            eprintln!("unknown target {other} (fresh, linear or srgb8)");
+            eprintln!("unknown target {other} (fresh, linear, srgb8 or srgb8-rewrite)");
             std::process::exit(1);
         }
     };
     for run in 0..runs {
+        if target_kind == "srgb8-rewrite" {
+            // The borrow drops the target's record of the background tiles it holds.
+            target.as_mut().and_then(RenderTarget::rgba8_mut);
+        }
         let start = Instant::now();
         let cpu_start = process_cpu_ms();
         let fresh = match &mut target {

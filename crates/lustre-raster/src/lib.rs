@@ -22,7 +22,8 @@
 //!
 //! Cancellation: [`render_cancellable`] takes a flag that another thread may raise (the
 //! editor does when a newer slider value arrives). It is read between stages, before each
-//! tile, every 64 triangles a tile scan-converts and every 64 pixels it shades,
+//! tile that holds triangles or shows the environment, every 64 triangles a tile
+//! scan-converts and every 64 pixels it shades, and once after the last tile,
 //! so a render stops within about one row of work per thread; the outcome is then
 //! [`Cancelled`], never a partly drawn film.
 //!
@@ -229,7 +230,9 @@ impl target::WriteFrame for TileFrame<'_> {
                 }
                 let pixels = if !tile::is_empty(geo, t) {
                     let visible = tile::resolve_visibility(ctx, geo, t)?;
-                    fragment::shade_tile(ctx, geo, &visible)?
+                    let pixels = fragment::shade_tile(ctx, geo, &visible);
+                    visible.recycle();
+                    pixels?
                 } else {
                     // The environment in view, looked up here so that the tiles share it.
                     ctx.background.tile(ctx.grid.rect(t))

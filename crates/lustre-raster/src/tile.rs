@@ -139,6 +139,40 @@ pub(crate) struct Visibility {
     pub attrs: Vec<Vec4>,
 }
 
+thread_local! {
+    /// The arrays of the last tile this thread finished with ([`Visibility::recycle`]),
+    /// for its next tile: a tile's arrays (96 KB at one sample per pixel) are then neither
+    /// allocated nor all cleared again.
+    static KEPT_ARRAYS: std::cell::Cell<(Vec<f32>, Vec<u32>, Vec<Vec4>)> =
+        const { std::cell::Cell::new((Vec::new(), Vec::new(), Vec::new())) };
+}
+
+impl Visibility {
+    /// The arrays for `n` samples, in the memory this thread's last tile left: every depth
+    /// +infinity and every id NO_TRIANGLE; the attributes are whatever they were (any value:
+    /// a sample's attributes are read only where its id names a triangle, which wrote them).
+    fn in_kept_arrays(rect: PixelRect, samples: usize, n: usize) -> Visibility {
+        let (mut depth, mut id, mut attrs) = KEPT_ARRAYS.take();
+        depth.clear();
+        depth.resize(n, f32::INFINITY);
+        id.clear();
+        id.resize(n, NO_TRIANGLE);
+        attrs.resize(n, Vec4::ZERO);
+        Visibility {
+            rect,
+            samples,
+            depth,
+            id,
+            attrs,
+        }
+    }
+
+    /// Hand the arrays back to this thread for its next tile.
+    pub(crate) fn recycle(self) {
+        KEPT_ARRAYS.set((self.depth, self.id, self.attrs));
+    }
+}
+
 /// How many triangles a tile scan-converts between two looks at the cancel flag.
 const CANCEL_CHECK_TRIANGLES: u32 = 64;
 
@@ -159,13 +193,7 @@ pub(crate) fn resolve_visibility(ctx: &Context, geo: &Geometry, tile: usize) -> 
     let rect = ctx.grid.rect(tile);
     let samples = ctx.samples.len();
     let (w, n) = (rect.width(), rect.width() * rect.height() * samples);
-    let mut vis = Visibility {
-        rect,
-        samples,
-        depth: vec![f32::INFINITY; n],
-        id: vec![NO_TRIANGLE; n],
-        attrs: vec![Vec4::ZERO; n],
-    };
+    let mut vis = Visibility::in_kept_arrays(rect, samples, n);
     let (depth, id, attrs) = (&mut vis.depth[..], &mut vis.id[..], &mut vis.attrs[..]);
     let (mut scanned, mut stopped) = (0u32, false);
     if ctx.samples == [[0, 0]] {
