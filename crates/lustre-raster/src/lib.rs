@@ -96,7 +96,9 @@ pub fn render(scene: &Scene, opts: &RasterOptions) -> Film {
 }
 
 /// Render into a target the caller keeps across frames (see the `target` module): the same
-/// image as [`render`], in the target's format, without allocating it again.
+/// image as [`render`], in the target's format, without allocating it again, nor rewriting
+/// the tiles that hold the background already (a frame's empty tiles, when the last frame
+/// left them holding the same background).
 pub fn render_into(scene: &Scene, opts: &RasterOptions, target: &mut RenderTarget) {
     if render_with(scene, opts, None, target).is_err() {
         unreachable!("a render without a cancel flag is never cancelled")

@@ -13,8 +13,8 @@
 //! target gives the same bytes as a fresh one. Whatever may change the pixels otherwise
 //! drops the record: a resize, a cancelled frame, and the mutable views
 //! ([`RenderTarget::film_pixels_mut`], [`RenderTarget::rgba8_mut`]); a target's format
-//! never changes, and a change of background colour (or of exposure, through the encoded
-//! value) fails the comparison of bits.
+//! never changes, and another background colour fails the comparison of bits (unless it
+//! encodes to the same bytes, which the frame would write).
 //! Keeping a target keeps its allocation: its pixels are not allocated again each frame,
 //! nor, where the allocator would hand a fresh image's memory back to the kernel (glibc does
 //! above 32 MB), zeroed and page-faulted in again by the kernel.
@@ -412,8 +412,7 @@ impl<E: Encoder> TargetImage<'_, E> {
         let value = E::bits(background_pixel);
         // The tiles holding this frame's background already (none unless the record is
         // of this grid and this value).
-        let holding: &[bool] = if held.value == Some(value) && held.tiles.len() == grid.count()
-        {
+        let holding: &[bool] = if held.value == Some(value) && held.tiles.len() == grid.count() {
             &held.tiles
         } else {
             &[]
@@ -535,7 +534,10 @@ mod tests {
                     &grid,
                     [0.5; 3],
                     &vec![false; grid.count()],
-                    |t| (t < 2).then(|| vec![[0.5; 3]; grid.rect(t).width() * grid.rect(t).height()]),
+                    |t| {
+                        (t < 2)
+                            .then(|| vec![[0.5; 3]; grid.rect(t).width() * grid.rect(t).height()])
+                    },
                     |_, _| {},
                 )
             }

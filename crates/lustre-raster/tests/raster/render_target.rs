@@ -315,7 +315,10 @@ fn check_kept_against_fresh(frames: &[Scene], threads: usize) {
                 render_into(s, &RasterOptions::default(), &mut target);
                 let fresh = render(s, &RasterOptions::default());
                 let label = format!("frame {i}, {format:?}, {threads} threads");
-                assert_eq!((target.width(), target.height()), (fresh.width, fresh.height));
+                assert_eq!(
+                    (target.width(), target.height()),
+                    (fresh.width, fresh.height)
+                );
                 match target.film() {
                     Some(film) => assert_eq!(bits(&film.pixels), bits(&fresh.pixels), "{label}"),
                     None => {
