@@ -156,11 +156,17 @@ impl RenderTarget {
     /// not already hold its value (the image kept at the same size: see `HeldTiles`); when
     /// it stops early (returns false) the target holds no image.
     pub(crate) fn write(&mut self, width: u32, height: u32, frame: &impl WriteFrame) -> bool {
-        // The pixels are the last frame's only at the same size (the same tiles).
-        if (self.film.width, self.film.height) != (width, height) {
+        let n = width as usize * height as usize;
+        let image_len = match self.format {
+            TargetFormat::Linear => self.film.pixels.len(),
+            TargetFormat::Srgb8 { .. } => self.rgba.len(),
+        };
+        // The pixels are the last frame's only at the same size (the same tiles); otherwise
+        // the image and its record go, so that `write_all` gets an empty image to write
+        // whole.
+        if (self.film.width, self.film.height) != (width, height) || image_len != n {
             self.forget();
         }
-        let n = width as usize * height as usize;
         let held = &mut self.held;
         let written = match self.format {
             TargetFormat::Linear => write_all(&mut self.film.pixels, n, |image| {
