@@ -13,6 +13,7 @@
 //! through them; the string-keyed readers of [`ParamSet`] (`p.float(&INFO, "n")`) remain for
 //! code that has no handle, and panic on a name the list lacks.
 
+use crate::lanes::{M8, S8, V8};
 use crate::math::{local, Vec2, Vec3};
 use crate::sampling;
 use crate::spectrum::{Color, FittedRgb, Rgb, SpectralColor, Spectrum};
@@ -96,6 +97,19 @@ impl BrdfSample {
 pub trait Brdf: Send + Sync + Debug {
     /// The bare BRDF f_r(wo, wi) in 1/sr, without the cosine. Zero for delta lobes.
     fn eval(&self, wo: Vec3, wi: Vec3, ctx: &EvalContext) -> Spectrum;
+
+    /// [`Brdf::eval`] at eight pairs of directions at once (lane l: `wo.get(l)`,
+    /// `wi.get(l)`) in the lanes of `active`, with each lane's bits equal to `eval`'s; zero
+    /// in the other lanes. The default calls `eval` lane by lane; a model that overrides it
+    /// writes its formula once against [`crate::lanes::Real`] and derives both from it, so
+    /// the lanes perform `eval`'s operations in the same order.
+    fn eval_lanes(&self, wo: &V8, wi: &V8, active: M8, ctx: &EvalContext) -> S8 {
+        let mut f = S8::ZERO;
+        for l in active.lanes() {
+            f.set(l, self.eval(wo.get(l), wi.get(l), ctx));
+        }
+        f
+    }
 
     /// Draw wi given wo and a uniform 2D sample. The default is cosine-weighted.
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {

@@ -24,6 +24,7 @@ pub mod exr_file;
 pub mod film;
 pub mod ibl;
 pub mod io;
+pub mod lanes;
 pub mod light;
 pub mod light_shape;
 pub mod material;

@@ -16,6 +16,7 @@
 //! light's `radiance`) its power, as for RGB white; in RGB mode the spectrum becomes its RGB
 //! projection, with D65 giving (1, 1, 1).
 
+use crate::lanes::Arith;
 use crate::math::Vec3;
 use crate::spectrum::{Color, Spectrum};
 
@@ -35,17 +36,26 @@ pub enum Falloff {
 }
 
 impl Falloff {
-    /// The attenuation factor at distance `d`.
+    /// The attenuation factor at distance `d`: one distance (`f32`) or eight
+    /// ([`crate::lanes::F8`]), with the same operations.
     #[inline]
-    pub fn factor(&self, d: f32) -> f32 {
+    pub fn factor<R: Arith>(&self, d: R) -> R {
+        let one = R::constant(1.0);
         match *self {
-            Falloff::InverseSquare => 1.0 / (d * d),
+            Falloff::InverseSquare => one / (d * d),
             Falloff::Classic {
                 constant,
                 linear,
                 quadratic,
-            } => 1.0 / (constant + linear * d + quadratic * d * d),
-            Falloff::None => 1.0,
+            } => {
+                let (c, l, q) = (
+                    R::constant(constant),
+                    R::constant(linear),
+                    R::constant(quadratic),
+                );
+                one / (c + l * d + q * d * d)
+            }
+            Falloff::None => one,
         }
     }
 }

@@ -11,6 +11,7 @@
 //! are then the surface's own reflection on top of the medium.
 
 use crate::brdf::{Brdf, BrdfSample, EvalContext, LobeFlags};
+use crate::lanes::{M8, S8, V8};
 use crate::math::{Vec2, Vec3};
 use crate::spectrum::Spectrum;
 use std::sync::Arc;
@@ -131,6 +132,18 @@ impl Brdf for Material {
         let mut f = Spectrum::ZERO;
         for l in &self.lobes {
             f += l.brdf.eval(wo, wi, ctx) * l.weight;
+        }
+        f
+    }
+
+    /// `eval`'s sum over the lobes, each lobe's model evaluated over the lanes.
+    fn eval_lanes(&self, wo: &V8, wi: &V8, active: M8, ctx: &EvalContext) -> S8 {
+        if let [one] = self.lobes.as_slice() {
+            return one.brdf.eval_lanes(wo, wi, active, ctx).scale(one.weight);
+        }
+        let mut f = S8::ZERO;
+        for l in &self.lobes {
+            f = f.add(&l.brdf.eval_lanes(wo, wi, active, ctx).scale(l.weight));
         }
         f
     }

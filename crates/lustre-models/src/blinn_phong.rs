@@ -35,6 +35,7 @@ use crate::phong::{build_from_phong_params, sample_cos_power, Phong, PARAMS};
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamSet,
 };
+use lustre_core::lanes::{above, Direction, Real, F8, M8, S8, V8};
 use lustre_core::math::{reflect, Vec2, Vec3};
 use lustre_core::spectrum::Spectrum;
 use std::f32::consts::PI;
@@ -43,13 +44,34 @@ use std::f32::consts::PI;
 #[derive(Clone, Debug)]
 pub struct BlinnPhong(pub Phong);
 
+impl BlinnPhong {
+    /// f_r at `wo`, `wi` in the lanes of `active` (zero elsewhere and below the horizon):
+    /// one pair with `f32` (`eval`), eight with `F8` (`eval_lanes`).
+    #[inline(always)]
+    fn eval_at<R: Real>(
+        &self,
+        wo: R::Vector,
+        wi: R::Vector,
+        active: R::Mask,
+        ctx: &EvalContext,
+    ) -> R::Spectrum {
+        let lit = active & above(wo.z()) & above(wi.z());
+        if R::none(lit) {
+            return R::spectrum_zero();
+        }
+        let h = wo.plus(&wi).normalize();
+        let lobe = h.z().max(R::constant(0.0)).powf_where(self.0.n, lit);
+        R::spectrum_where(lit, self.0.f(lobe, wi.z(), 8.0, ctx))
+    }
+}
+
 impl Brdf for BlinnPhong {
     fn eval(&self, wo: Vec3, wi: Vec3, ctx: &EvalContext) -> Spectrum {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Spectrum::ZERO;
-        }
-        let h = (wo + wi).normalize();
-        self.0.f(h.z.max(0.0).powf(self.0.n), wi, 8.0, ctx)
+        self.eval_at::<f32>(wo, wi, true, ctx)
+    }
+
+    fn eval_lanes(&self, wo: &V8, wi: &V8, active: M8, ctx: &EvalContext) -> S8 {
+        self.eval_at::<F8>(*wo, *wi, active, ctx)
     }
 
     /// Mixture of cosine-weighted diffuse and a cos^n distribution of half vectors.
@@ -106,6 +128,15 @@ mod tests {
             n,
             normalized,
         })
+    }
+
+    #[test]
+    fn eval_lanes_has_evals_bits() {
+        let mut rng = lustre_core::sampling::Rng::new(23, 3);
+        for i in 0..300 {
+            let m = BlinnPhong(crate::phong::tests::random_phong(&mut rng));
+            crate::lane_conformance::check(&m, &mut rng, 20, &format!("blinn_phong {i}: {m:?}"));
+        }
     }
 
     #[test]

@@ -23,6 +23,7 @@
 use lustre_core::brdf::{
     Brdf, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
+use lustre_core::lanes::{above, Direction, Real, F8, M8, S8, V8};
 use lustre_core::math::Vec3;
 use lustre_core::schema::{Colour, Param};
 use lustre_core::spectrum::{Color, Spectrum};
@@ -33,12 +34,35 @@ pub struct Lambert {
     pub reflectance: Color,
 }
 
+impl Lambert {
+    /// f_r = rho / pi at `wo`, `wi` in the lanes of `active` (zero elsewhere and below the
+    /// horizon): one pair with `f32` (`eval`), eight with `F8` (`eval_lanes`).
+    #[inline(always)]
+    fn eval_at<R: Real>(
+        &self,
+        wo: R::Vector,
+        wi: R::Vector,
+        active: R::Mask,
+        ctx: &EvalContext,
+    ) -> R::Spectrum {
+        let lit = active & above(wo.z()) & above(wi.z());
+        if R::none(lit) {
+            return R::spectrum_zero();
+        }
+        R::spectrum_where(
+            lit,
+            R::spectrum(ctx.reflectance(&self.reflectance) * FRAC_1_PI),
+        )
+    }
+}
+
 impl Brdf for Lambert {
     fn eval(&self, wo: Vec3, wi: Vec3, ctx: &EvalContext) -> Spectrum {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Spectrum::ZERO;
-        }
-        ctx.reflectance(&self.reflectance) * FRAC_1_PI
+        self.eval_at::<f32>(wo, wi, true, ctx)
+    }
+
+    fn eval_lanes(&self, wo: &V8, wi: &V8, active: M8, ctx: &EvalContext) -> S8 {
+        self.eval_at::<F8>(*wo, *wi, active, ctx)
     }
 
     fn lobes(&self) -> LobeFlags {
@@ -94,6 +118,17 @@ mod tests {
                 reflectance: Rgb(c).into(),
             };
             conformance::check(&m, &conformance::Expect::reciprocal_conserving());
+        }
+    }
+
+    #[test]
+    fn eval_lanes_has_evals_bits() {
+        let mut rng = lustre_core::sampling::Rng::new(23, 4);
+        for i in 0..100 {
+            let m = Lambert {
+                reflectance: Rgb([rng.uniform(), rng.uniform(), rng.uniform()]).into(),
+            };
+            crate::lane_conformance::check(&m, &mut rng, 20, &format!("lambert {i}"));
         }
     }
 

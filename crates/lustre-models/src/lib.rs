@@ -44,6 +44,8 @@ pub mod ward;
 #[cfg(test)]
 pub mod conformance;
 #[cfg(test)]
+pub mod lane_conformance;
+#[cfg(test)]
 mod transmission_tests;
 
 /// Every model, in the order `lustre models` lists them.

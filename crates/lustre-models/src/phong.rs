@@ -43,6 +43,7 @@ use crate::common::pick;
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
+use lustre_core::lanes::{above, Direction, Real, F8, M8, S8, V8};
 use lustre_core::math::{reflect, Frame, Vec2, Vec3};
 use lustre_core::sampling;
 use lustre_core::schema::{Colour, Flag, Float, Param};
@@ -60,31 +61,39 @@ pub struct Phong {
 }
 
 impl Phong {
-    /// The specular lobe's (R.V)^n factor and R.V for the given pair.
-    #[inline]
-    fn lobe(&self, wo: Vec3, wi: Vec3) -> f32 {
-        let r = reflect(wi, Vec3::Z);
-        let cos_alpha = r.dot(wo);
-        if cos_alpha <= 0.0 {
-            0.0
-        } else {
-            cos_alpha.powf(self.n)
+    /// f_r at `wo`, `wi` in the lanes of `active` (zero elsewhere and below the horizon):
+    /// one pair with `f32` (`eval`), eight with `F8` (`eval_lanes`). R.V at or below zero
+    /// gives no highlight (the paper's clamped cosine).
+    #[inline(always)]
+    fn eval_at<R: Real>(
+        &self,
+        wo: R::Vector,
+        wi: R::Vector,
+        active: R::Mask,
+        ctx: &EvalContext,
+    ) -> R::Spectrum {
+        let lit = active & above(wo.z()) & above(wi.z());
+        if R::none(lit) {
+            return R::spectrum_zero();
         }
+        let cos_alpha = wi.reflect(Vec3::Z).dot(&wo);
+        let lobe = cos_alpha.powf_where(self.n, lit & above(cos_alpha));
+        R::spectrum_where(lit, self.f(lobe, wi.z(), 2.0, ctx))
     }
 
     /// f_r for a highlight whose cosine power is `lobe` (about the mirror direction for
-    /// Phong, the half vector for Blinn-Phong): kd C / pi plus ks times the lobe, scaled by
-    /// the normalisation (n + k)/(k pi) (k = 2 for Phong, 8 for Blinn-Phong) or, classic, by
-    /// 1/(pi cos theta_i).
-    #[inline]
-    pub(crate) fn f(&self, lobe: f32, wi: Vec3, k: f32, ctx: &EvalContext) -> Spectrum {
+    /// Phong, the half vector for Blinn-Phong) at incidence cosine `cos_i`: kd C / pi plus
+    /// ks times the lobe, scaled by the normalisation (n + k)/(k pi) (k = 2 for Phong, 8 for
+    /// Blinn-Phong) or, classic, by 1/(pi cos theta_i).
+    #[inline(always)]
+    pub(crate) fn f<R: Real>(&self, lobe: R, cos_i: R, k: f32, ctx: &EvalContext) -> R::Spectrum {
         let diffuse = ctx.reflectance(&self.color) * (self.kd * FRAC_1_PI);
         let specular = if self.normalized {
-            self.ks * (self.n + k) / (k * PI) * lobe
+            R::constant(self.ks * (self.n + k) / (k * PI)) * lobe
         } else {
-            self.ks * lobe / (PI * wi.z)
+            R::constant(self.ks) * lobe / (R::constant(PI) * cos_i)
         };
-        diffuse + Spectrum::splat(specular)
+        R::spectrum_plus(diffuse, specular)
     }
 
     /// A sample of `model` from the mixture of cosine-weighted diffuse and the highlight
@@ -128,10 +137,11 @@ impl Phong {
 
 impl Brdf for Phong {
     fn eval(&self, wo: Vec3, wi: Vec3, ctx: &EvalContext) -> Spectrum {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Spectrum::ZERO;
-        }
-        self.f(self.lobe(wo, wi), wi, 2.0, ctx)
+        self.eval_at::<f32>(wo, wi, true, ctx)
+    }
+
+    fn eval_lanes(&self, wo: &V8, wi: &V8, active: M8, ctx: &EvalContext) -> S8 {
+        self.eval_at::<F8>(*wo, *wi, active, ctx)
     }
 
     /// Mixture of cosine-weighted diffuse and the cos^n lobe about the mirror direction.
@@ -279,7 +289,7 @@ pub static INFO: ModelInfo = ModelInfo {
 };
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::conformance::{self, Expect};
     use lustre_core::spectrum::Rgb;
@@ -293,6 +303,36 @@ mod tests {
             n,
             normalized,
         }
+    }
+
+    /// A random parameter set: either form, exponents from 0 to 10000 (integers and not),
+    /// any coefficients.
+    pub(crate) fn random_phong(rng: &mut lustre_core::sampling::Rng) -> Phong {
+        let n = match (rng.uniform() * 4.0) as u32 {
+            0 => (rng.uniform() * 200.0).floor(),
+            1 => 10000.0 * rng.uniform().powi(3),
+            2 => [0.0, 1.0, 32.0, 10000.0][(rng.uniform() * 4.0) as usize % 4],
+            _ => 100.0 * rng.uniform(),
+        };
+        Phong {
+            color: Rgb([rng.uniform(), rng.uniform(), rng.uniform()]).into(),
+            ka: rng.uniform(),
+            kd: rng.uniform(),
+            ks: rng.uniform(),
+            n,
+            normalized: rng.uniform() < 0.5,
+        }
+    }
+
+    #[test]
+    fn eval_lanes_has_evals_bits() {
+        let mut rng = lustre_core::sampling::Rng::new(23, 2);
+        for i in 0..300 {
+            let m = random_phong(&mut rng);
+            crate::lane_conformance::check(&m, &mut rng, 20, &format!("phong {i}: {m:?}"));
+        }
+        // The sphere grid's material.
+        crate::lane_conformance::check(&phong(false, 32.0), &mut rng, 2000, "grid phong");
     }
 
     #[test]

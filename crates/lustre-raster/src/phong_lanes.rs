@@ -26,14 +26,15 @@
 //! registers, elsewhere for the baseline (SSE2: two registers per lane array).
 
 use crate::fragment::TriangleRef;
-use lustre_core::brdf::Brdf;
-use lustre_core::ibl::lanes::{FrameLanes, F8, V8};
+use lustre_core::brdf::{Brdf, EvalContext};
+use lustre_core::ibl::lanes::FrameLanes;
+use lustre_core::lanes::{F8, M8, S8, V8};
 use lustre_core::light::LightKind;
 use lustre_core::material::Material;
 use lustre_core::math::{Vec3, Vec4};
 use lustre_core::scene::{Scene, ShadingMode};
 use lustre_core::shading::{LightSet, Shader};
-use lustre_core::spectrum::Spectrum;
+use lustre_core::spectrum::{Spectrum, LANES as SPECTRUM_LANES};
 use lustre_core::two_sided::MIN_VIEW_COSINE;
 
 mod lane_textures;
@@ -472,14 +473,18 @@ fn shade_lanes(
     let set = &lighting.set;
     let scale = set.convention.scale();
     // Each lane's material at its point, and its ambient term to start the sum from.
-    let (material_at, mut out) =
+    let (material_at, ambient) =
         lane_textures::lane_materials(lighting, &b.material, b.len, &mut b.texture, materials, &p);
+    let mut sum = S8::from_lanes(&ambient);
+    let live = M8::first(b.len);
+    let wo_lanes = wo_local.lanes();
     for (light, color) in set.lights.iter().zip(&set.colors) {
         let base = *color * light.intensity;
-        // The incidence of `Light::incidence`: direction, distance, and whether there is one.
-        let (wi, dist, valid) = match light.kind {
+        // `Light::incidence`: the direction, and its scale (the base, times the falloff at
+        // the lane's distance for a point light) where there is one.
+        let (wi, incident, valid) = match light.kind {
             LightKind::Directional { direction } => {
-                (V::splat(-direction), [f32::INFINITY; LANES], [ALL; LANES])
+                (V::splat(-direction), S8::splat(base), [ALL; LANES])
             }
             LightKind::Point { position } => {
                 let d = V::splat(position).sub(p);
@@ -489,28 +494,31 @@ fn shade_lanes(
                     y: zip(d.y, dist, |a, b| a / b),
                     z: zip(d.z, dist, |a, b| a / b),
                 };
-                (wi, dist, test(dist, [0.0; LANES], |a, b| a > b))
+                let falloff = light.falloff.factor(F8(dist));
+                let incident = S8(std::array::from_fn(|c| F8::splat(base.0[c]) * falloff));
+                (wi, incident, test(dist, [0.0; LANES], |a, b| a > b))
             }
             // Not accepted by `LaneLighting::new`.
             LightKind::Spot { .. } => continue,
         };
         let wi_local = wi.to_local(&s, &t, &n);
-        let point = matches!(light.kind, LightKind::Point { .. });
-        for l in 0..b.len {
-            let cos_i = wi_local.z[l];
-            if valid[l] == 0 || cos_i <= 0.0 {
-                continue;
-            }
-            let brdf: &dyn Brdf = material_at[l];
-            let inc_scale = if point {
-                base * light.falloff.factor(dist[l])
-            } else {
-                base
-            };
-            let f = brdf.eval(wo_local.get(l), wi_local.get(l), &set.ctx);
-            out[l] += f * inc_scale * (cos_i * scale);
+        // `direct_lighting` skips a light at `cos_i <= 0`.
+        let lit = M8(both(
+            valid,
+            test(wi_local.z, [0.0; LANES], |a, b| !(a <= b)),
+        )) & live;
+        if lit == M8::NONE {
+            continue;
+        }
+        let f = eval_by_material(&material_at, &wo_lanes, &wi_local.lanes(), lit, &set.ctx);
+        // `out += f * inc.scale * (cos_i * scale)`, in the lit lanes.
+        let cos_scale = F8(wi_local.z) * F8::splat(scale);
+        for c in 0..SPECTRUM_LANES {
+            let term = f.0[c] * incident.0[c] * cos_scale;
+            sum.0[c] = F8::pick(lit, sum.0[c] + term, sum.0[c]);
         }
     }
+    let mut out = sum.to_lanes();
     // `Spectrum::sanitized`, written out: the array map it is made of is not inlined here.
     sanitize(&mut out);
     if lighting.environment {
@@ -534,6 +542,33 @@ fn shade_lanes(
         sanitize(&mut out);
     }
     out
+}
+
+/// Each lane of `lit`'s `material.eval(wo, wi)` for its own material: lanes that share a
+/// material (all of them, for an untextured scene of one material) in one `eval_lanes`, a
+/// lane alone (a textured lane's point material) in one `eval`. The other lanes are
+/// unspecified.
+#[inline(always)]
+fn eval_by_material(
+    material: &[&Material; LANES],
+    wo: &V8,
+    wi: &V8,
+    lit: M8,
+    ctx: &EvalContext,
+) -> S8 {
+    let mut f = S8::ZERO;
+    let mut left = lit;
+    while let Some(first) = left.lanes().next() {
+        let m = material[first];
+        let group = M8::from_fn(|l| std::ptr::eq(material[l], m)) & left;
+        if group.lanes().nth(1).is_none() {
+            f.set(first, m.eval(wo.get(first), wi.get(first), ctx));
+        } else {
+            f = S8::pick(group, &m.eval_lanes(wo, wi, group, ctx), &f);
+        }
+        left = left & !group;
+    }
+    f
 }
 
 /// `Spectrum::sanitized` of every lane: non-finite and negative values become zero.

@@ -109,6 +109,39 @@ fn lanes_give_the_scalar_bytes_in_the_radiometric_convention() {
     assert!(same_bytes(&s) > 10_000);
 }
 
+/// The other models and forms with a lane evaluation of their own (Blinn-Phong, the
+/// normalised forms, a material of two lobes), under a light with the classic falloff.
+#[test]
+fn lanes_give_the_scalar_bytes_for_blinn_phong_and_normalised_forms() {
+    use lustre_models::{blinn_phong::BlinnPhong, phong::Phong};
+    use std::sync::Arc;
+    let mut s = busy(true);
+    let form = |normalized, n| Phong {
+        color: Rgb([0.3, 0.5, 0.9]).into(),
+        ka: 0.05,
+        kd: 0.5,
+        ks: 0.45,
+        n,
+        normalized,
+    };
+    let material = |brdf: Arc<dyn lustre_core::brdf::Brdf>| {
+        lustre_core::material::Material::single("m", "m", brdf)
+    };
+    s.materials[0] = material(Arc::new(BlinnPhong(form(false, 64.0))));
+    s.materials[1] = material(Arc::new(form(true, 20.0)));
+    let mut two = material(Arc::new(BlinnPhong(form(true, 300.0))));
+    two.lobes[0].weight = 0.4;
+    two.lobes.extend(lambert([0.6, 0.6, 0.2]).lobes);
+    two.lobes[1].weight = 0.6;
+    s.materials[2] = two;
+    s.lights[0].falloff = Falloff::Classic {
+        constant: 0.5,
+        linear: 0.25,
+        quadratic: 0.125,
+    };
+    assert!(same_bytes(&s) > 10_000);
+}
+
 /// A mesh whose normals are zero (the face normal stands in) and one whose normals are
 /// not unit.
 #[test]
