@@ -210,7 +210,7 @@ impl Real for F8 {
     }
     #[inline(always)]
     fn spectrum_plus(s: Spectrum, v: F8) -> S8 {
-        S8(std::array::from_fn(|c| F8::splat(s.0[c]) + v))
+        S8(s.0.map(|c| F8::splat(c) + v))
     }
     #[inline(always)]
     fn spectrum(s: Spectrum) -> S8 {
@@ -272,6 +272,21 @@ impl F8 {
     pub fn test(self, o: F8, f: impl Fn(f32, f32) -> bool) -> M8 {
         M8(std::array::from_fn(|i| {
             if f(self.0[i], o.0[i]) {
+                u32::MAX
+            } else {
+                0
+            }
+        }))
+    }
+
+    /// Lanes that are finite and above zero (`v.is_finite() && v > 0.0`), tested on the
+    /// bits as integers: positive finite floats are the bit patterns 1 to 0x7f7f_ffff. (The
+    /// compiler turns the float form into a classification lane by lane, about twelve
+    /// scalar instructions a lane.)
+    #[inline(always)]
+    pub fn positive_finite(self) -> M8 {
+        M8(self.0.map(|v| {
+            if v.to_bits().wrapping_sub(1) < 0x7f7f_ffff {
                 u32::MAX
             } else {
                 0
@@ -430,7 +445,7 @@ impl S8 {
     /// `s` in every lane.
     #[inline(always)]
     pub fn splat(s: Spectrum) -> S8 {
-        S8(std::array::from_fn(|c| F8::splat(s.0[c])))
+        S8(s.0.map(F8::splat))
     }
 
     /// The eight spectra, lane l from `s[l]`.
@@ -462,7 +477,21 @@ impl S8 {
     /// `a` where the mask is set, else `b`, lane by lane.
     #[inline(always)]
     pub fn pick(m: M8, a: &S8, b: &S8) -> S8 {
-        S8(std::array::from_fn(|c| F8::pick(m, a.0[c], b.0[c])))
+        // A loop, not a nested `from_fn`: the compiler leaves the latter out of line.
+        let mut out = *b;
+        for (o, a) in out.0.iter_mut().zip(&a.0) {
+            *o = F8::pick(m, *a, *o);
+        }
+        out
+    }
+
+    /// `Spectrum::sanitized` in every lane: a value that is not finite and above zero
+    /// becomes zero.
+    #[inline(always)]
+    pub fn sanitized(&self) -> S8 {
+        S8(self
+            .0
+            .map(|c| F8::pick(c.positive_finite(), c, F8::splat(0.0))))
     }
 
     /// Each lane's spectrum times `k` (`Spectrum * f32`).
@@ -474,6 +503,58 @@ impl S8 {
     /// Channel by channel, `a + b`.
     #[inline(always)]
     pub fn add(&self, o: &S8) -> S8 {
-        S8(std::array::from_fn(|c| self.0[c] + o.0[c]))
+        let mut out = *self;
+        for (a, b) in out.0.iter_mut().zip(&o.0) {
+            *a = *a + *b;
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The integer test is the float one on the special values and on bit patterns spread
+    /// over every exponent and both signs.
+    #[test]
+    fn positive_finite_is_is_finite_and_above_zero() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            -f32::from_bits(1),
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            f32::from_bits(0x7f80_0001),
+            f32::from_bits(0xffff_ffff),
+        ];
+        let mut state = 0x9e37_79b9_u32;
+        for _ in 0..200_000 {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            values.push(f32::from_bits(state));
+        }
+        for chunk in values.chunks(LANES) {
+            let mut lanes = F8::splat(1.0);
+            lanes.0[..chunk.len()].copy_from_slice(chunk);
+            let mask = lanes.positive_finite();
+            let spectra = S8([lanes, -lanes, lanes, F8::splat(0.5)]).sanitized();
+            for (l, v) in lanes.0.iter().enumerate() {
+                let want = v.is_finite() && *v > 0.0;
+                assert_eq!(mask.is_set(l), want, "{v:e} ({:#x})", v.to_bits());
+                let scalar = Spectrum([*v, -*v, *v, 0.5]).sanitized();
+                assert_eq!(
+                    spectra.get(l).0.map(f32::to_bits),
+                    scalar.0.map(f32::to_bits)
+                );
+            }
+        }
     }
 }

@@ -362,9 +362,7 @@ impl V {
     #[inline(always)]
     fn normalize_or_zero(self) -> V {
         let rcp = map(self.dot(self), |d| 1.0 / d.sqrt());
-        // `is_finite() && > 0`, as two compares.
-        let finite = test(map(rcp, f32::abs), [f32::INFINITY; LANES], |a, b| a < b);
-        let ok = both(finite, test(rcp, [0.0; LANES], |a, b| a > b));
+        let ok = F8(rcp).positive_finite().0;
         V::pick(ok, self.scale(rcp), V::splat(Vec3::ZERO))
     }
 
@@ -495,7 +493,7 @@ fn shade_lanes(
                     z: zip(d.z, dist, |a, b| a / b),
                 };
                 let falloff = light.falloff.factor(F8(dist));
-                let incident = S8(std::array::from_fn(|c| F8::splat(base.0[c]) * falloff));
+                let incident = S8(base.0.map(|c| F8::splat(c) * falloff));
                 (wi, incident, test(dist, [0.0; LANES], |a, b| a > b))
             }
             // Not accepted by `LaneLighting::new`.
@@ -518,30 +516,22 @@ fn shade_lanes(
             sum.0[c] = F8::pick(lit, sum.0[c] + term, sum.0[c]);
         }
     }
-    let mut out = sum.to_lanes();
-    // `Spectrum::sanitized`, written out: the array map it is made of is not inlined here.
-    sanitize(&mut out);
-    if lighting.environment {
-        // `Shader::shade_material`: the lights' sanitised sum plus the environment's term,
-        // sanitised again where `PixelShader::at` does.
-        let frame = FrameLanes {
-            s: s_env.lanes(),
-            t: t_env.lanes(),
-            n: n_env.lanes(),
-        };
-        let env = shader.environment_rgb_lanes(
-            b.len,
-            &b.material,
-            |l| material_at[l],
-            &frame,
-            &wo.lanes(),
-        );
-        for (o, e) in out.iter_mut().zip(env).take(b.len) {
-            *o += e;
-        }
-        sanitize(&mut out);
+    // `Spectrum::sanitized`.
+    let sum = sum.sanitized();
+    if !lighting.environment {
+        return sum.to_lanes();
     }
-    out
+    // `Shader::shade_material`: the lights' sanitised sum plus the environment's term,
+    // sanitised again where `PixelShader::at` does.
+    let frame = FrameLanes {
+        s: s_env.lanes(),
+        t: t_env.lanes(),
+        n: n_env.lanes(),
+    };
+    let env =
+        shader.environment_rgb_lanes(b.len, &b.material, |l| material_at[l], &frame, &wo.lanes());
+    // Lanes from `len` on are zero in both.
+    sum.add(&S8::from_lanes(&env)).sanitized().to_lanes()
 }
 
 /// Each lane of `lit`'s `material.eval(wo, wi)` for its own material: lanes that share a
@@ -569,12 +559,6 @@ fn eval_by_material(
         left = left & !group;
     }
     f
-}
-
-/// `Spectrum::sanitized` of every lane: non-finite and negative values become zero.
-#[inline(always)]
-fn sanitize(out: &mut [Spectrum; LANES]) {
-    lustre_core::ibl::lanes::sanitize_lanes(out);
 }
 
 #[cfg(test)]
