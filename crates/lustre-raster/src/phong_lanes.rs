@@ -28,7 +28,7 @@
 use crate::fragment::TriangleRef;
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::ibl::lanes::FrameLanes;
-use lustre_core::lanes::{F8, M8, S8, V8};
+use lustre_core::lanes::{above, F8, M8, S8, V8};
 use lustre_core::light::LightKind;
 use lustre_core::material::Material;
 use lustre_core::math::{Vec3, Vec4};
@@ -501,10 +501,7 @@ fn shade_lanes(
         };
         let wi_local = wi.to_local(&s, &t, &n);
         // `direct_lighting` skips a light at `cos_i <= 0`.
-        let lit = M8(both(
-            valid,
-            test(wi_local.z, [0.0; LANES], |a, b| !(a <= b)),
-        )) & live;
+        let lit = M8(valid) & above(F8(wi_local.z)) & live;
         if lit == M8::NONE {
             continue;
         }
