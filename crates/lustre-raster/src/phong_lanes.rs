@@ -11,10 +11,11 @@
 //! perspective-correct weights, the interpolated position and renormalised normal, the
 //! direction to the viewer, the two-sided orientation of `lustre_core::two_sided`, the
 //! shading frame (`Frame::from_normal`), and per light the incidence and both directions in
-//! the local frame. Only the reflection model itself (`Brdf::eval`, any model) and the sum
-//! over lights run per lane, through the same functions as the scalar path; the
-//! environment's term is `Shader::environment_rgb_lanes` (`lustre_core::ibl::lanes`), given
-//! the lanes' frames.
+//! the local frame, and the sum over lights: each light's falloff and scale, and the
+//! reflection model through `Brdf::eval_lanes` for the lanes that share a material (a
+//! model without a lane form of its own evaluates them one by one with `eval`; a lane
+//! alone takes `eval`). The environment's term is `Shader::environment_rgb_lanes`
+//! (`lustre_core::ibl::lanes`), given the lanes' frames.
 //!
 //! The lane code performs the scalar path's IEEE-754 single-precision operations in the
 //! same order (glam's `dot` is `(x x' + y y') + z z'`, its `normalize_or_zero` a multiply by
