@@ -111,7 +111,8 @@ impl Accel {
     // into each build (a call out of the AVX2 build would run baseline code).
     #[inline(always)]
     fn intersect_impl<B: Build>(&self, ray: &Ray) -> Option<Hit> {
-        if self.tlas.is_empty() || !ray.o.is_finite() || !ray.d.is_finite() {
+        // (`RayConsts::new` rejects a ray with a non-finite origin or direction.)
+        if self.tlas.is_empty() {
             return None;
         }
         let world = RayConsts::new(ray.o, ray.d)?;
@@ -139,7 +140,7 @@ impl Accel {
 
     #[inline(always)]
     fn occluded_impl<B: Build>(&self, ray: &Ray) -> bool {
-        if self.tlas.is_empty() || !ray.o.is_finite() || !ray.d.is_finite() {
+        if self.tlas.is_empty() {
             return false;
         }
         let Some(world) = RayConsts::new(ray.o, ray.d) else {

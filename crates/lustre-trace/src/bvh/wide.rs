@@ -222,12 +222,20 @@ impl RayBox4 {
     pub fn hit(&self, n: &Node4, tmax: f32) -> (u32, Vec4) {
         const GROW: f32 = 1.0 + 2.0 * gamma(3);
         let b = &n.bounds;
-        let tx0 = (b[self.near[0]] - self.o[0]) * self.inv_d[0];
-        let ty0 = (b[self.near[1]] - self.o[1]) * self.inv_d[1];
-        let tz0 = (b[self.near[2]] - self.o[2]) * self.inv_d[2];
-        let tx1 = (b[self.far[0]] - self.o[0]) * self.inv_d[0];
-        let ty1 = (b[self.far[1]] - self.o[1]) * self.inv_d[1];
-        let tz1 = (b[self.far[2]] - self.o[2]) * self.inv_d[2];
+        // The planes are read without bounds checks: `new` makes every index below 6, and
+        // the checks were a sixth of a node visit's instructions.
+        #[inline(always)]
+        fn plane(b: &[Vec4; 6], i: usize) -> Vec4 {
+            debug_assert!(i < 6);
+            // SAFETY: `RayBox4::new` sets `near` and `far` to indices in 0..6 only.
+            unsafe { *b.get_unchecked(i) }
+        }
+        let tx0 = (plane(b, self.near[0]) - self.o[0]) * self.inv_d[0];
+        let ty0 = (plane(b, self.near[1]) - self.o[1]) * self.inv_d[1];
+        let tz0 = (plane(b, self.near[2]) - self.o[2]) * self.inv_d[2];
+        let tx1 = (plane(b, self.far[0]) - self.o[0]) * self.inv_d[0];
+        let ty1 = (plane(b, self.far[1]) - self.o[1]) * self.inv_d[1];
+        let tz1 = (plane(b, self.far[2]) - self.o[2]) * self.inv_d[2];
         let tnear = tx0.max(ty0).max(tz0).max(Vec4::ZERO);
         let tfar = tx1.min(ty1).min(tz1).min(Vec4::splat(tmax)) * GROW;
         (tnear.cmple(tfar).bitmask(), tnear)
@@ -463,17 +471,32 @@ trait PackRows<V> {
     fn row(&self, vertex: usize, axis: usize) -> V;
 }
 
+impl TriPack {
+    /// Row `v[vertex][axis]` without bounds checks: the lane test asks only for vertices
+    /// 0..3 and the axes of a [`WoopRayPack`], which `WoopRayPack::new` holds below 3 (the
+    /// checks were six instructions of every packet test).
+    #[inline(always)]
+    fn row_unchecked(&self, vertex: usize, axis: usize) -> &Row {
+        debug_assert!(vertex < 3 && axis < 3);
+        // SAFETY: both indices are below 3 (the callers' invariant above).
+        unsafe { self.v.get_unchecked(vertex).get_unchecked(axis) }
+    }
+}
+
 impl<V: Lanes8> PackRows<V> for &TriPack {
     #[inline(always)]
     fn row(&self, vertex: usize, axis: usize) -> V {
-        V::from_array(&self.v[vertex][axis])
+        V::from_array(self.row_unchecked(vertex, axis))
     }
 }
 
 impl<V: Lanes16> PackRows<V> for (&TriPack, &TriPack) {
     #[inline(always)]
     fn row(&self, vertex: usize, axis: usize) -> V {
-        V::load2(&self.0.v[vertex][axis], &self.1.v[vertex][axis])
+        V::load2(
+            self.0.row_unchecked(vertex, axis),
+            self.1.row_unchecked(vertex, axis),
+        )
     }
 }
 
