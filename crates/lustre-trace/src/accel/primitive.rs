@@ -55,18 +55,24 @@ impl WoopRay {
         } else {
             2
         };
-        let dd = d.to_array();
-        if !(dd[kz] != 0.0) || !d.is_finite() || !o.is_finite() {
+        // kx, ky follow kz cyclically, and the direction's components are read in that
+        // order: one `match` whose arms are constants, so the indices need no table, no
+        // bounds checks and no store and reload of the direction (a measurable share of a
+        // small scene's ray cost).
+        let (mut kx, mut ky, mut dx, mut dy, dz) = match kz {
+            0 => (1, 2, d.y, d.z, d.x),
+            1 => (2, 0, d.z, d.x, d.y),
+            _ => (0, 1, d.x, d.y, d.z),
+        };
+        if !(dz != 0.0) || !d.is_finite() || !o.is_finite() {
             return None;
         }
-        // kx, ky follow kz cyclically (a table: `% 3` on a run-time value is two integer
-        // divisions, a measurable share of a small scene's ray cost).
-        let (mut kx, mut ky) = [(1, 2), (2, 0), (0, 1)][kz];
         // Keep the winding: swap x and y if the dominant component is negative.
-        if dd[kz] < 0.0 {
+        if dz < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
+            std::mem::swap(&mut dx, &mut dy);
         }
-        let (sx, sy, sz) = (dd[kx] / dd[kz], dd[ky] / dd[kz], 1.0 / dd[kz]);
+        let (sx, sy, sz) = (dx / dz, dy / dz, 1.0 / dz);
         // Rows with one or two non-zero entries: unit(kx) - unit(kz) sx, unit(ky) -
         // unit(kz) sy, unit(kz) sz (the other entries are exact zeros).
         let (mut rx, mut ry, mut rz) = ([0.0f32; 3], [0.0f32; 3], [0.0f32; 3]);
