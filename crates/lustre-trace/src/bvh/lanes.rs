@@ -31,6 +31,10 @@ pub trait Lanes: Copy {
     fn add(self, o: Self) -> Self;
     fn sub(self, o: Self) -> Self;
     fn mul(self, o: Self) -> Self;
+    /// Lane-wise minimum and maximum. Which operand a lane gives where one is NaN differs
+    /// between the implementations: a caller's result must not depend on it.
+    fn min(self, o: Self) -> Self;
+    fn max(self, o: Self) -> Self;
     fn lt(self, o: Self) -> Self::Mask;
     fn gt(self, o: Self) -> Self::Mask;
     fn le(self, o: Self) -> Self::Mask;
@@ -119,6 +123,14 @@ where
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
         self.zip(o, |a, b| a * b)
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        self.zip(o, f32::min)
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        self.zip(o, f32::max)
     }
     #[inline(always)]
     fn lt(self, o: Self) -> u32 {
@@ -220,6 +232,14 @@ mod avx2 {
         fn mul(self, o: Self) -> Self {
             unsafe { Avx2(_mm256_mul_ps(self.0, o.0)) }
         }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            unsafe { Avx2(_mm256_min_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            unsafe { Avx2(_mm256_max_ps(self.0, o.0)) }
+        }
         // Ordered, non-signalling predicates: false where either lane is NaN, as the
         // scalar `<`, `>`, `<=`, `>=`, `==` are.
         #[inline(always)]
@@ -320,6 +340,14 @@ mod avx512 {
         #[inline(always)]
         fn mul(self, o: Self) -> Self {
             unsafe { Avx512(_mm512_mul_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            unsafe { Avx512(_mm512_min_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            unsafe { Avx512(_mm512_max_ps(self.0, o.0)) }
         }
         // Ordered, non-signalling predicates, as in the AVX2 lanes.
         #[inline(always)]

@@ -580,8 +580,11 @@ impl WoopRayPack {
             }
             (u, v, w) = (V::from_array(&ua), V::from_array(&va), V::from_array(&wa));
         }
-        let neg = V::or(V::or(u.lt(zero), v.lt(zero)), w.lt(zero));
-        let pos = V::or(V::or(u.gt(zero), v.gt(zero)), w.gt(zero));
+        // Edge functions of mixed signs miss: some below zero (their minimum is) and some
+        // above (their maximum is), four operations fewer than asking each one's sign.
+        // The two forms differ only where an edge function is NaN, and there det is NaN
+        // too, so the finiteness test below rejects the lane either way.
+        let mixed = V::and(u.min(v).min(w).lt(zero), u.max(v).max(w).gt(zero));
         let det = u.add(v).add(w);
         let t = u.mul(az).add(v.mul(bz)).add(w.mul(cz));
         let tmax_det = V::splat(tmax).mul(det);
@@ -590,7 +593,7 @@ impl WoopRayPack {
         let front = V::and(V::and(det.gt(zero), t.gt(zero)), t.le(tmax_det));
         let back = V::and(V::and(det.lt(zero), t.lt(zero)), t.ge(tmax_det));
         let finite = det.sub(det).eq(zero);
-        let ok = V::and(V::and_not(V::and(neg, pos), finite), V::or(front, back));
+        let ok = V::and(V::and_not(mixed, finite), V::or(front, back));
         LaneResult {
             ok: V::bits(ok),
             v,
