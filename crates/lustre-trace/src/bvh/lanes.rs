@@ -35,6 +35,9 @@ pub trait Lanes: Copy {
     /// between the implementations: a caller's result must not depend on it.
     fn min(self, o: Self) -> Self;
     fn max(self, o: Self) -> Self;
+    /// Each lane with its sign bit flipped where `s`'s lane has its sign bit set (exact:
+    /// a negation where `s` is negative, -0 or a NaN with the bit).
+    fn xor_sign(self, s: Self) -> Self;
     fn lt(self, o: Self) -> Self::Mask;
     fn gt(self, o: Self) -> Self::Mask;
     fn le(self, o: Self) -> Self::Mask;
@@ -131,6 +134,12 @@ where
     #[inline(always)]
     fn max(self, o: Self) -> Self {
         self.zip(o, f32::max)
+    }
+    #[inline(always)]
+    fn xor_sign(self, s: Self) -> Self {
+        self.zip(s, |a, s| {
+            f32::from_bits(a.to_bits() ^ (s.to_bits() & 0x8000_0000))
+        })
     }
     #[inline(always)]
     fn lt(self, o: Self) -> u32 {
@@ -240,6 +249,13 @@ mod avx2 {
         fn max(self, o: Self) -> Self {
             unsafe { Avx2(_mm256_max_ps(self.0, o.0)) }
         }
+        #[inline(always)]
+        fn xor_sign(self, s: Self) -> Self {
+            unsafe {
+                let sign = _mm256_and_ps(s.0, _mm256_set1_ps(-0.0));
+                Avx2(_mm256_xor_ps(self.0, sign))
+            }
+        }
         // Ordered, non-signalling predicates: false where either lane is NaN, as the
         // scalar `<`, `>`, `<=`, `>=`, `==` are.
         #[inline(always)]
@@ -348,6 +364,13 @@ mod avx512 {
         #[inline(always)]
         fn max(self, o: Self) -> Self {
             unsafe { Avx512(_mm512_max_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn xor_sign(self, s: Self) -> Self {
+            unsafe {
+                let sign = _mm512_and_ps(s.0, _mm512_set1_ps(-0.0));
+                Avx512(_mm512_xor_ps(self.0, sign))
+            }
         }
         // Ordered, non-signalling predicates, as in the AVX2 lanes.
         #[inline(always)]

@@ -589,11 +589,15 @@ impl WoopRayPack {
         let t = u.mul(az).add(v.mul(bz)).add(w.mul(cz));
         let tmax_det = V::splat(tmax).mul(det);
         // det > 0: 0 < t <= tmax det; det < 0: tmax det <= t < 0 (the scalar test's
-        // rejections); det finite (det - det is 0 only for a finite det).
-        let front = V::and(V::and(det.gt(zero), t.gt(zero)), t.le(tmax_det));
-        let back = V::and(V::and(det.lt(zero), t.lt(zero)), t.ge(tmax_det));
+        // rejections). Both are 0 < t' <= tmax det' with t and tmax det negated where det
+        // is negative (its sign bit flipped: exact, so the order is kept), five operations
+        // fewer than testing the two cases; neither form holds where det is zero (t' > 0
+        // and t' <= 0, or a NaN bound for an infinite tmax), and a NaN det fails
+        // `finite`. det finite: det - det is 0 only for a finite det.
+        let (t_signed, bound) = (t.xor_sign(det), tmax_det.xor_sign(det));
+        let in_range = V::and(t_signed.gt(zero), t_signed.le(bound));
         let finite = det.sub(det).eq(zero);
-        let ok = V::and(V::and_not(mixed, finite), V::or(front, back));
+        let ok = V::and(V::and_not(mixed, finite), in_range);
         LaneResult {
             ok: V::bits(ok),
             v,

@@ -316,3 +316,76 @@ unsafe fn avx2_queries(w: &WoopRayPack, p: &TriPack, tmax: f32) -> (Option<PackH
     use super::super::lanes::Avx2;
     (w.closest::<Avx2>(p, tmax), w.any::<Avx2>(p, tmax))
 }
+
+/// Degenerate triangles (a repeated vertex, collinear vertices, a point), whose determinant
+/// is zero or rounds near it, with back- and front-facing neighbours, an infinite and a
+/// finite tmax: the lane test's combined range check and its mixed-sign test decide as the
+/// scalar test does, in the portable lanes and in AVX2.
+#[test]
+fn degenerate_and_back_facing_triangles_decide_as_the_scalar_test() {
+    use crate::accel::WoopRay;
+    let mut rng = lustre_core::sampling::Rng::new(13, 0);
+    let mut r = || rng.uniform() * 2.0 - 1.0;
+    let mut hits = 0;
+    for round in 0..20_000 {
+        let a = Vec3::new(r(), r(), 0.0);
+        let b = Vec3::new(r(), r(), r() * 0.1);
+        let c = Vec3::new(r(), r(), r() * 0.1);
+        let tris: Vec<([Vec3; 3], u32)> = [
+            [a, a, b],
+            [a, b, a + (b - a) * 0.5],
+            [a, a, a],
+            [a, b, c],
+            [a, c, b],
+            [b, a, b],
+            [c, b, c * 1.0000001],
+            [a, b, b],
+        ]
+        .into_iter()
+        .enumerate()
+        .map(|(k, t)| (t, k as u32))
+        .collect();
+        // Rays through a vertex, an edge's midpoint, or the triangle's inside, from
+        // either side of the plane z = 0.
+        let target = match round % 3 {
+            0 => a,
+            1 => (a + b) * 0.5,
+            _ => (a + b + c) / 3.0,
+        };
+        let o = Vec3::new(r(), r(), if round % 2 == 0 { 2.0 } else { -2.0 });
+        let d = target - o;
+        let tmax = if round % 4 < 2 {
+            f32::INFINITY
+        } else {
+            0.5 + r().abs()
+        };
+        let Some(wr) = WoopRay::new(o, d) else {
+            continue;
+        };
+        let w4 = WoopRayPack::new(wr.o, wr.k, wr.shear);
+        let pack = TriPack::new(&tris);
+        let mut want: Option<PackHit> = None;
+        for (lane, (t, _)) in tris.iter().enumerate() {
+            if let Some((t, b1, b2)) = wr.triangle(t, tmax) {
+                if want.is_none_or(|w| t < w.t) {
+                    want = Some(PackHit { lane, t, b1, b2 });
+                }
+            }
+        }
+        hits += want.is_some() as usize;
+        assert_eq!(
+            w4.closest::<Portable<8>>(&pack, tmax),
+            want,
+            "round {round}"
+        );
+        assert_eq!(w4.any::<Portable<8>>(&pack, tmax), want.is_some());
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: AVX2 is present.
+            let (got, any) = unsafe { avx2_queries(&w4, &pack, tmax) };
+            assert_eq!(got, want, "AVX2: round {round}");
+            assert_eq!(any, want.is_some());
+        }
+    }
+    assert!(hits > 1000, "{hits}");
+}
