@@ -16,7 +16,7 @@ impl RayConsts {
         let w = WoopRay::new(o, d)?;
         Some(RayConsts {
             rb: RayBox4::new(o, d),
-            wr: WoopRayPack::new(w.o, w.k, w.shear),
+            wr: WoopRayPack::permuted(w.k, w.o_k, w.shear),
         })
     }
 }
@@ -38,6 +38,8 @@ pub(crate) struct WoopRay {
     /// for the 4-lane test, which indexes the packet's coordinate arrays instead.
     pub(crate) k: [usize; 3],
     pub(crate) shear: [f32; 3],
+    /// The origin's coordinates in the order (kx, ky, kz), as the packet test reads them.
+    pub(crate) o_k: [f32; 3],
 }
 
 impl WoopRay {
@@ -59,10 +61,10 @@ impl WoopRay {
         // order: one `match` whose arms are constants, so the indices need no table, no
         // bounds checks and no store and reload of the direction (a measurable share of a
         // small scene's ray cost).
-        let (mut kx, mut ky, mut dx, mut dy, dz) = match kz {
-            0 => (1, 2, d.y, d.z, d.x),
-            1 => (2, 0, d.z, d.x, d.y),
-            _ => (0, 1, d.x, d.y, d.z),
+        let (mut kx, mut ky, mut dx, mut dy, dz, mut ox, mut oy, oz) = match kz {
+            0 => (1, 2, d.y, d.z, d.x, o.y, o.z, o.x),
+            1 => (2, 0, d.z, d.x, d.y, o.z, o.x, o.y),
+            _ => (0, 1, d.x, d.y, d.z, o.x, o.y, o.z),
         };
         if !(dz != 0.0) || !d.is_finite() || !o.is_finite() {
             return None;
@@ -71,6 +73,7 @@ impl WoopRay {
         if dz < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
             std::mem::swap(&mut dx, &mut dy);
+            std::mem::swap(&mut ox, &mut oy);
         }
         let (sx, sy, sz) = (dx / dz, dy / dz, 1.0 / dz);
         // Rows with one or two non-zero entries: unit(kx) - unit(kz) sx, unit(ky) -
@@ -88,6 +91,7 @@ impl WoopRay {
             rz: Vec3::from_array(rz),
             k: [kx, ky, kz],
             shear: [sx, sy, sz],
+            o_k: [ox, oy, oz],
         })
     }
 

@@ -424,7 +424,7 @@ impl TriPack {
 /// (kx, ky, kz) and the shear (Sx, Sy, Sz) (Woop et al. 2013, Fig. 4). The packet's
 /// coordinate arrays are indexed by kx, ky, kz, so the permutation costs nothing per
 /// triangle.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WoopRayPack {
     k: [usize; 3],
     o: [f32; 3],
@@ -506,6 +506,17 @@ impl WoopRayPack {
         WoopRayPack {
             k: k.map(|a| a.min(2)),
             o: k.map(|a| o[a.min(2)]),
+            s: shear,
+        }
+    }
+
+    /// [`WoopRayPack::new`] from the origin already in the order (kx, ky, kz), as the
+    /// scalar ray's constants make it (without indexing the origin by run-time axes).
+    #[inline(always)]
+    pub fn permuted(k: [usize; 3], o_k: [f32; 3], shear: [f32; 3]) -> WoopRayPack {
+        WoopRayPack {
+            k: k.map(|a| a.min(2)),
+            o: o_k,
             s: shear,
         }
     }

@@ -193,6 +193,7 @@ fn packet_test_is_bit_identical_to_the_scalar_test() {
             continue;
         };
         let w4 = WoopRayPack::new(wr.o, wr.k, wr.shear);
+        assert_eq!(WoopRayPack::permuted(wr.k, wr.o_k, wr.shear), w4);
         let pack = TriPack::new(&tris);
         let mut want: Option<PackHit> = None;
         for (lane, (t, _)) in tris.iter().enumerate() {
@@ -363,6 +364,7 @@ fn degenerate_and_back_facing_triangles_decide_as_the_scalar_test() {
             continue;
         };
         let w4 = WoopRayPack::new(wr.o, wr.k, wr.shear);
+        assert_eq!(WoopRayPack::permuted(wr.k, wr.o_k, wr.shear), w4);
         let pack = TriPack::new(&tris);
         let mut want: Option<PackHit> = None;
         for (lane, (t, _)) in tris.iter().enumerate() {
