@@ -222,12 +222,20 @@ impl RayBox4 {
     pub fn hit(&self, n: &Node4, tmax: f32) -> (u32, Vec4) {
         const GROW: f32 = 1.0 + 2.0 * gamma(3);
         let b = &n.bounds;
-        let tx0 = (b[self.near[0]] - self.o[0]) * self.inv_d[0];
-        let ty0 = (b[self.near[1]] - self.o[1]) * self.inv_d[1];
-        let tz0 = (b[self.near[2]] - self.o[2]) * self.inv_d[2];
-        let tx1 = (b[self.far[0]] - self.o[0]) * self.inv_d[0];
-        let ty1 = (b[self.far[1]] - self.o[1]) * self.inv_d[1];
-        let tz1 = (b[self.far[2]] - self.o[2]) * self.inv_d[2];
+        // The planes are read without bounds checks: `new` makes every index below 6, and
+        // the checks were a sixth of a node visit's instructions.
+        #[inline(always)]
+        fn plane(b: &[Vec4; 6], i: usize) -> Vec4 {
+            debug_assert!(i < 6);
+            // SAFETY: `RayBox4::new` sets `near` and `far` to indices in 0..6 only.
+            unsafe { *b.get_unchecked(i) }
+        }
+        let tx0 = (plane(b, self.near[0]) - self.o[0]) * self.inv_d[0];
+        let ty0 = (plane(b, self.near[1]) - self.o[1]) * self.inv_d[1];
+        let tz0 = (plane(b, self.near[2]) - self.o[2]) * self.inv_d[2];
+        let tx1 = (plane(b, self.far[0]) - self.o[0]) * self.inv_d[0];
+        let ty1 = (plane(b, self.far[1]) - self.o[1]) * self.inv_d[1];
+        let tz1 = (plane(b, self.far[2]) - self.o[2]) * self.inv_d[2];
         let tnear = tx0.max(ty0).max(tz0).max(Vec4::ZERO);
         let tfar = tx1.min(ty1).min(tz1).min(Vec4::splat(tmax)) * GROW;
         (tnear.cmple(tfar).bitmask(), tnear)
@@ -416,7 +424,7 @@ impl TriPack {
 /// (kx, ky, kz) and the shear (Sx, Sy, Sz) (Woop et al. 2013, Fig. 4). The packet's
 /// coordinate arrays are indexed by kx, ky, kz, so the permutation costs nothing per
 /// triangle.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WoopRayPack {
     k: [usize; 3],
     o: [f32; 3],
@@ -463,17 +471,32 @@ trait PackRows<V> {
     fn row(&self, vertex: usize, axis: usize) -> V;
 }
 
+impl TriPack {
+    /// Row `v[vertex][axis]` without bounds checks: the lane test asks only for vertices
+    /// 0..3 and the axes of a [`WoopRayPack`], which `WoopRayPack::new` holds below 3 (the
+    /// checks were six instructions of every packet test).
+    #[inline(always)]
+    fn row_unchecked(&self, vertex: usize, axis: usize) -> &Row {
+        debug_assert!(vertex < 3 && axis < 3);
+        // SAFETY: both indices are below 3 (the callers' invariant above).
+        unsafe { self.v.get_unchecked(vertex).get_unchecked(axis) }
+    }
+}
+
 impl<V: Lanes8> PackRows<V> for &TriPack {
     #[inline(always)]
     fn row(&self, vertex: usize, axis: usize) -> V {
-        V::from_array(&self.v[vertex][axis])
+        V::from_array(self.row_unchecked(vertex, axis))
     }
 }
 
 impl<V: Lanes16> PackRows<V> for (&TriPack, &TriPack) {
     #[inline(always)]
     fn row(&self, vertex: usize, axis: usize) -> V {
-        V::load2(&self.0.v[vertex][axis], &self.1.v[vertex][axis])
+        V::load2(
+            self.0.row_unchecked(vertex, axis),
+            self.1.row_unchecked(vertex, axis),
+        )
     }
 }
 
@@ -483,6 +506,17 @@ impl WoopRayPack {
         WoopRayPack {
             k: k.map(|a| a.min(2)),
             o: k.map(|a| o[a.min(2)]),
+            s: shear,
+        }
+    }
+
+    /// [`WoopRayPack::new`] from the origin already in the order (kx, ky, kz), as the
+    /// scalar ray's constants make it (without indexing the origin by run-time axes).
+    #[inline(always)]
+    pub fn permuted(k: [usize; 3], o_k: [f32; 3], shear: [f32; 3]) -> WoopRayPack {
+        WoopRayPack {
+            k: k.map(|a| a.min(2)),
+            o: o_k,
             s: shear,
         }
     }
@@ -557,17 +591,24 @@ impl WoopRayPack {
             }
             (u, v, w) = (V::from_array(&ua), V::from_array(&va), V::from_array(&wa));
         }
-        let neg = V::or(V::or(u.lt(zero), v.lt(zero)), w.lt(zero));
-        let pos = V::or(V::or(u.gt(zero), v.gt(zero)), w.gt(zero));
+        // Edge functions of mixed signs miss: some below zero (their minimum is) and some
+        // above (their maximum is), four operations fewer than asking each one's sign.
+        // The two forms differ only where an edge function is NaN, and there det is NaN
+        // too, so the finiteness test below rejects the lane either way.
+        let mixed = V::and(u.min(v).min(w).lt(zero), u.max(v).max(w).gt(zero));
         let det = u.add(v).add(w);
         let t = u.mul(az).add(v.mul(bz)).add(w.mul(cz));
         let tmax_det = V::splat(tmax).mul(det);
         // det > 0: 0 < t <= tmax det; det < 0: tmax det <= t < 0 (the scalar test's
-        // rejections); det finite (det - det is 0 only for a finite det).
-        let front = V::and(V::and(det.gt(zero), t.gt(zero)), t.le(tmax_det));
-        let back = V::and(V::and(det.lt(zero), t.lt(zero)), t.ge(tmax_det));
+        // rejections). Both are 0 < t' <= tmax det' with t and tmax det negated where det
+        // is negative (its sign bit flipped: exact, so the order is kept), five operations
+        // fewer than testing the two cases; neither form holds where det is zero (t' > 0
+        // and t' <= 0, or a NaN bound for an infinite tmax), and a NaN det fails
+        // `finite`. det finite: det - det is 0 only for a finite det.
+        let (t_signed, bound) = (t.xor_sign(det), tmax_det.xor_sign(det));
+        let in_range = V::and(t_signed.gt(zero), t_signed.le(bound));
         let finite = det.sub(det).eq(zero);
-        let ok = V::and(V::and_not(V::and(neg, pos), finite), V::or(front, back));
+        let ok = V::and(V::and_not(mixed, finite), in_range);
         LaneResult {
             ok: V::bits(ok),
             v,
