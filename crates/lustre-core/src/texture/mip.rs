@@ -90,6 +90,37 @@ impl Level {
         let (x, y) = (x.clamp(-1e15, 1e15), y.clamp(-1e15, 1e15));
         let (x0, y0) = (floor_clamped(x), floor_clamped(y));
         let (tx, ty) = (x - x0 as f64, y - y0 as f64);
+        self.blend_taps::<N>(x0, y0, tx, ty, wrap)
+    }
+
+    /// The bilinear blend of the four taps at (x0, y0) and (x0 + 1, y0 + 1) with the
+    /// weights `tx`, `ty`, first `N` channels.
+    #[inline(always)]
+    fn blend_taps<const N: usize>(
+        &self,
+        x0: i64,
+        y0: i64,
+        tx: f64,
+        ty: f64,
+        wrap: Wrap,
+    ) -> [f64; N] {
+        let [a, b, c, d] = self.taps_at(x0, y0, wrap);
+        // A loop, not `array::from_fn`: the compiler keeps the blend in registers (its
+        // closure, for the second level of a trilinear read, it called out of line with
+        // the taps copied through the stack).
+        let mut out = [0.0; N];
+        for (k, o) in out.iter_mut().enumerate() {
+            let top = lerp(a[k] as f64, b[k] as f64, tx);
+            let bottom = lerp(c[k] as f64, d[k] as f64, tx);
+            *o = lerp(top, bottom, ty);
+        }
+        out
+    }
+
+    /// The texels of the four taps at (x0, y0) and (x0 + 1, y0 + 1): top left, top right,
+    /// bottom left, bottom right.
+    #[inline(always)]
+    fn taps_at(&self, x0: i64, y0: i64, wrap: Wrap) -> [[f32; 3]; 4] {
         // Inside the image (every mode reads the texels themselves): two rows of two. A
         // repeat moves the top-left tap into the image first, so that only the taps across
         // the image's edge take the wrapped path (the weights are the unwrapped ones).
@@ -100,27 +131,48 @@ impl Level {
             ),
             _ => (x0, y0),
         };
-        let (a, b, c, d) =
-            if (ix as u64) < self.width as u64 - 1 && (iy as u64) < self.height as u64 - 1 {
-                let i = iy as usize * self.width + ix as usize;
-                let (top, bottom) = (&self.texels[i..i + 2], &self.texels[i + self.width..][..2]);
-                (top[0], top[1], bottom[0], bottom[1])
-            } else {
-                let ([xa, xb], [ya, yb]) = self.tap_lines(x0, y0, wrap);
-                let (top, bottom) = (ya * self.width, yb * self.width);
-                (
-                    self.texels[top + xa],
-                    self.texels[top + xb],
-                    self.texels[bottom + xa],
-                    self.texels[bottom + xb],
-                )
-            };
-        std::array::from_fn(|k| {
-            let top = lerp(a[k] as f64, b[k] as f64, tx);
-            let bottom = lerp(c[k] as f64, d[k] as f64, tx);
-            lerp(top, bottom, ty)
-        })
+        if (ix as u64) < self.width as u64 - 1 && (iy as u64) < self.height as u64 - 1 {
+            let i = iy as usize * self.width + ix as usize;
+            let (top, bottom) = (&self.texels[i..i + 2], &self.texels[i + self.width..][..2]);
+            [top[0], top[1], bottom[0], bottom[1]]
+        } else {
+            let ([xa, xb], [ya, yb]) = self.tap_lines(x0, y0, wrap);
+            let (top, bottom) = (ya * self.width, yb * self.width);
+            [
+                self.texels[top + xa],
+                self.texels[top + xb],
+                self.texels[bottom + xa],
+                self.texels[bottom + xb],
+            ]
+        }
     }
+}
+
+/// The bilinear reads of `fine` and `coarse` at (u, v), first `N` channels: each the bits
+/// of [`Level::bilinear_channels`], their texel positions, floors and weights computed
+/// side by side (four lanes: x and y on each level).
+#[inline(always)]
+fn bilinear_pair<const N: usize>(
+    fine: &Level,
+    coarse: &Level,
+    u: f32,
+    v: f32,
+    wrap: Wrap,
+) -> ([f64; N], [f64; N]) {
+    let (u, v) = (finite_or_zero(u) as f64, finite_or_zero(v) as f64);
+    let coord = [u, v, u, v];
+    let size = [fine.size[0], fine.size[1], coarse.size[0], coarse.size[1]];
+    let mut cell = [0i64; 4];
+    let mut frac = [0.0; 4];
+    for (k, (c, f)) in cell.iter_mut().zip(frac.iter_mut()).enumerate() {
+        let x = (coord[k] * size[k] - 0.5).clamp(-1e15, 1e15);
+        *c = floor_clamped(x);
+        *f = x - *c as f64;
+    }
+    (
+        fine.blend_taps::<N>(cell[0], cell[1], frac[0], frac[1], wrap),
+        coarse.blend_taps::<N>(cell[2], cell[3], frac[2], frac[3], wrap),
+    )
 }
 
 impl Level {
@@ -295,12 +347,15 @@ impl MipMap {
         wrap: Wrap,
     ) -> [f64; N] {
         let (l0, t) = self.level_of_detail(duv_dx, duv_dy);
-        let a = self.levels[l0].bilinear_channels::<N>(u, v, wrap);
-        if t == 0.0 || l0 + 1 >= self.levels.len() {
-            return a;
+        let (a, b) = match (t == 0.0, self.levels.get(l0..l0 + 2)) {
+            (false, Some([fine, coarse])) => bilinear_pair::<N>(fine, coarse, u, v, wrap),
+            _ => return self.levels[l0].bilinear_channels::<N>(u, v, wrap),
+        };
+        let mut out = [0.0; N];
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = lerp(a[k], b[k], t);
         }
-        let b = self.levels[l0 + 1].bilinear_channels::<N>(u, v, wrap);
-        std::array::from_fn(|k| lerp(a[k], b[k], t))
+        out
     }
 
     /// The level below the footprint's level of detail and the blend toward the next one:
@@ -532,6 +587,73 @@ mod tests {
             MipMap::build(4, 4, vec![[f32::INFINITY; 3]; 16]).uniform(),
             None
         );
+    }
+
+    /// A bilinear read written plainly: every tap through `Wrap::index`, the float floor.
+    fn plain_bilinear(l: &Level, u: f32, v: f32, wrap: Wrap) -> [f64; 3] {
+        let finite = |c: f32| if c.is_finite() { c as f64 } else { 0.0 };
+        let x = (finite(u) * l.width as f64 - 0.5).clamp(-1e15, 1e15);
+        let y = (finite(v) * l.height as f64 - 0.5).clamp(-1e15, 1e15);
+        let (fx, fy) = (x.floor(), y.floor());
+        let (tx, ty) = (x - fx, y - fy);
+        let (x0, y0) = (fx as i64, fy as i64);
+        let tap =
+            |i: i64, j: i64| l.texels[wrap.index(j, l.height) * l.width + wrap.index(i, l.width)];
+        let (a, b, c, d) = (
+            tap(x0, y0),
+            tap(x0 + 1, y0),
+            tap(x0, y0 + 1),
+            tap(x0 + 1, y0 + 1),
+        );
+        std::array::from_fn(|k| {
+            let top = lerp(a[k] as f64, b[k] as f64, tx);
+            let bottom = lerp(c[k] as f64, d[k] as f64, tx);
+            lerp(top, bottom, ty)
+        })
+    }
+
+    #[test]
+    fn the_two_levels_read_side_by_side_give_the_plain_reads_bits() {
+        // A trilinear lookup's two bilinear reads, computed together, against each level
+        // read plainly and blended, bit for bit, on images of random texels (powers of two
+        // and not, thin ones), in every wrap mode, inside and across the edges, at footprints
+        // from under a texel to the whole image; and the one-level read likewise.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for (w, h) in [(64, 64), (37, 20), (1, 5), (3, 1), (16, 8)] {
+            let texels = (0..w * h).map(|_| [next(), next(), next()]).collect();
+            let m = MipMap::build(w, h, texels);
+            for i in 0..2000 {
+                let (u, v) = (next() * 5.0 - 2.0, next() * 5.0 - 2.0);
+                let scale = [1e-4, 1e-2, 0.1, 0.7][i % 4];
+                let d = [next() * scale, next() * scale];
+                let d2 = [next() * scale, -next() * scale];
+                for wrap in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror] {
+                    let (l0, t) = m.level_of_detail(d, d2);
+                    let a = plain_bilinear(&m.levels[l0], u, v, wrap);
+                    let want = match m.levels.get(l0 + 1) {
+                        Some(next) if t != 0.0 => {
+                            let b = plain_bilinear(next, u, v, wrap);
+                            std::array::from_fn(|k| lerp(a[k], b[k], t))
+                        }
+                        _ => a,
+                    };
+                    let got = m.trilinear_channels::<3>(u, v, d, d2, wrap);
+                    let scalar = m.trilinear_channels::<1>(u, v, d, d2, wrap);
+                    let one = m.levels[0].bilinear_channels::<3>(u, v, wrap);
+                    let plain_one = plain_bilinear(&m.levels[0], u, v, wrap);
+                    let bits = |x: [f64; 3]| x.map(f64::to_bits);
+                    assert_eq!(bits(got), bits(want), "{w}x{h} {i} {wrap:?}");
+                    assert_eq!(scalar[0].to_bits(), want[0].to_bits(), "{w}x{h} {i}");
+                    assert_eq!(bits(one), bits(plain_one), "{w}x{h} {i} {wrap:?}");
+                }
+            }
+        }
     }
 
     #[test]
