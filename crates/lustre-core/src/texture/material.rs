@@ -95,11 +95,11 @@ impl MaterialTextures {
 
 /// A renderer's own store of point materials, for a loop over many points of one thread
 /// (a tile): [`MaterialTextures::shared_in`]'s state and rules, without the thread-local
-/// look-up, and with the point's material lent rather than shared, so that its models
-/// always take changed values in place (no reference count, no new point material).
+/// look-up, and with the point's material owned by the store and lent rather than shared,
+/// so that it always takes changed values in place with no check of a reference count.
 #[derive(Default)]
 pub struct PointMaterials {
-    states: Vec<Slot>,
+    states: Vec<Slot<Material>>,
 }
 
 impl PointMaterials {
@@ -130,8 +130,8 @@ impl PointMaterials {
 /// the last point's bit for bit, the changed lobes' models updated in place when no one
 /// else holds the point material, else a new point material with them rebuilt.
 #[inline]
-fn refresh(
-    w: &mut Working,
+fn refresh<M: HeldMaterial>(
+    w: &mut Working<M>,
     textures: &MaterialTextures,
     material: &Material,
     p: &TexPoint,
@@ -197,7 +197,7 @@ fn refresh(
     // The previous point's material, changed in place where no one holds it any
     // more (the usual case: a renderer drops a point's material before the next).
     if let Some(at) = w.material.as_mut() {
-        if let Some(only) = Arc::get_mut(at) {
+        if let Some(only) = at.unique() {
             update_lobes(textures, &mut w.lobes, &mut only.lobes, material);
             return;
         }
@@ -206,7 +206,7 @@ fn refresh(
     // the changed ones rebuilt. The model names are for messages only: a point's
     // material leaves them empty, so that assembling it allocates nothing but the
     // lobe list.
-    let from = w.material.as_deref().unwrap_or(material);
+    let from = w.material.as_ref().map_or(material, HeldMaterial::material);
     let mut lobes: Vec<Lobe> = from
         .lobes
         .iter()
@@ -217,7 +217,7 @@ fn refresh(
         })
         .collect();
     update_lobes(textures, &mut w.lobes, &mut lobes, material);
-    let at = Arc::new(Material {
+    let at = M::hold(Material {
         name: String::new(),
         lobes,
         subsurface: material.subsurface.clone(),
@@ -230,7 +230,12 @@ fn refresh(
 /// [`refresh`]'s comparison of the values with the last point's in RGB mode (no texel
 /// spectra to make, compare or keep): true when some value changed.
 #[inline]
-fn refresh_rgb(w: &mut Working, textures: &MaterialTextures, p: &TexPoint, fresh: bool) -> bool {
+fn refresh_rgb<M>(
+    w: &mut Working<M>,
+    textures: &MaterialTextures,
+    p: &TexPoint,
+    fresh: bool,
+) -> bool {
     let mut changed = false;
     for (tl, wl) in textures.lobes.iter().zip(w.lobes.iter_mut()) {
         for (tp, param) in tl.params.iter().zip(wl.params.iter_mut()) {
@@ -339,10 +344,51 @@ struct WorkingLobe {
 }
 
 /// One thread's working state of one material.
-struct Working {
+struct Working<M = Arc<Material>> {
     lobes: Vec<WorkingLobe>,
     /// The point material for the values in `lobes`; `None` before the first point.
-    material: Option<Arc<Material>>,
+    material: Option<M>,
+}
+
+/// How a working state holds its point material: shared (`Arc<Material>`, which
+/// [`MaterialTextures::shared_in`] hands out, so that it changes in place only where its
+/// reference count says the caller has dropped it) or owned (`Material`, which
+/// [`PointMaterials`] only lends, so that it is always free to change in place).
+trait HeldMaterial {
+    fn hold(material: Material) -> Self;
+    fn material(&self) -> &Material;
+    /// The material, where no one else holds it.
+    fn unique(&mut self) -> Option<&mut Material>;
+}
+
+impl HeldMaterial for Arc<Material> {
+    #[inline]
+    fn hold(material: Material) -> Self {
+        Arc::new(material)
+    }
+    #[inline]
+    fn material(&self) -> &Material {
+        self
+    }
+    #[inline]
+    fn unique(&mut self) -> Option<&mut Material> {
+        Arc::get_mut(self)
+    }
+}
+
+impl HeldMaterial for Material {
+    #[inline]
+    fn hold(material: Material) -> Self {
+        material
+    }
+    #[inline]
+    fn material(&self) -> &Material {
+        self
+    }
+    #[inline]
+    fn unique(&mut self) -> Option<&mut Material> {
+        Some(self)
+    }
 }
 
 /// Run `f` on this thread's working state of a material's textured lobes, made on first
@@ -366,13 +412,13 @@ fn with_working<R>(
 }
 
 /// A material's working state and the textures it belongs to.
-type Slot = (Weak<MaterialTextures>, Working);
+type Slot<M = Arc<Material>> = (Weak<MaterialTextures>, Working<M>);
 
 /// The index of the working state of a material's textures in `states`, made on first
 /// use (the last one made or found is tried first).
 #[inline]
-fn find_working(
-    states: &mut Vec<Slot>,
+fn find_working<M>(
+    states: &mut Vec<Slot<M>>,
     textures: &Arc<MaterialTextures>,
     material: &Material,
 ) -> usize {
@@ -394,7 +440,7 @@ fn find_working(
 /// entry in the lobe's set (the first point writes them all before the first build),
 /// found by index after.
 #[cold]
-fn new_working(textures: &MaterialTextures, material: &Material) -> Working {
+fn new_working<M>(textures: &MaterialTextures, material: &Material) -> Working<M> {
     let lobes = textures
         .lobes
         .iter()
