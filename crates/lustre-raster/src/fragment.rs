@@ -516,7 +516,9 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
                 out.push(background_at(k));
                 continue;
             }
-            let pixel = [rect.x0 + (k % w) as i64, rect.y0 + (k / w) as i64];
+            // The pixel's coordinates, made only where a pixel is shaded here (a queued
+            // pixel's kernel needs none).
+            let pixel = || [rect.x0 + (k % w) as i64, rect.y0 + (k / w) as i64];
             out.push(if samples == 1 {
                 match ids[0] {
                     NO_TRIANGLE => background_at(k),
@@ -526,7 +528,7 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
                     {
                         [0.0; 3]
                     }
-                    gid => shader.pixel(gid, attrs[0], pixel),
+                    gid => shader.pixel(gid, attrs[0], pixel()),
                 }
             } else {
                 // The background is looked up only for a pixel some sample of which is uncovered.
@@ -535,7 +537,7 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
                 } else {
                     [0.0; 3]
                 };
-                shader.resolve(ids, attrs, pixel, background)
+                shader.resolve(ids, attrs, pixel(), background)
             });
             if let Some(queue) = lanes.as_mut().filter(|q| q.is_full()) {
                 shader.shade_queued(queue, &mut out);
