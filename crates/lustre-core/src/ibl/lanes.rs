@@ -180,17 +180,15 @@ impl EnvShading<'_> {
     }
 }
 
-/// `Spectrum::sanitized` of every lane, as selections the compiler vectorises: `is_finite()
-/// && v > 0` is `0 < v < infinity`.
+/// `Spectrum::sanitized` of every lane: `is_finite() && v > 0` tested on the bits as
+/// integers, as `F8::positive_finite` does (positive finite floats are the bit patterns 1 to
+/// 0x7f7f_ffff), a selection without branches.
 #[inline(always)]
 pub fn sanitize_lanes(out: &mut [Spectrum; LANES]) {
     for o in out {
         for v in &mut o.0 {
-            *v = if *v > 0.0 && *v < f32::INFINITY {
-                *v
-            } else {
-                0.0
-            };
+            let keep = v.to_bits().wrapping_sub(1) < 0x7f7f_ffff;
+            *v = f32::from_bits(v.to_bits() & if keep { u32::MAX } else { 0 });
         }
     }
 }
