@@ -475,6 +475,7 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
         walk: None,
         last: None,
         object_hint: 0,
+        laned: None,
     };
     let samples = vis.samples;
     let rect = vis.rect;
@@ -496,11 +497,8 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
     };
     let background = (!ctx.background.is_uniform() && vis.id.contains(&NO_TRIANGLE))
         .then(|| ctx.background.tile_where(rect, shown));
-    let background_at = |k: usize| {
-        background
-            .as_ref()
-            .map_or(ctx.background.colour(), |b| b[k])
-    };
+    let uniform = ctx.background.colour();
+    let background_at = |k: usize| background.as_ref().map_or(uniform, |b| b[k]);
     // Per-pixel Phong's common case queues pixels for the eight-lane kernel; a queued
     // pixel's place in `out` is filled when its batch is shaded.
     let mut lanes = (samples == 1 && ctx.lanes.is_some()).then(Batch::new);
@@ -564,6 +562,10 @@ struct PixelShader<'c, 'g> {
     /// Neighbouring pixels often show the same triangle: the last lookup is kept.
     last: Option<(u32, TriangleRef<'g>)>,
     object_hint: usize,
+    /// The last object `queue` met and what it takes from it: its material, whether its
+    /// transform mirrors space and whether the material is textured, or None where the
+    /// lane kernel does not shade it (pixels of a tile mostly show one object).
+    laned: Option<(usize, Option<(usize, bool, bool)>)>,
 }
 
 impl<'g> PixelShader<'_, 'g> {
@@ -617,12 +619,23 @@ impl<'g> PixelShader<'_, 'g> {
             return false;
         };
         let tri = self.triangle(gid);
-        let obj = &self.geo.objects[tri.object];
-        if obj.use_tangents || !lanes.accepts(obj.material) {
+        let laned = match self.laned {
+            Some((object, laned)) if object == tri.object => laned,
+            _ => {
+                let obj = &self.geo.objects[tri.object];
+                let laned = (!obj.use_tangents && lanes.accepts(obj.material)).then(|| {
+                    let textured = self.ctx.scene.materials[obj.material].textures.is_some();
+                    (obj.material, obj.mirrors, textured)
+                });
+                self.laned = Some((tri.object, laned));
+                laned
+            }
+        };
+        let Some((material, mirrors, textured)) = laned else {
             return false;
-        }
-        queue.push(slot, tri, obj.material, obj.mirrors, a);
-        if self.ctx.scene.materials[obj.material].textures.is_some() {
+        };
+        queue.push(slot, tri, material, mirrors, a);
+        if textured {
             let plane = self.tex.plane(self.ctx, self.geo, &tri);
             queue.set_texture_plane(plane);
         }
