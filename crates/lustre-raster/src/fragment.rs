@@ -475,6 +475,7 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
         walk: None,
         last: None,
         object_hint: 0,
+        run: None,
         laned: None,
     };
     let samples = vis.samples;
@@ -559,22 +560,60 @@ struct PixelShader<'c, 'g> {
     rect: PixelRect,
     /// Fast Phong's forward differences along the current span.
     walk: Option<SpanWalk>,
-    /// Neighbouring pixels often show the same triangle: the last lookup is kept.
+    /// Neighbouring pixels often show the same clipped triangle: its lookup is kept.
     last: Option<(u32, TriangleRef<'g>)>,
     object_hint: usize,
+    /// The object of the last original triangle looked up.
+    run: Option<ObjectRun<'c>>,
     /// The last object `queue` met and what it takes from it: its material, whether its
     /// transform mirrors space and whether the material is textured, or None where the
     /// lane kernel does not shade it (pixels of a tile mostly show one object).
     laned: Option<(usize, Option<(usize, bool, bool)>)>,
 }
 
-impl<'g> PixelShader<'_, 'g> {
+/// What [`Geometry::triangle_near`] reads of one object to find its original triangles.
+#[derive(Clone, Copy)]
+struct ObjectRun<'c> {
+    /// Index into the object table.
+    object: usize,
+    tri_base: u32,
+    tri_count: u32,
+    vertex_base: usize,
+    indices: &'c [[u32; 3]],
+}
+
+impl<'c, 'g> PixelShader<'c, 'g> {
+    /// [`Geometry::triangle_near`]: an original triangle of the last object met is made
+    /// from that object's index list directly, any other triangle looked up (a clipped
+    /// one kept while consecutive pixels show it).
     fn triangle(&mut self, gid: u32) -> TriangleRef<'g> {
+        if let Some(run) = &self.run {
+            if gid.wrapping_sub(run.tri_base) < run.tri_count {
+                let idx = run.indices[(gid - run.tri_base) as usize];
+                return TriangleRef {
+                    verts: &self.geo.vertices,
+                    v: idx.map(|i| run.vertex_base + i as usize),
+                    object: run.object,
+                    original: gid,
+                };
+            }
+        }
         match &self.last {
             Some((id, tri)) if *id == gid => *tri,
             _ => {
                 let tri = self.geo.triangle_near(self.ctx, gid, &mut self.object_hint);
-                self.last = Some((gid, tri));
+                if gid < self.geo.total_tris {
+                    let o = &self.geo.objects[tri.object];
+                    self.run = Some(ObjectRun {
+                        object: tri.object,
+                        tri_base: o.tri_base,
+                        tri_count: o.tri_count,
+                        vertex_base: o.vertex_base as usize,
+                        indices: &self.ctx.scene.objects[o.index].mesh.indices,
+                    });
+                } else {
+                    self.last = Some((gid, tri));
+                }
                 tri
             }
         }
