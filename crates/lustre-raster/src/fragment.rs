@@ -565,10 +565,20 @@ struct PixelShader<'c, 'g> {
     object_hint: usize,
     /// The object of the last original triangle looked up.
     run: Option<ObjectRun<'c>>,
-    /// The last object `queue` met and what it takes from it: its material, whether its
-    /// transform mirrors space and whether the material is textured, or None where the
-    /// lane kernel does not shade it (pixels of a tile mostly show one object).
-    laned: Option<(usize, Option<(usize, bool, bool)>)>,
+    /// The last object `queue` met (its index into the object table) and what it takes
+    /// from it, or None where the lane kernel does not shade it (pixels of a tile mostly
+    /// show one object).
+    laned: Option<(usize, Option<Laned>)>,
+}
+
+/// What the lane queue takes from an object it shades.
+#[derive(Clone, Copy)]
+struct Laned {
+    material: usize,
+    /// The object's transform mirrors space.
+    mirrors: bool,
+    /// Its material is textured.
+    textured: bool,
 }
 
 /// What [`Geometry::triangle_near`] reads of one object to find its original triangles.
@@ -662,15 +672,21 @@ impl<'c, 'g> PixelShader<'c, 'g> {
             Some((object, laned)) if object == tri.object => laned,
             _ => {
                 let obj = &self.geo.objects[tri.object];
-                let laned = (!obj.use_tangents && lanes.accepts(obj.material)).then(|| {
-                    let textured = self.ctx.scene.materials[obj.material].textures.is_some();
-                    (obj.material, obj.mirrors, textured)
+                let laned = (!obj.use_tangents && lanes.accepts(obj.material)).then(|| Laned {
+                    material: obj.material,
+                    mirrors: obj.mirrors,
+                    textured: self.ctx.scene.materials[obj.material].textures.is_some(),
                 });
                 self.laned = Some((tri.object, laned));
                 laned
             }
         };
-        let Some((material, mirrors, textured)) = laned else {
+        let Some(Laned {
+            material,
+            mirrors,
+            textured,
+        }) = laned
+        else {
             return false;
         };
         queue.push(slot, tri, material, mirrors, a);
