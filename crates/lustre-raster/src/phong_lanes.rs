@@ -221,9 +221,12 @@ impl<'g> Batch<'g> {
         self.tri[l] = Some(tri);
         self.material[l] = material;
         (self.q[l], self.qb1[l], self.qb2[l]) = (a.y, a.z, a.w);
+        // The normals cut to the positions' length: one bounds test a corner serves both.
+        let world = &tri.verts.world[..];
+        let normal = &tri.verts.normal[..world.len()];
         for k in 0..3 {
-            self.corner[k].set(l, tri.verts.world[tri.v[k]]);
-            self.normal[k].set(l, tri.verts.normal[tri.v[k]]);
+            self.corner[k].set(l, world[tri.v[k]]);
+            self.normal[k].set(l, normal[tri.v[k]]);
         }
         self.mirrors[l] = if mirrors { ALL } else { 0 };
         self.len += 1;
