@@ -475,6 +475,8 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
         walk: None,
         last: None,
         object_hint: 0,
+        run: None,
+        laned: None,
     };
     let samples = vis.samples;
     let rect = vis.rect;
@@ -496,11 +498,8 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
     };
     let background = (!ctx.background.is_uniform() && vis.id.contains(&NO_TRIANGLE))
         .then(|| ctx.background.tile_where(rect, shown));
-    let background_at = |k: usize| {
-        background
-            .as_ref()
-            .map_or(ctx.background.colour(), |b| b[k])
-    };
+    let uniform = ctx.background.colour();
+    let background_at = |k: usize| background.as_ref().map_or(uniform, |b| b[k]);
     // Per-pixel Phong's common case queues pixels for the eight-lane kernel; a queued
     // pixel's place in `out` is filled when its batch is shaded.
     let mut lanes = (samples == 1 && ctx.lanes.is_some()).then(Batch::new);
@@ -516,7 +515,9 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
                 out.push(background_at(k));
                 continue;
             }
-            let pixel = [rect.x0 + (k % w) as i64, rect.y0 + (k / w) as i64];
+            // The pixel's coordinates, made only where a pixel is shaded here (a queued
+            // pixel's kernel needs none).
+            let pixel = || [rect.x0 + (k % w) as i64, rect.y0 + (k / w) as i64];
             out.push(if samples == 1 {
                 match ids[0] {
                     NO_TRIANGLE => background_at(k),
@@ -526,7 +527,7 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
                     {
                         [0.0; 3]
                     }
-                    gid => shader.pixel(gid, attrs[0], pixel),
+                    gid => shader.pixel(gid, attrs[0], pixel()),
                 }
             } else {
                 // The background is looked up only for a pixel some sample of which is uncovered.
@@ -535,7 +536,7 @@ pub(crate) fn shade_tile(ctx: &Context, geo: &Geometry, vis: &Visibility) -> Opt
                 } else {
                     [0.0; 3]
                 };
-                shader.resolve(ids, attrs, pixel, background)
+                shader.resolve(ids, attrs, pixel(), background)
             });
             if let Some(queue) = lanes.as_mut().filter(|q| q.is_full()) {
                 shader.shade_queued(queue, &mut out);
@@ -559,18 +560,70 @@ struct PixelShader<'c, 'g> {
     rect: PixelRect,
     /// Fast Phong's forward differences along the current span.
     walk: Option<SpanWalk>,
-    /// Neighbouring pixels often show the same triangle: the last lookup is kept.
+    /// Neighbouring pixels often show the same clipped triangle: its lookup is kept.
     last: Option<(u32, TriangleRef<'g>)>,
     object_hint: usize,
+    /// The object of the last original triangle looked up.
+    run: Option<ObjectRun<'c>>,
+    /// The last object `queue` met (its index into the object table) and what it takes
+    /// from it, or None where the lane kernel does not shade it (pixels of a tile mostly
+    /// show one object).
+    laned: Option<(usize, Option<Laned>)>,
 }
 
-impl<'g> PixelShader<'_, 'g> {
+/// What the lane queue takes from an object it shades.
+#[derive(Clone, Copy)]
+struct Laned {
+    material: usize,
+    /// The object's transform mirrors space.
+    mirrors: bool,
+    /// Its material is textured.
+    textured: bool,
+}
+
+/// What [`Geometry::triangle_near`] reads of one object to find its original triangles.
+#[derive(Clone, Copy)]
+struct ObjectRun<'c> {
+    /// Index into the object table.
+    object: usize,
+    tri_base: u32,
+    tri_count: u32,
+    vertex_base: usize,
+    indices: &'c [[u32; 3]],
+}
+
+impl<'c, 'g> PixelShader<'c, 'g> {
+    /// [`Geometry::triangle_near`]: an original triangle of the last object met is made
+    /// from that object's index list directly, any other triangle looked up (a clipped
+    /// one kept while consecutive pixels show it).
     fn triangle(&mut self, gid: u32) -> TriangleRef<'g> {
+        if let Some(run) = &self.run {
+            if gid.wrapping_sub(run.tri_base) < run.tri_count {
+                let idx = run.indices[(gid - run.tri_base) as usize];
+                return TriangleRef {
+                    verts: &self.geo.vertices,
+                    v: idx.map(|i| run.vertex_base + i as usize),
+                    object: run.object,
+                    original: gid,
+                };
+            }
+        }
         match &self.last {
             Some((id, tri)) if *id == gid => *tri,
             _ => {
                 let tri = self.geo.triangle_near(self.ctx, gid, &mut self.object_hint);
-                self.last = Some((gid, tri));
+                if gid < self.geo.total_tris {
+                    let o = &self.geo.objects[tri.object];
+                    self.run = Some(ObjectRun {
+                        object: tri.object,
+                        tri_base: o.tri_base,
+                        tri_count: o.tri_count,
+                        vertex_base: o.vertex_base as usize,
+                        indices: &self.ctx.scene.objects[o.index].mesh.indices,
+                    });
+                } else {
+                    self.last = Some((gid, tri));
+                }
                 tri
             }
         }
@@ -615,12 +668,29 @@ impl<'g> PixelShader<'_, 'g> {
             return false;
         };
         let tri = self.triangle(gid);
-        let obj = &self.geo.objects[tri.object];
-        if obj.use_tangents || !lanes.accepts(obj.material) {
+        let laned = match self.laned {
+            Some((object, laned)) if object == tri.object => laned,
+            _ => {
+                let obj = &self.geo.objects[tri.object];
+                let laned = (!obj.use_tangents && lanes.accepts(obj.material)).then(|| Laned {
+                    material: obj.material,
+                    mirrors: obj.mirrors,
+                    textured: self.ctx.scene.materials[obj.material].textures.is_some(),
+                });
+                self.laned = Some((tri.object, laned));
+                laned
+            }
+        };
+        let Some(Laned {
+            material,
+            mirrors,
+            textured,
+        }) = laned
+        else {
             return false;
-        }
-        queue.push(slot, tri, obj.material, obj.mirrors, a);
-        if self.ctx.scene.materials[obj.material].textures.is_some() {
+        };
+        queue.push(slot, tri, material, mirrors, a);
+        if textured {
             let plane = self.tex.plane(self.ctx, self.geo, &tri);
             queue.set_texture_plane(plane);
         }
