@@ -508,14 +508,10 @@ impl<'a> Tracer<'a> {
         } else {
             -1.0
         };
-        // Which light directions this vertex can use: the viewer's side for reflection
-        // models, either side (shading and geometric sides agreeing) for transmission.
-        let usable = |wi_l: Vec3, wi: Vec3| {
-            if transmissive {
-                sides_agree(wi_l.z, wi, ng)
-            } else {
-                wi_l.z > 0.0 && wi.dot(ng) * side > 0.0
-            }
+        let usable = UsableSides {
+            transmissive,
+            ng,
+            side,
         };
         let wo_l = frame.to_local(wo);
         let beta = p.beta;
@@ -575,7 +571,7 @@ impl<'a> Tracer<'a> {
                     &frame,
                     wo_l,
                     ng,
-                    &usable,
+                    usable,
                     s.p,
                     u_sel / self.p_env,
                     u_light,
@@ -593,7 +589,7 @@ impl<'a> Tracer<'a> {
             if let Some(mut ls) = self.emitters.sample_at(accel, s.p, u_sel, u_light, ctx) {
                 ls.pdf *= 1.0 - self.p_env;
                 let wi_l = frame.to_local(ls.wi);
-                if usable(wi_l, ls.wi) && !ls.le.is_black() {
+                if usable.accepts(wi_l, ls.wi) && !ls.le.is_black() {
                     let f = material.eval(wo_l, wi_l, ctx);
                     if !f.is_black() {
                         let o = Accel::offset_by(s.p, ng, ls.wi, offset_e);
@@ -663,6 +659,30 @@ impl<'a> Tracer<'a> {
     }
 }
 
+/// Which light directions a path vertex can use: the viewer's side for reflection models,
+/// either side (shading and geometric sides agreeing) for transmission. A plain value with
+/// an inlined test, so the light samples' checks need no call or captured references.
+#[derive(Clone, Copy)]
+struct UsableSides {
+    transmissive: bool,
+    /// The unit geometric normal.
+    ng: Vec3,
+    /// The viewer's side of `ng` (1 or -1; 1 for transmission).
+    side: f32,
+}
+
+impl UsableSides {
+    /// Whether light arriving along `wi` (world), `wi_l` in the shading frame, is usable.
+    #[inline]
+    fn accepts(self, wi_l: Vec3, wi: Vec3) -> bool {
+        if self.transmissive {
+            sides_agree(wi_l.z, wi, self.ng)
+        } else {
+            wi_l.z > 0.0 && wi.dot(self.ng) * self.side > 0.0
+        }
+    }
+}
+
 impl Tracer<'_> {
     /// The colour context and lecture lights of one wavelength in every lane (a spectral
     /// path that kept only that wavelength; see transmission.rs).
@@ -693,7 +713,7 @@ impl Tracer<'_> {
         frame: &Frame,
         wo_l: Vec3,
         ng: Vec3,
-        usable: &dyn Fn(Vec3, Vec3) -> bool,
+        usable: UsableSides,
         x: Vec3,
         u_sel: f32,
         u: glam::Vec2,
@@ -703,7 +723,7 @@ impl Tracer<'_> {
             return;
         };
         let wi_l = frame.to_local(es.wi);
-        if !usable(wi_l, es.wi) {
+        if !usable.accepts(wi_l, es.wi) {
             return;
         }
         let le = env.env.radiance(es.wi, ctx);
