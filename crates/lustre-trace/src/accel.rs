@@ -709,8 +709,9 @@ impl Accel {
     }
 
     /// A ray origin just off the surface at `p` (geometric normal `ng`) on the side that
-    /// the direction `w` leaves toward.
-    #[inline]
+    /// the direction `w` leaves toward. Always inlined: a call passes its three vectors
+    /// through memory and makes the caller spill its live vector registers around it.
+    #[inline(always)]
     pub fn offset(&self, p: Vec3, ng: Vec3, w: Vec3) -> Vec3 {
         Self::offset_by(p, ng, w, self.offset_scale(p))
     }
