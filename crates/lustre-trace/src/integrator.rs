@@ -438,9 +438,8 @@ impl<'a> Tracer<'a> {
             p.done = true;
             return;
         }
-        let ray = p.ray;
-        let s = accel.surface(&ray, &hit);
-        let wo = (-ray.d).normalize_or_zero();
+        let s = accel.surface(&p.ray, &hit);
+        let wo = (-p.ray.d).normalize_or_zero();
 
         if let Some(li) = s.light {
             let le = self.emitters.le_at(li, s.ng, wo, ctx);
