@@ -55,6 +55,7 @@ impl Accel {
     }
 
     /// World-space geometry at a hit.
+    #[inline(always)]
     pub fn surface(&self, ray: &Ray, hit: &Hit) -> Surface {
         let inst = &self.instances[hit.inst as usize];
         match inst.shape {
