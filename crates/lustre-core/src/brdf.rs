@@ -130,6 +130,15 @@ pub trait Brdf: Send + Sync + Debug {
 
     fn lobes(&self) -> LobeFlags;
 
+    /// True when the model is Lambertian in every context: `eval` returns one value for
+    /// every pair of directions above the horizon (`z` not <= 0) and zero for the others,
+    /// and `sample` and `pdf` are the trait's defaults (cosine-weighted). A renderer may
+    /// then evaluate it from that one value without calling the model per direction.
+    /// False, the default, promises nothing.
+    fn is_lambertian(&self) -> bool {
+        false
+    }
+
     /// Directional albedo: the integral of f_r cos theta_i over the hemisphere for a given wo.
     /// The default estimates it with a fixed stratified set of importance samples, so the
     /// answer is deterministic.

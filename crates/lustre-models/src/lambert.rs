@@ -69,6 +69,10 @@ impl Brdf for Lambert {
         LobeFlags::DIFFUSE
     }
 
+    fn is_lambertian(&self) -> bool {
+        true
+    }
+
     fn albedo(&self, wo: Vec3, ctx: &EvalContext) -> Spectrum {
         if wo.z <= 0.0 {
             Spectrum::ZERO

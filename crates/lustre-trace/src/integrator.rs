@@ -25,6 +25,7 @@
 //! before it reaches the film, so the image converges to the spectral integral as samples
 //! are added.
 
+mod diffuse;
 mod path_state;
 mod shading_frame;
 
@@ -38,6 +39,7 @@ use crate::sampler::{PathSampler, VertexDraws};
 use crate::subsurface::SubsurfaceLight;
 use crate::transmission::{keep_lane, sides_agree};
 use crate::Integrator;
+use diffuse::DiffuseLobe;
 use glam::Vec3;
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::color::{sample_wavelengths, SpectralSum, UNIFORM_LAMBDA_PDF};
@@ -105,13 +107,20 @@ pub struct Tracer<'a> {
 struct MaterialKind {
     transmits: bool,
     purely_specular: bool,
+    /// RGB renders: the material as one Lambertian lobe, evaluated and sampled without
+    /// calling its model (the same bits).
+    diffuse: Option<DiffuseLobe>,
 }
 
 impl MaterialKind {
-    fn of(m: &lustre_core::material::Material) -> MaterialKind {
+    fn of(m: &lustre_core::material::Material, mode: ColorMode) -> MaterialKind {
         MaterialKind {
             transmits: m.transmits(),
             purely_specular: m.is_purely_specular(),
+            diffuse: match mode {
+                ColorMode::Rgb => DiffuseLobe::of(m, &EvalContext::RGB),
+                ColorMode::Spectral => None,
+            },
         }
     }
 }
@@ -175,7 +184,11 @@ impl<'a> Tracer<'a> {
             subsurface: SubsurfaceLight::build(scene, accel),
             footprint: lustre_core::texture::footprint::PixelFootprint::new(&scene.camera),
             sample_clamp: scene.settings.sample_clamp,
-            material_kinds: scene.materials.iter().map(MaterialKind::of).collect(),
+            material_kinds: scene
+                .materials
+                .iter()
+                .map(|m| MaterialKind::of(m, scene.settings.color_mode))
+                .collect(),
         }
     }
 
@@ -480,7 +493,7 @@ impl<'a> Tracer<'a> {
                     None => lustre_core::texture::TexPoint::default(),
                 };
                 at_hit = material.at_point_in(&tp, ctx.mode).into_owned();
-                (&at_hit, MaterialKind::of(&at_hit))
+                (&at_hit, MaterialKind::of(&at_hit, ctx.mode))
             }
         };
 
@@ -589,12 +602,18 @@ impl<'a> Tracer<'a> {
                 ls.pdf *= 1.0 - self.p_env;
                 let wi_l = frame.to_local(ls.wi);
                 if usable.accepts(wi_l, ls.wi) && !ls.le.is_black() {
-                    let f = material.eval(wo_l, wi_l, ctx);
+                    let f = match kind.diffuse {
+                        Some(d) => d.eval(wo_l, wi_l),
+                        None => material.eval(wo_l, wi_l, ctx),
+                    };
                     if !f.is_black() {
                         let o = Accel::offset_by(s.p, ng, ls.wi, offset_e);
                         let target = accel.offset(ls.p, ls.n, o - ls.p);
                         let shadow = Ray::new(o, target - o, 1.0 - SHADOW_SHORTEN);
-                        let pb = material.pdf(wo_l, wi_l, ctx);
+                        let pb = match kind.diffuse {
+                            Some(d) => d.pdf(wo_l, wi_l),
+                            None => material.pdf(wo_l, wi_l, ctx),
+                        };
                         let w = power_heuristic(1.0, ls.pdf, 1.0, pb);
                         let c = beta * f * ls.le * (wi_l.z.abs() * w / ls.pdf);
                         p.pending = Some((shadow, c, p.only_delta));
@@ -609,7 +628,12 @@ impl<'a> Tracer<'a> {
             let uc = rng.uniform();
             material.sample_bsdf(wo_l, uc, rng.uniform2(), ctx)
         } else {
-            material.sample(wo_l, rng.uniform2(), ctx).map(Into::into)
+            let u = rng.uniform2();
+            match kind.diffuse {
+                Some(d) => d.sample(wo_l, u),
+                None => material.sample(wo_l, u, ctx),
+            }
+            .map(Into::into)
         };
         let Some(bs) = sampled else {
             return;
