@@ -58,6 +58,16 @@ const RR_START: u32 = 3;
 /// Shadow rays toward sampled light points stop this fraction short of the (offset) target.
 const SHADOW_SHORTEN: f32 = 1e-4;
 
+/// [`Spectrum::sanitized`] in four lanes at once: a lane is kept where it is above zero
+/// and below infinity (false for NaN), which is exactly where it is finite and positive,
+/// so the bits are `sanitized`'s (tested).
+#[inline(always)]
+pub(crate) fn sanitized_lanes(l: Spectrum) -> Spectrum {
+    let v = glam::Vec4::from_array(l.0);
+    let keep = v.cmpgt(glam::Vec4::ZERO) & v.cmplt(glam::Vec4::splat(f32::INFINITY));
+    Spectrum(glam::Vec4::select(keep, v, glam::Vec4::ZERO).to_array())
+}
+
 /// A sample's linear sRGB (lanes 0..3) scaled so that its largest component is at most
 /// `limit`: the colour's hue and saturation are kept and only its brightness is cut, so a
 /// clamped firefly stays the colour of the caustic it belongs to.
@@ -374,22 +384,28 @@ impl<'a> Tracer<'a> {
     /// Light in the lanes as a sample's linear sRGB: sanitized; in spectral mode
     /// (`lambdas`) integrated against the observer, with the background added in RGB where
     /// the camera ray left the scene.
+    #[inline(always)]
     fn sample_rgb(&self, l: Spectrum, escaped: bool, lambdas: Option<&Wavelengths>) -> Spectrum {
-        let l = l.sanitized();
+        let l = sanitized_lanes(l);
         match lambdas {
             None => l,
-            Some(lambdas) => {
-                let mut sum = SpectralSum::default();
-                sum.add(l, lambdas, UNIFORM_LAMBDA_PDF);
-                let mut rgb = sum.to_rgb(LANES);
-                if escaped {
-                    for (c, b) in rgb.iter_mut().zip(self.background_rgb) {
-                        *c += b;
-                    }
-                }
-                Spectrum::rgb(rgb[0], rgb[1], rgb[2])
+            Some(lambdas) => self.spectral_rgb(l, escaped, lambdas),
+        }
+    }
+
+    /// A spectral sample's sanitized light `l` as linear sRGB, with the background where
+    /// the camera ray left the scene.
+    #[inline(never)]
+    fn spectral_rgb(&self, l: Spectrum, escaped: bool, lambdas: &Wavelengths) -> Spectrum {
+        let mut sum = SpectralSum::default();
+        sum.add(l, lambdas, UNIFORM_LAMBDA_PDF);
+        let mut rgb = sum.to_rgb(LANES);
+        if escaped {
+            for (c, b) in rgb.iter_mut().zip(self.background_rgb) {
+                *c += b;
             }
         }
+        Spectrum::rgb(rgb[0], rgb[1], rgb[2])
     }
 
     /// One path vertex at `p.hit`: what it emits toward the previous vertex, then, if the
@@ -696,7 +712,7 @@ struct UsableSides {
 
 impl UsableSides {
     /// Whether light arriving along `wi` (world), `wi_l` in the shading frame, is usable.
-    #[inline]
+    #[inline(always)]
     fn accepts(self, wi_l: Vec3, wi: Vec3) -> bool {
         if self.transmissive {
             sides_agree(wi_l.z, wi, self.ng)

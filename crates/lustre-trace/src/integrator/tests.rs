@@ -174,3 +174,40 @@ fn the_sample_clamp_cuts_only_indirect_light() {
         "{over} samples clamped, {under} not"
     );
 }
+
+#[test]
+fn sanitized_lanes_are_sanitized_bit_for_bit() {
+    let specials = [
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        f32::MIN_POSITIVE,
+        f32::MIN_POSITIVE / 4.0,
+        -f32::MIN_POSITIVE / 4.0,
+        f32::MAX,
+        f32::MIN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+        -f32::NAN,
+        3.5e-3,
+    ];
+    let mut rng = lustre_core::sampling::Rng::new(24, 9);
+    for _ in 0..2000 {
+        let pick = |rng: &mut lustre_core::sampling::Rng| {
+            specials[((rng.uniform() * specials.len() as f32) as usize).min(specials.len() - 1)]
+        };
+        let l = Spectrum([
+            pick(&mut rng),
+            pick(&mut rng),
+            pick(&mut rng),
+            pick(&mut rng),
+        ]);
+        assert_eq!(
+            sanitized_lanes(l).0.map(f32::to_bits),
+            l.sanitized().0.map(f32::to_bits),
+            "{l:?}"
+        );
+    }
+}
