@@ -555,23 +555,13 @@ impl<'a> Tracer<'a> {
         };
         // Seen from inside a transmitting object, the lecture lights are outside: none.
         let lecture = !(transmissive && wo.dot(ng) < 0.0);
-        let dl = if !lecture {
+        // (`direct_lighting` answers zero at once for a set without lights or ambient
+        // term, the usual case in a scene lit by area lights: no call then.)
+        let dl = if !lecture || (set.lights.is_empty() && set.ambient.is_black()) {
             Spectrum::ZERO
         } else {
             let lit = if transmissive { &base } else { &frame };
-            direct_lighting(set, material, s.p, lit, wo, |q, inc: &Incidence| {
-                // Light from behind the geometric surface is blocked by the surface itself.
-                if inc.wi.dot(ng) * side <= 0.0 {
-                    return false;
-                }
-                let o = accel.offset(q, ng, inc.wi);
-                let tmax = if inc.distance.is_finite() {
-                    (inc.distance - (o - q).length()) * (1.0 - SHADOW_SHORTEN)
-                } else {
-                    f32::INFINITY
-                };
-                !accel.occluded(&Ray::new(o, inc.wi, tmax))
-            })
+            self.lecture_lights(set, material, s.p, lit, wo, ng, side)
         };
         if p.bounce == 0 {
             p.fixed += beta * dl;
@@ -723,6 +713,37 @@ impl UsableSides {
 }
 
 impl Tracer<'_> {
+    /// The lecture lights of `set` at `x` through [`direct_lighting`], with a shadow ray as
+    /// visibility: out of the vertex kernel, which most scenes (area lights only) never
+    /// send here.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn lecture_lights(
+        &self,
+        set: &LightSet,
+        material: &lustre_core::material::Material,
+        x: Vec3,
+        lit: &Frame,
+        wo: Vec3,
+        ng: Vec3,
+        side: f32,
+    ) -> Spectrum {
+        let accel = self.accel;
+        direct_lighting(set, material, x, lit, wo, |q, inc: &Incidence| {
+            // Light from behind the geometric surface is blocked by the surface itself.
+            if inc.wi.dot(ng) * side <= 0.0 {
+                return false;
+            }
+            let o = accel.offset(q, ng, inc.wi);
+            let tmax = if inc.distance.is_finite() {
+                (inc.distance - (o - q).length()) * (1.0 - SHADOW_SHORTEN)
+            } else {
+                f32::INFINITY
+            };
+            !accel.occluded(&Ray::new(o, inc.wi, tmax))
+        })
+    }
+
     /// The colour context and lecture lights of one wavelength in every lane (a spectral
     /// path that kept only that wavelength; see transmission.rs).
     fn single_wavelength(&self, lambda: f32) -> Wave<'_> {
