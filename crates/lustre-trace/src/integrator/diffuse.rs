@@ -31,7 +31,7 @@ impl DiffuseLobe {
         let [one] = m.lobes.as_slice() else {
             return None;
         };
-        if !one.brdf.is_lambertian() || !(one.weight > 0.0 && one.weight.is_finite()) {
+        if !(one.brdf.is_lambertian() && one.weight > 0.0 && one.weight.is_finite()) {
             return None;
         }
         // `Material`'s own sum of the weights, so `total` has its bits.
