@@ -9,10 +9,19 @@
 //! packet there keep their order (ties go to the lower lane in both).
 
 use super::*;
+use glam::Vec3A;
 
 /// The most emitter triangles tested alone: every such ray tests them all, so a large
 /// emissive mesh keeps the closest-hit query, whose tree skips most of them.
 const MAX_TRIANGLES: usize = 8 * PACK_LANES;
+
+/// How far the emitters' box reaches past their triangles, as a fraction of its scale
+/// (its largest coordinate's magnitude): far above the packet test's rounding (a few ulps
+/// of the coordinates, about 1e-7 of them), so no ray the test would hit misses the box.
+const BOX_PAD: f32 = 1e-3;
+/// Rays from farther than this many scales skip the box test: the box's own rounding
+/// grows with the origin's magnitude and must stay under [`BOX_PAD`].
+const BOX_REACH: f32 = 100.0;
 
 /// The emitter triangles of the world tree, eight to a packet, and for each packet lane
 /// the hit's top-level item and slot in its bottom level.
@@ -21,6 +30,12 @@ pub(super) struct EmitterPacks {
     pub(super) packs: Vec<TriPack>,
     /// `(instance, slot)` per lane id of `packs`.
     pub(super) slots: Vec<(u32, u32)>,
+    /// The triangles' box padded by [`BOX_PAD`] of `scale`: most last rays of a path miss
+    /// it, and then the packet tests are skipped.
+    lo: Vec3,
+    hi: Vec3,
+    /// The box's largest coordinate magnitude; zero (or not finite): no box test.
+    scale: f32,
 }
 
 impl EmitterPacks {
@@ -54,10 +69,39 @@ impl EmitterPacks {
         if tris.is_empty() {
             return None;
         }
+        let (lo, hi) = tris.iter().flat_map(|(t, _)| t.iter()).fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), &v| (lo.min(v), hi.max(v)),
+        );
+        let scale = lo.abs().max(hi.abs()).max_element();
+        let pad = Vec3::splat(BOX_PAD * scale);
         Some(EmitterPacks {
             packs: tris.chunks(PACK_LANES).map(TriPack::new).collect(),
             slots,
+            lo: lo - pad,
+            hi: hi + pad,
+            scale,
         })
+    }
+
+    /// False only where the ray from `o` along `d` (both finite) cannot meet the padded box
+    /// in [0, `tmax`], so no emitter triangle can be hit: a slab test over three lanes. A
+    /// zero direction component gives infinite slab ends, which keep or reject the ray by
+    /// the origin alone; a NaN end (the origin exactly on a padded face, moving in its
+    /// plane, where no triangle can be met) may reject either way.
+    #[inline(always)]
+    fn may_hit(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
+        if !(self.scale > 0.0 && self.scale.is_finite())
+            || o.abs().max_element() > BOX_REACH * self.scale
+        {
+            return true;
+        }
+        let (o, inv) = (Vec3A::from(o), Vec3A::from(d).recip());
+        let t0 = (Vec3A::from(self.lo) - o) * inv;
+        let t1 = (Vec3A::from(self.hi) - o) * inv;
+        let near = t0.min(t1).max_element().max(0.0);
+        let far = t0.max(t1).min_element().min(tmax);
+        near <= far
     }
 }
 
@@ -85,7 +129,7 @@ impl Accel {
     #[inline(always)]
     fn closest_emitter_impl<B: Build>(&self, ray: &Ray, tmax: f32) -> Option<Hit> {
         let packs = &self.emitter_packs.packs;
-        if packs.is_empty() {
+        if packs.is_empty() || !self.emitter_packs.may_hit(ray.o, ray.d, tmax) {
             return None;
         }
         let world = primitive::RayConsts::new(ray.o, ray.d)?;

@@ -300,6 +300,22 @@ fn visible_emitter_is_the_closest_hit_when_that_is_an_emitter() {
                     let mesh = &scene.objects[object].mesh;
                     let t = mesh.indices[rng.next_u32() as usize % mesh.indices.len()];
                     let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+                    // Rays at the triangles' corners and edges (the emitters' box is
+                    // tight there) and along the axes through them, as well as inside.
+                    for p in [a, b, c, (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5] {
+                        for axis in [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z] {
+                            rays.push(Ray::new(p - axis * 3.0, axis, f32::INFINITY));
+                            let o =
+                                p + Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5;
+                            rays.push(Ray::new(o, p - o, f32::INFINITY));
+                            // Moving in a plane through the corner or edge point.
+                            rays.push(Ray::new(
+                                p - axis.cross(Vec3::ONE) * 2.0,
+                                axis.cross(Vec3::ONE),
+                                f32::INFINITY,
+                            ));
+                        }
+                    }
                     (a + b + c) / 3.0
                 }
             };
