@@ -108,7 +108,12 @@ impl EmitterPacks {
 impl Accel {
     /// The closest emitter triangle along the ray in (0, tmax), as [`Accel::intersect`]
     /// would report it (top-level item, slot, t and barycentrics), and dispatched as it is.
+    #[inline(always)]
     pub(super) fn closest_emitter_triangle(&self, ray: &Ray, tmax: f32) -> Option<Hit> {
+        // The box first, before the dispatch: most rays end here.
+        if self.emitter_packs.packs.is_empty() || !self.emitter_packs.may_hit(ray.o, ray.d, tmax) {
+            return None;
+        }
         #[cfg(target_arch = "x86_64")]
         match self.simd {
             // SAFETY: each level is chosen only where the processor reports its features.
@@ -129,9 +134,6 @@ impl Accel {
     #[inline(always)]
     fn closest_emitter_impl<B: Build>(&self, ray: &Ray, tmax: f32) -> Option<Hit> {
         let packs = &self.emitter_packs.packs;
-        if packs.is_empty() || !self.emitter_packs.may_hit(ray.o, ray.d, tmax) {
-            return None;
-        }
         let world = primitive::RayConsts::new(ray.o, ray.d)?;
         let mut tmax = tmax;
         let mut best: Option<Hit> = None;
