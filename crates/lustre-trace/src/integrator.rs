@@ -25,8 +25,10 @@
 //! before it reaches the film, so the image converges to the spectral integral as samples
 //! are added.
 
+mod diffuse;
 mod path_state;
 mod shading_frame;
+mod vertex_lights;
 
 pub use path_state::CameraSample;
 pub(crate) use path_state::{prefill_vertex_draws, PathState};
@@ -38,15 +40,15 @@ use crate::sampler::{PathSampler, VertexDraws};
 use crate::subsurface::SubsurfaceLight;
 use crate::transmission::{keep_lane, sides_agree};
 use crate::Integrator;
+use diffuse::DiffuseLobe;
 use glam::Vec3;
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::color::{sample_wavelengths, SpectralSum, UNIFORM_LAMBDA_PDF};
-use lustre_core::light::Incidence;
-use lustre_core::math::Frame;
 use lustre_core::sampling::power_heuristic;
 use lustre_core::scene::Scene;
-use lustre_core::shading::{direct_lighting, Convention, LightSet, LightSpectra};
+use lustre_core::shading::{Convention, LightSet, LightSpectra};
 use lustre_core::spectrum::{ColorMode, Spectrum, Wavelengths, LANES};
+use vertex_lights::UsableSides;
 
 /// Paths traced together ([`Tracer::radiance_batch`]): enough independent paths to keep
 /// the processor's pipeline full, few enough that their state stays in L1.
@@ -55,6 +57,16 @@ pub const BATCH: usize = 16;
 const RR_START: u32 = 3;
 /// Shadow rays toward sampled light points stop this fraction short of the (offset) target.
 const SHADOW_SHORTEN: f32 = 1e-4;
+
+/// [`Spectrum::sanitized`] in four lanes at once: a lane is kept where it is above zero
+/// and below infinity (false for NaN), which is exactly where it is finite and positive,
+/// so the bits are `sanitized`'s (tested).
+#[inline(always)]
+pub(crate) fn sanitized_lanes(l: Spectrum) -> Spectrum {
+    let v = glam::Vec4::from_array(l.0);
+    let keep = v.cmpgt(glam::Vec4::ZERO) & v.cmplt(glam::Vec4::splat(f32::INFINITY));
+    Spectrum(glam::Vec4::select(keep, v, glam::Vec4::ZERO).to_array())
+}
 
 /// A sample's linear sRGB (lanes 0..3) scaled so that its largest component is at most
 /// `limit`: the colour's hue and saturation are kept and only its brightness is cut, so a
@@ -105,13 +117,20 @@ pub struct Tracer<'a> {
 struct MaterialKind {
     transmits: bool,
     purely_specular: bool,
+    /// RGB renders: the material as one Lambertian lobe, evaluated and sampled without
+    /// calling its model (the same bits).
+    diffuse: Option<DiffuseLobe>,
 }
 
 impl MaterialKind {
-    fn of(m: &lustre_core::material::Material) -> MaterialKind {
+    fn of(m: &lustre_core::material::Material, mode: ColorMode) -> MaterialKind {
         MaterialKind {
             transmits: m.transmits(),
             purely_specular: m.is_purely_specular(),
+            diffuse: match mode {
+                ColorMode::Rgb => DiffuseLobe::of(m, &EvalContext::RGB),
+                ColorMode::Spectral => None,
+            },
         }
     }
 }
@@ -175,7 +194,11 @@ impl<'a> Tracer<'a> {
             subsurface: SubsurfaceLight::build(scene, accel),
             footprint: lustre_core::texture::footprint::PixelFootprint::new(&scene.camera),
             sample_clamp: scene.settings.sample_clamp,
-            material_kinds: scene.materials.iter().map(MaterialKind::of).collect(),
+            material_kinds: scene
+                .materials
+                .iter()
+                .map(|m| MaterialKind::of(m, scene.settings.color_mode))
+                .collect(),
         }
     }
 
@@ -361,22 +384,28 @@ impl<'a> Tracer<'a> {
     /// Light in the lanes as a sample's linear sRGB: sanitized; in spectral mode
     /// (`lambdas`) integrated against the observer, with the background added in RGB where
     /// the camera ray left the scene.
+    #[inline(always)]
     fn sample_rgb(&self, l: Spectrum, escaped: bool, lambdas: Option<&Wavelengths>) -> Spectrum {
-        let l = l.sanitized();
+        let l = sanitized_lanes(l);
         match lambdas {
             None => l,
-            Some(lambdas) => {
-                let mut sum = SpectralSum::default();
-                sum.add(l, lambdas, UNIFORM_LAMBDA_PDF);
-                let mut rgb = sum.to_rgb(LANES);
-                if escaped {
-                    for (c, b) in rgb.iter_mut().zip(self.background_rgb) {
-                        *c += b;
-                    }
-                }
-                Spectrum::rgb(rgb[0], rgb[1], rgb[2])
+            Some(lambdas) => self.spectral_rgb(l, escaped, lambdas),
+        }
+    }
+
+    /// A spectral sample's sanitized light `l` as linear sRGB, with the background where
+    /// the camera ray left the scene.
+    #[inline(never)]
+    fn spectral_rgb(&self, l: Spectrum, escaped: bool, lambdas: &Wavelengths) -> Spectrum {
+        let mut sum = SpectralSum::default();
+        sum.add(l, lambdas, UNIFORM_LAMBDA_PDF);
+        let mut rgb = sum.to_rgb(LANES);
+        if escaped {
+            for (c, b) in rgb.iter_mut().zip(self.background_rgb) {
+                *c += b;
             }
         }
+        Spectrum::rgb(rgb[0], rgb[1], rgb[2])
     }
 
     /// One path vertex at `p.hit`: what it emits toward the previous vertex, then, if the
@@ -480,7 +509,7 @@ impl<'a> Tracer<'a> {
                     None => lustre_core::texture::TexPoint::default(),
                 };
                 at_hit = material.at_point_in(&tp, ctx.mode).into_owned();
-                (&at_hit, MaterialKind::of(&at_hit))
+                (&at_hit, MaterialKind::of(&at_hit, ctx.mode))
             }
         };
 
@@ -526,23 +555,13 @@ impl<'a> Tracer<'a> {
         };
         // Seen from inside a transmitting object, the lecture lights are outside: none.
         let lecture = !(transmissive && wo.dot(ng) < 0.0);
-        let dl = if !lecture {
+        // (`direct_lighting` answers zero at once for a set without lights or ambient
+        // term, the usual case in a scene lit by area lights: no call then.)
+        let dl = if !lecture || (set.lights.is_empty() && set.ambient.is_black()) {
             Spectrum::ZERO
         } else {
             let lit = if transmissive { &base } else { &frame };
-            direct_lighting(set, material, s.p, lit, wo, |q, inc: &Incidence| {
-                // Light from behind the geometric surface is blocked by the surface itself.
-                if inc.wi.dot(ng) * side <= 0.0 {
-                    return false;
-                }
-                let o = accel.offset(q, ng, inc.wi);
-                let tmax = if inc.distance.is_finite() {
-                    (inc.distance - (o - q).length()) * (1.0 - SHADOW_SHORTEN)
-                } else {
-                    f32::INFINITY
-                };
-                !accel.occluded(&Ray::new(o, inc.wi, tmax))
-            })
+            self.lecture_lights(set, material, s.p, lit, wo, ng, side)
         };
         if p.bounce == 0 {
             p.fixed += beta * dl;
@@ -574,6 +593,7 @@ impl<'a> Tracer<'a> {
                     s.p,
                     u_sel / self.p_env,
                     u_light,
+                    kind.diffuse,
                     ctx,
                 );
             }
@@ -589,12 +609,18 @@ impl<'a> Tracer<'a> {
                 ls.pdf *= 1.0 - self.p_env;
                 let wi_l = frame.to_local(ls.wi);
                 if usable.accepts(wi_l, ls.wi) && !ls.le.is_black() {
-                    let f = material.eval(wo_l, wi_l, ctx);
+                    let f = match kind.diffuse {
+                        Some(d) => d.eval(wo_l, wi_l),
+                        None => material.eval(wo_l, wi_l, ctx),
+                    };
                     if !f.is_black() {
                         let o = Accel::offset_by(s.p, ng, ls.wi, offset_e);
                         let target = accel.offset(ls.p, ls.n, o - ls.p);
                         let shadow = Ray::new(o, target - o, 1.0 - SHADOW_SHORTEN);
-                        let pb = material.pdf(wo_l, wi_l, ctx);
+                        let pb = match kind.diffuse {
+                            Some(d) => d.pdf(wo_l, wi_l),
+                            None => material.pdf(wo_l, wi_l, ctx),
+                        };
                         let w = power_heuristic(1.0, ls.pdf, 1.0, pb);
                         let c = beta * f * ls.le * (wi_l.z.abs() * w / ls.pdf);
                         p.pending = Some((shadow, c, p.only_delta));
@@ -609,7 +635,12 @@ impl<'a> Tracer<'a> {
             let uc = rng.uniform();
             material.sample_bsdf(wo_l, uc, rng.uniform2(), ctx)
         } else {
-            material.sample(wo_l, rng.uniform2(), ctx).map(Into::into)
+            let u = rng.uniform2();
+            match kind.diffuse {
+                Some(d) => d.sample(wo_l, u),
+                None => material.sample(wo_l, u, ctx),
+            }
+            .map(Into::into)
         };
         let Some(bs) = sampled else {
             return;
@@ -655,90 +686,6 @@ impl<'a> Tracer<'a> {
         }
         p.ray = Ray::new(Accel::offset_by(s.p, ng, wi, offset_e), wi, f32::INFINITY);
         p.done = false;
-    }
-}
-
-/// Which light directions a path vertex can use: the viewer's side for reflection models,
-/// either side (shading and geometric sides agreeing) for transmission. A plain value with
-/// an inlined test, so the light samples' checks need no call or captured references.
-#[derive(Clone, Copy)]
-struct UsableSides {
-    transmissive: bool,
-    /// The unit geometric normal.
-    ng: Vec3,
-    /// The viewer's side of `ng` (1 or -1; 1 for transmission).
-    side: f32,
-}
-
-impl UsableSides {
-    /// Whether light arriving along `wi` (world), `wi_l` in the shading frame, is usable.
-    #[inline]
-    fn accepts(self, wi_l: Vec3, wi: Vec3) -> bool {
-        if self.transmissive {
-            sides_agree(wi_l.z, wi, self.ng)
-        } else {
-            wi_l.z > 0.0 && wi.dot(self.ng) * self.side > 0.0
-        }
-    }
-}
-
-impl Tracer<'_> {
-    /// The colour context and lecture lights of one wavelength in every lane (a spectral
-    /// path that kept only that wavelength; see transmission.rs).
-    fn single_wavelength(&self, lambda: f32) -> Wave<'_> {
-        let ctx = EvalContext::spectral(Wavelengths([lambda; LANES]));
-        let spectra = self
-            .spectra
-            .as_ref()
-            .expect("only spectral paths keep a single wavelength");
-        let mut deep = spectra.light_set(&self.scene.lights, Convention::Radiometric, ctx);
-        deep.ambient = Spectrum::ZERO;
-        Wave {
-            ctx,
-            first: spectra.light_set(&self.scene.lights, self.scene.convention, ctx),
-            deep,
-            background: Spectrum::ZERO,
-        }
-    }
-
-    /// One environment light sample at a surface point, MIS-weighted against BRDF
-    /// sampling; its shadow ray (toward infinity) is left in `p.pending`.
-    #[allow(clippy::too_many_arguments)]
-    fn sample_environment(
-        &self,
-        env: &EnvLight,
-        p: &mut PathState,
-        material: &lustre_core::material::Material,
-        frame: &Frame,
-        wo_l: Vec3,
-        ng: Vec3,
-        usable: UsableSides,
-        x: Vec3,
-        u_sel: f32,
-        u: glam::Vec2,
-        ctx: &EvalContext,
-    ) {
-        let Some(es) = env.sample(u_sel, u) else {
-            return;
-        };
-        let wi_l = frame.to_local(es.wi);
-        if !usable.accepts(wi_l, es.wi) {
-            return;
-        }
-        let le = env.env.radiance(es.wi, ctx);
-        if le.is_black() {
-            return;
-        }
-        let f = material.eval(wo_l, wi_l, ctx);
-        if f.is_black() {
-            return;
-        }
-        let pdf = self.p_env * es.pdf;
-        let pb = material.pdf(wo_l, wi_l, ctx);
-        let w = power_heuristic(1.0, pdf, 1.0, pb);
-        let shadow = Ray::new(self.accel.offset(x, ng, es.wi), es.wi, f32::INFINITY);
-        let c = p.beta * f * le * (wi_l.z.abs() * w / pdf);
-        p.pending = Some((shadow, c, p.only_delta));
     }
 }
 
