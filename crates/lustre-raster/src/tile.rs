@@ -74,7 +74,8 @@ pub(crate) fn for_each_binned(
     for (c, chunk) in geo.chunks.iter().enumerate() {
         let bin = chunk.tile_starts[tile] as usize..chunk.tile_starts[tile + 1] as usize;
         for &Binned { entry, cells } in &chunk.entries[bin] {
-            if entry < total {
+            let mut gid = entry;
+            let v = if entry < total {
                 if entry >= obj_end {
                     while entry
                         >= geo.objects[obj_index].tri_base + geo.objects[obj_index].tri_count
@@ -88,19 +89,21 @@ pub(crate) fn for_each_binned(
                     vertex_base = o.vertex_base as usize;
                 }
                 let [i0, i1, i2] = indices[(entry - tri_base) as usize];
-                let v = [
+                [
                     raster[vertex_base + i0 as usize],
                     raster[vertex_base + i1 as usize],
                     raster[vertex_base + i2 as usize],
-                ];
-                visit(entry, &v, cells);
+                ]
             } else {
                 let local = (entry - total) as usize;
                 let t = &chunk.clipped_tris[local];
                 let r = &chunk.clipped_verts.raster;
-                let v = [r[t.v[0] as usize], r[t.v[1] as usize], r[t.v[2] as usize]];
-                visit(total + geo.clip_bases[c] + local as u32, &v, cells);
-            }
+                gid = total + geo.clip_bases[c] + local as u32;
+                [r[t.v[0] as usize], r[t.v[1] as usize], r[t.v[2] as usize]]
+            };
+            // One call site, so that the compiler inlines `visit` into this loop (from two it
+            // stays a call a triangle, whose prologue is a fifth of the scan's work).
+            visit(gid, &v, cells);
         }
     }
 }
@@ -194,7 +197,8 @@ pub(crate) fn resolve_visibility(ctx: &Context, geo: &Geometry, tile: usize) -> 
     let samples = ctx.samples.len();
     let (w, n) = (rect.width(), rect.width() * rect.height() * samples);
     let mut vis = Visibility::in_kept_arrays(rect, samples, n);
-    let (depth, id, attrs) = (&mut vis.depth[..], &mut vis.id[..], &mut vis.attrs[..]);
+    // All three cut to one length, so that one bounds test a sample serves them all.
+    let (depth, id, attrs) = (&mut vis.depth[..n], &mut vis.id[..n], &mut vis.attrs[..n]);
     let (mut scanned, mut stopped) = (0u32, false);
     if ctx.samples == [[0, 0]] {
         // One sample at each pixel centre: the common case, without the loop over samples.
