@@ -220,10 +220,15 @@ fn setup_chunk(
                     let found = unsafe {
                         setup_lanes::setup_block(&ctx.grid, &run, block.try_into().unwrap())
                     };
-                    for (k, &tri) in block.iter().enumerate() {
+                    // In lane order, only the lanes with something to bin or left to the
+                    // one-triangle path (a dense mesh's other lanes cover no centre).
+                    let mut lanes = found.binned | !found.done & 0xff;
+                    while lanes != 0 {
+                        let k = lanes.trailing_zeros() as usize;
+                        lanes &= lanes - 1;
                         let t = first + k as u32;
                         if !bin_lane(&ctx.grid, &found, k, t, pairs) {
-                            one(t, tri, chunk, pairs);
+                            one(t, block[k], chunk, pairs);
                         }
                     }
                 }

@@ -26,6 +26,8 @@ pub(crate) const LANES: usize = 8;
 pub(crate) struct Block {
     /// Bit k: lane k was set up here (else the one-triangle path must set it up).
     pub done: u32,
+    /// Bit k: lane k was set up here and covers some centre (its mask is not 0).
+    pub binned: u32,
     /// Bit k: lane k's covered centres lie in one tile.
     pub one_tile: u32,
     /// The centres each lane covers in its box (0: nothing to bin).
@@ -189,25 +191,7 @@ pub(crate) unsafe fn setup_block(grid: &TileGrid, run: &Run, tris: &[[u32; 3]; L
         step_x[k] = _mm256_slli_epi32::<8>(a);
         step_y[k] = _mm256_slli_epi32::<8>(b);
     }
-    // The 16 candidate centres, bit 4 r + c for column c of row r: a centre is inside when
-    // the OR of its three edge values is non-negative.
-    let mut mask = zero;
-    let mut row = at;
-    for r in 0..4 {
-        let mut g = row;
-        for c in 0..4 {
-            let inside =
-                _mm256_srli_epi32::<31>(_mm256_xor_si256(or(or(g[0], g[1]), g[2]), set1(-1)));
-            mask = or(mask, _mm256_sllv_epi32(inside, set1(4 * r + c)));
-            for k in 0..3 {
-                g[k] = add(g[k], step_x[k]);
-            }
-        }
-        for k in 0..3 {
-            row[k] = add(row[k], step_y[k]);
-        }
-    }
-    // Only the box's own columns and rows count.
+    // Only the box's own columns and rows count, of the lanes kept.
     let column_bits = sub(_mm256_sllv_epi32(set1(1), columns), set1(1));
     let row_bits = sub(
         _mm256_sllv_epi32(set1(1), _mm256_slli_epi32::<2>(rows)),
@@ -216,6 +200,27 @@ pub(crate) unsafe fn setup_block(grid: &TileGrid, run: &Run, tris: &[[u32; 3]; L
     let box_bits = and(mul(column_bits, set1(0x1111)), row_bits);
     let taken = and(set1_ok(ok), small);
     let kept = and(and(taken, drawn), not_empty);
+    // The candidate centres, bit 4 r + c for column c of row r, in the columns and rows of
+    // the widest and tallest kept box (at most 4 each: a small box; a dense mesh's boxes
+    // are mostly 1 or 2): a centre is inside when the OR of its three edge values is
+    // non-negative. The bits of other centres would be cut by `box_bits` below.
+    let widest = horizontal_max(and(columns, kept)).min(MAX_SIDE as i32);
+    let tallest = horizontal_max(and(rows, kept)).min(MAX_SIDE as i32);
+    let mut mask = zero;
+    let mut row = at;
+    for r in 0..tallest {
+        let mut g = row;
+        for c in 0..widest {
+            let inside = gt(or(or(g[0], g[1]), g[2]), set1(-1));
+            mask = or(mask, and(inside, set1(1 << (4 * r + c))));
+            for k in 0..3 {
+                g[k] = add(g[k], step_x[k]);
+            }
+        }
+        for k in 0..3 {
+            row[k] = add(row[k], step_y[k]);
+        }
+    }
     let mask = and(and(mask, box_bits), kept);
 
     // The tile of the first centre, and whether the last one shares it.
@@ -245,6 +250,7 @@ pub(crate) unsafe fn setup_block(grid: &TileGrid, run: &Run, tris: &[[u32; 3]; L
     };
     let bits = |v| _mm256_movemask_ps(_mm256_castsi256_ps(v)) as u32;
     out.done = bits(taken);
+    out.binned = bits(gt(mask, zero));
     out.one_tile = bits(one_tile);
     store(&mut out.mask, mask);
     store(&mut out.cells, cells);
@@ -263,4 +269,15 @@ fn set1_ok(ok: u32) -> std::arch::x86_64::__m256i {
     use std::arch::x86_64::*;
     let bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
     _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(ok as i32), bits), bits)
+}
+
+/// The largest of the eight lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn horizontal_max(v: std::arch::x86_64::__m256i) -> i32 {
+    use std::arch::x86_64::*;
+    let m = _mm_max_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256::<1>(v));
+    let m = _mm_max_epi32(m, _mm_shuffle_epi32::<0b01_00_11_10>(m));
+    let m = _mm_max_epi32(m, _mm_shuffle_epi32::<0b10_11_00_01>(m));
+    _mm_cvtsi128_si32(m)
 }
