@@ -290,9 +290,23 @@ pub(crate) struct Srgb8Encoder {
 
 impl Encoder for Srgb8Encoder {
     type Pixel = [u8; 4];
-    #[inline]
+    // Inlined into each tile's loop: a call a pixel costs about a third of the encoding.
+    #[inline(always)]
     fn encode(&self, linear: [f32; 3]) -> [u8; 4] {
-        let channel = |c: f32| self.table.encode(display_value(c, self.gain, self.tonemap));
+        let channel = |c: f32| match self.tonemap {
+            // `display_value`'s clamp to [0, 1] left to the table, which gives 0 at or below
+            // 0 and for NaN, and 255 at or above 1, itself: the same code for every value.
+            ToneMap::Clamp => {
+                let v = c * self.gain;
+                // On the bits: +infinity is not finite (0), the rest of [1, inf) is 255.
+                if v.to_bits() == f32::INFINITY.to_bits() {
+                    0
+                } else {
+                    self.table.encode(v)
+                }
+            }
+            ToneMap::Reinhard => self.table.encode(display_value(c, self.gain, self.tonemap)),
+        };
         [
             channel(linear[0]),
             channel(linear[1]),

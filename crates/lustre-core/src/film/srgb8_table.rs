@@ -75,12 +75,16 @@ impl Srgb8Table {
     /// `encode_srgb8(x)` for any f32 `x` (it clamps to [0, 1]; NaN gives 0).
     #[inline]
     pub fn encode(&self, x: f32) -> u8 {
-        // Not above 0 (NaN included): code 0, as encode_srgb8 gives.
-        if x.is_nan() || x <= 0.0 {
-            return 0;
-        }
-        if x >= 1.0 {
-            return 255;
+        // On the bits: the float tests compile to a classification of the value.
+        let bits = x.to_bits();
+        if bits.wrapping_sub(1) >= ONE_BITS - 1 {
+            // Not in (0, 1): code 255 from 1 to +infinity, else (zero, below zero, NaN) 0,
+            // as encode_srgb8 gives.
+            return if (ONE_BITS..=f32::INFINITY.to_bits()).contains(&bits) {
+                255
+            } else {
+                0
+            };
         }
         let code = self.buckets[(x.to_bits() >> BUCKET_SHIFT) as usize] as usize;
         // At most two thresholds in a bucket (see `new`): two steps, without branches.
