@@ -485,7 +485,9 @@ struct ObjectRun<'c> {
 impl<'c, 'g> PixelShader<'c, 'g> {
     /// [`Geometry::triangle_near`]: an original triangle of the last object met is made
     /// from that object's index list directly, any other triangle looked up (a clipped
-    /// one kept while consecutive pixels show it).
+    /// one kept while consecutive pixels show it). The first case is inlined into the pixel
+    /// loop (almost every pixel of a dense mesh), the others a call.
+    #[inline(always)]
     fn triangle(&mut self, gid: u32) -> TriangleRef<'g> {
         if let Some(run) = &self.run {
             if gid.wrapping_sub(run.tri_base) < run.tri_count {
@@ -498,6 +500,12 @@ impl<'c, 'g> PixelShader<'c, 'g> {
                 };
             }
         }
+        self.triangle_looked_up(gid)
+    }
+
+    /// [`Self::triangle`] of a triangle outside the last object's run.
+    #[inline(never)]
+    fn triangle_looked_up(&mut self, gid: u32) -> TriangleRef<'g> {
         match &self.last {
             Some((id, tri)) if *id == gid => *tri,
             _ => {
