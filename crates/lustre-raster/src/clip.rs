@@ -34,7 +34,7 @@ pub(crate) const INVALID: u16 = 1 << 15;
 /// The planes a triangle is actually clipped against when it crosses them.
 pub(crate) const MUST_CLIP: u16 = NEAR | FAR | GUARD_LEFT | GUARD_RIGHT | GUARD_BOTTOM | GUARD_TOP;
 /// Planes used only to drop triangles entirely outside one of them.
-const REJECT_ONLY: u16 = VIEW_LEFT | VIEW_RIGHT | VIEW_BOTTOM | VIEW_TOP;
+pub(crate) const REJECT_ONLY: u16 = VIEW_LEFT | VIEW_RIGHT | VIEW_BOTTOM | VIEW_TOP;
 
 /// The plane for an outcode bit, as a 4-vector: a point c is inside when dot(plane, c) >= 0.
 fn plane(bit: u16, guard: f32) -> Vec4 {

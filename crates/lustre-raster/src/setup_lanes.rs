@@ -65,8 +65,9 @@ pub(crate) struct Run<'a> {
     pub mirrors: bool,
 }
 
-/// Indices and validity of the eight triangles, read one by one: a lane is taken only when
-/// its indices are inside the mesh and its corners need neither clipping nor rejection.
+/// Indices and validity of the eight triangles, read one by one (for a run of fewer than
+/// two vertices; [`gather_indices_lanes`] otherwise): a lane is taken only when its indices
+/// are inside the mesh and its corners need neither clipping nor rejection.
 #[inline(always)]
 fn gather_indices(run: &Run, tris: &[[u32; 3]; LANES]) -> ([[i32; LANES]; 3], u32) {
     let n = run.rasters.len().min(run.outcodes.len());
@@ -89,6 +90,68 @@ fn gather_indices(run: &Run, tris: &[[u32; 3]; LANES]) -> ([[i32; LANES]; 3], u3
     (idx, ok)
 }
 
+/// [`gather_indices`] in lanes, for a run of two vertices or more: the indices gathered
+/// from the block, each lane's three outcodes gathered as the 32-bit word that holds the
+/// u16 in its low half (the last vertex's in its high half, so that no read passes the
+/// array's end), only in the lanes whose indices are inside the run; indices 0 in the
+/// lanes not taken.
+///
+/// # Safety
+/// The CPU must have AVX2, and the run two vertices or more.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gather_indices_lanes(
+    run: &Run,
+    tris: &[[u32; 3]; LANES],
+) -> ([std::arch::x86_64::__m256i; 3], u32) {
+    use crate::clip::{INVALID, MUST_CLIP, REJECT_ONLY};
+    use std::arch::x86_64::*;
+    let n = run.rasters.len().min(run.outcodes.len());
+    debug_assert!((2..=1 << 27).contains(&n));
+    let set1 = _mm256_set1_epi32;
+    let block = tris.as_ptr() as *const i32;
+    let rows = _mm256_setr_epi32(0, 12, 24, 36, 48, 60, 72, 84);
+    let codes = run.outcodes.as_ptr() as *const i32;
+    let last = set1(n as i32 - 1);
+    let (mut inside, mut any, mut all) = (set1(-1), _mm256_setzero_si256(), set1(-1));
+    let mut idx = [_mm256_setzero_si256(); 3];
+    for (c, i) in idx.iter_mut().enumerate() {
+        // SAFETY: the byte offsets 12 k + 4 c (k < 8, c < 3) are inside the block's 96 bytes.
+        *i = unsafe { _mm256_i32gather_epi32::<1>(block.add(c), rows) };
+        // Inside the run: 0 <= i <= n - 1 (as i32: indices of 2^31 or more are negative).
+        let valid = _mm256_andnot_si256(
+            _mm256_cmpgt_epi32(*i, last),
+            _mm256_cmpgt_epi32(*i, set1(-1)),
+        );
+        inside = _mm256_and_si256(inside, valid);
+        let at_last = _mm256_cmpeq_epi32(*i, last);
+        // Byte 2 i, or 2 i - 2 for the last vertex (n >= 2, so never below 0).
+        let offset = _mm256_add_epi32(
+            _mm256_slli_epi32::<1>(*i),
+            _mm256_add_epi32(at_last, at_last),
+        );
+        // SAFETY: only lanes in `valid` are read, each four bytes inside the run's outcodes.
+        let word = unsafe {
+            _mm256_mask_i32gather_epi32::<1>(_mm256_setzero_si256(), codes, offset, valid)
+        };
+        let code = _mm256_and_si256(
+            _mm256_srlv_epi32(word, _mm256_and_si256(at_last, set1(16))),
+            set1(0xffff),
+        );
+        any = _mm256_or_si256(any, code);
+        all = _mm256_and_si256(all, code);
+    }
+    // `clip::classify` says Inside exactly when no corner is invalid or must be clipped and
+    // the corners share no plane they are outside of.
+    let flagged = _mm256_or_si256(
+        _mm256_and_si256(any, set1((INVALID | MUST_CLIP) as i32)),
+        _mm256_and_si256(all, set1(REJECT_ONLY as i32)),
+    );
+    let taken = _mm256_and_si256(inside, _mm256_cmpeq_epi32(flagged, _mm256_setzero_si256()));
+    let ok = _mm256_movemask_ps(_mm256_castsi256_ps(taken)) as u32;
+    (idx.map(|i| _mm256_and_si256(i, taken)), ok)
+}
+
 /// Set up eight triangles (see the module's notes). Runs of more than 2^27 vertices are
 /// beyond the gathers' 32-bit byte offsets: the caller takes the one-triangle path there.
 ///
@@ -103,7 +166,15 @@ pub(crate) unsafe fn setup_block(grid: &TileGrid, run: &Run, tris: &[[u32; 3]; L
 
     let mut out = Block::default();
     debug_assert!(run.rasters.len() <= 1 << 27);
-    let (idx, ok) = gather_indices(run, tris);
+    let (idx, ok) = if run.rasters.len().min(run.outcodes.len()) >= 2 {
+        // SAFETY: the CPU has AVX2 (this function's contract), the run two vertices or more.
+        unsafe { gather_indices_lanes(run, tris) }
+    } else {
+        let (idx, ok) = gather_indices(run, tris);
+        // SAFETY: each array is eight 32-bit words.
+        let load = |i: &[i32; LANES]| unsafe { _mm256_loadu_si256(i.as_ptr() as *const __m256i) };
+        ([load(&idx[0]), load(&idx[1]), load(&idx[2])], ok)
+    };
     if ok == 0 {
         return out;
     }
@@ -122,20 +193,20 @@ pub(crate) unsafe fn setup_block(grid: &TileGrid, run: &Run, tris: &[[u32; 3]; L
     let eq = |a, b| _mm256_cmpeq_epi32(a, b);
     // Each RasterVertex is four 32-bit words (x, y, z, q): gather x and y by byte offsets.
     let base = run.rasters.as_ptr() as *const u8;
-    let corner = |i: &[i32; LANES]| {
+    let corner = |i: __m256i| {
         // SAFETY: `i` holds in-bounds indices (0 for lanes not taken), and the byte offsets
         // 16 i and 16 i + 4 fit an i32 for runs of at most 2^27 vertices.
         unsafe {
-            let off = _mm256_slli_epi32(_mm256_loadu_si256(i.as_ptr() as *const __m256i), 4);
+            let off = _mm256_slli_epi32(i, 4);
             (
                 _mm256_i32gather_epi32::<1>(base as *const i32, off),
                 _mm256_i32gather_epi32::<1>(base.add(4) as *const i32, off),
             )
         }
     };
-    let (x0, y0) = corner(&idx[0]);
-    let (x1, y1) = corner(&idx[1]);
-    let (x2, y2) = corner(&idx[2]);
+    let (x0, y0) = corner(idx[0]);
+    let (x1, y1) = corner(idx[1]);
+    let (x2, y2) = corner(idx[2]);
 
     // Twice the signed area, exact where the box is small (the only lanes kept).
     let area = sub(mul(sub(x1, x0), sub(y2, y0)), mul(sub(x2, x0), sub(y1, y0)));
