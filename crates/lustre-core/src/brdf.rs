@@ -21,7 +21,9 @@ use std::fmt::Debug;
 use std::sync::Arc;
 
 mod context;
+mod lane_values;
 pub use context::EvalContext;
+pub use lane_values::LaneValues;
 
 /// Lobe flags: what kinds of scattering a model has.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -195,6 +197,31 @@ pub trait Brdf: Send + Sync + Debug {
     /// every render). False when it cannot take this value; the caller then rebuilds.
     fn set_slot(&mut self, _slot: u32, _value: &ParamValue) -> bool {
         false
+    }
+
+    /// Does [`Brdf::eval_lanes_with`] take per-lane values of every one of these slots (in
+    /// RGB mode), and is [`Brdf::ambient`] the same whatever their values? False, the
+    /// default, leaves a textured point to a model made for it (`set_slot` or `build`).
+    fn takes_lane_values(&self, _slots: &[u32]) -> bool {
+        false
+    }
+
+    /// [`Brdf::eval_lanes`] of the model with each slot of `values` at its lane's value, in
+    /// RGB mode: lane l holds the bits of `eval` of the model that `set_slot` makes from
+    /// lane l's values (a `Float` slot given `ParamValue::Float`, a `Color` slot
+    /// `ParamValue::Fitted` of the value's `FittedRgb::rgb_mode`), with no model made.
+    /// Only for slots [`Brdf::takes_lane_values`] accepts; the default, for a model that
+    /// takes none, is `eval_lanes` of the model as it is.
+    fn eval_lanes_with(
+        &self,
+        wo: &V8,
+        wi: &V8,
+        active: M8,
+        values: &[LaneValues],
+        ctx: &EvalContext,
+    ) -> S8 {
+        debug_assert!(values.is_empty(), "a model without lane values given some");
+        self.eval_lanes(wo, wi, active, ctx)
     }
 }
 

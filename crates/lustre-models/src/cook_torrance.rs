@@ -48,15 +48,16 @@ use crate::common::{self, splat};
 use crate::fresnel::Fresnel;
 #[cfg(test)]
 use crate::microfacet::DISTRIBUTIONS;
-use crate::microfacet::{self, d3, MicrofacetLobe, Shadowing};
+use crate::microfacet::{self, d3, Beckmann, Ggx, MicrofacetLobe, Ndf, Shadowing};
 use crate::params::{Roughness, FRESNEL};
 use lustre_core::brdf::{
-    Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
-    ParamValue,
+    Brdf, BrdfSample, Built, EvalContext, LaneValues, LobeFlags, ModelInfo, ParamError, ParamInfo,
+    ParamSet, ParamValue,
 };
+use lustre_core::lanes::{M8, S8, V8};
 use lustre_core::math::{Vec2, Vec3};
 use lustre_core::schema::{Colour, Flag, Float, Param};
-use lustre_core::spectrum::{Color, Rgb, Spectrum};
+use lustre_core::spectrum::{Color, FittedRgb, Rgb, Spectrum};
 use std::f64::consts::PI;
 
 #[derive(Clone, Debug)]
@@ -108,9 +109,10 @@ impl CookTorrance {
         }
     }
 
-    /// Eq. (2) or (3) without F and ks, and the half vector.
-    fn specular(&self, wo: Vec3, wi: Vec3) -> Option<(f64, glam::DVec3)> {
-        let (dg, m) = self.lobe.eval(d3(wo), d3(wi))?;
+    /// Eq. (2) or (3) without F and ks, and the half vector, for the distribution `ndf`.
+    #[inline]
+    fn specular<N: Ndf + ?Sized>(&self, ndf: &N, wo: Vec3, wi: Vec3) -> Option<(f64, glam::DVec3)> {
+        let (dg, m) = microfacet::lobe_eval(ndf, self.lobe.shadowing, d3(wo), d3(wi))?;
         let scale = if self.paper_normalization {
             4.0 / PI // Eq. (3): 1/(pi cos cos) = (4/pi) * 1/(4 cos cos)
         } else {
@@ -118,19 +120,129 @@ impl CookTorrance {
         };
         Some((dg * scale, m))
     }
+
+    /// [`Brdf::eval`] with these values of the textureable parameters (the model's own,
+    /// or a textured point's): `eval` itself, and each lane of `eval_lanes_with`.
+    #[inline]
+    fn eval_at<N: Ndf + ?Sized>(
+        &self,
+        at: Textureable<'_, N>,
+        wo: Vec3,
+        wi: Vec3,
+        ctx: &EvalContext,
+    ) -> Spectrum {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return Spectrum::ZERO;
+        }
+        let diffuse = ctx.reflectance(at.color) * (at.kd / std::f32::consts::PI); // Eq. (1)
+        let Some((dg, m)) = self.specular(at.ndf, wo, wi) else {
+            return diffuse;
+        };
+        let f = self.fresnel.eval(d3(wo).dot(m), ctx); // Eq. (6)
+        diffuse + f * splat(dg * at.ks as f64) // Eq. (1)
+    }
+
+    /// Lane `l` of [`Brdf::eval_lanes_with`]: the model's fields with `values`' slots set
+    /// as `set_slot` sets them, and a distribution of the model's kind on the stack where a
+    /// roughness is among them.
+    fn eval_lane_with(
+        &self,
+        l: usize,
+        values: &[LaneValues],
+        wo: Vec3,
+        wi: Vec3,
+        ctx: &EvalContext,
+    ) -> Spectrum {
+        let mut color = None;
+        let (mut kd, mut ks) = (self.kd, self.ks);
+        let mut roughness = self.roughness;
+        let mut rough = false;
+        for v in values {
+            let x = v.lanes[l];
+            match v.slot {
+                SLOT_COLOR => {
+                    color = Some(Color::Rgb(FittedRgb::rgb_mode(Rgb(x.map(|c| c as f32)))))
+                }
+                SLOT_KD => kd = x[0] as f32,
+                SLOT_KS => ks = x[0] as f32,
+                SLOT_ALPHA => (roughness.alpha, rough) = (x[0], true),
+                SLOT_ALPHA_X => (roughness.alpha_x, rough) = (x[0], true),
+                SLOT_ALPHA_Y => (roughness.alpha_y, rough) = (x[0], true),
+                // Refused by `takes_lane_values`.
+                _ => {}
+            }
+        }
+        let color = color.as_ref().unwrap_or(&self.color);
+        if !rough {
+            let at = Textureable {
+                color,
+                kd,
+                ks,
+                ndf: &*self.lobe.ndf,
+            };
+            return self.eval_at(at, wo, wi, ctx);
+        }
+        // The distribution `set_slot` gives: `set_alphas` of the model's, which is
+        // `microfacet::distribution` of its kind.
+        let (ax, ay) = roughness.alphas();
+        match roughness.distribution {
+            "beckmann" => {
+                let ndf = &Beckmann::new(ax, ay);
+                self.eval_at(Textureable { color, kd, ks, ndf }, wo, wi, ctx)
+            }
+            _ => {
+                let ndf = &Ggx::new(ax, ay);
+                self.eval_at(Textureable { color, kd, ks, ndf }, wo, wi, ctx)
+            }
+        }
+    }
+}
+
+/// The values of Cook-Torrance's textureable parameters that one evaluation reads.
+struct Textureable<'a, N: ?Sized> {
+    color: &'a Color,
+    kd: f32,
+    ks: f32,
+    ndf: &'a N,
 }
 
 impl Brdf for CookTorrance {
     fn eval(&self, wo: Vec3, wi: Vec3, ctx: &EvalContext) -> Spectrum {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Spectrum::ZERO;
-        }
-        let diffuse = ctx.reflectance(&self.color) * (self.kd / std::f32::consts::PI); // Eq. (1)
-        let Some((dg, m)) = self.specular(wo, wi) else {
-            return diffuse;
+        let at = Textureable {
+            color: &self.color,
+            kd: self.kd,
+            ks: self.ks,
+            ndf: &*self.lobe.ndf,
         };
-        let f = self.fresnel.eval(d3(wo).dot(m), ctx); // Eq. (6)
-        diffuse + f * splat(dg * self.ks as f64) // Eq. (1)
+        self.eval_at(at, wo, wi, ctx)
+    }
+
+    /// Every slot but a roughness of the Gaussian distribution (whose making tabulates its
+    /// projected areas and sampler: the point's model is made instead). `ambient` is the
+    /// trait's zero whatever the values.
+    fn takes_lane_values(&self, slots: &[u32]) -> bool {
+        slots.iter().all(|&s| match s {
+            SLOT_COLOR | SLOT_KD | SLOT_KS => true,
+            SLOT_ALPHA | SLOT_ALPHA_X | SLOT_ALPHA_Y => {
+                matches!(self.roughness.distribution, "beckmann" | "ggx")
+            }
+            _ => false,
+        })
+    }
+
+    fn eval_lanes_with(
+        &self,
+        wo: &V8,
+        wi: &V8,
+        active: M8,
+        values: &[LaneValues],
+        ctx: &EvalContext,
+    ) -> S8 {
+        let mut f = S8::ZERO;
+        for l in active.lanes() {
+            f.set(l, self.eval_lane_with(l, values, wo.get(l), wi.get(l), ctx));
+        }
+        f
     }
 
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {
@@ -497,6 +609,56 @@ mod tests {
             let (a, b) = (model.eval(wo, wi, &ctx), expect.eval(wo, wi, &ctx));
             assert_eq!(format!("{a:?}"), format!("{b:?}"), "point {i}");
         }
+    }
+
+    /// Lanes with values of their own for every textureable slot (colour, kd, ks and the
+    /// three roughness inputs) have the bits of the model `set_slot` makes from them, over
+    /// both distributions that take them, each shadowing, isotropic and anisotropic bases,
+    /// Fresnel forms and the paper's normalisation; the Gaussian's roughness is refused.
+    #[test]
+    fn lane_values_give_the_set_slot_models_bits() {
+        use crate::lane_conformance::{check_values, LaneParam};
+        let mut rng = lustre_core::sampling::Rng::new(19, 3);
+        let p = |name, colour, range| LaneParam {
+            name,
+            colour,
+            range,
+        };
+        let all = [
+            p("color", true, (0.0, 1.0)),
+            p("kd", false, (0.0, 0.6)),
+            p("ks", false, (0.0, 1.0)),
+            p("alpha", false, (0.0, 1.0)),
+            p("alpha_x", false, (0.0, 0.8)),
+            p("alpha_y", false, (0.0, 0.8)),
+        ];
+        let some = [p("alpha", false, (0.001, 1.0)), p("ks", false, (0.0, 1.0))];
+        let colour_only = [p("color", true, (0.0, 1.0))];
+        for dist in ["beckmann", "ggx"] {
+            for shadow in crate::microfacet::SHADOWINGS {
+                for (fresnel, paper) in [("cook", false), ("schlick", true), ("conductor", false)] {
+                    let base = ParamSet::new()
+                        .with("distribution", ParamValue::Text(dist.into()))
+                        .with("shadowing", ParamValue::Text((*shadow).into()))
+                        .with("fresnel", ParamValue::Text(fresnel.into()))
+                        .with("alpha_y", ParamValue::Float(0.35))
+                        .with("kd", ParamValue::Float(0.3))
+                        .with("paper_normalization", ParamValue::Bool(paper));
+                    let label = format!("{dist} {shadow} {fresnel} {paper}");
+                    for params in [&all[..], &some[..], &colour_only[..]] {
+                        check_values(&INFO, &base, params, &mut rng, 40, &label);
+                    }
+                }
+            }
+        }
+        let gaussian = (INFO.build)(
+            &ParamSet::new().with("distribution", ParamValue::Text("gaussian".into())),
+        )
+        .unwrap()
+        .brdf;
+        let slot = |n| gaussian.param_slot(n).unwrap();
+        assert!(!gaussian.takes_lane_values(&[slot("alpha")]));
+        assert!(gaussian.takes_lane_values(&[slot("color"), slot("ks"), slot("kd")]));
     }
 
     #[test]

@@ -100,6 +100,98 @@ pub fn check(m: &dyn Brdf, rng: &mut Rng, batches: usize, label: &str) {
     }
 }
 
+/// One textured parameter of [`check_values`]: its name, whether it is a colour, and the
+/// range its random lane values are drawn from.
+pub struct LaneParam<'a> {
+    pub name: &'a str,
+    pub colour: bool,
+    pub range: (f64, f64),
+}
+
+/// `eval_lanes_with` of the model `info` builds from `base` against the model `set_slot`
+/// makes from each lane's values: `batches` batches of eight random direction pairs, each
+/// lane with values of `params` of its own, random lane masks; panics at the first lane
+/// whose bits differ from that model's `eval` (RGB mode), naming `label`.
+pub fn check_values(
+    info: &lustre_core::brdf::ModelInfo,
+    base: &lustre_core::brdf::ParamSet,
+    params: &[LaneParam],
+    rng: &mut Rng,
+    batches: usize,
+    label: &str,
+) {
+    use lustre_core::brdf::{LaneValues, ParamValue};
+    use lustre_core::spectrum::{FittedRgb, Rgb};
+    let model = (info.build)(base).expect("the base builds").brdf;
+    let slots: Vec<u32> = params
+        .iter()
+        .map(|p| model.param_slot(p.name).expect("a slot"))
+        .collect();
+    assert!(
+        model.takes_lane_values(&slots),
+        "{label}: takes lane values"
+    );
+    let ctx = EvalContext::RGB;
+    for batch in 0..batches {
+        let wo: [Vec3; LANES] = std::array::from_fn(|_| view(rng));
+        let wi: [Vec3; LANES] = std::array::from_fn(|l| incident(rng, wo[l]));
+        let active = match batch % 4 {
+            0 => M8::ALL,
+            _ => {
+                let on: [bool; LANES] = std::array::from_fn(|_| rng.uniform() < 0.7);
+                M8::from_fn(|l| on[l])
+            }
+        };
+        let mut values: Vec<LaneValues> = slots.iter().map(|&s| LaneValues::new(s)).collect();
+        for (v, p) in values.iter_mut().zip(params) {
+            let (lo, hi) = p.range;
+            for lane in v.lanes.iter_mut() {
+                let mut draw = || lo + (hi - lo) * rng.uniform_f64();
+                *lane = if p.colour {
+                    [draw(), draw(), draw()]
+                } else {
+                    [draw(), 0.0, 0.0]
+                };
+            }
+        }
+        let lanes = |v: &[Vec3; LANES]| V8 {
+            x: lustre_core::lanes::F8(v.map(|v| v.x)),
+            y: lustre_core::lanes::F8(v.map(|v| v.y)),
+            z: lustre_core::lanes::F8(v.map(|v| v.z)),
+        };
+        let f = model.eval_lanes_with(&lanes(&wo), &lanes(&wi), active, &values, &ctx);
+        for l in 0..LANES {
+            let want = if active.is_set(l) {
+                // The point-material path's model: the load-time one, its slots set.
+                let mut point = (info.build)(base).expect("the base builds").brdf;
+                let only = std::sync::Arc::get_mut(&mut point).expect("unshared");
+                for ((v, &slot), p) in values.iter().zip(&slots).zip(params) {
+                    let x = v.lanes[l];
+                    let value = if p.colour {
+                        ParamValue::Fitted(FittedRgb::rgb_mode(Rgb(x.map(|c| c as f32))))
+                    } else {
+                        ParamValue::Float(x[0])
+                    };
+                    assert!(only.set_slot(slot, &value), "{label}: set_slot");
+                }
+                point.eval(wo[l], wi[l], &ctx)
+            } else {
+                Spectrum::ZERO
+            };
+            assert_eq!(
+                bits(f.get(l)),
+                bits(want),
+                "{label}: lane {l} (active {}), wo {:?}, wi {:?}: {:?} against {:?}",
+                active.is_set(l),
+                wo[l],
+                wi[l],
+                f.get(l),
+                want
+            );
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -36,6 +36,7 @@ use lustre_core::math::{Vec3, Vec4};
 use lustre_core::scene::{Scene, ShadingMode};
 use lustre_core::shading::{LightSet, Shader};
 use lustre_core::spectrum::{Spectrum, LANES as SPECTRUM_LANES};
+use lustre_core::texture::lane_material::LanePlan;
 use lustre_core::two_sided::MIN_VIEW_COSINE;
 
 mod lane_textures;
@@ -57,9 +58,12 @@ pub(crate) struct LaneLighting<'a> {
     /// The lights as `lustre_core::shading::Shader` reads them in RGB mode.
     set: LightSet<'a>,
     /// Per scene material: its ambient term (`brdf.ambient() * ambient light`), or None for
-    /// a textured material (its term is the point material's) or one with a normal or bump
-    /// map.
+    /// a textured material without a lane plan (its term is the point material's) or one
+    /// with a normal or bump map.
     ambient: Vec<Option<Spectrum>>,
+    /// Per scene material: its lane plan, where it is textured, its models take the
+    /// textured values in lanes and the scene has no environment.
+    plans: Vec<Option<LanePlan>>,
     /// Per scene material: the lanes shade it (no normal or bump map).
     shaded: Vec<bool>,
     /// Where the viewer is.
@@ -105,10 +109,19 @@ impl<'a> LaneLighting<'a> {
             // `direct_lighting` returns zero at once here; nothing to gain in lanes.
             return None;
         }
+        let plans: Vec<Option<LanePlan>> = scene
+            .materials
+            .iter()
+            .map(|m| if environment { None } else { LanePlan::new(m) })
+            .collect();
         let ambient = scene
             .materials
             .iter()
-            .map(|m| (m.textures.is_none() && m.relief.is_none()).then(|| set.ambient_term(m)))
+            .zip(&plans)
+            .map(|(m, plan)| {
+                let uniform = m.textures.is_none() || plan.is_some();
+                (uniform && m.relief.is_none()).then(|| set.ambient_term(m))
+            })
             .collect();
         let shaded = scene.materials.iter().map(|m| m.relief.is_none()).collect();
         let cam = &scene.camera;
@@ -121,6 +134,7 @@ impl<'a> LaneLighting<'a> {
         Some(LaneLighting {
             set,
             ambient,
+            plans,
             shaded,
             view,
             environment,
@@ -475,7 +489,7 @@ fn shade_lanes(
     let set = &lighting.set;
     let scale = set.convention.scale();
     // Each lane's material at its point, and its ambient term to start the sum from.
-    let (material_at, ambient) =
+    let (material_at, ambient, plans, values) =
         lane_textures::lane_materials(lighting, &b.material, b.len, &mut b.texture, materials, &p);
     let mut sum = S8::from_lanes(&ambient);
     let live = M8::first(b.len);
@@ -509,7 +523,16 @@ fn shade_lanes(
         if lit == M8::NONE {
             continue;
         }
-        let f = eval_by_material(&material_at, &wo_lanes, &wi_local.lanes(), lit, &set.ctx);
+        let wi_lanes = wi_local.lanes();
+        let f = eval_by_material(
+            &material_at,
+            &plans,
+            values,
+            &wo_lanes,
+            &wi_lanes,
+            lit,
+            &set.ctx,
+        );
         // `out += f * inc.scale * (cos_i * scale)`, in the lit lanes.
         let cos_scale = F8(wi_local.z) * F8::splat(scale);
         for c in 0..SPECTRUM_LANES {
@@ -536,12 +559,15 @@ fn shade_lanes(
 }
 
 /// Each lane of `lit`'s `material.eval(wo, wi)` for its own material: lanes that share a
-/// material (all of them, for an untextured scene of one material) in one `eval_lanes`, a
-/// lane alone (a textured lane's point material) in one `eval`. The other lanes are
+/// material (all of them, for an untextured scene of one material) in one `eval_lanes`
+/// (through the material's lane plan at the lanes' `values` where it has one), a lane
+/// alone (a textured lane's point material) in one `eval`. The other lanes are
 /// unspecified.
 #[inline(always)]
 fn eval_by_material(
     material: &[&Material; LANES],
+    plans: &[Option<&LanePlan>; LANES],
+    values: &mut [lustre_core::brdf::LaneValues],
     wo: &V8,
     wi: &V8,
     lit: M8,
@@ -552,7 +578,9 @@ fn eval_by_material(
     while let Some(first) = left.lanes().next() {
         let m = material[first];
         let group = M8::from_fn(|l| std::ptr::eq(material[l], m)) & left;
-        if group.lanes().nth(1).is_none() {
+        if let Some(plan) = plans[first] {
+            f = S8::pick(group, &plan.eval_lanes(m, values, wo, wi, group, ctx), &f);
+        } else if group.lanes().nth(1).is_none() {
             f.set(first, m.eval(wo.get(first), wi.get(first), ctx));
         } else {
             f = S8::pick(group, &m.eval_lanes(wo, wi, group, ctx), &f);

@@ -25,6 +25,7 @@
 
 pub mod footprint;
 pub mod image_file;
+pub mod lane_material;
 pub mod material;
 pub mod mip;
 pub mod procedural;

@@ -168,32 +168,13 @@ impl MicrofacetLobe {
 
     /// The shadowing-masking term for a reflection pair with half vector m.
     pub fn g(&self, wo: DVec3, wi: DVec3, m: DVec3) -> f64 {
-        match self.shadowing {
-            Shadowing::Smith => 1.0 / (1.0 + self.ndf.lambda(wo) + self.ndf.lambda(wi)), // Eq. (M5)
-            Shadowing::SmithSeparable => self.ndf.g1(wo) * self.ndf.g1(wi),              // Eq. (M6)
-            Shadowing::VCavity => g_vcavity(wo, wi, m),
-            Shadowing::None => 1.0,
-        }
+        shadowing_of(&*self.ndf, self.shadowing, wo, wi, m)
     }
 
     /// D(h) G / (4 cos theta_o cos theta_i) and the half vector h, Eq. (M1) without F.
     /// None when either direction is below the surface.
     pub fn eval(&self, wo: DVec3, wi: DVec3) -> Option<(f64, DVec3)> {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return None;
-        }
-        let h = wo + wi;
-        let len = h.length();
-        if !(len > 1e-12) {
-            return None;
-        }
-        let m = h / len;
-        let d = self.ndf.d(m);
-        if d == 0.0 {
-            return Some((0.0, m));
-        }
-        let g = self.g(wo, wi, m);
-        Some((d * g / (4.0 * wo.z * wi.z), m)) // Eq. (M1)
+        lobe_eval(&*self.ndf, self.shadowing, wo, wi)
     }
 
     /// A reflected direction and its facet normal, or None when the sample leaves the
@@ -231,6 +212,49 @@ impl MicrofacetLobe {
         }
         self.ndf.pdf_wm(wo, m) / (4.0 * c) // Eq. (M3)
     }
+}
+
+/// [`MicrofacetLobe::g`] for a distribution of any type (a model's own, or one made on the
+/// stack for a textured roughness): the same operations whichever it is.
+#[inline]
+pub fn shadowing_of<N: Ndf + ?Sized>(
+    ndf: &N,
+    shadowing: Shadowing,
+    wo: DVec3,
+    wi: DVec3,
+    m: DVec3,
+) -> f64 {
+    match shadowing {
+        Shadowing::Smith => 1.0 / (1.0 + ndf.lambda(wo) + ndf.lambda(wi)), // Eq. (M5)
+        Shadowing::SmithSeparable => ndf.g1(wo) * ndf.g1(wi),              // Eq. (M6)
+        Shadowing::VCavity => g_vcavity(wo, wi, m),
+        Shadowing::None => 1.0,
+    }
+}
+
+/// [`MicrofacetLobe::eval`] for a distribution of any type, as [`shadowing_of`].
+#[inline]
+pub fn lobe_eval<N: Ndf + ?Sized>(
+    ndf: &N,
+    shadowing: Shadowing,
+    wo: DVec3,
+    wi: DVec3,
+) -> Option<(f64, DVec3)> {
+    if wo.z <= 0.0 || wi.z <= 0.0 {
+        return None;
+    }
+    let h = wo + wi;
+    let len = h.length();
+    if !(len > 1e-12) {
+        return None;
+    }
+    let m = h / len;
+    let d = ndf.d(m);
+    if d == 0.0 {
+        return Some((0.0, m));
+    }
+    let g = shadowing_of(ndf, shadowing, wo, wi, m);
+    Some((d * g / (4.0 * wo.z * wi.z), m)) // Eq. (M1)
 }
 
 /// f32 local direction to f64.

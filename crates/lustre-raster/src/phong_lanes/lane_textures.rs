@@ -7,19 +7,28 @@
 //! own ([`PointMaterials`]; one store per lane, so that eight point materials of one scene
 //! material are held at once). A point material is the one a rebuild from the looked-up
 //! values gives whatever point the store saw before, so the lanes' bytes are the one-pixel
-//! path's.
+//! path's. A material with a [`LanePlan`] (its models take their textured parameters as
+//! lane values, and the scene has no environment, whose term reads a material per lane)
+//! makes no point material: the lanes' values are looked up into the batch's
+//! [`LaneValues`] and the scene material evaluates with them (`LanePlan::eval_lanes`, the
+//! same bits as the point material's `eval`).
 
 use super::{Batch, LaneLighting, LANES, V};
 use crate::fragment::TrianglePlane;
+use lustre_core::brdf::LaneValues;
 use lustre_core::material::Material;
 use lustre_core::spectrum::{ColorMode, Spectrum};
+use lustre_core::texture::lane_material::LanePlan;
 use lustre_core::texture::material::PointMaterials;
 
 /// A batch's texture state: per lane, its triangle's footprint constants (read where the
-/// lane's material is textured) and its store of point materials.
+/// lane's material is textured) and its store of point materials, and the lanes' values
+/// of the textured parameters of materials with a lane plan (grown to the largest plan on
+/// first use).
 pub(crate) struct LaneTextures {
     plane: [TrianglePlane; LANES],
     points: [PointMaterials; LANES],
+    values: Vec<LaneValues>,
 }
 
 impl LaneTextures {
@@ -27,6 +36,7 @@ impl LaneTextures {
         LaneTextures {
             plane: [TrianglePlane::NoUvs; LANES],
             points: std::array::from_fn(|_| PointMaterials::new()),
+            values: Vec::new(),
         }
     }
 }
@@ -40,38 +50,61 @@ impl Batch<'_> {
     }
 }
 
-/// Each queued lane's material at its point `p` and its ambient term: the scene material
-/// and its precomputed ambient where it is uniform, else the point material and its
-/// `brdf.ambient() * ambient light` (as `direct_lighting` starts its sum).
+/// Each queued lane's material at its point `p`, its ambient term, and its lane plan: the
+/// scene material, its precomputed ambient and its plan where it is uniform or has a plan
+/// (the lane's values then looked up into `texture.values`), else the point material and
+/// its `brdf.ambient() * ambient light` (as `direct_lighting` starts its sum); and the
+/// lanes' values, for `LanePlan::eval_lanes`.
 #[inline(always)]
+#[allow(clippy::type_complexity)]
 pub(super) fn lane_materials<'m>(
-    lighting: &LaneLighting,
+    lighting: &'m LaneLighting,
     material: &[usize; LANES],
     len: usize,
     texture: &'m mut LaneTextures,
     materials: &'m [Material],
     p: &V,
-) -> ([&'m Material; LANES], [Spectrum; LANES]) {
+) -> (
+    [&'m Material; LANES],
+    [Spectrum; LANES],
+    [Option<&'m LanePlan>; LANES],
+    &'m mut [LaneValues],
+) {
     let fallback = &materials[material[0]];
     let mut out = [fallback; LANES];
     let mut ambient = [Spectrum::ZERO; LANES];
-    let stores = texture.points.iter_mut();
-    for (l, store) in stores.enumerate().take(len) {
+    let mut plans = [None; LANES];
+    let LaneTextures {
+        plane,
+        points,
+        values,
+    } = texture;
+    for (l, store) in points.iter_mut().enumerate().take(len) {
         let m = &materials[material[l]];
-        match (&m.textures, lighting.ambient[material[l]]) {
-            (Some(t), _) => {
-                let tp = texture.plane[l].at(&p.get(l));
+        let plan = lighting.plans[material[l]].as_ref();
+        match (&m.textures, plan) {
+            (Some(t), Some(plan)) => {
+                if values.len() < plan.len() {
+                    values.resize(plan.len(), LaneValues::new(0));
+                }
+                plan.look_up(t, &plane[l].at(&p.get(l)), l, values);
+                ambient[l] = lighting.ambient[material[l]].unwrap_or(Spectrum::ZERO);
+                out[l] = m;
+                plans[l] = Some(plan);
+            }
+            (Some(t), None) => {
+                let tp = plane[l].at(&p.get(l));
                 let at = store.at(t, m, &tp, ColorMode::Rgb);
                 ambient[l] = lighting.set.ambient_term(at);
                 out[l] = at;
             }
-            (None, a) => {
-                ambient[l] = a.unwrap_or(Spectrum::ZERO);
+            (None, _) => {
+                ambient[l] = lighting.ambient[material[l]].unwrap_or(Spectrum::ZERO);
                 out[l] = m;
             }
         }
     }
-    (out, ambient)
+    (out, ambient, plans, values)
 }
 
 #[cfg(test)]

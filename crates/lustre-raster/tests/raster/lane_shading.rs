@@ -244,6 +244,20 @@ model = "phong"
 color = { texture = "mix", a = [0.9, 0.2, 0.1], b = { image = "ramp.png", filter = "bilinear", wrap = "mirror", scale = 9 }, amount = { texture = "checker", a = 0.2, b = 0.9, scale = 3, filter = "bilinear" } }
 ks = { texture = "scale", input = { image = "tile.png", filter = "bilinear", scale = 0.7 }, by = 0.8 }
 n = { texture = "grid", line = 8, fill = 30, scale = 7, filter = "bilinear" }
+[[material]]
+name = "cook torrance ggx anisotropic"
+model = "cook_torrance"
+distribution = "ggx"
+shadowing = "smith"
+paper_normalization = true
+alpha_x = { texture = "checker", a = 0.1, b = 0.5, scale = 7 }
+alpha_y = { image = "tile.png", scale = 3 }
+kd = { texture = "grid", line = 0.1, fill = 0.4, scale = 5 }
+[[material]]
+name = "cook torrance gaussian"
+model = "cook_torrance"
+distribution = "gaussian"
+alpha = { texture = "checker", a = 0.2, b = 0.4, scale = 5 }
 "#;
     let materials = lustre_testkit::load(text, dir).materials;
     assert!(materials.iter().all(|m| m.textures.is_some()));
