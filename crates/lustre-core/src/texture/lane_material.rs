@@ -12,7 +12,7 @@
 use super::material::MaterialTextures;
 use super::TexPoint;
 use crate::brdf::{EvalContext, LaneValues, ParamKind};
-use crate::lanes::{M8, S8, V8};
+use crate::lanes::{LANES, M8, S8, V8};
 use crate::material::Material;
 
 /// Where a material's lane values go: per lobe of the material, the range of its textured
@@ -64,25 +64,30 @@ impl LanePlan {
         self.slots.is_empty()
     }
 
-    /// Lane `l`'s values at its point `p`, into `values` (at least [`LanePlan::len`] long):
-    /// each texture looked up as the point-material path looks it up (a colour by
-    /// `Texture::eval`, a scalar by `Texture::eval_scalar`).
+    /// The values at `points[l]` of each lane `l` of `active`, into `values` (at least
+    /// [`LanePlan::len`] long): each texture looked up over the lanes as the point-material
+    /// path looks it up at each (a colour by `Texture::eval`, a scalar by
+    /// `Texture::eval_scalar`).
     #[inline]
     pub fn look_up(
         &self,
         textures: &MaterialTextures,
-        p: &TexPoint,
-        l: usize,
+        points: &[TexPoint; LANES],
+        active: M8,
         values: &mut [LaneValues],
     ) {
         let params = textures.lobes.iter().flat_map(|tl| tl.params.iter());
         let outs = values.iter_mut().zip(&self.colour);
         for (tp, (out, &colour)) in params.zip(outs) {
-            out.lanes[l] = if colour {
-                tp.texture.eval(p)
+            if colour {
+                tp.texture.eval_lanes::<3>(points, active, &mut out.lanes);
             } else {
-                [tp.texture.eval_scalar(p), 0.0, 0.0]
-            };
+                let mut scalar = [[0.0; 1]; LANES];
+                tp.texture.eval_lanes::<1>(points, active, &mut scalar);
+                for l in active.lanes() {
+                    out.lanes[l] = [scalar[l][0], 0.0, 0.0];
+                }
+            }
         }
     }
 

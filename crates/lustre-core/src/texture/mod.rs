@@ -26,6 +26,7 @@
 pub mod footprint;
 pub mod image_file;
 pub mod lane_material;
+mod lanes;
 pub mod material;
 pub mod mip;
 pub mod procedural;
@@ -192,6 +193,29 @@ pub struct ImageTexture {
     pub source: String,
 }
 
+impl ImageTexture {
+    /// The first `N` channels of a lookup of an image that is not uniform.
+    #[inline(always)]
+    fn read<const N: usize>(&self, p: &TexPoint) -> [f64; N] {
+        // v = 0 is the image's bottom row (OBJ, OpenGL and pbrt-v4 alike), and the rows are
+        // stored top first.
+        let mut q = self.transform.apply(p);
+        q.uv.y = 1.0 - q.uv.y;
+        match self.filter {
+            Filter::Bilinear => {
+                self.map.levels()[0].bilinear_channels::<N>(q.uv.x, q.uv.y, self.wrap)
+            }
+            Filter::Trilinear => self.map.trilinear_channels::<N>(
+                q.uv.x,
+                q.uv.y,
+                q.duv_dx.to_array(),
+                q.duv_dy.to_array(),
+                self.wrap,
+            ),
+        }
+    }
+}
+
 /// A constant input: its value and the coefficients of its spectrum (made with it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConstantValue {
@@ -351,22 +375,7 @@ impl Texture {
                 if let Some(t) = img.map.uniform() {
                     return std::array::from_fn(|k| t[k] as f64);
                 }
-                // v = 0 is the image's bottom row (OBJ, OpenGL and pbrt-v4 alike), and the
-                // rows are stored top first.
-                let mut q = img.transform.apply(p);
-                q.uv.y = 1.0 - q.uv.y;
-                match img.filter {
-                    Filter::Bilinear => {
-                        img.map.levels()[0].bilinear_channels::<N>(q.uv.x, q.uv.y, img.wrap)
-                    }
-                    Filter::Trilinear => img.map.trilinear_channels::<N>(
-                        q.uv.x,
-                        q.uv.y,
-                        q.duv_dx.to_array(),
-                        q.duv_dy.to_array(),
-                        img.wrap,
-                    ),
-                }
+                img.read::<N>(p)
             }
             Texture::Checker {
                 a,

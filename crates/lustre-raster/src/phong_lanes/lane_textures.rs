@@ -16,10 +16,12 @@
 use super::{Batch, LaneLighting, LANES, V};
 use crate::fragment::TrianglePlane;
 use lustre_core::brdf::LaneValues;
+use lustre_core::lanes::M8;
 use lustre_core::material::Material;
 use lustre_core::spectrum::{ColorMode, Spectrum};
 use lustre_core::texture::lane_material::LanePlan;
 use lustre_core::texture::material::PointMaterials;
+use lustre_core::texture::TexPoint;
 
 /// A batch's texture state: per lane, its triangle's footprint constants (read where the
 /// lane's material is textured) and its store of point materials, and the lanes' values
@@ -28,6 +30,9 @@ use lustre_core::texture::material::PointMaterials;
 pub(crate) struct LaneTextures {
     plane: [TrianglePlane; LANES],
     points: [PointMaterials; LANES],
+    /// The texture points of the lanes whose material has a plan (kept between batches, so
+    /// that a batch writes only the lanes it plans).
+    at: [TexPoint; LANES],
     values: Vec<LaneValues>,
 }
 
@@ -36,6 +41,7 @@ impl LaneTextures {
         LaneTextures {
             plane: [TrianglePlane::NoUvs; LANES],
             points: std::array::from_fn(|_| PointMaterials::new()),
+            at: [TexPoint::default(); LANES],
             values: Vec::new(),
         }
     }
@@ -77,17 +83,18 @@ pub(super) fn lane_materials<'m>(
     let LaneTextures {
         plane,
         points,
+        at,
         values,
     } = texture;
+    // The lanes whose material has a plan (their texture points into `at`).
+    let mut is_planned = [false; LANES];
     for (l, store) in points.iter_mut().enumerate().take(len) {
         let m = &materials[material[l]];
         let plan = lighting.plans[material[l]].as_ref();
         match (&m.textures, plan) {
-            (Some(t), Some(plan)) => {
-                if values.len() < plan.len() {
-                    values.resize(plan.len(), LaneValues::new(0));
-                }
-                plan.look_up(t, &plane[l].at(&p.get(l)), l, values);
+            (Some(_), Some(plan)) => {
+                at[l] = plane[l].at(&p.get(l));
+                is_planned[l] = true;
                 ambient[l] = lighting.ambient[material[l]].unwrap_or(Spectrum::ZERO);
                 out[l] = m;
                 plans[l] = Some(plan);
@@ -103,6 +110,18 @@ pub(super) fn lane_materials<'m>(
                 out[l] = m;
             }
         }
+    }
+    // Each planned material's lanes looked up together.
+    let mut planned = M8::from_fn(|l| is_planned[l]);
+    while let Some(first) = planned.lanes().next() {
+        let group = M8::from_fn(|l| material[l] == material[first]) & planned;
+        if let (Some(plan), Some(t)) = (plans[first], &materials[material[first]].textures) {
+            if values.len() < plan.len() {
+                values.resize(plan.len(), LaneValues::new(0));
+            }
+            plan.look_up(t, at, group, values);
+        }
+        planned = planned & !group;
     }
     (out, ambient, plans, values)
 }
