@@ -12,6 +12,7 @@
 
 use super::TexPoint;
 use crate::camera::Camera;
+use crate::lanes::LANES;
 use crate::math::{Vec2, Vec3};
 
 /// What the camera's rays share, computed once per render.
@@ -185,7 +186,7 @@ impl PixelFootprint {
 /// camera's pixel steps, so that a pixel's UV and footprint ([`FootprintPlane::at`]) cost a
 /// few dot products and two divisions. The same intersections as [`PixelFootprint::at`],
 /// with the barycentric solve folded into the gradients (equal to within rounding).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct FootprintPlane {
     p0: Vec3,
     uv0: Vec2,
@@ -289,6 +290,162 @@ impl FootprintPlane {
             (
                 ga * (-depth * sx * rx) + self.step_uv[0] * tx,
                 ga * (-depth * sy * ry) + self.step_uv[1] * ty,
+            )
+        };
+        if !(finite(dx.x) && finite(dx.y) && finite(dy.x) && finite(dy.y)) {
+            return huge;
+        }
+        TexPoint {
+            uv,
+            duv_dx: dx,
+            duv_dy: dy,
+        }
+    }
+}
+
+impl FootprintPlane {
+    /// [`FootprintPlane::at`] at eight points, lane l the point (`x[l]`, `y[l]`, `z[l]`) of
+    /// `planes[l]`: each lane's quantities computed for all eight together (loops over
+    /// lanes the compiler vectorises), by `at`'s operations in its order, then each lane's
+    /// branch taken from them, so every lane has `at`'s bits. Into `out[l]` for the lanes
+    /// where `on[l]`; the others are left as they are.
+    #[inline(always)]
+    pub fn at_lanes(
+        planes: &[FootprintPlane; LANES],
+        x: &[f32; LANES],
+        y: &[f32; LANES],
+        z: &[f32; LANES],
+        on: &[bool; LANES],
+        out: &mut [TexPoint; LANES],
+    ) {
+        type L = [f32; LANES];
+        let field = |f: fn(&FootprintPlane) -> f32| -> L { std::array::from_fn(|l| f(&planes[l])) };
+        let zip =
+            |a: &L, b: &L, f: fn(f32, f32) -> f32| -> L { std::array::from_fn(|l| f(a[l], b[l])) };
+        let add = |a: &L, b: &L| zip(a, b, |a, b| a + b);
+        let sub = |a: &L, b: &L| zip(a, b, |a, b| a - b);
+        let mul = |a: &L, b: &L| zip(a, b, |a, b| a * b);
+        // glam's `dot`: (x x' + y y') + z z'.
+        let dot = |a: [&L; 3], b: [&L; 3]| {
+            add(&add(&mul(a[0], b[0]), &mul(a[1], b[1])), &mul(a[2], b[2]))
+        };
+        let q = [
+            sub(x, &field(|p| p.p0.x)),
+            sub(y, &field(|p| p.p0.y)),
+            sub(z, &field(|p| p.p0.z)),
+        ];
+        let q = [&q[0], &q[1], &q[2]];
+        let gu = [
+            field(|p| p.grad_u.x),
+            field(|p| p.grad_u.y),
+            field(|p| p.grad_u.z),
+        ];
+        let gv = [
+            field(|p| p.grad_v.x),
+            field(|p| p.grad_v.y),
+            field(|p| p.grad_v.z),
+        ];
+        let (gu, gv) = ([&gu[0], &gu[1], &gu[2]], [&gv[0], &gv[1], &gv[2]]);
+        let u = add(&field(|p| p.uv0.x), &dot(gu, q));
+        let v = add(&field(|p| p.uv0.y), &dot(gv, q));
+        let a = [
+            sub(x, &field(|p| p.eye.x)),
+            sub(y, &field(|p| p.eye.y)),
+            sub(z, &field(|p| p.eye.z)),
+        ];
+        let a = [&a[0], &a[1], &a[2]];
+        let forward = [
+            field(|p| p.forward.x),
+            field(|p| p.forward.y),
+            field(|p| p.forward.z),
+        ];
+        let depth = dot(a, [&forward[0], &forward[1], &forward[2]]);
+        let (sx, sy) = (field(|p| p.step_n[0]), field(|p| p.step_n[1]));
+        let n = [field(|p| p.n.x), field(|p| p.n.y), field(|p| p.n.z)];
+        let an = dot(a, [&n[0], &n[1], &n[2]]);
+        let one = [1.0; LANES];
+        // Perspective.
+        let rx = zip(&one, &add(&an, &mul(&depth, &sx)), |a, b| a / b);
+        let ry = zip(&one, &add(&an, &mul(&depth, &sy)), |a, b| a / b);
+        let depth_an = mul(&depth, &an);
+        let (tx, ty) = (mul(&depth_an, &rx), mul(&depth_an, &ry));
+        let gau = dot(gu, a);
+        let gav = dot(gv, a);
+        let neg_depth = depth.map(|d| -d);
+        let (kx, ky) = (
+            mul(&mul(&neg_depth, &sx), &rx),
+            mul(&mul(&neg_depth, &sy), &ry),
+        );
+        let (s0x, s0y) = (field(|p| p.step_uv[0].x), field(|p| p.step_uv[0].y));
+        let (s1x, s1y) = (field(|p| p.step_uv[1].x), field(|p| p.step_uv[1].y));
+        let pdx = [
+            add(&mul(&gau, &kx), &mul(&s0x, &tx)),
+            add(&mul(&gav, &kx), &mul(&s0y, &tx)),
+        ];
+        let pdy = [
+            add(&mul(&gau, &ky), &mul(&s1x, &ty)),
+            add(&mul(&gav, &ky), &mul(&s1y, &ty)),
+        ];
+        // Orthographic.
+        let forward_n = field(|p| p.forward_n);
+        let (ox, oy) = (
+            zip(&sx, &forward_n, |a, b| a / b),
+            zip(&sy, &forward_n, |a, b| a / b),
+        );
+        let (fu, fv) = (field(|p| p.forward_uv.x), field(|p| p.forward_uv.y));
+        let odx = [sub(&s0x, &mul(&fu, &ox)), sub(&s0y, &mul(&fv, &ox))];
+        let ody = [sub(&s1x, &mul(&fu, &oy)), sub(&s1y, &mul(&fv, &oy))];
+        for l in (0..LANES).filter(|&l| on[l]) {
+            out[l] = lane_branch(
+                &planes[l],
+                l,
+                [&u, &v],
+                [&depth, &ox, &oy, &tx, &ty],
+                [&odx, &ody, &pdx, &pdy],
+            );
+        }
+    }
+}
+
+/// The branch of [`FootprintPlane::at`] lane `l` takes, given the lanes' quantities: the UV,
+/// (depth, the two orthographic ratios, the two perspective t), and the orthographic and
+/// perspective derivatives.
+#[inline(always)]
+fn lane_branch(
+    plane: &FootprintPlane,
+    l: usize,
+    [u, v]: [&[f32; LANES]; 2],
+    [depth, ox, oy, tx, ty]: [&[f32; LANES]; 5],
+    [odx, ody, pdx, pdy]: [&[[f32; LANES]; 2]; 4],
+) -> TexPoint {
+    {
+        let uv = Vec2::new(u[l], v[l]);
+        if !(finite(uv.x) && finite(uv.y)) {
+            return TexPoint::at(plane.uv0);
+        }
+        let huge = TexPoint {
+            uv,
+            duv_dx: Vec2::splat(HUGE),
+            duv_dy: Vec2::splat(HUGE),
+        };
+        let (dx, dy) = if plane.orthographic {
+            if !(positive_finite(depth[l] - ox[l]) && positive_finite(depth[l] - oy[l])) {
+                return huge;
+            }
+            (
+                Vec2::new(odx[0][l], odx[1][l]),
+                Vec2::new(ody[0][l], ody[1][l]),
+            )
+        } else {
+            if !(depth[l] > 0.0) {
+                return huge;
+            }
+            if !(positive_finite(tx[l]) && positive_finite(ty[l])) {
+                return huge;
+            }
+            (
+                Vec2::new(pdx[0][l], pdx[1][l]),
+                Vec2::new(pdy[0][l], pdy[1][l]),
             )
         };
         if !(finite(dx.x) && finite(dx.y) && finite(dy.x) && finite(dy.y)) {
@@ -468,5 +625,82 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Eight lanes of points, each on a plane of its own (random triangles, points inside,
+    /// behind the camera, far outside and at infinity or NaN, perspective and orthographic):
+    /// `at_lanes` gives each chosen lane `at`'s bits and leaves the others as they were.
+    #[test]
+    fn the_lanes_footprints_have_the_one_point_bits() {
+        let base = Camera {
+            eye: Vec3::new(0.3, -4.0, 1.5),
+            look_at: Vec3::new(0.0, 0.0, 0.5),
+            up: Vec3::Z,
+            fov_y: 40f32.to_radians(),
+            width: 640,
+            height: 480,
+            near: 0.1,
+            far: 100.0,
+            projection: crate::camera::Projection::Perspective,
+        };
+        let ortho = Camera {
+            projection: crate::camera::Projection::Orthographic { height: 3.0 },
+            ..base
+        };
+        let mut seed = 977u32;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32
+        };
+        let bits =
+            |t: &TexPoint| [t.uv, t.duv_dx, t.duv_dy].map(|v| [v.x.to_bits(), v.y.to_bits()]);
+        let mut compared = 0;
+        for cam in [base, ortho] {
+            let fp = PixelFootprint::new(&cam);
+            for _ in 0..300 {
+                let mut planes = [FootprintPlane::default(); LANES];
+                let (mut x, mut y, mut z) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+                let mut on = [false; LANES];
+                for l in 0..LANES {
+                    let mut v = || Vec3::new(rnd() * 2.0 - 1.0, rnd() * 2.0 - 1.0, rnd() * 2.0);
+                    let p = [v(), v(), v()];
+                    let mut w = || Vec2::new(rnd() * 4.0, rnd() * 4.0);
+                    let tri = UvTriangle {
+                        p,
+                        uv: [w(), w(), w()],
+                    };
+                    let Some(plane) = fp.plane(&tri) else {
+                        continue;
+                    };
+                    let (b1, b2) = (rnd() * 0.5, rnd() * 0.5);
+                    let q = match (rnd() * 10.0) as u32 {
+                        0 => cam.eye + (cam.eye - p[0]) * rnd(),
+                        1 => p[0] * 1e30,
+                        2 => Vec3::new(f32::INFINITY, 0.0, 1.0),
+                        3 => Vec3::new(0.0, f32::NAN, 1.0),
+                        _ => p[0] * (1.0 - b1 - b2) + p[1] * b1 + p[2] * b2,
+                    };
+                    (planes[l], x[l], y[l], z[l], on[l]) = (plane, q.x, q.y, q.z, rnd() < 0.8);
+                }
+                let before = TexPoint::at(Vec2::new(-7.0, 7.0));
+                let mut out = [before; LANES];
+                FootprintPlane::at_lanes(&planes, &x, &y, &z, &on, &mut out);
+                for l in 0..LANES {
+                    let want = if on[l] {
+                        planes[l].at(&Vec3::new(x[l], y[l], z[l]))
+                    } else {
+                        before
+                    };
+                    assert_eq!(
+                        bits(&out[l]),
+                        bits(&want),
+                        "lane {l}: {:?} {want:?}",
+                        out[l]
+                    );
+                    compared += on[l] as usize;
+                }
+            }
+        }
+        assert!(compared > 3000);
     }
 }

@@ -60,3 +60,111 @@ impl Texture {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::mip::MipMap;
+    use super::super::{Filter, ImageTexture, UvTransform, Wrap};
+    use super::*;
+    use crate::math::Vec2;
+    use std::sync::Arc;
+
+    /// Every kind of texture (a constant, a uniform and a varying image, checkers and grids
+    /// filtered and point-sampled with constant and textured inputs, a scale, a mix, a
+    /// clamp) at random points and footprints, random lane masks: each chosen lane has
+    /// `eval`'s and `eval_scalar`'s bits, the others are left as they were.
+    #[test]
+    fn the_lanes_lookups_have_the_one_point_bits() {
+        let mut seed = 4711u32;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32
+        };
+        let texels = (0..37 * 20)
+            .map(|i| {
+                [
+                    0.1 + 0.8 * (i % 37) as f32 / 36.0,
+                    (i % 7) as f32 / 7.0,
+                    0.3,
+                ]
+            })
+            .collect();
+        let image = |map: MipMap, filter| {
+            Texture::Image(ImageTexture {
+                map: Arc::new(map),
+                wrap: Wrap::Mirror,
+                filter,
+                transform: UvTransform {
+                    scale: Vec2::new(3.0, 2.0),
+                    rotation: 0.3,
+                    ..UvTransform::default()
+                },
+                source: "test".into(),
+            })
+        };
+        let varying = image(MipMap::build(37, 20, texels), Filter::Trilinear);
+        let uniform = image(
+            MipMap::build(4, 4, vec![[0.25, 0.5, 0.75]; 16]),
+            Filter::Trilinear,
+        );
+        let k = |c: f64| Box::new(Texture::constant([c, 0.5 * c, 0.25]));
+        let uv = |s: f32| UvTransform {
+            scale: Vec2::splat(s),
+            ..UvTransform::default()
+        };
+        let mut textures = vec![*k(0.4), varying.clone(), uniform.clone()];
+        for filter in [Filter::Trilinear, Filter::Bilinear] {
+            textures.push(Texture::Checker {
+                a: k(0.8),
+                b: Box::new(varying.clone()),
+                transform: uv(4.0),
+                filter,
+            });
+            textures.push(Texture::Grid {
+                line: k(0.2),
+                fill: k(0.6),
+                width: 0.1,
+                transform: uv(8.0),
+                filter,
+            });
+        }
+        textures.push(Texture::Scale {
+            a: Box::new(varying.clone()),
+            b: k(0.5),
+        });
+        textures.push(Texture::Mix {
+            a: k(0.1),
+            b: Box::new(uniform),
+            amount: Box::new(textures[3].clone()),
+        });
+        textures.push(Texture::Clamp {
+            input: Box::new(varying),
+            min: 0.2,
+            max: 0.6,
+        });
+        for t in &textures {
+            for _ in 0..200 {
+                let points: [TexPoint; LANES] = std::array::from_fn(|_| TexPoint {
+                    uv: Vec2::new(rnd() * 6.0 - 3.0, rnd() * 6.0 - 3.0),
+                    duv_dx: Vec2::new(rnd() * rnd() * 0.3, rnd() * 0.01),
+                    duv_dy: Vec2::new(rnd() * 0.01, rnd() * rnd() * 0.3),
+                });
+                let on: [bool; LANES] = std::array::from_fn(|_| rnd() < 0.7);
+                let active = M8::from_fn(|l| on[l]);
+                let mut colour = [[-1.0; 3]; LANES];
+                let mut scalar = [[-1.0; 1]; LANES];
+                t.eval_lanes::<3>(&points, active, &mut colour);
+                t.eval_lanes::<1>(&points, active, &mut scalar);
+                for l in 0..LANES {
+                    let (want, want_scalar) = if on[l] {
+                        (t.eval(&points[l]), t.eval_scalar(&points[l]))
+                    } else {
+                        ([-1.0; 3], -1.0)
+                    };
+                    assert_eq!(colour[l].map(f64::to_bits), want.map(f64::to_bits), "{t:?}");
+                    assert_eq!(scalar[l][0].to_bits(), want_scalar.to_bits(), "{t:?}");
+                }
+            }
+        }
+    }
+}

@@ -19,6 +19,7 @@ use lustre_core::brdf::LaneValues;
 use lustre_core::lanes::M8;
 use lustre_core::material::Material;
 use lustre_core::spectrum::{ColorMode, Spectrum};
+use lustre_core::texture::footprint::FootprintPlane;
 use lustre_core::texture::lane_material::LanePlan;
 use lustre_core::texture::material::PointMaterials;
 use lustre_core::texture::TexPoint;
@@ -88,12 +89,19 @@ pub(super) fn lane_materials<'m>(
     } = texture;
     // The lanes whose material has a plan (their texture points into `at`).
     let mut is_planned = [false; LANES];
+    let mut footprint = [FootprintPlane::default(); LANES];
+    let mut on_plane = [false; LANES];
     for (l, store) in points.iter_mut().enumerate().take(len) {
         let m = &materials[material[l]];
         let plan = lighting.plans[material[l]].as_ref();
         match (&m.textures, plan) {
             (Some(_), Some(plan)) => {
-                at[l] = plane[l].at(&p.get(l));
+                // A lane on a triangle with UVs takes its point from the lanes' footprints
+                // below.
+                match plane[l] {
+                    TrianglePlane::Plane(f) => (footprint[l], on_plane[l]) = (f, true),
+                    other => at[l] = other.at(&p.get(l)),
+                }
                 is_planned[l] = true;
                 ambient[l] = lighting.ambient[material[l]].unwrap_or(Spectrum::ZERO);
                 out[l] = m;
@@ -110,6 +118,9 @@ pub(super) fn lane_materials<'m>(
                 out[l] = m;
             }
         }
+    }
+    if on_plane.contains(&true) {
+        FootprintPlane::at_lanes(&footprint, &p.x, &p.y, &p.z, &on_plane, at);
     }
     // Each planned material's lanes looked up together.
     let mut planned = M8::from_fn(|l| is_planned[l]);
