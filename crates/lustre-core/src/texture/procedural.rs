@@ -58,7 +58,7 @@ fn cell(x: f64) -> Option<i64> {
 }
 
 /// The weight of the checker's `b` (1 on odd cells, 0 on even ones, a fraction filtered).
-#[inline]
+#[inline(always)]
 pub fn checker_weight(p: &TexPoint, filter: Filter) -> f64 {
     let (u, v) = (coord(p.uv.x), coord(p.uv.y));
     let point = || (odd(floor(u)) != odd(floor(v))) as u8 as f64;
@@ -105,7 +105,7 @@ fn box_filtered_checker(u: f64, v: f64, du: f64, dv: f64) -> f64 {
 
 /// The weight of the grid's line colour: lines of full width `width` centred on integer u
 /// and on integer v.
-#[inline]
+#[inline(always)]
 pub fn grid_line_weight(p: &TexPoint, width: f64, filter: Filter) -> f64 {
     let (u, v) = (coord(p.uv.x), coord(p.uv.y));
     let w = width.clamp(0.0, 1.0);
