@@ -154,20 +154,22 @@ pub(crate) fn object_table(ctx: &Context) -> Vec<ObjectInfo> {
 /// Vertices per parallel work item of the vertex stage.
 const VERTEX_CHUNK: usize = 4096;
 
-/// Elements per parallel piece of [`fill`].
+/// Elements per parallel piece of [`resize_kept`].
 const FILL_CHUNK: usize = 1 << 16;
 
-/// Make `v` hold `n` copies of `value`, written in parallel (tens of megabytes for a big
-/// scene: a serial fill would be a noticeable serial part of the frame), each element once,
-/// by plain stores, in the memory `v` already has where it is large enough (a kept frame's
-/// arrays: no new pages for the kernel to zero and fault in).
-pub(crate) fn fill<T: Copy + Send + Sync>(v: &mut Vec<T>, n: usize, value: T) {
-    v.clear();
-    v.reserve(n);
-    v.spare_capacity_mut()[..n]
+/// Make `v` `n` elements long, keeping the elements it has below `n` and writing `value`
+/// into the new ones only, in parallel (tens of megabytes for a big scene's first frame: a
+/// serial fill would be a noticeable serial part of it). The vertex stage overwrites every
+/// element afterwards, so a kept frame's arrays are not written twice (42 bytes a vertex).
+pub(crate) fn resize_kept<T: Copy + Send + Sync>(v: &mut Vec<T>, n: usize, value: T) {
+    v.truncate(n);
+    let kept = v.len();
+    v.reserve(n - kept);
+    v.spare_capacity_mut()[..n - kept]
         .par_chunks_mut(FILL_CHUNK)
         .for_each(|piece| piece.fill(std::mem::MaybeUninit::new(value)));
-    // SAFETY: the capacity is at least n, and the loop above initialised elements 0..n.
+    // SAFETY: the capacity is at least n, elements 0..kept were initialised before and the
+    // loop above initialised elements kept..n.
     unsafe { v.set_len(n) };
 }
 
@@ -182,20 +184,22 @@ fn pieces<T>(v: &mut [T], count: usize) -> Vec<&mut [T]> {
 }
 
 /// Transform, classify and (for Gouraud) light every vertex: one parallel pass over
-/// fixed-size chunks of the global vertex numbering, into `v` (every element of every
-/// array it keeps is written: nothing of a previous frame's vertices is left).
+/// fixed-size chunks of the global vertex numbering, into `v`. Every element of every
+/// array it keeps is written by the transform (a vertex without a raster position, and
+/// every vertex of an object that is not drawn, gets the defaults), so the arrays keep
+/// their previous frame's contents until then.
 pub(crate) fn run(ctx: &Context, objects: &[ObjectInfo], v: &mut Vertices) {
     let n = objects
         .last()
         .map_or(0, |o| (o.vertex_base + o.vertex_count) as usize);
-    fill(&mut v.raster, n, RasterVertex::default());
-    fill(&mut v.outcode, n, INVALID);
-    fill(&mut v.world, n, Vec3::ZERO);
-    fill(&mut v.normal, n, Vec3::ZERO);
+    resize_kept(&mut v.raster, n, RasterVertex::default());
+    resize_kept(&mut v.outcode, n, INVALID);
+    resize_kept(&mut v.world, n, Vec3::ZERO);
+    resize_kept(&mut v.normal, n, Vec3::ZERO);
     let tangents = if ctx.needs_tangents { n } else { 0 };
-    fill(&mut v.tangent, tangents, Vec3::ZERO);
+    resize_kept(&mut v.tangent, tangents, Vec3::ZERO);
     let intensities = if ctx.gouraud() { n } else { 0 };
-    fill(&mut v.intensity, intensities, Spectrum::ZERO);
+    resize_kept(&mut v.intensity, intensities, Spectrum::ZERO);
     let count = n.div_ceil(VERTEX_CHUNK);
     (
         pieces(&mut v.raster, count),
@@ -221,10 +225,24 @@ pub(crate) fn run(ctx: &Context, objects: &[ObjectInfo], v: &mut Vertices) {
             {
                 let base = obj.vertex_base as usize;
                 let (lo, hi) = (start.max(base), end.min(base + obj.vertex_count as usize));
-                if lo >= hi || !obj.drawable {
-                    continue; // a vertex of an object without a material keeps its defaults
+                if lo >= hi {
+                    continue;
                 }
                 let (k, i) = (lo - start..hi - start, lo - base..hi - base);
+                if !obj.drawable {
+                    // A vertex of an object without a material gets the defaults.
+                    raster[k.clone()].fill(RasterVertex::default());
+                    code[k.clone()].fill(INVALID);
+                    world[k.clone()].fill(Vec3::ZERO);
+                    normal[k.clone()].fill(Vec3::ZERO);
+                    if let Some(t) = tangent.get_mut(k.clone()) {
+                        t.fill(Vec3::ZERO);
+                    }
+                    if let Some(s) = intensity.get_mut(k) {
+                        s.fill(Spectrum::ZERO);
+                    }
+                    continue;
+                }
                 let out = VertexRun {
                     raster: &mut raster[k.clone()],
                     code: &mut code[k.clone()],
@@ -272,15 +290,16 @@ fn transform_run(ctx: &Context, obj: &ObjectInfo, range: std::ops::Range<usize>,
         for (j, &p) in positions.iter().enumerate() {
             let n_object = mesh.normals.get(range.start + j).copied();
             let v = transform_one(&transform, p, n_object.unwrap_or(Vec3::ZERO));
-            if let Some(r) = v.raster {
-                raster[j] = r;
-            }
+            raster[j] = v.raster.unwrap_or_default();
             code[j] = v.code;
             world[j] = v.world;
             normal[j] = v.normal;
         }
     }
     let mut tangent = out.tangent;
+    if let (Some(tangent), false) = (tangent.as_deref_mut(), obj.use_tangents) {
+        tangent[..n].fill(Vec3::ZERO);
+    }
     if let (Some(tangent), true) = (tangent.as_deref_mut(), obj.use_tangents) {
         for (j, t) in tangent[..n].iter_mut().enumerate() {
             let t_object = mesh
@@ -325,16 +344,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn filled_writes_every_element() {
+    fn resized_keeps_the_old_elements_and_fills_the_new() {
         for n in [0, 1, FILL_CHUNK - 1, FILL_CHUNK, 3 * FILL_CHUNK + 7] {
             let mut v = Vec::new();
-            fill(&mut v, n, [1.5f32, -2.0, 0.25]);
+            resize_kept(&mut v, n, [1.5f32, -2.0, 0.25]);
             assert_eq!(v.len(), n);
             assert!(v.iter().all(|&p| p == [1.5, -2.0, 0.25]));
             // Into memory that held other values, longer or shorter.
-            let mut kept = vec![[9.0f32; 3]; 2 * FILL_CHUNK + 3];
-            fill(&mut kept, n, [1.5f32, -2.0, 0.25]);
-            assert!(kept == v);
+            let old = 2 * FILL_CHUNK + 3;
+            let mut kept = vec![[9.0f32; 3]; old];
+            resize_kept(&mut kept, n, [1.5f32, -2.0, 0.25]);
+            assert_eq!(kept.len(), n);
+            assert!(kept[..n.min(old)].iter().all(|&p| p == [9.0, 9.0, 9.0]));
+            assert!(kept[n.min(old)..].iter().all(|&p| p == [1.5, -2.0, 0.25]));
         }
     }
 }

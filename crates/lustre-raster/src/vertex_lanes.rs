@@ -29,7 +29,7 @@ pub(crate) struct VertexTransform<'a> {
 }
 
 /// One transformed vertex. `raster` is None for a vertex whose triangles must be clipped
-/// (or one that is not a number): the stage leaves its raster slot as it was.
+/// (or one that is not a number): the stage writes the default raster vertex there.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Transformed {
     pub raster: Option<RasterVertex>,
@@ -66,7 +66,7 @@ pub(crate) fn transform_one(t: &VertexTransform, p: Vec3, n_object: Vec3) -> Tra
 
 /// Transform `positions` (with their object-space `normals`, as many) into the outputs,
 /// eight at a time where the CPU has AVX2, the rest one by one. Raster slots of vertices
-/// that need clipping are left as they were.
+/// that need clipping get the default raster vertex.
 pub(crate) fn transform_all(
     t: &VertexTransform,
     positions: &[Vec3],
@@ -101,9 +101,7 @@ pub(crate) fn transform_all(
     }
     for j in done..n {
         let v = transform_one(t, positions[j], normals[j]);
-        if let Some(r) = v.raster {
-            raster[j] = r;
-        }
+        raster[j] = v.raster.unwrap_or_default();
         code[j] = v.code;
         world[j] = v.world;
         normal[j] = v.normal;
@@ -259,9 +257,10 @@ mod avx2 {
         let screen_ok = _mm256_movemask_ps(screen_finite);
         for l in 0..LANES {
             let mut c = codes[l] as u16;
+            let mut r = RasterVertex::default();
             if c & (MUST_CLIP | INVALID) == 0 {
                 if screen_ok & (1 << l) != 0 {
-                    raster[l] = RasterVertex {
+                    r = RasterVertex {
                         x: fx[l],
                         y: fy[l],
                         z: sz[l],
@@ -271,6 +270,7 @@ mod avx2 {
                     c |= INVALID;
                 }
             }
+            raster[l] = r;
             code[l] = c;
             world[l] = Vec3::new(wx[l], wy[l], wz[l]);
             normal[l] = Vec3::new(ux[l], uy[l], uz[l]);
@@ -376,7 +376,8 @@ mod tests {
             let bits = |v: Vec3| v.to_array().map(f32::to_bits);
             for k in 0..n {
                 let one = transform_one(&t, positions[k], normals[k]);
-                let want = one.raster.unwrap_or(marker);
+                // The marker is overwritten in every slot, by the default where there is no raster.
+                let want = one.raster.unwrap_or_default();
                 let got = raster[k];
                 assert_eq!(
                     (got.x, got.y, got.z.to_bits(), got.q.to_bits()),

@@ -112,8 +112,13 @@ fn frames_of_every_size() -> Vec<Scene> {
     dense_msaa.settings.msaa = 4;
     let mut empty = spheres(64, 64, ShadingMode::Phong, false);
     empty.objects.clear();
+    // An object without a material: its vertices get the defaults in the kept arrays.
+    let mut unshaded = spheres_of(160, 96, ShadingMode::Gouraud, false, 120);
+    let missing = unshaded.materials.len();
+    unshaded.objects[0].material = missing;
     vec![
         spheres_of(160, 96, ShadingMode::Phong, false, 120),
+        unshaded,
         spheres_of(40, 30, ShadingMode::Gouraud, false, 8),
         inside,
         spheres_of(160, 96, ShadingMode::Gouraud, false, 120),
