@@ -143,7 +143,6 @@ impl<'a> LaneLighting<'a> {
         materials: &[Material],
         shader: &Shader,
     ) -> [Spectrum; LANES] {
-        batch.fetch_corners(self.avx2);
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is set only where the CPU reports AVX2.
@@ -178,10 +177,6 @@ pub(crate) struct Batch<'g> {
     /// The triangle's corner positions and normals (world space): `corner[k]` is corner k.
     corner: [V; 3],
     normal: [V; 3],
-    /// Each lane's corner indices into its triangle's vertex arrays, and whether `corner`
-    /// and `normal` are still to be read from them (`Batch::fetch_corners`).
-    index: [[u32; LANES]; 3],
-    fetch: bool,
     /// The triangle's transform mirrors space (its face normal is reversed).
     mirrors: Mask,
     texture: LaneTextures,
@@ -200,8 +195,6 @@ impl<'g> Batch<'g> {
             qb2: [0.0; LANES],
             corner: [zero; 3],
             normal: [zero; 3],
-            index: [[0; LANES]; 3],
-            fetch: false,
             mirrors: [0; LANES],
             texture: LaneTextures::new(),
         }
@@ -228,105 +221,15 @@ impl<'g> Batch<'g> {
         self.tri[l] = Some(tri);
         self.material[l] = material;
         (self.q[l], self.qb1[l], self.qb2[l]) = (a.y, a.z, a.w);
-        // The corners are read when the batch is shaded, all lanes at once where they can be.
+        // The normals cut to the positions' length: one bounds test a corner serves both.
+        let world = &tri.verts.world[..];
+        let normal = &tri.verts.normal[..world.len()];
         for k in 0..3 {
-            self.index[k][l] = tri.v[k] as u32;
+            self.corner[k].set(l, world[tri.v[k]]);
+            self.normal[k].set(l, normal[tri.v[k]]);
         }
-        self.fetch = true;
         self.mirrors[l] = if mirrors { ALL } else { 0 };
         self.len += 1;
-    }
-
-    /// Read the queued lanes' corner positions and normals from their triangles' vertex
-    /// arrays: by eight-lane gathers where every lane's triangle has the same arrays and the
-    /// CPU has AVX2, else lane by lane (the same values either way).
-    fn fetch_corners(&mut self, avx2: bool) {
-        let n = self.len;
-        if !self.fetch || n == 0 {
-            return;
-        }
-        self.fetch = false;
-        #[cfg(target_arch = "x86_64")]
-        if avx2 {
-            // SAFETY: the CPU reports AVX2.
-            if unsafe { gather::corners(self, n) } {
-                return;
-            }
-        }
-        let _ = avx2;
-        for l in 0..n {
-            let tri = self.tri[l].expect("a queued lane has its triangle");
-            let world = &tri.verts.world[..];
-            let normal = &tri.verts.normal[..world.len()];
-            for k in 0..3 {
-                let i = self.index[k][l] as usize;
-                self.corner[k].set(l, world[i]);
-                self.normal[k].set(l, normal[i]);
-            }
-        }
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-mod gather {
-    use super::*;
-    use crate::vertex::Vertices;
-    use std::arch::x86_64::*;
-
-    /// The corners of lanes 0..n gathered from their triangles' positions and normals
-    /// (lanes past n read nothing and hold zero), where all n triangles have the same vertex
-    /// arrays and every index is in them; false, with nothing written, where not.
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn corners(b: &mut Batch, n: usize) -> bool {
-        let Some(first) = b.tri[0] else {
-            return false;
-        };
-        let v: &Vertices = first.verts;
-        if !b.tri[1..n]
-            .iter()
-            .all(|t| t.is_some_and(|t| std::ptr::eq(t.verts, v)))
-        {
-            return false;
-        }
-        let len = v.world.len().min(v.normal.len());
-        // Every float of both arrays has an i32 offset (three a vector).
-        if len > (i32::MAX / 3) as usize {
-            return false;
-        }
-        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-        let active = _mm256_cmpgt_epi32(_mm256_set1_epi32(n as i32), lane);
-        let index = |k: usize| _mm256_loadu_si256(b.index[k].as_ptr().cast());
-        let (i0, i1, i2) = (index(0), index(1), index(2));
-        // The active lanes' indices below len (unsigned: len fits an i32, so its bits do).
-        let largest = _mm256_max_epu32(_mm256_max_epu32(i0, i1), i2);
-        let limit = _mm256_set1_epi32(len as i32 - 1);
-        let inside = _mm256_cmpeq_epi32(_mm256_max_epu32(largest, limit), limit);
-        if len == 0 || _mm256_movemask_epi8(_mm256_andnot_si256(inside, active)) != 0 {
-            return false;
-        }
-        let (world, normal) = (
-            v.world.as_ptr().cast::<f32>(),
-            v.normal.as_ptr().cast::<f32>(),
-        );
-        let zero = _mm256_setzero_ps();
-        let mask = _mm256_castsi256_ps(active);
-        let store = |out: &mut Lane, r: __m256| _mm256_storeu_ps(out.as_mut_ptr(), r);
-        for (k, i) in [i0, i1, i2].into_iter().enumerate() {
-            let base = _mm256_mullo_epi32(i, _mm256_set1_epi32(3));
-            // SAFETY (of each gather): the active lanes' offsets are within the array,
-            // checked above; the others read nothing.
-            let at = |p: *const f32, c: i32| {
-                let offset = _mm256_add_epi32(base, _mm256_set1_epi32(c));
-                _mm256_mask_i32gather_ps::<4>(zero, p, offset, mask)
-            };
-            store(&mut b.corner[k].x, at(world, 0));
-            store(&mut b.corner[k].y, at(world, 1));
-            store(&mut b.corner[k].z, at(world, 2));
-            store(&mut b.normal[k].x, at(normal, 0));
-            store(&mut b.normal[k].y, at(normal, 1));
-            store(&mut b.normal[k].z, at(normal, 2));
-        }
-        true
     }
 }
 
