@@ -2,8 +2,70 @@
 //! texture's kind, a uniform image and a pattern's inputs found once for all of them, then
 //! each point's value by the operations of [`Texture::eval`], so each has its bits.
 
-use super::{blend, procedural, TexPoint, Texture};
+use super::{blend, procedural, Filter, ImageTexture, TexPoint, Texture, UvTransform};
 use crate::lanes::{LANES, M8};
+use crate::math::Vec2;
+
+impl UvTransform {
+    /// [`UvTransform::apply`] at each of the lanes' points, with `apply`'s operations (the
+    /// identity's and the rotation's tests and the rotation's sine and cosine made once).
+    #[inline(always)]
+    fn apply_lanes(&self, p: &[TexPoint; LANES]) -> [TexPoint; LANES] {
+        if self.is_identity() {
+            return *p;
+        }
+        let scale = self.scale;
+        if self.rotation == 0.0 {
+            return std::array::from_fn(|l| TexPoint {
+                uv: p[l].uv * scale + self.offset,
+                duv_dx: p[l].duv_dx * scale,
+                duv_dy: p[l].duv_dy * scale,
+            });
+        }
+        let (s, c) = self.rotation.sin_cos();
+        let linear = |d: Vec2| {
+            let d = d * scale;
+            Vec2::new(c * d.x - s * d.y, s * d.x + c * d.y)
+        };
+        std::array::from_fn(|l| TexPoint {
+            uv: linear(p[l].uv) + self.offset,
+            duv_dx: linear(p[l].duv_dx),
+            duv_dy: linear(p[l].duv_dy),
+        })
+    }
+}
+
+impl ImageTexture {
+    /// [`ImageTexture::read`] at `points[l]` for each lane `l` of `active`, into `out[l]`:
+    /// a trilinear image read over the lanes together ([`super::mip::MipMap::trilinear_lanes`]).
+    #[inline(always)]
+    fn read_lanes<const N: usize>(
+        &self,
+        points: &[TexPoint; LANES],
+        active: M8,
+        out: &mut [[f64; N]; LANES],
+    ) {
+        let q = self.transform.apply_lanes(points);
+        // v = 0 is the image's bottom row, as `read` flips it.
+        let uv: [[f32; 2]; LANES] = std::array::from_fn(|l| [q[l].uv.x, 1.0 - q[l].uv.y]);
+        match self.filter {
+            Filter::Bilinear => {
+                let level = &self.map.levels()[0];
+                for l in active.lanes() {
+                    out[l] = level.bilinear_channels::<N>(uv[l][0], uv[l][1], self.wrap);
+                }
+            }
+            Filter::Trilinear => self.map.trilinear_lanes::<N>(
+                &uv,
+                &q.map(|q| q.duv_dx.to_array()),
+                &q.map(|q| q.duv_dy.to_array()),
+                self.wrap,
+                active,
+                out,
+            ),
+        }
+    }
+}
 
 impl Texture {
     /// [`Texture::eval`]'s first `N` channels (`N` <= 3; `N` = 1 is
@@ -26,9 +88,7 @@ impl Texture {
                     let v = std::array::from_fn(|k| t[k] as f64);
                     active.lanes().for_each(|l| out[l] = v);
                 }
-                None => active
-                    .lanes()
-                    .for_each(|l| out[l] = img.read::<N>(&points[l])),
+                None => img.read_lanes::<N>(points, active, out),
             },
             Texture::Checker {
                 a,
@@ -36,8 +96,9 @@ impl Texture {
                 transform,
                 filter,
             } => {
+                let q = transform.apply_lanes(points);
                 for l in active.lanes() {
-                    let w = procedural::checker_weight(&transform.apply(&points[l]), *filter);
+                    let w = procedural::checker_weight(&q[l], *filter);
                     out[l] = blend::<N>(a, b, w, &points[l]);
                 }
             }
@@ -48,9 +109,9 @@ impl Texture {
                 transform,
                 filter,
             } => {
+                let q = transform.apply_lanes(points);
                 for l in active.lanes() {
-                    let q = transform.apply(&points[l]);
-                    let w = procedural::grid_line_weight(&q, *width, *filter);
+                    let w = procedural::grid_line_weight(&q[l], *width, *filter);
                     out[l] = blend::<N>(fill, line, w, &points[l]);
                 }
             }
@@ -89,30 +150,57 @@ mod tests {
                 ]
             })
             .collect();
-        let image = |map: MipMap, filter| {
+        let rotated = UvTransform {
+            scale: Vec2::new(3.0, 2.0),
+            rotation: 0.3,
+            ..UvTransform::default()
+        };
+        let image_with = |map: MipMap, filter, wrap, transform| {
             Texture::Image(ImageTexture {
                 map: Arc::new(map),
-                wrap: Wrap::Mirror,
+                wrap,
                 filter,
-                transform: UvTransform {
-                    scale: Vec2::new(3.0, 2.0),
-                    rotation: 0.3,
-                    ..UvTransform::default()
-                },
+                transform,
                 source: "test".into(),
             })
         };
+        let image = |map, filter| image_with(map, filter, Wrap::Mirror, rotated);
         let varying = image(MipMap::build(37, 20, texels), Filter::Trilinear);
         let uniform = image(
             MipMap::build(4, 4, vec![[0.25, 0.5, 0.75]; 16]),
             Filter::Trilinear,
         );
+        // Power-of-two and thin images in every wrap mode, filtered and not, with the
+        // identity, a scale alone and a rotation.
+        let random_texels = |n: usize, rnd: &mut dyn FnMut() -> f32| {
+            (0..n).map(|_| [rnd(), rnd(), rnd()]).collect::<Vec<_>>()
+        };
+        let mut images = Vec::new();
+        for (w, h) in [(64, 32), (1, 5), (16, 16)] {
+            for wrap in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror] {
+                for (filter, transform) in [
+                    (Filter::Trilinear, UvTransform::default()),
+                    (
+                        Filter::Trilinear,
+                        UvTransform {
+                            scale: Vec2::new(2.0, 0.5),
+                            ..UvTransform::default()
+                        },
+                    ),
+                    (Filter::Bilinear, rotated),
+                ] {
+                    let map = MipMap::build(w, h, random_texels(w * h, &mut rnd));
+                    images.push(image_with(map, filter, wrap, transform));
+                }
+            }
+        }
         let k = |c: f64| Box::new(Texture::constant([c, 0.5 * c, 0.25]));
         let uv = |s: f32| UvTransform {
             scale: Vec2::splat(s),
             ..UvTransform::default()
         };
         let mut textures = vec![*k(0.4), varying.clone(), uniform.clone()];
+        textures.extend(images);
         for filter in [Filter::Trilinear, Filter::Bilinear] {
             textures.push(Texture::Checker {
                 a: k(0.8),
@@ -143,12 +231,20 @@ mod tests {
             max: 0.6,
         });
         for t in &textures {
-            for _ in 0..200 {
-                let points: [TexPoint; LANES] = std::array::from_fn(|_| TexPoint {
+            for i in 0..200 {
+                // Footprints from under a texel to past the image, and now and then a
+                // non-finite coordinate or footprint.
+                let scale = [0.3, 0.003, 3.0][i % 3];
+                let mut points: [TexPoint; LANES] = std::array::from_fn(|_| TexPoint {
                     uv: Vec2::new(rnd() * 6.0 - 3.0, rnd() * 6.0 - 3.0),
-                    duv_dx: Vec2::new(rnd() * rnd() * 0.3, rnd() * 0.01),
-                    duv_dy: Vec2::new(rnd() * 0.01, rnd() * rnd() * 0.3),
+                    duv_dx: Vec2::new(rnd() * rnd() * scale, rnd() * 0.01),
+                    duv_dy: Vec2::new(rnd() * 0.01, -rnd() * rnd() * scale),
                 });
+                if i % 17 == 0 {
+                    points[i % LANES].uv.x = f32::NAN;
+                    points[(i + 3) % LANES].duv_dx.y = f32::INFINITY;
+                    points[(i + 5) % LANES].uv.y = 3.0e30;
+                }
                 let on: [bool; LANES] = std::array::from_fn(|_| rnd() < 0.7);
                 let active = M8::from_fn(|l| on[l]);
                 let mut colour = [[-1.0; 3]; LANES];
