@@ -2,70 +2,8 @@
 //! texture's kind, a uniform image and a pattern's inputs found once for all of them, then
 //! each point's value by the operations of [`Texture::eval`], so each has its bits.
 
-use super::{blend, procedural, Filter, ImageTexture, TexPoint, Texture, UvTransform};
+use super::{blend, procedural, TexPoint, Texture};
 use crate::lanes::{LANES, M8};
-use crate::math::Vec2;
-
-impl UvTransform {
-    /// [`UvTransform::apply`] at each of the lanes' points, with `apply`'s operations (the
-    /// identity's and the rotation's tests and the rotation's sine and cosine made once).
-    #[inline(always)]
-    fn apply_lanes(&self, p: &[TexPoint; LANES]) -> [TexPoint; LANES] {
-        if self.is_identity() {
-            return *p;
-        }
-        let scale = self.scale;
-        if self.rotation == 0.0 {
-            return std::array::from_fn(|l| TexPoint {
-                uv: p[l].uv * scale + self.offset,
-                duv_dx: p[l].duv_dx * scale,
-                duv_dy: p[l].duv_dy * scale,
-            });
-        }
-        let (s, c) = self.rotation.sin_cos();
-        let linear = |d: Vec2| {
-            let d = d * scale;
-            Vec2::new(c * d.x - s * d.y, s * d.x + c * d.y)
-        };
-        std::array::from_fn(|l| TexPoint {
-            uv: linear(p[l].uv) + self.offset,
-            duv_dx: linear(p[l].duv_dx),
-            duv_dy: linear(p[l].duv_dy),
-        })
-    }
-}
-
-impl ImageTexture {
-    /// [`ImageTexture::read`] at `points[l]` for each lane `l` of `active`, into `out[l]`:
-    /// a trilinear image read over the lanes together ([`super::mip::MipMap::trilinear_lanes`]).
-    #[inline(always)]
-    fn read_lanes<const N: usize>(
-        &self,
-        points: &[TexPoint; LANES],
-        active: M8,
-        out: &mut [[f64; N]; LANES],
-    ) {
-        let q = self.transform.apply_lanes(points);
-        // v = 0 is the image's bottom row, as `read` flips it.
-        let uv: [[f32; 2]; LANES] = std::array::from_fn(|l| [q[l].uv.x, 1.0 - q[l].uv.y]);
-        match self.filter {
-            Filter::Bilinear => {
-                let level = &self.map.levels()[0];
-                for l in active.lanes() {
-                    out[l] = level.bilinear_channels::<N>(uv[l][0], uv[l][1], self.wrap);
-                }
-            }
-            Filter::Trilinear => self.map.trilinear_lanes::<N>(
-                &uv,
-                &q.map(|q| q.duv_dx.to_array()),
-                &q.map(|q| q.duv_dy.to_array()),
-                self.wrap,
-                active,
-                out,
-            ),
-        }
-    }
-}
 
 impl Texture {
     /// [`Texture::eval`]'s first `N` channels (`N` <= 3; `N` = 1 is
@@ -88,7 +26,9 @@ impl Texture {
                     let v = std::array::from_fn(|k| t[k] as f64);
                     active.lanes().for_each(|l| out[l] = v);
                 }
-                None => img.read_lanes::<N>(points, active, out),
+                None => active
+                    .lanes()
+                    .for_each(|l| out[l] = img.read::<N>(&points[l])),
             },
             Texture::Checker {
                 a,
@@ -96,9 +36,8 @@ impl Texture {
                 transform,
                 filter,
             } => {
-                let q = transform.apply_lanes(points);
                 for l in active.lanes() {
-                    let w = procedural::checker_weight(&q[l], *filter);
+                    let w = procedural::checker_weight(&transform.apply(&points[l]), *filter);
                     out[l] = blend::<N>(a, b, w, &points[l]);
                 }
             }
@@ -109,9 +48,9 @@ impl Texture {
                 transform,
                 filter,
             } => {
-                let q = transform.apply_lanes(points);
                 for l in active.lanes() {
-                    let w = procedural::grid_line_weight(&q[l], *width, *filter);
+                    let q = transform.apply(&points[l]);
+                    let w = procedural::grid_line_weight(&q, *width, *filter);
                     out[l] = blend::<N>(fill, line, w, &points[l]);
                 }
             }
@@ -206,6 +145,12 @@ mod tests {
                 a: k(0.8),
                 b: Box::new(varying.clone()),
                 transform: uv(4.0),
+                filter,
+            });
+            textures.push(Texture::Checker {
+                a: k(0.8),
+                b: k(0.3),
+                transform: rotated,
                 filter,
             });
             textures.push(Texture::Grid {

@@ -23,9 +23,6 @@ use super::Wrap;
 use crate::color::texel::{SpectralBlend, TexelCoeffs};
 use std::sync::OnceLock;
 
-#[path = "mip_lanes.rs"]
-mod lanes;
-
 /// One level of the pyramid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Level {
@@ -236,19 +233,6 @@ fn floor_clamped(x: f64) -> i64 {
     t - ((t as f64) > x) as i64
 }
 
-/// The level of detail of a footprint whose larger side is `sqrt(width2)` texels of level
-/// 0: log2 of that width, from its square (no square root), in [0, top].
-#[inline(always)]
-fn lod_of_width2(width2: f64, top: f64) -> f64 {
-    if width2.is_finite() && width2 > 1.0 {
-        (0.5 * width2.log2()).min(top)
-    } else if width2.is_finite() {
-        0.0
-    } else {
-        top
-    }
-}
-
 /// `x.floor()` without the library call; the same value (bar the sign of a zero).
 #[inline]
 pub(crate) fn floor(x: f64) -> f64 {
@@ -383,9 +367,16 @@ impl MipMap {
             let (a, b) = (d[0] as f64 * w, d[1] as f64 * h);
             a * a + b * b
         };
+        // log2 of the footprint's width in texels, from its square (no square root).
         let width2 = len2(duv_dx).max(len2(duv_dy));
         let top = self.top;
-        let lod = lod_of_width2(width2, top);
+        let lod = if width2.is_finite() && width2 > 1.0 {
+            (0.5 * width2.log2()).min(top)
+        } else if width2.is_finite() {
+            0.0
+        } else {
+            top
+        };
         debug_assert!((0.0..=top).contains(&lod), "{lod}");
         // SAFETY: lod is in [0, top] (the log2 of a finite width2 > 1 is finite and
         // positive), inside usize's range.
