@@ -89,35 +89,68 @@ mod tests {
                 ]
             })
             .collect();
-        let image = |map: MipMap, filter| {
+        let rotated = UvTransform {
+            scale: Vec2::new(3.0, 2.0),
+            rotation: 0.3,
+            ..UvTransform::default()
+        };
+        let image_with = |map: MipMap, filter, wrap, transform| {
             Texture::Image(ImageTexture {
                 map: Arc::new(map),
-                wrap: Wrap::Mirror,
+                wrap,
                 filter,
-                transform: UvTransform {
-                    scale: Vec2::new(3.0, 2.0),
-                    rotation: 0.3,
-                    ..UvTransform::default()
-                },
+                transform,
                 source: "test".into(),
             })
         };
+        let image = |map, filter| image_with(map, filter, Wrap::Mirror, rotated);
         let varying = image(MipMap::build(37, 20, texels), Filter::Trilinear);
         let uniform = image(
             MipMap::build(4, 4, vec![[0.25, 0.5, 0.75]; 16]),
             Filter::Trilinear,
         );
+        // Power-of-two and thin images in every wrap mode, filtered and not, with the
+        // identity, a scale alone and a rotation.
+        let random_texels = |n: usize, rnd: &mut dyn FnMut() -> f32| {
+            (0..n).map(|_| [rnd(), rnd(), rnd()]).collect::<Vec<_>>()
+        };
+        let mut images = Vec::new();
+        for (w, h) in [(64, 32), (1, 5), (16, 16)] {
+            for wrap in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror] {
+                for (filter, transform) in [
+                    (Filter::Trilinear, UvTransform::default()),
+                    (
+                        Filter::Trilinear,
+                        UvTransform {
+                            scale: Vec2::new(2.0, 0.5),
+                            ..UvTransform::default()
+                        },
+                    ),
+                    (Filter::Bilinear, rotated),
+                ] {
+                    let map = MipMap::build(w, h, random_texels(w * h, &mut rnd));
+                    images.push(image_with(map, filter, wrap, transform));
+                }
+            }
+        }
         let k = |c: f64| Box::new(Texture::constant([c, 0.5 * c, 0.25]));
         let uv = |s: f32| UvTransform {
             scale: Vec2::splat(s),
             ..UvTransform::default()
         };
         let mut textures = vec![*k(0.4), varying.clone(), uniform.clone()];
+        textures.extend(images);
         for filter in [Filter::Trilinear, Filter::Bilinear] {
             textures.push(Texture::Checker {
                 a: k(0.8),
                 b: Box::new(varying.clone()),
                 transform: uv(4.0),
+                filter,
+            });
+            textures.push(Texture::Checker {
+                a: k(0.8),
+                b: k(0.3),
+                transform: rotated,
                 filter,
             });
             textures.push(Texture::Grid {
@@ -143,12 +176,20 @@ mod tests {
             max: 0.6,
         });
         for t in &textures {
-            for _ in 0..200 {
-                let points: [TexPoint; LANES] = std::array::from_fn(|_| TexPoint {
+            for i in 0..200 {
+                // Footprints from under a texel to past the image, and now and then a
+                // non-finite coordinate or footprint.
+                let scale = [0.3, 0.003, 3.0][i % 3];
+                let mut points: [TexPoint; LANES] = std::array::from_fn(|_| TexPoint {
                     uv: Vec2::new(rnd() * 6.0 - 3.0, rnd() * 6.0 - 3.0),
-                    duv_dx: Vec2::new(rnd() * rnd() * 0.3, rnd() * 0.01),
-                    duv_dy: Vec2::new(rnd() * 0.01, rnd() * rnd() * 0.3),
+                    duv_dx: Vec2::new(rnd() * rnd() * scale, rnd() * 0.01),
+                    duv_dy: Vec2::new(rnd() * 0.01, -rnd() * rnd() * scale),
                 });
+                if i % 17 == 0 {
+                    points[i % LANES].uv.x = f32::NAN;
+                    points[(i + 3) % LANES].duv_dx.y = f32::INFINITY;
+                    points[(i + 5) % LANES].uv.y = 3.0e30;
+                }
                 let on: [bool; LANES] = std::array::from_fn(|_| rnd() < 0.7);
                 let active = M8::from_fn(|l| on[l]);
                 let mut colour = [[-1.0; 3]; LANES];
