@@ -92,7 +92,9 @@ impl Rng {
 /// cosine and sine are a's sine and cosine. So there is one division, one short polynomial
 /// ([`sin_cos_quarter`]) and selects instead of a branch on a random coin and a libm call:
 /// this runs at every diffuse bounce.
-#[inline]
+// Always inlined: its callers (the cosine sample above all) are per-vertex kernels, and
+// out of line it costs a call and the spills around it.
+#[inline(always)]
 pub fn concentric_disk(u: Vec2) -> Vec2 {
     let o = 2.0 * u - Vec2::ONE;
     if o.x == 0.0 && o.y == 0.0 {
@@ -124,6 +126,7 @@ pub fn sin_cos_quarter(a: f32) -> (f32, f32) {
 }
 
 /// Cosine-weighted direction on the +z hemisphere (Malley's method).
+#[inline]
 pub fn cosine_hemisphere(u: Vec2) -> Vec3 {
     let d = concentric_disk(u);
     let z = (1.0 - d.x * d.x - d.y * d.y).max(0.0).sqrt();
