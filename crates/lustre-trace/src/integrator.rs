@@ -27,23 +27,26 @@
 
 mod diffuse;
 mod path_state;
+mod rare_vertices;
 mod shading_frame;
 mod vertex_lights;
 
 pub use path_state::CameraSample;
 pub(crate) use path_state::{prefill_vertex_draws, PathState};
 
-use crate::accel::{Accel, Ray};
+use crate::accel::{Accel, Hit, Ray, Surface};
 use crate::environment::EnvLight;
 use crate::lights::Emitters;
 use crate::sampler::{PathSampler, VertexDraws};
 use crate::subsurface::SubsurfaceLight;
-use crate::transmission::{keep_lane, sides_agree};
+use crate::transmission::sides_agree;
 use crate::Integrator;
 use diffuse::DiffuseLobe;
 use glam::Vec3;
 use lustre_core::brdf::{Brdf, EvalContext};
 use lustre_core::color::{sample_wavelengths, SpectralSum, UNIFORM_LAMBDA_PDF};
+use lustre_core::material::Material;
+use lustre_core::math::Frame;
 use lustre_core::sampling::power_heuristic;
 use lustre_core::scene::Scene;
 use lustre_core::shading::{Convention, LightSet, LightSpectra};
@@ -133,6 +136,17 @@ impl MaterialKind {
             },
         }
     }
+}
+
+/// A scattering vertex's hit, surface and material, handed from the hit's shading to
+/// its scattering.
+#[derive(Clone, Copy)]
+struct Vertex<'v> {
+    material: &'v Material,
+    kind: MaterialKind,
+    hit: &'v Hit,
+    s: &'v Surface,
+    wo: Vec3,
 }
 
 /// What one camera sample is evaluated in: its colour context (the render's RGB one, or the
@@ -411,6 +425,11 @@ impl<'a> Tracer<'a> {
     /// One path vertex at `p.hit`: what it emits toward the previous vertex, then, if the
     /// path may scatter here, the lecture lights, subsurface light, one area-light sample
     /// (left in `p.pending` with its shadow ray) and one BRDF sample for the next ray.
+    ///
+    /// The common vertex (an RGB path at an untextured material) runs in this one
+    /// function; the rarer cases (a kept wavelength, an escaped ray, a textured material,
+    /// a dispersive interface) are calls, so that their locals (a wavelength's light sets,
+    /// a material built at the hit) take no room in it and its values stay in registers.
     pub(crate) fn shade(
         &self,
         wave: &Wave,
@@ -420,41 +439,40 @@ impl<'a> Tracer<'a> {
         path: bool,
     ) {
         rng.start_vertex(p.bounce);
-        // A path past a dispersive interface is evaluated at its one kept wavelength.
-        let hero_wave;
-        let wave = match p.hero {
-            Some(l) => {
-                hero_wave = self.single_wavelength(l);
-                &hero_wave
-            }
-            None => wave,
-        };
+        match p.hero {
+            // A path past a dispersive interface is evaluated at its one kept wavelength.
+            Some(l) => self.shade_at_wavelength(l, p, rng, max_depth, path),
+            None => self.shade_in(wave, p, rng, max_depth, path),
+        }
+    }
+
+    #[inline(never)]
+    fn shade_at_wavelength(
+        &self,
+        lambda: f32,
+        p: &mut PathState,
+        rng: &mut PathSampler,
+        max_depth: u32,
+        path: bool,
+    ) {
+        let wave = self.single_wavelength(lambda);
+        self.shade_in(&wave, p, rng, max_depth, path);
+    }
+
+    #[inline(always)]
+    fn shade_in(
+        &self,
+        wave: &Wave,
+        p: &mut PathState,
+        rng: &mut PathSampler,
+        max_depth: u32,
+        path: bool,
+    ) {
         let ctx = &wave.ctx;
         let accel = self.accel;
         let may_scatter = p.bounce < max_depth && (path || p.only_delta);
         let Some(hit) = p.hit.take() else {
-            match &self.env {
-                Some(env) if p.bounce > 0 || env.env.visible_to_camera => {
-                    // The environment seen by the ray, MIS-weighted against its own
-                    // sampling unless the ray came from a delta lobe (or the camera).
-                    let le = env.env.radiance(p.ray.d, ctx);
-                    if !le.is_black() {
-                        let w = if p.specular {
-                            1.0
-                        } else {
-                            power_heuristic(1.0, p.prev_pdf, 1.0, self.p_env * env.pdf(p.ray.d))
-                        };
-                        p.add_light(p.beta * le * w, p.emission_direct, self.split());
-                    }
-                }
-                _ => {
-                    if p.bounce == 0 {
-                        p.fixed += wave.background;
-                        p.escaped = true;
-                    }
-                }
-            }
-            p.done = true;
+            self.shade_escaped(wave, p);
             return;
         };
         if let Some(sigma) = p.medium {
@@ -498,38 +516,56 @@ impl<'a> Tracer<'a> {
             p.done = true; // a pure emitter (Accel leaves out objects without a material)
             return;
         };
-        // A textured material is built at the hit's UV, with the camera's pixel footprint
-        // there; a hit without UVs reads the textures at UV (0, 0).
-        let at_hit;
-        let (material, kind) = match &material.textures {
-            None => (material, kind),
-            Some(_) => {
-                let tp = match accel.uv_triangle(&hit) {
-                    Some(tri) => self.footprint.at(&tri, s.p),
-                    None => lustre_core::texture::TexPoint::default(),
-                };
-                at_hit = material.at_point_in(&tp, ctx.mode).into_owned();
-                (&at_hit, MaterialKind::of(&at_hit, ctx.mode))
-            }
+        let at = Vertex {
+            material,
+            kind,
+            hit: &hit,
+            s: &s,
+            wo,
         };
+        match &material.textures {
+            None => self.scatter(wave, &at, p, rng, path),
+            Some(_) => self.scatter_textured(wave, &at, p, rng, path),
+        }
+    }
 
-        let transmissive = kind.transmits;
-        let (base, frame) = self.shading_frames(material, &hit, &s, wo, transmissive);
-        let hero_wave;
-        let (wave, ctx) = if transmissive && p.hero.is_none() && material.dispersive(ctx) {
-            // Keep one of the four wavelengths, chosen uniformly (each lane's wavelength is
-            // uniform over a quarter of the range), and evaluate the rest of the path at it.
-            let lane = ((rng.uniform() * LANES as f32) as usize).min(LANES - 1);
-            p.beta = keep_lane(p.beta, lane);
-            p.phys = keep_lane(p.phys, lane);
-            p.indirect = keep_lane(p.indirect, lane);
-            p.fixed = keep_lane(p.fixed, lane);
-            p.hero = Some(ctx.lambdas.0[lane]);
-            hero_wave = self.single_wavelength(ctx.lambdas.0[lane]);
-            (&hero_wave, &hero_wave.ctx)
+    /// The scattering vertex from its shading frames on: at a dispersive interface (of
+    /// a path not yet at one wavelength) through a call that keeps one wavelength.
+    #[inline(always)]
+    fn scatter(
+        &self,
+        wave: &Wave,
+        at: &Vertex,
+        p: &mut PathState,
+        rng: &mut PathSampler,
+        path: bool,
+    ) {
+        let transmissive = at.kind.transmits;
+        let frames = self.shading_frames(at.material, at.hit, at.s, at.wo, transmissive);
+        if transmissive && p.hero.is_none() && at.material.dispersive(&wave.ctx) {
+            self.scatter_dispersive(wave, at, frames, p, rng, path);
         } else {
-            (wave, ctx)
-        };
+            self.scatter_at(wave, at, frames, p, rng, path);
+        }
+    }
+
+    /// The lecture lights, subsurface light, area-light sample and BRDF sample of a
+    /// scattering vertex, in `frames` (`(base, frame)` of [`Tracer::shading_frames`]).
+    #[inline(always)]
+    fn scatter_at(
+        &self,
+        wave: &Wave,
+        at: &Vertex,
+        frames: (Frame, Frame),
+        p: &mut PathState,
+        rng: &mut PathSampler,
+        path: bool,
+    ) {
+        let ctx = &wave.ctx;
+        let accel = self.accel;
+        let (material, kind, s, wo) = (at.material, at.kind, at.s, at.wo);
+        let (base, frame) = frames;
+        let transmissive = kind.transmits;
         let ng = s.ng;
         let side = if transmissive || wo.dot(ng) >= 0.0 {
             1.0
