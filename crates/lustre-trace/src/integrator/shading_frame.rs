@@ -10,12 +10,15 @@ use glam::Vec3;
 use lustre_core::material::Material;
 use lustre_core::math::Frame;
 use lustre_core::texture::footprint::UvTriangle;
+use lustre_core::texture::relief::Relief;
 use lustre_core::two_sided::{facing_viewer, frame_facing};
 
 impl Tracer<'_> {
     /// `(base, frame)` at the surface point `s` of `hit`, seen along `wo` (toward the
     /// viewer): `base` is the surface's frame after any relief map, `frame` the one the
-    /// material is evaluated in.
+    /// material is evaluated in. Always inlined into the vertex (a call there costs the
+    /// spills of its live values); the relief map's frame is a call.
+    #[inline(always)]
     pub(super) fn shading_frames(
         &self,
         material: &Material,
@@ -31,23 +34,8 @@ impl Tracer<'_> {
         // A normal or bump map replaces the frame (it then faces the viewer); light from
         // below the geometric surface is rejected below whatever the frame (`usable` in
         // the integrator).
-        let relief = material
-            .relief
-            .as_ref()
-            .and_then(|r| Some((r, self.accel.relief_triangle(hit)?)));
-        let base = match relief {
-            Some((relief, tri)) => {
-                let tp = self.footprint.at(
-                    &UvTriangle {
-                        p: tri.p,
-                        uv: tri.uv,
-                    },
-                    s.p,
-                );
-                relief
-                    .shading_frame(&tp, &tri, s.p, &base, s.ng, wo)
-                    .unwrap_or(base)
-            }
+        let base = match &material.relief {
+            Some(relief) => self.relief_frame(relief, hit, s, wo, base),
             None => base,
         };
         // Two-sided: the rule of lustre_core::two_sided, the raster's too. The geometric
@@ -65,5 +53,31 @@ impl Tracer<'_> {
             }
         };
         (base, frame)
+    }
+
+    /// The frame of a normal or bump map at `s`, or `base` where the hit has no relief
+    /// triangle or the map gives no frame.
+    #[inline(never)]
+    fn relief_frame(
+        &self,
+        relief: &Relief,
+        hit: &Hit,
+        s: &Surface,
+        wo: Vec3,
+        base: Frame,
+    ) -> Frame {
+        let Some(tri) = self.accel.relief_triangle(hit) else {
+            return base;
+        };
+        let tp = self.footprint.at(
+            &UvTriangle {
+                p: tri.p,
+                uv: tri.uv,
+            },
+            s.p,
+        );
+        relief
+            .shading_frame(&tp, &tri, s.p, &base, s.ng, wo)
+            .unwrap_or(base)
     }
 }
