@@ -3,8 +3,9 @@
 //! `direct` is the path loop stopped after the first diffuse or glossy bounce (it follows
 //! mirror bounces, so a mirror shows the directly lit scene); `path` continues with Russian
 //! roulette. At every vertex: emission found by the previous BRDF sample (MIS-weighted),
-//! point/spot/directional lights through [`direct_lighting`] with a shadow-ray closure, one
-//! area-light sample (MIS-weighted), then one BRDF sample to continue.
+//! point/spot/directional lights through
+//! [`direct_lighting`](lustre_core::shading::direct_lighting) with a shadow-ray closure,
+//! one area-light sample (MIS-weighted), then one BRDF sample to continue.
 //!
 //! The renderer hands the loop a batch of camera samples ([`Tracer::radiance_batch`]), and
 //! each bounce runs in three passes over the batch's live paths: the rays' hits, the shading
