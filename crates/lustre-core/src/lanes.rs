@@ -100,6 +100,19 @@ pub fn above<R: Real>(v: R) -> R::Mask {
     !v.le(R::constant(0.0))
 }
 
+/// The lanes of `active` where both `wo` and `wi` are [`above`] the horizon, or `None`
+/// where no lane is: a reflection model's prologue, whose one-value form returns zero
+/// below the horizon.
+#[inline(always)]
+pub fn both_above<R: Real>(wo: &R::Vector, wi: &R::Vector, active: R::Mask) -> Option<R::Mask> {
+    let lit = active & above(wo.z()) & above(wi.z());
+    if R::none(lit) {
+        None
+    } else {
+        Some(lit)
+    }
+}
+
 /// A direction's operations as glam's `Vec3` performs them.
 pub trait Direction<R>: Copy {
     fn z(&self) -> R;

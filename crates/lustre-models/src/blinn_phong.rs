@@ -35,7 +35,7 @@ use crate::phong::{build_from_phong_params, sample_cos_power, Phong, PARAMS};
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamSet,
 };
-use lustre_core::lanes::{above, Direction, Real, F8, M8, S8, V8};
+use lustre_core::lanes::{both_above, Direction, Real, F8, M8, S8, V8};
 use lustre_core::math::{reflect, Vec2, Vec3};
 use lustre_core::spectrum::Spectrum;
 use std::f32::consts::PI;
@@ -55,10 +55,9 @@ impl BlinnPhong {
         active: R::Mask,
         ctx: &EvalContext,
     ) -> R::Spectrum {
-        let lit = active & above(wo.z()) & above(wi.z());
-        if R::none(lit) {
+        let Some(lit) = both_above::<R>(&wo, &wi, active) else {
             return R::spectrum_zero();
-        }
+        };
         let h = wo.plus(&wi).normalize();
         let lobe = h.z().max(R::constant(0.0)).powf_where(self.0.n, lit);
         R::spectrum_where(lit, self.0.f(lobe, wi.z(), 8.0, ctx))

@@ -23,7 +23,7 @@
 use lustre_core::brdf::{
     Brdf, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
-use lustre_core::lanes::{above, Direction, Real, F8, M8, S8, V8};
+use lustre_core::lanes::{both_above, Real, F8, M8, S8, V8};
 use lustre_core::math::Vec3;
 use lustre_core::schema::{Colour, Param};
 use lustre_core::spectrum::{Color, Spectrum};
@@ -45,10 +45,9 @@ impl Lambert {
         active: R::Mask,
         ctx: &EvalContext,
     ) -> R::Spectrum {
-        let lit = active & above(wo.z()) & above(wi.z());
-        if R::none(lit) {
+        let Some(lit) = both_above::<R>(&wo, &wi, active) else {
             return R::spectrum_zero();
-        }
+        };
         R::spectrum_where(
             lit,
             R::spectrum(ctx.reflectance(&self.reflectance) * FRAC_1_PI),

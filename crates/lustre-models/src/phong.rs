@@ -43,7 +43,7 @@ use crate::common::pick;
 use lustre_core::brdf::{
     Brdf, BrdfSample, Built, EvalContext, LobeFlags, ModelInfo, ParamError, ParamInfo, ParamSet,
 };
-use lustre_core::lanes::{above, Direction, Real, F8, M8, S8, V8};
+use lustre_core::lanes::{above, both_above, Direction, Real, F8, M8, S8, V8};
 use lustre_core::math::{reflect, Frame, Vec2, Vec3};
 use lustre_core::sampling;
 use lustre_core::schema::{Colour, Flag, Float, Param};
@@ -72,10 +72,9 @@ impl Phong {
         active: R::Mask,
         ctx: &EvalContext,
     ) -> R::Spectrum {
-        let lit = active & above(wo.z()) & above(wi.z());
-        if R::none(lit) {
+        let Some(lit) = both_above::<R>(&wo, &wi, active) else {
             return R::spectrum_zero();
-        }
+        };
         let cos_alpha = wi.reflect(Vec3::Z).dot(&wo);
         let lobe = cos_alpha.powf_where(self.n, lit & above(cos_alpha));
         R::spectrum_where(lit, self.f(lobe, wi.z(), 2.0, ctx))
