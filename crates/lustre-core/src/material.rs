@@ -102,6 +102,21 @@ impl Material {
         (lobe, (target / lobe.weight).clamp(0.0, 0.999_999_94))
     }
 
+    /// The lobes' values over the lanes weighted and summed, `lobe_lanes(i, lobe)` giving
+    /// lobe i's: the one sum behind `eval_lanes` and a lane plan's textured evaluation
+    /// ([`crate::texture::lane_material::LanePlan`]), in `eval`'s order (a single lobe scaled alone).
+    #[inline(always)]
+    pub fn sum_lobes_lanes(&self, mut lobe_lanes: impl FnMut(usize, &Lobe) -> S8) -> S8 {
+        if let [one] = self.lobes.as_slice() {
+            return lobe_lanes(0, one).scale(one.weight);
+        }
+        let mut f = S8::ZERO;
+        for (i, l) in self.lobes.iter().enumerate() {
+            f = f.add(&lobe_lanes(i, l).scale(l.weight));
+        }
+        f
+    }
+
     /// True when some lobe passes light through the surface ([`crate::bsdf`]).
     pub fn transmits(&self) -> bool {
         self.lobes
@@ -138,14 +153,7 @@ impl Brdf for Material {
 
     /// `eval`'s sum over the lobes, each lobe's model evaluated over the lanes.
     fn eval_lanes(&self, wo: &V8, wi: &V8, active: M8, ctx: &EvalContext) -> S8 {
-        if let [one] = self.lobes.as_slice() {
-            return one.brdf.eval_lanes(wo, wi, active, ctx).scale(one.weight);
-        }
-        let mut f = S8::ZERO;
-        for l in &self.lobes {
-            f = f.add(&l.brdf.eval_lanes(wo, wi, active, ctx).scale(l.weight));
-        }
-        f
+        self.sum_lobes_lanes(|_, l| l.brdf.eval_lanes(wo, wi, active, ctx))
     }
 
     fn sample(&self, wo: Vec3, u: Vec2, ctx: &EvalContext) -> Option<BrdfSample> {

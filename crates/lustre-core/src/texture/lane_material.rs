@@ -107,21 +107,9 @@ impl LanePlan {
         for (v, &slot) in values.iter_mut().zip(&self.slots) {
             v.slot = slot;
         }
-        let lobe = |i: usize| {
-            let l = &material.lobes[i];
-            let f = match self.lobes[i].clone() {
-                r if r.is_empty() => l.brdf.eval_lanes(wo, wi, active, ctx),
-                r => l.brdf.eval_lanes_with(wo, wi, active, &values[r], ctx),
-            };
-            f.scale(l.weight)
-        };
-        if material.lobes.len() == 1 {
-            return lobe(0);
-        }
-        let mut f = S8::ZERO;
-        for i in 0..material.lobes.len() {
-            f = f.add(&lobe(i));
-        }
-        f
+        material.sum_lobes_lanes(|i, l| match self.lobes[i].clone() {
+            r if r.is_empty() => l.brdf.eval_lanes(wo, wi, active, ctx),
+            r => l.brdf.eval_lanes_with(wo, wi, active, &values[r], ctx),
+        })
     }
 }
