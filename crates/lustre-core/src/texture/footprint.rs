@@ -569,10 +569,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_per_triangle_plane_gives_the_footprint_of_the_direct_intersections() {
-        // Triangles at various tilts and distances, seen by a perspective and an
-        // orthographic camera: the plane's UV and derivatives match `at` to rounding.
+    /// A perspective camera looking down at the origin, and the same as orthographic.
+    fn plane_test_cameras() -> [Camera; 2] {
         let base = Camera {
             eye: Vec3::new(0.3, -4.0, 1.5),
             look_at: Vec3::new(0.0, 0.0, 0.5),
@@ -588,6 +586,14 @@ mod tests {
             projection: crate::camera::Projection::Orthographic { height: 3.0 },
             ..base
         };
+        [base, ortho]
+    }
+
+    #[test]
+    fn the_per_triangle_plane_gives_the_footprint_of_the_direct_intersections() {
+        // Triangles at various tilts and distances, seen by a perspective and an
+        // orthographic camera: the plane's UV and derivatives match `at` to rounding.
+        let [base, ortho] = plane_test_cameras();
         let mut seed = 12345u32;
         let mut rnd = || {
             seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
@@ -632,21 +638,7 @@ mod tests {
     /// `at_lanes` gives each chosen lane `at`'s bits and leaves the others as they were.
     #[test]
     fn the_lanes_footprints_have_the_one_point_bits() {
-        let base = Camera {
-            eye: Vec3::new(0.3, -4.0, 1.5),
-            look_at: Vec3::new(0.0, 0.0, 0.5),
-            up: Vec3::Z,
-            fov_y: 40f32.to_radians(),
-            width: 640,
-            height: 480,
-            near: 0.1,
-            far: 100.0,
-            projection: crate::camera::Projection::Perspective,
-        };
-        let ortho = Camera {
-            projection: crate::camera::Projection::Orthographic { height: 3.0 },
-            ..base
-        };
+        let [base, ortho] = plane_test_cameras();
         let mut seed = 977u32;
         let mut rnd = || {
             seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
