@@ -2,6 +2,8 @@
 //! texture's kind, a uniform image and a pattern's inputs found once for all of them, then
 //! each point's value by the operations of [`Texture::eval`], so each has its bits.
 
+#[cfg(target_arch = "x86_64")]
+use super::lane_patterns;
 use super::{blend, procedural, TexPoint, Texture};
 use crate::lanes::{LANES, M8};
 
@@ -26,9 +28,7 @@ impl Texture {
                     let v = std::array::from_fn(|k| t[k] as f64);
                     active.lanes().for_each(|l| out[l] = v);
                 }
-                None => active
-                    .lanes()
-                    .for_each(|l| out[l] = img.read::<N>(&points[l])),
+                None => img.read_lanes::<N>(points, active, out),
             },
             Texture::Checker {
                 a,
@@ -36,6 +36,24 @@ impl Texture {
                 transform,
                 filter,
             } => {
+                #[cfg(target_arch = "x86_64")]
+                if super::simd::avx2() {
+                    let pattern = lane_patterns::Pattern::Checker(*filter);
+                    let one_point = |p: &TexPoint| self.eval_channels::<N>(p);
+                    // SAFETY: the processor has AVX2.
+                    unsafe {
+                        lane_patterns::eval::<N>(
+                            pattern,
+                            transform,
+                            [a, b],
+                            points,
+                            active,
+                            out,
+                            one_point,
+                        )
+                    };
+                    return;
+                }
                 for l in active.lanes() {
                     let w = procedural::checker_weight(&transform.apply(&points[l]), *filter);
                     out[l] = blend::<N>(a, b, w, &points[l]);
@@ -48,6 +66,27 @@ impl Texture {
                 transform,
                 filter,
             } => {
+                #[cfg(target_arch = "x86_64")]
+                if super::simd::avx2() {
+                    let pattern = lane_patterns::Pattern::Grid {
+                        width: *width,
+                        filter: *filter,
+                    };
+                    let one_point = |p: &TexPoint| self.eval_channels::<N>(p);
+                    // SAFETY: the processor has AVX2.
+                    unsafe {
+                        lane_patterns::eval::<N>(
+                            pattern,
+                            transform,
+                            [fill, line],
+                            points,
+                            active,
+                            out,
+                            one_point,
+                        )
+                    };
+                    return;
+                }
                 for l in active.lanes() {
                     let q = transform.apply(&points[l]);
                     let w = procedural::grid_line_weight(&q, *width, *filter);
@@ -133,6 +172,44 @@ mod tests {
                 }
             }
         }
+        // A single level read trilinearly, a clamped image of odd sides, far repeats of a
+        // power-of-two image, and texels of -0, subnormals and huge values.
+        images.push(image(
+            MipMap::single(16, 8, random_texels(128, &mut rnd)),
+            Filter::Trilinear,
+        ));
+        images.push(image_with(
+            MipMap::build(37, 20, random_texels(740, &mut rnd)),
+            Filter::Trilinear,
+            Wrap::Clamp,
+            rotated,
+        ));
+        images.push(image_with(
+            MipMap::build(32, 32, random_texels(1024, &mut rnd)),
+            Filter::Trilinear,
+            Wrap::Repeat,
+            UvTransform {
+                scale: Vec2::splat(3.0e5),
+                offset: Vec2::new(-1.0e6, 2.5e5),
+                rotation: 0.0,
+            },
+        ));
+        let odd_texels: Vec<[f32; 3]> = (0..256)
+            .map(|i| match i % 4 {
+                0 => [-0.0, 0.0, 1.0e-40],
+                1 => [3.0e38, -0.0, 0.5],
+                2 => [rnd(), -1.0e-39, -0.0],
+                _ => [rnd(), rnd(), rnd()],
+            })
+            .collect();
+        for wrap in [Wrap::Repeat, Wrap::Mirror] {
+            images.push(image_with(
+                MipMap::build(16, 16, odd_texels.clone()),
+                Filter::Trilinear,
+                wrap,
+                UvTransform::default(),
+            ));
+        }
         let k = |c: f64| Box::new(Texture::constant([c, 0.5 * c, 0.25]));
         let uv = |s: f32| UvTransform {
             scale: Vec2::splat(s),
@@ -160,6 +237,29 @@ mod tests {
                 transform: uv(8.0),
                 filter,
             });
+            textures.push(Texture::Grid {
+                line: Box::new(varying.clone()),
+                fill: k(0.6),
+                width: 0.3,
+                transform: rotated,
+                filter,
+            });
+            // Cells beyond 2^50 (read point by point) and between 2^40 and 2^50.
+            for s in [1.0e15, 3.0e12] {
+                textures.push(Texture::Checker {
+                    a: k(0.8),
+                    b: k(0.3),
+                    transform: uv(s),
+                    filter,
+                });
+                textures.push(Texture::Grid {
+                    line: k(0.2),
+                    fill: k(0.6),
+                    width: 0.25,
+                    transform: uv(s),
+                    filter,
+                });
+            }
         }
         textures.push(Texture::Scale {
             a: Box::new(varying.clone()),
@@ -179,12 +279,20 @@ mod tests {
             for i in 0..200 {
                 // Footprints from under a texel to past the image, and now and then a
                 // non-finite coordinate or footprint.
-                let scale = [0.3, 0.003, 3.0][i % 3];
+                // Some rounds without footprints, some on the grid of eighths (points on
+                // cell edges and lines).
+                let scale = [0.3, 0.003, 3.0, 0.0][i % 4];
+                let thin = if i % 4 == 3 { 0.0 } else { 0.01 };
                 let mut points: [TexPoint; LANES] = std::array::from_fn(|_| TexPoint {
                     uv: Vec2::new(rnd() * 6.0 - 3.0, rnd() * 6.0 - 3.0),
-                    duv_dx: Vec2::new(rnd() * rnd() * scale, rnd() * 0.01),
-                    duv_dy: Vec2::new(rnd() * 0.01, -rnd() * rnd() * scale),
+                    duv_dx: Vec2::new(rnd() * rnd() * scale, rnd() * thin),
+                    duv_dy: Vec2::new(rnd() * thin, -rnd() * rnd() * scale),
                 });
+                if i % 7 == 0 {
+                    for p in &mut points {
+                        p.uv = (p.uv * 8.0).round() / 8.0;
+                    }
+                }
                 if i % 17 == 0 {
                     points[i % LANES].uv.x = f32::NAN;
                     points[(i + 3) % LANES].duv_dx.y = f32::INFINITY;
@@ -202,8 +310,13 @@ mod tests {
                     } else {
                         ([-1.0; 3], -1.0)
                     };
-                    assert_eq!(colour[l].map(f64::to_bits), want.map(f64::to_bits), "{t:?}");
-                    assert_eq!(scalar[l][0].to_bits(), want_scalar.to_bits(), "{t:?}");
+                    let p = &points[l];
+                    assert_eq!(
+                        colour[l].map(f64::to_bits),
+                        want.map(f64::to_bits),
+                        "{t:?} {p:?}"
+                    );
+                    assert_eq!(scalar[l][0].to_bits(), want_scalar.to_bits(), "{t:?} {p:?}");
                 }
             }
         }

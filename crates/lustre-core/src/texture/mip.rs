@@ -23,17 +23,46 @@ use super::Wrap;
 use crate::color::texel::{SpectralBlend, TexelCoeffs};
 use std::sync::OnceLock;
 
-/// One level of the pyramid.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Level {
+/// One level of the pyramid, as its lookups read it: its size and its texels (a view into
+/// the pyramid's one array of every level's texels).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Level<'a> {
     pub width: usize,
     pub height: usize,
     /// Row-major, top row first; a level's own lookups take v = 0 at the top row (the
     /// texture node above flips v so that scenes see v = 0 at the bottom).
-    pub texels: Vec<[f32; 3]>,
+    pub texels: &'a [[f32; 3]],
     /// `[width, height]` as f64, made with the level (a lookup scales by them; a usize's
     /// conversion is several instructions on x86-64's baseline).
     size: [f64; 2],
+}
+
+/// Where a level lies in the pyramid's array of texels. `repr(C)` with 8-byte fields: the
+/// lane reads gather a lane's level's fields by their index (see [`super::lane_image`]).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Span {
+    pub(crate) width: usize,
+    pub(crate) height: usize,
+    /// The index of the level's first texel in the pyramid's array.
+    pub(crate) start: usize,
+    /// `[width, height]` as f64.
+    pub(crate) size: [f64; 2],
+}
+
+impl Span {
+    fn new(width: usize, height: usize, start: usize) -> Span {
+        Span {
+            width,
+            height,
+            start,
+            size: [width as f64, height as f64],
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<usize> {
+        self.start..self.start + self.width * self.height
+    }
 }
 
 /// [`Wrap::index`], with a power-of-two side repeated by a mask instead of a division (for
@@ -49,17 +78,7 @@ fn wrapped(wrap: Wrap, i: i64, n: usize) -> usize {
     wrap.index(i, n)
 }
 
-impl Level {
-    /// A level of `width` x `height` texels, row-major, top row first.
-    pub fn new(width: usize, height: usize, texels: Vec<[f32; 3]>) -> Level {
-        Level {
-            width,
-            height,
-            texels,
-            size: [width as f64, height as f64],
-        }
-    }
-
+impl Level<'_> {
     /// The columns and rows of a bilinear lookup's taps at (x0, y0) and (x0 + 1, y0 + 1),
     /// each wrapped once.
     #[inline]
@@ -153,8 +172,8 @@ impl Level {
 /// side by side (four lanes: x and y on each level).
 #[inline(always)]
 fn bilinear_pair<const N: usize>(
-    fine: &Level,
-    coarse: &Level,
+    fine: Level,
+    coarse: Level,
     u: f32,
     v: f32,
     wrap: Wrap,
@@ -175,7 +194,7 @@ fn bilinear_pair<const N: usize>(
     )
 }
 
-impl Level {
+impl Level<'_> {
     /// The four taps of a bilinear lookup at (u, v): texel indices (top left, top right,
     /// bottom left, bottom right) and the weights along x and y, as [`Level::bilinear_channels`]
     /// reads them.
@@ -262,7 +281,12 @@ pub(crate) fn lerp(a: f64, b: f64, t: f64) -> f64 {
 /// The pyramid.
 #[derive(Clone, Debug)]
 pub struct MipMap {
-    levels: Vec<Level>,
+    /// Every level's texels, the image first, each level row-major.
+    texels: Vec<[f32; 3]>,
+    /// Where each level lies in `texels`, the image first.
+    spans: Vec<Span>,
+    /// Every level's sides are powers of two (the lane reads wrap them with masks).
+    power_of_two: bool,
     /// The one texel of a pyramid whose texels are all the same bits (see
     /// [`MipMap::uniform`]).
     uniform: Option<[f32; 3]>,
@@ -276,45 +300,78 @@ pub struct MipMap {
 /// part of the value).
 impl PartialEq for MipMap {
     fn eq(&self, other: &MipMap) -> bool {
-        self.levels == other.levels
+        self.spans == other.spans && self.texels == other.texels
     }
 }
 
 impl MipMap {
     /// Build the pyramid of a `width` x `height` image (both >= 1, `texels.len()` =
     /// width x height; the caller checks).
-    pub fn build(width: usize, height: usize, texels: Vec<[f32; 3]>) -> MipMap {
+    pub fn build(width: usize, height: usize, mut texels: Vec<[f32; 3]>) -> MipMap {
         debug_assert_eq!(texels.len(), width * height);
-        let mut levels = vec![Level::new(width, height, texels)];
-        while let Some(last) = levels.last() {
-            if last.width == 1 && last.height == 1 {
-                break;
-            }
-            let next = downsample(last);
-            levels.push(next);
+        let mut spans = vec![Span::new(width, height, 0)];
+        let (mut w, mut h) = (width, height);
+        while w > 1 || h > 1 {
+            let start = spans.last().map_or(0, |s| s.range().end);
+            (w, h) = (w.div_ceil(2), h.div_ceil(2));
+            spans.push(Span::new(w, h, start));
         }
-        MipMap::of_levels(levels)
+        let total = spans.last().map_or(0, |s| s.range().end);
+        texels.reserve_exact(total - texels.len());
+        for pair in spans.windows(2) {
+            downsample(&mut texels, &pair[0], &pair[1]);
+        }
+        MipMap::of_levels(texels, spans)
     }
 
     /// A pyramid of only the image itself (bilinear lookups, no mip-mapping).
     pub fn single(width: usize, height: usize, texels: Vec<[f32; 3]>) -> MipMap {
-        MipMap::of_levels(vec![Level::new(width, height, texels)])
+        MipMap::of_levels(texels, vec![Span::new(width, height, 0)])
     }
 
-    fn of_levels(levels: Vec<Level>) -> MipMap {
-        let uniform = uniform_texel(&levels);
+    fn of_levels(texels: Vec<[f32; 3]>, spans: Vec<Span>) -> MipMap {
+        let uniform = uniform_texel(&texels);
+        let power_of_two = spans
+            .iter()
+            .all(|s| s.width.is_power_of_two() && s.height.is_power_of_two());
         MipMap {
-            top: (levels.len() - 1) as f64,
-            levels,
+            top: (spans.len() - 1) as f64,
+            texels,
+            spans,
+            power_of_two,
             uniform,
             spectral: OnceLock::new(),
         }
     }
 
-    /// The levels, the image first.
+    /// Level `i` (0: the image).
     #[inline]
-    pub fn levels(&self) -> &[Level] {
-        &self.levels
+    pub fn level(&self, i: usize) -> Level<'_> {
+        let s = &self.spans[i];
+        Level {
+            width: s.width,
+            height: s.height,
+            texels: &self.texels[s.range()],
+            size: s.size,
+        }
+    }
+
+    /// How many levels the pyramid has.
+    #[inline]
+    pub fn level_count(&self) -> usize {
+        self.spans.len()
+    }
+
+    /// Every level's texels in one array, level 0 first, and where each level lies in it.
+    #[inline]
+    pub(crate) fn spans(&self) -> (&[[f32; 3]], &[Span]) {
+        (&self.texels, &self.spans)
+    }
+
+    /// Every level's sides are powers of two.
+    #[inline]
+    pub(crate) fn is_power_of_two(&self) -> bool {
+        self.power_of_two
     }
 
     /// The texel of a pyramid whose every texel on every level has the same bits, each
@@ -327,10 +384,10 @@ impl MipMap {
     }
 
     pub fn width(&self) -> usize {
-        self.levels[0].width
+        self.spans[0].width
     }
     pub fn height(&self) -> usize {
-        self.levels[0].height
+        self.spans[0].height
     }
 
     /// Trilinear lookup of the first `N` channels (`N` <= 3, each with the same bits
@@ -347,9 +404,10 @@ impl MipMap {
         wrap: Wrap,
     ) -> [f64; N] {
         let (l0, t) = self.level_of_detail(duv_dx, duv_dy);
-        let (a, b) = match (t == 0.0, self.levels.get(l0..l0 + 2)) {
-            (false, Some([fine, coarse])) => bilinear_pair::<N>(fine, coarse, u, v, wrap),
-            _ => return self.levels[l0].bilinear_channels::<N>(u, v, wrap),
+        let (a, b) = if t != 0.0 && l0 + 1 < self.spans.len() {
+            bilinear_pair::<N>(self.level(l0), self.level(l0 + 1), u, v, wrap)
+        } else {
+            return self.level(l0).bilinear_channels::<N>(u, v, wrap);
         };
         let mut out = [0.0; N];
         for (k, o) in out.iter_mut().enumerate() {
@@ -359,10 +417,10 @@ impl MipMap {
     }
 
     /// The level below the footprint's level of detail and the blend toward the next one:
-    /// log2 of the footprint's larger side in texels of level 0.
+    /// log2 of the footprint's larger side in texels of level 0 ([`lod_log2`]).
     #[inline]
-    fn level_of_detail(&self, duv_dx: [f32; 2], duv_dy: [f32; 2]) -> (usize, f64) {
-        let [w, h] = self.levels[0].size;
+    pub(crate) fn level_of_detail(&self, duv_dx: [f32; 2], duv_dy: [f32; 2]) -> (usize, f64) {
+        let [w, h] = self.spans[0].size;
         let len2 = |d: [f32; 2]| {
             let (a, b) = (d[0] as f64 * w, d[1] as f64 * h);
             a * a + b * b
@@ -371,7 +429,7 @@ impl MipMap {
         let width2 = len2(duv_dx).max(len2(duv_dy));
         let top = self.top;
         let lod = if width2.is_finite() && width2 > 1.0 {
-            (0.5 * width2.log2()).min(top)
+            (0.5 * lod_log2(width2)).min(top)
         } else if width2.is_finite() {
             0.0
         } else {
@@ -384,13 +442,24 @@ impl MipMap {
         (l0, lod - l0 as f64)
     }
 
+    /// The coarsest level's index as f64.
+    #[inline]
+    pub(crate) fn top(&self) -> f64 {
+        self.top
+    }
+
     /// Every level's texel spectra, made on the first call (one table lookup per texel;
     /// greys exactly constant).
     pub fn spectral_levels(&self) -> &[Vec<TexelCoeffs>] {
         self.spectral.get_or_init(|| {
-            self.levels
+            self.spans
                 .iter()
-                .map(|l| l.texels.iter().map(|t| TexelCoeffs::of_rgb(*t)).collect())
+                .map(|s| {
+                    self.texels[s.range()]
+                        .iter()
+                        .map(|t| TexelCoeffs::of_rgb(*t))
+                        .collect()
+                })
                 .collect()
         })
     }
@@ -403,7 +472,8 @@ impl MipMap {
         v: f32,
         wrap: Wrap,
     ) -> ([f64; 3], Option<SpectralBlend>) {
-        self.levels[0].bilinear_spectral(&self.spectral_levels()[0], u, v, wrap)
+        self.level(0)
+            .bilinear_spectral(&self.spectral_levels()[0], u, v, wrap)
     }
 
     /// [`MipMap::trilinear_channels`] with the taps' spectra: the same levels, taps and weights.
@@ -417,11 +487,13 @@ impl MipMap {
     ) -> ([f64; 3], Option<SpectralBlend>) {
         let spectra = self.spectral_levels();
         let (l0, t) = self.level_of_detail(duv_dx, duv_dy);
-        let (a, sa) = self.levels[l0].bilinear_spectral(&spectra[l0], u, v, wrap);
-        if t == 0.0 || l0 + 1 >= self.levels.len() {
+        let (a, sa) = self.level(l0).bilinear_spectral(&spectra[l0], u, v, wrap);
+        if t == 0.0 || l0 + 1 >= self.spans.len() {
             return (a, sa);
         }
-        let (b, sb) = self.levels[l0 + 1].bilinear_spectral(&spectra[l0 + 1], u, v, wrap);
+        let (b, sb) = self
+            .level(l0 + 1)
+            .bilinear_spectral(&spectra[l0 + 1], u, v, wrap);
         let rgb = std::array::from_fn(|k| lerp(a[k], b[k], t));
         let blend = match (sa, sb) {
             (Some(sa), Some(sb)) => SpectralBlend::lerp(&sa, &sb, t),
@@ -434,7 +506,7 @@ impl MipMap {
     pub fn channel_bounds(&self) -> ([f64; 3], [f64; 3]) {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
-        for t in &self.levels[0].texels {
+        for t in self.level(0).texels {
             for k in 0..3 {
                 lo[k] = lo[k].min(t[k] as f64);
                 hi[k] = hi[k].max(t[k] as f64);
@@ -447,8 +519,8 @@ impl MipMap {
 /// [`MipMap::uniform`]'s texel: the first texel where every texel of every level has its
 /// bits (the scan stops at the first that differs), its channels finite and not -0 (for
 /// -0, `-0 + (+0)` is +0, so a blend would not return its bits).
-fn uniform_texel(levels: &[Level]) -> Option<[f32; 3]> {
-    let first = *levels.first()?.texels.first()?;
+fn uniform_texel(texels: &[[f32; 3]]) -> Option<[f32; 3]> {
+    let first = *texels.first()?;
     if !first
         .iter()
         .all(|c| c.is_finite() && c.to_bits() != (-0.0f32).to_bits())
@@ -456,29 +528,69 @@ fn uniform_texel(levels: &[Level]) -> Option<[f32; 3]> {
         return None;
     }
     let bits = first.map(f32::to_bits);
-    levels
+    texels
         .iter()
-        .all(|l| l.texels.iter().all(|t| t.map(f32::to_bits) == bits))
+        .all(|t| t.map(f32::to_bits) == bits)
         .then_some(first)
 }
 
-fn downsample(src: &Level) -> Level {
-    let width = src.width.div_ceil(2);
-    let height = src.height.div_ceil(2);
-    let mut texels = Vec::with_capacity(width * height);
-    for y in 0..height {
+/// Appends level `dst` to `texels`, each texel the 2 x 2 box of level `src` below it.
+fn downsample(texels: &mut Vec<[f32; 3]>, src: &Span, dst: &Span) {
+    debug_assert_eq!(texels.len(), dst.start);
+    for y in 0..dst.height {
         let (y0, y1) = (2 * y, (2 * y + 1).min(src.height - 1));
-        for x in 0..width {
+        for x in 0..dst.width {
             let (x0, x1) = (2 * x, (2 * x + 1).min(src.width - 1));
-            let a = src.texels[y0 * src.width + x0];
-            let b = src.texels[y0 * src.width + x1];
-            let c = src.texels[y1 * src.width + x0];
-            let d = src.texels[y1 * src.width + x1];
-            texels.push(std::array::from_fn(|k| (a[k] + b[k] + c[k] + d[k]) * 0.25));
+            let (r0, r1) = (src.start + y0 * src.width, src.start + y1 * src.width);
+            let (a, b) = (texels[r0 + x0], texels[r0 + x1]);
+            let (c, d) = (texels[r1 + x0], texels[r1 + x1]);
+            let t = std::array::from_fn(|k| (a[k] + b[k] + c[k] + d[k]) * 0.25);
+            texels.push(t);
         }
     }
-    Level::new(width, height, texels)
 }
+
+/// The level of detail's log2 of `x` (a finite `x` > 1; both the one-point and the lane
+/// reads take it, so that they agree bit for bit): the exponent's bits, and for the
+/// mantissa m, brought into (1/sqrt 2, sqrt 2], log2 m = (2 / ln 2) atanh s with
+/// s = (m - 1) / (m + 1), |s| <= 0.1716, summed to s^17 (the next term is under 4.5e-16).
+/// Within 2.75 * 2^-52 max(1, log2 x) of libm's `log2` on (1, 2^30], at most 3.6e-15
+/// (`the_level_of_detail_log2_is_libm_s_to_4_ulp`), exact at powers of two, monotone.
+/// Plain multiplications and additions in this order, no fused ones, so that the AVX2
+/// form (`simd::lod_log2`) gives its bits.
+#[inline(always)]
+pub(crate) fn lod_log2(x: f64) -> f64 {
+    let bits = x.to_bits();
+    let e = ((bits >> 52) as i64 - 1023) as f64;
+    let m = f64::from_bits((bits & MANTISSA) | ONE);
+    let (m, e) = if m > std::f64::consts::SQRT_2 {
+        (m * 0.5, e + 1.0)
+    } else {
+        (m, e)
+    };
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    let mut p = LOG2_SERIES[LOG2_SERIES.len() - 1];
+    for c in LOG2_SERIES.iter().rev().skip(1) {
+        p = p * s2 + c;
+    }
+    e + s * p
+}
+
+/// A double's mantissa bits, and 1.0's bits (its exponent).
+pub(crate) const MANTISSA: u64 = (1 << 52) - 1;
+pub(crate) const ONE: u64 = 0x3ff0_0000_0000_0000;
+
+/// log2 m = sum over k of 2 / ((2k + 1) ln 2) s^(2k + 1): the coefficients of s, s^3, ...
+pub(crate) const LOG2_SERIES: [f64; 9] = {
+    let mut c = [0.0; 9];
+    let mut k = 0;
+    while k < 9 {
+        c[k] = 2.0 / ((2 * k + 1) as f64 * std::f64::consts::LN_2);
+        k += 1;
+    }
+    c
+};
 
 #[cfg(test)]
 mod tests {
@@ -511,7 +623,7 @@ mod tests {
         let m = ramp(8, 4);
         // u = (x + 0.5) / 8 maps texel centre x; between centres the value is linear.
         for &(u, v) in &[(0.3f32, 0.4f32), (0.5, 0.5), (0.0625, 0.125), (0.81, 0.6)] {
-            let got = m.levels[0].bilinear_channels::<3>(u, v, Wrap::Clamp);
+            let got = m.level(0).bilinear_channels::<3>(u, v, Wrap::Clamp);
             let want_x = (u as f64 * 8.0 - 0.5).clamp(0.0, 7.0);
             let want_y = (v as f64 * 4.0 - 0.5).clamp(0.0, 3.0);
             assert!((got[0] - want_x).abs() < 1e-5, "{got:?} {want_x}");
@@ -525,8 +637,9 @@ mod tests {
         let v = 0.123_456_79f32;
         for (w, h) in [(7, 5), (16, 16), (1, 9), (3, 1)] {
             let m = MipMap::build(w, h, vec![[v, 2.0 * v, 0.3]; w * h]);
-            assert_eq!(m.levels.last().map(|l| (l.width, l.height)), Some((1, 1)));
-            for l in &m.levels {
+            let last = m.level(m.level_count() - 1);
+            assert_eq!((last.width, last.height), (1, 1));
+            for l in (0..m.level_count()).map(|i| m.level(i)) {
                 assert!(l.texels.iter().all(|t| *t == [v, 2.0 * v, 0.3]));
             }
             for (i, wrap) in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror]
@@ -560,7 +673,7 @@ mod tests {
                         let d2 = [0.0, 0.003 * (i % 29) as f32];
                         for wrap in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror] {
                             let tri = m.trilinear_channels::<3>(u, v, d, d2, wrap);
-                            let bi = m.levels[0].bilinear_channels::<3>(u, v, wrap);
+                            let bi = m.level(0).bilinear_channels::<3>(u, v, wrap);
                             assert_eq!(tri.map(f64::to_bits), want, "{v} {w}x{h} {i}");
                             assert_eq!(bi.map(f64::to_bits), want, "{v} {w}x{h} {i}");
                         }
@@ -635,18 +748,18 @@ mod tests {
                 let d2 = [next() * scale, -next() * scale];
                 for wrap in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror] {
                     let (l0, t) = m.level_of_detail(d, d2);
-                    let a = plain_bilinear(&m.levels[l0], u, v, wrap);
-                    let want = match m.levels.get(l0 + 1) {
+                    let a = plain_bilinear(&m.level(l0), u, v, wrap);
+                    let want = match (l0 + 1 < m.level_count()).then(|| m.level(l0 + 1)) {
                         Some(next) if t != 0.0 => {
-                            let b = plain_bilinear(next, u, v, wrap);
+                            let b = plain_bilinear(&next, u, v, wrap);
                             std::array::from_fn(|k| lerp(a[k], b[k], t))
                         }
                         _ => a,
                     };
                     let got = m.trilinear_channels::<3>(u, v, d, d2, wrap);
                     let scalar = m.trilinear_channels::<1>(u, v, d, d2, wrap);
-                    let one = m.levels[0].bilinear_channels::<3>(u, v, wrap);
-                    let plain_one = plain_bilinear(&m.levels[0], u, v, wrap);
+                    let one = m.level(0).bilinear_channels::<3>(u, v, wrap);
+                    let plain_one = plain_bilinear(&m.level(0), u, v, wrap);
                     let bits = |x: [f64; 3]| x.map(f64::to_bits);
                     assert_eq!(bits(got), bits(want), "{w}x{h} {i} {wrap:?}");
                     assert_eq!(scalar[0].to_bits(), want[0].to_bits(), "{w}x{h} {i}");
@@ -654,6 +767,53 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_level_of_detail_log2_is_libm_s_to_4_ulp() {
+        // Log-uniform x over (1, 2^30] (footprints up to 2^15 texels, past any pyramid's
+        // top) and the neighbourhoods of powers of two and of sqrt 2's mantissa: within
+        // 4 * 2^-52 max(1, |log2 x|) of libm's log2 (measured: 2.75, at most 3.6e-15),
+        // exact at powers of two, never below the previous x's value (monotone, so levels
+        // never swap).
+        let mut state = 0x853c_49e6_748f_ea9bu64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut worst, mut worst_ulps) = (0.0f64, 0.0f64);
+        let mut err = |got: f64, x: f64| {
+            let want = x.log2();
+            let ulp = f64::EPSILON * want.abs().max(1.0);
+            worst = worst.max((got - want).abs());
+            worst_ulps = worst_ulps.max((got - want).abs() / ulp);
+        };
+        for _ in 0..1_000_000 {
+            let x = 2f64.powf(30.0 * next());
+            if x > 1.0 {
+                err(lod_log2(x), x);
+            }
+        }
+        for e in 0..30 {
+            let p = 2f64.powi(e);
+            assert_eq!(lod_log2(p), e as f64);
+            let mut x = p * std::f64::consts::SQRT_2;
+            for _ in 0..2000 {
+                let (a, b) = (lod_log2(x), lod_log2(f64::from_bits(x.to_bits() + 1)));
+                assert!(b >= a, "{x}");
+                err(a, x);
+                x = f64::from_bits(x.to_bits() - 1);
+            }
+            let mut x = p;
+            for _ in 0..2000 {
+                x = f64::from_bits(x.to_bits() + 1);
+                err(lod_log2(x), x);
+            }
+        }
+        assert!(worst_ulps <= 4.0, "{worst_ulps} {worst:e}");
+        eprintln!("the level of detail's log2: {worst:e} from libm's, {worst_ulps} of the bound");
     }
 
     #[test]
@@ -686,12 +846,14 @@ mod tests {
     #[test]
     fn non_power_of_two_levels_halve_rounding_up() {
         let m = ramp(5, 3);
-        let sizes: Vec<_> = m.levels.iter().map(|l| (l.width, l.height)).collect();
+        let sizes: Vec<_> = (0..m.level_count())
+            .map(|i| (m.level(i).width, m.level(i).height))
+            .collect();
         assert_eq!(sizes, vec![(5, 3), (3, 2), (2, 1), (1, 1)]);
         // Level 1, texel (0, 0) averages x in {0, 1}, y in {0, 1}.
-        assert_eq!(m.levels[1].texels[0], [0.5, 0.5, 1.0]);
+        assert_eq!(m.level(1).texels[0], [0.5, 0.5, 1.0]);
         // Texel (2, 0) of level 1 covers the odd last column 4 twice.
-        assert_eq!(m.levels[1].texels[2], [4.0, 0.5, 1.0]);
+        assert_eq!(m.level(1).texels[2], [4.0, 0.5, 1.0]);
     }
 
     #[test]
@@ -704,7 +866,7 @@ mod tests {
             })
             .collect();
         let m = MipMap::build(4, 4, t);
-        assert_eq!(m.levels.len(), 3);
+        assert_eq!(m.level_count(), 3);
         // A footprint of 4 texels: lod = 2, the average.
         let far = m.trilinear_channels::<3>(0.125, 0.125, [1.0, 0.0], [0.0, 1.0], Wrap::Repeat);
         assert_eq!(far[0], 0.5);

@@ -25,12 +25,17 @@
 
 pub mod footprint;
 pub mod image_file;
+mod lane_image;
 pub mod lane_material;
+#[cfg(target_arch = "x86_64")]
+mod lane_patterns;
 mod lanes;
 pub mod material;
 pub mod mip;
 pub mod procedural;
 pub mod relief;
+#[cfg(target_arch = "x86_64")]
+mod simd;
 #[cfg(test)]
 mod spectral_tests;
 
@@ -41,6 +46,8 @@ use std::sync::Arc;
 
 /// A shading point in texture space: UV and its screen-space derivatives (the footprint of
 /// one pixel there). Zero derivatives ask for the finest level.
+/// `repr(C)`: the lane lookups gather the eight points' fields by their offsets.
+#[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TexPoint {
     pub uv: Vec2,
@@ -202,9 +209,10 @@ impl ImageTexture {
         let mut q = self.transform.apply(p);
         q.uv.y = 1.0 - q.uv.y;
         match self.filter {
-            Filter::Bilinear => {
-                self.map.levels()[0].bilinear_channels::<N>(q.uv.x, q.uv.y, self.wrap)
-            }
+            Filter::Bilinear => self
+                .map
+                .level(0)
+                .bilinear_channels::<N>(q.uv.x, q.uv.y, self.wrap),
             Filter::Trilinear => self.map.trilinear_channels::<N>(
                 q.uv.x,
                 q.uv.y,
@@ -367,7 +375,7 @@ impl Texture {
     /// computed by the same operations whatever `N` is, so a scalar lookup has the bits of
     /// the colour lookup's channel 0.
     #[inline]
-    fn eval_channels<const N: usize>(&self, p: &TexPoint) -> [f64; N] {
+    pub(super) fn eval_channels<const N: usize>(&self, p: &TexPoint) -> [f64; N] {
         match self {
             Texture::Constant(c) => std::array::from_fn(|k| c.rgb[k]),
             Texture::Image(img) => {

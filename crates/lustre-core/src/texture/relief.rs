@@ -255,7 +255,7 @@ pub fn finest_texel(texture: &Texture) -> Option<Vec2> {
     };
     match texture {
         Texture::Image(img) => {
-            let level = img.map.levels().first()?;
+            let level = img.map.level(0);
             let s = img.transform.scale.abs();
             let s = s.x.max(s.y).max(f32::MIN_POSITIVE);
             Some(Vec2::new(
