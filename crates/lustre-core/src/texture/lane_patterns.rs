@@ -95,13 +95,18 @@ fn checker_weight(u: __m256d, v: __m256d, du: __m256d, dv: __m256d, filter: Filt
             box_,
         )
     };
+    let cells = differ(u0, v0);
+    // The fractions only where a lane's footprint straddles an edge and is under a cell.
+    if _mm256_movemask_pd(_mm256_or_pd(inside, wide)) == 0b1111 {
+        return select(inside, cells, half);
+    }
     let (su, sv) = (fraction(u, du), fraction(v, dv));
     let mixed = _mm256_sub_pd(
         _mm256_add_pd(su, sv),
         _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(2.0), su), sv),
     );
     let filtered = select(wide, half, clamp(mixed, 0.0, 1.0));
-    select(inside, differ(u0, v0), filtered)
+    select(inside, cells, filtered)
 }
 
 /// The grid's line fraction along one axis on four lanes ([`super::procedural`]'s

@@ -6,6 +6,9 @@
 //! stays exactly uniform on every level (four equal values times 1/4 is exact in floating
 //! point) at the price of a half-texel bias at that edge.
 //!
+//! Every level's texels lie in one array, level 0 first ([`MipMap::level`] views one), so
+//! that the lane reads gather each lane's taps from one base whatever level it reads.
+//!
 //! Lookups interpolate with `a + t (b - a)`, which returns `a` exactly when `a == b`: a
 //! uniform texture returns its texel value bit for bit, whatever the coordinates and the
 //! footprint. A non-finite coordinate is read as 0, so no lookup returns a NaN.

@@ -187,6 +187,20 @@ pub(super) fn store_lanes<const N: usize>(
     bits: u32,
     out: &mut [[f64; N]; LANES],
 ) {
+    if N == 1 {
+        // One channel: `out` is eight f64 in lane order, written under the lanes' masks.
+        let bits = _mm256_set1_epi64x(bits as i64);
+        let mask = |lanes: __m256i| _mm256_cmpeq_epi64(_mm256_and_si256(bits, lanes), lanes);
+        let base = out.as_mut_ptr() as *mut f64;
+        // SAFETY: `[[f64; 1]; 8]` is eight contiguous f64; each half writes four of them,
+        // only its masked lanes.
+        unsafe {
+            _mm256_maskstore_pd(base, mask(_mm256_setr_epi64x(1, 2, 4, 8)), channels[0][0]);
+            let high = mask(_mm256_setr_epi64x(16, 32, 64, 128));
+            _mm256_maskstore_pd(base.add(4), high, channels[0][1]);
+        }
+        return;
+    }
     let mut lanes = [[0.0f64; LANES]; N];
     for (dst, src) in lanes.iter_mut().zip(channels) {
         // SAFETY: each half is four f64 stored into four of the eight slots.
