@@ -8,7 +8,7 @@
 //! two (any wrap mode) and clamped images of any size; other images, and processors
 //! without AVX2, are read point by point.
 
-use super::{ImageTexture, TexPoint, Wrap};
+use super::{ImageTexture, TexPoint};
 use crate::lanes::{LANES, M8};
 
 impl ImageTexture {
@@ -22,7 +22,7 @@ impl ImageTexture {
         out: &mut [[f64; N]; LANES],
     ) {
         #[cfg(target_arch = "x86_64")]
-        if super::simd::avx2() && (self.wrap == Wrap::Clamp || self.map.is_power_of_two()) {
+        if super::simd::avx2() && (self.wrap == super::Wrap::Clamp || self.map.is_power_of_two()) {
             // SAFETY: the processor has AVX2.
             unsafe { avx2::read::<N>(self, points, active, out) };
             return;
@@ -37,7 +37,7 @@ impl ImageTexture {
 pub(super) mod avx2 {
     use super::super::mip::Span;
     use super::super::simd::*;
-    use super::super::{Filter, UvTransform};
+    use super::super::{Filter, UvTransform, Wrap};
     use super::*;
     use std::arch::x86_64::*;
 
@@ -197,20 +197,37 @@ pub(super) mod avx2 {
         const FIELDS: i64 = (std::mem::size_of::<Span>() / 8) as i64;
         const _: () = assert!(std::mem::size_of::<Span>() == 40);
         let (texels, spans) = img.map.spans();
-        let fields = spans.as_ptr() as *const i64;
-        let row = _mm256_mul_epu32(level, _mm256_set1_epi64x(FIELDS));
-        let field = |k: i64| _mm256_add_epi64(row, _mm256_set1_epi64x(k));
-        // SAFETY: each lane's level is a span of five 8-byte fields (`Span`, `repr(C)`):
-        // width, height and start as usize, then the size as two f64.
-        let (width, height, start, sx, sy) = unsafe {
-            (
-                _mm256_i64gather_epi64::<8>(fields, field(0)),
-                _mm256_i64gather_epi64::<8>(fields, field(1)),
-                _mm256_i64gather_epi64::<8>(fields, field(2)),
-                _mm256_i64gather_pd::<8>(fields as *const f64, field(3)),
-                _mm256_i64gather_pd::<8>(fields as *const f64, field(4)),
-            )
-        };
+        let first = _mm_cvtsi128_si64(_mm256_castsi256_si128(level));
+        let shared = _mm256_cmpeq_epi64(level, _mm256_set1_epi64x(first));
+        let (width, height, start, sx, sy) =
+            if _mm256_movemask_pd(_mm256_castsi256_pd(shared)) == 0b1111 {
+                // The four lanes read one level (the common case: neighbouring pixels'
+                // footprints): its fields broadcast.
+                // SAFETY: `first` is a lane of `level`, a level of the pyramid.
+                let s = unsafe { spans.get_unchecked(first as usize) };
+                (
+                    _mm256_set1_epi64x(s.width as i64),
+                    _mm256_set1_epi64x(s.height as i64),
+                    _mm256_set1_epi64x(s.start as i64),
+                    _mm256_set1_pd(s.size[0]),
+                    _mm256_set1_pd(s.size[1]),
+                )
+            } else {
+                let fields = spans.as_ptr() as *const i64;
+                let row = _mm256_mul_epu32(level, _mm256_set1_epi64x(FIELDS));
+                let field = |k: i64| _mm256_add_epi64(row, _mm256_set1_epi64x(k));
+                // SAFETY: each lane's level is a span of five 8-byte fields (`Span`,
+                // `repr(C)`): width, height and start as usize, then the size as two f64.
+                unsafe {
+                    (
+                        _mm256_i64gather_epi64::<8>(fields, field(0)),
+                        _mm256_i64gather_epi64::<8>(fields, field(1)),
+                        _mm256_i64gather_epi64::<8>(fields, field(2)),
+                        _mm256_i64gather_pd::<8>(fields as *const f64, field(3)),
+                        _mm256_i64gather_pd::<8>(fields as *const f64, field(4)),
+                    )
+                }
+            };
         let half = _mm256_set1_pd(0.5);
         let position = |c: __m256d, size: __m256d| {
             let x = clamp(_mm256_sub_pd(_mm256_mul_pd(c, size), half), -1e15, 1e15);
