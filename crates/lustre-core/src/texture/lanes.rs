@@ -1,6 +1,9 @@
 //! A texture looked up at several points at once (the lanes of a renderer's batch): the
 //! texture's kind, a uniform image and a pattern's inputs found once for all of them, then
-//! each point's value by the operations of [`Texture::eval`], so each has its bits.
+//! each point's value by the operations of [`Texture::eval`], so each has its bits. Where
+//! the processor has AVX2, an image ([`super::lane_image`]) and a checker or a grid
+//! ([`super::lane_patterns`]) compute their lanes in SIMD registers; the other kinds, and
+//! every kind elsewhere, go lane by lane.
 
 #[cfg(target_arch = "x86_64")]
 use super::lane_patterns;
