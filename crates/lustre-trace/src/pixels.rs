@@ -18,10 +18,10 @@
 //! tiles give exactly the whole render's bytes.
 
 use crate::integrator::{CameraSample, Tracer};
-use crate::sampler::PathSampler;
+use crate::sampler::{CameraDraws, PathSampler};
 use crate::wavefront::Schedule;
 use crate::Integrator;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use lustre_core::film::Film;
 use lustre_core::sampling::Rng;
 use lustre_core::scene::SamplerKind;
@@ -54,18 +54,25 @@ pub(crate) struct PixelSampling<'a> {
 
 impl PixelSampling<'_> {
     /// Sample `s` of pixel (x, y) and the position in the pixel it was drawn at ([0, 1)^2,
-    /// splatting), or None where the camera gives no finite ray.
+    /// splatting), or None where the camera gives no finite ray. `ahead` is the sample's
+    /// first draw if it was computed ahead ([`CameraDraws`]; Sobol' samplers only).
     #[inline]
     fn camera_sample(
         &self,
         key: u64,
-        x: u32,
-        y: u32,
+        (x, y): (u32, u32),
         s: u32,
         splat: bool,
+        ahead: Option<Vec2>,
     ) -> Option<(CameraSample, Vec2)> {
         let mut rng = PathSampler::for_pixel_sample(self.sampler, key, s);
-        let u = rng.uniform2();
+        let u = match ahead {
+            Some(u) => {
+                rng.skip_camera_draw();
+                u
+            }
+            None => rng.uniform2(),
+        };
         let film = if splat {
             Vec2::new(x as f32 + u.x, y as f32 + u.y)
         } else {
@@ -126,10 +133,21 @@ impl PixelSampling<'_> {
             owners.clear();
         };
         let x0 = xs.start;
+        let sobol = self.sampler == SamplerKind::Sobol;
+        let simd = self.tracer.accel().simd_level();
+        let mut ahead = [Vec2::ZERO; 8];
         for x in xs {
             let key = Rng::pixel_key(x, y, self.seed);
+            // The film positions of a Sobol' pixel's samples, eight at a time over lanes.
+            let camera = sobol.then(|| CameraDraws::new(key));
             for s in 0..self.spp {
-                let Some((cs, u)) = self.camera_sample(key, x, y, s, splat) else {
+                let first = camera.as_ref().map(|c| {
+                    if s % 8 == 0 {
+                        ahead = c.draws8(simd, s);
+                    }
+                    ahead[(s % 8) as usize]
+                });
+                let Some((cs, u)) = self.camera_sample(key, (x, y), s, splat, first) else {
                     continue;
                 };
                 batch.push(cs);
@@ -179,17 +197,22 @@ impl PixelSampling<'_> {
             // The tent of the pixel at offset d, at the sample's offset from that centre.
             let wx = [-1.0, 0.0, 1.0].map(|d| (1.0 - (u.x - 0.5 - d).abs()).max(0.0));
             let wy = [-1.0, 0.0, 1.0].map(|d| (1.0 - (u.y - 0.5 - d).abs()).max(0.0));
+            // A position in [0, 1) lies in at most two tents along each axis: its own pixel's
+            // and the one on the side of the centre it lies (the other weight is exactly 0),
+            // so the 2x2 block starting at `i0, j0` holds every positive weight.
+            let i0 = (wx[2] > 0.0) as usize;
+            let j0 = (wy[2] > 0.0) as usize;
+            let value = Vec4::new(l[0], l[1], l[2], 1.0);
             let splats = &mut row[col];
-            for (j, &wy) in wy.iter().enumerate() {
-                for (i, &wx) in wx.iter().enumerate() {
-                    let w = wx * wy;
-                    if w > 0.0 {
-                        let slot = &mut splats[j * 3 + i];
-                        slot[0] += w * l[0];
-                        slot[1] += w * l[1];
-                        slot[2] += w * l[2];
-                        slot[3] += w;
-                    }
+            for j in j0..j0 + 2 {
+                for i in i0..i0 + 2 {
+                    let w = wx[i] * wy[j];
+                    // (w L, w) where the weight is positive, zero elsewhere (an infinite L
+                    // times a zero weight would be NaN). Adding that zero may turn a slot's
+                    // -0 into +0, which no pixel sees: the gather keeps only positive means.
+                    let add = Vec4::select(glam::BVec4A::splat(w > 0.0), value * w, Vec4::ZERO);
+                    let slot = &mut splats[j * 3 + i];
+                    *slot = (Vec4::from_array(*slot) + add).to_array();
                 }
             }
         });

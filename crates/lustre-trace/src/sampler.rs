@@ -36,7 +36,7 @@
 
 mod lanes;
 
-pub use lanes::VertexDraws;
+pub use lanes::{CameraDraws, VertexDraws};
 
 use glam::Vec2;
 use lustre_core::sampling::{mix64, Rng};
@@ -91,6 +91,17 @@ impl PathSampler {
         if let PathSampler::Sobol(s) = self {
             s.vertex = bounce + 1;
             s.draw = 0;
+        }
+    }
+
+    /// Move past the camera's first slot, whose value was drawn ahead ([`CameraDraws`]):
+    /// the next draw is the one after it, as if [`PathSampler::uniform2`] had been called.
+    /// Only for a Sobol' sampler (an independent one has no slots to skip: it must draw).
+    #[inline]
+    pub(crate) fn skip_camera_draw(&mut self) {
+        if let PathSampler::Sobol(s) = self {
+            debug_assert!(s.vertex == 0 && s.draw == 0, "the camera's first slot");
+            s.draw = 1;
         }
     }
 

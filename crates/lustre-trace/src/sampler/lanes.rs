@@ -154,6 +154,39 @@ impl<const N: usize> Default for VertexDraws<N> {
     }
 }
 
+/// The camera's first slot (the film position: vertex 0, draw 0) of one pixel's samples,
+/// eight sample indices at a time. The slot's seeds depend on the pixel alone, so they are
+/// hashed once per pixel; each group of eight runs the sample-dependent part of the draw in
+/// lanes ([`draw8`]), the same bits as each sample's own [`SobolSampler::uniform2`] (tested).
+pub struct CameraDraws {
+    seeds: SlotSeeds,
+}
+
+impl CameraDraws {
+    /// The camera slot of the pixel whose key is `key` (`Rng::pixel_key`).
+    #[inline]
+    pub fn new(key: u64) -> CameraDraws {
+        CameraDraws {
+            seeds: SlotSeeds::of(key, 0, 0),
+        }
+    }
+
+    /// The first draws of samples `first..first + 8`, at `simd`.
+    #[inline]
+    pub fn draws8(&self, simd: SimdLevel, first: u32) -> [Vec2; LANES] {
+        let index: [u32; LANES] =
+            std::array::from_fn(|l| first.wrapping_add(l as u32).reverse_bits());
+        let (x, y) = draw8(
+            simd,
+            &index,
+            &[self.seeds.shuffle; LANES],
+            &[self.seeds.x; LANES],
+            &[self.seeds.y; LANES],
+        );
+        std::array::from_fn(|l| Vec2::new(x[l], y[l]))
+    }
+}
+
 /// Lanes `start..start + 8` of a queue array.
 #[inline]
 fn lanes_of<const N: usize>(a: &[u32; N], start: usize) -> &[u32; LANES] {
@@ -304,6 +337,40 @@ mod tests {
             v.push(SimdLevel::Avx2);
         }
         v
+    }
+
+    /// The camera slot drawn in lanes is each sample's own first draw, bit for bit, and a
+    /// sampler moved past it draws next what the sampler that drew it draws next.
+    #[test]
+    fn camera_draws_are_each_samples_first_draw_bit_for_bit() {
+        let mut rng = Rng::new(0xca3e, 24);
+        for level in levels() {
+            for _ in 0..200 {
+                let key = Rng::pixel_key(rng.next_u32() % 4096, rng.next_u32() % 4096, 7);
+                let camera = CameraDraws::new(key);
+                // Small indices (a pixel's first samples) and ones of every bit width.
+                let first = match rng.next_u32() % 3 {
+                    0 => 8 * (rng.next_u32() % 64),
+                    1 => rng.next_u32() >> (rng.next_u32() % 32),
+                    _ => u32::MAX - 3,
+                };
+                let got = camera.draws8(level, first);
+                for (l, g) in got.iter().enumerate() {
+                    let index = first.wrapping_add(l as u32);
+                    let mut own = PathSampler::for_pixel_sample(SamplerKind::Sobol, key, index);
+                    let want = own.uniform2();
+                    assert_eq!(
+                        (g.x.to_bits(), g.y.to_bits()),
+                        (want.x.to_bits(), want.y.to_bits()),
+                        "{level:?}, index {index}"
+                    );
+                    let mut skipped = PathSampler::for_pixel_sample(SamplerKind::Sobol, key, index);
+                    skipped.skip_camera_draw();
+                    assert_eq!(skipped.uniform().to_bits(), own.uniform().to_bits());
+                    assert_eq!(skipped.uniform2(), own.uniform2());
+                }
+            }
+        }
     }
 
     /// Every lane level gives each queued path the values its own sampler draws at that
