@@ -315,8 +315,9 @@ impl<'a> Tracer<'a> {
                 max_depth,
                 path,
             );
+            let environment = self.env.is_some();
             for (i, p) in paths.iter_mut().enumerate() {
-                if !p.done {
+                if !p.done && !p.end_if_lost(&mut chunk[i].rng, environment) {
                     self.shade(wave_of(i), p, &mut chunk[i].rng, max_depth, path);
                 }
             }

@@ -199,21 +199,23 @@ impl PixelSampling<'_> {
             let wy = [-1.0, 0.0, 1.0].map(|d| (1.0 - (u.y - 0.5 - d).abs()).max(0.0));
             // A position in [0, 1) lies in at most two tents along each axis: its own pixel's
             // and the one on the side of the centre it lies (the other weight is exactly 0),
-            // so the 2x2 block starting at `i0, j0` holds every positive weight.
-            let i0 = (wx[2] > 0.0) as usize;
-            let j0 = (wy[2] > 0.0) as usize;
+            // so the 2x2 block from column `i0`, row `j0` holds every positive weight.
+            let (i0, j0) = ((wx[2] > 0.0) as usize, (wy[2] > 0.0) as usize);
+            let (xa, xb) = (wx[i0], wx[i0 + 1]);
+            let (ya, yb) = (wy[j0], wy[j0 + 1]);
+            // The block's four weights, wx * wy as the full 3x3 loop multiplies them.
+            let w = [xa * ya, xb * ya, xa * yb, xb * yb];
             let value = Vec4::new(l[0], l[1], l[2], 1.0);
-            let splats = &mut row[col];
-            for j in j0..j0 + 2 {
-                for i in i0..i0 + 2 {
-                    let w = wx[i] * wy[j];
-                    // (w L, w) where the weight is positive, zero elsewhere (an infinite L
-                    // times a zero weight would be NaN). Adding that zero may turn a slot's
-                    // -0 into +0, which no pixel sees: the gather keeps only positive means.
-                    let add = Vec4::select(glam::BVec4A::splat(w > 0.0), value * w, Vec4::ZERO);
-                    let slot = &mut splats[j * 3 + i];
-                    *slot = (Vec4::from_array(*slot) + add).to_array();
-                }
+            // Slots j0 * 3 + i0 + {0, 1, 3, 4} of the source pixel's nine.
+            let block: &mut [[f32; 4]; 5] = (&mut row[col][j0 * 3 + i0..j0 * 3 + i0 + 5])
+                .try_into()
+                .expect("a 2x2 block inside the 3x3 slots");
+            for (k, slot) in [0, 1, 3, 4].into_iter().enumerate() {
+                // (w L, w) where the weight is positive, zero elsewhere (an infinite L times
+                // a zero weight would be NaN). Adding that zero may turn a slot's -0 into
+                // +0, which no pixel sees: the gather keeps only positive means.
+                let add = if w[k] > 0.0 { value * w[k] } else { Vec4::ZERO };
+                block[slot] = (Vec4::from_array(block[slot]) + add).to_array();
             }
         });
         row

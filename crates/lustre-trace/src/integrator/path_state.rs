@@ -156,6 +156,21 @@ impl PathState {
         self.bounce < max_depth && (path || self.only_delta)
     }
 
+    /// End the path if its ray, not the camera's, left a scene without an environment:
+    /// that vertex adds nothing and draws nothing, so the path ends without the vertex
+    /// kernel's call (what [`Tracer::shade`](super::Tracer::shade) does there, its sampler
+    /// moved to the vertex as `shade` moves it). The usual end of a `direct` sample whose
+    /// last ray misses the lights. Returns whether it ended.
+    #[inline(always)]
+    pub(crate) fn end_if_lost(&mut self, rng: &mut PathSampler, environment: bool) -> bool {
+        if self.hit.is_some() || self.bounce == 0 || environment {
+            return false;
+        }
+        rng.start_vertex(self.bounce);
+        self.done = true;
+        true
+    }
+
     /// The hit of the path's ray: only what it sees of the emitters if the path ends at
     /// that vertex and every emitter can be tested alone (see [`Accel::visible_emitter`]).
     /// `emitters_only_allowed` is false when a miss means something (an environment): then

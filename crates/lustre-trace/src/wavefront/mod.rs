@@ -150,6 +150,9 @@ pub(crate) fn radiance_wave(
             let i = i as usize;
             let wave = waves.get(i).map_or(rgb, |w| &w.1);
             let p = &mut paths[i];
+            if p.end_if_lost(&mut samples[i].rng, !emitters_only_allowed) {
+                continue;
+            }
             tracer.shade(wave, p, &mut samples[i].rng, max_depth, path);
             if p.pending_shadow().is_some() {
                 shadows.push(i as u32);
