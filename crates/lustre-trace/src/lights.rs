@@ -99,6 +99,9 @@ pub struct Emitters {
     /// Selection probabilities and their running sum.
     pmf: Vec<f32>,
     cdf: Vec<f32>,
+    /// Whether any light can be sampled (the running sum ends above zero), asked at every
+    /// path vertex and so answered once here.
+    sampleable: bool,
 }
 
 impl Emitter {
@@ -288,12 +291,19 @@ impl Emitters {
         } else {
             (vec![0.0; power.len()], vec![0.0; power.len()])
         };
-        Emitters { list, pmf, cdf }
+        let sampleable = matches!(cdf.last(), Some(&t) if t > 0.0);
+        Emitters {
+            list,
+            pmf,
+            cdf,
+            sampleable,
+        }
     }
 
     /// True when no light can be sampled (none, or all dark).
+    #[inline]
     pub fn is_empty(&self) -> bool {
-        !matches!(self.cdf.last(), Some(&t) if t > 0.0)
+        !self.sampleable
     }
 
     /// Radiance (RGB) that light `i` emits from a point with front normal `n` toward `w`.
