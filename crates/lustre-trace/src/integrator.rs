@@ -116,6 +116,25 @@ pub struct Tracer<'a> {
     material_kinds: Vec<MaterialKind>,
 }
 
+/// The batch schedule's working state: the paths' states (each started in place from its
+/// camera ray, [`PathState::start`]) and the queue of their Sobol' draws. A caller that
+/// traces many batches (a row's samples) keeps one, so that it is set up once instead of
+/// for every batch (its draws' queue then also keeps the last pixel's slot seeds from one
+/// batch to the next).
+pub(crate) struct BatchState {
+    paths: [PathState; BATCH],
+    draws: VertexDraws<BATCH>,
+}
+
+impl BatchState {
+    pub(crate) fn new() -> BatchState {
+        BatchState {
+            paths: [PathState::UNSTARTED; BATCH],
+            draws: VertexDraws::new(),
+        }
+    }
+}
+
 /// What the path loop asks of a material at every vertex.
 #[derive(Clone, Copy)]
 struct MaterialKind {
@@ -264,11 +283,24 @@ impl<'a> Tracer<'a> {
         max_depth: u32,
         out: &mut [Spectrum],
     ) {
+        let mut state = BatchState::new();
+        self.radiance_batch_in(&mut state, samples, integrator, max_depth, out);
+    }
+
+    /// [`Tracer::radiance_batch`] in a caller's working state (see [`BatchState`]).
+    pub(crate) fn radiance_batch_in(
+        &self,
+        state: &mut BatchState,
+        samples: &mut [CameraSample],
+        integrator: Integrator,
+        max_depth: u32,
+        out: &mut [Spectrum],
+    ) {
         let waves = self.sample_waves(samples);
         debug_assert_eq!(samples.len(), out.len());
         let wave_of = |i: usize| waves.get(i).map_or(&self.rgb, |w| &w.1);
         let path = integrator == Integrator::Path;
-        let mut paths = [PathState::UNSTARTED; BATCH];
+        let BatchState { paths, draws } = state;
         for (c, (chunk, out)) in samples
             .chunks_mut(BATCH)
             .zip(out.chunks_mut(BATCH))
@@ -279,7 +311,7 @@ impl<'a> Tracer<'a> {
             for (p, cs) in paths.iter_mut().zip(chunk.iter()) {
                 p.start(cs.origin, cs.dir);
             }
-            self.advance(paths, chunk, |i| wave_of(first + i), path, max_depth);
+            self.advance(paths, draws, chunk, |i| wave_of(first + i), path, max_depth);
             for (i, (p, o)) in paths.iter().zip(out.iter_mut()).enumerate() {
                 *o = self.finish(p, waves.get(first + i).map(|w| &w.0));
             }
@@ -291,13 +323,13 @@ impl<'a> Tracer<'a> {
     fn advance<'w>(
         &'w self,
         paths: &mut [PathState],
+        draws: &mut VertexDraws<BATCH>,
         chunk: &mut [CameraSample],
         wave_of: impl Fn(usize) -> &'w Wave<'w>,
         path: bool,
         max_depth: u32,
     ) {
         let mut live = paths.len();
-        let mut draws = VertexDraws::<BATCH>::new();
         while live > 0 {
             // Hits of every live path's ray.
             for p in paths.iter_mut().filter(|p| !p.done) {
@@ -307,7 +339,7 @@ impl<'a> Tracer<'a> {
             // the shading at the hits: emission, lecture lights, the light sample (its
             // shadow ray left pending) and the next ray.
             prefill_vertex_draws(
-                &mut draws,
+                draws,
                 (0..paths.len()).filter(|&i| !paths[i].done),
                 paths,
                 chunk,

@@ -17,7 +17,7 @@
 //! sums in a fixed order. A crop traces one pixel of margin around its window, so crops and
 //! tiles give exactly the whole render's bytes.
 
-use crate::integrator::{CameraSample, Tracer};
+use crate::integrator::{BatchState, CameraSample, Tracer};
 use crate::sampler::{CameraDraws, PathSampler};
 use crate::wavefront::Schedule;
 use crate::Integrator;
@@ -117,10 +117,12 @@ impl PixelSampling<'_> {
         let mut batch: Vec<CameraSample> = Vec::with_capacity(cap);
         let mut owners: Vec<(usize, Vec2)> = Vec::with_capacity(cap);
         let mut out = vec![Spectrum::ZERO; cap];
+        let mut state = BatchState::new();
         let mut flush = |batch: &mut Vec<CameraSample>, owners: &mut Vec<(usize, Vec2)>| {
             let n = batch.len();
             self.schedule.trace(
                 self.tracer,
+                &mut state,
                 batch,
                 self.integrator,
                 self.max_depth,

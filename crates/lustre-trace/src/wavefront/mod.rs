@@ -27,7 +27,7 @@ mod bins;
 #[cfg(test)]
 mod tests;
 
-use crate::integrator::{prefill_vertex_draws, CameraSample, PathState, Tracer, BATCH};
+use crate::integrator::{prefill_vertex_draws, BatchState, CameraSample, PathState, Tracer, BATCH};
 use crate::sampler::VertexDraws;
 use crate::Integrator;
 use bins::MaterialBins;
@@ -71,16 +71,19 @@ impl Schedule {
 
     /// The values of `samples`' camera rays into `out`, under this schedule (the same bits
     /// under either).
+    /// `batch` is the batch schedule's working state, kept by the caller from one call to
+    /// the next (the wavefront keeps its own per wave).
     pub(crate) fn trace(
         self,
         tracer: &Tracer,
+        batch: &mut BatchState,
         samples: &mut [CameraSample],
         integrator: Integrator,
         max_depth: u32,
         out: &mut [Spectrum],
     ) {
         match self {
-            Schedule::Batch => tracer.radiance_batch(samples, integrator, max_depth, out),
+            Schedule::Batch => tracer.radiance_batch_in(batch, samples, integrator, max_depth, out),
             Schedule::Wavefront { .. } => {
                 radiance_wave(tracer, samples, integrator, max_depth, out)
             }
