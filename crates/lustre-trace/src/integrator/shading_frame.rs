@@ -11,7 +11,7 @@ use lustre_core::material::Material;
 use lustre_core::math::Frame;
 use lustre_core::texture::footprint::UvTriangle;
 use lustre_core::texture::relief::Relief;
-use lustre_core::two_sided::{facing_viewer, frame_facing};
+use lustre_core::two_sided::{facing_viewer, frame_facing, MIN_VIEW_COSINE};
 
 impl Tracer<'_> {
     /// `(base, frame)` at the surface point `s` of `hit`, seen along `wo` (toward the
@@ -43,6 +43,12 @@ impl Tracer<'_> {
         // is taken on that side and, at a silhouette, tilted until it faces the viewer.
         let frame = if transmissive {
             outward_frame(base, s.ng)
+        } else if base.n == s.ng && wo.dot(base.n).abs() >= MIN_VIEW_COSINE {
+            // A flat-shaded point (its shading normal the geometric one) seen above the
+            // grazing limit: `facing_viewer` turns both normals to the viewer and returns
+            // the shading normal unchanged but for its sign (its cosine is this one's
+            // magnitude), so the frame is the next arm's, without the call.
+            frame_facing(&base, wo)
         } else {
             match facing_viewer(base.n, s.ng, wo).0 {
                 n if n == base.n || n == -base.n => frame_facing(&base, wo),
