@@ -43,20 +43,8 @@ impl Tracer<'_> {
         // is taken on that side and, at a silhouette, tilted until it faces the viewer.
         let frame = if transmissive {
             outward_frame(base, s.ng)
-        } else if base.n == s.ng && wo.dot(base.n).abs() >= MIN_VIEW_COSINE {
-            // A flat-shaded point (its shading normal the geometric one) seen above the
-            // grazing limit: `facing_viewer` turns both normals to the viewer and returns
-            // the shading normal unchanged but for its sign (its cosine is this one's
-            // magnitude), so the frame is the next arm's, without the call.
-            frame_facing(&base, wo)
         } else {
-            match facing_viewer(base.n, s.ng, wo).0 {
-                n if n == base.n || n == -base.n => frame_facing(&base, wo),
-                n => match s.tangent {
-                    Some(t) => Frame::from_normal_tangent(n, t),
-                    None => Frame::from_normal(n),
-                },
-            }
+            viewer_frame(&base, s.ng, s.tangent, wo)
         };
         (base, frame)
     }
@@ -85,5 +73,87 @@ impl Tracer<'_> {
         relief
             .shading_frame(&tp, &tri, s.p, &base, s.ng, wo)
             .unwrap_or(base)
+    }
+}
+
+/// The frame a reflecting material is evaluated in at a point of frame `base` (its
+/// shading normal `base.n`, `tangent` the surface's if it has one) and geometric normal
+/// `ng`, seen along `wo`: [`viewer_frame_by_rule`], with the common flat-shaded case taken
+/// without its call (the same bits, tested).
+#[inline(always)]
+fn viewer_frame(base: &Frame, ng: Vec3, tangent: Option<Vec3>, wo: Vec3) -> Frame {
+    if base.n == ng && wo.dot(base.n).abs() >= MIN_VIEW_COSINE {
+        // A flat-shaded point (its shading normal the geometric one) seen above the grazing
+        // limit: `facing_viewer` turns both normals to the viewer and returns the shading
+        // normal unchanged but for its sign (its cosine is this one's magnitude), so the
+        // frame is the rule's first arm.
+        frame_facing(base, wo)
+    } else {
+        viewer_frame_by_rule(base, ng, tangent, wo)
+    }
+}
+
+/// The rule of `lustre_core::two_sided`, the raster's too: the geometric side of the viewer
+/// decides which directions are reflection; the shading normal is taken on that side and,
+/// at a silhouette, tilted until it faces the viewer.
+#[inline(always)]
+fn viewer_frame_by_rule(base: &Frame, ng: Vec3, tangent: Option<Vec3>, wo: Vec3) -> Frame {
+    match facing_viewer(base.n, ng, wo).0 {
+        n if n == base.n || n == -base.n => frame_facing(base, wo),
+        n => match tangent {
+            Some(t) => Frame::from_normal_tangent(n, t),
+            None => Frame::from_normal(n),
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lustre_core::sampling::Rng;
+
+    fn unit(rng: &mut Rng) -> Vec3 {
+        Vec3::new(
+            rng.uniform() * 2.0 - 1.0,
+            rng.uniform() * 2.0 - 1.0,
+            rng.uniform() * 2.0 - 1.0,
+        )
+        .normalize()
+    }
+
+    /// The flat-shaded shortcut gives the rule's frame bit for bit: flat and smooth points,
+    /// with and without tangents, seen from both sides, at grazing angles and at the limit.
+    #[test]
+    fn the_flat_shortcut_is_the_rules_frame_bit_for_bit() {
+        let bits = |f: Frame| [f.s, f.t, f.n].map(|v| v.to_array().map(f32::to_bits));
+        let mut rng = Rng::new(24, 11);
+        for k in 0..20_000 {
+            let ng = match k % 5 {
+                0 => Vec3::Y,
+                1 => -Vec3::Z,
+                _ => unit(&mut rng),
+            };
+            let ns = if k % 3 == 0 { unit(&mut rng) } else { ng };
+            let tangent = (k % 4 == 0).then(|| unit(&mut rng));
+            let base = match tangent {
+                Some(t) => Frame::from_normal_tangent(ns, t),
+                None => Frame::from_normal(ns),
+            };
+            let wo = match k % 7 {
+                // Grazing: the cosine just below, at and just above the limit, either side.
+                0 | 1 => {
+                    let c = MIN_VIEW_COSINE * [0.5, 1.0, 1.0001][k % 3];
+                    let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+                    let along = base.s * (1.0 - c * c).sqrt() + base.n * (c * side);
+                    along.normalize()
+                }
+                _ => unit(&mut rng),
+            };
+            assert_eq!(
+                bits(viewer_frame(&base, ng, tangent, wo)),
+                bits(viewer_frame_by_rule(&base, ng, tangent, wo)),
+                "ns {ns} ng {ng} wo {wo}"
+            );
+        }
     }
 }
