@@ -82,6 +82,7 @@ fn parts(tracer: &Tracer, cs: &CameraSample, max_depth: u32) -> (Spectrum, Spect
     paths[0].start(cs.origin, cs.dir);
     tracer.advance(
         &mut paths,
+        &mut VertexDraws::new(),
         &mut chunk,
         |_| tracer.rgb_wave(),
         true,
