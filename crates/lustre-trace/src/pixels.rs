@@ -55,23 +55,28 @@ pub(crate) struct PixelSampling<'a> {
 impl PixelSampling<'_> {
     /// Sample `s` of pixel (x, y) and the position in the pixel it was drawn at ([0, 1)^2,
     /// splatting), or None where the camera gives no finite ray. `ahead` is the sample's
-    /// first draw if it was computed ahead ([`CameraDraws`]; Sobol' samplers only).
-    #[inline]
+    /// first draw and its index bit-reversed if they were computed ahead ([`CameraDraws`];
+    /// Sobol' samplers only).
+    #[inline(always)]
     fn camera_sample(
         &self,
         key: u64,
         (x, y): (u32, u32),
         s: u32,
         splat: bool,
-        ahead: Option<Vec2>,
+        ahead: Option<(Vec2, u32)>,
     ) -> Option<(CameraSample, Vec2)> {
-        let mut rng = PathSampler::for_pixel_sample(self.sampler, key, s);
-        let u = match ahead {
-            Some(u) => {
+        let (mut rng, u) = match ahead {
+            Some((u, index_reversed)) => {
+                let mut rng = PathSampler::sobol_at_reversed(key, index_reversed);
                 rng.skip_camera_draw();
-                u
+                (rng, u)
             }
-            None => rng.uniform2(),
+            None => {
+                let mut rng = PathSampler::for_pixel_sample(self.sampler, key, s);
+                let u = rng.uniform2();
+                (rng, u)
+            }
         };
         let film = if splat {
             Vec2::new(x as f32 + u.x, y as f32 + u.y)
@@ -137,7 +142,7 @@ impl PixelSampling<'_> {
         let x0 = xs.start;
         let sobol = self.sampler == SamplerKind::Sobol;
         let simd = self.tracer.accel().simd_level();
-        let mut ahead = [Vec2::ZERO; 8];
+        let mut ahead = ([Vec2::ZERO; 8], [0u32; 8]);
         for x in xs {
             let key = Rng::pixel_key(x, y, self.seed);
             // The film positions of a Sobol' pixel's samples, eight at a time over lanes.
@@ -147,7 +152,8 @@ impl PixelSampling<'_> {
                     if s % 8 == 0 {
                         ahead = c.draws8(simd, s);
                     }
-                    ahead[(s % 8) as usize]
+                    let l = (s % 8) as usize;
+                    (ahead.0[l], ahead.1[l])
                 });
                 let Some((cs, u)) = self.camera_sample(key, (x, y), s, splat, first) else {
                     continue;

@@ -67,6 +67,14 @@ impl PathSampler {
         }
     }
 
+    /// The Sobol' generator of the sample whose index, bit-reversed, is `index_reversed`
+    /// (as [`CameraDraws::draws8`] gives it) of the pixel whose key is `key`: the
+    /// generator [`PathSampler::for_pixel_sample`] makes for that index.
+    #[inline]
+    pub(crate) fn sobol_at_reversed(key: u64, index_reversed: u32) -> PathSampler {
+        PathSampler::Sobol(SobolSampler::from_reversed_index(key, index_reversed))
+    }
+
     /// Uniform in [0, 1).
     #[inline]
     pub fn uniform(&mut self) -> f32 {
@@ -135,9 +143,15 @@ pub struct SobolSampler {
 
 impl SobolSampler {
     pub fn new(pixel_key: u64, index: u32) -> SobolSampler {
+        SobolSampler::from_reversed_index(pixel_key, index.reverse_bits())
+    }
+
+    /// [`SobolSampler::new`] from the index already bit-reversed.
+    #[inline]
+    fn from_reversed_index(pixel_key: u64, index_reversed: u32) -> SobolSampler {
         SobolSampler {
             key: pixel_key,
-            index_reversed: index.reverse_bits(),
+            index_reversed,
             vertex: 0,
             draw: 0,
             prefilled_vertex: u32::MAX,

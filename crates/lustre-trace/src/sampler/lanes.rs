@@ -171,11 +171,17 @@ impl CameraDraws {
         }
     }
 
-    /// The first draws of samples `first..first + 8`, at `simd`.
+    /// The first draws of samples `first..first + 8` (`first` a multiple of eight), at
+    /// `simd`, with the samples' indices bit-reversed (what their samplers start from:
+    /// [`PathSampler::sobol_at_reversed`]).
     #[inline]
-    pub fn draws8(&self, simd: SimdLevel, first: u32) -> [Vec2; LANES] {
-        let index: [u32; LANES] =
-            std::array::from_fn(|l| first.wrapping_add(l as u32).reverse_bits());
+    pub fn draws8(&self, simd: SimdLevel, first: u32) -> ([Vec2; LANES], [u32; LANES]) {
+        debug_assert!(first.is_multiple_of(LANES as u32));
+        // first + l is first | l (the low three bits of `first` are clear), so its reversal
+        // is first's reversal with l's three bits reversed into the top: one reversal for
+        // the eight.
+        let high = first.reverse_bits();
+        let index: [u32; LANES] = std::array::from_fn(|l| high | (l as u32).reverse_bits());
         let (x, y) = draw8(
             simd,
             &index,
@@ -183,7 +189,7 @@ impl CameraDraws {
             &[self.seeds.x; LANES],
             &[self.seeds.y; LANES],
         );
-        std::array::from_fn(|l| Vec2::new(x[l], y[l]))
+        (std::array::from_fn(|l| Vec2::new(x[l], y[l])), index)
     }
 }
 
@@ -351,12 +357,13 @@ mod tests {
                 // Small indices (a pixel's first samples) and ones of every bit width.
                 let first = match rng.next_u32() % 3 {
                     0 => 8 * (rng.next_u32() % 64),
-                    1 => rng.next_u32() >> (rng.next_u32() % 32),
-                    _ => u32::MAX - 3,
+                    1 => (rng.next_u32() >> (rng.next_u32() % 32)) & !7,
+                    _ => u32::MAX - 7,
                 };
-                let got = camera.draws8(level, first);
+                let (got, reversed) = camera.draws8(level, first);
                 for (l, g) in got.iter().enumerate() {
-                    let index = first.wrapping_add(l as u32);
+                    let index = first + l as u32;
+                    assert_eq!(reversed[l], index.reverse_bits());
                     let mut own = PathSampler::for_pixel_sample(SamplerKind::Sobol, key, index);
                     let want = own.uniform2();
                     assert_eq!(
@@ -364,7 +371,7 @@ mod tests {
                         (want.x.to_bits(), want.y.to_bits()),
                         "{level:?}, index {index}"
                     );
-                    let mut skipped = PathSampler::for_pixel_sample(SamplerKind::Sobol, key, index);
+                    let mut skipped = PathSampler::sobol_at_reversed(key, reversed[l]);
                     skipped.skip_camera_draw();
                     assert_eq!(skipped.uniform().to_bits(), own.uniform().to_bits());
                     assert_eq!(skipped.uniform2(), own.uniform2());
