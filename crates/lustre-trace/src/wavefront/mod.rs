@@ -14,7 +14,9 @@
 //!    bin's paths in turn run the vertex kernel (`Tracer::shade`, the scalar integrator's
 //!    own): emission, the lecture lights, one area-light or environment sample (its shadow
 //!    ray queued), one BSDF sample and Russian roulette. One model's points are evaluated
-//!    one after another, so its code and its tables stay hot.
+//!    one after another, so its code and its tables stay hot. A path whose ray (not the
+//!    camera's) found nothing in a scene without an environment ends without the call
+//!    (`PathState::end_if_lost`).
 //! 4. **Shadow**: the queued shadow rays as one stream of occlusion queries; each unblocked
 //!    one adds its contribution. Then the finished paths leave the live queue
 //!    (compaction, keeping path order).
