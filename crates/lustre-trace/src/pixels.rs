@@ -17,11 +17,11 @@
 //! sums in a fixed order. A crop traces one pixel of margin around its window, so crops and
 //! tiles give exactly the whole render's bytes.
 
-use crate::integrator::{CameraSample, Tracer};
-use crate::sampler::PathSampler;
+use crate::integrator::{BatchState, CameraSample, Tracer};
+use crate::sampler::{CameraDraws, PathSampler};
 use crate::wavefront::Schedule;
 use crate::Integrator;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use lustre_core::film::Film;
 use lustre_core::sampling::Rng;
 use lustre_core::scene::SamplerKind;
@@ -54,18 +54,30 @@ pub(crate) struct PixelSampling<'a> {
 
 impl PixelSampling<'_> {
     /// Sample `s` of pixel (x, y) and the position in the pixel it was drawn at ([0, 1)^2,
-    /// splatting), or None where the camera gives no finite ray.
-    #[inline]
+    /// splatting), or None where the camera gives no finite ray. `ahead` is the sample's
+    /// first draw and its index bit-reversed if they were computed ahead ([`CameraDraws`];
+    /// Sobol' samplers only).
+    #[inline(always)]
     fn camera_sample(
         &self,
         key: u64,
-        x: u32,
-        y: u32,
+        (x, y): (u32, u32),
         s: u32,
         splat: bool,
+        ahead: Option<(Vec2, u32)>,
     ) -> Option<(CameraSample, Vec2)> {
-        let mut rng = PathSampler::for_pixel_sample(self.sampler, key, s);
-        let u = rng.uniform2();
+        let (mut rng, u) = match ahead {
+            Some((u, index_reversed)) => {
+                let mut rng = PathSampler::sobol_at_reversed(key, index_reversed);
+                rng.skip_camera_draw();
+                (rng, u)
+            }
+            None => {
+                let mut rng = PathSampler::for_pixel_sample(self.sampler, key, s);
+                let u = rng.uniform2();
+                (rng, u)
+            }
+        };
         let film = if splat {
             Vec2::new(x as f32 + u.x, y as f32 + u.y)
         } else {
@@ -110,10 +122,12 @@ impl PixelSampling<'_> {
         let mut batch: Vec<CameraSample> = Vec::with_capacity(cap);
         let mut owners: Vec<(usize, Vec2)> = Vec::with_capacity(cap);
         let mut out = vec![Spectrum::ZERO; cap];
+        let mut state = BatchState::new();
         let mut flush = |batch: &mut Vec<CameraSample>, owners: &mut Vec<(usize, Vec2)>| {
             let n = batch.len();
             self.schedule.trace(
                 self.tracer,
+                &mut state,
                 batch,
                 self.integrator,
                 self.max_depth,
@@ -126,10 +140,22 @@ impl PixelSampling<'_> {
             owners.clear();
         };
         let x0 = xs.start;
+        let sobol = self.sampler == SamplerKind::Sobol;
+        let simd = self.tracer.accel().simd_level();
+        let mut ahead = ([Vec2::ZERO; 8], [0u32; 8]);
         for x in xs {
             let key = Rng::pixel_key(x, y, self.seed);
+            // The film positions of a Sobol' pixel's samples, eight at a time over lanes.
+            let camera = sobol.then(|| CameraDraws::new(key));
             for s in 0..self.spp {
-                let Some((cs, u)) = self.camera_sample(key, x, y, s, splat) else {
+                let first = camera.as_ref().map(|c| {
+                    if s % 8 == 0 {
+                        ahead = c.draws8(simd, s);
+                    }
+                    let l = (s % 8) as usize;
+                    (ahead.0[l], ahead.1[l])
+                });
+                let Some((cs, u)) = self.camera_sample(key, (x, y), s, splat, first) else {
                     continue;
                 };
                 batch.push(cs);
@@ -179,18 +205,25 @@ impl PixelSampling<'_> {
             // The tent of the pixel at offset d, at the sample's offset from that centre.
             let wx = [-1.0, 0.0, 1.0].map(|d| (1.0 - (u.x - 0.5 - d).abs()).max(0.0));
             let wy = [-1.0, 0.0, 1.0].map(|d| (1.0 - (u.y - 0.5 - d).abs()).max(0.0));
-            let splats = &mut row[col];
-            for (j, &wy) in wy.iter().enumerate() {
-                for (i, &wx) in wx.iter().enumerate() {
-                    let w = wx * wy;
-                    if w > 0.0 {
-                        let slot = &mut splats[j * 3 + i];
-                        slot[0] += w * l[0];
-                        slot[1] += w * l[1];
-                        slot[2] += w * l[2];
-                        slot[3] += w;
-                    }
-                }
+            // A position in [0, 1) lies in at most two tents along each axis: its own pixel's
+            // and the one on the side of the centre it lies (the other weight is exactly 0),
+            // so the 2x2 block from column `i0`, row `j0` holds every positive weight.
+            let (i0, j0) = ((wx[2] > 0.0) as usize, (wy[2] > 0.0) as usize);
+            let (xa, xb) = (wx[i0], wx[i0 + 1]);
+            let (ya, yb) = (wy[j0], wy[j0 + 1]);
+            // The block's four weights, wx * wy as the full 3x3 loop multiplies them.
+            let w = [xa * ya, xb * ya, xa * yb, xb * yb];
+            let value = Vec4::new(l[0], l[1], l[2], 1.0);
+            // Slots j0 * 3 + i0 + {0, 1, 3, 4} of the source pixel's nine.
+            let block: &mut [[f32; 4]; 5] = (&mut row[col][j0 * 3 + i0..j0 * 3 + i0 + 5])
+                .try_into()
+                .expect("a 2x2 block inside the 3x3 slots");
+            for (k, slot) in [0, 1, 3, 4].into_iter().enumerate() {
+                // (w L, w) where the weight is positive, zero elsewhere (an infinite L times
+                // a zero weight would be NaN). Adding that zero may turn a slot's -0 into
+                // +0, which no pixel sees: the gather keeps only positive means.
+                let add = if w[k] > 0.0 { value * w[k] } else { Vec4::ZERO };
+                block[slot] = (Vec4::from_array(block[slot]) + add).to_array();
             }
         });
         row

@@ -36,7 +36,7 @@
 
 mod lanes;
 
-pub use lanes::VertexDraws;
+pub use lanes::{CameraDraws, VertexDraws};
 
 use glam::Vec2;
 use lustre_core::sampling::{mix64, Rng};
@@ -67,6 +67,14 @@ impl PathSampler {
         }
     }
 
+    /// The Sobol' generator of the sample whose index, bit-reversed, is `index_reversed`
+    /// (as [`CameraDraws::draws8`] gives it) of the pixel whose key is `key`: the
+    /// generator [`PathSampler::for_pixel_sample`] makes for that index.
+    #[inline]
+    pub(crate) fn sobol_at_reversed(key: u64, index_reversed: u32) -> PathSampler {
+        PathSampler::Sobol(SobolSampler::from_reversed_index(key, index_reversed))
+    }
+
     /// Uniform in [0, 1).
     #[inline]
     pub fn uniform(&mut self) -> f32 {
@@ -91,6 +99,17 @@ impl PathSampler {
         if let PathSampler::Sobol(s) = self {
             s.vertex = bounce + 1;
             s.draw = 0;
+        }
+    }
+
+    /// Move past the camera's first slot, whose value was drawn ahead ([`CameraDraws`]):
+    /// the next draw is the one after it, as if [`PathSampler::uniform2`] had been called.
+    /// Only for a Sobol' sampler (an independent one has no slots to skip: it must draw).
+    #[inline]
+    pub(crate) fn skip_camera_draw(&mut self) {
+        if let PathSampler::Sobol(s) = self {
+            debug_assert!(s.vertex == 0 && s.draw == 0, "the camera's first slot");
+            s.draw = 1;
         }
     }
 
@@ -124,9 +143,15 @@ pub struct SobolSampler {
 
 impl SobolSampler {
     pub fn new(pixel_key: u64, index: u32) -> SobolSampler {
+        SobolSampler::from_reversed_index(pixel_key, index.reverse_bits())
+    }
+
+    /// [`SobolSampler::new`] from the index already bit-reversed.
+    #[inline]
+    fn from_reversed_index(pixel_key: u64, index_reversed: u32) -> SobolSampler {
         SobolSampler {
             key: pixel_key,
-            index_reversed: index.reverse_bits(),
+            index_reversed,
             vertex: 0,
             draw: 0,
             prefilled_vertex: u32::MAX,

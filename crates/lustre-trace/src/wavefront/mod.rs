@@ -14,7 +14,9 @@
 //!    bin's paths in turn run the vertex kernel (`Tracer::shade`, the scalar integrator's
 //!    own): emission, the lecture lights, one area-light or environment sample (its shadow
 //!    ray queued), one BSDF sample and Russian roulette. One model's points are evaluated
-//!    one after another, so its code and its tables stay hot.
+//!    one after another, so its code and its tables stay hot. A path whose ray (not the
+//!    camera's) found nothing in a scene without an environment ends without the call
+//!    (`PathState::end_if_lost`).
 //! 4. **Shadow**: the queued shadow rays as one stream of occlusion queries; each unblocked
 //!    one adds its contribution. Then the finished paths leave the live queue
 //!    (compaction, keeping path order).
@@ -27,7 +29,7 @@ mod bins;
 #[cfg(test)]
 mod tests;
 
-use crate::integrator::{prefill_vertex_draws, CameraSample, PathState, Tracer, BATCH};
+use crate::integrator::{prefill_vertex_draws, BatchState, CameraSample, PathState, Tracer, BATCH};
 use crate::sampler::VertexDraws;
 use crate::Integrator;
 use bins::MaterialBins;
@@ -71,16 +73,19 @@ impl Schedule {
 
     /// The values of `samples`' camera rays into `out`, under this schedule (the same bits
     /// under either).
+    /// `batch` is the batch schedule's working state, kept by the caller from one call to
+    /// the next (the wavefront keeps its own per wave).
     pub(crate) fn trace(
         self,
         tracer: &Tracer,
+        batch: &mut BatchState,
         samples: &mut [CameraSample],
         integrator: Integrator,
         max_depth: u32,
         out: &mut [Spectrum],
     ) {
         match self {
-            Schedule::Batch => tracer.radiance_batch(samples, integrator, max_depth, out),
+            Schedule::Batch => tracer.radiance_batch_in(batch, samples, integrator, max_depth, out),
             Schedule::Wavefront { .. } => {
                 radiance_wave(tracer, samples, integrator, max_depth, out)
             }
@@ -150,6 +155,9 @@ pub(crate) fn radiance_wave(
             let i = i as usize;
             let wave = waves.get(i).map_or(rgb, |w| &w.1);
             let p = &mut paths[i];
+            if p.end_if_lost(&mut samples[i].rng, !emitters_only_allowed) {
+                continue;
+            }
             tracer.shade(wave, p, &mut samples[i].rng, max_depth, path);
             if p.pending_shadow().is_some() {
                 shadows.push(i as u32);
