@@ -157,7 +157,8 @@ impl<const N: usize> Default for VertexDraws<N> {
 /// The camera's first slot (the film position: vertex 0, draw 0) of one pixel's samples,
 /// eight sample indices at a time. The slot's seeds depend on the pixel alone, so they are
 /// hashed once per pixel; each group of eight runs the sample-dependent part of the draw in
-/// lanes ([`draw8`]), the same bits as each sample's own [`SobolSampler::uniform2`] (tested).
+/// lanes (`draw8`), the same bits as each sample's own
+/// [`SobolSampler::uniform2`](crate::sampler::SobolSampler::uniform2) (tested).
 pub struct CameraDraws {
     seeds: SlotSeeds,
 }
@@ -173,7 +174,7 @@ impl CameraDraws {
 
     /// The first draws of samples `first..first + 8` (`first` a multiple of eight), at
     /// `simd`, with the samples' indices bit-reversed (what their samplers start from:
-    /// [`PathSampler::sobol_at_reversed`]).
+    /// `PathSampler::sobol_at_reversed`).
     #[inline]
     pub fn draws8(&self, simd: SimdLevel, first: u32) -> ([Vec2; LANES], [u32; LANES]) {
         debug_assert!(first.is_multiple_of(LANES as u32));
