@@ -162,6 +162,19 @@ struct Blas {
     brute: bool,
 }
 
+impl Blas {
+    /// The packets of a leaf of `nodes`, read without bounds checks (three compare-and-branch
+    /// pairs per leaf visit): every leaf's range is one that [`build_blas`] made in `packs`.
+    #[inline(always)]
+    fn leaf_packs(&self, first: u32, count: u32) -> &[TriPack] {
+        let (first, end) = (first as usize, first as usize + count as usize);
+        debug_assert!(first <= end && end <= self.packs.len());
+        // SAFETY: the collapse gives each leaf the range of the packets made for it, all
+        // within `packs`, and leaves the nodes unchanged afterwards.
+        unsafe { self.packs.get_unchecked(first..end) }
+    }
+}
+
 /// Largest number of triangle packets a bottom level tests without its tree.
 const BRUTE_PACKS: usize = 4;
 
@@ -219,6 +232,11 @@ pub struct Accel {
     /// other instead of traversing `tlas` (a scene of one flattened tree and a light or
     /// two: the tree walk and its stack cost more than the boxes it could skip).
     linear_top: bool,
+    /// The bottom level of a scene whose top level is that one world-space tree and nothing
+    /// else (a scene of distinct meshes and no analytic lights, the comparison scenes): the
+    /// queries walk it at once, without the top level's loop and the instance's dispatch.
+    /// None where the tree is small enough to be tested without its tree ([`Blas::brute`]).
+    world_tree: Option<u32>,
     /// Top-level indices of the analytic shapes (area lights' quads, discs, spheres).
     analytic: Vec<u32>,
     /// Every emitter can be tested on its own: an analytic shape, or a mesh whose
@@ -530,6 +548,7 @@ impl Accel {
             triangles: 0,
             simd: SimdLevel::detect(),
             linear_top: false,
+            world_tree: None,
             analytic: Vec::new(),
             emitters_alone: false,
             emitter_packs: Default::default(),
@@ -546,6 +565,14 @@ impl Accel {
         accel.instances = tree.order.iter().map(|&i| instances[i as usize]).collect();
         accel.tlas = wide::collapse(&tree.nodes, |first, count| (first, count));
         accel.linear_top = accel.instances.len() <= LINEAR_TOP;
+        accel.world_tree = match accel.instances.as_slice() {
+            [Instance {
+                shape: Shape::Mesh { blas },
+                to_obj: None,
+                ..
+            }] if !accel.blas[*blas as usize].brute => Some(*blas),
+            _ => None,
+        };
         accel.analytic = (0..accel.instances.len() as u32)
             .filter(|&i| !matches!(accel.instances[i as usize].shape, Shape::Mesh { .. }))
             .collect();

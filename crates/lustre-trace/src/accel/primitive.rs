@@ -2,6 +2,7 @@
 //! Benthin and Wald (JCGT 2013) and the analytic shapes of area lights.
 
 use super::*;
+use glam::Vec3A;
 
 /// Everything both tests need about one ray in one space (world, or an instance's object
 /// space): the 4-wide slab constants and the watertight test's shear, splatted.
@@ -66,7 +67,11 @@ impl WoopRay {
             1 => (2, 0, d.z, d.x, d.y, o.z, o.x, o.y),
             _ => (0, 1, d.x, d.y, d.z, o.x, o.y, o.z),
         };
-        if !(dz != 0.0) || !d.is_finite() || !o.is_finite() {
+        // Finite: x - x is 0 for every finite x and NaN otherwise, so one lane sum of the
+        // six differences tests all six components (glam's per-component test was two
+        // dozen instructions of every query).
+        let (oa, da) = (Vec3A::from(o), Vec3A::from(d));
+        if !(dz != 0.0) || !((oa - oa) + (da - da)).cmpeq(Vec3A::ZERO).all() {
             return None;
         }
         // Keep the winding: swap x and y if the dominant component is negative.

@@ -118,6 +118,22 @@ impl Accel {
         let world = RayConsts::new(ray.o, ray.d)?;
         let mut tmax = ray.tmax;
         let mut best: Option<Hit> = None;
+        if let Some(blas) = self.world_tree {
+            // What the loop below finds for its one item (top-level index 0).
+            let bl = &self.blas[blas as usize];
+            wide::traverse(
+                &bl.nodes,
+                &world.rb,
+                &mut tmax,
+                true,
+                #[inline(always)]
+                |first, count, tmax| {
+                    Self::closest_packs::<B>(bl.leaf_packs(first, count), &world, tmax, &mut best);
+                    false
+                },
+            );
+            return best;
+        }
         if self.linear_top {
             // The same tests the tree's one leaf would make, in the same (leaf) order.
             let all = self.instances.len() as u32;
@@ -147,6 +163,22 @@ impl Accel {
             return false;
         };
         let mut tmax = ray.tmax;
+        if let Some(blas) = self.world_tree {
+            let bl = &self.blas[blas as usize];
+            let mut hit = false;
+            wide::traverse(
+                &bl.nodes,
+                &world.rb,
+                &mut tmax,
+                false,
+                #[inline(always)]
+                |first, count, tmax| {
+                    hit = Self::any_packs::<B>(bl.leaf_packs(first, count), &world, *tmax);
+                    hit
+                },
+            );
+            return hit;
+        }
         if self.linear_top {
             let all = self.instances.len() as u32;
             return self.any_instance::<B>(0, all, ray, &world, tmax);
@@ -317,8 +349,7 @@ impl Accel {
                     true,
                     #[inline(always)]
                     |first, count, tmax| {
-                        let packs = &bl.packs[first as usize..(first + count) as usize];
-                        Self::closest_packs::<B>(packs, rc, tmax, &mut best);
+                        Self::closest_packs::<B>(bl.leaf_packs(first, count), rc, tmax, &mut best);
                         false
                     },
                 );
@@ -366,8 +397,7 @@ impl Accel {
                     false,
                     #[inline(always)]
                     |first, count, tmax| {
-                        let packs = &bl.packs[first as usize..(first + count) as usize];
-                        hit = Self::any_packs::<B>(packs, rc, *tmax);
+                        hit = Self::any_packs::<B>(bl.leaf_packs(first, count), rc, *tmax);
                         hit
                     },
                 );
