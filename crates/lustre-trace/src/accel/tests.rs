@@ -211,22 +211,36 @@ fn wide_tree_closest_hit_equals_brute_force() {
 fn every_simd_level_and_linear_top_level_give_the_same_hits() {
     let mut rng = Rng::new(12, 0);
     let mut linear = 0;
+    let mut world = 0;
     let top = SimdLevel::detect();
     let levels: Vec<SimdLevel> = [SimdLevel::Baseline, SimdLevel::Avx2, SimdLevel::Avx512]
         .into_iter()
         .filter(|&l| l <= top)
         .collect();
-    for (name, scene, field) in scenes(&mut rng) {
+    // The test's scenes and the flattened one without its lights: a top level of one
+    // world tree, which the queries walk without the top level.
+    let mut all = scenes(&mut rng);
+    let mut one_tree = all[0].clone();
+    one_tree.0 = "one tree";
+    one_tree.1.area_lights.clear();
+    all.push(one_tree);
+    for (name, scene, field) in all {
         let fast = Accel::new(&scene);
         linear += fast.linear_top as usize;
-        // Every combination of the two choices against the default one.
+        world += fast.world_tree.is_some() as usize;
+        // Every combination of the three choices (the level, the top level's loop, the
+        // one world tree walked at once) against the default one.
         let variants: Vec<Accel> = levels
             .iter()
             .flat_map(|&l| [(l, false), (l, true)])
-            .map(|(level, linear_top)| {
+            .flat_map(|(l, linear)| [(l, linear, false), (l, linear, true)])
+            .map(|(level, linear_top, world_tree)| {
                 let mut a = Accel::new(&scene);
                 a.simd = level;
                 a.linear_top = linear_top && a.instances.len() <= LINEAR_TOP;
+                if !world_tree {
+                    a.world_tree = None;
+                }
                 a
             })
             .collect();
@@ -239,6 +253,7 @@ fn every_simd_level_and_linear_top_level_give_the_same_hits() {
         }
     }
     assert!(linear > 0, "no test scene has a linear top level");
+    assert!(world > 0, "no test scene is one world tree");
 }
 
 /// The test's scenes, and the flattened one with an emissive soup of 40 triangles (a
