@@ -23,6 +23,7 @@
 use crate::bvh::lanes::{Avx2Build, Avx512Build};
 use crate::bvh::lanes::{BaselineBuild, Build};
 use crate::bvh::wide::{self, Node4, PackHit, RayBox4, TriPack, WoopRayPack, PACK_LANES};
+use crate::bvh::wide8::{self, Node8, RayBox8};
 use crate::bvh::{self, gamma, PrimRef};
 use glam::{Affine3A, Mat3, Vec3};
 use lustre_core::brdf::{Brdf, LobeFlags};
@@ -138,8 +139,8 @@ struct Instance {
 }
 
 struct Blas {
-    /// The 4-wide tree; its leaves are ranges of `packs`.
-    nodes: Vec<Node4>,
+    /// The 8-wide tree; its leaves are ranges of `packs`.
+    nodes: Vec<Node8>,
     /// The triangles again, eight to a packet in leaf order, for the SIMD test; each lane's
     /// id is its slot in `tris`.
     packs: Vec<TriPack>,
@@ -172,6 +173,20 @@ impl Blas {
         // SAFETY: the collapse gives each leaf the range of the packets made for it, all
         // within `packs`, and leaves the nodes unchanged afterwards.
         unsafe { self.packs.get_unchecked(first..end) }
+    }
+
+    /// The most packets any leaf holds (for tests of the leaf sizes).
+    #[cfg(test)]
+    fn leaf_packs_most(&self) -> u32 {
+        self.nodes
+            .iter()
+            .flat_map(|n| (0..wide8::WIDTH).map(move |s| n.kind(s)))
+            .map(|k| match k {
+                wide::Child::Leaf { count, .. } => count,
+                _ => 0,
+            })
+            .max()
+            .unwrap_or(0)
     }
 }
 
@@ -314,12 +329,17 @@ fn build_blas(tris: Vec<[Vec3; 3]>, ids: Vec<(u32, u32)>) -> Blas {
         .enumerate()
         .filter_map(|(i, t)| triangle_ref(t, i as u32))
         .collect();
-    let tree = bvh::build_with(refs, bvh::Leaves::PACKETS);
+    let leaves = if refs.len() <= bvh::SMALL_TREE {
+        bvh::Leaves::PACKET_PAIRS
+    } else {
+        bvh::Leaves::PACKETS
+    };
+    let tree = bvh::build_with(refs, leaves);
     let tris_ordered: Vec<[Vec3; 3]> = tree.order.iter().map(|&i| tris[i as usize]).collect();
     let ids_ordered = tree.order.iter().map(|&i| ids[i as usize]).collect();
     // Slots first..first+count of a binary leaf become ceil(count / PACK_LANES) packets.
     let mut packs = Vec::with_capacity(tris_ordered.len().div_ceil(3));
-    let nodes = wide::collapse(&tree.nodes, |first, count| {
+    let nodes = wide8::collapse(&tree.nodes, |first, count| {
         let start = packs.len() as u32;
         let slots: Vec<([Vec3; 3], u32)> = (first..first + count)
             .map(|s| (tris_ordered[s as usize], s))

@@ -12,6 +12,7 @@
 
 pub mod lanes;
 pub mod wide;
+pub mod wide8;
 
 use glam::{Vec3, Vec3A};
 
@@ -21,6 +22,8 @@ const BINS: usize = 16;
 pub const MAX_LEAF: usize = 4;
 /// Nodes with more primitives than this build their two children in parallel.
 const PAR_THRESHOLD: usize = 4096;
+/// Trees of at most this many triangles take [`Leaves::PACKET_PAIRS`].
+pub const SMALL_TREE: usize = 64;
 /// SAH cost of one traversal step relative to one primitive test.
 const TRAVERSAL_COST: f32 = 1.0;
 
@@ -108,10 +111,19 @@ impl Leaves {
         lanes: 1,
         max: MAX_LEAF,
     };
-    /// Triangles tested [`wide::PACK_LANES`] at a time ([`wide::TriPack`]), up to two
-    /// packets per leaf: a full packet costs what one triangle does, so the SAH should not
-    /// split it.
+    /// Triangles tested [`wide::PACK_LANES`] at a time ([`wide::TriPack`]), one packet per
+    /// leaf: a full packet costs what one triangle does, so the SAH should not split it,
+    /// and one-packet leaves have the tightest boxes (a 37 000-triangle mesh: 20 % fewer
+    /// instructions a closest hit and 17 % fewer an any hit than two-packet leaves).
     pub const PACKETS: Leaves = Leaves {
+        lanes: wide::PACK_LANES,
+        max: wide::PACK_LANES,
+    };
+    /// [`Leaves::PACKETS`] with up to two packets per leaf, for trees of at most
+    /// [`SMALL_TREE`] triangles: in a small tree most rays enter most leaves whatever their
+    /// size (the Cornell box's walls each span the room), so fewer, fuller leaves save
+    /// visits.
+    pub const PACKET_PAIRS: Leaves = Leaves {
         lanes: wide::PACK_LANES,
         max: 2 * wide::PACK_LANES,
     };

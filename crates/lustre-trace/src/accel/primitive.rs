@@ -4,10 +4,11 @@
 use super::*;
 use glam::Vec3A;
 
-/// Everything both tests need about one ray in one space (world, or an instance's object
-/// space): the 4-wide slab constants and the watertight test's shear, splatted.
+/// Everything a bottom level's tests need about one ray in one space (world, or an
+/// instance's object space): the 8-wide slab constants and the watertight test's shear.
+/// (The top level's 4-wide slab constants are made apart, only where a query walks it.)
 pub(super) struct RayConsts {
-    pub(super) rb: RayBox4,
+    pub(super) rb8: RayBox8,
     pub(super) wr: WoopRayPack,
 }
 
@@ -16,7 +17,7 @@ impl RayConsts {
     pub(super) fn new(o: Vec3, d: Vec3) -> Option<RayConsts> {
         let w = WoopRay::new(o, d)?;
         Some(RayConsts {
-            rb: RayBox4::new(o, d),
+            rb8: RayBox8::new(o, d),
             wr: WoopRayPack::permuted(w.k, w.o_k, w.shear),
         })
     }
@@ -67,11 +68,7 @@ impl WoopRay {
             1 => (2, 0, d.z, d.x, d.y, o.z, o.x, o.y),
             _ => (0, 1, d.x, d.y, d.z, o.x, o.y, o.z),
         };
-        // Finite: x - x is 0 for every finite x and NaN otherwise, so one lane sum of the
-        // six differences tests all six components (glam's per-component test was two
-        // dozen instructions of every query).
-        let (oa, da) = (Vec3A::from(o), Vec3A::from(d));
-        if !(dz != 0.0) || !((oa - oa) + (da - da)).cmpeq(Vec3A::ZERO).all() {
+        if !(dz != 0.0) || !both_finite(o, d) {
             return None;
         }
         // Keep the winding: swap x and y if the dominant component is negative.
@@ -148,6 +145,16 @@ impl WoopRay {
         }
         Some((t, v * inv, w * inv))
     }
+}
+
+/// Whether every component of `o` and `d` is finite: x - x is 0 for every finite x and NaN
+/// otherwise, so one lane sum of the six differences tests all six (glam's test component
+/// by component was two dozen instructions of every query).
+#[inline(always)]
+#[allow(clippy::eq_op)]
+fn both_finite(o: Vec3, d: Vec3) -> bool {
+    let (o, d) = (Vec3A::from(o), Vec3A::from(d));
+    ((o - o) + (d - d)).cmpeq(Vec3A::ZERO).all()
 }
 
 /// Closest parameter in (0, tmax) where a ray meets an analytic shape.

@@ -121,9 +121,9 @@ impl Accel {
         if let Some(blas) = self.world_tree {
             // What the loop below finds for its one item (top-level index 0).
             let bl = &self.blas[blas as usize];
-            wide::traverse(
+            wide8::traverse::<B::L8>(
                 &bl.nodes,
-                &world.rb,
+                &world.rb8,
                 &mut tmax,
                 true,
                 #[inline(always)]
@@ -142,7 +142,7 @@ impl Accel {
         }
         wide::traverse(
             &self.tlas,
-            &world.rb,
+            &RayBox4::new(ray.o, ray.d),
             &mut tmax,
             true,
             #[inline(always)]
@@ -166,9 +166,9 @@ impl Accel {
         if let Some(blas) = self.world_tree {
             let bl = &self.blas[blas as usize];
             let mut hit = false;
-            wide::traverse(
+            wide8::traverse::<B::L8>(
                 &bl.nodes,
-                &world.rb,
+                &world.rb8,
                 &mut tmax,
                 false,
                 #[inline(always)]
@@ -187,7 +187,7 @@ impl Accel {
         // Unordered: any occluder will do, so sorting the children by distance buys nothing.
         wide::traverse(
             &self.tlas,
-            &world.rb,
+            &RayBox4::new(ray.o, ray.d),
             &mut tmax,
             false,
             #[inline(always)]
@@ -342,9 +342,9 @@ impl Accel {
                     self.closest_small::<B>(&bl.packs, rc, &mut tmax, &mut best);
                     return best;
                 }
-                wide::traverse(
+                wide8::traverse::<B::L8>(
                     &bl.nodes,
-                    &rc.rb,
+                    &rc.rb8,
                     &mut tmax,
                     true,
                     #[inline(always)]
@@ -390,9 +390,9 @@ impl Accel {
                 }
                 let mut tmax = tmax;
                 let mut hit = false;
-                wide::traverse(
+                wide8::traverse::<B::L8>(
                     &bl.nodes,
-                    &rc.rb,
+                    &rc.rb8,
                     &mut tmax,
                     false,
                     #[inline(always)]

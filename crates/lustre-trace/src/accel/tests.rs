@@ -508,3 +508,106 @@ fn the_offset_scale_is_the_largest_component_or_the_floor() {
         }
     }
 }
+
+/// The 8-wide trees of both leaf sizes (a small soup, up to two packets a leaf, and a big
+/// one, one packet a leaf), each the scene's one world tree, against testing every
+/// triangle: the closest hit's distance and triangle, and the any hit of segments ending
+/// before, at about and beyond it.
+#[test]
+fn small_and_big_trees_equal_brute_force() {
+    let mut rng = Rng::new(14, 0);
+    for (name, n) in [("small soup", 50), ("big soup", 3000)] {
+        let mesh = Arc::new(soup(n, &mut rng));
+        let accel = Accel::new(&scene(vec![object(mesh, Mat4::IDENTITY)], Vec::new()));
+        assert!(accel.world_tree.is_some(), "{name}");
+        let bl = &accel.blas[0];
+        let most = bl.leaf_packs_most();
+        assert_eq!(
+            most,
+            if n as usize <= crate::bvh::SMALL_TREE {
+                2
+            } else {
+                1
+            }
+        );
+        let (mut hits, mut blocked, mut clear) = (0, 0, 0);
+        for _ in 0..10_000 {
+            let o = uniform_sphere(rng.uniform2()) * (0.2 + 2.0 * rng.uniform());
+            // Most rays aimed at a point of a random triangle, the rest anywhere.
+            let [a, b, c] = bl.tris[rng.next_u32() as usize % bl.tris.len()];
+            let (u, v) = (rng.uniform(), rng.uniform());
+            let (u, v) = if u + v > 1.0 {
+                (1.0 - u, 1.0 - v)
+            } else {
+                (u, v)
+            };
+            let d = if rng.uniform() < 0.7 {
+                a + (b - a) * u + (c - a) * v - o
+            } else {
+                uniform_sphere(rng.uniform2())
+            };
+            let ray = Ray::new(o, d, f32::INFINITY);
+            let got = accel.intersect(&ray);
+            let want = brute_force(&accel, &ray);
+            assert_eq!(got.map(|h| h.t), want.map(|w| w.0), "{name}: {ray:?}");
+            if let Some(h) = got {
+                hits += 1;
+                let tri = &bl.tris[h.slot as usize];
+                let scalar = WoopRay::new(ray.o, ray.d).unwrap().triangle(tri, ray.tmax);
+                assert_eq!(scalar, Some((h.t, h.b1, h.b2)), "{name}: {ray:?}");
+            }
+            let t = got.map_or(5.0, |h| h.t);
+            for f in [0.5, 0.999, 1.001, 2.0] {
+                let seg = Ray::new(ray.o, ray.d, t * f);
+                let any = accel.occluded(&seg);
+                assert_eq!(any, brute_force(&accel, &seg).is_some(), "{name}: {seg:?}");
+                if any {
+                    blocked += 1;
+                } else {
+                    clear += 1;
+                }
+            }
+        }
+        assert!(
+            hits > 2000 && blocked > 2000 && clear > 2000,
+            "{name}: {hits} {blocked} {clear}"
+        );
+    }
+}
+
+/// A ray with any component of its origin or direction infinite or NaN hits nothing and
+/// is blocked by nothing, on every path of the queries (the one-lane finiteness test).
+#[test]
+fn non_finite_rays_meet_nothing() {
+    let mut rng = Rng::new(15, 0);
+    let mesh = Arc::new(soup(200, &mut rng));
+    let one_tree = Accel::new(&scene(
+        vec![object(mesh.clone(), Mat4::IDENTITY)],
+        Vec::new(),
+    ));
+    let instanced = Accel::new(&scene(
+        vec![
+            object(mesh.clone(), Mat4::IDENTITY),
+            object(mesh, Mat4::from_translation(Vec3::X)),
+        ],
+        Vec::new(),
+    ));
+    let (o, d) = (Vec3::new(0.0, 0.0, -3.0), Vec3::Z);
+    // The finite ray hits the soup.
+    assert!(one_tree.intersect(&Ray::new(o, d, f32::INFINITY)).is_some());
+    for bad in [f32::INFINITY, f32::NEG_INFINITY, f32::NAN] {
+        for k in 0..6 {
+            let (mut o, mut d) = (o.to_array(), d.to_array());
+            if k < 3 {
+                o[k] = bad;
+            } else {
+                d[k - 3] = bad;
+            }
+            let ray = Ray::new(Vec3::from_array(o), Vec3::from_array(d), f32::INFINITY);
+            for accel in [&one_tree, &instanced] {
+                assert_eq!(accel.intersect(&ray), None, "{ray:?}");
+                assert!(!accel.occluded(&ray), "{ray:?}");
+            }
+        }
+    }
+}

@@ -58,7 +58,7 @@ pub struct Node4 {
 }
 
 impl Node4 {
-    const UNUSED: Node4 = Node4 {
+    pub(super) const UNUSED: Node4 = Node4 {
         bounds: [
             Vec4::INFINITY,
             Vec4::INFINITY,
@@ -71,7 +71,7 @@ impl Node4 {
         count: [0; 4],
     };
 
-    fn set_box(&mut self, slot: usize, n: &Node) {
+    pub(super) fn set_box(&mut self, slot: usize, n: &Node) {
         for axis in 0..3 {
             self.bounds[axis][slot] = n.min[axis];
             self.bounds[3 + axis][slot] = n.max[axis];
@@ -244,24 +244,24 @@ impl RayBox4 {
 
 /// One stack entry: a child reference, its leaf count and its entry distance.
 #[derive(Clone, Copy)]
-struct Entry {
-    child: u32,
-    count: u32,
-    t: f32,
+pub(super) struct StackEntry {
+    pub(super) child: u32,
+    pub(super) count: u32,
+    pub(super) t: f32,
 }
 
 /// Fixed traversal stack on the machine stack (uninitialised: zeroing it per ray costs more
 /// than a small scene's whole traversal), spilling to the heap only for degenerate trees
 /// deeper than 64 / 3 levels.
-struct Stack {
-    fixed: [MaybeUninit<Entry>; 64],
+pub(super) struct Stack {
+    fixed: [MaybeUninit<StackEntry>; 64],
     len: usize,
-    spill: Vec<Entry>,
+    spill: Vec<StackEntry>,
 }
 
 impl Stack {
     #[inline(always)]
-    fn new() -> Stack {
+    pub(super) fn new() -> Stack {
         Stack {
             fixed: [const { MaybeUninit::uninit() }; 64],
             len: 0,
@@ -269,7 +269,7 @@ impl Stack {
         }
     }
     #[inline(always)]
-    fn push(&mut self, e: Entry) {
+    pub(super) fn push(&mut self, e: StackEntry) {
         if self.len < self.fixed.len() {
             self.fixed[self.len] = MaybeUninit::new(e);
             self.len += 1;
@@ -278,7 +278,7 @@ impl Stack {
         }
     }
     #[inline(always)]
-    fn pop(&mut self) -> Option<Entry> {
+    pub(super) fn pop(&mut self) -> Option<StackEntry> {
         if !self.spill.is_empty() {
             return self.spill.pop();
         }
@@ -306,7 +306,7 @@ pub fn traverse(
         return;
     }
     let mut stack = Stack::new();
-    let mut cur = Entry {
+    let mut cur = StackEntry {
         child: 0,
         count: 0,
         t: 0.0,
@@ -322,12 +322,12 @@ pub fn traverse(
             if mask != 0 {
                 let t = tnear.to_array();
                 // Gather the hit children; sort them far to near (at most four: insertion).
-                let mut hits = [MaybeUninit::<Entry>::uninit(); 4];
+                let mut hits = [MaybeUninit::<StackEntry>::uninit(); 4];
                 let mut k = 0;
                 while mask != 0 {
                     let slot = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    let e = Entry {
+                    let e = StackEntry {
                         child: n.child[slot],
                         count: n.count[slot],
                         t: t[slot],

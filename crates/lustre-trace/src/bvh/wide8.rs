@@ -1,0 +1,311 @@
+//! The 8-wide tree of the bottom levels (the triangle trees): the binary SAH tree of
+//! [`super::build`] collapsed into nodes of up to eight children, whose boxes one pass of
+//! eight-lane arithmetic tests ([`super::lanes::Lanes8`]: one AVX2 register in the ray
+//! queries' AVX2 build, two SSE2 or NEON registers otherwise).
+//!
+//! * **Collapse.** As [`super::wide::collapse`], opening the interior child of largest surface
+//!   area until there are eight; the binary tree's leaves stay the leaves.
+//! * **Box test.** The 4-wide test's arithmetic lane for lane (the same near and far planes
+//!   chosen from the inverse direction's sign, the same IEEE operations in the same order and
+//!   the same 1 + 2 gamma(3) enlargement), so a child is entered exactly where the 4-wide and
+//!   the binary tests enter it, at the same distance (tested). Unused slots have min = +inf
+//!   and max = -inf, which the ordered test never hits.
+//! * **Traversal.** Ordered as the 4-wide one: hit children sorted by entry distance on a
+//!   fixed stack, nearest first, entries beyond the closest hit skipped; any-hit queries do not
+//!   sort and stop at the first hit.
+//!
+//! A 4-wide tree needs about two levels where this needs one (the Cornell box's 34 triangles
+//! in five packets are one node; a 37 000-triangle mesh is four levels instead of six), and a
+//! visit costs about what a 4-wide one does, so a ray visits fewer nodes.
+
+use super::lanes::Lanes8;
+use super::wide::{Stack, StackEntry};
+use super::{gamma, Node};
+use glam::Vec3;
+use std::mem::MaybeUninit;
+
+/// Children per node.
+pub const WIDTH: usize = 8;
+/// Marks a child reference as a leaf (the low bits are then the first item).
+const LEAF_BIT: u32 = 1 << 31;
+/// An unused child slot.
+const EMPTY: u32 = u32::MAX;
+
+/// A node of the 8-wide tree: the boxes of up to eight children, structure of arrays.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+pub struct Node8 {
+    /// min x, min y, min z, max x, max y, max z; lane k is child k. Unused slots have
+    /// min = +inf and max = -inf.
+    pub bounds: [[f32; WIDTH]; 6],
+    /// Interior: node index. Leaf: `LEAF_BIT | first item`. Unused: `u32::MAX`.
+    pub child: [u32; WIDTH],
+    /// Leaf: number of items (>= 1). Interior and unused: 0.
+    pub count: [u32; WIDTH],
+}
+
+impl Node8 {
+    const UNUSED: Node8 = Node8 {
+        bounds: [
+            [f32::INFINITY; WIDTH],
+            [f32::INFINITY; WIDTH],
+            [f32::INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+        ],
+        child: [EMPTY; WIDTH],
+        count: [0; WIDTH],
+    };
+
+    fn set_box(&mut self, slot: usize, n: &Node) {
+        for axis in 0..3 {
+            self.bounds[axis][slot] = n.min[axis];
+            self.bounds[3 + axis][slot] = n.max[axis];
+        }
+    }
+
+    /// Child `slot`'s box, if the slot is used.
+    pub fn child_box(&self, slot: usize) -> Option<(Vec3, Vec3)> {
+        (self.child[slot] != EMPTY).then(|| {
+            let b = &self.bounds;
+            (
+                Vec3::new(b[0][slot], b[1][slot], b[2][slot]),
+                Vec3::new(b[3][slot], b[4][slot], b[5][slot]),
+            )
+        })
+    }
+
+    /// What child `slot` is.
+    pub fn kind(&self, slot: usize) -> super::wide::Child {
+        use super::wide::Child;
+        match self.child[slot] {
+            EMPTY => Child::Unused,
+            c if c & LEAF_BIT != 0 => Child::Leaf {
+                first: c & !LEAF_BIT,
+                count: self.count[slot],
+            },
+            c => Child::Node(c),
+        }
+    }
+}
+
+fn half_area(n: &Node) -> f32 {
+    let d = (Vec3::from_array(n.max) - Vec3::from_array(n.min)).max(Vec3::ZERO);
+    d.x * d.y + d.y * d.z + d.z * d.x
+}
+
+/// Collapse a binary tree (depth-first nodes as [`super::build`] makes them) into an 8-wide
+/// one; `leaf(first, count)` maps a binary leaf's primitive range to the wide leaf's item
+/// range, as in [`super::wide::collapse`]. The root is node 0; an empty binary tree gives an
+/// empty wide tree.
+pub fn collapse(bin: &[Node], mut leaf: impl FnMut(u32, u32) -> (u32, u32)) -> Vec<Node8> {
+    let mut out = Vec::with_capacity(bin.len() / 7 + 1);
+    if !bin.is_empty() {
+        collapse_node(bin, 0, &mut out, &mut leaf);
+    }
+    out
+}
+
+fn collapse_node(
+    bin: &[Node],
+    i: usize,
+    out: &mut Vec<Node8>,
+    leaf: &mut impl FnMut(u32, u32) -> (u32, u32),
+) -> u32 {
+    let mut kids = [0usize; WIDTH];
+    let mut n_kids;
+    if bin[i].is_leaf() {
+        kids[0] = i;
+        n_kids = 1;
+    } else {
+        kids[0] = i + 1;
+        kids[1] = bin[i].a as usize;
+        n_kids = 2;
+        while n_kids < WIDTH {
+            // Open the interior child of largest area (ties: the first, deterministic).
+            let mut best: Option<(usize, f32)> = None;
+            for (k, &c) in kids[..n_kids].iter().enumerate() {
+                if !bin[c].is_leaf() {
+                    let a = half_area(&bin[c]);
+                    if best.is_none_or(|(_, ba)| a > ba) {
+                        best = Some((k, a));
+                    }
+                }
+            }
+            let Some((k, _)) = best else { break };
+            let c = kids[k];
+            kids[k] = c + 1;
+            kids[n_kids] = bin[c].a as usize;
+            n_kids += 1;
+        }
+    }
+    let me = out.len();
+    out.push(Node8::UNUSED);
+    for (slot, &c) in kids[..n_kids].iter().enumerate() {
+        let n = bin[c];
+        let (child, count) = if n.is_leaf() {
+            let (first, count) = leaf(n.a, n.count);
+            debug_assert!(first & LEAF_BIT == 0);
+            (LEAF_BIT | first, count)
+        } else {
+            (collapse_node(bin, c, out, leaf), 0)
+        };
+        let node = &mut out[me];
+        node.set_box(slot, &n);
+        node.child[slot] = child;
+        node.count[slot] = count;
+    }
+    me as u32
+}
+
+/// Per-ray constants of the 8-wide slab test: the origin, the inverse direction (±f32::MAX
+/// for a zero component, as the 4-wide and binary tests make it) and each axis's near and
+/// far plane (rows of [`Node8::bounds`]).
+#[derive(Clone, Copy, Debug)]
+pub struct RayBox8 {
+    o: [f32; 3],
+    inv_d: [f32; 3],
+    near: [usize; 3],
+    far: [usize; 3],
+}
+
+impl RayBox8 {
+    #[inline(always)]
+    pub fn new(o: Vec3, d: Vec3) -> RayBox8 {
+        let inv = d.recip();
+        let fix = |v: f32| {
+            if v.is_finite() {
+                v
+            } else {
+                f32::MAX.copysign(v)
+            }
+        };
+        let inv = [fix(inv.x), fix(inv.y), fix(inv.z)];
+        let near: [usize; 3] = std::array::from_fn(|a| if inv[a] >= 0.0 { a } else { a + 3 });
+        RayBox8 {
+            o: o.to_array(),
+            inv_d: inv,
+            near,
+            far: near.map(|k| if k < 3 { k + 3 } else { k - 3 }),
+        }
+    }
+
+    /// Entry distances of the eight children and the mask (bit k: child k) of those the ray
+    /// meets within (0, tmax), in the lanes `V`: the 4-wide test's operations lane for lane.
+    #[inline(always)]
+    pub fn hit<V: Lanes8>(&self, n: &Node8, tmax: f32) -> (u32, [f32; WIDTH]) {
+        const GROW: f32 = 1.0 + 2.0 * gamma(3);
+        #[inline(always)]
+        fn plane<V: Lanes8>(b: &[[f32; WIDTH]; 6], i: usize) -> V {
+            debug_assert!(i < 6);
+            // SAFETY: `RayBox8::new` sets `near` and `far` to indices in 0..6 only.
+            V::from_array(unsafe { b.get_unchecked(i) })
+        }
+        let b = &n.bounds;
+        let (ox, oy, oz) = (
+            V::splat(self.o[0]),
+            V::splat(self.o[1]),
+            V::splat(self.o[2]),
+        );
+        let (ix, iy, iz) = (
+            V::splat(self.inv_d[0]),
+            V::splat(self.inv_d[1]),
+            V::splat(self.inv_d[2]),
+        );
+        let tx0 = plane::<V>(b, self.near[0]).sub(ox).mul(ix);
+        let ty0 = plane::<V>(b, self.near[1]).sub(oy).mul(iy);
+        let tz0 = plane::<V>(b, self.near[2]).sub(oz).mul(iz);
+        let tx1 = plane::<V>(b, self.far[0]).sub(ox).mul(ix);
+        let ty1 = plane::<V>(b, self.far[1]).sub(oy).mul(iy);
+        let tz1 = plane::<V>(b, self.far[2]).sub(oz).mul(iz);
+        let tnear = tx0.max(ty0).max(tz0).max(V::splat(0.0));
+        let tfar = tx1
+            .min(ty1)
+            .min(tz1)
+            .min(V::splat(tmax))
+            .mul(V::splat(GROW));
+        (V::bits(tnear.le(tfar)), tnear.to_array())
+    }
+}
+
+/// Visit the leaves the ray may hit, nearest box first, as [`super::wide::traverse`] does in
+/// the 4-wide tree: `leaf(first, count, tmax)` may shrink `tmax` (closest hit) or return true
+/// to stop (any hit); subtrees entered beyond `tmax` are skipped; with `ordered` false
+/// (any-hit queries) children are not sorted. `V` are the box test's lanes.
+#[inline(always)]
+pub fn traverse<V: Lanes8>(
+    nodes: &[Node8],
+    ray: &RayBox8,
+    tmax: &mut f32,
+    ordered: bool,
+    mut leaf: impl FnMut(u32, u32, &mut f32) -> bool,
+) {
+    if nodes.is_empty() {
+        return;
+    }
+    let mut stack = Stack::new();
+    let mut cur = StackEntry {
+        child: 0,
+        count: 0,
+        t: 0.0,
+    };
+    loop {
+        if cur.child & LEAF_BIT != 0 {
+            if leaf(cur.child & !LEAF_BIT, cur.count, tmax) {
+                return;
+            }
+        } else {
+            debug_assert!((cur.child as usize) < nodes.len());
+            // SAFETY: interior references are node indices that `collapse` made.
+            let n = unsafe { nodes.get_unchecked(cur.child as usize) };
+            let (mut mask, t) = ray.hit::<V>(n, *tmax);
+            if mask != 0 {
+                // Gather the hit children; sort them far to near (at most eight: insertion).
+                let mut hits = [MaybeUninit::<StackEntry>::uninit(); WIDTH];
+                let mut k = 0;
+                while mask != 0 {
+                    let slot = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let e = StackEntry {
+                        child: n.child[slot],
+                        count: n.count[slot],
+                        t: t[slot],
+                    };
+                    let mut j = k;
+                    if ordered {
+                        // SAFETY: 0..k are written.
+                        while j > 0 && unsafe { hits[j - 1].assume_init() }.t < e.t {
+                            hits[j] = hits[j - 1];
+                            j -= 1;
+                        }
+                    }
+                    hits[j] = MaybeUninit::new(e);
+                    k += 1;
+                }
+                for h in &hits[..k - 1] {
+                    // SAFETY: 0..k are written.
+                    stack.push(unsafe { h.assume_init() });
+                }
+                // SAFETY: k >= 1 because the mask was not empty.
+                cur = unsafe { hits[k - 1].assume_init() };
+                continue;
+            }
+        }
+        // Pop the next entry that is still nearer than the closest hit so far.
+        loop {
+            match stack.pop() {
+                None => return,
+                Some(e) => {
+                    if e.t <= *tmax {
+                        cur = e;
+                        break;
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,161 @@
+//! Tests of the 8-wide tree: the collapse keeps every primitive once in nested boxes, unused
+//! slots are never hit, and the box test enters each child exactly where the 4-wide test
+//! does, at the same distance, in every lane implementation.
+
+use super::super::lanes::Portable;
+use super::super::wide::{Child, Node4, RayBox4};
+use super::super::{build, PrimRef};
+use super::*;
+
+fn refs(n: u32) -> Vec<PrimRef> {
+    (0..n)
+        .map(|i| {
+            let p = Vec3::new(
+                (i as f32 * 0.37).sin() * 10.0,
+                (i as f32 * 0.11).cos() * 10.0,
+                i as f32 * 0.01,
+            );
+            PrimRef::new(p - 0.05, p + 0.05, i).unwrap()
+        })
+        .collect()
+}
+
+/// Every primitive in exactly one leaf, every child box inside its parent's.
+fn check(nodes: &[Node8], i: usize, order: &[u32], seen: &mut Vec<u32>, lo: Vec3, hi: Vec3) {
+    let n = &nodes[i];
+    let mut used = 0;
+    for slot in 0..WIDTH {
+        let Some((a, b)) = n.child_box(slot) else {
+            assert_eq!(n.kind(slot), Child::Unused);
+            continue;
+        };
+        used += 1;
+        assert!(a.cmpge(lo).all() && b.cmple(hi).all());
+        match n.kind(slot) {
+            Child::Leaf { first, count } => {
+                seen.extend_from_slice(&order[first as usize..(first + count) as usize])
+            }
+            Child::Node(c) => check(nodes, c as usize, order, seen, a, b),
+            Child::Unused => unreachable!(),
+        }
+    }
+    assert!(used >= 1);
+}
+
+#[test]
+fn collapse_keeps_every_primitive_once_and_boxes_nest() {
+    for n in [1, 2, 3, 5, 9, 17, 100, 10_000] {
+        let bvh = build(refs(n));
+        let wide = collapse(&bvh.nodes, |a, c| (a, c));
+        // Each wide node takes the place of at least one binary interior node (of up to
+        // seven), and a big tree needs fewer than the 4-wide one (3790 against 5050 here:
+        // nodes near the leaves have fewer than eight leaves below them to take).
+        assert!(wide.len() <= bvh.nodes.len().div_ceil(2).max(1));
+        if n >= 100 {
+            let four = super::super::wide::collapse(&bvh.nodes, |a, c| (a, c));
+            assert!(wide.len() < four.len(), "{} {}", wide.len(), four.len());
+        }
+        let mut seen = Vec::new();
+        let inf = Vec3::splat(f32::INFINITY);
+        check(&wide, 0, &bvh.order, &mut seen, -inf, inf);
+        seen.sort();
+        assert_eq!(seen, (0..n).collect::<Vec<_>>());
+        if n >= 100 {
+            let full = wide[0].child.iter().filter(|&&c| c != EMPTY).count();
+            assert_eq!(full, WIDTH);
+        }
+    }
+}
+
+#[test]
+fn unused_slots_are_never_hit() {
+    let node = Node8::UNUSED;
+    for d in [
+        Vec3::X,
+        -Vec3::X,
+        Vec3::new(0.0, -0.0, 1.0),
+        Vec3::new(-0.0, 0.0, -1.0),
+        Vec3::new(1.0, 2.0, -3.0),
+    ] {
+        for o in [Vec3::ZERO, Vec3::splat(1e30), Vec3::splat(-1e30)] {
+            let (mask, _) = RayBox8::new(o, d).hit::<Portable<8>>(&node, f32::INFINITY);
+            assert_eq!(mask, 0, "o {o} d {d}");
+        }
+    }
+}
+
+/// The 8-wide test of eight random boxes (some flat, some rays parallel to a slab, finite
+/// and infinite tmax) against the 4-wide test of the same boxes four at a time: the same
+/// mask bits and entry distances, in the portable lanes and, where the machine has it, AVX2.
+#[test]
+fn box_test_matches_the_4_wide_test() {
+    let mut rng = lustre_core::sampling::Rng::new(8, 0);
+    for _ in 0..20_000 {
+        let mut node = Node8::UNUSED;
+        let mut quads = [Node4::UNUSED; 2];
+        for slot in 0..WIDTH {
+            let c = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 4.0 - 2.0;
+            let h = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.5;
+            let h = if slot % 4 == 3 {
+                h * Vec3::new(1.0, 0.0, 1.0)
+            } else {
+                h
+            };
+            let n = Node {
+                min: (c - h).to_array(),
+                a: 0,
+                max: (c + h).to_array(),
+                count: 1,
+            };
+            // Slot 6 unused in half the cases.
+            if slot == 6 && rng.uniform() < 0.5 {
+                continue;
+            }
+            node.set_box(slot, &n);
+            node.child[slot] = 0;
+            quads[slot / 4].set_box(slot % 4, &n);
+        }
+        let o = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 6.0 - 3.0;
+        let mut d = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0;
+        if rng.uniform() < 0.3 {
+            d.y = 0.0;
+        }
+        if rng.uniform() < 0.1 {
+            d.x = -0.0;
+        }
+        let tmax = if rng.uniform() < 0.5 {
+            f32::INFINITY
+        } else {
+            3.0 * rng.uniform()
+        };
+        let rb4 = RayBox4::new(o, d);
+        let (m0, t0) = rb4.hit(&quads[0], tmax);
+        let (m1, t1) = rb4.hit(&quads[1], tmax);
+        let want_mask = m0 | (m1 << 4);
+        let rb8 = RayBox8::new(o, d);
+        let mut got = vec![rb8.hit::<Portable<8>>(&node, tmax)];
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            got.push(avx2_hit(&rb8, &node, tmax));
+        }
+        for (mask, t) in got {
+            assert_eq!(mask, want_mask, "o {o} d {d} tmax {tmax}");
+            for slot in 0..WIDTH {
+                if mask & (1 << slot) != 0 {
+                    let want = if slot < 4 { t0[slot] } else { t1[slot - 4] };
+                    assert_eq!(t[slot].to_bits(), want.to_bits(), "slot {slot}");
+                }
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+fn avx2_hit(rb: &RayBox8, node: &Node8, tmax: f32) -> (u32, [f32; WIDTH]) {
+    #[target_feature(enable = "avx2")]
+    unsafe fn run(rb: &RayBox8, node: &Node8, tmax: f32) -> (u32, [f32; WIDTH]) {
+        rb.hit::<super::super::lanes::Avx2>(node, tmax)
+    }
+    // SAFETY: the caller checked that the processor has AVX2.
+    unsafe { run(rb, node, tmax) }
+}
