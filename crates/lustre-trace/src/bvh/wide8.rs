@@ -14,9 +14,10 @@
 //!   fixed stack, nearest first, entries beyond the closest hit skipped; any-hit queries do not
 //!   sort and stop at the first hit.
 //!
-//! A 4-wide tree needs about two levels where this needs one (the Cornell box's 34 triangles
-//! in five packets are one node; a 37 000-triangle mesh is four levels instead of six), and a
-//! visit costs about what a 4-wide one does, so a ray visits fewer nodes.
+//! A node visit costs about what a 4-wide one does (one 8-lane pass instead of one 4-lane
+//! pass), and the tree has fewer levels, so a ray visits fewer nodes: in the 36 754-triangle
+//! teapot scene with one-packet leaves, a closest hit costs 664 instructions against 836 in
+//! the 4-wide tree of the same leaves (docs/trace.md).
 
 use super::lanes::Lanes8;
 use super::wide::{Stack, StackEntry};
