@@ -30,12 +30,14 @@ pub(super) struct EmitterPacks {
     pub(super) packs: Vec<TriPack>,
     /// `(instance, slot)` per lane id of `packs`.
     pub(super) slots: Vec<(u32, u32)>,
-    /// The triangles' box padded by [`BOX_PAD`] of `scale`: most last rays of a path miss
+    /// The triangles' box padded by [`BOX_PAD`] of its scale: most last rays of a path miss
     /// it, and then the packet tests are skipped.
     lo: Vec3,
     hi: Vec3,
-    /// The box's largest coordinate magnitude; zero (or not finite): no box test.
-    scale: f32,
+    /// [`BOX_REACH`] times the box's largest coordinate magnitude (its scale): rays from
+    /// farther out in any coordinate skip the box test. -1 where the scale is zero or not
+    /// finite, so that every ray skips it.
+    reach: f32,
 }
 
 impl EmitterPacks {
@@ -80,7 +82,11 @@ impl EmitterPacks {
             slots,
             lo: lo - pad,
             hi: hi + pad,
-            scale,
+            reach: if scale > 0.0 && scale.is_finite() {
+                BOX_REACH * scale
+            } else {
+                -1.0
+            },
         })
     }
 
@@ -91,9 +97,10 @@ impl EmitterPacks {
     /// plane, where no triangle can be met) may reject either way.
     #[inline(always)]
     fn may_hit(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
-        if !(self.scale > 0.0 && self.scale.is_finite())
-            || o.abs().max_element() > BOX_REACH * self.scale
-        {
+        // (One lane comparison, with the scale's test made once: for a finite origin the
+        // same answer as asking whether the usable scale's reach is below |o|'s largest
+        // component, in a fifth of the instructions.)
+        if Vec3A::from(o).abs().cmpgt(Vec3A::splat(self.reach)).any() {
             return true;
         }
         let (o, inv) = (Vec3A::from(o), Vec3A::from(d).recip());

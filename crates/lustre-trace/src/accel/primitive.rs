@@ -152,7 +152,7 @@ impl WoopRay {
 /// by component was two dozen instructions of every query).
 #[inline(always)]
 #[allow(clippy::eq_op)]
-fn both_finite(o: Vec3, d: Vec3) -> bool {
+pub(super) fn both_finite(o: Vec3, d: Vec3) -> bool {
     let (o, d) = (Vec3A::from(o), Vec3A::from(d));
     ((o - o) + (d - d)).cmpeq(Vec3A::ZERO).all()
 }

@@ -1,7 +1,7 @@
 //! What a hit is: the emitter or object it belongs to, its world-space surface (position,
 //! geometric and shading normals, UVs) and its shading frame.
 
-use super::primitive::analytic_hit;
+use super::primitive::{analytic_hit, both_finite};
 use super::*;
 
 impl Accel {
@@ -20,7 +20,7 @@ impl Accel {
     /// sees counts only if it emits), and most such rays miss every light, so this replaces
     /// their closest-hit query.
     pub fn visible_emitter(&self, ray: &Ray) -> Option<Hit> {
-        if !ray.o.is_finite() || !ray.d.is_finite() {
+        if !both_finite(ray.o, ray.d) {
             return None;
         }
         let mut best = self.closest_emitter_triangle(ray, ray.tmax);
