@@ -6,10 +6,11 @@
 //!   renormalised, so the ray parameter t means the same in both spaces). A mesh used by a
 //!   single object is flattened instead: its triangles are transformed to world space once
 //!   and join one shared world-space BVH, which spares the per-ray transform for the common
-//!   case of a scene made of distinct meshes (the Cornell box).
-//! * **Top level.** A BVH over the instances, the world-space mesh BVH and the analytic
-//!   shapes of area lights (quads, discs, spheres), tested in a loop when it has at most
-//!   four items.
+//!   case of a scene made of distinct meshes (the Cornell box). The trees are 8-wide
+//!   (`bvh::wide8`) over packets of eight triangles.
+//! * **Top level.** A 4-wide BVH over the instances, the world-space mesh BVH and the
+//!   analytic shapes of area lights (quads, discs, spheres), tested in a loop when it has at
+//!   most four items, and skipped when it is the world-space tree alone.
 //! * **Two builds.** The two queries ([`Accel::intersect`], [`Accel::occluded`]) exist in a
 //!   baseline build and, on x86-64, an AVX2 build chosen at run time; both return the same
 //!   hits bit for bit (see `bvh::lanes`).

@@ -6,9 +6,10 @@
 //! above `PAR_THRESHOLD` primitives) and deterministic: the partition of each node depends
 //! only on the primitives, so the tree is the same bytes for any thread count.
 //!
-//! Rays do not traverse this binary tree: [`wide::collapse`] turns it into the 4-wide tree
-//! with SIMD box tests and 8-triangle packets that `accel` uses; [`Leaves`] lets the SAH cost
-//! a leaf by packets rather than by triangles.
+//! Rays do not traverse this binary tree: [`wide::collapse`] turns it into the 4-wide top
+//! level and [`wide8::collapse`] into the 8-wide bottom levels, with SIMD box tests and
+//! 8-triangle packets, that `accel` uses; [`Leaves`] lets the SAH cost a leaf by packets
+//! rather than by triangles.
 
 pub mod lanes;
 pub mod wide;

@@ -1,7 +1,8 @@
-//! The 4-wide BVH that rays traverse: the binary SAH tree of [`super::build`] collapsed into
-//! nodes of four children whose boxes are stored structure-of-arrays, so one node visit tests
-//! all four boxes with 4-lane SIMD, and leaves of triangle packets that are tested eight at a
-//! time.
+//! The 4-wide BVH of the top level (instances and analytic shapes): the binary SAH tree of
+//! [`super::build`] collapsed into nodes of four children whose boxes are stored
+//! structure-of-arrays, so one node visit tests all four boxes with 4-lane SIMD; and the
+//! triangle packets, tested eight at a time, that are the leaves of the bottom levels' 8-wide
+//! trees ([`super::wide8`], which shares this traversal's stack and slab arithmetic).
 //!
 //! * **Collapse.** Each 4-wide node takes a binary node's two children and keeps replacing the
 //!   interior child of largest surface area by its two children until it has four (Wald,
