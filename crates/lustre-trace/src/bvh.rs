@@ -114,8 +114,9 @@ impl Leaves {
     };
     /// Triangles tested [`wide::PACK_LANES`] at a time ([`wide::TriPack`]), one packet per
     /// leaf: a full packet costs what one triangle does, so the SAH should not split it,
-    /// and one-packet leaves have the tightest boxes (a 37 000-triangle mesh: 20 % fewer
-    /// instructions a closest hit and 17 % fewer an any hit than two-packet leaves).
+    /// and one-packet leaves have the tightest boxes (the 36 754-triangle teapot scene in
+    /// the 8-wide tree: 5 % fewer instructions a closest hit and 17 % fewer an any hit than
+    /// two-packet leaves).
     pub const PACKETS: Leaves = Leaves {
         lanes: wide::PACK_LANES,
         max: wide::PACK_LANES,

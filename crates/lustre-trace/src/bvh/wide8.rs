@@ -16,8 +16,8 @@
 //!
 //! A node visit costs about what a 4-wide one does (one 8-lane pass instead of one 4-lane
 //! pass), and the tree has fewer levels, so a ray visits fewer nodes: in the 36 754-triangle
-//! teapot scene with one-packet leaves, a closest hit costs 664 instructions against 836 in
-//! the 4-wide tree of the same leaves (docs/trace.md).
+//! teapot scene a closest hit costs 740 instructions against 782 in the 4-wide tree of the
+//! same leaves (docs/trace.md).
 
 use super::lanes::Lanes8;
 use super::wide::{Stack, StackEntry};
