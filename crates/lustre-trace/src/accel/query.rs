@@ -15,27 +15,46 @@ impl Accel {
     /// the same IEEE operations in the same order (no fused multiply-add), and the pair test
     /// returns what testing the two packets in turn returns, so every level returns the
     /// same hits bit for bit (tested).
+    ///
+    /// A scene of one world tree takes its own function in each build
+    /// (`Accel::world_tree`), so that neither path's code is compiled around the other's.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         #[cfg(target_arch = "x86_64")]
-        match self.simd {
+        match (self.simd, self.world_tree) {
             // SAFETY: each level is chosen only where the processor reports its features.
-            SimdLevel::Avx512 | SimdLevel::Avx2 => return unsafe { self.intersect_avx2(ray) },
-            SimdLevel::Baseline => {}
+            (SimdLevel::Avx512 | SimdLevel::Avx2, Some(b)) => {
+                return unsafe { self.intersect_world_avx2(b, ray) }
+            }
+            (SimdLevel::Avx512 | SimdLevel::Avx2, None) => {
+                return unsafe { self.intersect_avx2(ray) }
+            }
+            (SimdLevel::Baseline, _) => {}
         }
-        self.intersect_impl::<BaselineBuild>(ray)
+        match self.world_tree {
+            Some(b) => self.closest_world::<BaselineBuild>(b, ray),
+            None => self.intersect_impl::<BaselineBuild>(ray),
+        }
     }
 
     /// True if anything blocks the ray in (0, tmax). Dispatched as [`Accel::intersect`].
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
         #[cfg(target_arch = "x86_64")]
-        match self.simd {
+        match (self.simd, self.world_tree) {
             // SAFETY: each level is chosen only where the processor reports its features.
-            SimdLevel::Avx512 | SimdLevel::Avx2 => return unsafe { self.occluded_avx2(ray) },
-            SimdLevel::Baseline => {}
+            (SimdLevel::Avx512 | SimdLevel::Avx2, Some(b)) => {
+                return unsafe { self.occluded_world_avx2(b, ray) }
+            }
+            (SimdLevel::Avx512 | SimdLevel::Avx2, None) => {
+                return unsafe { self.occluded_avx2(ray) }
+            }
+            (SimdLevel::Baseline, _) => {}
         }
-        self.occluded_impl::<BaselineBuild>(ray)
+        match self.world_tree {
+            Some(b) => self.any_world::<BaselineBuild>(b, ray),
+            None => self.occluded_impl::<BaselineBuild>(ray),
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -48,6 +67,63 @@ impl Accel {
     #[target_feature(enable = "avx2")]
     unsafe fn occluded_avx2(&self, ray: &Ray) -> bool {
         self.occluded_impl::<Avx2Build>(ray)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn intersect_world_avx2(&self, blas: u32, ray: &Ray) -> Option<Hit> {
+        self.closest_world::<Avx2Build>(blas, ray)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn occluded_world_avx2(&self, blas: u32, ray: &Ray) -> bool {
+        self.any_world::<Avx2Build>(blas, ray)
+    }
+
+    /// The closest hit in the one world tree `blas`: what the top level's loop finds for its
+    /// one item (top-level index 0).
+    #[inline(always)]
+    fn closest_world<B: Build>(&self, blas: u32, ray: &Ray) -> Option<Hit> {
+        let world = RayConsts::new(ray.o, ray.d)?;
+        let mut tmax = ray.tmax;
+        let mut best: Option<Hit> = None;
+        let bl = &self.blas[blas as usize];
+        wide8::traverse::<B::L8>(
+            &bl.nodes,
+            &world.rb8,
+            &mut tmax,
+            true,
+            #[inline(always)]
+            |first, count, tmax| {
+                Self::closest_packs::<B>(bl.leaf_packs(first, count), &world, tmax, &mut best);
+                false
+            },
+        );
+        best
+    }
+
+    /// Whether anything in the one world tree `blas` blocks the ray.
+    #[inline(always)]
+    fn any_world<B: Build>(&self, blas: u32, ray: &Ray) -> bool {
+        let Some(world) = RayConsts::new(ray.o, ray.d) else {
+            return false;
+        };
+        let mut tmax = ray.tmax;
+        let bl = &self.blas[blas as usize];
+        let mut hit = false;
+        wide8::traverse::<B::L8>(
+            &bl.nodes,
+            &world.rb8,
+            &mut tmax,
+            false,
+            #[inline(always)]
+            |first, count, tmax| {
+                hit = Self::any_packs::<B>(bl.leaf_packs(first, count), &world, *tmax);
+                hit
+            },
+        );
+        hit
     }
 
     /// A small bottom level's closest hit with its packets tested in pairs, in AVX-512: the
@@ -118,22 +194,6 @@ impl Accel {
         let world = RayConsts::new(ray.o, ray.d)?;
         let mut tmax = ray.tmax;
         let mut best: Option<Hit> = None;
-        if let Some(blas) = self.world_tree {
-            // What the loop below finds for its one item (top-level index 0).
-            let bl = &self.blas[blas as usize];
-            wide8::traverse::<B::L8>(
-                &bl.nodes,
-                &world.rb8,
-                &mut tmax,
-                true,
-                #[inline(always)]
-                |first, count, tmax| {
-                    Self::closest_packs::<B>(bl.leaf_packs(first, count), &world, tmax, &mut best);
-                    false
-                },
-            );
-            return best;
-        }
         if self.linear_top {
             // The same tests the tree's one leaf would make, in the same (leaf) order.
             let all = self.instances.len() as u32;
@@ -163,22 +223,6 @@ impl Accel {
             return false;
         };
         let mut tmax = ray.tmax;
-        if let Some(blas) = self.world_tree {
-            let bl = &self.blas[blas as usize];
-            let mut hit = false;
-            wide8::traverse::<B::L8>(
-                &bl.nodes,
-                &world.rb8,
-                &mut tmax,
-                false,
-                #[inline(always)]
-                |first, count, tmax| {
-                    hit = Self::any_packs::<B>(bl.leaf_packs(first, count), &world, *tmax);
-                    hit
-                },
-            );
-            return hit;
-        }
         if self.linear_top {
             let all = self.instances.len() as u32;
             return self.any_instance::<B>(0, all, ray, &world, tmax);
