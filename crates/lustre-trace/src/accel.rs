@@ -6,10 +6,11 @@
 //!   renormalised, so the ray parameter t means the same in both spaces). A mesh used by a
 //!   single object is flattened instead: its triangles are transformed to world space once
 //!   and join one shared world-space BVH, which spares the per-ray transform for the common
-//!   case of a scene made of distinct meshes (the Cornell box).
-//! * **Top level.** A BVH over the instances, the world-space mesh BVH and the analytic
-//!   shapes of area lights (quads, discs, spheres), tested in a loop when it has at most
-//!   four items.
+//!   case of a scene made of distinct meshes (the Cornell box). The trees are 8-wide
+//!   (`bvh::wide8`) over packets of eight triangles.
+//! * **Top level.** A 4-wide BVH over the instances, the world-space mesh BVH and the
+//!   analytic shapes of area lights (quads, discs, spheres), tested in a loop when it has at
+//!   most four items, and skipped when it is the world-space tree alone.
 //! * **Two builds.** The two queries ([`Accel::intersect`], [`Accel::occluded`]) exist in a
 //!   baseline build and, on x86-64, an AVX2 build chosen at run time; both return the same
 //!   hits bit for bit (see `bvh::lanes`).
@@ -23,6 +24,7 @@
 use crate::bvh::lanes::{Avx2Build, Avx512Build};
 use crate::bvh::lanes::{BaselineBuild, Build};
 use crate::bvh::wide::{self, Node4, PackHit, RayBox4, TriPack, WoopRayPack, PACK_LANES};
+use crate::bvh::wide8::{self, Node8, RayBox8};
 use crate::bvh::{self, gamma, PrimRef};
 use glam::{Affine3A, Mat3, Vec3};
 use lustre_core::brdf::{Brdf, LobeFlags};
@@ -138,8 +140,8 @@ struct Instance {
 }
 
 struct Blas {
-    /// The 4-wide tree; its leaves are ranges of `packs`.
-    nodes: Vec<Node4>,
+    /// The 8-wide tree; its leaves are ranges of `packs`.
+    nodes: Vec<Node8>,
     /// The triangles again, eight to a packet in leaf order, for the SIMD test; each lane's
     /// id is its slot in `tris`.
     packs: Vec<TriPack>,
@@ -160,6 +162,33 @@ struct Blas {
     /// segments whose boxes let them skip most packets (testing every packet measured
     /// slower for them).
     brute: bool,
+}
+
+impl Blas {
+    /// The packets of a leaf of `nodes`, read without bounds checks (three compare-and-branch
+    /// pairs per leaf visit): every leaf's range is one that [`build_blas`] made in `packs`.
+    #[inline(always)]
+    fn leaf_packs(&self, first: u32, count: u32) -> &[TriPack] {
+        let (first, end) = (first as usize, first as usize + count as usize);
+        debug_assert!(first <= end && end <= self.packs.len());
+        // SAFETY: the collapse gives each leaf the range of the packets made for it, all
+        // within `packs`, and leaves the nodes unchanged afterwards.
+        unsafe { self.packs.get_unchecked(first..end) }
+    }
+
+    /// The most packets any leaf holds (for tests of the leaf sizes).
+    #[cfg(test)]
+    fn leaf_packs_most(&self) -> u32 {
+        self.nodes
+            .iter()
+            .flat_map(|n| (0..wide8::WIDTH).map(move |s| n.kind(s)))
+            .map(|k| match k {
+                wide::Child::Leaf { count, .. } => count,
+                _ => 0,
+            })
+            .max()
+            .unwrap_or(0)
+    }
 }
 
 /// Largest number of triangle packets a bottom level tests without its tree.
@@ -219,6 +248,11 @@ pub struct Accel {
     /// other instead of traversing `tlas` (a scene of one flattened tree and a light or
     /// two: the tree walk and its stack cost more than the boxes it could skip).
     linear_top: bool,
+    /// The bottom level of a scene whose top level is that one world-space tree and nothing
+    /// else (a scene of distinct meshes and no analytic lights, the comparison scenes): the
+    /// queries walk it at once, without the top level's loop and the instance's dispatch.
+    /// None where the tree is small enough to be tested without its tree ([`Blas::brute`]).
+    world_tree: Option<u32>,
     /// Top-level indices of the analytic shapes (area lights' quads, discs, spheres).
     analytic: Vec<u32>,
     /// Every emitter can be tested on its own: an analytic shape, or a mesh whose
@@ -296,12 +330,17 @@ fn build_blas(tris: Vec<[Vec3; 3]>, ids: Vec<(u32, u32)>) -> Blas {
         .enumerate()
         .filter_map(|(i, t)| triangle_ref(t, i as u32))
         .collect();
-    let tree = bvh::build_with(refs, bvh::Leaves::PACKETS);
+    let leaves = if refs.len() <= bvh::SMALL_TREE {
+        bvh::Leaves::PACKET_PAIRS
+    } else {
+        bvh::Leaves::PACKETS
+    };
+    let tree = bvh::build_with(refs, leaves);
     let tris_ordered: Vec<[Vec3; 3]> = tree.order.iter().map(|&i| tris[i as usize]).collect();
     let ids_ordered = tree.order.iter().map(|&i| ids[i as usize]).collect();
     // Slots first..first+count of a binary leaf become ceil(count / PACK_LANES) packets.
     let mut packs = Vec::with_capacity(tris_ordered.len().div_ceil(3));
-    let nodes = wide::collapse(&tree.nodes, |first, count| {
+    let nodes = wide8::collapse(&tree.nodes, |first, count| {
         let start = packs.len() as u32;
         let slots: Vec<([Vec3; 3], u32)> = (first..first + count)
             .map(|s| (tris_ordered[s as usize], s))
@@ -530,6 +569,7 @@ impl Accel {
             triangles: 0,
             simd: SimdLevel::detect(),
             linear_top: false,
+            world_tree: None,
             analytic: Vec::new(),
             emitters_alone: false,
             emitter_packs: Default::default(),
@@ -546,6 +586,14 @@ impl Accel {
         accel.instances = tree.order.iter().map(|&i| instances[i as usize]).collect();
         accel.tlas = wide::collapse(&tree.nodes, |first, count| (first, count));
         accel.linear_top = accel.instances.len() <= LINEAR_TOP;
+        accel.world_tree = match accel.instances.as_slice() {
+            [Instance {
+                shape: Shape::Mesh { blas },
+                to_obj: None,
+                ..
+            }] if !accel.blas[*blas as usize].brute => Some(*blas),
+            _ => None,
+        };
         accel.analytic = (0..accel.instances.len() as u32)
             .filter(|&i| !matches!(accel.instances[i as usize].shape, Shape::Mesh { .. }))
             .collect();

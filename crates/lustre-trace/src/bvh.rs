@@ -6,12 +6,14 @@
 //! above `PAR_THRESHOLD` primitives) and deterministic: the partition of each node depends
 //! only on the primitives, so the tree is the same bytes for any thread count.
 //!
-//! Rays do not traverse this binary tree: [`wide::collapse`] turns it into the 4-wide tree
-//! with SIMD box tests and 8-triangle packets that `accel` uses; [`Leaves`] lets the SAH cost
-//! a leaf by packets rather than by triangles.
+//! Rays do not traverse this binary tree: [`wide::collapse`] turns it into the 4-wide top
+//! level and [`wide8::collapse`] into the 8-wide bottom levels, with SIMD box tests and
+//! 8-triangle packets, that `accel` uses; [`Leaves`] lets the SAH cost a leaf by packets
+//! rather than by triangles.
 
 pub mod lanes;
 pub mod wide;
+pub mod wide8;
 
 use glam::{Vec3, Vec3A};
 
@@ -21,6 +23,8 @@ const BINS: usize = 16;
 pub const MAX_LEAF: usize = 4;
 /// Nodes with more primitives than this build their two children in parallel.
 const PAR_THRESHOLD: usize = 4096;
+/// Trees of at most this many triangles take [`Leaves::PACKET_PAIRS`].
+pub const SMALL_TREE: usize = 64;
 /// SAH cost of one traversal step relative to one primitive test.
 const TRAVERSAL_COST: f32 = 1.0;
 
@@ -108,10 +112,20 @@ impl Leaves {
         lanes: 1,
         max: MAX_LEAF,
     };
-    /// Triangles tested [`wide::PACK_LANES`] at a time ([`wide::TriPack`]), up to two
-    /// packets per leaf: a full packet costs what one triangle does, so the SAH should not
-    /// split it.
+    /// Triangles tested [`wide::PACK_LANES`] at a time ([`wide::TriPack`]), one packet per
+    /// leaf: a full packet costs what one triangle does, so the SAH should not split it,
+    /// and one-packet leaves have the tightest boxes (the 36 754-triangle teapot scene in
+    /// the 8-wide tree: 5 % fewer instructions a closest hit and 17 % fewer an any hit than
+    /// two-packet leaves).
     pub const PACKETS: Leaves = Leaves {
+        lanes: wide::PACK_LANES,
+        max: wide::PACK_LANES,
+    };
+    /// [`Leaves::PACKETS`] with up to two packets per leaf, for trees of at most
+    /// [`SMALL_TREE`] triangles: in a small tree most rays enter most leaves whatever their
+    /// size (the Cornell box's walls each span the room), so fewer, fuller leaves save
+    /// visits.
+    pub const PACKET_PAIRS: Leaves = Leaves {
         lanes: wide::PACK_LANES,
         max: 2 * wide::PACK_LANES,
     };
