@@ -129,6 +129,38 @@ fn half_area(n: &Node) -> f32 {
     d.x * d.y + d.y * d.z + d.z * d.x
 }
 
+/// The binary subtrees (at most `W`) that one wide node over binary node `i` points to: a
+/// leaf stands for itself; otherwise the interior subtree of largest surface area is opened
+/// until there are `W` or none is left to open (ties: the first, so the tree depends only on
+/// its input).
+pub(super) fn subtrees<const W: usize>(bin: &[Node], i: usize) -> ([usize; W], usize) {
+    let mut kids = [0usize; W];
+    if bin[i].is_leaf() {
+        kids[0] = i;
+        return (kids, 1);
+    }
+    kids[0] = i + 1;
+    kids[1] = bin[i].a as usize;
+    let mut n_kids = 2;
+    while n_kids < W {
+        let mut best: Option<(usize, f32)> = None;
+        for (k, &c) in kids[..n_kids].iter().enumerate() {
+            if !bin[c].is_leaf() {
+                let a = half_area(&bin[c]);
+                if best.is_none_or(|(_, ba)| a > ba) {
+                    best = Some((k, a));
+                }
+            }
+        }
+        let Some((k, _)) = best else { break };
+        let c = kids[k];
+        kids[k] = c + 1;
+        kids[n_kids] = bin[c].a as usize;
+        n_kids += 1;
+    }
+    (kids, n_kids)
+}
+
 fn collapse_node(
     bin: &[Node],
     i: usize,
@@ -136,33 +168,7 @@ fn collapse_node(
     leaf: &mut impl FnMut(u32, u32) -> (u32, u32),
 ) -> u32 {
     // The four (or fewer) binary subtrees this wide node points to.
-    let mut kids = [0usize; 4];
-    let mut n_kids;
-    if bin[i].is_leaf() {
-        kids[0] = i;
-        n_kids = 1;
-    } else {
-        kids[0] = i + 1;
-        kids[1] = bin[i].a as usize;
-        n_kids = 2;
-        while n_kids < 4 {
-            // Open the interior child of largest area (ties: the first, deterministic).
-            let mut best: Option<(usize, f32)> = None;
-            for (k, &c) in kids[..n_kids].iter().enumerate() {
-                if !bin[c].is_leaf() {
-                    let a = half_area(&bin[c]);
-                    if best.is_none_or(|(_, ba)| a > ba) {
-                        best = Some((k, a));
-                    }
-                }
-            }
-            let Some((k, _)) = best else { break };
-            let c = kids[k];
-            kids[k] = c + 1;
-            kids[n_kids] = bin[c].a as usize;
-            n_kids += 1;
-        }
-    }
+    let (kids, n_kids) = subtrees::<4>(bin, i);
     let me = out.len();
     out.push(Node4::UNUSED);
     for (slot, &c) in kids[..n_kids].iter().enumerate() {

@@ -20,7 +20,7 @@
 //! same leaves (docs/trace.md).
 
 use super::lanes::Lanes8;
-use super::wide::{Stack, StackEntry};
+use super::wide::{subtrees, Stack, StackEntry};
 use super::{gamma, Node};
 use glam::Vec3;
 use std::mem::MaybeUninit;
@@ -91,11 +91,6 @@ impl Node8 {
     }
 }
 
-fn half_area(n: &Node) -> f32 {
-    let d = (Vec3::from_array(n.max) - Vec3::from_array(n.min)).max(Vec3::ZERO);
-    d.x * d.y + d.y * d.z + d.z * d.x
-}
-
 /// Collapse a binary tree (depth-first nodes as [`super::build`] makes them) into an 8-wide
 /// one; `leaf(first, count)` maps a binary leaf's primitive range to the wide leaf's item
 /// range, as in [`super::wide::collapse`]. The root is node 0; an empty binary tree gives an
@@ -114,33 +109,7 @@ fn collapse_node(
     out: &mut Vec<Node8>,
     leaf: &mut impl FnMut(u32, u32) -> (u32, u32),
 ) -> u32 {
-    let mut kids = [0usize; WIDTH];
-    let mut n_kids;
-    if bin[i].is_leaf() {
-        kids[0] = i;
-        n_kids = 1;
-    } else {
-        kids[0] = i + 1;
-        kids[1] = bin[i].a as usize;
-        n_kids = 2;
-        while n_kids < WIDTH {
-            // Open the interior child of largest area (ties: the first, deterministic).
-            let mut best: Option<(usize, f32)> = None;
-            for (k, &c) in kids[..n_kids].iter().enumerate() {
-                if !bin[c].is_leaf() {
-                    let a = half_area(&bin[c]);
-                    if best.is_none_or(|(_, ba)| a > ba) {
-                        best = Some((k, a));
-                    }
-                }
-            }
-            let Some((k, _)) = best else { break };
-            let c = kids[k];
-            kids[k] = c + 1;
-            kids[n_kids] = bin[c].a as usize;
-            n_kids += 1;
-        }
-    }
+    let (kids, n_kids) = subtrees::<WIDTH>(bin, i);
     let me = out.len();
     out.push(Node8::UNUSED);
     for (slot, &c) in kids[..n_kids].iter().enumerate() {
