@@ -780,4 +780,6 @@ impl Accel {
 pub const BOX_GROW: f32 = 1.0 + 2.0 * gamma(3);
 
 #[cfg(test)]
+mod on_face_tests;
+#[cfg(test)]
 mod tests;

@@ -15,7 +15,7 @@ pub mod lanes;
 pub mod wide;
 pub mod wide8;
 
-use glam::{Vec3, Vec3A};
+use glam::{BVec3A, Vec3, Vec3A};
 
 /// Binned SAH with this many bins per axis (Wald 2007 found 8-32 as good as a full sweep).
 const BINS: usize = 16;
@@ -363,31 +363,31 @@ fn build_seq(
 #[derive(Clone, Copy, Debug)]
 pub struct RayBox {
     pub o: Vec3A,
+    /// The IEEE inverse direction: ±inf for a zero component, by the sign of the zero.
     pub inv_d: Vec3A,
+    /// Lanes whose inverse direction is negative: their near plane is the box's max.
+    pub negative: BVec3A,
 }
 
 impl RayBox {
     #[inline]
     pub fn new(o: Vec3, d: Vec3) -> RayBox {
-        // A zero direction component would give an infinite inverse and, for an origin on
-        // a slab plane, 0 * inf = NaN. The largest finite value instead keeps every slab
-        // distance a number (0 on the plane, +-inf or huge elsewhere) with the same
-        // meaning, so the SIMD min/max below never see a NaN.
-        let inv = d.recip();
-        let fix = |v: f32| {
-            if v.is_finite() {
-                v
-            } else {
-                f32::MAX.copysign(v)
-            }
-        };
+        let inv_d = Vec3A::from(d.recip());
         RayBox {
             o: Vec3A::from(o),
-            inv_d: Vec3A::new(fix(inv.x), fix(inv.y), fix(inv.z)),
+            inv_d,
+            negative: inv_d.cmplt(Vec3A::ZERO),
         }
     }
 
     /// Entry distance into the node's box if the ray meets it within (0, tmax).
+    ///
+    /// Each axis's near and far planes are chosen by the inverse direction's sign (Williams
+    /// et al., JGT 2005). A zero direction component gives ±inf at both planes for an
+    /// origin outside the slab, which culls the box, and NaN (0 * inf) at a plane the
+    /// origin lies on: the axis does not bound the ray there, and the accumulations below
+    /// ([`keep_max`], [`keep_min`]) skip a NaN lane, so the box is kept and entered where
+    /// the other axes say, exactly.
     ///
     /// The far distance is enlarged by 1 + 2 gamma(3) (pbrt-v3, section 3.9.2) so that
     /// rounding never culls a box the ray really touches: the triangle test is watertight,
@@ -395,15 +395,38 @@ impl RayBox {
     #[inline(always)]
     pub fn hit(&self, n: &Node, tmax: f32) -> Option<f32> {
         const GROW: f32 = 1.0 + 2.0 * gamma(3);
-        let t0 = (Vec3A::from_array(n.min) - self.o) * self.inv_d;
-        let t1 = (Vec3A::from_array(n.max) - self.o) * self.inv_d;
-        let tnear = t0.min(t1).max_element().max(0.0);
-        let tfar = t0.max(t1).min_element().min(tmax) * GROW;
+        let (min, max) = (Vec3A::from_array(n.min), Vec3A::from_array(n.max));
+        let near = ((Vec3A::select(self.negative, max, min) - self.o) * self.inv_d).to_array();
+        let far = ((Vec3A::select(self.negative, min, max) - self.o) * self.inv_d).to_array();
+        let tnear = near.iter().fold(0.0, |acc, &t| keep_max(t, acc));
+        let tfar = far.iter().fold(tmax, |acc, &t| keep_min(t, acc)) * GROW;
         if tnear <= tfar {
             Some(tnear)
         } else {
             None
         }
+    }
+}
+
+/// `t` where it is above `acc`, else `acc`: a NaN `t` leaves the accumulator as it is. The
+/// scalar form of what the SIMD slab tests do with `maxps`-like lanes (which give their
+/// second operand where either is NaN) and the accumulator second.
+#[inline(always)]
+pub fn keep_max(t: f32, acc: f32) -> f32 {
+    if t > acc {
+        t
+    } else {
+        acc
+    }
+}
+
+/// `t` where it is below `acc`, else `acc`: a NaN `t` leaves the accumulator as it is.
+#[inline(always)]
+pub fn keep_min(t: f32, acc: f32) -> f32 {
+    if t < acc {
+        t
+    } else {
+        acc
     }
 }
 

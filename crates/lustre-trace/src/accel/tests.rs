@@ -50,7 +50,7 @@ fn object(mesh: Arc<TriangleMesh>, transform: Mat4) -> Object {
 
 /// The closest hit by testing every triangle of every instance with the scalar
 /// watertight test (and the analytic shapes), no tree: (t, instance, slot).
-fn brute_force(accel: &Accel, ray: &Ray) -> Option<(f32, u32, u32)> {
+pub(super) fn brute_force(accel: &Accel, ray: &Ray) -> Option<(f32, u32, u32)> {
     let mut best: Option<(f32, u32, u32)> = None;
     for (i, inst) in accel.instances.iter().enumerate() {
         let found = match inst.shape {

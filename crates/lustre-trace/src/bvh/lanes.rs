@@ -31,8 +31,10 @@ pub trait Lanes: Copy {
     fn add(self, o: Self) -> Self;
     fn sub(self, o: Self) -> Self;
     fn mul(self, o: Self) -> Self;
-    /// Lane-wise minimum and maximum. Which operand a lane gives where one is NaN differs
-    /// between the implementations: a caller's result must not depend on it.
+    /// Lane-wise minimum and maximum. Where only `self`'s lane is NaN every implementation
+    /// gives `o`'s (`minps`/`maxps` give their second operand, `f32::min`/`max` the number;
+    /// the slab tests rely on it, tested); where `o`'s lane is NaN they differ, and a
+    /// caller's result must not depend on it.
     fn min(self, o: Self) -> Self;
     fn max(self, o: Self) -> Self;
     /// Each lane with its sign bit flipped where `s`'s lane has its sign bit set (exact:

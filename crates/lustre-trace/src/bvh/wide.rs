@@ -14,7 +14,9 @@
 //!   per ray from the sign of the inverse direction, so an unused child slot (min = +inf,
 //!   max = -inf) can never be hit, and the far distance is enlarged by 1 + 2 gamma(3)
 //!   (pbrt-v3 section 3.9.2) as in the binary test, so no box the watertight triangle test
-//!   would hit is culled.
+//!   would hit is culled. The inverse direction is IEEE (±inf for a zero component); a lane
+//!   is NaN only for an origin on a plane of such an axis, which does not bound the ray
+//!   there, and the accumulations skip it (tested exact against rays on box faces).
 //! * **Traversal.** Ordered: hit children go on a small fixed stack sorted by entry distance,
 //!   the nearest is visited next, and popped entries farther than the closest hit so far are
 //!   skipped. Any-hit queries (shadow rays) stop at the first hit.
@@ -194,20 +196,12 @@ pub struct RayBox4 {
 }
 
 impl RayBox4 {
-    /// From the same finite inverse direction as the binary test (`±f32::MAX` for a zero
-    /// component, so no lane ever computes 0 * inf).
+    /// From the IEEE inverse direction, as the binary test ([`super::RayBox`]): ±inf for a
+    /// zero component, whose near plane the zero's sign chooses (-0 gives -inf, near plane
+    /// max).
     #[inline]
     pub fn new(o: Vec3, d: Vec3) -> RayBox4 {
-        let inv = d.recip();
-        let fix = |v: f32| {
-            if v.is_finite() {
-                v
-            } else {
-                f32::MAX.copysign(v)
-            }
-        };
-        let inv = [fix(inv.x), fix(inv.y), fix(inv.z)];
-        // The sign of the inverse (not of d): d = -0 gives -MAX, whose near plane is max.
+        let inv = d.recip().to_array();
         let near: [usize; 3] = std::array::from_fn(|a| if inv[a] >= 0.0 { a } else { a + 3 });
         RayBox4 {
             o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
@@ -237,10 +231,56 @@ impl RayBox4 {
         let tx1 = (plane(b, self.far[0]) - self.o[0]) * self.inv_d[0];
         let ty1 = (plane(b, self.far[1]) - self.o[1]) * self.inv_d[1];
         let tz1 = (plane(b, self.far[2]) - self.o[2]) * self.inv_d[2];
-        let tnear = tx0.max(ty0).max(tz0).max(Vec4::ZERO);
-        let tfar = tx1.min(ty1).min(tz1).min(Vec4::splat(tmax)) * GROW;
+        // A lane is NaN only where a zero direction component meets a plane the origin lies
+        // on (0 * inf): that axis does not bound the ray, and the accumulators, never NaN,
+        // skip it (see the binary test, [`super::RayBox::hit`]).
+        let tnear = keep_max(tz0, keep_max(ty0, keep_max(tx0, Vec4::ZERO)));
+        let tfar = keep_min(tz1, keep_min(ty1, keep_min(tx1, Vec4::splat(tmax)))) * GROW;
         (tnear.cmple(tfar).bitmask(), tnear)
     }
+}
+
+/// Lane by lane, `t` where it is above `acc`, else `acc`: a NaN lane of `t` leaves the
+/// accumulator's lane as it is. On x86 this is `maxps t, acc` (glam's `Vec4::max`, SSE2 or
+/// scalar `f32::max`, both give `acc` where `t` is NaN); elsewhere (NEON's `vmaxq_f32`
+/// gives the NaN) the comparison and select say it explicitly.
+#[inline(always)]
+fn keep_max(t: Vec4, acc: Vec4) -> Vec4 {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    {
+        t.max(acc)
+    }
+    #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+    {
+        keep_max_portable(t, acc)
+    }
+}
+
+/// Lane by lane, `t` where it is below `acc`, else `acc` (as [`keep_max`]).
+#[inline(always)]
+fn keep_min(t: Vec4, acc: Vec4) -> Vec4 {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    {
+        t.min(acc)
+    }
+    #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+    {
+        keep_min_portable(t, acc)
+    }
+}
+
+/// [`keep_max`] by comparison and select, for every target (tested equal to it on this one).
+#[cfg_attr(any(target_arch = "x86", target_arch = "x86_64"), allow(dead_code))]
+#[inline(always)]
+fn keep_max_portable(t: Vec4, acc: Vec4) -> Vec4 {
+    Vec4::select(t.cmpgt(acc), t, acc)
+}
+
+/// [`keep_min`] by comparison and select.
+#[cfg_attr(any(target_arch = "x86", target_arch = "x86_64"), allow(dead_code))]
+#[inline(always)]
+fn keep_min_portable(t: Vec4, acc: Vec4) -> Vec4 {
+    Vec4::select(t.cmplt(acc), t, acc)
 }
 
 /// One stack entry: a child reference, its leaf count and its entry distance.

@@ -160,9 +160,9 @@ fn collapse_node(
     me as u32
 }
 
-/// Per-ray constants of the 8-wide slab test: the origin, the inverse direction (±f32::MAX
-/// for a zero component, as the 4-wide and binary tests make it) and each axis's near and
-/// far plane (rows of [`Node8::bounds`]).
+/// Per-ray constants of the 8-wide slab test: the origin, the IEEE inverse direction (±inf
+/// for a zero component, as in the 4-wide and binary tests) and each axis's near and far
+/// plane (rows of [`Node8::bounds`]).
 #[derive(Clone, Copy, Debug)]
 pub struct RayBox8 {
     o: [f32; 3],
@@ -174,15 +174,7 @@ pub struct RayBox8 {
 impl RayBox8 {
     #[inline(always)]
     pub fn new(o: Vec3, d: Vec3) -> RayBox8 {
-        let inv = d.recip();
-        let fix = |v: f32| {
-            if v.is_finite() {
-                v
-            } else {
-                f32::MAX.copysign(v)
-            }
-        };
-        let inv = [fix(inv.x), fix(inv.y), fix(inv.z)];
+        let inv = d.recip().to_array();
         let near: [usize; 3] = std::array::from_fn(|a| if inv[a] >= 0.0 { a } else { a + 3 });
         RayBox8 {
             o: o.to_array(),
@@ -220,11 +212,11 @@ impl RayBox8 {
         let tx1 = plane::<V>(b, self.far[0]).sub(ox).mul(ix);
         let ty1 = plane::<V>(b, self.far[1]).sub(oy).mul(iy);
         let tz1 = plane::<V>(b, self.far[2]).sub(oz).mul(iz);
-        let tnear = tx0.max(ty0).max(tz0).max(V::splat(0.0));
-        let tfar = tx1
-            .min(ty1)
-            .min(tz1)
-            .min(V::splat(tmax))
+        // The accumulator second: every `Lanes` gives `o` where only `self` is NaN, so a NaN
+        // lane (an axis that does not bound the ray, see `super::RayBox::hit`) is skipped.
+        let tnear = tz0.max(ty0.max(tx0.max(V::splat(0.0))));
+        let tfar = tz1
+            .min(ty1.min(tx1.min(V::splat(tmax))))
             .mul(V::splat(GROW));
         (V::bits(tnear.le(tfar)), tnear.to_array())
     }

@@ -391,3 +391,43 @@ fn degenerate_and_back_facing_triangles_decide_as_the_scalar_test() {
     }
     assert!(hits > 1000, "{hits}");
 }
+
+/// The 4-wide test's accumulation steps skip a NaN lane of `t` on this target as the
+/// portable comparison-and-select form does on every target, bit for bit.
+#[test]
+fn accumulation_steps_equal_their_portable_form() {
+    let values = [
+        f32::NAN,
+        f32::NEG_INFINITY,
+        -1.5,
+        -0.0,
+        0.0,
+        2.0,
+        f32::INFINITY,
+    ];
+    for &a in &values {
+        for &b in &values {
+            for &acc in &values[1..] {
+                let t = Vec4::new(a, b, a, b);
+                let acc = Vec4::new(acc, acc, 0.0, f32::INFINITY);
+                let bits = |v: Vec4| v.to_array().map(f32::to_bits);
+                assert_eq!(
+                    bits(keep_max(t, acc)),
+                    bits(keep_max_portable(t, acc)),
+                    "{t} {acc}"
+                );
+                assert_eq!(
+                    bits(keep_min(t, acc)),
+                    bits(keep_min_portable(t, acc)),
+                    "{t} {acc}"
+                );
+                for k in 0..4 {
+                    if t[k].is_nan() {
+                        assert_eq!(keep_max(t, acc)[k].to_bits(), acc[k].to_bits());
+                        assert_eq!(keep_min(t, acc)[k].to_bits(), acc[k].to_bits());
+                    }
+                }
+            }
+        }
+    }
+}

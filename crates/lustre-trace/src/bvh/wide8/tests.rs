@@ -2,6 +2,7 @@
 //! slots are never hit, and the box test enters each child exactly where the 4-wide test
 //! does, at the same distance, in every lane implementation.
 
+use super::super::lanes::Lanes;
 use super::super::lanes::Portable;
 use super::super::wide::{Child, Node4, RayBox4};
 use super::super::{build, PrimRef};
@@ -158,4 +159,147 @@ fn avx2_hit(rb: &RayBox8, node: &Node8, tmax: f32) -> (u32, [f32; WIDTH]) {
     }
     // SAFETY: the caller checked that the processor has AVX2.
     unsafe { run(rb, node, tmax) }
+}
+
+/// Rays along an axis (either way, either sign of zero in the other two components) whose
+/// origin lies exactly on a box's face planes, against the exact answer: the binary,
+/// 4-wide and 8-wide tests (portable lanes and, where the machine has it, AVX2) hit the
+/// box exactly when the origin's other two coordinates are in the closed slabs and the
+/// axis's interval meets [0, tmax], and enter it at the exact distance. Coordinates are
+/// multiples of 1/4, so every distance is exact and the enlargement never decides.
+#[test]
+fn axis_rays_on_box_faces_hit_exactly_the_boxes_they_meet() {
+    let mut rng = lustre_core::sampling::Rng::new(24, 0);
+    let mut quarter = |k: f32| (rng.uniform() * k).floor() * 0.25 - 2.0;
+    let mut cases = 0;
+    let mut hits = 0;
+    for round in 0..4000 {
+        let mut boxes = [Node {
+            min: [0.0; 3],
+            a: 0,
+            max: [0.0; 3],
+            count: 1,
+        }; WIDTH];
+        for b in boxes.iter_mut() {
+            for k in 0..3 {
+                let lo = quarter(16.0);
+                // Flat in a quarter of the axes.
+                let size = if round % 4 == k {
+                    0.0
+                } else {
+                    0.25 + quarter(8.0) + 2.0
+                };
+                (b.min[k], b.max[k]) = (lo, lo + size);
+            }
+        }
+        // The origin's coordinates taken from the first box's faces, inside it or outside.
+        let first = boxes[0];
+        let a = round % 3;
+        let o: [f32; 3] = std::array::from_fn(|k| match (round / 3 + k) % 4 {
+            0 => first.min[k],
+            1 => first.max[k],
+            2 => (first.min[k] + first.max[k]) * 0.5,
+            _ => quarter(16.0),
+        });
+        let sign = if round % 2 == 0 { 1.0 } else { -1.0 };
+        let d: [f32; 3] = std::array::from_fn(|k| {
+            if k == a {
+                sign
+            } else if (round >> (3 + k)) & 1 == 0 {
+                0.0
+            } else {
+                -0.0
+            }
+        });
+        let tmax = if round % 5 == 0 { 1.5 } else { f32::INFINITY };
+        let want: Vec<Option<f32>> = boxes
+            .iter()
+            .map(|b| {
+                let inside = (0..3)
+                    .filter(|&k| k != a)
+                    .all(|k| b.min[k] <= o[k] && o[k] <= b.max[k]);
+                let (near, far) = if sign > 0.0 {
+                    (b.min[a], b.max[a])
+                } else {
+                    (b.max[a], b.min[a])
+                };
+                let (t0, t1) = ((near - o[a]) * sign, (far - o[a]) * sign);
+                let t0 = t0.max(0.0);
+                (inside && t0 <= t1.min(tmax)).then_some(t0)
+            })
+            .collect();
+        let (o, d) = (Vec3::from_array(o), Vec3::from_array(d));
+        let mut node = Node8::UNUSED;
+        let mut quads = [Node4::UNUSED; 2];
+        for (slot, b) in boxes.iter().enumerate() {
+            node.set_box(slot, b);
+            node.child[slot] = 0;
+            quads[slot / 4].set_box(slot % 4, b);
+        }
+        let binary = super::super::RayBox::new(o, d);
+        let rb4 = RayBox4::new(o, d);
+        let (m0, t0) = rb4.hit(&quads[0], tmax);
+        let (m1, t1) = rb4.hit(&quads[1], tmax);
+        let four = (
+            m0 | (m1 << 4),
+            std::array::from_fn(|s| if s < 4 { t0[s] } else { t1[s - 4] }),
+        );
+        let rb8 = RayBox8::new(o, d);
+        let mut got = vec![
+            ("4-wide", four),
+            ("portable", rb8.hit::<Portable<8>>(&node, tmax)),
+        ];
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            got.push(("avx2", avx2_hit(&rb8, &node, tmax)));
+        }
+        for (slot, b) in boxes.iter().enumerate() {
+            let w = want[slot];
+            cases += 1;
+            hits += w.is_some() as usize;
+            assert_eq!(binary.hit(b, tmax), w, "binary: o {o} d {d:?} box {b:?}");
+            for (form, (mask, t)) in &got {
+                let got = (mask & (1 << slot) != 0).then_some(t[slot]);
+                assert_eq!(got, w, "{form}: o {o} d {d:?} box {b:?}");
+            }
+        }
+    }
+    assert!(hits > 2000 && cases - hits > 2000, "{hits} of {cases}");
+}
+
+/// The slab tests' accumulations rely on every lane implementation giving `o` where only
+/// `self` is NaN.
+#[test]
+fn a_nan_self_lane_gives_the_other_operand() {
+    let t: [f32; WIDTH] = [f32::NAN, 1.0, f32::NAN, -0.0, f32::NAN, 3.0, f32::NAN, 0.0];
+    let acc: [f32; WIDTH] = [0.0, 2.0, f32::INFINITY, 0.0, -1.0, 1.0, 5.0, -0.0];
+    let want_max: [f32; WIDTH] = std::array::from_fn(|k| if t[k] > acc[k] { t[k] } else { acc[k] });
+    let want_min: [f32; WIDTH] = std::array::from_fn(|k| if t[k] < acc[k] { t[k] } else { acc[k] });
+    let bits = |a: [f32; WIDTH]| a.map(f32::to_bits);
+    let (pt, pa) = (
+        Portable::<8>::from_array(&t),
+        Portable::<8>::from_array(&acc),
+    );
+    // f32::max gives either zero for (-0, +0); the slab tests' accumulators start at +0
+    // and tmax, and only the NaN lanes matter here.
+    let nan_lanes = |a: [f32; WIDTH], w: [f32; WIDTH]| {
+        (0..WIDTH)
+            .filter(|&k| t[k].is_nan())
+            .all(|k| a[k].to_bits() == w[k].to_bits())
+    };
+    assert!(nan_lanes(pt.max(pa).to_array(), want_max));
+    assert!(nan_lanes(pt.min(pa).to_array(), want_min));
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        #[target_feature(enable = "avx2")]
+        unsafe fn run(t: &[f32; WIDTH], acc: &[f32; WIDTH]) -> ([f32; WIDTH], [f32; WIDTH]) {
+            use super::super::lanes::Avx2;
+            let (t, acc) = (Avx2::from_array(t), Avx2::from_array(acc));
+            (t.max(acc).to_array(), t.min(acc).to_array())
+        }
+        // SAFETY: the processor has AVX2.
+        let (max, min) = unsafe { run(&t, &acc) };
+        assert_eq!(bits(max), bits(want_max));
+        assert_eq!(bits(min), bits(want_min));
+    }
 }
