@@ -102,11 +102,20 @@ fn box_test_matches_the_binary_test() {
             node.child[slot] = 0;
             bins.push(n);
         }
-        let o = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 6.0 - 3.0;
+        let mut o = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 6.0 - 3.0;
         let mut d = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0;
-        // Zero components too (rays parallel to slabs).
+        // Zero components too (rays parallel to slabs), of either sign, and in half of
+        // those the origin on a box's y plane (a NaN lane: that plane does not bound it).
         if rng.uniform() < 0.3 {
-            d.y = 0.0;
+            d.y = if rng.uniform() < 0.5 { 0.0 } else { -0.0 };
+            if rng.uniform() < 0.5 {
+                let b = &bins[(rng.next_u32() % 4) as usize];
+                o.y = if rng.uniform() < 0.5 {
+                    b.min[1]
+                } else {
+                    b.max[1]
+                };
+            }
         }
         let tmax = if rng.uniform() < 0.5 {
             f32::INFINITY

@@ -85,8 +85,8 @@ fn unused_slots_are_never_hit() {
     }
 }
 
-/// The 8-wide test of eight random boxes (some flat, some rays parallel to a slab, finite
-/// and infinite tmax) against the 4-wide test of the same boxes four at a time: the same
+/// The 8-wide test of eight random boxes (some flat, some rays parallel to a slab, some of
+/// those from a box's plane, finite and infinite tmax) against the 4-wide test of the same boxes four at a time: the same
 /// mask bits and entry distances, in the portable lanes and, where the machine has it, AVX2.
 #[test]
 fn box_test_matches_the_4_wide_test() {
@@ -116,10 +116,16 @@ fn box_test_matches_the_4_wide_test() {
             node.child[slot] = 0;
             quads[slot / 4].set_box(slot % 4, &n);
         }
-        let o = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 6.0 - 3.0;
+        let mut o = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 6.0 - 3.0;
         let mut d = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0;
         if rng.uniform() < 0.3 {
-            d.y = 0.0;
+            d.y = if rng.uniform() < 0.5 { 0.0 } else { -0.0 };
+            // The origin on a used box's y plane in half of those (NaN lanes).
+            if rng.uniform() < 0.5 {
+                let slot = [0, 1, 2, 3, 4, 5, 7][(rng.next_u32() % 7) as usize];
+                let row = if rng.uniform() < 0.5 { 1 } else { 4 };
+                o.y = node.bounds[row][slot];
+            }
         }
         if rng.uniform() < 0.1 {
             d.x = -0.0;
