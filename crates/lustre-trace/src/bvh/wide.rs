@@ -338,6 +338,61 @@ impl Stack {
     }
 }
 
+/// The children a node visit found (the bits of `mask`, at least one) as stack entries: all
+/// but the nearest pushed (with `ordered`, far to near, so that the nearest is popped first),
+/// and the nearest returned, to be visited next. `W` is the node's width.
+#[inline(always)]
+pub(super) fn enter_children<const W: usize>(
+    mut mask: u32,
+    child: &[u32; W],
+    count: &[u32; W],
+    t: &[f32; W],
+    ordered: bool,
+    stack: &mut Stack,
+) -> StackEntry {
+    debug_assert!(mask != 0);
+    // Gather the hit children; sort them far to near (at most W: insertion).
+    let mut hits = [MaybeUninit::<StackEntry>::uninit(); W];
+    let mut k = 0;
+    while mask != 0 {
+        let slot = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        let e = StackEntry {
+            child: child[slot],
+            count: count[slot],
+            t: t[slot],
+        };
+        let mut j = k;
+        if ordered {
+            // SAFETY: 0..k are written.
+            while j > 0 && unsafe { hits[j - 1].assume_init() }.t < e.t {
+                hits[j] = hits[j - 1];
+                j -= 1;
+            }
+        }
+        hits[j] = MaybeUninit::new(e);
+        k += 1;
+    }
+    for h in &hits[..k - 1] {
+        // SAFETY: 0..k are written.
+        stack.push(unsafe { h.assume_init() });
+    }
+    // SAFETY: k >= 1 because the mask was not empty.
+    unsafe { hits[k - 1].assume_init() }
+}
+
+/// The next stack entry whose entry distance is within `tmax` (farther ones are dropped),
+/// or `None` when the stack is empty.
+#[inline(always)]
+pub(super) fn pop_nearer(stack: &mut Stack, tmax: f32) -> Option<StackEntry> {
+    loop {
+        let e = stack.pop()?;
+        if e.t <= tmax {
+            return Some(e);
+        }
+    }
+}
+
 /// Visit the leaves the ray may hit, nearest box first. `leaf(first, count, tmax)` may
 /// shrink `tmax` (closest hit) or return true to stop (any hit); subtrees entered beyond
 /// `tmax` are skipped. With `ordered` false (any-hit queries) children are not sorted.
@@ -365,51 +420,23 @@ pub fn traverse(
             }
         } else {
             let n = &nodes[cur.child as usize];
-            let (mut mask, tnear) = ray.hit(n, *tmax);
+            let (mask, tnear) = ray.hit(n, *tmax);
             if mask != 0 {
-                let t = tnear.to_array();
-                // Gather the hit children; sort them far to near (at most four: insertion).
-                let mut hits = [MaybeUninit::<StackEntry>::uninit(); 4];
-                let mut k = 0;
-                while mask != 0 {
-                    let slot = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    let e = StackEntry {
-                        child: n.child[slot],
-                        count: n.count[slot],
-                        t: t[slot],
-                    };
-                    let mut j = k;
-                    if ordered {
-                        // SAFETY: 0..k are written.
-                        while j > 0 && unsafe { hits[j - 1].assume_init() }.t < e.t {
-                            hits[j] = hits[j - 1];
-                            j -= 1;
-                        }
-                    }
-                    hits[j] = MaybeUninit::new(e);
-                    k += 1;
-                }
-                for h in &hits[..k - 1] {
-                    // SAFETY: 0..k are written.
-                    stack.push(unsafe { h.assume_init() });
-                }
-                // SAFETY: k >= 1 because the mask was not empty.
-                cur = unsafe { hits[k - 1].assume_init() };
+                cur = enter_children(
+                    mask,
+                    &n.child,
+                    &n.count,
+                    &tnear.to_array(),
+                    ordered,
+                    &mut stack,
+                );
                 continue;
             }
         }
-        // Pop the next entry that is still nearer than the closest hit so far.
-        loop {
-            match stack.pop() {
-                None => return,
-                Some(e) => {
-                    if e.t <= *tmax {
-                        cur = e;
-                        break;
-                    }
-                }
-            }
+        // The next entry that is still nearer than the closest hit so far.
+        match pop_nearer(&mut stack, *tmax) {
+            Some(e) => cur = e,
+            None => return,
         }
     }
 }

@@ -20,10 +20,9 @@
 //! same leaves (docs/trace.md).
 
 use super::lanes::Lanes8;
-use super::wide::{subtrees, Stack, StackEntry};
+use super::wide::{enter_children, pop_nearer, subtrees, Stack, StackEntry};
 use super::{gamma, Node};
 use glam::Vec3;
-use std::mem::MaybeUninit;
 
 /// Children per node.
 pub const WIDTH: usize = 8;
@@ -221,50 +220,16 @@ pub fn traverse<V: Lanes8>(
             debug_assert!((cur.child as usize) < nodes.len());
             // SAFETY: interior references are node indices that `collapse` made.
             let n = unsafe { nodes.get_unchecked(cur.child as usize) };
-            let (mut mask, t) = ray.hit::<V>(n, *tmax);
+            let (mask, t) = ray.hit::<V>(n, *tmax);
             if mask != 0 {
-                // Gather the hit children; sort them far to near (at most eight: insertion).
-                let mut hits = [MaybeUninit::<StackEntry>::uninit(); WIDTH];
-                let mut k = 0;
-                while mask != 0 {
-                    let slot = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    let e = StackEntry {
-                        child: n.child[slot],
-                        count: n.count[slot],
-                        t: t[slot],
-                    };
-                    let mut j = k;
-                    if ordered {
-                        // SAFETY: 0..k are written.
-                        while j > 0 && unsafe { hits[j - 1].assume_init() }.t < e.t {
-                            hits[j] = hits[j - 1];
-                            j -= 1;
-                        }
-                    }
-                    hits[j] = MaybeUninit::new(e);
-                    k += 1;
-                }
-                for h in &hits[..k - 1] {
-                    // SAFETY: 0..k are written.
-                    stack.push(unsafe { h.assume_init() });
-                }
-                // SAFETY: k >= 1 because the mask was not empty.
-                cur = unsafe { hits[k - 1].assume_init() };
+                cur = enter_children(mask, &n.child, &n.count, &t, ordered, &mut stack);
                 continue;
             }
         }
-        // Pop the next entry that is still nearer than the closest hit so far.
-        loop {
-            match stack.pop() {
-                None => return,
-                Some(e) => {
-                    if e.t <= *tmax {
-                        cur = e;
-                        break;
-                    }
-                }
-            }
+        // The next entry that is still nearer than the closest hit so far.
+        match pop_nearer(&mut stack, *tmax) {
+            Some(e) => cur = e,
+            None => return,
         }
     }
 }
