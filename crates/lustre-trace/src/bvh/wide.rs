@@ -40,7 +40,9 @@ use super::lanes::Portable;
 use super::lanes::{Lanes, Lanes16, Lanes8};
 use super::{gamma, Node};
 use glam::{Vec3, Vec4};
-use std::mem::MaybeUninit;
+
+mod stack;
+pub(super) use stack::{enter_children, pop_nearer, Stack, StackEntry};
 
 /// Marks a child reference as a leaf (the low bits are then the first item).
 const LEAF_BIT: u32 = 1 << 31;
@@ -287,110 +289,6 @@ fn keep_max_portable(t: Vec4, acc: Vec4) -> Vec4 {
 #[inline(always)]
 fn keep_min_portable(t: Vec4, acc: Vec4) -> Vec4 {
     Vec4::select(t.cmplt(acc), t, acc)
-}
-
-/// One stack entry: a child reference, its leaf count and its entry distance.
-#[derive(Clone, Copy)]
-pub(super) struct StackEntry {
-    pub(super) child: u32,
-    pub(super) count: u32,
-    pub(super) t: f32,
-}
-
-/// Fixed traversal stack on the machine stack (uninitialised: zeroing it per ray costs more
-/// than a small scene's whole traversal), spilling to the heap only for degenerate trees
-/// deeper than 64 / 3 levels.
-pub(super) struct Stack {
-    fixed: [MaybeUninit<StackEntry>; 64],
-    len: usize,
-    spill: Vec<StackEntry>,
-}
-
-impl Stack {
-    #[inline(always)]
-    pub(super) fn new() -> Stack {
-        Stack {
-            fixed: [const { MaybeUninit::uninit() }; 64],
-            len: 0,
-            spill: Vec::new(),
-        }
-    }
-    #[inline(always)]
-    pub(super) fn push(&mut self, e: StackEntry) {
-        if self.len < self.fixed.len() {
-            self.fixed[self.len] = MaybeUninit::new(e);
-            self.len += 1;
-        } else {
-            self.spill.push(e);
-        }
-    }
-    #[inline(always)]
-    pub(super) fn pop(&mut self) -> Option<StackEntry> {
-        if !self.spill.is_empty() {
-            return self.spill.pop();
-        }
-        if self.len == 0 {
-            return None;
-        }
-        self.len -= 1;
-        // SAFETY: entries below `len` were written by `push`.
-        Some(unsafe { self.fixed[self.len].assume_init() })
-    }
-}
-
-/// The children a node visit found (the bits of `mask`, at least one) as stack entries: all
-/// but the nearest pushed (with `ordered`, far to near, so that the nearest is popped first),
-/// and the nearest returned, to be visited next. `W` is the node's width.
-#[inline(always)]
-pub(super) fn enter_children<const W: usize>(
-    mut mask: u32,
-    child: &[u32; W],
-    count: &[u32; W],
-    t: &[f32; W],
-    ordered: bool,
-    stack: &mut Stack,
-) -> StackEntry {
-    debug_assert!(mask != 0);
-    // Gather the hit children; sort them far to near (at most W: insertion).
-    let mut hits = [MaybeUninit::<StackEntry>::uninit(); W];
-    let mut k = 0;
-    while mask != 0 {
-        let slot = mask.trailing_zeros() as usize;
-        mask &= mask - 1;
-        let e = StackEntry {
-            child: child[slot],
-            count: count[slot],
-            t: t[slot],
-        };
-        let mut j = k;
-        if ordered {
-            // SAFETY: 0..k are written.
-            while j > 0 && unsafe { hits[j - 1].assume_init() }.t < e.t {
-                hits[j] = hits[j - 1];
-                j -= 1;
-            }
-        }
-        hits[j] = MaybeUninit::new(e);
-        k += 1;
-    }
-    for h in &hits[..k - 1] {
-        // SAFETY: 0..k are written.
-        stack.push(unsafe { h.assume_init() });
-    }
-    // SAFETY: k >= 1 because the mask was not empty.
-    unsafe { hits[k - 1].assume_init() }
-}
-
-/// The next stack entry whose entry distance is within `tmax` (farther ones are dropped),
-/// or `None` when the stack is empty.
-#[inline(always)]
-pub(super) fn pop_nearer(stack: &mut Stack, tmax: f32) -> Option<StackEntry> {
-    loop {
-        let e = stack.pop()?;
-        if e.t <= tmax {
-            return Some(e);
-        }
-    }
 }
 
 /// Visit the leaves the ray may hit, nearest box first. `leaf(first, count, tmax)` may
