@@ -88,18 +88,7 @@ impl Accel {
         let world = RayConsts::new(ray.o, ray.d)?;
         let mut tmax = ray.tmax;
         let mut best: Option<Hit> = None;
-        let bl = &self.blas[blas as usize];
-        wide8::traverse::<B::L8>(
-            &bl.nodes,
-            &world.rb8,
-            &mut tmax,
-            true,
-            #[inline(always)]
-            |first, count, tmax| {
-                Self::closest_packs::<B>(bl.leaf_packs(first, count), &world, tmax, &mut best);
-                false
-            },
-        );
+        Self::closest_in_tree::<B>(&self.blas[blas as usize], &world, &mut tmax, &mut best);
         best
     }
 
@@ -109,17 +98,45 @@ impl Accel {
         let Some(world) = RayConsts::new(ray.o, ray.d) else {
             return false;
         };
-        let mut tmax = ray.tmax;
-        let bl = &self.blas[blas as usize];
+        Self::any_in_tree::<B>(&self.blas[blas as usize], &world, ray.tmax)
+    }
+
+    /// The closest hit in the triangle tree `bl` (walked) for the ray constants `rc`,
+    /// shrinking `tmax` and `best`: the one walk of the world tree and of an instance's.
+    #[inline(always)]
+    fn closest_in_tree<B: Build>(
+        bl: &Blas,
+        rc: &RayConsts,
+        tmax: &mut f32,
+        best: &mut Option<Hit>,
+    ) {
+        wide8::traverse::<B::L8>(
+            &bl.nodes,
+            &rc.rb8,
+            tmax,
+            true,
+            #[inline(always)]
+            |first, count, tmax| {
+                Self::closest_packs::<B>(bl.leaf_packs(first, count), rc, tmax, best);
+                false
+            },
+        );
+    }
+
+    /// Whether anything in the triangle tree `bl` (walked) blocks the ray of `rc` within
+    /// `tmax`, stopping at the first hit.
+    #[inline(always)]
+    fn any_in_tree<B: Build>(bl: &Blas, rc: &RayConsts, tmax: f32) -> bool {
+        let mut tmax = tmax;
         let mut hit = false;
         wide8::traverse::<B::L8>(
             &bl.nodes,
-            &world.rb8,
+            &rc.rb8,
             &mut tmax,
             false,
             #[inline(always)]
             |first, count, tmax| {
-                hit = Self::any_packs::<B>(bl.leaf_packs(first, count), &world, *tmax);
+                hit = Self::any_packs::<B>(bl.leaf_packs(first, count), rc, *tmax);
                 hit
             },
         );
@@ -386,17 +403,7 @@ impl Accel {
                     self.closest_small::<B>(&bl.packs, rc, &mut tmax, &mut best);
                     return best;
                 }
-                wide8::traverse::<B::L8>(
-                    &bl.nodes,
-                    &rc.rb8,
-                    &mut tmax,
-                    true,
-                    #[inline(always)]
-                    |first, count, tmax| {
-                        Self::closest_packs::<B>(bl.leaf_packs(first, count), rc, tmax, &mut best);
-                        false
-                    },
-                );
+                Self::closest_in_tree::<B>(bl, rc, &mut tmax, &mut best);
                 best
             }
             _ => {
@@ -432,20 +439,7 @@ impl Accel {
                     // tree's boxes let short shadow rays skip packets, so it stays.
                     return self.any_small::<B>(&bl.packs, rc, tmax);
                 }
-                let mut tmax = tmax;
-                let mut hit = false;
-                wide8::traverse::<B::L8>(
-                    &bl.nodes,
-                    &rc.rb8,
-                    &mut tmax,
-                    false,
-                    #[inline(always)]
-                    |first, count, tmax| {
-                        hit = Self::any_packs::<B>(bl.leaf_packs(first, count), rc, *tmax);
-                        hit
-                    },
-                );
-                hit
+                Self::any_in_tree::<B>(bl, rc, tmax)
             }
             _ => analytic_hit(&inst.shape, ray.o, ray.d, tmax).is_some(),
         }
